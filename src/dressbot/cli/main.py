@@ -1,0 +1,92 @@
+"""``dressbot`` entry point.
+
+Sub-commands live in the package they belong to and are imported only when used, so ``dressbot
+robot fk`` does not load the speech recogniser. Each module named in :data:`COMMANDS` defines
+``register(parser)``, which adds its arguments (or its own sub-commands) and sets ``func`` to a
+callable ``func(args) -> int``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+from collections.abc import Sequence
+
+from dressbot import __version__
+from dressbot.core.errors import DressbotError
+
+#: command -> (module defining ``register``, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "reproduce": ("dressbot.experiments.cli", "run every system's experiments and write out/report/index.html"),
+    "demo": ("dressbot.cli.demo", "world demo: both Baxter arms track a Cartesian path (frame + plot in out/)"),
+    "robot": ("dressbot.cli.robot", "robot models: forward kinematics and joint tables"),
+    "glove": ("dressbot.tasks.glove.cli", "bi-manual glove dressing (seed 000): run one trial, bench"),
+    "tshirt": ("dressbot.tasks.tshirt.cli", "DMP T-shirt dressing (seed 001): teach, learn, run, bench"),
+    "shoe": ("dressbot.tasks.shoe.cli", "personalised shoe-fitting assistant (seed 002): assist, study"),
+    "hri": ("dressbot.hri.cli", "speech recognition and spoken feedback"),
+    "jacket": ("dressbot.tasks.jacket.cli", "personalised jacket dressing (seed 003): run, bench"),
+    "usermodel": ("dressbot.usermodel.cli", "movement-space user models (Figueiredo-Jain GMM)"),
+    "view": ("dressbot.viewer.cli", "watch a recorded or live trial in the browser"),
+}
+
+
+def _top_parser() -> argparse.ArgumentParser:
+    epilog = "commands:\n" + "\n".join(f"  {name:<10} {text}" for name, (_, text) in COMMANDS.items())
+    parser = argparse.ArgumentParser(
+        prog="dressbot",
+        description="Robot-assisted dressing toolkit and MuJoCo testbed.",
+        epilog=epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"dressbot {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``dressbot`` command; returns the process exit code."""
+    args_in = list(sys.argv[1:] if argv is None else argv)
+    parser = _top_parser()
+    command = next((a for a in args_in if not a.startswith("-")), None)
+    if command is None or command not in COMMANDS:
+        if command is not None:
+            parser.error(f"unknown command {command!r}; choose from {', '.join(COMMANDS)}")
+        parser.parse_args(args_in)  # handles --help / --version
+        parser.print_help()
+        return 2
+    module_name, help_text = COMMANDS[command]
+    sub = parser.add_subparsers(dest="command")
+    sub_parser = sub.add_parser(command, help=help_text, description=help_text)
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        if exc.name and exc.name.startswith("dressbot"):
+            print(f"dressbot: the '{command}' command is not available in this build ({exc.name})", file=sys.stderr)
+            return 2
+        print(f"dressbot: '{command}' needs the Python package '{exc.name}': run scripts/setup.sh", file=sys.stderr)
+        return 2
+    module.register(sub_parser)
+    args = parser.parse_args(args_in)
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.INFO, format="%(levelname)s %(name)s: %(message)s"
+    )
+    func = getattr(args, "func", None)
+    if func is None:
+        sub_parser.print_help()
+        return 2
+    try:
+        return int(func(args) or 0)
+    except DressbotError as exc:
+        print(f"dressbot {command}: error: {exc}", file=sys.stderr)
+        if exc.hint:
+            print(f"hint: {exc.hint}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("dressbot: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,219 @@
+"""One garment tube opening on one body capsule: the shared reduced-order mechanics.
+
+Notation (``../shared/GARMENTS.md``, seed 000 ``l_i = <c_i1, c_i2, b_i1, b_i2>``):
+
+* body capsule j from base ``b_j1`` to tip ``b_j2`` with radius ``rho_j`` [m]; unit axis ``a_j`` points
+  from the tip to the base (the direction of pulling a garment on);
+* the opening's insertion depth ``s`` [m] is measured from the tip along ``a_j`` (``s = 0`` at the tip,
+  ``s = l_j`` at the base, the goal of pulling);
+* the opening ring is held by a gripper at ``g``; the garment between the ring and the grasp stretches
+  with axial stiffness ``k_a`` [N/m], so the force on the gripper is ``-k_a * (g - c)`` with ``c`` the
+  ring centre on the axis.
+
+Quasi-static sliding: the ring advances when the axial pull ``k_a (s_g - s)`` exceeds the required force
+``F_req = mu N e^{mu theta} + F_extra`` (capstan amplification by the misalignment angle ``theta``) and
+then sits where the pull equals ``F_req``; otherwise it sticks and the gripper force keeps rising while the
+robot moves on, which is what the papers' force thresholds detect.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.errors import InputError
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TubeParams:
+    """Mechanical parameters of one garment tube (all SI).
+
+    Attributes:
+        rest_radius_m: unstretched radius of the tube/opening r_i [m].
+        rest_length_m: unstretched length L_i [m]; also the lever for the fold angle.
+        hoop_stiffness_n_per_m2: k_h, hoop tension per unit length per metre of radial stretch [N/m^2].
+        axial_stiffness_n_per_m: k_a, stretch stiffness between the ring and the grasped point [N/m].
+        friction_coefficient: Coulomb mu between fabric and the body surface [-].
+        lateral_stiffness_n_per_m: stiffness of the garment against lateral (off-axis) displacement [N/m].
+    """
+
+    rest_radius_m: float
+    rest_length_m: float
+    hoop_stiffness_n_per_m2: float
+    axial_stiffness_n_per_m: float
+    friction_coefficient: float
+    lateral_stiffness_n_per_m: float = 100.0
+
+    def validate(self) -> None:
+        for name in ("rest_radius_m", "rest_length_m", "axial_stiffness_n_per_m"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"TubeParams.{name}: expected > 0, got {getattr(self, name)!r}")
+        if self.hoop_stiffness_n_per_m2 < 0 or self.friction_coefficient < 0 or self.lateral_stiffness_n_per_m < 0:
+            raise InputError("TubeParams: stiffnesses and friction must be >= 0")
+
+
+@dataclass(frozen=True)
+class BodyCapsule:
+    """A body component as a capsule from ``base`` (b_j1) to ``tip`` (b_j2) with ``radius_m`` (rho_j)."""
+
+    name: str
+    base: tuple[float, float, float]
+    tip: tuple[float, float, float]
+    radius_m: float
+
+    @property
+    def base_array(self) -> F64:
+        return np.asarray(self.base, dtype=float)
+
+    @property
+    def tip_array(self) -> F64:
+        return np.asarray(self.tip, dtype=float)
+
+    @property
+    def length_m(self) -> float:
+        """l_j = |b_j2 - b_j1| [m]."""
+        return float(np.linalg.norm(self.base_array - self.tip_array))
+
+    @property
+    def axis(self) -> F64:
+        """Unit axis a_j from the tip to the base."""
+        d = self.base_array - self.tip_array
+        return d / np.linalg.norm(d)
+
+    def point_at_depth(self, depth_m: float) -> F64:
+        """Point on the axis at insertion depth ``s`` [m] from the tip."""
+        return self.tip_array + depth_m * self.axis
+
+
+def capstan_factor(friction_coefficient: float, angle_rad: float) -> float:
+    """Capstan amplification ``e^{mu theta}`` for a misalignment angle theta [rad] (theta >= 0)."""
+    return math.exp(friction_coefficient * max(0.0, angle_rad))
+
+
+def fit_normal_force(params: TubeParams, body_radius_m: float, contact_length_m: float) -> float:
+    """Normal force N [N] of a stretched tube on a body component.
+
+    ``T = k_h (rho - r)`` hoop tension per unit length; ``N = 2 pi T lambda`` over contact length
+    ``lambda = min(s, L)``. A tube looser than the body (``r >= rho``) presses with no force.
+    """
+    stretch = max(0.0, body_radius_m - params.rest_radius_m)
+    lam = max(0.0, min(contact_length_m, params.rest_length_m))
+    return 2.0 * math.pi * params.hoop_stiffness_n_per_m2 * stretch * lam
+
+
+class CapsuleProjection(NamedTuple):
+    """A point expressed relative to a capsule: depth along the axis from the tip [m] and lateral offset."""
+
+    depth_m: float
+    lateral: F64  # (3,) offset from the axis [m], perpendicular to it
+
+
+def project_on_capsule(point: ArrayLike, capsule: BodyCapsule) -> CapsuleProjection:
+    """Depth ``s`` of ``point`` along ``capsule`` (from the tip, unclamped) and its lateral offset (3,)."""
+    p = np.asarray(point, dtype=float)
+    a = capsule.axis
+    rel = p - capsule.tip_array
+    s = float(rel @ a)
+    return CapsuleProjection(s, rel - s * a)
+
+
+class SlideResult(NamedTuple):
+    """Outcome of one quasi-static update of an opening held by a gripper."""
+
+    depth_m: float  # new insertion depth s in [0, l_j] (or < 0 when it slid off the tip)
+    force_on_gripper_n: F64  # (3,) force the garment applies to the gripper, world frame [N]
+    angle_rad: float  # misalignment angle between the pull and the body axis [rad]
+    required_force_n: float  # axial force needed to slide, F_req [N]
+    sliding: bool  # True if the opening moved this update
+    slid_off: bool  # True if the opening left the capsule over the tip
+
+
+def slide_opening(
+    params: TubeParams,
+    capsule: BodyCapsule,
+    depth_m: float,
+    grasp_point: ArrayLike,
+    extra_resistance_n: float = 0.0,
+    fold_angle_rad: float = 0.0,
+    grasp_offset_m: float = 0.0,
+) -> SlideResult:
+    """Advance (or hold) an opening around ``capsule`` given where the gripper holds it.
+
+    Args:
+        params: the tube's mechanics.
+        capsule: body component the opening is around.
+        depth_m: current insertion depth s [m].
+        grasp_point: (3,) gripper grasp point, world frame [m].
+        extra_resistance_n: additional axial resistance [N] (topology blocking, knuckles, ...).
+        fold_angle_rad: extra misalignment from an existing fold of the tube [rad].
+        grasp_offset_m: rest axial distance between ring and grasp (0: the gripper holds the ring) [m].
+
+    Returns:
+        SlideResult with the new depth, the force on the gripper and the sliding state.
+
+    Friction always opposes the relative motion: a pull towards the base can only increase ``s`` and a
+    push/pull towards the tip can only decrease it (the tube buckles under compression, so a push only
+    transmits friction-limited force).
+    """
+    g = np.asarray(grasp_point, dtype=float)
+    a = capsule.axis
+    proj = project_on_capsule(g, capsule)
+    s_g = proj.depth_m - grasp_offset_m  # where the ring would sit with no stretch
+    lateral = proj.lateral
+    d_lat = float(np.linalg.norm(lateral))
+    contact = max(0.0, min(depth_m, capsule.length_m))
+    n_fit = fit_normal_force(params, capsule.radius_m, contact)
+    theta = math.atan2(d_lat, params.rest_length_m) + max(0.0, fold_angle_rad)
+    f_req = params.friction_coefficient * n_fit * capstan_factor(params.friction_coefficient, theta)
+    f_req += max(0.0, extra_resistance_n)
+    k_a = params.axial_stiffness_n_per_m
+    e = s_g - depth_m  # axial stretch (> 0: pulling towards the base)
+    new_depth = depth_m
+    sliding = False
+    if e > 0.0 and k_a * e > f_req:
+        new_depth = s_g - f_req / k_a
+        sliding = True
+    elif e < 0.0:
+        # compression: the tube buckles; it transmits at most friction-limited force towards the tip
+        if k_a * (-e) > f_req:
+            new_depth = s_g + f_req / k_a
+            sliding = True
+    length = capsule.length_m
+    if new_depth > length:
+        new_depth = length
+    slid_off = new_depth < 0.0
+    e_new = s_g - new_depth
+    axial_force = k_a * e_new if e_new > 0 else max(k_a * e_new, -f_req)
+    # force on the gripper: the garment pulls the gripper back towards the ring (against the pull)
+    force = -axial_force * a - params.lateral_stiffness_n_per_m * lateral
+    return SlideResult(float(new_depth), force, float(theta), float(f_req), sliding, bool(slid_off))
+
+
+def ring_enters_tip(
+    ring_centre: ArrayLike,
+    ring_normal: ArrayLike,
+    ring_radius_m: float,
+    capsule: BodyCapsule,
+    max_tilt_rad: float,
+) -> bool:
+    """True when a ring placed at the tip region can pass over the tip b_j2 (base-to-tip entry).
+
+    The ring's centre must lie within ``ring_radius_m - rho_j`` (at least 0) plus ``rho_j`` of the axis
+    (so the capsule's cross-section is inside the opening), its plane within ``max_tilt_rad`` of
+    perpendicular to the axis, and its depth within the first ring radius beyond the tip.
+    """
+    c = np.asarray(ring_centre, dtype=float)
+    n = np.asarray(ring_normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    proj = project_on_capsule(c, capsule)
+    if proj.depth_m < -ring_radius_m or proj.depth_m > capsule.length_m:
+        return False
+    tilt = math.acos(min(1.0, abs(float(n @ capsule.axis))))
+    clearance = max(ring_radius_m - capsule.radius_m, 0.0) + capsule.radius_m
+    return bool(np.linalg.norm(proj.lateral) <= clearance and tilt <= max_tilt_rad)
