@@ -1,0 +1,420 @@
+"""SQLite store of per-user profiles (pointing calibration, delivery offsets, movement models, ...).
+
+One row per ``(user, namespace)``: a JSON object payload with the ``schema_version`` its writer used
+and a ``revision`` counter that grows by one on every write. Namespaces keep the systems apart
+(``"shoe"`` for seed 002, ``"jacket"`` for seed 003, ...).
+
+Durability and concurrency:
+
+- the database runs in WAL mode with ``synchronous=FULL``; every write is one ``BEGIN IMMEDIATE``
+  transaction, so a crash (even ``kill -9``) in the middle of a write leaves the previous profile
+  intact, and a committed write survives a crash;
+- any number of processes and threads may read and write the same file at once: writers serialise
+  on SQLite's lock (waiting up to ``timeout_s``), readers see the last committed revision;
+- :meth:`ProfileStore.update` is an atomic read-modify-write, so two writers never lose each other's
+  changes.
+
+Errors at the boundary: an unknown profile raises :class:`UnknownProfileError`, a profile that cannot
+be decoded (bad JSON, not an object, newer or older schema without a migration, a file that is not a
+database) raises :class:`CorruptProfileError`; :meth:`ProfileStore.load_or_default` turns both into the
+caller's defaults plus a one-line message saying why.
+
+Example::
+
+    store = ProfileStore()                         # $DRESSBOT_HOME/profiles.sqlite3 or ~/.local/share/...
+    store.write("ana", "shoe", {"A": 1.02, "B": -0.05}, schema_version=1)
+    prof = store.read("ana", "shoe")               # Profile(payload={...}, revision=1, ...)
+    got = store.load_or_default("bob", "shoe", {"A": 1.0, "B": 0.0}, schema_version=1)
+    got.payload, got.from_store, got.message       # defaults, False, "no 'shoe' profile for 'bob' ..."
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import re
+import sqlite3
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from dressbot.core.errors import DressbotError, InputError
+
+log = logging.getLogger(__name__)
+
+#: file-format version of the database itself (``PRAGMA user_version``)
+STORE_FORMAT_VERSION = 1
+#: environment variable naming dressbot's data directory
+HOME_ENV = "DRESSBOT_HOME"
+#: environment variable naming the profile database file itself (overrides ``HOME_ENV``)
+PATH_ENV = "DRESSBOT_PROFILES"
+_NAMESPACE_RE = re.compile(r"^[a-z][a-z0-9_.-]{0,63}$")
+_MAX_USER_LEN = 128
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS profiles (
+    user            TEXT    NOT NULL,
+    namespace       TEXT    NOT NULL,
+    schema_version  INTEGER NOT NULL,
+    payload         TEXT    NOT NULL,
+    revision        INTEGER NOT NULL,
+    updated_at      TEXT    NOT NULL,
+    PRIMARY KEY (user, namespace)
+);
+"""
+
+Migration = Callable[[dict[str, Any], int], dict[str, Any]]
+
+
+class ProfileError(DressbotError):
+    """Root of the profile-store errors."""
+
+
+class UnknownProfileError(ProfileError, KeyError):
+    """No profile stored for this user and namespace."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class CorruptProfileError(ProfileError):
+    """A stored profile (or the database file) cannot be decoded."""
+
+
+@dataclass(frozen=True)
+class Profile:
+    """One stored profile.
+
+    Attributes:
+        user: user name.
+        namespace: system namespace, e.g. ``"shoe"``.
+        schema_version: payload schema version the writer used.
+        payload: the JSON object.
+        revision: number of writes of this profile so far (1 after the first write).
+        updated_at: ISO 8601 UTC time of the last write.
+    """
+
+    user: str
+    namespace: str
+    schema_version: int
+    payload: dict[str, Any]
+    revision: int
+    updated_at: str
+
+
+@dataclass(frozen=True)
+class LoadedProfile:
+    """Result of :meth:`ProfileStore.load_or_default`.
+
+    Attributes:
+        payload: the stored payload, or a copy of the defaults.
+        from_store: True if ``payload`` came from the store.
+        revision: stored revision (0 for defaults).
+        message: why the defaults were used (None when loaded from the store).
+    """
+
+    payload: dict[str, Any]
+    from_store: bool
+    revision: int
+    message: str | None
+
+
+def default_store_path() -> Path:
+    """Default database path.
+
+    ``$DRESSBOT_PROFILES`` if set, else ``$DRESSBOT_HOME/profiles.sqlite3``, else
+    ``$XDG_DATA_HOME/dressbot/profiles.sqlite3`` (``~/.local/share/dressbot/profiles.sqlite3``).
+    """
+    explicit = os.environ.get(PATH_ENV)
+    if explicit:
+        return Path(explicit).expanduser()
+    home = os.environ.get(HOME_ENV)
+    if home:
+        return Path(home).expanduser() / "profiles.sqlite3"
+    data = os.environ.get("XDG_DATA_HOME") or str(Path.home() / ".local" / "share")
+    return Path(data).expanduser() / "dressbot" / "profiles.sqlite3"
+
+
+def check_user(user: str) -> str:
+    """Validate a user name (non-empty, ≤ 128 characters, no control characters)."""
+    if not isinstance(user, str) or not user.strip():
+        raise InputError(f"user: expected a non-empty name, got {user!r}")
+    if len(user) > _MAX_USER_LEN or any(ord(c) < 32 for c in user):
+        raise InputError(f"user: at most {_MAX_USER_LEN} printable characters, got {user!r}")
+    return user
+
+
+def check_namespace(namespace: str) -> str:
+    """Validate a namespace: lower-case letter first, then ``[a-z0-9_.-]``, ≤ 64 characters."""
+    if not isinstance(namespace, str) or not _NAMESPACE_RE.match(namespace):
+        raise InputError(
+            f"namespace: expected a lower-case identifier like 'shoe' or 'jacket', got {namespace!r}"
+        )
+    return namespace
+
+
+def _encode_payload(payload: dict[str, Any]) -> str:
+    if not isinstance(payload, dict):
+        raise InputError(f"payload: expected a JSON object (dict), got {type(payload).__name__}")
+    try:
+        return json.dumps(payload, allow_nan=False, sort_keys=True, separators=(",", ":"))
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"payload: not JSON-serialisable without NaN/inf ({exc})") from None
+
+
+class ProfileStore:
+    """Per-user, per-namespace JSON profiles in one SQLite file.
+
+    Safe to use from several threads (one connection per operation) and several processes.
+
+    Args:
+        path: database file; default :func:`default_store_path`. Parent directories are created.
+        timeout_s: how long a writer waits for another writer's lock [s].
+    """
+
+    def __init__(self, path: str | Path | None = None, timeout_s: float = 10.0) -> None:
+        self.path = Path(path).expanduser() if path is not None else default_store_path()
+        if timeout_s <= 0 or not math.isfinite(timeout_s):
+            raise InputError(f"timeout_s: expected a finite number > 0, got {timeout_s!r}")
+        self.timeout_s = float(timeout_s)
+        self._initialised = False
+
+    # ---------------------------------------------------------------- connection handling
+    def _connect(self) -> sqlite3.Connection:
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ProfileError(f"profile store {self.path}: cannot create its directory ({exc})") from None
+        try:
+            con = sqlite3.connect(str(self.path), timeout=self.timeout_s, isolation_level=None)
+        except sqlite3.Error as exc:
+            raise ProfileError(f"profile store {self.path}: cannot open ({exc})") from None
+        try:
+            con.execute(f"PRAGMA busy_timeout = {int(self.timeout_s * 1000)}")
+            if not self._initialised:
+                self._initialise(con)
+            con.execute("PRAGMA synchronous = FULL")
+        except sqlite3.DatabaseError as exc:
+            con.close()
+            raise CorruptProfileError(
+                f"profile store {self.path}: not a readable SQLite database ({exc})",
+                hint="move the file away (profiles fall back to defaults) or set $DRESSBOT_PROFILES",
+            ) from None
+        return con
+
+    def _initialise(self, con: sqlite3.Connection) -> None:
+        version = int(con.execute("PRAGMA user_version").fetchone()[0])
+        if version > STORE_FORMAT_VERSION:
+            raise CorruptProfileError(
+                f"profile store {self.path}: format version {version} is newer than this dressbot "
+                f"({STORE_FORMAT_VERSION})",
+                hint="upgrade dressbot or point $DRESSBOT_PROFILES at another file",
+            )
+        mode = str(con.execute("PRAGMA journal_mode = WAL").fetchone()[0]).lower()
+        if mode != "wal":
+            log.warning("profile store %s: journal mode is %s, not WAL", self.path, mode)
+        for attempt in range(50):
+            try:
+                con.execute("BEGIN IMMEDIATE")
+                break
+            except sqlite3.OperationalError as exc:  # another process is initialising
+                if "locked" not in str(exc) and "busy" not in str(exc):
+                    raise
+                time.sleep(0.02 * (attempt + 1))
+        else:
+            raise ProfileError(f"profile store {self.path}: locked for too long during set-up")
+        try:
+            con.execute(_SCHEMA)
+            if version == 0:
+                con.execute(f"PRAGMA user_version = {STORE_FORMAT_VERSION}")
+            con.execute("COMMIT")
+        except BaseException:
+            con.execute("ROLLBACK")
+            raise
+        self._initialised = True
+
+    @contextmanager
+    def _transaction(self, write: bool) -> Iterator[sqlite3.Connection]:
+        """One transaction: ``BEGIN IMMEDIATE`` for writes (takes the write lock up front), else DEFERRED."""
+        con = self._connect()
+        try:
+            try:
+                con.execute("BEGIN IMMEDIATE" if write else "BEGIN")
+            except sqlite3.OperationalError as exc:
+                raise ProfileError(
+                    f"profile store {self.path}: could not lock for writing within {self.timeout_s} s ({exc})"
+                ) from None
+            try:
+                yield con
+            except BaseException:
+                con.execute("ROLLBACK")
+                raise
+            con.execute("COMMIT")
+        except sqlite3.DatabaseError as exc:
+            raise CorruptProfileError(f"profile store {self.path}: database error ({exc})") from None
+        finally:
+            con.close()
+
+    # ---------------------------------------------------------------- reading
+    def _decode(self, row: tuple[Any, ...], user: str, namespace: str) -> Profile:
+        schema_version, text, revision, updated_at = row
+        try:
+            payload = json.loads(text)
+        except (TypeError, json.JSONDecodeError) as exc:
+            raise CorruptProfileError(
+                f"profile {user!r}/{namespace!r} in {self.path}: payload is not valid JSON ({exc})",
+                hint=f"recalibrate, or delete it: ProfileStore.delete({user!r}, {namespace!r})",
+            ) from None
+        if not isinstance(payload, dict):
+            raise CorruptProfileError(
+                f"profile {user!r}/{namespace!r} in {self.path}: payload is a {type(payload).__name__}, "
+                "expected a JSON object"
+            )
+        return Profile(user, namespace, int(schema_version), payload, int(revision), str(updated_at))
+
+    def _select(self, con: sqlite3.Connection, user: str, namespace: str) -> tuple[Any, ...] | None:
+        row = con.execute(
+            "SELECT schema_version, payload, revision, updated_at FROM profiles "
+            "WHERE user = ? AND namespace = ?",
+            (user, namespace),
+        ).fetchone()
+        return tuple(row) if row is not None else None
+
+    def read(
+        self,
+        user: str,
+        namespace: str,
+        schema_version: int | None = None,
+        migrate: Migration | None = None,
+    ) -> Profile:
+        """The stored profile of ``user`` in ``namespace``.
+
+        Args:
+            user: user name.
+            namespace: e.g. ``"shoe"``.
+            schema_version: the schema the caller understands; None accepts any stored version.
+            migrate: ``migrate(payload, stored_version) -> payload`` for an older stored schema
+                (the result is returned, not written back).
+
+        Raises:
+            UnknownProfileError: nothing stored.
+            CorruptProfileError: undecodable payload, or a schema version the caller cannot use.
+        """
+        check_user(user)
+        check_namespace(namespace)
+        with self._transaction(write=False) as con:
+            row = self._select(con, user, namespace)
+        if row is None:
+            raise UnknownProfileError(f"no {namespace!r} profile for user {user!r} in {self.path}")
+        prof = self._decode(row, user, namespace)
+        if schema_version is None or prof.schema_version == schema_version:
+            return prof
+        if prof.schema_version < schema_version and migrate is not None:
+            new_payload = migrate(dict(prof.payload), prof.schema_version)
+            return Profile(user, namespace, schema_version, new_payload, prof.revision, prof.updated_at)
+        raise CorruptProfileError(
+            f"profile {user!r}/{namespace!r}: stored schema version {prof.schema_version}, "
+            f"this code reads version {schema_version}",
+            hint="recreate the profile (e.g. recalibrate) or use a dressbot version that wrote it",
+        )
+
+    def load_or_default(
+        self,
+        user: str,
+        namespace: str,
+        defaults: dict[str, Any],
+        schema_version: int,
+        migrate: Migration | None = None,
+    ) -> LoadedProfile:
+        """The stored payload, or a copy of ``defaults`` when it is unknown or corrupt.
+
+        A corrupt profile is logged as a warning; an unknown one at info level. Missing keys of a
+        stored payload are filled from ``defaults``.
+        """
+        try:
+            prof = self.read(user, namespace, schema_version=schema_version, migrate=migrate)
+        except UnknownProfileError as exc:
+            log.info("%s; using defaults", exc)
+            return LoadedProfile(dict(defaults), False, 0, f"{exc}; using defaults")
+        except CorruptProfileError as exc:
+            log.warning("%s; using defaults", exc)
+            return LoadedProfile(dict(defaults), False, 0, f"{exc}; using defaults")
+        return LoadedProfile({**defaults, **prof.payload}, True, prof.revision, None)
+
+    def users(self, namespace: str | None = None) -> list[str]:
+        """User names with at least one profile (in ``namespace`` if given), sorted."""
+        with self._transaction(write=False) as con:
+            if namespace is None:
+                rows = con.execute("SELECT DISTINCT user FROM profiles ORDER BY user").fetchall()
+            else:
+                check_namespace(namespace)
+                rows = con.execute(
+                    "SELECT user FROM profiles WHERE namespace = ? ORDER BY user", (namespace,)
+                ).fetchall()
+        return [str(r[0]) for r in rows]
+
+    def namespaces(self, user: str) -> list[str]:
+        """Namespaces in which ``user`` has a profile, sorted."""
+        check_user(user)
+        with self._transaction(write=False) as con:
+            rows = con.execute(
+                "SELECT namespace FROM profiles WHERE user = ? ORDER BY namespace", (user,)
+            ).fetchall()
+        return [str(r[0]) for r in rows]
+
+    # ---------------------------------------------------------------- writing
+    def write(self, user: str, namespace: str, payload: dict[str, Any], schema_version: int) -> Profile:
+        """Replace the profile of ``user`` in ``namespace`` (one transaction); returns what was stored."""
+        return self.update(user, namespace, lambda _old: payload, schema_version)
+
+    def update(
+        self,
+        user: str,
+        namespace: str,
+        fn: Callable[[dict[str, Any] | None], dict[str, Any]],
+        schema_version: int,
+    ) -> Profile:
+        """Atomic read-modify-write: ``fn(old_payload or None) -> new_payload`` under the write lock.
+
+        If ``fn`` raises, nothing is written. A stored payload that cannot be decoded is passed as None
+        (and overwritten), so that recalibrating repairs a corrupt profile.
+        """
+        check_user(user)
+        check_namespace(namespace)
+        if isinstance(schema_version, bool) or not isinstance(schema_version, int) or schema_version < 1:
+            raise InputError(f"schema_version: expected an integer >= 1, got {schema_version!r}")
+        with self._transaction(write=True) as con:
+            row = self._select(con, user, namespace)
+            old: dict[str, Any] | None = None
+            revision = 0
+            if row is not None:
+                revision = int(row[2])
+                try:
+                    old = self._decode(row, user, namespace).payload
+                except CorruptProfileError as exc:
+                    log.warning("%s; overwriting it", exc)
+            new = fn(None if old is None else dict(old))
+            text = _encode_payload(new)
+            now = datetime.now(UTC).isoformat(timespec="milliseconds")
+            con.execute(
+                "INSERT INTO profiles (user, namespace, schema_version, payload, revision, updated_at) "
+                "VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT (user, namespace) DO UPDATE SET "
+                "schema_version = excluded.schema_version, payload = excluded.payload, "
+                "revision = excluded.revision, updated_at = excluded.updated_at",
+                (user, namespace, schema_version, text, revision + 1, now),
+            )
+        return Profile(user, namespace, schema_version, json.loads(text), revision + 1, now)
+
+    def delete(self, user: str, namespace: str) -> bool:
+        """Delete one profile; returns whether it existed."""
+        check_user(user)
+        check_namespace(namespace)
+        with self._transaction(write=True) as con:
+            cur = con.execute("DELETE FROM profiles WHERE user = ? AND namespace = ?", (user, namespace))
+            return cur.rowcount > 0
