@@ -14,8 +14,8 @@ import json
 import logging
 import math
 import os
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Generator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 from dressbot.core.errors import InputError
 from dressbot.core.io import dumps_json
+from dressbot.core.rng import substream
 
 log = logging.getLogger(__name__)
 
@@ -91,14 +92,39 @@ def load_records(path: str | Path) -> list[dict[str, Any]]:
     if not p.exists():
         return []
     out = []
-    for i, line in enumerate(p.read_text(encoding="utf-8").splitlines()):
-        if not line.strip():
-            continue
-        try:
-            out.append(json.loads(line))
-        except json.JSONDecodeError:
-            log.warning("%s:%d: skipping a torn or corrupt record", p, i + 1)
+    with p.open(encoding="utf-8") as fh:
+        for i, line in enumerate(fh):
+            if not line.strip():
+                continue
+            try:
+                out.append(json.loads(line))
+            except json.JSONDecodeError:
+                log.warning("%s:%d: skipping a torn or corrupt record", p, i + 1)
     return out
+
+
+def _repair_tail(path: Path) -> None:
+    """Cut a torn last line (no final newline, left by a kill mid-write) so appends start on a fresh line."""
+    if not path.exists() or path.stat().st_size == 0:
+        return
+    with path.open("rb+") as fh:
+        fh.seek(-1, os.SEEK_END)
+        if fh.read(1) == b"\n":
+            return
+        size = fh.seek(0, os.SEEK_END)
+        pos = size
+        chunk = 4096
+        while pos > 0:
+            start = max(0, pos - chunk)
+            fh.seek(start)
+            buf = fh.read(pos - start)
+            nl = buf.rfind(b"\n")
+            if nl >= 0:
+                fh.truncate(start + nl + 1)
+                log.warning("%s: cut a torn last record (%d bytes)", path, size - (start + nl + 1))
+                return
+            pos = start
+        fh.truncate(0)
 
 
 def run_trials(
@@ -117,43 +143,67 @@ def run_trials(
         trial_fn: top-level picklable ``TrialSpec -> TrialResult``.
         specs: the trials; their ``trial_id`` must be unique.
         stream_path: JSONL file to stream records to; finished trials found there are not re-run.
-        n_workers: processes (default: CPU count; 1 runs in this process, useful for debugging).
+        n_workers: processes (default: CPU count; 1 runs in this process, useful for debugging). With
+            ``backend="ray"`` and no ``address``, the CPU count of the local Ray runtime started here;
+            on a cluster, the number of trials kept in flight is ``2 * n_workers`` (default: the
+            cluster's CPU count).
         backend: ``"local"`` process pool or ``"ray"`` (``pip install dressbot[ray]``).
-        address: Ray cluster address to join (default: start a local Ray runtime).
+        address: Ray cluster address to join, e.g. ``"ray://head:10001"`` or ``"auto"`` (default: start a
+            local Ray runtime).
         desc: progress bar label.
         progress: show a progress bar.
 
     Returns:
-        records: dicts with the spec fields, the result fields and ``trial_id``.
+        records: dicts with the spec fields, the result fields and ``trial_id``. Every record is a JSON
+        round trip of what the trial returned, so records are equal whichever backend ran them.
+
+    Raises:
+        InputError: duplicate trial ids, an unknown backend, or Ray asked for but not installed.
+        Exception: the first exception a trial raises (its trial id is added as a note); the trials
+            finished before it are already in ``stream_path``, so running again resumes.
+
+    Only a bounded number of trials is in flight at a time (``2 * workers``), so a sweep of 10,000
+    trials neither holds 10,000 futures nor loses more than the in-flight ones when it is killed.
     """
+    check_choice_backend(backend)
     ids = [s.trial_id for s in specs]
     if len(set(ids)) != len(ids):
         raise InputError("specs: trial ids must be unique (same experiment, method, seed and params twice)")
     done: dict[str, dict[str, Any]] = {}
     stream = Path(stream_path) if stream_path else None
     if stream is not None:
+        wanted = set(ids)
+        _repair_tail(stream)
         for rec in load_records(stream):
-            if rec.get("trial_id") in ids:
+            if rec.get("trial_id") in wanted:
                 done[rec["trial_id"]] = rec
         stream.parent.mkdir(parents=True, exist_ok=True)
     todo = [s for s in specs if s.trial_id not in done]
     if done:
         log.info("%s: %d of %d trials already finished in %s, resuming", desc, len(done), len(specs), stream)
-    workers = n_workers or os.cpu_count() or 1
+    workers = n_workers or 0
     bar = tqdm(total=len(specs), initial=len(done), desc=desc, disable=not progress, unit="trial")
     fh = stream.open("a", encoding="utf-8") if stream is not None else None
+    results = _execute(trial_fn, todo, workers, backend, address)
     try:
-        for rec in _execute(trial_fn, todo, workers, backend, address):
+        for rec in results:
             done[rec["trial_id"]] = rec
             if fh is not None:
                 fh.write(json.dumps(rec) + "\n")
                 fh.flush()
             bar.update(1)
     finally:
+        results.close()  # stops the pool (or Ray) now, also on an exception or Ctrl-C
         bar.close()
         if fh is not None:
             fh.close()
     return [done[i] for i in ids]
+
+
+def check_choice_backend(backend: str) -> None:
+    """Raise :class:`InputError` unless ``backend`` is ``"local"`` or ``"ray"``."""
+    if backend not in ("local", "ray"):
+        raise InputError(f"backend: {backend!r} is not one of 'local', 'ray'")
 
 
 def _execute(
@@ -162,50 +212,118 @@ def _execute(
     workers: int,
     backend: Backend,
     address: str | None,
-) -> Iterable[dict[str, Any]]:
+) -> Generator[dict[str, Any], None, None]:
     if not todo:
         return
     if backend == "ray":
-        yield from _execute_ray(trial_fn, todo, address)
+        yield from _execute_ray(trial_fn, todo, workers, address)
         return
-    if backend != "local":
-        raise InputError(f"backend: {backend!r} is not one of 'local', 'ray'")
+    workers = workers or os.cpu_count() or 1
     if workers <= 1 or len(todo) == 1:
         for spec in todo:
-            yield _run_one(trial_fn, spec)
+            try:
+                rec = _run_one(trial_fn, spec)
+            except Exception as exc:
+                exc.add_note(f"in trial {spec.trial_id}")
+                raise
+            yield rec
         return
-    with ProcessPoolExecutor(max_workers=min(workers, len(todo))) as pool:
-        futures = [pool.submit(_run_one, trial_fn, s) for s in todo]
-        for fut in as_completed(futures):
-            yield fut.result()
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)))
+    queue = iter(todo)
+    pending: dict[Future[dict[str, Any]], TrialSpec] = {}
+    try:
+        for spec in queue:
+            pending[pool.submit(_run_one, trial_fn, spec)] = spec
+            if len(pending) >= 2 * workers:
+                break
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                spec = pending.pop(fut)
+                yield _result_or_note(fut, spec)
+                nxt = next(queue, None)
+                if nxt is not None:
+                    pending[pool.submit(_run_one, trial_fn, nxt)] = nxt
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _result_or_note(fut: Future[dict[str, Any]], spec: TrialSpec) -> dict[str, Any]:
+    try:
+        return fut.result()
+    except Exception as exc:
+        exc.add_note(f"in trial {spec.trial_id}")
+        raise
 
 
 def _execute_ray(
-    trial_fn: Callable[[TrialSpec], TrialResult], todo: Sequence[TrialSpec], address: str | None
-) -> Iterable[dict[str, Any]]:
+    trial_fn: Callable[[TrialSpec], TrialResult],
+    todo: Sequence[TrialSpec],
+    workers: int,
+    address: str | None,
+) -> Generator[dict[str, Any], None, None]:
     try:
         import ray
     except ModuleNotFoundError:
-        raise InputError("backend 'ray' needs the optional extra: pip install 'dressbot[ray]'") from None
+        raise InputError(
+            "backend 'ray' needs the optional extra", hint="pip install 'dressbot[ray]'"
+        ) from None
     started = False
     if not ray.is_initialized():
-        ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                 ignore_reinit_error=True, num_cpus=None if address else os.cpu_count())
+        kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
+        if address:
+            ray.init(address=address, **kwargs)
+        else:
+            ray.init(num_cpus=workers or os.cpu_count() or 1, **kwargs)
         started = True
     try:
-        remote = ray.remote(_run_one)
-        pending = [remote.remote(trial_fn, s) for s in todo]
+        window = 2 * (workers or max(1, int(ray.cluster_resources().get("CPU", 1))))
+        remote = ray.remote(num_cpus=1)(_run_one)
+        fn_ref = ray.put(trial_fn)
+        queue = iter(todo)
+        pending: dict[Any, TrialSpec] = {}
+        for spec in queue:
+            pending[remote.remote(fn_ref, spec)] = spec
+            if len(pending) >= window:
+                break
         while pending:
-            ready, pending = ray.wait(pending, num_returns=1)
+            ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
-                yield ray.get(ref)
+                spec = pending.pop(ref)
+                try:
+                    rec = ray.get(ref)
+                except Exception as exc:
+                    for other in pending:
+                        ray.cancel(other)
+                    exc.add_note(f"in trial {spec.trial_id}")
+                    raise
+                yield rec
+                nxt = next(queue, None)
+                if nxt is not None:
+                    pending[remote.remote(fn_ref, nxt)] = nxt
     finally:
         if started:
             ray.shutdown()
 
 
+def demo_trial(spec: TrialSpec) -> TrialResult:
+    """A cheap deterministic trial for testing backends and resume (no simulation).
+
+    Success is a Bernoulli draw with probability ``spec.params.get("p_success", 0.5)`` from the trial
+    seed's ``"demo"`` substream; ``time_s`` and the peak force are further draws of the same stream.
+    """
+    rng = substream(spec.seed, "demo")
+    p = float(spec.params.get("p_success", 0.5))
+    success = bool(rng.random() < p)
+    time_s = float(rng.uniform(5.0, 30.0))
+    force_n = float(rng.gamma(2.0, 3.0))
+    events = [(0.0, "start", spec.method), (time_s, "success" if success else "failure", "")]
+    return TrialResult(success=success, time_s=time_s, peak_force_n={"left": force_n}, events=events,
+                       metrics={"draw": float(rng.random())})
+
+
 def success_summary(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """``{"successes": n, "trials": n, "success_rate": r}`` of a group of records (Wilson 95 % interval too)."""
+    """``{"successes", "trials", "success_rate", "ci95"}`` of a group of records (Wilson 95 % interval)."""
     n = len(records)
     k = sum(1 for r in records if r["success"])
     rate = k / n if n else float("nan")

@@ -1,0 +1,27 @@
+"""Trial functions for the runner tests, importable by worker processes (module-level, picklable)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from dressbot.experiments.runner import TrialResult, TrialSpec, demo_trial
+
+
+def counting_trial(spec: TrialSpec) -> TrialResult:
+    """``demo_trial``, appending the trial id to ``spec.params["log"]`` so tests can count executions.
+
+    With ``spec.params["fail_seed"] == spec.seed`` it raises after logging, simulating a crash, as long
+    as the file ``spec.params["fail_flag"]`` exists (delete it to "fix the bug" and resume).
+    """
+    with Path(spec.params["log"]).open("a", encoding="utf-8") as fh:
+        fh.write(f"{spec.trial_id}\t{os.getpid()}\n")
+    flag = spec.params.get("fail_flag")
+    if spec.params.get("fail_seed") == spec.seed and flag and Path(flag).exists():
+        raise RuntimeError(f"simulated crash at seed {spec.seed}")
+    return demo_trial(spec)
+
+
+def wrong_type_trial(spec: TrialSpec) -> dict[str, bool]:
+    """Returns a plain dict instead of a TrialResult (a programming error the runner must catch)."""
+    return {"success": True}

@@ -1,0 +1,132 @@
+"""Trial runner: local pool, streaming, resume after a crash, torn lines, Ray vs local agreement."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from _trials import counting_trial, wrong_type_trial
+
+from dressbot.core.errors import InputError
+from dressbot.experiments.runner import (
+    TrialSpec,
+    demo_trial,
+    load_records,
+    run_trials,
+    success_summary,
+    wilson_interval,
+    write_table,
+)
+
+
+def _specs(n: int, log: Path, **params: object) -> list[TrialSpec]:
+    return [TrialSpec("test.sweep", "ours", seed, {"log": str(log), **params}) for seed in range(n)]
+
+
+def _executions(log: Path) -> list[str]:
+    return [ln.split("\t")[0] for ln in log.read_text().splitlines()] if log.exists() else []
+
+
+def test_same_seed_same_record_in_process_and_pool(tmp_path: Path) -> None:
+    specs = [TrialSpec("test.sweep", m, s, {"p_success": 0.3}) for m in ("a", "b") for s in range(6)]
+    serial = run_trials(demo_trial, specs, n_workers=1, progress=False)
+    pooled = run_trials(demo_trial, specs, n_workers=2, progress=False)
+    assert serial == pooled
+    assert [r["trial_id"] for r in pooled] == [s.trial_id for s in specs]  # order of specs, not of finishing
+    # the seed decides the result: method "a" and "b" share seeds, hence draws
+    assert [r["success"] for r in serial[:6]] == [r["success"] for r in serial[6:]]
+    assert len({r["time_s"] for r in serial[:6]}) == 6
+
+
+def test_stream_has_one_json_record_per_trial(tmp_path: Path) -> None:
+    stream = tmp_path / "trials.jsonl"
+    recs = run_trials(demo_trial, [TrialSpec("e", "m", s) for s in range(5)], stream_path=stream,
+                      n_workers=1, progress=False)
+    lines = stream.read_text().splitlines()
+    assert len(lines) == 5
+    assert sorted(json.loads(ln)["trial_id"] for ln in lines) == sorted(r["trial_id"] for r in recs)
+    assert {r["trial_id"]: r for r in load_records(stream)} == {r["trial_id"]: r for r in recs}
+
+
+@pytest.mark.parametrize("n_workers", [1, 2])
+def test_resume_after_crash_does_not_redo_finished_trials(tmp_path: Path, n_workers: int) -> None:
+    stream, log = tmp_path / "trials.jsonl", tmp_path / "executions.txt"
+    flag = tmp_path / "bug"
+    flag.touch()
+    specs = _specs(10, log, fail_seed=6, fail_flag=str(flag))
+    with pytest.raises(RuntimeError, match="simulated crash") as info:
+        run_trials(counting_trial, specs, stream_path=stream, n_workers=n_workers, progress=False)
+    assert any("test.sweep|ours|6|" in note for note in info.value.__notes__)
+    finished = {r["trial_id"] for r in load_records(stream)}
+    assert finished, "trials finished before the crash must be on disk"
+    assert specs[6].trial_id not in finished
+
+    flag.unlink()  # the bug is fixed; the same trial ids resume
+    log.unlink()
+    records = run_trials(counting_trial, specs, stream_path=stream, n_workers=n_workers, progress=False)
+    redone = _executions(log)
+    assert sorted(redone) == sorted({s.trial_id for s in specs} - finished)
+    assert [r["trial_id"] for r in records] == [s.trial_id for s in specs]
+    assert len(load_records(stream)) == 10
+    # a resumed record equals a fresh run of the same seed
+    fresh = [demo_trial(s) for s in specs]
+    assert [r["success"] for r in records] == [f.success for f in fresh]
+    assert [r["time_s"] for r in records] == [f.time_s for f in fresh]
+
+
+def test_torn_last_line_is_cut_and_its_trial_rerun(tmp_path: Path) -> None:
+    stream, log = tmp_path / "trials.jsonl", tmp_path / "executions.txt"
+    specs = _specs(4, log)
+    run_trials(counting_trial, specs[:3], stream_path=stream, n_workers=1, progress=False)
+    text = stream.read_text()
+    torn = json.dumps(run_trials(demo_trial, [specs[3]], n_workers=1, progress=False)[0])[:40]
+    stream.write_text(text + torn)  # killed while writing trial 3
+    log.unlink()
+    records = run_trials(counting_trial, specs, stream_path=stream, n_workers=1, progress=False)
+    assert _executions(log) == [specs[3].trial_id]
+    on_disk = [json.loads(ln)["trial_id"] for ln in stream.read_text().splitlines()]
+    assert on_disk == [s.trial_id for s in specs]
+    assert len(records) == 4
+
+
+def test_bad_inputs_raise_input_error(tmp_path: Path) -> None:
+    spec = TrialSpec("e", "m", 1)
+    with pytest.raises(InputError, match="unique"):
+        run_trials(demo_trial, [spec, spec], progress=False)
+    with pytest.raises(InputError, match="'local', 'ray'"):
+        run_trials(demo_trial, [spec], backend="dask", progress=False)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="expected TrialResult"):
+        run_trials(wrong_type_trial, [spec], n_workers=1, progress=False)  # type: ignore[arg-type]
+
+
+def test_success_summary_and_wilson_reference_values() -> None:
+    recs = [{"success": s} for s in [True] * 23 + [False] * 7]
+    summ = success_summary(recs)
+    assert summ["successes"] == 23 and summ["trials"] == 30
+    assert summ["success_rate"] == pytest.approx(23 / 30)
+    # Wilson 95 % for 23/30, reference computed by hand: centre 0.7419, half-width 0.1448
+    lo, hi = summ["ci95"]
+    assert lo == pytest.approx(0.5907, abs=5e-4) and hi == pytest.approx(0.8821, abs=5e-4)
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+
+
+def test_write_table_round_trips_nested_fields(tmp_path: Path) -> None:
+    import csv
+
+    recs = run_trials(demo_trial, [TrialSpec("e", "m", s, {"k": [1, 2]}) for s in range(3)],
+                      n_workers=1, progress=False)
+    path = write_table(recs, tmp_path / "t.csv")
+    rows = list(csv.DictReader(path.open()))
+    assert [json.loads(r["params"]) for r in rows] == [{"k": [1, 2]}] * 3
+    assert [float(r["time_s"]) for r in rows] == [r["time_s"] for r in recs]
+
+
+def test_ray_and_local_backends_give_identical_records(tmp_path: Path) -> None:
+    pytest.importorskip("ray")
+    specs = [TrialSpec("test.ray", m, s, {"p_success": 0.6}) for m in ("ours", "baseline") for s in range(8)]
+    local = run_trials(demo_trial, specs, n_workers=2, progress=False)
+    stream = tmp_path / "ray.jsonl"
+    ray_recs = run_trials(demo_trial, specs, stream_path=stream, n_workers=2, backend="ray", progress=False)
+    assert ray_recs == local
+    assert len(load_records(stream)) == len(specs)
