@@ -1,0 +1,284 @@
+"""Figueiredo-Jain unsupervised learning of Gaussian mixtures (seed 003, ref. [15]).
+
+M. A. T. Figueiredo and A. K. Jain, "Unsupervised learning of finite mixture models", IEEE TPAMI
+24(3):381-396, 2002.  The estimator starts with ``k_max`` components spread over the data and runs
+component-wise EM (CEM^2) on the minimum-message-length (MML) criterion
+
+    L(theta) = N/2 sum_{m: a_m > 0} log(n a_m / 12) + k_nz/2 log(n / 12) + k_nz (N + 1) / 2
+               - log p(X | theta)
+
+where ``N = d + d (d + 1) / 2`` is the number of free parameters of one full-covariance component and
+``k_nz`` the number of components with non-zero weight.  The MML M-step for the weights,
+
+    a_m = max(0, sum_i w_im - N/2) / sum_j max(0, sum_i w_ij - N/2),
+
+annihilates components that are not supported by enough data.  When CEM^2 converges, the weakest
+component is removed and CEM^2 restarts, down to ``k_min``; the mixture with the lowest ``L`` wins.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.checks import check_array
+from dressbot.core.errors import InputError
+from dressbot.core.rng import make_rng
+
+log = logging.getLogger(__name__)
+
+F64 = NDArray[np.float64]
+
+__all__ = ["FigueiredoJainGMM"]
+
+
+def _log_gauss(X: F64, mean: F64, cov: F64) -> F64:
+    """log N(x | mean, cov) for each row of ``X`` (n, d) -> (n,)."""
+    d = X.shape[1]
+    try:
+        L = np.linalg.cholesky(cov)
+    except np.linalg.LinAlgError:
+        return np.full(X.shape[0], -np.inf)
+    z = np.linalg.solve(L, (X - mean).T)
+    maha = np.einsum("ij,ij->j", z, z)
+    logdet = 2.0 * float(np.sum(np.log(np.diag(L))))
+    out: F64 = -0.5 * (d * math.log(2.0 * math.pi) + logdet + maha)
+    return out
+
+
+class FigueiredoJainGMM:
+    """Gaussian mixture whose number of components is chosen by the Figueiredo-Jain MML algorithm.
+
+    Follows the scikit-learn estimator API: ``__init__`` stores parameters, ``fit`` validates and
+    returns ``self``, fitted attributes end in ``_``.
+
+    Args:
+        k_min: smallest number of components considered (>= 1).
+        k_max: number of components the algorithm starts with (>= k_min).
+        tol: relative change of the MML cost below which CEM^2 is converged [-].
+        max_iter: cap on CEM^2 sweeps per number of components.
+        reg_covar: added to the covariance diagonals for numerical stability [data unit^2].
+        init_scale: initial covariances are ``init_scale * trace(cov(X)) / d * I`` (the paper's code
+            uses a tenth of the mean variance).
+        random_state: seed or ``np.random.Generator`` choosing the initial means among the samples.
+
+    Attributes:
+        n_components_: selected number of components K.
+        weights_: (K,) mixing probabilities pi_k, summing to 1.
+        means_: (K, d) component means.
+        covariances_: (K, d, d) full covariances.
+        mml_: MML cost of the selected mixture [nats].
+        mml_path_: list of (k_nz, MML) after each CEM^2 convergence, from k_max downwards.
+        n_iter_: total CEM^2 sweeps.
+        n_features_in_: d.
+    """
+
+    def __init__(
+        self,
+        k_min: int = 1,
+        k_max: int = 10,
+        tol: float = 1e-4,
+        max_iter: int = 1000,
+        reg_covar: float = 1e-9,
+        init_scale: float = 0.1,
+        random_state: int | np.random.Generator | None = None,
+    ) -> None:
+        self.k_min = k_min
+        self.k_max = k_max
+        self.tol = tol
+        self.max_iter = max_iter
+        self.reg_covar = reg_covar
+        self.init_scale = init_scale
+        self.random_state = random_state
+
+    # scikit-learn style parameter access -------------------------------------------------------
+    def get_params(self, deep: bool = True) -> dict[str, Any]:
+        """Constructor parameters (scikit-learn API)."""
+        return {k: getattr(self, k) for k in
+                ("k_min", "k_max", "tol", "max_iter", "reg_covar", "init_scale", "random_state")}
+
+    def set_params(self, **params: Any) -> FigueiredoJainGMM:
+        """Set constructor parameters (scikit-learn API)."""
+        for k, v in params.items():
+            if k not in self.get_params():
+                valid = ", ".join(self.get_params())
+                raise InputError(f"{k}: not a parameter of FigueiredoJainGMM; valid: {valid}")
+            setattr(self, k, v)
+        return self
+
+    # fitting -----------------------------------------------------------------------------------
+    def _validate(self, X: ArrayLike) -> F64:
+        if not (isinstance(self.k_min, int | np.integer) and self.k_min >= 1):
+            raise InputError(f"k_min: expected an integer >= 1, got {self.k_min!r}")
+        if not (isinstance(self.k_max, int | np.integer) and self.k_max >= self.k_min):
+            raise InputError(f"k_max: expected an integer >= k_min ({self.k_min}), got {self.k_max!r}")
+        if not (self.tol > 0):
+            raise InputError(f"tol: expected > 0, got {self.tol!r}")
+        Xa = check_array(X, "X")
+        if Xa.ndim != 2:
+            raise InputError(f"X: expected shape (n_samples, n_features), got {Xa.shape}; "
+                             "reshape 1-D data with X.reshape(-1, 1)")
+        Xc = Xa
+        n, d = Xc.shape
+        npar = d + d * (d + 1) / 2
+        if n < max(2, self.k_min):
+            raise InputError(f"X: need at least {max(2, self.k_min)} samples, got {n}")
+        if n < npar / 2 + 1:
+            raise InputError(f"X: {n} samples are too few for one {d}-D full-covariance Gaussian")
+        return Xc
+
+    def fit(self, X: ArrayLike, y: Any = None) -> FigueiredoJainGMM:
+        """Estimate the mixture from samples.
+
+        Args:
+            X: (n, d) samples.
+            y: ignored (scikit-learn API).
+
+        Returns:
+            self, with the fitted attributes set.
+
+        Raises:
+            InputError: bad ``X`` or parameters.
+        """
+        Xc = self._validate(X)
+        rng = make_rng(self.random_state)
+        n, d = Xc.shape
+        npar = d + d * (d + 1) / 2  # N: free parameters of one full-covariance component
+        k = int(min(self.k_max, n))
+        reg = self.reg_covar * np.eye(d)
+
+        # initialisation (paper §5.2): means at random samples, common spherical covariance
+        idx = rng.choice(n, size=k, replace=False)
+        means = Xc[idx].copy()
+        var0 = max(float(np.trace(np.atleast_2d(np.cov(Xc.T)))) / d, 1e-12)
+        covs = np.repeat((self.init_scale * var0 * np.eye(d))[None], k, axis=0)
+        weights = np.full(k, 1.0 / k)
+        alive = np.ones(k, dtype=bool)
+
+        # log N(x_i | m) for each component; columns of annihilated components are unused
+        logdens = np.empty((n, k))
+        for m in range(k):
+            logdens[:, m] = _log_gauss(Xc, means[m], covs[m])
+
+        def loglik_and_post() -> tuple[float, F64]:
+            with np.errstate(divide="ignore"):
+                logu = np.where(alive, logdens + np.log(weights), -np.inf)
+            mx = np.max(logu, axis=1, keepdims=True)
+            mx = np.where(np.isfinite(mx), mx, 0.0)
+            s = np.sum(np.exp(logu - mx), axis=1, keepdims=True)
+            with np.errstate(divide="ignore"):
+                lse = np.log(s) + mx
+            post = np.exp(logu - lse)
+            return float(np.sum(lse)), post
+
+        def mml(loglik: float) -> float:
+            knz = int(alive.sum())
+            w = weights[alive]
+            return float(npar / 2 * np.sum(np.log(n * w / 12.0)) + knz / 2 * math.log(n / 12.0)
+                         + knz * (npar + 1) / 2 - loglik)
+
+        best: tuple[float, F64, F64, F64] | None = None
+        path: list[tuple[int, float]] = []
+        total_iter = 0
+        while True:
+            loglik, post = loglik_and_post()
+            cost = mml(loglik)
+            for _ in range(self.max_iter):  # CEM^2 sweeps over the live components
+                total_iter += 1
+                for m in np.flatnonzero(alive).tolist():
+                    wm = post[:, m]
+                    # ref. [15], eq. (17): MML weight update; a weight that reaches 0 annihilates m
+                    weights[m] = max(0.0, float(np.sum(wm)) - npar / 2) / n
+                    if weights[m] <= 0.0:
+                        alive[m] = False
+                        if not alive.any():
+                            raise InputError("X: every mixture component was annihilated; too few samples")
+                    else:
+                        sw = float(np.sum(wm))
+                        mu = wm @ Xc / sw
+                        D = Xc - mu
+                        means[m] = mu
+                        covs[m] = (D * wm[:, None]).T @ D / sw + reg
+                        logdens[:, m] = _log_gauss(Xc, mu, covs[m])
+                    weights[~alive] = 0.0
+                    weights /= weights.sum()
+                    _, post = loglik_and_post()
+                loglik, post = loglik_and_post()
+                new_cost = mml(loglik)
+                converged = abs(new_cost - cost) < self.tol * abs(cost)
+                cost = new_cost
+                if converged:
+                    break
+            k_nz = int(alive.sum())
+            path.append((k_nz, cost))
+            log.debug("FJ: k_nz=%d MML=%.4f", k_nz, cost)
+            if best is None or cost < best[0]:
+                best = (cost, weights[alive].copy(), means[alive].copy(), covs[alive].copy())
+            if k_nz <= self.k_min:
+                break
+            # annihilate the weakest component and run CEM^2 again with one fewer
+            live = np.flatnonzero(alive)
+            alive[int(live[np.argmin(weights[live])])] = False
+            weights[~alive] = 0.0
+            weights /= weights.sum()
+
+        assert best is not None
+        self.mml_, self.weights_, self.means_, self.covariances_ = best
+        self.n_components_ = int(self.weights_.shape[0])
+        self.mml_path_ = path
+        self.n_iter_ = total_iter
+        self.n_features_in_ = d
+        return self
+
+    # inference ---------------------------------------------------------------------------------
+    def _check_fitted(self, X: ArrayLike) -> F64:
+        if not hasattr(self, "means_"):
+            raise InputError("FigueiredoJainGMM: call fit(X) before using the model")
+        return check_array(X, "X", shape=(None, self.n_features_in_))
+
+    def _log_weighted(self, X: F64) -> F64:
+        cols = [math.log(w) + _log_gauss(X, mu, c)
+                for w, mu, c in zip(self.weights_, self.means_, self.covariances_, strict=True)]
+        return np.stack(cols, axis=1)
+
+    def score_samples(self, X: ArrayLike) -> F64:
+        """Log density log p(x) of each sample, (n,) [nats]."""
+        lw = self._log_weighted(self._check_fitted(X))
+        mx = lw.max(axis=1, keepdims=True)
+        out: F64 = (np.log(np.sum(np.exp(lw - mx), axis=1, keepdims=True)) + mx)[:, 0]
+        return out
+
+    def score(self, X: ArrayLike, y: Any = None) -> float:
+        """Mean log-likelihood per sample [nats] (scikit-learn API)."""
+        return float(np.mean(self.score_samples(X)))
+
+    def predict_proba(self, X: ArrayLike) -> F64:
+        """Posterior responsibilities, (n, K)."""
+        lw = self._log_weighted(self._check_fitted(X))
+        lw -= lw.max(axis=1, keepdims=True)
+        p = np.exp(lw)
+        out: F64 = p / p.sum(axis=1, keepdims=True)
+        return out
+
+    def predict(self, X: ArrayLike) -> NDArray[np.int64]:
+        """Most probable component of each sample, (n,) ints in [0, K)."""
+        return np.argmax(self.predict_proba(X), axis=1).astype(np.int64)
+
+    def fit_predict(self, X: ArrayLike, y: Any = None) -> NDArray[np.int64]:
+        """``fit(X)`` then ``predict(X)``."""
+        return self.fit(X).predict(X)
+
+    def sample(self, n_samples: int, random_state: int | np.random.Generator | None = None) -> F64:
+        """Draw (n_samples, d) samples from the fitted mixture."""
+        self._check_fitted(np.zeros((1, getattr(self, "n_features_in_", 1))))
+        rng = make_rng(random_state)
+        comp = rng.choice(self.n_components_, size=n_samples, p=self.weights_)
+        out = np.empty((n_samples, self.n_features_in_))
+        for m in range(self.n_components_):
+            sel = comp == m
+            out[sel] = rng.multivariate_normal(self.means_[m], self.covariances_[m], size=int(sel.sum()))
+        return out

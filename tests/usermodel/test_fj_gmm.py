@@ -1,0 +1,114 @@
+"""Figueiredo-Jain estimator: model selection, recovery, annihilation, API."""
+
+import numpy as np
+import pytest
+
+from dressbot.core.errors import InputError
+from dressbot.usermodel import FigueiredoJainGMM
+
+
+def _mixture(rng, means, weights, sigma, n):
+    counts = rng.multinomial(n, weights)
+    X = np.concatenate([rng.normal(m, sigma, size=(c, len(m))) for m, c in zip(means, counts, strict=True)])
+    return X[rng.permutation(len(X))]
+
+
+MEANS = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.0, 0.3, 0.15]])
+WEIGHTS = np.array([0.5, 0.3, 0.2])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_selects_k_and_recovers_means_and_weights(seed):
+    rng = np.random.default_rng(seed)
+    X = _mixture(rng, MEANS, WEIGHTS, 0.03, 2000)
+    g = FigueiredoJainGMM(k_max=10, random_state=seed).fit(X)
+    assert g.n_components_ == 3
+    order = [int(np.argmin(np.linalg.norm(g.means_ - m, axis=1))) for m in MEANS]
+    assert sorted(order) == [0, 1, 2]
+    np.testing.assert_allclose(g.means_[order], MEANS, atol=0.01)
+    np.testing.assert_allclose(g.weights_[order], WEIGHTS, atol=0.04)
+    np.testing.assert_allclose(g.covariances_[order[0]], 0.03**2 * np.eye(3), atol=3e-4)
+    assert g.weights_.sum() == pytest.approx(1.0)
+
+
+def test_two_dimensional_four_components():
+    rng = np.random.default_rng(5)
+    means = np.array([[0, 0], [4, 0], [0, 4], [4, 4]], float)
+    X = _mixture(rng, means, [0.25] * 4, 0.5, 1200)
+    g = FigueiredoJainGMM(k_max=12, random_state=3).fit(X)
+    assert g.n_components_ == 4
+
+
+def test_single_gaussian_selects_one():
+    X = np.random.default_rng(3).normal(size=(800, 3))
+    g = FigueiredoJainGMM(k_max=8, random_state=0).fit(X)
+    assert g.n_components_ == 1
+    np.testing.assert_allclose(g.covariances_[0], np.eye(3), atol=0.15)
+
+
+def test_annihilation_removes_unsupported_components_during_em():
+    # few samples: a 3-D full Gaussian needs N/2 = 4.5 effective samples; 25 components cannot all survive
+    rng = np.random.default_rng(0)
+    X = _mixture(rng, MEANS, WEIGHTS, 0.03, 60)
+    g = FigueiredoJainGMM(k_max=25, random_state=0).fit(X)
+    first_k = g.mml_path_[0][0]
+    assert first_k < 25  # annihilated inside the first CEM^2 run, before any forced removal
+    # each surviving component must be supported by more than N/2 = 4.5 samples: at most 60 / 4.5 = 13
+    assert first_k <= 13
+
+
+def test_mml_path_decreases_k_to_k_min_and_best_is_minimum():
+    X = _mixture(np.random.default_rng(1), MEANS, WEIGHTS, 0.03, 1000)
+    g = FigueiredoJainGMM(k_min=2, k_max=6, random_state=0).fit(X)
+    ks = [k for k, _ in g.mml_path_]
+    assert ks == sorted(ks, reverse=True) and ks[-1] == 2
+    assert g.mml_ == pytest.approx(min(c for _, c in g.mml_path_))
+
+
+def test_k_min_forces_more_components():
+    X = np.random.default_rng(3).normal(size=(500, 2))
+    g = FigueiredoJainGMM(k_min=3, k_max=5, random_state=0).fit(X)
+    assert g.n_components_ >= 3
+
+
+def test_deterministic_by_seed_and_fit_returns_self():
+    X = _mixture(np.random.default_rng(2), MEANS, WEIGHTS, 0.03, 500)
+    a = FigueiredoJainGMM(random_state=7)
+    assert a.fit(X) is a
+    b = FigueiredoJainGMM(random_state=7).fit(X)
+    np.testing.assert_array_equal(a.means_, b.means_)
+
+
+def test_predict_and_score_samples_agree_with_scipy():
+    from scipy.stats import multivariate_normal
+
+    X = _mixture(np.random.default_rng(4), MEANS, WEIGHTS, 0.03, 900)
+    g = FigueiredoJainGMM(random_state=0).fit(X)
+    ref = np.log(sum(w * multivariate_normal(m, c).pdf(X[:20])
+                     for w, m, c in zip(g.weights_, g.means_, g.covariances_, strict=True)))
+    np.testing.assert_allclose(g.score_samples(X[:20]), ref, rtol=1e-9)
+    labels = g.predict(X)
+    assert labels.shape == (900,) and set(labels.tolist()) <= set(range(g.n_components_))
+    assert np.allclose(g.predict_proba(X[:5]).sum(axis=1), 1.0)
+
+
+def test_comparable_to_sklearn_bic_on_separated_data():
+    from sklearn.mixture import GaussianMixture
+
+    X = _mixture(np.random.default_rng(8), MEANS, WEIGHTS, 0.03, 1500)
+    bic = [GaussianMixture(k, random_state=0).fit(X).bic(X) for k in range(1, 7)]
+    assert FigueiredoJainGMM(random_state=0).fit(X).n_components_ == int(np.argmin(bic)) + 1
+
+
+@pytest.mark.parametrize("bad", [np.zeros(10), [[1.0, np.nan], [0.0, 1.0]], [[1.0]]])
+def test_bad_input_rejected(bad):
+    with pytest.raises(InputError):
+        FigueiredoJainGMM().fit(bad)
+
+
+def test_bad_parameters_rejected_in_fit():
+    X = np.random.default_rng(0).normal(size=(50, 2))
+    with pytest.raises(InputError, match="k_max"):
+        FigueiredoJainGMM(k_min=3, k_max=2).fit(X)
+    with pytest.raises(InputError, match="fit"):
+        FigueiredoJainGMM().predict(X)
