@@ -1,0 +1,299 @@
+"""A small kinematic tree shared by every human model: one description, two outputs.
+
+The same list of :class:`Link` objects gives (a) a vectorised Python forward kinematics and (b) the MJCF
+``<body>`` text, so that the Python positions of the sites equal the MuJoCo ``site_xpos`` of the same
+joint vector by construction (and the tests check it against ``mujoco`` itself).
+
+Kinematics of one link (MuJoCo's rule for joints placed at the body origin):
+``T_world_link = T_world_parent @ T(p_parent_link, R_parent_link) @ J_1(q_1) @ J_2(q_2) ...`` where a
+hinge ``J`` rotates about its axis given in the link frame (after the previous joints of the link) and a
+slide translates along it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.errors import InputError
+from dressbot.core.transforms import quat_from_matrix
+
+F64 = NDArray[np.float64]
+Vec3 = tuple[float, float, float]
+RGBA = tuple[float, float, float, float]
+
+# Human geoms collide with the robot and the world (contype/conaffinity 1) but not with each other:
+# contact happens if (contype_a & conaffinity_b) or (contype_b & conaffinity_a).
+HUMAN_CONTYPE = 2
+HUMAN_CONAFFINITY = 1
+SITE_GROUP = 5  # not drawn by default renderers (groups 0-2), so cameras never see the sites
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One joint degree of freedom of a link, located at the link origin.
+
+    Attributes:
+        name: joint name without the model prefix.
+        axis: unit axis in the link frame (after the link's earlier joints).
+        range_rad: (lower, upper) limits [rad] for hinges, [m] for slides.
+        kind: ``"hinge"`` or ``"slide"``.
+    """
+
+    name: str
+    axis: Vec3
+    range_rad: tuple[float, float]
+    kind: Literal["hinge", "slide"] = "hinge"
+
+
+@dataclass(frozen=True)
+class Geom:
+    """A visual/collision primitive in the link frame.
+
+    Capsules and cylinders go ``from_`` -> ``to`` with ``size = (radius,)``; spheres sit at ``from_`` with
+    ``size = (radius,)``; boxes are centred at ``from_`` with half sizes ``size = (hx, hy, hz)`` and
+    optional orientation ``quat`` (w, x, y, z).
+    """
+
+    name: str
+    kind: Literal["capsule", "sphere", "box", "cylinder"]
+    size: tuple[float, ...]
+    from_: Vec3
+    to: Vec3 | None = None
+    rgba: RGBA = (0.87, 0.74, 0.62, 1.0)
+    quat: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Link:
+    """One rigid link (a MuJoCo body) of a human model.
+
+    Attributes:
+        name: link name without the model prefix.
+        parent: parent link name, ``None`` for the root (placed in the world frame).
+        p_parent_link: (3,) origin of the link in the parent frame [m].
+        R_parent_link: (3, 3) orientation of the link in the parent frame at zero joint values.
+        joints: joints at the link origin, applied in order.
+        geoms: primitives drawn with the link.
+        sites: named points in the link frame [m] (landmarks, joint centres).
+    """
+
+    name: str
+    parent: str | None
+    p_parent_link: F64
+    R_parent_link: F64 = field(default_factory=lambda: np.eye(3))
+    joints: tuple[Joint, ...] = ()
+    geoms: tuple[Geom, ...] = ()
+    sites: Mapping[str, Vec3] = field(default_factory=dict)
+
+
+def _fmt(values: Sequence[float] | F64) -> str:
+    return " ".join(f"{float(v):.9g}" for v in values)
+
+
+def _axis_angle_matrices(axis: F64, angles: F64) -> F64:
+    """Rodrigues: (n,) angles about one unit axis -> (n, 3, 3)."""
+    x, y, z = axis
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    s = np.sin(angles)[:, None, None]
+    c = np.cos(angles)[:, None, None]
+    return np.eye(3)[None] + s * K[None] + (1.0 - c) * (K @ K)[None]
+
+
+class KinematicTree:
+    """Forward kinematics and MJCF export of a tree of :class:`Link` objects.
+
+    Args:
+        links: links in topological order (every parent before its children); exactly one root.
+        prefix: name prefix of every MJCF body, joint, geom and site (e.g. ``"ub_"``).
+    """
+
+    def __init__(self, links: Sequence[Link], prefix: str) -> None:
+        index: dict[str, int] = {}
+        for i, link in enumerate(links):
+            if link.name in index:
+                raise InputError(f"links: duplicate link name {link.name!r}")
+            if (link.parent is None) != (i == 0):
+                raise InputError("links: the first link must be the only root (parent=None)")
+            if link.parent is not None and link.parent not in index:
+                raise InputError(f"links: parent {link.parent!r} of {link.name!r} is not defined before it")
+            index[link.name] = i
+        self.links: tuple[Link, ...] = tuple(links)
+        self.prefix = prefix
+        self._index = index
+        self._parent_index = [-1 if lk.parent is None else index[lk.parent] for lk in self.links]
+        self.joints: tuple[Joint, ...] = tuple(j for lk in self.links for j in lk.joints)
+        self.joint_names: tuple[str, ...] = tuple(j.name for j in self.joints)
+        if len(set(self.joint_names)) != len(self.joint_names):
+            raise InputError("links: duplicate joint names")
+        self.site_names: tuple[str, ...] = tuple(s for lk in self.links for s in lk.sites)
+        if len(set(self.site_names)) != len(self.site_names):
+            raise InputError("links: duplicate site names")
+        self._site_link = np.array([i for i, lk in enumerate(self.links) for _ in lk.sites], dtype=int)
+        self._site_local = np.array([p for lk in self.links for p in lk.sites.values()], dtype=float).reshape(
+            -1, 3
+        )
+        self._site_row = {name: k for k, name in enumerate(self.site_names)}
+        self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
+
+    # ------------------------------------------------------------------ kinematics
+    @property
+    def n_joints(self) -> int:
+        return len(self.joints)
+
+    def joint_ranges(self) -> F64:
+        """(n_joints, 2) lower/upper limits [rad] (slides [m])."""
+        return np.array([j.range_rad for j in self.joints], dtype=float).reshape(-1, 2)
+
+    def _as_batch(self, q: ArrayLike | None) -> tuple[F64, bool]:
+        if q is None:
+            return np.zeros((1, self.n_joints)), True
+        arr = np.asarray(q, dtype=float)
+        single = arr.ndim == 1
+        arr = np.atleast_2d(arr)
+        if arr.ndim != 2 or arr.shape[1] != self.n_joints:
+            raise InputError(
+                f"q: expected shape ({self.n_joints},) or (n, {self.n_joints}), got {np.shape(q)}"
+            )
+        return arr, single
+
+    def link_poses(self, q: ArrayLike | None = None) -> tuple[F64, F64]:
+        """World poses of all links.
+
+        Args:
+            q: joint vector (n_joints,) or batch (n, n_joints) in ``joint_names`` order; ``None`` = zeros.
+
+        Returns:
+            ``(R, p)`` with shapes (n, n_links, 3, 3) and (n, n_links, 3) (n = 1 for a single vector).
+        """
+        qb, _ = self._as_batch(q)
+        n = qb.shape[0]
+        n_links = len(self.links)
+        R = np.empty((n, n_links, 3, 3))
+        p = np.empty((n, n_links, 3))
+        k = 0
+        for i, link in enumerate(self.links):
+            R_fix = np.asarray(link.R_parent_link, dtype=float)
+            p_fix = np.asarray(link.p_parent_link, dtype=float)
+            pi = self._parent_index[i]
+            if pi < 0:
+                Ri = np.broadcast_to(R_fix, (n, 3, 3)).copy()
+                pi_pos = np.broadcast_to(p_fix, (n, 3)).copy()
+            else:
+                Ri = R[:, pi] @ R_fix
+                pi_pos = p[:, pi] + R[:, pi] @ p_fix
+            for joint in link.joints:
+                axis = self._axes[k]
+                if joint.kind == "hinge":
+                    Ri = Ri @ _axis_angle_matrices(axis, qb[:, k])
+                else:
+                    pi_pos = pi_pos + (Ri @ axis) * qb[:, k, None]
+                k += 1
+            R[:, i] = Ri
+            p[:, i] = pi_pos
+        return R, p
+
+    def site_positions(self, q: ArrayLike | None = None) -> dict[str, F64]:
+        """World positions [m] of all sites: (3,) each for a single q, (n, 3) for a batch."""
+        pts = self.site_array(q)
+        _, single = self._as_batch(q)
+        if single:
+            return {name: pts[0, k] for k, name in enumerate(self.site_names)}
+        return {name: pts[:, k] for k, name in enumerate(self.site_names)}
+
+    def site_array(self, q: ArrayLike | None = None) -> F64:
+        """(n, n_sites, 3) world positions of the sites in ``site_names`` order [m]."""
+        R, p = self.link_poses(q)
+        Rl = R[:, self._site_link]
+        return p[:, self._site_link] + np.einsum("nsij,sj->nsi", Rl, self._site_local)
+
+    def site_index(self, name: str) -> int:
+        """Column of a site in :meth:`site_array`."""
+        if name not in self._site_row:
+            raise InputError(f"site: {name!r} is not one of {', '.join(self.site_names)}")
+        return self._site_row[name]
+
+    # ------------------------------------------------------------------ MJCF
+    def mjcf(self, joint_damping: float = 5.0, gravcomp: bool = True) -> str:
+        """MJCF ``<body>`` text of the whole tree (root body placed in the world frame).
+
+        Args:
+            joint_damping: damping of every joint [N m s/rad]; people are posed kinematically.
+            gravcomp: add ``gravcomp="1"`` to every body so a posed person does not sag under gravity.
+
+        Returns:
+            One ``<body>...</body>`` element (for ``SceneBuilder.add_body_xml``). Names carry ``prefix``.
+        """
+        children: dict[int, list[int]] = {i: [] for i in range(len(self.links))}
+        for i, pi in enumerate(self._parent_index):
+            if pi >= 0:
+                children[pi].append(i)
+        out: list[str] = []
+        self._emit(0, children, out, 0, joint_damping, gravcomp)
+        return "\n".join(out)
+
+    def _emit(
+        self,
+        i: int,
+        children: dict[int, list[int]],
+        out: list[str],
+        depth: int,
+        damping: float,
+        gravcomp: bool,
+    ) -> None:
+        link = self.links[i]
+        pre = self.prefix
+        ind = "  " * depth
+        quat = quat_from_matrix(np.asarray(link.R_parent_link, dtype=float))
+        gc = ' gravcomp="1"' if gravcomp else ""
+        out.append(
+            f'{ind}<body name="{pre}{link.name}" pos="{_fmt(link.p_parent_link)}" quat="{_fmt(quat)}"{gc}>'
+        )
+        for j in link.joints:
+            out.append(
+                f'{ind}  <joint name="{pre}{j.name}" type="{j.kind}" axis="{_fmt(j.axis)}" limited="true" '
+                f'range="{_fmt(j.range_rad)}" damping="{damping:g}" armature="0.01"/>'
+            )
+        for g in link.geoms:
+            common = (
+                f'name="{pre}{g.name}" type="{g.kind}" rgba="{_fmt(g.rgba)}" '
+                f'contype="{HUMAN_CONTYPE}" conaffinity="{HUMAN_CONAFFINITY}" group="1"'
+            )
+            if g.kind in ("capsule", "cylinder"):
+                if g.to is None:
+                    raise InputError(f"geom {g.name!r}: a {g.kind} needs both end points")
+                out.append(
+                    f'{ind}  <geom {common} size="{_fmt(g.size)}" fromto="{_fmt((*g.from_, *g.to))}"/>'
+                )
+            elif g.kind == "sphere":
+                out.append(f'{ind}  <geom {common} size="{_fmt(g.size)}" pos="{_fmt(g.from_)}"/>')
+            else:
+                q = "" if g.quat is None else f' quat="{_fmt(g.quat)}"'
+                out.append(f'{ind}  <geom {common} size="{_fmt(g.size)}" pos="{_fmt(g.from_)}"{q}/>')
+        for name, pos in link.sites.items():
+            out.append(
+                f'{ind}  <site name="{pre}{name}" pos="{_fmt(pos)}" size="0.006" group="{SITE_GROUP}" '
+                'rgba="1 0 0 1"/>'
+            )
+        for c in children[i]:
+            self._emit(c, children, out, depth + 1, damping, gravcomp)
+        out.append(f"{ind}</body>")
+
+
+def capsule_geom(name: str, a: ArrayLike, b: ArrayLike, radius_m: float, rgba: RGBA) -> Geom:
+    """Capsule ``Geom`` from point ``a`` to ``b`` (link frame) [m]."""
+    pa = tuple(float(v) for v in np.asarray(a, dtype=float))
+    pb = tuple(float(v) for v in np.asarray(b, dtype=float))
+    return Geom(name, "capsule", (float(radius_m),), pa, pb, rgba)  # type: ignore[arg-type]
+
+
+def wrap_mujoco(body_xml: str, extra_worldbody: str = "") -> str:
+    """A minimal stand-alone MJCF document holding ``body_xml`` (for tests and quick viewing)."""
+    return (
+        '<mujoco model="dressbot_human">\n  <compiler angle="radian"/>\n  <worldbody>\n'
+        f"{extra_worldbody}{body_xml}\n  </worldbody>\n</mujoco>\n"
+    )
