@@ -6,6 +6,10 @@ trial can be replayed exactly from its seed, in any process, on any backend.
 
 Results stream to ``<out>/trials.jsonl`` as they finish (one JSON object a line, keyed by
 ``trial_id``); re-running with the same file skips the finished trials, so an interrupted sweep resumes.
+
+The backend of calls that do not name one (``backend=None``) is the innermost :func:`use_backend`
+context, else the environment (``DRESSBOT_BACKEND=local|ray``, ``DRESSBOT_RAY_ADDRESS``), else the local
+process pool; this is how ``dressbot reproduce --backend ray`` reaches every system's sweeps.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import math
 import os
 from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -29,6 +34,28 @@ from dressbot.core.rng import substream
 log = logging.getLogger(__name__)
 
 Backend = Literal["local", "ray"]
+
+_default_backend: list[tuple[Backend, str | None]] = []
+
+
+@contextmanager
+def use_backend(backend: Backend, address: str | None = None) -> Generator[None, None, None]:
+    """Make ``backend`` (and the Ray ``address``) the default of :func:`run_trials` inside the block."""
+    check_choice_backend(backend)
+    _default_backend.append((backend, address))
+    try:
+        yield
+    finally:
+        _default_backend.pop()
+
+
+def default_backend() -> tuple[Backend, str | None]:
+    """The backend and Ray address used when :func:`run_trials` is called with ``backend=None``."""
+    if _default_backend:
+        return _default_backend[-1]
+    env = os.environ.get("DRESSBOT_BACKEND", "local")
+    check_choice_backend(env)
+    return env, os.environ.get("DRESSBOT_RAY_ADDRESS") or None  # type: ignore[return-value]
 
 
 @dataclass(frozen=True)
@@ -132,7 +159,7 @@ def run_trials(
     specs: Sequence[TrialSpec],
     stream_path: str | Path | None = None,
     n_workers: int | None = None,
-    backend: Backend = "local",
+    backend: Backend | None = None,
     address: str | None = None,
     desc: str = "trials",
     progress: bool = True,
@@ -147,9 +174,10 @@ def run_trials(
             ``backend="ray"`` and no ``address``, the CPU count of the local Ray runtime started here;
             on a cluster, the number of trials kept in flight is ``2 * n_workers`` (default: the
             cluster's CPU count).
-        backend: ``"local"`` process pool or ``"ray"`` (``pip install dressbot[ray]``).
-        address: Ray cluster address to join, e.g. ``"ray://head:10001"`` or ``"auto"`` (default: start a
-            local Ray runtime).
+        backend: ``"local"`` process pool or ``"ray"`` (``pip install dressbot[ray]``); ``None``: see
+            :func:`default_backend`.
+        address: Ray cluster address to join, e.g. ``"ray://head:10001"`` or ``"auto"`` (default: the
+            default backend's address, else start a local Ray runtime).
         desc: progress bar label.
         progress: show a progress bar.
 
@@ -165,6 +193,9 @@ def run_trials(
     Only a bounded number of trials is in flight at a time (``2 * workers``), so a sweep of 10,000
     trials neither holds 10,000 futures nor loses more than the in-flight ones when it is killed.
     """
+    if backend is None:
+        backend, default_address = default_backend()
+        address = address or default_address
     check_choice_backend(backend)
     ids = [s.trial_id for s in specs]
     if len(set(ids)) != len(ids):
