@@ -1,0 +1,155 @@
+"""Inverse kinematics with ``mink`` (differential QP IK on the robot's own MuJoCo model).
+
+The solver runs on a stand-alone copy of the robot (base frame = world origin), so people and props in
+the scene never enter the QP; targets are given in the robot base frame, or in the world frame through
+:func:`solve_ik_for_arm`. Joints of the other arm are frozen. The optional minimum distance between the
+two arms (seed 003) is a collision-avoidance limit between their link geoms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, NamedTuple
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.checks import check_array
+from dressbot.core.errors import UnreachableError
+from dressbot.core.transforms import rotation_error
+from dressbot.robots import get_robot
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class IKConfig:
+    """Parameters of the IK iteration.
+
+    Attributes:
+        position_tolerance_m, rotation_tolerance_rad: convergence thresholds.
+        max_iterations: iteration budget.
+        dt_s: integration step of the differential IK [s].
+        orientation_cost: weight of the orientation error (0: position only).
+        posture_cost: weight pulling towards the initial configuration (regularisation).
+        min_arm_distance_m: minimum distance between the two arms' geoms (None: not enforced).
+    """
+
+    position_tolerance_m: float = 1e-3
+    rotation_tolerance_rad: float = 1e-2
+    max_iterations: int = 300
+    dt_s: float = 0.05
+    orientation_cost: float = 1.0
+    posture_cost: float = 1e-3
+    min_arm_distance_m: float | None = None
+
+
+class IKResult(NamedTuple):
+    """IK outcome: arm joint vector (n,) [rad], convergence and the remaining errors."""
+
+    q_rad: F64
+    converged: bool
+    position_error_m: float
+    rotation_error_rad: float
+    iterations: int
+
+
+@lru_cache(maxsize=4)
+def _robot_model(robot: str) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(get_robot(robot).mjcf())
+
+
+def _arm_geoms(model: mujoco.MjModel, arm_prefix: str) -> list[int]:
+    out = []
+    for g in range(model.ngeom):
+        body = model.body(model.geom_bodyid[g]).name
+        if body.startswith(arm_prefix + "_") and model.geom_contype[g] != 0:
+            out.append(g)
+    return out
+
+
+def solve_ik(
+    robot: str,
+    arm: str,
+    p_base_des: ArrayLike,
+    R_base_des: ArrayLike | None = None,
+    q_init: dict[str, ArrayLike] | None = None,
+    config: IKConfig = IKConfig(),
+    raise_on_failure: bool = False,
+) -> IKResult:
+    """Joint vector of ``arm`` placing its grasp point at ``p_base_des`` (3,) [m] in the robot base frame.
+
+    Args:
+        robot: ``"baxter"`` or ``"wam"``.
+        arm: arm name.
+        p_base_des: target position (3,) [m], robot base frame.
+        R_base_des: target orientation (3, 3) in the base frame (None: position only).
+        q_init: initial joint vectors per arm name (default: home).
+        config: iteration parameters.
+        raise_on_failure: raise :class:`UnreachableError` when not converged.
+    """
+    import mink
+
+    desc = get_robot(robot)
+    arm_desc = desc.arm(arm)
+    model = _robot_model(robot)
+    p_des = check_array(p_base_des, "p_base_des", shape=(3,))
+    R_des = None if R_base_des is None else check_array(R_base_des, "R_base_des", shape=(3, 3))
+    q0 = np.zeros(model.nq)
+    for name, a in desc.arms.items():
+        qa = np.asarray((q_init or {}).get(name, a.home_rad), dtype=float)
+        for jn, v in zip(a.joint_names, qa, strict=True):
+            q0[model.jnt_qposadr[model.joint(jn).id]] = v
+    configuration = mink.Configuration(model, q0)
+    ori_cost = config.orientation_cost if R_des is not None else 0.0
+    task = mink.FrameTask(arm_desc.tip_site, "site", position_cost=1.0, orientation_cost=ori_cost)
+    T = np.eye(4)
+    T[:3, 3] = p_des
+    if R_des is not None:
+        T[:3, :3] = R_des
+    task.set_target(mink.SE3.from_matrix(T))
+    posture = mink.PostureTask(model, cost=config.posture_cost)
+    posture.set_target(q0)
+    arm_dofs = {int(model.jnt_dofadr[model.joint(j).id]) for j in arm_desc.joint_names}
+    frozen = [d for d in range(model.nv) if d not in arm_dofs]
+    constraints: list[Any] = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
+    limits: list[Any] = [mink.ConfigurationLimit(model)]
+    if config.min_arm_distance_m is not None and len(desc.arms) == 2:
+        a, b = list(desc.arms)
+        limits.append(mink.CollisionAvoidanceLimit(
+            model, geom_pairs=[(_arm_geoms(model, a), _arm_geoms(model, b))],
+            minimum_distance_from_collisions=config.min_arm_distance_m, collision_detection_distance=0.3))
+    perr = rerr = float("inf")
+    it = 0
+    for it in range(1, config.max_iterations + 1):  # noqa: B007
+        vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=1e-3,
+                            limits=limits, constraints=constraints)
+        configuration.integrate_inplace(vel, config.dt_s)
+        site = configuration.data.site(arm_desc.tip_site)
+        perr = float(np.linalg.norm(site.xpos - p_des))
+        rerr = 0.0 if R_des is None else float(np.linalg.norm(rotation_error(R_des, site.xmat.reshape(3, 3))))
+        if perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad:
+            break
+    q = np.array([configuration.q[model.jnt_qposadr[model.joint(j).id]] for j in arm_desc.joint_names])
+    ok = perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad
+    if not ok and raise_on_failure:
+        raise UnreachableError(
+            f"{robot} {arm} arm cannot reach p = {np.round(p_des, 3).tolist()} m (base frame): "
+            f"remaining error {perr * 1000:.1f} mm, {np.degrees(rerr):.1f} deg after {it} iterations",
+            hint="move the target inside the arm's workspace or relax the orientation",
+        )
+    return IKResult(q, ok, perr, rerr, it)
+
+
+def solve_ik_for_arm(arm: Any, p_world_des: ArrayLike, R_world_des: ArrayLike | None = None,
+                     config: IKConfig = IKConfig(), raise_on_failure: bool = False) -> IKResult:
+    """IK for a :class:`~dressbot.sim.SimArm` with a world-frame target, seeded at its current joints."""
+    world = arm.world
+    desc_name = next(n for n, m in world.safety_monitors.items() if m is arm.safety)
+    base = world.body_pose(get_robot(desc_name).base_body)
+    p = base.R.T @ (check_array(p_world_des, "p_world_des", shape=(3,)) - base.p)
+    R = None if R_world_des is None else base.R.T @ np.asarray(R_world_des, dtype=float)
+    q_init = {name: a.q() for name, a in world.arms.items() if a.safety is arm.safety}
+    return solve_ik(desc_name, arm.name, p, R, q_init=q_init, config=config, raise_on_failure=raise_on_failure)

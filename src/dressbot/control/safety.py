@@ -1,0 +1,132 @@
+"""The one safety monitor every arm command passes through.
+
+It enforces, in this order: a latched stop (user "stop"/"abort", or a previous trip), the per-end-effector
+force limit, the Cartesian workspace box of the grasp point, joint position limits (no motion further
+past a limit) and joint velocity limits (uniform scaling, so the direction of motion is kept).
+A trip raises :class:`~dressbot.core.errors.SafetyStop` with a machine-readable reason and latches: the
+arm holds its position until :meth:`SafetyMonitor.reset` is called.
+
+Pure numpy: the simulator's arms and real-robot adapters share it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.errors import SafetyStop
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """Safety limits.
+
+    Attributes:
+        force_limit_n: stop when the estimated end-effector force norm exceeds this [N] (None: off).
+        workspace_min, workspace_max: axis-aligned box for the grasp point, world frame [m] (None: off).
+        velocity_scale: fraction of the joint velocity limits allowed (0 < s <= 1).
+        position_margin_rad: keep this far inside the joint limits [rad].
+    """
+
+    force_limit_n: float | None = 40.0
+    workspace_min: tuple[float, float, float] | None = None
+    workspace_max: tuple[float, float, float] | None = None
+    velocity_scale: float = 1.0
+    position_margin_rad: float = 0.01
+
+
+@dataclass
+class SafetyEvent:
+    """A trip of the monitor."""
+
+    time_s: float
+    arm: str
+    reason: str  # "force_limit" | "workspace" | "user_stop" | "user_abort"
+    detail: str
+
+
+@dataclass
+class SafetyMonitor:
+    """Checks and limits joint velocity commands for the arms of one robot.
+
+    Args:
+        config: the limits.
+        lower_rad, upper_rad, velocity_limit_rad_s: per-arm joint limit vectors, keyed by arm name.
+    """
+
+    config: SafetyConfig
+    lower_rad: dict[str, F64]
+    upper_rad: dict[str, F64]
+    velocity_limit_rad_s: dict[str, F64]
+    events: list[SafetyEvent] = field(default_factory=list)
+    _stopped: dict[str, SafetyEvent] = field(default_factory=dict)
+    _request: tuple[str, str] | None = None
+
+    def request_stop(self, reason: str = "user_stop", detail: str = "") -> None:
+        """Latch a stop of every arm at the next command (e.g. the user said "stop" or pressed abort)."""
+        self._request = (reason, detail)
+
+    def reset(self) -> None:
+        """Clear latched stops (after the cause was dealt with)."""
+        self._stopped.clear()
+        self._request = None
+
+    def stopped(self, arm: str) -> SafetyEvent | None:
+        """The event that stopped ``arm``, if it is stopped."""
+        return self._stopped.get(arm)
+
+    def _trip(self, time_s: float, arm: str, reason: str, detail: str) -> SafetyStop:
+        ev = SafetyEvent(time_s, arm, reason, detail)
+        self.events.append(ev)
+        self._stopped[arm] = ev
+        return SafetyStop(f"safety stop of arm '{arm}' ({reason}): {detail}", reason=reason)
+
+    def filter(
+        self, arm: str, time_s: float, q_rad: F64, qd_cmd: F64, p_tip_world: F64, force_n: F64
+    ) -> F64:
+        """Return the joint velocity command allowed for ``arm``; raise SafetyStop on a trip.
+
+        Args:
+            arm: arm name.
+            time_s: current time [s].
+            q_rad: joint positions (n,) [rad].
+            qd_cmd: requested joint velocities (n,) [rad/s].
+            p_tip_world: grasp-point position (3,) [m].
+            force_n: estimated end-effector force (3,) [N].
+        """
+        if arm in self._stopped:
+            ev = self._stopped[arm]
+            raise SafetyStop(f"arm '{arm}' is stopped ({ev.reason}): {ev.detail}", reason=ev.reason)
+        if self._request is not None:
+            reason, detail = self._request
+            for name in self.lower_rad:
+                if name not in self._stopped:
+                    self.events.append(SafetyEvent(time_s, name, reason, detail))
+                    self._stopped[name] = self.events[-1]
+            raise SafetyStop(f"stop requested ({reason}) {detail}".strip(), reason=reason)
+        c = self.config
+        f = float(np.linalg.norm(force_n))
+        if c.force_limit_n is not None and f > c.force_limit_n:
+            raise self._trip(time_s, arm, "force_limit", f"|F| = {f:.1f} N > {c.force_limit_n:.1f} N")
+        qd = np.array(qd_cmd, dtype=float)
+        if not np.all(np.isfinite(qd)):
+            raise self._trip(time_s, arm, "invalid_command", "non-finite joint velocity command")
+        if c.workspace_min is not None and c.workspace_max is not None:
+            lo = np.asarray(c.workspace_min)
+            hi = np.asarray(c.workspace_max)
+            if np.any(p_tip_world < lo) or np.any(p_tip_world > hi):
+                raise self._trip(time_s, arm, "workspace", f"grasp point {np.round(p_tip_world, 3)} outside "
+                                 f"[{lo}, {hi}]")
+        lower = self.lower_rad[arm] + c.position_margin_rad
+        upper = self.upper_rad[arm] - c.position_margin_rad
+        qd[(q_rad <= lower) & (qd < 0)] = 0.0
+        qd[(q_rad >= upper) & (qd > 0)] = 0.0
+        vmax = self.velocity_limit_rad_s[arm] * c.velocity_scale
+        ratio = float(np.max(np.abs(qd) / vmax)) if qd.size else 0.0
+        if ratio > 1.0:
+            qd /= ratio
+        return qd

@@ -1,0 +1,71 @@
+"""End-effector wrench estimation without a wrist force sensor, as on Baxter.
+
+Baxter estimates the endpoint wrench from its series-elastic joint torque sensors: the measured joint
+torques minus the model's gravity/dynamics torques give the external joint torques
+``tau_ext = J^T F_ext``, mapped back to the end effector by the (damped) pseudo-inverse of ``J^T``.
+The simulator provides the true ``tau_ext`` of the garment forces; the estimator adds joint-torque
+noise, maps it back, and applies seed 000's deadband and seed 001's median filter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.control.filters import MedianFilter, deadband
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class WrenchEstimatorConfig:
+    """Sensor model of the wrench estimate.
+
+    Attributes:
+        torque_noise_nm: standard deviation of the joint-torque noise [N m] (Baxter's estimate is noisy:
+            ~0.3-1 N m on the shoulder torque sensors; default 0.3).
+        deadband_n: seed 000's deadband on the force components [N] (0 disables).
+        median_window: seed 001's median filter length [samples] (1 disables).
+        damping: damping of the pseudo-inverse of J^T (avoids blow-up near singularities) [-].
+        rate_hz: update rate of the estimate [Hz] (Baxter publishes endpoint state at 100 Hz).
+    """
+
+    torque_noise_nm: float = 0.3
+    deadband_n: float = 0.0
+    median_window: int = 1
+    damping: float = 1e-3
+    rate_hz: float = 100.0
+
+
+class WrenchEstimator:
+    """Turns external joint torques into a filtered end-effector wrench estimate (6,) [N, N m]."""
+
+    def __init__(self, config: WrenchEstimatorConfig, rng: np.random.Generator) -> None:
+        self.config = config
+        self._rng = rng
+        self._median = MedianFilter(config.median_window)
+        self.wrench = np.zeros(6)
+        self.raw = np.zeros(6)
+
+    def reset(self) -> None:
+        self._median.reset()
+        self.wrench = np.zeros(6)
+        self.raw = np.zeros(6)
+
+    def update(self, jacobian: F64, tau_ext_nm: F64) -> F64:
+        """One sample: ``J`` (6, n) at the end effector and the true external joint torques (n,) [N m]."""
+        c = self.config
+        tau = tau_ext_nm + (self._rng.normal(0.0, c.torque_noise_nm, size=tau_ext_nm.shape)
+                            if c.torque_noise_nm > 0 else 0.0)
+        JT = jacobian.T  # (n, 6)
+        # F = (J J^T + lambda^2 I)^-1 J tau  (damped least-squares inverse of J^T)
+        A = jacobian @ JT + (c.damping**2) * np.eye(6)
+        F = np.linalg.solve(A, jacobian @ tau)
+        self.raw = F
+        if c.deadband_n > 0:
+            F = F.copy()
+            F[:3] = deadband(F[:3], c.deadband_n)
+        self.wrench = self._median.update(F)
+        return self.wrench

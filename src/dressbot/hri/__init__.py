@@ -1,0 +1,1 @@
+"""Human-robot interaction: speech grammar and recogniser, text-to-speech, pointing, posture."""

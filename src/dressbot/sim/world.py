@@ -1,0 +1,476 @@
+"""The MuJoCo world: composition of robots, people, props and cameras; deterministic stepping.
+
+A :class:`SceneBuilder` collects parts and compiles one ``MjModel``; :class:`World` owns the model and
+data, steps them with a fixed timestep, and hands out :class:`SimArm` and
+:class:`~dressbot.sim.camera.SimCamera` objects. Same seed and same commands give the same trajectory,
+bit for bit (MuJoCo is deterministic on one thread; every noise source draws from a named
+``substream`` of the world seed).
+
+Arms are driven as Baxter and the WAM are in velocity mode: a velocity command is integrated into the
+target of stiff joint position servos (gravity compensated), held until the next command. External
+(garment) forces on a gripper are given with :meth:`SimArm.set_external_force` and applied as joint
+torques ``J^T F`` every step, so the wrench estimate sees them.
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.control.safety import SafetyConfig, SafetyMonitor
+from dressbot.control.wrench import WrenchEstimator, WrenchEstimatorConfig
+from dressbot.core.checks import check_array
+from dressbot.core.errors import ConfigError, InputError
+from dressbot.core.rng import substream
+from dressbot.core.transforms import matrix_from_quat, quat_from_matrix, rot_z
+from dressbot.robots import get_robot
+from dressbot.robots.description import ArmDescription, RobotDescription
+from dressbot.sim.camera import R_MJCAM_OPTICAL, CameraSpec, SimCamera
+from dressbot.sim.interfaces import Pose
+from dressbot.sim.render import configure_gl, make_renderer
+
+log = logging.getLogger(__name__)
+F64 = NDArray[np.float64]
+
+
+def _quiet_attach(parent: mujoco.MjSpec, child: mujoco.MjSpec, frame: Any) -> None:
+    """Attach ``child`` without a name prefix (dressbot keeps names unique by construction)."""
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda msg: None if "empty prefix" in msg else log.warning("mujoco: %s", msg))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            parent.attach(child, frame=frame, prefix="")
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+@dataclass(frozen=True)
+class _RobotEntry:
+    description: RobotDescription
+    pos: tuple[float, float, float]
+    yaw_rad: float
+
+
+class SceneBuilder:
+    """Collects robots, bodies, cameras and options, then compiles a :class:`World`.
+
+    Args:
+        timestep_s: physics timestep [s] (default 2 ms).
+        floor: add a ground plane at z = 0.
+        offscreen_size: maximum render size (width, height) [px].
+    """
+
+    def __init__(self, timestep_s: float = 0.002, floor: bool = True,
+                 offscreen_size: tuple[int, int] = (1280, 960)) -> None:
+        if not timestep_s > 0:
+            raise InputError(f"timestep_s: expected > 0, got {timestep_s}")
+        self.timestep_s = timestep_s
+        self._robots: list[_RobotEntry] = []
+        self._bodies: list[str] = []
+        self._cameras: list[CameraSpec] = []
+        self._floor = floor
+        self._offscreen = offscreen_size
+        self.safety = SafetyConfig()
+        self.wrench = WrenchEstimatorConfig()
+
+    def add_robot(self, name: str, pos: ArrayLike = (0.0, 0.0, 0.0), yaw_rad: float = 0.0) -> SceneBuilder:
+        """Add robot ``name`` (``baxter``/``wam``) with its base at ``pos`` [m], rotated by ``yaw_rad``."""
+        p = check_array(pos, "pos", shape=(3,))
+        self._robots.append(_RobotEntry(get_robot(name), (float(p[0]), float(p[1]), float(p[2])), float(yaw_rad)))
+        return self
+
+    def add_body_xml(self, xml: str) -> SceneBuilder:
+        """Add MJCF text: one or more ``<body>`` elements, or a whole ``<mujoco>`` document.
+
+        Bodies go under the world body; a whole document may bring its own assets, defaults, tendons,
+        equalities and actuators.
+        """
+        self._bodies.append(xml)
+        return self
+
+    def add_camera(self, spec: CameraSpec) -> SceneBuilder:
+        """Add a camera (world-fixed, or on ``spec.site``)."""
+        if any(c.name == spec.name for c in self._cameras):
+            raise ConfigError(f"camera {spec.name!r} added twice")
+        self._cameras.append(spec)
+        return self
+
+    def build(self, seed: int = 0) -> World:
+        """Compile the scene and return a :class:`World` seeded with ``seed``."""
+        spec = mujoco.MjSpec()
+        spec.compiler.degree = False
+        spec.option.timestep = self.timestep_s
+        spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        spec.visual.quality.shadowsize = 0
+        spec.visual.global_.offwidth = self._offscreen[0]
+        spec.visual.global_.offheight = self._offscreen[1]
+        spec.stat.extent = 2.0
+        spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
+        spec.visual.headlight.diffuse = [0.25, 0.25, 0.25]
+        spec.visual.headlight.specular = [0.0, 0.0, 0.0]
+        spec.worldbody.add_light(pos=[0.0, 0.0, 4.0], dir=[0.0, 0.0, -1.0], diffuse=[0.35, 0.35, 0.35],
+                                 specular=[0.1, 0.1, 0.1], castshadow=False)
+        spec.worldbody.add_light(pos=[2.0, 2.0, 3.0], dir=[-0.5, -0.5, -1.0], diffuse=[0.2, 0.2, 0.2],
+                                 specular=[0.0, 0.0, 0.0], castshadow=False)
+        if self._floor:
+            spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5.0, 5.0, 0.1],
+                                    rgba=[0.82, 0.82, 0.8, 1.0], contype=1, conaffinity=1)
+        for entry in self._robots:
+            child = mujoco.MjSpec.from_string(entry.description.mjcf())
+            quat = quat_from_matrix(rot_z(entry.yaw_rad))
+            frame = spec.worldbody.add_frame(pos=list(entry.pos), quat=list(quat))
+            _quiet_attach(spec, child, frame)
+        for i, xml in enumerate(self._bodies):
+            text = xml if xml.lstrip().startswith("<mujoco") else (
+                f'<mujoco model="part{i}"><compiler angle="radian" autolimits="true"/>'
+                f"<worldbody>{xml}</worldbody></mujoco>")
+            try:
+                child = mujoco.MjSpec.from_string(text)
+            except Exception as exc:
+                raise ConfigError(f"body xml #{i}: not valid MJCF ({exc})") from None
+            _quiet_attach(spec, child, spec.worldbody.add_frame())
+        for cam in self._cameras:
+            R = np.asarray(cam.R_parent_optical, dtype=float) @ R_MJCAM_OPTICAL.T
+            quat = list(quat_from_matrix(R))
+            if cam.site is None:
+                spec.worldbody.add_camera(name=cam.name, pos=list(cam.pos), quat=quat, fovy=cam.fovy_deg)
+            else:
+                site = spec.site(cam.site)
+                if site is None:
+                    raise ConfigError(f"camera {cam.name!r}: no site {cam.site!r} to mount it on")
+                body = site.parent
+                # camera pose in the site's body: site pose composed with the camera offset
+                R_body_site = matrix_from_quat(site.quat)
+                p = np.asarray(site.pos) + R_body_site @ np.asarray(cam.pos)
+                body.add_camera(name=cam.name, pos=list(p), quat=list(quat_from_matrix(R_body_site @ R)),
+                                fovy=cam.fovy_deg)
+        try:
+            previous = mujoco.get_mju_user_warning()
+            mujoco.set_mju_user_warning(lambda msg: None if "empty prefix" in msg else log.warning("%s", msg))
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    model = spec.compile()
+            finally:
+                mujoco.set_mju_user_warning(previous)
+        except Exception as exc:
+            raise ConfigError(f"scene does not compile: {exc}") from None
+        return World(model, self, seed)
+
+
+class World:
+    """A compiled MuJoCo world (create with :meth:`SceneBuilder.build`)."""
+
+    def __init__(self, model: mujoco.MjModel, builder: SceneBuilder, seed: int) -> None:
+        configure_gl()
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self.seed = seed
+        self.timestep_s = float(model.opt.timestep)
+        self._renderers: dict[tuple[int, int], Any] = {}
+        self._scene_option = mujoco.MjvOption()
+        self._step_callbacks: list[Callable[[World], None]] = []
+        self._kinematic: dict[int, float] = {}  # qpos address -> value held by set_joint_positions
+        self.arms: dict[str, SimArm] = {}
+        self.safety_monitors: dict[str, SafetyMonitor] = {}
+        for entry in builder._robots:
+            desc = entry.description
+            arms = {name: a for name, a in desc.arms.items()}
+            monitor = SafetyMonitor(
+                builder.safety,
+                lower_rad={n: np.array([j.lower_rad for j in a.joints]) for n, a in arms.items()},
+                upper_rad={n: np.array([j.upper_rad for j in a.joints]) for n, a in arms.items()},
+                velocity_limit_rad_s={n: np.array([j.velocity_limit_rad_s for j in a.joints]) for n, a in arms.items()},
+            )
+            self.safety_monitors[desc.name] = monitor
+            for name, a in arms.items():
+                if name in self.arms:
+                    raise ConfigError(f"two arms named {name!r} in one scene")
+                est = WrenchEstimator(builder.wrench, substream(seed, f"wrench/{name}"))
+                self.arms[name] = SimArm(self, a, monitor, est)
+        self.cameras = {c.name: SimCamera(self, c, substream(seed, f"camera/{c.name}")) for c in builder._cameras}
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------------------
+    @property
+    def time_s(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def reset(self) -> None:
+        """Reset to the model's initial state with every arm at its home configuration."""
+        mujoco.mj_resetData(self.model, self.data)
+        for arm in self.arms.values():
+            arm._reset()
+        for adr, val in self._kinematic.items():
+            self.data.qpos[adr] = val
+        mujoco.mj_forward(self.model, self.data)
+
+    def arm(self, name: str) -> SimArm:
+        """The arm called ``name`` (Baxter ``left``/``right``, WAM ``arm``)."""
+        if name not in self.arms:
+            raise InputError(f"no arm {name!r} in this world; arms: {', '.join(self.arms) or 'none'}")
+        return self.arms[name]
+
+    def camera(self, name: str) -> SimCamera:
+        """The camera called ``name``."""
+        if name not in self.cameras:
+            raise InputError(f"no camera {name!r} in this world; cameras: {', '.join(self.cameras) or 'none'}")
+        return self.cameras[name]
+
+    def add_step_callback(self, fn: Callable[[World], None]) -> None:
+        """Call ``fn(world)`` after every :meth:`step` call (e.g. a garment model updating its forces)."""
+        self._step_callbacks.append(fn)
+
+    def set_joint_positions(self, positions: Mapping[str, float]) -> None:
+        """Pose joints kinematically (people, mannequins): held there while the world steps [rad or m]."""
+        for name, value in positions.items():
+            jid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, name)
+            if jid < 0:
+                raise InputError(f"no joint {name!r} in this world")
+            adr = int(self.model.jnt_qposadr[jid])
+            self._kinematic[adr] = float(value)
+            self.data.qpos[adr] = float(value)
+            self.data.qvel[int(self.model.jnt_dofadr[jid])] = 0.0
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+
+    def site_position(self, name: str) -> F64:
+        """World position (3,) of site ``name`` [m]."""
+        return self.data.site(name).xpos.copy()
+
+    def body_pose(self, name: str) -> Pose:
+        """World pose of body ``name``."""
+        b = self.data.body(name)
+        return Pose(b.xpos.copy(), b.xmat.reshape(3, 3).copy())
+
+    # -- stepping ------------------------------------------------------------------------------------
+    def step(self, n: int = 1) -> None:
+        """Advance the physics by ``n`` timesteps with the current commands and external forces."""
+        if n < 1:
+            return
+        d = self.data
+        horizon = n * self.timestep_s
+        d.qfrc_applied[:] = 0.0
+        for arm in self.arms.values():
+            arm._apply(horizon)
+        mujoco.mj_step(self.model, d, nstep=n)
+        if self._kinematic:
+            for adr, val in self._kinematic.items():
+                d.qpos[adr] = val
+        mujoco.mj_kinematics(self.model, d)
+        mujoco.mj_comPos(self.model, d)
+        for arm in self.arms.values():
+            arm._sense()
+        for fn in self._step_callbacks:
+            fn(self)
+
+    def step_for(self, duration_s: float, control_period_s: float | None = None) -> None:
+        """Advance by ``duration_s`` [s], in chunks of ``control_period_s`` (default: all at once)."""
+        steps = max(1, int(round(duration_s / self.timestep_s)))
+        chunk = steps if control_period_s is None else max(1, int(round(control_period_s / self.timestep_s)))
+        while steps > 0:
+            k = min(chunk, steps)
+            self.step(k)
+            steps -= k
+
+    # -- rendering -----------------------------------------------------------------------------------
+    def _renderer(self, height: int, width: int) -> Any:
+        key = (height, width)
+        if key not in self._renderers:
+            self._renderers[key] = make_renderer(self.model, height, width)
+        return self._renderers[key]
+
+    @staticmethod
+    def _no_shadows(renderer: Any) -> None:
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+
+    def render_free(self, lookat: ArrayLike, distance_m: float = 2.5, azimuth_deg: float = 150.0,
+                    elevation_deg: float = -25.0, width: int = 640, height: int = 480) -> NDArray[np.uint8]:
+        """An RGB image (H, W, 3) from a free orbit camera, for figures and contact sheets."""
+        r = self._renderer(height, width)
+        cam = mujoco.MjvCamera()
+        cam.lookat[:] = np.asarray(lookat, dtype=float)
+        cam.distance = distance_m
+        cam.azimuth = azimuth_deg
+        cam.elevation = elevation_deg
+        r.disable_depth_rendering()
+        r.update_scene(self.data, camera=cam, scene_option=self._scene_option)
+        self._no_shadows(r)
+        return np.asarray(r.render(), dtype=np.uint8).copy()
+
+    def close(self) -> None:
+        """Release renderers (GL contexts)."""
+        for r in self._renderers.values():
+            r.close()
+        self._renderers.clear()
+
+
+class SimArm:
+    """A simulated arm implementing :class:`~dressbot.sim.interfaces.ArmInterface`."""
+
+    def __init__(self, world: World, desc: ArmDescription, monitor: SafetyMonitor,
+                 estimator: WrenchEstimator) -> None:
+        m = world.model
+        self.world = world
+        self.description = desc
+        self.name = desc.name
+        self.joint_names = desc.joint_names
+        self.safety = monitor
+        self.estimator = estimator
+        jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in desc.joint_names]
+        self._qadr = np.array([m.jnt_qposadr[j] for j in jids])
+        self._dadr = np.array([m.jnt_dofadr[j] for j in jids])
+        self._act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in desc.joint_names])
+        self._grip_act = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, desc.gripper_actuator)
+        self._tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, desc.tip_site)
+        self._hand = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, desc.hand_site)
+        self._tip_body = int(m.site_bodyid[self._tip])
+        self._jacp = np.zeros((3, m.nv))
+        self._jacr = np.zeros((3, m.nv))
+        self.lower_rad = np.array([j.lower_rad for j in desc.joints])
+        self.upper_rad = np.array([j.upper_rad for j in desc.joints])
+        self.velocity_limit_rad_s = np.array([j.velocity_limit_rad_s for j in desc.joints])
+        self._q_target = np.zeros(len(jids))
+        self._qd_cmd = np.zeros(len(jids))
+        self._f_ext = np.zeros(3)
+        self.grasped: str | None = None
+
+    def _reset(self) -> None:
+        d = self.world.data
+        home = np.asarray(self.description.home_rad, dtype=float)
+        d.qpos[self._qadr] = home
+        d.ctrl[self._act] = home
+        self._q_target = home.copy()
+        self._qd_cmd[:] = 0.0
+        self._f_ext[:] = 0.0
+        self.estimator.reset()
+        self.open_gripper()
+
+    # -- state ---------------------------------------------------------------------------------------
+    def q(self) -> F64:
+        return self.world.data.qpos[self._qadr].copy()
+
+    def qd(self) -> F64:
+        return self.world.data.qvel[self._dadr].copy()
+
+    def set_q(self, q_rad: ArrayLike) -> None:
+        """Teleport the arm to ``q_rad`` (7,) [rad] with zero velocity (scenario set-up, not control)."""
+        q = check_array(q_rad, "q_rad", shape=(len(self._qadr),))
+        d = self.world.data
+        d.qpos[self._qadr] = q
+        d.qvel[self._dadr] = 0.0
+        d.ctrl[self._act] = q
+        self._q_target = q.copy()
+        self._qd_cmd[:] = 0.0
+        mujoco.mj_kinematics(self.world.model, d)
+        mujoco.mj_comPos(self.world.model, d)
+
+    def tip_pose(self) -> Pose:
+        s = self.world.data.site(self._tip)
+        return Pose(s.xpos.copy(), s.xmat.reshape(3, 3).copy())
+
+    def hand_pose(self) -> Pose:
+        s = self.world.data.site(self._hand)
+        return Pose(s.xpos.copy(), s.xmat.reshape(3, 3).copy())
+
+    def jacobian(self) -> F64:
+        mujoco.mj_jacSite(self.world.model, self.world.data, self._jacp, self._jacr, self._tip)
+        return np.vstack([self._jacp[:, self._dadr], self._jacr[:, self._dadr]])
+
+    # -- commands ------------------------------------------------------------------------------------
+    def command_joint_velocities(self, qd_rad_s: ArrayLike) -> F64:
+        """Command joint velocities (7,) [rad/s] through the safety monitor; returns what was applied.
+
+        Raises:
+            SafetyStop: the monitor tripped (force limit, workspace, user stop); the arm holds position.
+        """
+        qd = check_array(qd_rad_s, "qd_rad_s", shape=(len(self._qadr),), allow_nan=True)
+        try:
+            safe = self.safety.filter(self.name, self.world.time_s, self.q(), qd, self.tip_pose().p,
+                                      self.estimator.wrench[:3])
+        except Exception:
+            self.hold()
+            raise
+        self._qd_cmd = safe
+        return safe
+
+    def hold(self) -> None:
+        """Stop and hold the current position."""
+        self._qd_cmd[:] = 0.0
+        self._q_target = self.q()
+
+    def set_external_force(self, force_world_n: ArrayLike) -> None:
+        """Force (3,) [N] the environment (garment) applies at the grasp point, held until changed."""
+        self._f_ext = check_array(force_world_n, "force_world_n", shape=(3,))
+
+    @property
+    def external_force(self) -> F64:
+        """The true external force (3,) [N] currently applied at the grasp point."""
+        return self._f_ext.copy()
+
+    def estimated_wrench(self) -> F64:
+        """Filtered wrench estimate (6,) [N, N m] at the grasp point (world frame)."""
+        return self.estimator.wrench.copy()
+
+    def open_gripper(self) -> None:
+        self.world.data.ctrl[self._grip_act] = self.world.model.actuator_ctrlrange[self._grip_act, 1]
+        self.grasped = None
+
+    def close_gripper(self) -> None:
+        self.world.data.ctrl[self._grip_act] = self.world.model.actuator_ctrlrange[self._grip_act, 0]
+
+    def grasp(self, name: str) -> None:
+        """Close the gripper on ``name`` (a garment point or body); the garment model reads ``grasped``."""
+        self.close_gripper()
+        self.grasped = name
+
+    def release(self) -> None:
+        self.open_gripper()
+
+    # -- called by World.step ------------------------------------------------------------------------
+    def _apply(self, horizon_s: float) -> None:
+        d = self.world.data
+        q_next = self._q_target + self._qd_cmd * horizon_s
+        np.clip(q_next, self.lower_rad, self.upper_rad, out=q_next)
+        self._q_target = q_next
+        d.ctrl[self._act] = q_next
+        if self._f_ext.any():
+            J = self.jacobian()
+            d.qfrc_applied[self._dadr] += J[:3].T @ self._f_ext
+
+    def _sense(self) -> None:
+        J = self.jacobian()
+        tau_ext = J[:3].T @ self._f_ext
+        self.estimator.update(J, tau_ext)
+
+
+def look_at(eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 0.0, 1.0)) -> F64:
+    """Rotation (3, 3) of an optical frame (z forward, x right, y down) at ``eye`` looking at ``target``."""
+    e = np.asarray(eye, dtype=float)
+    z = np.asarray(target, dtype=float) - e
+    z /= np.linalg.norm(z)
+    u = np.asarray(up, dtype=float)
+    x = np.cross(z, u)
+    if np.linalg.norm(x) < 1e-9:
+        x = np.cross(z, [1.0, 0.0, 0.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return np.stack([x, y, z], axis=1)
+
+
+def rotation_tuple(R: ArrayLike) -> tuple[tuple[float, float, float], ...]:
+    """A rotation matrix as nested tuples (for frozen CameraSpec fields)."""
+    M = np.asarray(R, dtype=float)
+    return tuple((float(r[0]), float(r[1]), float(r[2])) for r in M)
+
+

@@ -1,0 +1,41 @@
+"""The trial runner: results by seed, streaming and resume."""
+
+import json
+
+from dressbot.experiments.runner import TrialResult, TrialSpec, load_records, run_trials, success_summary
+
+
+def square_trial(spec: TrialSpec) -> TrialResult:
+    import numpy as np
+
+    rng = np.random.default_rng(spec.seed)
+    x = float(rng.uniform())
+    return TrialResult(success=x > 0.5, time_s=x, metrics={"x": x, "k": spec.params.get("k", 0)})
+
+
+def test_same_seeds_same_records_serial_and_pool(tmp_path):
+    specs = [TrialSpec("t", "m", s, {"k": s % 2}) for s in range(6)]
+    a = run_trials(square_trial, specs, n_workers=1, progress=False)
+    b = run_trials(square_trial, specs, n_workers=2, progress=False)
+    assert [r["metrics"] for r in a] == [r["metrics"] for r in b]
+    s = success_summary(a)
+    assert s["trials"] == 6 and 0 <= s["success_rate"] <= 1
+
+
+def test_resume_skips_finished_trials(tmp_path):
+    stream = tmp_path / "trials.jsonl"
+    specs = [TrialSpec("t", "m", s) for s in range(4)]
+    run_trials(square_trial, specs[:2], stream_path=stream, n_workers=1, progress=False)
+    with stream.open("a") as fh:
+        fh.write('{"torn": ')  # an interrupted write
+    calls = []
+
+    def counting(spec):
+        calls.append(spec.seed)
+        return square_trial(spec)
+
+    recs = run_trials(counting, specs, stream_path=stream, n_workers=1, progress=False)
+    assert calls == [2, 3]
+    assert [r["seed"] for r in recs] == [0, 1, 2, 3]
+    assert len([r for r in load_records(stream) if "trial_id" in r]) == 4
+    json.dumps(recs)
