@@ -118,3 +118,52 @@ class KinectSkeleton(Mapping[str, F64]):
         T = np.asarray(T_new_world, dtype=float)
         pos = {k: T[:3, :3] @ v + T[:3, 3] for k, v in self._positions.items()}
         return KinectSkeleton(pos, self.states)
+
+
+#: Kinect v2 name -> dressbot point name (``left``/``right`` = the subject's own side).
+KINECT_TO_POINT: dict[str, str] = {
+    "SpineBase": "spine_base",
+    "SpineMid": "spine_mid",
+    "Neck": "neck",
+    "Head": "head",
+    "SpineShoulder": "spine_shoulder",
+    **{
+        f"{kj}{side.capitalize()}": f"{side}_{pt}"
+        for side in ("left", "right")
+        for kj, pt in (
+            ("Shoulder", "shoulder"),
+            ("Elbow", "elbow"),
+            ("Wrist", "wrist"),
+            ("Hand", "hand"),
+            ("HandTip", "fingertip"),
+            ("Thumb", "thumb"),
+            ("Hip", "hip"),
+            ("Knee", "knee"),
+            ("Ankle", "ankle"),
+            ("Foot", "foot"),
+        )
+    },
+}
+
+
+def skeleton_from_points(
+    points: Mapping[str, F64], inferred: tuple[str, ...] = (), index: int | None = None
+) -> KinectSkeleton:
+    """Build a Kinect v2 skeleton from a model's named points.
+
+    Args:
+        points: dressbot point names (``spine_base``, ``left_elbow`` ...) -> (3,) or (n, 3) positions [m].
+        inferred: point names that are plausible stand-ins rather than body points (state ``INFERRED``).
+        index: row to take when the points are batched (n, 3).
+
+    Returns:
+        Kinect joints present in ``points`` are TRACKED (or INFERRED); the others NOT_TRACKED (NaN).
+    """
+    pos: dict[str, F64] = {}
+    states: dict[str, TrackingState] = {}
+    for kj, name in KINECT_TO_POINT.items():
+        if name in points:
+            p = np.asarray(points[name], dtype=float)
+            pos[kj] = p[index] if index is not None else p
+            states[kj] = TrackingState.INFERRED if name in inferred else TrackingState.TRACKED
+    return KinectSkeleton.from_partial(pos, states)
