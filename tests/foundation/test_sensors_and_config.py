@@ -84,3 +84,21 @@ def test_malformed_toml_is_a_clear_error(tmp_path):
     p.write_text("name = \n")
     with pytest.raises(ConfigError, match="not valid TOML"):
         load_config(_Scenario, p)
+
+
+def test_scenario_toml_builds_world_and_names_bad_field(tmp_path):
+    from dressbot.sim.scenario import ScenarioConfig, build_world
+
+    good = tmp_path / "good.toml"
+    good.write_text('robot = "wam"\nrobot_pos = [0, 0, 0]\n[[cameras]]\nname = "kinect1"\npos = [0.38, 0.07, 1.16]\n'
+                    'rpy_deg = [139, 80, 37]\n[[props]]\nname = "platform"\nsize = [0.4, 0.2, 0.01]\npos = [0.6, 0, 0.3]\n')
+    cfg = load_config(ScenarioConfig, good)
+    w = build_world(cfg)
+    # seed 002: Kinect 1 faces downward (its optical axis has a large negative z component)
+    assert w.camera("kinect1").T_world_camera[2, 2] < -0.9
+    bad = tmp_path / "bad.toml"
+    bad.write_text('robot = "wam"\n[[cameras]]\nname = "k"\npos = [0, 0, 1]\nfov = 40\n')
+    with pytest.raises(ConfigError, match=r"cameras\[0\]\.fov: unknown field"):
+        load_config(ScenarioConfig, bad)
+    with pytest.raises(ConfigError, match="robot: 'pr2' is not one of"):
+        config_from_dict(ScenarioConfig, {"robot": "pr2"})

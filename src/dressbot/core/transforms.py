@@ -46,14 +46,19 @@ def matrix_from_rpy(rpy_rad: ArrayLike) -> F64:
     return rot_z(y) @ rot_y(p) @ rot_x(r)
 
 
-def matrix_from_euler_xyz_intrinsic(angles_rad: ArrayLike) -> F64:
-    """Intrinsic x-y'-z'' Euler angles [rad] -> ``Rx(a) @ Ry(b) @ Rz(c)``.
+#: rotation of an optical frame (z forward, x right, y down) in a ROS ``camera_link`` (x forward, z up)
+R_LINK_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 
-    This is the convention dressbot uses for the camera poses of seed 002 (Kinect 1 and 2), whose paper
-    does not name one; see docs/conventions.md.
+
+def optical_from_camera_link_rpy(rpy_rad: ArrayLike) -> F64:
+    """Optical-frame rotation of a camera whose ``camera_link`` (x forward, y left, z up) has URDF ``rpy``.
+
+    This is the convention dressbot uses for the Euler angles of seed 002's Kinect poses
+    ((139, 80, 37) deg and (0, 0, 121) deg): fixed-axis roll-pitch-yaw of the camera link, as a ROS
+    static transform gives them. With it, Kinect 1 looks down at the shoe platform (pitch 80 deg), as
+    the paper says. See docs/conventions.md.
     """
-    a, b, c = np.asarray(angles_rad, dtype=float)
-    return rot_x(a) @ rot_y(b) @ rot_z(c)
+    return matrix_from_rpy(rpy_rad) @ R_LINK_OPTICAL
 
 
 def quat_from_matrix(R: ArrayLike) -> F64:
