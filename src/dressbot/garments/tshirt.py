@@ -1,0 +1,287 @@
+"""Sleeveless T-shirt: two armholes held open by the grippers, sliding hand -> forearm -> upper arm.
+
+Reduced-order, quasi-static mechanics built on :mod:`dressbot.garments.tube` (``../shared/GARMENTS.md``).
+Each armhole is a loose ring of radius ``r`` held at its top edge by one gripper; the fabric hangs, so
+the ring centre lies ``hang_m`` below the grasp point, in the ring plane whose normal is the gripper's
+approach axis. For a limb of radius ``rho`` passing through a ring tilted by ``beta`` from
+perpendicular, the free clearance is ``r cos(beta) - rho``.
+
+Topology (explicit state, changed only by events):
+
+* ``approach``: the ring has not reached the fingertips. When its centre crosses the fingertip plane
+  with lateral offset ``d`` from the hand axis, the ring
+  - *enters* if ``d <= r cos(beta) - rho_hand + entry_compliance_m`` (the rounded fingertips deflect
+    the rim by up to the compliance),
+  - *misses* the arm if ``d >= r cos(beta) + rho_hand`` (the hand passes outside the opening; Fig. 8
+    "sleeve ... entirely missing"),
+  - otherwise *catches on the fingers* (Fig. 8): the rim rests on the fingertips, the fabric between
+    rim and gripper stretches with ``k_a`` while the robot moves on; the catch frees itself only if the
+    gripper brings the ring back within the clearance.
+* ``on_arm``: the ring is around the chain at depth ``s`` from the fingertips. Where the gripper's ring
+  centre is further from the limb axis than the clearance, the rim is pressed on the limb with
+  ``N = k_lat * excess``; with the garment's weight draped on the arm (``N_w``), sliding needs
+  ``F_req = mu (N + N_w) e^{mu theta}`` (capstan, ``theta = atan(excess / L) + beta``) and
+  :func:`~dressbot.garments.tube.slide_opening` advances or sticks the ring; sticking while the robot
+  moves on stretches the garment and raises the gripper force: "stuck on the arm" (Fig. 8).
+* ``dropped``: the force exceeded what the gripper's pinch holds; the garment slipped out.
+
+The force on each gripper (world frame) is returned so a wrench estimate can see it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.checks import check_positive
+from dressbot.garments.tube import BodyCapsule, TubeParams, capstan_factor, project_on_capsule, slide_opening
+
+F64 = NDArray[np.float64]
+
+ArmholeState = Literal["approach", "on_arm", "caught_fingers", "missed", "dropped"]
+GRAVITY_M_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class TShirtParams:
+    """Mechanical parameters of the sleeveless T-shirt (SI units; sources in docs/tshirt.md).
+
+    Attributes:
+        armhole_radius_m: r, radius of the open armhole (~0.47 m armhole girth of an adult M shirt) [m].
+        hang_m: distance of the ring centre below the grasp point [m] (held at the top edge: ~r).
+        mass_kg: garment mass (thin knit sleeveless shirt ~0.12 kg) [kg]; half hangs on each gripper.
+        friction_coefficient: mu, knit fabric on the mannequin's soft skin [-] (sampled per trial).
+        axial_stiffness_n_per_m: k_a, stretch between the grasped edge and the rim in contact [N/m].
+        lateral_stiffness_n_per_m: k_lat, resistance of the rim pressed across a limb [N/m].
+        entry_compliance_m: how far the rounded fingertips can deflect the rim into the opening [m].
+        shoulder_stop_m: the ring stops this far before the shoulder joint (axilla / shirt body) [m].
+        hold_force_n: force at which the garment slips out of a Baxter parallel gripper's pinch [N].
+    """
+
+    armhole_radius_m: float = 0.075
+    hang_m: float = 0.07
+    mass_kg: float = 0.12
+    friction_coefficient: float = 0.45
+    axial_stiffness_n_per_m: float = 150.0
+    lateral_stiffness_n_per_m: float = 150.0
+    entry_compliance_m: float = 0.01
+    shoulder_stop_m: float = 0.04
+    hold_force_n: float = 30.0
+
+    def validate(self) -> None:
+        for name in ("armhole_radius_m", "axial_stiffness_n_per_m", "hold_force_n"):
+            check_positive(getattr(self, name), f"TShirtParams.{name}")
+        for name in ("hang_m", "mass_kg", "friction_coefficient", "lateral_stiffness_n_per_m",
+                     "entry_compliance_m", "shoulder_stop_m"):
+            check_positive(getattr(self, name), f"TShirtParams.{name}", strict=False)
+
+
+@dataclass
+class Armhole:
+    """State of one armhole.
+
+    Attributes:
+        state: topology state (see the module docstring).
+        depth_m: insertion depth along the chain from the fingertips [m] (on_arm).
+        segment: index into the arm chain (0 hand, 1 forearm, 2 upper arm).
+        event_time_s: when the state last changed [s] (None before any change).
+        stuck_since_s: start of the current sticking while the gripper advances [s] or None.
+    """
+
+    state: ArmholeState = "approach"
+    depth_m: float = 0.0
+    segment: int = 0
+    event_time_s: float | None = None
+    stuck_since_s: float | None = None
+    last_axial_m: float | None = None
+    events: list[tuple[float, str]] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class ArmholeUpdate:
+    """Result of one quasi-static update of an armhole.
+
+    Attributes:
+        force_on_gripper_n: (3,) force the garment applies to the gripper, world frame [N].
+        required_force_n: axial force needed to slide at this instant [N].
+        excess_m: how far the ring is pressed into the limb beyond the free clearance [m].
+        sliding: the ring advanced this update.
+    """
+
+    force_on_gripper_n: F64
+    required_force_n: float
+    excess_m: float
+    sliding: bool
+
+
+def ring_frame(grasp_point: ArrayLike, approach_axis: ArrayLike, hang_m: float) -> tuple[F64, F64]:
+    """Ring centre (3,) and unit normal (3,) for a ring hanging under gravity from the grasp point.
+
+    The hang direction is world down projected on the ring plane (normal = the gripper approach axis).
+    """
+    g = np.asarray(grasp_point, dtype=float)
+    n = np.asarray(approach_axis, dtype=float)
+    n = n / np.linalg.norm(n)
+    down = np.array([0.0, 0.0, -1.0])
+    h = down - (down @ n) * n
+    hn = float(np.linalg.norm(h))
+    h = h / hn if hn > 1e-9 else np.zeros(3)
+    return g + hang_m * h, n
+
+
+class ArmholeModel:
+    """Mechanics of one armhole on one arm chain (hand, forearm, upper arm; fingertips first).
+
+    Args:
+        params: T-shirt parameters (one trial's sampled values).
+        chain: the arm's capsules from the fingertips to the shoulder.
+    """
+
+    def __init__(self, params: TShirtParams, chain: tuple[BodyCapsule, ...]) -> None:
+        params.validate()
+        self.params = params
+        self.chain = chain
+        self.offsets_m = np.concatenate([[0.0], np.cumsum([c.length_m for c in chain])])
+        self.state = Armhole()
+        self._prev_depth_c: float | None = None
+        self._tube = TubeParams(
+            rest_radius_m=params.armhole_radius_m,
+            rest_length_m=max(params.hang_m, 1e-3) * 2.0,
+            hoop_stiffness_n_per_m2=0.0,  # a loose armhole: no fit pressure, friction from pressing only
+            axial_stiffness_n_per_m=params.axial_stiffness_n_per_m,
+            friction_coefficient=params.friction_coefficient,
+            lateral_stiffness_n_per_m=params.lateral_stiffness_n_per_m,
+        )
+
+    @property
+    def length_m(self) -> float:
+        return float(self.offsets_m[-1])
+
+    @property
+    def goal_depth_m(self) -> float:
+        """Deepest reachable depth (just before the shoulder) [m]."""
+        return self.length_m - self.params.shoulder_stop_m
+
+    def _event(self, t: float, state: ArmholeState, detail: str) -> None:
+        self.state.state = state
+        self.state.event_time_s = t
+        self.state.events.append((t, detail))
+
+    def _weight_force(self) -> F64:
+        return np.array([0.0, 0.0, -0.5 * self.params.mass_kg * GRAVITY_M_S2])
+
+    def update(self, t_s: float, grasp_point: ArrayLike, approach_axis: ArrayLike) -> ArmholeUpdate:
+        """Advance the armhole for the gripper at ``grasp_point`` (3,) [m] with ``approach_axis`` (3,)."""
+        pr = self.params
+        c, n = ring_frame(grasp_point, approach_axis, pr.hang_m)
+        st = self.state
+        weight = self._weight_force()
+        if st.state in ("missed", "dropped"):
+            # a missed sleeve hangs from the gripper (dropped: nothing is held)
+            f = weight if st.state == "missed" else np.zeros(3)
+            return ArmholeUpdate(f, 0.0, 0.0, False)
+        hand = self.chain[0]
+        if st.state in ("approach", "caught_fingers"):
+            return self._update_tip(t_s, c, n, hand, weight)
+        return self._update_on_arm(t_s, c, n, weight)
+
+    def _clearance(self, capsule: BodyCapsule, n: F64) -> tuple[float, float]:
+        beta = math.acos(min(1.0, abs(float(n @ capsule.axis))))
+        return self.params.armhole_radius_m * math.cos(beta) - capsule.radius_m, beta
+
+    def _update_tip(self, t: float, c: F64, n: F64, hand: BodyCapsule, weight: F64) -> ArmholeUpdate:
+        pr = self.params
+        st = self.state
+        proj = project_on_capsule(c, hand)
+        d_lat = float(np.linalg.norm(proj.lateral))
+        clear, beta = self._clearance(hand, n)
+        prev = self._prev_depth_c
+        self._prev_depth_c = proj.depth_m
+        if st.state == "approach":
+            crossed = proj.depth_m >= 0.0 and (prev is None or prev < 0.0)
+            if not crossed:
+                return ArmholeUpdate(weight, 0.0, 0.0, False)
+            if d_lat <= clear + pr.entry_compliance_m:
+                self._event(t, "on_arm", "entered")
+                return self._update_on_arm(t, c, n, weight)
+            if d_lat >= pr.armhole_radius_m * math.cos(beta) + hand.radius_m:
+                self._event(t, "missed", "missed_arm")
+                return ArmholeUpdate(weight, 0.0, 0.0, False)
+            self._event(t, "caught_fingers", "caught_on_fingers")
+            st.stuck_since_s = t
+        # caught on the fingertips: released if the ring is brought within the clearance again
+        if d_lat <= clear + pr.entry_compliance_m and proj.depth_m >= 0.0:
+            self._event(t, "on_arm", "freed_from_fingers")
+            st.stuck_since_s = None
+            return self._update_on_arm(t, c, n, weight)
+        if proj.depth_m < -pr.hang_m:
+            self._event(t, "approach", "backed_off_fingers")
+            st.stuck_since_s = None
+            return ArmholeUpdate(weight, 0.0, 0.0, False)
+        stretch = max(0.0, proj.depth_m)
+        f = -pr.axial_stiffness_n_per_m * stretch * hand.axis + weight
+        self._check_hold(t, f)
+        return ArmholeUpdate(f, float("inf"), d_lat - clear, False)
+
+    def _check_hold(self, t: float, f: F64) -> None:
+        if float(np.linalg.norm(f)) > self.params.hold_force_n:
+            self._event(t, "dropped", "garment_slipped_from_gripper")
+
+    def _update_on_arm(self, t: float, c: F64, n: F64, weight: F64) -> ArmholeUpdate:
+        pr = self.params
+        st = self.state
+        depth = st.depth_m
+        k = int(np.searchsorted(self.offsets_m, depth, side="right") - 1)
+        k = min(max(k, 0), len(self.chain) - 1)
+        cap = self.chain[k]
+        local = depth - self.offsets_m[k]
+        proj = project_on_capsule(c, cap)
+        d_lat = float(np.linalg.norm(proj.lateral))
+        clear, beta = self._clearance(cap, n)
+        excess = max(0.0, d_lat - clear)
+        lat_unit = proj.lateral / d_lat if d_lat > 1e-12 else np.zeros(3)
+        mu = pr.friction_coefficient
+        # garment weight draped on the limb grows with the covered length (share of one armhole)
+        n_weight = 0.5 * pr.mass_kg * GRAVITY_M_S2 * min(1.0, depth / max(self.length_m, 1e-9))
+        theta = math.atan2(excess, self._tube.rest_length_m) + beta
+        n_press = pr.lateral_stiffness_n_per_m * excess
+        f_req_extra = mu * (n_press + n_weight) * capstan_factor(mu, theta)
+        virtual_grasp = cap.point_at_depth(proj.depth_m) + excess * lat_unit
+        res = slide_opening(self._tube, cap, local, virtual_grasp, extra_resistance_n=f_req_extra)
+        new_depth = self.offsets_m[k] + res.depth_m
+        if res.slid_off and k == 0:
+            self._event(t, "approach", "slid_off_fingers")
+            self._prev_depth_c = proj.depth_m
+            st.depth_m = 0.0
+            return ArmholeUpdate(weight, res.required_force_n, excess, True)
+        new_depth = min(new_depth, self.goal_depth_m)
+        moved = new_depth - depth
+        st.depth_m = max(0.0, new_depth)
+        f = res.force_on_gripper_n + weight
+        # sticking while being pulled: record onset (failure onset for the detector's delay)
+        pulling = float(-(res.force_on_gripper_n @ cap.axis)) > 0.5 * max(res.required_force_n, 1e-9)
+        if not res.sliding and pulling and st.depth_m < self.goal_depth_m - 1e-6:
+            if st.stuck_since_s is None:
+                st.stuck_since_s = t
+        elif moved > 0:
+            st.stuck_since_s = None
+        self._check_hold(t, f)
+        return ArmholeUpdate(f, res.required_force_n, excess, bool(res.sliding))
+
+
+def sample_tshirt_params(base: TShirtParams, rng: np.random.Generator) -> TShirtParams:
+    """One trial's garment: mu ~ U(0.3, 0.6); armhole radius and hang vary with how it was put in the grippers.
+
+    Distributions (docs/tshirt.md): mu uniform on [0.3, 0.6] (knit fabric on skin/soft PVC, GARMENTS.md);
+    armhole radius ~ N(r, 4 mm) (drape of the opening); hang ~ N(hang, 8 mm) (where the edge was grasped).
+    """
+    return replace(
+        base,
+        friction_coefficient=float(rng.uniform(0.3, 0.6)),
+        armhole_radius_m=float(max(0.04, base.armhole_radius_m + rng.normal(0.0, 0.004))),
+        hang_m=float(max(0.02, base.hang_m + rng.normal(0.0, 0.008))),
+    )

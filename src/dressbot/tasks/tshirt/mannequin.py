@@ -1,0 +1,121 @@
+"""Local stand-in for the seed 001 mannequin: both arms stretched towards the robot at an inclination.
+
+Until ``dressbot.humans`` ships its mannequin, this module gives the geometry the T-shirt system needs:
+per arm the hand, forearm and upper-arm :class:`~dressbot.garments.tube.BodyCapsule` (tip towards the
+robot), the wrist and shoulder landmark points, and a torso/head for the depth image. Frame: the robot
+base frame (x forward towards the mannequin, y left, z up) [m].
+
+Seed 001, Fig. 4: the angle of inclination is the angle between the arm and the horizontal, positive
+when the arms point upwards. Both arms rotate about their shoulder in the vertical plane (the paper
+changed it "by keeping arms at various heights" on a stand).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.checks import check_in_range
+from dressbot.garments.tube import BodyCapsule
+
+F64 = NDArray[np.float64]
+
+ARMS = ("left", "right")
+
+
+@dataclass(frozen=True)
+class MannequinParams:
+    """Geometry of the soft mannequin (adult anthropometry; perimeter-equivalent radii).
+
+    Attributes:
+        shoulder_x_m: distance of the shoulders in front of the robot base [m].
+        shoulder_half_width_m: |y| of each shoulder joint [m].
+        shoulder_z_m: shoulder height in the robot base frame [m].
+        upper_arm_length_m: shoulder to elbow [m] (adult ~0.29).
+        forearm_length_m: elbow to wrist [m] (adult ~0.26).
+        hand_length_m: wrist to fingertips [m] (adult ~0.19).
+        upper_arm_radius_m: radius of a capsule with the upper arm's ~0.30 m girth [m].
+        forearm_radius_m: radius for the forearm's ~0.24 m girth [m].
+        hand_radius_m: radius for the open hand's ~0.21 m girth [m].
+        torso_radius_m: radius of the torso capsule (depth image only) [m].
+    """
+
+    shoulder_x_m: float = 1.15
+    shoulder_half_width_m: float = 0.19
+    shoulder_z_m: float = 0.25
+    upper_arm_length_m: float = 0.29
+    forearm_length_m: float = 0.26
+    hand_length_m: float = 0.19
+    upper_arm_radius_m: float = 0.048
+    forearm_radius_m: float = 0.038
+    hand_radius_m: float = 0.033
+    torso_radius_m: float = 0.15
+
+
+@dataclass(frozen=True)
+class ArmGeometry:
+    """One arm in the robot base frame.
+
+    Attributes:
+        segments: (hand, forearm, upper arm) capsules, ordered from the fingertips to the shoulder.
+        wrist: (3,) wrist joint [m].
+        shoulder: (3,) shoulder joint [m].
+        direction: (3,) unit vector from the shoulder to the fingertips.
+    """
+
+    segments: tuple[BodyCapsule, BodyCapsule, BodyCapsule]
+    wrist: F64
+    shoulder: F64
+    direction: F64
+
+    @property
+    def length_m(self) -> float:
+        """Fingertips to shoulder along the chain [m]."""
+        return float(sum(c.length_m for c in self.segments))
+
+
+class Mannequin:
+    """The mannequin at one inclination.
+
+    Args:
+        inclination_deg: angle of the arms to the horizontal [deg], positive upwards (Fig. 4).
+        params: geometry.
+    """
+
+    def __init__(self, inclination_deg: float = 0.0, params: MannequinParams | None = None) -> None:
+        self.inclination_deg = check_in_range(inclination_deg, "inclination_deg", -80.0, 80.0)
+        self.params = params if params is not None else MannequinParams()
+        self.arms = {arm: self._arm(arm) for arm in ARMS}
+
+    def _arm(self, arm: str) -> ArmGeometry:
+        p = self.params
+        phi = math.radians(self.inclination_deg)
+        sign = 1.0 if arm == "left" else -1.0  # robot's left arm dresses the arm on the robot's left
+        sh = np.array([p.shoulder_x_m, sign * p.shoulder_half_width_m, p.shoulder_z_m])
+        d = np.array([-math.cos(phi), 0.0, math.sin(phi)])
+        elbow = sh + p.upper_arm_length_m * d
+        wrist = elbow + p.forearm_length_m * d
+        tip = wrist + p.hand_length_m * d
+
+        def cap(name: str, base: F64, tip_: F64, r: float) -> BodyCapsule:
+            return BodyCapsule(f"{arm}_{name}", tuple(map(float, base)), tuple(map(float, tip_)), r)  # type: ignore[arg-type]
+
+        segs = (
+            cap("hand", wrist, tip, p.hand_radius_m),
+            cap("forearm", elbow, wrist, p.forearm_radius_m),
+            cap("upper_arm", sh, elbow, p.upper_arm_radius_m),
+        )
+        return ArmGeometry(segs, wrist, sh, d)
+
+    def depth_capsules(self) -> list[tuple[F64, F64, float]]:
+        """All capsules (a, b, radius) visible to the depth camera: arms, torso and head [m]."""
+        p = self.params
+        out = [(c.base_array, c.tip_array, c.radius_m) for a in ARMS for c in self.arms[a].segments]
+        x_t = p.shoulder_x_m + 0.05
+        out.append((np.array([x_t, 0.0, p.shoulder_z_m - 0.45]), np.array([x_t, 0.0, p.shoulder_z_m - 0.02]),
+                    p.torso_radius_m))
+        out.append((np.array([x_t, 0.0, p.shoulder_z_m + 0.2]), np.array([x_t, 0.0, p.shoulder_z_m + 0.2]), 0.1))
+        return out
