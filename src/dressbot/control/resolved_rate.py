@@ -8,6 +8,7 @@ decays as ``e(t) = e0 exp(-K t)``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -39,9 +40,10 @@ def damped_pinv(J: F64, damping: float = 0.01, sigma_min: float = 0.05) -> F64:
     """
     JJt = J @ J.T
     # smallest singular value of J from the eigenvalues of J J^T (cheap for m = 6)
-    s_min = float(np.sqrt(max(np.linalg.eigvalsh(JJt)[0], 0.0)))
-    lam2 = 0.0 if s_min >= sigma_min else damping**2 * (1.0 - (s_min / sigma_min) ** 2)
-    return J.T @ np.linalg.inv(JJt + lam2 * np.eye(J.shape[0]))
+    s_min = math.sqrt(max(float(np.linalg.eigvalsh(JJt)[0]), 0.0))
+    if s_min < sigma_min:
+        JJt[np.diag_indices_from(JJt)] += damping**2 * (1.0 - (s_min / sigma_min) ** 2)
+    return np.linalg.solve(JJt, J).T
 
 
 def pose_error(p_des: F64, R_des: F64, p: F64, R: F64) -> F64:

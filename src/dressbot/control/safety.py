@@ -11,6 +11,7 @@ Pure numpy: the simulator's arms and real-robot adapters share it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -109,7 +110,7 @@ class SafetyMonitor:
                     self._stopped[name] = self.events[-1]
             raise SafetyStop(f"stop requested ({reason}) {detail}".strip(), reason=reason)
         c = self.config
-        f = float(np.linalg.norm(force_n))
+        f = math.sqrt(float(force_n[0] ** 2 + force_n[1] ** 2 + force_n[2] ** 2))
         if c.force_limit_n is not None and f > c.force_limit_n:
             raise self._trip(time_s, arm, "force_limit", f"|F| = {f:.1f} N > {c.force_limit_n:.1f} N")
         qd = np.array(qd_cmd, dtype=float)
@@ -125,8 +126,8 @@ class SafetyMonitor:
         upper = self.upper_rad[arm] - c.position_margin_rad
         qd[(q_rad <= lower) & (qd < 0)] = 0.0
         qd[(q_rad >= upper) & (qd > 0)] = 0.0
-        vmax = self.velocity_limit_rad_s[arm] * c.velocity_scale
-        ratio = float(np.max(np.abs(qd) / vmax)) if qd.size else 0.0
+        vmax = self.velocity_limit_rad_s[arm]
+        ratio = float(np.max(np.abs(qd) / vmax)) / c.velocity_scale if qd.size else 0.0
         if ratio > 1.0:
             qd /= ratio
         return qd

@@ -59,9 +59,9 @@ class WrenchEstimator:
         c = self.config
         tau = tau_ext_nm + (self._rng.normal(0.0, c.torque_noise_nm, size=tau_ext_nm.shape)
                             if c.torque_noise_nm > 0 else 0.0)
-        JT = jacobian.T  # (n, 6)
         # F = (J J^T + lambda^2 I)^-1 J tau  (damped least-squares inverse of J^T)
-        A = jacobian @ JT + (c.damping**2) * np.eye(6)
+        A = jacobian @ jacobian.T
+        A[np.diag_indices_from(A)] += c.damping**2
         F = np.linalg.solve(A, jacobian @ tau)
         self.raw = F
         if c.deadband_n > 0:

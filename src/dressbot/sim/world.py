@@ -376,12 +376,12 @@ class SimArm:
         mujoco.mj_comPos(self.world.model, d)
 
     def tip_pose(self) -> Pose:
-        s = self.world.data.site(self._tip)
-        return Pose(s.xpos.copy(), s.xmat.reshape(3, 3).copy())
+        d = self.world.data
+        return Pose(d.site_xpos[self._tip].copy(), d.site_xmat[self._tip].reshape(3, 3).copy())
 
     def hand_pose(self) -> Pose:
-        s = self.world.data.site(self._hand)
-        return Pose(s.xpos.copy(), s.xmat.reshape(3, 3).copy())
+        d = self.world.data
+        return Pose(d.site_xpos[self._hand].copy(), d.site_xmat[self._hand].reshape(3, 3).copy())
 
     def jacobian(self) -> F64:
         mujoco.mj_jacSite(self.world.model, self.world.data, self._jacp, self._jacr, self._tip)
@@ -394,9 +394,12 @@ class SimArm:
         Raises:
             SafetyStop: the monitor tripped (force limit, workspace, user stop); the arm holds position.
         """
-        qd = check_array(qd_rad_s, "qd_rad_s", shape=(len(self._qadr),), allow_nan=True)
+        qd = np.asarray(qd_rad_s, dtype=float)
+        if qd.shape != self._qd_cmd.shape:
+            raise InputError(f"qd_rad_s: expected shape {self._qd_cmd.shape}, got {qd.shape}")
+        d = self.world.data
         try:
-            safe = self.safety.filter(self.name, self.world.time_s, self.q(), qd, self.tip_pose().p,
+            safe = self.safety.filter(self.name, float(d.time), d.qpos[self._qadr], qd, d.site_xpos[self._tip],
                                       self.estimator.wrench[:3])
         except Exception:
             self.hold()
