@@ -13,10 +13,20 @@ from dressbot.sim import CameraSpec, SceneBuilder, look_at, rotation_tuple
 def _plane_world(distance_m=1.2):
     b = SceneBuilder()
     eye = (0.0, 0.0, distance_m)
-    b.add_camera(CameraSpec("down", pos=eye, R_parent_optical=rotation_tuple(look_at(eye, (0, 0, 0), up=(1, 0, 0))),
-                            fovy_deg=50.0, width=320, height=240))
-    b.add_body_xml('<body name="marker" pos="0.1 0.05 0.0005"><geom type="box" size="0.01 0.01 0.0005" '
-                   'rgba="1 0 0 1"/></body>')
+    b.add_camera(
+        CameraSpec(
+            "down",
+            pos=eye,
+            R_parent_optical=rotation_tuple(look_at(eye, (0, 0, 0), up=(1, 0, 0))),
+            fovy_deg=50.0,
+            width=320,
+            height=240,
+        )
+    )
+    b.add_body_xml(
+        '<body name="marker" pos="0.1 0.05 0.0005"><geom type="box" size="0.01 0.01 0.0005" '
+        'rgba="1 0 0 1"/></body>'
+    )
     return b.build()
 
 
@@ -90,8 +100,10 @@ def test_scenario_toml_builds_world_and_names_bad_field(tmp_path):
     from dressbot.sim.scenario import ScenarioConfig, build_world
 
     good = tmp_path / "good.toml"
-    good.write_text('robot = "wam"\nrobot_pos = [0, 0, 0]\n[[cameras]]\nname = "kinect1"\npos = [0.38, 0.07, 1.16]\n'
-                    'rpy_deg = [139, 80, 37]\n[[props]]\nname = "platform"\nsize = [0.4, 0.2, 0.01]\npos = [0.6, 0, 0.3]\n')
+    good.write_text(
+        'robot = "wam"\nrobot_pos = [0, 0, 0]\n[[cameras]]\nname = "kinect1"\npos = [0.38, 0.07, 1.16]\n'
+        'rpy_deg = [139, 80, 37]\n[[props]]\nname = "platform"\nsize = [0.4, 0.2, 0.01]\npos = [0.6, 0, 0.3]\n'
+    )
     cfg = load_config(ScenarioConfig, good)
     w = build_world(cfg)
     # seed 002: Kinect 1 faces downward (its optical axis has a large negative z component)

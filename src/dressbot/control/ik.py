@@ -117,9 +117,9 @@ def solve_ik(
     constraints: list[Any] = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
     limits: list[Any] = [mink.ConfigurationLimit(model)]
     if config.min_arm_distance_m is not None and len(desc.arms) == 2:
-        a, b = list(desc.arms)
+        arm_a, arm_b = list(desc.arms)
         limits.append(mink.CollisionAvoidanceLimit(
-            model, geom_pairs=[(_arm_geoms(model, a), _arm_geoms(model, b))],
+            model, geom_pairs=[(_arm_geoms(model, arm_a), _arm_geoms(model, arm_b))],
             minimum_distance_from_collisions=config.min_arm_distance_m, collision_detection_distance=0.3))
     perr = rerr = float("inf")
     it = 0

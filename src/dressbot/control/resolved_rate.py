@@ -43,7 +43,7 @@ def damped_pinv(J: F64, damping: float = 0.01, sigma_min: float = 0.05) -> F64:
     s_min = math.sqrt(max(float(np.linalg.eigvalsh(JJt)[0]), 0.0))
     if s_min < sigma_min:
         JJt[np.diag_indices_from(JJt)] += damping**2 * (1.0 - (s_min / sigma_min) ** 2)
-    return np.linalg.solve(JJt, J).T
+    return np.asarray(np.linalg.solve(JJt, J).T, dtype=float)
 
 
 def pose_error(p_des: F64, R_des: F64, p: F64, R: F64) -> F64:

@@ -62,7 +62,7 @@ class WrenchEstimator:
         # F = (J J^T + lambda^2 I)^-1 J tau  (damped least-squares inverse of J^T)
         A = jacobian @ jacobian.T
         A[np.diag_indices_from(A)] += c.damping**2
-        F = np.linalg.solve(A, jacobian @ tau)
+        F: F64 = np.asarray(np.linalg.solve(A, jacobian @ tau), dtype=float)
         self.raw = F
         if c.deadband_n > 0:
             F = F.copy()

@@ -5,7 +5,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import mujoco
-import numpy as np
 from numpy.typing import ArrayLike
 
 from dressbot.core.checks import check_array

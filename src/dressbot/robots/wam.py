@@ -59,42 +59,78 @@ def fixed_transform(row: DHRow) -> np.ndarray:
 
 def mjcf() -> str:
     """Stand-alone MJCF of the WAM; root body ``wam_base`` is the WAM base frame."""
-    parts: list[str] = ['<body name="wam_base">',
-                        '<geom type="cylinder" size="0.12 0.17" pos="0 0 -0.17" material="wam_white" class="robot"/>']
+    parts: list[str] = [
+        '<body name="wam_base">',
+        '<geom type="cylinder" size="0.12 0.17" pos="0 0 -0.17" material="wam_white" class="robot"/>',
+    ]
     T_prev = np.eye(4)
     for i, row in enumerate(DH):
         pos = T_prev[:3, 3]
         quat = quat_from_matrix(T_prev[:3, :3])
         parts.append(f'<body name="wam_link{i + 1}" pos="{fmt(pos)}" quat="{fmt(quat)}" gravcomp="1">')
-        parts.append(f'<joint name="wam_j{i + 1}" axis="0 0 1" range="{row.lower:.9g} {row.upper:.9g}" '
-                     f'damping="{0.8 if i < 4 else 0.1}" armature="{0.05 if i < 4 else 0.01}"/>')
+        parts.append(
+            f'<joint name="wam_j{i + 1}" axis="0 0 1" range="{row.lower:.9g} {row.upper:.9g}" '
+            f'damping="{0.8 if i < 4 else 0.1}" armature="{0.05 if i < 4 else 0.01}"/>'
+        )
         T_row = fixed_transform(row)
         end = T_row[:3, 3]
         # link geometry spans from this joint to the next frame origin (d along z, then a along x)
         mid = np.array([0.0, 0.0, row.d_m])
-        parts.append(capsule_between((0, 0, 0), mid, row.radius_m, mass=f"{row.mass_kg / 2:.4g}",
-                                     material="wam_white" if i % 2 else "wam_grey", **{"class": "robot"}))
-        parts.append(capsule_between(mid, end, row.radius_m * 0.9, mass=f"{row.mass_kg / 2:.4g}",
-                                     material="wam_grey", **{"class": "robot"}))
+        parts.append(
+            capsule_between(
+                (0, 0, 0),
+                mid,
+                row.radius_m,
+                mass=f"{row.mass_kg / 2:.4g}",
+                material="wam_white" if i % 2 else "wam_grey",
+                **{"class": "robot"},
+            )
+        )
+        parts.append(
+            capsule_between(
+                mid,
+                end,
+                row.radius_m * 0.9,
+                mass=f"{row.mass_kg / 2:.4g}",
+                material="wam_grey",
+                **{"class": "robot"},
+            )
+        )
         T_prev = T_row
     # toolplate = last DH row's fixed transform, then Rx(alpha_tool)
-    T_tool = T_prev @ np.block([[rot_x(TOOLPLATE_ALPHA_RAD), np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]])
-    parts.append(f'<body name="wam_toolplate" pos="{fmt(T_tool[:3, 3])}" quat="{fmt(quat_from_matrix(T_tool[:3, :3]))}" '
-                 'gravcomp="1">')
+    T_tool = T_prev @ np.block(
+        [[rot_x(TOOLPLATE_ALPHA_RAD), np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]
+    )
+    parts.append(
+        f'<body name="wam_toolplate" pos="{fmt(T_tool[:3, 3])}" quat="{fmt(quat_from_matrix(T_tool[:3, :3]))}" '
+        'gravcomp="1">'
+    )
     parts.append('<site name="wam_toolplate" size="0.01" rgba="1 1 0 1"/>')
     # four-finger gripper proxy: a palm and four fingers closing about the toolplate z axis
-    parts.append('<geom type="cylinder" size="0.045 0.02" pos="0 0 0.02" mass="0.5" material="wam_grey" class="robot"/>')
+    parts.append(
+        '<geom type="cylinder" size="0.045 0.02" pos="0 0 0.02" mass="0.5" material="wam_grey" class="robot"/>'
+    )
     for k in range(4):
         ang = k * PI / 2 + PI / 4
         c, s = math.cos(ang), math.sin(ang)
         parts.append(f'<body name="wam_finger{k + 1}" pos="{0.03 * c:.6g} {0.03 * s:.6g} 0.04" gravcomp="1">')
-        parts.append(f'<joint name="wam_finger{k + 1}" type="hinge" axis="{-s:.6g} {c:.6g} 0" range="-0.2 1.2" damping="0.5"/>')
-        parts.append(capsule_between((0, 0, 0), (0, 0, FINGER_LENGTH_M), 0.008, mass="0.03", material="wam_white",
-                                     **{"class": "robot"}))
-        parts.append('</body>')
+        parts.append(
+            f'<joint name="wam_finger{k + 1}" type="hinge" axis="{-s:.6g} {c:.6g} 0" range="-0.2 1.2" damping="0.5"/>'
+        )
+        parts.append(
+            capsule_between(
+                (0, 0, 0),
+                (0, 0, FINGER_LENGTH_M),
+                0.008,
+                mass="0.03",
+                material="wam_white",
+                **{"class": "robot"},
+            )
+        )
+        parts.append("</body>")
     parts.append(f'<body name="wam_gripper_tip" pos="0 0 {0.04 + FINGER_LENGTH_M:.6g}">')
     parts.append('<site name="wam_gripper_tip" size="0.008" rgba="0 1 1 1"/></body>')
-    parts.append('</body>')  # toolplate
+    parts.append("</body>")  # toolplate
     parts.extend(["</body>"] * len(DH))
     parts.append("</body>")  # base
     body = "\n".join(parts)
@@ -104,7 +140,9 @@ def mjcf() -> str:
         for i, (r, (kp, kv)) in enumerate(zip(DH, SERVO_GAINS, strict=True))
     )
     finger_tendon = "".join(f'<joint joint="wam_finger{k + 1}" coef="0.25"/>' for k in range(4))
-    equal = "\n".join(f'<joint joint1="wam_finger1" joint2="wam_finger{k + 1}" polycoef="0 1 0 0 0"/>' for k in (1, 2, 3))
+    equal = "\n".join(
+        f'<joint joint1="wam_finger1" joint2="wam_finger{k + 1}" polycoef="0 1 0 0 0"/>' for k in (1, 2, 3)
+    )
     return f"""<mujoco model="wam">
   <compiler angle="radian" autolimits="true"/>
   <asset>

@@ -32,7 +32,7 @@ def make_renderer(model: object, height: int, width: int) -> object:
     import mujoco
 
     try:
-        return mujoco.Renderer(model, height=height, width=width)  # type: ignore[arg-type]
+        return mujoco.Renderer(model, height=height, width=width)
     except Exception as exc:  # the GL stack raises many kinds of errors
         raise RenderError(
             f"offscreen rendering failed with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}: {exc}",

@@ -139,9 +139,9 @@ class SceneBuilder:
             _quiet_attach(spec, child, spec.worldbody.add_frame())
         for cam in self._cameras:
             R = np.asarray(cam.R_parent_optical, dtype=float) @ R_MJCAM_OPTICAL.T
-            quat = list(quat_from_matrix(R))
+            cam_quat = list(quat_from_matrix(R))
             if cam.site is None:
-                spec.worldbody.add_camera(name=cam.name, pos=list(cam.pos), quat=quat, fovy=cam.fovy_deg)
+                spec.worldbody.add_camera(name=cam.name, pos=list(cam.pos), quat=cam_quat, fovy=cam.fovy_deg)
             else:
                 site = spec.site(cam.site)
                 if site is None:
