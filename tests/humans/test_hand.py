@@ -26,9 +26,7 @@ BUCHHOLZ = {
 def test_21_landmarks_in_mediapipe_order():
     hand = Hand()
     assert len(HAND_LANDMARKS) == 21
-    assert (
-        HAND_LANDMARKS[0] == "wrist" and HAND_LANDMARKS[4] == "thumb_tip" and HAND_LANDMARKS[8] == "index_tip"
-    )
+    assert HAND_LANDMARKS[0] == "wrist" and HAND_LANDMARKS[4] == "thumb_tip" and HAND_LANDMARKS[8] == "index_tip"
     assert HAND_LANDMARKS[20] == "little_tip"
     assert hand.landmark_array.shape == (21, 3)
     assert list(hand.landmarks) == list(HAND_LANDMARKS)
@@ -54,9 +52,7 @@ def test_open_hand_has_straight_fingers_and_middle_tip_at_hand_length():
         d1 = lm[f"{f}_pip"] - lm[f"{f}_mcp"]
         d2 = lm[f"{f}_tip"] - lm[f"{f}_dip"]
         assert angle_between(d1, d2) < 1e-9
-    assert np.linalg.norm(lm["middle_tip"] - lm["wrist"]) == pytest.approx(
-        hand.params.hand_length_m, rel=1e-9
-    )
+    assert np.linalg.norm(lm["middle_tip"] - lm["wrist"]) == pytest.approx(hand.params.hand_length_m, rel=1e-9)
 
 
 @pytest.mark.parametrize("spread_deg", [0.0, 6.0, 10.0, 15.0])

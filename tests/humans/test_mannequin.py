@@ -68,16 +68,12 @@ def test_arm_capsules_run_proximal_to_distal():
     np.testing.assert_allclose(caps["forearm"].base, a["elbow"])
     np.testing.assert_allclose(caps["hand"].tip, a["fingertip"])
     assert caps["upper_arm"].radius_m > caps["forearm"].radius_m > 0
-    assert set(mq.body_capsules()) == {
-        f"{s}_{p}" for s in ("left", "right") for p in ("hand", "forearm", "upper_arm")
-    }
+    assert set(mq.body_capsules()) == {f"{s}_{p}" for s in ("left", "right") for p in ("hand", "forearm", "upper_arm")}
 
 
 @pytest.mark.parametrize("inclination_deg", [-15.0, 0.0, 30.0])
 def test_python_points_equal_mujoco_sites(inclination_deg):
-    mq = Mannequin(
-        MannequinParams(inclination_deg=inclination_deg, yaw_rad=2.0, p_world_base=(0.3, -0.2, 0.7))
-    )
+    mq = Mannequin(MannequinParams(inclination_deg=inclination_deg, yaw_rad=2.0, p_world_base=(0.3, -0.2, 0.7)))
     model, data = compile_body(mq.mjcf())
     sites = mujoco_sites(model, data, mq.prefix)
     assert set(sites) == set(mq.points)

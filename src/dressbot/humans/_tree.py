@@ -134,9 +134,7 @@ class KinematicTree:
         if len(set(self.site_names)) != len(self.site_names):
             raise InputError("links: duplicate site names")
         self._site_link = np.array([i for i, lk in enumerate(self.links) for _ in lk.sites], dtype=int)
-        self._site_local = np.array([p for lk in self.links for p in lk.sites.values()], dtype=float).reshape(
-            -1, 3
-        )
+        self._site_local = np.array([p for lk in self.links for p in lk.sites.values()], dtype=float).reshape(-1, 3)
         self._site_row = {name: k for k, name in enumerate(self.site_names)}
         self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
 
@@ -156,9 +154,7 @@ class KinematicTree:
         single = arr.ndim == 1
         arr = np.atleast_2d(arr)
         if arr.ndim != 2 or arr.shape[1] != self.n_joints:
-            raise InputError(
-                f"q: expected shape ({self.n_joints},) or (n, {self.n_joints}), got {np.shape(q)}"
-            )
+            raise InputError(f"q: expected shape ({self.n_joints},) or (n, {self.n_joints}), got {np.shape(q)}")
         return arr, single
 
     def link_poses(self, q: ArrayLike | None = None) -> tuple[F64, F64]:
@@ -250,9 +246,7 @@ class KinematicTree:
         ind = "  " * depth
         quat = quat_from_matrix(np.asarray(link.R_parent_link, dtype=float))
         gc = ' gravcomp="1"' if gravcomp else ""
-        out.append(
-            f'{ind}<body name="{pre}{link.name}" pos="{_fmt(link.p_parent_link)}" quat="{_fmt(quat)}"{gc}>'
-        )
+        out.append(f'{ind}<body name="{pre}{link.name}" pos="{_fmt(link.p_parent_link)}" quat="{_fmt(quat)}"{gc}>')
         for j in link.joints:
             out.append(
                 f'{ind}  <joint name="{pre}{j.name}" type="{j.kind}" axis="{_fmt(j.axis)}" limited="true" '
@@ -266,9 +260,7 @@ class KinematicTree:
             if g.kind in ("capsule", "cylinder"):
                 if g.to is None:
                     raise InputError(f"geom {g.name!r}: a {g.kind} needs both end points")
-                out.append(
-                    f'{ind}  <geom {common} size="{_fmt(g.size)}" fromto="{_fmt((*g.from_, *g.to))}"/>'
-                )
+                out.append(f'{ind}  <geom {common} size="{_fmt(g.size)}" fromto="{_fmt((*g.from_, *g.to))}"/>')
             elif g.kind == "sphere":
                 out.append(f'{ind}  <geom {common} size="{_fmt(g.size)}" pos="{_fmt(g.from_)}"/>')
             else:
@@ -276,8 +268,7 @@ class KinematicTree:
                 out.append(f'{ind}  <geom {common} size="{_fmt(g.size)}" pos="{_fmt(g.from_)}"{q}/>')
         for name, pos in link.sites.items():
             out.append(
-                f'{ind}  <site name="{pre}{name}" pos="{_fmt(pos)}" size="0.006" group="{SITE_GROUP}" '
-                'rgba="1 0 0 1"/>'
+                f'{ind}  <site name="{pre}{name}" pos="{_fmt(pos)}" size="0.006" group="{SITE_GROUP}" rgba="1 0 0 1"/>'
             )
         for c in children[i]:
             self._emit(c, children, out, depth + 1, damping, gravcomp)

@@ -77,9 +77,7 @@ def trunk_geoms(size: BodySize, colours: Mapping[str, RGBA], with_pelvis: bool =
         s = lateral_sign(side)
         a = np.array([0.0, s * 0.35 * size.shoulder_width_m / 2, z_sh])
         b = np.array([0.0, s * size.shoulder_width_m / 2, z_sh])
-        geoms.append(
-            capsule_geom(f"{side}_shoulder", a, b, size.shoulder_radius_m, colours[f"{side}_shoulder"])
-        )
+        geoms.append(capsule_geom(f"{side}_shoulder", a, b, size.shoulder_radius_m, colours[f"{side}_shoulder"]))
     return geoms
 
 

@@ -109,9 +109,7 @@ class HandParams:
             check_positive(getattr(self, name), f"HandParams.{name}")
         check_positive(self.forearm_stub_length_m, "HandParams.forearm_stub_length_m", strict=False)
         if len(self.finger_radius_m) != 5 or min(self.finger_radius_m) <= 0:
-            raise InputError(
-                f"HandParams.finger_radius_m: expected 5 radii > 0, got {self.finger_radius_m!r}"
-            )
+            raise InputError(f"HandParams.finger_radius_m: expected 5 radii > 0, got {self.finger_radius_m!r}")
         if len(self.finger_flexion_deg) != 5:
             raise InputError("HandParams.finger_flexion_deg: expected 5 values (thumb..little)")
         check_in_range(self.distal_taper, "HandParams.distal_taper", 0.3, 1.0)
@@ -208,9 +206,7 @@ class Hand:
         ]
         if p.forearm_stub_length_m > 0:
             geoms.append(
-                capsule_geom(
-                    "forearm", (0, 0, -p.forearm_stub_length_m), (0, 0, 0), p.wrist_radius_m * 1.15, rgba
-                )
+                capsule_geom("forearm", (0, 0, -p.forearm_stub_length_m), (0, 0, 0), p.wrist_radius_m * 1.15, rgba)
             )
         palm_centre = (x_palm, 0.0, z_knuckles / 2)
         root = Link(

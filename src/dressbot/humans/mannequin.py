@@ -122,15 +122,12 @@ class Mannequin:
         stands: list[Geom] = []
         floor_b = p.floor_z_m - p.p_world_base[2]
         shoulder_b = {
-            side: np.array([0.0, lateral_sign(side) * sz.shoulder_width_m / 2, sz.trunk_length_m])
-            for side in SIDES
+            side: np.array([0.0, lateral_sign(side) * sz.shoulder_width_m / 2, sz.trunk_length_m]) for side in SIDES
         }
         if p.with_stands:
             pelvis_bottom = -0.08 * sz.stature_m / 1.755
             if floor_b < pelvis_bottom:
-                stands.append(
-                    capsule_geom("column", (0, 0, floor_b), (0, 0, pelvis_bottom), 0.025, p.stand_rgba)
-                )
+                stands.append(capsule_geom("column", (0, 0, floor_b), (0, 0, pelvis_bottom), 0.025, p.stand_rgba))
             for side in SIDES:
                 u = self.arm_direction_body(side)
                 mid = shoulder_b[side] + u * (sz.upper_arm_length_m + 0.5 * sz.forearm_length_m)
@@ -244,12 +241,8 @@ class Mannequin:
         a = self.arm_points(side)
         sz = self.params.size
         return {
-            "hand": BodyCapsule(
-                f"{side}_hand", tuple3(a["wrist"]), tuple3(a["fingertip"]), self.hand_radius_m
-            ),
-            "forearm": BodyCapsule(
-                f"{side}_forearm", tuple3(a["elbow"]), tuple3(a["wrist"]), sz.forearm_radius_m
-            ),
+            "hand": BodyCapsule(f"{side}_hand", tuple3(a["wrist"]), tuple3(a["fingertip"]), self.hand_radius_m),
+            "forearm": BodyCapsule(f"{side}_forearm", tuple3(a["elbow"]), tuple3(a["wrist"]), sz.forearm_radius_m),
             "upper_arm": BodyCapsule(
                 f"{side}_upper_arm", tuple3(a["shoulder"]), tuple3(a["elbow"]), sz.upper_arm_radius_m
             ),

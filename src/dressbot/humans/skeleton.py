@@ -80,9 +80,7 @@ class KinectSkeleton(Mapping[str, F64]):
         """Fill the joints not given with NaN / ``NOT_TRACKED``; given joints default to ``TRACKED``."""
         unknown = [k for k in positions if k not in KINECT_JOINTS]
         if unknown:
-            raise InputError(
-                f"positions: unknown Kinect joint names {unknown}; valid: {', '.join(KINECT_JOINTS)}"
-            )
+            raise InputError(f"positions: unknown Kinect joint names {unknown}; valid: {', '.join(KINECT_JOINTS)}")
         nan = np.full(3, np.nan)
         pos = {k: np.asarray(positions[k], dtype=float) if k in positions else nan for k in KINECT_JOINTS}
         st = {

@@ -1,0 +1,260 @@
+"""Articulated upper body for user modelling and jacket dressing (seed 003, §III-A and §IV).
+
+Seed 003 labels eight upper-body parts - left/right (L/R) shoulder, upper arm, forearm and hand - seen
+by a top-view depth camera on Baxter's head, while the user moves both arms freely; a user with a right
+arm limitation is modelled by narrowed joint ranges. This model has torso, head, shoulders, upper arms,
+forearms and hands; per arm shoulder flexion/abduction/rotation, elbow flexion and an optional wrist
+flexion (:mod:`dressbot.humans.arm`), several body sizes, and optional clothing colours for the eight
+parts (:data:`PART_COLOURS`) so rendered RGB images can be segmented into ground-truth labels.
+
+``joint_positions(q)`` is a vectorised forward kinematics: pass a batch ``(n, n_joints)`` to pose
+thousands of bodies at once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from dressbot.core.checks import check_array
+from dressbot.core.errors import InputError
+from dressbot.core.rng import make_rng
+from dressbot.core.transforms import rot_z
+from dressbot.garments.tube import BodyCapsule
+from dressbot.humans._common import F64, RGBA, SHIRT_RGBA, SIDES, SKIN_RGBA, Vec3, check_side, tuple3
+from dressbot.humans._tree import KinematicTree, Link
+from dressbot.humans._trunk import trunk_link
+from dressbot.humans.anthropometry import BodySize, body_size
+from dressbot.humans.arm import ArmRanges, arm_links, hand_radius_m
+from dressbot.humans.skeleton import KinectSkeleton, skeleton_from_points
+
+#: The eight labelled upper-body parts of seed 003 (§III-A), in label order 0..7.
+BODY_PARTS: tuple[str, ...] = (
+    "left_shoulder",
+    "right_shoulder",
+    "left_upper_arm",
+    "right_upper_arm",
+    "left_forearm",
+    "right_forearm",
+    "left_hand",
+    "right_hand",
+)
+
+#: Clothing colours of the eight parts [rgba]: saturated hues spread around the colour wheel so that any
+#: two differ by more than 40 CIE76 Delta-E in L*a*b* (checked in the tests).
+PART_COLOURS: dict[str, RGBA] = {
+    "left_shoulder": (0.90, 0.10, 0.10, 1.0),  # red
+    "right_shoulder": (0.10, 0.65, 0.15, 1.0),  # green
+    "left_upper_arm": (0.10, 0.20, 0.90, 1.0),  # blue
+    "right_upper_arm": (0.95, 0.90, 0.10, 1.0),  # yellow
+    "left_forearm": (0.90, 0.20, 0.85, 1.0),  # magenta
+    "right_forearm": (0.10, 0.85, 0.90, 1.0),  # cyan
+    "left_hand": (1.00, 0.55, 0.00, 1.0),  # orange
+    "right_hand": (0.45, 0.25, 0.05, 1.0),  # brown
+}
+#: Torso and head colours in the labelling outfit (neither is one of the eight labels; seed 003 filters
+#: the head out).
+TORSO_LABEL_RGBA: RGBA = (0.35, 0.35, 0.35, 1.0)
+
+
+@dataclass(frozen=True)
+class UpperBodyParams:
+    """Size, placement, joint ranges and colours of the upper body.
+
+    Attributes:
+        size: :class:`BodySize` or a preset name (``female_5th``, ``male_50th``, ``male_95th``).
+        p_world_base: SpineBase (pelvis centre) in the world [m]; default a standing 50th-percentile
+            user 0.95 m in front of a robot at the origin.
+        yaw_rad: heading of the body's forward axis in the world [rad]; default pi (facing -x).
+        left_arm, right_arm: joint ranges (narrow them for a limitation, see ``ArmRanges.limited``).
+        with_wrist: include the wrist flexion joints.
+        label_colours: dress the eight parts in :data:`PART_COLOURS` (else shirt/skin colours).
+    """
+
+    size: BodySize | str = "male_50th"
+    p_world_base: Vec3 = (0.95, 0.0, 0.93)
+    yaw_rad: float = math.pi
+    left_arm: ArmRanges = field(default_factory=ArmRanges)
+    right_arm: ArmRanges = field(default_factory=ArmRanges)
+    with_wrist: bool = True
+    label_colours: bool = False
+
+    def __post_init__(self) -> None:
+        body_size(self.size)
+        check_array(self.p_world_base, "UpperBodyParams.p_world_base", shape=(3,))
+
+    @property
+    def body(self) -> BodySize:
+        """The resolved :class:`BodySize`."""
+        return body_size(self.size)
+
+    def ranges(self, side: str) -> ArmRanges:
+        return self.left_arm if check_side(side) == "left" else self.right_arm
+
+
+def right_arm_limitation(abduction_max_deg: float = 60.0, flexion_max_deg: float = 70.0) -> UpperBodyParams:
+    """Upper body with the right arm's abduction and flexion maxima reduced (seed 003 §IV-B scenario)."""
+    return UpperBodyParams(
+        right_arm=ArmRanges().limited(shoulder_abduction_max=abduction_max_deg, shoulder_flexion_max=flexion_max_deg)
+    )
+
+
+def _colours(label: bool, skin: RGBA) -> dict[str, RGBA]:
+    if label:
+        out = dict(PART_COLOURS)
+        out.update(torso=TORSO_LABEL_RGBA, head=skin, pelvis=TORSO_LABEL_RGBA)
+        return out
+    out = {p: SHIRT_RGBA for p in BODY_PARTS}
+    out.update(left_hand=skin, right_hand=skin, torso=SHIRT_RGBA, head=skin, pelvis=SHIRT_RGBA)
+    return out
+
+
+class UpperBody:
+    """A posable upper body: vectorised FK, capsules, random poses, skeleton and MJCF.
+
+    Args:
+        params: :class:`UpperBodyParams`.
+        prefix: MJCF name prefix (default ``"ub_"``); MJCF joint names are ``prefix + joint_name``.
+
+    Joint vector ``q`` [rad] follows :attr:`joint_names`: per side (left, then right) shoulder flexion,
+    abduction, rotation, elbow flexion and (if ``with_wrist``) wrist flexion.
+    """
+
+    def __init__(self, params: UpperBodyParams | None = None, prefix: str = "ub_") -> None:
+        self.params = params if params is not None else UpperBodyParams()
+        self.prefix = prefix
+        self.size = self.params.body
+        self.tree = KinematicTree(self._links(), prefix)
+        self.joint_names: tuple[str, ...] = self.tree.joint_names
+        self._ranges = self.tree.joint_ranges()
+        self._fk_sites = {
+            f"{side}_{k}": self.tree.site_index(f"{side}_{k}")
+            for side in SIDES
+            for k in ("shoulder", "elbow", "wrist", "hand")
+        }
+
+    def _links(self) -> list[Link]:
+        p = self.params
+        colours = _colours(p.label_colours, SKIN_RGBA)
+        R = rot_z(p.yaw_rad)
+        links = [trunk_link("torso", np.asarray(p.p_world_base, dtype=float), R, self.size, colours)]
+        for side in SIDES:
+            s = 1.0 if side == "left" else -1.0
+            shoulder = np.array([0.0, s * self.size.shoulder_width_m / 2, self.size.trunk_length_m])
+            links += arm_links(side, "torso", shoulder, self.size, p.ranges(side), colours, p.with_wrist)
+        return links
+
+    # ------------------------------------------------------------------ joint space
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def mjcf_joint_names(self) -> tuple[str, ...]:
+        """Joint names as they appear in the MJCF (with the prefix)."""
+        return tuple(self.prefix + j for j in self.joint_names)
+
+    def joint_ranges(self) -> F64:
+        """(n_joints, 2) lower/upper limits [rad] in :attr:`joint_names` order (narrowed ones included)."""
+        return self._ranges.copy()
+
+    def neutral_q(self) -> F64:
+        """Arms hanging (all zeros), clipped into the ranges."""
+        return np.clip(np.zeros(self.n_joints), self._ranges[:, 0], self._ranges[:, 1])
+
+    def q_from_dict(self, angles_rad: Mapping[str, float]) -> F64:
+        """Joint vector from ``{joint_name: angle}`` (unprefixed names; missing joints take neutral)."""
+        q = self.neutral_q()
+        for name, v in angles_rad.items():
+            if name not in self.joint_names:
+                raise InputError(f"angles_rad: {name!r} is not one of {', '.join(self.joint_names)}")
+            q[self.joint_names.index(name)] = float(v)
+        return q
+
+    def qpos_dict(self, q: ArrayLike) -> dict[str, float]:
+        """``{mjcf joint name: value}`` for ``world.set_joint_positions`` (q: (n_joints,) [rad])."""
+        qv = check_array(q, "q", shape=(self.n_joints,))
+        return {self.prefix + j: float(v) for j, v in zip(self.joint_names, qv, strict=True)}
+
+    def within_ranges(self, q: ArrayLike) -> np.ndarray:
+        """Boolean (n,) (or scalar for one q): every joint inside its range."""
+        qa = np.asarray(q, dtype=float)
+        ok = (qa >= self._ranges[:, 0] - 1e-12) & (qa <= self._ranges[:, 1] + 1e-12)
+        return np.all(ok, axis=-1)
+
+    def sample_q(self, rng: np.random.Generator | int, n: int | None = None) -> F64:
+        """Uniformly random joint vectors within the (narrowed) ranges.
+
+        Args:
+            rng: a ``np.random.Generator`` (or a seed).
+            n: number of vectors; ``None`` returns one (n_joints,) vector.
+
+        Returns:
+            (n_joints,) or (n, n_joints) [rad].
+        """
+        g = make_rng(rng)
+        lo, hi = self._ranges[:, 0], self._ranges[:, 1]
+        size = (self.n_joints,) if n is None else (int(n), self.n_joints)
+        return lo + (hi - lo) * g.random(size)
+
+    # ------------------------------------------------------------------ kinematics
+    def joint_positions(self, q: ArrayLike | None = None) -> dict[str, F64]:
+        """Vectorised FK of the arm joints: ``{side}_{shoulder|elbow|wrist|hand}`` in the world [m].
+
+        Args:
+            q: (n_joints,) or (n, n_joints) [rad]; ``None`` = neutral.
+
+        Returns:
+            (3,) per key for one q, (n, 3) for a batch. ``hand`` is the hand centre.
+        """
+        pts = self.tree.site_array(self.neutral_q() if q is None else q)
+        single = q is None or np.ndim(q) == 1
+        return {k: (pts[0, i] if single else pts[:, i]) for k, i in self._fk_sites.items()}
+
+    def points(self, q: ArrayLike | None = None) -> dict[str, F64]:
+        """All named points (trunk, hips, arm joints, fingertips, thumbs) in the world [m]."""
+        return self.tree.site_positions(self.neutral_q() if q is None else q)
+
+    def arm_capsules(self, side: str, q: ArrayLike | None = None) -> dict[str, BodyCapsule]:
+        """Jacket mechanics capsules of one arm for a single ``q`` (base proximal, tip distal).
+
+        ``shoulder`` (inner shoulder -> shoulder joint), ``upper_arm`` (shoulder -> elbow), ``forearm``
+        (elbow -> wrist), ``hand`` (wrist -> fingertip); names ``{side}_{part}``.
+        """
+        check_side(side)
+        if q is not None and np.ndim(q) != 1:
+            raise InputError("q: arm_capsules takes one joint vector (n_joints,)")
+        pts = self.points(q)
+        R_world_body = rot_z(self.params.yaw_rad)
+        inner = pts[f"{side}_shoulder"] - R_world_body @ np.array(
+            [0.0, (1 if side == "left" else -1) * 0.65 * self.size.shoulder_width_m / 2, 0.0]
+        )
+        sz = self.size
+
+        def cap(part: str, a: F64, b: F64, r: float) -> BodyCapsule:
+            return BodyCapsule(f"{side}_{part}", tuple3(a), tuple3(b), r)
+
+        return {
+            "shoulder": cap("shoulder", inner, pts[f"{side}_shoulder"], sz.shoulder_radius_m),
+            "upper_arm": cap("upper_arm", pts[f"{side}_shoulder"], pts[f"{side}_elbow"], sz.upper_arm_radius_m),
+            "forearm": cap("forearm", pts[f"{side}_elbow"], pts[f"{side}_wrist"], sz.forearm_radius_m),
+            "hand": cap("hand", pts[f"{side}_wrist"], pts[f"{side}_fingertip"], hand_radius_m(sz)),
+        }
+
+    def body_capsules(self, q: ArrayLike | None = None) -> dict[str, BodyCapsule]:
+        """All eight part capsules keyed ``{side}_{part}``."""
+        return {c.name: c for side in SIDES for c in self.arm_capsules(side, q).values()}
+
+    def skeleton(self, q: ArrayLike | None = None) -> KinectSkeleton:
+        """Kinect v2 read-out: trunk and arms TRACKED, hips INFERRED, legs NOT_TRACKED (NaN)."""
+        if q is not None and np.ndim(q) != 1:
+            raise InputError("q: skeleton takes one joint vector (n_joints,)")
+        return skeleton_from_points(self.points(q), inferred=("left_hip", "right_hip"))
+
+    def mjcf(self) -> str:
+        """MJCF ``<body>`` with hinge joints ``prefix + joint_name`` and their (narrowed) ranges."""
+        return self.tree.mjcf()
