@@ -1,0 +1,160 @@
+"""Play, pause and step a recorded episode in the viewer."""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from dressbot.experiments.episode import Episode
+from dressbot.viewer.app import ViewerApp, ViewerConfig
+
+SPEEDS: tuple[str, ...] = ("0.25", "0.5", "1", "2", "4")
+
+
+class EpisodePlayer:
+    """Replays an :class:`~dressbot.experiments.episode.Episode` in a :class:`ViewerApp`.
+
+    The playback clock is simulated time: :meth:`tick` advances it by ``dt_s`` of wall time times the
+    speed and shows the last step at or before it. :meth:`start` runs ticks in a background thread.
+
+    Args:
+        episode: the recording.
+        config: viewer settings.
+        loop: restart at the end instead of pausing.
+    """
+
+    def __init__(self, episode: Episode, config: ViewerConfig | None = None, loop: bool = False) -> None:
+        self.episode = episode
+        config = config or ViewerConfig()
+        model = mujoco.MjModel.from_xml_string(episode.mjcf) if episode.mjcf else None
+        self.app = ViewerApp(
+            model=model,
+            segment_names=episode.segment_names,
+            segment_rgba=episode.header["segment_rgba"],
+            force_names=episode.force_names,
+            camera_names=episode.camera_names,
+            config=ViewerConfig(
+                host=config.host,
+                port=config.port,
+                force_window_s=config.force_window_s,
+                title=f"{config.title}: {episode.meta.get('task', 'episode')}",
+            ),
+        )
+        self.loop = loop
+        self.index = 0
+        self.playing = False
+        self.speed = 1.0
+        self._clock_s = float(episode.time_s[0])
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        gui = self.app.server.gui
+        with self.app.controls:
+            self.play_button = gui.add_button("Play / Pause", icon=None)
+            row = gui.add_button_group("Step", options=("-10", "-1", "+1", "+10"))
+            self.slider = gui.add_slider("step", min=0, max=max(len(episode) - 1, 1), step=1, initial_value=0)
+            self.speed_dropdown = gui.add_dropdown("speed", options=SPEEDS, initial_value="1")
+        self._syncing = False
+
+        @self.play_button.on_click
+        def _(_e: Any) -> None:
+            self.toggle()
+
+        @row.on_click
+        def _(e: Any) -> None:
+            self.pause()
+            self.step(int(e.target.value))
+
+        @self.slider.on_update
+        def _(_e: Any) -> None:
+            if not self._syncing:
+                self.seek(int(self.slider.value))
+
+        @self.speed_dropdown.on_update
+        def _(_e: Any) -> None:
+            self.speed = float(self.speed_dropdown.value)
+
+        self.seek(0)
+
+    # -- control ----------------------------------------------------------------------------------
+    def play(self) -> None:
+        if self.index >= len(self.episode) - 1:
+            self.seek(0)
+        self.playing = True
+
+    def pause(self) -> None:
+        self.playing = False
+
+    def toggle(self) -> None:
+        self.pause() if self.playing else self.play()
+
+    def step(self, n: int = 1) -> None:
+        """Move ``n`` recorded steps (negative: back), clamped to the episode."""
+        self.seek(self.index + n)
+
+    def seek(self, i: int) -> None:
+        """Show step ``i`` (clamped to ``[0, T)``)."""
+        ep = self.episode
+        i = int(np.clip(i, 0, len(ep) - 1))
+        self.index = i
+        self._clock_s = float(ep.time_s[i])
+        frame = ep.frame(i)
+        images, keys = {}, {}
+        for cam in ep.camera_names:
+            steps = ep.image_steps(cam)
+            j = int(np.searchsorted(steps, i, side="right")) - 1
+            if j >= 0 and self.app._shown_image.get(cam) != j:
+                images[cam] = ep.image(cam, i)
+                keys[cam] = j
+        t0 = frame.time_s - self.app.config.force_window_s
+        lo = int(np.searchsorted(ep.time_s, t0, side="left"))
+        history = (ep.time_s[lo : i + 1], ep.force_n[lo : i + 1].astype(np.float64))
+        self.app.show(frame, images=images, image_keys=keys, force_history=history)
+        self._syncing = True
+        try:
+            self.slider.value = i
+        finally:
+            self._syncing = False
+
+    def tick(self, dt_s: float) -> None:
+        """Advance the playback clock by ``dt_s`` of wall time (times the speed) when playing."""
+        if not self.playing:
+            return
+        ep = self.episode
+        self._clock_s += dt_s * self.speed
+        i = int(np.searchsorted(ep.time_s, self._clock_s, side="right")) - 1
+        if i >= len(ep) - 1:
+            if self.loop:
+                self.seek(0)
+                return
+            self.seek(len(ep) - 1)
+            self.pause()
+            return
+        if i != self.index:
+            clock = self._clock_s
+            self.seek(i)
+            self._clock_s = clock
+
+    # -- thread -----------------------------------------------------------------------------------
+    def start(self, fps: float = 30.0) -> None:
+        """Run playback ticks at ``fps`` in a background thread."""
+
+        def run() -> None:
+            last = time.perf_counter()
+            while not self._stop.wait(1.0 / fps):
+                now = time.perf_counter()
+                self.tick(now - last)
+                last = now
+
+        self._thread = threading.Thread(target=run, name="dressbot-playback", daemon=True)
+        self._thread.start()
+
+    def close(self) -> None:
+        """Stop playback and the server."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+        self.app.close()
