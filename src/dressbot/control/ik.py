@@ -35,15 +35,20 @@ class IKConfig:
         orientation_cost: weight of the orientation error (0: position only).
         posture_cost: weight pulling towards the initial configuration (regularisation).
         min_arm_distance_m: minimum distance between the two arms' geoms (None: not enforced).
+        restarts: further attempts from random joint vectors (drawn from ``restart_seed``) when the
+            first attempt, from the given initial configuration, ends in a local minimum.
+        restart_seed: seed of the restart configurations (IK stays deterministic).
     """
 
     position_tolerance_m: float = 1e-3
     rotation_tolerance_rad: float = 1e-2
-    max_iterations: int = 300
+    max_iterations: int = 200
     dt_s: float = 0.05
     orientation_cost: float = 1.0
     posture_cost: float = 1e-3
     min_arm_distance_m: float | None = None
+    restarts: int = 6
+    restart_seed: int = 1
 
 
 class IKResult(NamedTuple):
@@ -102,6 +107,34 @@ def solve_ik(
         qa = np.asarray((q_init or {}).get(name, a.home_rad), dtype=float)
         for jn, v in zip(a.joint_names, qa, strict=True):
             q0[model.jnt_qposadr[model.joint(jn).id]] = v
+    arm_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in arm_desc.joint_names])
+    lo = np.array([j.lower_rad for j in arm_desc.joints])
+    hi = np.array([j.upper_rad for j in arm_desc.joints])
+    rng = np.random.default_rng(config.restart_seed)
+    best: IKResult | None = None
+    for attempt in range(1 + max(0, config.restarts)):
+        q_start = q0.copy()
+        if attempt > 0:
+            q_start[arm_qadr] = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
+        res = _iterate(mink, model, desc, arm_desc, q_start, p_des, R_des, config)
+        if best is None or (res.position_error_m + 0.1 * res.rotation_error_rad
+                            < best.position_error_m + 0.1 * best.rotation_error_rad):
+            best = res
+        if res.converged:
+            break
+    assert best is not None
+    if not best.converged and raise_on_failure:
+        raise UnreachableError(
+            f"{robot} {arm} arm cannot reach p = {np.round(p_des, 3).tolist()} m (base frame): "
+            f"remaining error {best.position_error_m * 1000:.1f} mm, {np.degrees(best.rotation_error_rad):.1f} deg "
+            f"after {1 + config.restarts} attempts",
+            hint="move the target inside the arm's workspace or relax the orientation",
+        )
+    return best
+
+
+def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64, p_des: F64,
+             R_des: F64 | None, config: IKConfig) -> IKResult:
     configuration = mink.Configuration(model, q0)
     ori_cost = config.orientation_cost if R_des is not None else 0.0
     task = mink.FrameTask(arm_desc.tip_site, "site", position_cost=1.0, orientation_cost=ori_cost)
@@ -123,6 +156,7 @@ def solve_ik(
             minimum_distance_from_collisions=config.min_arm_distance_m, collision_detection_distance=0.3))
     perr = rerr = float("inf")
     it = 0
+    last_check = float("inf")
     for it in range(1, config.max_iterations + 1):  # noqa: B007
         vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=1e-3,
                             limits=limits, constraints=constraints)
@@ -132,14 +166,13 @@ def solve_ik(
         rerr = 0.0 if R_des is None else float(np.linalg.norm(rotation_error(R_des, site.xmat.reshape(3, 3))))
         if perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad:
             break
+        if it % 40 == 0:  # stagnation in a local minimum: give the next restart a chance
+            score = perr + 0.1 * rerr
+            if last_check - score < 1e-4:
+                break
+            last_check = score
     q = np.array([configuration.q[model.jnt_qposadr[model.joint(j).id]] for j in arm_desc.joint_names])
     ok = perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad
-    if not ok and raise_on_failure:
-        raise UnreachableError(
-            f"{robot} {arm} arm cannot reach p = {np.round(p_des, 3).tolist()} m (base frame): "
-            f"remaining error {perr * 1000:.1f} mm, {np.degrees(rerr):.1f} deg after {it} iterations",
-            hint="move the target inside the arm's workspace or relax the orientation",
-        )
     return IKResult(q, ok, perr, rerr, it)
 
 

@@ -75,6 +75,7 @@ class SceneBuilder:
         self.timestep_s = timestep_s
         self._robots: list[_RobotEntry] = []
         self._bodies: list[str] = []
+        self._graspable: list[str] = []
         self._cameras: list[CameraSpec] = []
         self._floor = floor
         self._offscreen = offscreen_size
@@ -94,6 +95,11 @@ class SceneBuilder:
         equalities and actuators.
         """
         self._bodies.append(xml)
+        return self
+
+    def add_graspable(self, body: str) -> SceneBuilder:
+        """Declare a free body (e.g. a shoe) that grippers can pick up: :meth:`SimArm.grasp` welds it."""
+        self._graspable.append(body)
         return self
 
     def add_camera(self, spec: CameraSpec) -> SceneBuilder:
@@ -137,6 +143,14 @@ class SceneBuilder:
             except Exception as exc:
                 raise ConfigError(f"body xml #{i}: not valid MJCF ({exc})") from None
             _quiet_attach(spec, child, spec.worldbody.add_frame())
+        for body in self._graspable:
+            if spec.body(body) is None:
+                raise ConfigError(f"graspable body {body!r} is not in the scene")
+            for entry in self._robots:
+                for arm in entry.description.arms.values():
+                    spec.add_equality(name=f"grasp/{arm.name}/{body}", type=mujoco.mjtEq.mjEQ_WELD,
+                                      name1=arm.grasp_body, name2=body, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                                      active=False)
         for cam in self._cameras:
             R = np.asarray(cam.R_parent_optical, dtype=float) @ R_MJCAM_OPTICAL.T
             cam_quat = list(quat_from_matrix(R))
@@ -426,14 +440,44 @@ class SimArm:
         return self.estimator.wrench.copy()
 
     def open_gripper(self) -> None:
+        """Open the gripper; a welded (grasped) body is let go."""
         self.world.data.ctrl[self._grip_act] = self.world.model.actuator_ctrlrange[self._grip_act, 1]
+        if self.grasped is not None:
+            eq = mujoco.mj_name2id(self.world.model, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp/{self.name}/{self.grasped}")
+            if eq >= 0:
+                self.world.data.eq_active[eq] = 0
         self.grasped = None
 
     def close_gripper(self) -> None:
         self.world.data.ctrl[self._grip_act] = self.world.model.actuator_ctrlrange[self._grip_act, 0]
 
-    def grasp(self, name: str) -> None:
-        """Close the gripper on ``name`` (a garment point or body); the garment model reads ``grasped``."""
+    def grasp(self, name: str, max_distance_m: float = 0.05) -> None:
+        """Close the gripper on ``name``.
+
+        For a body declared with :meth:`SceneBuilder.add_graspable`, the body is welded to the gripper in
+        its current relative pose if it is within ``max_distance_m`` of the grasp point; otherwise ``name``
+        is a garment point that the garment model attaches to this gripper (it reads ``grasped``).
+
+        Raises:
+            InputError: the graspable body is out of reach of the open gripper.
+        """
+        m, d = self.world.model, self.world.data
+        eq = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp/{self.name}/{name}")
+        if eq >= 0:
+            bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+            gid = int(m.eq_obj1id[eq])
+            dist = float(np.linalg.norm(d.xpos[bid] - d.site_xpos[self._tip]))
+            if dist > max_distance_m:
+                raise InputError(f"grasp: {name!r} is {dist:.3f} m from the {self.name} gripper "
+                                 f"(at most {max_distance_m:.3f} m)")
+            # weld in the current relative pose: relpose = pose of body 2 in body 1
+            R1 = d.xmat[gid].reshape(3, 3)
+            rel_p = R1.T @ (d.xpos[bid] - d.xpos[gid])
+            rel_q = quat_from_matrix(R1.T @ d.xmat[bid].reshape(3, 3))
+            m.eq_data[eq, 0:3] = 0.0
+            m.eq_data[eq, 3:6] = rel_p
+            m.eq_data[eq, 6:10] = rel_q
+            d.eq_active[eq] = 1
         self.close_gripper()
         self.grasped = name
 
