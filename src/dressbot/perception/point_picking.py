@@ -56,7 +56,7 @@ def click_pixel(uv_target_px: ArrayLike, noise_px: float, rng: np.random.Generat
     return np.round(uv + rng.normal(0.0, noise_px, size=2) if noise_px > 0 else uv)
 
 
-def pick_point(depth_m: ArrayLike, K: ArrayLike, uv_px: ArrayLike, search_radius_px: int = 3) -> PickedPoint:
+def pick_point(depth_m: ArrayLike, K: ArrayLike, uv_px: ArrayLike, search_radius_px: int = 6) -> PickedPoint:
     """Deproject the clicked pixel ``uv_px`` (2,) of a depth image (H, W) [m] (0 = no return).
 
     The nearest pixel with a valid depth within ``search_radius_px`` is used.

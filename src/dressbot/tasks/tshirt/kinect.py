@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from dressbot.core.errors import PerceptionError
 from dressbot.core.transforms import invert_transform, make_transform, rot_y, transform_points
 from dressbot.perception.calibration import Calibration, absolute_orientation
 from dressbot.perception.point_picking import click_pixel, deproject, pick_point, project
@@ -66,10 +67,26 @@ class KinectParams:
         return make_transform(R, np.asarray(self.position_m, dtype=float))
 
 
-def render_depth(mannequin: Mannequin, cam: KinectParams, rng: np.random.Generator | None) -> F64:
-    """Depth image (H, W) [m] of the mannequin's capsules (0 = no return), with depth noise if ``rng``."""
+def render_depth(
+    mannequin: Mannequin,
+    cam: KinectParams,
+    rng: np.random.Generator | None,
+    window: tuple[int, int, int, int] | None = None,
+) -> F64:
+    """Depth image [m] of the mannequin's capsules (0 = no return), with depth noise if ``rng``.
+
+    Args:
+        mannequin: the scene.
+        cam: camera model.
+        rng: noise source (None: noise-free).
+        window: ``(u0, v0, width, height)`` sub-image to render (default: the whole image).
+
+    Returns:
+        (height, width) depth of the window (pixel (u, v) of the image is ``out[v - v0, u - u0]``).
+    """
+    u0, v0, w, h = window if window is not None else (0, 0, cam.width, cam.height)
     T_cam_robot = invert_transform(cam.T_robot_camera())
-    u, v = np.meshgrid(np.arange(cam.width) + 0.0, np.arange(cam.height) + 0.0)
+    u, v = np.meshgrid(np.arange(u0, u0 + w) + 0.0, np.arange(v0, v0 + h) + 0.0)
     d = np.stack([(u - cam.cx_px) / cam.fx_px, (v - cam.cy_px) / cam.fy_px, np.ones_like(u)], axis=-1)
     d = d.reshape(-1, 3)
     depth = np.full(d.shape[0], np.inf)
@@ -77,7 +94,7 @@ def render_depth(mannequin: Mannequin, cam: KinectParams, rng: np.random.Generat
         a_c, b_c = transform_points(T_cam_robot, np.stack([a, b]))
         depth = np.minimum(depth, _ray_capsule(d, a_c, b_c, r))
     depth[~np.isfinite(depth)] = 0.0
-    out = depth.reshape(cam.height, cam.width)
+    out = depth.reshape(h, w)
     if rng is not None and cam.depth_noise_m > 0:
         hit = out > 0
         out[hit] += rng.normal(0.0, cam.depth_noise_m, size=int(hit.sum()))
@@ -145,37 +162,58 @@ class Landmarks(NamedTuple):
                    for a in self.points for k in self.points[a])
 
 
-def aim_pixel(depth_clean: F64, cam: KinectParams, p_camera_joint: F64) -> F64:
+def aim_pixel(depth_clean: F64, cam: KinectParams, p_camera_joint: F64, u0: int = 0, v0: int = 0) -> F64:
     """The pixel a user aims at for a joint: the visible surface point nearest to the joint centre.
 
     In a point-cloud viewer one clicks the displayed point that is on the joint, i.e. the surface
     point closest to it (a joint centre itself is inside the body and may be hidden behind a limb).
+    ``depth_clean`` is a noise-free depth window whose top-left pixel is ``(u0, v0)``.
     """
     v, u = np.nonzero(depth_clean > 0)
+    if u.size == 0:
+        raise PerceptionError("no surface visible around the landmark", hint="is the mannequin in view?")
     z = depth_clean[v, u]
-    pts = deproject(cam.K, np.c_[u, v], z)
+    pts = deproject(cam.K, np.c_[u + u0, v + v0], z)
     k = int(np.argmin(np.sum((pts - p_camera_joint) ** 2, axis=1)))
-    return np.array([u[k], v[k]], dtype=float)
+    return np.array([u[k] + u0, v[k] + v0], dtype=float)
 
 
 def perceive_landmarks(
-    mannequin: Mannequin, cam: KinectParams, calibration: Calibration, rng: np.random.Generator
+    mannequin: Mannequin,
+    cam: KinectParams,
+    calibration: Calibration,
+    rng: np.random.Generator,
+    half_window_px: int = 40,
 ) -> Landmarks:
-    """Click the wrist and shoulder of both arms in the depth image and map them to the robot frame."""
-    clean = render_depth(mannequin, cam, None)
-    depth = clean.copy()
-    hit = depth > 0
-    if cam.depth_noise_m > 0:
-        depth[hit] += rng.normal(0.0, cam.depth_noise_m, size=int(hit.sum()))
+    """Click the wrist and shoulder of both arms in the depth image and map them to the robot frame.
+
+    Only a window of ``2 half_window_px + 1`` pixels around each landmark is rendered (speed); the
+    click, its noise and the nearest-valid-depth rule are the same as on the full image.
+    """
     T_cam_robot = invert_transform(cam.T_robot_camera())
     out: dict[str, dict[str, F64]] = {}
     true: dict[str, dict[str, F64]] = {}
+    hw = int(half_window_px)
     for arm in ARMS:
         g = mannequin.arms[arm]
         out[arm], true[arm] = {}, {}
         for name, p_true in (("wrist", g.wrist), ("shoulder", g.shoulder)):
-            uv = aim_pixel(clean, cam, transform_points(T_cam_robot, p_true[None, :])[0])
-            picked = pick_point(depth, cam.K, click_pixel(uv, cam.click_noise_px, rng))
-            out[arm][name] = calibration.apply(picked.p_camera)
+            p_cam = transform_points(T_cam_robot, p_true[None, :])[0]
+            uv_c, _ = project(cam.K, p_cam[None, :])
+            u0 = int(np.clip(round(uv_c[0, 0]) - hw, 0, cam.width - 1))
+            v0 = int(np.clip(round(uv_c[0, 1]) - hw, 0, cam.height - 1))
+            w = min(2 * hw + 1, cam.width - u0)
+            h = min(2 * hw + 1, cam.height - v0)
+            clean = render_depth(mannequin, cam, None, (u0, v0, w, h))
+            noisy = clean.copy()
+            hit = noisy > 0
+            if cam.depth_noise_m > 0:
+                noisy[hit] += rng.normal(0.0, cam.depth_noise_m, size=int(hit.sum()))
+            uv = aim_pixel(clean, cam, p_cam, u0, v0)
+            click = click_pixel(uv, cam.click_noise_px, rng) - np.array([u0, v0])
+            picked = pick_point(noisy, cam.K, click)
+            uv_img = picked.uv_px + np.array([u0, v0])
+            p_cam_picked = deproject(cam.K, uv_img, picked.depth_m)[0]
+            out[arm][name] = calibration.apply(p_cam_picked)
             true[arm][name] = p_true.copy()
     return Landmarks(out, true, calibration.rms_m)

@@ -1,0 +1,377 @@
+"""The seed 001 pipeline: learn DMPs from a demonstration, generalise to a new posture, execute, detect.
+
+Workflow (seed 001, Fig. 3): teaching phase -> "Learn Trajectory" (six position DMPs, one per axis
+per arm, on the clothing part) -> testing phase: the mannequin's posture changes, the Kinect gives the
+wrist and shoulder points, the DMP start and goal move with them ("DMP Generalization"), the robot
+reaches the fingers with a plain position controller and runs the DMP clothing trajectory; the
+orientation is kept as taught (or, as an option, generalised with a quaternion DMP).
+
+Robot: kinematic (the gripper tip follows the commanded pose at the control rate); the garment force at
+each gripper goes through a Baxter-like endpoint force estimate (Gaussian noise, median filter).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.checks import check_choice
+from dressbot.core.rng import substream
+from dressbot.core.transforms import matrix_from_quat, quat_from_matrix
+from dressbot.garments.tshirt import ArmholeModel, TShirtParams, sample_tshirt_params
+from dressbot.planning.dmp import DMPParams, PositionDMP, QuaternionDMP
+from dressbot.tasks.tshirt.detector import ForceThresholdDetector, causal_median
+from dressbot.tasks.tshirt.kinect import KinectParams, calibrate, perceive_landmarks
+from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin, MannequinParams
+from dressbot.tasks.tshirt.teach import TeachParams, minimum_jerk, teach
+from dressbot.tasks.tshirt.trajectory import Demonstration
+
+F64 = NDArray[np.float64]
+
+OrientationMode = Literal["demo", "quaternion_dmp"]
+
+
+@dataclass(frozen=True)
+class ForceSensorParams:
+    """Baxter endpoint force estimate (from joint torques; seed 001 §6: "raw forces were very noisy").
+
+    Attributes:
+        noise_n: sigma of the per-axis force noise at 100 Hz [N] (assumed; Baxter's estimate is ~1 N noisy).
+        median_window: seed 001's median filter length [samples] (paper gives none; 15 = 0.15 s).
+    """
+
+    noise_n: float = 1.0
+    median_window: int = 15
+
+
+@dataclass(frozen=True)
+class TShirtScenario:
+    """One testing-phase scenario.
+
+    Attributes:
+        inclination_deg: mannequin arm inclination during the test [deg] (Fig. 4).
+        demo_inclination_deg: inclination of the demonstrated posture [deg].
+        demo_seed: seed of the (deterministic) teaching phase.
+        orientation: ``"demo"`` (seed 001: keep the taught orientation) or ``"quaternion_dmp"``.
+        reach_s: duration of the reaching part (position controller) [s].
+        success_fraction: the ring must pass this fraction of the upper arm past the elbow on both arms
+            (seed 001: the clothing part "reaches up to shoulder nearly").
+        detector_threshold_n: if set, stop and back off when the filtered force exceeds it [N].
+        back_off_m: retreat distance after a detection [m].
+        back_off_s: retreat duration [s].
+        rate_hz: control / sensing rate [Hz].
+        inclination_jitter_deg: sigma of the actual arm inclination around the set one [deg] (the arms
+            are re-placed on the stand each trial; assumed 1 deg).
+    """
+
+    inclination_deg: float = 0.0
+    demo_inclination_deg: float = 0.0
+    demo_seed: int = 0
+    orientation: OrientationMode = "demo"
+    reach_s: float = 3.0
+    success_fraction: float = 0.5
+    detector_threshold_n: float | None = None
+    back_off_m: float = 0.10
+    back_off_s: float = 1.0
+    rate_hz: float = 100.0
+    inclination_jitter_deg: float = 1.0
+    dmp: DMPParams = field(default_factory=DMPParams)
+    garment: TShirtParams = field(default_factory=TShirtParams)
+    sensor: ForceSensorParams = field(default_factory=ForceSensorParams)
+    kinect: KinectParams = field(default_factory=KinectParams)
+    mannequin: MannequinParams = field(default_factory=MannequinParams)
+    teacher: TeachParams = field(default_factory=TeachParams)
+
+    def validate(self) -> None:
+        check_choice(self.orientation, "orientation", ("demo", "quaternion_dmp"))
+        self.dmp.validate()
+        self.garment.validate()
+
+
+@dataclass
+class LearnedSkill:
+    """The output of "Learn Trajectory": per-arm position DMPs on the clothing part, the taught
+    orientation profile and the demonstration's landmarks."""
+
+    dmps: dict[str, PositionDMP]
+    t_s: F64  # (n,) clothing-part times of the demonstration [s]
+    q_demo: dict[str, F64]  # arm -> (n, 4) taught orientation
+    landmarks: dict[str, dict[str, F64]]
+    qdmps: dict[str, QuaternionDMP] | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "format": "dressbot-tshirt-skill v1",
+            "dmps": {a: d.to_dict() for a, d in self.dmps.items()},
+            "t_s": self.t_s.tolist(),
+            "q_demo": {a: q.tolist() for a, q in self.q_demo.items()},
+            "landmarks": {a: {k: v.tolist() for k, v in lm.items()} for a, lm in self.landmarks.items()},
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> LearnedSkill:
+        from dressbot.core.checks import check_array
+        from dressbot.core.errors import InputError
+
+        if data.get("format") != "dressbot-tshirt-skill v1":
+            raise InputError("skill file: not a dressbot T-shirt skill (expected format 'dressbot-tshirt-skill v1')",
+                             hint="create one with: dressbot tshirt learn demo.csv --out dmp.json")
+        try:
+            dmps = {a: PositionDMP.from_dict(data["dmps"][a], f"dmps.{a}") for a in ARMS}
+            t = check_array(data["t_s"], "t_s", shape=(None,))
+            q = {a: check_array(data["q_demo"][a], f"q_demo.{a}", shape=(t.shape[0], 4)) for a in ARMS}
+            lm = {a: {k: check_array(data["landmarks"][a][k], f"landmarks.{a}.{k}", shape=(3,))
+                      for k in ("wrist", "shoulder")} for a in ARMS}
+        except KeyError as exc:
+            raise InputError(f"skill file: missing field {exc}") from None
+        return cls(dmps, t, q, lm)
+
+
+def learn(demo: Demonstration, params: DMPParams | None = None, with_orientation: bool = False) -> LearnedSkill:
+    """Seed 001 "Learn Trajectory": three DMPs (x, y, z) per arm on the clothing part (six in all)."""
+    p = params if params is not None else DMPParams()
+    t, P, Q = demo.clothing_part()
+    dmps = {a: PositionDMP(p).fit(t, P[a]) for a in ARMS}
+    qd = {a: QuaternionDMP(p).fit(t, P[a], Q[a]) for a in ARMS} if with_orientation else None
+    return LearnedSkill(dmps, t, Q, demo.landmarks, qd)
+
+
+def generalise_start_goal(
+    skill: LearnedSkill, arm: str, landmarks: dict[str, dict[str, F64]]
+) -> tuple[F64, F64]:
+    """New DMP start and goal (seed 001: "change start and goal parameter of DMP system" from the
+    perceived wrist and shoulder): the demonstration's start keeps its offset from the wrist, the goal
+    its offset from the shoulder."""
+    d = skill.dmps[arm]
+    demo_lm, new_lm = skill.landmarks[arm], landmarks[arm]
+    x0 = new_lm["wrist"] + (d.x0_ - demo_lm["wrist"])
+    g = new_lm["shoulder"] + (d.g_ - demo_lm["shoulder"])
+    return x0, g
+
+
+def _rotation_between(u: F64, v: F64) -> F64:
+    a = u / np.linalg.norm(u)
+    b = v / np.linalg.norm(v)
+    c = float(a @ b)
+    w = np.cross(a, b)
+    s = float(np.linalg.norm(w))
+    if s < 1e-12:
+        return np.eye(3)
+    k = w / s
+    Kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    ang = math.atan2(s, c)
+    return np.eye(3) + math.sin(ang) * Kx + (1 - math.cos(ang)) * Kx @ Kx
+
+
+@dataclass
+class Plan:
+    """Commanded gripper-tip poses of one arm at the control rate (reach + clothing)."""
+
+    t_s: F64
+    p: F64  # (n, 3)
+    approach: F64  # (n, 3) gripper approach axis (ring normal)
+    clothing_start_s: float
+
+
+def plan_arm(
+    skill: LearnedSkill, arm: str, landmarks: dict[str, dict[str, F64]], scenario: TShirtScenario, home: F64
+) -> Plan:
+    """Reach (minimum-jerk position control from home to the DMP start) then the generalised DMP."""
+    dt = 1.0 / scenario.rate_hz
+    x0, g = generalise_start_goal(skill, arm, landmarks)
+    roll = skill.dmps[arm].rollout(x0=x0, g=g, dt_s=dt)
+    n_r = int(round(scenario.reach_s * scenario.rate_hz))
+    t_r = np.arange(n_r) * dt
+    reach = home + minimum_jerk(t_r / scenario.reach_s)[:, None] * (x0 - home)
+    # orientation: taught profile resampled on the DMP time base (seed 001), or a quaternion DMP
+    idx = np.clip(np.searchsorted(skill.t_s, roll.t_s), 0, len(skill.t_s) - 1)
+    q = skill.q_demo[arm][idx]
+    if scenario.orientation == "quaternion_dmp":
+        if skill.qdmps is None:
+            # only the orientation part is used; positions come from the position DMP
+            qd = QuaternionDMP(scenario.dmp).fit(skill.t_s, np.zeros((len(skill.t_s), 3)), skill.q_demo[arm])
+        else:
+            qd = skill.qdmps[arm]
+        demo_dir = skill.landmarks[arm]["shoulder"] - skill.landmarks[arm]["wrist"]
+        new_dir = landmarks[arm]["shoulder"] - landmarks[arm]["wrist"]
+        R = _rotation_between(demo_dir, new_dir)
+        q0 = quat_from_matrix(R @ matrix_from_quat(qd.q0_))
+        qg = quat_from_matrix(R @ matrix_from_quat(qd.qg_))
+        _, _, qq = qd.rollout(p0=x0, q0=q0, pg=g, qg=qg, dt_s=dt)
+        k = np.clip(np.arange(len(roll.t_s)), 0, len(qq) - 1)
+        q = qq[k]
+    approach = np.stack([matrix_from_quat(qi)[:, 2] for qi in q])
+    t = np.r_[t_r, scenario.reach_s + roll.t_s]
+    return Plan(t, np.vstack([reach, roll.x]), np.vstack([np.repeat(approach[:1], n_r, 0), approach]),
+                scenario.reach_s)
+
+
+@dataclass
+class TrialOutcome:
+    """Everything one trial produced (the runner's TrialResult is built from it)."""
+
+    success: bool
+    outcome: dict[str, str]  # arm -> final armhole state / "success"
+    depth_m: dict[str, float]
+    t_s: F64  # (n,) from the clothing start [s]
+    force_norm_n: dict[str, F64]  # arm -> (n,) filtered force norm [N]
+    force_true_n: dict[str, F64]  # arm -> (n,) true force norm [N]
+    failure_onset_s: float | None  # from the clothing start [s]
+    detected_s: float | None
+    events: list[tuple[float, str, str]]
+    landmark_error_m: float
+    calibration_rms_m: float
+    p_tip: dict[str, F64]  # arm -> (n, 3) executed tip positions during the clothing part [m]
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_skill(demo_seed: int, demo_inclination_deg: float, dmp: DMPParams, teacher: TeachParams,
+                  mannequin: MannequinParams, kinect: KinectParams) -> LearnedSkill:
+    demo = teach(demo_seed, demo_inclination_deg, teacher, mannequin, kinect)
+    return learn(demo, dmp)
+
+
+def skill_for(scenario: TShirtScenario) -> LearnedSkill:
+    """The learned skill of the scenario's (deterministic) teaching phase (cached per process)."""
+    return _cached_skill(scenario.demo_seed, scenario.demo_inclination_deg, scenario.dmp, scenario.teacher,
+                         scenario.mannequin, scenario.kinect)
+
+
+def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None) -> TrialOutcome:
+    """One testing-phase trial at ``scenario.inclination_deg`` (deterministic by ``seed``)."""
+    scenario.validate()
+    sk = skill if skill is not None else skill_for(scenario)
+    jitter = float(substream(seed, "posture").normal(0.0, scenario.inclination_jitter_deg))
+    m = Mannequin(scenario.inclination_deg + jitter, scenario.mannequin)
+    rng_cam = substream(seed, "perception")
+    cal = calibrate(scenario.kinect, rng_cam)
+    lm = perceive_landmarks(m, scenario.kinect, cal, rng_cam)
+    garment = sample_tshirt_params(scenario.garment, substream(seed, "garment"))
+    rng_f = substream(seed, "force_noise")
+    plans: dict[str, Plan] = {}
+    models: dict[str, ArmholeModel] = {}
+    for arm in ARMS:
+        home = np.array(scenario.teacher.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
+        plans[arm] = plan_arm(sk, arm, lm.points, scenario, home)
+        models[arm] = ArmholeModel(garment, m.arms[arm].segments)
+    n = min(len(plans[a].t_s) for a in ARMS)
+    t_all = plans[ARMS[0]].t_s[:n]
+    dt = 1.0 / scenario.rate_hz
+    w = scenario.sensor.median_window
+    detector = (ForceThresholdDetector(scenario.detector_threshold_n, w)
+                if scenario.detector_threshold_n is not None else None)
+    raw: dict[str, list[F64]] = {a: [] for a in ARMS}
+    filt: dict[str, list[float]] = {a: [] for a in ARMS}
+    true: dict[str, list[float]] = {a: [] for a in ARMS}
+    tips: dict[str, list[F64]] = {a: [] for a in ARMS}
+    events: list[tuple[float, str, str]] = []
+    detected_at: float | None = None
+    back_off: dict[str, tuple[F64, F64]] = {}
+    k_back = 0
+    n_back = int(round(scenario.back_off_s * scenario.rate_hz))
+    i = 0
+    while i < n or (detected_at is not None and k_back < n_back):
+        t = float(t_all[i]) if detected_at is None else detected_at + k_back * dt
+        for arm in ARMS:
+            pl = plans[arm]
+            if detected_at is None:
+                p_cmd, ax = pl.p[i], pl.approach[i]
+            else:
+                p_stop, direction = back_off[arm]
+                p_cmd = p_stop - scenario.back_off_m * float(minimum_jerk(np.array([k_back / n_back]))[0]) * direction
+                ax = pl.approach[min(i, n - 1)]
+            upd = models[arm].update(t, p_cmd, ax)
+            f = upd.force_on_gripper_n
+            raw[arm].append(f + rng_f.normal(0.0, scenario.sensor.noise_n, size=3))
+            if detector is not None:  # online median filter (offline below gives the same values)
+                start = max(0, len(raw[arm]) - w)
+                filt[arm].append(float(np.linalg.norm(np.median(np.stack(raw[arm][start:]), axis=0))))
+            true[arm].append(float(np.linalg.norm(f)))
+            if t >= pl.clothing_start_s:
+                tips[arm].append(np.asarray(p_cmd, dtype=float))
+        if detected_at is None and detector is not None and t >= plans[ARMS[0]].clothing_start_s:
+            if any(filt[a][-1] > detector.threshold_n for a in ARMS):
+                detected_at = t
+                events.append((t, "failure_detected", "force threshold exceeded: stop and back off"))
+                for arm in ARMS:
+                    pl = plans[arm]
+                    j0 = max(0, i - 10)
+                    v = pl.p[i] - pl.p[j0]
+                    nv = float(np.linalg.norm(v))
+                    back_off[arm] = (pl.p[i].copy(), v / nv if nv > 1e-9 else -pl.approach[i])
+        if detected_at is None:
+            i += 1
+        else:
+            k_back += 1
+    if detector is None:
+        for arm in ARMS:
+            filt[arm] = filtered_norm(np.asarray(raw[arm]), w).tolist()
+    # outcome by the mechanics (seed 001's success: T-shirt on both arms, up near the shoulders)
+    outcome: dict[str, str] = {}
+    depth: dict[str, float] = {}
+    ok_all = True
+    for arm in ARMS:
+        mod = models[arm]
+        segs = m.arms[arm].segments
+        need = segs[0].length_m + segs[1].length_m + scenario.success_fraction * segs[2].length_m
+        st = mod.state
+        depth[arm] = st.depth_m
+        for te, what in st.events:
+            events.append((te, f"{arm}_{what}", ""))
+        ok = st.state == "on_arm" and st.depth_m >= need
+        if ok:
+            outcome[arm] = "success"
+        elif st.state == "on_arm":
+            outcome[arm] = "stuck_on_arm" if st.depth_m > segs[0].length_m else "stuck_on_hand"
+        else:
+            outcome[arm] = st.state
+        ok_all &= ok
+    if detected_at is not None:
+        ok_all = False
+    events.sort(key=lambda e: e[0])
+    onset = _failure_onset(models, outcome) if not ok_all else None
+    c0 = plans[ARMS[0]].clothing_start_s
+    n_total = len(filt[ARMS[0]])
+    t_rec = (np.arange(n_total) * dt) - c0
+    keep = t_rec >= -1e-9
+    return TrialOutcome(
+        success=bool(ok_all),
+        outcome=outcome,
+        depth_m=depth,
+        t_s=t_rec[keep],
+        force_norm_n={a: np.asarray(filt[a])[keep] for a in ARMS},
+        force_true_n={a: np.asarray(true[a])[keep] for a in ARMS},
+        failure_onset_s=None if onset is None else onset - c0,
+        detected_s=None if detected_at is None else detected_at - c0,
+        events=events,
+        landmark_error_m=lm.error_m(),
+        calibration_rms_m=cal.rms_m,
+        p_tip={a: np.asarray(tips[a]) for a in ARMS},
+    )
+
+
+def _failure_onset(models: dict[str, ArmholeModel], outcome: dict[str, str]) -> float | None:
+    """Earliest mechanical onset among the failed arms: catch/miss/drop event or start of the final sticking."""
+    times = []
+    for arm, mod in models.items():
+        if outcome[arm] == "success":
+            continue
+        st = mod.state
+        if st.state in ("caught_fingers", "missed", "dropped"):
+            first_bad = next((te for te, what in st.events
+                              if what in ("caught_on_fingers", "missed_arm", "garment_slipped_from_gripper")), None)
+            if first_bad is not None:
+                times.append(first_bad)
+        elif st.stuck_since_s is not None:
+            times.append(st.stuck_since_s)
+    return min(times) if times else None
+
+
+def filtered_norm(raw_force_n: F64, window: int) -> F64:
+    """Median-filtered force norm of a raw force trace (n, 3) (same as the online filter)."""
+    return np.linalg.norm(causal_median(raw_force_n, window), axis=1)

@@ -1,0 +1,156 @@
+"""Teaching phase (seed 001, §3.2, Fig. 3): a kinesthetic demonstration of both arms.
+
+The arms are back-drivable (gravity-compensated) and a scripted teacher moves the grippers, which hold
+the T-shirt, along a human-like path: a reach from home to just in front of the fingertips, then the
+clothing part along each arm, ring centred on the limb axis, with a minimum-jerk progress and a slow,
+small sway of the teacher's hand. The recorded poses carry sensor noise (Fig. 5: "the demonstration
+trajectory is noisy due to sensor noise").
+
+The robot here is kinematic (the gripper goes where the teacher puts it); the demonstration is checked
+by running it through the garment mechanics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.rng import substream
+from dressbot.core.transforms import quat_from_matrix
+from dressbot.tasks.tshirt.kinect import KinectParams, calibrate, perceive_landmarks
+from dressbot.tasks.tshirt.mannequin import ARMS, ArmGeometry, Mannequin, MannequinParams
+from dressbot.tasks.tshirt.trajectory import Demonstration
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TeachParams:
+    """The scripted teacher.
+
+    Attributes:
+        rate_hz: recording rate [Hz] (Baxter endpoint state: 100 Hz).
+        reach_s: duration of the reaching part [s].
+        clothing_s: duration of the clothing part [s].
+        home_m: gripper-tip home position of the left arm [m] (right arm mirrored in y).
+        pre_entry_m: distance of the ring centre in front of the fingertips at the end of the reach [m].
+        goal_before_shoulder_m: where the ring centre ends, before the shoulder joint along the arm [m].
+        sway_m: amplitude of the teacher's slow hand sway, each axis [m].
+        sway_hz: frequency of the sway [Hz].
+        record_noise_m: sigma of the recorded position noise [m].
+        record_noise_rad: sigma of the recorded orientation noise [rad].
+        hang_m: ring centre below the grasp point (the garment's hang) [m].
+    """
+
+    rate_hz: float = 100.0
+    reach_s: float = 3.0
+    clothing_s: float = 8.0
+    home_m: tuple[float, float, float] = (0.35, 0.30, 0.35)
+    pre_entry_m: float = 0.08
+    goal_before_shoulder_m: float = 0.06
+    sway_m: float = 0.008
+    sway_hz: float = 0.25
+    record_noise_m: float = 0.002
+    record_noise_rad: float = 0.01
+    hang_m: float = 0.07
+
+
+def minimum_jerk(u: F64) -> F64:
+    """Minimum-jerk progress 10u^3 - 15u^4 + 6u^5 for u in [0, 1]."""
+    u = np.clip(u, 0.0, 1.0)
+    return 10 * u**3 - 15 * u**4 + 6 * u**5
+
+
+def gripper_rotation(approach: F64) -> F64:
+    """Gripper orientation (3, 3) with its z (approach) axis along ``approach`` and x pointing down-ish."""
+    z = approach / np.linalg.norm(approach)
+    down = np.array([0.0, 0.0, -1.0])
+    x = down - (down @ z) * z
+    if np.linalg.norm(x) < 1e-6:
+        x = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    return np.column_stack([x, y, z])
+
+
+def teacher_path(arm: ArmGeometry, p: TeachParams, home: F64, rng: np.random.Generator) -> tuple[F64, F64, F64]:
+    """Noise-free taught grasp-point path of one arm: times (n,), positions (n, 3), approach axis (3,)."""
+    dt = 1.0 / p.rate_hz
+    n_r = int(round(p.reach_s * p.rate_hz))
+    n_c = int(round(p.clothing_s * p.rate_hz)) + 1
+    a = arm.segments[0].axis  # fingertips -> wrist: the direction of dressing
+    lift = np.array([0.0, 0.0, p.hang_m])  # grasp is above the ring centre
+    tip = arm.segments[0].tip_array
+    pre = tip - p.pre_entry_m * a + lift
+    total = arm.length_m - p.goal_before_shoulder_m
+    goal = tip + total * a + lift
+    t_r = np.arange(n_r) * dt
+    reach = home + minimum_jerk(t_r / p.reach_s)[:, None] * (pre - home)
+    t_c = np.arange(n_c) * dt
+    u = minimum_jerk(t_c / p.clothing_s)
+    cloth = pre + u[:, None] * (goal - pre)
+    phase0 = rng.uniform(0, 2 * np.pi, size=3)
+    envelope = np.sin(np.pi * u)  # the sway is zero at the start and the end of the movement
+    sway = p.sway_m * envelope[:, None] * np.sin(2 * np.pi * p.sway_hz * t_c[:, None] + phase0)
+    sway -= (sway @ a)[:, None] * a  # lateral only
+    cloth = cloth + sway
+    t = np.r_[t_r, p.reach_s + t_c]
+    return t, np.vstack([reach, cloth]), a
+
+
+def teach(
+    seed: int = 0,
+    inclination_deg: float = 0.0,
+    params: TeachParams | None = None,
+    mannequin_params: MannequinParams | None = None,
+    kinect: KinectParams | None = None,
+) -> Demonstration:
+    """Record one kinesthetic demonstration of both arms at ``inclination_deg`` (deterministic by seed).
+
+    The mannequin's wrist and shoulder are perceived with the Kinect at teaching time too, so that
+    generalisation can move the DMP start/goal with the landmark displacement.
+    """
+    p = params if params is not None else TeachParams()
+    m = Mannequin(inclination_deg, mannequin_params)
+    rng_path = substream(seed, "teacher_path")
+    rng_rec = substream(seed, "record_noise")
+    P: dict[str, F64] = {}
+    Q: dict[str, F64] = {}
+    t = np.zeros(0)
+    for arm in ARMS:
+        home = np.array(p.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
+        t, path, a = teacher_path(m.arms[arm], p, home, rng_path)
+        R = gripper_rotation(a)
+        P[arm] = path + rng_rec.normal(0.0, p.record_noise_m, size=path.shape)
+        q0 = quat_from_matrix(R)
+        # small recorded orientation noise: rotate by a random small rotation vector
+        rv = rng_rec.normal(0.0, p.record_noise_rad, size=(len(t), 3))
+        ang = np.linalg.norm(rv, axis=1)
+        axis = rv / np.maximum(ang, 1e-12)[:, None]
+        dq = np.c_[np.cos(ang / 2), axis * np.sin(ang / 2)[:, None]]
+        Q[arm] = _quat_mul_batch(dq, q0)
+    kin = kinect if kinect is not None else KinectParams()
+    rng_cam = substream(seed, "teach_perception")
+    cal = calibrate(kin, rng_cam)
+    lm = perceive_landmarks(m, kin, cal, rng_cam)
+    return Demonstration(t, P, Q, clothing_start_s=p.reach_s, inclination_deg=inclination_deg,
+                         landmarks=lm.points)
+
+
+def _quat_mul_batch(q1: F64, q2: F64) -> F64:
+    """Hamilton products of (n, 4) quaternions with one (4,) quaternion, (w, x, y, z)."""
+    w1, x1, y1, z1 = q1.T
+    w2, x2, y2, z2 = q2
+    out = np.c_[
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    ]
+    out /= np.linalg.norm(out, axis=1, keepdims=True)
+    return np.where(out[:, :1] < 0, -out, out)
+
+
+__all__ = ["TeachParams", "gripper_rotation", "minimum_jerk", "teach", "teacher_path"]
