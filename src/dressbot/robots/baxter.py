@@ -151,7 +151,7 @@ def mjcf() -> str:
       <body name="head" pos="0.06 0 0.686">
         <geom name="head_screen" type="box" size="0.02 0.15 0.1" pos="0.09 0 0.0" quat="0.966 0 0.259 0"
               material="baxter_screen" contype="0" conaffinity="0" group="1"/>
-        <site name="head_camera_mount" pos="0.1 0 0.15"/>
+        <site name="head_camera_mount" pos="0.2 0 0.12"/>
       </body>
       <site name="torso_camera_mount" pos="0.1 0 0.25"/>
 {arms}
