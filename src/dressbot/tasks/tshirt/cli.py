@@ -1,0 +1,118 @@
+"""``dressbot tshirt teach|learn|run|bench`` (seed 001)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+from dressbot.core.io import dumps_json, write_json
+
+
+def register(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="tshirt_command")
+    p = sub.add_parser("teach", help="record a scripted kinesthetic demonstration (CSV)")
+    p.add_argument("--out", type=Path, default=Path("demo.csv"), help="demonstration file to write")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--inclination", type=float, default=0.0, help="mannequin arm inclination [deg]")
+    p.set_defaults(func=_teach)
+    p = sub.add_parser("learn", help="learn the six position DMPs from a demonstration")
+    p.add_argument("demo", type=Path)
+    p.add_argument("--out", type=Path, default=Path("dmp.json"))
+    p.add_argument("--n-basis", type=int, default=30, help="Gaussian basis functions per DMP")
+    p.add_argument("--K", type=float, default=None, help="spring constant K (D = 2 sqrt(K))")
+    p.set_defaults(func=_learn)
+    p = sub.add_parser("run", help="one testing-phase trial at an inclination")
+    p.add_argument("--skill", type=Path, default=None, help="dmp.json from 'learn' (default: teach + learn now)")
+    p.add_argument("--inclination", type=float, default=0.0, help="mannequin arm inclination [deg]")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--orientation", choices=("demo", "quaternion_dmp"), default="demo")
+    p.add_argument("--detect", type=float, default=None, metavar="N",
+                   help="stop and back off when the filtered force exceeds N newtons")
+    p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+    p.set_defaults(func=_run)
+    p = sub.add_parser("bench", help="Fig. 6 sweep, Fig. 7 profiles and the detector (out/tshirt/)")
+    p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
+    p.add_argument("--out", type=Path, default=Path("out/tshirt"))
+    p.add_argument("--json", action="store_true", help="print the summary JSON on stdout")
+    p.set_defaults(func=_bench)
+
+
+def _teach(args: argparse.Namespace) -> int:
+    from dressbot.tasks.tshirt.teach import teach
+    from dressbot.tasks.tshirt.trajectory import write_demonstration
+
+    demo = teach(args.seed, args.inclination)
+    write_demonstration(args.out, demo)
+    print(f"wrote {args.out}: {len(demo.t_s)} samples, clothing part from {demo.clothing_start_s:.2f} s",
+          file=sys.stderr)
+    return 0
+
+
+def _learn(args: argparse.Namespace) -> int:
+    from dressbot.planning.dmp import DMPParams
+    from dressbot.tasks.tshirt.system import learn
+    from dressbot.tasks.tshirt.trajectory import load_demonstration
+
+    params = DMPParams(n_basis=args.n_basis) if args.K is None else DMPParams(K=args.K, n_basis=args.n_basis)
+    skill = learn(load_demonstration(args.demo), params)
+    write_json(args.out, skill.to_dict())
+    rmse = {a: [round(float(v), 5) for v in d.fit_rmse_] for a, d in skill.dmps.items()}
+    print(f"wrote {args.out}: 6 DMPs, forcing-term fit RMSE per axis {rmse}", file=sys.stderr)
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    from dressbot.core.errors import InputError
+    from dressbot.tasks.tshirt.system import LearnedSkill, TShirtScenario, run_trial
+
+    sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
+                 detector_threshold_n=args.detect)
+    skill = None
+    if args.skill is not None:
+        try:
+            data = json.loads(args.skill.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise InputError(f"{args.skill}: no such skill file",
+                             hint="create one with: dressbot tshirt learn demo.csv --out dmp.json") from None
+        except json.JSONDecodeError as exc:
+            raise InputError(f"{args.skill}: not valid JSON ({exc})") from None
+        skill = LearnedSkill.from_dict(data)
+    o = run_trial(sc, args.seed, skill)
+    result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m,
+              "peak_force_n": {a: float(v.max()) for a, v in o.force_norm_n.items()},
+              "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,
+              "landmark_error_m": o.landmark_error_m, "calibration_rms_m": o.calibration_rms_m,
+              "events": o.events}
+    if args.json:
+        print(dumps_json(result))
+    else:
+        print(f"{'success' if o.success else 'failure'}: {o.outcome}; peak force "
+              + ", ".join(f"{a} {v:.1f} N" for a, v in result["peak_force_n"].items()))
+        for t, e, d in o.events:
+            print(f"  {t:6.2f} s  {e} {d}")
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from dressbot.tasks.tshirt.experiments import comparison_markdown, run_bench
+
+    summary = run_bench(args.profile, args.out, progress=True)
+    if args.json:
+        f6, f7, det = summary["fig6"], summary["fig7"], summary["detector"]
+        out = {"fig6": {"angles_deg": f6["angles_deg"], "success_rate": f6["success_rate"],
+                        "trials_per_angle": f6["trials_per_angle"]},
+               "fig7": f7, "detector": {"auc": det["auc"], "median_delay_s": det["median_delay_s"],
+                                        "auc_excluding_missed": det["auc_excluding_missed"],
+                                        "tpr": det["tpr"], "fpr": det["fpr"]}}
+        if "fig6_quaternion" in summary:
+            q = summary["fig6_quaternion"]
+            out["fig6_quaternion"] = {"angles_deg": q["angles_deg"], "success_rate": q["success_rate"],
+                                      "trials_per_angle": q["trials_per_angle"]}
+        print(dumps_json(out))
+    else:
+        print(comparison_markdown(summary))
+        print(f"outputs in {args.out}/")
+    return 0

@@ -1,0 +1,359 @@
+"""Seed 001's experiments: the inclination sweep (Fig. 6), force profiles (Fig. 7) and the detector.
+
+* Fig. 6 (§4.1): from the demonstrated posture, the inclination changes in 5 deg steps in both
+  directions, 6 trials per angle, until the success rate reaches ~0 ("We stopped this experiment, once
+  we noticed a huge degradation in success rate"). Angles are relative to the demonstrated posture.
+* Fig. 7 (§4.2): mean force-norm profile of the successful and the failed trials (left arm).
+* Detector: ROC of the peak filtered force norm against failure, a Youden threshold learned with
+  2-fold cross-validation (folds by seed parity) and the detection delay from the failure onset.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dressbot.core.io import write_json
+from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, success_summary, write_table
+from dressbot.tasks.tshirt.detector import roc_curve, youden_threshold
+from dressbot.tasks.tshirt.system import OrientationMode, TShirtScenario, run_trial
+
+log = logging.getLogger(__name__)
+
+EXPERIMENT = "tshirt.fig6"
+PROFILE_DECIMATION = 2  # store force profiles at 50 Hz
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """One sweep.
+
+    Attributes:
+        step_deg: inclination step [deg] (paper: 5).
+        trials_per_angle: trials at each angle (paper: 6).
+        max_deg: largest |relative inclination| tried [deg].
+        stop_rate: a direction stops after the first angle whose success rate is <= this.
+        orientation: orientation mode of the DMP execution.
+        seed: master seed.
+        n_workers: processes.
+    """
+
+    step_deg: float = 5.0
+    trials_per_angle: int = 6
+    max_deg: float = 45.0
+    stop_rate: float = 0.0
+    orientation: OrientationMode = "demo"
+    seed: int = 1
+    n_workers: int = 2
+
+
+PROFILES: dict[str, dict[str, Any]] = {
+    "tiny": {"sweep": SweepConfig(step_deg=10.0, trials_per_angle=2, max_deg=20.0, n_workers=1),
+             "orientation_comparison": False},
+    "quick": {"sweep": SweepConfig(), "orientation_comparison": True},
+    "full": {"sweep": SweepConfig(max_deg=60.0), "orientation_comparison": True},
+}
+
+
+def trial_fn(spec: TrialSpec) -> TrialResult:
+    """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation"}."""
+    rel = float(spec.params["relative_deg"])
+    base = TShirtScenario()
+    sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"])
+    o = run_trial(sc, spec.seed)
+    k = PROFILE_DECIMATION
+    peak = {a: float(np.max(o.force_norm_n[a])) for a in o.force_norm_n}
+    return TrialResult(
+        success=o.success,
+        time_s=float(o.t_s[-1]),
+        peak_force_n=peak,
+        events=[(float(t), e, d) for t, e, d in o.events],
+        metrics={
+            "relative_deg": rel,
+            "outcome": o.outcome,
+            "depth_m": o.depth_m,
+            "failure_onset_s": o.failure_onset_s,
+            "landmark_error_m": o.landmark_error_m,
+            "calibration_rms_m": o.calibration_rms_m,
+            "profile_dt_s": float(o.t_s[1] - o.t_s[0]) * k,
+            "force_left_n": np.round(o.force_norm_n["left"][::k], 3).tolist(),
+            "force_right_n": np.round(o.force_norm_n["right"][::k], 3).tolist(),
+        },
+    )
+
+
+def _specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
+    out = []
+    for a in angles:
+        for j in range(cfg.trials_per_angle):
+            seed = cfg.seed * 100003 + int(round(a * 10)) * 101 + j
+            out.append(TrialSpec(EXPERIMENT, cfg.orientation, seed, {"relative_deg": a, "orientation": cfg.orientation}))
+    return out
+
+
+def run_sweep(cfg: SweepConfig, out_dir: Path, progress: bool = True) -> list[dict[str, Any]]:
+    """Fig. 6 sweep outwards from the demonstrated posture in both directions until success ~0."""
+    stream = out_dir / f"trials_{cfg.orientation}.jsonl"
+    records: list[dict[str, Any]] = []
+    active = {+1: True, -1: True}
+    k = 0
+    while True:
+        if k == 0:
+            angles = [0.0]
+        else:
+            angles = [d * k * cfg.step_deg for d in (+1, -1) if active[d] and k * cfg.step_deg <= cfg.max_deg + 1e-9]
+        if not angles:
+            break
+        recs = run_trials(trial_fn, _specs(angles, cfg), stream_path=stream, n_workers=cfg.n_workers,
+                          desc=f"tshirt fig6 {cfg.orientation} +-{k * cfg.step_deg:g} deg", progress=progress)
+        records += recs
+        if k > 0:
+            for d in (+1, -1):
+                group = [r for r in recs if np.sign(r["metrics"]["relative_deg"]) == d]
+                if group and success_summary(group)["success_rate"] <= cfg.stop_rate:
+                    active[d] = False
+        k += 1
+    return records
+
+
+def fig6_summary(records: list[dict[str, Any]], trials_per_angle: int) -> dict[str, Any]:
+    angles = sorted({float(r["metrics"]["relative_deg"]) for r in records})
+    rates, cis = [], []
+    for a in angles:
+        s = success_summary([r for r in records if float(r["metrics"]["relative_deg"]) == a])
+        rates.append(s["success_rate"])
+        cis.append(s["ci95"])
+    no_fail = [a for a, r in zip(angles, rates, strict=True) if r == 1.0]
+    # contiguous range around 0 without any failure
+    lo = hi = 0.0
+    if 0.0 in no_fail:
+        i0 = angles.index(0.0)
+        i = i0
+        while i + 1 < len(angles) and rates[i + 1] == 1.0:
+            i += 1
+        hi = angles[i]
+        i = i0
+        while i - 1 >= 0 and rates[i - 1] == 1.0:
+            i -= 1
+        lo = angles[i]
+    outcomes: dict[str, int] = {}
+    for r in records:
+        for arm_out in r["metrics"]["outcome"].values():
+            outcomes[arm_out] = outcomes.get(arm_out, 0) + 1
+    return {
+        "angles_deg": angles,
+        "success_rate": rates,
+        "ci95": cis,
+        "trials_per_angle": trials_per_angle,
+        "no_failure_range_deg": [lo, hi],
+        "no_failure_span_deg": hi - lo,
+        "arm_outcomes": outcomes,
+    }
+
+
+def fig7_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean filtered force-norm profile (left arm) of successes and failures on the common time base."""
+    out: dict[str, Any] = {}
+    dt = float(records[0]["metrics"]["profile_dt_s"]) if records else 0.02
+    for arm in ("left", "right"):
+        key = f"force_{arm}_n"
+        n = min(len(r["metrics"][key]) for r in records) if records else 0
+        for label, ok in (("success", True), ("failure", False)):
+            prof = [np.asarray(r["metrics"][key][:n]) for r in records if r["success"] == ok]
+            out[f"{label}_mean_{arm}_n"] = np.mean(prof, axis=0).round(3).tolist() if prof else []
+        out["t_s"] = (np.arange(n) * dt).round(3).tolist()
+    out["n_success"] = sum(1 for r in records if r["success"])
+    out["n_failure"] = sum(1 for r in records if not r["success"])
+    peaks = {lab: [max(r["peak_force_n"].values()) for r in records if r["success"] == ok]
+             for lab, ok in (("success", True), ("failure", False))}
+    out["mean_peak_success_n"] = float(np.mean(peaks["success"])) if peaks["success"] else None
+    out["mean_peak_failure_n"] = float(np.mean(peaks["failure"])) if peaks["failure"] else None
+    return out
+
+
+def detector_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """ROC/AUC of the peak filtered force, 2-fold CV threshold, detection delays."""
+    scores = np.array([max(r["peak_force_n"].values()) for r in records])
+    fail = np.array([not r["success"] for r in records])
+    roc = roc_curve(scores, fail)
+    force_visible = np.array([not all(o in ("missed", "success") for o in r["metrics"]["outcome"].values())
+                              or r["success"] for r in records])
+    roc_vis = roc_curve(scores[force_visible], fail[force_visible]) if force_visible.any() else roc
+    result: dict[str, Any] = {"auc": roc.auc, "auc_excluding_missed": roc_vis.auc,
+                              "roc": {"fpr": roc.fpr.tolist(), "tpr": roc.tpr.tolist()},
+                              "n_trials": int(len(records)), "n_failures": int(fail.sum())}
+    parity = np.array([r["seed"] % 2 for r in records])
+    delays: list[float] = []
+    tp = fp = fn = tn = 0
+    thresholds = []
+    for fold in (0, 1):
+        train, test = parity != fold, parity == fold
+        if len(set(fail[train])) < 2:
+            continue
+        thr = youden_threshold(scores[train], fail[train])
+        thresholds.append(thr)
+        for i in np.flatnonzero(test):
+            r = records[i]
+            flagged = scores[i] > thr
+            if fail[i]:
+                tp += int(flagged)
+                fn += int(not flagged)
+                onset = r["metrics"]["failure_onset_s"]
+                if flagged and onset is not None:
+                    dt = float(r["metrics"]["profile_dt_s"])
+                    trace = np.maximum(np.asarray(r["metrics"]["force_left_n"]),
+                                       np.asarray(r["metrics"]["force_right_n"]))
+                    idx = np.flatnonzero(trace > thr)
+                    if idx.size:
+                        delays.append(float(idx[0] * dt - onset))
+            else:
+                fp += int(flagged)
+                tn += int(not flagged)
+    result.update({
+        "thresholds_n": thresholds,
+        "tpr": tp / (tp + fn) if tp + fn else None,
+        "fpr": fp / (fp + tn) if fp + tn else None,
+        "median_delay_s": float(np.median(delays)) if delays else None,
+        "delays_s": [round(d, 3) for d in delays],
+    })
+    return result
+
+
+def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str]]:
+    """fig6.png, fig7.png, roc.png under ``out_dir``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figs: list[tuple[Path, str]] = []
+    f6 = summary["fig6"]
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    ax.plot(f6["angles_deg"], np.asarray(f6["success_rate"]) * 100, "o-", label="position DMP (seed 001)")
+    if "fig6_quaternion" in summary:
+        q = summary["fig6_quaternion"]
+        ax.plot(q["angles_deg"], np.asarray(q["success_rate"]) * 100, "s--", label="+ quaternion DMP")
+    ax.set_xlabel("inclination relative to the demonstration [deg]")
+    ax.set_ylabel("success rate [%]")
+    ax.set_title(f"Fig. 6: {f6['trials_per_angle']} trials per angle")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    p = out_dir / "fig6.png"
+    fig.savefig(p, dpi=120)
+    plt.close(fig)
+    figs.append((p, "Fig. 6: success rate vs. inclination relative to the demonstrated posture"))
+    f7 = summary["fig7"]
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    t = np.asarray(f7["t_s"])
+    if f7["success_mean_left_n"]:
+        ax.plot(t, f7["success_mean_left_n"], label=f"success (n={f7['n_success']})")
+    if f7["failure_mean_left_n"]:
+        ax.plot(t, f7["failure_mean_left_n"], label=f"failure (n={f7['n_failure']})")
+    ax.set_xlabel("time from the start of the clothing part [s]")
+    ax.set_ylabel("median-filtered |F| left arm [N]")
+    ax.set_title("Fig. 7: mean force-norm profiles")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    p = out_dir / "fig7.png"
+    fig.savefig(p, dpi=120)
+    plt.close(fig)
+    figs.append((p, "Fig. 7: mean end-effector force norm of successful and failed trials (left arm)"))
+    det = summary["detector"]
+    fig, ax = plt.subplots(figsize=(3.6, 3.4))
+    ax.plot(det["roc"]["fpr"], det["roc"]["tpr"], "o-")
+    ax.plot([0, 1], [0, 1], "k:", lw=0.8)
+    ax.set_xlabel("false positive rate")
+    ax.set_ylabel("true positive rate")
+    ax.set_title(f"detector ROC, AUC = {det['auc']:.2f}")
+    fig.tight_layout()
+    p = out_dir / "roc.png"
+    fig.savefig(p, dpi=120)
+    plt.close(fig)
+    figs.append((p, "ROC of the peak median-filtered force norm as a failure detector"))
+    return figs
+
+
+def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progress: bool = True) -> dict[str, Any]:
+    """All experiments of the profile; writes JSON, trial tables, PNGs and comparison.md; returns the summary."""
+    cfg_all = PROFILES[profile]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cfg: SweepConfig = cfg_all["sweep"]
+    recs = run_sweep(cfg, out, progress)
+    summary: dict[str, Any] = {
+        "profile": profile,
+        "fig6": fig6_summary(recs, cfg.trials_per_angle),
+        "fig7": fig7_summary(recs),
+        "detector": detector_summary(recs),
+    }
+    write_table([_flat(r) for r in recs], out / "trials.csv")
+    if cfg_all["orientation_comparison"]:
+        qcfg = replace(cfg, orientation="quaternion_dmp")
+        qrecs = run_sweep(qcfg, out, progress)
+        summary["fig6_quaternion"] = fig6_summary(qrecs, qcfg.trials_per_angle)
+        write_table([_flat(r) for r in qrecs], out / "trials_quaternion.csv")
+    summary["perception"] = {
+        "median_landmark_error_m": float(np.median([r["metrics"]["landmark_error_m"] for r in recs])),
+        "median_calibration_rms_m": float(np.median([r["metrics"]["calibration_rms_m"] for r in recs])),
+    }
+    summary["figures"] = [str(p) for p, _ in plot_outputs(summary, out)]
+    write_json(out / "summary.json", summary)
+    (out / "comparison.md").write_text(comparison_markdown(summary), encoding="utf-8")
+    return summary
+
+
+def _flat(r: dict[str, Any]) -> dict[str, Any]:
+    m = dict(r["metrics"])
+    m.pop("force_left_n", None)
+    m.pop("force_right_n", None)
+    return {"trial_id": r["trial_id"], "seed": r["seed"], "method": r["method"], "success": r["success"],
+            "peak_force_n": r["peak_force_n"], **m}
+
+
+def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float | None, str]]:
+    """(quantity, paper, ours, ours_value, note) rows shared by comparison.md and the report."""
+    f6, f7, det = summary["fig6"], summary["fig7"], summary["detector"]
+    lo, hi = f6["no_failure_range_deg"]
+    zero = [a for a, r in zip(f6["angles_deg"], f6["success_rate"], strict=True) if r == 0.0]
+    rows = [
+        ("Fig. 6: inclination range with no failure", "20 deg", f"{hi - lo:g} deg ({lo:+g} to {hi:+g})",
+         float(hi - lo), "6 trials per angle, 5 deg steps; range relative to the demonstrated posture"),
+        ("Fig. 6: success declines to 0 further away", "yes",
+         "yes, 0 at " + ", ".join(f"{a:+g}" for a in zero) + " deg" if zero else "not within the sweep",
+         None, "failure modes: " + ", ".join(f"{k} {v}" for k, v in sorted(f6["arm_outcomes"].items()))),
+        ("Fig. 7: failure forces much higher than success", "yes (qualitative)",
+         f"mean peak {f7['mean_peak_success_n']:.1f} N vs {f7['mean_peak_failure_n']:.1f} N"
+         if f7["mean_peak_failure_n"] is not None and f7["mean_peak_success_n"] is not None else "n/a",
+         f7["mean_peak_failure_n"], "median-filtered force norm, peak per trial over both arms"),
+        ("Force detector AUC (all failures)", "not reported", f"{det['auc']:.2f}", det["auc"],
+         "a missed sleeve produces no force, so it cannot be detected by force (seed 001 §5 says the same)"),
+        ("Force detector median delay", "not reported",
+         f"{det['median_delay_s']:.2f} s" if det["median_delay_s"] is not None else "n/a", det["median_delay_s"],
+         "from the mechanical onset (catch/stick) to the first filtered sample above the CV threshold"),
+    ]
+    if "fig6_quaternion" in summary:
+        q = summary["fig6_quaternion"]
+        qlo, qhi = q["no_failure_range_deg"]
+        rows.append(("Orientation (quaternion) DMP: range with no failure", "future work (§5)",
+                     f"{qhi - qlo:g} deg ({qlo:+g} to {qhi:+g})", float(qhi - qlo),
+                     "goal orientation rotated with the perceived arm direction"))
+    return rows
+
+
+def comparison_markdown(summary: dict[str, Any]) -> str:
+    lines = ["# T-shirt dressing with DMPs (seed 001): ours vs. the paper", "",
+             "| quantity | paper | ours | note |", "|---|---|---|---|"]
+    for q, p, o, _, n in comparison_rows(summary):
+        lines.append(f"| {q} | {p} | {o} | {n} |")
+    f6 = summary["fig6"]
+    lines += ["", "Success rate per relative inclination:", "",
+              "| angle [deg] | " + " | ".join(f"{a:+g}" for a in f6["angles_deg"]) + " |",
+              "|---|" + "---|" * len(f6["angles_deg"]),
+              "| success | " + " | ".join(f"{r:.2f}" for r in f6["success_rate"]) + " |", ""]
+    return "\n".join(lines)
