@@ -112,6 +112,7 @@ class ViewerApp:
                 data=tuple([x] + [np.zeros(1) for _ in self.force_names]),
                 series=tuple(series),
                 title="forces",
+                scales={"x": {"time": False}},
                 aspect=1.8,
             )
         self.images: dict[str, Any] = {}
@@ -132,7 +133,7 @@ class ViewerApp:
         span = max(float(np.max(hi - lo)), 0.5)
         cam = self.server.initial_camera
         cam.look_at = tuple(float(v) for v in centre)
-        cam.position = tuple(float(v) for v in centre + np.array([1.6, -1.2, 0.9]) * span)
+        cam.position = tuple(float(v) for v in centre + np.array([1.1, -0.8, 0.6]) * span)
 
     def add_abort(self, target: AbortTarget) -> None:
         """Show an abort button that calls ``target.request_abort()``."""

@@ -1,0 +1,99 @@
+"""The viewer in a real browser: headless chromium shows the scene, and a click on ABORT stops the session."""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from _cdp import Browser, find_chromium
+
+pytestmark = pytest.mark.browser
+
+#: the first WebGL frame takes ~10-15 s in software rendering here; poll up to this long
+WEBGL_TIMEOUT_S = 45.0
+
+
+def _decode(png: bytes) -> np.ndarray:
+    import cv2
+
+    return cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_COLOR)[:, :, ::-1]  # RGB
+
+
+def _save(rgb: np.ndarray, path: Path) -> None:
+    import cv2
+
+    cv2.imwrite(str(path), rgb[:, :, ::-1])
+
+
+def _scene_pixels(rgb: np.ndarray) -> tuple[int, int]:
+    """(orange garment pixels, red robot pixels) in the 3-D area left of the control panel.
+
+    Baxter's links are red and black in its MJCF materials; red is counted (page text is not red).
+    """
+    view = rgb[:, : int(rgb.shape[1] * 0.66)].astype(int)
+    r, g, b = view[..., 0], view[..., 1], view[..., 2]
+    orange = (r > 170) & (g > 60) & (g < 170) & (b < 80)
+    robot = (r > 120) & (g < 60) & (b < 60)
+    return int(orange.sum()), int(robot.sum())
+
+
+@pytest.mark.skipif(find_chromium() is None, reason="needs Debian chromium (scripts/setup.sh installs it)")
+def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path) -> None:
+    from dressbot.viewer.app import ViewerConfig
+    from dressbot.viewer.live import DemoSession, LiveViewer, run_demo
+
+    session = DemoSession()
+    viewer = LiveViewer(session.model, segments=session.SEGMENTS, force_names=["left"], abort_target=session,
+                        config=ViewerConfig(port=0))
+    stop = threading.Event()
+    loop = threading.Thread(target=run_demo, args=(viewer, session, stop), daemon=True)
+    loop.start()
+    browser = None
+    try:
+        browser = Browser(viewer.url)
+        deadline = time.monotonic() + WEBGL_TIMEOUT_S
+        rgb = None
+        while time.monotonic() < deadline:
+            time.sleep(2.0)
+            rgb = _decode(browser.screenshot_png())
+            orange, robot = _scene_pixels(rgb)
+            if orange > 30 and robot > 500:
+                break
+        assert rgb is not None
+        _save(rgb, tmp_path / "viewer.png")
+        assert rgb.std() > 10, "screenshot is blank"
+        orange, robot = _scene_pixels(rgb)
+        assert robot > 500, f"robot not visible in the screenshot ({robot} px)"
+        assert orange > 30, f"garment proxy not visible in the screenshot ({orange} px)"
+        assert session.state in DemoSession.STATES
+
+        rect = browser.evaluate(
+            "(() => { const b = [...document.querySelectorAll('button')].find(e => e.innerText.trim() === 'ABORT');"
+            " if (!b) return null; const r = b.getBoundingClientRect();"
+            " return [r.left + r.width / 2, r.top + r.height / 2]; })()"
+        )
+        assert rect is not None, "no ABORT button on the page"
+        browser.click(*rect)
+        deadline = time.monotonic() + 10.0
+        while session.state != "safety_stop" and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert session.state == "safety_stop"
+        assert session.stop_event is not None and session.stop_event.reason == "user_abort"
+        assert [e.reason for e in session.monitor.events] == ["user_abort"]
+        q_stopped = session.data.qpos.copy()
+        deadline = time.monotonic() + 10.0
+        text = ""
+        while "safety_stop" not in text and time.monotonic() < deadline:
+            time.sleep(0.2)
+            text = browser.evaluate("document.body.innerText")
+        assert "safety_stop" in text, "the page does not show the stopped state"
+        np.testing.assert_array_equal(session.data.qpos, q_stopped)  # the arm holds
+    finally:
+        stop.set()
+        loop.join(timeout=5)
+        if browser is not None:
+            browser.close()
+        viewer.close()
