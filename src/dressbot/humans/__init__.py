@@ -5,6 +5,7 @@ Models (see ``docs/humans.md``):
 * :class:`Hand` / :class:`HandParams` - mannequin hand with 21 landmarks (seed 000);
 * :class:`Mannequin` / :class:`MannequinParams` - seed 001 mannequin, arms towards the robot;
 * :class:`UpperBody` / :class:`UpperBodyParams` - articulated upper body with narrowable ranges (seed 003);
+* :class:`SeatedUser` / :class:`SeatedUserParams` - seated user with legs, pointing (seed 002);
 * :class:`Kinect skeleton <KinectSkeleton>` read-out of any body (seed 002's 25 Kinect v2 joints).
 
 Frames: world z up, metres, radians. Left/right are the subject's own.
@@ -14,6 +15,7 @@ from dressbot.humans.anthropometry import BODY_SIZES, BodySize, body_size
 from dressbot.humans.arm import ARM_JOINTS, ArmRanges
 from dressbot.humans.hand import FINGERS, HAND_LANDMARKS, Hand, HandParams
 from dressbot.humans.mannequin import Mannequin, MannequinParams
+from dressbot.humans.seated import LEG_JOINTS, LegRanges, PointingPose, SeatedUser, SeatedUserParams
 from dressbot.humans.skeleton import KINECT_JOINTS, KinectSkeleton, TrackingState, skeleton_from_points
 from dressbot.humans.upper_body import (
     BODY_PARTS,
@@ -24,6 +26,11 @@ from dressbot.humans.upper_body import (
 )
 
 __all__ = [
+    "LEG_JOINTS",
+    "LegRanges",
+    "PointingPose",
+    "SeatedUser",
+    "SeatedUserParams",
     "ARM_JOINTS",
     "ArmRanges",
     "BODY_PARTS",

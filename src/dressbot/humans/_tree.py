@@ -136,6 +136,7 @@ class KinematicTree:
         self._site_link = np.array([i for i, lk in enumerate(self.links) for _ in lk.sites], dtype=int)
         self._site_local = np.array([p for lk in self.links for p in lk.sites.values()], dtype=float).reshape(-1, 3)
         self._site_row = {name: k for k, name in enumerate(self.site_names)}
+        self._rest: dict[str, float] = {}
         self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
 
     # ------------------------------------------------------------------ kinematics
@@ -207,6 +208,12 @@ class KinematicTree:
         Rl = R[:, self._site_link]
         return p[:, self._site_link] + np.einsum("nsij,sj->nsi", Rl, self._site_local)
 
+    def link_index(self, name: str) -> int:
+        """Index of a link in :meth:`link_poses`."""
+        if name not in self._index:
+            raise InputError(f"link: {name!r} is not one of {', '.join(self._index)}")
+        return self._index[name]
+
     def site_index(self, name: str) -> int:
         """Column of a site in :meth:`site_array`."""
         if name not in self._site_row:
@@ -214,12 +221,16 @@ class KinematicTree:
         return self._site_row[name]
 
     # ------------------------------------------------------------------ MJCF
-    def mjcf(self, joint_damping: float = 5.0, gravcomp: bool = True) -> str:
+    def mjcf(self, joint_damping: float = 5.0, gravcomp: bool = True, rest_q: ArrayLike | None = None) -> str:
         """MJCF ``<body>`` text of the whole tree (root body placed in the world frame).
 
         Args:
             joint_damping: damping of every joint [N m s/rad]; people are posed kinematically.
             gravcomp: add ``gravcomp="1"`` to every body so a posed person does not sag under gravity.
+            rest_q: (n_joints,) pose the compiled model starts in (MuJoCo ``qpos0``), emitted as joint
+                ``ref`` values with the body frames drawn in that pose. Only the first joint of a link may
+                have a non-zero rest value (MuJoCo applies ``q - ref`` per joint in sequence). Joint
+                values stay absolute: ``qpos`` = the Python ``q``.
 
         Returns:
             One ``<body>...</body>`` element (for ``SceneBuilder.add_body_xml``). Names carry ``prefix``.
@@ -228,6 +239,10 @@ class KinematicTree:
         for i, pi in enumerate(self._parent_index):
             if pi >= 0:
                 children[pi].append(i)
+        rest = np.zeros(self.n_joints) if rest_q is None else np.asarray(rest_q, dtype=float).reshape(-1)
+        if rest.shape != (self.n_joints,):
+            raise InputError(f"rest_q: expected shape ({self.n_joints},), got {rest.shape}")
+        self._rest = {j.name: float(v) for j, v in zip(self.joints, rest, strict=True)}
         out: list[str] = []
         self._emit(0, children, out, 0, joint_damping, gravcomp)
         return "\n".join(out)
@@ -244,13 +259,28 @@ class KinematicTree:
         link = self.links[i]
         pre = self.prefix
         ind = "  " * depth
-        quat = quat_from_matrix(np.asarray(link.R_parent_link, dtype=float))
+        R_xml = np.asarray(link.R_parent_link, dtype=float)
+        p_xml = np.asarray(link.p_parent_link, dtype=float)
+        for k, j in enumerate(link.joints):
+            r = self._rest[j.name]
+            if r == 0.0:
+                continue
+            if k > 0:
+                raise InputError(f"rest_q: joint {j.name!r} is not the first of link {link.name!r}; its rest must be 0")
+            axis = np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis)
+            if j.kind == "hinge":
+                R_xml = R_xml @ _axis_angle_matrices(axis, np.array([r]))[0]
+            else:
+                p_xml = p_xml + R_xml @ axis * r
+        quat = quat_from_matrix(R_xml)
         gc = ' gravcomp="1"' if gravcomp else ""
-        out.append(f'{ind}<body name="{pre}{link.name}" pos="{_fmt(link.p_parent_link)}" quat="{_fmt(quat)}"{gc}>')
+        out.append(f'{ind}<body name="{pre}{link.name}" pos="{_fmt(p_xml)}" quat="{_fmt(quat)}"{gc}>')
         for j in link.joints:
+            ref = self._rest[j.name]
+            ref_attr = f' ref="{ref:.12g}"' if ref != 0.0 else ""
             out.append(
                 f'{ind}  <joint name="{pre}{j.name}" type="{j.kind}" axis="{_fmt(j.axis)}" limited="true" '
-                f'range="{_fmt(j.range_rad)}" damping="{damping:g}" armature="0.01"/>'
+                f'range="{_fmt(j.range_rad)}"{ref_attr} damping="{damping:g}" armature="0.01"/>'
             )
         for g in link.geoms:
             common = (

@@ -89,11 +89,12 @@ def trunk_link(
     colours: Mapping[str, RGBA],
     extra_geoms: tuple[Geom, ...] = (),
     with_pelvis: bool = True,
+    parent: str | None = None,
 ) -> Link:
-    """Root link of a full-body model: the trunk in frame B placed at ``p_world_base`` / ``R_world_body``."""
+    """The trunk link (frame B) at ``p_world_base`` / ``R_world_body`` in its parent (world if root)."""
     return Link(
         name,
-        None,
+        parent,
         np.asarray(p_world_base, dtype=float),
         np.asarray(R_world_body, dtype=float),
         geoms=tuple(trunk_geoms(size, colours, with_pelvis)) + extra_geoms,

@@ -14,9 +14,12 @@ then ``{side}_elbow_flexion`` (0 = straight, positive bends the forearm forwards
 ``{side}_wrist_flexion`` (positive = towards the palm). The same signs hold for both sides (mirrored axes).
 
 Default ranges [deg] are the normal adult active ranges of motion of the American Academy of Orthopaedic
-Surgeons (Greene & Heckman 1994): shoulder flexion -60..180 (extension 60), abduction 0..180, rotation
+Surgeons (Greene & Heckman 1994): shoulder flexion -60..180 (extension 60), abduction -40..180, rotation
 -90 (external)..70 (internal), elbow flexion 0..150, wrist -70 (extension)..80 (flexion). A mobility
-limitation narrows them (:meth:`ArmRanges.limited`).
+limitation narrows them (:meth:`ArmRanges.limited`). Negative abduction (adduction) is meant with
+flexion (pointing or reaching across the body, horizontal adduction); with the arm down it passes into
+the trunk. Human geoms do not collide with each other in MuJoCo, so samplers that need realistic poses
+reject those with :meth:`UpperBody.arm_in_trunk`.
 """
 
 from __future__ import annotations
@@ -55,7 +58,7 @@ class ArmRanges:
     """
 
     shoulder_flexion_rad: tuple[float, float] = _deg(-60.0, 180.0)
-    shoulder_abduction_rad: tuple[float, float] = _deg(0.0, 180.0)
+    shoulder_abduction_rad: tuple[float, float] = _deg(-40.0, 180.0)
     shoulder_rotation_rad: tuple[float, float] = _deg(-90.0, 70.0)
     elbow_flexion_rad: tuple[float, float] = _deg(0.0, 150.0)
     wrist_flexion_rad: tuple[float, float] = _deg(-70.0, 80.0)

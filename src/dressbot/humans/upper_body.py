@@ -201,6 +201,29 @@ class UpperBody:
         size = (self.n_joints,) if n is None else (int(n), self.n_joints)
         return lo + (hi - lo) * g.random(size)
 
+    def arm_in_trunk(self, q: ArrayLike) -> np.ndarray:
+        """Boolean (n,) (or scalar): an elbow, wrist or hand centre lies inside the torso block.
+
+        The torso block is the drawn torso box grown by the limb radius; use it to reject random poses
+        that pass an arm through the body (human geoms do not collide with each other in MuJoCo).
+        """
+        qa = np.asarray(q, dtype=float)
+        pts = self.tree.site_array(qa)
+        R = rot_z(self.params.yaw_rad)
+        rel = (pts - np.asarray(self.params.p_world_base, dtype=float)) @ R  # body frame B, (n, s, 3)
+        sz = self.size
+        names = [f"{side}_{k}" for side in SIDES for k in ("elbow", "wrist", "hand")]
+        idx = [self.tree.site_index(n) for n in names]
+        p = rel[:, idx]
+        inside = (
+            (np.abs(p[..., 0]) < sz.chest_depth_m / 2 + sz.forearm_radius_m)
+            & (np.abs(p[..., 1]) < sz.chest_width_m / 2 + sz.forearm_radius_m)
+            & (p[..., 2] > -0.1 * sz.stature_m / 1.755)
+            & (p[..., 2] < sz.trunk_length_m)
+        )
+        out = np.any(inside, axis=-1)
+        return out[0] if qa.ndim == 1 else out
+
     # ------------------------------------------------------------------ kinematics
     def joint_positions(self, q: ArrayLike | None = None) -> dict[str, F64]:
         """Vectorised FK of the arm joints: ``{side}_{shoulder|elbow|wrist|hand}`` in the world [m].
