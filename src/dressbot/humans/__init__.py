@@ -16,7 +16,7 @@ from dressbot.humans.arm import ARM_JOINTS, ArmRanges
 from dressbot.humans.hand import FINGERS, HAND_LANDMARKS, Hand, HandParams
 from dressbot.humans.mannequin import Mannequin, MannequinParams
 from dressbot.humans.seated import LEG_JOINTS, LegRanges, PointingPose, SeatedUser, SeatedUserParams
-from dressbot.humans.skeleton import KINECT_JOINTS, KinectSkeleton, TrackingState, skeleton_from_points
+from dressbot.humans.skeleton import KINECT_JOINTS, KinectSkeleton, TrackingState, skeleton, skeleton_from_points
 from dressbot.humans.upper_body import (
     BODY_PARTS,
     PART_COLOURS,
@@ -43,6 +43,7 @@ __all__ = [
     "Mannequin",
     "MannequinParams",
     "body_size",
+    "skeleton",
     "skeleton_from_points",
     "FINGERS",
     "HAND_LANDMARKS",

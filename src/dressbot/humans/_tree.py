@@ -137,6 +137,7 @@ class KinematicTree:
         self._site_local = np.array([p for lk in self.links for p in lk.sites.values()], dtype=float).reshape(-1, 3)
         self._site_row = {name: k for k, name in enumerate(self.site_names)}
         self._rest: dict[str, float] = {}
+        self._contact = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
         self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
 
     # ------------------------------------------------------------------ kinematics
@@ -221,7 +222,13 @@ class KinematicTree:
         return self._site_row[name]
 
     # ------------------------------------------------------------------ MJCF
-    def mjcf(self, joint_damping: float = 5.0, gravcomp: bool = True, rest_q: ArrayLike | None = None) -> str:
+    def mjcf(
+        self,
+        joint_damping: float = 5.0,
+        gravcomp: bool = True,
+        rest_q: ArrayLike | None = None,
+        collisions: bool = True,
+    ) -> str:
         """MJCF ``<body>`` text of the whole tree (root body placed in the world frame).
 
         Args:
@@ -231,6 +238,8 @@ class KinematicTree:
                 ``ref`` values with the body frames drawn in that pose. Only the first joint of a link may
                 have a non-zero rest value (MuJoCo applies ``q - ref`` per joint in sequence). Joint
                 values stay absolute: ``qpos`` = the Python ``q``.
+            collisions: if False, the geoms are visual only (contype = conaffinity = 0); if True they
+                collide with the robot and the world but not with each other (contype 2, conaffinity 1).
 
         Returns:
             One ``<body>...</body>`` element (for ``SceneBuilder.add_body_xml``). Names carry ``prefix``.
@@ -243,6 +252,7 @@ class KinematicTree:
         if rest.shape != (self.n_joints,):
             raise InputError(f"rest_q: expected shape ({self.n_joints},), got {rest.shape}")
         self._rest = {j.name: float(v) for j, v in zip(self.joints, rest, strict=True)}
+        self._contact = (HUMAN_CONTYPE, HUMAN_CONAFFINITY) if collisions else (0, 0)
         out: list[str] = []
         self._emit(0, children, out, 0, joint_damping, gravcomp)
         return "\n".join(out)
@@ -285,7 +295,7 @@ class KinematicTree:
         for g in link.geoms:
             common = (
                 f'name="{pre}{g.name}" type="{g.kind}" rgba="{_fmt(g.rgba)}" '
-                f'contype="{HUMAN_CONTYPE}" conaffinity="{HUMAN_CONAFFINITY}" group="1"'
+                f'contype="{self._contact[0]}" conaffinity="{self._contact[1]}" group="1"'
             )
             if g.kind in ("capsule", "cylinder"):
                 if g.to is None:

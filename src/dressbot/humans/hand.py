@@ -378,9 +378,13 @@ class Hand:
         R = self.R_world_hand
         return self.p_world_wrist + R @ np.asarray(g.from_), R, np.asarray(g.size, dtype=float)
 
-    def mjcf(self) -> str:
-        """MJCF ``<body>`` of the rigid hand (no joints; sites named ``prefix + landmark``)."""
-        return self.tree.mjcf()
+    def mjcf(self, collisions: bool = True) -> str:
+        """MJCF ``<body>`` of the rigid hand (no joints; sites named ``prefix + landmark``).
+
+        Args:
+            collisions: False makes the geoms visual only (see ``docs/humans.md``, Collisions).
+        """
+        return self.tree.mjcf(collisions=collisions)
 
     def skeleton(self) -> KinectSkeleton:
         """Kinect v2 read-out of the hand alone: Wrist, Hand, HandTip, Thumb of its side; rest not tracked."""

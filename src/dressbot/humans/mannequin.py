@@ -262,6 +262,6 @@ class Mannequin:
         """Kinect v2 read-out: trunk and arms TRACKED, hips INFERRED, knees/ankles/feet NOT_TRACKED."""
         return skeleton_from_points(self.points, inferred=("left_hip", "right_hip"))
 
-    def mjcf(self) -> str:
-        """MJCF ``<body>`` of the rigid mannequin with its stands."""
-        return self.tree.mjcf()
+    def mjcf(self, collisions: bool = True) -> str:
+        """MJCF ``<body>`` of the rigid mannequin with its stands (``collisions=False``: visual only)."""
+        return self.tree.mjcf(collisions=collisions)

@@ -464,10 +464,10 @@ class SeatedUser:
             raise InputError("q: skeleton takes one joint vector (n_joints,)")
         return skeleton_from_points(self.points(q))
 
-    def mjcf(self) -> str:
+    def mjcf(self, collisions: bool = True) -> str:
         """MJCF ``<body>`` of platform + user with hinge joints ``prefix + joint_name``.
 
         The compiled model starts in :meth:`rest_q` (joint ``ref`` values), so ``qpos0`` is the seated
         rest pose; ``qpos`` values are the same absolute angles as ``q`` here.
         """
-        return self.tree.mjcf(rest_q=self.rest_q())
+        return self.tree.mjcf(rest_q=self.rest_q(), collisions=collisions)

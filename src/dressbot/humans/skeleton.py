@@ -14,6 +14,7 @@ from collections.abc import Iterator, Mapping
 from enum import IntEnum
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from dressbot.core.errors import InputError
 from dressbot.humans._common import F64
@@ -165,3 +166,28 @@ def skeleton_from_points(
             pos[kj] = p[index] if index is not None else p
             states[kj] = TrackingState.INFERRED if name in inferred else TrackingState.TRACKED
     return KinectSkeleton.from_partial(pos, states)
+
+
+def skeleton(body: object, q: ArrayLike | None = None) -> KinectSkeleton:
+    """Kinect v2 read-out of any dressbot human body (``Hand``, ``Mannequin``, ``UpperBody``, ``SeatedUser``).
+
+    Args:
+        body: a human model with a ``skeleton`` method.
+        q: joint vector (n_joints,) of an articulated body; ``None`` = its neutral/rest pose. Rigid bodies
+            (hand, mannequin) take no ``q``.
+
+    Returns:
+        The 25-joint :class:`KinectSkeleton` in the world frame (subject's own left/right).
+    """
+    method = getattr(body, "skeleton", None)
+    if method is None:
+        raise InputError(f"body: {type(body).__name__} has no skeleton read-out")
+    if q is None:
+        out = method()
+    elif getattr(body, "joint_names", None) is None:
+        raise InputError(f"q: {type(body).__name__} is rigid and takes no joint vector")
+    else:
+        out = method(q)
+    if not isinstance(out, KinectSkeleton):
+        raise InputError(f"body: {type(body).__name__}.skeleton() did not return a KinectSkeleton")
+    return out

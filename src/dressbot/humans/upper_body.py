@@ -278,6 +278,10 @@ class UpperBody:
             raise InputError("q: skeleton takes one joint vector (n_joints,)")
         return skeleton_from_points(self.points(q), inferred=("left_hip", "right_hip"))
 
-    def mjcf(self) -> str:
-        """MJCF ``<body>`` with hinge joints ``prefix + joint_name`` and their (narrowed) ranges."""
-        return self.tree.mjcf()
+    def mjcf(self, collisions: bool = True) -> str:
+        """MJCF ``<body>`` with hinge joints ``prefix + joint_name`` and their (narrowed) ranges.
+
+        Args:
+            collisions: False makes the geoms visual only (see ``docs/humans.md``, Collisions).
+        """
+        return self.tree.mjcf(collisions=collisions)
