@@ -125,7 +125,8 @@ class EpisodePlayer:
             return
         ep = self.episode
         self._clock_s += dt_s * self.speed
-        i = int(np.searchsorted(ep.time_s, self._clock_s, side="right")) - 1
+        # a step recorded at t is due at clock t (1 ns slack for times accumulated in floating point)
+        i = int(np.searchsorted(ep.time_s, self._clock_s + 1e-9, side="right")) - 1
         if i >= len(ep) - 1:
             if self.loop:
                 self.seek(0)
