@@ -94,6 +94,22 @@ def bench_simulation() -> None:
     raw_rate = n / (time.perf_counter() - t0)
     print(f"simulation Baxter+person: {dressbot_rate:9.0f} steps/s (target >= 20000)  raw mj_step {raw_rate:9.0f} "
           f"steps/s  ratio {dressbot_rate / raw_rate:4.2f}")
+    # the same with a 100 Hz resolved-rate loop on both arms and a garment force on each gripper
+    ctl = ResolvedRateController(gain_per_s=2.0)
+    targets = {}
+    for name in ("left", "right"):
+        arm = w.arm(name)
+        p, R = arm.tip_pose()
+        targets[name] = (p + 0.03, R)
+        arm.set_external_force([0.0, 0.0, 2.0])
+    t0 = time.perf_counter()
+    for _ in range(n // 5):
+        for name, (p, R) in targets.items():
+            arm = w.arm(name)
+            arm.command_joint_velocities(ctl.command(arm, p, R))
+        w.step(5)
+    loop_rate = n / (time.perf_counter() - t0)
+    print(f"  with 100 Hz control of both arms: {loop_rate:9.0f} steps/s = {loop_rate * w.timestep_s:5.1f}x real time")
 
 
 def bench_render() -> None:

@@ -157,5 +157,27 @@ def test_wrench_estimate_recovers_applied_force():
     arm = w.arm("left")
     arm.set_q(BAXTER_Q)
     arm.set_external_force([2.0, -3.0, 5.0])
-    w.step(2)
+    w.step(2)  # 4 ms: no 100 Hz sensor sample has fallen due yet
+    np.testing.assert_allclose(arm.estimated_wrench(), 0.0)
+    w.step(3)  # 10 ms
     np.testing.assert_allclose(arm.estimated_wrench()[:3], [2.0, -3.0, 5.0], atol=1e-3)
+
+
+def test_median_filter_rejects_force_spikes():
+    from dressbot.control import WrenchEstimatorConfig
+
+    b = SceneBuilder().add_robot("baxter", pos=(0, 0, 0.93))
+    b.wrench = WrenchEstimatorConfig(torque_noise_nm=0.0, median_window=5)
+    w = b.build()
+    arm = w.arm("left")
+    arm.set_q(BAXTER_Q)
+    arm.set_external_force([0.0, 0.0, 3.0])
+    for _ in range(5):
+        w.step(5)
+        arm.estimated_wrench()
+    arm.set_external_force([0.0, 0.0, 60.0])  # a one-sample spike
+    w.step(5)
+    arm.set_external_force([0.0, 0.0, 3.0])
+    assert arm.estimated_wrench()[2] < 3.1  # the median of 5 ignores one outlier
+    w.step(5)
+    assert abs(arm.estimated_wrench()[2] - 3.0) < 1e-3

@@ -42,7 +42,7 @@ def damped_pinv(J: F64, damping: float = 0.01, sigma_min: float = 0.05) -> F64:
     # smallest singular value of J from the eigenvalues of J J^T (cheap for m = 6)
     s_min = math.sqrt(max(float(np.linalg.eigvalsh(JJt)[0]), 0.0))
     if s_min < sigma_min:
-        JJt[np.diag_indices_from(JJt)] += damping**2 * (1.0 - (s_min / sigma_min) ** 2)
+        JJt.flat[:: JJt.shape[0] + 1] += damping**2 * (1.0 - (s_min / sigma_min) ** 2)
     return np.asarray(np.linalg.solve(JJt, J).T, dtype=float)
 
 

@@ -54,18 +54,25 @@ class WrenchEstimator:
         self.wrench = np.zeros(6)
         self.raw = np.zeros(6)
 
-    def update(self, jacobian: F64, tau_ext_nm: F64) -> F64:
-        """One sample: ``J`` (6, n) at the end effector and the true external joint torques (n,) [N m]."""
+    def update(self, jacobian: F64, tau_ext_nm: F64, n_samples: int = 1) -> F64:
+        """Take ``n_samples`` sensor samples at ``J`` (6, n) with true external joint torques (n,) [N m].
+
+        Several samples (each with its own noise) are taken when the simulator advanced several sensor
+        periods since the estimate was last read; they all pass through the filters in order.
+        """
         c = self.config
-        tau = tau_ext_nm + (self._rng.normal(0.0, c.torque_noise_nm, size=tau_ext_nm.shape)
-                            if c.torque_noise_nm > 0 else 0.0)
+        k = max(1, n_samples)
+        tau = np.broadcast_to(tau_ext_nm, (k, tau_ext_nm.shape[0]))
+        if c.torque_noise_nm > 0:
+            tau = tau + self._rng.normal(0.0, c.torque_noise_nm, size=tau.shape)
         # F = (J J^T + lambda^2 I)^-1 J tau  (damped least-squares inverse of J^T)
         A = jacobian @ jacobian.T
-        A[np.diag_indices_from(A)] += c.damping**2
-        F: F64 = np.asarray(np.linalg.solve(A, jacobian @ tau), dtype=float)
-        self.raw = F
-        if c.deadband_n > 0:
-            F = F.copy()
-            F[:3] = deadband(F[:3], c.deadband_n)
-        self.wrench = self._median.update(F)
+        A.flat[:: A.shape[0] + 1] += c.damping**2
+        F_all = np.linalg.solve(A, jacobian @ tau.T).T  # (k, 6)
+        for F in F_all:
+            self.raw = F
+            if c.deadband_n > 0:
+                F = F.copy()
+                F[:3] = deadband(F[:3], c.deadband_n)
+            self.wrench = self._median.update(F)
         return self.wrench

@@ -357,6 +357,9 @@ class SimArm:
         self._q_target = np.zeros(len(jids))
         self._qd_cmd = np.zeros(len(jids))
         self._f_ext = np.zeros(3)
+        self._pending_samples = 0
+        self._sensor_period_s = 1.0 / estimator.config.rate_hz
+        self._last_sample_tick = 0
         self.grasped: str | None = None
 
     def _reset(self) -> None:
@@ -367,6 +370,8 @@ class SimArm:
         self._q_target = home.copy()
         self._qd_cmd[:] = 0.0
         self._f_ext[:] = 0.0
+        self._pending_samples = 0
+        self._last_sample_tick = 0
         self.estimator.reset()
         self.open_gripper()
 
@@ -399,7 +404,10 @@ class SimArm:
 
     def jacobian(self) -> F64:
         mujoco.mj_jacSite(self.world.model, self.world.data, self._jacp, self._jacr, self._tip)
-        return np.vstack([self._jacp[:, self._dadr], self._jacr[:, self._dadr]])
+        J = np.empty((6, len(self._dadr)))
+        J[:3] = self._jacp[:, self._dadr]
+        J[3:] = self._jacr[:, self._dadr]
+        return J
 
     # -- commands ------------------------------------------------------------------------------------
     def command_joint_velocities(self, qd_rad_s: ArrayLike) -> F64:
@@ -412,6 +420,7 @@ class SimArm:
         if qd.shape != self._qd_cmd.shape:
             raise InputError(f"qd_rad_s: expected shape {self._qd_cmd.shape}, got {qd.shape}")
         d = self.world.data
+        self._flush_samples()
         try:
             safe = self.safety.filter(self.name, float(d.time), d.qpos[self._qadr], qd, d.site_xpos[self._tip],
                                       self.estimator.wrench[:3])
@@ -428,6 +437,7 @@ class SimArm:
 
     def set_external_force(self, force_world_n: ArrayLike) -> None:
         """Force (3,) [N] the environment (garment) applies at the grasp point, held until changed."""
+        self._flush_samples()  # samples already due saw the previous force
         self._f_ext = check_array(force_world_n, "force_world_n", shape=(3,))
 
     @property
@@ -437,6 +447,7 @@ class SimArm:
 
     def estimated_wrench(self) -> F64:
         """Filtered wrench estimate (6,) [N, N m] at the grasp point (world frame)."""
+        self._flush_samples()
         return self.estimator.wrench.copy()
 
     def open_gripper(self) -> None:
@@ -496,9 +507,19 @@ class SimArm:
             d.qfrc_applied[self._dadr] += J[:3].T @ self._f_ext
 
     def _sense(self) -> None:
+        # count the sensor samples (at the estimator's rate) that fell due during this step call; they are
+        # computed when the estimate is next read, at the current configuration (sample-and-hold)
+        tick = int(self.world.data.time / self._sensor_period_s + 1e-9)
+        self._pending_samples += max(0, tick - self._last_sample_tick)
+        self._last_sample_tick = tick
+
+    def _flush_samples(self) -> None:
+        if self._pending_samples <= 0:
+            return
+        n = min(self._pending_samples, self.estimator.config.median_window)
+        self._pending_samples = 0
         J = self.jacobian()
-        tau_ext = J[:3].T @ self._f_ext
-        self.estimator.update(J, tau_ext)
+        self.estimator.update(J, J[:3].T @ self._f_ext, n_samples=n)
 
 
 def look_at(eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 0.0, 1.0)) -> F64:
