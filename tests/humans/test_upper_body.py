@@ -150,3 +150,25 @@ def test_skeleton_of_upper_body():
     assert len(sk) == 25
     assert sk.tracked["ElbowRight"] and sk.states["HipRight"].name == "INFERRED"
     assert np.all(np.isnan(sk["KneeRight"]))
+
+
+def test_capsule_batch_matches_single_capsules(rng):
+    ub = UpperBody(UpperBodyParams(yaw_rad=1.0))
+    Q = ub.sample_q(rng, 5)
+    batch = ub.part_capsule_batch(Q)
+    assert list(batch) == list(BODY_PARTS)
+    for i in range(5):
+        single = ub.body_capsules(Q[i])
+        for part, (a, b, r) in batch.items():
+            np.testing.assert_allclose(a[i], single[part].base, atol=1e-12)
+            np.testing.assert_allclose(b[i], single[part].tip, atol=1e-12)
+            assert r == single[part].radius_m
+    assert ub.part_centres(Q).shape == (5, 8, 3)
+
+
+def test_arm_in_trunk_flags_an_arm_through_the_body():
+    ub = UpperBody()
+    q_in = ub.q_from_dict({"left_shoulder_abduction": math.radians(-40.0)})
+    q_out = ub.neutral_q()  # arms hanging at the sides touch the torso but are not inside it
+    assert ub.arm_in_trunk(q_in) and not ub.arm_in_trunk(q_out)
+    assert ub.arm_in_trunk(np.stack([q_in, q_out])).tolist() == [True, False]

@@ -202,10 +202,10 @@ class UpperBody:
         return lo + (hi - lo) * g.random(size)
 
     def arm_in_trunk(self, q: ArrayLike) -> np.ndarray:
-        """Boolean (n,) (or scalar): an elbow, wrist or hand centre lies inside the torso block.
+        """Boolean (n,) (or scalar): an elbow, wrist or hand centre lies inside the drawn torso box.
 
-        The torso block is the drawn torso box grown by the limb radius; use it to reject random poses
-        that pass an arm through the body (human geoms do not collide with each other in MuJoCo).
+        Use it to reject random poses that pass an arm through the body (human geoms do not collide with
+        each other in MuJoCo). Arms hanging at the sides touch the torso but are not inside it.
         """
         qa = np.asarray(q, dtype=float)
         pts = self.tree.site_array(qa)
@@ -216,8 +216,8 @@ class UpperBody:
         idx = [self.tree.site_index(n) for n in names]
         p = rel[:, idx]
         inside = (
-            (np.abs(p[..., 0]) < sz.chest_depth_m / 2 + sz.forearm_radius_m)
-            & (np.abs(p[..., 1]) < sz.chest_width_m / 2 + sz.forearm_radius_m)
+            (np.abs(p[..., 0]) < sz.chest_depth_m / 2)
+            & (np.abs(p[..., 1]) < sz.chest_width_m / 2)
             & (p[..., 2] > -0.1 * sz.stature_m / 1.755)
             & (p[..., 2] < sz.trunk_length_m)
         )
@@ -267,6 +267,38 @@ class UpperBody:
             "forearm": cap("forearm", pts[f"{side}_elbow"], pts[f"{side}_wrist"], sz.forearm_radius_m),
             "hand": cap("hand", pts[f"{side}_wrist"], pts[f"{side}_fingertip"], hand_radius_m(sz)),
         }
+
+    def part_capsule_batch(self, q: ArrayLike) -> dict[str, tuple[F64, F64, float]]:
+        """Vectorised capsules of the eight parts: ``part -> (a (n, 3), b (n, 3), radius_m)``.
+
+        Same geometry as :meth:`arm_capsules` (a = proximal end) for a batch ``q`` (n, n_joints), for
+        ray casting thousands of poses without MuJoCo. Keys are :data:`BODY_PARTS`.
+        """
+        Q = np.atleast_2d(np.asarray(q, dtype=float))
+        pts = self.tree.site_array(Q)
+        col = self.tree.site_index
+        R = rot_z(self.params.yaw_rad)
+        sz = self.size
+        out: dict[str, tuple[F64, F64, float]] = {}
+        for side in SIDES:
+            sh = pts[:, col(f"{side}_shoulder")]
+            el, wr, tip = (pts[:, col(f"{side}_{k}")] for k in ("elbow", "wrist", "fingertip"))
+            sgn = 1.0 if side == "left" else -1.0
+            inner = sh - R @ np.array([0.0, sgn * 0.65 * sz.shoulder_width_m / 2, 0.0])
+            out[f"{side}_shoulder"] = (inner, sh, sz.shoulder_radius_m)
+            out[f"{side}_upper_arm"] = (sh, el, sz.upper_arm_radius_m)
+            out[f"{side}_forearm"] = (el, wr, sz.forearm_radius_m)
+            out[f"{side}_hand"] = (wr, tip, hand_radius_m(sz))
+        return {k: out[k] for k in BODY_PARTS}
+
+    def part_centres(self, q: ArrayLike) -> F64:
+        """(n, 8, 3) midpoints of the eight part capsules in :data:`BODY_PARTS` order [m].
+
+        Seed 003 takes the mean point of each labelled part as its "joint"; for a uniformly visible
+        capsule that is near its axis midpoint (top-view occlusion shifts the real mean).
+        """
+        caps = self.part_capsule_batch(q)
+        return np.stack([0.5 * (caps[k][0] + caps[k][1]) for k in BODY_PARTS], axis=1)
 
     def body_capsules(self, q: ArrayLike | None = None) -> dict[str, BodyCapsule]:
         """All eight part capsules keyed ``{side}_{part}``."""
