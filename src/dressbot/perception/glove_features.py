@@ -1,0 +1,242 @@
+"""Glove skeleton from a colour-painted glove in RGB-D, and the image-space conditions of seed 000.
+
+The paper paints the glove and segments it by colour (§IV-A). Each component has its own paint
+(:data:`PAINT_RGB`); :func:`segment_components` thresholds hue/saturation, deprojects the pixels with the
+depth image, and fits each component's skeleton: its principal axis, with the end points at the 3rd and
+97th percentiles along it, moved from the visible surface to the axis by the component's radius.
+
+The image-space tests of §III-C are analytic on the projected hand (known pose, estimated once before
+the task in the paper): a body component projects to a 2-D stadium (its axis segment with the projected
+radius); the opening projects to the segment between ``xi - offset`` and ``xi + offset``; "around" is
+their intersection. :func:`hand_mask` rasterises the silhouette for the planner.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.checks import check_array
+from dressbot.core.errors import PerceptionError
+from dressbot.garments.tube import BodyCapsule
+from dressbot.sim.camera import deproject, project
+
+F64 = NDArray[np.float64]
+
+#: paint of each glove component (0-255 RGB): root (palm), thumb, index, middle, ring, little
+PAINT_RGB: dict[str, tuple[int, int, int]] = {
+    "wrist": (20, 40, 230),
+    "thumb": (230, 20, 20),
+    "index": (230, 220, 20),
+    "middle": (20, 200, 30),
+    "ring": (20, 210, 220),
+    "little": (220, 20, 220),
+}
+HUE_TOL_DEG = 18.0
+MIN_SATURATION = 0.45
+MIN_VALUE = 0.12
+MIN_PIXELS = 6
+
+
+@dataclass(frozen=True)
+class PinholeView:
+    """A calibrated camera: intrinsics K (3, 3), pose T_world_camera (4, 4) of the optical frame, size."""
+
+    K: F64
+    T_world_camera: F64
+    width: int
+    height: int
+
+    def project(self, points_world: ArrayLike) -> F64:
+        """(n, 3) [m] -> (n, 2) pixels."""
+        return project(self.K, self.T_world_camera, np.atleast_2d(np.asarray(points_world, dtype=float))).uv
+
+    def deproject(self, uv: ArrayLike, depth_m: ArrayLike) -> F64:
+        return deproject(self.K, self.T_world_camera, uv, depth_m)
+
+    def pixels_per_m(self, point_world: ArrayLike) -> float:
+        """Image scale at ``point_world`` [px/m]."""
+        p = np.asarray(point_world, dtype=float)
+        T_cw = np.linalg.inv(self.T_world_camera)
+        z = float((T_cw[:3, :3] @ p + T_cw[:3, 3])[2])
+        return float(self.K[0, 0]) / max(z, 1e-6)
+
+
+def _seg_dist(a0: F64, a1: F64, b0: F64, b1: F64) -> float:
+    """Distance between two 2-D segments."""
+
+    def pt_seg(p: F64, s0: F64, s1: F64) -> float:
+        d = s1 - s0
+        L2 = float(d @ d)
+        t = 0.0 if L2 == 0 else min(1.0, max(0.0, float((p - s0) @ d) / L2))
+        return float(np.linalg.norm(p - (s0 + t * d)))
+
+    def cross(o: F64, a: F64, b: F64) -> float:
+        return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+    d1, d2 = cross(b0, b1, a0), cross(b0, b1, a1)
+    d3, d4 = cross(a0, a1, b0), cross(a0, a1, b1)
+    if d1 * d2 < 0 and d3 * d4 < 0:
+        return 0.0
+    return min(pt_seg(a0, b0, b1), pt_seg(a1, b0, b1), pt_seg(b0, a0, a1), pt_seg(b1, a0, a1))
+
+
+@dataclass(frozen=True)
+class Stadium:
+    """A body component projected to the image: axis segment (2,)+(2,) and radius [px]."""
+
+    p0: F64
+    p1: F64
+    radius_px: float
+
+    @property
+    def direction(self) -> F64:
+        d = self.p1 - self.p0
+        n = float(np.linalg.norm(d))
+        return d / n if n > 0 else np.array([1.0, 0.0])
+
+    def intersects_segment(self, a: F64, b: F64) -> bool:
+        return _seg_dist(a, b, self.p0, self.p1) <= self.radius_px
+
+
+def project_capsule(view: PinholeView, capsule: BodyCapsule) -> Stadium:
+    uv = view.project(np.stack([capsule.base_array, capsule.tip_array]))
+    mid = 0.5 * (capsule.base_array + capsule.tip_array)
+    return Stadium(uv[0], uv[1], capsule.radius_m * view.pixels_per_m(mid))
+
+
+def opening_segment(view: PinholeView, centre_world: ArrayLike, radius_m: float, across: F64) -> tuple[F64, F64]:
+    """Projected opening: ``xi -+ offset`` with the offset along the unit image direction ``across``."""
+    c = np.asarray(centre_world, dtype=float)
+    xi = view.project(c)[0]
+    off = radius_m * view.pixels_per_m(c) * across
+    return xi - off, xi + off
+
+
+def across_direction(stadium: Stadium) -> F64:
+    """Unit image direction perpendicular to a projected component's axis."""
+    d = stadium.direction
+    return np.array([-d[1], d[0]])
+
+
+def hand_mask(view: PinholeView, capsules: Sequence[BodyCapsule], margin_px: float = 0.0) -> NDArray[np.bool_]:
+    """(H, W) silhouette of the given capsules (True on the hand), grown by ``margin_px``."""
+    import cv2
+
+    img = np.zeros((view.height, view.width), dtype=np.uint8)
+    for cap in capsules:
+        st = project_capsule(view, cap)
+        r = max(1, int(round(st.radius_px + margin_px)))
+        p0 = tuple(int(round(x)) for x in st.p0)
+        p1 = tuple(int(round(x)) for x in st.p1)
+        cv2.line(img, p0, p1, 255, thickness=2 * r + 1)
+        cv2.circle(img, p0, r, 255, -1)
+        cv2.circle(img, p1, r, 255, -1)
+    return img > 0
+
+
+@dataclass(frozen=True)
+class ComponentEstimate:
+    """A component's skeleton from RGB-D: base end c1, far end c2 (3,) [m] and the pixel count."""
+
+    c1: F64
+    c2: F64
+    n_pixels: int
+
+
+def paint_mask(rgb: NDArray[np.uint8], paint: tuple[int, int, int]) -> NDArray[np.bool_]:
+    """Pixels whose hue is within :data:`HUE_TOL_DEG` of ``paint`` and that are saturated and lit."""
+    import cv2
+
+    hsv = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV).astype(np.int16)
+    ref = cv2.cvtColor(np.array([[paint]], dtype=np.uint8), cv2.COLOR_RGB2HSV)[0, 0].astype(np.int16)
+    dh = np.abs(hsv[..., 0] - ref[0])
+    dh = np.minimum(dh, 180 - dh) * 2.0  # OpenCV hue is degrees / 2
+    return (dh <= HUE_TOL_DEG) & (hsv[..., 1] >= MIN_SATURATION * 255) & (hsv[..., 2] >= MIN_VALUE * 255)
+
+
+def _axis_fit(points: F64, radius_m: float, camera_pos: F64) -> tuple[F64, F64]:
+    centre = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
+    axis = vt[0]
+    t = (points - centre) @ axis
+    lo, hi = np.percentile(t, [3.0, 97.0])
+    e0, e1 = centre + lo * axis, centre + hi * axis
+    # surface -> axis: move away from the camera by the radius
+    out = []
+    for e in (e0, e1):
+        ray = e - camera_pos
+        out.append(e + radius_m * ray / max(float(np.linalg.norm(ray)), 1e-9))
+    return out[0], out[1]
+
+
+def segment_components(
+    rgb: NDArray[np.uint8],
+    depth_m: NDArray[np.floating],
+    view: PinholeView,
+    radii_m: dict[str, float],
+    stride: int = 1,
+) -> dict[str, ComponentEstimate]:
+    """Skeletons of the painted components seen in one RGB-D frame.
+
+    Args:
+        rgb: (H, W, 3) colour image.
+        depth_m: (H, W) depth [m] (0 = no return).
+        view: the camera.
+        radii_m: nominal radius of each component's proxy [m] (surface-to-axis correction).
+        stride: use every ``stride``-th pixel.
+
+    Returns:
+        Estimates for the components with enough pixels; the end nearer the wrist component's far
+        end is reported as c1 for fingers; for the wrist component, c1 is the end away from the fingers.
+
+    Raises:
+        PerceptionError: the root component is not visible.
+    """
+    rgb = np.asarray(rgb)
+    depth = check_array(depth_m, "depth_m", shape=(view.height, view.width))
+    if rgb.shape[:2] != depth.shape:
+        raise PerceptionError(f"rgb: shape {rgb.shape} does not match depth {depth.shape}")
+    cam = view.T_world_camera[:3, 3]
+    raw: dict[str, tuple[F64, F64, int]] = {}
+    for name, paint in PAINT_RGB.items():
+        m = paint_mask(rgb, paint) & (depth > 0)
+        if stride > 1:
+            sub = np.zeros_like(m)
+            sub[::stride, ::stride] = m[::stride, ::stride]
+            m = sub
+        v, u = np.nonzero(m)
+        if len(u) < MIN_PIXELS:
+            continue
+        pts = view.deproject(np.stack([u, v], axis=1).astype(float), depth[v, u])
+        e0, e1 = _axis_fit(pts, radii_m.get(name, 0.0), cam)
+        raw[name] = (e0, e1, int(len(u)))
+    if "wrist" not in raw:
+        raise PerceptionError("glove: the wrist/palm component is not visible in the image")
+    finger_pts = [0.5 * (a + b) for n, (a, b, _) in raw.items() if n != "wrist"]
+    w0, w1, wn = raw["wrist"]
+    if finger_pts:
+        fc = np.mean(finger_pts, axis=0)
+        if np.linalg.norm(w0 - fc) < np.linalg.norm(w1 - fc):
+            w0, w1 = w1, w0
+    out = {"wrist": ComponentEstimate(w0, w1, wn)}
+    for name, (a, b, n) in raw.items():
+        if name == "wrist":
+            continue
+        if np.linalg.norm(a - w1) > np.linalg.norm(b - w1):
+            a, b = b, a
+        out[name] = ComponentEstimate(a, b, n)
+    return out
+
+
+def angle_between_components(c1: F64, c2: F64, b1: F64, b2: F64) -> float:
+    """Angle between garment (c1 -> c2) and body (b1 -> b2) components [rad]."""
+    u, v = c2 - c1, b2 - b1
+    nu, nv = float(np.linalg.norm(u)), float(np.linalg.norm(v))
+    if nu == 0 or nv == 0:
+        return 0.0
+    return math.acos(max(-1.0, min(1.0, float(u @ v) / (nu * nv))))

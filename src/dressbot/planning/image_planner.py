@@ -1,0 +1,210 @@
+"""Image-space path planning for an opening object (seed 000 §III-D, base-to-tip primitive).
+
+The feature ``xi`` (middle of a glove finger's opening) is planned in the 2-D image. Because a point
+does not carry the opening's geometry, the planned object is the pair of unconnected points
+``xi + offset`` and ``xi - offset``; the planner's validity check tests both against the hand's
+silhouette (the paper's "for simplicity we alter the planner's collision check step"). The paper uses a
+bidirectional RRT*; OMPL's AORRTC (bidirectional, asymptotically optimal) is the default stand-in, and
+RRTstar, InformedRRTstar and RRTConnect are selectable. Planning stops after a fixed number of planner
+iterations (not wall time), so a path is a deterministic function of the inputs and the seed.
+
+OMPL is imported when a plan is requested, not at module import.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+from typing import Any, Literal, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.checks import check_array, check_choice, check_positive
+from dressbot.core.errors import InputError, PlanningError
+
+log = logging.getLogger(__name__)
+
+F64 = NDArray[np.float64]
+PLANNERS = ("AORRTC", "RRTstar", "InformedRRTstar", "RRTConnect")
+PlannerName = Literal["AORRTC", "RRTstar", "InformedRRTstar", "RRTConnect"]
+
+
+@dataclass(frozen=True)
+class ImagePlannerConfig:
+    """Settings of :func:`plan_opening_path`.
+
+    Attributes:
+        planner: OMPL geometric planner.
+        iterations: planner iterations (termination-condition evaluations) before stopping [-].
+        range_px: maximum extension of one tree step [px] (0: OMPL's default).
+        validity_resolution: motion-check resolution as a fraction of the image diagonal [-].
+        simplify: shortcut the solution (OMPL's path simplifier) after planning.
+    """
+
+    planner: PlannerName = "AORRTC"
+    iterations: int = 1500
+    range_px: float = 25.0
+    validity_resolution: float = 0.004
+    simplify: bool = False
+
+    def validate(self) -> None:
+        check_choice(self.planner, "ImagePlannerConfig.planner", PLANNERS)
+        if self.iterations < 1:
+            raise InputError(f"ImagePlannerConfig.iterations: expected >= 1, got {self.iterations}")
+        check_positive(self.validity_resolution, "ImagePlannerConfig.validity_resolution")
+
+
+class ImagePath(NamedTuple):
+    """A planned image-space path of the feature.
+
+    Attributes:
+        waypoints_px: (n, 2) pixel waypoints (u, v) of ``xi`` from start to goal.
+        length_px: path length [px].
+        straight_px: straight-line distance start -> goal [px] (the lower bound of ``length_px``).
+        exact: True when the path reaches the goal (OMPL "Exact solution").
+    """
+
+    waypoints_px: F64
+    length_px: float
+    straight_px: float
+    exact: bool
+
+
+class OpeningObject:
+    """Validity of the two-point opening object in an obstacle mask.
+
+    Args:
+        obstacle_mask: (H, W) bool, True where the hand is (the silhouette).
+        offset_px: (2,) offset from ``xi`` to one of the two points [px].
+    """
+
+    def __init__(self, obstacle_mask: NDArray[np.bool_], offset_px: ArrayLike) -> None:
+        m = np.asarray(obstacle_mask)
+        if m.ndim != 2:
+            raise InputError(f"obstacle_mask: expected shape (H, W), got {m.shape}")
+        self.mask = m.astype(bool)
+        self.offset = check_array(offset_px, "offset_px", shape=(2,))
+        self.height, self.width = self.mask.shape
+
+    def point_free(self, u: float, v: float) -> bool:
+        iu, iv = int(round(u)), int(round(v))
+        if iu < 0 or iv < 0 or iu >= self.width or iv >= self.height:
+            return False
+        return not self.mask[iv, iu]
+
+    def valid(self, u: float, v: float) -> bool:
+        """Both points ``xi +- offset`` lie in the image and outside the silhouette."""
+        du, dv = self.offset
+        return self.point_free(u + du, v + dv) and self.point_free(u - du, v - dv)
+
+    def segment_valid(self, a: ArrayLike, b: ArrayLike, step_px: float = 1.0) -> bool:
+        """Every sample (spacing <= ``step_px``) of the straight motion a -> b is valid."""
+        pa, pb = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        n = max(1, int(math.ceil(float(np.linalg.norm(pb - pa)) / step_px)))
+        return all(self.valid(*(pa + (pb - pa) * k / n)) for k in range(n + 1))
+
+
+def _make_planner(name: str, si: Any) -> Any:
+    import ompl.geometric as og
+
+    return {"AORRTC": og.AORRTC, "RRTstar": og.RRTstar, "InformedRRTstar": og.InformedRRTstar,
+            "RRTConnect": og.RRTConnect}[name](si)
+
+
+def plan_opening_path(
+    obstacle_mask: NDArray[np.bool_],
+    start_px: ArrayLike,
+    goal_px: ArrayLike,
+    offset_px: ArrayLike,
+    config: ImagePlannerConfig | None = None,
+    seed: int = 1,
+) -> ImagePath:
+    """Plan a collision-free path of the opening object from ``start_px`` to ``goal_px``.
+
+    Args:
+        obstacle_mask: (H, W) bool hand silhouette.
+        start_px: (2,) feature position (u, v) now [px].
+        goal_px: (2,) feature goal (u, v) [px], e.g. the target fingertip.
+        offset_px: (2,) half of the opening across the finger [px].
+        config: planner settings.
+        seed: OMPL seed; OMPL rejects 0, so seeds are mapped to ``>= 1`` (``seed`` and ``seed + 1``
+            for seed 0 would collide: the mapping is ``max(seed, 0) + 1``).
+
+    Returns:
+        The path (straight line when it is collision-free).
+
+    Raises:
+        PlanningError: the start or goal is in collision, or no exact path was found in the budget.
+    """
+    cfg = config or ImagePlannerConfig()
+    cfg.validate()
+    start = check_array(start_px, "start_px", shape=(2,))
+    goal = check_array(goal_px, "goal_px", shape=(2,))
+    obj = OpeningObject(obstacle_mask, offset_px)
+    straight = float(np.linalg.norm(goal - start))
+    for name, p in (("start_px", start), ("goal_px", goal)):
+        if not obj.valid(*p):
+            raise PlanningError(f"{name}: the opening object at {p.round(1).tolist()} collides with the hand",
+                                hint="the opening offset may be wider than the gap between fingers")
+    if obj.segment_valid(start, goal):
+        return ImagePath(np.stack([start, goal]), straight, straight, True)
+
+    import ompl.base as ob
+    import ompl.util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(max(int(seed), 0) + 1)
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, 0.0)
+    bounds.setHigh(0, float(obj.width - 1))
+    bounds.setLow(1, 0.0)
+    bounds.setHigh(1, float(obj.height - 1))
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+    si.setStateValidityChecker(lambda s: obj.valid(s[0], s[1]))
+    si.setStateValidityCheckingResolution(cfg.validity_resolution)
+    si.setup()
+    pdef = ob.ProblemDefinition(si)
+    s0, s1 = space.allocState(), space.allocState()
+    s0[0], s0[1] = float(start[0]), float(start[1])
+    s1[0], s1[1] = float(goal[0]), float(goal[1])
+    pdef.setStartAndGoalStates(s0, s1)
+    pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    planner = _make_planner(cfg.planner, si)
+    if cfg.range_px > 0 and hasattr(planner, "setRange"):
+        planner.setRange(cfg.range_px)
+    planner.setProblemDefinition(pdef)
+    planner.setup()
+    count = [0]
+
+    def terminate() -> bool:
+        count[0] += 1
+        return count[0] > cfg.iterations
+
+    status = planner.solve(ob.PlannerTerminationCondition(terminate))
+    exact = str(status) == "Exact solution"
+    if not exact:
+        raise PlanningError(f"{cfg.planner}: no exact path within {cfg.iterations} iterations ({status})",
+                            hint="raise the planner iteration budget")
+    path = pdef.getSolutionPath()
+    if cfg.simplify:
+        import ompl.geometric as og
+
+        og.PathSimplifier(si).shortcutPath(path)
+    pts = np.array([[st[0], st[1]] for st in path.getStates()], dtype=float)
+    pts[0], pts[-1] = start, goal
+    length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+    return ImagePath(pts, length, straight, True)
+
+
+def densify(waypoints_px: ArrayLike, step_px: float) -> F64:
+    """Resample a polyline (n, 2) so that consecutive points are at most ``step_px`` apart."""
+    W = check_array(waypoints_px, "waypoints_px", shape=(None, 2))
+    out = [W[0]]
+    for a, b in zip(W[:-1], W[1:], strict=True):
+        n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / step_px)))
+        out.extend(a + (b - a) * k / n for k in range(1, n + 1))
+    return np.array(out)

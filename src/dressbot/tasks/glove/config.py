@@ -1,0 +1,117 @@
+"""Configuration of the glove task: thresholds and gains with seed 000's values where it states them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from dressbot.core.checks import check_positive
+
+Perception = Literal["image", "ground_truth"]
+PlannerName = Literal["AORRTC", "RRTstar", "RRTConnect", "InformedRRTstar"]
+
+
+@dataclass(frozen=True)
+class ConditionsConfig:
+    """Thresholds of ``conditions_check`` (seed 000 §III-C, §IV-B).
+
+    Attributes:
+        caught_force_n: end-effector force above which the garment is caught (paper: 5 N).
+        folded_angle_deg: angle between garment and body component above which it is folded [deg]
+            (not stated in the paper; chosen: 20 deg).
+        aligned_tol_m: base-to-base alignment counted as reached within this distance [m] (chosen).
+    """
+
+    caught_force_n: float = 5.0
+    folded_angle_deg: float = 20.0
+    aligned_tol_m: float = 0.015
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """Controller gains and rates of the primitives (seed 000 eqs. (1)-(4)).
+
+    Attributes:
+        rate_hz: control rate [Hz].
+        k_position_per_s: diagonal of K in eq. (1) [1/s].
+        pull_speed_m_s: constant Cartesian speed of the pulling waypoints [m/s].
+        approach_speed_m_s: speed of the grasp/regrasp approach motions [m/s].
+        grasp_time_s: time to close or open a gripper [s].
+        k_angle_position_per_s: eq. (2) x, y gains [1/s].
+        k_angle_force_m_per_ns: eq. (2) z gain [m/(N s)].
+        angle_force_n: f_z,d of eq. (2) (small stretching force; paper: "small") [N].
+        k_vision_per_s: K1 of eq. (4) [1/s].
+        k_force_m_per_ns: K2 of eq. (4) [m/(N s)].
+        tension_force_n: |f_d,z| of eq. (4) (paper §IV-D: 4 N; right +, left -) [N].
+        max_speed_m_s: Cartesian speed limit of every primitive [m/s].
+        waypoint_tol_m: PBVS switches to the next waypoint within this distance [m].
+        primitive_timeout_s: a primitive that has not finished by then stops [s].
+    """
+
+    rate_hz: float = 50.0
+    k_position_per_s: float = 2.0
+    pull_speed_m_s: float = 0.02
+    approach_speed_m_s: float = 0.15
+    grasp_time_s: float = 0.5
+    k_angle_position_per_s: float = 1.5
+    k_angle_force_m_per_ns: float = 0.004
+    angle_force_n: float = 2.0
+    k_vision_per_s: float = 1.2
+    k_force_m_per_ns: float = 0.006
+    tension_force_n: float = 4.0
+    max_speed_m_s: float = 0.05
+    waypoint_tol_m: float = 0.008
+    primitive_timeout_s: float = 25.0
+
+    def validate(self) -> None:
+        check_positive(self.rate_hz, "ControlConfig.rate_hz")
+
+
+@dataclass(frozen=True)
+class RobotModelConfig:
+    """Imperfections of the robot model (kinematic dual arm; Baxter-like).
+
+    Attributes:
+        velocity_gain_sigma: per-trial, per-arm relative error of velocity tracking [-] (Baxter's
+            joint velocity control tracks commands to roughly +-10 %; chosen 0.08).
+        velocity_noise_m_s: white noise on the executed Cartesian velocity [m/s].
+        force_noise_n: standard deviation of the end-effector force estimate [N] (Baxter's model-based
+            estimate is noisy at the 0.5-1 N level).
+        deadband_n: deadband filter on the force estimate (seed 000 §III-D) [N].
+        safety_force_n: force at which a trial is stopped as unsafe (baseline 1's criterion, 15 N).
+    """
+
+    velocity_gain_sigma: float = 0.08
+    velocity_noise_m_s: float = 0.002
+    force_noise_n: float = 0.5
+    deadband_n: float = 0.5
+    safety_force_n: float = 15.0
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Image-space planner of the base-to-tip primitive (seed 000 §III-D)."""
+
+    planner: PlannerName = "AORRTC"
+    iterations: int = 1500
+    range_px: float = 25.0
+    opening_offset_px: float = 0.0  # 0: from the glove finger opening radius projected to the image
+    margin_px: float = 1.0
+    validity_resolution: float = 0.004
+
+
+@dataclass(frozen=True)
+class GloveTaskConfig:
+    """Everything a glove trial needs besides the seed."""
+
+    conditions: ConditionsConfig = field(default_factory=ConditionsConfig)
+    control: ControlConfig = field(default_factory=ControlConfig)
+    robot: RobotModelConfig = field(default_factory=RobotModelConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    perception: Perception = "image"
+    max_primitives: int = 20
+    success_tol_m: float = 0.02
+    baseline2_max_backtracks: int = 10
+    baseline2_backtrack_m: float = 0.03
+    image_width: int = 480
+    image_height: int = 360

@@ -1,0 +1,253 @@
+"""One glove trial for each method: ours (Algorithm 1 + primitives), baseline 1 and baseline 2.
+
+``trial_fn(spec)`` is the top-level, picklable entry point for :func:`dressbot.experiments.runner.run_trials`;
+``spec.params`` selects the experiment's initial condition (``"table1"``, ``"misplaced"`` with ``n``, or
+``"fig5"``) and, for Fig. 5, the controller.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from dressbot.core.config import config_from_dict
+from dressbot.core.errors import InputError, PerceptionError, PlanningError
+from dressbot.experiments.runner import TrialResult, TrialSpec
+from dressbot.garments.glove import N_FINGERS
+from dressbot.perception.glove_features import across_direction, opening_segment, project_capsule
+from dressbot.tasks.glove.config import GloveTaskConfig
+from dressbot.tasks.glove.decision import Observation, Primitive, select_action
+from dressbot.tasks.glove.hand import make_hand
+from dressbot.tasks.glove.primitives import (
+    NAMES,
+    GloveWorld,
+    PlannedPath,
+    SafetyLimit,
+    _crosses,
+    angle_alignment,
+    backtrack,
+    base_to_tip,
+    plan_base_to_tip,
+    pulling,
+    success,
+)
+from dressbot.tasks.glove.scenario import Scenario, sample_fig5, sample_misplaced, sample_table1
+
+log = logging.getLogger(__name__)
+METHODS = ("ours", "baseline_1", "baseline_2")
+
+
+def make_scenario(params: dict[str, Any], seed: int) -> Scenario:
+    hand = make_hand()
+    kind = params.get("scenario", "table1")
+    if kind == "table1":
+        return sample_table1(hand, seed)
+    if kind == "misplaced":
+        return sample_misplaced(hand, seed, int(params["n"]))
+    if kind == "fig5":
+        return sample_fig5(hand, seed)
+    raise InputError(f"scenario: {kind!r} is not one of 'table1', 'misplaced', 'fig5'")
+
+
+def _opening_on(world: GloveWorld, obs: Observation, k: int) -> int | None:
+    """The hand finger whose projected axis the opening of glove finger ``k - 1`` crosses (perceived)."""
+    comp = obs.components[k]
+    radius = world.model.finger_tubes[k - 1].rest_radius_m
+    for j in range(1, 6):
+        st = project_capsule(world.view, world.hand.fingers[j - 1])
+        a, b = opening_segment(world.view, comp.c1, radius, across_direction(st))
+        if _crosses(a, b, st.p0, st.p1):
+            return j - 1
+    return None
+
+
+def run_ours(world: GloveWorld, vision_only: bool = False) -> dict[str, Any]:
+    """Algorithm 1 in a loop: observe, select, execute, until no action is valid or the budget is spent."""
+    cfg = world.cfg
+    sequence: list[dict[str, Any]] = []
+    plans: dict[int, PlannedPath | None] = {}
+    terminated = "budget"
+    for _ in range(cfg.max_primitives):
+        obs, sk = world.observe()
+        plans.clear()
+
+        def alignment(a: Primitive, comp: Any, obs: Observation = obs) -> float:
+            # seed 000 §III-C: F = length of the obstacle-free image path from the opening to the target tip
+            i = comp.index - 1
+            try:
+                plans[i] = plan_base_to_tip(world, i, comp.c1, _opening_on(world, obs, comp.index))
+                return plans[i].length_px  # type: ignore[union-attr]
+            except PlanningError:
+                plans[i] = None
+                return -1.0
+
+        sel = select_action(obs, cfg.conditions, alignment)
+        if sel is None:
+            terminated = "no valid action"
+            break
+        entry = {"t_s": round(world.t, 2), "primitive": sel.primitive.value, "component": sel.component.name,
+                 "reason": sel.reason(), "force_n": round(obs.ee_force_n, 2)}
+        world.event("select", f"{sel.primitive.value} on {sel.component.name}: {sel.reason()}")
+        world.snapshot(f"{sel.primitive.value}:{sel.component.name}")
+        if sel.primitive is Primitive.PULLING:
+            out = pulling(world, sk["c_1_1"])
+        elif sel.primitive is Primitive.ANGLE_ALIGNMENT:
+            out = angle_alignment(world, sk["c_1_1"], sk["c_1_2"])
+        else:
+            i = sel.component.index - 1
+            plan = plans.get(i)
+            if i not in plans:
+                try:
+                    plan = plan_base_to_tip(world, i, sel.component.c1, _opening_on(world, obs, sel.component.index))
+                except PlanningError as exc:
+                    plan = None
+                    world.event("plan_failed", str(exc))
+            if plan is None:
+                entry.update(ok=False, outcome="no collision-free path")
+                sequence.append(entry)
+                terminated = "planning failed"
+                break
+            entry["path_px"] = round(plan.length_px, 1)
+            out = base_to_tip(world, i, sk["c_1_1"], sel.component.c1, sk[f"c_{sel.component.index + 1}_2"], plan,
+                              vision_only=vision_only)
+        entry.update(ok=out.ok, outcome=out.reason)
+        world.event("done", f"{out.primitive} on {out.component}: {out.reason}")
+        sequence.append(entry)
+    return {"sequence": sequence, "terminated": terminated}
+
+
+def run_baseline_1(world: GloveWorld) -> dict[str, Any]:
+    """Baseline 1: pull along waypoints along the hand; only the 15 N safety limit stops it."""
+    _, sk = world.observe()
+    out = pulling(world, sk["c_1_1"], stop_when_caught=False)
+    return {"sequence": [{"primitive": "pulling", "component": "wrist", "ok": out.ok, "outcome": out.reason}],
+            "terminated": out.reason}
+
+
+def run_baseline_2(world: GloveWorld) -> dict[str, Any]:
+    """Baseline 2 (Yamazaki et al. adapted as in seed 000): follow the main pulling trajectory with fixed
+    grasps at the base opening; when the pulling criteria of ``conditions_check`` fail, backtrack."""
+    cfg = world.cfg
+
+    def criteria_fail(w: GloveWorld) -> bool:
+        obs, _ = w.observe()
+        root = obs.components[0]
+        cond = obs.conditions[root.name]
+        caught = obs.ee_force_n > cfg.conditions.caught_force_n
+        misplaced = any(obs.conditions[c.name].misplaced for c in obs.components[1:])
+        return (not cond.around) or caught or misplaced
+
+    _, sk = world.observe()
+    backtracks = 0
+    while True:
+        out = pulling(world, sk["c_1_1"], stop_when_caught=False, backtrack_check=criteria_fail)
+        if out.ok or out.reason == "timeout":
+            return {"sequence": [{"primitive": "pulling", "component": "wrist", "ok": out.ok,
+                                  "outcome": out.reason}], "backtracks": backtracks, "terminated": out.reason}
+        backtracks += 1
+        world.event("backtrack", f"#{backtracks}")
+        if backtracks >= cfg.baseline2_max_backtracks:
+            return {"sequence": [], "backtracks": backtracks, "terminated": "10 backtracks"}
+        backtrack(world, cfg.baseline2_backtrack_m)
+
+
+def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfig | None = None,
+              record_frames: bool = False, vision_only: bool = False) -> tuple[TrialResult, GloveWorld]:
+    """Run one trial; returns the result and the world (for plots and contact sheets)."""
+    cfg = config or GloveTaskConfig()
+    hand = make_hand()
+    model = scenario.model(hand)
+    world = GloveWorld(hand, model, cfg, seed, record_frames=record_frames)
+    initial = {"contains": [list(c) for c in model.state.contains], "misplaced": model.state.misplaced(),
+               "fold_deg": round(float(np.degrees(model.fold_angle_rad)), 1)}
+    info: dict[str, Any]
+    stopped = ""
+    try:
+        if method == "ours":
+            info = run_ours(world, vision_only=vision_only)
+        elif method == "baseline_1":
+            info = run_baseline_1(world)
+        elif method == "baseline_2":
+            info = run_baseline_2(world)
+        else:
+            raise InputError(f"method: {method!r} is not one of {', '.join(METHODS)}")
+    except SafetyLimit as exc:
+        info = {"sequence": [], "terminated": "safety"}
+        stopped = str(exc)
+        world.event("safety_stop", stopped)
+    except PerceptionError as exc:
+        info = {"sequence": [], "terminated": "perception"}
+        world.event("perception_failed", str(exc))
+    world.snapshot("final")
+    ok, errs = success(world)
+    if stopped:
+        ok = False
+    seq = info.get("sequence", [])
+    counts = {p.value: sum(1 for s in seq if s.get("primitive") == p.value) for p in Primitive}
+    metrics = {
+        "initial": initial,
+        "sequence": seq,
+        "counts": counts,
+        "terminated": info.get("terminated", ""),
+        "backtracks": info.get("backtracks", 0),
+        "errors_m": {k: round(v, 4) for k, v in errs.items()},
+        "final_contains": [list(c) for c in model.state.contains],
+        "peak_hand_contact_n": round(world.log.peak_hand_contact_n, 2),
+        "b2t_failed": sum(1 for s in seq if s.get("primitive") == "base_to_tip" and not s.get("ok")),
+    }
+    result = TrialResult(success=bool(ok), time_s=round(world.t, 3),
+                         peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
+                         events=list(world.log.events), metrics=metrics)
+    return result, world
+
+
+def _config_from_params(params: dict[str, Any]) -> GloveTaskConfig:
+    cfg_over = params.get("config")
+    return config_from_dict(GloveTaskConfig, cfg_over) if cfg_over else GloveTaskConfig()
+
+
+def trial_fn(spec: TrialSpec) -> TrialResult:
+    """Top-level trial function for the runner: ``spec.method`` in ``ours|baseline_1|baseline_2|vision_only``."""
+    cfg = _config_from_params(spec.params)
+    scen = make_scenario(spec.params, spec.seed)
+    if spec.params.get("scenario") == "fig5":
+        return run_fig5(spec.method, scen, spec.seed, cfg)
+    result, world = run_trial(spec.method, scen, spec.seed, cfg)
+    if world.renderer is not None:
+        world.renderer.close()
+    return result
+
+
+def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> TrialResult:
+    """Fig. 5: one base-to-tip of the glove's middle finger (around the ring finger) to the middle finger,
+    with the hybrid force-vision controller (``"hybrid"``) or vision only (``"vision_only"``)."""
+    if method not in ("hybrid", "vision_only"):
+        raise InputError(f"method: {method!r} is not one of 'hybrid', 'vision_only'")
+    hand = make_hand()
+    model = scen.model(hand)
+    world = GloveWorld(hand, model, replace(cfg, perception="ground_truth"), seed)
+    obs, sk = world.observe()
+    info: dict[str, Any] = {}
+    ok = False
+    try:
+        plan = plan_base_to_tip(world, 2, sk["c_4_1"], _opening_on(world, obs, 3))
+        out = base_to_tip(world, 2, sk["c_1_1"], sk["c_4_1"], sk["c_4_2"], plan, vision_only=method == "vision_only")
+        ok = out.ok
+        info = {"outcome": out.reason, "path_px": round(plan.length_px, 1)}
+    except SafetyLimit as exc:
+        info = {"outcome": f"safety stop: {exc}"}
+    except PlanningError as exc:
+        info = {"outcome": f"planning failed: {exc}"}
+    trace = {"t_s": world.log.t_s[::5], "visual_error_m": world.log.visual_error_m[::5],
+             "force_left_n": world.log.force_left_n[::5], "force_right_n": world.log.force_right_n[::5]}
+    metrics = {**info, "peak_hand_contact_n": round(world.log.peak_hand_contact_n, 2), "trace": trace,
+               "final_contains": [list(c) for c in model.state.contains]}
+    return TrialResult(success=bool(ok and model.state.contains[2] == (2,)), time_s=round(world.t, 3),
+                       peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
+                       events=list(world.log.events), metrics=metrics)
+
+
+__all__ = ["METHODS", "make_scenario", "run_fig5", "run_trial", "trial_fn", "N_FINGERS"]
