@@ -100,7 +100,7 @@ def bench_simulation() -> None:
     for name in ("left", "right"):
         arm = w.arm(name)
         p, R = arm.tip_pose()
-        targets[name] = (p + 0.03, R)
+        targets[name] = (p + np.array([-0.05, 0.0, 0.03]), R)
         arm.set_external_force([0.0, 0.0, 2.0])
     t0 = time.perf_counter()
     for _ in range(n // 5):

@@ -24,15 +24,16 @@ class WrenchEstimatorConfig:
     """Sensor model of the wrench estimate.
 
     Attributes:
-        torque_noise_nm: standard deviation of the joint-torque noise [N m] (Baxter's estimate is noisy:
-            ~0.3-1 N m on the shoulder torque sensors; default 0.3).
+        torque_noise_nm: standard deviation of the joint-torque noise [N m]. The default 0.1 N m gives an
+            endpoint force noise of ~0.3-1 N (std per axis) in typical configurations, the order of
+            Baxter's endpoint wrench estimate at rest; the noise grows near singularities, as on the robot.
         deadband_n: seed 000's deadband on the force components [N] (0 disables).
         median_window: seed 001's median filter length [samples] (1 disables).
         damping: damping of the pseudo-inverse of J^T (avoids blow-up near singularities) [-].
         rate_hz: update rate of the estimate [Hz] (Baxter publishes endpoint state at 100 Hz).
     """
 
-    torque_noise_nm: float = 0.3
+    torque_noise_nm: float = 0.1
     deadband_n: float = 0.0
     median_window: int = 1
     damping: float = 1e-3
