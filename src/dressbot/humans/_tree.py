@@ -104,6 +104,21 @@ def _axis_angle_matrices(axis: F64, angles: F64) -> F64:
     return np.eye(3)[None] + s * K[None] + (1.0 - c) * (K @ K)[None]
 
 
+_CYCLIC = ((1, 2), (2, 0), (0, 1))
+
+
+def _rotate_about_principal(R: F64, axis: int, angles: F64) -> F64:
+    """``R @ Rot(e_axis, angle)`` for a batch: R (n, 3, 3), angles (n,) -> (n, 3, 3), two column updates."""
+    j, k = _CYCLIC[axis]
+    c = np.cos(angles)[:, None]
+    s = np.sin(angles)[:, None]
+    out = R.copy()
+    Rj, Rk = R[:, :, j], R[:, :, k]
+    out[:, :, j] = c * Rj + s * Rk
+    out[:, :, k] = c * Rk - s * Rj
+    return out
+
+
 class KinematicTree:
     """Forward kinematics and MJCF export of a tree of :class:`Link` objects.
 
@@ -139,6 +154,11 @@ class KinematicTree:
         self._rest: dict[str, float] = {}
         self._contact = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
         self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
+        # Hinges about +-x, +-y, +-z take a fast column-rotation path: (axis index, sign) or None.
+        self._principal: list[tuple[int, float] | None] = []
+        for ax in self._axes:
+            i = int(np.argmax(np.abs(ax)))
+            self._principal.append((i, float(np.sign(ax[i]))) if abs(abs(ax[i]) - 1.0) < 1e-15 else None)
 
     # ------------------------------------------------------------------ kinematics
     @property
@@ -187,7 +207,11 @@ class KinematicTree:
             for joint in link.joints:
                 axis = self._axes[k]
                 if joint.kind == "hinge":
-                    Ri = Ri @ _axis_angle_matrices(axis, qb[:, k])
+                    principal = self._principal[k]
+                    if principal is None:
+                        Ri = Ri @ _axis_angle_matrices(axis, qb[:, k])
+                    else:
+                        Ri = _rotate_about_principal(Ri, principal[0], principal[1] * qb[:, k])
                 else:
                     pi_pos = pi_pos + (Ri @ axis) * qb[:, k, None]
                 k += 1
