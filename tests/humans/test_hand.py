@@ -160,3 +160,15 @@ def test_hand_skeleton_reports_only_its_own_side():
     assert len(sk) == 25
     assert sk.tracked["HandTipRight"] and not sk.tracked["HandTipLeft"]
     assert np.all(np.isnan(sk["ElbowRight"]))
+
+
+def test_hand_from_pose_round_trip(rng):
+    from dressbot.core.transforms import matrix_from_rpy
+
+    for rpy in ((0.1, -0.4, 2.0), (0.0, math.pi / 2, 0.3), tuple(rng.uniform(-3, 3, 3))):
+        R = matrix_from_rpy(rpy)
+        hand = Hand(HandParams.from_pose((0.5, 0.1, 1.0), R, side="left"))
+        np.testing.assert_allclose(hand.R_world_hand, R, atol=1e-9)
+        np.testing.assert_allclose(hand.landmarks["wrist"], [0.5, 0.1, 1.0])
+    with pytest.raises(InputError, match="rotation"):
+        HandParams.from_pose((0, 0, 0), np.diag([1.0, 1.0, -1.0]))

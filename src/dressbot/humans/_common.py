@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -45,6 +44,19 @@ def rotation_from_rpy(rpy_rad: ArrayLike, name: str) -> F64:
     return matrix_from_rpy(check_array(rpy_rad, name, shape=(3,)))
 
 
+def rpy_from_matrix(R: ArrayLike) -> Vec3:
+    """(3, 3) rotation -> URDF roll-pitch-yaw [rad] with ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
+    M = check_array(R, "R", shape=(3, 3))
+    pitch = math.asin(max(-1.0, min(1.0, -float(M[2, 0]))))
+    if abs(M[2, 0]) < 1.0 - 1e-12:
+        roll = math.atan2(float(M[2, 1]), float(M[2, 2]))
+        yaw = math.atan2(float(M[1, 0]), float(M[0, 0]))
+    else:  # gimbal lock: only roll - yaw (or roll + yaw) is defined; put it all in yaw
+        roll = 0.0
+        yaw = math.atan2(-float(M[0, 1]), float(M[1, 1]))
+    return (roll, pitch, yaw)
+
+
 def unit(v: ArrayLike) -> F64:
     """``v / |v|`` (raises :class:`InputError` for a zero vector)."""
     a = np.asarray(v, dtype=float)
@@ -68,8 +80,3 @@ def rotation_taking_z_to(direction: ArrayLike, up_hint: ArrayLike = (0.0, 0.0, 1
 def tuple3(v: ArrayLike) -> Vec3:
     a = np.asarray(v, dtype=float).reshape(3)
     return (float(a[0]), float(a[1]), float(a[2]))
-
-
-def deg(values: Sequence[float]) -> tuple[float, ...]:
-    """Degrees -> radians for a sequence."""
-    return tuple(math.radians(v) for v in values)

@@ -22,15 +22,25 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from dressbot.core.checks import check_in_range, check_positive
+from dressbot.core.checks import check_array, check_in_range, check_positive
 from dressbot.core.errors import InputError
 from dressbot.core.transforms import quat_from_matrix, rot_x, rot_y
 from dressbot.garments.tube import BodyCapsule
-from dressbot.humans._common import F64, MANNEQUIN_RGBA, RGBA, Vec3, check_side, rotation_from_rpy, tuple3
+from dressbot.humans._common import (
+    F64,
+    MANNEQUIN_RGBA,
+    RGBA,
+    Vec3,
+    check_side,
+    rotation_from_rpy,
+    rpy_from_matrix,
+    tuple3,
+)
 from dressbot.humans._tree import Geom, KinematicTree, Link, capsule_geom
 from dressbot.humans.skeleton import KinectSkeleton, TrackingState
 
@@ -120,6 +130,18 @@ class HandParams:
 
     def __post_init__(self) -> None:
         self.validate()
+
+    @classmethod
+    def from_pose(cls, p_world_wrist: ArrayLike, R_world_hand: ArrayLike, **kwargs: Any) -> HandParams:
+        """Parameters with the hand frame H at ``p_world_wrist`` (3,) [m] and ``R_world_hand`` (3, 3).
+
+        Other fields are passed through ``kwargs`` (e.g. ``side``, ``spread_deg``).
+        """
+        p = check_array(p_world_wrist, "p_world_wrist", shape=(3,))
+        R = check_array(R_world_hand, "R_world_hand", shape=(3, 3))
+        if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
+            raise InputError("R_world_hand: expected a rotation matrix (orthonormal, det +1)")
+        return cls(p_world_wrist=tuple3(p), rpy_world_hand_rad=rpy_from_matrix(R), **kwargs)
 
 
 class Hand:
