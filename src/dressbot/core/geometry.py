@@ -1,0 +1,43 @@
+"""Plain geometric records shared by the body models and the garment mechanics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+F64 = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class BodyCapsule:
+    """A body component as a capsule from ``base`` (b_j1) to ``tip`` (b_j2) with ``radius_m`` (rho_j)."""
+
+    name: str
+    base: tuple[float, float, float]
+    tip: tuple[float, float, float]
+    radius_m: float
+
+    @property
+    def base_array(self) -> F64:
+        return np.asarray(self.base, dtype=float)
+
+    @property
+    def tip_array(self) -> F64:
+        return np.asarray(self.tip, dtype=float)
+
+    @property
+    def length_m(self) -> float:
+        """l_j = |b_j2 - b_j1| [m]."""
+        return float(np.linalg.norm(self.base_array - self.tip_array))
+
+    @property
+    def axis(self) -> F64:
+        """Unit axis a_j from the tip to the base."""
+        d = self.base_array - self.tip_array
+        return d / np.linalg.norm(d)
+
+    def point_at_depth(self, depth_m: float) -> F64:
+        """Point on the axis at insertion depth ``s`` [m] from the tip."""
+        return self.tip_array + depth_m * self.axis
