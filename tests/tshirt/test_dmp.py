@@ -97,7 +97,7 @@ def test_weights_in_paper_scaling_match_library():
     from movement_primitives.dmp import DMP
 
     t, x = _demo(n=401)
-    p = DMPParams(n_basis=15)
+    p = DMPParams(n_basis=15, smoothing_s=0.0)  # the library differentiates the raw samples
     ours = PositionDMP(p).fit(t, x)
     lib = ours.to_library()
     lib_fit = DMP(3, execution_time=ours.tau_s_, n_weights_per_dim=15, smooth_scaling=True,

@@ -75,6 +75,10 @@ class DMPParams:
         regression: ``"least_squares"`` (global minimum of J, eq. (8)) or ``"lwr"`` (locally weighted
             regression, one weighted fit per basis function, Schaal & Atkeson).
         regularization: ridge coefficient of the least-squares fit [1] (0: plain least squares).
+        smoothing_s: Savitzky-Golay window (cubic) applied to the demonstration before the derivatives
+            of eq. (7) [s]; 0 disables. Differentiating recorded poses twice amplifies sensor noise
+            (seed 001's demonstration "is noisy due to sensor noise"); the paper does not say how it
+            differentiates.
     """
 
     K: float = DEFAULT_K
@@ -84,6 +88,7 @@ class DMPParams:
     overlap: float = 0.8
     regression: Regression = "least_squares"
     regularization: float = 0.0
+    smoothing_s: float = 0.5
 
     def validate(self) -> None:
         check_positive(self.K, "DMPParams.K")
@@ -96,6 +101,7 @@ class DMPParams:
             raise InputError(f"DMPParams.overlap: expected a number in (0, 1), got {self.overlap!r}")
         check_choice(self.regression, "DMPParams.regression", ("least_squares", "lwr"))
         check_positive(self.regularization, "DMPParams.regularization", strict=False)
+        check_positive(self.smoothing_s, "DMPParams.smoothing_s", strict=False)
 
     @property
     def damping(self) -> float:
@@ -138,6 +144,19 @@ def _basis(s: F64, centers: F64, widths: F64) -> F64:
     """Normalised basis activations psi_i / sum psi (eqs. (3)-(4)), (n_basis, n)."""
     psi = np.exp(-widths[:, None] * (s[None, :] - centers[:, None]) ** 2)
     return psi / psi.sum(axis=0, keepdims=True)
+
+
+def _smooth(t_s: F64, x: F64, window_s: float) -> F64:
+    """Cubic Savitzky-Golay smoothing of (n, d) samples over ``window_s`` [s] (uniform sampling assumed)."""
+    if window_s <= 0:
+        return x
+    from scipy.signal import savgol_filter
+
+    dt = float(np.median(np.diff(t_s)))
+    win = int(round(window_s / dt)) | 1  # odd
+    if win < 5 or win > x.shape[0]:
+        return x
+    return np.asarray(savgol_filter(x, win, 3, axis=0, mode="interp"), dtype=float)
 
 
 def _derivatives(t_s: F64, x: F64) -> tuple[F64, F64]:
@@ -201,6 +220,7 @@ class PositionDMP:
         p = self.params
         K, D = p.K, p.damping
         tau = float(t[-1])
+        X = _smooth(t, X, p.smoothing_s)
         xd, xdd = _derivatives(t, X)
         v = tau * xd  # eq. (2): v = tau x'
         vd = tau * xdd  # v' = tau x''
@@ -346,7 +366,8 @@ class PositionDMP:
         p = self.params
         return {
             "params": {"K": p.K, "D": p.damping, "alpha": p.alpha, "n_basis": int(p.n_basis),
-                       "overlap": p.overlap, "regression": p.regression, "regularization": p.regularization},
+                       "overlap": p.overlap, "regression": p.regression, "regularization": p.regularization,
+                       "smoothing_s": p.smoothing_s},
             "tau_s": self.tau_s_,
             "x0": self.x0_.tolist(),
             "g": self.g_.tolist(),
@@ -361,7 +382,7 @@ class PositionDMP:
             params = DMPParams(
                 K=float(pd["K"]), D=float(pd["D"]), alpha=float(pd["alpha"]), n_basis=int(pd["n_basis"]),
                 overlap=float(pd["overlap"]), regression=pd["regression"],
-                regularization=float(pd["regularization"]),
+                regularization=float(pd["regularization"]), smoothing_s=float(pd.get("smoothing_s", 0.0)),
             )
             tau = float(data["tau_s"])
             x0 = data["x0"]
@@ -437,6 +458,9 @@ class QuaternionDMP:
         goal = np.hstack([self.pg_ if pg is None else check_array(pg, "pg", shape=(3,)),
                           self.qg_ if qg is None else check_array(qg, "qg", shape=(4,))])
         self.lib_.dt_ = check_positive(dt_s, "dt_s")
+        # Euler sub-step of the library's quaternion integrator: half the output period (its default,
+        # 1 ms, costs 10x more for a 10 ms period; the error stays below 1e-3 rad for tau of seconds)
+        self.lib_.int_dt = 0.5 * self.lib_.dt_
         self.lib_.configure(start_y=start, goal_y=goal)
         t, Y = self.lib_.open_loop()
         Q = Y[:, 3:] / np.linalg.norm(Y[:, 3:], axis=1, keepdims=True)

@@ -193,10 +193,12 @@ def plan_arm(
     q = skill.q_demo[arm][idx]
     if scenario.orientation == "quaternion_dmp":
         if skill.qdmps is None:
-            # only the orientation part is used; positions come from the position DMP
-            qd = QuaternionDMP(scenario.dmp).fit(skill.t_s, np.zeros((len(skill.t_s), 3)), skill.q_demo[arm])
-        else:
-            qd = skill.qdmps[arm]
+            skill.qdmps = {}
+        if arm not in skill.qdmps:
+            # only the orientation part is used; positions come from the position DMP (learned once)
+            skill.qdmps[arm] = QuaternionDMP(scenario.dmp).fit(skill.t_s, np.zeros((len(skill.t_s), 3)),
+                                                               skill.q_demo[arm])
+        qd = skill.qdmps[arm]
         demo_dir = skill.landmarks[arm]["shoulder"] - skill.landmarks[arm]["wrist"]
         new_dir = landmarks[arm]["shoulder"] - landmarks[arm]["wrist"]
         R = _rotation_between(demo_dir, new_dir)

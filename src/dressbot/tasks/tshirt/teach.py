@@ -48,7 +48,7 @@ class TeachParams:
     reach_s: float = 3.0
     clothing_s: float = 8.0
     home_m: tuple[float, float, float] = (0.35, 0.30, 0.35)
-    pre_entry_m: float = 0.08
+    pre_entry_m: float = 0.02
     goal_before_shoulder_m: float = 0.06
     sway_m: float = 0.008
     sway_hz: float = 0.25
