@@ -72,3 +72,24 @@ def test_bodies_in_the_shared_world_hold_their_pose():
         np.testing.assert_allclose(world.site_position(user.prefix + name), p, atol=1e-6)
     for name, p in mq.points.items():
         np.testing.assert_allclose(world.site_position(mq.prefix + name), p, atol=1e-9)
+
+
+def test_params_load_from_config_dicts_and_name_bad_fields():
+    from dressbot.core.config import config_from_dict
+    from dressbot.core.errors import ConfigError
+    from dressbot.humans import MannequinParams, UpperBodyParams
+
+    p = config_from_dict(UpperBodyParams, {"size": "female_5th", "right_arm": {"shoulder_abduction_rad": [0.0, 1.0]}})
+    ub = UpperBody(p)
+    assert ub.size.stature_m == pytest.approx(1.52)
+    np.testing.assert_allclose(ub.joint_ranges()[ub.joint_names.index("right_shoulder_abduction")], [0.0, 1.0])
+    m = config_from_dict(MannequinParams, {"inclination_deg": 10, "size": {"shoulder_width_m": 0.4}})
+    assert Mannequin(m).measured_inclination_deg("right") == pytest.approx(10.0)
+    with pytest.raises(ConfigError, match="inclinaton_deg"):
+        config_from_dict(MannequinParams, {"inclinaton_deg": 10})
+
+
+def test_skeleton_positions_are_read_only():
+    sk = skeleton(Mannequin())
+    with pytest.raises(ValueError):
+        sk["Head"][0] = 0.0

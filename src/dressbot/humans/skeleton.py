@@ -71,7 +71,9 @@ class KinectSkeleton(Mapping[str, F64]):
         unknown = [k for k in positions if k not in KINECT_JOINTS]
         if missing or unknown:
             raise InputError(f"KinectSkeleton: missing joints {missing}, unknown joints {unknown}")
-        self._positions = {k: np.asarray(positions[k], dtype=float).reshape(3) for k in KINECT_JOINTS}
+        self._positions = {k: np.array(positions[k], dtype=float).reshape(3) for k in KINECT_JOINTS}
+        for v in self._positions.values():
+            v.flags.writeable = False
         self.states: dict[str, TrackingState] = {k: TrackingState(states[k]) for k in KINECT_JOINTS}
 
     @classmethod
