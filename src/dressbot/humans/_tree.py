@@ -152,6 +152,7 @@ class KinematicTree:
         self._site_local = np.array([p for lk in self.links for p in lk.sites.values()], dtype=float).reshape(-1, 3)
         self._site_row = {name: k for k, name in enumerate(self.site_names)}
         self._rest: dict[str, float] = {}
+        self._cache: tuple[bytes, F64, F64] | None = None
         self._contact = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
         self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
         # Hinges about +-x, +-y, +-z take a fast column-rotation path: (axis index, sign) or None.
@@ -186,9 +187,13 @@ class KinematicTree:
             q: joint vector (n_joints,) or batch (n, n_joints) in ``joint_names`` order; ``None`` = zeros.
 
         Returns:
-            ``(R, p)`` with shapes (n, n_links, 3, 3) and (n, n_links, 3) (n = 1 for a single vector).
+            ``(R, p)`` with shapes (n, n_links, 3, 3) and (n, n_links, 3) (n = 1 for a single vector);
+            read-only arrays (the last single-pose result is cached, as models query one pose repeatedly).
         """
         qb, _ = self._as_batch(q)
+        key = qb.tobytes() if qb.shape[0] == 1 else None
+        if key is not None and self._cache is not None and self._cache[0] == key:
+            return self._cache[1], self._cache[2]
         n = qb.shape[0]
         n_links = len(self.links)
         R = np.empty((n, n_links, 3, 3))
@@ -217,6 +222,10 @@ class KinematicTree:
                 k += 1
             R[:, i] = Ri
             p[:, i] = pi_pos
+        R.flags.writeable = False
+        p.flags.writeable = False
+        if key is not None:
+            self._cache = (key, R, p)
         return R, p
 
     def site_positions(self, q: ArrayLike | None = None) -> dict[str, F64]:

@@ -451,7 +451,7 @@ class SeatedUser:
         i = self.tree.link_index(f"{side}_foot")
         pts = self.points(q_)
         fl = self.size.foot_length_m
-        return pts[f"{side}_sole_centre"], R[0, i], fl, self.size.foot_width_m
+        return pts[f"{side}_sole_centre"], R[0, i].copy(), fl, self.size.foot_width_m
 
     def shank_axis(self, side: str, q: ArrayLike | None = None) -> F64:
         """(3,) unit knee -> ankle direction (the axis the seed 002 robot aligns the shoe with)."""
