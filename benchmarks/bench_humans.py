@@ -44,7 +44,8 @@ def main() -> None:
 
     t_mj = _best(mj_loop, repeat=3) / m
     t_batch = _best(lambda: ub.joint_positions(Q), repeat=5) / n
-    t_single = _best(lambda: ub.joint_positions(Q[0]), repeat=5, number=200)
+    rows = iter(Q)  # a new pose per call (the last single pose is cached)
+    t_single = _best(lambda: ub.joint_positions(next(rows)), repeat=5, number=200)
     print(
         f"upper body FK, batch of {n}: {t_batch * 1e6:.2f} us/pose "
         f"(ratio to MuJoCo mj_kinematics per pose {t_batch / t_mj:.2f}; mj_kinematics {t_mj * 1e6:.2f} us)"
