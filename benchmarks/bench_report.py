@@ -34,10 +34,19 @@ def bench_runner(n: int, tmp: Path) -> None:
         ("in-process, streamed", {"n_workers": 1, "stream_path": tmp / "a.jsonl"}),
         ("process pool x2, streamed", {"n_workers": 2, "stream_path": tmp / "b.jsonl"}),
         ("resume of a finished stream", {"n_workers": 2, "stream_path": tmp / "b.jsonl"}),
-        ("ray x2 (incl. start-up), streamed", {"n_workers": 2, "backend": "ray", "stream_path": tmp / "c.jsonl"}),
     ]:
         dt = _t(lambda kw=kw: run_trials(demo_trial, specs, progress=False, **kw))
         print(f"  {label:<36} {1e6 * dt / n:9.1f} us/trial  ({dt / ref:7.1f} x reference)  {dt:.2f} s total")
+    import ray
+
+    start = _t(lambda: ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False))
+    try:
+        dt = _t(lambda: run_trials(demo_trial, specs, progress=False, n_workers=2, backend="ray",
+                                   stream_path=tmp / "c.jsonl"))
+    finally:
+        ray.shutdown()
+    print(f"  {'ray x2 (runtime already up), streamed':<36} {1e6 * dt / n:9.1f} us/trial  ({dt / ref:7.1f} x "
+          f"reference)  {dt:.2f} s total; ray.init took {start:.1f} s")
 
 
 def bench_episode(steps: int, tmp: Path) -> None:
@@ -48,7 +57,7 @@ def bench_episode(steps: int, tmp: Path) -> None:
                           camera_names=["cam"], mjcf=s.mjcf, image_every=5)
     img = np.random.default_rng(0).integers(0, 255, (240, 320, 3), dtype=np.uint8)
     dt = _t(lambda: [rec.record(**c) for c in chans])
-    dt_img = _t(lambda: [rec.record(c["time_s"] + 1000.0, images={"cam": img}) for c in chans])
+    dt_img = _t(lambda: [rec.record(c["time_s"] + 1000.0, qpos=c["qpos"], images={"cam": img}) for c in chans])
     dt_save = _t(lambda: rec.save(tmp / "e.episode.npz"))
     size = (tmp / "e.episode.npz").stat().st_size
     print(f"episode, {steps} steps (reference: mj_kinematics {1e6 * ref / steps:.1f} us/step)")
@@ -73,7 +82,8 @@ def bench_viewer(steps: int) -> None:
         v.close()
     print(f"viewer, {steps} updates, no browser connected (reference: mj_kinematics {1e6 * ref / steps:.1f} us)")
     print(f"  update() sent every step           {1e6 * dt / steps:9.1f} us/step  ({dt / ref:6.1f} x reference)")
-    print(f"  update() throttled to 30 Hz        {1e6 * dt_thr / steps:9.1f} us/step  ({dt_thr / ref:6.1f} x reference)")
+    print(f"  update() throttled to 30 Hz        {1e6 * dt_thr / steps:9.1f} us/step  "
+          f"({dt_thr / ref:6.1f} x reference)")
 
 
 def main() -> None:

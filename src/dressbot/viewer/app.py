@@ -166,7 +166,8 @@ class ViewerApp:
             image_keys: ``{camera: id}`` of those images; an image whose id is already shown is not resent.
             force_history: ``(t (n,) [s], forces (n, F, 3) [N])`` for the plot (the window ending now).
         """
-        with self._lock:
+        # one atomic batch: clients apply the frame at once, and the event loop is woken once, not per message
+        with self._lock, self.server.atomic():
             self.last_frame = frame
             if self.scene is not None and frame.qpos is not None:
                 self.scene.set_qpos(frame.qpos)

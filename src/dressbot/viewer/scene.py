@@ -62,6 +62,8 @@ class MujocoScene:
                 position=tuple(float(v) for v in model.geom_pos[g]),
                 wxyz=tuple(float(v) for v in model.geom_quat[g]),
             )
+        self._ids = np.array(sorted(self._frames), dtype=int)
+        self._sent = np.full((len(self._ids), 7), np.inf)
         self.set_qpos(self.data.qpos)
 
     @property
@@ -72,9 +74,14 @@ class MujocoScene:
         """Pose the scene from generalised positions ``qpos`` (nq,)."""
         self.data.qpos[:] = qpos
         mujoco.mj_kinematics(self.model, self.data)
-        for b, frame in self._frames.items():
-            frame.position = tuple(float(v) for v in self.data.xpos[b])
-            frame.wxyz = tuple(float(v) for v in self.data.xquat[b])
+        ids = self._ids
+        pose = np.hstack([self.data.xpos[ids], self.data.xquat[ids]])
+        moved = np.any(np.abs(pose - self._sent) > 1e-7, axis=1)  # only bodies that moved are sent
+        for k in np.flatnonzero(moved):
+            frame = self._frames[int(ids[k])]
+            frame.position = tuple(float(v) for v in pose[k, :3])
+            frame.wxyz = tuple(float(v) for v in pose[k, 3:])
+        self._sent[moved] = pose[moved]
 
     def bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Axis-aligned bounds (lower (3,), upper (3,)) of the drawn bodies' origins at the current pose [m]."""
