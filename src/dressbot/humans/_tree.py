@@ -12,6 +12,7 @@ slide translates along it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -119,6 +120,16 @@ def _rotate_about_principal(R: F64, axis: int, angles: F64) -> F64:
     return out
 
 
+def _principal_matrix(axis: int, angle: float) -> F64:
+    """Rotation about ``e_axis`` by ``angle`` [rad] as a (3, 3) matrix."""
+    c, s = math.cos(angle), math.sin(angle)
+    if axis == 0:
+        return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    if axis == 1:
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 class KinematicTree:
     """Forward kinematics and MJCF export of a tree of :class:`Link` objects.
 
@@ -153,6 +164,8 @@ class KinematicTree:
         self._site_row = {name: k for k, name in enumerate(self.site_names)}
         self._rest: dict[str, float] = {}
         self._cache: tuple[bytes, F64, F64] | None = None
+        self._R_fix = [np.asarray(lk.R_parent_link, dtype=float) for lk in self.links]
+        self._p_fix = [np.asarray(lk.p_parent_link, dtype=float) for lk in self.links]
         self._contact = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
         self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
         # Hinges about +-x, +-y, +-z take a fast column-rotation path: (axis index, sign) or None.
@@ -194,14 +207,53 @@ class KinematicTree:
         key = qb.tobytes() if qb.shape[0] == 1 else None
         if key is not None and self._cache is not None and self._cache[0] == key:
             return self._cache[1], self._cache[2]
+        if key is not None:
+            R, p = self._link_poses_single(qb[0])
+        else:
+            R, p = self._link_poses_batch(qb)
+        R.flags.writeable = False
+        p.flags.writeable = False
+        if key is not None:
+            self._cache = (key, R, p)
+        return R, p
+
+    def _link_poses_single(self, q: F64) -> tuple[F64, F64]:
+        """One pose with 3x3 arithmetic (less numpy overhead than a batch of one)."""
+        n_links = len(self.links)
+        R = np.empty((1, n_links, 3, 3))
+        p = np.empty((1, n_links, 3))
+        qs = q.tolist()
+        k = 0
+        for i, link in enumerate(self.links):
+            R_fix, p_fix = self._R_fix[i], self._p_fix[i]
+            pi = self._parent_index[i]
+            if pi < 0:
+                Ri, pos = R_fix, p_fix
+            else:
+                Rp = R[0, pi]
+                Ri = Rp @ R_fix
+                pos = p[0, pi] + Rp @ p_fix
+            for joint in link.joints:
+                principal = self._principal[k]
+                if joint.kind == "slide":
+                    pos = pos + (Ri @ self._axes[k]) * qs[k]
+                elif principal is None:
+                    Ri = Ri @ _axis_angle_matrices(self._axes[k], np.array([qs[k]]))[0]
+                else:
+                    Ri = Ri @ _principal_matrix(principal[0], principal[1] * qs[k])
+                k += 1
+            R[0, i] = Ri
+            p[0, i] = pos
+        return R, p
+
+    def _link_poses_batch(self, qb: F64) -> tuple[F64, F64]:
         n = qb.shape[0]
         n_links = len(self.links)
         R = np.empty((n, n_links, 3, 3))
         p = np.empty((n, n_links, 3))
         k = 0
         for i, link in enumerate(self.links):
-            R_fix = np.asarray(link.R_parent_link, dtype=float)
-            p_fix = np.asarray(link.p_parent_link, dtype=float)
+            R_fix, p_fix = self._R_fix[i], self._p_fix[i]
             pi = self._parent_index[i]
             if pi < 0:
                 Ri = np.broadcast_to(R_fix, (n, 3, 3)).copy()
@@ -222,10 +274,6 @@ class KinematicTree:
                 k += 1
             R[:, i] = Ri
             p[:, i] = pi_pos
-        R.flags.writeable = False
-        p.flags.writeable = False
-        if key is not None:
-            self._cache = (key, R, p)
         return R, p
 
     def site_positions(self, q: ArrayLike | None = None) -> dict[str, F64]:
