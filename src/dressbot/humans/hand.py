@@ -29,8 +29,8 @@ from numpy.typing import ArrayLike
 
 from dressbot.core.checks import check_array, check_in_range, check_positive
 from dressbot.core.errors import InputError
+from dressbot.core.geometry import BodyCapsule
 from dressbot.core.transforms import quat_from_matrix, rot_x, rot_y
-from dressbot.garments.tube import BodyCapsule
 from dressbot.humans._common import (
     F64,
     MANNEQUIN_RGBA,

@@ -20,8 +20,8 @@ from functools import cached_property
 import numpy as np
 
 from dressbot.core.checks import check_in_range, check_positive
+from dressbot.core.geometry import BodyCapsule
 from dressbot.core.transforms import rot_z
-from dressbot.garments.tube import BodyCapsule
 from dressbot.humans._common import (
     F64,
     MANNEQUIN_RGBA,

@@ -31,9 +31,9 @@ from numpy.typing import ArrayLike
 
 from dressbot.core.checks import check_array, check_in_range
 from dressbot.core.errors import InputError
+from dressbot.core.geometry import BodyCapsule
 from dressbot.core.rng import make_rng
 from dressbot.core.transforms import rot_x, rot_y, rot_z
-from dressbot.garments.tube import BodyCapsule
 from dressbot.humans._common import (
     F64,
     PROP_RGBA,

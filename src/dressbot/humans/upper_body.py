@@ -22,9 +22,9 @@ from numpy.typing import ArrayLike
 
 from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError
+from dressbot.core.geometry import BodyCapsule
 from dressbot.core.rng import make_rng
 from dressbot.core.transforms import rot_z
-from dressbot.garments.tube import BodyCapsule
 from dressbot.humans._common import F64, RGBA, SHIRT_RGBA, SIDES, SKIN_RGBA, Vec3, check_side, tuple3
 from dressbot.humans._tree import KinematicTree, Link
 from dressbot.humans._trunk import trunk_link
