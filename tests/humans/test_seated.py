@@ -138,3 +138,26 @@ def test_bad_arguments():
         user.extend_leg(None, "right", 1.5)
     with pytest.raises(InputError, match="side"):
         user.extend_leg(None, "centre", 0.5)
+
+
+def test_pointing_habit_bias_and_scatter():
+    from dressbot.humans import PointingHabit
+
+    user = SeatedUser()
+    target = np.array([0.5, -0.1, 0.1])
+    habit = PointingHabit(
+        azimuth_bias_rad=math.radians(8.0), azimuth_noise_rad=math.radians(2.0), elevation_noise_rad=0.0
+    )
+    rng = np.random.default_rng(7)
+    errs = []
+    for _ in range(200):
+        pose = habit.point(user, target, rng)
+        ray = pose.p_wrist - pose.p_elbow
+        t = target - pose.p_elbow
+        errs.append(math.degrees(math.atan2(ray[1], ray[0]) - math.atan2(t[1], t[0])))
+    assert np.mean(errs) == pytest.approx(8.0, abs=0.5)
+    assert np.std(errs) == pytest.approx(2.0, rel=0.2)
+    # Same seed, same gesture.
+    a = habit.point(user, target, 3).q
+    b = habit.point(user, target, 3).q
+    np.testing.assert_array_equal(a, b)

@@ -15,7 +15,7 @@ from dressbot.humans.anthropometry import BODY_SIZES, BodySize, body_size
 from dressbot.humans.arm import ARM_JOINTS, ArmRanges
 from dressbot.humans.hand import FINGERS, HAND_LANDMARKS, Hand, HandParams
 from dressbot.humans.mannequin import Mannequin, MannequinParams
-from dressbot.humans.seated import LEG_JOINTS, LegRanges, PointingPose, SeatedUser, SeatedUserParams
+from dressbot.humans.seated import LEG_JOINTS, LegRanges, PointingHabit, PointingPose, SeatedUser, SeatedUserParams
 from dressbot.humans.skeleton import KINECT_JOINTS, KinectSkeleton, TrackingState, skeleton, skeleton_from_points
 from dressbot.humans.upper_body import (
     BODY_PARTS,
@@ -28,6 +28,7 @@ from dressbot.humans.upper_body import (
 __all__ = [
     "LEG_JOINTS",
     "LegRanges",
+    "PointingHabit",
     "PointingPose",
     "SeatedUser",
     "SeatedUserParams",

@@ -134,6 +134,44 @@ class PointingPose(NamedTuple):
     aim_error_rad: float
 
 
+@dataclass(frozen=True)
+class PointingHabit:
+    """How one user points (seed 002 §III-A): a consistent angular bias plus small trial-to-trial noise.
+
+    Seed 002 reports that users point consistently but differently, with a close-to-linear relation
+    between the user's and the correct pointing angle (eq. (8)); its calibration corrects the bias
+    (accuracy), not the scatter (precision). The paper gives no values: the defaults (no bias, 2 deg
+    scatter) are a choice; draw per-user biases in an experiment and state them.
+
+    Attributes:
+        azimuth_bias_rad, elevation_bias_rad: constant offsets of the elbow -> wrist ray [rad].
+        azimuth_noise_rad, elevation_noise_rad: standard deviations of per-gesture Gaussian noise [rad].
+        upper_arm_droop_rad: see :meth:`SeatedUser.arm_pose_pointing_at`.
+    """
+
+    azimuth_bias_rad: float = 0.0
+    elevation_bias_rad: float = 0.0
+    azimuth_noise_rad: float = math.radians(2.0)
+    elevation_noise_rad: float = math.radians(2.0)
+    upper_arm_droop_rad: float = math.radians(15.0)
+
+    def point(
+        self,
+        user: SeatedUser,
+        target: ArrayLike,
+        rng: np.random.Generator | int,
+        side: str = "right",
+        q: ArrayLike | None = None,
+    ) -> PointingPose:
+        """One pointing gesture at ``target`` (3,) [m]: bias plus noise drawn from ``rng``."""
+        g = make_rng(rng)
+        az = self.azimuth_bias_rad + self.azimuth_noise_rad * float(g.standard_normal())
+        el = self.elevation_bias_rad + self.elevation_noise_rad * float(g.standard_normal())
+        return user.arm_pose_pointing_at(
+            target, side, q=q, azimuth_bias_rad=az, elevation_bias_rad=el, upper_arm_droop_rad=self.upper_arm_droop_rad
+        )
+
+
 class SeatedUser:
     """A posable seated user: FK, leg extension, pointing, foot capsules, skeleton and MJCF.
 
