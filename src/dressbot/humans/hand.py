@@ -82,7 +82,8 @@ class HandParams:
         distal_taper: distal/proximal radius ratio [-].
         wrist_radius_m: radius of the wrist/forearm stub at the wrist [m] (wrist circumference ~17.5 cm).
         forearm_stub_length_m: length of the forearm stub proximal to the wrist [m].
-        p_world_wrist: wrist landmark in the world [m]; default in front of a Baxter at the origin.
+        p_world_wrist: wrist landmark in the world [m]; default 0.75 m in front of a Baxter at the
+            origin, centred in the view of the torso RGB-D camera (``BAXTER_TORSO_L515``).
         rpy_world_hand_rad: URDF roll-pitch-yaw of frame H in the world [rad]; the default
             (0, 0, -pi/2) points the fingers up (+z) with the palm facing -x (towards a robot at the origin).
         spread_deg: angle between adjacent finger axes (index-middle, middle-ring, ring-little) in the
@@ -104,7 +105,7 @@ class HandParams:
     distal_taper: float = 0.85
     wrist_radius_m: float = 0.028
     forearm_stub_length_m: float = 0.12
-    p_world_wrist: Vec3 = (0.75, 0.0, 1.05)
+    p_world_wrist: Vec3 = (0.75, 0.0, 0.85)
     rpy_world_hand_rad: Vec3 = (0.0, 0.0, -math.pi / 2)
     spread_deg: float = 10.0
     thumb_abduction_deg: float = 45.0

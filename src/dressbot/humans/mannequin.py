@@ -46,8 +46,8 @@ class MannequinParams:
 
     Attributes:
         size: segment lengths and radii (:class:`BodySize`; shoulder width = ``size.shoulder_width_m``).
-        p_world_base: SpineBase (pelvis centre) in the world [m]; default 1.25 m in front of a robot at
-            the origin, shoulders at ~1.1 m height.
+        p_world_base: SpineBase (pelvis centre) in the world [m]; default 1.15 m in front of a robot at
+            the origin with the shoulders 1.18 m above the floor (0.25 m above Baxter's base frame).
         yaw_rad: heading of the mannequin's forward axis x_B in the world [rad]; default pi (facing -x,
             i.e. facing a robot at the origin).
         inclination_deg: angle of inclination of both arms above the horizontal [deg] (seed 001 Fig. 4;
@@ -61,7 +61,7 @@ class MannequinParams:
     """
 
     size: BodySize = field(default_factory=BodySize)
-    p_world_base: Vec3 = (1.25, 0.0, 0.60)
+    p_world_base: Vec3 = (1.15, 0.0, 0.675)
     yaw_rad: float = math.pi
     inclination_deg: float = 0.0
     horizontal_angle_deg: float = 0.0

@@ -13,7 +13,6 @@ thousands of bodies at once.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -67,17 +66,19 @@ class UpperBodyParams:
 
     Attributes:
         size: :class:`BodySize` or a preset name (``female_5th``, ``male_50th``, ``male_95th``).
-        p_world_base: SpineBase (pelvis centre) in the world [m]; default a standing 50th-percentile
-            user 0.95 m in front of a robot at the origin.
-        yaw_rad: heading of the body's forward axis in the world [rad]; default pi (facing -x).
+        p_world_base: SpineBase (pelvis centre) in the world [m]; default a seated user whose shoulder
+            line is 0.55 m in front of a robot at the origin and ~1.05 m above the floor, below Baxter's
+            head (top-view) camera.
+        yaw_rad: heading of the body's forward axis in the world [rad]; default 0: the user faces +x,
+            away from the robot: "The robot holds the sleeveless jacket behind the user" (seed 003 §III-C).
         left_arm, right_arm: joint ranges (narrow them for a limitation, see ``ArmRanges.limited``).
         with_wrist: include the wrist flexion joints.
         label_colours: dress the eight parts in :data:`PART_COLOURS` (else shirt/skin colours).
     """
 
     size: BodySize | str = "male_50th"
-    p_world_base: Vec3 = (0.95, 0.0, 0.93)
-    yaw_rad: float = math.pi
+    p_world_base: Vec3 = (0.55, 0.0, 0.545)
+    yaw_rad: float = 0.0
     left_arm: ArmRanges = field(default_factory=ArmRanges)
     right_arm: ArmRanges = field(default_factory=ArmRanges)
     with_wrist: bool = True
