@@ -172,3 +172,19 @@ def test_hand_from_pose_round_trip(rng):
         np.testing.assert_allclose(hand.landmarks["wrist"], [0.5, 0.1, 1.0])
     with pytest.raises(InputError, match="rotation"):
         HandParams.from_pose((0, 0, 0), np.diag([1.0, 1.0, -1.0]))
+
+
+def test_optional_stand_reaches_the_floor_and_keeps_landmarks():
+    plain = Hand()
+    mounted = Hand(HandParams(with_stand=True, rpy_world_hand_rad=(0.2, 0.1, -1.5)))
+    model, data = compile_body(mounted.mjcf())
+    import mujoco
+
+    gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "hand_stand")
+    assert gid >= 0
+    # Vertical rod: its axis is the world z and its lower end is at the floor.
+    axis = data.geom_xmat[gid].reshape(3, 3)[:, 2]
+    assert abs(abs(axis[2]) - 1.0) < 1e-9
+    low = data.geom_xpos[gid][2] - model.geom_size[gid, 1]
+    assert low == pytest.approx(0.0, abs=1e-9)
+    assert set(plain.landmarks) == set(mounted.landmarks)

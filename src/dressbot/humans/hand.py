@@ -34,6 +34,7 @@ from dressbot.core.transforms import quat_from_matrix, rot_x, rot_y
 from dressbot.humans._common import (
     F64,
     MANNEQUIN_RGBA,
+    PROP_RGBA,
     RGBA,
     Vec3,
     check_side,
@@ -95,6 +96,9 @@ class HandParams:
         finger_flexion_deg: extra flexion added to each joint of a finger (thumb, index, middle, ring,
             little) [deg]; e.g. a slightly bent mannequin finger.
         rgba: colour of the hand geoms.
+        with_stand: draw a vertical rod from the end of the forearm stub down to the floor (the hand
+            is "fixed in front of the robot", seed 000 §IV-A).
+        floor_z_m: floor height for the stand [m].
     """
 
     side: Literal["right", "left"] = "right"
@@ -113,6 +117,8 @@ class HandParams:
     openness: float = 1.0
     finger_flexion_deg: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
     rgba: RGBA = field(default=MANNEQUIN_RGBA)
+    with_stand: bool = False
+    floor_z_m: float = 0.0
 
     def validate(self) -> None:
         check_side(self.side, "HandParams.side")
@@ -231,6 +237,14 @@ class Hand:
             geoms.append(
                 capsule_geom("forearm", (0, 0, -p.forearm_stub_length_m), (0, 0, 0), p.wrist_radius_m * 1.15, rgba)
             )
+        if p.with_stand:
+            p_end = np.array([0.0, 0.0, -p.forearm_stub_length_m])
+            end_world = self.p_world_wrist + R_world_hand @ p_end
+            if end_world[2] > p.floor_z_m:
+                floor_local = R_world_hand.T @ (
+                    np.array([end_world[0], end_world[1], p.floor_z_m]) - self.p_world_wrist
+                )
+                geoms.append(capsule_geom("stand", p_end, floor_local, 0.012, PROP_RGBA))
         palm_centre = (x_palm, 0.0, z_knuckles / 2)
         root = Link(
             "palm",
