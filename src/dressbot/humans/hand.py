@@ -221,7 +221,6 @@ class Hand:
         p = self.params
         s = self.thumb_sign
         rgba = p.rgba
-        L = p.hand_length_m
         mcps = self._mcp_local()
         R_world_hand = self.R_world_hand
         # Root: the hand frame H, with the palm, the wrist and a forearm stub.
@@ -335,7 +334,6 @@ class Hand:
                 sites={"thumb_ip": (0.0, 0.0, 0.0), "thumb_tip": (0.0, 0.0, ldp)},
             ),
         ]
-        del L
         return links
 
     # ------------------------------------------------------------------ read-outs
