@@ -110,3 +110,9 @@ def test_skeleton_marks_missing_legs_not_tracked():
 def test_bad_inclination_is_rejected():
     with pytest.raises(InputError, match="inclination_deg"):
         MannequinParams(inclination_deg=95.0)
+
+
+def test_per_arm_inclination_override():
+    mq = Mannequin(MannequinParams(inclination_deg=5.0, left_inclination_deg=20.0))
+    assert mq.measured_inclination_deg("left") == pytest.approx(20.0)
+    assert mq.measured_inclination_deg("right") == pytest.approx(5.0)

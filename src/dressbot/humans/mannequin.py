@@ -52,6 +52,8 @@ class MannequinParams:
             i.e. facing a robot at the origin).
         inclination_deg: angle of inclination of both arms above the horizontal [deg] (seed 001 Fig. 4;
             positive = upwards).
+        left_inclination_deg, right_inclination_deg: per-arm overrides of ``inclination_deg`` [deg]
+            (``None`` = the common value), for asymmetric postures.
         horizontal_angle_deg: each arm's angle away from straight ahead in the horizontal plane [deg];
             positive = outwards (arms apart), 0 = arms parallel.
         with_stands: draw the forearm stands and the torso column down to ``floor_z_m``.
@@ -64,6 +66,8 @@ class MannequinParams:
     p_world_base: Vec3 = (1.15, 0.0, 0.675)
     yaw_rad: float = math.pi
     inclination_deg: float = 0.0
+    left_inclination_deg: float | None = None
+    right_inclination_deg: float | None = None
     horizontal_angle_deg: float = 0.0
     with_stands: bool = True
     floor_z_m: float = 0.0
@@ -73,6 +77,10 @@ class MannequinParams:
 
     def validate(self) -> None:
         check_in_range(self.inclination_deg, "MannequinParams.inclination_deg", -80.0, 80.0)
+        for name in ("left_inclination_deg", "right_inclination_deg"):
+            v = getattr(self, name)
+            if v is not None:
+                check_in_range(v, f"MannequinParams.{name}", -80.0, 80.0)
         check_in_range(self.horizontal_angle_deg, "MannequinParams.horizontal_angle_deg", -30.0, 80.0)
         check_positive(self.stand_radius_m, "MannequinParams.stand_radius_m")
 
@@ -102,10 +110,15 @@ class Mannequin:
         """(3, 3) body frame B (x forward, y left, z up) in the world."""
         return rot_z(self.params.yaw_rad)
 
+    def inclination_deg(self, side: str) -> float:
+        """The set inclination of one arm [deg] (its override, else the common value)."""
+        own = self.params.left_inclination_deg if check_side(side) == "left" else self.params.right_inclination_deg
+        return self.params.inclination_deg if own is None else own
+
     def arm_direction_body(self, side: str) -> F64:
         """(3,) unit direction shoulder -> fingertip of one arm in frame B."""
         s = lateral_sign(side)
-        inc = math.radians(self.params.inclination_deg)
+        inc = math.radians(self.inclination_deg(side))
         hor = math.radians(self.params.horizontal_angle_deg)
         return np.array([math.cos(inc) * math.cos(hor), s * math.cos(inc) * math.sin(hor), math.sin(inc)])
 
