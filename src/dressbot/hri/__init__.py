@@ -1,1 +1,1 @@
-"""Human-robot interaction: speech grammar and recogniser, text-to-speech, pointing, posture."""
+"""Human-robot interaction: speech grammar and recogniser, spoken feedback, pointing and posture."""

@@ -1,0 +1,120 @@
+"""Audio in and out: WAV files of any sample rate and channel count, resampled to 16 kHz mono."""
+
+from __future__ import annotations
+
+import io
+import wave
+from dataclasses import dataclass
+from math import gcd
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.errors import InputError
+
+#: sample rate of the recogniser's acoustic model [Hz]
+RECOGNIZER_RATE_HZ = 16000
+
+
+@dataclass(frozen=True)
+class Audio:
+    """Mono 16-bit audio.
+
+    Attributes:
+        samples: (n,) int16 samples.
+        rate_hz: sample rate [Hz].
+    """
+
+    samples: NDArray[np.int16]
+    rate_hz: int
+
+    @property
+    def duration_s(self) -> float:
+        """Length [s]."""
+        return float(len(self.samples)) / float(self.rate_hz)
+
+
+def _decode_wav(data: bytes, name: str) -> tuple[NDArray[np.float64], int]:
+    try:
+        with wave.open(io.BytesIO(data)) as w:
+            n_ch, width, rate = w.getnchannels(), w.getsampwidth(), w.getframerate()
+            raw = w.readframes(w.getnframes())
+    except (wave.Error, EOFError) as exc:
+        raise InputError(f"{name}: not a PCM WAV file ({exc})", hint="convert it: sox in.ext -b 16 out.wav") from None
+    if n_ch < 1 or rate <= 0:
+        raise InputError(f"{name}: invalid WAV header ({n_ch} channels, {rate} Hz)")
+    # espeak-ng --stdout writes a streaming header whose frame count may be wrong: trust the bytes
+    usable = len(raw) - len(raw) % (n_ch * width)
+    raw = raw[:usable]
+    if width == 1:
+        x = (np.frombuffer(raw, dtype=np.uint8).astype(np.float64) - 128.0) * 256.0
+    elif width == 2:
+        x = np.frombuffer(raw, dtype="<i2").astype(np.float64)
+    elif width == 3:
+        b = np.frombuffer(raw, dtype=np.uint8).reshape(-1, 3).astype(np.int32)
+        v = b[:, 0] | (b[:, 1] << 8) | (b[:, 2] << 16)
+        v = np.where(v >= 1 << 23, v - (1 << 24), v)
+        x = v.astype(np.float64) / 256.0
+    elif width == 4:
+        x = np.frombuffer(raw, dtype="<i4").astype(np.float64) / 65536.0
+    else:
+        raise InputError(f"{name}: unsupported sample width {width} bytes")
+    x = x.reshape(-1, n_ch).mean(axis=1)
+    return x, rate
+
+
+def resample(x: NDArray[np.float64], rate_in_hz: int, rate_out_hz: int) -> NDArray[np.float64]:
+    """Polyphase resampling of a 1-D signal (anti-aliased)."""
+    if rate_in_hz == rate_out_hz:
+        return x
+    from scipy.signal import resample_poly
+
+    g = gcd(rate_in_hz, rate_out_hz)
+    return np.asarray(resample_poly(x, rate_out_hz // g, rate_in_hz // g), dtype=np.float64)
+
+
+def to_int16(x: NDArray[np.float64]) -> NDArray[np.int16]:
+    """Clip to the int16 range and convert."""
+    return np.clip(np.rint(x), -32768, 32767).astype(np.int16)
+
+
+def load_wav(path: str | Path, rate_hz: int = RECOGNIZER_RATE_HZ) -> Audio:
+    """Read a WAV file (8/16/24/32-bit PCM, any rate, any channels) as mono at ``rate_hz``.
+
+    Raises:
+        InputError: the file is missing or not a PCM WAV file.
+    """
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read ({exc.strerror})") from None
+    return wav_bytes_to_audio(data, rate_hz, name=str(p))
+
+
+def wav_bytes_to_audio(data: bytes, rate_hz: int = RECOGNIZER_RATE_HZ, name: str = "audio") -> Audio:
+    """Decode WAV bytes to mono ``rate_hz`` audio."""
+    x, rate = _decode_wav(data, name)
+    return Audio(to_int16(resample(x, rate, rate_hz)), rate_hz)
+
+
+def write_wav(path: str | Path, audio: Audio) -> Path:
+    """Write mono 16-bit WAV."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    with wave.open(str(p), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(audio.rate_hz)
+        w.writeframes(audio.samples.astype("<i2").tobytes())
+    return p
+
+
+def add_noise(audio: Audio, snr_db: float, rng: np.random.Generator) -> Audio:
+    """White Gaussian noise at ``snr_db`` relative to the mean power of the non-silent samples."""
+    x = audio.samples.astype(np.float64)
+    active = x[np.abs(x) > 0.02 * (np.abs(x).max() + 1e-9)]
+    p_signal = float(np.mean(active**2)) if active.size else 0.0
+    sigma = np.sqrt(p_signal / (10.0 ** (snr_db / 10.0))) if p_signal > 0 else 0.0
+    return Audio(to_int16(x + rng.normal(0.0, sigma, x.shape)), audio.rate_hz)

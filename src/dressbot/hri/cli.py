@@ -1,0 +1,81 @@
+"""``dressbot hri``: recognise a spoken command from a WAV file, or synthesise a phrase.
+
+Examples::
+
+    dressbot hri recognize command.wav --json     # {"text": "take the blue shoe", "tag": "blue", "accepted": true, ...}
+    dressbot hri say "take the blue shoe" --out command.wav   # espeak-ng to a WAV file
+    dressbot hri grammar                           # print the JSGF grammar of Table II
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from dressbot.core.errors import InputError
+
+
+def _recognize(args: argparse.Namespace) -> int:
+    from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
+
+    cfg = RecognizerConfig(max_gap_nats_per_frame=args.max_gap)
+    rec = SpeechRecognizer(cfg).recognize_file(args.file)
+    if args.json:
+        print(json.dumps(rec.to_json()))
+    else:
+        verdict = f"accepted as '{rec.tag}'" if rec.accepted else f"rejected ({rec.reason})"
+        print(f"{args.file}: \"{rec.text}\" {verdict}")
+    return 0 if rec.accepted or not args.strict else 3
+
+
+def _say(args: argparse.Namespace) -> int:
+    from dressbot.hri.audio import write_wav
+    from dressbot.hri.tts import synthesize
+
+    text = " ".join(args.text).strip()
+    if not text:
+        raise InputError("text: nothing to say")
+    audio = synthesize(text, voice=args.voice, rate_wpm=args.rate)
+    if args.out:
+        write_wav(args.out, audio)
+        print(f"wrote {args.out} ({audio.duration_s:.2f} s, 16 kHz mono)")
+    else:
+        import shutil
+        import subprocess
+
+        exe = shutil.which("espeak-ng")
+        if exe:
+            subprocess.run([exe, "-v", args.voice, "-s", str(args.rate), text], check=False, capture_output=True)
+        print(text)
+    return 0
+
+
+def _grammar(args: argparse.Namespace) -> int:
+    from dressbot.hri.grammar import UTTERANCES, jsgf_grammar
+
+    if args.json:
+        print(json.dumps(UTTERANCES, indent=2))
+    else:
+        print(jsgf_grammar(), end="")
+    return 0
+
+
+def register(parser: argparse.ArgumentParser) -> None:
+    """Add the ``hri`` sub-commands."""
+    sub = parser.add_subparsers(dest="hri_command")
+    p = sub.add_parser("recognize", help="recognise a Table II command in a WAV file (any rate/channels)")
+    p.add_argument("file", help="WAV file")
+    p.add_argument("--json", action="store_true", help='print {"text", "tag", "accepted", ...} as JSON')
+    p.add_argument("--max-gap", type=float, default=4.0,
+                   help="rejection threshold: phone-loop advantage per frame [nats] (default 4.0)")
+    p.add_argument("--strict", action="store_true", help="exit code 3 when the utterance is rejected")
+    p.set_defaults(func=_recognize)
+    p = sub.add_parser("say", help="speak a phrase with espeak-ng, or write it to a WAV file")
+    p.add_argument("text", nargs="+")
+    p.add_argument("--voice", default="en-us", help="espeak-ng voice (default en-us)")
+    p.add_argument("--rate", type=int, default=160, help="speaking rate [words/min]")
+    p.add_argument("--out", help="write a 16 kHz mono WAV file instead of playing")
+    p.set_defaults(func=_say)
+    p = sub.add_parser("grammar", help="print the JSGF grammar (or the utterance -> tag table with --json)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_grammar)
