@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+import dressbot.sim  # noqa: F401  (selects the GL backend before rendering)
 from dressbot.core.errors import InputError
 from dressbot.experiments.episode import EpisodeRecorder, load_episode
 from dressbot.viewer.app import AbortTarget, ViewerApp, ViewerConfig
@@ -22,7 +23,7 @@ CFG = ViewerConfig(port=0)
 def demo_episode(tmp_path_factory: pytest.TempPathFactory) -> Path:
     session = DemoSession()
     rec = EpisodeRecorder(joint_names=session.joint_names, segments=session.SEGMENTS, force_names=["left"],
-                          camera_names=["cam"], mjcf=session.mjcf, meta={"task": "demo"}, image_every=10)
+                          camera_names=["cam"], model=session.model, meta={"task": "demo"}, image_every=10)
     for k in range(100):
         ch = session.step()
         img = np.full((24, 32, 3), 2 * k, np.uint8)
@@ -76,17 +77,36 @@ def test_playback_seek_step_and_tick(demo_episode: Path) -> None:
 def test_demo_session_abort_latches_a_user_abort_stop() -> None:
     session = DemoSession()
     assert isinstance(session, AbortTarget)
+    q0 = session.arm.q()
     for _ in range(10):
         session.step()
     assert session.state == "approach"
-    q_before = session.data.qpos.copy()
+    moved = float(np.abs(session.arm.q() - q0).max())
+    assert moved > 1e-3  # it was moving
     session.request_abort()
     ch = session.step()
     assert session.state == "safety_stop" == ch["state"]
     assert session.stop_event is not None and session.stop_event.reason == "user_abort"
-    np.testing.assert_array_equal(session.data.qpos, q_before)
-    session.step()
-    np.testing.assert_array_equal(session.data.qpos, q_before)  # it stays stopped
+    assert {(e.arm, e.reason) for e in session.monitor.events} == {("left", "user_abort"), ("right", "user_abort")}
+    q_stop = session.arm.q()
+    for _ in range(25):
+        session.step()
+    assert float(np.abs(session.arm.q() - q_stop).max()) < 0.1 * moved  # it holds (servo settling only)
+    assert session.state == "safety_stop"
+    session.close()
+
+
+def test_demo_session_renders_its_camera() -> None:
+    session = DemoSession(camera=True, image_every=2)
+    try:
+        imgs = [session.step().get("images") for _ in range(3)]
+    except Exception as exc:  # no GL stack on this machine
+        pytest.skip(f"no offscreen rendering: {exc}")
+    finally:
+        session.close()
+    assert imgs[1] is None and imgs[0] is not None and imgs[2] is not None
+    img = imgs[0][DemoSession.CAMERA]
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8 and img.std() > 5
 
 
 class _StandIn:

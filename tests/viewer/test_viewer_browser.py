@@ -29,14 +29,19 @@ def _save(rgb: np.ndarray, path: Path) -> None:
 
 
 def _scene_pixels(rgb: np.ndarray) -> tuple[int, int]:
-    """(orange garment pixels, red robot pixels) in the 3-D area left of the control panel.
+    """(orange garment pixels, red robot pixels) in the 3-D area.
 
-    Baxter's links are red and black in its MJCF materials; red is counted (page text is not red).
+    The area excludes the control panel (right third) and viser's notification box (top left, which has
+    an orange stripe). Baxter's links are red and black in its MJCF materials; red is counted.
     """
-    view = rgb[:, : int(rgb.shape[1] * 0.66)].astype(int)
+    h, w = rgb.shape[:2]
+    view = rgb.astype(int)
     r, g, b = view[..., 0], view[..., 1], view[..., 2]
-    orange = (r > 170) & (g > 60) & (g < 170) & (b < 80)
-    robot = (r > 120) & (g < 60) & (b < 60)
+    area = np.ones((h, w), bool)
+    area[:, int(w * 0.66) :] = False
+    area[: int(h * 0.3), : int(w * 0.3)] = False
+    orange = (r > 170) & (g > 60) & (g < 170) & (b < 80) & area
+    robot = (r > 120) & (g < 60) & (b < 60) & area
     return int(orange.sum()), int(robot.sum())
 
 
@@ -82,18 +87,19 @@ def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path) -> Non
             time.sleep(0.1)
         assert session.state == "safety_stop"
         assert session.stop_event is not None and session.stop_event.reason == "user_abort"
-        assert [e.reason for e in session.monitor.events] == ["user_abort"]
-        q_stopped = session.data.qpos.copy()
+        assert {(e.arm, e.reason) for e in session.monitor.events} == {("left", "user_abort"), ("right", "user_abort")}
+        q_stopped = session.arm.q()
         deadline = time.monotonic() + 10.0
         text = ""
         while "safety_stop" not in text and time.monotonic() < deadline:
             time.sleep(0.2)
             text = browser.evaluate("document.body.innerText")
         assert "safety_stop" in text, "the page does not show the stopped state"
-        np.testing.assert_array_equal(session.data.qpos, q_stopped)  # the arm holds
+        assert float(np.abs(session.arm.q() - q_stopped).max()) < 0.02  # the arm holds [rad]
     finally:
         stop.set()
         loop.join(timeout=5)
         if browser is not None:
             browser.close()
         viewer.close()
+        session.close()

@@ -14,11 +14,14 @@ member                      dtype, shape     meaning
                                              ``segment_names``, ``segment_kinds`` (``"garment"``/``"body"``),
                                              ``segment_rgba``, ``force_names``, ``camera_names``,
                                              ``labels`` (state/primitive strings), ``events``
-                                             (``[time_s, name, detail]``), ``has_mjcf``, ``nq``
+                                             (``[time_s, name, detail]``), ``has_mjcf``, ``nq``,
+                                             ``mujoco_version``
 ``mjcf``                    uint8 (m,)       UTF-8 MJCF of the scene (optional: robot, people, props), so the
                                              viewer can rebuild the MuJoCo geoms and pose them from ``qpos``
+``mjb``                     uint8 (m,)       the scene as a MuJoCo binary model instead (optional; readable
+                                             only by the MuJoCo version in the header's ``mujoco_version``)
 ``time_s``                  float64 (T,)     simulated time of each step [s]
-``qpos``                    float32 (T, nq)  MuJoCo ``data.qpos`` per step (only with ``mjcf``)
+``qpos``                    float32 (T, nq)  MuJoCo ``data.qpos`` per step (only with ``mjcf``/``mjb``)
 ``q_rad``                   float32 (T, J)   named joint positions (``joint_names``) [rad or m]
 ``qd_rad_s``                float32 (T, J)   named joint velocities [rad/s or m/s] (NaN if not given)
 ``segment_a_m``             float32 (T,S,3)  garment components and body proxies drawn as capsules from
@@ -110,6 +113,8 @@ class EpisodeRecorder:
         force_names: forces to record (e.g. ``["left", "right"]`` gripper forces).
         camera_names: cameras whose images may be given to :meth:`record`.
         mjcf: MJCF text of the scene (optional); then :meth:`record` needs ``qpos``.
+        model: the compiled ``mujoco.MjModel`` instead of ``mjcf`` (e.g. ``world.model`` of a
+            ``dressbot.sim.World``), stored as MuJoCo binary (tied to this MuJoCo version).
         meta: free JSON metadata (task, seed, robot, parameters).
         image_every: keep every n-th image given per camera (images dominate the file size).
         jpeg_quality: JPEG quality of stored images, 1-100.
@@ -125,6 +130,7 @@ class EpisodeRecorder:
         meta: Mapping[str, Any] | None = None,
         image_every: int = 1,
         jpeg_quality: int = 85,
+        model: Any = None,
     ) -> None:
         self.joint_names = list(joint_names)
         segs = dict(segments or {})
@@ -137,7 +143,16 @@ class EpisodeRecorder:
         self.segment_rgba = [[float(c) for c in segs[n][1]] for n in self.segment_names]
         self.force_names = list(force_names)
         self.camera_names = list(camera_names)
+        if mjcf is not None and model is not None:
+            raise InputError("episode: give the scene as mjcf or as model, not both")
         self.mjcf = mjcf
+        self._mjb: bytes | None = None
+        if model is not None:
+            import mujoco
+
+            buf = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+            mujoco.mj_saveModel(model, None, buf)
+            self._mjb = buf.tobytes()
         self.meta = dict(meta or {})
         if image_every < 1:
             raise InputError(f"image_every: expected an integer >= 1, got {image_every}")
@@ -161,6 +176,10 @@ class EpisodeRecorder:
 
     def __len__(self) -> int:
         return len(self._time)
+
+    @property
+    def _has_scene(self) -> bool:
+        return self.mjcf is not None or self._mjb is not None
 
     def _label(self, text: str | None) -> int:
         if not text:
@@ -197,7 +216,7 @@ class EpisodeRecorder:
             raise InputError(f"time_s: must increase, got {t} after {self._time[-1]}")
         self._q.append(self._named(q_rad, "q_rad"))
         self._qd.append(self._named(qd_rad_s, "qd_rad_s"))
-        if self.mjcf is not None:
+        if self._has_scene:
             if qpos is None:
                 raise InputError("qpos: required at every step when the episode holds an MJCF scene")
             qp = check_array(qpos, "qpos", shape=(None,)).astype(np.float32)
@@ -245,7 +264,7 @@ class EpisodeRecorder:
                 raise InputError(f"joint_names: {name!r} is not a joint of the model")
             q[name] = float(data.qpos[model.jnt_qposadr[jid]])
         self.record(
-            float(data.time), q_rad=q, qpos=np.array(data.qpos) if self.mjcf is not None else None, **channels
+            float(data.time), q_rad=q, qpos=np.array(data.qpos) if self._has_scene else None, **channels
         )
 
     def event(self, time_s: float, name: str, detail: str = "") -> None:
@@ -293,6 +312,7 @@ class EpisodeRecorder:
             "events": self._events,
             "has_mjcf": self.mjcf is not None,
             "nq": self._nq or 0,
+            "mujoco_version": _mujoco_version(),
         }
         arrays: dict[str, NDArray[Any]] = {
             "header": np.frombuffer(dumps_json(header, indent=None).encode("utf-8"), dtype=np.uint8),
@@ -308,6 +328,9 @@ class EpisodeRecorder:
         }
         if self.mjcf is not None:
             arrays["mjcf"] = np.frombuffer(self.mjcf.encode("utf-8"), dtype=np.uint8)
+        if self._mjb is not None:
+            arrays["mjb"] = np.frombuffer(self._mjb, dtype=np.uint8)
+        if self._has_scene:
             arrays["qpos"] = np.stack(self._qpos)
         for k, (steps, blobs) in self._images.items():
             arrays[f"cam_{k}_step"] = np.asarray(steps, dtype=np.int32)
@@ -316,6 +339,14 @@ class EpisodeRecorder:
         with p.open("wb") as fh:
             np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
         return p
+
+
+def _mujoco_version() -> str:
+    try:
+        import mujoco
+    except ModuleNotFoundError:  # pragma: no cover - mujoco is a core dependency
+        return ""
+    return str(mujoco.__version__)
 
 
 def _encode_jpeg(img: NDArray[np.uint8], name: str, quality: int) -> bytes:
@@ -349,6 +380,7 @@ class Episode:
     primitive_idx: NDArray[np.int32]
     mjcf: str | None = None
     qpos: NDArray[np.float32] | None = None
+    mjb: bytes | None = None
     _images: dict[str, tuple[NDArray[np.int32], NDArray[np.uint8], NDArray[np.int64]]] = field(
         default_factory=dict, repr=False
     )
@@ -379,6 +411,31 @@ class Episode:
     @property
     def events(self) -> list[tuple[float, str, str]]:
         return [(float(t), str(n), str(d)) for t, n, d in self.header["events"]]
+
+    def load_model(self) -> Any:
+        """The scene as a ``mujoco.MjModel`` (from ``mjcf``, else ``mjb``), or None if not recorded.
+
+        Raises:
+            InputError: the binary model was written by another MuJoCo version.
+        """
+        import mujoco
+
+        if self.mjcf is not None:
+            return mujoco.MjModel.from_xml_string(self.mjcf)
+        if self.mjb is None:
+            return None
+        import tempfile
+
+        written = self.header.get("mujoco_version", "")
+        if written and written != mujoco.__version__:
+            raise InputError(
+                f"episode: its binary model was written by MuJoCo {written}, this is {mujoco.__version__}",
+                hint="record with mjcf=... for a version-independent file",
+            )
+        with tempfile.TemporaryDirectory() as d:
+            path = Path(d) / "scene.mjb"
+            path.write_bytes(self.mjb)
+            return mujoco.MjModel.from_binary_path(str(path))
 
     def label(self, idx: int) -> str:
         """The state/primitive label of an index (``""`` for -1)."""
@@ -482,6 +539,7 @@ def load_episode(path: str | Path) -> Episode:
         primitive_idx=arrays["primitive_idx"],
         mjcf=arrays["mjcf"].tobytes().decode("utf-8") if "mjcf" in arrays else None,
         qpos=arrays.get("qpos"),
+        mjb=arrays["mjb"].tobytes() if "mjb" in arrays else None,
         _images=images,
     )
 

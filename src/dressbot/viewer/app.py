@@ -90,8 +90,9 @@ class ViewerApp:
         self.last_frame: Frame | None = None
         srv = self.server
         srv.scene.set_up_direction("+z")
-        srv.scene.add_grid("/grid", width=4.0, height=4.0, cell_size=0.25, plane="xy")
         self.scene = MujocoScene(srv, model) if model is not None else None
+        if self.scene is None or not self.scene.has_plane:
+            srv.scene.add_grid("/grid", width=4.0, height=4.0, cell_size=0.25, plane="xy")
         self.segments = SegmentLayer(srv, list(segment_names), list(segment_rgba))
         self._segment_names = list(segment_names)
         self._aim_camera()

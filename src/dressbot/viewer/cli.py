@@ -27,6 +27,7 @@ def register(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="with --demo: stop after this much simulated time [s] (default: until Ctrl-C)",
     )
+    parser.add_argument("--no-camera", action="store_true", help="with --demo: no rendered camera image")
     parser.add_argument("--host", default="127.0.0.1", help="interface to serve on (default: 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8080, help="port (default: 8080; 0 picks a free one)")
     parser.add_argument("--loop", action="store_true", help="replay: restart at the end")
@@ -36,6 +37,7 @@ def register(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Serve until Ctrl-C (or the end of ``--duration``)."""
+    import dressbot.sim  # noqa: F401  (selects the offscreen GL backend before mujoco is first imported)
     from dressbot.viewer.app import ViewerConfig
 
     logging.getLogger("websockets").setLevel(logging.WARNING)
@@ -73,9 +75,14 @@ def _run_demo(args: argparse.Namespace, config: ViewerConfig) -> int:
     from dressbot.experiments.episode import EpisodeRecorder
     from dressbot.viewer.live import DemoSession, LiveViewer, run_demo
 
-    session = DemoSession()
+    session = DemoSession(camera=not args.no_camera)
     viewer = LiveViewer(
-        session.model, segments=session.SEGMENTS, force_names=["left"], abort_target=session, config=config
+        session.model,
+        segments=session.SEGMENTS,
+        force_names=["left"],
+        camera_names=session.camera_names,
+        abort_target=session,
+        config=config,
     )
     recorder = None
     if args.record:
@@ -83,7 +90,8 @@ def _run_demo(args: argparse.Namespace, config: ViewerConfig) -> int:
             joint_names=session.joint_names,
             segments=session.SEGMENTS,
             force_names=["left"],
-            mjcf=session.mjcf,
+            camera_names=session.camera_names,
+            model=session.model,
             meta={"task": "viewer demo session (stand-in, no garment physics)"},
         )
     print(f"dressbot view: live demo session at {viewer.url}  (Ctrl-C to stop)", file=sys.stderr)
@@ -94,6 +102,7 @@ def _run_demo(args: argparse.Namespace, config: ViewerConfig) -> int:
         pass
     finally:
         viewer.close()
+        session.close()
         if recorder is not None and len(recorder):
             if session.stop_event is not None:
                 recorder.event(session.time_s, "safety_stop", str(session.stop_event))

@@ -5,8 +5,9 @@ with the same channels as :meth:`dressbot.experiments.episode.EpisodeRecorder.re
 sent at most ``max_rate_hz`` times a second, so the viewer never slows the loop down much.
 
 :class:`DemoSession` is a small stand-in assistant session (no garment physics: a Baxter arm waving
-through four FSM states under the real :class:`~dressbot.control.safety.SafetyMonitor`); ``dressbot view
---demo`` runs it, and the browser test clicks its abort button.
+through four FSM states in a ``dressbot.sim`` world, under its
+:class:`~dressbot.control.safety.SafetyMonitor`); ``dressbot view --demo`` runs it, and the browser test
+clicks its abort button.
 """
 
 from __future__ import annotations
@@ -137,13 +138,20 @@ class LiveViewer:
 class DemoSession:
     """A stand-in assistant session for the viewer (implements :class:`AbortTarget`).
 
-    A Baxter left arm moves through the FSM states ``approach -> align -> insert -> retreat`` (2 s each,
-    looping) by a smooth joint-velocity command that passes through the real safety monitor; a fake
-    "garment" tube hangs from the gripper and a sinusoidal force is reported. :meth:`request_abort`
-    latches a ``user_abort`` stop in the monitor: at the next step the command raises
-    :class:`SafetyStop`, the arm holds and ``state`` becomes ``"safety_stop"``.
+    A ``dressbot.sim`` world with a Baxter (base at z = 0.93 m): the left arm moves through the FSM states
+    ``approach -> align -> insert -> retreat`` (2 s each, looping) by a smooth joint-velocity command
+    that passes through the world's safety monitor; a synthetic garment force acts on the gripper and the
+    arm's *estimated* force (the sensor model) is reported; a "sleeve" tube hangs from the gripper and an
+    optional world camera is rendered. :meth:`request_abort` latches a ``user_abort`` stop in the monitor:
+    the next command raises :class:`SafetyStop`, the arm holds and ``state`` becomes ``"safety_stop"``.
 
     No dressing physics: this exercises the viewer, not a paper's method.
+
+    Args:
+        dt_s: control period [s].
+        seed: world seed (sensor noise).
+        camera: render a 160 x 120 world camera image every ``image_every`` steps.
+        image_every: steps between camera images.
     """
 
     STATES: tuple[str, ...] = ("approach", "align", "insert", "retreat")
@@ -152,36 +160,35 @@ class DemoSession:
         "demo.sleeve": ("garment", (0.95, 0.45, 0.05, 1.0)),
         "demo.forearm": ("body", (0.85, 0.7, 0.6, 1.0)),
     }
+    CAMERA = "scene_cam"
 
-    def __init__(self, dt_s: float = 0.02) -> None:
-        from dressbot.control.safety import SafetyConfig, SafetyMonitor
+    def __init__(self, dt_s: float = 0.02, seed: int = 0, camera: bool = False, image_every: int = 10) -> None:
         from dressbot.robots import get_robot
+        from dressbot.sim import CameraSpec, SceneBuilder
 
-        self.robot = get_robot("baxter")
-        self.mjcf = self.robot.mjcf()
-        self.model = mujoco.MjModel.from_xml_string(self.mjcf)
-        self.data = mujoco.MjData(self.model)
+        builder = SceneBuilder().add_robot("baxter", pos=(0.0, 0.0, 0.93))
+        if camera:
+            # looking along -x from in front of the robot; optical frame: z forward, x right, y down
+            R = ((0.0, 0.0, -1.0), (1.0, 0.0, 0.0), (0.0, -1.0, 0.0))
+            builder.add_camera(
+                CameraSpec(self.CAMERA, pos=(2.6, 0.0, 1.3), R_parent_optical=R, fovy_deg=50.0, width=160, height=120)
+            )
+        self.world = builder.build(seed=seed)
+        self.model, self.data = self.world.model, self.world.data
+        self.camera_names = [self.CAMERA] if camera else []
+        self.image_every = int(image_every)
         self.dt_s = float(dt_s)
-        arm = self.robot.arms["left"]
-        self.joint_names = list(arm.joint_names)
-        self._qadr = [
-            int(self.model.jnt_qposadr[mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_JOINT, n)])
-            for n in self.joint_names
-        ]
-        self._tip = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, arm.tip_site)
-        self.q_home = np.asarray(arm.home_rad, float)
-        self.data.qpos[self._qadr] = self.q_home
-        mujoco.mj_kinematics(self.model, self.data)
-        self.monitor = SafetyMonitor(
-            SafetyConfig(force_limit_n=40.0),
-            lower_rad={"left": np.array([j.lower_rad for j in arm.joints])},
-            upper_rad={"left": np.array([j.upper_rad for j in arm.joints])},
-            velocity_limit_rad_s={"left": np.array([j.velocity_limit_rad_s for j in arm.joints])},
-        )
+        self._substeps = max(1, int(round(self.dt_s / self.world.timestep_s)))
+        desc = get_robot("baxter").arms["left"]
+        self.joint_names = list(desc.joint_names)
+        self.arm = self.world.arm("left")
+        self.arm.set_q(desc.home_rad)
+        self.monitor = self.world.safety_monitors["baxter"]
         self._lock = threading.Lock()
         self.state = self.STATES[0]
         self.stop_event: SafetyStop | None = None
         self.time_s = 0.0
+        self._k = 0
 
     def request_abort(self) -> None:
         """Latch a ``user_abort`` safety stop (thread-safe); the arm stops at the next step."""
@@ -191,38 +198,42 @@ class DemoSession:
     def step(self) -> dict[str, Any]:
         """Advance one control step; returns the channels for ``LiveViewer.update``/``EpisodeRecorder.record``."""
         t = self.time_s + self.dt_s
-        q = self.data.qpos[self._qadr].copy()
-        p_tip = self.data.site_xpos[self._tip].copy()
-        force = np.array([0.0, 0.0, -4.0 - 3.0 * np.sin(2.0 * np.pi * 0.4 * t)])
         if self.stop_event is None:
             phase = int(t // self.STATE_DURATION_S) % len(self.STATES)
             self.state = self.STATES[phase]
+            self.arm.set_external_force((0.0, 0.0, -4.0 - 3.0 * np.sin(2.0 * np.pi * 0.4 * t)))
             w = 2.0 * np.pi / (len(self.STATES) * self.STATE_DURATION_S)
             qd_cmd = 0.35 * w * np.cos(w * t + np.arange(7)) * np.array([1, 1, 1, 1, 0.5, 0.5, 0.5])
             try:
                 with self._lock:
-                    qd = self.monitor.filter("left", t, q, qd_cmd, p_tip, force)
-            except SafetyStop as stop:
+                    self.arm.command_joint_velocities(qd_cmd)
+            except SafetyStop as stop:  # the arm holds its position from here on
                 self.stop_event = stop
                 self.state = "safety_stop"
-                qd = np.zeros(7)
-            self.data.qpos[self._qadr] = q + qd * self.dt_s
-        mujoco.mj_kinematics(self.model, self.data)
-        self.data.time = t
-        self.time_s = t
-        tip = self.data.site_xpos[self._tip].copy()
-        return {
-            "time_s": t,
-            "q_rad": dict(zip(self.joint_names, self.data.qpos[self._qadr].tolist(), strict=True)),
+                self.arm.set_external_force(np.zeros(3))
+        self.world.step(self._substeps)
+        self.time_s = float(self.data.time)
+        tip = self.arm.tip_pose().p
+        channels: dict[str, Any] = {
+            "time_s": self.time_s,
+            "q_rad": dict(zip(self.joint_names, self.arm.q().tolist(), strict=True)),
             "qpos": self.data.qpos.copy(),
             "segments": {
                 "demo.sleeve": (tip, tip + np.array([0.0, 0.0, -0.25]), 0.05),
-                "demo.forearm": (np.array([0.75, 0.35, 0.1]), np.array([0.75, 0.1, 0.1]), 0.035),
+                "demo.forearm": (np.array([0.75, 0.35, 1.0]), np.array([0.75, 0.1, 1.0]), 0.035),
             },
-            "forces_n": {"left": force if self.stop_event is None else np.zeros(3)},
+            "forces_n": {"left": self.arm.estimated_wrench()[:3].copy()},
             "state": self.state,
             "primitive": "demo_wave" if self.stop_event is None else "",
         }
+        if self.camera_names and self._k % self.image_every == 0:
+            channels["images"] = {self.CAMERA: self.world.camera(self.CAMERA).rgb()}
+        self._k += 1
+        return channels
+
+    def close(self) -> None:
+        """Release the world's renderers."""
+        self.world.close()
 
 
 def run_demo(

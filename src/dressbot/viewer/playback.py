@@ -6,7 +6,6 @@ import threading
 import time
 from typing import Any
 
-import mujoco
 import numpy as np
 
 from dressbot.experiments.episode import Episode
@@ -30,7 +29,7 @@ class EpisodePlayer:
     def __init__(self, episode: Episode, config: ViewerConfig | None = None, loop: bool = False) -> None:
         self.episode = episode
         config = config or ViewerConfig()
-        model = mujoco.MjModel.from_xml_string(episode.mjcf) if episode.mjcf else None
+        model = episode.load_model()
         self.app = ViewerApp(
             model=model,
             segment_names=episode.segment_names,

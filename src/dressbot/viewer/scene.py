@@ -36,6 +36,7 @@ class MujocoScene:
         self.model = model
         self.data = mujoco.MjData(model)
         self._frames: dict[int, Any] = {}
+        self.has_plane = False
         scene = server.scene
         for g in range(model.ngeom):
             if int(model.geom_group[g]) not in groups:
@@ -46,6 +47,7 @@ class MujocoScene:
             mesh = geom_mesh(model, g)
             if mesh is None:
                 continue
+            self.has_plane |= int(model.geom_type[g]) == mujoco.mjtGeom.mjGEOM_PLANE
             b = int(model.geom_bodyid[g])
             if b not in self._frames:
                 name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}"
