@@ -115,6 +115,7 @@ table{border-collapse:collapse;margin:.8em 0;width:100%}th,td{border:1px solid #
 text-align:left;vertical-align:top}th{background:#f3f5f7}td.num{font-variant-numeric:tabular-nums;
 white-space:nowrap}.meta{color:#57606a;font-size:.9em}.na{background:#fff4e5;border-left:4px solid #f0a020;
 padding:.6em 1em}.failed{background:#ffebe9;border-left-color:#cf222e}.ok{color:#1a7f37}.bad{color:#cf222e}
+.missing{color:#9a6700}
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #d0d7de}
 figcaption{font-size:.9em;color:#57606a}
 pre{background:#f6f8fa;padding:.6em;overflow:auto;font-size:.85em}details{margin:.6em 0}
@@ -225,7 +226,7 @@ def render_html(summary: Mapping[str, Any], out_dir: Path) -> str:
         "</thead><tbody>"
     ]
     for key, e in sections.items():
-        cls = "ok" if e["status"] == "ok" else "bad"
+        cls = {"ok": "ok", "missing": "missing"}.get(e["status"], "bad")
         overview.append(
             f'<tr data-section="{_esc(key)}"><td><a href="#{_esc(key)}">{_esc(key)}</a></td>'
             f'<td class="{cls}">{_esc(e["status"])}</td><td class="num">{len(e.get("rows", []))}</td>'
@@ -321,14 +322,18 @@ def read_tables(html_text: str) -> tuple[dict[str, list[dict[str, Any]]], dict[s
     return p.tables, p.status
 
 
+def _clip(text: str, n: int) -> str:
+    return text if len(text) <= n else text[: n - 1] + "…"
+
+
 def format_summary_table(summary: Mapping[str, Any], width: int = 110) -> str:
     """A plain-text table of every section's rows, printed at the end of ``dressbot reproduce``."""
-    lines = [f"{'paper / quantity':<52} {'paper':>18} {'ours':>18}", "-" * min(width, 90)]
+    lines = [f"{'paper / quantity':<50} {'paper':>22} {'ours':>28}", "-" * min(width, 102)]
     for key, e in summary["sections"].items():
         if e["status"] != "ok":
             lines.append(f"{key:<10} NOT AVAILABLE ({e['status']}): {e['reason']}"[:width])
             continue
         lines.append(f"{key:<10} ({e['elapsed_s']:.1f} s)")
         for r in e.get("rows", []):
-            lines.append(f"  {r['quantity'][:50]:<50} {r['paper'][:18]:>18} {r['ours'][:18]:>18}")
+            lines.append(f"  {_clip(r['quantity'], 48):<48} {_clip(r['paper'], 22):>22} {_clip(r['ours'], 28):>28}")
     return "\n".join(lines)
