@@ -122,11 +122,30 @@ def test_write_table_round_trips_nested_fields(tmp_path: Path) -> None:
     assert [float(r["time_s"]) for r in rows] == [r["time_s"] for r in recs]
 
 
-def test_ray_and_local_backends_give_identical_records(tmp_path: Path) -> None:
-    pytest.importorskip("ray")
+def test_ray_and_local_backends_give_identical_records(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """One Ray runtime (num_cpus=2) for the runner directly and for ``reproduce --backend ray``."""
+    ray = pytest.importorskip("ray")
+    from dressbot.experiments import reproduce as rep
+
     specs = [TrialSpec("test.ray", m, s, {"p_success": 0.6}) for m in ("ours", "baseline") for s in range(8)]
     local = run_trials(demo_trial, specs, n_workers=2, progress=False)
-    stream = tmp_path / "ray.jsonl"
-    ray_recs = run_trials(demo_trial, specs, stream_path=stream, n_workers=2, backend="ray", progress=False)
+    monkeypatch.setattr(rep, "SECTION_MODULES", {**rep.SECTION_MODULES, "glove": "_fake_section_ok"})
+    rep.reproduce("tiny", tmp_path / "local", only=["glove"], progress=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        stream = tmp_path / "ray.jsonl"
+        ray_recs = run_trials(demo_trial, specs, stream_path=stream, n_workers=2, backend="ray", progress=False)
+        assert ray.is_initialized()  # the runner leaves a runtime it did not start alone
+        outcomes, _ = rep.reproduce("tiny", tmp_path / "ray", only=["glove"], progress=False, backend="ray")
+    finally:
+        ray.shutdown()
     assert ray_recs == local
     assert len(load_records(stream)) == len(specs)
+    assert outcomes[0].status == "ok"
+    by_id = {r["trial_id"]: r for r in load_records(tmp_path / "local" / "glove" / "trials.jsonl")}
+    on_ray = {r["trial_id"]: r for r in load_records(tmp_path / "ray" / "glove" / "trials.jsonl")}
+    assert on_ray == by_id and len(on_ray) == 24
+    local_rows = json.loads((tmp_path / "local" / "summary.json").read_text())["sections"]["glove"]["rows"]
+    ray_summary = json.loads((tmp_path / "ray" / "summary.json").read_text())
+    assert ray_summary["sections"]["glove"]["rows"] == local_rows
+    assert ray_summary["meta"]["backend"] == "ray"
