@@ -33,6 +33,7 @@ __all__ = [
     "ForegroundConfig",
     "HeadAxis",
     "JointEstimate",
+    "UpperBodyPoseEstimator",
     "estimate_head_axis",
     "extract_foreground",
     "extract_joints",
@@ -95,12 +96,12 @@ class ForegroundConfig:
 
 
 def estimate_head_axis(depth_m: ArrayLike, K: F64, T_robot_camera: F64, cfg: ForegroundConfig | None = None,
-                       head_radius_m: float = 0.1, neck_drop_m: float = 0.18) -> HeadAxis:
+                       head_radius_m: float = 0.1, neck_drop_m: float = 0.26) -> HeadAxis:
     """Calibrate the head cylinder from one frame with the arms below the head.
 
     The highest foreground point is on the head; the axis is the mean (x, y) of the points within
     ``head_radius_m`` of it horizontally and within 10 cm below it; the cylinder starts ``neck_drop_m``
-    below the top of the head... minus nothing else (shoulders are lower than that).
+    below the top of the head (above the shoulders, below the neck).
     """
     c = cfg or ForegroundConfig()
     P = points_robot(depth_m, K, T_robot_camera)
@@ -301,3 +302,50 @@ def sample_training_pixels(labels: ArrayLike, per_part: int, rng: np.random.Gene
     if not rows:
         return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64)
     return np.concatenate(rows), np.concatenate(cols), np.concatenate(labs)
+
+
+class UpperBodyPoseEstimator:
+    """Depth frame -> eight 3-D joints in the robot frame (seed 003, §III-A end to end).
+
+    Args:
+        forest: trained per-pixel classifier (:class:`~dressbot.perception.forest.RandomisedForest`).
+        K: (3, 3) camera intrinsics.
+        T_robot_camera: (4, 4) camera pose in the robot frame.
+        head: calibrated head cylinder (None: keep the head).
+        foreground: foreground parameters.
+    """
+
+    def __init__(self, forest: object, K: F64, T_robot_camera: F64, head: HeadAxis | None,
+                 foreground: ForegroundConfig | None = None) -> None:
+        self.forest = forest
+        self.K = np.asarray(K, dtype=float)
+        self.T_robot_camera = np.asarray(T_robot_camera, dtype=float)
+        self.head = head
+        self.foreground = foreground or ForegroundConfig()
+
+    def classify(self, depth_m: ArrayLike) -> tuple[NDArray[np.int8], NDArray[np.float32]]:
+        """Per-pixel part labels (H, W) (-1 off the foreground) and the filtered depth image."""
+        from dressbot.perception.depth_features import DepthStack
+        from dressbot.perception.forest import PixelSamples
+
+        dep, fg = extract_foreground(depth_m, self.K, self.T_robot_camera, self.head, self.foreground)
+        out = np.full(dep.shape, -1, dtype=np.int8)
+        rr, cc = np.nonzero(fg)
+        if rr.size == 0:
+            return out, dep
+        stack = DepthStack([dep])
+        s = PixelSamples(np.zeros(rr.size, np.int64), rr.astype(np.int64), cc.astype(np.int64),
+                         dep[rr, cc], np.zeros(rr.size, np.int64))
+        out[rr, cc] = self.forest.predict(stack, s)  # type: ignore[attr-defined]
+        return out, dep
+
+    def estimate(self, depth_m: ArrayLike) -> JointEstimate:
+        """Joints of one depth frame (NaN for parts not seen).
+
+        Raises:
+            PerceptionError: nothing in the foreground.
+        """
+        labels, dep = self.classify(depth_m)
+        if not np.any(labels >= 0):
+            raise PerceptionError("UpperBodyPoseEstimator: no user in view (empty foreground)")
+        return extract_joints(labels, dep, self.K, self.T_robot_camera)

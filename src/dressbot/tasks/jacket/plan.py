@@ -1,0 +1,140 @@
+"""Table I of seed 003: gripper goals of the six steps of personalised jacket dressing.
+
+The grippers hold the jacket's shoulder areas.  Goal positions are fixed by the joints estimated once
+at the start (robot frame) and, in step 2, by the user's right-hand movement model (eqs. (3)-(4)):
+
+=====  ===========================  ====================================
+step   robot left gripper           robot right gripper
+=====  ===========================  ====================================
+1      left shoulder area           right shoulder area
+2      right shoulder area          right hand + user-specific offset
+3      towards left shoulder        right forearm
+4      towards left shoulder        right upper arm
+5      towards left shoulder        right shoulder
+6      left shoulder area           no movement
+=====  ===========================  ====================================
+
+"Area" goals keep a short distance from the user (behind and above the shoulder).  The right gripper
+holds the armhole ``armhole_drop_m`` above the ring, so its goals are the body points raised by that
+drop.  Placement modes for step 2: ``"personalised"`` (eq. (4) over reaching-without-difficulty
+components, the paper's experiment), ``"rehabilitation"`` (the same over reaching-with-difficulty
+components) and ``"naive"`` (the current hand position, no user model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.checks import check_array, check_choice
+from dressbot.core.errors import PerceptionError
+from dressbot.perception.topview_data import PARTS
+from dressbot.usermodel.regions import Region, RegionChoice, choose_component
+
+F64 = NDArray[np.float64]
+
+Mode = Literal["personalised", "rehabilitation", "naive"]
+MODES: tuple[str, ...] = ("personalised", "rehabilitation", "naive")
+
+
+@dataclass(frozen=True)
+class PlanConfig:
+    """Parameters of the Table I plan (robot frame, metres).
+
+    Attributes:
+        shoulder_area_offset_m: gripper goal relative to a shoulder joint for "shoulder area" (behind the
+            user and above the shoulder: close, but not touching).
+        arm_clearance_m: right-gripper goals on the forearm/upper arm are this far above the part.
+        armhole_drop_m: the right gripper is this far above the armhole it presents.
+        towards_fractions: how far the left gripper has gone from the right to the left shoulder area at
+            steps 3, 4, 5 (step 6 reaches it).
+        move_time_s: duration of each move (§IV-B: 3 s).
+        min_arm_distance_m: the arms may never come closer than this (link axis to link axis) [m].
+        weighted_eq4: minimise pi_k d_k as printed in eq. (4) (True) or the plain distance d_k.
+    """
+
+    shoulder_area_offset_m: tuple[float, float, float] = (-0.12, 0.0, 0.10)
+    arm_clearance_m: float = 0.06
+    armhole_drop_m: float = 0.12
+    towards_fractions: tuple[float, float, float] = (0.25, 0.5, 0.75)
+    move_time_s: float = 3.0
+    min_arm_distance_m: float = 0.12
+    weighted_eq4: bool = True
+
+
+class PlanStep(NamedTuple):
+    """Goals of one step: positions (3,) [m] in the robot frame (None: no movement)."""
+
+    step: int
+    left: F64 | None
+    right: F64 | None
+
+
+class JacketPlan(NamedTuple):
+    """The six steps plus what step 2 chose.
+
+    Attributes:
+        steps: the six :class:`PlanStep`.
+        armhole_target: (3,) where the right armhole is presented in step 2 [m].
+        choice: the eq. (4) component choice (None for the naive mode).
+        p_hand: (3,) the estimated current right-hand position [m].
+    """
+
+    steps: list[PlanStep]
+    armhole_target: F64
+    choice: RegionChoice | None
+    p_hand: F64
+
+
+def _part(joints: F64, name: str) -> F64:
+    p = joints[PARTS.index(name)]
+    if not np.all(np.isfinite(p)):
+        raise PerceptionError(f"plan: the {name.replace('_', ' ')} was not seen at the start; cannot plan",
+                              hint="make sure the user is in the head camera's view with both arms visible")
+    return p
+
+
+def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_means: ArrayLike | None,
+                mode: str = "personalised", config: PlanConfig | None = None) -> JacketPlan:
+    """Gripper goals of Table I.
+
+    Args:
+        joints_robot: (8, 3) estimated part positions at the start (``PARTS`` order) [m], robot frame.
+        hand_weights, hand_means: the right hand's movement model, (K,) and (K, 3) [m] robot frame
+            (unused in the naive mode).
+        mode: ``"personalised"``, ``"rehabilitation"`` or ``"naive"``.
+        config: plan parameters.
+    """
+    cfg = config or PlanConfig()
+    check_choice(mode, "mode", MODES)
+    J = check_array(joints_robot, "joints_robot", shape=(8, 3), allow_nan=True)
+    off = np.asarray(cfg.shoulder_area_offset_m)
+    l_sh, r_sh = _part(J, "l_shoulder") + off, _part(J, "r_shoulder") + off
+    p_hand = _part(J, "r_hand")
+    choice: RegionChoice | None = None
+    if mode == "naive":
+        target = p_hand.copy()
+    else:
+        if hand_weights is None or hand_means is None:
+            raise PerceptionError("plan: the personalised modes need the right hand's movement model")
+        region = Region.WITHOUT_DIFFICULTY if mode == "personalised" else Region.WITH_DIFFICULTY
+        # seed 003, eqs. (3)-(4): the armhole goes to the chosen component's mean
+        choice = choose_component(p_hand, hand_weights, hand_means, region=region, weighted=cfg.weighted_eq4)
+        target = choice.target
+    up = np.array([0.0, 0.0, 1.0])
+    drop = cfg.armhole_drop_m * up
+    clear = cfg.arm_clearance_m * up
+    fr = cfg.towards_fractions
+    towards = [r_sh + f * (l_sh - r_sh) for f in fr]
+    steps = [
+        PlanStep(1, l_sh, r_sh),
+        PlanStep(2, r_sh, target + drop),
+        PlanStep(3, towards[0], _part(J, "r_forearm") + clear),
+        PlanStep(4, towards[1], _part(J, "r_upper_arm") + clear),
+        PlanStep(5, towards[2], _part(J, "r_shoulder") + clear),
+        PlanStep(6, l_sh, None),
+    ]
+    return JacketPlan(steps, target, choice, p_hand)
