@@ -100,3 +100,14 @@ def test_use_backend_sets_the_default_of_run_trials(monkeypatch: pytest.MonkeyPa
     monkeypatch.setenv("DRESSBOT_BACKEND", "spark")
     with pytest.raises(runner.InputError):
         runner.default_backend()
+
+
+def test_ctrl_c_writes_a_partial_report_and_re_raises(tmp_path: Path) -> None:
+    mods = {"glove": OK, "tshirt": "_fake_section_interrupt", "shoe": OK, "jacket": OK}
+    with pytest.raises(KeyboardInterrupt):
+        rep.reproduce("tiny", tmp_path, progress=False, modules=mods)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [v["status"] for v in summary["sections"].values()] == ["ok", "failed", "failed", "failed"]
+    assert "interrupted" in summary["sections"]["shoe"]["reason"]
+    _, status = read_tables((tmp_path / "index.html").read_text())
+    assert status["glove"] == "ok" and status["tshirt"] == "failed"

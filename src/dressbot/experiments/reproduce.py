@@ -44,9 +44,7 @@ def _module_present(name: str) -> bool:
         return False
 
 
-def run_section(
-    key: str, module_name: str, profile: Profile, out_dir: Path, progress: bool
-) -> SectionOutcome:
+def run_section(key: str, module_name: str, profile: Profile, out_dir: Path, progress: bool) -> SectionOutcome:
     """Import ``module_name`` and run its ``build_section``; never raises for the section's own errors."""
     if not _module_present(module_name):
         return SectionOutcome(key, "missing", reason=f"no module {module_name} in this build yet")
@@ -60,9 +58,7 @@ def run_section(
             raise InputError(f"{module_name} defines no build_section(profile, out_dir, progress)")
         section = build(profile, section_dir, progress)
         if not isinstance(section, ReportSection):
-            raise InputError(
-                f"{module_name}.build_section returned {type(section).__name__}, not ReportSection"
-            )
+            raise InputError(f"{module_name}.build_section returned {type(section).__name__}, not ReportSection")
     except Exception as exc:  # a failing section must not take the others down
         elapsed = time.perf_counter() - t0
         (section_dir / "error.txt").write_text(traceback.format_exc(), encoding="utf-8")
@@ -71,8 +67,7 @@ def run_section(
     elapsed = time.perf_counter() - t0
     # figure paths relative to the section directory become relative to the report directory
     section.figures = [
-        (p if Path(p).is_absolute() or (out_dir / p).exists() else Path(key) / p, cap)
-        for p, cap in section.figures
+        (p if Path(p).is_absolute() or (out_dir / p).exists() else Path(key) / p, cap) for p, cap in section.figures
     ]
     return SectionOutcome(key, "ok", section=section, elapsed_s=elapsed)
 
@@ -125,6 +120,7 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     outcomes: list[SectionOutcome] = []
     ray_started = _start_ray(address) if backend == "ray" else False
+    interrupted = False
     try:
         with runner.use_backend(backend, address):
             bar = tqdm(keys, desc="reproduce", unit="paper", disable=not progress)
@@ -132,6 +128,15 @@ def reproduce(
                 bar.set_postfix_str(key)
                 outcomes.append(run_section(key, mods[key], profile, out, progress))
             bar.close()
+    except KeyboardInterrupt:
+        # write what finished; the interrupted system resumes from its trial streams on the next run
+        interrupted = True
+        done = {o.key for o in outcomes}
+        outcomes += [
+            SectionOutcome(k, "failed", reason="interrupted (Ctrl-C); run again to resume")
+            for k in keys
+            if k not in done
+        ]
     finally:
         if ray_started:
             import ray
@@ -144,7 +149,11 @@ def reproduce(
         git_commit=_git_commit(),
         backend=backend if backend == "local" or not address else f"ray@{address}",
     )
-    return outcomes, write_report(out, outcomes, meta)
+    paths = write_report(out, outcomes, meta)
+    if interrupted:
+        log.warning("interrupted: partial report written to %s", paths["html"])
+        raise KeyboardInterrupt
+    return outcomes, paths
 
 
 def _start_ray(address: str | None) -> bool:
@@ -152,9 +161,7 @@ def _start_ray(address: str | None) -> bool:
     try:
         import ray
     except ModuleNotFoundError:
-        raise InputError(
-            "backend 'ray' needs the optional extra", hint="pip install 'dressbot[ray]'"
-        ) from None
+        raise InputError("backend 'ray' needs the optional extra", hint="pip install 'dressbot[ray]'") from None
     if ray.is_initialized():
         return False
     kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False}
