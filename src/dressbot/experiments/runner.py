@@ -171,9 +171,8 @@ def run_trials(
         specs: the trials; their ``trial_id`` must be unique.
         stream_path: JSONL file to stream records to; finished trials found there are not re-run.
         n_workers: processes (default: CPU count; 1 runs in this process, useful for debugging). With
-            ``backend="ray"`` and no ``address``, the CPU count of the local Ray runtime started here;
-            on a cluster, the number of trials kept in flight is ``2 * n_workers`` (default: the
-            cluster's CPU count).
+            ``backend="ray"`` and no running runtime nor ``address``, the CPU count of the local Ray
+            runtime started here; on Ray, ``2 * max(n_workers, cluster CPUs)`` trials are kept in flight.
         backend: ``"local"`` process pool or ``"ray"`` (``pip install dressbot[ray]``); ``None``: see
             :func:`default_backend`.
         address: Ray cluster address to join, e.g. ``"ray://head:10001"`` or ``"auto"`` (default: the
@@ -308,7 +307,8 @@ def _execute_ray(
             ray.init(num_cpus=workers or os.cpu_count() or 1, **kwargs)
         started = True
     try:
-        window = 2 * (workers or max(1, int(ray.cluster_resources().get("CPU", 1))))
+        cluster_cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        window = 2 * max(workers, cluster_cpus)  # keep every CPU of the cluster busy
         remote = ray.remote(num_cpus=1)(_run_one)
         fn_ref = ray.put(trial_fn)
         queue = iter(todo)
