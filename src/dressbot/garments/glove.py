@@ -255,7 +255,7 @@ class GloveModel:
         t, k = self.tip_root_m[i], self.knuckle_root_m[i]
         frac = (s - t) / max(k - t, 1e-9)
         p = f.tip_array + frac * (f.base_array - f.tip_array)
-        return p + st.free_offset_m[i] + self.state.fold_m * (1.0 - s / self.hand.root.length_m)
+        return p + st.free_offset_m[i]
 
     def opening_direction(self, i: int) -> F64:
         """Unit direction from opening ``i`` towards its glove fingertip."""
@@ -405,6 +405,7 @@ class GloveModel:
         actually reached (a bottomed-out glove finger stops the root)."""
         st = self.state
         line = self._line_min_m(new)
+        before = st.opening_root_m.copy()
         for i in range(N_FINGERS):
             s_i = self.opening_root_coordinate(i)
             if s_i >= line[i]:
@@ -430,11 +431,12 @@ class GloveModel:
                     continue
                 f = self.hand.fingers[j]
                 s_i = float(st.opening_root_m[i])
-                if s_i < self.tip_root_m[j] - 1e-4:
+                # the opening crosses the fingertip's level this update, centred within its ring radius
+                if not (before[i] <= self.tip_root_m[j] + 1e-4 and s_i >= self.tip_root_m[j] - 1e-4):
                     continue
                 c = self.opening_centre(i)
                 on_axis = f.tip_array + (s_i - self.tip_root_m[j]) * f.axis
-                if np.linalg.norm(c - on_axis) <= self.finger_tubes[i].rest_radius_m and s_i < self.tip_root_m[j] + 0.01:
+                if np.linalg.norm(c - on_axis) <= self.finger_tubes[i].rest_radius_m:
                     st.contains[i] = (j,)
                     st.finger_depth_m[i] = max(0.0, s_i - self.tip_root_m[j])
                     st.jammed[j] = False
@@ -540,7 +542,7 @@ class FingerManipulation:
     """
 
     CONTACT_STIFFNESS_N_PER_M = 2000.0
-    ITERATIONS = 12
+    ITERATIONS = 6
     RIM_MARGIN_M = 0.002
 
     def __init__(self, model: GloveModel, finger: int, grasp_left: F64, grasp_right: F64, slack_ratio: float) -> None:
@@ -617,7 +619,6 @@ class FingerManipulation:
                 xi = xi + alpha * (fl + fr + weight + fc)
             contact = self._contact(xi, None)
             self.xi = xi
-            move = xi - prev
             order = [i] + [j for j in range(N_FINGERS) if j != i]
             for j in order:
                 cap = m.hand.fingers[j]
@@ -627,7 +628,9 @@ class FingerManipulation:
                 if float(np.linalg.norm(normal)) < 1e-9:
                     continue
                 depth = project_on_capsule(xi, cap).depth_m
-                if (float(move @ cap.axis) > 0 and -0.004 <= depth <= 0.012
+                depth_prev = project_on_capsule(prev, cap).depth_m
+                # the ring passes over the tip: it crosses the tip plane towards the base, centred on the axis
+                if (depth_prev < 0.0 <= depth <= 0.012
                         and ring_enters_tip(xi, normal, self.rim_m, cap, self.model.ENTRY_TILT_RAD)):
                     entered = j
                     break

@@ -179,6 +179,7 @@ def segment_components(
     depth_m: NDArray[np.floating],
     view: PinholeView,
     radii_m: dict[str, float],
+    wrist_world_m: ArrayLike,
     stride: int = 1,
 ) -> dict[str, ComponentEstimate]:
     """Skeletons of the painted components seen in one RGB-D frame.
@@ -188,11 +189,12 @@ def segment_components(
         depth_m: (H, W) depth [m] (0 = no return).
         view: the camera.
         radii_m: nominal radius of each component's proxy [m] (surface-to-axis correction).
+        wrist_world_m: (3,) the hand's wrist (known hand pose); each component's end nearer to it is
+            its base c1 (the glove is pulled on from the fingertips towards the wrist).
         stride: use every ``stride``-th pixel.
 
     Returns:
-        Estimates for the components with enough pixels; the end nearer the wrist component's far
-        end is reported as c1 for fingers; for the wrist component, c1 is the end away from the fingers.
+        Estimates for the components with enough pixels.
 
     Raises:
         PerceptionError: the root component is not visible.
@@ -217,17 +219,10 @@ def segment_components(
         raw[name] = (e0, e1, int(len(u)))
     if "wrist" not in raw:
         raise PerceptionError("glove: the wrist/palm component is not visible in the image")
-    finger_pts = [0.5 * (a + b) for n, (a, b, _) in raw.items() if n != "wrist"]
-    w0, w1, wn = raw["wrist"]
-    if finger_pts:
-        fc = np.mean(finger_pts, axis=0)
-        if np.linalg.norm(w0 - fc) < np.linalg.norm(w1 - fc):
-            w0, w1 = w1, w0
-    out = {"wrist": ComponentEstimate(w0, w1, wn)}
+    ref = np.asarray(wrist_world_m, dtype=float)
+    out = {}
     for name, (a, b, n) in raw.items():
-        if name == "wrist":
-            continue
-        if np.linalg.norm(a - w1) > np.linalg.norm(b - w1):
+        if np.linalg.norm(a - ref) > np.linalg.norm(b - ref):
             a, b = b, a
         out[name] = ComponentEstimate(a, b, n)
     return out

@@ -165,7 +165,9 @@ def plan_opening_path(
     space.setBounds(bounds)
     si = ob.SpaceInformation(space)
     si.setStateValidityChecker(lambda s: obj.valid(s[0], s[1]))
-    si.setStateValidityCheckingResolution(cfg.validity_resolution)
+    # motions are checked at least every half pixel (OMPL's resolution is a fraction of the diagonal)
+    diag = math.hypot(obj.width, obj.height)
+    si.setStateValidityCheckingResolution(min(cfg.validity_resolution, 0.5 / diag))
     si.setup()
     pdef = ob.ProblemDefinition(si)
     s0, s1 = space.allocState(), space.allocState()
@@ -197,6 +199,8 @@ def plan_opening_path(
     pts = np.array([[st[0], st[1]] for st in path.getStates()], dtype=float)
     pts[0], pts[-1] = start, goal
     length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+    if not all(obj.segment_valid(a, b, 0.5) for a, b in zip(pts[:-1], pts[1:], strict=True)):
+        raise PlanningError(f"{cfg.planner}: the solution grazes the silhouette between checks")
     return ImagePath(pts, length, straight, True)
 
 

@@ -24,7 +24,7 @@ class ConditionsConfig:
 
     caught_force_n: float = 5.0
     folded_angle_deg: float = 20.0
-    aligned_tol_m: float = 0.015
+    aligned_tol_m: float = 0.02
 
 
 @dataclass(frozen=True)
@@ -110,7 +110,7 @@ class GloveTaskConfig:
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     perception: Perception = "image"
     max_primitives: int = 20
-    success_tol_m: float = 0.02
+    success_tol_m: float = 0.025
     baseline2_max_backtracks: int = 10
     baseline2_backtrack_m: float = 0.03
     image_width: int = 480

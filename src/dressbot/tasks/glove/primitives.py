@@ -14,14 +14,13 @@ is caught (the caught test reads the end-effector force). Controllers:
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from dressbot.core.errors import PerceptionError, PlanningError
+from dressbot.core.errors import PlanningError
 from dressbot.core.rng import substream
 from dressbot.garments.glove import N_FINGERS, FingerManipulation, GloveHand, GloveModel
 from dressbot.perception.glove_features import (
@@ -35,7 +34,7 @@ from dressbot.perception.glove_features import (
 )
 from dressbot.planning.image_planner import ImagePlannerConfig, plan_opening_path
 from dressbot.tasks.glove.config import GloveTaskConfig
-from dressbot.tasks.glove.decision import Component, Conditions, Observation, Primitive, tree_components
+from dressbot.tasks.glove.decision import Conditions, Observation, tree_components
 from dressbot.tasks.glove.robot import ARMS, KinematicDualArm
 
 log = logging.getLogger(__name__)
@@ -142,7 +141,7 @@ class GloveWorld:
         radii = {"wrist": 0.017}
         for i, n in enumerate(NAMES[1:]):
             radii[n] = self.model.finger_tubes[i].rest_radius_m
-        est = segment_components(rgb, depth, self.view, radii)
+        est = segment_components(rgb, depth, self.view, radii, self.hand.root.base_array)
         out = {}
         for k, n in enumerate(NAMES):
             if n in est:
@@ -402,19 +401,26 @@ def plan_base_to_tip(world: GloveWorld, finger: int, c1: F64, on_finger: int | N
 
     obj = OpeningObject(mask, offset)
     if not obj.valid(*start):
-        if on_finger is None:
-            raise PlanningError("base-to-tip: the opening object starts in collision")
-        cap = hand.fingers[on_finger]
-        s = world.hand.root_coordinate(c1)  # noqa: F841  (kept for clarity of the search below)
-        d = float(np.clip((c1 - cap.tip_array) @ cap.axis, 0.0, cap.length_m))
         found = None
-        for dd in np.linspace(d, -0.03, 40):
-            q = view.project(cap.point_at_depth(float(dd)))[0]
-            if obj.valid(*q):
-                found = q
-                break
+        if on_finger is not None:  # slide along the finger the opening is on, towards its tip
+            cap = hand.fingers[on_finger]
+            d = float(np.clip((c1 - cap.tip_array) @ cap.axis, 0.0, cap.length_m))
+            for dd in np.linspace(d, -0.03, 40):
+                q = view.project(cap.point_at_depth(float(dd)))[0]
+                if obj.valid(*q):
+                    found = q
+                    break
+        else:  # an opening lying on the hand (not around it) is lifted to the nearest free image point
+            for r in np.arange(1.0, 60.0, 1.0):
+                for ang in np.linspace(0.0, 2 * np.pi, 24, endpoint=False):
+                    q = start + r * np.array([np.cos(ang), np.sin(ang)])
+                    if obj.valid(*q):
+                        found = q
+                        break
+                if found is not None:
+                    break
         if found is None:
-            raise PlanningError("base-to-tip: no collision-free start along the finger")
+            raise PlanningError("base-to-tip: no collision-free start for the opening object")
         prefix = [start]
         start = found
     pcfg = world.cfg.planner

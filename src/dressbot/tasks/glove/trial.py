@@ -22,7 +22,6 @@ from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.decision import Observation, Primitive, select_action
 from dressbot.tasks.glove.hand import make_hand
 from dressbot.tasks.glove.primitives import (
-    NAMES,
     GloveWorld,
     PlannedPath,
     SafetyLimit,

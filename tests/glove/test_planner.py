@@ -1,0 +1,57 @@
+"""Image-space opening-object planner (OMPL)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dressbot.core.errors import PlanningError
+from dressbot.planning.image_planner import ImagePlannerConfig, OpeningObject, densify, plan_opening_path
+
+
+def _wall_mask() -> np.ndarray:
+    m = np.zeros((120, 160), dtype=bool)
+    m[0:90, 75:85] = True  # a finger hanging from the top
+    return m
+
+
+@pytest.mark.parametrize("planner", ["AORRTC", "RRTstar"])
+def test_path_is_collision_free_for_both_points_and_not_shorter_than_straight(planner):
+    mask = _wall_mask()
+    offset = np.array([0.0, 6.0])
+    cfg = ImagePlannerConfig(planner=planner, iterations=1500)
+    path = plan_opening_path(mask, (40.0, 40.0), (120.0, 40.0), offset, cfg, seed=3)
+    obj = OpeningObject(mask, offset)
+    dense = densify(path.waypoints_px, 0.5)
+    assert all(obj.valid(*p) for p in dense)
+    assert path.length_px >= path.straight_px - 1e-9
+    assert np.allclose(path.waypoints_px[0], (40, 40)) and np.allclose(path.waypoints_px[-1], (120, 40))
+    # the wall forces a detour below it
+    assert path.waypoints_px[:, 1].max() > 90
+
+
+def test_straight_line_when_free():
+    mask = np.zeros((50, 50), dtype=bool)
+    path = plan_opening_path(mask, (5.0, 5.0), (40.0, 30.0), (2.0, 0.0))
+    assert len(path.waypoints_px) == 2 and path.length_px == pytest.approx(path.straight_px)
+
+
+def test_deterministic_by_seed_and_seed_zero_accepted():
+    mask = _wall_mask()
+    a = plan_opening_path(mask, (40.0, 40.0), (120.0, 40.0), (0.0, 6.0), seed=0)
+    b = plan_opening_path(mask, (40.0, 40.0), (120.0, 40.0), (0.0, 6.0), seed=0)
+    assert np.array_equal(a.waypoints_px, b.waypoints_px)
+
+
+def test_start_in_collision_is_rejected():
+    mask = _wall_mask()
+    with pytest.raises(PlanningError):
+        plan_opening_path(mask, (80.0, 40.0), (120.0, 40.0), (0.0, 6.0))
+
+
+def test_opening_straddling_a_finger_is_valid_but_a_point_on_it_is_not():
+    mask = _wall_mask()
+    across = OpeningObject(mask, (8.0, 0.0))  # points at u = 72 and 88, the finger is 75..84
+    along = OpeningObject(mask, (0.0, 8.0))
+    assert across.valid(80.0, 40.0)
+    assert not along.valid(80.0, 40.0)
