@@ -54,7 +54,7 @@ def bench_episode(steps: int, tmp: Path) -> None:
     chans = [s.step() for _ in range(steps)]
     ref = _t(lambda: [mujoco.mj_kinematics(s.model, s.data) for _ in range(steps)])
     rec = EpisodeRecorder(joint_names=s.joint_names, segments=s.SEGMENTS, force_names=["left"],
-                          camera_names=["cam"], mjcf=s.mjcf, image_every=5)
+                          camera_names=["cam"], model=s.model, image_every=5)
     img = np.random.default_rng(0).integers(0, 255, (240, 320, 3), dtype=np.uint8)
     dt = _t(lambda: [rec.record(**c) for c in chans])
     dt_img = _t(lambda: [rec.record(c["time_s"] + 1000.0, qpos=c["qpos"], images={"cam": img}) for c in chans])
