@@ -111,3 +111,12 @@ def test_ctrl_c_writes_a_partial_report_and_re_raises(tmp_path: Path) -> None:
     assert "interrupted" in summary["sections"]["shoe"]["reason"]
     _, status = read_tables((tmp_path / "index.html").read_text())
     assert status["glove"] == "ok" and status["tshirt"] == "failed"
+
+
+def test_json_flag_prints_the_summary_on_stdout_only(tmp_path: Path, stand_ins: None, capsys) -> None:
+    code = main(["reproduce", "--profile", "tiny", "--only", "glove", "--out", str(tmp_path), "--no-progress",
+                 "--json"])
+    out = capsys.readouterr()
+    assert code == 0
+    assert json.loads(out.out) == json.loads((tmp_path / "summary.json").read_text())
+    assert "Table X, ours: success rate" in out.err
