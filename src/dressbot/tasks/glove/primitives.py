@@ -290,7 +290,8 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         if tau >= 1.0 and all(np.linalg.norm(goal[a] - world.robot.tip_position(a)) < 0.004 for a in ARMS):
             return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
         recent.append(world.ee_force_n())
-        if stop_when_caught and float(np.mean(recent[-DECISION_FORCE_SAMPLES:])) > cfg.conditions.caught_force_n:
+        if (stop_when_caught and len(recent) >= DECISION_FORCE_SAMPLES
+                and float(np.mean(recent[-DECISION_FORCE_SAMPLES:])) > cfg.conditions.caught_force_n):
             return PrimitiveOutcome("pulling", "wrist", False, "caught (force > threshold)", world.t - t0)
         if backtrack_check is not None and k % max(1, int(c.rate_hz / 5)) == 0 and backtrack_check(world):
             return PrimitiveOutcome("pulling", "wrist", False, "pulling criteria failed", world.t - t0)

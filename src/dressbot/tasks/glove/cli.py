@@ -1,0 +1,79 @@
+"""``dressbot glove run|bench``: one trial with a contact sheet and force plot, or the three experiments."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from dressbot.core.io import dumps_json
+
+
+def register(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="glove_command")
+    run = sub.add_parser("run", help="run one trial, print the primitive sequence, write a contact sheet")
+    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--method", default="ours", choices=["ours", "baseline_1", "baseline_2"])
+    run.add_argument("--perception", default="image", choices=["image", "ground_truth"])
+    run.add_argument("--out", type=Path, default=Path("out/glove"))
+    run.add_argument("--json", action="store_true", help="print the trial record as JSON")
+    run.set_defaults(func=_run)
+    bench = sub.add_parser("bench", help="Table I, Fig. 4 and Fig. 5 of seed 000")
+    bench.add_argument("--trials", type=int, default=None, help="trials per Table I method (paper: 30); "
+                       "Fig. 4 uses trials/3 per count and Fig. 5 4*trials/3 per controller")
+    bench.add_argument("--profile", default="full", choices=["tiny", "quick", "full"])
+    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--workers", type=int, default=None)
+    bench.add_argument("--out", type=Path, default=Path("out/glove"))
+    bench.add_argument("--json", action="store_true")
+    bench.add_argument("--fresh", action="store_true", help="ignore finished trials in the stream")
+    bench.set_defaults(func=_bench)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from dataclasses import asdict, replace
+
+    from dressbot.tasks.glove.config import GloveTaskConfig
+    from dressbot.tasks.glove.report import contact_sheet, force_plot
+    from dressbot.tasks.glove.trial import make_scenario, run_trial
+
+    cfg = replace(GloveTaskConfig(), perception=args.perception)
+    result, world = run_trial(args.method, make_scenario({"scenario": "table1"}, args.seed), args.seed, cfg,
+                              record_frames=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    sheet = contact_sheet(world.log.frames, args.out / f"run_{args.seed}_contact_sheet.png")
+    plot = force_plot(world.log, args.out / f"run_{args.seed}_forces.png")
+    if args.json:
+        print(dumps_json(asdict(result)))
+        return 0
+    m = result.metrics
+    print(f"glove trial seed {args.seed} ({args.method}, perception={args.perception}): "
+          f"{'SUCCESS' if result.success else 'FAILURE'} in {result.time_s:.1f} s simulated")
+    print(f"initial: glove fingers contain {m['initial']['contains']}, fold {m['initial']['fold_deg']} deg")
+    for k, s in enumerate(m["sequence"], 1):
+        print(f"{k:2d}. t={s.get('t_s', 0):6.1f}s {s['primitive']:<16} {s['component']:<7} "
+              f"because {s.get('reason', '-')}; -> {s.get('outcome', '')}")
+    print(f"terminated: {m['terminated']}; peak forces {result.peak_force_n} N; errors {m['errors_m']}")
+    print(f"wrote {sheet} and {plot}")
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from dressbot.tasks.glove.experiments import PROFILES, BenchPlan, run_bench
+
+    plan = PROFILES[args.profile]
+    if args.trials is not None:
+        t = max(1, args.trials)
+        plan = BenchPlan(t, max(1, round(t / 3)), max(1, round(4 * t / 3)))
+    plan = replace(plan, seed=args.seed)
+    summary, _, figs = run_bench(plan, args.out, progress=True, n_workers=args.workers, resume=not args.fresh)
+    if args.json:
+        print(json.dumps(summary, indent=2, default=float))
+        return 0
+    print((args.out / "comparison.md").read_text(encoding="utf-8"))
+    for p, _ in figs:
+        print(f"wrote {p}", file=sys.stderr)
+    return 0

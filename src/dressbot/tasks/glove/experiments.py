@@ -1,0 +1,180 @@
+"""The three experiments of seed 000 §IV (Table I, Fig. 4, Fig. 5): trial specs, summaries, outputs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from dressbot.core.io import write_atomic, write_json
+from dressbot.experiments.runner import TrialSpec, run_trials, success_summary, write_table
+from dressbot.tasks.glove.trial import METHODS, trial_fn
+
+PAPER = {
+    "table1": {"baseline_1": (2, 30), "baseline_2": (9, 30), "ours": (23, 30)},
+    "fig5": {"hybrid": (35, 40), "vision_only": (26, 40)},
+}
+
+
+@dataclass(frozen=True)
+class BenchPlan:
+    """Trial counts of one bench run (paper: 30 per method, 10 per misplacement count, 40 per controller)."""
+
+    table1_trials: int = 30
+    fig4_trials: int = 10
+    fig5_trials: int = 40
+    seed: int = 0
+
+
+PROFILES = {
+    "tiny": BenchPlan(2, 1, 2),
+    "quick": BenchPlan(10, 3, 10),
+    "full": BenchPlan(30, 10, 40),
+}
+
+
+def specs(plan: BenchPlan) -> list[TrialSpec]:
+    out = []
+    for k in range(plan.table1_trials):
+        for m in METHODS:
+            out.append(TrialSpec("glove.table1", m, plan.seed + k, {"scenario": "table1"}))
+    for n in (1, 2, 3, 4):
+        for k in range(plan.fig4_trials):
+            out.append(TrialSpec("glove.fig4", "ours", plan.seed + k, {"scenario": "misplaced", "n": n}))
+    for k in range(plan.fig5_trials):
+        for m in ("hybrid", "vision_only"):
+            out.append(TrialSpec("glove.fig5", m, plan.seed + k, {"scenario": "fig5"}))
+    return out
+
+
+def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """The ``--json`` summary: table1, fig4, fig5."""
+    t1 = {m: success_summary([r for r in records if r["experiment"] == "glove.table1" and r["method"] == m])
+          for m in METHODS}
+    fig4: dict[str, Any] = {}
+    for n in (1, 2, 3, 4):
+        rs = [r for r in records if r["experiment"] == "glove.fig4" and r["params"].get("n") == n]
+        if not rs:
+            continue
+        # as in the paper, trials with a detection or controller failure are not counted
+        valid = [r for r in rs if r["success"]]
+        counts = [int(r["metrics"]["counts"]["base_to_tip"]) for r in valid]
+        fig4[str(n)] = {
+            "trials": len(rs),
+            "valid_trials": len(valid),
+            "base_to_tip_counts": counts,
+            "mean": (sum(counts) / len(counts)) if counts else None,
+            "max": max(counts) if counts else None,
+            "exceeds_misplaced": sum(1 for c in counts if c > n),
+        }
+    fig5 = {m: success_summary([r for r in records if r["experiment"] == "glove.fig5" and r["method"] == m])
+            for m in ("hybrid", "vision_only")}
+    for m in fig5:
+        rs = [r for r in records if r["experiment"] == "glove.fig5" and r["method"] == m]
+        fig5[m]["mean_peak_force_n"] = (sum(max(r["peak_force_n"].values()) for r in rs) / len(rs)) if rs else None
+    return {"table1": t1, "fig4": fig4, "fig5": fig5}
+
+
+def _fmt(k: int, n: int) -> str:
+    return f"{k}/{n}"
+
+
+def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float | None, str]]:
+    rows = []
+    notes = {
+        "baseline_1": "pulls through catches until 15 N; fails on every jam, fold or misplacement in our model",
+        "baseline_2": "backtracking only helps when a free glove finger resettles onto its finger; folds, "
+                      "misplacements and tight gloves repeat the same failure until 10 backtracks",
+        "ours": "failures: free glove fingers lying over their finger look 'around' in the image, catches "
+                "without a fold (no applicable primitive), and base-to-tip controller timeouts",
+    }
+    for m, (k, n) in PAPER["table1"].items():
+        s = summary["table1"][m]
+        rows.append((f"Table I, {m}: successes", _fmt(k, n), _fmt(s["successes"], s["trials"]),
+                     s["success_rate"], notes[m]))
+    n5 = {"hybrid": "the 4 N antagonistic tension keeps both fabric sides taut, so the opening follows "
+                    "pushes as well as pulls",
+          "vision_only": "with slack on the wrist side the final push onto the fingertip does not move the "
+                         "opening (our fabric model has no bending stiffness), so most trials time out"}
+    for m, (k, n) in PAPER["fig5"].items():
+        s = summary["fig5"][m]
+        rows.append((f"Fig. 5, {m}: successes", _fmt(k, n), _fmt(s["successes"], s["trials"]),
+                     s["success_rate"], n5[m]))
+    return rows
+
+
+def markdown(summary: dict[str, Any]) -> str:
+    lines = ["# Glove dressing (seed 000): paper vs dressbot", "", "| quantity | paper | ours | note |",
+             "|---|---|---|---|"]
+    for q, p, o, _, note in comparison_rows(summary):
+        lines.append(f"| {q} | {p} | {o} | {note} |")
+    lines += ["", "## Fig. 4: base-to-tip actions per number of misplaced fingers (valid trials)", "",
+              "| misplaced | trials | valid | counts | max | exceeds n |", "|---|---|---|---|---|---|"]
+    for n, v in summary["fig4"].items():
+        lines.append(f"| {n} | {v['trials']} | {v['valid_trials']} | {v['base_to_tip_counts']} | {v['max']} | "
+                     f"{v['exceeds_misplaced']} |")
+    return "\n".join(lines) + "\n"
+
+
+def figures(records: list[dict[str, Any]], summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str]]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out: list[tuple[Path, str]] = []
+    fig, ax = plt.subplots(figsize=(5, 3.2))
+    xs = [int(n) for n in summary["fig4"]]
+    for n in xs:
+        counts = summary["fig4"][str(n)]["base_to_tip_counts"]
+        for c in set(counts):
+            ax.scatter([n], [c], s=30 + 40 * counts.count(c), color="tab:blue", alpha=0.7)
+    ax.plot([0.5, 4.5], [0.5, 4.5], "k--", lw=0.8, label="actions = misplaced")
+    ax.set_xlabel("misplaced glove fingers")
+    ax.set_ylabel("base-to-tip actions")
+    ax.set_xticks(xs or [1, 2, 3, 4])
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    p = out_dir / "fig4_base_to_tip.png"
+    fig.savefig(p, dpi=120)
+    plt.close(fig)
+    out.append((p, "Fig. 4: base-to-tip actions needed per number of misplaced fingers (marker size: trials)"))
+    fig, axes = plt.subplots(2, 2, figsize=(9, 5), sharex="col")
+    for col, m in enumerate(("hybrid", "vision_only")):
+        rs = [r for r in records if r["experiment"] == "glove.fig5" and r["method"] == m]
+        if not rs:
+            continue
+        tr = rs[0]["metrics"]["trace"]
+        axes[0, col].plot(tr["t_s"], [1000 * e for e in tr["visual_error_m"]])
+        axes[0, col].set_title(f"{m} (seed {rs[0]['seed']}, {'success' if rs[0]['success'] else 'failure'})")
+        axes[0, col].set_ylabel("visual error [mm]")
+        axes[1, col].plot(tr["t_s"], tr["force_left_n"], label="left (wrist)")
+        axes[1, col].plot(tr["t_s"], tr["force_right_n"], label="right (fingertip)")
+        axes[1, col].set_ylabel("|F| [N]")
+        axes[1, col].set_xlabel("t [s]")
+        axes[1, col].legend(fontsize=8)
+    fig.tight_layout()
+    p = out_dir / "fig5_force_vision.png"
+    fig.savefig(p, dpi=120)
+    plt.close(fig)
+    out.append((p, "Fig. 5: visual error and end-effector forces, hybrid force-vision vs vision only"))
+    return out
+
+
+def run_bench(plan: BenchPlan, out_dir: Path, progress: bool = True, n_workers: int | None = None,
+              resume: bool = True) -> tuple[dict[str, Any], list[dict[str, Any]], list[tuple[Path, str]]]:
+    """Run every trial of ``plan`` and write the JSON summary, trial table, markdown and figures."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    stream = out_dir / "trials.jsonl"
+    if not resume and stream.exists():
+        stream.unlink()
+    records = run_trials(trial_fn, specs(plan), stream_path=stream, n_workers=n_workers, desc="glove",
+                         progress=progress)
+    summary = summarise(records)
+    write_json(out_dir / "summary.json", summary)
+    slim = [{k: v for k, v in r.items() if k != "metrics"} | {"terminated": r["metrics"].get("terminated", "")}
+            for r in records]
+    write_table(slim, out_dir / "trials.csv")
+    write_atomic(out_dir / "comparison.md", markdown(summary))
+    figs = figures(records, summary, out_dir)
+    return summary, records, figs
