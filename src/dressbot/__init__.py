@@ -11,4 +11,14 @@ sub-package that needs them is imported.
 
 __version__ = "0.1.0"
 
+
+def _configure_gl_early() -> None:
+    # MuJoCo reads MUJOCO_GL when it is first imported: choose EGL/OSMesa before anything imports it.
+    from dressbot.core.gl import configure_gl
+
+    configure_gl()
+
+
+_configure_gl_early()
+
 __all__ = ["__version__"]

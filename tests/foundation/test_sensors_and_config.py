@@ -114,3 +114,20 @@ def test_scenario_toml_builds_world_and_names_bad_field(tmp_path):
         load_config(ScenarioConfig, bad)
     with pytest.raises(ConfigError, match="robot: 'pr2' is not one of"):
         config_from_dict(ScenarioConfig, {"robot": "pr2"})
+
+
+def test_world_mjcf_recompiles_to_the_same_model():
+    import mujoco
+
+    w = SceneBuilder().add_robot("baxter", pos=(0, 0, 0.93)).build()
+    m = mujoco.MjModel.from_xml_string(w.mjcf())
+    assert (m.nq, m.nu, m.nbody, m.ngeom) == (w.model.nq, w.model.nu, w.model.nbody, w.model.ngeom)
+
+
+def test_importing_dressbot_is_light():
+    import subprocess
+    import sys
+
+    code = "import sys, dressbot, dressbot.core.config; print('mujoco' in sys.modules, 'numpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]

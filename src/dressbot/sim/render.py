@@ -7,24 +7,12 @@ user (``MUJOCO_GL`` already set) is respected.
 
 from __future__ import annotations
 
-import ctypes.util
 import os
 
 from dressbot.core.errors import RenderError
+from dressbot.core.gl import configure_gl
 
-
-def configure_gl() -> str | None:
-    """Set ``MUJOCO_GL`` to ``egl`` or ``osmesa`` if unset and the library exists; return the choice."""
-    chosen = os.environ.get("MUJOCO_GL")
-    if chosen:
-        return chosen
-    for backend, lib in (("egl", "EGL"), ("osmesa", "OSMesa")):
-        if ctypes.util.find_library(lib):
-            os.environ["MUJOCO_GL"] = backend
-            if backend == "osmesa":
-                os.environ.setdefault("PYOPENGL_PLATFORM", "osmesa")
-            return backend
-    return None
+__all__ = ["configure_gl", "make_renderer"]
 
 
 def make_renderer(model: object, height: int, width: int) -> object:

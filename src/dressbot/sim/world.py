@@ -177,7 +177,19 @@ class SceneBuilder:
                 mujoco.set_mju_user_warning(previous)
         except Exception as exc:
             raise ConfigError(f"scene does not compile: {exc}") from None
-        return World(model, self, seed)
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(lambda msg: None)
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                xml = spec.to_xml()
+        except Exception:  # exporting is best-effort; the compiled model is what runs
+            xml = ""
+        finally:
+            mujoco.set_mju_user_warning(previous)
+        world = World(model, self, seed)
+        world._mjcf = xml
+        return world
 
 
 class World:
@@ -190,6 +202,7 @@ class World:
         self.seed = seed
         self.timestep_s = float(model.opt.timestep)
         self._renderers: dict[tuple[int, int], Any] = {}
+        self._mjcf = ""
         self._scene_option = mujoco.MjvOption()
         self._step_callbacks: list[Callable[[World], None]] = []
         self._kinematic: dict[int, float] = {}  # qpos address -> value held by set_joint_positions
@@ -212,6 +225,10 @@ class World:
                 self.arms[name] = SimArm(self, a, monitor, est)
         self.cameras = {c.name: SimCamera(self, c, substream(seed, f"camera/{c.name}")) for c in builder._cameras}
         self.reset()
+
+    def mjcf(self) -> str:
+        """MJCF text of the composed scene (for episode files and inspection; empty if export failed)."""
+        return self._mjcf
 
     # -- state ---------------------------------------------------------------------------------------
     @property
