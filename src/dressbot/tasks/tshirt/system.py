@@ -277,7 +277,7 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
     k_back = 0
     n_back = int(round(scenario.back_off_s * scenario.rate_hz))
     i = 0
-    while i < n or (detected_at is not None and k_back < n_back):
+    while (detected_at is None and i < n) or (detected_at is not None and k_back < n_back):
         t = float(t_all[i]) if detected_at is None else detected_at + k_back * dt
         for arm in ARMS:
             pl = plans[arm]

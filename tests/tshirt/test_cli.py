@@ -1,0 +1,32 @@
+"""``dressbot tshirt teach | learn | run`` round trip and clear errors."""
+
+from __future__ import annotations
+
+import json
+
+from dressbot.cli.main import main
+
+
+def test_teach_learn_run_round_trip(tmp_path, capsys):
+    demo = tmp_path / "demo.csv"
+    skill = tmp_path / "dmp.json"
+    assert main(["tshirt", "teach", "--out", str(demo)]) == 0
+    assert main(["tshirt", "learn", str(demo), "--out", str(skill)]) == 0
+    data = json.loads(skill.read_text())
+    assert set(data["dmps"]) == {"left", "right"}
+    capsys.readouterr()
+    assert main(["tshirt", "run", "--skill", str(skill), "--inclination", "0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["success"] is True
+
+
+def test_bad_files_give_one_line_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("hello\n")
+    assert main(["tshirt", "learn", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert "not a dressbot T-shirt demonstration" in err and "Traceback" not in err
+    bad_skill = tmp_path / "bad.json"
+    bad_skill.write_text("{}")
+    assert main(["tshirt", "run", "--skill", str(bad_skill)]) == 1
+    assert "not a dressbot T-shirt skill" in capsys.readouterr().err

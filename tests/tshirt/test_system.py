@@ -1,0 +1,65 @@
+"""The seed 001 pipeline: generalisation, determinism, success at the taught posture, stop and back off."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from dressbot.tasks.tshirt.system import TShirtScenario, generalise_start_goal, run_trial, skill_for
+
+
+@pytest.fixture(scope="module")
+def skill():
+    return skill_for(TShirtScenario())
+
+
+def test_learned_dmps_reproduce_the_taught_clothing_path(skill):
+    for arm, dmp in skill.dmps.items():
+        r = dmp.rollout(dt_s=0.01)
+        assert np.linalg.norm(r.x[-1] - dmp.g_) < 0.01
+        assert np.all(np.isfinite(r.x)), arm
+
+
+def test_start_and_goal_move_with_the_landmarks(skill):
+    moved = {a: {k: v + np.array([0.0, 0.0, 0.1]) for k, v in lm.items()} for a, lm in skill.landmarks.items()}
+    x0, g = generalise_start_goal(skill, "left", moved)
+    np.testing.assert_allclose(x0, skill.dmps["left"].x0_ + [0, 0, 0.1])
+    np.testing.assert_allclose(g, skill.dmps["left"].g_ + [0, 0, 0.1])
+
+
+def test_trial_is_deterministic_by_seed(skill):
+    sc = TShirtScenario(inclination_deg=5.0)
+    a = run_trial(sc, 7, skill)
+    b = run_trial(sc, 7, skill)
+    assert a.success == b.success and a.outcome == b.outcome
+    np.testing.assert_array_equal(a.force_norm_n["left"], b.force_norm_n["left"])
+    c = run_trial(sc, 8, skill)
+    assert not np.array_equal(a.force_norm_n["left"], c.force_norm_n["left"])
+
+
+def test_taught_posture_succeeds_with_small_forces(skill):
+    o = run_trial(TShirtScenario(), 3, skill)
+    assert o.success
+    assert max(float(v.max()) for v in o.force_norm_n.values()) < 8.0
+    assert o.landmark_error_m < 0.1 and o.calibration_rms_m < 0.02
+
+
+def test_far_posture_fails(skill):
+    o = run_trial(TShirtScenario(inclination_deg=35.0), 3, skill)
+    assert not o.success
+    assert o.failure_onset_s is not None
+
+
+def test_detection_stops_and_backs_off(skill):
+    # find a force-visible failure, then rerun it with the detector on
+    base = TShirtScenario(inclination_deg=15.0)
+    seed = next(s for s in range(20) if max(float(v.max()) for v in run_trial(base, s, skill).force_norm_n.values()) > 20)
+    o = run_trial(replace(base, detector_threshold_n=10.0), seed, skill)
+    assert o.detected_s is not None and not o.success
+    assert any(e == "failure_detected" for _, e, _ in o.events)
+    k = int(np.searchsorted(o.t_s, o.detected_s))
+    peak_after = max(float(o.force_true_n[a][k:].max()) for a in o.force_true_n)
+    final = max(float(o.force_true_n[a][-1]) for a in o.force_true_n)
+    assert final < 0.5 * peak_after  # backing off releases the stretched garment
