@@ -55,7 +55,10 @@ def test_far_posture_fails(skill):
 def test_detection_stops_and_backs_off(skill):
     # find a force-visible failure, then rerun it with the detector on
     base = TShirtScenario(inclination_deg=15.0)
-    seed = next(s for s in range(20) if max(float(v.max()) for v in run_trial(base, s, skill).force_norm_n.values()) > 20)
+    def peak(s: int) -> float:
+        return max(float(v.max()) for v in run_trial(base, s, skill).force_norm_n.values())
+
+    seed = next(s for s in range(20) if peak(s) > 20)
     o = run_trial(replace(base, detector_threshold_n=10.0), seed, skill)
     assert o.detected_s is not None and not o.success
     assert any(e == "failure_detected" for _, e, _ in o.events)

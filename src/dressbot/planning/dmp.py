@@ -308,7 +308,7 @@ class PositionDMP:
             )
         run = tau if run_s is None else check_positive(run_s, "run_s")
         n = int(math.floor(run / dt + 1e-9)) + 1
-        t = np.arange(n) * dt
+        t = np.arange(n, dtype=np.float64) * np.float64(dt)
         if integrator == "library":
             return self._rollout_library(start, goal, tau, dt, t)
         return self._rollout_closed_form(start, goal, tau, t)

@@ -81,8 +81,8 @@ def _run(args: argparse.Namespace) -> int:
             raise InputError(f"{args.skill}: not valid JSON ({exc})") from None
         skill = LearnedSkill.from_dict(data)
     o = run_trial(sc, args.seed, skill)
-    result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m,
-              "peak_force_n": {a: float(v.max()) for a, v in o.force_norm_n.items()},
+    peak = {a: float(v.max()) for a, v in o.force_norm_n.items()}
+    result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
               "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,
               "landmark_error_m": o.landmark_error_m, "calibration_rms_m": o.calibration_rms_m,
               "events": o.events}
@@ -90,7 +90,7 @@ def _run(args: argparse.Namespace) -> int:
         print(dumps_json(result))
     else:
         print(f"{'success' if o.success else 'failure'}: {o.outcome}; peak force "
-              + ", ".join(f"{a} {v:.1f} N" for a, v in result["peak_force_n"].items()))
+              + ", ".join(f"{a} {v:.1f} N" for a, v in peak.items()))
         for t, e, d in o.events:
             print(f"  {t:6.2f} s  {e} {d}")
     return 0

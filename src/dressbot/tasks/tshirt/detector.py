@@ -99,8 +99,6 @@ class ForceThresholdDetector:
         t = np.asarray(t_s, dtype=float)
         f = np.asarray(force_norm_n, dtype=float)
         ff = f if filtered else causal_median(f, self.median_window)
-        over = ff > self.threshold_n
-        if over.ndim == 2:
-            over = over.any(axis=1)
-        idx = np.flatnonzero(over)
+        over = np.asarray(ff > self.threshold_n)
+        idx = np.flatnonzero(over.any(axis=1) if over.ndim == 2 else over)
         return float(t[idx[0]]) if idx.size else None

@@ -91,7 +91,8 @@ def _specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
     for a in angles:
         for j in range(cfg.trials_per_angle):
             seed = cfg.seed * 100003 + int(round(a * 10)) * 101 + j
-            out.append(TrialSpec(EXPERIMENT, cfg.orientation, seed, {"relative_deg": a, "orientation": cfg.orientation}))
+            params = {"relative_deg": a, "orientation": cfg.orientation}
+            out.append(TrialSpec(EXPERIMENT, cfg.orientation, seed, params))
     return out
 
 

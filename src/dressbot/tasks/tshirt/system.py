@@ -187,7 +187,7 @@ def plan_arm(
     roll = skill.dmps[arm].rollout(x0=x0, g=g, dt_s=dt)
     n_r = int(round(scenario.reach_s * scenario.rate_hz))
     t_r = np.arange(n_r) * dt
-    reach = home + minimum_jerk(t_r / scenario.reach_s)[:, None] * (x0 - home)
+    reach: F64 = home + minimum_jerk(t_r / scenario.reach_s)[:, None] * (x0 - home)
     # orientation: taught profile resampled on the DMP time base (seed 001), or a quaternion DMP
     idx = np.clip(np.searchsorted(skill.t_s, roll.t_s), 0, len(skill.t_s) - 1)
     q = skill.q_demo[arm][idx]
@@ -339,7 +339,7 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
     onset = _failure_onset(models, outcome) if not ok_all else None
     c0 = plans[ARMS[0]].clothing_start_s
     n_total = len(filt[ARMS[0]])
-    t_rec = (np.arange(n_total) * dt) - c0
+    t_rec = np.asarray(np.arange(n_total) * dt - c0, dtype=np.float64)
     keep = t_rec >= -1e-9
     return TrialOutcome(
         success=bool(ok_all),

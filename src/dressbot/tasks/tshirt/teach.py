@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.rng import substream
 from dressbot.core.transforms import quat_from_matrix
@@ -57,10 +57,10 @@ class TeachParams:
     hang_m: float = 0.07
 
 
-def minimum_jerk(u: F64) -> F64:
+def minimum_jerk(u: ArrayLike) -> F64:
     """Minimum-jerk progress 10u^3 - 15u^4 + 6u^5 for u in [0, 1]."""
-    u = np.clip(u, 0.0, 1.0)
-    return 10 * u**3 - 15 * u**4 + 6 * u**5
+    v = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
+    return np.asarray(10 * v**3 - 15 * v**4 + 6 * v**5, dtype=np.float64)
 
 
 def gripper_rotation(approach: F64) -> F64:
