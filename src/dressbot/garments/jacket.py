@@ -43,6 +43,8 @@ class JacketParams:
         armhole_drop_m: the armhole ring centre hangs this far below the gripper holding that side [m].
         caught_force_n: gripper force at which the robot stops (the armhole is caught) [N].
         entry_tilt_rad: largest tilt of the ring plane for the hand to enter it [rad].
+        lateral_stiffness_n_per_m: resistance of the draped jacket to the armhole being held off the arm
+            axis [N/m] (chosen: a loose jacket drapes, ~30 N/m; the tube default 100 N/m is a glove's).
     """
 
     armhole_radius_m: float = 0.075
@@ -54,6 +56,7 @@ class JacketParams:
     armhole_drop_m: float = 0.12
     caught_force_n: float = 15.0
     entry_tilt_rad: float = 1.0
+    lateral_stiffness_n_per_m: float = 30.0
     tube: TubeParams = field(init=False)
 
     def __post_init__(self) -> None:
@@ -63,7 +66,8 @@ class JacketParams:
             rest_radius_m=self.armhole_radius_m, rest_length_m=self.armhole_band_m,
             hoop_stiffness_n_per_m2=self.hoop_stiffness_n_per_m2,
             axial_stiffness_n_per_m=self.axial_stiffness_n_per_m,
-            friction_coefficient=self.friction_coefficient))
+            friction_coefficient=self.friction_coefficient,
+            lateral_stiffness_n_per_m=self.lateral_stiffness_n_per_m))
 
 
 def armhole_centre(p_gripper: ArrayLike, params: JacketParams) -> F64:

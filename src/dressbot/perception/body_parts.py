@@ -84,13 +84,14 @@ class ForegroundConfig:
     Attributes:
         min_height_above_floor_m: points lower than this above the floor are background [m].
         floor_z_m: floor height [m].
-        box_min_m, box_max_m: workspace box of the user [m]; outside is background.
+        box_min_m, box_max_m: workspace box of the user [m]; outside is background (x >= 0.32 m keeps
+            Baxter's own head and screen, which the head camera sees, out of the foreground).
         head_radius_margin_m: added to the calibrated head radius [m].
     """
 
     min_height_above_floor_m: float = 0.35
     floor_z_m: float = -0.93
-    box_min_m: tuple[float, float, float] = (0.15, -1.2, -0.9)
+    box_min_m: tuple[float, float, float] = (0.32, -1.2, -0.9)
     box_max_m: tuple[float, float, float] = (1.5, 1.2, 1.0)
     head_radius_margin_m: float = 0.02
 

@@ -132,8 +132,9 @@ class TopViewCameraConfig:
     """Pose and intrinsics of the head-mounted top-view camera, in the robot base frame.
 
     Attributes:
-        position_m: optical centre [m] (Baxter ``head_camera_mount``: 0.16, 0, 0.836 above the base).
-        pitch_down_deg: tilt of the optical axis below horizontal [deg] (looking at the user's back).
+        position_m: optical centre [m] (Baxter ``head_camera_mount`` in the base frame; the same camera as
+            ``dressbot.sim.scenario.BAXTER_HEAD_TOPVIEW``).
+        pitch_down_deg: tilt of the optical axis below horizontal [deg] (75: the project's preset).
         fovy_deg: vertical field of view [deg] (Xtion PRO: 45).
         width, height: image size [px] (640x480, §IV).
         depth_noise_coeff_per_m: sigma_z = c z^2 [1/m] (Kinect-type sensors: c = 1.425e-3,
@@ -141,8 +142,8 @@ class TopViewCameraConfig:
         rgb_noise_std: standard deviation of additive RGB noise [0-255 levels].
     """
 
-    position_m: tuple[float, float, float] = (0.16, 0.0, 0.836)
-    pitch_down_deg: float = 65.0
+    position_m: tuple[float, float, float] = (0.26, 0.0, 0.806)
+    pitch_down_deg: float = 75.0
     fovy_deg: float = 45.0
     width: int = 640
     height: int = 480
@@ -511,7 +512,7 @@ class TopViewRenderer:
         U0, U1 = min(b[0] for b in live), max(b[1] for b in live)
         V0, V1 = min(b[2] for b in live), max(b[3] for b in live)
         d_roi = depth[V0:V1, U0:U1].astype(np.float64)
-        l_roi = label[V0:V1, U0:U1]
+        l_roi = label[V0:V1, U0:U1].copy()
         s_roi = np.full(d_roi.shape, 0.9)
         rays = self._rays[V0:V1, U0:U1]
         keep = [i for i, bx in enumerate(boxes) if bx is not None]

@@ -45,10 +45,12 @@ class PlanConfig:
     """Parameters of the Table I plan (robot frame, metres).
 
     Attributes:
-        shoulder_area_offset_m: gripper goal relative to a shoulder joint for "shoulder area" (behind the
-            user and above the shoulder: close, but not touching).
-        arm_clearance_m: right-gripper goals on the forearm/upper arm are this far above the part.
-        armhole_drop_m: the right gripper is this far above the armhole it presents.
+        shoulder_area_offset_m: gripper goal relative to an estimated shoulder for "shoulder area" (behind
+            the user, above and outside the shoulder part's centroid, which lies ~10 cm inside the
+            shoulder joint on the upper back): (x, y outwards, z) [m]; y is mirrored for the right side.
+        armhole_drop_m: the right gripper is this far above the armhole it holds (the jacket's armhole
+            hangs below its shoulder); every right-gripper goal is the armhole goal raised by it, so in
+            steps 3-5 the armhole is centred on the arm and the gripper stays this far above it.
         towards_fractions: how far the left gripper has gone from the right to the left shoulder area at
             steps 3, 4, 5 (step 6 reaches it).
         move_time_s: duration of each move (§IV-B: 3 s).
@@ -56,8 +58,7 @@ class PlanConfig:
         weighted_eq4: minimise pi_k d_k as printed in eq. (4) (True) or the plain distance d_k.
     """
 
-    shoulder_area_offset_m: tuple[float, float, float] = (-0.12, 0.0, 0.10)
-    arm_clearance_m: float = 0.06
+    shoulder_area_offset_m: tuple[float, float, float] = (-0.10, 0.08, 0.10)
     armhole_drop_m: float = 0.12
     towards_fractions: tuple[float, float, float] = (0.25, 0.5, 0.75)
     move_time_s: float = 3.0
@@ -112,7 +113,8 @@ def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_me
     check_choice(mode, "mode", MODES)
     J = check_array(joints_robot, "joints_robot", shape=(8, 3), allow_nan=True)
     off = np.asarray(cfg.shoulder_area_offset_m)
-    l_sh, r_sh = _part(J, "l_shoulder") + off, _part(J, "r_shoulder") + off
+    mirror = np.array([1.0, -1.0, 1.0])
+    l_sh, r_sh = _part(J, "l_shoulder") + off, _part(J, "r_shoulder") + off * mirror
     p_hand = _part(J, "r_hand")
     choice: RegionChoice | None = None
     if mode == "naive":
@@ -126,15 +128,14 @@ def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_me
         target = choice.target
     up = np.array([0.0, 0.0, 1.0])
     drop = cfg.armhole_drop_m * up
-    clear = cfg.arm_clearance_m * up
     fr = cfg.towards_fractions
     towards = [r_sh + f * (l_sh - r_sh) for f in fr]
     steps = [
         PlanStep(1, l_sh, r_sh),
         PlanStep(2, r_sh, target + drop),
-        PlanStep(3, towards[0], _part(J, "r_forearm") + clear),
-        PlanStep(4, towards[1], _part(J, "r_upper_arm") + clear),
-        PlanStep(5, towards[2], _part(J, "r_shoulder") + clear),
+        PlanStep(3, towards[0], _part(J, "r_forearm") + drop),
+        PlanStep(4, towards[1], _part(J, "r_upper_arm") + drop),
+        PlanStep(5, towards[2], _part(J, "r_shoulder") + drop),
         PlanStep(6, l_sh, None),
     ]
     return JacketPlan(steps, target, choice, p_hand)
