@@ -1,9 +1,12 @@
-"""Local stand-in for the seed 001 mannequin: both arms stretched towards the robot at an inclination.
+"""The seed 001 mannequin as the T-shirt system sees it: both arms stretched towards the robot.
 
-Until ``dressbot.humans`` ships its mannequin, this module gives the geometry the T-shirt system needs:
-per arm the hand, forearm and upper-arm :class:`~dressbot.garments.tube.BodyCapsule` (tip towards the
-robot), the wrist and shoulder landmark points, and a torso/head for the depth image. Frame: the robot
-base frame (x forward towards the mannequin, y left, z up) [m].
+By default the geometry comes from the shared :class:`dressbot.humans.Mannequin` (50th-percentile male,
+placed in front of a Baxter whose base is 0.93 m above the floor); ``MannequinParams(source="standin")``
+selects the local stand-in written before it existed (kept for comparison). Either way this module gives,
+per *robot* arm, the hand, forearm and upper-arm :class:`~dressbot.garments.tube.BodyCapsule` (tip
+towards the robot), the wrist and shoulder landmark points, and a torso/head for the depth image. Frame:
+the robot base frame (x forward towards the mannequin, y left, z up) [m]. The mannequin faces the robot,
+so the robot's left arm dresses the mannequin's right arm.
 
 Seed 001, Fig. 4: the angle of inclination is the angle between the arm and the horizontal, positive
 when the arms point upwards. Both arms rotate about their shoulder in the vertical plane (the paper
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +45,9 @@ class MannequinParams:
         forearm_radius_m: radius for the forearm's ~0.24 m girth [m].
         hand_radius_m: radius for the open hand's ~0.21 m girth [m].
         torso_radius_m: radius of the torso capsule (depth image only) [m].
+        source: ``"humans"`` (dressbot.humans.Mannequin; the length/radius fields above are then unused)
+            or ``"standin"``.
+        robot_base_z_m: height of the robot base above the floor in the shared world [m].
     """
 
     shoulder_x_m: float = 1.15
@@ -53,6 +60,8 @@ class MannequinParams:
     forearm_radius_m: float = 0.038
     hand_radius_m: float = 0.033
     torso_radius_m: float = 0.15
+    source: Literal["humans", "standin"] = "humans"
+    robot_base_z_m: float = 0.93
 
 
 @dataclass(frozen=True)
@@ -77,6 +86,13 @@ class ArmGeometry:
         return float(sum(c.length_m for c in self.segments))
 
 
+def _shifted(c: BodyCapsule, name: str, off: F64) -> BodyCapsule:
+    """``c`` renamed and translated by ``-off`` (world -> robot base frame)."""
+    b = tuple(map(float, np.asarray(c.base, dtype=float) - off))
+    t = tuple(map(float, np.asarray(c.tip, dtype=float) - off))
+    return BodyCapsule(name, b, t, float(c.radius_m))  # type: ignore[arg-type]
+
+
 class Mannequin:
     """The mannequin at one inclination.
 
@@ -88,7 +104,31 @@ class Mannequin:
     def __init__(self, inclination_deg: float = 0.0, params: MannequinParams | None = None) -> None:
         self.inclination_deg = check_in_range(inclination_deg, "inclination_deg", -80.0, 80.0)
         self.params = params if params is not None else MannequinParams()
-        self.arms = {arm: self._arm(arm) for arm in ARMS}
+        self._torso: tuple[F64, F64] | None = None
+        self._head: F64 | None = None
+        if self.params.source == "humans":
+            self.arms = self._arms_from_humans()
+        else:
+            self.arms = {arm: self._arm(arm) for arm in ARMS}
+
+    def _arms_from_humans(self) -> dict[str, ArmGeometry]:
+        from dressbot.humans import Mannequin as HumansMannequin
+        from dressbot.humans import MannequinParams as HumansParams
+
+        mq = HumansMannequin(HumansParams(inclination_deg=self.inclination_deg))
+        off = np.array([0.0, 0.0, self.params.robot_base_z_m])
+        pts = {k: np.asarray(v, dtype=float) - off for k, v in mq.points.items()}
+        self._torso = (pts["spine_base"], pts["spine_shoulder"])
+        self._head = pts["head"]
+        out: dict[str, ArmGeometry] = {}
+        for arm, side in (("left", "right"), ("right", "left")):  # the subject faces the robot
+            caps = mq.arm_capsules(side)
+
+            segs = tuple(_shifted(caps[part], f"{arm}_{part}", off) for part in ("hand", "forearm", "upper_arm"))
+            sh, wr = pts[f"{side}_shoulder"], pts[f"{side}_wrist"]
+            d = segs[0].tip_array - sh
+            out[arm] = ArmGeometry(segs, wr, sh, d / np.linalg.norm(d))  # type: ignore[arg-type]
+        return out
 
     def _arm(self, arm: str) -> ArmGeometry:
         p = self.params
@@ -114,6 +154,10 @@ class Mannequin:
         """All capsules (a, b, radius) visible to the depth camera: arms, torso and head [m]."""
         p = self.params
         out = [(c.base_array, c.tip_array, c.radius_m) for a in ARMS for c in self.arms[a].segments]
+        if self._torso is not None and self._head is not None:
+            out.append((self._torso[0], self._torso[1] - np.array([0.0, 0.0, 0.02]), p.torso_radius_m))
+            out.append((self._head, self._head, 0.1))
+            return out
         x_t = p.shoulder_x_m + 0.05
         out.append((np.array([x_t, 0.0, p.shoulder_z_m - 0.45]), np.array([x_t, 0.0, p.shoulder_z_m - 0.02]),
                     p.torso_radius_m))
