@@ -114,7 +114,7 @@ def arm_chain(body: UpperBody, q: F64, side: str = "r") -> list[BodyCapsule]:
     ]
 
 
-class ReachResult(dict):  # type: ignore[type-arg]
+class ReachResult(dict):  # type: ignore[type-arg,unused-ignore]
     """``{"q": (8,), "residual_m": float, "joint_travel_rad": float, "range_used": float}``."""
 
 
@@ -203,7 +203,7 @@ def _ik(name: str, p: F64, R: F64 | None, q_init: dict[str, F64], config: Any) -
     from dressbot.control.ik import IKResult, solve_ik
 
     try:
-        return solve_ik("baxter", name, p, R, q_init=q_init, config=config)
+        return solve_ik("baxter", name, p, R, q_init=dict(q_init), config=config)
     except Exception as exc:  # mink raises NoSolutionFound from the QP solver
         log.debug("IK %s -> %s failed: %s", name, p, exc)
         return IKResult(q_init[name], False, math.inf, math.inf, 0)
@@ -220,7 +220,8 @@ def _safe_schedule(geo: _ArmGeometry, q_cur: dict[str, F64], ql: F64, qr: F64,
     end = {"left": ql, "right": qr}
     mid_l = {"left": ql, "right": q_cur["right"]}
     mid_r = {"left": q_cur["left"], "right": qr}
-    options = [([("left", "right")], [(q_cur, end)]),
+    options: list[tuple[list[tuple[str, ...]], list[tuple[dict[str, F64], dict[str, F64]]]]] = [
+               ([("left", "right")], [(q_cur, end)]),
                ([("left",), ("right",)], [(q_cur, mid_l), (mid_l, end)]),
                ([("right",), ("left",)], [(q_cur, mid_r), (mid_r, end)])]
     best = 0.0
@@ -228,7 +229,7 @@ def _safe_schedule(geo: _ArmGeometry, q_cur: dict[str, F64], ql: F64, qr: F64,
         d = min(path_min(a, b) for a, b in legs)
         best = max(best, d)
         if d >= margin_m:
-            return [tuple(m) for m in sched], d
+            return sched, d
     return None, best
 
 

@@ -1,0 +1,66 @@
+"""``dressbot jacket``: run one personalised jacket trial, or the seed-003 bench."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from dressbot.core.io import dumps_json
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from dressbot.tasks.jacket.bench import run_bench
+
+    summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed)
+    if args.json:
+        print(dumps_json({"table2": [{k: r[k] for k in ("images", "depth", "accuracy")} for r in summary["table2"]],
+                          "jacket": summary["jacket"]}))
+    else:
+        print((Path(args.out) / "comparison.md").read_text(encoding="utf-8"))
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    import pickle
+
+    from dressbot.core.errors import InputError
+    from dressbot.experiments.runner import TrialSpec
+    from dressbot.tasks.jacket.bench import jacket_trial, user_name
+
+    out = Path(args.out)
+    forest, store = out / "forest.pkl", out / "profiles.sqlite3"
+    if not forest.exists() or not store.exists():
+        raise InputError(f"{out}: no trained forest / user profiles yet",
+                         hint="run 'dressbot jacket bench --profile tiny' (or quick) first")
+    with open(forest, "rb") as fh:
+        pickle.load(fh)  # noqa: S301 - validates the file before the trial
+    spec = TrialSpec("jacket.run", args.mode, args.seed, {"limitation": args.limitation,
+                                                          "user": user_name(args.limitation),
+                                                          "forest_path": str(forest), "store_path": str(store)})
+    res = jacket_trial(spec)
+    rec = {"success": res.success, "time_s": res.time_s, "events": res.events, "metrics": res.metrics}
+    if args.json:
+        print(dumps_json(rec))
+    else:
+        print(f"success: {res.success}  time: {res.time_s:.1f} s")
+        for t, name, detail in res.events:
+            print(f"  {t:6.2f} s  {name}: {detail}")
+    return 0
+
+
+def register(parser: argparse.ArgumentParser) -> None:
+    """Add the ``jacket`` sub-commands."""
+    sub = parser.add_subparsers(dest="jacket_command")
+    b = sub.add_parser("bench", help="Table II, Fig. 4 and end-to-end trials -> out/jacket")
+    b.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
+    b.add_argument("--out", default="out/jacket", help="output directory (default out/jacket)")
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--json", action="store_true", help="print {table2, jacket} as JSON")
+    b.set_defaults(func=_bench)
+    r = sub.add_parser("run", help="one end-to-end trial (needs a bench run's forest and profiles)")
+    r.add_argument("--mode", choices=("personalised", "rehabilitation", "naive"), default="personalised")
+    r.add_argument("--limitation", type=float, default=0.5, help="right-arm limitation level, one the bench used")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--out", default="out/jacket")
+    r.add_argument("--json", action="store_true")
+    r.set_defaults(func=_run)
