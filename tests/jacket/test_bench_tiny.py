@@ -1,0 +1,35 @@
+"""The tiny profile end to end: CLI JSON shape, outputs, report section."""
+
+import json
+
+import pytest
+
+from dressbot.cli.main import main
+
+
+@pytest.mark.slow
+def test_bench_tiny_json_outputs_and_report(tmp_path, capsys):
+    out = tmp_path / "jacket"
+    assert main(["jacket", "bench", "--profile", "tiny", "--out", str(out), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) == {"table2", "jacket"}
+    assert {(r["images"], r["depth"]) for r in data["table2"]} == {(4, 6), (4, 10), (12, 6), (12, 10)}
+    assert all(0.0 <= r["accuracy"] <= 1.0 for r in data["table2"])
+    assert data["jacket"]["trials"] == 2 and set(data["jacket"]["by_mode"]) == {"personalised", "naive"}
+    for name in ("table2.csv", "fig4_movement_spaces.png", "comparison.md", "summary.json", "profiles.sqlite3"):
+        assert (out / name).exists()
+    # a single trial from the bench's forest and profiles
+    assert main(["jacket", "run", "--mode", "naive", "--limitation", "0.5", "--out", str(out), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert isinstance(rec["success"], bool) and "mode" in rec["metrics"]
+
+    from dressbot.tasks.jacket.report import build_section
+
+    sec = build_section("tiny", out, progress=False)
+    assert sec.key == "jacket" and len(sec.rows) == 4 + 2
+    assert sec.summary["table2"][0]["accuracy"] == pytest.approx(sec.rows[0].ours_value)
+
+
+def test_run_without_bench_fails_clearly(tmp_path, capsys):
+    assert main(["jacket", "run", "--out", str(tmp_path)]) == 1
+    assert "bench" in capsys.readouterr().err

@@ -1,0 +1,48 @@
+"""Table I plan: goals per step, eq. (4) placement modes, the minimum arm distance schedule."""
+
+import numpy as np
+import pytest
+
+from dressbot.core.errors import InputError, PerceptionError
+from dressbot.perception.topview_data import PARTS, UpperBody
+from dressbot.tasks.jacket.plan import PlanConfig, plan_table1
+
+JOINTS = UpperBody().part_centres(np.radians([[55, 40, 0, 25, 55, 40, 0, 25]]))[0]
+W = np.array([0.6, 0.3, 0.1])
+MU = JOINTS[PARTS.index("r_hand")] + np.array([[0.05, 0.0, 0.0], [0.0, -0.2, 0.0], [0.02, 0.0, 0.0]])
+
+
+def test_six_steps_follow_table1():
+    cfg = PlanConfig()
+    p = plan_table1(JOINTS, W, MU, "personalised", cfg)
+    assert [s.step for s in p.steps] == [1, 2, 3, 4, 5, 6]
+    assert p.steps[5].right is None  # step 6: right gripper does not move
+    drop = np.array([0, 0, cfg.armhole_drop_m])
+    np.testing.assert_allclose(p.steps[1].right, p.armhole_target + drop)
+    np.testing.assert_allclose(p.steps[2].right, JOINTS[PARTS.index("r_forearm")] + drop)
+    np.testing.assert_allclose(p.steps[3].right, JOINTS[PARTS.index("r_upper_arm")] + drop)
+    np.testing.assert_allclose(p.steps[1].left, p.steps[0].right)  # left gripper to the right shoulder area
+    np.testing.assert_allclose(p.steps[5].left, p.steps[0].left)
+    # the left gripper moves monotonically towards the left shoulder area in steps 3-5
+    y = [s.left[1] for s in p.steps[1:]]
+    assert all(a < b for a, b in zip(y, y[1:], strict=False))
+
+
+def test_modes_choose_regions():
+    pers = plan_table1(JOINTS, W, MU, "personalised")
+    rehab = plan_table1(JOINTS, W, MU, "rehabilitation")
+    naive = plan_table1(JOINTS, W, MU, "naive")
+    assert pers.choice.region.value == "without_difficulty"
+    assert rehab.choice.region.value == "with_difficulty"
+    assert rehab.choice.component == 2
+    np.testing.assert_allclose(naive.armhole_target, JOINTS[PARTS.index("r_hand")])
+    assert naive.choice is None
+
+
+def test_unseen_hand_and_bad_mode_rejected():
+    J = JOINTS.copy()
+    J[PARTS.index("r_hand")] = np.nan
+    with pytest.raises(PerceptionError, match="r hand"):
+        plan_table1(J, W, MU)
+    with pytest.raises(InputError, match="mode"):
+        plan_table1(JOINTS, W, MU, "fast")
