@@ -35,7 +35,7 @@ def find_chromium() -> str | None:
 class Browser:
     """Headless chromium with one page, driven over CDP."""
 
-    def __init__(self, url: str, timeout_s: float = 20.0) -> None:
+    def __init__(self, url: str = "about:blank", timeout_s: float = 20.0) -> None:
         exe = find_chromium()
         if exe is None:
             raise RuntimeError("chromium not found (apt-get install chromium)")
@@ -76,6 +76,9 @@ class Browser:
                     raise RuntimeError(f"{method}: {msg['error']}")
                 return msg.get("result", {})
 
+    def navigate(self, url: str) -> None:
+        self.send("Page.navigate", url=url)
+
     def evaluate(self, js: str) -> Any:
         res = self.send("Runtime.evaluate", expression=js, returnByValue=True, awaitPromise=True)
         if "exceptionDetails" in res:
@@ -86,8 +89,9 @@ class Browser:
         return base64.b64decode(self.send("Page.captureScreenshot", format="png")["data"])
 
     def click(self, x: float, y: float) -> None:
-        for kind in ("mouseMoved", "mousePressed", "mouseReleased"):
-            self.send("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", clickCount=1)
+        self.send("Input.dispatchMouseEvent", type="mouseMoved", x=x, y=y, button="none")
+        for kind in ("mousePressed", "mouseReleased"):
+            self.send("Input.dispatchMouseEvent", type=kind, x=x, y=y, button="left", buttons=1, clickCount=1)
 
     def close(self) -> None:
         try:

@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 from _cdp import Browser, find_chromium
 
-pytestmark = pytest.mark.browser
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(find_chromium() is None, reason="needs Debian chromium (scripts/setup.sh installs it)"),
+]
 
 #: the first WebGL frame takes ~10-15 s in software rendering here; poll up to this long
 WEBGL_TIMEOUT_S = 45.0
@@ -45,8 +49,31 @@ def _scene_pixels(rgb: np.ndarray) -> tuple[int, int]:
     return int(orange.sum()), int(robot.sum())
 
 
-@pytest.mark.skipif(find_chromium() is None, reason="needs Debian chromium (scripts/setup.sh installs it)")
-def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path) -> None:
+def _wait_for_scene(browser: Browser) -> np.ndarray:
+    """Poll screenshots until the robot and the garment capsule are drawn; the last screenshot (RGB)."""
+    deadline = time.monotonic() + WEBGL_TIMEOUT_S
+    rgb = None
+    while time.monotonic() < deadline:
+        time.sleep(1.0)
+        rgb = _decode(browser.screenshot_png())
+        orange, robot = _scene_pixels(rgb)
+        if orange > 30 and robot > 500:
+            break
+    assert rgb is not None
+    return rgb
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    """One headless chromium for the module (its software WebGL warms up once)."""
+    b = Browser()
+    try:
+        yield b
+    finally:
+        b.close()
+
+
+def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path, browser: Browser) -> None:
     from dressbot.viewer.app import ViewerConfig
     from dressbot.viewer.live import DemoSession, LiveViewer, run_demo
 
@@ -56,18 +83,9 @@ def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path) -> Non
     stop = threading.Event()
     loop = threading.Thread(target=run_demo, args=(viewer, session, stop), daemon=True)
     loop.start()
-    browser = None
     try:
-        browser = Browser(viewer.url)
-        deadline = time.monotonic() + WEBGL_TIMEOUT_S
-        rgb = None
-        while time.monotonic() < deadline:
-            time.sleep(2.0)
-            rgb = _decode(browser.screenshot_png())
-            orange, robot = _scene_pixels(rgb)
-            if orange > 30 and robot > 500:
-                break
-        assert rgb is not None
+        browser.navigate(viewer.url)
+        rgb = _wait_for_scene(browser)
         _save(rgb, tmp_path / "viewer.png")
         assert rgb.std() > 10, "screenshot is blank"
         orange, robot = _scene_pixels(rgb)
@@ -99,7 +117,6 @@ def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path) -> Non
     finally:
         stop.set()
         loop.join(timeout=5)
-        if browser is not None:
-            browser.close()
+        browser.navigate("about:blank")
         viewer.close()
         session.close()
