@@ -42,6 +42,11 @@ from dressbot.hri.grammar import UTTERANCES, WORDS, jsgf_grammar
 log = logging.getLogger(__name__)
 
 _FILLERS = ("<s>", "</s>", "<sil>", "[NOISE]", "NULL")
+#: pronunciations added to CMUdict's (US English) for other accents: British "stop" has the
+#: rounded vowel of "thought" in the en-us phone set
+EXTRA_PRONUNCIATIONS: dict[str, tuple[str, ...]] = {
+    "stop": ("S T AO P",),
+}
 #: pocketsphinx frame rate (10 ms frames) [1/s]
 FRAMES_PER_S = 100.0
 
@@ -155,6 +160,10 @@ class SpeechRecognizer:
                 if head.split("(", 1)[0] in wanted:
                     lines.append(line.rstrip("\n"))
         found = {ln.split(" ", 1)[0].split("(", 1)[0] for ln in lines}
+        for word, prons in EXTRA_PRONUNCIATIONS.items():
+            if word in wanted:
+                n = sum(1 for ln in lines if ln.split(" ", 1)[0].split("(", 1)[0] == word)
+                lines += [f"{word}({n + 1 + i}) {pron}" for i, pron in enumerate(prons)]
         missing = wanted - found
         if missing:
             raise DressbotError(f"pronunciation dictionary {cmudict} lacks {sorted(missing)}")

@@ -1,0 +1,463 @@
+"""Simulated participants of the seed 002 user study (§IV-B) and the user that acts them out.
+
+Each participant has a stated, seeded set of personal traits (:class:`Participant`): a pointing habit
+(angular bias, gain and scatter of the elbow->wrist ray), a speaking style (espeak-ng voice, rate, pitch
+and the room's signal-to-noise ratio, so every command goes through the real recogniser), a preferred
+delivery offset and foot-placement precision, and reaction times. None of these values comes from the
+paper (it reports none); the distributions are documented in docs/shoe.md and were fixed before the
+study was run.
+
+:class:`SimulatedUser` drives an :class:`~dressbot.tasks.shoe.session.AssistantSession`: it poses the
+seated body model (``dressbot.humans.SeatedUser``), streams its Kinect 2 skeleton through the simulated
+tracker at 10 Hz, speaks prepared renditions of its utterances and reacts to the robot's state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.rng import child_seeds, make_rng, substream
+from dressbot.core.transforms import make_transform
+from dressbot.hri.grammar import UTTERANCES, command_for_tag
+from dressbot.perception.skeleton_tracking import SkeletonTracker, TrackingConfig
+from dressbot.tasks.shoe.config import AssistConfig
+from dressbot.tasks.shoe.fsm import State
+from dressbot.tasks.shoe.personalization import DeliveryOffset
+from dressbot.tasks.shoe.scene import kinect2_config
+
+F64 = NDArray[np.float64]
+
+#: twelve espeak-ng voices (language + variant) for the twelve participants
+VOICES: tuple[str, ...] = (
+    "en-us", "en-us+f3", "en-gb", "en-gb+f2", "en-gb-scotland", "en-gb-x-rp",
+    "en-029", "en-us-nyc", "en-gb-x-gbclan", "en-us+m3", "en-gb-x-gbcwmd+f4", "en-us+f5",
+)
+
+#: utterances every participant needs; personalisation adds :data:`PERSONALIZATION_UTTERANCES`
+TASK_UTTERANCES: tuple[str, ...] = (
+    "begin", "take the blue shoe", "take the green shoe", "take this shoe", "dress me", "stop", "that's ok",
+)
+PERSONALIZATION_UTTERANCES: tuple[str, ...] = (
+    "calibrate pointing", "move forward", "move back", "move up", "move down",
+)
+
+
+@dataclass(frozen=True)
+class ParticipantModel:
+    """Distributions the participants are drawn from (all chosen; see docs/shoe.md).
+
+    Attributes:
+        pointing_bias_sd_deg: SD of the per-participant azimuth bias of the forearm ray [deg].
+        pointing_gain_range: range of the per-participant angular gain about the platform direction.
+        pointing_scatter_range_deg: range of the per-gesture azimuth/elevation scatter SD [deg].
+        rate_range_wpm: speaking rate range [words/min].
+        snr_range_db: room signal-to-noise ratio range [dB].
+        preferred_dxy_range_m, preferred_dz_range_m: preferred delivery offsets [m].
+        comfort_tolerance_m: offset error a participant accepts when adjusting [m].
+        placement_sd_range_m: foot-placement error SD at the preferred position [m].
+        placement_growth_m: mismatch at which the placement SD doubles [m].
+        opening_tolerance_m: placement error that still gets the foot into the shoe [m].
+        foot_speed_m_s: speed of the foot moving to the shoe [m/s].
+        reaction_median_range_s: range of the per-participant median reaction time [s].
+        reaction_log_sd: log-normal SD of single reaction times.
+        stop_timing_sd_s: SD of the error in anticipating when to say "stop" while adjusting [s].
+    """
+
+    pointing_bias_sd_deg: float = 8.0
+    pointing_gain_range: tuple[float, float] = (0.85, 1.15)
+    pointing_scatter_range_deg: tuple[float, float] = (1.5, 4.0)
+    rate_range_wpm: tuple[int, int] = (140, 180)
+    snr_range_db: tuple[float, float] = (15.0, 30.0)
+    preferred_dxy_range_m: tuple[float, float] = (0.22, 0.45)
+    preferred_dz_range_m: tuple[float, float] = (0.15, 0.45)
+    comfort_tolerance_m: float = 0.03
+    placement_sd_range_m: tuple[float, float] = (0.005, 0.015)
+    placement_growth_m: float = 0.2
+    opening_tolerance_m: float = 0.04
+    foot_speed_m_s: float = 0.1
+    reaction_median_range_s: tuple[float, float] = (0.6, 1.2)
+    reaction_log_sd: float = 0.25
+    stop_timing_sd_s: float = 0.3
+
+
+@dataclass(frozen=True)
+class Participant:
+    """One simulated participant (all angles [rad], lengths [m], times [s])."""
+
+    pid: int
+    group: int
+    order: tuple[str, str]
+    voice: str
+    rate_wpm: int
+    pitch: int
+    snr_db: float
+    bias_rad: float
+    gain: float
+    scatter_rad: float
+    preferred_dxy_m: float
+    preferred_dz_m: float
+    placement_sd_m: float
+    reaction_median_s: float
+    seed: int
+
+    @property
+    def name(self) -> str:
+        return f"P{self.pid:02d}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Participant:
+        return cls(**{**d, "order": tuple(d["order"])})
+
+
+def make_participants(seed: int, n: int = 12, model: ParticipantModel | None = None) -> list[Participant]:
+    """Draw ``n`` participants; the first half is group 1, the second group 2 (§IV-B); within each group
+    the first half does speech first, the rest pointing first (counterbalancing by sub-groups)."""
+    m = model or ParticipantModel()
+    rng = substream(seed, "participants")
+    seeds = child_seeds(seed, n)
+    voices = [VOICES[i % len(VOICES)] for i in rng.permutation(max(n, len(VOICES)))[:n]]
+    out = []
+    half = n // 2
+    for i in range(n):
+        group = 1 if i < half else 2
+        j = i if group == 1 else i - half
+        size = half if group == 1 else n - half
+        order = ("speech", "pointing") if j < (size + 1) // 2 else ("pointing", "speech")
+        out.append(Participant(
+            pid=i + 1, group=group, order=order, voice=voices[i],
+            rate_wpm=int(rng.integers(m.rate_range_wpm[0], m.rate_range_wpm[1] + 1)),
+            pitch=int(rng.integers(35, 66)),
+            snr_db=float(rng.uniform(*m.snr_range_db)),
+            bias_rad=math.radians(float(rng.normal(0.0, m.pointing_bias_sd_deg))),
+            gain=float(rng.uniform(*m.pointing_gain_range)),
+            scatter_rad=math.radians(float(rng.uniform(*m.pointing_scatter_range_deg))),
+            preferred_dxy_m=float(rng.uniform(*m.preferred_dxy_range_m)),
+            preferred_dz_m=float(rng.uniform(*m.preferred_dz_range_m)),
+            placement_sd_m=float(rng.uniform(*m.placement_sd_range_m)),
+            reaction_median_s=float(rng.uniform(*m.reaction_median_range_s)),
+            seed=int(seeds[i]),
+        ))
+    return out
+
+
+#: a prepared rendition of an utterance: (recognised tag or None, audio duration [s])
+Rendition = tuple[str | None, float]
+#: utterance -> effort level -> renditions
+UtteranceBank = dict[str, list[list[Rendition]]]
+
+#: speaking effort after a rejection ("please repeat"): level -> (SNR increase [dB], rate factor); chosen:
+#: people repeat louder and slower (Lombard-like), one level per repeat
+EFFORT_LEVELS: tuple[tuple[float, float], ...] = ((0.0, 1.0), (6.0, 0.85))
+
+
+def build_bank(p: Participant, utterances: tuple[str, ...], renditions: int, recognizer: Any,
+               rate_jitter: float = 0.1, pitch_jitter: int = 5) -> UtteranceBank:
+    """Prepare spoken versions of each utterance at each effort level and recognise them once.
+
+    Each rendition is synthesised in the participant's voice with the rate varied by up to
+    ``rate_jitter`` (relative) and the pitch by up to ``pitch_jitter`` (nobody repeats a phrase
+    identically), scaled by the effort level (:data:`EFFORT_LEVELS`), mixed with white room noise at the
+    participant's SNR (plus the level's increase), and run through the real recogniser. The study
+    replays these results (cached per run, not per trial).
+    """
+    from dressbot.hri.audio import add_noise
+    from dressbot.hri.tts import synthesize
+
+    bank: UtteranceBank = {}
+    rng = substream(p.seed, "room_noise")
+    for text in utterances:
+        levels: list[list[Rendition]] = []
+        for snr_up, rate_factor in EFFORT_LEVELS:
+            out: list[Rendition] = []
+            for _ in range(renditions):
+                rate = int(round(p.rate_wpm * rate_factor * (1.0 + rate_jitter * float(rng.uniform(-1, 1)))))
+                pitch = int(np.clip(p.pitch + int(rng.integers(-pitch_jitter, pitch_jitter + 1)), 0, 99))
+                clean = synthesize(text, voice=p.voice, rate_wpm=rate, pitch=pitch)
+                rec = recognizer.recognize(add_noise(clean, p.snr_db + snr_up, rng))
+                out.append((rec.tag if rec.accepted else None, clean.duration_s))
+            levels.append(out)
+        bank[text] = levels
+    return bank
+
+
+@dataclass
+class UserStats:
+    """Counters of one simulated session."""
+
+    utterances: int = 0
+    corrections: int = 0
+    delivered: int = 0
+    dropped: int = 0
+
+
+class SimulatedUser:
+    """A participant acting in front of the assistant.
+
+    Args:
+        participant: the traits.
+        bank: prepared renditions of the utterances.
+        config: the assistant's configuration (scene geometry for the body and Kinect 2).
+        rng: randomness of this session (reaction times, gestures, rendition choice, foot placement).
+        model: participant-model constants.
+        tracking: Kinect 2 tracking model.
+        tracker_seed: seed of the tracker's noise stream.
+    """
+
+    #: end-of-utterance detection latency of the recogniser [s] (chosen)
+    ENDPOINT_LATENCY_S = 0.5
+    #: time to raise the arm into a pointing gesture [s] (chosen)
+    POINT_RAISE_S = 0.8
+    #: leg extension / withdrawal movement time [s] (chosen)
+    LEG_MOVE_S = 1.5
+    #: pushing the foot into the shoe [s] (chosen)
+    PUSH_S = 1.5
+
+    def __init__(self, participant: Participant, bank: UtteranceBank, config: AssistConfig,
+                 rng: np.random.Generator, model: ParticipantModel | None = None,
+                 tracking: TrackingConfig | None = None, tracker_seed: int = 0) -> None:
+        from dressbot.humans import SeatedUser, SeatedUserParams
+
+        self.p = participant
+        self.bank = bank
+        self.config = config
+        self.rng = make_rng(rng)
+        self.model = model or ParticipantModel()
+        sc = config.scene
+        sx, sy = sc.user_seat_world_m
+        self.body = SeatedUser(SeatedUserParams(p_world_seat=(sx, sy, 0.0), yaw_rad=sc.user_yaw_rad))
+        self.q_rest = self.body.rest_q()
+        self.leg_amount = 0.0
+        self.q = self.body.extend_leg(self.q_rest, "right", 0.0)  # seated with the leg withdrawn
+        self.arm_q: F64 | None = None
+        self._T_robot_world = make_transform(np.eye(3), np.array([0.0, 0.0, -sc.robot_base_z_m]))
+        pelvis = self.body.joint_positions(self.q_rest)["right_hip"]
+        spec = kinect2_config(sc, np.asarray(pelvis)).to_spec()
+        T_world_cam = make_transform(np.asarray(spec.R_parent_optical, dtype=float), np.asarray(spec.pos))
+        self.tracker = SkeletonTracker(self._T_robot_world @ T_world_cam, tracking, seed=tracker_seed,
+                                       p_robot_reference=(0.0, 0.0, 0.0))
+        self._sk_cache: tuple[bytes, Any] | None = None
+        self.stats = UserStats()
+        self._last_text = ""
+        self._repeats = 0
+        p_platform = np.array([*sc.platform_center_xy_m, sc.platform_h_m])
+        e = self.body.joint_positions(self.q_rest)["right_elbow"]
+        e_r = e - np.array([0.0, 0.0, sc.robot_base_z_m])
+        self._theta_ref = math.atan2(p_platform[1] - e_r[1], p_platform[0] - e_r[0])
+
+    # ------------------------------------------------------------------ body and sensing
+    def _skeleton(self) -> Any:
+        key = self.q.tobytes()
+        if self._sk_cache is None or self._sk_cache[0] != key:
+            self._sk_cache = (key, self.body.skeleton(self.q).transformed(self._T_robot_world))
+        return self._sk_cache[1]
+
+    def pass_time(self, session: Any, dt_s: float, leg_to: float | None = None) -> None:
+        """Let ``dt_s`` pass with 10 Hz skeleton frames; optionally move the leg to ``leg_to`` meanwhile."""
+        t_end = session.clock_s + max(0.0, dt_s)
+        leg_from = self.leg_amount
+        t0 = session.clock_s
+        while session.clock_s < t_end - 1e-9:
+            step = min(1.0 / self.config.skeleton_rate_hz, t_end - session.clock_s)
+            session.advance(step)
+            if leg_to is not None:
+                frac = min(1.0, (session.clock_s - t0) / max(dt_s, 1e-9))
+                self._set_leg(leg_from + (leg_to - leg_from) * frac)
+            if self.tracker.due(session.clock_s):
+                frame = self.tracker.observe(session.clock_s, {1: self._skeleton()})
+                session.on_skeleton(frame)
+                if session.clock_s > t_end:  # the robot moved in reaction: the user waited for it
+                    break
+        if leg_to is not None:
+            self._set_leg(leg_to)
+
+    def _set_leg(self, amount: float) -> None:
+        self.leg_amount = float(amount)
+        q = self.body.extend_leg(self.q_rest, "right", self.leg_amount)
+        if self.arm_q is not None:
+            q = np.where(np.isnan(self.arm_q), q, self.arm_q)
+        self.q = q
+
+    def point_at(self, p_robot: F64) -> None:
+        """Raise the right arm towards a robot-frame point with this participant's habit."""
+        target_w = np.asarray(p_robot, dtype=float) + np.array([0.0, 0.0, self.config.scene.robot_base_z_m])
+        e = self.body.joint_positions(self.q)["right_elbow"] - np.array([0.0, 0.0, self.config.scene.robot_base_z_m])
+        theta = math.atan2(p_robot[1] - e[1], p_robot[0] - e[0])
+        rel = math.atan2(math.sin(theta - self._theta_ref), math.cos(theta - self._theta_ref))
+        az = self.p.bias_rad + (self.p.gain - 1.0) * rel + self.p.scatter_rad * float(self.rng.standard_normal())
+        el = self.p.scatter_rad * float(self.rng.standard_normal())
+        pose = self.body.arm_pose_pointing_at(target_w, "right", q=self.q, azimuth_bias_rad=az,
+                                              elevation_bias_rad=el)
+        arm = np.full_like(self.q, np.nan)
+        idx = [i for i, n in enumerate(self.body.joint_names) if n.startswith("right_") and
+               any(k in n for k in ("shoulder", "elbow", "wrist"))]
+        arm[idx] = np.asarray(pose.q)[idx]
+        self.arm_q = arm
+        self._set_leg(self.leg_amount)
+
+    def lower_arm(self) -> None:
+        self.arm_q = None
+        self._set_leg(self.leg_amount)
+
+    def reaction_s(self) -> float:
+        return float(self.p.reaction_median_s * math.exp(self.model.reaction_log_sd * self.rng.standard_normal()))
+
+    # ------------------------------------------------------------------ speech
+    def say(self, session: Any, text: str, react: bool = True) -> Any:
+        """Speak ``text`` (one prepared rendition) after a reaction time; the session hears the result."""
+        if react:
+            self.pass_time(session, self.reaction_s())
+        levels = self.bank[text]
+        level = min(self._repeats, len(levels) - 1) if text == self._last_text else 0
+        reps = levels[level]
+        tag, dur = reps[int(self.rng.integers(len(reps)))]
+        self.stats.utterances += 1
+        self.pass_time(session, dur + self.ENDPOINT_LATENCY_S)
+        cmd = command_for_tag(tag) if tag is not None else None
+        rejected_before = session.log.rejected_inputs
+        out = session.handle_command(cmd, heard=text)
+        if session.log.rejected_inputs > rejected_before:
+            self._repeats = self._repeats + 1 if text == self._last_text else 1
+        else:
+            self._repeats = 0
+        self._last_text = text
+        return out
+
+    # ------------------------------------------------------------------ task behaviour
+    def select(self, session: Any, shoe: str, modality: str) -> None:
+        picks = session.log.picks
+        if modality == "pointing":
+            target = session.available_shoes().get(shoe)
+            if target is None:
+                target = np.array(self.config.scene.shoe_positions()[shoe])
+            self.point_at(target)
+            self.pass_time(session, self.POINT_RAISE_S)
+            self.say(session, "take this shoe", react=False)
+            self.lower_arm()
+        else:
+            self.say(session, f"take the {shoe} shoe")
+        if session.log.picks > picks and session.fsm.holding not in (None, shoe):
+            self.stats.corrections += 1
+
+    def insert_foot(self, session: Any) -> bool:
+        """Move the foot to the hanging shoe and push it in; True if the foot went in."""
+        off = session.delivery_offset
+        mismatch = math.hypot(off.d_xy_m - self.p.preferred_dxy_m, off.d_z_m - self.p.preferred_dz_m)
+        self.pass_time(session, self.reaction_s() + mismatch / self.model.foot_speed_m_s + self.PUSH_S)
+        sd = self.p.placement_sd_m * (1.0 + mismatch / self.model.placement_growth_m)
+        err = float(np.hypot(*self.rng.normal(0.0, sd, 2)))
+        return err <= self.model.opening_tolerance_m
+
+    def deliver(self, session: Any, shoe: str, modality: str, max_utterances: int = 40) -> bool:
+        """One shoe from request to release (§IV-A steps 1-5), reacting to whatever the robot does."""
+        inserted: bool | None = None
+        start = self.stats.utterances
+        while self.stats.utterances - start < max_utterances:
+            st = session.state
+            fsm = session.fsm
+            if st is State.FINISH and fsm.holding is None and shoe not in fsm.available:
+                ok = bool(inserted)
+                self.stats.delivered += int(ok)
+                self.stats.dropped += int(not ok)
+                self.pass_time(session, self.reaction_s(), leg_to=0.0)
+                return ok
+            if st is State.POINTING:
+                self.say(session, "stop")
+            elif not fsm.started:
+                self.say(session, "begin")
+            elif st is State.FOLLOW:
+                self.say(session, "stop")
+            elif st is State.WAIT_FINISH:
+                if inserted is None:
+                    inserted = self.insert_foot(session)
+                self.say(session, "that's ok")
+            elif fsm.holding != shoe:
+                if shoe not in fsm.available and fsm.holding is None:
+                    return False  # the shoe is gone (delivered by mistake)
+                self.select(session, shoe, modality)
+            elif st in (State.PICK, State.STOP, State.ABORT, State.FINISH):
+                if self.leg_amount > 0.5:
+                    self.pass_time(session, self.reaction_s(), leg_to=0.0)
+                self.say(session, "dress me")
+            elif st is State.WAIT_POSTURE:
+                if self.leg_amount < 0.5:
+                    self.pass_time(session, self.reaction_s())
+                    self.pass_time(session, self.LEG_MOVE_S, leg_to=1.0)
+                else:
+                    self.pass_time(session, 0.5)
+            else:
+                self.pass_time(session, 0.5)
+        return False
+
+    # ------------------------------------------------------------------ personalisation (group 2)
+    def calibrate(self, session: Any, max_utterances: int = 30) -> bool:
+        """Algorithm 1 with this participant: point at the four shoes in order, confirming each."""
+        start = self.stats.utterances
+        while self.stats.utterances - start < max_utterances:
+            if session.profile.calibrated and session.state is not State.POINTING:
+                return True
+            if session.state is not State.POINTING:
+                self.say(session, "calibrate pointing")
+                continue
+            shoe = session.fsm.calibration_order[session.fsm.calibration_index]
+            self.point_at(np.array(self.config.scene.shoe_positions()[shoe]))
+            self.pass_time(session, self.POINT_RAISE_S)
+            self.say(session, "that's ok", react=False)
+            self.lower_arm()
+        return session.profile.calibrated
+
+    def adjust(self, session: Any, max_moves: int = 8) -> None:
+        """Algorithm 2 during a delivery (state follow/wait_finish): move until comfortable, then "that's ok"."""
+        v = self.config.delivery.adjust_speed_m_s
+        for _ in range(max_moves):
+            if session.state not in (State.FOLLOW, State.WAIT_FINISH):
+                return
+            off = session.delivery_offset
+            dxy = self.p.preferred_dxy_m - off.d_xy_m
+            dz = self.p.preferred_dz_m - off.d_z_m
+            if math.hypot(dxy, dz) <= self.model.comfort_tolerance_m:
+                break
+            if abs(dxy) >= abs(dz):
+                direction, remaining = ("back" if dxy > 0 else "forward"), abs(dxy)
+            else:
+                direction, remaining = ("up" if dz > 0 else "down"), abs(dz)
+            self.say(session, f"move {direction}")
+            if session.fsm.adjusting != direction:
+                self.stop_adjusting(session)  # misheard as another direction, or not heard
+                continue
+            # say "stop" so that it lands at the preferred offset, with an imperfect anticipation
+            stop_dur = float(np.mean([d for _, d in self.bank["stop"][0]]))
+            lead = self.p.reaction_median_s + stop_dur + self.ENDPOINT_LATENCY_S
+            lead += self.model.stop_timing_sd_s * float(self.rng.standard_normal())
+            self.pass_time(session, max(0.0, remaining / v - lead))
+            self.stop_adjusting(session, react=False)
+        self.stop_adjusting(session)
+        for _ in range(4):
+            if session.state is not State.FOLLOW:
+                break
+            self.say(session, "stop")
+
+    def stop_adjusting(self, session: Any, react: bool = True, tries: int = 4) -> None:
+        """Say "stop" (again after a rejection) until the adjustment stops."""
+        for i in range(tries):
+            if session.fsm.adjusting is None:
+                return
+            self.say(session, "stop", react=react or i > 0)
+
+
+def delivery_offset_of(session: Any) -> DeliveryOffset:
+    """The delivery offsets a session uses now."""
+    return session.delivery_offset
+
+
+__all__ = [
+    "PERSONALIZATION_UTTERANCES", "TASK_UTTERANCES", "UTTERANCES", "VOICES", "Participant", "ParticipantModel",
+    "SimulatedUser", "UserStats", "build_bank", "make_participants",
+]

@@ -1,0 +1,381 @@
+"""The assistant session: the decision module wired to perception, motion, speech and the user profile.
+
+A session keeps a simulated clock (``clock_s``): robot phrases and motions advance it (a phrase and the
+motion it announces run in parallel), the caller advances it for the user's own actions. Commands come
+as semantic tags (voice, WAV or typed text: the session does not care), skeleton frames come from the
+Kinect 2 tracker at 10 Hz.
+
+Thread safety: :meth:`AssistantSession.request_abort` and :meth:`AssistantSession.request_stop` may be
+called from any thread (e.g. the browser viewer's abort button); the request is queued and handled, as
+the spoken "abort"/"stop", at the next :meth:`AssistantSession.poll` (the CLI loop and every session
+call poll first), and a robot in motion sees :meth:`AssistantSession.interrupt_requested`.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.errors import PerceptionError
+from dressbot.hri.grammar import Command
+from dressbot.hri.pointing import (
+    PointingEstimate,
+    closest_shoe,
+    corrected_target,
+    pointing_target,
+    shoe_angle,
+    user_angle,
+)
+from dressbot.hri.posture import PostureConfig, PostureRecognizer
+from dressbot.hri.tts import Speaker
+from dressbot.perception.skeleton_tracking import TrackedFrame
+from dressbot.tasks.shoe.config import AssistConfig
+from dressbot.tasks.shoe.fsm import Action, Decision, DecisionModule, State
+from dressbot.tasks.shoe.motion import KinematicRobot, ShoeRobot, approach_waypoints, delivery_position
+from dressbot.tasks.shoe.personalization import (
+    Adjustment,
+    CalibrationRoutine,
+    DeliveryOffset,
+    ShoeProfile,
+    default_profile,
+    load_profile,
+    save_profile,
+)
+from dressbot.usermodel.store import ProfileStore
+
+log = logging.getLogger(__name__)
+F64 = NDArray[np.float64]
+
+#: gripper must move when the followed target moves more than this [m] (chosen deadband)
+FOLLOW_DEADBAND_M = 0.02
+
+
+@dataclass
+class SessionLog:
+    """What happened, for metrics: (time [s], kind, detail) events and counters."""
+
+    events: list[tuple[float, str, str]] = field(default_factory=list)
+    wrong_picks: int = 0
+    picks: int = 0
+    rejected_inputs: int = 0
+    inconsistent_inputs: int = 0
+
+
+class AssistantSession:
+    """One user's session with the shoe assistant.
+
+    Args:
+        config: assistant parameters.
+        robot: motion backend (default: a kinematic WAM).
+        shoes: colour -> grasp point (3,) in the robot frame of the shoes on the platform; or a callable
+            returning it (e.g. the HSV recogniser on a Kinect 1 frame), evaluated on every request.
+        speaker: the robot's voice (default: silent).
+        store: profile store (None: nothing is loaded or saved).
+        user: user name for the profile.
+    """
+
+    def __init__(
+        self,
+        config: AssistConfig | None = None,
+        robot: ShoeRobot | None = None,
+        shoes: Mapping[str, F64] | Callable[[], Mapping[str, F64]] | None = None,
+        speaker: Speaker | None = None,
+        store: ProfileStore | None = None,
+        user: str | None = None,
+    ) -> None:
+        self.config = config or AssistConfig()
+        self.robot: ShoeRobot = robot or KinematicRobot(self.config.motion)
+        if shoes is None:
+            fixed = {c: np.array(p) for c, p in self.config.scene.shoe_positions().items()}
+            self._shoes: Callable[[], Mapping[str, F64]] = lambda: fixed
+        elif callable(shoes):
+            self._shoes = shoes
+        else:
+            fixed2 = {c: np.asarray(p, dtype=float) for c, p in shoes.items()}
+            self._shoes = lambda: fixed2
+        self.speaker = speaker or Speaker(silent=True)
+        self.store = store
+        self.user = user
+        self.profile: ShoeProfile = default_profile(self.config.delivery)
+        self.profile_message: str | None = None
+        if store is not None and user is not None:
+            self.profile, self.profile_message = load_profile(store, user, self.config.delivery)
+        self.fsm = DecisionModule(calibration_order=self.config.scene.colors)
+        self.posture = PostureRecognizer(PostureConfig(self.config.posture_threshold_m, self.config.skeleton_rate_hz))
+        self.clock_s = 0.0
+        self.log = SessionLog()
+        self.frame: TrackedFrame | None = None
+        self._recent: list[TrackedFrame] = []
+        self._calibration: CalibrationRoutine | None = None
+        self._adjust: Adjustment | None = None
+        self._adjusted = False
+        self._grasp_points: dict[str, F64] = {}
+        self._requests: queue.SimpleQueue[str] = queue.SimpleQueue()
+        self._interrupt = threading.Event()
+        self._lock = threading.RLock()
+
+    # ------------------------------------------------------------------ thread-safe external requests
+    def request_abort(self) -> None:
+        """Ask for an abort from any thread (e.g. the viewer's button); handled at the next :meth:`poll`."""
+        self._requests.put("abort")
+        self._interrupt.set()
+
+    def request_stop(self) -> None:
+        """Ask for a stop from any thread; handled at the next :meth:`poll`."""
+        self._requests.put("stop")
+        self._interrupt.set()
+
+    def interrupt_requested(self) -> bool:
+        """True while a stop/abort request waits (robots in motion check this to halt)."""
+        return self._interrupt.is_set()
+
+    def poll(self) -> list[Decision]:
+        """Handle queued stop/abort requests; returns their decisions."""
+        out = []
+        while True:
+            try:
+                ev = self._requests.get_nowait()
+            except queue.Empty:
+                break
+            with self._lock:
+                self._interrupt.clear()
+                self._note("request", ev)
+                out.append(self._dispatch(ev, None))
+        return out
+
+    @property
+    def state(self) -> State:
+        return self.fsm.state
+
+    # ------------------------------------------------------------------ inputs
+    def _note(self, kind: str, detail: str) -> None:
+        self.log.events.append((round(self.clock_s, 3), kind, detail))
+
+    def handle_command(self, command: Command | None, heard: str = "") -> Decision | None:
+        """A recognised command (None: a rejected or unknown utterance -> "please repeat")."""
+        self.poll()
+        with self._lock:
+            if command is None:
+                self.log.rejected_inputs += 1
+                self._note("rejected", heard)
+                self._speak("repeat")
+                return None
+            self._note("command", command.tag)
+            color = None
+            if command.tag == "take":
+                est = self.pointed_shoe()
+                color = est.shoe if est is not None else None
+                if est is not None:
+                    self._note("pointing", est.shoe)
+            return self._dispatch(command.tag, color)
+
+    def on_skeleton(self, frame: TrackedFrame | None) -> Decision | None:
+        """A Kinect 2 frame (None: lost); updates posture (10 Hz) and the followed delivery pose."""
+        self.poll()
+        if frame is None:
+            return None
+        with self._lock:
+            self.frame = frame
+            self._recent.append(frame)
+            self._recent = self._recent[-int(self.config.skeleton_rate_hz * 2):]
+            ev = self.posture.update(frame.joint("HipRight"), frame.joint("KneeRight"), frame.joint("AnkleRight"))
+            if ev is not None:
+                self._note("posture", ev)
+                return self._dispatch(ev, None)
+            if self.fsm.state is State.FOLLOW:  # keep the delivery pose on the moving foot
+                self._follow(update_only=True)
+            return None
+
+    def advance(self, dt_s: float) -> None:
+        """Let ``dt_s`` seconds pass (the user's own actions); runs an ongoing adjustment."""
+        self.poll()
+        with self._lock:
+            if self._adjust is not None and self._adjust.direction is not None:
+                t_limit = self._adjust.time_to_limit_s()
+                self._adjust.advance(dt_s)
+                self._adjusted = True
+                if self._adjust.at_limit:
+                    self._speak("limit", direction=self.fsm.adjusting or "")
+                    self.fsm.adjusting = None
+                    self._note("adjust_limit", f"{t_limit:.2f}")
+                self._follow(update_only=False, count_time=False)
+            self.clock_s += max(0.0, dt_s)
+
+    # ------------------------------------------------------------------ perception helpers
+    def _mean_joint(self, name: str, window_s: float) -> F64 | None:
+        frames = [f for f in self._recent if f.time_s >= self.clock_s - window_s - 1e-9]
+        pts = [f.joint(name) for f in frames]
+        got = [p for p in pts if p is not None]
+        if not got:
+            return None
+        return np.mean(np.stack(got), axis=0)
+
+    def _pointing_joints(self) -> tuple[F64, F64] | None:
+        # the gesture is held while the user speaks: average the last second of frames (~10 at 10 Hz)
+        e = self._mean_joint("ElbowRight", 1.0)
+        w = self._mean_joint("WristRight", 1.0)
+        if e is None or w is None:
+            return None
+        return e, w
+
+    def available_shoes(self) -> dict[str, F64]:
+        """Grasp points of the shoes the robot can take (seen on the platform, not held or delivered)."""
+        seen = self._shoes()
+        return {c: np.asarray(p, dtype=float) for c, p in seen.items() if c in self.fsm.available}
+
+    def pointed_shoe(self) -> PointingEstimate | None:
+        """Eqs. (1)-(3) with the user's calibration, on the last second of skeleton frames."""
+        joints = self._pointing_joints()
+        shoes = self.available_shoes()
+        if joints is None or not shoes:
+            return None
+        h = float(np.mean([p[2] for p in shoes.values()]))
+        p_e, p_w = joints
+        try:
+            p_t = pointing_target(p_e, p_w, h)  # eqs. (1)-(2)
+        except PerceptionError as exc:
+            self._note("pointing_failed", str(exc))
+            return None
+        th_u = user_angle(p_e, p_w)
+        th_c = self.profile.calibration.correct(th_u)  # eq. (8)
+        p_c = corrected_target(p_e, p_t, th_c, h)  # eqs. (9)-(10)
+        return PointingEstimate(p_t, p_c, th_u, th_c, closest_shoe(p_c, shoes))  # eq. (3)
+
+    # ------------------------------------------------------------------ decisions -> actions
+    def _dispatch(self, event: str, color: str | None) -> Decision:
+        before_holding = self.fsm.holding
+        d = self.fsm.handle(event, color)
+        if not d.consistent:
+            self.log.inconsistent_inputs += 1
+        self._note("state", f"{d.before.value}->{d.after.value}")
+        self._execute(d.actions, before_holding)
+        if d.after is State.WAIT_POSTURE and d.before is not State.WAIT_POSTURE and self.posture.extended:
+            # the leg is already out: the posture event will not come again
+            return self._dispatch("extended", None)
+        return d
+
+    def _speak(self, key: str, **fields: str) -> float:
+        return self.speaker.say(key, **fields).duration_s
+
+    def _execute(self, actions: tuple[Action, ...], held_before: str | None) -> None:
+        t_speech = 0.0
+        t_motion = 0.0
+        for a in actions:
+            if a.kind == "say":
+                t_speech += self._speak(str(a.arg), **dict(a.fields))
+            elif a.kind == "halt":
+                self.robot.halt()
+            elif a.kind == "home":
+                t_motion += self.robot.move_through([np.array(self.config.motion.home_m)])
+            elif a.kind == "pick":
+                t_motion += self._pick(str(a.arg))
+            elif a.kind == "return_shoe":
+                t_motion += self._return(str(a.arg))
+            elif a.kind == "follow":
+                t_motion += self._follow(update_only=False)
+            elif a.kind == "release":
+                t_motion += self.robot.open_gripper()
+                self._note("released", held_before or "")
+                if self._adjusted and self._adjust is not None and self.store is not None and self.user:
+                    self.profile = self.profile.with_offset(self._adjust.offset)
+                    save_profile(self.store, self.user, self.profile)
+                    t_speech += self._speak("adjust_saved")
+                elif self._adjusted and self._adjust is not None:
+                    self.profile = self.profile.with_offset(self._adjust.offset)
+                self._adjust = None
+                self._adjusted = False
+            elif a.kind == "start_adjust":
+                if self._adjust is None:
+                    self._adjust = Adjustment(self.profile.offset, self.config.delivery)
+                self._adjust.start(str(a.arg))
+            elif a.kind == "stop_adjust":
+                if self._adjust is not None:
+                    self._adjust.stop()
+            elif a.kind == "calibration_start":
+                self._calibration = CalibrationRoutine(self.config.scene.colors)
+            elif a.kind == "calibration_sample":
+                self._calibration_sample()
+            elif a.kind == "calibration_finish":
+                if self._calibration is not None and self._calibration.done:
+                    cal = self._calibration.result()
+                    self.profile = self.profile.with_calibration(cal)
+                    self._note("calibrated", f"A={cal.a:.3f} B={cal.b_rad:.3f}")
+                    if self.store is not None and self.user:
+                        save_profile(self.store, self.user, self.profile)
+                self._calibration = None
+            elif a.kind == "calibration_cancel":
+                self._calibration = None
+        self.clock_s += max(t_speech, t_motion)
+
+    def _calibration_sample(self) -> None:
+        routine = self._calibration
+        joints = self._pointing_joints()
+        if routine is None or routine.next_shoe is None:
+            return
+        shoe = routine.next_shoe
+        p_s = self._shoes().get(shoe)
+        if joints is None or p_s is None:
+            # no usable sample: the FSM already counted it; repeat this shoe
+            self.fsm.calibration_index = max(0, self.fsm.calibration_index - 1)
+            self._speak("no_pointing")
+            return
+        routine.add(user_angle(*joints), shoe_angle(joints[0], p_s))  # Algorithm 1, lines 7-10
+
+    def _pick(self, color: str) -> float:
+        p = self._shoes().get(color)
+        if p is None:
+            self._speak("not_found", color=color)
+            return 0.0
+        self._grasp_points[color] = np.asarray(p, dtype=float)
+        self.log.picks += 1
+        self._note("pick", color)
+        pts = approach_waypoints(p, self.config.motion.approach_height_m)
+        t = self.robot.move_through(pts)
+        t += self.robot.close_gripper()
+        t += self.robot.move_through([pts[0], np.array(self.config.motion.home_m)])
+        return t
+
+    def _return(self, color: str) -> float:
+        self.log.wrong_picks += 1
+        self._note("return", color)
+        p = self._grasp_points.get(color)
+        if p is None:
+            return 0.0
+        pts = approach_waypoints(p, self.config.motion.approach_height_m)
+        t = self.robot.move_through(pts)
+        t += self.robot.open_gripper()
+        t += self.robot.move_through([pts[0]])
+        return t
+
+    def delivery_target(self) -> F64 | None:
+        """Eq. (7) target from the latest tracked ankle and knee with the current offsets."""
+        a = self._mean_joint("AnkleRight", 0.3)
+        k = self._mean_joint("KneeRight", 0.3)
+        if a is None or k is None:
+            return None
+        off = self._adjust.offset if self._adjust is not None else self.profile.offset
+        return delivery_position(a, k, off)
+
+    def _follow(self, update_only: bool, count_time: bool = True) -> float:
+        target = self.delivery_target()
+        if target is None:
+            if not update_only:
+                self._speak("no_user")
+            return 0.0
+        if update_only and np.linalg.norm(target - self.robot.tip_position()) < FOLLOW_DEADBAND_M:
+            return 0.0
+        t = self.robot.move_through([target])
+        if update_only and count_time:
+            self.clock_s += t
+        return t
+
+    @property
+    def delivery_offset(self) -> DeliveryOffset:
+        """The offsets used now (adjusted during this delivery, else the profile's)."""
+        return self._adjust.offset if self._adjust is not None else self.profile.offset

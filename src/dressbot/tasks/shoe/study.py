@@ -1,0 +1,371 @@
+"""The simulated user study of seed 002 (§IV): 12 participants, 2 groups, 2 modalities, 5 trials of 2 shoes.
+
+Protocol (§IV-B, §IV-C):
+
+1. *Preparation, per participant* (one job each, in parallel): every utterance the participant needs is
+   synthesised once with espeak-ng in their voice, mixed with room noise at their SNR in ``renditions``
+   independent draws, and recognised by the real recogniser (the trials replay these results, so the
+   cost of speech recognition is paid once per run, not per trial). Group 2 then personalises the robot:
+   pointing calibration (Algorithm 1) and one delivery with position adjustment (Algorithm 2); both are
+   stored in the run's SQLite profile store.
+2. *Trials*: for each participant, each modality (speech only; pointing + speech) in the participant's
+   counterbalanced order, 5 trials; in each trial the blue and then the green shoe are requested,
+   delivered and released. Group 2's sessions load their stored profile; group 1 uses the defaults
+   (A = 1, B = 0, d_xy = 0.4 m, d_z = 0.5 m).
+3. *Metrics*: task success S_i = N_i / 2 (eq. (11)), completion time (the session's simulated clock:
+   reaction times, utterances, recogniser latency, robot speech and motion, foot movements), number of
+   corrections (wrong shoe grasped and requested again); per-participant means per modality enter a
+   mixed ANOVA (between: group, within: modality; pingouin).
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dressbot.core.io import write_json
+from dressbot.core.rng import substream
+from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, write_table
+from dressbot.tasks.shoe.config import AssistConfig
+from dressbot.tasks.shoe.participants import (
+    PERSONALIZATION_UTTERANCES,
+    TASK_UTTERANCES,
+    Participant,
+    SimulatedUser,
+    make_participants,
+)
+
+log = logging.getLogger(__name__)
+
+#: the paper's numbers (§V)
+PAPER = {
+    "success_rate": 0.975,
+    "corrections_reduction": 0.792,
+    "pointing_time_reduction": 0.233,
+    "group1_pointing_slower": 0.242,
+    "anova_corrections_modality": (5.022, 0.049),
+    "anova_corrections_group": (10.011, 0.01),
+    "anova_time_group": (4.945, 0.05),
+}
+
+
+@dataclass(frozen=True)
+class StudyProfile:
+    """Size of a study run.
+
+    Attributes:
+        participants: number of participants (even; half per group).
+        trials: trials per modality per participant (paper: 5).
+        renditions: noisy renditions per utterance and participant.
+    """
+
+    participants: int = 12
+    trials: int = 5
+    renditions: int = 4
+
+
+PROFILES: dict[str, StudyProfile] = {
+    "tiny": StudyProfile(participants=2, trials=1, renditions=2),
+    "quick": StudyProfile(participants=12, trials=5, renditions=3),
+    "full": StudyProfile(participants=12, trials=5, renditions=6),
+}
+
+
+def _prepare(spec: TrialSpec) -> TrialResult:
+    """Job 1: utterance bank and (group 2) personalisation of one participant."""
+    from dressbot.hri.speech import shared_recognizer
+    from dressbot.tasks.shoe.session import AssistantSession
+    from dressbot.usermodel.store import ProfileStore
+
+    p = Participant.from_dict(spec.params["participant"])
+    utts = TASK_UTTERANCES + (PERSONALIZATION_UTTERANCES if p.group == 2 else ())
+    from dressbot.tasks.shoe.participants import build_bank
+
+    bank = build_bank(p, utts, int(spec.params["renditions"]), shared_recognizer())
+    metrics: dict[str, Any] = {"bank": bank}
+    first = [tag == _tag_of(text) for text, levels in bank.items() for tag, _ in levels[0]]
+    metrics["recognition_accuracy"] = float(np.mean(first))
+    metrics["recognition_accuracy_repeat"] = float(np.mean(
+        [tag == _tag_of(text) for text, levels in bank.items() for tag, _ in levels[-1]]))
+    if p.group == 2:
+        cfg = AssistConfig()
+        store = ProfileStore(spec.params["store"])
+        store.delete(p.name, "shoe")
+        session = AssistantSession(cfg, store=store, user=p.name)
+        user = SimulatedUser(p, bank, cfg, substream(p.seed, "personalisation"), tracker_seed=p.seed)
+        calibrated = user.calibrate(session)
+        # one delivery of the blue shoe, adjusting the position before "that's ok"
+        user.stats.utterances = 0
+        for _ in range(40):
+            st = session.state.value
+            if st in ("follow", "wait_finish"):
+                user.adjust(session)
+                break
+            if not session.fsm.started:
+                user.say(session, "begin")
+            elif session.fsm.holding != "blue":
+                user.select(session, "blue", "speech")
+            elif st == "wait_posture":
+                user.pass_time(session, user.LEG_MOVE_S, leg_to=1.0)
+            else:
+                user.say(session, "dress me")
+        for _ in range(4):
+            if session.state.value != "wait_finish":
+                break
+            user.say(session, "that's ok")
+        prof = session.profile
+        metrics.update(calibrated=calibrated, adjusted=prof.adjusted, A=prof.calibration.a,
+                       B_rad=prof.calibration.b_rad, d_xy_m=prof.offset.d_xy_m, d_z_m=prof.offset.d_z_m,
+                       personalisation_time_s=session.clock_s)
+    return TrialResult(success=True, time_s=0.0, metrics=metrics)
+
+
+def _tag_of(text: str) -> str:
+    from dressbot.hri.grammar import UTTERANCES
+
+    return UTTERANCES[text]
+
+
+def _trial(spec: TrialSpec) -> TrialResult:
+    """Job 2: one trial (two shoes) of one participant in one modality."""
+    from dressbot.tasks.shoe.session import AssistantSession
+    from dressbot.usermodel.store import ProfileStore
+
+    p = Participant.from_dict(spec.params["participant"])
+    bank = {k: [[(t, float(d)) for t, d in lv] for lv in v] for k, v in spec.params["bank"].items()}
+    modality = spec.method
+    cfg = AssistConfig()
+    store = ProfileStore(spec.params["store"]) if p.group == 2 else None
+    session = AssistantSession(cfg, store=store, user=p.name if store is not None else None)
+    rng = substream(spec.seed, "participant_behaviour")
+    user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
+    delivered = 0
+    for shoe in ("blue", "green"):
+        delivered += int(user.deliver(session, shoe, modality))
+    s_i = delivered / 2.0  # seed 002, eq. (11)
+    return TrialResult(
+        success=delivered == 2,
+        time_s=session.clock_s,
+        events=session.log.events[-200:],
+        metrics={
+            "S_i": s_i, "delivered": delivered, "dropped": user.stats.dropped,
+            "corrections": user.stats.corrections, "utterances": user.stats.utterances,
+            "rejected": session.log.rejected_inputs, "inconsistent": session.log.inconsistent_inputs,
+            "group": p.group, "participant": p.name, "modality": modality,
+            "calibrated": session.profile.calibrated, "adjusted": session.profile.adjusted,
+        },
+    )
+
+
+def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress: bool = True,
+              n_workers: int | None = None) -> dict[str, Any]:
+    """Run the study and write ``trials.jsonl``, ``trials.csv``, ``summary.json``, plots and ``comparison.md``.
+
+    Returns:
+        the summary (the ``dressbot shoe study --json`` object).
+    """
+    prof = PROFILES[profile]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    store_path = out / "profiles.sqlite3"
+    participants = make_participants(seed, prof.participants)
+    prep_specs = [TrialSpec("shoe.prepare", "bank", p.seed,
+                            {"participant": p.to_dict(), "renditions": prof.renditions, "store": str(store_path)})
+                  for p in participants]
+    prep = run_trials(_prepare, prep_specs, stream_path=None, n_workers=n_workers, desc="shoe: voices+profiles",
+                      progress=progress)
+    banks = {r["params"]["participant"]["pid"]: r["metrics"] for r in prep}
+    specs = []
+    for p in participants:
+        for mod in p.order:
+            for k in range(prof.trials):
+                specs.append(TrialSpec("shoe.study", mod, int(substream(p.seed, f"{mod}{k}").integers(2**31)),
+                                       {"participant": p.to_dict(), "bank": banks[p.pid]["bank"],
+                                        "store": str(store_path), "trial": k}))
+    recs = run_trials(_trial, specs, stream_path=out / "trials.jsonl", n_workers=n_workers, desc="shoe: trials",
+                      progress=progress)
+    flat = [{k: v for k, v in r.items() if k not in ("params", "events")} for r in recs]
+    write_table(flat, out / "trials.csv")
+    summary = summarize(recs, participants, banks)
+    summary["profile"] = profile
+    summary["seed"] = seed
+    write_json(out / "summary.json", summary)
+    try:
+        plot_study(recs, out)
+    except Exception as exc:  # plots are a convenience; never lose the numbers for them
+        log.warning("shoe study plots failed: %s", exc)
+    (out / "comparison.md").write_text(comparison_markdown(summary), encoding="utf-8")
+    return summary
+
+
+def _mean(xs: Sequence[float]) -> float:
+    return float(np.mean(xs)) if len(xs) else float("nan")
+
+
+def summarize(recs: Sequence[dict[str, Any]], participants: Sequence[Participant],
+              banks: dict[int, dict[str, Any]]) -> dict[str, Any]:
+    """Success, per-group/modality means, reductions and the mixed ANOVAs."""
+    rows = [r["metrics"] | {"time_s": r["time_s"]} for r in recs]
+    groups: dict[str, Any] = {}
+    for g in (1, 2):
+        groups[str(g)] = {}
+        for mod in ("speech", "pointing"):
+            sel = [r for r in rows if r["group"] == g and r["modality"] == mod]
+            groups[str(g)][mod] = {
+                "corrections": _mean([r["corrections"] for r in sel]),
+                "time_s": _mean([r["time_s"] for r in sel]),
+                "success_rate": _mean([r["S_i"] for r in sel]),
+                "rejected_utterances": _mean([r["rejected"] for r in sel]),
+                "trials": len(sel),
+            }
+    success = _mean([r["S_i"] for r in rows])
+
+    def red(a: float, b: float) -> float:
+        return (a - b) / a if a and math.isfinite(a) and a > 0 else float("nan")
+
+    g1, g2 = groups["1"], groups["2"]
+    c1 = _mean([r["corrections"] for r in rows if r["group"] == 1])
+    c2 = _mean([r["corrections"] for r in rows if r["group"] == 2])
+    summary: dict[str, Any] = {
+        "success_rate": success,
+        "trials": len(rows),
+        "groups": groups,
+        "corrections_reduction": red(c1, c2),
+        "corrections_reduction_pointing": red(g1["pointing"]["corrections"], g2["pointing"]["corrections"]),
+        "pointing_time_reduction": red(g1["pointing"]["time_s"], g2["pointing"]["time_s"]),
+        "group1_pointing_slower": (g1["pointing"]["time_s"] - g1["speech"]["time_s"]) / g1["speech"]["time_s"]
+        if g1["speech"]["time_s"] else float("nan"),
+        "recognition_accuracy": _mean([m["recognition_accuracy"] for m in banks.values()]),
+        "recognition_accuracy_repeat": _mean([m["recognition_accuracy_repeat"] for m in banks.values()]),
+        "personalisation": {
+            f"P{pid:02d}": {k: m[k] for k in ("A", "B_rad", "d_xy_m", "d_z_m", "calibrated", "adjusted") if k in m}
+            for pid, m in banks.items() if "A" in m
+        },
+        "participants": [p.to_dict() for p in participants],
+    }
+    summary["anova"] = mixed_anovas(rows)
+    return summary
+
+
+def mixed_anovas(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Mixed ANOVA (between: group, within: modality) on per-participant means of each metric."""
+    try:
+        import pandas as pd
+        import pingouin as pg
+    except ModuleNotFoundError:
+        return {"error": "statistics need the optional extra: pip install 'dressbot[stats]'"}
+    df = pd.DataFrame(rows)
+    agg = df.groupby(["participant", "group", "modality"], as_index=False)[["corrections", "time_s", "S_i"]].mean()
+    out: dict[str, Any] = {}
+    if agg["participant"].nunique() < 4:
+        return {"error": "too few participants for a mixed ANOVA"}
+    for dv in ("corrections", "time_s", "S_i"):
+        if float(agg[dv].std()) == 0.0:
+            out[dv] = {"error": "no variance"}
+            continue
+        try:
+            aov = pg.mixed_anova(data=agg, dv=dv, within="modality", between="group", subject="participant")
+        except Exception as exc:
+            out[dv] = {"error": str(exc)}
+            continue
+        res = {}
+        for _, row in aov.iterrows():
+            key = {"group": "group", "modality": "modality", "Interaction": "interaction"}.get(str(row["Source"]))
+            if key is None:
+                continue
+            f = float(row["F"]) if row["F"] == row["F"] else None
+            p = float(row["p-unc"]) if row["p-unc"] == row["p-unc"] else None
+            res[key] = {"F": f, "df1": int(row["DF1"]), "df2": int(row["DF2"]), "p": p}
+        out[dv] = res
+    return out
+
+
+def plot_study(recs: Sequence[dict[str, Any]], out: Path) -> list[Path]:
+    """Figs. 9-10 analogues: corrections and completion time per modality and group (mean ± SD)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r["metrics"] | {"time_s": r["time_s"]} for r in recs]
+    paths = []
+    for key, ylabel, fname in (("corrections", "corrections per trial", "fig9_corrections.png"),
+                               ("time_s", "task completion time [s]", "fig10_time.png")):
+        fig, ax = plt.subplots(figsize=(4.5, 3.2))
+        for i, g in enumerate((1, 2)):
+            means, sds = [], []
+            for mod in ("speech", "pointing"):
+                v = [r[key] for r in rows if r["group"] == g and r["modality"] == mod]
+                means.append(_mean(v))
+                sds.append(float(np.std(v)) if v else 0.0)
+            ax.bar(np.arange(2) + (i - 0.5) * 0.38, means, 0.36, yerr=sds, capsize=3, label=f"Group {g}")
+        ax.set_xticks([0, 1], ["speech", "pointing"])
+        ax.set_ylabel(ylabel)
+        ax.legend(frameon=False)
+        fig.tight_layout()
+        p = out / fname
+        fig.savefig(p, dpi=120)
+        plt.close(fig)
+        paths.append(p)
+    return paths
+
+
+def _fmt_anova(a: dict[str, Any] | None) -> str:
+    if not a or a.get("F") is None:
+        return "n/a"
+    return f"F({a['df1']}, {a['df2']}) = {a['F']:.3f}, p = {a['p']:.3f}"
+
+
+def comparison_markdown(s: dict[str, Any]) -> str:
+    """Markdown table of the study beside the paper's numbers."""
+    an = s.get("anova", {})
+
+    def pct(x: float) -> str:
+        return f"{100 * x:.1f} %" if x == x else "n/a"
+
+    lines = [
+        "# Seed 002 user study: paper vs. simulated participants",
+        "",
+        f"Profile `{s.get('profile')}`, seed {s.get('seed')}, {s['trials']} trials. Simulated people, real "
+        "recogniser on espeak-ng speech; NASA-TLX is not simulated (see `dressbot shoe tlx`).",
+        "",
+        "| quantity | paper | ours |",
+        "|---|---|---|",
+        f"| task success (all trials) | 97.5 % | {pct(s['success_rate'])} |",
+        f"| corrections reduced by personalisation (group 2 vs 1) | 79.2 % | {pct(s['corrections_reduction'])} "
+        f"(pointing only: {pct(s['corrections_reduction_pointing'])}) |",
+        f"| pointing time reduced by personalisation | 23.3 % | {pct(s['pointing_time_reduction'])} |",
+        f"| group 1: pointing slower than speech | 24.2 % | {pct(s['group1_pointing_slower'])} |",
+        f"| ANOVA corrections, modality | F(1, 10) = 5.022, p = 0.049 | "
+        f"{_fmt_anova(an.get('corrections', {}).get('modality'))} |",
+        f"| ANOVA corrections, group | F(1, 10) = 10.011, p = 0.01 | "
+        f"{_fmt_anova(an.get('corrections', {}).get('group'))} |",
+        f"| ANOVA time, group | F(1, 10) = 4.945, p = 0.05 | {_fmt_anova(an.get('time_s', {}).get('group'))} |",
+        "",
+        "| group | modality | corrections | time [s] | success | rejected utterances |",
+        "|---|---|---|---|---|---|",
+    ]
+    for g, mods in s["groups"].items():
+        for mod, v in mods.items():
+            lines.append(f"| {g} | {mod} | {v['corrections']:.2f} | {v['time_s']:.1f} | {pct(v['success_rate'])} | "
+                         f"{v['rejected_utterances']:.2f} |")
+    lines.append("")
+    lines.append(f"Recogniser: {pct(s['recognition_accuracy'])} of the participants' first-attempt renditions "
+                 f"(and {pct(s['recognition_accuracy_repeat'])} of their louder, slower repeats) were recognised as "
+                 "the intended command; the rest were rejected (the robot asks again) or misrecognised.")
+    return "\n".join(lines) + "\n"
+
+
+def summary_json(s: dict[str, Any]) -> str:
+    """The ``--json`` object: success_rate, groups, anova (plus the reductions)."""
+    keep = {k: s[k] for k in ("success_rate", "groups", "anova", "corrections_reduction",
+                              "corrections_reduction_pointing", "pointing_time_reduction", "group1_pointing_slower",
+                              "recognition_accuracy", "trials") if k in s}
+    return json.dumps(keep, default=float)
