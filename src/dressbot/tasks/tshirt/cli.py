@@ -31,6 +31,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--orientation", choices=("demo", "quaternion_dmp"), default="demo")
     p.add_argument("--detect", type=float, default=None, metavar="N",
                    help="stop and back off when the filtered force exceeds N newtons")
+    p.add_argument("--robot", choices=("kinematic", "sim"), default="kinematic",
+                   help="kinematic gripper (default) or the MuJoCo Baxter world (experimental, see docs/tshirt.md)")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     p.set_defaults(func=_run)
     p = sub.add_parser("bench", help="Fig. 6 sweep, Fig. 7 profiles and the detector (out/tshirt/)")
@@ -80,7 +82,12 @@ def _run(args: argparse.Namespace) -> int:
         except json.JSONDecodeError as exc:
             raise InputError(f"{args.skill}: not valid JSON ({exc})") from None
         skill = LearnedSkill.from_dict(data)
-    o = run_trial(sc, args.seed, skill)
+    if args.robot == "sim":
+        from dressbot.tasks.tshirt.sim_backend import run_trial_sim
+
+        o = run_trial_sim(sc, args.seed, skill)
+    else:
+        o = run_trial(sc, args.seed, skill)
     peak = {a: float(v.max()) for a, v in o.force_norm_n.items()}
     result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
               "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,

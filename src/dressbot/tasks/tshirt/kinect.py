@@ -48,8 +48,8 @@ class KinectParams:
     fy_px: float = 365.0
     cx_px: float = 256.0
     cy_px: float = 212.0
-    position_m: tuple[float, float, float] = (0.05, 0.0, 0.75)
-    pitch_down_deg: float = 30.0
+    position_m: tuple[float, float, float] = (0.26, 0.0, 0.81)
+    pitch_down_deg: float = 50.0
     depth_noise_m: float = 0.003
     click_noise_px: float = 2.0
     n_calibration_points: int = 10
@@ -130,23 +130,67 @@ def _ray_capsule(d: F64, a: F64, b: F64, r: float) -> F64:
     return best * d[:, 2]
 
 
-def calibrate(cam: KinectParams, rng: np.random.Generator) -> Calibration:
+def calibrate(
+    cam: KinectParams,
+    rng: np.random.Generator,
+    K: F64 | None = None,
+    T_robot_camera: F64 | None = None,
+) -> Calibration:
     """Kinect-to-Baxter calibration (seed 001 §3.2): the gripper holds a marker at scattered points in
     front of the robot; the robot knows them from forward kinematics (with ``fk_noise_m``), the camera
-    picks the marker's pixel (click noise) and depth (depth noise); Horn's method aligns the two sets."""
+    picks the marker's pixel (click noise) and depth (depth noise); Horn's method aligns the two sets.
+
+    ``K`` and ``T_robot_camera`` default to ``cam``'s; the simulated world passes its camera's."""
+    Km = cam.K if K is None else K
+    T = cam.T_robot_camera() if T_robot_camera is None else T_robot_camera
     n = cam.n_calibration_points
     p_robot = np.c_[rng.uniform(0.4, 0.9, n), rng.uniform(-0.35, 0.35, n), rng.uniform(-0.05, 0.35, n)]
-    T_cam_robot = invert_transform(cam.T_robot_camera())
-    p_cam_true = transform_points(T_cam_robot, p_robot)
-    uv, z = project(cam.K, p_cam_true)
+    p_cam_true = transform_points(invert_transform(T), p_robot)
+    uv, z = project(Km, p_cam_true)
     p_cam = []
     for i in range(n):
         uv_click = click_pixel(uv[i], cam.click_noise_px, rng)
         depth = z[i] + rng.normal(0.0, cam.depth_noise_m)
-        ray = np.array([(uv_click[0] - cam.cx_px) / cam.fx_px, (uv_click[1] - cam.cy_px) / cam.fy_px, 1.0])
-        p_cam.append(ray * depth)
+        p_cam.append(deproject(Km, uv_click, depth)[0])
     p_robot_meas = p_robot + rng.normal(0.0, cam.fk_noise_m, size=p_robot.shape)
     return absolute_orientation(np.asarray(p_cam), p_robot_meas)
+
+
+def pick_landmark(
+    depth_clean: F64,
+    K: F64,
+    T_robot_camera: F64,
+    p_robot_joint: F64,
+    calibration: Calibration,
+    cam: KinectParams,
+    rng: np.random.Generator,
+) -> F64:
+    """Click one joint in a full noise-free depth image (H, W) of any camera; returns the robot-frame point."""
+    p_cam = transform_points(invert_transform(T_robot_camera), p_robot_joint[None, :])[0]
+    noisy = depth_clean.copy()
+    hit = noisy > 0
+    if cam.depth_noise_m > 0:
+        noisy[hit] += rng.normal(0.0, cam.depth_noise_m, size=int(hit.sum()))
+    # aim within a window around the joint's projection (the user looks there)
+    uv_c, _ = project(K, p_cam[None, :])
+    hw = 40
+    h, w = depth_clean.shape
+    u0 = int(np.clip(round(uv_c[0, 0]) - hw, 0, w - 1))
+    v0 = int(np.clip(round(uv_c[0, 1]) - hw, 0, h - 1))
+    win = depth_clean[v0 : v0 + 2 * hw + 1, u0 : u0 + 2 * hw + 1]
+    uv = aim_pixel_K(win, K, p_cam, u0, v0)
+    picked = pick_point(noisy, K, click_pixel(uv, cam.click_noise_px, rng))
+    return calibration.apply(picked.p_camera)
+
+
+def aim_pixel_K(depth_clean: F64, K: F64, p_camera_joint: F64, u0: int = 0, v0: int = 0) -> F64:
+    """:func:`aim_pixel` for an arbitrary intrinsic matrix ``K``."""
+    v, u = np.nonzero(depth_clean > 0)
+    if u.size == 0:
+        raise PerceptionError("no surface visible around the landmark", hint="is the mannequin in view?")
+    pts = deproject(K, np.c_[u + u0, v + v0], depth_clean[v, u])
+    k = int(np.argmin(np.sum((pts - p_camera_joint) ** 2, axis=1)))
+    return np.array([u[k] + u0, v[k] + v0], dtype=float)
 
 
 class Landmarks(NamedTuple):
@@ -169,13 +213,7 @@ def aim_pixel(depth_clean: F64, cam: KinectParams, p_camera_joint: F64, u0: int 
     point closest to it (a joint centre itself is inside the body and may be hidden behind a limb).
     ``depth_clean`` is a noise-free depth window whose top-left pixel is ``(u0, v0)``.
     """
-    v, u = np.nonzero(depth_clean > 0)
-    if u.size == 0:
-        raise PerceptionError("no surface visible around the landmark", hint="is the mannequin in view?")
-    z = depth_clean[v, u]
-    pts = deproject(cam.K, np.c_[u + u0, v + v0], z)
-    k = int(np.argmin(np.sum((pts - p_camera_joint) ** 2, axis=1)))
-    return np.array([u[k] + u0, v[k] + v0], dtype=float)
+    return aim_pixel_K(depth_clean, cam.K, p_camera_joint, u0, v0)
 
 
 def perceive_landmarks(
