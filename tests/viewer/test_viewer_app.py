@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 import mujoco
@@ -136,5 +137,28 @@ def test_abort_target_must_fit_the_protocol() -> None:
     try:
         with pytest.raises(InputError, match="request_abort"):
             app.add_abort(object())  # type: ignore[arg-type]
+    finally:
+        app.close()
+
+
+def test_abort_button_drives_the_shoe_assistant_session() -> None:
+    session_mod = pytest.importorskip("dressbot.tasks.shoe.session")
+    from dressbot.hri.grammar import Command
+
+    session = session_mod.AssistantSession()
+    assert isinstance(session, AbortTarget)
+    session.handle_command(Command("start", "let's start"))
+    session.handle_command(Command("blue", "take the blue shoe"))
+    assert session.state not in ("abort", "")
+    app = ViewerApp(config=CFG)
+    try:
+        app.add_abort(session)
+        app.press_abort()  # what a click on ABORT does (the browser test clicks the real button)
+        session.poll()  # the session handles queued requests at its next poll
+        assert session.state == "abort"
+        deadline = time.monotonic() + 5.0
+        while "`abort`" not in app.status.content and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert "**session:** `abort`" in app.status.content  # the page follows the session's state
     finally:
         app.close()

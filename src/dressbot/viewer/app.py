@@ -18,6 +18,9 @@ from dressbot.viewer.scene import MujocoScene, SegmentLayer
 
 log = logging.getLogger(__name__)
 
+#: how often the page re-reads the abort target's state [s]
+STATE_POLL_S = 0.25
+
 
 @runtime_checkable
 class AbortTarget(Protocol):
@@ -122,6 +125,8 @@ class ViewerApp:
         self._shown_image: dict[str, int] = {}
         self.abort_button: Any = None
         self.abort_target: AbortTarget | None = None
+        self._closing = threading.Event()
+        self._watcher: threading.Thread | None = None
 
     @property
     def url(self) -> str:
@@ -148,8 +153,27 @@ class ViewerApp:
 
         @self.abort_button.on_click
         def _(_event: Any) -> None:
-            log.warning("viewer: abort requested from the browser")
-            target.request_abort()
+            self.press_abort()
+
+        def watch() -> None:  # the session changes state on its own (e.g. at its next poll): show it
+            shown = None
+            while not self._closing.wait(STATE_POLL_S):
+                state = str(target.state)
+                if state != shown:
+                    shown = state
+                    with self._lock:
+                        self._refresh_status()
+
+        self._watcher = threading.Thread(target=watch, name="dressbot-viewer-state", daemon=True)
+        self._watcher.start()
+
+    def press_abort(self) -> None:
+        """What the ABORT button does: ``request_abort()`` on the target, then refresh the status."""
+        if self.abort_target is None:
+            raise InputError("press_abort: the viewer has no abort target (add_abort first)")
+        log.warning("viewer: abort requested from the browser")
+        self.abort_target.request_abort()
+        with self._lock:
             self._refresh_status()
 
     def show(
@@ -206,4 +230,7 @@ class ViewerApp:
 
     def close(self) -> None:
         """Stop the server."""
+        self._closing.set()
+        if self._watcher is not None:
+            self._watcher.join(timeout=2.0)
         self.server.stop()
