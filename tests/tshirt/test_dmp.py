@@ -152,3 +152,15 @@ def test_quaternion_dmp_reproduces_orientation():
     dots = np.abs(np.sum(Q[-1] * q[-1]))
     assert 2 * np.arccos(min(1.0, dots)) < 0.02  # final orientation within 0.02 rad
     assert np.linalg.norm(P[-1] - p[-1]) < 0.01
+
+
+def test_quaternion_dmp_on_noisy_orientations_has_no_transient():
+    """Regression: recorded orientation noise, differentiated twice, made a 25 deg swing after the start."""
+    rng = np.random.default_rng(4)
+    t = np.linspace(0, 8, 801)
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (len(t), 1)) + np.c_[np.zeros(len(t)), rng.normal(0, 0.005, (len(t), 3))]
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    qd = QuaternionDMP().fit(t, np.zeros((len(t), 3)), q)
+    _, _, Q = qd.rollout(dt_s=0.01)
+    angle = 2 * np.arccos(np.clip(np.abs(Q[:, 0]), 0, 1))
+    assert np.max(angle) < np.radians(3.0)

@@ -431,6 +431,11 @@ class QuaternionDMP:
         Q[1:] *= flip[:, None]
         t = t - t[0]
         pr = self.params
+        # the same pre-smoothing as PositionDMP (eq. (7) differentiates twice); quaternion components
+        # of a sign-continuous, slowly varying rotation are smoothed and renormalised
+        P = _smooth(t, P, pr.smoothing_s)
+        Q = _smooth(t, Q, pr.smoothing_s)
+        Q = Q / np.linalg.norm(Q, axis=1, keepdims=True)
         lib = CartesianDMP(
             execution_time=float(t[-1]), dt=float(np.median(np.diff(t))), n_weights_per_dim=int(pr.n_basis),
             smooth_scaling=True, alpha_y=pr.damping, beta_y=pr.K / pr.damping,

@@ -37,6 +37,12 @@ from dressbot.tasks.tshirt.teach import gripper_rotation
 F64 = NDArray[np.float64]
 
 CAMERA = "kinect2"
+#: weight of the orientation rows in the resolved-rate least squares: position is tracked first, the
+#: taught orientation as far as Baxter's workspace allows (it is out of reach near the fingertips)
+ORIENTATION_WEIGHT = 0.3
+#: cap on the commanded angular velocity [rad/s]: a large orientation error would otherwise saturate the
+#: joint-velocity limits and the (uniformly scaled) command would stop tracking the position too
+MAX_ROTATION_RAD_S = 0.3
 
 
 def build_world(scenario: TShirtScenario, inclination_deg: float, seed: int) -> Any:
@@ -64,6 +70,7 @@ def build_world(scenario: TShirtScenario, inclination_deg: float, seed: int) -> 
 def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None) -> TrialOutcome:
     """One testing-phase trial in the MuJoCo world (deterministic by ``seed``)."""
     from dressbot.control import ResolvedRateController
+    from dressbot.control.resolved_rate import damped_pinv
     from dressbot.control.ik import solve_ik_for_arm
 
     scenario.validate()
@@ -93,8 +100,11 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
             sim_arm = world.arm(arm)
             R0 = gripper_rotation(plans[arm].approach[0])
             ik = solve_ik_for_arm(sim_arm, plans[arm].p[0] + base, R0)
+            if not ik.converged:  # the taught orientation is out of reach here: position first
+                ik = solve_ik_for_arm(sim_arm, plans[arm].p[0] + base, None)
             sim_arm.set_q(ik.q_rad)
-        ctl = ResolvedRateController(gain_per_s=4.0)
+        ctl = ResolvedRateController(gain_per_s=(4.0, 4.0, 4.0, 2.0, 2.0, 2.0))
+        w_rot = ORIENTATION_WEIGHT
         dt = 1.0 / scenario.rate_hz
         n_sub = max(1, int(round(dt / world.timestep_s)))
         n = min(len(plans[a].t_s) for a in ARMS)
@@ -111,8 +121,14 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
                 pl = plans[arm]
                 j = min(i + 1, n - 1)
                 v_ff = np.concatenate([(pl.p[j] - pl.p[i]) / dt, np.zeros(3)])
-                qd = ctl.command(world.arm(arm), pl.p[j] + base, gripper_rotation(pl.approach[j]), v_ff=v_ff)
-                world.arm(arm).command_joint_velocities(qd)
+                sa = world.arm(arm)
+                p_now, R_now = sa.tip_pose()
+                v = ctl.twist(pl.p[j] + base, gripper_rotation(pl.approach[j]), p_now, R_now) + v_ff
+                w_norm = float(np.linalg.norm(v[3:]))
+                v[3:] *= min(1.0, MAX_ROTATION_RAD_S / max(w_norm, 1e-9))  # joint-speed saturation guard
+                W = np.r_[1.0, 1.0, 1.0, w_rot, w_rot, w_rot]
+                qd = damped_pinv(W[:, None] * sa.jacobian(), ctl.damping) @ (W * v)
+                sa.command_joint_velocities(qd)
             world.step(n_sub)
             for arm in ARMS:
                 sa = world.arm(arm)
