@@ -70,8 +70,8 @@ def build_world(scenario: TShirtScenario, inclination_deg: float, seed: int) -> 
 def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None) -> TrialOutcome:
     """One testing-phase trial in the MuJoCo world (deterministic by ``seed``)."""
     from dressbot.control import ResolvedRateController
-    from dressbot.control.resolved_rate import damped_pinv
     from dressbot.control.ik import solve_ik_for_arm
+    from dressbot.control.resolved_rate import damped_pinv
 
     scenario.validate()
     sk = skill if skill is not None else skill_for(scenario)
