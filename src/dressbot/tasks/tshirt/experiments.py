@@ -181,8 +181,11 @@ def detector_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
     scores = np.array([max(r["peak_force_n"].values()) for r in records])
     fail = np.array([not r["success"] for r in records])
     roc = roc_curve(scores, fail)
-    force_visible = np.array([not all(o in ("missed", "success") for o in r["metrics"]["outcome"].values())
-                              or r["success"] for r in records])
+    # a failure whose failed arms all "missed" the arm leaves no force signature (seed 001 §5)
+    only_missed = np.array([not r["success"] and all(o in ("missed", "success")
+                                                     for o in r["metrics"]["outcome"].values())
+                            for r in records])
+    force_visible = ~only_missed
     roc_vis = roc_curve(scores[force_visible], fail[force_visible]) if force_visible.any() else roc
     result: dict[str, Any] = {"auc": roc.auc, "auc_excluding_missed": roc_vis.auc,
                               "roc": {"fpr": roc.fpr.tolist(), "tpr": roc.tpr.tolist()},
