@@ -15,32 +15,11 @@ from dressbot.perception.topview_data import (
     TopViewCameraConfig,
     TopViewRenderer,
     UpperBody,
+    capsules_mjcf,
     motion_poses,
 )
 
 mujoco = pytest.importorskip("mujoco")
-
-
-def _mjcf(caps, index, cam: TopViewCameraConfig) -> str:
-    T = cam.T_robot_camera()
-    x_axis, y_axis = T[:3, 0], -T[:3, 1]  # MuJoCo cameras look along -z with y up
-    geoms = []
-    for c in range(caps.radius_m.shape[0]):
-        a, b, r = caps.a[index, c], caps.b[index, c], caps.radius_m[c]
-        rgba = f"{(c % 7) / 7:.3f} 0.5 0.5 1"
-        if np.linalg.norm(b - a) < 1e-9:
-            geoms.append(f'<geom name="g{c}" type="sphere" size="{r}" pos="{a[0]} {a[1]} {a[2]}" rgba="{rgba}"/>')
-        else:
-            geoms.append(f'<geom name="g{c}" type="capsule" size="{r}" fromto="{a[0]} {a[1]} {a[2]} '
-                         f'{b[0]} {b[1]} {b[2]}" rgba="{rgba}"/>')
-    p = T[:3, 3]
-    xy = " ".join(map(str, [*x_axis, *y_axis]))
-    return f"""<mujoco><compiler angle="radian"/><statistic extent="1" center="0.5 0 0"/>
-<visual><map znear="0.02" zfar="20"/><quality offsamples="0"/><global offwidth="{cam.width}"
- offheight="{cam.height}"/></visual>
-<worldbody>{''.join(geoms)}
-<camera name="top" pos="{p[0]} {p[1]} {p[2]}" fovy="{cam.fovy_deg}" xyaxes="{xy}"/>
-</worldbody></mujoco>"""
 
 
 def test_analytic_depth_matches_mujoco_render():
@@ -50,7 +29,7 @@ def test_analytic_depth_matches_mujoco_render():
     q = motion_poses("D", 2, ArmRanges(), np.random.default_rng(3))
     caps = body.capsules(q)
     ours = TopViewRenderer(cam, floor_z_m=-50.0).render(caps, 0, noise=False)
-    model = mujoco.MjModel.from_xml_string(_mjcf(caps, 0, cam))
+    model = mujoco.MjModel.from_xml_string(capsules_mjcf(caps, 0, cam))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     try:

@@ -543,6 +543,27 @@ class TopViewRenderer:
         return Frame(rgb, depth, label)
 
 
+def capsules_mjcf(caps: Capsules, index: int, camera: TopViewCameraConfig) -> str:
+    """A stand-alone MJCF scene of capsule set ``index`` and the top-view camera ``"top"`` (robot frame as
+    world), for validating :class:`TopViewRenderer` against MuJoCo's renderer."""
+    T = camera.T_robot_camera()
+    xy = " ".join(map(str, [*T[:3, 0], *(-T[:3, 1])]))  # MuJoCo cameras look along -z with y up
+    geoms = []
+    for c in range(caps.radius_m.shape[0]):
+        a, b, r = caps.a[index, c], caps.b[index, c], caps.radius_m[c]
+        if np.linalg.norm(b - a) < 1e-9:
+            geoms.append(f'<geom type="sphere" size="{r}" pos="{a[0]} {a[1]} {a[2]}"/>')
+        else:
+            geoms.append(f'<geom type="capsule" size="{r}" fromto="{a[0]} {a[1]} {a[2]} {b[0]} {b[1]} {b[2]}"/>')
+    p = T[:3, 3]
+    return (f'<mujoco><compiler angle="radian"/><statistic extent="1" center="0.5 0 0"/>'
+            f'<visual><map znear="0.02" zfar="20"/><quality offsamples="0"/>'
+            f'<global offwidth="{camera.width}" offheight="{camera.height}"/></visual><worldbody>'
+            + "".join(geoms)
+            + f'<camera name="top" pos="{p[0]} {p[1]} {p[2]}" fovy="{camera.fovy_deg}" xyaxes="{xy}"/>'
+            + "</worldbody></mujoco>")
+
+
 # ------------------------------------------------------------------------------------------------
 # movements
 MOTIONS = ("A", "B", "C", "D")

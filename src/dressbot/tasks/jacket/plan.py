@@ -45,9 +45,10 @@ class PlanConfig:
     """Parameters of the Table I plan (robot frame, metres).
 
     Attributes:
-        shoulder_area_offset_m: gripper goal relative to an estimated shoulder for "shoulder area" (behind
-            the user, above and outside the shoulder part's centroid, which lies ~10 cm inside the
-            shoulder joint on the upper back): (x, y outwards, z) [m]; y is mirrored for the right side.
+        shoulder_area_offset_m: gripper goal relative to an estimated shoulder for "shoulder area": the
+            shoulder part's centroid lies on the upper back, about half a shoulder width (~8 cm) inside
+            the shoulder joint, so the goal is 8 cm outwards and 6 cm up from it (just above the top of
+            the shoulder): (x, y outwards, z) [m]; y is mirrored for the right side.
         armhole_drop_m: the right gripper is this far above the armhole it holds (the jacket's armhole
             hangs below its shoulder); every right-gripper goal is the armhole goal raised by it, so in
             steps 3-5 the armhole is centred on the arm and the gripper stays this far above it.
@@ -58,9 +59,9 @@ class PlanConfig:
         weighted_eq4: minimise pi_k d_k as printed in eq. (4) (True) or the plain distance d_k.
     """
 
-    shoulder_area_offset_m: tuple[float, float, float] = (-0.10, 0.08, 0.10)
+    shoulder_area_offset_m: tuple[float, float, float] = (0.0, 0.08, 0.06)
     armhole_drop_m: float = 0.12
-    towards_fractions: tuple[float, float, float] = (0.25, 0.5, 0.75)
+    towards_fractions: tuple[float, float, float] = (0.5, 0.75, 0.9)
     move_time_s: float = 3.0
     min_arm_distance_m: float = 0.12
     weighted_eq4: bool = True
@@ -121,7 +122,8 @@ def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_me
         target = p_hand.copy()
     else:
         if hand_weights is None or hand_means is None:
-            raise PerceptionError("plan: the personalised modes need the right hand's movement model")
+            raise PerceptionError("plan: the personalised modes need the right hand's movement model",
+                                  hint="record a Motion A session for the user (usermodel.profiles)")
         region = Region.WITHOUT_DIFFICULTY if mode == "personalised" else Region.WITH_DIFFICULTY
         # seed 003, eqs. (3)-(4): the armhole goes to the chosen component's mean
         choice = choose_component(p_hand, hand_weights, hand_means, region=region, weighted=cfg.weighted_eq4)

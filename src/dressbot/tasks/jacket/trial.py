@@ -47,6 +47,8 @@ BASE_HEIGHT_M = 0.93
 #: Baxter arm start pose (out of the head camera's view: arms lowered beside the torso)
 START_Q = {"left": (0.9, 0.9, 0.0, 0.3, 0.0, 0.4, 0.0), "right": (-0.9, 0.9, 0.0, 0.3, 0.0, 0.4, 0.0)}
 ARM_LINKS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
+#: shoulder extension of a healthy arm (behind the vertical), used by the reach model [rad]
+EXTENSION_RAD = math.radians(50.0)
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,9 @@ class TrialConfig:
         friction_range: mu drawn uniformly per trial (fabric on clothing, GARMENTS.md).
         start_jitter_deg: spread of the user's start posture around a relaxed pose [deg].
         control_period_s: control period of the joint moves [s].
+        tracking_gain_per_s: proportional gain of the joint tracking on top of the min-jerk feed-forward [1/s].
+        settle_time_s: after each 3 s move, keep tracking the goal this long at most (until within 0.01 rad);
+            the joint velocity limits of the safety monitor can make a move lag [s].
         plan: Table I parameters.
         jacket: jacket mechanics (friction overridden by the per-trial draw).
     """
@@ -70,6 +75,8 @@ class TrialConfig:
     friction_range: tuple[float, float] = (0.3, 0.6)
     start_jitter_deg: float = 8.0
     control_period_s: float = 0.02
+    tracking_gain_per_s: float = 5.0
+    settle_time_s: float = 2.0
     plan: PlanConfig = field(default_factory=PlanConfig)
     jacket: JacketParams = field(default_factory=JacketParams)
 
@@ -123,13 +130,19 @@ def user_reach(body: UpperBody, q: F64, target: F64, ranges: ArmRanges, side: st
     """The user moves one arm so that ``with_part`` comes to ``target``, within their joint ranges.
 
     ``with_part="hand"``: the hand's centre (mid wrist-fingertip) goes to the target (reaching into the
-    right armhole).  ``"upper_arm"``: the upper-arm segment passes through the target (pulling the left
-    arm back into the left armhole).  Minimises distance^2 + 1e-3 |q - q0|^2 over that arm's four joints
+    right armhole).  ``"upper_arm"``: the upper arm's point 35 % of the way from the shoulder to the elbow
+    (where an armhole sits, near the armpit) goes to the target (pulling the left arm back into the left
+    armhole).  Minimises distance^2 + 1e-3 |q - q0|^2 over that arm's four joints
     (L-BFGS-B, the joint ranges as bounds).
     """
     cols = slice(0, 4) if side == "r" else slice(4, 8)
-    lo_hi = ranges.array()[cols]
+    lo_hi = ranges.array()[cols].copy()
     q0 = q.copy()
+    # a healthy shoulder also extends (arm behind the body, up to EXTENSION_RAD behind the vertical),
+    # which the elevation/horizontal ranges of the top-view data do not sample: allow it when reaching
+    healthy = lo_hi[1, 1] >= math.radians(100)
+    if healthy:
+        lo_hi[1, 1] = math.pi
 
     def hand(qa: F64) -> F64:
         qq = q0.copy()
@@ -139,13 +152,14 @@ def user_reach(body: UpperBody, q: F64, target: F64, ranges: ArmRanges, side: st
             out: F64 = 0.5 * (j[f"{side}_wrist"][0] + j[f"{side}_hand_tip"][0])
             return out
         a, b = j[f"{side}_shoulder"][0], j[f"{side}_elbow"][0]
-        u = float(np.clip((target - a) @ (b - a) / max(float((b - a) @ (b - a)), 1e-12), 0.0, 1.0))
-        out = a + u * (b - a)
+        out = a + 0.35 * (b - a)  # where an armhole sits on the upper arm, near the armpit
         return out
 
     def cost(qa: F64) -> float:
         d = hand(qa) - target
-        return float(d @ d + 1e-3 * np.sum((qa - q0[cols]) ** 2))
+        back = -math.sin(qa[0]) * math.cos(qa[1])  # backward component of the upper-arm direction
+        over = max(0.0, back - math.sin(EXTENSION_RAD)) if healthy else 0.0
+        return float(d @ d + 1e-3 * np.sum((qa - q0[cols]) ** 2) + 10.0 * over**2)
 
     res = minimize(cost, np.clip(q0[cols], lo_hi[:, 0], lo_hi[:, 1]), method="L-BFGS-B",
                    bounds=[tuple(b) for b in lo_hi], options={"maxiter": 200})
@@ -290,8 +304,17 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
         metrics["pose_error_m"] = {"r_hand": float(np.linalg.norm(joints[7] - truth[7])),
                                    "r_forearm": float(np.linalg.norm(joints[5] - truth[5]))}
         # 2. Table I
-        plan: JacketPlan = plan_table1(joints, hand_weights, hand_means, cfg.mode, cfg.plan)
+        mode = cfg.mode
+        if mode != "naive" and (hand_weights is None or hand_means is None):
+            # no movement model in the profile (the hand was seen too rarely): place at the hand
+            events.append((0.0, "no_user_model", "naive placement instead"))
+            metrics["fallback_naive"] = True
+            mode = "naive"
+        plan: JacketPlan = plan_table1(joints, hand_weights, hand_means, mode, cfg.plan)
         metrics["offset_m"] = float(np.linalg.norm(plan.armhole_target - plan.p_hand))
+        metrics["target_to_true_hand_m"] = float(np.linalg.norm(
+            plan.armhole_target - 0.5 * (body.joint_positions(q_user[None])["r_wrist"][0]
+                                         + body.joint_positions(q_user[None])["r_hand_tip"][0])))
         if plan.choice is not None:
             metrics["region"] = plan.choice.region.value
             metrics["region_fallback"] = plan.choice.fallback
@@ -317,6 +340,8 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
                     raise DressbotError(f"step {step.step}: {name} gripper cannot reach "
                                         f"{np.round(p, 3).tolist()} (error {ik.position_error_m * 1000:.0f} mm)")
                 goals[name] = np.asarray(ik.q_rad, dtype=float)
+                log.debug("step %d %s IK err %.3f m, max |dq| %.2f rad", step.step, name, ik.position_error_m,
+                          float(np.max(np.abs(goals[name] - q_cur[name]))))
             # minimum distance between the arms along the planned joint path: move both arms together,
             # or one after the other; if no order keeps the margin, move the left goal away (+y)
             ql_goal = goals.get("left", q_cur["left"])
@@ -326,7 +351,10 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
                 schedule, d_path = _safe_schedule(geo, q_cur, ql_goal, qr_goal, cfg.plan.min_arm_distance_m)
                 if schedule is not None or step.left is None:
                     break
-                new_left = np.asarray(step.left, dtype=float) + [0.0, 0.06 * (attempt + 1), 0.04 * (attempt + 1)]
+                # further "towards the left shoulder" (and 3 cm higher) each try
+                l_area = np.asarray(plan.steps[0].left, dtype=float)
+                frac = min(1.0, 0.3 * (attempt + 1))
+                new_left = step.left + frac * (l_area - step.left) + [0.0, 0.0, 0.03 * (attempt + 1)]
                 ql_goal = np.asarray(_ik("left", new_left, None, q_cur, ik_cfg).q_rad, dtype=float)
                 events.append((t, "min_distance_adjust", f"step {step.step}: {d_path:.3f} m"))
             if schedule is None:
@@ -339,13 +367,19 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
                 goal = {"left": ql_goal if "left" in movers else q0["left"],
                         "right": qr_goal if "right" in movers else q0["right"]}
                 n_ticks = int(round(cfg.plan.move_time_s / cfg.control_period_s))
+                n_settle = int(round(cfg.settle_time_s / cfg.control_period_s))
                 n_sub = max(1, int(round(cfg.control_period_s / world.timestep_s)))
-                for k in range(1, n_ticks + 1):
-                    s = _min_jerk(k / n_ticks)
+                T_move = cfg.plan.move_time_s
+                for k in range(1, n_ticks + n_settle + 1):
+                    s_now = min(1.0, k / n_ticks)
+                    s = _min_jerk(s_now)
+                    # min-jerk velocity feed-forward plus a proportional correction (gain in 1/s)
+                    sd = (30 * s_now**2 - 60 * s_now**3 + 30 * s_now**4) / T_move if k <= n_ticks else 0.0
                     for name in ("left", "right"):
                         arm = world.arm(name)
-                        q_des = q0[name] + s * (goal[name] - q0[name])
-                        arm.command_joint_velocities(np.clip((q_des - arm.q()) / cfg.control_period_s, -1.5, 1.5))
+                        dq = goal[name] - q0[name]
+                        q_des = q0[name] + s * dq
+                        arm.command_joint_velocities(sd * dq + cfg.tracking_gain_per_s * (q_des - arm.q()))
                     world.step(n_sub)
                     t += cfg.control_period_s
                     if k % 5 == 0:
@@ -360,11 +394,19 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
                             world.arm("right").set_external_force(np.zeros(3))
                             raise SafetyStop(f"step {step.step}: armhole caught "
                                              f"({right_state.peak_force_n:.1f} N)", reason="force_limit")
+                    if k >= n_ticks and all(float(np.max(np.abs(goal[n] - world.arm(n).q()))) < 0.01
+                                            for n in ("left", "right")):
+                        break
                 q_cur = {n: world.arm(n).q() for n in ("left", "right")}
-            q_cur = {n: world.arm(n).q() for n in ("left", "right")}
+            for name, p in (("left", step.left), ("right", step.right)):
+                if p is not None:
+                    err = float(np.linalg.norm(world.arm(name).tip_pose().p - [0, 0, BASE_HEIGHT_M] - p))
+                    log.debug("step %d %s gripper error %.3f m", step.step, name, err)
+                    metrics["max_gripper_goal_error_m"] = max(metrics.get("max_gripper_goal_error_m", 0.0), err)
             if step.step == 2:
                 # the user reaches into the right armhole within the real joint ranges
                 ring = armhole_centre(world.arm("right").tip_pose().p - [0, 0, BASE_HEIGHT_M], jp)
+                metrics["ring_placement_error_m"] = float(np.linalg.norm(ring - plan.armhole_target))
                 reach = user_reach(body, q_user, ring, ranges, "r")
                 metrics["reach_residual_m"] = reach["residual_m"]
                 metrics["reach_joint_travel_rad"] = reach["joint_travel_rad"]
@@ -381,6 +423,7 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
                 ring_l = armhole_centre(world.arm("left").tip_pose().p - [0, 0, BASE_HEIGHT_M], jp)
                 reach_l = user_reach(body, q_user, ring_l, ranges, "l", with_part="upper_arm")
                 metrics["left_reach_residual_m"] = reach_l["residual_m"]
+                metrics["left_ring_from_shoulder_m"] = (ring_l - body.shoulders()[1]).round(3).tolist()
                 left_ok = reach_l["residual_m"] <= jp.armhole_radius_m
                 events.append((t, "left_arm_in" if left_ok else "left_arm_missed",
                                f"{reach_l['residual_m'] * 1000:.0f} mm"))
