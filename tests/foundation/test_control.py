@@ -181,3 +181,11 @@ def test_median_filter_rejects_force_spikes():
     assert arm.estimated_wrench()[2] < 3.1  # the median of 5 ignores one outlier
     w.step(5)
     assert abs(arm.estimated_wrench()[2] - 3.0) < 1e-3
+
+
+def test_speed_caps_bound_the_task_space_command():
+    ctl = ResolvedRateController(gain_per_s=5.0, max_linear_speed_m_s=0.1, max_angular_speed_rad_s=0.3)
+    v = ctl.twist(np.array([1.0, 0.0, 0.0]), np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0.0]]), np.zeros(3), np.eye(3))
+    assert np.linalg.norm(v[:3]) == pytest.approx(0.1)
+    assert np.linalg.norm(v[3:]) == pytest.approx(0.3)
+    np.testing.assert_allclose(v[3:] / np.linalg.norm(v[3:]), [1.0, 0.0, 0.0], atol=1e-9)  # direction kept

@@ -158,8 +158,11 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     it = 0
     last_check = float("inf")
     for it in range(1, config.max_iterations + 1):  # noqa: B007
-        vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=1e-3,
-                            limits=limits, constraints=constraints)
+        try:
+            vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=1e-3,
+                                limits=limits, constraints=constraints)
+        except mink.NoSolutionFound:  # infeasible QP (e.g. limits pinned): a failed attempt, try a restart
+            break
         configuration.integrate_inplace(vel, config.dt_s)
         site = configuration.data.site(arm_desc.tip_site)
         perr = float(np.linalg.norm(site.xpos - p_des))

@@ -59,11 +59,15 @@ class ResolvedRateController:
         gain_per_s: diagonal of K (6,) [1/s] or one scalar for all axes.
         damping: maximal damping of the pseudo-inverse near singularities.
         max_linear_speed_m_s: cap on the commanded tip speed [m/s] (None: no cap).
+        max_angular_speed_rad_s: cap on the commanded angular speed [rad/s] (None: no cap). With a cap, a
+            large orientation error cannot saturate the joint velocity limits and stall position tracking
+            (the safety monitor scales the whole command uniformly).
     """
 
     gain_per_s: float | tuple[float, ...] = 2.0
     damping: float = 0.05
     max_linear_speed_m_s: float | None = None
+    max_angular_speed_rad_s: float | None = None
 
     def twist(self, p_des: ArrayLike, R_des: ArrayLike, p: F64, R: F64) -> F64:
         """Task-space velocity ``K e`` (6,) [m/s; rad/s]."""
@@ -73,6 +77,10 @@ class ResolvedRateController:
             s = float(np.linalg.norm(v[:3]))
             if s > self.max_linear_speed_m_s:
                 v[:3] *= self.max_linear_speed_m_s / s
+        if self.max_angular_speed_rad_s is not None:
+            w = float(np.linalg.norm(v[3:]))
+            if w > self.max_angular_speed_rad_s:
+                v[3:] *= self.max_angular_speed_rad_s / w
         return v
 
     def command(self, arm: _Arm, p_des: ArrayLike, R_des: ArrayLike, v_ff: ArrayLike | None = None) -> F64:
