@@ -94,10 +94,13 @@ def test_posture_threshold_is_five_centimetres() -> None:
 
 
 def test_posture_recognizer_events() -> None:
-    rec = PostureRecognizer()
+    rec = PostureRecognizer()  # a change must hold for 3 frames (0.3 s at 10 Hz)
     assert rec.update(*_leg(math.pi / 2)) is None
+    assert rec.update(*_leg(0.4)) is None and rec.update(*_leg(0.4)) is None
     assert rec.update(*_leg(0.4)) == "extended"
     assert rec.update(*_leg(0.4)) is None
     assert rec.update(None, None, None) is None  # untracked frame keeps the decision
     assert rec.extended
-    assert rec.update(*_leg(1.5)) == "withdrawn"
+    assert rec.update(*_leg(1.5)) is None  # a single withdrawn frame (noise) is not enough
+    assert rec.update(*_leg(0.4)) is None
+    assert [rec.update(*_leg(1.5)) for _ in range(3)] == [None, None, "withdrawn"]

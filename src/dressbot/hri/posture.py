@@ -30,10 +30,13 @@ class PostureConfig:
     Attributes:
         extension_threshold_m: ankle beyond the femur's perpendicular axis at the knee [m] (paper: 0.05).
         rate_hz: evaluation rate [Hz] (paper: 10).
+        confirm_frames: consecutive frames a new posture must hold before it is reported (chosen: 3,
+            i.e. 0.3 s at 10 Hz, against single noisy frames).
     """
 
     extension_threshold_m: float = 0.05
     rate_hz: float = 10.0
+    confirm_frames: int = 3
 
 
 def leg_extension_m(p_hip: ArrayLike, p_knee: ArrayLike, p_ankle: ArrayLike) -> float:
@@ -71,6 +74,7 @@ class PostureRecognizer:
     def __init__(self, config: PostureConfig | None = None) -> None:
         self.config = config or PostureConfig()
         self.extended = False
+        self._streak = 0
 
     def update(self, p_hip: ArrayLike | None, p_knee: ArrayLike | None, p_ankle: ArrayLike | None) -> str | None:
         """Feed one skeleton frame (None for untracked joints); returns ``"extended"``, ``"withdrawn"`` or None."""
@@ -78,10 +82,16 @@ class PostureRecognizer:
             return None
         now = is_leg_extended(p_hip, p_knee, p_ankle, self.config)
         if now == self.extended:
+            self._streak = 0
             return None
+        self._streak += 1
+        if self._streak < self.config.confirm_frames:
+            return None
+        self._streak = 0
         self.extended = now
         return "extended" if now else "withdrawn"
 
     def reset(self) -> None:
         """Forget the last posture (the leg counts as withdrawn)."""
         self.extended = False
+        self._streak = 0

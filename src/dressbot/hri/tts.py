@@ -147,7 +147,7 @@ class Speaker:
         utt = Utterance(key, text, dur)
         with self._lock:
             self.history.append(utt)
-        log.info("robot says: %s", text)
+        log.debug("robot says: %s", text)
         if self.echo is not None:
             self.echo(text)
         if not self.silent:

@@ -37,7 +37,7 @@ class TrackingConfig:
 
     Attributes:
         rate_hz: skeleton frame rate [Hz] (seed 002: 10).
-        joint_noise_m: standard deviation of each joint coordinate [m] (chosen: 0.015).
+        joint_noise_m: standard deviation of each joint coordinate [m] (chosen: 0.01).
         joint_dropout: probability that a joint is not tracked in a frame (chosen: 0.02).
         frame_loss: probability that a whole frame is lost (chosen: 0.01).
         hfov_deg, vfov_deg: depth camera field of view [deg] (Kinect v2: 70.6 x 60).
@@ -46,7 +46,7 @@ class TrackingConfig:
     """
 
     rate_hz: float = 10.0
-    joint_noise_m: float = 0.015
+    joint_noise_m: float = 0.01
     joint_dropout: float = 0.02
     frame_loss: float = 0.01
     hfov_deg: float = 70.6

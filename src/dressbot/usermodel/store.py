@@ -340,7 +340,7 @@ class ProfileStore:
         try:
             prof = self.read(user, namespace, schema_version=schema_version, migrate=migrate)
         except UnknownProfileError as exc:
-            log.info("%s; using defaults", exc)
+            log.debug("%s; using defaults", exc)
             return LoadedProfile(dict(defaults), False, 0, f"{exc}; using defaults")
         except CorruptProfileError as exc:
             log.warning("%s; using defaults", exc)

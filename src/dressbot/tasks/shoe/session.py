@@ -53,7 +53,12 @@ log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
 
 #: gripper must move when the followed target moves more than this [m] (chosen deadband)
-FOLLOW_DEADBAND_M = 0.02
+FOLLOW_DEADBAND_M = 0.03
+#: averaging window of the tracked knee and ankle for the delivery pose [s] (chosen)
+FOLLOW_WINDOW_S = 0.5
+#: shortest horizontal knee->ankle projection for which beta of eq. (5) is trusted [m] (chosen): with the
+#: shank near vertical the direction is noise, and the robot holds its last target instead
+MIN_SHANK_XY_M = 0.15
 
 
 @dataclass
@@ -209,7 +214,11 @@ class AssistantSession:
 
     # ------------------------------------------------------------------ perception helpers
     def _mean_joint(self, name: str, window_s: float) -> F64 | None:
-        frames = [f for f in self._recent if f.time_s >= self.clock_s - window_s - 1e-9]
+        """Mean of a joint over the last ``window_s`` of frames (relative to the newest frame)."""
+        if not self._recent:
+            return None
+        t_last = self._recent[-1].time_s
+        frames = [f for f in self._recent if f.time_s >= t_last - window_s - 1e-9]
         pts = [f.joint(name) for f in frames]
         got = [p for p in pts if p is not None]
         if not got:
@@ -355,9 +364,9 @@ class AssistantSession:
 
     def delivery_target(self) -> F64 | None:
         """Eq. (7) target from the latest tracked ankle and knee with the current offsets."""
-        a = self._mean_joint("AnkleRight", 0.3)
-        k = self._mean_joint("KneeRight", 0.3)
-        if a is None or k is None:
+        a = self._mean_joint("AnkleRight", FOLLOW_WINDOW_S)
+        k = self._mean_joint("KneeRight", FOLLOW_WINDOW_S)
+        if a is None or k is None or float(np.hypot(*(a - k)[:2])) < MIN_SHANK_XY_M:
             return None
         off = self._adjust.offset if self._adjust is not None else self.profile.offset
         return delivery_position(a, k, off)
@@ -365,9 +374,9 @@ class AssistantSession:
     def _follow(self, update_only: bool, count_time: bool = True) -> float:
         target = self.delivery_target()
         if target is None:
-            if not update_only:
+            if not update_only and not self._recent:
                 self._speak("no_user")
-            return 0.0
+            return 0.0  # hold until the tracked shank gives a trustworthy direction
         if update_only and np.linalg.norm(target - self.robot.tip_position()) < FOLLOW_DEADBAND_M:
             return 0.0
         t = self.robot.move_through([target])

@@ -1,0 +1,182 @@
+"""Interactive and scripted use of the assistant against the simulated scene (``dressbot shoe assist``).
+
+A line is either a command to the robot or an action of the simulated user in front of it:
+
+=====================  ==========================================================================
+``take the blue shoe``  a command by typed text (any Table II sentence; same tags as by voice)
+``wav FILE.wav``        a command spoken in a WAV file (any rate/channels), through the recogniser
+``say TEXT``            TEXT synthesised with espeak-ng and recognised (a voice round trip)
+``point COLOR``         the user points at a shoe (held until ``lower``)
+``lower``               the user lowers the arm
+``extend`` / ``withdraw``  the user extends / withdraws the right leg (1.5 s)
+``wait SECONDS``        time passes (skeleton frames keep coming at 10 Hz)
+``abort!`` / ``stop!``  an abort/stop request from outside (as the viewer's button)
+``# ...``               a comment
+=====================  ==========================================================================
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dressbot.core.errors import InputError
+from dressbot.core.rng import substream
+from dressbot.hri.grammar import COLORS, Command, parse_text
+from dressbot.tasks.shoe.config import AssistConfig
+from dressbot.tasks.shoe.participants import Participant, SimulatedUser
+from dressbot.tasks.shoe.session import AssistantSession
+
+log = logging.getLogger(__name__)
+
+
+def neutral_participant(name: str = "user") -> Participant:
+    """A participant without pointing bias, for interactive sessions."""
+    return Participant(pid=0, group=1, order=("speech", "pointing"), voice="en-us", rate_wpm=160, pitch=50,
+                       snr_db=30.0, bias_rad=0.0, gain=1.0, scatter_rad=0.0, preferred_dxy_m=0.4,
+                       preferred_dz_m=0.5, placement_sd_m=0.01, reaction_median_s=0.8, seed=0)
+
+
+@dataclass
+class LineResult:
+    """What one line did: the input, what the recogniser heard (if any), the state after it."""
+
+    line: str
+    heard: str | None
+    tag: str | None
+    state: str
+
+
+class ScriptRunner:
+    """Runs assist lines against a session and a simulated user's body.
+
+    Args:
+        session: the assistant session.
+        seed: seed of the simulated user's skeleton noise.
+        recognizer: speech recogniser for ``wav``/``say`` lines (created lazily when None).
+    """
+
+    def __init__(self, session: AssistantSession, seed: int = 0, recognizer: Any = None) -> None:
+        self.session = session
+        self.user = SimulatedUser(neutral_participant(), {}, session.config, substream(seed, "assist"),
+                                  tracker_seed=seed)
+        self._recognizer = recognizer
+        self.user.pass_time(session, 0.2)
+
+    def recognizer(self) -> Any:
+        if self._recognizer is None:
+            from dressbot.hri.speech import SpeechRecognizer
+
+            self._recognizer = SpeechRecognizer()
+        return self._recognizer
+
+    def _command(self, cmd: Command | None, heard: str) -> None:
+        self.session.handle_command(cmd, heard=heard)
+        self.user.pass_time(self.session, 0.1)
+
+    def run_line(self, line: str) -> LineResult | None:
+        """Execute one line (None for blank lines and comments)."""
+        text = line.strip()
+        if not text or text.startswith("#"):
+            return None
+        word, _, rest = text.partition(" ")
+        word = word.lower()
+        s = self.session
+        heard: str | None = None
+        tag: str | None = None
+        if word == "wav":
+            rec = self.recognizer().recognize_file(Path(rest.strip()))
+            heard, tag = rec.text, rec.tag
+            self._command(parse_text(rec.text) if rec.accepted else None, rec.text)
+        elif word == "say":
+            from dressbot.hri.tts import synthesize
+
+            rec = self.recognizer().recognize(synthesize(rest))
+            heard, tag = rec.text, rec.tag
+            self._command(parse_text(rec.text) if rec.accepted else None, rec.text)
+        elif word == "point":
+            color = rest.strip().lower()
+            if color not in COLORS:
+                raise InputError(f"point: {color!r} is not one of {', '.join(COLORS)}")
+            self.user.point_at(np.array(s.config.scene.shoe_positions()[color]))
+            self.user.pass_time(s, 1.0)
+        elif word == "lower":
+            self.user.lower_arm()
+            self.user.pass_time(s, 0.5)
+        elif word == "extend":
+            self.user.pass_time(s, self.user.LEG_MOVE_S, leg_to=1.0)
+        elif word == "withdraw":
+            self.user.pass_time(s, self.user.LEG_MOVE_S, leg_to=0.0)
+        elif word == "wait":
+            try:
+                dt = float(rest)
+            except ValueError:
+                raise InputError(f"wait: expected seconds, got {rest!r}") from None
+            self.user.pass_time(s, dt)
+        elif text.lower() in ("abort!", "stop!"):
+            (s.request_abort if text.lower() == "abort!" else s.request_stop)()
+            s.poll()
+        else:
+            cmd = parse_text(text)
+            tag = cmd.tag if cmd is not None else None
+            self._command(cmd, text)
+        return LineResult(text, heard, tag, s.state.value)
+
+    def run_script(self, path: str | Path, on_line: Callable[[LineResult], None] | None = None) -> list[LineResult]:
+        """Run every line of a script file."""
+        p = Path(path)
+        try:
+            lines = p.read_text(encoding="utf-8").splitlines()
+        except OSError as exc:
+            raise InputError(f"{p}: cannot read the script ({exc.strerror})") from None
+        out = []
+        for i, line in enumerate(lines):
+            try:
+                r = self.run_line(line)
+            except InputError as exc:
+                raise InputError(f"{p}:{i + 1}: {exc}") from None
+            if r is not None:
+                out.append(r)
+                if on_line is not None:
+                    on_line(r)
+        return out
+
+
+def make_session(user: str | None, store_path: str | None, echo: Callable[[str], None] | None,
+                 silent: bool, config: AssistConfig | None = None, rendered_shoes: bool = False) -> AssistantSession:
+    """A session with the profile store (if a user is named) and the robot's voice."""
+    from dressbot.hri.tts import Speaker
+    from dressbot.usermodel.store import ProfileStore
+
+    cfg = config or AssistConfig()
+    store = ProfileStore(store_path) if user else None
+    shoes = None
+    if rendered_shoes:
+        shoes = rendered_shoe_source(cfg)
+    return AssistantSession(cfg, shoes=shoes, speaker=Speaker(silent=silent, echo=echo), store=store, user=user)
+
+
+def rendered_shoe_source(cfg: AssistConfig) -> Callable[[], dict[str, Any]]:
+    """Shoe positions from the HSV recogniser on a rendered Kinect 1 frame of the MuJoCo scene."""
+    from dressbot.perception.shoes import ShoeRecognitionConfig, available_shoes, recognize_markers
+    from dressbot.tasks.shoe.scene import build_scene
+
+    scene = build_scene(cfg.scene)
+    scene.world.step(50)
+    cam = scene.world.camera("kinect1")
+    T = scene.T_robot_camera("kinect1")
+    rc = ShoeRecognitionConfig(platform_h_m=cfg.scene.platform_h_m, marker_height_m=cfg.scene.ribbon_height_m)
+    cache: dict[str, Any] = {}
+
+    def source() -> dict[str, Any]:
+        if not cache:  # the platform does not change in the kinematic session: render once
+            det = recognize_markers(cam.rgb(), cam.depth(), cam.K, T, rc)
+            cache.update(available_shoes(det))
+        return dict(cache)
+
+    return source

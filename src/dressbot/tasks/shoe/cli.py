@@ -1,0 +1,182 @@
+"""``dressbot shoe``: the personalised shoe-fitting assistant of seed 002.
+
+Examples::
+
+    dressbot shoe assist --text --user ana               # type commands ("begin", "take the blue shoe", ...)
+    dressbot shoe assist --script session.txt --json     # reproducible scripted demo (see docs/shoe.md)
+    dressbot shoe assist --voice --user ana              # speak into the microphone (needs sox 'rec')
+    dressbot shoe study --profile quick --json           # the simulated 12-participant study
+    dressbot shoe tlx                                    # raw NASA-TLX questionnaire for a real study
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from dressbot.core.errors import DressbotError, InputError
+
+HELP_LINES = """commands: begin | calibrate pointing | take this shoe | take the {blue,red,green,yellow} shoe |
+          dress me | move {forward,back,up,down} | stop | that's ok | abort
+user:     point COLOR | lower | extend | withdraw | wait SECONDS | wav FILE.wav | say TEXT
+outside:  abort! | stop!          (as the viewer's button)      quit: q"""
+
+
+def _assist(args: argparse.Namespace) -> int:
+    from dressbot.tasks.shoe.assist import LineResult, ScriptRunner, make_session
+
+    quiet = args.json
+    echo = None if quiet else (lambda text: print(f"robot: {text}"))
+    session = make_session(args.user, args.store, echo, silent=args.silent or args.script is not None or quiet,
+                           rendered_shoes=args.render)
+    if session.profile_message and not quiet:
+        print(f"profile: {session.profile_message}")
+    elif args.user and not quiet:
+        p = session.profile
+        print(f"profile of {args.user}: A={p.calibration.a:.3f} B={p.calibration.b_rad:.3f} rad, "
+              f"d_xy={p.offset.d_xy_m:.3f} m, d_z={p.offset.d_z_m:.3f} m")
+    runner = ScriptRunner(session, seed=args.seed)
+
+    def show(r: LineResult) -> None:
+        if not quiet:
+            heard = f" (heard: \"{r.heard}\")" if r.heard is not None else ""
+            print(f"[{session.clock_s:7.1f} s] {r.line}{heard} -> state {r.state}")
+
+    if args.script:
+        runner.run_script(args.script, on_line=show)
+    else:
+        if not quiet:
+            print(HELP_LINES)
+        while True:
+            try:
+                line = _voice_line() if args.voice else input("> ")
+            except EOFError:
+                break
+            if line.strip().lower() in ("q", "quit", "exit"):
+                break
+            try:
+                r = runner.run_line(line)
+            except InputError as exc:
+                print(f"error: {exc}", file=sys.stderr)
+                continue
+            if r is not None:
+                show(r)
+    if args.json:
+        p = session.profile
+        print(json.dumps({
+            "state": session.state.value, "clock_s": round(session.clock_s, 3),
+            "delivered": sorted(set(session.config.scene.colors) - session.fsm.available - {session.fsm.holding}),
+            "holding": session.fsm.holding,
+            "profile": {"A": p.calibration.a, "B_rad": p.calibration.b_rad, "d_xy_m": p.offset.d_xy_m,
+                        "d_z_m": p.offset.d_z_m, "calibrated": p.calibrated, "adjusted": p.adjusted},
+            "events": session.log.events,
+        }))
+    return 0
+
+
+def _voice_line() -> str:
+    """Record one utterance from the microphone with sox (Enter to start, 3 s), as a ``wav`` line."""
+    rec = shutil.which("rec") or shutil.which("sox")
+    if rec is None:
+        raise DressbotError("--voice needs sox's 'rec' for microphone capture", hint="apt-get install sox")
+    input("press Enter and speak (3 s) > ")
+    path = Path(tempfile.mkstemp(prefix="dressbot-mic-", suffix=".wav")[1])
+    cmd = [rec, "-q", "-c", "1", "-r", "16000", "-b", "16", str(path), "trim", "0", "3"]
+    if Path(rec).name == "sox":
+        cmd = [rec, "-q", "-d", "-c", "1", "-r", "16000", "-b", "16", str(path), "trim", "0", "3"]
+    res = subprocess.run(cmd, capture_output=True, check=False)
+    if res.returncode != 0:
+        raise DressbotError(f"microphone capture failed: {res.stderr.decode(errors='replace').strip()}",
+                            hint="use --text or 'wav FILE.wav' lines instead")
+    return f"wav {path}"
+
+
+def _study(args: argparse.Namespace) -> int:
+    from dressbot.tasks.shoe.study import comparison_markdown, run_study, summary_json
+
+    summary = run_study(Path(args.out), profile=args.profile, seed=args.seed, progress=not args.no_progress,
+                        n_workers=args.workers)
+    if args.json:
+        print(summary_json(summary))
+    else:
+        print(comparison_markdown(summary))
+        print(f"wrote {args.out}/summary.json, trials.csv, comparison.md, fig9_corrections.png, fig10_time.png")
+    return 0
+
+
+def _tlx(args: argparse.Namespace) -> int:
+    from dressbot.tasks.shoe.tlx import DIMENSIONS, score
+
+    if args.answers:
+        try:
+            values = [float(v) for v in args.answers.split(",")]
+        except ValueError:
+            raise InputError(f"--answers: expected six comma-separated numbers, got {args.answers!r}") from None
+    else:
+        values = []
+        print("Raw NASA-TLX: rate each dimension from 0 to 100 (steps of 5).")
+        for _, question, lo, hi in DIMENSIONS:
+            while True:
+                raw = input(f"{question} [0 = {lo}, 100 = {hi}]: ").strip()
+                try:
+                    v = float(raw)
+                except ValueError:
+                    print("please type a number from 0 to 100")
+                    continue
+                if 0 <= v <= 100:
+                    values.append(v)
+                    break
+                print("please type a number from 0 to 100")
+    s = score(values)
+    if args.save:
+        out = Path(args.save)
+        new = not out.exists()
+        with out.open("a", encoding="utf-8") as fh:
+            if new:
+                fh.write("participant,condition," + ",".join(s.ratings) + ",workload\n")
+            fh.write(f"{args.participant},{args.condition}," + ",".join(f"{v:g}" for v in s.ratings.values())
+                     + f",{s.workload:.2f}\n")
+    if args.json:
+        print(json.dumps({"ratings": s.ratings, "workload": s.workload}))
+    else:
+        for k, v in s.ratings.items():
+            print(f"{k:12s} {v:5.1f}")
+        print(f"{'workload':12s} {s.workload:5.1f}  (raw TLX: mean of the six)")
+    return 0
+
+
+def register(parser: argparse.ArgumentParser) -> None:
+    """Add the ``shoe`` sub-commands."""
+    sub = parser.add_subparsers(dest="shoe_command")
+    p = sub.add_parser("assist", help="run the assistant against the simulated scene (text, voice or script)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--text", action="store_true", help="typed commands (default)")
+    mode.add_argument("--voice", action="store_true", help="microphone commands (sox 'rec', 3 s per utterance)")
+    p.add_argument("--user", help="user name: load and store the personal profile")
+    p.add_argument("--store", help="profile database (default $DRESSBOT_PROFILES, $DRESSBOT_HOME or ~/.local/share)")
+    p.add_argument("--script", help="run the lines of a session script (reproducible demo)")
+    p.add_argument("--render", action="store_true", help="locate the shoes by HSV on a rendered Kinect 1 frame")
+    p.add_argument("--silent", action="store_true", help="print the robot's phrases without playing them")
+    p.add_argument("--seed", type=int, default=0, help="seed of the simulated skeleton noise")
+    p.add_argument("--json", action="store_true", help="print the final state, profile and events as JSON")
+    p.set_defaults(func=_assist)
+    p = sub.add_parser("study", help="simulated 12-participant user study of §IV (mixed ANOVA, plots)")
+    p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
+    p.add_argument("--out", default="out/shoe", help="output directory (default out/shoe)")
+    p.add_argument("--seed", type=int, default=2019)
+    p.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=_study)
+    p = sub.add_parser("tlx", help="raw NASA-TLX questionnaire and scoring (for real participants)")
+    p.add_argument("--answers", help="six comma-separated ratings instead of asking")
+    p.add_argument("--participant", default="", help="participant id for --save")
+    p.add_argument("--condition", default="", help="condition label for --save")
+    p.add_argument("--save", help="append the scores to this CSV file")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_tlx)

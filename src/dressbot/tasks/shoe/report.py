@@ -1,0 +1,74 @@
+"""The shoe section of ``dressbot reproduce``: the simulated user study of seed 002 beside the paper."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+from dressbot.experiments.report_types import ComparisonRow, Profile, ReportSection
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.1f} %" if isinstance(x, float) and math.isfinite(x) else "n/a"
+
+
+def _anova(s: dict[str, Any], dv: str, factor: str) -> dict[str, Any]:
+    a = s.get("anova", {}).get(dv, {})
+    res = a.get(factor) if isinstance(a, dict) else None
+    return res if isinstance(res, dict) and res.get("F") is not None else {}
+
+
+def comparison_rows(s: dict[str, Any]) -> list[ComparisonRow]:
+    """Rows of the paper-vs-ours table; every ``ours_value`` is a number of ``s``."""
+    rows = [
+        ComparisonRow("task success, all trials (§V)", "97.5 %", _pct(s["success_rate"]), s["success_rate"],
+                      "failures are dropped shoes (foot placement) and utterances never recognised"),
+        ComparisonRow("corrections reduced by personalisation, group 2 vs 1 (Fig. 9)", "79.2 %",
+                      _pct(s["corrections_reduction"]), s["corrections_reduction"],
+                      "corrections come from wrong shoes picked after pointing or misrecognised colours"),
+        ComparisonRow("pointing-trial time reduced by personalisation (Fig. 10)", "23.3 %",
+                      _pct(s["pointing_time_reduction"]), s["pointing_time_reduction"], ""),
+        ComparisonRow("group 1: pointing slower than speech (Fig. 10)", "24.2 %",
+                      _pct(s["group1_pointing_slower"]), s["group1_pointing_slower"], ""),
+    ]
+    for dv, factor, paper in (("corrections", "modality", "F(1, 10) = 5.022, p = 0.049"),
+                              ("corrections", "group", "F(1, 10) = 10.011, p = 0.01"),
+                              ("time_s", "group", "F(1, 10) = 4.945, p = 0.05")):
+        a = _anova(s, dv, factor)
+        if a:
+            ours = f"F({a['df1']}, {a['df2']}) = {a['F']:.3f}, p = {a['p']:.3f}"
+            rows.append(ComparisonRow(f"mixed ANOVA {dv}: {factor} effect", paper, ours, a["p"], "p value"))
+        else:
+            rows.append(ComparisonRow(f"mixed ANOVA {dv}: {factor} effect", paper, "n/a", None,
+                                      "not computed (too few participants or no variance)"))
+    return rows
+
+
+def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
+    """Run the study at ``profile`` (tiny: 2 participants x 1 trial; quick/full: 12 x 5) and report it."""
+    from dataclasses import asdict
+
+    from dressbot.tasks.shoe.study import PROFILES, run_study
+
+    out = Path(out_dir)
+    summary = run_study(out, profile=profile, progress=progress)
+    figs = [(out / "fig9_corrections.png", "Corrections per trial by modality and group (cf. Fig. 9)"),
+            (out / "fig10_time.png", "Task completion time by modality and group (cf. Fig. 10)")]
+    figs = [(p, c) for p, c in figs if p.exists()]
+    g = summary["groups"]
+    discussion = [
+        "Simulated participants (stated trait distributions, docs/shoe.md) on a kinematic WAM; every command "
+        "is espeak-ng speech in the participant's voice, with room noise, through the real pocketsphinx "
+        "recogniser with out-of-grammar rejection; pointing goes through the simulated Kinect 2 skeleton, "
+        "eqs. (1)-(3) and the participant's calibration.",
+        f"Corrections per trial: group 1 {g['1']['speech']['corrections']:.2f} (speech) / "
+        f"{g['1']['pointing']['corrections']:.2f} (pointing), group 2 {g['2']['speech']['corrections']:.2f} / "
+        f"{g['2']['pointing']['corrections']:.2f}.",
+        "NASA-TLX workload is not simulated (no numbers are fabricated); dressbot shoe tlx scores real "
+        "questionnaires.",
+    ]
+    params = {"profile": profile, **asdict(PROFILES[profile]), "seed": summary.get("seed")}
+    short = {k: v for k, v in summary.items() if k not in ("participants",)}
+    return ReportSection(key="shoe", title="Personalised shoe-fitting assistant (seed 002)", summary=short,
+                         rows=comparison_rows(summary), figures=figs, parameters=params, discussion=discussion)

@@ -1,0 +1,83 @@
+"""``dressbot shoe`` commands: scripted assist, TLX scoring, and the tiny study (slow)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from dressbot.cli.main import main
+from dressbot.core.errors import InputError
+from dressbot.tasks.shoe.tlx import score
+
+SCRIPT = """# one delivery with an adjustment
+begin
+take the blue shoe
+dress me
+extend
+move forward
+wait 1
+stop
+stop
+that's ok
+"""
+
+
+def test_assist_script_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    script = tmp_path / "s.txt"
+    script.write_text(SCRIPT, encoding="utf-8")
+    db = tmp_path / "p.db"
+    assert main(["shoe", "assist", "--script", str(script), "--user", "ana", "--store", str(db), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["state"] == "finish" and out["delivered"] == ["blue"] and out["holding"] is None
+    assert out["profile"]["adjusted"] and out["profile"]["d_xy_m"] < 0.4
+    # the next session of the same user starts with the stored offset
+    assert main(["shoe", "assist", "--script", str(script), "--user", "ana", "--store", str(db), "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["profile"]["d_xy_m"] < out["profile"]["d_xy_m"]
+
+
+def test_assist_bad_script_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    script = tmp_path / "s.txt"
+    script.write_text("begin\npoint purple\n", encoding="utf-8")
+    assert main(["shoe", "assist", "--script", str(script)]) == 1
+    assert "s.txt:2: point" in capsys.readouterr().err
+
+
+def test_tlx_scoring(capsys: pytest.CaptureFixture[str]) -> None:
+    assert score([10, 20, 30, 40, 50, 60]).workload == pytest.approx(35.0)
+    with pytest.raises(InputError):
+        score([10, 20])
+    with pytest.raises(InputError):
+        score([10, 20, 30, 40, 50, 160])
+    assert main(["shoe", "tlx", "--answers", "0,0,0,100,100,100", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["workload"] == pytest.approx(50.0)
+
+
+@pytest.mark.slow
+def test_tiny_study_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["shoe", "study", "--profile", "tiny", "--out", str(tmp_path), "--json", "--no-progress",
+                 "--workers", "2"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert 0.0 <= out["success_rate"] <= 1.0
+    for g in ("1", "2"):
+        for mod in ("speech", "pointing"):
+            v = out["groups"][g][mod]
+            assert v["trials"] == 1 and v["time_s"] > 10.0 and v["corrections"] >= 0
+    assert "anova" in out
+    for f in ("summary.json", "trials.csv", "comparison.md", "fig9_corrections.png", "fig10_time.png",
+              "profiles.sqlite3"):
+        assert (tmp_path / f).exists(), f
+    from dressbot.usermodel.store import ProfileStore
+
+    assert ProfileStore(tmp_path / "profiles.sqlite3").users("shoe") == ["P02"]  # group 2 personalised
+
+
+@pytest.mark.slow
+def test_report_section_tiny(tmp_path: Path) -> None:
+    from dressbot.tasks.shoe.report import build_section
+
+    sec = build_section("tiny", tmp_path, progress=False)
+    assert sec.key == "shoe" and len(sec.rows) >= 4
+    assert sec.rows[0].ours_value == sec.summary["success_rate"]

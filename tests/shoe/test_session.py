@@ -1,0 +1,134 @@
+"""The assistant session end to end on the kinematic robot: scripted deliveries, calibration and
+adjustment stored per user, thread-safe abort/stop requests, skeleton tracking."""
+
+from __future__ import annotations
+
+import math
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dressbot.core.transforms import make_transform
+from dressbot.humans import SeatedUser, SeatedUserParams
+from dressbot.perception.skeleton_tracking import SkeletonTracker, TrackingConfig
+from dressbot.sim.world import look_at
+from dressbot.tasks.shoe.assist import ScriptRunner, make_session
+from dressbot.tasks.shoe.fsm import State
+from dressbot.tasks.shoe.personalization import load_profile
+from dressbot.usermodel.store import ProfileStore
+
+DELIVERY = ["begin", "take the blue shoe", "dress me", "extend", "wait 1", "stop", "that's ok", "withdraw"]
+
+
+def run(lines: list[str], user: str | None = None, store: Path | None = None):  # type: ignore[no-untyped-def]
+    s = make_session(user, str(store) if store else None, None, silent=True)
+    r = ScriptRunner(s, seed=3)
+    for line in lines:
+        r.run_line(line)
+    return s, r
+
+
+def test_scripted_delivery_of_two_shoes() -> None:
+    s, _ = run([*DELIVERY, "begin", "point green", "take this shoe", "lower", "dress me", "extend", "wait 1",
+                "stop", "that's ok"])
+    assert s.state is State.FINISH and s.fsm.holding is None
+    assert s.fsm.available == {"red", "yellow"}
+    assert s.log.wrong_picks == 0 and s.clock_s > 20.0
+
+
+def test_delivery_pose_follows_the_ankle() -> None:
+    s, r = run(DELIVERY[:5])
+    assert s.state is State.FOLLOW
+    sk = r.user._skeleton()
+    target = s.delivery_target()
+    assert target is not None
+    # eq. (7): 0.4 m from the ankle in the xy plane, 0.5 m above it (up to the tracking noise)
+    assert math.hypot(*(target - sk["AnkleRight"])[:2]) == pytest.approx(0.4, abs=0.03)
+    assert target[2] - sk["AnkleRight"][2] == pytest.approx(0.5, abs=0.03)
+    assert np.linalg.norm(s.robot.tip_position() - target) < 0.05
+
+
+def test_withdrawn_foot_sends_the_robot_home() -> None:
+    s, _ = run([*DELIVERY[:5], "withdraw"])
+    assert s.state is State.PICK and s.fsm.holding == "blue"
+    np.testing.assert_allclose(s.robot.tip_position(), s.config.motion.home_m)
+
+
+def test_calibration_and_adjustment_are_stored_and_reused(tmp_path: Path) -> None:
+    db = tmp_path / "profiles.sqlite3"
+    lines = ["calibrate pointing"]
+    for c in ("blue", "red", "green", "yellow"):
+        lines += [f"point {c}", "that's ok", "lower"]
+    lines += ["begin", "take the blue shoe", "dress me", "extend", "move down", "wait 2", "stop", "stop",
+              "move forward", "wait 1", "stop", "that's ok"]
+    s, _ = run(lines, user="ana", store=db)
+    assert s.profile.calibrated and s.profile.adjusted
+    assert s.profile.offset.d_z_m < 0.45 and s.profile.offset.d_xy_m < 0.38
+    # a neutral pointer: the fit is close to the identity
+    assert s.profile.calibration.a == pytest.approx(1.0, abs=0.25)
+    stored, msg = load_profile(ProfileStore(db), "ana")
+    assert msg is None and stored == s.profile
+    s2 = make_session("ana", str(db), None, silent=True)  # a later session starts from it
+    assert s2.profile == s.profile
+
+
+def test_stop_during_calibration_cancels_it(tmp_path: Path) -> None:
+    s, _ = run(["calibrate pointing", "point blue", "that's ok", "stop"], user="bob", store=tmp_path / "p.db")
+    assert s.state is State.STOP and not s.profile.calibrated
+
+
+@pytest.mark.parametrize("upto", [1, 2, 3, 4, 6])
+def test_abort_request_from_another_thread(upto: int) -> None:
+    s, r = run(DELIVERY[:upto])
+    t = threading.Thread(target=s.request_abort)
+    t.start()
+    t.join()
+    assert s.interrupt_requested()
+    r.run_line("wait 0.2")  # the next session call polls the request
+    assert s.state is State.ABORT and not s.interrupt_requested()
+    np.testing.assert_allclose(s.robot.tip_position(), s.config.motion.home_m)
+
+
+def test_stop_request_during_follow_waits_for_the_foot() -> None:
+    s, r = run(DELIVERY[:5])
+    s.request_stop()
+    s.poll()
+    assert s.state is State.WAIT_FINISH
+
+
+def test_rejected_utterance_asks_again() -> None:
+    s, _ = run(["begin", "take the purple shoe"])
+    assert s.state is State.STOP and s.log.rejected_inputs == 1
+    assert s.speaker.history[-1].key == "repeat"
+
+
+def test_tracker_selects_the_closest_of_several_users() -> None:
+    T_cam = make_transform(look_at((4.0, 0, 0.5), (0.0, 0, 0.5)), np.array([4.0, 0, 0.5]))
+    near = SeatedUser(SeatedUserParams(p_world_seat=(1.0, 0.0, 0.0))).skeleton()
+    far = SeatedUser(SeatedUserParams(p_world_seat=(2.0, 0.5, 0.0))).skeleton()
+    tr = SkeletonTracker(T_cam, TrackingConfig(frame_loss=0.0, joint_dropout=0.0, joint_noise_m=0.0), seed=1)
+    frame = tr.observe(0.0, {7: far, 3: near})
+    assert frame is not None and frame.user_id == 3 and frame.user_ids == (3, 7)
+    np.testing.assert_allclose(frame.skeleton["AnkleRight"], near["AnkleRight"])
+    assert not tr.due(0.05) and tr.due(0.1)  # 10 Hz
+
+
+def test_tracker_noise_dropouts_and_field_of_view() -> None:
+    T_cam = make_transform(look_at((4.0, 0, 0.5), (0.0, 0, 0.5)), np.array([4.0, 0, 0.5]))
+    sk = SeatedUser(SeatedUserParams(p_world_seat=(1.0, 0.0, 0.0))).skeleton()
+    tr = SkeletonTracker(T_cam, TrackingConfig(frame_loss=0.0, joint_dropout=0.1, joint_noise_m=0.01), seed=2)
+    errs, missing = [], 0
+    for i in range(200):
+        f = tr.observe(i * 0.1, {1: sk})
+        assert f is not None
+        p = f.joint("ElbowRight")
+        if p is None:
+            missing += 1
+        else:
+            errs.append(p - sk["ElbowRight"])
+    assert 0.04 < missing / 200 < 0.2
+    assert np.std(np.array(errs)) == pytest.approx(0.01, rel=0.2)
+    behind = SkeletonTracker(make_transform(np.eye(3), np.array([3.0, 0, 0.5])), seed=0)  # looks along +z
+    assert behind.observe(0.0, {1: sk}) is None
