@@ -278,8 +278,10 @@ class GloveModel:
         return self.root_point(self.state.root_depth_m)
 
     def palm_tip(self) -> F64:
-        """c_12: far end of the glove palm (finger line centre, displaced by the fold) [m]."""
-        s = self.state.root_depth_m - float(self.palm_length_m[2])
+        """c_12: far end of the glove palm, the centre of its finger line (where the index..little
+        openings are; a bunched palm is shorter than its rest length), displaced by the fold [m]."""
+        line = float(np.mean([self.opening_root_coordinate(i) for i in range(1, N_FINGERS)]))
+        s = max(self.state.root_depth_m - float(self.palm_length_m[2]), min(line, self.state.root_depth_m))
         return self.root_point(s) + self.state.fold_m
 
     def skeleton(self) -> dict[str, F64]:
@@ -554,6 +556,11 @@ class FingerManipulation:
         self.k = model.params.palm_axial_stiffness_n_per_m
         self.rim_m = model.finger_tubes[finger].rest_radius_m + self.RIM_MARGIN_M
         self._across = model.hand.R[:, 0]
+        caps = model.hand.fingers
+        self._tips = np.array([c.tip_array for c in caps])
+        self._axes = np.array([c.axis for c in caps])
+        self._lengths = np.array([c.length_m for c in caps])
+        self._radii = np.array([c.radius_m for c in caps])
 
     def _side_forces(self, xi: F64, gl: F64, gr: F64) -> tuple[F64, F64]:
         """Forces of the two fabric sides on the opening (pull towards each grasp) [N]."""
@@ -565,21 +572,20 @@ class FingerManipulation:
         return out[0], out[1]
 
     def _contact(self, xi: F64, skip: int | None) -> F64:
-        f = np.zeros(3)
-        for j, cap in enumerate(self.model.hand.fingers):
-            if j == skip:
-                continue
-            for sgn in (1.0, -1.0):
-                p = xi + sgn * self.rim_m * self._across
-                pr = project_on_capsule(p, cap)
-                s = min(max(pr.depth_m, 0.0), cap.length_m)
-                q = cap.point_at_depth(s)
-                d = p - q
-                n = float(np.linalg.norm(d))
-                pen = cap.radius_m - n
-                if pen > 0 and n > 1e-9:
-                    f += self.CONTACT_STIFFNESS_N_PER_M * pen * d / n
-        return f
+        """Penalty force of the hand's finger capsules on the two rim points (vectorised) [N]."""
+        pts = np.stack([xi + self.rim_m * self._across, xi - self.rim_m * self._across])  # (2, 3)
+        rel = pts[:, None, :] - self._tips[None, :, :]  # (2, 5, 3)
+        s = np.clip(np.einsum("pfk,fk->pf", rel, self._axes), 0.0, self._lengths[None, :])
+        d = rel - s[..., None] * self._axes[None, :, :]
+        n = np.linalg.norm(d, axis=-1)
+        pen = self._radii[None, :] - n
+        if skip is not None:
+            pen[:, skip] = 0.0
+        hit = (pen > 0) & (n > 1e-9)
+        if not hit.any():
+            return np.zeros(3)
+        w = np.where(hit, self.CONTACT_STIFFNESS_N_PER_M * pen / np.maximum(n, 1e-9), 0.0)
+        return np.einsum("pf,pfk->k", w, d)
 
     def update(self, grasp_left: F64, grasp_right: F64) -> FingerStep:
         m, st, i = self.model, self.model.state, self.i

@@ -148,11 +148,19 @@ class ComponentEstimate:
     n_pixels: int
 
 
-def paint_mask(rgb: NDArray[np.uint8], paint: tuple[int, int, int]) -> NDArray[np.bool_]:
+def to_hsv(rgb: NDArray[np.uint8]) -> NDArray[np.int16]:
+    """OpenCV HSV (hue in degrees / 2) of an RGB image, as int16."""
+    import cv2
+
+    return cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV).astype(np.int16)
+
+
+def paint_mask(rgb: NDArray[np.uint8], paint: tuple[int, int, int],
+               hsv: NDArray[np.int16] | None = None) -> NDArray[np.bool_]:
     """Pixels whose hue is within :data:`HUE_TOL_DEG` of ``paint`` and that are saturated and lit."""
     import cv2
 
-    hsv = cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2HSV).astype(np.int16)
+    hsv = to_hsv(rgb) if hsv is None else hsv
     ref = cv2.cvtColor(np.array([[paint]], dtype=np.uint8), cv2.COLOR_RGB2HSV)[0, 0].astype(np.int16)
     dh = np.abs(hsv[..., 0] - ref[0])
     dh = np.minimum(dh, 180 - dh) * 2.0  # OpenCV hue is degrees / 2
@@ -205,8 +213,9 @@ def segment_components(
         raise PerceptionError(f"rgb: shape {rgb.shape} does not match depth {depth.shape}")
     cam = view.T_world_camera[:3, 3]
     raw: dict[str, tuple[F64, F64, int]] = {}
+    hsv = to_hsv(rgb)
     for name, paint in PAINT_RGB.items():
-        m = paint_mask(rgb, paint) & (depth > 0)
+        m = paint_mask(rgb, paint, hsv) & (depth > 0)
         if stride > 1:
             sub = np.zeros_like(m)
             sub[::stride, ::stride] = m[::stride, ::stride]

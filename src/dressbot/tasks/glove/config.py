@@ -115,3 +115,5 @@ class GloveTaskConfig:
     baseline2_backtrack_m: float = 0.03
     image_width: int = 480
     image_height: int = 360
+    render_scale: float = 0.5
+    baseline2_check_hz: float = 2.0

@@ -1,65 +1,58 @@
 """The mannequin hand of the glove scene (seed 000 §IV-A): open palm, fingers spread, fixed joints.
 
-Until :mod:`dressbot.humans` provides the shared mannequin hand, this module builds the hand's
-components from stated adult anthropometry (right hand, palm down, fingers towards the robot).
-Dimensions [m]: palm length (wrist to middle MCP) 0.098, knuckle spacing 0.020, finger lengths
-(MCP to tip) index 0.075, middle 0.083, ring 0.078, little 0.062, thumb (CMC to tip) 0.080; radii from
-the finger circumferences (0.053-0.069 m) of an adult mannequin hand.
+Built from the shared :class:`dressbot.humans.Hand` (right hand, back of the hand up, fingers pointing
+at the robot): finger capsules MCP -> tip (thumb MCP -> tip) and the root body component from the wrist
+along the hand axis to the farthest fingertip, with the palm's girth-equivalent radius.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dressbot.garments.glove import GloveHand
+from dressbot.garments.glove import FINGER_NAMES, GloveHand
 from dressbot.garments.tube import BodyCapsule
 
 F64 = NDArray[np.float64]
-
-#: (name, base (x, z) in the hand frame [m], length [m], spread angle towards +x [deg], radius [m])
-FINGER_LAYOUT: tuple[tuple[str, tuple[float, float], float, float, float], ...] = (
-    ("thumb", (0.030, 0.035), 0.080, 40.0, 0.0110),
-    ("index", (0.029, 0.095), 0.075, 8.0, 0.0095),
-    ("middle", (0.009, 0.098), 0.083, 1.0, 0.0100),
-    ("ring", (-0.011, 0.095), 0.078, -7.0, 0.0095),
-    ("little", (-0.031, 0.088), 0.062, -15.0, 0.0085),
-)
-#: girth-equivalent radius of the palm + closed fingers, for the wrist opening [m]
-ROOT_RADIUS_M = 0.033
 
 #: default placement: wrist centre in the world [m]; fingers point to -x (towards the robot), back up
 WRIST_WORLD_M = (0.80, 0.0, 0.95)
 
 
 def hand_frame_world() -> F64:
-    """(3, 3) columns x (lateral), y (back of the hand), z (wrist -> fingertips) in the world."""
+    """(3, 3) columns x (lateral, thumb side), y (back of the hand), z (wrist -> fingertips) in the world."""
     z = np.array([-1.0, 0.0, 0.0])
     y = np.array([0.0, 0.0, 1.0])
     x = np.cross(y, z)
     return np.column_stack([x, y, z])
 
 
-def make_hand(wrist_world_m: ArrayLike = WRIST_WORLD_M, R_world_hand: ArrayLike | None = None) -> GloveHand:
-    """The glove scene's hand placed with its wrist at ``wrist_world_m`` (3,) [m]."""
-    o = np.asarray(wrist_world_m, dtype=float)
+def shared_hand(wrist_world_m: ArrayLike = WRIST_WORLD_M, R_world_hand: ArrayLike | None = None):  # type: ignore[no-untyped-def]
+    """The shared mannequin hand (``dressbot.humans.Hand``) in the glove scene's pose."""
+    from dressbot.humans import Hand, HandParams
+
     R = hand_frame_world() if R_world_hand is None else np.asarray(R_world_hand, dtype=float)
+    return Hand(HandParams.from_pose(np.asarray(wrist_world_m, dtype=float), R, side="right"))
 
-    def world(x: float, z: float) -> tuple[float, float, float]:
-        p = o + R @ np.array([x, 0.0, z])
-        return (float(p[0]), float(p[1]), float(p[2]))
 
-    fingers = []
-    tips_z = []
-    for name, (bx, bz), length, spread_deg, radius in FINGER_LAYOUT:
-        a = math.radians(spread_deg)
-        tx, tz = bx + length * math.sin(a), bz + length * math.cos(a)
-        tips_z.append(tz)
-        fingers.append(BodyCapsule(name, world(bx, bz), world(tx, tz), radius))
-    root = BodyCapsule("hand", world(0.0, 0.0), world(0.0, max(tips_z)), ROOT_RADIUS_M)
-    R_t = tuple(tuple(float(v) for v in row) for row in R)
-    hand = GloveHand(root=root, fingers=tuple(fingers), R_world_hand=R_t)
+def make_hand(wrist_world_m: ArrayLike = WRIST_WORLD_M, R_world_hand: ArrayLike | None = None) -> GloveHand:
+    """The glove task's view of the hand: root capsule and five finger capsules."""
+    h = shared_hand(wrist_world_m, R_world_hand)
+    caps = h.finger_capsules()
+    fingers = tuple(caps[n] for n in FINGER_NAMES)
+    R = np.asarray(h.R_world_hand, dtype=float)
+    wrist = np.asarray(h.p_world_wrist, dtype=float)
+    reach = max(float((f.tip_array - wrist) @ R[:, 2]) for f in fingers)
+    tip = wrist + reach * R[:, 2]
+    root = BodyCapsule("hand", tuple(float(v) for v in wrist), tuple(float(v) for v in tip),  # type: ignore[arg-type]
+                       float(h.palm_radius_m))
+    hand = GloveHand(root=root, fingers=fingers, R_world_hand=tuple(tuple(float(v) for v in row) for row in R))
     hand.validate()
     return hand
+
+
+def pip_root_depth_m(hand: GloveHand) -> float:
+    """Mean root-axis depth of the index..little PIP joints (landmarks of the shared hand) [m]."""
+    h = shared_hand(hand.root.base_array, hand.R)
+    lm = h.landmarks
+    return float(np.mean([hand.root_coordinate(np.asarray(lm[f"{n}_pip"])) for n in FINGER_NAMES[1:]]))

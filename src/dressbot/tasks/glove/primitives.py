@@ -36,13 +36,15 @@ from dressbot.planning.image_planner import ImagePlannerConfig, plan_opening_pat
 from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.decision import Conditions, Observation, tree_components
 from dressbot.tasks.glove.robot import ARMS, KinematicDualArm
+from dressbot.tasks.glove.scene import SEAM_GAP_M, SEAM_HEIGHT_M, SEAM_RADIUS_M
 
 log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
 NAMES = ("wrist", "thumb", "index", "middle", "ring", "little")
 FEATURE_NOISE_M = 0.002  # PBVS feature position noise (depth camera at ~0.6 m) [m]
 DECISION_FORCE_SAMPLES = 10
-OPENING_CLEARANCE_M = 0.005  # opening object half-width beyond the glove finger radius [m]
+OPENING_CLEARANCE_M = 0.005
+PRE_GOAL_M = 0.015  # the planned path ends this far beyond the target fingertip, on its axis [m]  # opening object half-width beyond the glove finger radius [m]
 
 
 @dataclass
@@ -93,9 +95,9 @@ class GloveWorld:
         self.renderer: Any = None
         self.record_frames = record_frames
         if render or record_frames or config.perception == "image":
-            from dressbot.tasks.glove.scene import GloveRenderer
-
-            self.renderer = GloveRenderer(hand, self.view)
+            w, h = int(config.image_width * config.render_scale), int(config.image_height * config.render_scale)
+            self.render_view: PinholeView = camera_view(w, h)
+            self.renderer = _renderer_for(hand, self.render_view)
         self._mask: NDArray[np.bool_] | None = None
         self.mode = "free"
         self.finger: FingerManipulation | None = None
@@ -138,10 +140,10 @@ class GloveWorld:
             return truth
         self.renderer.update(self.model, {a: self.robot.tip_position(a) for a in ARMS})
         rgb, depth = self.renderer.render()
-        radii = {"wrist": 0.017}
+        radii = {"wrist": SEAM_RADIUS_M}
         for i, n in enumerate(NAMES[1:]):
             radii[n] = self.model.finger_tubes[i].rest_radius_m
-        est = segment_components(rgb, depth, self.view, radii, self.hand.root.base_array)
+        est = segment_components(rgb, depth, self.render_view, radii, self.hand.root.base_array)
         out = {}
         for k, n in enumerate(NAMES):
             if n in est:
@@ -149,8 +151,12 @@ class GloveWorld:
             else:  # occluded: keep the last known (here: the true) value, as a tracker would
                 out[f"c_{k + 1}_1"], out[f"c_{k + 1}_2"] = truth[f"c_{k + 1}_1"], truth[f"c_{k + 1}_2"]
         if "wrist" in est:
-            # the palm proxy's near end is the wrist opening; the far end is c_12
-            out["c_1_1"], out["c_1_2"] = est["wrist"].c1, est["wrist"].c2
+            # the seam runs along the back of the palm: back to the opening's centre line (known hand pose)
+            e = est["wrist"]
+            dorsal = self.hand.R[:, 1]
+            u = (e.c2 - e.c1) / max(float(np.linalg.norm(e.c2 - e.c1)), 1e-9)
+            out["c_1_1"] = e.c1 - SEAM_HEIGHT_M * dorsal
+            out["c_1_2"] = e.c2 + SEAM_GAP_M * u - SEAM_HEIGHT_M * dorsal
         return out
 
     def body_targets(self) -> tuple[list[F64], list[F64]]:
@@ -227,6 +233,19 @@ class GloveWorld:
         return self.hand.R @ v_local
 
 
+_RENDERERS: dict[tuple[Any, ...], Any] = {}
+
+
+def _renderer_for(hand: GloveHand, view: PinholeView) -> Any:
+    """One renderer per process and scene (building the GL context costs ~0.3 s; trials reuse it)."""
+    from dressbot.tasks.glove.scene import GloveRenderer
+
+    key = (hand, view.width, view.height, view.T_world_camera.tobytes())
+    if key not in _RENDERERS:
+        _RENDERERS[key] = GloveRenderer(hand, view)
+    return _RENDERERS[key]
+
+
 def _crosses(a: F64, b: F64, p: F64, q: F64) -> bool:
     """Whether 2-D segments a-b and p-q intersect."""
 
@@ -258,7 +277,7 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         c11_perceived: perceived wrist opening centre (3,) [m].
         stop_when_caught: stop when an estimated end-effector force exceeds the caught threshold (ours);
             baseline 1 pulls on and only stops at the goal or the safety limit.
-        backtrack_check: optional ``callable(world) -> bool`` evaluated at 5 Hz; True stops the pull
+        backtrack_check: optional ``callable(world) -> bool`` evaluated at ``baseline2_check_hz``; True stops the pull
             (baseline 2 backtracks then).
     """
     cfg = world.cfg
@@ -293,7 +312,8 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         if (stop_when_caught and len(recent) >= DECISION_FORCE_SAMPLES
                 and float(np.mean(recent[-DECISION_FORCE_SAMPLES:])) > cfg.conditions.caught_force_n):
             return PrimitiveOutcome("pulling", "wrist", False, "caught (force > threshold)", world.t - t0)
-        if backtrack_check is not None and k % max(1, int(c.rate_hz / 5)) == 0 and backtrack_check(world):
+        if (backtrack_check is not None and k % max(1, int(c.rate_hz / cfg.baseline2_check_hz)) == 0
+                and backtrack_check(world)):
             return PrimitiveOutcome("pulling", "wrist", False, "pulling criteria failed", world.t - t0)
         if world.t - t_start > T + c.primitive_timeout_s:
             return PrimitiveOutcome("pulling", "wrist", False, "timeout", world.t - t0)
@@ -395,7 +415,10 @@ def plan_base_to_tip(world: GloveWorld, finger: int, c1: F64, on_finger: int | N
     px_per_m = view.pixels_per_m(target.tip_array)
     radius = world.model.finger_tubes[finger].rest_radius_m + OPENING_CLEARANCE_M
     offset = across * radius * px_per_m
-    goal = view.project(target.tip_array)[0]
+    # plan to a point just beyond the fingertip on its axis; the last leg pushes the opening onto the tip
+    pre_goal = target.tip_array - PRE_GOAL_M * target.axis
+    goal = view.project(pre_goal)[0]
+    tip_px = view.project(target.tip_array)[0]
     start = view.project(c1)[0]
     prefix: list[F64] = []
     from dressbot.planning.image_planner import OpeningObject
@@ -428,7 +451,8 @@ def plan_base_to_tip(world: GloveWorld, finger: int, c1: F64, on_finger: int | N
     ipc = ImagePlannerConfig(planner=pcfg.planner, iterations=pcfg.iterations, range_px=pcfg.range_px,
                              validity_resolution=pcfg.validity_resolution)
     path = plan_opening_path(mask, start, goal, offset, ipc, seed=world.seed * 7 + finger)
-    wps = np.vstack([*prefix, path.waypoints_px]) if prefix else path.waypoints_px
+    wps = np.vstack([*prefix, path.waypoints_px, tip_px[None, :]]) if prefix else np.vstack(
+        [path.waypoints_px, tip_px[None, :]])
     length = float(np.sum(np.linalg.norm(np.diff(wps, axis=0), axis=1)))
     return PlannedPath(wps, _deproject_to_hand_plane(world, wps), length)
 

@@ -1,10 +1,11 @@
 """Initial states of the glove experiments, drawn from stated distributions (seed 000 §IV-B to §IV-D).
 
 Table I (:func:`sample_table1`): the robot holds the glove by the wrist opening placed around the PIP
-joints; each hand finger is inside its own glove finger (p = 0.55), inside a neighbouring glove finger
+joints (+-10 mm); each hand finger is inside its own glove finger (p = 0.55), inside a neighbouring glove finger
 (p = 0.15, not the thumb) or in none (p = 0.30; thumb 0.40), at a shallow depth U(0, 0.015) m; free
 glove finger openings hang 5-20 mm beyond their fingertip with a lateral offset N(0, 12 mm); the glove
-starts tilted by U(0, 25) deg. Glove parameters: cuff radius U(29, 33) mm, mu U(0.3, 0.6), finger
+starts tilted by U(0, 25) deg. Glove parameters: cuff radius U(0.88, 1.0) x the palm's
+girth-equivalent radius, mu U(0.3, 0.6), finger
 radius ratio U(0.95, 1.15), size ratio U(0.98, 1.06). None of these is fitted to the paper's results.
 """
 
@@ -18,13 +19,15 @@ import numpy as np
 from dressbot.core.errors import InputError
 from dressbot.core.rng import substream
 from dressbot.garments.glove import N_FINGERS, GloveHand, GloveModel, GloveParams, GloveState
+from dressbot.tasks.glove.hand import pip_root_depth_m
 
 P_OWN = 0.55
 P_NEIGHBOUR = 0.15
 P_OWN_THUMB = 0.60
 FREE_OFFSET_SIGMA_M = 0.012
 TILT_MAX_DEG = 25.0
-PIP_DEPTH_RANGE_M = (0.035, 0.055)
+PIP_JITTER_M = 0.01  # the wrist opening is placed "approximately around the PIP joints": +-10 mm
+CUFF_RATIO_RANGE = (0.88, 1.0)  # cuff rest radius / palm girth-equivalent radius
 START_DEPTH_RANGE_M = (0.0, 0.015)
 
 
@@ -40,9 +43,9 @@ class Scenario:
         return GloveModel(hand, self.params, self.state.copy())
 
 
-def sample_params(rng: np.random.Generator) -> GloveParams:
+def sample_params(rng: np.random.Generator, hand: GloveHand) -> GloveParams:
     return GloveParams(
-        cuff_rest_radius_m=float(rng.uniform(0.029, 0.033)),
+        cuff_rest_radius_m=float(rng.uniform(*CUFF_RATIO_RANGE) * hand.root.radius_m),
         friction_coefficient=float(rng.uniform(0.3, 0.6)),
         finger_radius_ratio=tuple(float(x) for x in rng.uniform(0.95, 1.15, size=N_FINGERS)),
         size_ratio=float(rng.uniform(0.98, 1.06)),
@@ -58,7 +61,7 @@ def _base_state(hand: GloveHand, rng: np.random.Generator, tilt_deg: float) -> G
     fold = palm * math.tan(math.radians(tilt_deg)) * lat
     tips = hand.tip_root_m
     return GloveState(
-        root_depth_m=float(rng.uniform(*PIP_DEPTH_RANGE_M)),
+        root_depth_m=pip_root_depth_m(hand) + float(rng.uniform(-PIP_JITTER_M, PIP_JITTER_M)),
         fold_m=fold,
         contains=[()] * N_FINGERS,
         finger_depth_m=np.zeros(N_FINGERS),
@@ -84,7 +87,7 @@ def _finalise(hand: GloveHand, params: GloveParams, st: GloveState, rng: np.rand
 def sample_table1(hand: GloveHand, seed: int) -> Scenario:
     """Initial condition of a Table I trial (all three methods get the same one for a seed)."""
     rng = substream(seed, "glove.initial")
-    params = sample_params(rng)
+    params = sample_params(rng, hand)
     st = _base_state(hand, rng, float(rng.uniform(0.0, TILT_MAX_DEG)))
     contains: list[list[int]] = [[] for _ in range(N_FINGERS)]
     for j in range(N_FINGERS):
@@ -114,7 +117,7 @@ def sample_misplaced(hand: GloveHand, seed: int, n_misplaced: int) -> Scenario:
     if not 1 <= n_misplaced <= 4:
         raise InputError(f"n_misplaced: expected 1..4, got {n_misplaced}")
     rng = substream(seed, f"glove.misplaced.{n_misplaced}")
-    params = sample_params(rng)
+    params = sample_params(rng, hand)
     st = _base_state(hand, rng, float(rng.uniform(0.0, 5.0)))
     contains = [(i,) for i in range(N_FINGERS)]
     if n_misplaced == 1:
@@ -140,7 +143,7 @@ def sample_misplaced(hand: GloveHand, seed: int, n_misplaced: int) -> Scenario:
 def sample_fig5(hand: GloveHand, seed: int) -> Scenario:
     """Fig. 5: the glove's middle finger around the ring finger (ring's own glove finger hangs free)."""
     rng = substream(seed, "glove.fig5")
-    params = sample_params(rng)
+    params = sample_params(rng, hand)
     st = _base_state(hand, rng, float(rng.uniform(0.0, 5.0)))
     contains = [(i,) for i in range(N_FINGERS)]
     contains[2] = (3,)

@@ -2,7 +2,8 @@
 
 The camera sits on Baxter's torso looking down at the hand (pose below, world frame [m]); 55 deg
 vertical field of view, 480 x 360 px. :class:`GloveRenderer` builds a small MuJoCo model of the hand
-capsules (mannequin beige) and one mocap proxy per glove component in its paint colour, updates the
+capsules (mannequin beige) and one mocap proxy per glove component in its paint colour (the palm
+as a painted seam along the back of the glove), updates the
 proxies from the glove state, and renders RGB and depth on demand (only when perception needs a frame).
 """
 
@@ -20,11 +21,18 @@ from dressbot.sim.camera import intrinsics_from_fovy
 
 F64 = NDArray[np.float64]
 
-CAMERA_POS_M = (0.45, 0.0, 1.30)
-CAMERA_TARGET_M = (0.70, 0.0, 0.95)
+CAMERA_POS_M = (0.40, 0.0, 1.35)
+CAMERA_TARGET_M = (0.68, 0.0, 0.95)
 FOVY_DEG = 55.0
 SKIN_RGBA = (0.87, 0.74, 0.62, 1.0)
 GRIPPER_RGBA = (0.25, 0.25, 0.28, 1.0)
+#: the glove palm is painted as a seam along its back: radius, height above the hand axis, and the gap
+#: it leaves before the finger line (so the finger openings stay visible) [m]
+SEAM_RADIUS_M = 0.008
+PALM_HALF_WIDTH_M = 0.0435  # half the shared hand's breadth (0.087 m)
+PALM_HALF_THICKNESS_M = 0.015
+SEAM_HEIGHT_M = 0.016
+SEAM_GAP_M = 0.02
 
 
 def camera_view(width: int = 480, height: int = 360) -> PinholeView:
@@ -75,14 +83,23 @@ class GloveRenderer:
                  '<headlight diffuse="0.6 0.6 0.6" ambient="0.35 0.35 0.35"/></visual><worldbody>',
                  '<light pos="0.4 0 2.2" dir="0.2 0 -1" diffuse="0.5 0.5 0.5"/>',
                  '<geom type="box" pos="0.85 0 0.86" size="0.25 0.25 0.02" rgba="0.55 0.55 0.58 1"/>']
-        for cap in (*hand.fingers, hand.root):
+        skin = " ".join(map(str, SKIN_RGBA))
+        for cap in hand.fingers:
             b, t = cap.base_array, cap.tip_array
-            r = cap.radius_m if cap is not hand.root else 0.016
-            parts.append(f'<geom type="capsule" fromto="{b[0]} {b[1]} {b[2]} {t[0]} {t[1]} {t[2]}" size="{r}" '
-                         f'rgba="{" ".join(map(str, SKIN_RGBA))}"/>')
+            parts.append(f'<geom type="capsule" fromto="{b[0]} {b[1]} {b[2]} {t[0]} {t[1]} {t[2]}" '
+                         f'size="{cap.radius_m}" rgba="{skin}"/>')
+        # the palm: a flat box from the wrist to the knuckle line
+        wrist = hand.root.base_array
+        knuckle = float(hand.knuckle_root_m[2])
+        centre = hand.root.point_at_depth(0.5 * (knuckle + hand.root.length_m))
+        half_len = 0.5 * (hand.root.length_m - knuckle)
+        q = quat_from_matrix(hand.R)
+        parts.append(f'<geom type="box" pos="{centre[0]} {centre[1]} {centre[2]}" quat="{q[0]} {q[1]} {q[2]} {q[3]}" '
+                     f'size="{PALM_HALF_WIDTH_M} {PALM_HALF_THICKNESS_M} {half_len}" rgba="{skin}"/>')
+        del wrist
         for name in self.PROXIES:
-            gtype = "box" if name == "wrist" else "capsule"
-            size = "0.045 0.017 0.05" if name == "wrist" else "0.011 0.02"
+            gtype = "capsule"
+            size = f"{SEAM_RADIUS_M} 0.02" if name == "wrist" else "0.011 0.02"
             parts.append(f'<body name="p_{name}" mocap="true"><geom name="g_{name}" type="{gtype}" size="{size}" '
                          f'rgba="{_rgba(name)}" contype="0" conaffinity="0"/></body>')
         for arm in ("left", "right"):
@@ -107,8 +124,12 @@ class GloveRenderer:
     def update(self, model: GloveModel, grippers: dict[str, F64] | None = None) -> None:
         """Place the proxies at the glove's current skeleton (and the grippers, if given)."""
         sk = model.skeleton()
+        dorsal = model.hand.R[:, 1]
         for k, name in enumerate(self.PROXIES):
             c1, c2 = sk[f"c_{k + 1}_1"], sk[f"c_{k + 1}_2"]
+            if name == "wrist":  # the painted seam on the back of the glove palm, ending before the finger line
+                u = (c2 - c1) / max(float(np.linalg.norm(c2 - c1)), 1e-9)
+                c1, c2 = c1 + SEAM_HEIGHT_M * dorsal, c2 - SEAM_GAP_M * u + SEAM_HEIGHT_M * dorsal
             mid, d = 0.5 * (c1 + c2), c2 - c1
             half = max(float(np.linalg.norm(d)) / 2.0, 1e-3)
             mid_id = self._mocap[name]
@@ -116,7 +137,7 @@ class GloveRenderer:
             self.data.mocap_quat[mid_id] = _quat_z_to(d)
             gid = self._geom[name]
             if name == "wrist":
-                self.model.geom_size[gid] = (0.045, 0.017, half)
+                self.model.geom_size[gid] = (SEAM_RADIUS_M, half, 0.0)
             else:
                 r = model.finger_tubes[k - 1].rest_radius_m + 0.0015
                 self.model.geom_size[gid] = (r, half, 0.0)

@@ -214,9 +214,7 @@ def trial_fn(spec: TrialSpec) -> TrialResult:
     scen = make_scenario(spec.params, spec.seed)
     if spec.params.get("scenario") == "fig5":
         return run_fig5(spec.method, scen, spec.seed, cfg)
-    result, world = run_trial(spec.method, scen, spec.seed, cfg)
-    if world.renderer is not None:
-        world.renderer.close()
+    result, _ = run_trial(spec.method, scen, spec.seed, cfg)
     return result
 
 
