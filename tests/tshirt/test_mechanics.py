@@ -90,3 +90,16 @@ def test_force_opposes_the_pull():
     p = replace(TShirtParams(), hold_force_n=1e3)
     _, f = _run(p, 0.0, drift_z=0.25)
     assert f[-1] @ A < 0  # the garment pulls the gripper back towards the fingertips
+
+
+def test_regression_first_update_beyond_the_fingertips_is_not_a_miss():
+    """A ring first seen beyond the fingertip plane, far beside the hand (reaching from home), must not
+    count as missing the arm; it can still enter when brought in front of the fingertips."""
+    p = TShirtParams()
+    model = ArmholeModel(p, ARM.segments)
+    lift = np.array([0.0, 0.0, p.hang_m])
+    model.update(0.0, TIP + 0.05 * A + lift + [0.0, 0.3, 0.0], A)
+    assert model.state.state == "approach"
+    model.update(0.01, TIP - 0.03 * A + lift, A)
+    model.update(0.02, TIP + 0.02 * A + lift, A)
+    assert model.state.state == "on_arm"

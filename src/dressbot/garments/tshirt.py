@@ -60,6 +60,8 @@ class TShirtParams:
         entry_compliance_m: how far the rounded fingertips can deflect the rim into the opening [m].
         shoulder_stop_m: the ring stops this far before the shoulder joint (axilla / shirt body) [m].
         hold_force_n: force at which the garment slips out of a Baxter parallel gripper's pinch [N].
+        engagement_margin_m: a ring crossing the fingertip plane farther than ``r + rho_hand`` plus this
+            from the hand axis passes beside the hand without touching it (stays in ``approach``) [m].
     """
 
     armhole_radius_m: float = 0.075
@@ -71,6 +73,7 @@ class TShirtParams:
     entry_compliance_m: float = 0.01
     shoulder_stop_m: float = 0.04
     hold_force_n: float = 30.0
+    engagement_margin_m: float = 0.05
 
     def validate(self) -> None:
         for name in ("armhole_radius_m", "axial_stiffness_n_per_m", "hold_force_n"):
@@ -147,7 +150,7 @@ class ArmholeModel:
         self.chain = chain
         self.offsets_m = np.concatenate([[0.0], np.cumsum([c.length_m for c in chain])])
         self.state = Armhole()
-        self._prev_depth_c: float | None = None
+        self._prev_clear = False  # the first sample only initialises the state
         self._tube = TubeParams(
             rest_radius_m=params.armhole_radius_m,
             rest_length_m=max(params.hang_m, 1e-3) * 2.0,
@@ -199,11 +202,15 @@ class ArmholeModel:
         proj = project_on_capsule(c, hand)
         d_lat = float(np.linalg.norm(proj.lateral))
         clear, beta = self._clearance(hand, n)
-        prev = self._prev_depth_c
-        self._prev_depth_c = proj.depth_m
+        # the ring meets the hand when it arrives at the fingertip region (depth >= 0, within the hand's
+        # length) close enough to touch it, coming from in front of the fingertips or from the side; a ring
+        # passing the fingertip plane far beside the hand (e.g. while reaching) does not meet it
+        engaged = d_lat < pr.armhole_radius_m + hand.radius_m + pr.engagement_margin_m
+        here = engaged and 0.0 <= proj.depth_m <= hand.length_m
+        was_clear = self._prev_clear
+        self._prev_clear = not here
         if st.state == "approach":
-            crossed = proj.depth_m >= 0.0 and (prev is None or prev < 0.0)
-            if not crossed:
+            if not (here and was_clear):
                 return ArmholeUpdate(weight, 0.0, 0.0, False)
             if d_lat <= clear + pr.entry_compliance_m:
                 self._event(t, "on_arm", "entered")
@@ -216,10 +223,12 @@ class ArmholeModel:
         # caught on the fingertips: released if the ring is brought within the clearance again
         if d_lat <= clear + pr.entry_compliance_m and proj.depth_m >= 0.0:
             self._event(t, "on_arm", "freed_from_fingers")
+            self._prev_clear = False
             st.stuck_since_s = None
             return self._update_on_arm(t, c, n, weight)
         if proj.depth_m < -pr.hang_m:
             self._event(t, "approach", "backed_off_fingers")
+            self._prev_clear = True
             st.stuck_since_s = None
             return ArmholeUpdate(weight, 0.0, 0.0, False)
         stretch = max(0.0, proj.depth_m)
@@ -255,7 +264,7 @@ class ArmholeModel:
         new_depth = self.offsets_m[k] + res.depth_m
         if res.slid_off and k == 0:
             self._event(t, "approach", "slid_off_fingers")
-            self._prev_depth_c = proj.depth_m
+            self._prev_clear = True
             st.depth_m = 0.0
             return ArmholeUpdate(weight, res.required_force_n, excess, True)
         new_depth = min(new_depth, self.goal_depth_m)

@@ -47,7 +47,7 @@ class TeachParams:
     rate_hz: float = 100.0
     reach_s: float = 3.0
     clothing_s: float = 8.0
-    home_m: tuple[float, float, float] = (0.35, 0.30, 0.35)
+    home_m: tuple[float, float, float] = (0.15, 0.30, 0.40)
     pre_entry_m: float = 0.02
     goal_before_shoulder_m: float = 0.06
     sway_m: float = 0.008
