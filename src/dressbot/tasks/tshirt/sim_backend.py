@@ -103,7 +103,8 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
             if not ik.converged:  # the taught orientation is out of reach here: position first
                 ik = solve_ik_for_arm(sim_arm, plans[arm].p[0] + base, None)
             sim_arm.set_q(ik.q_rad)
-        ctl = ResolvedRateController(gain_per_s=(4.0, 4.0, 4.0, 2.0, 2.0, 2.0))
+        ctl = ResolvedRateController(gain_per_s=(4.0, 4.0, 4.0, 2.0, 2.0, 2.0),
+                                     max_angular_speed_rad_s=MAX_ROTATION_RAD_S)
         w_rot = ORIENTATION_WEIGHT
         dt = 1.0 / scenario.rate_hz
         n_sub = max(1, int(round(dt / world.timestep_s)))
@@ -124,8 +125,6 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
                 sa = world.arm(arm)
                 p_now, R_now = sa.tip_pose()
                 v = ctl.twist(pl.p[j] + base, gripper_rotation(pl.approach[j]), p_now, R_now) + v_ff
-                w_norm = float(np.linalg.norm(v[3:]))
-                v[3:] *= min(1.0, MAX_ROTATION_RAD_S / max(w_norm, 1e-9))  # joint-speed saturation guard
                 W = np.r_[1.0, 1.0, 1.0, w_rot, w_rot, w_rot]
                 qd = damped_pinv(W[:, None] * sa.jacobian(), ctl.damping) @ (W * v)
                 sa.command_joint_velocities(qd)
