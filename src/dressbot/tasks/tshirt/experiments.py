@@ -157,7 +157,7 @@ def fig6_summary(records: list[dict[str, Any]], trials_per_angle: int) -> dict[s
 
 
 def fig7_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """Mean filtered force-norm profile (left arm) of successes and failures on the common time base."""
+    """Mean filtered force-norm profiles (both robot arms) of successes and failures on a common time base."""
     out: dict[str, Any] = {}
     dt = float(records[0]["metrics"]["profile_dt_s"]) if records else 0.02
     for arm in ("left", "right"):
@@ -254,12 +254,13 @@ def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str
     f7 = summary["fig7"]
     fig, ax = plt.subplots(figsize=(5, 3.2))
     t = np.asarray(f7["t_s"])
-    if f7["success_mean_left_n"]:
-        ax.plot(t, f7["success_mean_left_n"], label=f"success (n={f7['n_success']})")
-    if f7["failure_mean_left_n"]:
-        ax.plot(t, f7["failure_mean_left_n"], label=f"failure (n={f7['n_failure']})")
+    # seed 001 plots the mannequin's left arm; facing the robot, that is the robot's right arm
+    if f7["success_mean_right_n"]:
+        ax.plot(t, f7["success_mean_right_n"], label=f"success (n={f7['n_success']})")
+    if f7["failure_mean_right_n"]:
+        ax.plot(t, f7["failure_mean_right_n"], label=f"failure (n={f7['n_failure']})")
     ax.set_xlabel("time from the start of the clothing part [s]")
-    ax.set_ylabel("median-filtered |F| left arm [N]")
+    ax.set_ylabel("median-filtered |F|, robot right arm [N]")
     ax.set_title("Fig. 7: mean force-norm profiles")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
@@ -267,7 +268,7 @@ def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str
     p = out_dir / "fig7.png"
     fig.savefig(p, dpi=120)
     plt.close(fig)
-    figs.append((p, "Fig. 7: mean end-effector force norm of successful and failed trials (left arm)"))
+    figs.append((p, "Fig. 7: mean end-effector force norm of successful and failed trials (mannequin's left arm)"))
     det = summary["detector"]
     fig, ax = plt.subplots(figsize=(3.6, 3.4))
     ax.plot(det["roc"]["fpr"], det["roc"]["tpr"], "o-")

@@ -21,7 +21,7 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     rows = [ComparisonRow(q, p, o, v, n) for q, p, o, v, n in comparison_rows(summary)]
     figs = [(Path(f), cap) for f, cap in zip(summary["figures"], (
         "Fig. 6: success rate vs. inclination relative to the demonstrated posture",
-        "Fig. 7: mean force norm of successful and failed trials (left arm)",
+        "Fig. 7: mean force norm of successful and failed trials (mannequin's left arm = robot right arm)",
         "ROC of the peak median-filtered force norm as failure detector"), strict=False)]
     f6 = summary["fig6"]
     lo, hi = f6["no_failure_range_deg"]
