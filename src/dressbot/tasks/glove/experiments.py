@@ -66,6 +66,8 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
             "mean": (sum(counts) / len(counts)) if counts else None,
             "max": max(counts) if counts else None,
             "exceeds_misplaced": sum(1 for c in counts if c > n),
+            "exceeds_not_around": sum(1 for r, c in zip(valid, counts, strict=True)
+                                      if c > int(r["metrics"]["initial"].get("not_around", n))),
         }
     fig5 = {m: success_summary([r for r in records if r["experiment"] == "glove.fig5" and r["method"] == m])
             for m in ("hybrid", "vision_only")}

@@ -161,6 +161,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
     model = scenario.model(hand)
     world = GloveWorld(hand, model, cfg, seed, record_frames=record_frames)
     initial = {"contains": [list(c) for c in model.state.contains], "misplaced": model.state.misplaced(),
+               "not_around": sum(1 for i, c in enumerate(model.state.contains) if c != (i,)),
                "fold_deg": round(float(np.degrees(model.fold_angle_rad)), 1)}
     info: dict[str, Any]
     stopped = ""

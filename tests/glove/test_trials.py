@@ -1,0 +1,79 @@
+"""Whole-trial properties: baseline 1's 15 N stop, misplaced fingers resolved within k actions, determinism."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from dressbot.experiments.runner import TrialSpec
+from dressbot.tasks.glove.config import GloveTaskConfig
+from dressbot.tasks.glove.decision import Primitive, select_action
+from dressbot.tasks.glove.hand import make_hand
+from dressbot.tasks.glove.primitives import GloveWorld
+from dressbot.tasks.glove.scenario import sample_misplaced, sample_table1
+from dressbot.tasks.glove.trial import run_trial, trial_fn
+
+GT = replace(GloveTaskConfig(), perception="ground_truth")
+
+
+def _jammed_seed() -> int:
+    hand = make_hand()
+    for seed in range(50):
+        st = sample_table1(hand, seed).state
+        if any(st.host_of(j) is None for j in range(1, 5)):
+            return seed
+    raise AssertionError("no initial state with a free hand finger in 50 seeds")
+
+
+def test_baseline1_stops_at_the_safety_force():
+    seed = _jammed_seed()
+    result, world = run_trial("baseline_1", sample_table1(make_hand(), seed), seed, GT)
+    limit = GT.robot.safety_force_n
+    if result.metrics["terminated"] == "safety":
+        assert max(result.peak_force_n.values()) > limit
+        # the stop happens in the control step that crosses the limit
+        assert max(result.peak_force_n.values()) < limit + 1.0
+        assert not result.success
+    else:
+        assert max(result.peak_force_n.values()) <= limit
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_misplaced_fingers_resolved_with_at_most_n_ideal_base_to_tip_actions(n):
+    """Decision process + mechanics with an ideal base-to-tip executor (ground-truth perception)."""
+    hand = make_hand()
+    for seed in range(3):
+        model = sample_misplaced(hand, seed, n).model(hand)
+        # k: glove fingers not around their target (n misplaced, plus the free one when n = 1)
+        k = sum(1 for i in range(5) if model.state.contains[i] != (i,))
+        world = GloveWorld(hand, model, GT, seed)
+        actions = 0
+        for _ in range(12):
+            obs, _ = world.observe()
+            obs = replace(obs, ee_force_n=10.0)  # root caught: the decision moves on to the fingers
+            sel = select_action(obs, GT.conditions, lambda a, c: float(c.index))
+            if sel is None or sel.primitive is not Primitive.BASE_TO_TIP:
+                break
+            i = sel.component.index - 1
+            model.state.contains[i] = ()
+            model.place_finger(i, i, push_dir=hand.fingers[i].tip_array - model.opening_centre(i))
+            actions += 1
+        assert all(model.state.contains[i] == (i,) for i in range(5))
+        assert actions <= k
+
+
+@pytest.mark.slow
+def test_a_whole_trial_is_deterministic_by_seed():
+    spec = TrialSpec("glove.table1", "ours", 2, {"scenario": "table1"})
+    a, b = trial_fn(spec), trial_fn(spec)
+    assert a.success == b.success and a.time_s == b.time_s
+    assert a.metrics["sequence"] == b.metrics["sequence"]
+    assert np.isclose(a.peak_force_n["left"], b.peak_force_n["left"])
+
+
+@pytest.mark.slow
+def test_hybrid_base_to_tip_moves_the_middle_finger_off_the_ring_finger():
+    r = trial_fn(TrialSpec("glove.fig5", "hybrid", 1, {"scenario": "fig5"}))
+    assert r.metrics["final_contains"][2] != [3]
