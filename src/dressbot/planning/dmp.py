@@ -324,8 +324,11 @@ class PositionDMP:
         # eq. (1)-(2) divided by tau^2: x'' + (D / tau) x' + (K / tau^2) x = u(t)
         u = (K / tau**2) * (g[None, :] - (g - x0)[None, :] * s[:, None] + f)
         ew = np.exp(w * t)[:, None]
-        i1 = cumulative_simpson(ew * u, x=t, axis=0, initial=0.0)
-        i2 = cumulative_simpson(t[:, None] * ew * u, x=t, axis=0, initial=0.0)
+        d = u.shape[1]
+        integrands = np.concatenate([ew * u, t[:, None] * ew * u], axis=1)  # both integrals in one pass
+        dt = float(t[1] - t[0]) if t.shape[0] > 1 else 1.0  # uniform samples (rollout builds them so)
+        ii = cumulative_simpson(integrands, dx=dt, axis=0, initial=0.0)
+        i1, i2 = ii[:, :d], ii[:, d:]
         emw = np.exp(-w * t)[:, None]
         tt = t[:, None]
         # homogeneous part with x(0) = x0, x'(0) = 0: (x0 + w x0 t) e^{-w t}
