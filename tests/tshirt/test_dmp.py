@@ -164,3 +164,13 @@ def test_quaternion_dmp_on_noisy_orientations_has_no_transient():
     _, _, Q = qd.rollout(dt_s=0.01)
     angle = 2 * np.arccos(np.clip(np.abs(Q[:, 0]), 0, 1))
     assert np.max(angle) < np.radians(3.0)
+
+
+def test_planning_package_import_is_light():
+    import subprocess
+    import sys
+
+    code = ("import sys, dressbot.planning, dressbot.planning.dmp; "
+            "print(int('movement_primitives' in sys.modules), int('scipy.integrate' in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["0", "0"]  # the library and scipy load on first use
