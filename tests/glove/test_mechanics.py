@@ -25,7 +25,7 @@ def _pull(model: GloveModel, steps: int, step_m: float = 0.0004):
 
 def test_capstan_factor_grows_with_angle():
     vals = [capstan_factor(0.4, a) for a in np.linspace(0, 1.5, 10)]
-    assert all(b > a for a, b in zip(vals, vals[1:]))
+    assert all(b > a for a, b in zip(vals, vals[1:], strict=False))
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -53,7 +53,7 @@ def test_root_only_advances_under_a_pull():
     depths = [m.state.root_depth_m]
     for _ in _pull(m, 100):
         depths.append(m.state.root_depth_m)
-    assert all(b >= a - 1e-12 for a, b in zip(depths, depths[1:]))
+    assert all(b >= a - 1e-12 for a, b in zip(depths, depths[1:], strict=False))
 
 
 def test_misplaced_finger_blocks_pulling():

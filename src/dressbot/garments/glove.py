@@ -436,9 +436,9 @@ class GloveModel:
                 # the opening crosses the fingertip's level this update, centred within its ring radius
                 if not (before[i] <= self.tip_root_m[j] + 1e-4 and s_i >= self.tip_root_m[j] - 1e-4):
                     continue
-                c = self.opening_centre(i)
+                centre = self.opening_centre(i)
                 on_axis = f.tip_array + (s_i - self.tip_root_m[j]) * f.axis
-                if np.linalg.norm(c - on_axis) <= self.finger_tubes[i].rest_radius_m:
+                if np.linalg.norm(centre - on_axis) <= self.finger_tubes[i].rest_radius_m:
                     st.contains[i] = (j,)
                     st.finger_depth_m[i] = max(0.0, s_i - self.tip_root_m[j])
                     st.jammed[j] = False

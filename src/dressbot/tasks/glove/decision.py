@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 from numpy.typing import NDArray
@@ -35,7 +35,7 @@ from dressbot.tasks.glove.config import ConditionsConfig
 F64 = NDArray[np.float64]
 
 
-class Primitive(str, Enum):
+class Primitive(StrEnum):
     """The dressing action primitives of §III-B."""
 
     PULLING = "pulling"

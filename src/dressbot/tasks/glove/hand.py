@@ -7,6 +7,8 @@ along the hand axis to the farthest fingertip, with the palm's girth-equivalent 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -27,7 +29,7 @@ def hand_frame_world() -> F64:
     return np.column_stack([x, y, z])
 
 
-def shared_hand(wrist_world_m: ArrayLike = WRIST_WORLD_M, R_world_hand: ArrayLike | None = None):  # type: ignore[no-untyped-def]
+def shared_hand(wrist_world_m: ArrayLike = WRIST_WORLD_M, R_world_hand: ArrayLike | None = None) -> Any:
     """The shared mannequin hand (``dressbot.humans.Hand``) in the glove scene's pose."""
     from dressbot.humans import Hand, HandParams
 
@@ -46,7 +48,8 @@ def make_hand(wrist_world_m: ArrayLike = WRIST_WORLD_M, R_world_hand: ArrayLike 
     tip = wrist + reach * R[:, 2]
     root = BodyCapsule("hand", tuple(float(v) for v in wrist), tuple(float(v) for v in tip),  # type: ignore[arg-type]
                        float(h.palm_radius_m))
-    hand = GloveHand(root=root, fingers=fingers, R_world_hand=tuple(tuple(float(v) for v in row) for row in R))
+    rows = tuple((float(r[0]), float(r[1]), float(r[2])) for r in R)
+    hand = GloveHand(root=root, fingers=fingers, R_world_hand=rows)
     hand.validate()
     return hand
 

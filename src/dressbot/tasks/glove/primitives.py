@@ -42,9 +42,10 @@ log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
 NAMES = ("wrist", "thumb", "index", "middle", "ring", "little")
 FEATURE_NOISE_M = 0.002  # PBVS feature position noise (depth camera at ~0.6 m) [m]
-DECISION_FORCE_SAMPLES = 10
-OPENING_CLEARANCE_M = 0.005
-PRE_GOAL_M = 0.015  # the planned path ends this far beyond the target fingertip, on its axis [m]  # opening object half-width beyond the glove finger radius [m]
+DECISION_FORCE_SAMPLES = 10  # decisions average this many force estimates (0.2 s at 50 Hz)
+
+OPENING_CLEARANCE_M = 0.005  # opening object half-width beyond the glove finger radius [m]
+PRE_GOAL_M = 0.015  # the planned path ends this far beyond the target fingertip, on its axis [m]
 
 
 @dataclass
@@ -344,7 +345,7 @@ def backtrack(world: GloveWorld, distance_m: float) -> None:
 
 def angle_alignment(world: GloveWorld, c11: F64, c12: F64) -> PrimitiveOutcome:
     """Left holds the wrist opening; right grasps the finger area opposite it and runs eq. (2)."""
-    cfg, c = world.cfg, world.cfg.control
+    c = world.cfg.control
     t0 = world.t
     m = world.model
     if world.mode != "pull":
@@ -476,7 +477,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
     """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
     the bi-manual hybrid force-vision controller, eq. (4) (``vision_only``: K2 = 0)."""
-    cfg, c = world.cfg, world.cfg.control
+    c = world.cfg.control
     t0 = world.t
     m = world.model
     world.release()

@@ -119,7 +119,7 @@ def sample_misplaced(hand: GloveHand, seed: int, n_misplaced: int) -> Scenario:
     rng = substream(seed, f"glove.misplaced.{n_misplaced}")
     params = sample_params(rng, hand)
     st = _base_state(hand, rng, float(rng.uniform(0.0, 5.0)))
-    contains = [(i,) for i in range(N_FINGERS)]
+    contains: list[tuple[int, ...]] = [(i,) for i in range(N_FINGERS)]
     if n_misplaced == 1:
         # one glove finger on a neighbour; the neighbour's own glove finger hangs free (not misplaced)
         i = int(rng.integers(1, N_FINGERS))
@@ -145,7 +145,7 @@ def sample_fig5(hand: GloveHand, seed: int) -> Scenario:
     rng = substream(seed, "glove.fig5")
     params = sample_params(rng, hand)
     st = _base_state(hand, rng, float(rng.uniform(0.0, 5.0)))
-    contains = [(i,) for i in range(N_FINGERS)]
+    contains: list[tuple[int, ...]] = [(i,) for i in range(N_FINGERS)]
     contains[2] = (3,)
     contains[3] = ()
     st.contains = contains

@@ -1,0 +1,76 @@
+"""Speed of the glove system: real-time factor of one trial per method, and the Table I bench.
+
+Run on demand: ``.venv/bin/python benchmarks/bench_glove.py [--table1]``. Prints absolute numbers and
+ratios to a reference measured in the same run (one pure control step of the mechanics), so results
+are comparable across machines. Targets (issue 3): one trial of ours >= 10x real time on one core; the
+90-trial Table I <= 5 min on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dressbot.experiments.runner import TrialSpec, run_trials
+from dressbot.tasks.glove.hand import make_hand
+from dressbot.tasks.glove.scenario import sample_table1
+from dressbot.tasks.glove.trial import trial_fn
+
+
+def reference_step_s(n: int = 2000) -> float:
+    """Mean wall time of one pulling update of the glove mechanics [s] (the reference unit)."""
+    hand = make_hand()
+    m = sample_table1(hand, 0).model(hand)
+    ax, x = hand.root.axis, hand.R[:, 0]
+    g0 = m.wrist_opening()
+    t = time.perf_counter()
+    for k in range(n):
+        p = g0 + 1e-5 * k * ax
+        m.pull(np.stack([p + 0.03 * x, p - 0.03 * x]))
+    return (time.perf_counter() - t) / n
+
+
+def one_trial(method: str, seed: int, params: dict) -> tuple[float, float]:
+    t = time.perf_counter()
+    r = trial_fn(TrialSpec("bench", method, seed, params))
+    return time.perf_counter() - t, r.time_s
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--table1", action="store_true", help="also time the 90-trial Table I on 2 workers")
+    args = ap.parse_args()
+    ref = reference_step_s()
+    print(f"reference: one mechanics pulling step = {ref * 1e6:.0f} us")
+    trial_fn(TrialSpec("bench", "baseline_1", 999, {"scenario": "table1"}))  # warm-up (renderer, imports)
+    cases = [("ours", {"scenario": "table1"}), ("baseline_1", {"scenario": "table1"}),
+             ("baseline_2", {"scenario": "table1"}), ("ours", {"scenario": "misplaced", "n": 3}),
+             ("hybrid", {"scenario": "fig5"}), ("vision_only", {"scenario": "fig5"})]
+    print(f"{'method':<12} {'scenario':<12} {'wall [s]':>9} {'sim [s]':>8} {'x real time':>11} {'wall/ref':>10}")
+    for method, params in cases:
+        wall = sim = 0.0
+        for seed in range(args.seeds):
+            w, s = one_trial(method, seed, params)
+            wall += w
+            sim += s
+        label = params["scenario"] + (str(params.get("n", "")) or "")
+        print(f"{method:<12} {label:<12} {wall / args.seeds:9.2f} {sim / args.seeds:8.1f} {sim / wall:11.1f} "
+              f"{wall / args.seeds / ref:10.0f}")
+    if args.table1:
+        specs = [TrialSpec("glove.table1", m, k, {"scenario": "table1"}) for k in range(30)
+                 for m in ("ours", "baseline_1", "baseline_2")]
+        t = time.perf_counter()
+        out = Path("out/glove/bench_table1.jsonl")
+        if out.exists():
+            out.unlink()
+        run_trials(trial_fn, specs, stream_path=out, n_workers=2, progress=False)
+        wall = time.perf_counter() - t
+        print(f"Table I, 90 trials on 2 workers: {wall:.0f} s (target 300 s; {wall / ref:.0f} reference steps)")
+
+
+if __name__ == "__main__":
+    main()
