@@ -23,7 +23,7 @@ DELIVERY = ["begin", "take the blue shoe", "dress me", "extend", "wait 1", "stop
 
 
 def run(lines: list[str], user: str | None = None, store: Path | None = None):  # type: ignore[no-untyped-def]
-    s = make_session(user, str(store) if store else None, None, silent=True)
+    s, _ = make_session(user, str(store) if store else None, None, silent=True)
     r = ScriptRunner(s, seed=3)
     for line in lines:
         r.run_line(line)
@@ -70,7 +70,7 @@ def test_calibration_and_adjustment_are_stored_and_reused(tmp_path: Path) -> Non
     assert s.profile.calibration.a == pytest.approx(1.0, abs=0.25)
     stored, msg = load_profile(ProfileStore(db), "ana")
     assert msg is None and stored == s.profile
-    s2 = make_session("ana", str(db), None, silent=True)  # a later session starts from it
+    s2, _ = make_session("ana", str(db), None, silent=True)  # a later session starts from it
     assert s2.profile == s.profile
 
 
@@ -132,3 +132,24 @@ def test_tracker_noise_dropouts_and_field_of_view() -> None:
     assert np.std(np.array(errs)) == pytest.approx(0.01, rel=0.2)
     behind = SkeletonTracker(make_transform(np.eye(3), np.array([3.0, 0, 0.5])), seed=0)  # looks along +z
     assert behind.observe(0.0, {1: sk}) is None
+
+
+@pytest.mark.slow
+def test_mujoco_wam_picks_the_requested_shoe_and_hsv_sees_it_gone() -> None:
+    s, world = make_session(None, None, None, silent=True, sim=True)
+    r = ScriptRunner(s, seed=1, world=world)
+    for line in ["begin", "point green", "take this shoe", "lower"]:
+        r.run_line(line)
+    robot = s.robot
+    assert s.fsm.holding == "green" and robot.held == "green"  # type: ignore[attr-defined]
+    assert max(robot.tracking_errors_m) < 0.01  # type: ignore[attr-defined]
+    assert "green" not in s._shoes()  # the HSV recogniser no longer sees it on the platform
+    for line in ["dress me", "extend", "wait 1"]:
+        r.run_line(line)
+    assert s.state is State.FOLLOW
+    target = s.delivery_target()
+    assert target is not None and np.linalg.norm(robot.tip_position() - target) < 0.04
+    s.request_abort()
+    r.run_line("wait 0.2")
+    assert s.state is State.ABORT
+    np.testing.assert_allclose(robot.tip_position(), s.config.motion.home_m, atol=0.01)

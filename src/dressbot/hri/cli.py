@@ -19,6 +19,8 @@ def _recognize(args: argparse.Namespace) -> int:
     from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
 
     cfg = RecognizerConfig(max_gap_nats_per_frame=args.max_gap)
+    if args.max_gap != 4.0:  # one threshold for every command when set explicitly
+        cfg = RecognizerConfig(max_gap_nats_per_frame=args.max_gap, max_gap_by_tag=())
     rec = SpeechRecognizer(cfg).recognize_file(args.file)
     if args.json:
         print(json.dumps(rec.to_json()))

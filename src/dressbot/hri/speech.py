@@ -17,7 +17,8 @@ explicit and uses two tests:
    onto other speech. The utterance is rejected when the gap exceeds
    :attr:`RecognizerConfig.max_gap_nats_per_frame`.
 
-The threshold (4.0 nats/frame) was chosen on espeak-ng speech of five voices (en-us, en-us+f3, en-029,
+A "stop" is accepted up to 5.0 nats/frame (a false "stop" only halts the robot; a missed one is the
+costly error). The threshold (4.0 nats/frame) was chosen on espeak-ng speech of five voices (en-us, en-us+f3, en-029,
 en-gb-scotland, en-gb-x-rp+m3) saying the 15 Table II sentences and 20 out-of-grammar phrases; see
 docs/shoe.md for the measured acceptance and false-acceptance rates.
 """
@@ -58,6 +59,8 @@ class RecognizerConfig:
     Attributes:
         max_gap_nats_per_frame: reject when the phone loop beats the grammar path by more than this
             acoustic log-likelihood per speech frame [nats/frame].
+        max_gap_by_tag: more lenient thresholds for commands whose false acceptance is harmless:
+            "stop" only halts the robot, and a missed "stop" is the costly error (chosen: 5.0).
         min_speech_frames: reject shorter speech (10 ms frames).
         dither_rms: RMS of the deterministic white noise added before decoding [int16 LSB]; the acoustic
             model needs a noise floor (digital silence, as from a synthesiser, breaks the search).
@@ -67,6 +70,7 @@ class RecognizerConfig:
     """
 
     max_gap_nats_per_frame: float = 4.0
+    max_gap_by_tag: tuple[tuple[str, float], ...] = (("stop", 5.0),)
     min_speech_frames: int = 10
     dither_rms: float = 30.0
     dither_seed: int = 0
@@ -212,7 +216,8 @@ class SpeechRecognizer:
             if overlap > 0:  # share of the phone's score inside the speech span (uniform per frame)
                 phone_ll += ll * overlap / (b - a + 1)
         gap = (phone_ll - grammar_ll) / n_frames
-        if gap > self.config.max_gap_nats_per_frame:
+        limit = dict(self.config.max_gap_by_tag).get(UTTERANCES[text], self.config.max_gap_nats_per_frame)
+        if gap > limit:
             return Recognition(text, None, False, "out_of_grammar", gap, dur)
         return Recognition(text, UTTERANCES[text], True, "ok", gap, dur)
 

@@ -121,13 +121,21 @@ def recognize_markers(
         raise InputError(f"depth_m: expected shape {rgb.shape[:2]}, got {depth.shape}")
     found: dict[str, MarkerDetection] = {}
     for color, mask in classify_hsv(rgb, cfg).items():
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
+        m8 = mask.astype(np.uint8)
+        x0, y0, w, h = cv2.boundingRect(m8)  # clusters only inside the bounding box of the colour's pixels
+        if w == 0 or h == 0:
+            continue
+        roi = m8[y0:y0 + h, x0:x0 + w]
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(roi, connectivity=8)
         if n <= 1:
             continue
         best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
         if int(stats[best, cv2.CC_STAT_AREA]) < cfg.min_pixels:
             continue
-        rows, cols = np.nonzero(labels == best)
+        bx, by, bw, bh = (int(stats[best, k]) for k in (cv2.CC_STAT_LEFT, cv2.CC_STAT_TOP, cv2.CC_STAT_WIDTH,
+                                                        cv2.CC_STAT_HEIGHT))
+        rr, cc = np.nonzero(labels[by:by + bh, bx:bx + bw] == best)
+        rows, cols = rr + y0 + by, cc + x0 + bx
         z = depth[rows, cols]
         ok = z > 0
         if not np.any(ok):

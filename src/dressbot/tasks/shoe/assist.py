@@ -61,12 +61,20 @@ class ScriptRunner:
         recognizer: speech recogniser for ``wav``/``say`` lines (created lazily when None).
     """
 
-    def __init__(self, session: AssistantSession, seed: int = 0, recognizer: Any = None) -> None:
+    def __init__(self, session: AssistantSession, seed: int = 0, recognizer: Any = None,
+                 world: Any = None) -> None:
         self.session = session
         self.user = SimulatedUser(neutral_participant(), {}, session.config, substream(seed, "assist"),
                                   tracker_seed=seed)
         self._recognizer = recognizer
+        self.world = world
         self.user.pass_time(session, 0.2)
+        self._pose_world()
+
+    def _pose_world(self) -> None:
+        """Show the simulated user's pose in the MuJoCo world (when there is one)."""
+        if self.world is not None:
+            self.world.set_joint_positions(self.user.body.qpos_dict(self.user.q))
 
     def recognizer(self) -> Any:
         if self._recognizer is None:
@@ -125,6 +133,7 @@ class ScriptRunner:
             cmd = parse_text(text)
             tag = cmd.tag if cmd is not None else None
             self._command(cmd, text)
+        self._pose_world()
         return LineResult(text, heard, tag, s.state.value)
 
     def run_script(self, path: str | Path, on_line: Callable[[LineResult], None] | None = None) -> list[LineResult]:
@@ -148,17 +157,56 @@ class ScriptRunner:
 
 
 def make_session(user: str | None, store_path: str | None, echo: Callable[[str], None] | None,
-                 silent: bool, config: AssistConfig | None = None, rendered_shoes: bool = False) -> AssistantSession:
-    """A session with the profile store (if a user is named) and the robot's voice."""
+                 silent: bool, config: AssistConfig | None = None, rendered_shoes: bool = False,
+                 sim: bool = False) -> tuple[AssistantSession, Any]:
+    """A session with the profile store (if a user is named) and the robot's voice.
+
+    Args:
+        rendered_shoes: locate the shoes by HSV on a rendered Kinect 1 frame (once).
+        sim: drive the WAM in the MuJoCo scene (IK + joint moves, grasp welds the shoe) and locate the
+            shoes by HSV on a fresh Kinect 1 frame at every request (a held shoe is then unavailable).
+
+    Returns:
+        (session, world) — world is None without ``sim``.
+    """
     from dressbot.hri.tts import Speaker
     from dressbot.usermodel.store import ProfileStore
 
     cfg = config or AssistConfig()
     store = ProfileStore(store_path) if user else None
     shoes = None
-    if rendered_shoes:
+    robot = None
+    world = None
+    if sim:
+        from dressbot.tasks.shoe.scene import build_scene
+        from dressbot.tasks.shoe.sim_robot import SimWamRobot
+
+        scene = build_scene(cfg.scene)
+        scene.world.step(50)
+        world = scene.world
+        robot = SimWamRobot(scene, cfg.motion)
+        shoes = live_shoe_source(scene, cfg)
+    elif rendered_shoes:
         shoes = rendered_shoe_source(cfg)
-    return AssistantSession(cfg, shoes=shoes, speaker=Speaker(silent=silent, echo=echo), store=store, user=user)
+    session = AssistantSession(cfg, robot=robot, shoes=shoes, speaker=Speaker(silent=silent, echo=echo),
+                               store=store, user=user)
+    if robot is not None:
+        robot.interrupt = session.interrupt_requested
+    return session, world
+
+
+def live_shoe_source(scene: Any, cfg: AssistConfig) -> Callable[[], dict[str, Any]]:
+    """Shoe positions from the HSV recogniser on the current Kinect 1 frame of the scene."""
+    from dressbot.perception.shoes import ShoeRecognitionConfig, available_shoes, recognize_markers
+
+    cam = scene.world.camera("kinect1")
+    T = scene.T_robot_camera("kinect1")
+    rc = ShoeRecognitionConfig(platform_h_m=cfg.scene.platform_h_m, marker_height_m=cfg.scene.ribbon_height_m)
+
+    def source() -> dict[str, Any]:
+        return available_shoes(recognize_markers(cam.rgb(), cam.depth(), cam.K, T, rc))
+
+    return source
 
 
 def rendered_shoe_source(cfg: AssistConfig) -> Callable[[], dict[str, Any]]:

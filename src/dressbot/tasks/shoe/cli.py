@@ -32,15 +32,16 @@ def _assist(args: argparse.Namespace) -> int:
 
     quiet = args.json
     echo = None if quiet else (lambda text: print(f"robot: {text}"))
-    session = make_session(args.user, args.store, echo, silent=args.silent or args.script is not None or quiet,
-                           rendered_shoes=args.render)
+    session, world = make_session(args.user, args.store, echo,
+                                  silent=args.silent or args.script is not None or quiet,
+                                  rendered_shoes=args.render, sim=args.sim)
     if session.profile_message and not quiet:
         print(f"profile: {session.profile_message}")
     elif args.user and not quiet:
         p = session.profile
         print(f"profile of {args.user}: A={p.calibration.a:.3f} B={p.calibration.b_rad:.3f} rad, "
               f"d_xy={p.offset.d_xy_m:.3f} m, d_z={p.offset.d_z_m:.3f} m")
-    runner = ScriptRunner(session, seed=args.seed)
+    runner = ScriptRunner(session, seed=args.seed, world=world)
 
     def show(r: LineResult) -> None:
         if not quiet:
@@ -66,6 +67,11 @@ def _assist(args: argparse.Namespace) -> int:
                 continue
             if r is not None:
                 show(r)
+    if args.frame and world is not None:
+        from PIL import Image
+
+        Image.fromarray(world.render_free(lookat=(0.7, -0.1, 0.5), distance_m=2.4, azimuth_deg=210.0,
+                                          elevation_deg=-25.0)).save(args.frame)
     if args.json:
         p = session.profile
         print(json.dumps({
@@ -161,6 +167,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--store", help="profile database (default $DRESSBOT_PROFILES, $DRESSBOT_HOME or ~/.local/share)")
     p.add_argument("--script", help="run the lines of a session script (reproducible demo)")
     p.add_argument("--render", action="store_true", help="locate the shoes by HSV on a rendered Kinect 1 frame")
+    p.add_argument("--sim", action="store_true",
+                   help="drive the WAM in the MuJoCo scene (IK, grasp) with live HSV shoe recognition")
+    p.add_argument("--frame", help="with --sim: save a rendered overview PNG at the end")
     p.add_argument("--silent", action="store_true", help="print the robot's phrases without playing them")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated skeleton noise")
     p.add_argument("--json", action="store_true", help="print the final state, profile and events as JSON")

@@ -67,7 +67,7 @@ class SceneConfig:
     ribbon_size_m: tuple[float, float] = (0.03, 0.17)
     marker_size_m: tuple[float, float] = (0.03, 0.06)
     ribbon_height_m: float = 0.09
-    user_seat_world_m: tuple[float, float] = (1.05, -0.45)
+    user_seat_world_m: tuple[float, float] = (1.05, -0.5)
     user_yaw_rad: float = 3.141592653589793
     kinect2_pos_m: tuple[float, float, float] = (2.03, 0.57, 0.53)
 

@@ -57,7 +57,9 @@ class ParticipantModel:
         pointing_scatter_range_deg: range of the per-gesture azimuth/elevation scatter SD [deg].
         rate_range_wpm: speaking rate range [words/min].
         snr_range_db: room signal-to-noise ratio range [dB].
-        preferred_dxy_range_m, preferred_dz_range_m: preferred delivery offsets [m].
+        preferred_dxy_range_m, preferred_dz_range_m: preferred delivery offsets [m]; centred near the
+            paper's default (0.4, 0.5), which "was empirically obtained from the test trials" (§II-C7),
+            within the adjustment limits (d_z <= 0.5).
         comfort_tolerance_m: offset error a participant accepts when adjusting [m].
         placement_sd_range_m: foot-placement error SD at the preferred position [m].
         placement_growth_m: mismatch at which the placement SD doubles [m].
@@ -73,8 +75,8 @@ class ParticipantModel:
     pointing_scatter_range_deg: tuple[float, float] = (1.5, 4.0)
     rate_range_wpm: tuple[int, int] = (140, 180)
     snr_range_db: tuple[float, float] = (15.0, 30.0)
-    preferred_dxy_range_m: tuple[float, float] = (0.22, 0.45)
-    preferred_dz_range_m: tuple[float, float] = (0.15, 0.45)
+    preferred_dxy_range_m: tuple[float, float] = (0.3, 0.5)
+    preferred_dz_range_m: tuple[float, float] = (0.3, 0.5)
     comfort_tolerance_m: float = 0.03
     placement_sd_range_m: tuple[float, float] = (0.005, 0.015)
     placement_growth_m: float = 0.2

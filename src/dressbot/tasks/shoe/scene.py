@@ -64,7 +64,7 @@ def shoes_xml(scene: SceneConfig) -> str:
     cx, cy = scene.platform_center_xy_m
     parts = [
         f'<body name="shoe_platform" pos="{cx:.4f} {cy:.4f} {h_w / 2:.4f}">'
-        f'<geom name="shoe_platform" type="box" size="0.17 0.42 {h_w / 2:.4f}" rgba="0.45 0.42 0.40 1"/></body>'
+        f'<geom name="shoe_platform" type="box" size="0.17 0.36 {h_w / 2:.4f}" rgba="0.45 0.42 0.40 1"/></body>'
     ]
     rl, rw = scene.ribbon_size_m[1] / 2, scene.ribbon_size_m[0] / 2
     ml, mw = scene.marker_size_m[1] / 2, scene.marker_size_m[0] / 2

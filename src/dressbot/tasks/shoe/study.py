@@ -179,8 +179,8 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     prep_specs = [TrialSpec("shoe.prepare", "bank", p.seed,
                             {"participant": p.to_dict(), "renditions": prof.renditions, "store": str(store_path)})
                   for p in participants]
-    prep = run_trials(_prepare, prep_specs, stream_path=None, n_workers=n_workers, desc="shoe: voices+profiles",
-                      progress=progress)
+    prep = run_trials(_prepare, prep_specs, stream_path=out / "prepare.jsonl", n_workers=n_workers,
+                      desc="shoe: voices+profiles", progress=progress)
     banks = {r["params"]["participant"]["pid"]: r["metrics"] for r in prep}
     specs = []
     for p in participants:
@@ -280,8 +280,9 @@ def mixed_anovas(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             key = {"group": "group", "modality": "modality", "Interaction": "interaction"}.get(str(row["Source"]))
             if key is None:
                 continue
+            p_col = "p_unc" if "p_unc" in row.index else "p-unc"  # pingouin >= 0.7 renamed the column
             f = float(row["F"]) if row["F"] == row["F"] else None
-            p = float(row["p-unc"]) if row["p-unc"] == row["p-unc"] else None
+            p = float(row[p_col]) if row[p_col] == row[p_col] else None
             res[key] = {"F": f, "df1": int(row["DF1"]), "df2": int(row["DF2"]), "p": p}
         out[dv] = res
     return out
