@@ -23,6 +23,7 @@ from numpy.typing import NDArray
 from dressbot.core.errors import PlanningError
 from dressbot.core.rng import substream
 from dressbot.garments.glove import N_FINGERS, FingerManipulation, GloveHand, GloveModel
+from dressbot.garments.tube import BodyCapsule
 from dressbot.perception.glove_features import (
     PinholeView,
     across_direction,
@@ -170,7 +171,7 @@ class GloveWorld:
         sk = self.skeleton()
         b1, b2 = self.body_targets()
         comps = tree_components(sk, b1, b2, NAMES)
-        stadia = [project_capsule(self.view, c) for c in (self.hand.root, *self.hand.fingers)]
+        stadia = [project_capsule(self.view, _extended_past_base(c)) for c in (self.hand.root, *self.hand.fingers)]
         conds: dict[str, Conditions] = {}
         for comp in comps:
             k = comp.index
@@ -232,6 +233,16 @@ class GloveWorld:
 
     def hand_world(self, v_local: F64) -> F64:
         return self.hand.R @ v_local
+
+
+#: the body continues past a component's base (finger -> palm, hand -> forearm): an opening at or just
+#: past the base is still around the component [m]
+BASE_EXTENSION_M = 0.025
+
+
+def _extended_past_base(cap: BodyCapsule) -> BodyCapsule:
+    b = cap.base_array + BASE_EXTENSION_M * cap.axis
+    return BodyCapsule(cap.name, (float(b[0]), float(b[1]), float(b[2])), cap.tip, cap.radius_m)
 
 
 _RENDERERS: dict[tuple[Any, ...], Any] = {}

@@ -26,6 +26,7 @@ from dressbot.tasks.glove.primitives import (
     PlannedPath,
     SafetyLimit,
     _crosses,
+    _extended_past_base,
     angle_alignment,
     backtrack,
     base_to_tip,
@@ -56,7 +57,7 @@ def _opening_on(world: GloveWorld, obs: Observation, k: int) -> int | None:
     comp = obs.components[k]
     radius = world.model.finger_tubes[k - 1].rest_radius_m
     for j in range(1, 6):
-        st = project_capsule(world.view, world.hand.fingers[j - 1])
+        st = project_capsule(world.view, _extended_past_base(world.hand.fingers[j - 1]))
         a, b = opening_segment(world.view, comp.c1, radius, across_direction(st))
         if _crosses(a, b, st.p0, st.p1):
             return j - 1
