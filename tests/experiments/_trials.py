@@ -25,3 +25,11 @@ def counting_trial(spec: TrialSpec) -> TrialResult:
 def wrong_type_trial(spec: TrialSpec) -> dict[str, bool]:
     """Returns a plain dict instead of a TrialResult (a programming error the runner must catch)."""
     return {"success": True}
+
+
+def slow_trial(spec: TrialSpec) -> TrialResult:
+    """``counting_trial`` that takes ``spec.params["sleep_s"]`` of wall time (to be killed mid-sweep)."""
+    import time
+
+    time.sleep(float(spec.params.get("sleep_s", 0.05)))
+    return counting_trial(spec)

@@ -149,3 +149,37 @@ def test_ray_and_local_backends_give_identical_records(tmp_path: Path, monkeypat
     ray_summary = json.loads((tmp_path / "ray" / "summary.json").read_text())
     assert ray_summary["sections"]["glove"]["rows"] == local_rows
     assert ray_summary["meta"]["backend"] == "ray"
+
+
+def test_sweep_killed_with_sigkill_resumes_without_redoing(tmp_path: Path) -> None:
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    stream, log = tmp_path / "trials.jsonl", tmp_path / "executions.txt"
+    specs = _specs(400, log, sleep_s=0.05)
+    script = "\n".join([
+        f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r})",
+        "from _trials import slow_trial",
+        "from dressbot.experiments.runner import TrialSpec, run_trials",
+        f"specs = [TrialSpec('test.sweep', 'ours', s, {{'log': {str(log)!r}, 'sleep_s': 0.05}}) for s in range(400)]",
+        f"run_trials(slow_trial, specs, stream_path={str(stream)!r}, n_workers=1, progress=False)",
+    ])
+    proc = subprocess.Popen([sys.executable, "-c", script])
+    try:
+        deadline = time.monotonic() + 30
+        while (not stream.exists() or len(stream.read_text().splitlines()) < 5) and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)  # no clean-up of any kind
+        proc.wait()
+    finished = {r["trial_id"] for r in load_records(stream)}
+    assert 5 <= len(finished) < 400
+    log.unlink()
+    records = run_trials(counting_trial, specs, stream_path=stream, n_workers=1, progress=False)
+    redone = _executions(log)
+    assert sorted(redone) == sorted({s.trial_id for s in specs} - finished)
+    assert [r["trial_id"] for r in records] == [s.trial_id for s in specs]
+    assert len(load_records(stream)) == 400
