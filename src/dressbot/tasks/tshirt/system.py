@@ -176,6 +176,7 @@ class Plan:
     p: F64  # (n, 3)
     approach: F64  # (n, 3) gripper approach axis (ring normal)
     clothing_start_s: float
+    q: F64 | None = None  # (n, 4) full commanded orientation (w, x, y, z)
 
 
 def plan_arm(
@@ -210,7 +211,7 @@ def plan_arm(
     approach = np.stack([matrix_from_quat(qi)[:, 2] for qi in q])
     t = np.r_[t_r, scenario.reach_s + roll.t_s]
     return Plan(t, np.vstack([reach, roll.x]), np.vstack([np.repeat(approach[:1], n_r, 0), approach]),
-                scenario.reach_s)
+                scenario.reach_s, np.vstack([np.repeat(q[:1], n_r, 0), q]))
 
 
 @dataclass
