@@ -67,7 +67,7 @@ def test_right_limitation_narrows_only_the_right_arm():
     assert lim.array()[0, 1] == pytest.approx(math.radians(45))
     np.testing.assert_array_equal(lim.array()[4:], base.array()[4:])
     q = motion_poses("C", 200, lim, np.random.default_rng(1))
-    assert np.all(q[:, 0] <= math.radians(45) + 1e-12) and q[:, 4].max() > math.radians(100)
+    assert np.all(q[:, 0] <= math.radians(45) + 1e-12) and q[:, 4].max() > math.radians(90)
 
 
 def test_motions_differ_in_their_main_joint():

@@ -132,9 +132,11 @@ class TopViewCameraConfig:
     """Pose and intrinsics of the head-mounted top-view camera, in the robot base frame.
 
     Attributes:
-        position_m: optical centre [m] (Baxter ``head_camera_mount`` in the base frame; the same camera as
+        position_m: optical centre [m] (Baxter ``head_camera_mount`` in the base frame, as the project's
             ``dressbot.sim.scenario.BAXTER_HEAD_TOPVIEW``).
-        pitch_down_deg: tilt of the optical axis below horizontal [deg] (75: the project's preset).
+        pitch_down_deg: tilt of the optical axis below horizontal [deg].  58 deg, not the preset's 75:
+            at 75 the view ends ~0.24 m in front of a seated user's shoulders and the hands of Motions
+            A-D are in view in 0-55 % of the frames; at 58, 70-100 % (measured, docs/jacket.md).
         fovy_deg: vertical field of view [deg] (Xtion PRO: 45).
         width, height: image size [px] (640x480, §IV).
         depth_noise_coeff_per_m: sigma_z = c z^2 [1/m] (Kinect-type sensors: c = 1.425e-3,
@@ -143,7 +145,7 @@ class TopViewCameraConfig:
     """
 
     position_m: tuple[float, float, float] = (0.26, 0.0, 0.806)
-    pitch_down_deg: float = 75.0
+    pitch_down_deg: float = 58.0
     fovy_deg: float = 45.0
     width: int = 640
     height: int = 480
@@ -578,7 +580,10 @@ def random_poses(n: int, ranges: ArmRanges, rng: np.random.Generator) -> F64:
 def motion_poses(motion: str, n: int, ranges: ArmRanges, rng: np.random.Generator) -> F64:
     """Poses (n, 8) of one test motion of §IV-A over two cycles, clipped to ``ranges``.
 
-    A: arms move left-right (horizontal angle sweeps, arm near horizontal);
+    Amplitudes keep the hands mostly inside the head camera's view ("within the working range of the
+    camera", §III-A): elbows bent, arms in front of the body.
+
+    A: arms move left-right (horizontal angle sweeps);
     B: forward-backward (elbow flexion / reach in front);
     C: up-down (elevation sweeps);
     D: vertical circles (elevation and horizontal angle in quadrature).
@@ -591,21 +596,21 @@ def motion_poses(motion: str, n: int, ranges: ArmRanges, rng: np.random.Generato
     deg = np.radians
     arm = np.zeros((n, 4))
     if motion == "A":
-        arm[:, 0] = deg(75)
-        arm[:, 1] = deg(40) + deg(45) * np.sin(s)
-        arm[:, 3] = deg(20)
+        arm[:, 0] = deg(60)
+        arm[:, 1] = deg(15) + deg(35) * np.sin(s)
+        arm[:, 3] = deg(60)
     elif motion == "B":
-        arm[:, 0] = deg(60) + deg(15) * np.sin(s)
-        arm[:, 1] = deg(25)
-        arm[:, 3] = deg(65) + deg(55) * np.sin(s)
+        arm[:, 0] = deg(50) + deg(10) * np.sin(s)
+        arm[:, 1] = deg(20)
+        arm[:, 3] = deg(70) + deg(40) * np.sin(s)
     elif motion == "C":
-        arm[:, 0] = deg(65) + deg(50) * np.sin(s)
-        arm[:, 1] = deg(45)
-        arm[:, 3] = deg(15)
+        arm[:, 0] = deg(60) + deg(35) * np.sin(s)
+        arm[:, 1] = deg(25)
+        arm[:, 3] = deg(50)
     else:
-        arm[:, 0] = deg(70) + deg(30) * np.sin(s)
-        arm[:, 1] = deg(40) + deg(30) * np.cos(s)
-        arm[:, 3] = deg(25)
+        arm[:, 0] = deg(60) + deg(20) * np.sin(s)
+        arm[:, 1] = deg(20) + deg(20) * np.cos(s)
+        arm[:, 3] = deg(50)
     q = np.concatenate([arm, arm], axis=1) + rng.normal(0.0, deg(2.0), (n, 8))
     return ranges.clip(q)
 

@@ -28,24 +28,30 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class TrialProtocol:
-    """Jacket trials of one profile: limitation levels x modes x seeds; frames of the Motion A session."""
+    """Jacket trials of one profile: limitation levels x modes x seeds; frames of the Motion A session.
+
+    ``oracle_modes`` run again with the true part labels in place of the forest's (ablation, method
+    name ``<mode>+oracle``).
+    """
 
     limitations: tuple[float, ...]
     modes: tuple[str, ...]
     seeds: int
     user_frames: int
     workers: int
+    oracle_modes: tuple[str, ...] = ()
 
 
 TRIALS: dict[str, TrialProtocol] = {
     "tiny": TrialProtocol((0.5,), ("personalised", "naive"), 1, 30, 1),
-    "quick": TrialProtocol((0.0, 0.5, 1.0), MODES, 2, 100, 2),
-    "full": TrialProtocol((0.0, 0.25, 0.5, 0.75, 1.0), MODES, 10, 500, 2),
+    "quick": TrialProtocol((0.0, 0.5, 1.0), MODES, 2, 100, 2, ("personalised", "naive")),
+    "full": TrialProtocol((0.0, 0.25, 0.5, 0.75, 1.0), MODES, 10, 500, 2, MODES),
 }
 
 
-def user_name(limitation: float) -> str:
-    return f"sim_user_lim{int(round(100 * limitation)):03d}"
+def user_name(limitation: float, oracle: bool = False) -> str:
+    """Profile name of the simulated user with a right-arm limitation level (``_oracle``: true labels)."""
+    return f"sim_user_lim{int(round(100 * limitation)):03d}" + ("_oracle" if oracle else "")
 
 
 def build_user_profiles(t2: Table2Result, protocol: TrialProtocol, store_path: Path, seed: int = 0,
@@ -57,21 +63,29 @@ def build_user_profiles(t2: Table2Result, protocol: TrialProtocol, store_path: P
     cam = TopViewCameraConfig()
     store = ProfileStore(store_path)
     est = UpperBodyPoseEstimator(t2.forest, cam.K(), cam.T_robot_camera(), calibrate_head(cam, "medium"))
+    from dressbot.perception.body_parts import extract_foreground, extract_joints
+
+    K, T = cam.K(), cam.T_robot_camera()
     out: dict[str, Any] = {}
     for i, lim in enumerate(protocol.limitations):
-        J = []
+        J, J_oracle = [], []
         data = DatasetConfig(n_frames=protocol.user_frames, motion="A", right_limitation=lim,
                              body_sizes=("medium",), seed=seed * 1000 + 500 + i, camera=cam)
         for f, _ in generate_frames(data):
+            dep, fg = extract_foreground(f.depth_m, K, T, est.head)
+            J_oracle.append(extract_joints(np.where(fg, f.label, -1), dep, K, T).p_robot_m)
             try:
                 J.append(est.estimate(f.depth_m).p_robot_m)
             except Exception:  # empty foreground
                 continue
-        payload = update_profile(store, user_name(lim), np.array(J), seed=seed)
-        m = payload["models"]["r_hand"]
-        out[user_name(lim)] = {"limitation": lim, "frames": len(J),
-                               "r_hand_components": None if m is None else len(m["weights"]),
-                               "r_hand_weights": None if m is None else m["weights"]}
+        for oracle, JJ in ((False, J), (True, J_oracle)):
+            payload = update_profile(store, user_name(lim, oracle), np.array(JJ), seed=seed)
+            m = payload["models"]["r_hand"]
+            out[user_name(lim, oracle)] = {
+                "limitation": lim, "frames": len(JJ),
+                "r_hand_seen": int(np.sum(np.all(np.isfinite(np.array(JJ)[:, 7]), axis=1))) if JJ else 0,
+                "r_hand_components": None if m is None else len(m["weights"]),
+                "r_hand_weights": None if m is None else m["weights"]}
     return out
 
 
@@ -91,7 +105,9 @@ def jacket_trial(spec: TrialSpec) -> TrialResult:
         w, mu = m.weights, m.means
     except Exception:  # no model: the personalised modes then fail to plan (recorded as a failure)
         log.warning("no right-hand model for %s", p["user"])
-    cfg = TrialConfig(mode=spec.method, right_limitation=float(p["limitation"]))
+    oracle = spec.method.endswith("+oracle")
+    cfg = TrialConfig(mode=spec.method.removesuffix("+oracle"), right_limitation=float(p["limitation"]),
+                      oracle_labels=oracle)
     return run_trial(spec.seed, cfg, forest, w, mu)
 
 
@@ -186,11 +202,15 @@ def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progre
         pickle.dump(t2.forest, fh)
     protocol = TRIALS[profile]
     store_path = out_dir / "profiles.sqlite3"
+    for stale in (store_path, Path(f"{store_path}-wal"), Path(f"{store_path}-shm")):
+        if stale.exists():
+            stale.unlink()  # a fresh store per bench run: profiles would otherwise accumulate runs
     users = build_user_profiles(t2, protocol, store_path, seed, progress)
-    specs = [TrialSpec("jacket.e2e", mode, seed * 100000 + 1000 * i + s,
-                       {"limitation": lim, "user": user_name(lim), "forest_path": str(forest_path),
-                        "store_path": str(store_path)})
-             for i, lim in enumerate(protocol.limitations) for mode in protocol.modes
+    methods = [*protocol.modes, *(f"{m}+oracle" for m in protocol.oracle_modes)]
+    specs = [TrialSpec("jacket.e2e", method, seed * 100000 + 1000 * i + s,
+                       {"limitation": lim, "user": user_name(lim, method.endswith("+oracle")),
+                        "forest_path": str(forest_path), "store_path": str(store_path)})
+             for i, lim in enumerate(protocol.limitations) for method in methods
              for s in range(protocol.seeds)]
     stream = out_dir / f"trials_{profile}.jsonl"
     if stream.exists():

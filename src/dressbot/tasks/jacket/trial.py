@@ -62,6 +62,8 @@ class TrialConfig:
         friction_range: mu drawn uniformly per trial (fabric on clothing, GARMENTS.md).
         start_jitter_deg: spread of the user's start posture around a relaxed pose [deg].
         control_period_s: control period of the joint moves [s].
+        oracle_labels: ablation: joints from the true part labels of the start frame instead of the
+            forest's (same centroid-and-depth extraction), to separate perception errors from the rest.
         tracking_gain_per_s: proportional gain of the joint tracking on top of the min-jerk feed-forward [1/s].
         settle_time_s: after each 3 s move, keep tracking the goal this long at most (until within 0.01 rad);
             the joint velocity limits of the safety monitor can make a move lag [s].
@@ -75,6 +77,7 @@ class TrialConfig:
     friction_range: tuple[float, float] = (0.3, 0.6)
     start_jitter_deg: float = 8.0
     control_period_s: float = 0.02
+    oracle_labels: bool = False
     tracking_gain_per_s: float = 5.0
     settle_time_s: float = 2.0
     plan: PlanConfig = field(default_factory=PlanConfig)
@@ -266,7 +269,7 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
 
     configure_gl()  # MUJOCO_GL must be chosen before mujoco is first imported (control.ik imports it)
     from dressbot.control.ik import IKConfig
-    from dressbot.sim import SceneBuilder
+    from dressbot.sim import CameraSpec, SceneBuilder
     from dressbot.sim.scenario import BAXTER_HEAD_TOPVIEW
 
     rng = np.random.default_rng(np.random.SeedSequence([seed, 31]))
@@ -283,7 +286,11 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
 
     b = SceneBuilder(timestep_s=0.002).add_robot("baxter", pos=(0.0, 0.0, BASE_HEIGHT_M))
     b.add_body_xml(user_mjcf(body, q_user))
-    b.add_camera(BAXTER_HEAD_TOPVIEW.to_spec())
+    # the preset's mount and intrinsics with this system's pitch (TopViewCameraConfig)
+    b.add_camera(CameraSpec(name=BAXTER_HEAD_TOPVIEW.name, pos=(0.0, 0.0, 0.0),
+                            R_parent_optical=tuple(tuple(float(v) for v in row) for row in T_rc[:3, :3]),
+                            fovy_deg=cam.fovy_deg, width=cam.width, height=cam.height,
+                            site=BAXTER_HEAD_TOPVIEW.site))
     world = b.build(seed=seed)
     try:
         for name, q in START_Q.items():
@@ -299,7 +306,15 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
             log.warning("the scene's head camera differs from the training camera; using the scene's")
         depth = sim_cam.depth()
         est = UpperBodyPoseEstimator(estimator_forest, sim_cam.K, T_rc_sim, calibrate_head(cam, cfg.body_size))
-        joints = est.estimate(depth).p_robot_m
+        if cfg.oracle_labels:
+            from dressbot.perception.body_parts import extract_foreground, extract_joints
+            from dressbot.perception.topview_data import TopViewRenderer
+
+            truth_frame = TopViewRenderer(cam).render(body.capsules(q_user[None]), noise=False)
+            dep, fg = extract_foreground(depth, sim_cam.K, T_rc_sim, est.head)
+            joints = extract_joints(np.where(fg, truth_frame.label, -1), dep, sim_cam.K, T_rc_sim).p_robot_m
+        else:
+            joints = est.estimate(depth).p_robot_m
         truth = body.part_centres(q_user[None])[0]
         metrics["pose_error_m"] = {"r_hand": float(np.linalg.norm(joints[7] - truth[7])),
                                    "r_forearm": float(np.linalg.norm(joints[5] - truth[5]))}
