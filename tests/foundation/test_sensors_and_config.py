@@ -131,3 +131,15 @@ def test_importing_dressbot_is_light():
     code = "import sys, dressbot, dressbot.core.config; print('mujoco' in sys.modules, 'numpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["False", "False"]
+
+
+def test_unusable_gl_backend_is_one_clear_error():
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, MUJOCO_GL="bogus")
+    code = "from dressbot.cli.main import main; raise SystemExit(main(['demo', '--out', 'unused']))"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert proc.returncode == 1
+    assert "MUJOCO_GL='bogus'" in proc.stderr and "Traceback" not in proc.stderr

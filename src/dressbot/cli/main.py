@@ -61,6 +61,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     sub_parser = sub.add_parser(command, help=help_text, description=help_text)
     try:
         module = importlib.import_module(module_name)
+    except DressbotError as exc:  # e.g. no usable rendering backend
+        print(f"dressbot {command}: error: {exc}", file=sys.stderr)
+        if exc.hint:
+            print(f"hint: {exc.hint}", file=sys.stderr)
+        return 1
     except ModuleNotFoundError as exc:
         if exc.name and exc.name.startswith("dressbot"):
             print(f"dressbot: the '{command}' command is not available in this build ({exc.name})", file=sys.stderr)

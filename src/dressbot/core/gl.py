@@ -15,7 +15,7 @@ def configure_gl() -> str | None:
     """Set ``MUJOCO_GL`` to ``egl`` or ``osmesa`` if unset and the library exists; return the choice."""
     chosen = os.environ.get("MUJOCO_GL")
     if chosen:
-        return chosen
+        return chosen.lower()
     for backend, sonames, lib in (("egl", ("libEGL.so.1",), "EGL"),
                                   ("osmesa", ("libOSMesa.so.8", "libOSMesa.so.6"), "OSMesa")):
         if _loadable(sonames) or ctypes.util.find_library(lib):
@@ -35,3 +35,17 @@ def _loadable(sonames: tuple[str, ...]) -> bool:
         except OSError:
             continue
     return False
+
+
+#: values of MUJOCO_GL that MuJoCo's Python bindings accept on Linux
+VALID_BACKENDS = ("egl", "osmesa", "glfw", "disable", "disabled", "off", "false", "0")
+
+
+def check_gl() -> None:
+    """Raise :class:`~dressbot.core.errors.RenderError` if ``MUJOCO_GL`` holds a value MuJoCo rejects."""
+    from dressbot.core.errors import RenderError
+
+    value = os.environ.get("MUJOCO_GL")
+    if value is not None and value.lower() not in VALID_BACKENDS:
+        raise RenderError(f"MUJOCO_GL={value!r} is not a rendering backend MuJoCo knows",
+                          hint="use MUJOCO_GL=egl (or osmesa), or unset it and dressbot chooses")

@@ -3,9 +3,10 @@
 Importing this package selects an offscreen GL backend (EGL, else OSMesa) unless ``MUJOCO_GL`` is set.
 """
 
-from dressbot.sim.render import configure_gl
+from dressbot.core.gl import check_gl, configure_gl
 
 configure_gl()
+check_gl()
 
 from dressbot.sim.camera import CameraSpec, SimCamera, deproject, intrinsics_from_fovy, project  # noqa: E402
 from dressbot.sim.interfaces import ArmInterface, CameraInterface, Pose  # noqa: E402
