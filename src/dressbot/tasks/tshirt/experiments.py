@@ -284,6 +284,52 @@ def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str
     return figs
 
 
+def fig5_plot(out_dir: Path, relative_deg: float = 10.0) -> tuple[Path, dict[str, Any]]:
+    """Fig. 5: the noisy demonstration of the left arm and the DMP trajectories (reproduction and one
+    generalisation to ``relative_deg``), x/y/z against time; returns the PNG and its numbers."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from dressbot.tasks.tshirt.kinect import calibrate, perceive_landmarks
+    from dressbot.tasks.tshirt.mannequin import Mannequin
+    from dressbot.tasks.tshirt.system import generalise_start_goal, skill_for
+    from dressbot.tasks.tshirt.teach import teach
+
+    sc = TShirtScenario()
+    demo = teach(sc.demo_seed, sc.demo_inclination_deg, sc.teacher, sc.mannequin, sc.kinect)
+    t, P, _ = demo.clothing_part()
+    skill = skill_for(sc)
+    dmp = skill.dmps["left"]
+    rep = dmp.rollout(dt_s=float(np.median(np.diff(t))))
+    from dressbot.core.rng import substream
+
+    rng = substream(0, "fig5_perception")
+    m = Mannequin(sc.demo_inclination_deg + relative_deg, sc.mannequin)
+    lm = perceive_landmarks(m, sc.kinect, calibrate(sc.kinect, rng), rng)
+    x0, g = generalise_start_goal(skill, "left", lm.points)
+    gen = dmp.rollout(x0=x0, g=g, dt_s=float(np.median(np.diff(t))))
+    n = min(len(t), len(rep.t_s))
+    fig, axes = plt.subplots(3, 1, figsize=(5.5, 5.5), sharex=True)
+    for k, name in enumerate("xyz"):
+        axes[k].plot(t, P["left"][:, k], color="tab:blue", lw=0.8, label="demonstration (recorded)")
+        axes[k].plot(rep.t_s, rep.x[:, k], color="k", lw=1.0, ls="--", label="DMP, taught start/goal")
+        axes[k].plot(gen.t_s, gen.x[:, k], color="tab:red", lw=1.2, label=f"DMP generalised, {relative_deg:+g} deg")
+        axes[k].set_ylabel(f"{name} [m]")
+        axes[k].grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("time from the start of the clothing part [s]")
+    axes[0].set_title("Fig. 5: left-arm trajectory")
+    fig.tight_layout()
+    path = out_dir / "fig5.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    err = np.linalg.norm(rep.x[:n] - P["left"][:n], axis=1)
+    return path, {"reproduction_max_error_m": float(np.max(err)),
+                  "reproduction_rms_error_m": float(np.sqrt(np.mean(err**2)))}
+
+
 def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progress: bool = True) -> dict[str, Any]:
     """All experiments of the profile; writes JSON, trial tables, PNGs and comparison.md; returns the summary."""
     cfg_all = PROFILES[profile]
@@ -307,7 +353,9 @@ def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progre
         "median_landmark_error_m": float(np.median([r["metrics"]["landmark_error_m"] for r in recs])),
         "median_calibration_rms_m": float(np.median([r["metrics"]["calibration_rms_m"] for r in recs])),
     }
-    summary["figures"] = [str(p) for p, _ in plot_outputs(summary, out)]
+    figs = [str(p) for p, _ in plot_outputs(summary, out)]
+    f5_path, summary["fig5"] = fig5_plot(out)
+    summary["figures"] = [*figs, str(f5_path)]
     write_json(out / "summary.json", summary)
     (out / "comparison.md").write_text(comparison_markdown(summary), encoding="utf-8")
     return summary

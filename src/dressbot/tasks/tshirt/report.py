@@ -22,7 +22,9 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     figs = [(Path(f), cap) for f, cap in zip(summary["figures"], (
         "Fig. 6: success rate vs. inclination relative to the demonstrated posture",
         "Fig. 7: mean force norm of successful and failed trials (mannequin's left arm = robot right arm)",
-        "ROC of the peak median-filtered force norm as failure detector"), strict=False)]
+        "ROC of the peak median-filtered force norm as failure detector",
+        "Fig. 5: noisy left-arm demonstration and the DMP trajectories (taught and generalised start/goal)"),
+        strict=False)]
     f6 = summary["fig6"]
     lo, hi = f6["no_failure_range_deg"]
     discussion = [
@@ -39,7 +41,7 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     return ReportSection(
         key="tshirt",
         title=TITLE,
-        summary={k: v for k, v in summary.items() if k in ("fig6", "fig7", "detector", "fig6_quaternion")},
+        summary={k: v for k, v in summary.items() if k in ("fig5", "fig6", "fig7", "detector", "fig6_quaternion")},
         rows=rows,
         figures=figs,
         parameters={"profile": profile, "trials_per_angle": sweep.trials_per_angle, "step_deg": sweep.step_deg,
