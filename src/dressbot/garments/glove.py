@@ -628,7 +628,8 @@ class FingerManipulation:
             order = [i] + [j for j in range(N_FINGERS) if j != i]
             for j in order:
                 cap = m.hand.fingers[j]
-                if st.host_of(j) is not None and j != i:
+                host = st.host_of(j)
+                if host is not None and j != i:  # an occupied non-target finger is covered by its glove finger
                     continue
                 normal = gr - xi
                 if float(np.linalg.norm(normal)) < 1e-9:
@@ -640,10 +641,12 @@ class FingerManipulation:
                         and ring_enters_tip(xi, normal, self.rim_m, cap, self.model.ENTRY_TILT_RAD)):
                     entered = j
                     break
-            if entered is not None:
-                if st.host_of(entered) is not None and st.host_of(entered) != i:
-                    entered = None
-                else:
+            if entered is not None and entered != i:
+                st.contains[i] = (entered,)
+                st.finger_depth_m[i] = max(0.0, project_on_capsule(xi, m.hand.fingers[entered]).depth_m)
+            elif entered is not None:
+                # over its own finger: the caller (base-to-tip) resolves an occupant with place_finger
+                if st.host_of(entered) is None:
                     st.contains[i] = (entered,)
                     st.finger_depth_m[i] = max(0.0, project_on_capsule(xi, m.hand.fingers[entered]).depth_m)
         fl, fr = self._side_forces(self.xi, gl, gr)

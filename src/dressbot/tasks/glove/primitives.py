@@ -524,7 +524,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
         if step.entered is not None:
             if step.entered == finger:
                 m.state.contains[finger] = ()
-                changed = m.place_finger(finger, finger, push_dir=world.robot.tip_position("right") - c_i1)
+                changed = m.place_finger(finger, finger, push_dir=target.tip_array - c_i1)
                 world.release()
                 return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], True,
                                         f"opening around its fingertip (topology changed: {changed})", world.t - t0)
