@@ -238,11 +238,6 @@ def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str
     f6 = summary["fig6"]
     fig, ax = plt.subplots(figsize=(5, 3.2))
     ax.plot(f6["angles_deg"], np.asarray(f6["success_rate"]) * 100, "o-", label="position DMP (seed 001)")
-    if "fig5" in summary:
-        f5 = summary["fig5"]
-        rows.insert(0, ("Fig. 5: DMP trajectory follows the noisy demonstration, smoother", "yes (qualitative)",
-                        f"RMS {f5['reproduction_rms_error_m'] * 1000:.1f} mm from the recording",
-                        f5["reproduction_rms_error_m"], "recording noise 2 mm per axis; left arm, taught start/goal"))
     if "fig6_quaternion" in summary:
         q = summary["fig6_quaternion"]
         ax.plot(q["angles_deg"], np.asarray(q["success_rate"]) * 100, "s--", label="+ quaternion DMP")
