@@ -9,6 +9,7 @@ noise, maps it back, and applies seed 000's deadband and seed 001's median filte
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,14 +30,18 @@ class WrenchEstimatorConfig:
             Baxter's endpoint wrench estimate at rest; the noise grows near singularities, as on the robot.
         deadband_n: seed 000's deadband on the force components [N] (0 disables).
         median_window: seed 001's median filter length [samples] (1 disables).
-        damping: damping of the pseudo-inverse of J^T (avoids blow-up near singularities) [-].
+        damping: maximal damping of the pseudo-inverse of J^T (limits the noise blow-up near singularities,
+            where joint-torque noise maps to large endpoint forces).
+        damping_sigma: smallest singular value of J below which the damping fades in (above it the
+            estimate is unbiased).
         rate_hz: update rate of the estimate [Hz] (Baxter publishes endpoint state at 100 Hz).
     """
 
     torque_noise_nm: float = 0.1
     deadband_n: float = 0.0
     median_window: int = 1
-    damping: float = 1e-3
+    damping: float = 0.05
+    damping_sigma: float = 0.15
     rate_hz: float = 100.0
 
 
@@ -68,7 +73,9 @@ class WrenchEstimator:
             tau = tau + self._rng.normal(0.0, c.torque_noise_nm, size=tau.shape)
         # F = (J J^T + lambda^2 I)^-1 J tau  (damped least-squares inverse of J^T)
         A = jacobian @ jacobian.T
-        A.flat[:: A.shape[0] + 1] += c.damping**2
+        s_min = math.sqrt(max(float(np.linalg.eigvalsh(A)[0]), 0.0))
+        if s_min < c.damping_sigma:
+            A.flat[:: A.shape[0] + 1] += c.damping**2 * (1.0 - (s_min / c.damping_sigma) ** 2)
         F_all = np.linalg.solve(A, jacobian @ tau.T).T  # (k, 6)
         for F in F_all:
             self.raw = F
