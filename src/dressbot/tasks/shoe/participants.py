@@ -27,7 +27,6 @@ from dressbot.hri.grammar import UTTERANCES, command_for_tag
 from dressbot.perception.skeleton_tracking import SkeletonTracker, TrackingConfig
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.fsm import State
-from dressbot.tasks.shoe.personalization import DeliveryOffset
 from dressbot.tasks.shoe.scene import kinect2_config
 
 F64 = NDArray[np.float64]
@@ -452,11 +451,6 @@ class SimulatedUser:
             if session.fsm.adjusting is None:
                 return
             self.say(session, "stop", react=react or i > 0)
-
-
-def delivery_offset_of(session: Any) -> DeliveryOffset:
-    """The delivery offsets a session uses now."""
-    return session.delivery_offset
 
 
 __all__ = [

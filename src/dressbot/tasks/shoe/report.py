@@ -9,7 +9,7 @@ from typing import Any
 from dressbot.experiments.report_types import ComparisonRow, Profile, ReportSection
 
 
-def _pct(x: float) -> str:
+def _pct(x: float | None) -> str:
     return f"{100 * x:.1f} %" if isinstance(x, float) and math.isfinite(x) else "n/a"
 
 
@@ -19,18 +19,26 @@ def _anova(s: dict[str, Any], dv: str, factor: str) -> dict[str, Any]:
     return res if isinstance(res, dict) and res.get("F") is not None else {}
 
 
+def _fmt(x: Any) -> str:
+    return f"{x:.2f}" if isinstance(x, int | float) and math.isfinite(x) else "n/a"
+
+
+def _num(x: Any) -> float | None:
+    return float(x) if isinstance(x, int | float) and math.isfinite(x) else None
+
+
 def comparison_rows(s: dict[str, Any]) -> list[ComparisonRow]:
-    """Rows of the paper-vs-ours table; every ``ours_value`` is a number of ``s``."""
+    """Rows of the paper-vs-ours table; every ``ours_value`` is a number of ``s`` (None when undefined)."""
     rows = [
-        ComparisonRow("task success, all trials (§V)", "97.5 %", _pct(s["success_rate"]), s["success_rate"],
+        ComparisonRow("task success, all trials (§V)", "97.5 %", _pct(s["success_rate"]), _num(s["success_rate"]),
                       "failures are dropped shoes (foot placement) and utterances never recognised"),
         ComparisonRow("corrections reduced by personalisation, group 2 vs 1 (Fig. 9)", "79.2 %",
-                      _pct(s["corrections_reduction"]), s["corrections_reduction"],
+                      _pct(s["corrections_reduction"]), _num(s["corrections_reduction"]),
                       "corrections come from wrong shoes picked after pointing or misrecognised colours"),
         ComparisonRow("pointing-trial time reduced by personalisation (Fig. 10)", "23.3 %",
-                      _pct(s["pointing_time_reduction"]), s["pointing_time_reduction"], ""),
+                      _pct(s["pointing_time_reduction"]), _num(s["pointing_time_reduction"]), ""),
         ComparisonRow("group 1: pointing slower than speech (Fig. 10)", "24.2 %",
-                      _pct(s["group1_pointing_slower"]), s["group1_pointing_slower"], ""),
+                      _pct(s["group1_pointing_slower"]), _num(s["group1_pointing_slower"]), ""),
     ]
     for dv, factor, paper in (("corrections", "modality", "F(1, 10) = 5.022, p = 0.049"),
                               ("corrections", "group", "F(1, 10) = 10.011, p = 0.01"),
@@ -62,9 +70,9 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
         "is espeak-ng speech in the participant's voice, with room noise, through the real pocketsphinx "
         "recogniser with out-of-grammar rejection; pointing goes through the simulated Kinect 2 skeleton, "
         "eqs. (1)-(3) and the participant's calibration.",
-        f"Corrections per trial: group 1 {g['1']['speech']['corrections']:.2f} (speech) / "
-        f"{g['1']['pointing']['corrections']:.2f} (pointing), group 2 {g['2']['speech']['corrections']:.2f} / "
-        f"{g['2']['pointing']['corrections']:.2f}.",
+        f"Corrections per trial: group 1 {_fmt(g['1']['speech']['corrections'])} (speech) / "
+        f"{_fmt(g['1']['pointing']['corrections'])} (pointing), group 2 {_fmt(g['2']['speech']['corrections'])} / "
+        f"{_fmt(g['2']['pointing']['corrections'])}.",
         "NASA-TLX workload is not simulated (no numbers are fabricated); dressbot shoe tlx scores real "
         "questionnaires.",
     ]

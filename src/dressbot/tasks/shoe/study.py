@@ -72,7 +72,7 @@ class StudyProfile:
 
 
 PROFILES: dict[str, StudyProfile] = {
-    "tiny": StudyProfile(participants=2, trials=1, renditions=2),
+    "tiny": StudyProfile(participants=2, trials=1, renditions=1),
     "quick": StudyProfile(participants=12, trials=5, renditions=3),
     "full": StudyProfile(participants=12, trials=5, renditions=6),
 }
@@ -193,7 +193,7 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
                       progress=progress)
     flat = [{k: v for k, v in r.items() if k not in ("params", "events")} for r in recs]
     write_table(flat, out / "trials.csv")
-    summary = summarize(recs, participants, banks)
+    summary = _finite(summarize(recs, participants, banks))
     summary["profile"] = profile
     summary["seed"] = seed
     write_json(out / "summary.json", summary)
@@ -203,6 +203,17 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
         log.warning("shoe study plots failed: %s", exc)
     (out / "comparison.md").write_text(comparison_markdown(summary), encoding="utf-8")
     return summary
+
+
+def _finite(obj: Any) -> Any:
+    """NaN/inf -> None, recursively (strict JSON; undefined ratios read "n/a")."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    return obj
 
 
 def _mean(xs: Sequence[float]) -> float:
@@ -318,6 +329,10 @@ def plot_study(recs: Sequence[dict[str, Any]], out: Path) -> list[Path]:
     return paths
 
 
+def _fmt(x: float | None, spec: str) -> str:
+    return format(x, spec) if x is not None and x == x else "n/a"
+
+
 def _fmt_anova(a: dict[str, Any] | None) -> str:
     if not a or a.get("F") is None:
         return "n/a"
@@ -328,8 +343,8 @@ def comparison_markdown(s: dict[str, Any]) -> str:
     """Markdown table of the study beside the paper's numbers."""
     an = s.get("anova", {})
 
-    def pct(x: float) -> str:
-        return f"{100 * x:.1f} %" if x == x else "n/a"
+    def pct(x: float | None) -> str:
+        return f"{100 * x:.1f} %" if x is not None and x == x else "n/a"
 
     lines = [
         "# Seed 002 user study: paper vs. simulated participants",
@@ -355,8 +370,8 @@ def comparison_markdown(s: dict[str, Any]) -> str:
     ]
     for g, mods in s["groups"].items():
         for mod, v in mods.items():
-            lines.append(f"| {g} | {mod} | {v['corrections']:.2f} | {v['time_s']:.1f} | {pct(v['success_rate'])} | "
-                         f"{v['rejected_utterances']:.2f} |")
+            lines.append(f"| {g} | {mod} | {_fmt(v['corrections'], '.2f')} | {_fmt(v['time_s'], '.1f')} | "
+                         f"{pct(v['success_rate'])} | {_fmt(v['rejected_utterances'], '.2f')} |")
     lines.append("")
     lines.append(f"Recogniser: {pct(s['recognition_accuracy'])} of the participants' first-attempt renditions "
                  f"(and {pct(s['recognition_accuracy_repeat'])} of their louder, slower repeats) were recognised as "
