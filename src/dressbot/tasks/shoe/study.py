@@ -98,7 +98,7 @@ def _prepare(spec: TrialSpec) -> TrialResult:
         cfg = AssistConfig()
         store = ProfileStore(spec.params["store"])
         store.delete(p.name, "shoe")
-        session = AssistantSession(cfg, store=store, user=p.name)
+        session = AssistantSession(cfg, shoes=_shoes(spec), store=store, user=p.name)
         user = SimulatedUser(p, bank, cfg, substream(p.seed, "personalisation"), tracker_seed=p.seed)
         calibrated = user.calibrate(session)
         # one delivery of the blue shoe, adjusting the position before "that's ok"
@@ -127,6 +127,39 @@ def _prepare(spec: TrialSpec) -> TrialResult:
     return TrialResult(success=True, time_s=0.0, metrics=metrics)
 
 
+def _shoes(spec: TrialSpec) -> dict[str, np.ndarray] | None:
+    got = spec.params.get("shoes")
+    return {c: np.asarray(v, dtype=float) for c, v in got.items()} if got else None
+
+
+def locate_shoes(config: AssistConfig | None = None) -> tuple[dict[str, list[float]], str]:
+    """Grasp points of the four shoes from the HSV recogniser on a rendered Kinect 1 frame (§II-C6).
+
+    The platform does not change between trials (every trial starts with all four shoes), so one frame
+    per run serves every request. Falls back to the configured positions when rendering is unavailable.
+
+    Returns:
+        (colour -> [x, y, z] robot frame [m], ``"hsv_kinect1"`` or ``"config"``)
+    """
+    cfg = config or AssistConfig()
+    try:
+        from dressbot.perception.shoes import ShoeRecognitionConfig, available_shoes, recognize_markers
+        from dressbot.tasks.shoe.scene import build_scene
+
+        scene = build_scene(cfg.scene)
+        scene.world.step(50)
+        cam = scene.world.camera("kinect1")
+        rc = ShoeRecognitionConfig(platform_h_m=cfg.scene.platform_h_m, marker_height_m=cfg.scene.ribbon_height_m)
+        det = available_shoes(recognize_markers(cam.rgb(), cam.depth(), cam.K, scene.T_robot_camera("kinect1"), rc))
+        scene.world.close()
+        if set(det) == set(cfg.scene.colors):
+            return {c: [float(v) for v in p] for c, p in det.items()}, "hsv_kinect1"
+        log.warning("shoe study: HSV found only %s; using the configured positions", sorted(det))
+    except Exception as exc:  # no OpenGL: the study still runs on the configured geometry
+        log.warning("shoe study: could not render Kinect 1 (%s); using the configured shoe positions", exc)
+    return {c: list(p) for c, p in cfg.scene.shoe_positions().items()}, "config"
+
+
 def _tag_of(text: str) -> str:
     from dressbot.hri.grammar import UTTERANCES
 
@@ -143,7 +176,7 @@ def _trial(spec: TrialSpec) -> TrialResult:
     modality = spec.method
     cfg = AssistConfig()
     store = ProfileStore(spec.params["store"]) if p.group == 2 else None
-    session = AssistantSession(cfg, store=store, user=p.name if store is not None else None)
+    session = AssistantSession(cfg, shoes=_shoes(spec), store=store, user=p.name if store is not None else None)
     rng = substream(spec.seed, "participant_behaviour")
     user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
     delivered = 0
@@ -176,8 +209,10 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     out.mkdir(parents=True, exist_ok=True)
     store_path = out / "profiles.sqlite3"
     participants = make_participants(seed, prof.participants)
+    shoes, shoe_source = locate_shoes()
     prep_specs = [TrialSpec("shoe.prepare", "bank", p.seed,
-                            {"participant": p.to_dict(), "renditions": prof.renditions, "store": str(store_path)})
+                            {"participant": p.to_dict(), "renditions": prof.renditions, "store": str(store_path),
+                             "shoes": shoes})
                   for p in participants]
     prep = run_trials(_prepare, prep_specs, stream_path=out / "prepare.jsonl", n_workers=n_workers,
                       desc="shoe: voices+profiles", progress=progress)
@@ -188,7 +223,7 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
             for k in range(prof.trials):
                 specs.append(TrialSpec("shoe.study", mod, int(substream(p.seed, f"{mod}{k}").integers(2**31)),
                                        {"participant": p.to_dict(), "bank": banks[p.pid]["bank"],
-                                        "store": str(store_path), "trial": k}))
+                                        "store": str(store_path), "trial": k, "shoes": shoes}))
     recs = run_trials(_trial, specs, stream_path=out / "trials.jsonl", n_workers=n_workers, desc="shoe: trials",
                       progress=progress)
     flat = [{k: v for k, v in r.items() if k not in ("params", "events")} for r in recs]
@@ -196,6 +231,7 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     summary = _finite(summarize(recs, participants, banks))
     summary["profile"] = profile
     summary["seed"] = seed
+    summary["shoe_positions"] = {"source": shoe_source, "robot_frame_m": shoes}
     write_json(out / "summary.json", summary)
     try:
         plot_study(recs, out)
