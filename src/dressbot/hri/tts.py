@@ -123,7 +123,6 @@ class Speaker:
         rate_wpm: speaking rate [words per minute].
         silent: do not play audio (batch runs); durations are estimated.
         echo: called with each phrase's text (e.g. ``print``).
-        player: command that plays a WAV file from stdin; default ``espeak-ng`` itself plays.
     """
 
     def __init__(

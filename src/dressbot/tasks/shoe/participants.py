@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from dressbot.core.rng import child_seeds, make_rng, substream
 from dressbot.core.transforms import make_transform
-from dressbot.hri.grammar import UTTERANCES, command_for_tag
+from dressbot.hri.grammar import command_for_tag
 from dressbot.perception.skeleton_tracking import SkeletonTracker, TrackingConfig
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.fsm import State
@@ -454,6 +454,6 @@ class SimulatedUser:
 
 
 __all__ = [
-    "PERSONALIZATION_UTTERANCES", "TASK_UTTERANCES", "UTTERANCES", "VOICES", "Participant", "ParticipantModel",
+    "PERSONALIZATION_UTTERANCES", "TASK_UTTERANCES", "VOICES", "Participant", "ParticipantModel",
     "SimulatedUser", "UserStats", "build_bank", "make_participants",
 ]
