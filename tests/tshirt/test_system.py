@@ -66,15 +66,3 @@ def test_detection_stops_and_backs_off(skill):
     peak_after = max(float(o.force_true_n[a][k:].max()) for a in o.force_true_n)
     final = max(float(o.force_true_n[a][-1]) for a in o.force_true_n)
     assert final < 0.5 * peak_after  # backing off releases the stretched garment
-
-
-@pytest.mark.slow
-def test_sim_backend_perceives_rendered_depth_and_runs(skill):
-    """The MuJoCo world: landmarks clicked in the rendered depth; Baxter tracks the plan (experimental)."""
-    from dressbot.tasks.tshirt.sim_backend import run_trial_sim
-
-    o = run_trial_sim(TShirtScenario(), 1, skill)
-    assert o.landmark_error_m < 0.1
-    assert o.calibration_rms_m < 0.02
-    assert len(o.force_norm_n["left"]) == len(o.t_s) > 100
-    assert any(e == "max_tracking_error_m" for _, e, _ in o.events)

@@ -17,6 +17,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, default=Path("demo.csv"), help="demonstration file to write")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--inclination", type=float, default=0.0, help="mannequin arm inclination [deg]")
+    p.add_argument("--robot", choices=("sim", "kinematic"), default="sim",
+                   help="record from the MuJoCo Baxter's arms (default) or from a kinematic gripper")
     p.set_defaults(func=_teach)
     p = sub.add_parser("learn", help="learn the six position DMPs from a demonstration")
     p.add_argument("demo", type=Path)
@@ -31,22 +33,33 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--orientation", choices=("demo", "quaternion_dmp"), default="demo")
     p.add_argument("--detect", type=float, default=None, metavar="N",
                    help="stop and back off when the filtered force exceeds N newtons")
-    p.add_argument("--robot", choices=("kinematic", "sim"), default="kinematic",
-                   help="kinematic gripper (default) or the MuJoCo Baxter world (experimental, see docs/tshirt.md)")
+    p.add_argument("--robot", choices=("sim", "kinematic"), default="sim",
+                   help="the MuJoCo Baxter world (default) or a kinematic gripper (ablation, see docs/tshirt.md)")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     p.set_defaults(func=_run)
     p = sub.add_parser("bench", help="Fig. 6 sweep, Fig. 7 profiles and the detector (out/tshirt/)")
     p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
     p.add_argument("--out", type=Path, default=Path("out/tshirt"))
+    p.add_argument("--robot", choices=("sim", "kinematic"), default="sim",
+                   help="trials in the MuJoCo world (default; quick/full add the kinematic ablation) or kinematic only")
     p.add_argument("--json", action="store_true", help="print the summary JSON on stdout")
     p.set_defaults(func=_bench)
 
 
 def _teach(args: argparse.Namespace) -> int:
+    from dressbot.tasks.tshirt.system import TShirtScenario
     from dressbot.tasks.tshirt.teach import teach
     from dressbot.tasks.tshirt.trajectory import write_demonstration
 
-    demo = teach(args.seed, args.inclination)
+    if args.robot == "sim":
+        from dressbot.tasks.tshirt.sim_backend import teach_sim_run
+
+        st = teach_sim_run(replace(TShirtScenario(), demo_inclination_deg=args.inclination), args.seed)
+        demo = st.demo
+        print(f"taught in the world: armholes {st.outcome}, tip off the teacher's path by <= "
+              f"{st.tracking_error_m * 1000:.1f} mm", file=sys.stderr)
+    else:
+        demo = teach(args.seed, args.inclination)
     write_demonstration(args.out, demo)
     print(f"wrote {args.out}: {len(demo.t_s)} samples, clothing part from {demo.clothing_start_s:.2f} s",
           file=sys.stderr)
@@ -92,7 +105,7 @@ def _run(args: argparse.Namespace) -> int:
     result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
               "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,
               "landmark_error_m": o.landmark_error_m, "calibration_rms_m": o.calibration_rms_m,
-              "events": o.events}
+              "tracking_error_m": o.tracking_error_m, "robot": args.robot, "events": o.events}
     if args.json:
         print(dumps_json(result))
     else:
@@ -106,7 +119,7 @@ def _run(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from dressbot.tasks.tshirt.experiments import comparison_markdown, run_bench
 
-    summary = run_bench(args.profile, args.out, progress=True)
+    summary = run_bench(args.profile, args.out, progress=True, robot=args.robot)
     if args.json:
         f6, f7, det = summary["fig6"], summary["fig7"], summary["detector"]
         out = {"fig6": {"angles_deg": f6["angles_deg"], "success_rate": f6["success_rate"],

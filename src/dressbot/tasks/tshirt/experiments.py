@@ -38,6 +38,8 @@ class SweepConfig:
         max_deg: largest |relative inclination| tried [deg].
         stop_rate: a direction stops after the first angle whose success rate is <= this.
         orientation: orientation mode of the DMP execution.
+        robot: ``"sim"`` (the MuJoCo Baxter world, default) or ``"kinematic"`` (ablation: the gripper follows
+            the command exactly, ray-cast depth, synthetic force estimate).
         seed: master seed.
         n_workers: processes.
     """
@@ -47,24 +49,33 @@ class SweepConfig:
     max_deg: float = 45.0
     stop_rate: float = 0.0
     orientation: OrientationMode = "demo"
+    robot: str = "sim"
     seed: int = 1
     n_workers: int = 2
 
 
+#: "tiny": world trials at 0 and +-10 deg, 2 each (tests); "quick": the paper's protocol in the world
+#: (6 trials per angle, 5 deg steps until success 0) + the quaternion-DMP sweep + the kinematic ablation;
+#: "full": as quick, up to +-60 deg.
 PROFILES: dict[str, dict[str, Any]] = {
-    "tiny": {"sweep": SweepConfig(step_deg=10.0, trials_per_angle=2, max_deg=20.0, n_workers=1),
-             "orientation_comparison": False},
-    "quick": {"sweep": SweepConfig(), "orientation_comparison": True},
-    "full": {"sweep": SweepConfig(max_deg=60.0), "orientation_comparison": True},
+    "tiny": {"sweep": SweepConfig(step_deg=10.0, trials_per_angle=2, max_deg=10.0, n_workers=1),
+             "orientation_comparison": False, "kinematic_ablation": False},
+    "quick": {"sweep": SweepConfig(), "orientation_comparison": True, "kinematic_ablation": True},
+    "full": {"sweep": SweepConfig(max_deg=60.0), "orientation_comparison": True, "kinematic_ablation": True},
 }
 
 
 def trial_fn(spec: TrialSpec) -> TrialResult:
-    """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation"}."""
+    """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation", "robot"}."""
     rel = float(spec.params["relative_deg"])
     base = TShirtScenario()
     sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"])
-    o = run_trial(sc, spec.seed)
+    if spec.params.get("robot", "kinematic") == "sim":
+        from dressbot.tasks.tshirt.sim_backend import run_trial_sim
+
+        o = run_trial_sim(sc, spec.seed)
+    else:
+        o = run_trial(sc, spec.seed)
     k = PROFILE_DECIMATION
     peak = {a: float(np.max(o.force_norm_n[a])) for a in o.force_norm_n}
     return TrialResult(
@@ -79,6 +90,7 @@ def trial_fn(spec: TrialSpec) -> TrialResult:
             "failure_onset_s": o.failure_onset_s,
             "landmark_error_m": o.landmark_error_m,
             "calibration_rms_m": o.calibration_rms_m,
+            "tracking_error_m": o.tracking_error_m,
             "profile_dt_s": float(o.t_s[1] - o.t_s[0]) * k,
             "force_left_n": np.round(o.force_norm_n["left"][::k], 3).tolist(),
             "force_right_n": np.round(o.force_norm_n["right"][::k], 3).tolist(),
@@ -91,14 +103,15 @@ def _specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
     for a in angles:
         for j in range(cfg.trials_per_angle):
             seed = cfg.seed * 100003 + int(round(a * 10)) * 101 + j
-            params = {"relative_deg": a, "orientation": cfg.orientation}
+            params = {"relative_deg": a, "orientation": cfg.orientation, "robot": cfg.robot}
             out.append(TrialSpec(EXPERIMENT, cfg.orientation, seed, params))
     return out
 
 
 def run_sweep(cfg: SweepConfig, out_dir: Path, progress: bool = True) -> list[dict[str, Any]]:
     """Fig. 6 sweep outwards from the demonstrated posture in both directions until success ~0."""
-    stream = out_dir / f"trials_{cfg.orientation}.jsonl"
+    stream = out_dir / (f"trials_{cfg.orientation}.jsonl" if cfg.robot == "sim"
+                        else f"trials_{cfg.robot}_{cfg.orientation}.jsonl")
     records: list[dict[str, Any]] = []
     active = {+1: True, -1: True}
     k = 0
@@ -110,7 +123,8 @@ def run_sweep(cfg: SweepConfig, out_dir: Path, progress: bool = True) -> list[di
         if not angles:
             break
         recs = run_trials(trial_fn, _specs(angles, cfg), stream_path=stream, n_workers=cfg.n_workers,
-                          desc=f"tshirt fig6 {cfg.orientation} +-{k * cfg.step_deg:g} deg", progress=progress)
+                          desc=f"tshirt fig6 {cfg.robot} {cfg.orientation} +-{k * cfg.step_deg:g} deg",
+                          progress=progress)
         records += recs
         if k > 0:
             for d in (+1, -1):
@@ -284,7 +298,7 @@ def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str
     return figs
 
 
-def fig5_plot(out_dir: Path, relative_deg: float = 10.0) -> tuple[Path, dict[str, Any]]:
+def fig5_plot(out_dir: Path, relative_deg: float = 10.0, robot: str = "sim") -> tuple[Path, dict[str, Any]]:
     """Fig. 5: the noisy demonstration of the left arm and the DMP trajectories (reproduction and one
     generalisation to ``relative_deg``), x/y/z against time; returns the PNG and its numbers."""
     import matplotlib
@@ -298,9 +312,15 @@ def fig5_plot(out_dir: Path, relative_deg: float = 10.0) -> tuple[Path, dict[str
     from dressbot.tasks.tshirt.teach import teach
 
     sc = TShirtScenario()
-    demo = teach(sc.demo_seed, sc.demo_inclination_deg, sc.teacher, sc.mannequin, sc.kinect)
+    if robot == "sim":
+        from dressbot.tasks.tshirt.sim_backend import sim_skill_for, sim_teaching
+
+        demo = sim_teaching(sc).demo
+        skill = sim_skill_for(sc)
+    else:
+        demo = teach(sc.demo_seed, sc.demo_inclination_deg, sc.teacher, sc.mannequin, sc.kinect)
+        skill = skill_for(sc)
     t, P, _ = demo.clothing_part()
-    skill = skill_for(sc)
     dmp = skill.dmps["left"]
     rep = dmp.rollout(dt_s=float(np.median(np.diff(t))))
     from dressbot.core.rng import substream
@@ -330,15 +350,20 @@ def fig5_plot(out_dir: Path, relative_deg: float = 10.0) -> tuple[Path, dict[str
                   "reproduction_rms_error_m": float(np.sqrt(np.mean(err**2)))}
 
 
-def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progress: bool = True) -> dict[str, Any]:
-    """All experiments of the profile; writes JSON, trial tables, PNGs and comparison.md; returns the summary."""
+def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progress: bool = True,
+              robot: str = "sim") -> dict[str, Any]:
+    """All experiments of the profile; writes JSON, trial tables, PNGs and comparison.md; returns the summary.
+
+    ``robot``: ``"sim"`` (MuJoCo world, default) or ``"kinematic"``. With ``"sim"`` the quick and full
+    profiles also run the position-DMP sweep on the kinematic robot (``summary["fig6_kinematic"]``)."""
     cfg_all = PROFILES[profile]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    cfg: SweepConfig = cfg_all["sweep"]
+    cfg: SweepConfig = replace(cfg_all["sweep"], robot=robot)
     recs = run_sweep(cfg, out, progress)
     summary: dict[str, Any] = {
         "profile": profile,
+        "robot": robot,
         "fig6": fig6_summary(recs, cfg.trials_per_angle),
         "fig7": fig7_summary(recs),
         "detector": detector_summary(recs),
@@ -349,12 +374,24 @@ def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progre
         qrecs = run_sweep(qcfg, out, progress)
         summary["fig6_quaternion"] = fig6_summary(qrecs, qcfg.trials_per_angle)
         write_table([_flat(r) for r in qrecs], out / "trials_quaternion.csv")
+    if robot == "sim" and cfg_all.get("kinematic_ablation", False):
+        kcfg = replace(cfg, robot="kinematic")
+        krecs = run_sweep(kcfg, out, progress)
+        summary["fig6_kinematic"] = fig6_summary(krecs, kcfg.trials_per_angle)
+        summary["fig7_kinematic"] = {k: v for k, v in fig7_summary(krecs).items()
+                                     if k.startswith(("n_", "mean_peak"))}
+        kdet = detector_summary(krecs)
+        summary["detector_kinematic"] = {k: kdet[k] for k in ("auc", "auc_excluding_missed", "median_delay_s",
+                                                                "tpr", "fpr", "thresholds_n")}
+        write_table([_flat(r) for r in krecs], out / "trials_kinematic.csv")
     summary["perception"] = {
         "median_landmark_error_m": float(np.median([r["metrics"]["landmark_error_m"] for r in recs])),
         "median_calibration_rms_m": float(np.median([r["metrics"]["calibration_rms_m"] for r in recs])),
+        "median_tracking_error_m": float(np.median([r["metrics"].get("tracking_error_m", 0.0) for r in recs])),
+        "max_tracking_error_m": float(np.max([r["metrics"].get("tracking_error_m", 0.0) for r in recs])),
     }
     figs = [str(p) for p, _ in plot_outputs(summary, out)]
-    f5_path, summary["fig5"] = fig5_plot(out)
+    f5_path, summary["fig5"] = fig5_plot(out, robot=robot)
     summary["figures"] = [*figs, str(f5_path)]
     write_json(out / "summary.json", summary)
     (out / "comparison.md").write_text(comparison_markdown(summary), encoding="utf-8")
@@ -395,6 +432,12 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
         rows.insert(0, ("Fig. 5: DMP trajectory follows the noisy demonstration, smoother", "yes (qualitative)",
                         f"RMS {f5['reproduction_rms_error_m'] * 1000:.1f} mm from the recording",
                         f5["reproduction_rms_error_m"], "recording noise 2 mm per axis; left arm, taught start/goal"))
+    if "fig6_kinematic" in summary:
+        k6, kd = summary["fig6_kinematic"], summary["detector_kinematic"]
+        klo, khi = k6["no_failure_range_deg"]
+        rows.append(("Ablation, kinematic robot: range with no failure / detector AUC", "-",
+                     f"{khi - klo:g} deg ({klo:+g} to {khi:+g}); AUC {kd['auc']:.2f}", float(khi - klo),
+                     "gripper follows the command exactly; ray-cast depth; garment force + 1 N noise + median"))
     if "fig6_quaternion" in summary:
         q = summary["fig6_quaternion"]
         qlo, qhi = q["no_failure_range_deg"]
@@ -414,4 +457,10 @@ def comparison_markdown(summary: dict[str, Any]) -> str:
               "| angle [deg] | " + " | ".join(f"{a:+g}" for a in f6["angles_deg"]) + " |",
               "|---|" + "---|" * len(f6["angles_deg"]),
               "| success | " + " | ".join(f"{r:.2f}" for r in f6["success_rate"]) + " |", ""]
+    for key, label in (("fig6_quaternion", "+ quaternion DMP"), ("fig6_kinematic", "kinematic robot")):
+        if key in summary:
+            g = summary[key]
+            lines += [f"{label}:", "", "| angle [deg] | " + " | ".join(f"{a:+g}" for a in g["angles_deg"]) + " |",
+                      "|---|" + "---|" * len(g["angles_deg"]),
+                      "| success | " + " | ".join(f"{r:.2f}" for r in g["success_rate"]) + " |", ""]
     return "\n".join(lines)

@@ -178,9 +178,26 @@ def pick_landmark(
     u0 = int(np.clip(round(uv_c[0, 0]) - hw, 0, w - 1))
     v0 = int(np.clip(round(uv_c[0, 1]) - hw, 0, h - 1))
     win = depth_clean[v0 : v0 + 2 * hw + 1, u0 : u0 + 2 * hw + 1]
-    uv = aim_pixel_K(win, K, p_cam, u0, v0)
+    uv = aim_pixel_K(_off_edges(win), K, p_cam, u0, v0)
     picked = pick_point(noisy, K, click_pixel(uv, cam.click_noise_px, rng))
     return calibration.apply(picked.p_camera)
+
+
+def _off_edges(depth: F64, jump_m: float = 0.05, margin_px: int = 5) -> F64:
+    """``depth`` with pixels within ``margin_px`` of a depth jump > ``jump_m`` set to 0 (no return).
+
+    In a rendered image the background (floor, walls) returns depth too, so a click that the pixel
+    noise pushes over a silhouette edge would read the background. A user clicks a joint on the body,
+    not on its outline: the aimed pixel is chosen among pixels away from depth discontinuities.
+    """
+    import cv2
+
+    k = np.ones((2 * margin_px + 1, 2 * margin_px + 1), np.uint8)
+    d = depth.astype(np.float32)
+    spread = cv2.dilate(d, k) - cv2.erode(d, k)
+    out = depth.copy()
+    out[spread > jump_m] = 0.0
+    return out
 
 
 def aim_pixel_K(depth_clean: F64, K: F64, p_camera_joint: F64, u0: int = 0, v0: int = 0) -> F64:

@@ -17,13 +17,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dressbot.core.checks import check_in_range
 from dressbot.garments.tube import BodyCapsule
+
+if TYPE_CHECKING:
+    from dressbot.humans import MannequinParams as HumansParamsT
 
 F64 = NDArray[np.float64]
 
@@ -48,6 +51,13 @@ class MannequinParams:
         source: ``"humans"`` (dressbot.humans.Mannequin; the length/radius fields above are then unused)
             or ``"standin"``.
         robot_base_z_m: height of the robot base above the floor in the shared world [m].
+        size: body-size preset of ``dressbot.humans.body_size`` (``source="humans"`` only).
+        p_world_base: SpineBase of the humans mannequin in the world [m] (``source="humans"`` only).
+            Default: a 5th-percentile female ("soft mannequin") with SpineBase at (1.2, 0, 0.55) m, so that
+            the clothing path (2 cm before the fingertips to 6 cm before the shoulder, grasp 7 cm above the
+            arm axis, gripper pointing along the arm) is inside the simulated Baxter's dexterous workspace
+            for inclinations -30..+30 deg (IK position error <= 3 mm; docs/tshirt.md, "Placement").
+        horizontal_angle_deg: each arm's splay away from straight ahead [deg] (``source="humans"`` only).
     """
 
     shoulder_x_m: float = 1.15
@@ -62,6 +72,17 @@ class MannequinParams:
     torso_radius_m: float = 0.15
     source: Literal["humans", "standin"] = "humans"
     robot_base_z_m: float = 0.93
+    size: str = "female_5th"
+    p_world_base: tuple[float, float, float] = (1.2, 0.0, 0.55)
+    horizontal_angle_deg: float = 20.0
+
+    def humans_params(self, inclination_deg: float) -> HumansParamsT:
+        """The :class:`dressbot.humans.MannequinParams` of this placement at ``inclination_deg``."""
+        from dressbot.humans import MannequinParams as HumansParams
+        from dressbot.humans import body_size
+
+        return HumansParams(size=body_size(self.size), p_world_base=self.p_world_base,
+                            inclination_deg=inclination_deg, horizontal_angle_deg=self.horizontal_angle_deg)
 
 
 @dataclass(frozen=True)
@@ -113,9 +134,8 @@ class Mannequin:
 
     def _arms_from_humans(self) -> dict[str, ArmGeometry]:
         from dressbot.humans import Mannequin as HumansMannequin
-        from dressbot.humans import MannequinParams as HumansParams
 
-        mq = HumansMannequin(HumansParams(inclination_deg=self.inclination_deg))
+        mq = HumansMannequin(self.params.humans_params(self.inclination_deg))
         off = np.array([0.0, 0.0, self.params.robot_base_z_m])
         pts = {k: np.asarray(v, dtype=float) - off for k, v in mq.points.items()}
         self._torso = (pts["spine_base"], pts["spine_shoulder"])

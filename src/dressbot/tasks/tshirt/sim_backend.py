@@ -1,61 +1,74 @@
-"""Execution of a seed 001 trial in the shared MuJoCo world (``dressbot.sim``), instead of the kinematic robot.
+"""Seed 001 in the shared MuJoCo world (``dressbot.sim``): teaching, perception, execution, detection.
 
-The world holds the Baxter (base 0.93 m above the floor), the :class:`dressbot.humans.Mannequin` and a
-Kinect v2-like depth camera (512 x 424, ~60 deg vertical field of view) at the pose of
-:class:`~dressbot.tasks.tshirt.kinect.KinectParams`. The wrist and shoulder are clicked in the camera's
-*rendered* depth image; both arms are driven by the resolved-rate controller (seed 000 eq. (1)) along
-the reach + DMP plan; the garment force of each armhole (from the gripper's *actual* pose) is applied as
-the external force at the gripper tip, and the failure detector reads the robot's own endpoint-force
-estimate (joint-torque noise, seed 001's median filter) — ``SimArm.estimated_wrench()``.
+The world holds the Baxter (base 0.93 m above the floor), the :class:`dressbot.humans.Mannequin` at the
+scenario's placement (a 5th-percentile female "soft mannequin" placed inside Baxter's dexterous
+workspace, see :class:`~dressbot.tasks.tshirt.mannequin.MannequinParams`) and a Kinect v2-like depth
+camera (512 x 424, ~60 deg vertical field of view) at the pose of
+:class:`~dressbot.tasks.tshirt.kinect.KinectParams`.
 
-Slower than the kinematic robot (~10x); used by ``dressbot tshirt run --robot sim`` and a slow test.
+* **Teaching** (:func:`teach_sim`): the arms are gravity-compensated position servos; the scripted
+  teacher's hands are stood in for by the resolved-rate controller (seed 000 eq. (1)) pulling each gripper
+  along the human-like path of :func:`~dressbot.tasks.tshirt.teach.teacher_path`, while the grippers hold
+  the T-shirt (the armhole mechanics run and push back through ``set_external_force``). The demonstration
+  is what the arm's own ``tip_pose()`` reports, plus the recording noise of Fig. 5.
+* **Perception**: the wrist and shoulder are clicked in the camera's *rendered* depth image (rendered
+  once per trial), the camera is calibrated to the robot by Horn's method.
+* **Execution** (:func:`run_trial_sim`): both arms follow the reach + generalised DMP plan with the
+  resolved-rate controller; the garment force of each armhole (from the gripper's *actual* pose) is
+  applied at the gripper tip, and the failure detector reads the robot's own endpoint-force estimate
+  (joint-torque noise, damped pseudo-inverse, seed 001's median filter): ``SimArm.estimated_wrench()``.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dressbot.core.rng import substream
-from dressbot.core.transforms import make_transform
+from dressbot.core.transforms import make_transform, matrix_from_quat, quat_from_matrix
 from dressbot.garments.tshirt import ArmholeModel, sample_tshirt_params
+from dressbot.perception.calibration import Calibration
 from dressbot.tasks.tshirt.kinect import calibrate, pick_landmark
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 from dressbot.tasks.tshirt.system import (
     LearnedSkill,
+    Plan,
     TrialOutcome,
     TShirtScenario,
     _failure_onset,
+    learn,
     plan_arm,
-    skill_for,
 )
-from dressbot.tasks.tshirt.teach import gripper_rotation
+from dressbot.tasks.tshirt.teach import _quat_mul_batch, gripper_rotation, minimum_jerk, teacher_path
+from dressbot.tasks.tshirt.trajectory import Demonstration
 
 F64 = NDArray[np.float64]
 
 CAMERA = "kinect2"
-#: weight of the orientation rows in the resolved-rate least squares: position is tracked first, the
-#: taught orientation as far as Baxter's workspace allows (it is out of reach near the fingertips)
-ORIENTATION_WEIGHT = 0.3
-#: cap on the commanded angular velocity [rad/s]: a large orientation error would otherwise saturate the
-#: joint-velocity limits and the (uniformly scaled) command would stop tracking the position too
-MAX_ROTATION_RAD_S = 0.3
+#: weight of the orientation rows in the resolved-rate least squares (position is tracked first)
+ORIENTATION_WEIGHT = 0.5
+#: cap on the commanded angular velocity [rad/s]
+MAX_ROTATION_RAD_S = 0.5
+#: resolved-rate gains [1/s] (linear x3, angular x3)
+GAINS_PER_S = (5.0, 5.0, 5.0, 3.0, 3.0, 3.0)
+#: physics time step [s]; the control rate (``TShirtScenario.rate_hz``) sets the sub-steps per command
+TIMESTEP_S = 0.002
 
 
 def build_world(scenario: TShirtScenario, inclination_deg: float, seed: int) -> Any:
-    """The MuJoCo world of one trial: Baxter + mannequin + Kinect v2-like camera."""
+    """The MuJoCo world of one trial: Baxter + mannequin (scenario placement) + Kinect v2-like camera."""
     from dressbot.control.wrench import WrenchEstimatorConfig
     from dressbot.humans import Mannequin as HumansMannequin
-    from dressbot.humans import MannequinParams as HumansParams
     from dressbot.sim import CameraSpec, SceneBuilder
     from dressbot.sim.world import rotation_tuple
 
     base_z = scenario.mannequin.robot_base_z_m
-    mq = HumansMannequin(HumansParams(inclination_deg=inclination_deg))
-    b = SceneBuilder(timestep_s=0.002)
+    mq = HumansMannequin(scenario.mannequin.humans_params(inclination_deg))
+    b = SceneBuilder(timestep_s=TIMESTEP_S)
     b.add_robot("baxter", pos=(0.0, 0.0, base_z))
     b.add_body_xml(mq.mjcf())
     kin = scenario.kinect
@@ -67,84 +80,276 @@ def build_world(scenario: TShirtScenario, inclination_deg: float, seed: int) -> 
     return b.build(seed=seed)
 
 
-def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None) -> TrialOutcome:
-    """One testing-phase trial in the MuJoCo world (deterministic by ``seed``)."""
-    from dressbot.control import ResolvedRateController
-    from dressbot.control.ik import solve_ik_for_arm
-    from dressbot.control.resolved_rate import damped_pinv
+def _perceive(world: Any, scenario: TShirtScenario, m: Mannequin, rng: np.random.Generator
+              ) -> tuple[dict[str, dict[str, F64]], float, Calibration]:
+    """Calibrate the camera and click both arms' wrist and shoulder in one rendered depth image."""
+    base = np.array([0.0, 0.0, scenario.mannequin.robot_base_z_m])
+    cam = world.camera(CAMERA)
+    T_robot_cam = make_transform(cam.T_world_camera[:3, :3], cam.T_world_camera[:3, 3] - base)
+    cal = calibrate(scenario.kinect, rng, K=cam.K, T_robot_camera=T_robot_cam)
+    depth = cam.depth()  # the only render of the trial
+    points = {a: {k: pick_landmark(depth, cam.K, T_robot_cam, getattr(m.arms[a], k), cal, scenario.kinect, rng)
+                  for k in ("wrist", "shoulder")} for a in ARMS}
+    err = max(float(np.linalg.norm(points[a][k] - getattr(m.arms[a], k))) for a in ARMS for k in points[a])
+    return points, err, cal
 
+
+@dataclass
+class _Driver:
+    """Resolved-rate tracking of both grippers at the control rate (base-frame targets)."""
+
+    world: Any
+    base: F64
+    dt_s: float
+
+    def __post_init__(self) -> None:
+        from dressbot.control import ResolvedRateController
+
+        self.ctl = ResolvedRateController(gain_per_s=GAINS_PER_S, max_angular_speed_rad_s=MAX_ROTATION_RAD_S)
+        self.n_sub = max(1, int(round(self.dt_s / self.world.timestep_s)))
+        self.W = np.r_[1.0, 1.0, 1.0, ORIENTATION_WEIGHT, ORIENTATION_WEIGHT, ORIENTATION_WEIGHT]
+
+    def place(self, arm: str, p: F64, R: F64) -> float:
+        """Set the arm's joints by IK at a base-frame pose; returns the IK position error [m]."""
+        from dressbot.control.ik import solve_ik_for_arm
+
+        sa = self.world.arm(arm)
+        ik = solve_ik_for_arm(sa, p + self.base, R)
+        if not ik.converged:
+            ik = solve_ik_for_arm(sa, p + self.base, None)
+        sa.set_q(ik.q_rad)
+        return float(ik.position_error_m)
+
+    def plan_reach(self, arm: str, p_start: F64, R_start: F64, n_steps: int) -> tuple[F64, float]:
+        """The reaching part as a joint-space position move (seed 001: "a plain position controller").
+
+        From the arm's current (home) joints to the IK solution of the clothing start pose, minimum-jerk
+        in joint space over ``n_steps`` control steps. (A Cartesian straight line from home with the
+        gripper pointing forward runs Baxter's elbow into its joint limit.) Returns the joint references
+        (n_steps + 1, 7) [rad] and the IK position error at the start pose [m].
+        """
+        sa = self.world.arm(arm)
+        q_home = sa.q().copy()
+        err = self.place(arm, p_start, R_start)
+        q_goal = sa.q().copy()
+        sa.set_q(q_home)
+        s = minimum_jerk(np.arange(n_steps + 1) / max(1, n_steps))
+        return q_home + s[:, None] * (q_goal - q_home), err
+
+    def command_joints(self, arm: str, q_ref: F64, q_next: F64) -> None:
+        """Joint position control along a joint reference (feed-forward + proportional) [rad]."""
+        sa = self.world.arm(arm)
+        sa.command_joint_velocities((q_next - q_ref) / self.dt_s + GAINS_PER_S[0] * (q_next - sa.q()))
+
+    def command(self, arm: str, p_des: F64, R_des: F64, v_ff: F64) -> None:
+        """One joint-velocity command towards ``(p_des, R_des)`` with the path velocity ``v_ff`` [m/s]."""
+        from dressbot.control.resolved_rate import damped_pinv
+
+        sa = self.world.arm(arm)
+        p_now, R_now = sa.tip_pose()
+        v = self.ctl.twist(p_des + self.base, R_des, p_now, R_now)
+        v[:3] += v_ff
+        qd = damped_pinv(self.W[:, None] * sa.jacobian(), self.ctl.damping) @ (self.W * v)
+        sa.command_joint_velocities(qd)
+
+    def step(self) -> None:
+        self.world.step(self.n_sub)
+
+    def tip(self, arm: str) -> tuple[F64, F64]:
+        """Actual gripper-tip pose in the robot base frame (p (3,) [m], R (3, 3))."""
+        pose = self.world.arm(arm).tip_pose()
+        return pose.p - self.base, pose.R
+
+
+@dataclass
+class SimTeaching:
+    """A world-recorded demonstration and what the taught motion did to the garment.
+
+    Attributes:
+        demo: the recorded demonstration (arm tip poses + recording noise).
+        outcome: arm -> final armhole state of the teaching run ("on_arm", "caught_fingers", ...).
+        depth_m: arm -> armhole depth along the arm at the end [m].
+        tracking_error_m: largest distance of the arm's tip from the teacher's path [m].
+    """
+
+    demo: Demonstration
+    outcome: dict[str, str]
+    depth_m: dict[str, float]
+    tracking_error_m: float
+
+
+def teach_sim(scenario: TShirtScenario | None = None, seed: int = 0) -> Demonstration:
+    """Kinesthetic demonstration recorded from the simulated Baxter (see :func:`teach_sim_run`)."""
+    return teach_sim_run(scenario, seed).demo
+
+
+def teach_sim_run(scenario: TShirtScenario | None = None, seed: int = 0) -> SimTeaching:
+    """Kinesthetic demonstration recorded from the simulated Baxter (deterministic by ``seed``).
+
+    The teacher guides each back-drivable gripper (holding its armhole) along the human-like taught path
+    at ``scenario.demo_inclination_deg``; the file is the arm's ``tip_pose()`` at the teacher's rate plus
+    the recording noise of ``scenario.teacher``. Landmarks are perceived in the rendered depth image.
+    """
+    sc = scenario if scenario is not None else TShirtScenario()
+    p = sc.teacher
+    m = Mannequin(sc.demo_inclination_deg, sc.mannequin)
+    world = build_world(sc, sc.demo_inclination_deg, seed)
+    base = np.array([0.0, 0.0, sc.mannequin.robot_base_z_m])
+    rng_path = substream(seed, "teacher_path")
+    rng_rec = substream(seed, "record_noise")
+    try:
+        points, _, _ = _perceive(world, sc, m, substream(seed, "teach_perception"))
+        drv = _Driver(world, base, 1.0 / p.rate_hz)
+        garment = sample_tshirt_params(sc.garment, substream(seed, "teach_garment"))
+        paths: dict[str, F64] = {}
+        rots: dict[str, F64] = {}
+        t = np.zeros(0)
+        models = {}
+        q_reach: dict[str, F64] = {}
+        n_r = int(round(p.reach_s * p.rate_hz))
+        for arm in ARMS:
+            home = np.array(p.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
+            t, paths[arm], a = teacher_path(m.arms[arm], p, home, rng_path)
+            rots[arm] = gripper_rotation(a)
+            q_reach[arm], _ = drv.plan_reach(arm, paths[arm][n_r], rots[arm], n_r)
+            models[arm] = ArmholeModel(garment, m.arms[arm].segments)
+        n = len(t)
+        P = {a: np.zeros((n, 3)) for a in ARMS}
+        Q = {a: np.zeros((n, 4)) for a in ARMS}
+        track = 0.0
+        for i in range(n):
+            for arm in ARMS:
+                pt, Rt = drv.tip(arm)
+                P[arm][i], Q[arm][i] = pt, quat_from_matrix(Rt)
+                upd = models[arm].update(float(t[i]), pt, Rt[:, 2])
+                world.arm(arm).set_external_force(upd.force_on_gripper_n)
+                if i < n_r:  # the teacher brings the gripper to the fingers
+                    drv.command_joints(arm, q_reach[arm][i], q_reach[arm][i + 1])
+                    continue
+                track = max(track, float(np.linalg.norm(pt - paths[arm][i])))
+                j = min(i + 1, n - 1)
+                drv.command(arm, paths[arm][j], rots[arm], (paths[arm][j] - paths[arm][i]) * p.rate_hz)
+            drv.step()
+    finally:
+        world.close()
+    for arm in ARMS:
+        P[arm] = P[arm] + rng_rec.normal(0.0, p.record_noise_m, size=P[arm].shape)
+        rv = rng_rec.normal(0.0, p.record_noise_rad, size=(n, 3))
+        ang = np.linalg.norm(rv, axis=1)
+        axis = rv / np.maximum(ang, 1e-12)[:, None]
+        dq = np.c_[np.cos(ang / 2), axis * np.sin(ang / 2)[:, None]]
+        Q[arm] = np.stack([_quat_mul_batch(dq[k:k + 1], Q[arm][k])[0] for k in range(n)])
+    demo = Demonstration(t, P, Q, clothing_start_s=p.reach_s, inclination_deg=sc.demo_inclination_deg,
+                         landmarks=points)
+    return SimTeaching(demo, {a: models[a].state.state for a in ARMS},
+                       {a: float(models[a].state.depth_m) for a in ARMS}, track)
+
+
+_TEACHINGS: dict[Any, SimTeaching] = {}
+_SKILLS: dict[Any, LearnedSkill] = {}
+
+
+def _key(scenario: TShirtScenario) -> tuple[Any, ...]:
+    return (scenario.demo_seed, scenario.demo_inclination_deg, scenario.teacher, scenario.mannequin,
+            scenario.kinect, scenario.garment, scenario.sensor, scenario.rate_hz)
+
+
+def sim_teaching(scenario: TShirtScenario) -> SimTeaching:
+    """The scenario's world-recorded teaching run (seed ``scenario.demo_seed``; cached per process)."""
+    k = _key(scenario)
+    if k not in _TEACHINGS:
+        _TEACHINGS[k] = teach_sim_run(scenario, scenario.demo_seed)
+    return _TEACHINGS[k]
+
+
+def sim_skill_for(scenario: TShirtScenario) -> LearnedSkill:
+    """The skill learned from the world-recorded demonstration of the scenario (cached per process)."""
+    k = (*_key(scenario), scenario.dmp)
+    if k not in _SKILLS:
+        _SKILLS[k] = learn(sim_teaching(scenario).demo, scenario.dmp)
+    return _SKILLS[k]
+
+
+def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None) -> TrialOutcome:
+    """One testing-phase trial in the MuJoCo world (deterministic by ``seed``).
+
+    ``skill`` defaults to the one learned from the world-recorded demonstration (:func:`sim_skill_for`).
+    """
     scenario.validate()
-    sk = skill if skill is not None else skill_for(scenario)
+    sk = skill if skill is not None else sim_skill_for(scenario)
     jitter = float(substream(seed, "posture").normal(0.0, scenario.inclination_jitter_deg))
     inclination = scenario.inclination_deg + jitter
     m = Mannequin(inclination, scenario.mannequin)  # the same geometry, robot frame, for the mechanics
     world = build_world(scenario, inclination, seed)
     base = np.array([0.0, 0.0, scenario.mannequin.robot_base_z_m])
+    dt = 1.0 / scenario.rate_hz
     try:
-        cam = world.camera(CAMERA)
-        T_robot_cam = make_transform(cam.T_world_camera[:3, :3], cam.T_world_camera[:3, 3] - base)
-        rng_cam = substream(seed, "perception")
-        cal = calibrate(scenario.kinect, rng_cam, K=cam.K, T_robot_camera=T_robot_cam)
-        depth = cam.depth()
-        points = {a: {k: pick_landmark(depth, cam.K, T_robot_cam, getattr(m.arms[a], k), cal, scenario.kinect,
-                                       rng_cam) for k in ("wrist", "shoulder")} for a in ARMS}
-        true = {a: {k: getattr(m.arms[a], k).copy() for k in ("wrist", "shoulder")} for a in ARMS}
-        lm_err = max(float(np.linalg.norm(points[a][k] - true[a][k])) for a in ARMS for k in points[a])
+        points, lm_err, cal = _perceive(world, scenario, m, substream(seed, "perception"))
         garment = sample_tshirt_params(scenario.garment, substream(seed, "garment"))
-        plans = {}
+        drv = _Driver(world, base, dt)
+        plans: dict[str, Plan] = {}
+        R_plan: dict[str, F64] = {}
         models = {}
+        q_reach: dict[str, F64] = {}
+        n_r = int(round(scenario.reach_s * scenario.rate_hz))
         for arm in ARMS:
             home = np.array(scenario.teacher.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
-            plans[arm] = plan_arm(sk, arm, points, scenario, home)
+            plans[arm] = pl = plan_arm(sk, arm, points, scenario, home)
+            q = pl.q if pl.q is not None else np.stack([quat_from_matrix(gripper_rotation(a)) for a in pl.approach])
+            R_plan[arm] = np.stack([matrix_from_quat(qi) for qi in q])
             models[arm] = ArmholeModel(garment, m.arms[arm].segments)
-            sim_arm = world.arm(arm)
-            R0 = gripper_rotation(plans[arm].approach[0])
-            ik = solve_ik_for_arm(sim_arm, plans[arm].p[0] + base, R0)
-            if not ik.converged:  # the taught orientation is out of reach here: position first
-                ik = solve_ik_for_arm(sim_arm, plans[arm].p[0] + base, None)
-            sim_arm.set_q(ik.q_rad)
-        ctl = ResolvedRateController(gain_per_s=(4.0, 4.0, 4.0, 2.0, 2.0, 2.0),
-                                     max_angular_speed_rad_s=MAX_ROTATION_RAD_S)
-        w_rot = ORIENTATION_WEIGHT
-        dt = 1.0 / scenario.rate_hz
-        n_sub = max(1, int(round(dt / world.timestep_s)))
+            q_reach[arm], _ = drv.plan_reach(arm, pl.p[n_r], R_plan[arm][n_r], n_r)
         n = min(len(plans[a].t_s) for a in ARMS)
+        c0 = plans[ARMS[0]].clothing_start_s
+        thr = scenario.detector_threshold_n
+        n_back = int(round(scenario.back_off_s * scenario.rate_hz))
         filt: dict[str, list[float]] = {a: [] for a in ARMS}
         true_f: dict[str, list[float]] = {a: [] for a in ARMS}
         tips: dict[str, list[F64]] = {a: [] for a in ARMS}
         track_err = 0.0
         events: list[tuple[float, str, str]] = []
-        detected_at = None
-        c0 = plans[ARMS[0]].clothing_start_s
-        for i in range(n):
-            t = float(plans[ARMS[0]].t_s[i])
+        detected_at: float | None = None
+        back: dict[str, tuple[F64, F64]] = {}
+        i = k_back = 0
+        while (detected_at is None and i < n) or (detected_at is not None and k_back < n_back):
+            t = float(plans[ARMS[0]].t_s[i]) if detected_at is None else detected_at + k_back * dt
             for arm in ARMS:
                 pl = plans[arm]
-                j = min(i + 1, n - 1)
-                v_ff = np.concatenate([(pl.p[j] - pl.p[i]) / dt, np.zeros(3)])
+                p_tip, R_tip = drv.tip(arm)
+                if detected_at is None and i >= n_r:
+                    track_err = max(track_err, float(np.linalg.norm(p_tip - pl.p[i])))
+                upd = models[arm].update(t, p_tip, R_tip[:, 2])
                 sa = world.arm(arm)
-                p_now, R_now = sa.tip_pose()
-                v = ctl.twist(pl.p[j] + base, gripper_rotation(pl.approach[j]), p_now, R_now) + v_ff
-                W = np.r_[1.0, 1.0, 1.0, w_rot, w_rot, w_rot]
-                qd = damped_pinv(W[:, None] * sa.jacobian(), ctl.damping) @ (W * v)
-                sa.command_joint_velocities(qd)
-            world.step(n_sub)
-            for arm in ARMS:
-                sa = world.arm(arm)
-                pose = sa.tip_pose()
-                p_tip = pose.p - base
-                track_err = max(track_err, float(np.linalg.norm(p_tip - plans[arm].p[min(i + 1, n - 1)])))
-                upd = models[arm].update(t, p_tip, pose.R[:, 2])
                 sa.set_external_force(upd.force_on_gripper_n)
                 filt[arm].append(float(np.linalg.norm(sa.estimated_wrench()[:3])))
                 true_f[arm].append(float(np.linalg.norm(upd.force_on_gripper_n)))
                 if t >= c0:
                     tips[arm].append(p_tip)
-            if (scenario.detector_threshold_n is not None and t >= c0
-                    and any(filt[a][-1] > scenario.detector_threshold_n for a in ARMS)):
+                if detected_at is None and i < n_r:
+                    drv.command_joints(arm, q_reach[arm][i], q_reach[arm][i + 1])
+                elif detected_at is None:
+                    j = min(i + 1, n - 1)
+                    drv.command(arm, pl.p[j], R_plan[arm][j], (pl.p[j] - pl.p[i]) / dt)
+                else:  # seed 001: stop and back off along the recent motion
+                    p_stop, d = back[arm]
+                    s0 = float(minimum_jerk(np.array([k_back / n_back]))[0])
+                    s1 = float(minimum_jerk(np.array([(k_back + 1) / n_back]))[0])
+                    drv.command(arm, p_stop - scenario.back_off_m * s1 * d, R_plan[arm][min(i, n - 1)],
+                                -scenario.back_off_m * (s1 - s0) / dt * d)
+            if (detected_at is None and thr is not None and t >= c0
+                    and any(filt[a][-1] > thr for a in ARMS)):
                 detected_at = t
-                events.append((t, "failure_detected", "force threshold exceeded: stop"))
-                break
+                events.append((t, "failure_detected", "force threshold exceeded: stop and back off"))
+                for arm in ARMS:
+                    pl = plans[arm]
+                    v = pl.p[i] - pl.p[max(0, i - 10)]
+                    nv = float(np.linalg.norm(v))
+                    back[arm] = (pl.p[i].copy(), v / nv if nv > 1e-9 else -pl.approach[i])
+            drv.step()
+            if detected_at is None:
+                i += 1
+            else:
+                k_back += 1
     finally:  # also on a safety stop, an unreachable pose or a perception failure (DressbotError)
         world.close()
     events.append((0.0, "max_tracking_error_m", f"{track_err:.4f}"))
@@ -174,4 +379,5 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
         detected_s=None if detected_at is None else detected_at - c0,
         events=events, landmark_error_m=lm_err, calibration_rms_m=cal.rms_m,
         p_tip={a: np.asarray(tips[a]) for a in ARMS},
+        tracking_error_m=track_err,
     )

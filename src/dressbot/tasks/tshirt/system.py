@@ -230,6 +230,7 @@ class TrialOutcome:
     landmark_error_m: float
     calibration_rms_m: float
     p_tip: dict[str, F64]  # arm -> (n, 3) executed tip positions during the clothing part [m]
+    tracking_error_m: float = 0.0  # largest commanded-vs-actual tip distance (0 for the kinematic robot) [m]
 
 
 @functools.lru_cache(maxsize=8)

@@ -1,0 +1,80 @@
+"""Seed 001 in the MuJoCo world: teaching recorded from the simulated arms, perception in the rendered
+depth, execution on both Baxter arms, the arm's own wrench estimate."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from dressbot.core.rng import substream
+from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
+from dressbot.tasks.tshirt.system import TShirtScenario, learn
+from dressbot.tasks.tshirt.teach import teacher_path
+
+
+@pytest.fixture(scope="module")
+def teaching():
+    from dressbot.tasks.tshirt.sim_backend import sim_teaching
+
+    return sim_teaching(TShirtScenario())
+
+
+@pytest.fixture(scope="module")
+def sim_skill(teaching):
+    return learn(teaching.demo, TShirtScenario().dmp)
+
+
+def test_world_teaching_dresses_the_mannequin(teaching):
+    sc = TShirtScenario()
+    m = Mannequin(sc.demo_inclination_deg, sc.mannequin)
+    for arm in ARMS:
+        segs = m.arms[arm].segments
+        need = segs[0].length_m + segs[1].length_m + sc.success_fraction * segs[2].length_m
+        assert teaching.outcome[arm] == "on_arm"
+        assert teaching.depth_m[arm] >= need
+    assert teaching.tracking_error_m < 0.02  # the placement keeps the taught path in Baxter's workspace
+
+
+def test_demonstration_is_recorded_from_the_arm_not_the_plan(teaching):
+    """The reach is a joint-space move of the arm, so the recorded reach leaves the teacher's Cartesian
+    line by far more than the 2 mm recording noise; during the clothing part it follows the path."""
+    sc = TShirtScenario()
+    p = sc.teacher
+    m = Mannequin(sc.demo_inclination_deg, sc.mannequin)
+    rng = substream(sc.demo_seed, "teacher_path")
+    demo = teaching.demo
+    n_r = int(round(p.reach_s * p.rate_hz))
+    for arm in ARMS:
+        home = np.array(p.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
+        _, path, _ = teacher_path(m.arms[arm], p, home, rng)
+        dev = np.linalg.norm(demo.p[arm] - path, axis=1)
+        assert dev[:n_r].max() > 0.05
+        assert np.median(dev[n_r:]) < 0.01
+    q = demo.q["left"]
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-9)
+
+
+@pytest.mark.slow
+def test_world_trial_at_the_taught_posture_succeeds(sim_skill):
+    from dressbot.tasks.tshirt.sim_backend import run_trial_sim
+
+    o = run_trial_sim(TShirtScenario(), 1, sim_skill)
+    assert o.success, o.outcome
+    assert o.tracking_error_m < 0.03
+    assert o.landmark_error_m < 0.1 and o.calibration_rms_m < 0.02
+    assert len(o.force_norm_n["left"]) == len(o.t_s) > 100
+
+
+@pytest.mark.slow
+def test_world_trial_is_deterministic_by_seed(sim_skill):
+    from dressbot.tasks.tshirt.sim_backend import run_trial_sim
+
+    sc = replace(TShirtScenario(), inclination_deg=5.0)
+    a = run_trial_sim(sc, 4, sim_skill)
+    b = run_trial_sim(sc, 4, sim_skill)
+    assert a.outcome == b.outcome
+    np.testing.assert_array_equal(a.force_norm_n["right"], b.force_norm_n["right"])
+    c = run_trial_sim(sc, 5, sim_skill)
+    assert not np.array_equal(a.force_norm_n["right"], c.force_norm_n["right"])
