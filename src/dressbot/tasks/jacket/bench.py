@@ -138,7 +138,7 @@ def _fig4(t2: Table2Result, path: Path) -> None:
         ax.set_xlabel("x cam [m]")
         ax.set_ylabel("z cam [m]")
         ax.set_zlabel("-y cam [m]")
-        if i == 0:
+        if i == 0 and ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7, loc="upper left")
     fig.suptitle("Movement spaces of the eight joints (camera frame), transparency by mixture weight")
     fig.tight_layout()
