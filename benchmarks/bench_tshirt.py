@@ -5,9 +5,11 @@
 * DMP fit + rollout of both arms (six position DMPs, the 8 s clothing part at 100 Hz) with dressbot's
   closed-form rollout, against the same work done by movement_primitives' own ``imitate`` +
   ``open_loop`` (RK4, Cython) measured in the same run. Target: <= 5 ms.
-* One testing-phase trial (perception, planning, 11 s of mechanics at 100 Hz, both arms).
-* ``--sweep``: the full Fig. 6 inclination sweep of the quick profile (6 trials per angle, 5 deg steps
-  until success 0, position DMPs) on 2 worker processes. Target: <= 3 minutes.
+* One testing-phase trial on the kinematic robot (perception, planning, 11 s of mechanics at 100 Hz).
+* One trial in the MuJoCo world (build, one depth render, IK, 11 s at 100 Hz control / 500 Hz physics,
+  both Baxter arms, wrench estimate) and the world teaching run; ratio to the kinematic trial.
+* ``--sweep``: the Fig. 6 position-DMP sweep of the quick profile (6 trials per angle, 5 deg steps
+  until success 0) in the world on 2 worker processes. Target: <= 3 minutes.
 """
 
 from __future__ import annotations
@@ -72,6 +74,20 @@ def main() -> int:
         trial_ms.append((time.perf_counter() - t0) * 1e3)
     print(f"one trial (perception + plan + 11 s of mechanics at 100 Hz, both arms): median {np.median(trial_ms):.0f} ms"
           f" (ratio to the DMP fit + rollout: {np.median(trial_ms) / ms_ours:.0f}x)")
+
+    from dressbot.tasks.tshirt import sim_backend
+
+    t0 = time.perf_counter()
+    sim_sk = sim_backend.sim_skill_for(sc)
+    teach_s = time.perf_counter() - t0
+    world_ms = []
+    for seed in range(3):
+        t0 = time.perf_counter()
+        sim_backend.run_trial_sim(sc, seed, sim_sk)
+        world_ms.append((time.perf_counter() - t0) * 1e3)
+    print(f"world teaching (11 s demonstration) + learning: {teach_s:.2f} s; one world trial: median "
+          f"{np.median(world_ms):.0f} ms (ratio to the kinematic trial: "
+          f"{np.median(world_ms) / np.median(trial_ms):.1f}x)")
 
     if args.sweep:
         from dressbot.tasks.tshirt.experiments import PROFILES, fig6_summary, run_sweep

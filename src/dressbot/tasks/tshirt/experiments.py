@@ -55,12 +55,13 @@ class SweepConfig:
 
 
 #: "tiny": world trials at 0 and +-10 deg, 2 each (tests); "quick": the paper's protocol in the world
-#: (6 trials per angle, 5 deg steps until success 0) + the quaternion-DMP sweep + the kinematic ablation;
-#: "full": as quick, up to +-60 deg.
+#: (6 trials per angle, 5 deg steps until success 0) + the kinematic ablation (the quaternion-DMP sweep in
+#: the world is left out of quick: with it quick took 3.2 min on the shared 2 cores); "full": as quick plus
+#: the quaternion-DMP sweep, up to +-60 deg.
 PROFILES: dict[str, dict[str, Any]] = {
     "tiny": {"sweep": SweepConfig(step_deg=10.0, trials_per_angle=2, max_deg=10.0, n_workers=1),
              "orientation_comparison": False, "kinematic_ablation": False},
-    "quick": {"sweep": SweepConfig(), "orientation_comparison": True, "kinematic_ablation": True},
+    "quick": {"sweep": SweepConfig(), "orientation_comparison": False, "kinematic_ablation": True},
     "full": {"sweep": SweepConfig(max_deg=60.0), "orientation_comparison": True, "kinematic_ablation": True},
 }
 

@@ -13,9 +13,9 @@ TITLE = "Robotic cloth manipulation for clothing assistance using DMPs (seed 001
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
     """Run the profile's experiments into ``out_dir`` and return the report section.
 
-    Profiles: "tiny" (2 trials per angle, 10 deg steps, +-20 deg; for tests), "quick" (the paper's
-    protocol: 6 trials per angle, 5 deg steps until success ~0, plus the quaternion-DMP sweep), "full"
-    (as quick, sweep up to +-60 deg).
+    Profiles (MuJoCo world): "tiny" (2 trials at 0 and +-10 deg; for tests), "quick" (the paper's
+    protocol: 6 trials per angle, 5 deg steps until success ~0, plus the kinematic-robot ablation), "full"
+    (as quick up to +-60 deg, plus the quaternion-DMP sweep).
     """
     summary = run_bench(profile, out_dir, progress)
     rows = [ComparisonRow(q, p, o, v, n) for q, p, o, v, n in comparison_rows(summary)]
@@ -33,9 +33,13 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
         "and goal follow the perceived wrist and shoulder, but the shape (and, in the paper's variant, the "
         "orientation) of the taught path is not rotated with the arm, so the armhole meets the fingertips "
         "off-axis (caught on the fingers or missing the arm) once the arm is tilted far enough.",
-        "The robot is kinematic in this version (the gripper follows the commanded pose); the garment is "
-        "the reduced-order armhole model of dressbot.garments.tshirt; the Kinect depth is ray-cast "
-        "against the mannequin's capsules.",
+        "Trials run in the MuJoCo world: the demonstration is recorded from the simulated Baxter's arms "
+        "(the scripted teacher guides the grippers while the armholes push back), the wrist and shoulder "
+        "are clicked in the rendered Kinect v2-like depth image and mapped by Horn's calibration, both arms "
+        "execute the reach (joint-space position move) and the generalised DMPs with the resolved-rate "
+        "controller, and the detector reads the arm's joint-torque-based wrench estimate. The garment is "
+        "the reduced-order armhole model of dressbot.garments.tshirt. The mannequin (5th-percentile female, "
+        "arms splayed 20 deg) is placed so that the clothing path is inside Baxter's dexterous workspace.",
     ]
     sweep = PROFILES[profile]["sweep"]
     return ReportSection(
