@@ -8,6 +8,8 @@
 * One testing-phase trial on the kinematic robot (perception, planning, 11 s of mechanics at 100 Hz).
 * One trial in the MuJoCo world (build, one depth render, IK, 11 s at 100 Hz control / 500 Hz physics,
   both Baxter arms, wrench estimate) and the world teaching run; ratio to the kinematic trial.
+* ``--workspace``: point-wise IK and resolved-rate tracking of the taught clothing path by the simulated
+  Baxter at -30..+30 deg (the placement check of docs/tshirt.md).
 * ``--sweep``: the Fig. 6 position-DMP sweep of the quick profile (6 trials per angle, 5 deg steps
   until success 0) in the world on 2 worker processes. Target: <= 3 minutes.
 """
@@ -35,6 +37,8 @@ def _best_ms(fn, repeat: int = 20) -> float:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sweep", action="store_true", help="also time the full Fig. 6 sweep (~1-3 min)")
+    ap.add_argument("--workspace", action="store_true",
+                    help="also measure the taught path's reachability by the simulated Baxter, -30..+30 deg")
     args = ap.parse_args()
 
     from movement_primitives.dmp import DMP
@@ -88,6 +92,16 @@ def main() -> int:
     print(f"world teaching (11 s demonstration) + learning: {teach_s:.2f} s; one world trial: median "
           f"{np.median(world_ms):.0f} ms (ratio to the kinematic trial: "
           f"{np.median(world_ms) / np.median(trial_ms):.1f}x)")
+
+    if args.workspace:
+        t0 = time.perf_counter()
+        rows = sim_backend.measure_workspace(sc, tuple(float(a) for a in range(-30, 31, 5)))
+        print(f"workspace of the placement ({time.perf_counter() - t0:.1f} s): inclination, arm, point-wise IK max "
+              "error [mm], converged, resolved-rate tracking max error [mm] / approach tilt [deg]")
+        for r in rows:
+            print(f"  {r['inclination_deg']:+5.0f} {r['arm']:5s} {r['ik_max_error_m'] * 1e3:7.1f} "
+                  f"{r['ik_converged_fraction']:.2f} {r['track_max_error_m'] * 1e3:7.1f} "
+                  f"{r['track_max_tilt_deg']:5.1f}")
 
     if args.sweep:
         from dressbot.tasks.tshirt.experiments import PROFILES, fig6_summary, run_sweep

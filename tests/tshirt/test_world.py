@@ -78,3 +78,14 @@ def test_world_trial_is_deterministic_by_seed(sim_skill):
     np.testing.assert_array_equal(a.force_norm_n["right"], b.force_norm_n["right"])
     c = run_trial_sim(sc, 5, sim_skill)
     assert not np.array_equal(a.force_norm_n["right"], c.force_norm_n["right"])
+
+
+def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
+    """docs/tshirt.md "Placement": the clothing path is reachable and trackable within the sweep."""
+    from dressbot.tasks.tshirt.sim_backend import measure_workspace
+
+    rows = measure_workspace(TShirtScenario(), (-15.0, 20.0))
+    assert len(rows) == 4
+    for r in rows:
+        assert r["ik_max_error_m"] < 0.005, r
+        assert r["track_max_error_m"] < 0.01 and r["track_max_tilt_deg"] < 2.0, r

@@ -381,3 +381,67 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
         p_tip={a: np.asarray(tips[a]) for a in ARMS},
         tracking_error_m=track_err,
     )
+
+
+def measure_workspace(scenario: TShirtScenario | None = None, inclinations_deg: tuple[float, ...] = (0.0,),
+                      n_points: int = 8, track: bool = True) -> list[dict[str, Any]]:
+    """How well the simulated Baxter reaches the taught clothing path at each inclination.
+
+    For each inclination (absolute, [deg]) and arm: point-wise IK (``solve_ik_for_arm``) at ``n_points``
+    poses from the clothing start (2 cm before the fingertips) to the goal (before the shoulder), grasp
+    point above the limb axis, gripper orientation as taught at ``scenario.demo_inclination_deg``; and,
+    if ``track``, the largest tip distance [m] / approach-axis deviation [deg] while the resolved-rate
+    controller follows the whole clothing path from the IK solution at its start.
+
+    Returns rows ``{"inclination_deg", "arm", "ik_max_error_m", "ik_converged_fraction",
+    "track_max_error_m", "track_max_tilt_deg"}``.
+    """
+    from dressbot.control.ik import solve_ik_for_arm
+
+    sc = scenario if scenario is not None else TShirtScenario()
+    p = sc.teacher
+    taught = Mannequin(sc.demo_inclination_deg, sc.mannequin)
+    base = np.array([0.0, 0.0, sc.mannequin.robot_base_z_m])
+    n_r = int(round(p.reach_s * p.rate_hz))
+    rows: list[dict[str, Any]] = []
+    for inc in inclinations_deg:
+        m = Mannequin(inc, sc.mannequin)
+        world = build_world(sc, inc, 0)
+        try:
+            drv = _Driver(world, base, 1.0 / p.rate_hz)
+            paths: dict[str, F64] = {}
+            rots: dict[str, F64] = {}
+            for arm in ARMS:
+                home = np.array(p.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
+                _, paths[arm], _ = teacher_path(m.arms[arm], p, home, substream(0, "teacher_path"))
+                rots[arm] = gripper_rotation(taught.arms[arm].segments[0].axis)
+                errs, conv = [], 0
+                sa = world.arm(arm)
+                q0 = sa.q().copy()
+                for k in np.linspace(n_r, len(paths[arm]) - 1, n_points).round().astype(int):
+                    ik = solve_ik_for_arm(sa, paths[arm][k] + base, rots[arm])
+                    errs.append(float(ik.position_error_m))
+                    conv += int(ik.converged)
+                sa.set_q(q0)
+                rows.append({"inclination_deg": float(inc), "arm": arm, "ik_max_error_m": max(errs),
+                             "ik_converged_fraction": conv / n_points})
+            if track:
+                for arm in ARMS:
+                    drv.place(arm, paths[arm][n_r], rots[arm])
+                worst = {a: [0.0, 0.0] for a in ARMS}
+                n = len(paths[ARMS[0]])
+                for i in range(n_r, n):
+                    j = min(i + 1, n - 1)
+                    for arm in ARMS:
+                        drv.command(arm, paths[arm][j], rots[arm], (paths[arm][j] - paths[arm][i]) * p.rate_hz)
+                    drv.step()
+                    for arm in ARMS:
+                        pt, R = drv.tip(arm)
+                        tilt = math.degrees(math.acos(float(np.clip(R[:, 2] @ rots[arm][:, 2], -1.0, 1.0))))
+                        worst[arm][0] = max(worst[arm][0], float(np.linalg.norm(pt - paths[arm][j])))
+                        worst[arm][1] = max(worst[arm][1], tilt)
+                for row in rows[-2:]:
+                    row["track_max_error_m"], row["track_max_tilt_deg"] = worst[row["arm"]]
+        finally:
+            world.close()
+    return rows
