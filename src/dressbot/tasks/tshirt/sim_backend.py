@@ -43,7 +43,13 @@ from dressbot.tasks.tshirt.system import (
     learn,
     plan_arm,
 )
-from dressbot.tasks.tshirt.teach import _quat_mul_batch, gripper_rotation, minimum_jerk, teacher_path
+from dressbot.tasks.tshirt.teach import (
+    REACH_FIRST_FRACTION,
+    _quat_mul_batch,
+    gripper_rotation,
+    minimum_jerk,
+    teacher_path,
+)
 from dressbot.tasks.tshirt.trajectory import Demonstration
 
 F64 = NDArray[np.float64]
@@ -95,6 +101,17 @@ def _perceive(world: Any, scenario: TShirtScenario, m: Mannequin, rng: np.random
 
 
 @dataclass
+class _Reach:
+    """Reference of the reaching part: joint-space segment, then the planned Cartesian approach line."""
+
+    q_ref: F64  # (n_joint + 1, 7) [rad]
+    p_plan: F64  # (n_steps + 1, 3) planned reach + the clothing start, base frame [m]
+    R: F64  # (3, 3) gripper orientation of the approach
+    n_joint: int
+    ik_error_m: float
+
+
+@dataclass
 class _Driver:
     """Resolved-rate tracking of both grippers at the control rate (base-frame targets)."""
 
@@ -120,26 +137,34 @@ class _Driver:
         sa.set_q(ik.q_rad)
         return float(ik.position_error_m)
 
-    def plan_reach(self, arm: str, p_start: F64, R_start: F64, n_steps: int) -> tuple[F64, float]:
-        """The reaching part as a joint-space position move (seed 001: "a plain position controller").
+    def plan_reach(self, arm: str, p_plan: F64, R_start: F64, n_steps: int) -> _Reach:
+        """The reaching part of a plan (seed 001: "a plain position controller") on Baxter.
 
-        From the arm's current (home) joints to the IK solution of the clothing start pose, minimum-jerk
-        in joint space over ``n_steps`` control steps. (A Cartesian straight line from home with the
-        gripper pointing forward runs Baxter's elbow into its joint limit.) Returns the joint references
-        (n_steps + 1, 7) [rad] and the IK position error at the start pose [m].
+        ``p_plan`` (>= n_steps + 1, 3): the planned reach (:func:`~dressbot.tasks.tshirt.teach.reach_path`)
+        followed by the clothing start at index ``n_steps``. The part up to the pre-reach point (the first
+        ``REACH_FIRST_FRACTION`` of the steps) is a joint-space minimum-jerk move from the arm's home joints
+        to the IK solution there (a Cartesian line from home with the forward-pointing gripper runs
+        Baxter's e0 joint into its limit); the final straight approach to the clothing start is tracked
+        in Cartesian space with the resolved-rate controller.
         """
         sa = self.world.arm(arm)
         q_home = sa.q().copy()
-        err = self.place(arm, p_start, R_start)
-        q_goal = sa.q().copy()
+        n_j = max(1, int(round(REACH_FIRST_FRACTION * n_steps)))
+        self.place(arm, p_plan[n_steps], R_start)  # IK branch of the clothing start, then the pre-reach
+        err = self.place(arm, p_plan[n_j], R_start)
+        q_pre = sa.q().copy()
         sa.set_q(q_home)
-        s = minimum_jerk(np.arange(n_steps + 1) / max(1, n_steps))
-        return q_home + s[:, None] * (q_goal - q_home), err
+        q_ref = q_home + minimum_jerk(np.arange(n_j + 1) / n_j)[:, None] * (q_pre - q_home)
+        return _Reach(q_ref, p_plan[: n_steps + 1].copy(), R_start, n_j, err)
 
-    def command_joints(self, arm: str, q_ref: F64, q_next: F64) -> None:
-        """Joint position control along a joint reference (feed-forward + proportional) [rad]."""
-        sa = self.world.arm(arm)
-        sa.command_joint_velocities((q_next - q_ref) / self.dt_s + GAINS_PER_S[0] * (q_next - sa.q()))
+    def command_reach(self, arm: str, reach: _Reach, i: int) -> None:
+        """The reach command at control step ``i`` (0 <= i < n_steps)."""
+        if i < reach.n_joint:
+            sa = self.world.arm(arm)
+            q_ref, q_next = reach.q_ref[i], reach.q_ref[i + 1]
+            sa.command_joint_velocities((q_next - q_ref) / self.dt_s + GAINS_PER_S[0] * (q_next - sa.q()))
+            return
+        self.command(arm, reach.p_plan[i + 1], reach.R, (reach.p_plan[i + 1] - reach.p_plan[i]) / self.dt_s)
 
     def command(self, arm: str, p_des: F64, R_des: F64, v_ff: F64) -> None:
         """One joint-velocity command towards ``(p_des, R_des)`` with the path velocity ``v_ff`` [m/s]."""
@@ -205,13 +230,13 @@ def teach_sim_run(scenario: TShirtScenario | None = None, seed: int = 0) -> SimT
         rots: dict[str, F64] = {}
         t = np.zeros(0)
         models = {}
-        q_reach: dict[str, F64] = {}
+        q_reach: dict[str, _Reach] = {}
         n_r = int(round(p.reach_s * p.rate_hz))
         for arm in ARMS:
             home = np.array(p.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
             t, paths[arm], a = teacher_path(m.arms[arm], p, home, rng_path)
             rots[arm] = gripper_rotation(a)
-            q_reach[arm], _ = drv.plan_reach(arm, paths[arm][n_r], rots[arm], n_r)
+            q_reach[arm] = drv.plan_reach(arm, paths[arm], rots[arm], n_r)
             models[arm] = ArmholeModel(garment, m.arms[arm].segments)
         n = len(t)
         P = {a: np.zeros((n, 3)) for a in ARMS}
@@ -224,7 +249,7 @@ def teach_sim_run(scenario: TShirtScenario | None = None, seed: int = 0) -> SimT
                 upd = models[arm].update(float(t[i]), pt, Rt[:, 2])
                 world.arm(arm).set_external_force(upd.force_on_gripper_n)
                 if i < n_r:  # the teacher brings the gripper to the fingers
-                    drv.command_joints(arm, q_reach[arm][i], q_reach[arm][i + 1])
+                    drv.command_reach(arm, q_reach[arm], i)
                     continue
                 track = max(track, float(np.linalg.norm(pt - paths[arm][i])))
                 j = min(i + 1, n - 1)
@@ -290,7 +315,7 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
         plans: dict[str, Plan] = {}
         R_plan: dict[str, F64] = {}
         models = {}
-        q_reach: dict[str, F64] = {}
+        q_reach: dict[str, _Reach] = {}
         n_r = int(round(scenario.reach_s * scenario.rate_hz))
         for arm in ARMS:
             home = np.array(scenario.teacher.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
@@ -298,7 +323,7 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
             q = pl.q if pl.q is not None else np.stack([quat_from_matrix(gripper_rotation(a)) for a in pl.approach])
             R_plan[arm] = np.stack([matrix_from_quat(qi) for qi in q])
             models[arm] = ArmholeModel(garment, m.arms[arm].segments)
-            q_reach[arm], _ = drv.plan_reach(arm, pl.p[n_r], R_plan[arm][n_r], n_r)
+            q_reach[arm] = drv.plan_reach(arm, pl.p, R_plan[arm][n_r], n_r)
         n = min(len(plans[a].t_s) for a in ARMS)
         c0 = plans[ARMS[0]].clothing_start_s
         thr = scenario.detector_threshold_n
@@ -326,7 +351,7 @@ def run_trial_sim(scenario: TShirtScenario, seed: int, skill: LearnedSkill | Non
                 if t >= c0:
                     tips[arm].append(p_tip)
                 if detected_at is None and i < n_r:
-                    drv.command_joints(arm, q_reach[arm][i], q_reach[arm][i + 1])
+                    drv.command_reach(arm, q_reach[arm], i)
                 elif detected_at is None:
                     j = min(i + 1, n - 1)
                     drv.command(arm, pl.p[j], R_plan[arm][j], (pl.p[j] - pl.p[i]) / dt)

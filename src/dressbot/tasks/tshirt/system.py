@@ -28,7 +28,7 @@ from dressbot.planning.dmp import DMPParams, PositionDMP, QuaternionDMP
 from dressbot.tasks.tshirt.detector import ForceThresholdDetector, causal_median
 from dressbot.tasks.tshirt.kinect import KinectParams, calibrate, perceive_landmarks
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin, MannequinParams
-from dressbot.tasks.tshirt.teach import TeachParams, minimum_jerk, teach
+from dressbot.tasks.tshirt.teach import TeachParams, minimum_jerk, reach_path, teach
 from dressbot.tasks.tshirt.trajectory import Demonstration
 
 F64 = NDArray[np.float64]
@@ -182,13 +182,13 @@ class Plan:
 def plan_arm(
     skill: LearnedSkill, arm: str, landmarks: dict[str, dict[str, F64]], scenario: TShirtScenario, home: F64
 ) -> Plan:
-    """Reach (minimum-jerk position control from home to the DMP start) then the generalised DMP."""
+    """Reach (minimum-jerk position control from home to in front of the DMP start, then a straight
+    approach along the gripper axis; :func:`~dressbot.tasks.tshirt.teach.reach_path`) then the DMP."""
     dt = 1.0 / scenario.rate_hz
     x0, g = generalise_start_goal(skill, arm, landmarks)
     roll = skill.dmps[arm].rollout(x0=x0, g=g, dt_s=dt)
     n_r = int(round(scenario.reach_s * scenario.rate_hz))
     t_r = np.arange(n_r) * dt
-    reach: F64 = home + minimum_jerk(t_r / scenario.reach_s)[:, None] * (x0 - home)
     # orientation: taught profile resampled on the DMP time base (seed 001), or a quaternion DMP
     idx = np.clip(np.searchsorted(skill.t_s, roll.t_s), 0, len(skill.t_s) - 1)
     q = skill.q_demo[arm][idx]
@@ -209,6 +209,8 @@ def plan_arm(
         k = np.clip(np.arange(len(roll.t_s)), 0, len(qq) - 1)
         q = qq[k]
     approach = np.stack([matrix_from_quat(qi)[:, 2] for qi in q])
+    # reach (plain position control): to a point in front of the DMP start, then along the approach axis
+    reach: F64 = reach_path(home, x0, approach[0], n_r)
     t = np.r_[t_r, scenario.reach_s + roll.t_s]
     return Plan(t, np.vstack([reach, roll.x]), np.vstack([np.repeat(approach[:1], n_r, 0), approach]),
                 scenario.reach_s, np.vstack([np.repeat(q[:1], n_r, 0), q]))

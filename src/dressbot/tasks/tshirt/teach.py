@@ -57,6 +57,25 @@ class TeachParams:
     hang_m: float = 0.07
 
 
+#: the reach ends with a straight line of this length along the gripper's approach axis [m] (choice: the
+#: armhole arrives at the fingertips from in front of the hand, as a teacher would bring it)
+REACH_APPROACH_M = 0.15
+#: share of the reach time spent before that final straight approach
+REACH_FIRST_FRACTION = 0.6
+
+
+def reach_path(home: F64, start: F64, approach: F64, n: int) -> F64:
+    """Reaching part, (n, 3) [m]: minimum-jerk from ``home`` to a pre-reach point ``REACH_APPROACH_M``
+    behind ``start`` along ``approach`` (first ``REACH_FIRST_FRACTION`` of the samples), then a straight
+    minimum-jerk line to ``start``. Sample k is at time k dt; ``start`` itself is the next sample (n)."""
+    a = approach / np.linalg.norm(approach)
+    pre = start - REACH_APPROACH_M * a
+    n1 = max(1, int(round(REACH_FIRST_FRACTION * n)))
+    u1 = minimum_jerk(np.arange(n1) / n1)
+    u2 = minimum_jerk(np.arange(n - n1) / max(1, n - n1))
+    return np.vstack([home + u1[:, None] * (pre - home), pre + u2[:, None] * (start - pre)])
+
+
 def minimum_jerk(u: ArrayLike) -> F64:
     """Minimum-jerk progress 10u^3 - 15u^4 + 6u^5 for u in [0, 1]."""
     v = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
@@ -87,7 +106,7 @@ def teacher_path(arm: ArmGeometry, p: TeachParams, home: F64, rng: np.random.Gen
     total = arm.length_m - p.goal_before_shoulder_m
     goal = tip + total * a + lift
     t_r = np.arange(n_r) * dt
-    reach = home + minimum_jerk(t_r / p.reach_s)[:, None] * (pre - home)
+    reach = reach_path(home, pre, a, n_r)
     t_c = np.arange(n_c) * dt
     u = minimum_jerk(t_c / p.clothing_s)
     cloth = pre + u[:, None] * (goal - pre)
@@ -153,4 +172,5 @@ def _quat_mul_batch(q1: F64, q2: F64) -> F64:
     return np.where(out[:, :1] < 0, -out, out)
 
 
-__all__ = ["TeachParams", "gripper_rotation", "minimum_jerk", "teach", "teacher_path"]
+__all__ = ["REACH_APPROACH_M", "REACH_FIRST_FRACTION", "TeachParams", "gripper_rotation", "minimum_jerk",
+           "reach_path", "teach", "teacher_path"]
