@@ -89,3 +89,22 @@ def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
     for r in rows:
         assert r["ik_max_error_m"] < 0.005, r
         assert r["track_max_error_m"] < 0.01 and r["track_max_tilt_deg"] < 2.0, r
+
+
+@pytest.mark.slow
+def test_world_detector_stops_and_backs_off_on_the_wrench_estimate(sim_skill):
+    """A caught armhole at -15 deg: the arm's own wrench estimate crosses the threshold, the arms stop
+    and back off, and the garment force falls."""
+    from dressbot.tasks.tshirt.sim_backend import run_trial_sim
+
+    sc = replace(TShirtScenario(), inclination_deg=-15.0)
+    seed = 84853  # a force-visible failure of the quick sweep (both armholes caught, then slipping)
+    free = run_trial_sim(sc, seed, sim_skill)
+    assert not free.success and max(float(v.max()) for v in free.force_norm_n.values()) > 20.0
+    o = run_trial_sim(replace(sc, detector_threshold_n=10.0), seed, sim_skill)
+    assert o.detected_s is not None and not o.success
+    k = int(np.searchsorted(o.t_s, o.detected_s))
+    assert max(float(o.force_norm_n[a][k]) for a in ARMS) > 10.0  # the estimate, not the true force, tripped it
+    peak_after = max(float(o.force_true_n[a][k:].max()) for a in ARMS)
+    final = max(float(o.force_true_n[a][-1]) for a in ARMS)
+    assert final < 0.5 * peak_after
