@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from dressbot.tasks.tshirt.report import build_section
@@ -19,3 +21,7 @@ def test_tiny_section(tmp_path):
     assert (tmp_path / "summary.json").exists() and (tmp_path / "fig6.png").exists()
     assert (tmp_path / "comparison.md").exists() and (tmp_path / "trials.csv").exists()
     assert sec.rows and all(r.paper for r in sec.rows)
+    # tiny's world trials (0 and +-10 deg) all succeed: the AUC is undefined and must be null, not NaN
+    json.dumps(sec.summary, allow_nan=False)
+    json.loads((tmp_path / "summary.json").read_text(), parse_constant=lambda c: pytest.fail(f"non-JSON {c}"))
+    assert sec.parameters["perception"]["max_tracking_error_m"] < 0.05  # Baxter tracked the plan

@@ -191,6 +191,15 @@ def fig7_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def _finite(x: float) -> float | None:
+    """``x`` as a float, or None if it is NaN/inf (an AUC with only one class; strict JSON has no NaN)."""
+    return float(x) if np.isfinite(x) else None
+
+
+def _f2(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:.2f}"
+
+
 def detector_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
     """ROC/AUC of the peak filtered force, 2-fold CV threshold, detection delays."""
     scores = np.array([max(r["peak_force_n"].values()) for r in records])
@@ -202,7 +211,7 @@ def detector_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
                             for r in records])
     force_visible = ~only_missed
     roc_vis = roc_curve(scores[force_visible], fail[force_visible]) if force_visible.any() else roc
-    result: dict[str, Any] = {"auc": roc.auc, "auc_excluding_missed": roc_vis.auc,
+    result: dict[str, Any] = {"auc": _finite(roc.auc), "auc_excluding_missed": _finite(roc_vis.auc),
                               "roc": {"fpr": roc.fpr.tolist(), "tpr": roc.tpr.tolist()},
                               "n_trials": int(len(records)), "n_failures": int(fail.sum())}
     parity = np.array([r["seed"] % 2 for r in records])
@@ -290,7 +299,7 @@ def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str
     ax.plot([0, 1], [0, 1], "k:", lw=0.8)
     ax.set_xlabel("false positive rate")
     ax.set_ylabel("true positive rate")
-    ax.set_title(f"detector ROC, AUC = {det['auc']:.2f}")
+    ax.set_title(f"detector ROC, AUC = {_f2(det['auc'])}")
     fig.tight_layout()
     p = out_dir / "roc.png"
     fig.savefig(p, dpi=120)
@@ -422,7 +431,7 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
          f"mean peak {f7['mean_peak_success_n']:.1f} N vs {f7['mean_peak_failure_n']:.1f} N"
          if f7["mean_peak_failure_n"] is not None and f7["mean_peak_success_n"] is not None else "n/a",
          f7["mean_peak_failure_n"], "median-filtered force norm, peak per trial over both arms"),
-        ("Force detector AUC (all failures)", "not reported", f"{det['auc']:.2f}", det["auc"],
+        ("Force detector AUC (all failures)", "not reported", _f2(det["auc"]), det["auc"],
          "a missed sleeve produces no force, so it cannot be detected by force (seed 001 §5 says the same)"),
         ("Force detector median delay", "not reported",
          f"{det['median_delay_s']:.2f} s" if det["median_delay_s"] is not None else "n/a", det["median_delay_s"],
@@ -437,7 +446,7 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
         k6, kd = summary["fig6_kinematic"], summary["detector_kinematic"]
         klo, khi = k6["no_failure_range_deg"]
         rows.append(("Ablation, kinematic robot: range with no failure / detector AUC", "-",
-                     f"{khi - klo:g} deg ({klo:+g} to {khi:+g}); AUC {kd['auc']:.2f}", float(khi - klo),
+                     f"{khi - klo:g} deg ({klo:+g} to {khi:+g}); AUC {_f2(kd['auc'])}", float(khi - klo),
                      "gripper follows the command exactly; ray-cast depth; garment force + 1 N noise + median"))
     if "fig6_quaternion" in summary:
         q = summary["fig6_quaternion"]
