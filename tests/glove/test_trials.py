@@ -77,3 +77,18 @@ def test_a_whole_trial_is_deterministic_by_seed():
 def test_hybrid_base_to_tip_moves_the_middle_finger_off_the_ring_finger():
     r = trial_fn(TrialSpec("glove.fig5", "hybrid", 1, {"scenario": "fig5"}))
     assert r.metrics["final_contains"][2] != [3]
+
+
+@pytest.mark.slow
+def test_report_section_tiny(tmp_path):
+    from dressbot.experiments.report_types import ReportSection
+    from dressbot.tasks.glove.report import build_section
+
+    sec = build_section("tiny", tmp_path, progress=False)
+    assert isinstance(sec, ReportSection) and sec.key == "glove"
+    assert set(sec.summary) == {"table1", "fig4", "fig5"}
+    for m in ("baseline_1", "baseline_2", "ours"):
+        s = sec.summary["table1"][m]
+        assert s["trials"] == 1 and 0 <= s["successes"] <= 1
+    assert all(p.exists() for p, _ in sec.figures)
+    assert (tmp_path / "comparison.md").exists() and (tmp_path / "summary.json").exists()

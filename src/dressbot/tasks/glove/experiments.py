@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,7 +28,7 @@ class BenchPlan:
 
 
 PROFILES = {
-    "tiny": BenchPlan(2, 1, 2),
+    "tiny": BenchPlan(1, 1, 1),
     "quick": BenchPlan(10, 3, 10),
     "full": BenchPlan(30, 10, 40),
 }
@@ -49,8 +50,12 @@ def specs(plan: BenchPlan) -> list[TrialSpec]:
 
 def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     """The ``--json`` summary: table1, fig4, fig5."""
-    t1 = {m: success_summary([r for r in records if r["experiment"] == "glove.table1" and r["method"] == m])
-          for m in METHODS}
+    t1 = {}
+    for m in METHODS:
+        rs = [r for r in records if r["experiment"] == "glove.table1" and r["method"] == m]
+        t1[m] = success_summary(rs)
+        fails = Counter(str(r["metrics"].get("terminated", "")) for r in rs if not r["success"])
+        t1[m]["failure_terminations"] = dict(fails.most_common())
     fig4: dict[str, Any] = {}
     for n in (1, 2, 3, 4):
         rs = [r for r in records if r["experiment"] == "glove.fig4" and r["params"].get("n") == n]
@@ -92,16 +97,20 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
     }
     for m, (k, n) in PAPER["table1"].items():
         s = summary["table1"][m]
+        fails = ", ".join(f"{v} {key}" for key, v in s.get("failure_terminations", {}).items()) or "none"
         rows.append((f"Table I, {m}: successes", _fmt(k, n), _fmt(s["successes"], s["trials"]),
-                     s["success_rate"], notes[m]))
+                     s["success_rate"], f"{notes[m]} (failed trials ended by: {fails})"))
     n5 = {"hybrid": "the 4 N antagonistic tension keeps both fabric sides taut, so the opening follows "
                     "pushes as well as pulls",
           "vision_only": "with slack on the wrist side the final push onto the fingertip does not move the "
-                         "opening (our fabric model has no bending stiffness), so most trials time out"}
+                         "opening (our fabric model has no bending stiffness), so failed trials time out; the "
+                         "paper's large forces on the hand do not appear (kinematic arms, no arm-hand contact)"}
     for m, (k, n) in PAPER["fig5"].items():
         s = summary["fig5"][m]
+        peak = s.get("mean_peak_force_n")
+        extra = f"; mean peak end-effector force {peak:.1f} N" if peak is not None else ""
         rows.append((f"Fig. 5, {m}: successes", _fmt(k, n), _fmt(s["successes"], s["trials"]),
-                     s["success_rate"], n5[m]))
+                     s["success_rate"], n5[m] + extra))
     return rows
 
 
@@ -111,10 +120,13 @@ def markdown(summary: dict[str, Any]) -> str:
     for q, p, o, _, note in comparison_rows(summary):
         lines.append(f"| {q} | {p} | {o} | {note} |")
     lines += ["", "## Fig. 4: base-to-tip actions per number of misplaced fingers (valid trials)", "",
-              "| misplaced | trials | valid | counts | max | exceeds n |", "|---|---|---|---|---|---|"]
+              "| misplaced | trials | valid | counts | max | exceeds n | exceeds not-around |",
+              "|---|---|---|---|---|---|---|"]
     for n, v in summary["fig4"].items():
         lines.append(f"| {n} | {v['trials']} | {v['valid_trials']} | {v['base_to_tip_counts']} | {v['max']} | "
-                     f"{v['exceeds_misplaced']} |")
+                     f"{v['exceeds_misplaced']} | {v.get('exceeds_not_around', '')} |")
+    lines += ["", "Valid = successful trials (the paper excludes detection and controller failures). For n = 1 the "
+              "neighbour's own glove finger hangs free, so two glove fingers are not around their targets."]
     return "\n".join(lines) + "\n"
 
 
@@ -140,7 +152,7 @@ def figures(records: list[dict[str, Any]], summary: dict[str, Any], out_dir: Pat
     p = out_dir / "fig4_base_to_tip.png"
     fig.savefig(p, dpi=120)
     plt.close(fig)
-    out.append((p, "Fig. 4: base-to-tip actions needed per number of misplaced fingers (marker size: trials)"))
+    out.append((p.resolve(), "Fig. 4: base-to-tip actions per number of misplaced fingers (marker size: trials)"))
     fig, axes = plt.subplots(2, 2, figsize=(9, 5), sharex="col")
     for col, m in enumerate(("hybrid", "vision_only")):
         rs = [r for r in records if r["experiment"] == "glove.fig5" and r["method"] == m]
@@ -159,7 +171,7 @@ def figures(records: list[dict[str, Any]], summary: dict[str, Any], out_dir: Pat
     p = out_dir / "fig5_force_vision.png"
     fig.savefig(p, dpi=120)
     plt.close(fig)
-    out.append((p, "Fig. 5: visual error and end-effector forces, hybrid force-vision vs vision only"))
+    out.append((p.resolve(), "Fig. 5: visual error and end-effector forces, hybrid force-vision vs vision only"))
     return out
 
 
@@ -170,6 +182,10 @@ def run_bench(plan: BenchPlan, out_dir: Path, progress: bool = True, n_workers: 
     stream = out_dir / "trials.jsonl"
     if not resume and stream.exists():
         stream.unlink()
+    from dressbot.tasks.glove.primitives import gl_context_in_process
+
+    if gl_context_in_process():  # forked workers would inherit this process's EGL context and hang
+        n_workers = 1
     records = run_trials(trial_fn, specs(plan), stream_path=stream, n_workers=n_workers, desc="glove",
                          progress=progress)
     summary = summarise(records)
