@@ -189,3 +189,14 @@ def test_speed_caps_bound_the_task_space_command():
     assert np.linalg.norm(v[:3]) == pytest.approx(0.1)
     assert np.linalg.norm(v[3:]) == pytest.approx(0.3)
     np.testing.assert_allclose(v[3:] / np.linalg.norm(v[3:]), [1.0, 0.0, 0.0], atol=1e-9)  # direction kept
+
+
+def test_median_filter_equals_the_median_of_the_last_window_samples():
+    from dressbot.control import MedianFilter, deadband
+
+    rng = np.random.default_rng(5)
+    xs = rng.normal(size=(30, 6))
+    f = MedianFilter(5)
+    for i, x in enumerate(xs):
+        np.testing.assert_allclose(f.update(x), np.median(xs[max(0, i - 4) : i + 1], axis=0))
+    np.testing.assert_allclose(deadband([0.5, -2.0, 1.0], 1.0), [0.0, -1.0, 0.0])

@@ -5,8 +5,6 @@ Pure numpy, no simulator dependency (the simulator's sensor models use them too)
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -36,17 +34,28 @@ class MedianFilter:
         if window < 1:
             raise ValueError(f"window: expected >= 1, got {window}")
         self.window = window
-        self._buf: deque[F64] = deque(maxlen=window)
+        self._ring: F64 | None = None  # (window, dim) ring buffer, allocated at the first sample
+        self._count = 0
+        self._next = 0
 
     def reset(self) -> None:
-        self._buf.clear()
+        self._count = 0
+        self._next = 0
 
     def update(self, x: ArrayLike) -> F64:
         """Add one sample and return the median of the buffered samples."""
-        self._buf.append(np.asarray(x, dtype=float).copy())
-        if len(self._buf) == 1:
-            return self._buf[0].copy()
-        return np.median(np.stack(self._buf), axis=0)
+        a = np.asarray(x, dtype=float)
+        if self.window == 1:
+            return a.copy()
+        if self._ring is None or self._ring.shape[1:] != a.shape:
+            self._ring = np.zeros((self.window, *a.shape))
+            self._count = self._next = 0
+        self._ring[self._next] = a
+        self._next = (self._next + 1) % self.window
+        self._count = min(self._count + 1, self.window)
+        if self._count == 1:
+            return a.copy()
+        return np.asarray(np.median(self._ring[: self._count], axis=0), dtype=float)
 
 
 class LowPass:
