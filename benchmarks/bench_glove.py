@@ -39,6 +39,19 @@ def one_trial(method: str, seed: int, params: dict) -> tuple[float, float]:
     return time.perf_counter() - t, r.time_s
 
 
+def table1(ref: float) -> None:
+    """Wall time of the 90-trial Table I on 2 workers."""
+    specs = [TrialSpec("glove.table1", m, k, {"scenario": "table1"}) for k in range(30)
+             for m in ("ours", "baseline_1", "baseline_2")]
+    out = Path("out/glove/bench_table1.jsonl")
+    if out.exists():
+        out.unlink()
+    t = time.perf_counter()
+    run_trials(trial_fn, specs, stream_path=out, n_workers=2, progress=False)
+    wall = time.perf_counter() - t
+    print(f"Table I, 90 trials on 2 workers: {wall:.0f} s (target 300 s; {wall / ref:.0f} reference steps)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
@@ -46,6 +59,8 @@ def main() -> None:
     args = ap.parse_args()
     ref = reference_step_s()
     print(f"reference: one mechanics pulling step = {ref * 1e6:.0f} us")
+    if args.table1:  # first: workers forked after this process has rendered would hang in EGL
+        table1(ref)
     trial_fn(TrialSpec("bench", "baseline_1", 999, {"scenario": "table1"}))  # warm-up (renderer, imports)
     cases = [("ours", {"scenario": "table1"}), ("baseline_1", {"scenario": "table1"}),
              ("baseline_2", {"scenario": "table1"}), ("ours", {"scenario": "misplaced", "n": 3}),
@@ -60,16 +75,6 @@ def main() -> None:
         label = params["scenario"] + (str(params.get("n", "")) or "")
         print(f"{method:<12} {label:<12} {wall / args.seeds:9.2f} {sim / args.seeds:8.1f} {sim / wall:11.1f} "
               f"{wall / args.seeds / ref:10.0f}")
-    if args.table1:
-        specs = [TrialSpec("glove.table1", m, k, {"scenario": "table1"}) for k in range(30)
-                 for m in ("ours", "baseline_1", "baseline_2")]
-        t = time.perf_counter()
-        out = Path("out/glove/bench_table1.jsonl")
-        if out.exists():
-            out.unlink()
-        run_trials(trial_fn, specs, stream_path=out, n_workers=2, progress=False)
-        wall = time.perf_counter() - t
-        print(f"Table I, 90 trials on 2 workers: {wall:.0f} s (target 300 s; {wall / ref:.0f} reference steps)")
 
 
 if __name__ == "__main__":
