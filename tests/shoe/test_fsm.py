@@ -87,6 +87,7 @@ CONSISTENT = {
     (S.FINISH, "take", "red"): S.PICK,
     (S.PICK, "dress", None): S.WAIT_POSTURE,
     (S.WAIT_POSTURE, "extended", None): S.FOLLOW,
+    (S.WAIT_POSTURE, "withdrawn", None): S.PICK,
     (S.FOLLOW, "withdrawn", None): S.PICK,
     (S.WAIT_FINISH, "withdrawn", None): S.PICK,
     **{(st, d, None): st for st in (S.FOLLOW, S.WAIT_FINISH) for d in ("forward", "back", "up", "down")},
@@ -175,3 +176,27 @@ def test_ok_releases_and_goes_home() -> None:
     fsm.handle("down")
     d = fsm.handle("ok")
     assert kinds(d)[:1] == ["stop_adjust"] and "release" in kinds(d) and kinds(d)[-1] == "home"
+
+
+@pytest.mark.parametrize(("state", "adjusting"), [
+    (S.WAIT_POSTURE, False), (S.FOLLOW, False), (S.FOLLOW, True), (S.WAIT_FINISH, False), (S.WAIT_FINISH, True)])
+def test_withdrawn_foot_sends_the_robot_home_holding_the_shoe(state: State, adjusting: bool) -> None:
+    fsm = at(state)
+    if adjusting:
+        fsm.handle("forward")
+        assert fsm.adjusting == "forward"
+    d = fsm.handle("withdrawn")
+    assert fsm.state is S.PICK and fsm.holding == "blue" and fsm.adjusting is None
+    assert kinds(d)[0] == "halt" and kinds(d)[-1] == "home" and ("stop_adjust" in kinds(d)) is adjusting
+    assert "going_home" in said(d)
+    # the robot waits for the next instruction: extending again does nothing, "dress me" restarts
+    assert fsm.handle("extended").after is S.PICK
+    assert fsm.handle("dress").after is S.WAIT_POSTURE
+    assert fsm.handle("extended").after is S.FOLLOW
+
+
+@pytest.mark.parametrize("state", [S.ABORT, S.STOP, S.PICK, S.FINISH, S.POINTING])
+def test_withdrawn_foot_outside_the_delivery_changes_nothing(state: State) -> None:
+    fsm = at(state)
+    d = fsm.handle("withdrawn")
+    assert fsm.state is state and d.actions == () and d.consistent

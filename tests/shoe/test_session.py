@@ -50,10 +50,29 @@ def test_delivery_pose_follows_the_ankle() -> None:
     assert np.linalg.norm(s.robot.tip_position() - target) < 0.05
 
 
-def test_withdrawn_foot_sends_the_robot_home() -> None:
-    s, _ = run([*DELIVERY[:5], "withdraw"])
-    assert s.state is State.PICK and s.fsm.holding == "blue"
+@pytest.mark.parametrize("lines", [
+    [],  # follow
+    ["stop"],  # wait_finish
+    ["move up", "wait 0.5"],  # follow, adjusting
+    ["stop", "move forward", "wait 0.5"],  # wait_finish, adjusting
+], ids=["follow", "wait_finish", "follow_adjusting", "wait_finish_adjusting"])
+def test_withdrawn_foot_sends_the_robot_home(lines: list[str]) -> None:
+    s, r = run([*DELIVERY[:5], *lines])
+    assert s.state in (State.FOLLOW, State.WAIT_FINISH)
+    r.run_line("withdraw")
+    r.run_line("wait 0.5")  # the recogniser needs the change to hold for 3 frames
+    assert s.state is State.PICK and s.fsm.holding == "blue" and s.fsm.adjusting is None
     np.testing.assert_allclose(s.robot.tip_position(), s.config.motion.home_m)
+    offset = s.delivery_offset
+    r.run_line("wait 1")
+    assert s.delivery_offset == offset  # the adjustment stopped when the foot went away
+    # the robot waits for the next instruction, then delivers again
+    for line in ["extend", "wait 1"]:
+        r.run_line(line)
+    assert s.state is State.PICK
+    for line in ["withdraw", "dress me", "extend", "wait 1"]:
+        r.run_line(line)
+    assert s.state is State.FOLLOW
 
 
 def test_calibration_and_adjustment_are_stored_and_reused(tmp_path: Path) -> None:

@@ -19,8 +19,9 @@ Fig. 6 is a diagram the text only summarises, so the transitions below are our r
   state.
 - "dress me" with a shoe in the gripper -> ``wait_posture``; leg extended -> ``follow`` (approach and
   follow the foot); "stop" -> ``wait_finish``; "that's ok" -> ``finish`` (release, home, the shoe is no
-  longer available); the leg withdrawn in ``follow``/``wait_finish`` -> back home holding the shoe
-  (``pick``), waiting for the next instruction (§II-C5).
+  longer available); the leg withdrawn in ``wait_posture``/``follow``/``wait_finish`` (also during an
+  adjustment, which it ends) -> back home holding the shoe (``pick``), waiting for the next instruction
+  (§II-C5); "dress me" starts the delivery again.
 - "move {direction}" in ``follow``/``wait_finish`` starts Algorithm 2 until "stop".
 - "calibrate pointing" with an empty gripper -> ``pointing`` (Algorithm 1); each "that's ok" records the
   pointing at the next shoe; after the fourth -> ``stop``.
@@ -206,7 +207,9 @@ class DecisionModule:
         s = self.state
         if event == "extended" and s is State.WAIT_POSTURE:
             return self._decide(event, State.FOLLOW, [_say("following"), Action("follow")])
-        if event == "withdrawn" and s in (State.FOLLOW, State.WAIT_FINISH):
+        if event == "withdrawn" and s in (State.WAIT_POSTURE, State.FOLLOW, State.WAIT_FINISH):
+            # §II-C5: "if the user withdraws the foot, the robot returns to the home position and waits
+            # for the next instruction" -- also while waiting for the posture (dressing was requested)
             acts = [Action("halt")]
             if self.adjusting:
                 acts.append(Action("stop_adjust"))
