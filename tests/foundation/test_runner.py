@@ -39,3 +39,20 @@ def test_resume_skips_finished_trials(tmp_path):
     assert [r["seed"] for r in recs] == [0, 1, 2, 3]
     assert len([r for r in load_records(stream) if "trial_id" in r]) == 4
     json.dumps(recs)
+
+
+def render_trial(spec: TrialSpec) -> TrialResult:
+    from dressbot.sim import CameraSpec, SceneBuilder
+
+    w = SceneBuilder().add_camera(CameraSpec("c", pos=(0, 0, 1), width=64, height=48)).build()
+    return TrialResult(success=True, time_s=float(w.camera("c").rgb().mean()))
+
+
+def test_pool_workers_render_after_the_parent_rendered():
+    """Regression: workers forked from a process holding an EGL context hung on their first render."""
+    from dressbot.sim import CameraSpec, SceneBuilder
+
+    w = SceneBuilder().add_camera(CameraSpec("c", pos=(0, 0, 1), width=64, height=48)).build()
+    w.camera("c").rgb()
+    recs = run_trials(render_trial, [TrialSpec("r", "m", s) for s in range(2)], n_workers=2, progress=False)
+    assert [r["success"] for r in recs] == [True, True]

@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import multiprocessing
 import os
 from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -258,7 +259,10 @@ def _execute(
                 raise
             yield rec
         return
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)))
+    # forkserver, not fork: a worker forked from a process that holds a MuJoCo EGL context hangs on its
+    # first render (seen when one system rendered before another system's sweep); forkserver workers
+    # start from a clean server process and still start fast
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=multiprocessing.get_context("forkserver"))
     queue = iter(todo)
     pending: dict[Future[dict[str, Any]], TrialSpec] = {}
     try:
