@@ -262,7 +262,9 @@ def _execute(
     # forkserver, not fork: a worker forked from a process that holds a MuJoCo EGL context hangs on its
     # first render (seen when one system rendered before another system's sweep); forkserver workers
     # start from a clean server process and still start fast
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=multiprocessing.get_context("forkserver"))
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, len(todo)), mp_context=multiprocessing.get_context("forkserver")
+    )
     queue = iter(todo)
     pending: dict[Future[dict[str, Any]], TrialSpec] = {}
     try:
