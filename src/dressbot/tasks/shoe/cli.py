@@ -106,7 +106,7 @@ def _study(args: argparse.Namespace) -> int:
     from dressbot.tasks.shoe.study import comparison_markdown, run_study, summary_json
 
     summary = run_study(Path(args.out), profile=args.profile, seed=args.seed, progress=not args.no_progress,
-                        n_workers=args.workers)
+                        n_workers=args.workers, robot=args.robot)
     if args.json:
         print(summary_json(summary))
     else:
@@ -179,6 +179,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="out/shoe", help="output directory (default out/shoe)")
     p.add_argument("--seed", type=int, default=2019)
     p.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
+    p.add_argument("--robot", choices=("mujoco", "kinematic"), default=None,
+                   help="WAM backend of the trials (default mujoco: IK, joint moves, grasp in the MuJoCo scene)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_study)

@@ -351,6 +351,9 @@ class SimulatedUser:
         """Move the foot to the hanging shoe and push it in; True if the foot went in."""
         off = session.delivery_offset
         mismatch = math.hypot(off.d_xy_m - self.p.preferred_dxy_m, off.d_z_m - self.p.preferred_dz_m)
+        target = session.delivery_target()
+        if target is not None:  # where the gripper really is (a simulated arm may lag or fall short)
+            mismatch += float(np.linalg.norm(session.robot.tip_position() - target))
         self.pass_time(session, self.reaction_s() + mismatch / self.model.foot_speed_m_s + self.PUSH_S)
         sd = self.p.placement_sd_m * (1.0 + mismatch / self.model.placement_growth_m)
         err = float(np.hypot(*self.rng.normal(0.0, sd, 2)))

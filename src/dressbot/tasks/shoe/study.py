@@ -64,11 +64,15 @@ class StudyProfile:
         participants: number of participants (even; half per group).
         trials: trials per modality per participant (paper: 5).
         renditions: noisy renditions per utterance and participant.
+        robot: ``"mujoco"`` (the simulated WAM in the MuJoCo scene: IK per directional point, joint-space
+            moves, welded grasp, HSV on a rendered Kinect 1 frame at every request) or ``"kinematic"``
+            (straight Cartesian moves at constant speed, shoe positions from one rendered frame per run).
     """
 
     participants: int = 12
     trials: int = 5
     renditions: int = 4
+    robot: str = "mujoco"
 
 
 PROFILES: dict[str, StudyProfile] = {
@@ -98,7 +102,8 @@ def _prepare(spec: TrialSpec) -> TrialResult:
         cfg = AssistConfig()
         store = ProfileStore(spec.params["store"])
         store.delete(p.name, "shoe")
-        session = AssistantSession(cfg, shoes=_shoes(spec), store=store, user=p.name)
+        robot, shoes = _session_backend(spec, cfg)
+        session = AssistantSession(cfg, robot=robot, shoes=shoes, store=store, user=p.name)
         user = SimulatedUser(p, bank, cfg, substream(p.seed, "personalisation"), tracker_seed=p.seed)
         calibrated = user.calibrate(session)
         # one delivery of the blue shoe, adjusting the position before "that's ok"
@@ -160,6 +165,39 @@ def locate_shoes(config: AssistConfig | None = None) -> tuple[dict[str, list[flo
     return {c: list(p) for c, p in cfg.scene.shoe_positions().items()}, "config"
 
 
+#: MuJoCo WAM of this worker process: built once, reset before every trial (``world.reset()``)
+_SIM: dict[str, Any] = {}
+#: physics timestep and control period of the study's MuJoCo WAM [s] (chosen for speed: joint position
+#: servos stay stable at 4 ms; the 50 Hz control period is 5x the Kinect 2 rate)
+SIM_TIMESTEP_S = 0.004
+SIM_CONTROL_PERIOD_S = 0.02
+
+
+def sim_backend(config: AssistConfig) -> Any:
+    """This process's simulated WAM in the MuJoCo shoe world, reset to the start of a trial.
+
+    The world is built once per worker process and reset (``world.reset()``: shoes back on the platform,
+    gripper open, arm at home) before every trial.
+    """
+    from dressbot.tasks.shoe.scene import build_scene
+    from dressbot.tasks.shoe.sim_robot import SimWamRobot
+
+    if "robot" not in _SIM:
+        scene = build_scene(config.scene, timestep_s=SIM_TIMESTEP_S)
+        _SIM["robot"] = SimWamRobot(scene, config.motion, control_period_s=SIM_CONTROL_PERIOD_S)
+    robot = _SIM["robot"]
+    robot.reset()
+    robot.world.step(5)  # let the shoes settle on the platform
+    return robot
+
+
+def _session_backend(spec: TrialSpec, cfg: AssistConfig) -> tuple[Any, Any]:
+    """(robot, shoes) for a session: the MuJoCo WAM or the kinematic WAM with the run's shoe positions."""
+    if spec.params.get("robot", "mujoco") == "mujoco":
+        return sim_backend(cfg), _shoes(spec)
+    return None, _shoes(spec)
+
+
 def _tag_of(text: str) -> str:
     from dressbot.hri.grammar import UTTERANCES
 
@@ -176,12 +214,20 @@ def _trial(spec: TrialSpec) -> TrialResult:
     modality = spec.method
     cfg = AssistConfig()
     store = ProfileStore(spec.params["store"]) if p.group == 2 else None
-    session = AssistantSession(cfg, shoes=_shoes(spec), store=store, user=p.name if store is not None else None)
+    robot, shoes = _session_backend(spec, cfg)
+    session = AssistantSession(cfg, robot=robot, shoes=shoes, store=store,
+                               user=p.name if store is not None else None)
     rng = substream(spec.seed, "participant_behaviour")
     user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
     delivered = 0
+    not_held = 0
     for shoe in ("blue", "green"):
-        delivered += int(user.deliver(session, shoe, modality))
+        ok = user.deliver(session, shoe, modality)
+        released = getattr(robot, "released", None)
+        if ok and released is not None and (not released or released[-1] != shoe):
+            ok = False  # the simulated gripper did not carry this shoe to the foot
+            not_held += 1
+        delivered += int(ok)
     s_i = delivered / 2.0  # seed 002, eq. (11)
     return TrialResult(
         success=delivered == 2,
@@ -193,26 +239,44 @@ def _trial(spec: TrialSpec) -> TrialResult:
             "rejected": session.log.rejected_inputs, "inconsistent": session.log.inconsistent_inputs,
             "group": p.group, "participant": p.name, "modality": modality,
             "calibrated": session.profile.calibrated, "adjusted": session.profile.adjusted,
+            "robot": spec.params.get("robot", "mujoco"), "not_held": not_held,
+            "robot_motion_s": float(getattr(robot, "motion_time_s", float("nan"))),
+            "tracking_error_max_m": float(max(getattr(robot, "tracking_errors_m", None) or [float("nan")])),
+            "ik_fallbacks": int(getattr(robot, "ik_fallbacks", 0)),
         },
     )
 
 
+ROBOTS = ("mujoco", "kinematic")
+
+
 def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress: bool = True,
-              n_workers: int | None = None) -> dict[str, Any]:
+              n_workers: int | None = None, robot: str | None = None) -> dict[str, Any]:
     """Run the study and write ``trials.jsonl``, ``trials.csv``, ``summary.json``, plots and ``comparison.md``.
+
+    Args:
+        robot: ``"mujoco"`` or ``"kinematic"`` (None: the profile's, ``"mujoco"``).
 
     Returns:
         the summary (the ``dressbot shoe study --json`` object).
     """
+    from dataclasses import replace
+
+    from dressbot.core.checks import check_choice
+
     prof = PROFILES[profile]
+    if robot is not None:
+        prof = replace(prof, robot=check_choice(robot, "robot", ROBOTS))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     store_path = out / "profiles.sqlite3"
     participants = make_participants(seed, prof.participants)
+    # one rendered Kinect 1 frame per run: a worker forked from a process that rendered cannot render
+    # (EGL), and world.reset() puts the shoes back where that frame saw them before every trial
     shoes, shoe_source = locate_shoes()
     prep_specs = [TrialSpec("shoe.prepare", "bank", p.seed,
                             {"participant": p.to_dict(), "renditions": prof.renditions, "store": str(store_path),
-                             "shoes": shoes})
+                             "shoes": shoes, "robot": prof.robot})
                   for p in participants]
     prep = run_trials(_prepare, prep_specs, stream_path=out / "prepare.jsonl", n_workers=n_workers,
                       desc="shoe: voices+profiles", progress=progress)
@@ -223,7 +287,8 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
             for k in range(prof.trials):
                 specs.append(TrialSpec("shoe.study", mod, int(substream(p.seed, f"{mod}{k}").integers(2**31)),
                                        {"participant": p.to_dict(), "bank": banks[p.pid]["bank"],
-                                        "store": str(store_path), "trial": k, "shoes": shoes}))
+                                        "store": str(store_path), "trial": k, "shoes": shoes,
+                                        "robot": prof.robot}))
     recs = run_trials(_trial, specs, stream_path=out / "trials.jsonl", n_workers=n_workers, desc="shoe: trials",
                       progress=progress)
     flat = [{k: v for k, v in r.items() if k not in ("params", "events")} for r in recs]
@@ -231,6 +296,7 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     summary = _finite(summarize(recs, participants, banks))
     summary["profile"] = profile
     summary["seed"] = seed
+    summary["robot"] = prof.robot
     summary["shoe_positions"] = {"source": shoe_source, "robot_frame_m": shoes}
     write_json(out / "summary.json", summary)
     try:
@@ -385,7 +451,8 @@ def comparison_markdown(s: dict[str, Any]) -> str:
     lines = [
         "# Seed 002 user study: paper vs. simulated participants",
         "",
-        f"Profile `{s.get('profile')}`, seed {s.get('seed')}, {s['trials']} trials. Simulated people, real "
+        f"Profile `{s.get('profile')}`, seed {s.get('seed')}, {s['trials']} trials, {s.get('robot', 'kinematic')} "
+        "WAM. Simulated people, real "
         "recogniser on espeak-ng speech; NASA-TLX is not simulated (see `dressbot shoe tlx`).",
         "",
         "| quantity | paper | ours |",
