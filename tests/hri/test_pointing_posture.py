@@ -55,7 +55,10 @@ def test_away_from_plane_is_a_perception_error() -> None:
 @given(st.floats(-5, 5), st.floats(-5, 5))
 def test_planar_angle_equals_atan2(x: float, y: float) -> None:
     expect = math.atan2(y, x) if (x, y) != (0.0, 0.0) else 0.0
-    assert planar_angle(x, y) == pytest.approx(expect, abs=1e-12)
+    got = planar_angle(x, y)
+    assert -math.pi - 1e-12 <= got <= math.pi
+    # equal as angles: +pi and -pi are the same direction (atan2(-0.0, -1) = -pi, eq. (5) gives +pi)
+    assert math.remainder(got - expect, 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_planar_angle_axes() -> None:

@@ -99,7 +99,7 @@ def test_every_table_ii_utterance_is_recognised(recognizer, utterance: str) -> N
 def test_out_of_grammar_speech_is_rejected(recognizer, utterance: str) -> None:  # type: ignore[no-untyped-def]
     rec = recognizer.recognize(synthesize(utterance))
     assert not rec.accepted and rec.tag is None, rec
-    assert rec.reason in ("no_speech", "partial", "out_of_grammar")
+    assert rec.reason in ("no_speech", "partial", "out_of_grammar", "near_miss")
 
 
 def test_silence_is_rejected(recognizer) -> None:  # type: ignore[no-untyped-def]
@@ -124,3 +124,33 @@ def test_vocabulary_phrases() -> None:
     assert phrase("ready") == "ready to help"
     assert phrase("taking", color="red") == "taking the red shoe"
     assert phrase("approach") == "please, approach"
+
+
+def test_near_miss_grammar_has_no_command_and_complete_dictionary(recognizer) -> None:  # type: ignore[no-untyped-def]
+    from dressbot.hri.grammar import NEAR_MISS_JSGF, NEAR_MISS_SENTENCES
+
+    assert not set(NEAR_MISS_SENTENCES) & set(UTTERANCES)
+    assert "take the purple shoe" in NEAR_MISS_SENTENCES and "take the purple shoe" in NEAR_MISS_JSGF
+    # the decoder loaded both grammars (a missing pronunciation would have raised)
+    assert recognizer.config.near_miss
+
+
+def test_rejection_roc_rates_and_operating_point() -> None:
+    from dressbot.hri.rejection_roc import analyse, rates
+
+    def rec(split: str, kind: str, margin: float, tag: str | None = "blue", reason: str = "ok"):  # type: ignore[no-untyped-def]
+        return {"split": split, "kind": kind, "reason": reason, "tag": tag, "want": "blue" if kind == "in" else None,
+                "margin": margin}
+
+    recs = []
+    for split in ("selection", "evaluation"):
+        recs += [rec(split, "in", m) for m in (-2.0, -1.0, -0.5, 0.4)]
+        recs += [rec(split, "near", m) for m in (-0.8, 0.5, 1.5, 2.0)]
+        recs += [rec(split, "far", 3.0, reason="out_of_grammar")]
+    before = rates(recs[:9], None)
+    assert before["false_reject"] == 0.0 and before["false_accept_near"] == 1.0 and before["false_accept_far"] == 0.0
+    res = analyse(recs)
+    # the strictest margin that rejects no command more than before (FR rise <= 2 %): just above 0.4
+    assert res["chosen_margin_nats_per_frame"] == pytest.approx(0.4)
+    assert res["evaluation"]["after"]["false_accept_near"] == pytest.approx(0.25)
+    assert res["evaluation"]["after"]["false_reject"] == 0.0

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 from dressbot.core.errors import InputError
 
@@ -62,6 +63,14 @@ def _grammar(args: argparse.Namespace) -> int:
     return 0
 
 
+def _roc(args: argparse.Namespace) -> int:
+    from dressbot.hri.rejection_roc import run
+
+    res = run(Path(args.out), workers=args.workers, records=Path(args.records) if args.records else None)
+    print(json.dumps({k: res[k] for k in ("chosen_margin_nats_per_frame", "selection", "evaluation")}, indent=1))
+    return 0
+
+
 def register(parser: argparse.ArgumentParser) -> None:
     """Add the ``hri`` sub-commands."""
     sub = parser.add_subparsers(dest="hri_command")
@@ -81,3 +90,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p = sub.add_parser("grammar", help="print the JSGF grammar (or the utterance -> tag table with --json)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_grammar)
+    p = sub.add_parser("roc", help="ROC of out-of-grammar rejection on held-out synthesised phrases (~3 min)")
+    p.add_argument("--out", default="out/shoe/rejection_roc.json")
+    p.add_argument("--records", help="reuse the utterance records of an earlier run")
+    p.add_argument("--workers", type=int, default=2)
+    p.set_defaults(func=_roc)

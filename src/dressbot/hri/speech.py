@@ -15,12 +15,20 @@ explicit and uses two tests:
    hypothesis, the phone loop's acoustic log-likelihood is never below the grammar path's; the gap per
    frame [nats] is small when the words fit the audio and large when the grammar had to force words
    onto other speech. The utterance is rejected when the gap exceeds
-   :attr:`RecognizerConfig.max_gap_nats_per_frame`.
+   :attr:`RecognizerConfig.max_gap_nats_per_frame`;
+3. *competing near-miss grammar* (garbage model): the same audio is decoded with a second grammar of
+   sentences that share most words with a command but are not commands (``"take the purple shoe"``,
+   ``"move it"``, ``"start"``, ...; :data:`dressbot.hri.grammar.NEAR_MISS_JSGF`). The margin
+   (near-miss minus command acoustic log-likelihood per speech frame [nats/frame]) is positive when a
+   near-miss sentence explains the audio better; the utterance is rejected when the margin exceeds
+   :attr:`RecognizerConfig.max_near_margin_nats_per_frame`.
 
 A "stop" is accepted up to 5.0 nats/frame (a false "stop" only halts the robot; a missed one is the
-costly error). The threshold (4.0 nats/frame) was chosen on espeak-ng speech of five voices (en-us, en-us+f3, en-029,
-en-gb-scotland, en-gb-x-rp+m3) saying the 15 Table II sentences and 20 out-of-grammar phrases; see
-docs/shoe.md for the measured acceptance and false-acceptance rates.
+costly error). The phone-loop threshold (4.0 nats/frame) was chosen on espeak-ng speech of five voices (en-us, en-us+f3,
+en-029, en-gb-scotland, en-gb-x-rp+m3) saying the 15 Table II sentences and 20 out-of-grammar phrases.
+The near-miss margin was chosen on a held-out selection set (voices and phrases that neither the tests
+nor the study use) from its ROC, ``dressbot.hri.rejection_roc``; docs/shoe.md has the ROC and the false
+accept / false reject rates before and after on a separate evaluation set.
 """
 
 from __future__ import annotations
@@ -38,7 +46,7 @@ import numpy as np
 
 from dressbot.core.errors import DressbotError
 from dressbot.hri.audio import RECOGNIZER_RATE_HZ, Audio, load_wav, resample, to_int16
-from dressbot.hri.grammar import UTTERANCES, WORDS, jsgf_grammar
+from dressbot.hri.grammar import NEAR_MISS_JSGF, NEAR_MISS_SENTENCES, NEAR_MISS_WORDS, UTTERANCES, WORDS, jsgf_grammar
 
 log = logging.getLogger(__name__)
 
@@ -61,6 +69,11 @@ class RecognizerConfig:
             acoustic log-likelihood per speech frame [nats/frame].
         max_gap_by_tag: more lenient thresholds for commands whose false acceptance is harmless:
             "stop" only halts the robot, and a missed "stop" is the costly error (chosen: 5.0).
+        near_miss: decode with the competing near-miss grammar (test 3).
+        max_near_margin_nats_per_frame: reject when the near-miss grammar beats the command grammar by
+            more than this acoustic log-likelihood per speech frame [nats/frame] (chosen on a held-out
+            ROC, docs/shoe.md).
+        near_margin_by_tag: per-tag margins overriding it.
         min_speech_frames: reject shorter speech (10 ms frames).
         dither_rms: RMS of the deterministic white noise added before decoding [int16 LSB]; the acoustic
             model needs a noise floor (digital silence, as from a synthesiser, breaks the search).
@@ -71,6 +84,9 @@ class RecognizerConfig:
 
     max_gap_nats_per_frame: float = 4.0
     max_gap_by_tag: tuple[tuple[str, float], ...] = (("stop", 5.0),)
+    near_miss: bool = True
+    max_near_margin_nats_per_frame: float = 1.35
+    near_margin_by_tag: tuple[tuple[str, float], ...] = ()
     min_speech_frames: int = 10
     dither_rms: float = 30.0
     dither_seed: int = 0
@@ -86,9 +102,12 @@ class Recognition:
         text: the decoded grammar sentence ("" if none).
         tag: its semantic tag when accepted, else None.
         accepted: True if the utterance is a command.
-        reason: ``"ok"``, ``"no_speech"``, ``"partial"`` or ``"out_of_grammar"``.
+        reason: ``"ok"``, ``"no_speech"``, ``"partial"``, ``"out_of_grammar"`` or ``"near_miss"``.
         gap_nats_per_frame: phone-loop minus grammar acoustic score per speech frame [nats/frame]
             (NaN when not computed).
+        near_margin_nats_per_frame: near-miss minus command grammar acoustic score per speech frame
+            [nats/frame] (NaN when not computed).
+        near_text: the near-miss grammar's best sentence ("" if not decoded).
         duration_s: audio length [s].
     """
 
@@ -98,12 +117,15 @@ class Recognition:
     reason: str
     gap_nats_per_frame: float
     duration_s: float
+    near_margin_nats_per_frame: float = float("nan")
+    near_text: str = ""
 
     def to_json(self) -> dict[str, Any]:
         """JSON object ``{"text", "tag", "accepted", "reason", "gap_nats_per_frame", "duration_s"}``."""
         d = asdict(self)
-        if not math.isfinite(self.gap_nats_per_frame):
-            d["gap_nats_per_frame"] = None
+        for k in ("gap_nats_per_frame", "near_margin_nats_per_frame"):
+            if not math.isfinite(d[k]):
+                d[k] = None
         return d
 
 
@@ -152,11 +174,12 @@ class SpeechRecognizer:
             os.unlink(dict_path)
         self._decoder.add_jsgf_string("grammar", jsgf_grammar())
         self._decoder.add_allphone_file("phones", str(model / "en-us-phone.lm.bin"))
+        self._decoder.add_jsgf_string("near", NEAR_MISS_JSGF)
         self._lock = threading.Lock()
 
     @staticmethod
     def _grammar_dictionary(cmudict: Path) -> str:
-        wanted = set(WORDS)
+        wanted = set(WORDS) | set(NEAR_MISS_WORDS)
         lines = []
         with cmudict.open(encoding="utf-8") as fh:
             for line in fh:
@@ -216,10 +239,23 @@ class SpeechRecognizer:
             if overlap > 0:  # share of the phone's score inside the speech span (uniform per frame)
                 phone_ll += ll * overlap / (b - a + 1)
         gap = (phone_ll - grammar_ll) / n_frames
-        limit = dict(self.config.max_gap_by_tag).get(UTTERANCES[text], self.config.max_gap_nats_per_frame)
+        tag = UTTERANCES[text]
+        margin, near_text = float("nan"), ""
+        if self.config.near_miss:
+            with self._lock:
+                near_text, near_segs = self._decode(pcm, "near")
+            if near_segs and near_text in NEAR_MISS_SENTENCES:  # a partial path is no competitor
+                # both searches cover the whole utterance (words, silences and fillers): compare the
+                # total acoustic scores of the two best paths, per speech frame of the command
+                grammar_total = sum(sg[3] for sg in segs)
+                margin = (sum(sg[3] for sg in near_segs) - grammar_total) / n_frames
+        limit = dict(self.config.max_gap_by_tag).get(tag, self.config.max_gap_nats_per_frame)
         if gap > limit:
-            return Recognition(text, None, False, "out_of_grammar", gap, dur)
-        return Recognition(text, UTTERANCES[text], True, "ok", gap, dur)
+            return Recognition(text, None, False, "out_of_grammar", gap, dur, margin, near_text)
+        near_limit = dict(self.config.near_margin_by_tag).get(tag, self.config.max_near_margin_nats_per_frame)
+        if math.isfinite(margin) and margin > near_limit:
+            return Recognition(text, None, False, "near_miss", gap, dur, margin, near_text)
+        return Recognition(text, tag, True, "ok", gap, dur, margin, near_text)
 
     def recognize_file(self, path: str | Path) -> Recognition:
         """Recognise a WAV file (any rate and channel count)."""
