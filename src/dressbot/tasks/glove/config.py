@@ -8,6 +8,7 @@ from typing import Literal
 from dressbot.core.checks import check_positive
 
 Perception = Literal["image", "ground_truth"]
+RobotBackend = Literal["kinematic", "sim"]
 PlannerName = Literal["AORRTC", "RRTstar", "RRTConnect", "InformedRRTstar"]
 
 
@@ -109,6 +110,9 @@ class GloveTaskConfig:
     robot: RobotModelConfig = field(default_factory=RobotModelConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     perception: Perception = "image"
+    #: "sim": Baxter in a dressbot.sim world (eq. (3), joint-torque wrench estimate, safety monitor);
+    #: "kinematic": the kinematic dual arm of tasks/glove/robot.py
+    robot_backend: RobotBackend = "kinematic"
     max_primitives: int = 20
     success_tol_m: float = 0.025
     baseline2_max_backtracks: int = 10

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from dressbot.core.errors import PlanningError
+from dressbot.core.errors import PerceptionError, PlanningError
 from dressbot.core.rng import substream
 from dressbot.garments.glove import N_FINGERS, FingerManipulation, GloveHand, GloveModel
 from dressbot.garments.tube import BodyCapsule
@@ -92,20 +92,35 @@ class GloveWorld:
         R = hand.R
         park = {"left": hand.root.base_array + 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2],
                 "right": hand.root.base_array - 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2]}
-        self.robot = KinematicDualArm(park, config.robot, substream(seed, "glove.robot"))
         self.log = TrialLog()
         self.renderer: Any = None
         self.record_frames = record_frames
-        if render or record_frames or config.perception == "image":
-            w, h = int(config.image_width * config.render_scale), int(config.image_height * config.render_scale)
-            self.render_view: PinholeView = camera_view(w, h)
-            self.renderer = _renderer_for(hand, self.render_view)
+        rendering = render or record_frames or config.perception == "image"
+        w, h = int(config.image_width * config.render_scale), int(config.image_height * config.render_scale)
+        self.render_view: PinholeView = camera_view(w, h)
+        self.robot: Any
+        if config.robot_backend == "sim":
+            from dressbot.tasks.glove.hand import shared_hand
+            from dressbot.tasks.glove.scene import SimGloveRenderer, proxies_xml
+            from dressbot.tasks.glove.sim_robot import CAMERA_NAME, SimDualArm
+
+            hand_xml = shared_hand(hand.root.base_array, hand.R).mjcf(collisions=False)
+            self.robot = SimDualArm(park, config.robot, seed, hand_xml, proxies_xml(),
+                                    self.render_view if rendering else None)
+            if rendering:
+                self.renderer = SimGloveRenderer(self.robot.world, CAMERA_NAME)
+        else:
+            self.robot = KinematicDualArm(park, config.robot, substream(seed, "glove.robot"))
+            if rendering:
+                self.renderer = _renderer_for(hand, self.render_view)
         self._mask: NDArray[np.bool_] | None = None
+        self._last_skeleton: dict[str, F64] | None = None
         self.mode = "free"
         self.finger: FingerManipulation | None = None
 
     # ------------------------------------------------------------ bookkeeping
     def tick(self, visual_error_m: float = float("nan")) -> None:
+        self.robot.advance(self.dt)
         self.t += self.dt
         fl = float(np.linalg.norm(self.robot.true_applied_force("left")))
         fr = float(np.linalg.norm(self.robot.true_applied_force("right")))
@@ -115,7 +130,7 @@ class GloveWorld:
         self.log.visual_error_m.append(visual_error_m)
         for a, f in (("left", fl), ("right", fr)):
             self.log.peak_true_n[a] = max(self.log.peak_true_n[a], f)
-        if max(fl, fr) > self.cfg.robot.safety_force_n:
+        if not self.robot.monitors_force and max(fl, fr) > self.cfg.robot.safety_force_n:
             raise SafetyLimit(f"end-effector force {max(fl, fr):.1f} N > {self.cfg.robot.safety_force_n} N")
 
     def event(self, name: str, detail: str) -> None:
@@ -145,7 +160,19 @@ class GloveWorld:
         radii = {"wrist": SEAM_RADIUS_M}
         for i, n in enumerate(NAMES[1:]):
             radii[n] = self.model.finger_tubes[i].rest_radius_m
-        est = segment_components(rgb, depth, self.render_view, radii, self.hand.root.base_array)
+        try:
+            est = segment_components(rgb, depth, self.render_view, radii, self.hand.root.base_array)
+        except PerceptionError:
+            # the wrist seam is hidden (on the sim backend: under Baxter's wrist and gripper); a tracker
+            # keeps the last perceived skeleton; with none yet, perception has failed
+            if self._last_skeleton is None:
+                raise
+            last = self._last_skeleton
+            grip = self._held_opening()
+            # while the grippers hold the opening, the glove moved with them since the last frame
+            shift = np.zeros(3) if grip is None else grip - last["c_1_1"]
+            self.event("occluded", "wrist seam not visible: last skeleton moved with the grasp")
+            return {k: v + shift for k, v in last.items()}
         out = {}
         for k, n in enumerate(NAMES):
             if n in est:
@@ -159,7 +186,17 @@ class GloveWorld:
             u = (e.c2 - e.c1) / max(float(np.linalg.norm(e.c2 - e.c1)), 1e-9)
             out["c_1_1"] = e.c1 - SEAM_HEIGHT_M * dorsal
             out["c_1_2"] = e.c2 + SEAM_GAP_M * u - SEAM_HEIGHT_M * dorsal
+        grip = self._held_opening()
+        if grip is not None:  # the grippers hide the opening they hold; proprioception places it
+            out["c_1_1"] = grip
+        self._last_skeleton = dict(out)
         return out
+
+    def _held_opening(self) -> F64 | None:
+        """Centre of the wrist opening while both grippers hold it (pulling), else None [m]."""
+        if self.mode == "pull" and all(self.robot.closed[a] for a in ARMS):
+            return 0.5 * (self.robot.tip_position("left") + self.robot.tip_position("right"))
+        return None
 
     def body_targets(self) -> tuple[list[F64], list[F64]]:
         h = self.hand
@@ -219,9 +256,12 @@ class GloveWorld:
             if done or self.t - t0 > timeout_s:
                 break
         for a in targets:
-            self.robot.p[a] = targets[a].copy()  # the gripper closes on the fabric where it is
-            self.robot.closed[a] = True
+            self.robot.close_at(a, targets[a])  # the gripper closes on the fabric
         self.t += c.grasp_time_s
+
+    def close(self) -> None:
+        """Release the robot backend's resources (the sim world's GL context)."""
+        self.robot.close()
 
     def wrist_grasp_points(self, c11: F64) -> dict[str, F64]:
         x = self.hand.R[:, 0]

@@ -23,11 +23,15 @@ ARMS = ("left", "right")
 class KinematicDualArm:
     """Two grasp points with velocity control and force estimation.
 
+    ``monitors_force`` is False: the trial checks the true force against the safety limit itself.
+
     Args:
         start: {"left": (3,), "right": (3,)} initial grasp-point positions [m].
         config: imperfections of the model.
         rng: the trial's robot noise stream.
     """
+
+    monitors_force = False
 
     def __init__(self, start: dict[str, F64], config: RobotModelConfig, rng: np.random.Generator) -> None:
         self.config = config
@@ -47,6 +51,17 @@ class KinematicDualArm:
             v = v * (max_speed_m_s / n)
         noise = self._rng.normal(0.0, self.config.velocity_noise_m_s, size=3)
         self.p[arm] = self.p[arm] + dt_s * (self.gain[arm] * v + noise)
+
+    def close_at(self, arm: str, target: F64) -> None:
+        """Close the gripper on the fabric at ``target`` (3,) [m] (the grasp ends where it was aimed)."""
+        self.p[arm] = np.asarray(target, dtype=float).copy()
+        self.closed[arm] = True
+
+    def advance(self, dt_s: float) -> None:
+        """Nothing to integrate: commands move the grasp points immediately."""
+
+    def close(self) -> None:
+        """No resources to release."""
 
     def set_garment_force(self, arm: str, force_on_gripper_n: F64) -> None:
         self.garment_force_n[arm] = np.asarray(force_on_gripper_n, dtype=float).copy()

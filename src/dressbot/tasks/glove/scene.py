@@ -10,6 +10,7 @@ proxies from the glove state, and renders RGB and depth on demand (only when per
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,6 +63,16 @@ def _rgba(name: str) -> str:
     return f"{r / 255:.3f} {g / 255:.3f} {b / 255:.3f} 1"
 
 
+def proxies_xml() -> str:
+    """MJCF ``<body>`` elements of the painted glove proxies (mocap capsules, visual only)."""
+    parts = []
+    for name in GloveRenderer.PROXIES:
+        size = f"{SEAM_RADIUS_M} 0.02" if name == "wrist" else "0.011 0.02"
+        parts.append(f'<body name="p_{name}" mocap="true"><geom name="g_{name}" type="capsule" size="{size}" '
+                     f'rgba="{_rgba(name)}" contype="0" conaffinity="0"/></body>')
+    return "".join(parts)
+
+
 class GloveRenderer:
     """Offscreen renderer of the hand and the painted glove proxies.
 
@@ -97,11 +108,7 @@ class GloveRenderer:
         parts.append(f'<geom type="box" pos="{centre[0]} {centre[1]} {centre[2]}" quat="{q[0]} {q[1]} {q[2]} {q[3]}" '
                      f'size="{PALM_HALF_WIDTH_M} {PALM_HALF_THICKNESS_M} {half_len}" rgba="{skin}"/>')
         del wrist
-        for name in self.PROXIES:
-            gtype = "capsule"
-            size = f"{SEAM_RADIUS_M} 0.02" if name == "wrist" else "0.011 0.02"
-            parts.append(f'<body name="p_{name}" mocap="true"><geom name="g_{name}" type="{gtype}" size="{size}" '
-                         f'rgba="{_rgba(name)}" contype="0" conaffinity="0"/></body>')
+        parts.append(proxies_xml())
         for arm in ("left", "right"):
             parts.append(f'<body name="grip_{arm}" mocap="true"><geom type="box" size="0.012 0.012 0.03" '
                          f'rgba="{" ".join(map(str, GRIPPER_RGBA))}" contype="0" conaffinity="0"/></body>')
@@ -120,6 +127,7 @@ class GloveRenderer:
         self._mocap = {n: self.model.body(f"p_{n}").mocapid[0] for n in self.PROXIES}
         self._grip = {a: self.model.body(f"grip_{a}").mocapid[0] for a in ("left", "right")}
         self._geom = {n: self.model.geom(f"g_{n}").id for n in self.PROXIES}
+        self._camera = "torso"
 
     def update(self, model: GloveModel, grippers: dict[str, F64] | None = None) -> None:
         """Place the proxies at the glove's current skeleton (and the grippers, if given)."""
@@ -151,10 +159,10 @@ class GloveRenderer:
     def render(self) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
         """(RGB (H, W, 3) uint8, depth (H, W) [m]) of the current proxies."""
         r = self._renderer
-        r.update_scene(self.data, camera="torso")  # type: ignore[attr-defined]
+        r.update_scene(self.data, camera=self._camera)  # type: ignore[attr-defined]
         rgb = r.render().copy()  # type: ignore[attr-defined]
         r.enable_depth_rendering()  # type: ignore[attr-defined]
-        r.update_scene(self.data, camera="torso")  # type: ignore[attr-defined]
+        r.update_scene(self.data, camera=self._camera)  # type: ignore[attr-defined]
         depth = r.render().astype(np.float32)  # type: ignore[attr-defined]
         r.disable_depth_rendering()  # type: ignore[attr-defined]
         depth[depth > 5.0] = 0.0
@@ -162,3 +170,31 @@ class GloveRenderer:
 
     def close(self) -> None:
         self._renderer.close()  # type: ignore[attr-defined]
+
+
+class SimGloveRenderer(GloveRenderer):
+    """The glove proxies in a ``dressbot.sim`` world (Baxter + the shared hand), rendered from the
+    world's torso camera (``SimCamera``); the world must hold :func:`proxies_xml` and the camera.
+
+    Args:
+        world: the ``dressbot.sim.World``.
+        camera: the camera's name in the world.
+    """
+
+    def __init__(self, world: Any, camera: str) -> None:  # noqa: D107 - no GloveRenderer.__init__
+        import mujoco
+
+        self.world = world
+        self.model, self.data = world.model, world.data
+        self._mj = mujoco
+        self._sim_camera = world.camera(camera)
+        self._mocap = {n: self.model.body(f"p_{n}").mocapid[0] for n in self.PROXIES}
+        self._grip: dict[str, int] = {}  # Baxter's own grippers are in the scene
+        self._geom = {n: self.model.geom(f"g_{n}").id for n in self.PROXIES}
+
+    def render(self) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
+        """(RGB (H, W, 3) uint8, depth (H, W) [m], 0 = no return) from the world's camera."""
+        return self._sim_camera.rgb(), self._sim_camera.depth().astype(np.float32)
+
+    def close(self) -> None:
+        self.world.close()

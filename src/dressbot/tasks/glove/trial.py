@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from dressbot.core.config import config_from_dict
-from dressbot.core.errors import InputError, PerceptionError, PlanningError
+from dressbot.core.errors import InputError, PerceptionError, PlanningError, SafetyStop
 from dressbot.experiments.runner import TrialResult, TrialSpec
 from dressbot.garments.glove import N_FINGERS
 from dressbot.perception.glove_features import across_direction, opening_segment, project_capsule
@@ -175,7 +175,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
             info = run_baseline_2(world)
         else:
             raise InputError(f"method: {method!r} is not one of {', '.join(METHODS)}")
-    except SafetyLimit as exc:
+    except (SafetyLimit, SafetyStop) as exc:  # kinematic: true force check; sim: the SafetyMonitor
         info = {"sequence": [], "terminated": "safety"}
         stopped = str(exc)
         world.event("safety_stop", stopped)
@@ -216,7 +216,8 @@ def trial_fn(spec: TrialSpec) -> TrialResult:
     scen = make_scenario(spec.params, spec.seed)
     if spec.params.get("scenario") == "fig5":
         return run_fig5(spec.method, scen, spec.seed, cfg)
-    result, _ = run_trial(spec.method, scen, spec.seed, cfg)
+    result, world = run_trial(spec.method, scen, spec.seed, cfg)
+    world.close()
     return result
 
 
@@ -236,12 +237,13 @@ def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> Tr
         out = base_to_tip(world, 2, sk["c_1_1"], sk["c_4_1"], sk["c_4_2"], plan, vision_only=method == "vision_only")
         ok = out.ok
         info = {"outcome": out.reason, "path_px": round(plan.length_px, 1)}
-    except SafetyLimit as exc:
+    except (SafetyLimit, SafetyStop) as exc:
         info = {"outcome": f"safety stop: {exc}"}
     except PlanningError as exc:
         info = {"outcome": f"planning failed: {exc}"}
     trace = {"t_s": world.log.t_s[::5], "visual_error_m": world.log.visual_error_m[::5],
              "force_left_n": world.log.force_left_n[::5], "force_right_n": world.log.force_right_n[::5]}
+    world.close()
     metrics = {**info, "peak_hand_contact_n": round(world.log.peak_hand_contact_n, 2), "trace": trace,
                "final_contains": [list(c) for c in model.state.contains]}
     return TrialResult(success=bool(ok and model.state.contains[2] == (2,)), time_s=round(world.t, 3),
