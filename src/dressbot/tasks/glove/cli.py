@@ -16,6 +16,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--method", default="ours", choices=["ours", "baseline_1", "baseline_2"])
     run.add_argument("--perception", default="image", choices=["image", "ground_truth"])
+    run.add_argument("--robot", default="sim", choices=["sim", "kinematic"],
+                     help="sim: Baxter in MuJoCo (default); kinematic: the kinematic dual arm")
     run.add_argument("--out", type=Path, default=Path("out/glove"))
     run.add_argument("--json", action="store_true", help="print the trial record as JSON")
     run.set_defaults(func=_run)
@@ -25,6 +27,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     bench.add_argument("--profile", default="full", choices=["tiny", "quick", "full"])
     bench.add_argument("--seed", type=int, default=0)
     bench.add_argument("--workers", type=int, default=None)
+    bench.add_argument("--robot", default=None, choices=["sim", "kinematic"],
+                       help="robot backend of every experiment (default: the profile's choice)")
     bench.add_argument("--out", type=Path, default=Path("out/glove"))
     bench.add_argument("--json", action="store_true")
     bench.add_argument("--fresh", action="store_true", help="ignore finished trials in the stream")
@@ -38,7 +42,7 @@ def _run(args: argparse.Namespace) -> int:
     from dressbot.tasks.glove.report import contact_sheet, force_plot
     from dressbot.tasks.glove.trial import make_scenario, run_trial
 
-    cfg = replace(GloveTaskConfig(), perception=args.perception)
+    cfg = replace(GloveTaskConfig(), perception=args.perception, robot_backend=args.robot)
     result, world = run_trial(args.method, make_scenario({"scenario": "table1"}, args.seed), args.seed, cfg,
                               record_frames=True)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -48,7 +52,7 @@ def _run(args: argparse.Namespace) -> int:
         print(dumps_json(asdict(result)))
         return 0
     m = result.metrics
-    print(f"glove trial seed {args.seed} ({args.method}, perception={args.perception}): "
+    print(f"glove trial seed {args.seed} ({args.method}, robot={args.robot}, perception={args.perception}): "
           f"{'SUCCESS' if result.success else 'FAILURE'} in {result.time_s:.1f} s simulated")
     print(f"initial: glove fingers contain {m['initial']['contains']}, fold {m['initial']['fold_deg']} deg")
     for k, s in enumerate(m["sequence"], 1):
@@ -69,6 +73,8 @@ def _bench(args: argparse.Namespace) -> int:
         t = max(1, args.trials)
         plan = BenchPlan(t, max(1, round(t / 3)), max(1, round(4 * t / 3)))
     plan = replace(plan, seed=args.seed)
+    if args.robot is not None:
+        plan = replace(plan, table1_robot=args.robot, fig4_robot=args.robot, fig5_robot=args.robot)
     summary, _, figs = run_bench(plan, args.out, progress=True, n_workers=args.workers, resume=not args.fresh)
     if args.json:
         print(json.dumps(summary, indent=2, default=float))

@@ -25,6 +25,10 @@ class BenchPlan:
     fig4_trials: int = 10
     fig5_trials: int = 40
     seed: int = 0
+    #: robot backend per experiment: "sim" (MuJoCo Baxter) or "kinematic" (docs/glove.md)
+    table1_robot: str = "sim"
+    fig4_robot: str = "sim"
+    fig5_robot: str = "sim"
 
 
 PROFILES = {
@@ -38,13 +42,14 @@ def specs(plan: BenchPlan) -> list[TrialSpec]:
     out = []
     for k in range(plan.table1_trials):
         for m in METHODS:
-            out.append(TrialSpec("glove.table1", m, plan.seed + k, {"scenario": "table1"}))
+            out.append(TrialSpec("glove.table1", m, plan.seed + k, {"scenario": "table1", "robot": plan.table1_robot}))
     for n in (1, 2, 3, 4):
         for k in range(plan.fig4_trials):
-            out.append(TrialSpec("glove.fig4", "ours", plan.seed + k, {"scenario": "misplaced", "n": n}))
+            out.append(TrialSpec("glove.fig4", "ours", plan.seed + k, {"scenario": "misplaced", "n": n,
+                                                                              "robot": plan.fig4_robot}))
     for k in range(plan.fig5_trials):
         for m in ("hybrid", "vision_only"):
-            out.append(TrialSpec("glove.fig5", m, plan.seed + k, {"scenario": "fig5"}))
+            out.append(TrialSpec("glove.fig5", m, plan.seed + k, {"scenario": "fig5", "robot": plan.fig5_robot}))
     return out
 
 
@@ -182,10 +187,6 @@ def run_bench(plan: BenchPlan, out_dir: Path, progress: bool = True, n_workers: 
     stream = out_dir / "trials.jsonl"
     if not resume and stream.exists():
         stream.unlink()
-    from dressbot.tasks.glove.primitives import gl_context_in_process
-
-    if gl_context_in_process():  # forked workers would inherit this process's EGL context and hang
-        n_workers = 1
     records = run_trials(trial_fn, specs(plan), stream_path=stream, n_workers=n_workers, desc="glove",
                          progress=progress)
     summary = summarise(records)

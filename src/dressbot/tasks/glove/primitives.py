@@ -288,12 +288,6 @@ def _extended_past_base(cap: BodyCapsule) -> BodyCapsule:
 _RENDERERS: dict[tuple[Any, ...], Any] = {}
 
 
-def gl_context_in_process() -> bool:
-    """True once this process has built a renderer: a forked worker would then hang in EGL, so callers
-    run trials in this process instead (see ``docs/requests/glove.md``)."""
-    return bool(_RENDERERS)
-
-
 def _renderer_for(hand: GloveHand, view: PinholeView) -> Any:
     """One renderer per process and scene (building the GL context costs ~0.3 s; trials reuse it)."""
     from dressbot.tasks.glove.scene import GloveRenderer

@@ -207,7 +207,13 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
 
 def _config_from_params(params: dict[str, Any]) -> GloveTaskConfig:
     cfg_over = params.get("config")
-    return config_from_dict(GloveTaskConfig, cfg_over) if cfg_over else GloveTaskConfig()
+    cfg = config_from_dict(GloveTaskConfig, cfg_over) if cfg_over else GloveTaskConfig()
+    robot = params.get("robot")
+    if robot is not None:
+        if robot not in ("sim", "kinematic"):
+            raise InputError(f"robot: {robot!r} is not one of 'sim', 'kinematic'")
+        cfg = replace(cfg, robot_backend=robot)
+    return cfg
 
 
 def trial_fn(spec: TrialSpec) -> TrialResult:

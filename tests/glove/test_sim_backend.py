@@ -1,0 +1,90 @@
+"""The MuJoCo-Baxter backend of the glove trial: commands through the arm, forces through the joint-torque
+estimator, the 15 N stop through the shared SafetyMonitor, determinism by seed."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from dressbot.experiments.runner import TrialSpec
+from dressbot.sim.world import SimArm
+from dressbot.tasks.glove.config import GloveTaskConfig
+from dressbot.tasks.glove.hand import make_hand
+from dressbot.tasks.glove.primitives import GloveWorld
+from dressbot.tasks.glove.scenario import sample_table1
+from dressbot.tasks.glove.sim_robot import BAXTER_ARM, SimDualArm
+from dressbot.tasks.glove.trial import run_trial, trial_fn
+
+SIM_GT = replace(GloveTaskConfig(), perception="ground_truth", robot_backend="sim")
+
+
+@pytest.fixture(scope="module")
+def sim_world():
+    hand = make_hand()
+    world = GloveWorld(hand, sample_table1(hand, 0).model(hand), SIM_GT, 0)
+    yield world
+    world.close()
+
+
+def test_cartesian_commands_go_through_the_simulated_arm(sim_world, monkeypatch):
+    robot = sim_world.robot
+    assert isinstance(robot, SimDualArm)
+    calls: list[str] = []
+    original = SimArm.command_joint_velocities
+
+    def spy(self, qd):
+        calls.append(self.name)
+        return original(self, qd)
+
+    monkeypatch.setattr(SimArm, "command_joint_velocities", spy)
+    p0 = robot.tip_position("left")
+    q0 = robot.arms["left"].q()
+    v = np.array([0.0, 0.0, 0.02])
+    for _ in range(25):  # 0.5 s at 50 Hz
+        robot.command_velocity("left", v, sim_world.dt, 0.05)
+        sim_world.tick()
+    dp = robot.tip_position("left") - p0
+    assert not np.allclose(robot.arms["left"].q(), q0)
+    # eq. (3) through the position servos: the tip moves along the command, ~1 cm in 0.5 s
+    assert 0.006 < dp[2] < 0.012 and np.linalg.norm(dp[:2]) < 0.003
+    # the glove's "left" grasp is Baxter's right arm; the uncommanded arm is held (zero velocity)
+    assert calls.count(BAXTER_ARM["left"]) == 25 and calls.count(BAXTER_ARM["right"]) == 25
+
+
+def test_garment_force_reaches_the_arm_and_its_joint_torque_estimate(sim_world):
+    robot = sim_world.robot
+    f_on_gripper = np.array([0.0, 3.0, -4.0])
+    robot.set_garment_force("right", f_on_gripper)
+    assert np.allclose(robot.arms["right"].external_force, f_on_gripper)
+    est = []
+    for _ in range(50):
+        sim_world.tick()
+        est.append(robot.estimated_force("right"))
+    mean = np.mean(est, axis=0)
+    # applied force = minus the garment's force, through joint-torque noise and the 0.5 N deadband
+    assert np.linalg.norm(mean + f_on_gripper) < 1.0
+    robot.set_garment_force("right", np.zeros(3))
+
+
+def test_baseline1_is_stopped_by_the_safety_monitor_at_15_n():
+    hand = make_hand()
+    result, world = run_trial("baseline_1", sample_table1(hand, 0), 0, SIM_GT)
+    try:
+        events = [e for m in world.robot.world.safety_monitors.values() for e in m.events]
+        assert result.metrics["terminated"] == "safety" and not result.success
+        assert [e.reason for e in events] == ["force_limit"]
+        assert SIM_GT.robot.safety_force_n == 15.0
+        # the monitor reads the estimate: the true force crossed the limit shortly before the stop
+        assert max(result.peak_force_n.values()) > 0.8 * SIM_GT.robot.safety_force_n
+    finally:
+        world.close()
+
+
+def test_a_sim_trial_is_deterministic_by_seed():
+    spec = TrialSpec("glove.fig5", "hybrid", 1, {"scenario": "fig5", "robot": "sim"})
+    a, b = trial_fn(spec), trial_fn(spec)
+    assert a.success == b.success and a.time_s == b.time_s
+    assert a.metrics["trace"] == b.metrics["trace"]
+    assert a.metrics["final_contains"][2] != [3]  # the middle finger came off the ring finger
