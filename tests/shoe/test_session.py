@@ -172,3 +172,28 @@ def test_mujoco_wam_picks_the_requested_shoe_and_hsv_sees_it_gone() -> None:
     r.run_line("wait 0.2")
     assert s.state is State.ABORT
     np.testing.assert_allclose(robot.tip_position(), s.config.motion.home_m, atol=0.01)
+
+
+def test_mujoco_wam_grasps_and_reset_restores_the_world() -> None:
+    from dressbot.tasks.shoe.config import AssistConfig
+    from dressbot.tasks.shoe.motion import approach_waypoints
+    from dressbot.tasks.shoe.scene import build_scene
+    from dressbot.tasks.shoe.sim_robot import SimWamRobot
+
+    cfg = AssistConfig()
+    scene = build_scene(cfg.scene, timestep_s=0.004)
+    robot = SimWamRobot(scene, cfg.motion, control_period_s=0.02)
+    scene.world.step(5)
+    before = scene.marker_positions_robot()
+    pts = approach_waypoints(before["blue"], cfg.motion.approach_height_m)
+    t = robot.move_through(pts) + robot.close_gripper() + robot.move_through([pts[0]])
+    assert robot.held == "blue" and t > 1.0 and robot.motion_time_s == pytest.approx(t)
+    lifted = scene.marker_positions_robot()["blue"]
+    assert lifted[2] - before["blue"][2] > 0.1  # the welded shoe came up with the gripper
+    robot.reset()
+    scene.world.step(5)
+    assert robot.held is None and robot.released == [] and robot.motion_time_s == 0.0
+    after = scene.marker_positions_robot()
+    for c in cfg.scene.colors:
+        np.testing.assert_allclose(after[c], before[c], atol=2e-3)
+    np.testing.assert_allclose(robot.tip_position(), cfg.motion.home_m, atol=5e-3)
