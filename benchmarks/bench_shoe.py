@@ -86,29 +86,39 @@ def bench_shoes() -> dict[str, float]:
 
 
 def bench_speech() -> dict[str, float]:
+    from dataclasses import replace
+
     from dressbot.hri.grammar import UTTERANCES
-    from dressbot.hri.speech import SpeechRecognizer
+    from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
     from dressbot.hri.tts import synthesize
 
     t = time.perf_counter()
     rec = SpeechRecognizer()
     t_init = time.perf_counter() - t
-    lat, rtf = [], []
+    ref = SpeechRecognizer(replace(RecognizerConfig(), near_miss=False))  # phone loop only (reference)
+    lat, rtf, lat_ref = [], [], []
     for u in UTTERANCES:
         a = synthesize(u)
         dt = _best(lambda a=a: rec.recognize(a), repeats=3)
         lat.append(dt)
         rtf.append(dt / a.duration_s)
+        lat_ref.append(_best(lambda a=a: ref.recognize(a), repeats=3))
     return {"recognizer_init_ms": 1e3 * t_init, "recognition_latency_ms_median": 1e3 * statistics.median(lat),
-            "recognition_latency_ms_max": 1e3 * max(lat), "real_time_factor_median": statistics.median(rtf)}
+            "recognition_latency_ms_max": 1e3 * max(lat), "real_time_factor_median": statistics.median(rtf),
+            "near_miss_cost_ratio": statistics.median(lat) / statistics.median(lat_ref)}
 
 
 def bench_study(out: Path) -> dict[str, float]:
     from dressbot.tasks.shoe.study import run_study
 
-    t = time.perf_counter()
-    run_study(out, profile="quick", progress=False)
-    return {"study_quick_s": time.perf_counter() - t, "study_vs_5min": (time.perf_counter() - t) / 300.0}
+    res = {}
+    for robot in ("kinematic", "mujoco"):
+        t = time.perf_counter()
+        run_study(out / robot, profile="quick", progress=False, robot=robot)
+        res[f"study_quick_{robot}_s"] = time.perf_counter() - t
+    res["study_mujoco_vs_kinematic"] = res["study_quick_mujoco_s"] / res["study_quick_kinematic_s"]
+    res["study_mujoco_vs_5min"] = res["study_quick_mujoco_s"] / 300.0
+    return res
 
 
 def main() -> int:
