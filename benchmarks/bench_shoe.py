@@ -22,7 +22,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
-def _best(fn, repeats: int = 5, number: int = 1) -> float:  # type: ignore[no-untyped-def]
+def _best(fn, repeats: int = 5, number: int = 1) -> float:
     out = []
     for _ in range(repeats):
         t = time.perf_counter()
