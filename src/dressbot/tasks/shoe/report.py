@@ -66,7 +66,10 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     figs = [(p, c) for p, c in figs if p.exists()]
     g = summary["groups"]
     discussion = [
-        "Simulated participants (stated trait distributions, docs/shoe.md) on a kinematic WAM; every command "
+        "Simulated participants (stated trait distributions, docs/shoe.md) with the "
+        + ("simulated WAM in MuJoCo (IK per directional point, joint-space moves, welded grasp; the robot's "
+           "simulated motion advances the trial clock)" if summary.get("robot") == "mujoco" else "kinematic WAM")
+        + "; every command "
         "is espeak-ng speech in the participant's voice, with room noise, through the real pocketsphinx "
         "recogniser with out-of-grammar rejection; pointing goes through the simulated Kinect 2 skeleton, "
         "eqs. (1)-(3) and the participant's calibration.",

@@ -11,7 +11,9 @@ Protocol (§IV-B, §IV-C):
 2. *Trials*: for each participant, each modality (speech only; pointing + speech) in the participant's
    counterbalanced order, 5 trials; in each trial the blue and then the green shoe are requested,
    delivered and released. Group 2's sessions load their stored profile; group 1 uses the defaults
-   (A = 1, B = 0, d_xy = 0.4 m, d_z = 0.5 m).
+   (A = 1, B = 0, d_xy = 0.4 m, d_z = 0.5 m). The robot is the simulated WAM in MuJoCo (default; one
+   world per worker process, reset before every trial; a delivery counts only if the gripper really
+   carried that shoe) or the kinematic WAM (``robot="kinematic"``).
 3. *Metrics*: task success S_i = N_i / 2 (eq. (11)), completion time (the session's simulated clock:
    reaction times, utterances, recogniser latency, robot speech and motion, foot movements), number of
    corrections (wrong shoe grasped and requested again); per-participant means per modality enter a
