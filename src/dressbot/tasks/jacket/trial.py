@@ -288,7 +288,7 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
     b.add_body_xml(user_mjcf(body, q_user))
     # the preset's mount and intrinsics with this system's pitch (TopViewCameraConfig)
     b.add_camera(CameraSpec(name=BAXTER_HEAD_TOPVIEW.name, pos=(0.0, 0.0, 0.0),
-                            R_parent_optical=tuple(tuple(float(v) for v in row) for row in T_rc[:3, :3]),
+                            R_parent_optical=tuple((float(r[0]), float(r[1]), float(r[2])) for r in T_rc[:3, :3]),
                             fovy_deg=cam.fovy_deg, width=cam.width, height=cam.height,
                             site=BAXTER_HEAD_TOPVIEW.site))
     world = b.build(seed=seed)
