@@ -66,6 +66,7 @@ def bench_control_step() -> None:
     ctl = ResolvedRateController(gain_per_s=2.0)
 
     def step() -> None:
+        w.state_version += 1  # as after a physics step: the cached Jacobian is recomputed
         arm.command_joint_velocities(ctl.command(arm, target, R))
 
     jacp = np.zeros((3, w.model.nv))

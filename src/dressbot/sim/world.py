@@ -203,6 +203,8 @@ class World:
         self.timestep_s = float(model.opt.timestep)
         self._renderers: dict[tuple[int, int], Any] = {}
         self._mjcf = ""
+        #: incremented whenever the kinematic state changes (caches such as Jacobians key on it)
+        self.state_version = 0
         self._scene_option = mujoco.MjvOption()
         self._step_callbacks: list[Callable[[World], None]] = []
         self._kinematic: dict[int, float] = {}  # qpos address -> value held by set_joint_positions
@@ -239,6 +241,7 @@ class World:
     def reset(self) -> None:
         """Reset to the model's initial state with every arm at its home configuration."""
         mujoco.mj_resetData(self.model, self.data)
+        self.state_version += 1
         for arm in self.arms.values():
             arm._reset()
         for adr, val in self._kinematic.items():
@@ -272,6 +275,7 @@ class World:
             self.data.qpos[adr] = float(value)
             self.data.qvel[int(self.model.jnt_dofadr[jid])] = 0.0
         mujoco.mj_kinematics(self.model, self.data)
+        self.state_version += 1
         mujoco.mj_comPos(self.model, self.data)
 
     def site_position(self, name: str) -> F64:
@@ -298,6 +302,7 @@ class World:
             for adr, val in self._kinematic.items():
                 d.qpos[adr] = val
         mujoco.mj_kinematics(self.model, d)
+        self.state_version += 1
         mujoco.mj_comPos(self.model, d)
         for arm in self.arms.values():
             arm._sense()
@@ -368,6 +373,9 @@ class SimArm:
         self._tip_body = int(m.site_bodyid[self._tip])
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
+        self._J = np.zeros((6, len(desc.joint_names)))
+        self._jac_version = -1
+        self._jac_q = np.zeros(len(desc.joint_names))
         self.lower_rad = np.array([j.lower_rad for j in desc.joints])
         self.upper_rad = np.array([j.upper_rad for j in desc.joints])
         self.velocity_limit_rad_s = np.array([j.velocity_limit_rad_s for j in desc.joints])
@@ -409,6 +417,7 @@ class SimArm:
         self._q_target = q.copy()
         self._qd_cmd[:] = 0.0
         mujoco.mj_kinematics(self.world.model, d)
+        self.world.state_version += 1
         mujoco.mj_comPos(self.world.model, d)
 
     def tip_pose(self) -> Pose:
@@ -420,10 +429,22 @@ class SimArm:
         return Pose(d.site_xpos[self._hand].copy(), d.site_xmat[self._hand].reshape(3, 3).copy())
 
     def jacobian(self) -> F64:
+        """Geometric Jacobian (6, n) at the grasp point, rows [linear; angular], world frame (read-only).
+
+        Computed once per kinematic state and cached (controllers, the garment force and the wrench
+        estimate all use it within one control step).
+        """
+        q = self.world.data.qpos[self._qadr]
+        if self._jac_version == self.world.state_version and np.array_equal(q, self._jac_q):
+            return self._J
         mujoco.mj_jacSite(self.world.model, self.world.data, self._jacp, self._jacr, self._tip)
         J = np.empty((6, len(self._dadr)))
         J[:3] = self._jacp[:, self._dadr]
         J[3:] = self._jacr[:, self._dadr]
+        J.flags.writeable = False
+        self._J = J
+        self._jac_version = self.world.state_version
+        self._jac_q = q.copy()
         return J
 
     # -- commands ------------------------------------------------------------------------------------
