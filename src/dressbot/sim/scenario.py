@@ -134,8 +134,9 @@ __all__ = ["KINECT1_SEED002", "KINECT2_SEED002", "CameraConfig", "PropConfig", "
 
 
 #: seed 003: an Xtion-like top-view RGB-D camera on Baxter's head, 640x480 (58 x 45 deg field of view),
-#: looking down at the space in front of the robot where the user stands/sits
-BAXTER_HEAD_TOPVIEW = CameraConfig("head_topview", pos=(0.0, 0.0, 0.0), rpy_deg=(0.0, 75.0, 0.0), fovy_deg=45.0,
+#: looking down at the space in front of the robot where the user sits; pitched 58 deg down, where the
+#: jacket system measured the user's hands in view in 70-100 % of frames (0-55 % at 75 deg), docs/jacket.md
+BAXTER_HEAD_TOPVIEW = CameraConfig("head_topview", pos=(0.0, 0.0, 0.0), rpy_deg=(0.0, 58.0, 0.0), fovy_deg=45.0,
                                    site="head_camera_mount")
 #: seed 000: a RealSense L515-like RGB-D camera on Baxter's torso, looking at the hand in front (55 deg vertical)
 BAXTER_TORSO_L515 = CameraConfig("torso_l515", pos=(0.0, 0.0, 0.0), rpy_deg=(0.0, 30.0, 0.0), fovy_deg=55.0,
