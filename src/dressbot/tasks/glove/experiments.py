@@ -26,8 +26,8 @@ class BenchPlan:
     fig5_trials: int = 40
     seed: int = 0
     #: robot backend per experiment: "sim" (MuJoCo Baxter) or "kinematic" (docs/glove.md)
-    table1_robot: str = "sim"
-    fig4_robot: str = "sim"
+    table1_robot: str = "kinematic"
+    fig4_robot: str = "kinematic"
     fig5_robot: str = "sim"
 
 

@@ -187,10 +187,25 @@ class GloveWorld:
             out["c_1_1"] = e.c1 - SEAM_HEIGHT_M * dorsal
             out["c_1_2"] = e.c2 + SEAM_GAP_M * u - SEAM_HEIGHT_M * dorsal
         grip = self._held_opening()
-        if grip is not None:  # the grippers hide the opening they hold; proprioception places it
+        if grip is not None and self._hidden(grip + SEAM_HEIGHT_M * self.hand.R[:, 1], depth):
+            # the grippers hide the opening they hold: proprioception places it
             out["c_1_1"] = grip
         self._last_skeleton = dict(out)
         return out
+
+    def _hidden(self, p_world: F64, depth: NDArray[np.float32], margin_m: float = 0.02,
+                radius_m: float = 0.02) -> bool:
+        """True if something is more than ``margin_m`` in front of ``p_world`` anywhere within ``radius_m``
+        of it in the depth image (the seam's end is then partly hidden and its estimate biased)."""
+        view = self.render_view
+        uv = view.project(p_world)[0]
+        r = max(1, int(round(radius_m * view.pixels_per_m(p_world))))
+        u, v = int(round(uv[0])), int(round(uv[1]))
+        if not (0 <= u < depth.shape[1] and 0 <= v < depth.shape[0]):
+            return True
+        z = float((view.T_world_camera[:3, :3].T @ (p_world - view.T_world_camera[:3, 3]))[2])
+        win = depth[max(0, v - r):v + r + 1, max(0, u - r):u + r + 1]
+        return bool(np.any((win > 0.0) & (win < z - margin_m)))
 
     def _held_opening(self) -> F64 | None:
         """Centre of the wrist opening while both grippers hold it (pulling), else None [m]."""
