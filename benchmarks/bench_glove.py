@@ -39,9 +39,9 @@ def one_trial(method: str, seed: int, params: dict) -> tuple[float, float]:
     return time.perf_counter() - t, r.time_s
 
 
-def table1(ref: float) -> None:
+def table1(ref: float, robot: str) -> None:
     """Wall time of the 90-trial Table I on 2 workers."""
-    specs = [TrialSpec("glove.table1", m, k, {"scenario": "table1"}) for k in range(30)
+    specs = [TrialSpec("glove.table1", m, k, {"scenario": "table1", "robot": robot}) for k in range(30)
              for m in ("ours", "baseline_1", "baseline_2")]
     out = Path("out/glove/bench_table1.jsonl")
     if out.exists():
@@ -49,19 +49,21 @@ def table1(ref: float) -> None:
     t = time.perf_counter()
     run_trials(trial_fn, specs, stream_path=out, n_workers=2, progress=False)
     wall = time.perf_counter() - t
-    print(f"Table I, 90 trials on 2 workers: {wall:.0f} s (target 300 s; {wall / ref:.0f} reference steps)")
+    print(f"Table I ({robot}), 90 trials on 2 workers: {wall:.0f} s (target 300 s; {wall / ref:.0f} reference steps)")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--table1", action="store_true", help="also time the 90-trial Table I on 2 workers")
+    ap.add_argument("--robot", default="sim", choices=["sim", "kinematic"], help="robot backend")
     args = ap.parse_args()
     ref = reference_step_s()
     print(f"reference: one mechanics pulling step = {ref * 1e6:.0f} us")
-    if args.table1:  # first: workers forked after this process has rendered would hang in EGL
-        table1(ref)
-    trial_fn(TrialSpec("bench", "baseline_1", 999, {"scenario": "table1"}))  # warm-up (renderer, imports)
+    if args.table1:
+        table1(ref, args.robot)
+    # warm-up (renderer, imports)
+    trial_fn(TrialSpec("bench", "baseline_1", 999, {"scenario": "table1", "robot": args.robot}))
     cases = [("ours", {"scenario": "table1"}), ("baseline_1", {"scenario": "table1"}),
              ("baseline_2", {"scenario": "table1"}), ("ours", {"scenario": "misplaced", "n": 3}),
              ("hybrid", {"scenario": "fig5"}), ("vision_only", {"scenario": "fig5"})]
@@ -69,7 +71,7 @@ def main() -> None:
     for method, params in cases:
         wall = sim = 0.0
         for seed in range(args.seeds):
-            w, s = one_trial(method, seed, params)
+            w, s = one_trial(method, seed, {**params, "robot": args.robot})
             wall += w
             sim += s
         label = params["scenario"] + (str(params.get("n", "")) or "")

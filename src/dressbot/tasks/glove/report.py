@@ -70,8 +70,11 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     fig4 = summary["fig4"]
     exceed = sum(v["exceeds_misplaced"] for v in fig4.values())
     discussion = [
-        "Simulated with dressbot's reduced-order glove mechanics on a kinematic dual arm (not yet the "
-        "MuJoCo Baxter); perception segments a rendered painted glove; see docs/glove.md.",
+        "Simulated with dressbot's reduced-order glove mechanics. Fig. 5 runs on the MuJoCo Baxter "
+        "(eq. (3) joint velocities, joint-torque wrench estimate with the deadband, SafetyMonitor); Table I "
+        "and Fig. 4 run on the kinematic dual arm, because the 90-trial Table I on the MuJoCo Baxter does not "
+        "fit the 5-minute budget on this 2-core machine (measured 5-8 min; docs/glove.md gives both "
+        "backends' numbers). Perception segments a rendered painted glove.",
         f"Fig. 4: over {sum(v['valid_trials'] for v in fig4.values())} valid trials, {exceed} needed more "
         "base-to-tip actions than misplaced fingers.",
     ]
