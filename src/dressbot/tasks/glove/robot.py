@@ -1,11 +1,11 @@
 """The two arms as the glove primitives drive them: Cartesian velocity commands, estimated forces.
 
-:class:`KinematicDualArm` is the kinematic stand-in for the simulated Baxter (the shared
-``dressbot.sim`` world is not yet connected here): each arm's grasp point integrates the commanded
-Cartesian velocity with a per-trial velocity-tracking gain error and white velocity noise; the garment's
-force on each gripper is estimated with Gaussian noise and seed 000's deadband filter. Orientation is
-held constant by every primitive of the paper, so only positions are modelled. The joint-space step
-``qd = J^+ V`` of eqs. (1) and (3) is where a simulated or real arm plugs in (``docs/glove.md``).
+:class:`KinematicDualArm` is the kinematic backend (``robot_backend="kinematic"``; the MuJoCo Baxter is
+:class:`~dressbot.tasks.glove.sim_robot.SimDualArm`, same methods): each arm's grasp point integrates the
+commanded Cartesian velocity with a per-trial velocity-tracking gain error and white velocity noise; the
+garment's force on each gripper is estimated with Gaussian noise and seed 000's deadband filter.
+Orientation is held constant by every primitive of the paper, so only positions are modelled; the
+joint-space step ``qd = J^+ V`` of eq. (3) is done by the sim backend (``docs/glove.md``).
 """
 
 from __future__ import annotations
