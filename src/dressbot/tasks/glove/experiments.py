@@ -53,6 +53,11 @@ def specs(plan: BenchPlan) -> list[TrialSpec]:
     return out
 
 
+def _robots(records: list[dict[str, Any]]) -> str:
+    """The robot backend(s) of these trials ("sim", "kinematic" or both, comma-separated)."""
+    return ",".join(sorted({str(r["params"].get("robot", "kinematic")) for r in records})) or "-"
+
+
 def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     """The ``--json`` summary: table1, fig4, fig5."""
     t1 = {}
@@ -61,6 +66,7 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
         t1[m] = success_summary(rs)
         fails = Counter(str(r["metrics"].get("terminated", "")) for r in rs if not r["success"])
         t1[m]["failure_terminations"] = dict(fails.most_common())
+        t1[m]["robot"] = _robots(rs)
     fig4: dict[str, Any] = {}
     for n in (1, 2, 3, 4):
         rs = [r for r in records if r["experiment"] == "glove.fig4" and r["params"].get("n") == n]
@@ -84,6 +90,7 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     for m in fig5:
         rs = [r for r in records if r["experiment"] == "glove.fig5" and r["method"] == m]
         fig5[m]["mean_peak_force_n"] = (sum(max(r["peak_force_n"].values()) for r in rs) / len(rs)) if rs else None
+        fig5[m]["robot"] = _robots(rs)
     return {"table1": t1, "fig4": fig4, "fig5": fig5}
 
 
@@ -103,18 +110,18 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
     for m, (k, n) in PAPER["table1"].items():
         s = summary["table1"][m]
         fails = ", ".join(f"{v} {key}" for key, v in s.get("failure_terminations", {}).items()) or "none"
-        rows.append((f"Table I, {m}: successes", _fmt(k, n), _fmt(s["successes"], s["trials"]),
+        rows.append((f"Table I, {m}: successes [{s.get('robot', '-')}]", _fmt(k, n), _fmt(s["successes"], s["trials"]),
                      s["success_rate"], f"{notes[m]} (failed trials ended by: {fails})"))
     n5 = {"hybrid": "the 4 N antagonistic tension keeps both fabric sides taut, so the opening follows "
                     "pushes as well as pulls",
           "vision_only": "with slack on the wrist side the final push onto the fingertip does not move the "
                          "opening (our fabric model has no bending stiffness), so failed trials time out; the "
-                         "paper's large forces on the hand do not appear (kinematic arms, no arm-hand contact)"}
+                         "paper's large forces on the hand do not appear (no glove-gripper-hand contact is modelled)"}
     for m, (k, n) in PAPER["fig5"].items():
         s = summary["fig5"][m]
         peak = s.get("mean_peak_force_n")
         extra = f"; mean peak end-effector force {peak:.1f} N" if peak is not None else ""
-        rows.append((f"Fig. 5, {m}: successes", _fmt(k, n), _fmt(s["successes"], s["trials"]),
+        rows.append((f"Fig. 5, {m}: successes [{s.get('robot', '-')}]", _fmt(k, n), _fmt(s["successes"], s["trials"]),
                      s["success_rate"], n5[m] + extra))
     return rows
 
