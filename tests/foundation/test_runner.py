@@ -56,3 +56,28 @@ def test_pool_workers_render_after_the_parent_rendered():
     w.camera("c").rgb()
     recs = run_trials(render_trial, [TrialSpec("r", "m", s) for s in range(2)], n_workers=2, progress=False)
     assert [r["success"] for r in recs] == [True, True]
+
+
+def crashing_trial(spec: TrialSpec) -> TrialResult:
+    import os
+    from pathlib import Path
+
+    marker = Path(spec.params["dir"]) / f"ran-{spec.seed}"
+    first_time = not marker.exists()
+    marker.touch()
+    if spec.seed == 3 or (spec.seed == 5 and first_time):
+        os._exit(1)  # a native crash: the worker process dies
+    return square_trial(spec)
+
+
+def test_a_dead_worker_costs_only_its_own_trial(tmp_path):
+    """Regression: a segfault in one worker (OMPL) raised BrokenProcessPool and stopped the whole sweep."""
+    specs = [TrialSpec("c", "m", s, {"dir": str(tmp_path)}) for s in range(8)]
+    recs = run_trials(crashing_trial, specs, n_workers=2, progress=False)
+    assert [r["seed"] for r in recs] == list(range(8))
+    died = [r for r in recs if r["metrics"].get("error") == "worker_died"]
+    assert [r["seed"] for r in died] == [3]  # seed 5 crashed once, then ran
+    assert died[0]["success"] is False and died[0]["events"][0][1] == "worker_died"
+    ok = {r["seed"]: r["metrics"]["x"] for r in recs if r["seed"] != 3}
+    ref = {s.seed: square_trial(s).metrics["x"] for s in specs if s.seed != 3}
+    assert ok == ref

@@ -19,8 +19,10 @@ import logging
 import math
 import multiprocessing
 import os
+from collections import deque
 from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -262,26 +264,59 @@ def _execute(
     # forkserver, not fork: a worker forked from a process that holds a MuJoCo EGL context hangs on its
     # first render (seen when one system rendered before another system's sweep); forkserver workers
     # start from a clean server process and still start fast
-    pool = ProcessPoolExecutor(
-        max_workers=min(workers, len(todo)), mp_context=multiprocessing.get_context("forkserver")
-    )
-    queue = iter(todo)
-    pending: dict[Future[dict[str, Any]], TrialSpec] = {}
-    try:
-        for spec in queue:
-            pending[pool.submit(_run_one, trial_fn, spec)] = spec
-            if len(pending) >= 2 * workers:
-                break
-        while pending:
-            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                spec = pending.pop(fut)
-                yield _result_or_note(fut, spec)
-                nxt = next(queue, None)
-                if nxt is not None:
-                    pending[pool.submit(_run_one, trial_fn, nxt)] = nxt
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    queue: deque[TrialSpec] = deque(todo)
+    suspects: list[TrialSpec] = []
+    while queue:
+        pool = _new_pool(min(workers, len(queue)))
+        pending: dict[Future[dict[str, Any]], TrialSpec] = {}
+        try:
+            while queue or pending:
+                while queue and len(pending) < 2 * workers:
+                    spec = queue.popleft()
+                    pending[pool.submit(_run_one, trial_fn, spec)] = spec
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                broken = False
+                for fut in finished:
+                    spec = pending.pop(fut)
+                    try:
+                        rec = _result_or_note(fut, spec)
+                    except BrokenProcessPool:
+                        broken = True
+                        suspects.append(spec)
+                        continue
+                    yield rec
+                if broken:
+                    # a worker died (a native crash): every trial in flight is a suspect
+                    suspects.extend(pending.values())
+                    pending.clear()
+                    log.warning("a worker process died; re-running %d trial(s) in flight one at a time",
+                                len(suspects))
+                    break
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+        for spec in suspects:
+            yield _run_isolated(trial_fn, spec)
+        suspects.clear()
+
+
+def _new_pool(workers: int) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("forkserver"))
+
+
+def _run_isolated(trial_fn: Callable[[TrialSpec], TrialResult], spec: TrialSpec, attempts: int = 2) -> dict[str, Any]:
+    """Run one trial alone in a fresh worker; a trial whose worker dies every time is recorded as failed."""
+    for attempt in range(attempts):
+        pool = _new_pool(1)
+        try:
+            return _result_or_note(pool.submit(_run_one, trial_fn, spec), spec)
+        except BrokenProcessPool:
+            log.warning("trial %s: the worker died (attempt %d of %d)", spec.trial_id, attempt + 1, attempts)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+    died = TrialResult(success=False, time_s=0.0,
+                       events=[(0.0, "worker_died", f"the worker process died {attempts} times (native crash)")],
+                       metrics={"error": "worker_died"})
+    return json.loads(dumps_json(_record(spec, died), indent=None))
 
 
 def _result_or_note(fut: Future[dict[str, Any]], spec: TrialSpec) -> dict[str, Any]:
