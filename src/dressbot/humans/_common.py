@@ -80,3 +80,24 @@ def rotation_taking_z_to(direction: ArrayLike, up_hint: ArrayLike = (0.0, 0.0, 1
 def tuple3(v: ArrayLike) -> Vec3:
     a = np.asarray(v, dtype=float).reshape(3)
     return (float(a[0]), float(a[1]), float(a[2]))
+
+
+class JointSpaceMixin:
+    """Joint-space read-outs shared by the articulated people (``joint_names``, ``prefix``, ``_ranges``)."""
+
+    joint_names: tuple[str, ...]
+    prefix: str
+    _ranges: F64
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def mjcf_joint_names(self) -> tuple[str, ...]:
+        """Joint names as they appear in the MJCF (with the prefix)."""
+        return tuple(self.prefix + j for j in self.joint_names)
+
+    def joint_ranges(self) -> F64:
+        """(n_joints, 2) lower/upper limits [rad] (slides [m]) in :attr:`joint_names` order (narrowed ones included)."""
+        return self._ranges.copy()

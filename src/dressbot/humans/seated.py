@@ -42,6 +42,7 @@ from dressbot.humans._common import (
     SIDES,
     SKIN_RGBA,
     TROUSERS_RGBA,
+    JointSpaceMixin,
     Vec3,
     check_side,
     lateral_sign,
@@ -172,7 +173,7 @@ class PointingHabit:
         )
 
 
-class SeatedUser:
+class SeatedUser(JointSpaceMixin):
     """A posable seated user: FK, leg extension, pointing, foot capsules, skeleton and MJCF.
 
     Args:
@@ -319,18 +320,6 @@ class SeatedUser:
         ]
 
     # ------------------------------------------------------------------ joint space
-    @property
-    def n_joints(self) -> int:
-        return len(self.joint_names)
-
-    @property
-    def mjcf_joint_names(self) -> tuple[str, ...]:
-        return tuple(self.prefix + j for j in self.joint_names)
-
-    def joint_ranges(self) -> F64:
-        """(n_joints, 2) limits [rad] (slides [m]) in :attr:`joint_names` order."""
-        return self._ranges.copy()
-
     def _idx(self, name: str) -> int:
         if name not in self.joint_names:
             raise InputError(f"joint: {name!r} is not one of {', '.join(self.joint_names)}")

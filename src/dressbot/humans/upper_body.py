@@ -24,7 +24,7 @@ from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
 from dressbot.core.rng import make_rng
 from dressbot.core.transforms import rot_z
-from dressbot.humans._common import F64, RGBA, SHIRT_RGBA, SIDES, SKIN_RGBA, Vec3, check_side, tuple3
+from dressbot.humans._common import F64, RGBA, SHIRT_RGBA, SIDES, SKIN_RGBA, JointSpaceMixin, Vec3, check_side, tuple3
 from dressbot.humans._tree import KinematicTree, Link
 from dressbot.humans._trunk import trunk_link
 from dressbot.humans.anthropometry import BodySize, body_size
@@ -114,7 +114,7 @@ def _colours(label: bool, skin: RGBA) -> dict[str, RGBA]:
     return out
 
 
-class UpperBody:
+class UpperBody(JointSpaceMixin):
     """A posable upper body: vectorised FK, capsules, random poses, skeleton and MJCF.
 
     Args:
@@ -150,19 +150,6 @@ class UpperBody:
         return links
 
     # ------------------------------------------------------------------ joint space
-    @property
-    def n_joints(self) -> int:
-        return len(self.joint_names)
-
-    @property
-    def mjcf_joint_names(self) -> tuple[str, ...]:
-        """Joint names as they appear in the MJCF (with the prefix)."""
-        return tuple(self.prefix + j for j in self.joint_names)
-
-    def joint_ranges(self) -> F64:
-        """(n_joints, 2) lower/upper limits [rad] in :attr:`joint_names` order (narrowed ones included)."""
-        return self._ranges.copy()
-
     def neutral_q(self) -> F64:
         """Arms hanging (all zeros), clipped into the ranges."""
         return np.clip(np.zeros(self.n_joints), self._ranges[:, 0], self._ranges[:, 1])
