@@ -55,3 +55,29 @@ def test_opening_straddling_a_finger_is_valid_but_a_point_on_it_is_not():
     along = OpeningObject(mask, (0.0, 8.0))
     assert across.valid(80.0, 40.0)
     assert not along.valid(80.0, 40.0)
+
+
+def test_aorrtc_problem_that_crashed_ompl_2_0_1_is_solved():
+    """The image problem of a MuJoCo Table I trial (seed 5) on which OMPL 2.0.1's AORRTC dereferenced an
+    empty neighbour set when planning in pixels (ompl/ompl PR #1413). Run in a child process so that a
+    regression fails this test instead of killing the test session."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data" / "aorrtc_segfault_problem.npz"
+    code = f"""
+import numpy as np
+from dressbot.planning.image_planner import ImagePlannerConfig, OpeningObject, densify, plan_opening_path
+d = np.load({str(data)!r})
+mask = np.unpackbits(d["mask_bits"])[: int(np.prod(d["shape"]))].reshape(d["shape"]).astype(bool)
+path = plan_opening_path(mask, d["start_px"], d["goal_px"], d["offset_px"], ImagePlannerConfig(planner="AORRTC"),
+                         seed=int(d["seed"]))
+obj = OpeningObject(mask, d["offset_px"])
+assert all(obj.valid(*p) for p in densify(path.waypoints_px, 0.5))
+print(path.length_px, path.straight_px)
+"""
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, f"planner process ended with {proc.returncode}: {proc.stderr[-2000:]}"
+    length, straight = (float(x) for x in proc.stdout.split())
+    assert length >= straight

@@ -156,28 +156,34 @@ def plan_opening_path(
 
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(max(int(seed), 0) + 1)
+    # OMPL plans in image coordinates divided by the image's larger side (the space is at most 1 x 1):
+    # OMPL 2.0.1's AORRTC pads its neighbour radius by an absolute 1e-5 in single precision, which
+    # vanishes at distances of hundreds of pixels, finds no neighbour and dereferences it (a segfault in
+    # AOXRRTConnect::findNeighbour; ompl/ompl PR #1413). At unit scale the pad is far above float32's
+    # resolution. The plan itself does not depend on the unit.
+    scale = float(max(obj.width, obj.height))
     space = ob.RealVectorStateSpace(2)
     bounds = ob.RealVectorBounds(2)
     bounds.setLow(0, 0.0)
-    bounds.setHigh(0, float(obj.width - 1))
+    bounds.setHigh(0, float(obj.width - 1) / scale)
     bounds.setLow(1, 0.0)
-    bounds.setHigh(1, float(obj.height - 1))
+    bounds.setHigh(1, float(obj.height - 1) / scale)
     space.setBounds(bounds)
     si = ob.SpaceInformation(space)
-    si.setStateValidityChecker(lambda s: obj.valid(s[0], s[1]))
+    si.setStateValidityChecker(lambda s: obj.valid(s[0] * scale, s[1] * scale))
     # motions are checked at least every half pixel (OMPL's resolution is a fraction of the diagonal)
     diag = math.hypot(obj.width, obj.height)
     si.setStateValidityCheckingResolution(min(cfg.validity_resolution, 0.5 / diag))
     si.setup()
     pdef = ob.ProblemDefinition(si)
     s0, s1 = space.allocState(), space.allocState()
-    s0[0], s0[1] = float(start[0]), float(start[1])
-    s1[0], s1[1] = float(goal[0]), float(goal[1])
+    s0[0], s0[1] = float(start[0]) / scale, float(start[1]) / scale
+    s1[0], s1[1] = float(goal[0]) / scale, float(goal[1]) / scale
     pdef.setStartAndGoalStates(s0, s1)
     pdef.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
     planner = _make_planner(cfg.planner, si)
     if cfg.range_px > 0 and hasattr(planner, "setRange"):
-        planner.setRange(cfg.range_px)
+        planner.setRange(cfg.range_px / scale)
     planner.setProblemDefinition(pdef)
     planner.setup()
     count = [0]
@@ -196,7 +202,7 @@ def plan_opening_path(
         import ompl.geometric as og
 
         og.PathSimplifier(si).shortcutPath(path)
-    pts = np.array([[st[0], st[1]] for st in path.getStates()], dtype=float)
+    pts = scale * np.array([[st[0], st[1]] for st in path.getStates()], dtype=float)
     pts[0], pts[-1] = start, goal
     length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
     if not all(obj.segment_valid(a, b, 0.5) for a, b in zip(pts[:-1], pts[1:], strict=True)):
