@@ -46,3 +46,12 @@ def test_misalignment_raises_required_force():
     a = slide_opening(TUBE, FINGER, 0.04, g_aligned)
     b = slide_opening(TUBE, FINGER, 0.04, g_tilted)
     assert b.angle_rad > a.angle_rad and b.required_force_n > a.required_force_n
+
+
+def test_capsule_surface_distance_against_closed_form():
+    from dressbot.core.geometry import BodyCapsule
+
+    cap = BodyCapsule("c", (0.0, 0.0, 0.1), (0.0, 0.0, 0.0), 0.01)  # tip at the origin, base 10 cm up z
+    pts = np.array([[0.03, 0.0, 0.05], [0.0, 0.0, 0.05], [0.0, 0.0, -0.02], [0.0, 0.04, 0.13]])
+    expected = [0.02, -0.01, 0.01, 0.05 - 0.01]
+    assert np.allclose(cap.surface_distance_m(pts), expected)

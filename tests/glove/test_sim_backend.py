@@ -88,3 +88,33 @@ def test_a_sim_trial_is_deterministic_by_seed():
     assert a.success == b.success and a.time_s == b.time_s
     assert a.metrics["trace"] == b.metrics["trace"]
     assert a.metrics["final_contains"][2] != [3]  # the middle finger came off the ring finger
+
+
+def test_image_perception_in_the_baxter_world_is_not_fooled_by_the_red_arm():
+    """Baxter's red links are in the torso camera's view and match the thumb's paint; the segmentation
+    keeps only painted pixels near the (known) hand. Before, the thumb opening came out 0.26 m off."""
+    hand = make_hand()
+    model = sample_table1(hand, 8).model(hand)
+    world = GloveWorld(hand, model, replace(SIM_GT, perception="image"), 8)
+    try:
+        sk = world.skeleton()
+    finally:
+        world.close()
+    truth = model.skeleton()
+    for k in range(2, 7):
+        assert np.linalg.norm(sk[f"c_{k}_1"] - truth[f"c_{k}_1"]) < 0.015, k
+
+
+def test_base_to_tip_targets_lie_in_the_target_fingers_plane(sim_world):
+    """The PBVS waypoints are the image plan deprojected onto the plane through the target finger; for
+    the thumb (5 cm palmar of the hand's plane) the last waypoint is its tip, not a point 5 cm away."""
+    from dressbot.tasks.glove.primitives import plan_base_to_tip
+
+    hand = sim_world.hand
+    thumb = hand.fingers[0]
+    start = thumb.tip_array - 0.03 * np.array([0.0, 0.0, 1.0])  # an opening just beyond the tip
+    plan = plan_base_to_tip(sim_world, 0, start, None)
+    assert np.linalg.norm(plan.waypoints_world[-1] - thumb.tip_array) < 0.002
+    n = hand.R[:, 1] - float(hand.R[:, 1] @ thumb.axis) * thumb.axis
+    n /= np.linalg.norm(n)
+    assert np.allclose((plan.waypoints_world - thumb.base_array) @ n, 0.0, atol=1e-9)

@@ -41,3 +41,10 @@ class BodyCapsule:
     def point_at_depth(self, depth_m: float) -> F64:
         """Point on the axis at insertion depth ``s`` [m] from the tip."""
         return self.tip_array + depth_m * self.axis
+
+    def surface_distance_m(self, points_m: F64) -> F64:
+        """Distance of points (n, 3) [m] from the capsule's surface (negative inside) [m]."""
+        p = np.asarray(points_m, dtype=float).reshape(-1, 3)
+        tip, axis = self.tip_array, self.axis
+        s = np.clip((p - tip) @ axis, 0.0, self.length_m)
+        return np.linalg.norm(p - (tip + s[:, None] * axis), axis=1) - self.radius_m

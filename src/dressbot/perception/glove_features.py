@@ -40,6 +40,8 @@ HUE_TOL_DEG = 18.0
 MIN_SATURATION = 0.45
 MIN_VALUE = 0.12
 MIN_PIXELS = 6
+#: painted pixels farther than this from the hand's surface are not the glove (``segment_components``) [m]
+NEAR_MARGIN_M = 0.06
 
 
 @dataclass(frozen=True)
@@ -189,6 +191,8 @@ def segment_components(
     radii_m: dict[str, float],
     wrist_world_m: ArrayLike,
     stride: int = 1,
+    near: Sequence[BodyCapsule] = (),
+    near_margin_m: float = NEAR_MARGIN_M,
 ) -> dict[str, ComponentEstimate]:
     """Skeletons of the painted components seen in one RGB-D frame.
 
@@ -200,6 +204,10 @@ def segment_components(
         wrist_world_m: (3,) the hand's wrist (known hand pose); each component's end nearer to it is
             its base c1 (the glove is pulled on from the fingertips towards the wrist).
         stride: use every ``stride``-th pixel.
+        near: the body's capsules (the known hand pose); when given, a painted pixel counts only if its
+            3-D point lies within ``near_margin_m`` of one of them. The robot in view may carry a paint
+            colour (Baxter's red links match the thumb's red); the glove is never far from the hand.
+        near_margin_m: see ``near`` [m].
 
     Returns:
         Estimates for the components with enough pixels.
@@ -224,8 +232,13 @@ def segment_components(
         if len(u) < MIN_PIXELS:
             continue
         pts = view.deproject(np.stack([u, v], axis=1).astype(float), depth[v, u])
+        if near:
+            keep = np.min([c.surface_distance_m(pts) for c in near], axis=0) <= near_margin_m
+            pts = pts[keep]
+            if len(pts) < MIN_PIXELS:
+                continue
         e0, e1 = _axis_fit(pts, radii_m.get(name, 0.0), cam)
-        raw[name] = (e0, e1, int(len(u)))
+        raw[name] = (e0, e1, int(len(pts)))
     if "wrist" not in raw:
         raise PerceptionError("glove: the wrist/palm component is not visible in the image")
     ref = np.asarray(wrist_world_m, dtype=float)

@@ -19,12 +19,16 @@ class ConditionsConfig:
     Attributes:
         caught_force_n: end-effector force above which the garment is caught (paper: 5 N).
         folded_angle_deg: angle between garment and body component above which it is folded [deg]
-            (not stated in the paper; chosen: 20 deg).
+            (paper: "a threshold", no value). Chosen: 10 deg, from the mechanics: a fold starts to
+            resist pulling at ``atan(fold_tolerance_m / palm length)`` = atan(10 mm / 105 mm) = 5.4 deg
+            (``GloveModel.resistance_n``), plus ~5 deg for the error of the perceived palm axis. The
+            earlier 20 deg left gloves caught by 15-20 deg folds with no valid action (docs/glove.md
+            has the sensitivity: 8/10/15/20 deg).
         aligned_tol_m: base-to-base alignment counted as reached within this distance [m] (chosen).
     """
 
     caught_force_n: float = 5.0
-    folded_angle_deg: float = 20.0
+    folded_angle_deg: float = 10.0
     aligned_tol_m: float = 0.02
 
 

@@ -161,7 +161,8 @@ class GloveWorld:
         for i, n in enumerate(NAMES[1:]):
             radii[n] = self.model.finger_tubes[i].rest_radius_m
         try:
-            est = segment_components(rgb, depth, self.render_view, radii, self.hand.root.base_array)
+            est = segment_components(rgb, depth, self.render_view, radii, self.hand.root.base_array,
+                                     near=(self.hand.root, *self.hand.fingers))
         except PerceptionError:
             # the wrist seam is hidden (on the sim backend: under Baxter's wrist and gripper); a tracker
             # keeps the last perceived skeleton; with none yet, perception has failed
@@ -521,15 +522,25 @@ def plan_base_to_tip(world: GloveWorld, finger: int, c1: F64, on_finger: int | N
     wps = np.vstack([*prefix, path.waypoints_px, tip_px[None, :]]) if prefix else np.vstack(
         [path.waypoints_px, tip_px[None, :]])
     length = float(np.sum(np.linalg.norm(np.diff(wps, axis=0), axis=1)))
-    return PlannedPath(wps, _deproject_to_hand_plane(world, wps), length)
+    return PlannedPath(wps, _deproject_to_finger_plane(world, finger, wps), length)
 
 
-def _deproject_to_hand_plane(world: GloveWorld, uv: F64) -> F64:
-    """Intersect the camera rays of pixels (n, 2) with the hand's plane (through the wrist, normal y)."""
+def _deproject_to_finger_plane(world: GloveWorld, finger: int, uv: F64) -> F64:
+    """Intersect the camera rays of pixels (n, 2) with the plane of the target finger [m].
+
+    The plane contains hand finger ``finger``'s axis, and its normal is the hand's dorsal axis (y) made
+    perpendicular to that axis. For the four fingers this is the hand's plane; the thumb lies up to 5 cm
+    palmar of it, and waypoints on the hand's plane there would be PBVS targets the opening (on the
+    thumb) cannot reach: eq. (4)'s vision term would then pull against its force term until the forces
+    balance at ``K1 e / K2`` (about 10 N for 5 cm), which is what stopped most MuJoCo trials at 15 N.
+    """
     K, T = world.view.K, world.view.T_world_camera
     o = T[:3, 3]
-    n = world.hand.R[:, 1]
-    p0 = world.hand.root.base_array
+    cap = world.hand.fingers[finger]
+    a = cap.axis
+    n = world.hand.R[:, 1] - float(world.hand.R[:, 1] @ a) * a
+    n = n / float(np.linalg.norm(n))
+    p0 = cap.base_array
     out = []
     for u, v in uv:
         ray_c = np.array([(u - K[0, 2]) / K[0, 0], (v - K[1, 2]) / K[1, 1], 1.0])
