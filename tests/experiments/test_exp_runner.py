@@ -183,3 +183,28 @@ def test_sweep_killed_with_sigkill_resumes_without_redoing(tmp_path: Path) -> No
     assert sorted(redone) == sorted({s.trial_id for s in specs} - finished)
     assert [r["trial_id"] for r in records] == [s.trial_id for s in specs]
     assert len(load_records(stream)) == 400
+
+
+def test_records_of_another_code_version_are_run_again(tmp_path: Path) -> None:
+    from dressbot.experiments.runner import code_version
+
+    stream, log = tmp_path / "trials.jsonl", tmp_path / "executions.txt"
+    specs = _specs(4, log)
+    first = run_trials(counting_trial, specs, stream_path=stream, n_workers=1, progress=False)
+    assert all(r["code_version"] == code_version() for r in first)
+    # the records of seeds 1 and 3 were written by other code (an older checkout)
+    lines = [json.loads(ln) for ln in stream.read_text().splitlines()]
+    for rec in lines:
+        if rec["seed"] in (1, 3):
+            rec["code_version"] = "0123456789ab"
+            rec["success"] = not rec["success"]  # and its outcome differed
+    stream.write_text("".join(json.dumps(r) + "\n" for r in lines))
+    log.unlink()
+    again = run_trials(counting_trial, specs, stream_path=stream, n_workers=1, progress=False)
+    assert sorted(_executions(log)) == sorted(s.trial_id for s in specs if s.seed in (1, 3))
+    assert [r["success"] for r in again] == [r["success"] for r in first]
+    assert all(r["code_version"] == code_version() for r in again)
+    # a third run finds every trial current
+    log.unlink()
+    run_trials(counting_trial, specs, stream_path=stream, n_workers=1, progress=False)
+    assert _executions(log) == []

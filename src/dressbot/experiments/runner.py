@@ -6,6 +6,9 @@ trial can be replayed exactly from its seed, in any process, on any backend.
 
 Results stream to ``<out>/trials.jsonl`` as they finish (one JSON object a line, keyed by
 ``trial_id``); re-running with the same file skips the finished trials, so an interrupted sweep resumes.
+Each record carries the :func:`code_version` that produced it, and only records of the running code
+version count as finished: after a change to dressbot's sources the trials run again (the old records
+stay in the file, and the newest record of a trial is the one returned).
 
 The backend of calls that do not name one (``backend=None``) is the innermost :func:`use_backend`
 context, else the environment (``DRESSBOT_BACKEND=local|ray``, ``DRESSBOT_RAY_ADDRESS``), else the local
@@ -14,6 +17,8 @@ process pool; this is how ``dressbot reproduce --backend ray`` reaches every sys
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
 import logging
 import math
@@ -102,8 +107,23 @@ class TrialResult:
     metrics: dict[str, Any] = field(default_factory=dict)
 
 
+@functools.cache
+def code_version() -> str:
+    """Fingerprint of the dressbot sources running now: SHA-256 over every ``.py`` file of the package
+    (relative path and bytes, in sorted order), 12 hex digits. Trial records carry it so that a resumed
+    sweep never mixes results of different code."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        h.update(f.relative_to(root).as_posix().encode())
+        h.update(b"\0")
+        h.update(f.read_bytes())
+        h.update(b"\0")
+    return h.hexdigest()[:12]
+
+
 def _record(spec: TrialSpec, result: TrialResult) -> dict[str, Any]:
-    rec = {"trial_id": spec.trial_id, **asdict(spec), **asdict(result)}
+    rec = {"trial_id": spec.trial_id, **asdict(spec), **asdict(result), "code_version": code_version()}
     rec["events"] = [list(e) for e in result.events]
     return rec
 
@@ -206,10 +226,20 @@ def run_trials(
     stream = Path(stream_path) if stream_path else None
     if stream is not None:
         wanted = set(ids)
+        version = code_version()
+        stale: set[str] = set()
         _repair_tail(stream)
         for rec in load_records(stream):
-            if rec.get("trial_id") in wanted:
+            if rec.get("trial_id") not in wanted:
+                continue
+            if rec.get("code_version") == version:
                 done[rec["trial_id"]] = rec
+            else:
+                stale.add(rec["trial_id"])
+        stale -= done.keys()
+        if stale:
+            log.warning("%s: %d finished trials in %s were run by another code version; running them again",
+                        desc, len(stale), stream)
         stream.parent.mkdir(parents=True, exist_ok=True)
     todo = [s for s in specs if s.trial_id not in done]
     if done:
