@@ -26,8 +26,8 @@ class BenchPlan:
     fig5_trials: int = 40
     seed: int = 0
     #: robot backend per experiment: "sim" (MuJoCo Baxter) or "kinematic" (docs/glove.md)
-    table1_robot: str = "kinematic"
-    fig4_robot: str = "kinematic"
+    table1_robot: str = "sim"
+    fig4_robot: str = "sim"
     fig5_robot: str = "sim"
 
 
@@ -58,6 +58,11 @@ def _robots(records: list[dict[str, Any]]) -> str:
     return ",".join(sorted({str(r["params"].get("robot", "kinematic")) for r in records})) or "-"
 
 
+def _clean_base_to_tip(record: dict[str, Any]) -> bool:
+    b2t = [s for s in record["metrics"].get("sequence", []) if s.get("primitive") == "base_to_tip"]
+    return all(s.get("ok") and s.get("needed", True) for s in b2t)
+
+
 def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     """The ``--json`` summary: table1, fig4, fig5."""
     t1 = {}
@@ -72,8 +77,10 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
         rs = [r for r in records if r["experiment"] == "glove.fig4" and r["params"].get("n") == n]
         if not rs:
             continue
-        # as in the paper, trials with a detection or controller failure are not counted
-        valid = [r for r in rs if r["success"]]
+        # seed 000 §IV-C: "failure cases from incorrect misalignment detection or controller failure were
+        # not taken into consideration": a valid trial succeeded, every base-to-tip in it succeeded, and
+        # each was selected for a glove finger that truly was not on its finger
+        valid = [r for r in rs if r["success"] and _clean_base_to_tip(r)]
         counts = [int(r["metrics"]["counts"]["base_to_tip"]) for r in valid]
         fig4[str(n)] = {
             "trials": len(rs),
@@ -137,8 +144,10 @@ def markdown(summary: dict[str, Any]) -> str:
     for n, v in summary["fig4"].items():
         lines.append(f"| {n} | {v['trials']} | {v['valid_trials']} | {v['base_to_tip_counts']} | {v['max']} | "
                      f"{v['exceeds_misplaced']} | {v.get('exceeds_not_around', '')} |")
-    lines += ["", "Valid = successful trials (the paper excludes detection and controller failures). For n = 1 the "
-              "neighbour's own glove finger hangs free, so two glove fingers are not around their targets."]
+    lines += ["", "Valid = successful trials in which every base-to-tip succeeded and was selected for a glove finger "
+              "that truly was not on its finger (the paper excludes misalignment-detection and controller failures). "
+              "For n = 1 the neighbour's own glove finger hangs free, so two glove fingers are not around their "
+              "targets."]
     return "\n".join(lines) + "\n"
 
 

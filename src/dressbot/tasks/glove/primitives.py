@@ -58,6 +58,8 @@ class TrialLog:
     force_right_n: list[float] = field(default_factory=list)
     visual_error_m: list[float] = field(default_factory=list)
     events: list[tuple[float, str, str]] = field(default_factory=list)
+    #: the primitives selected so far (kept when a safety stop ends the trial mid-primitive)
+    sequence: list[dict[str, Any]] = field(default_factory=list)
     frames: list[tuple[str, Any]] = field(default_factory=list)
     peak_true_n: dict[str, float] = field(default_factory=lambda: {"left": 0.0, "right": 0.0})
     peak_hand_contact_n: float = 0.0
@@ -92,6 +94,8 @@ class GloveWorld:
         R = hand.R
         park = {"left": hand.root.base_array + 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2],
                 "right": hand.root.base_array - 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2]}
+        #: where the grippers start and go after releasing: out of the camera's view of the glove
+        self.park = park
         self.log = TrialLog()
         self.renderer: Any = None
         self.record_frames = record_frames
@@ -245,15 +249,28 @@ class GloveWorld:
 
     # ------------------------------------------------------------ motion helpers
     def release(self) -> None:
+        """Open both grippers and move them back to their park poses (out of the camera's view of the
+        glove, so that the next observation sees it; a gripper left over the palm hides the wrist seam and
+        the decision would be taken on a stale skeleton)."""
+        holding = any(self.robot.closed[a] for a in ARMS)
         for a in ARMS:
             self.robot.set_garment_force(a, np.zeros(3))
             self.robot.closed[a] = False
         self.mode = "free"
         self.finger = None
-        self.t += self.cfg.control.grasp_time_s
+        if holding:
+            self.t += self.cfg.control.grasp_time_s
+            self.move_free(self.park)
 
     def approach(self, targets: dict[str, F64], timeout_s: float = 8.0) -> None:
         """Free-space move of the given arms to their grasp points with eq. (1), then close."""
+        self.move_free(targets, timeout_s)
+        for a in targets:
+            self.robot.close_at(a, targets[a])  # the gripper closes on the fabric
+        self.t += self.cfg.control.grasp_time_s
+
+    def move_free(self, targets: dict[str, F64], timeout_s: float = 8.0) -> None:
+        """Move the given arms (not holding the glove) to ``targets`` [m] with eq. (1) at the approach speed."""
         c = self.cfg.control
         start = {a: self.robot.tip_position(a) for a in targets}
         dist = max(float(np.linalg.norm(targets[a] - start[a])) for a in targets)
@@ -271,9 +288,6 @@ class GloveWorld:
             self.tick()
             if done or self.t - t0 > timeout_s:
                 break
-        for a in targets:
-            self.robot.close_at(a, targets[a])  # the gripper closes on the fabric
-        self.t += c.grasp_time_s
 
     def close(self) -> None:
         """Release the robot backend's resources (the sim world's GL context)."""

@@ -67,7 +67,7 @@ def _opening_on(world: GloveWorld, obs: Observation, k: int) -> int | None:
 def run_ours(world: GloveWorld, vision_only: bool = False) -> dict[str, Any]:
     """Algorithm 1 in a loop: observe, select, execute, until no action is valid or the budget is spent."""
     cfg = world.cfg
-    sequence: list[dict[str, Any]] = []
+    sequence = world.log.sequence
     plans: dict[int, PlannedPath | None] = {}
     terminated = "budget"
     for _ in range(cfg.max_primitives):
@@ -90,6 +90,7 @@ def run_ours(world: GloveWorld, vision_only: bool = False) -> dict[str, Any]:
             break
         entry = {"t_s": round(world.t, 2), "primitive": sel.primitive.value, "component": sel.component.name,
                  "reason": sel.reason(), "force_n": round(obs.ee_force_n, 2)}
+        sequence.append(entry)  # updated in place with the outcome
         world.event("select", f"{sel.primitive.value} on {sel.component.name}: {sel.reason()}")
         world.snapshot(f"{sel.primitive.value}:{sel.component.name}")
         if sel.primitive is Primitive.PULLING:
@@ -107,15 +108,15 @@ def run_ours(world: GloveWorld, vision_only: bool = False) -> dict[str, Any]:
                     world.event("plan_failed", str(exc))
             if plan is None:
                 entry.update(ok=False, outcome="no collision-free path")
-                sequence.append(entry)
                 terminated = "planning failed"
                 break
             entry["path_px"] = round(plan.length_px, 1)
+            # ground truth at selection, for Fig. 4's exclusion of misalignment-detection errors
+            entry["needed"] = world.model.state.contains[i] != (i,)
             out = base_to_tip(world, i, sk["c_1_1"], sel.component.c1, sk[f"c_{sel.component.index + 1}_2"], plan,
                               vision_only=vision_only)
         entry.update(ok=out.ok, outcome=out.reason)
         world.event("done", f"{out.primitive} on {out.component}: {out.reason}")
-        sequence.append(entry)
     return {"sequence": sequence, "terminated": terminated}
 
 
@@ -176,11 +177,13 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         else:
             raise InputError(f"method: {method!r} is not one of {', '.join(METHODS)}")
     except (SafetyLimit, SafetyStop) as exc:  # kinematic: true force check; sim: the SafetyMonitor
-        info = {"sequence": [], "terminated": "safety"}
+        info = {"sequence": world.log.sequence, "terminated": "safety"}
+        if info["sequence"]:
+            info["sequence"][-1].update(ok=False, outcome=f"safety stop: {exc}")
         stopped = str(exc)
         world.event("safety_stop", stopped)
     except PerceptionError as exc:
-        info = {"sequence": [], "terminated": "perception"}
+        info = {"sequence": world.log.sequence, "terminated": "perception"}
         world.event("perception_failed", str(exc))
     world.snapshot("final")
     ok, errs = success(world)
