@@ -92,3 +92,43 @@ def test_report_section_tiny(tmp_path):
         assert s["trials"] == 1 and 0 <= s["successes"] <= 1
     assert all(p.exists() for p, _ in sec.figures)
     assert (tmp_path / "comparison.md").exists() and (tmp_path / "summary.json").exists()
+
+
+def test_a_safety_stop_keeps_the_primitive_sequence_up_to_it():
+    """With a 3 N limit, ours is stopped during its first pulling (the caught test needs > 5 N): the
+    record still says which primitive was running and that a safety stop ended it."""
+    seed = _jammed_seed()
+    cfg = replace(GT, robot=replace(GT.robot, safety_force_n=3.0))
+    result, _ = run_trial("ours", sample_table1(make_hand(), seed), seed, cfg)
+    seq = result.metrics["sequence"]
+    assert result.metrics["terminated"] == "safety" and not result.success
+    assert seq and seq[-1]["primitive"] == "pulling" and seq[-1]["ok"] is False
+    assert seq[-1]["outcome"].startswith("safety stop")
+
+
+def test_release_sends_the_grippers_out_of_the_cameras_view():
+    hand = make_hand()
+    world = GloveWorld(hand, sample_table1(hand, 0).model(hand), GT, 0)
+    world.approach(world.wrist_grasp_points(hand.root.base_array))
+    assert all(world.robot.closed.values())
+    world.release()
+    for arm in ("left", "right"):
+        assert np.linalg.norm(world.robot.tip_position(arm) - world.park[arm]) < 0.006
+        assert not world.robot.closed[arm]
+
+
+def test_fig4_counts_only_trials_without_detection_or_controller_failures():
+    from dressbot.tasks.glove.experiments import summarise
+
+    def rec(seed, success, b2t):
+        seq = [{"primitive": "base_to_tip", "component": "index", "ok": ok, "needed": needed} for ok, needed in b2t]
+        return {"experiment": "glove.fig4", "method": "ours", "seed": seed, "params": {"n": 2}, "success": success,
+                "peak_force_n": {}, "metrics": {"sequence": seq, "counts": {"base_to_tip": len(seq)},
+                                                "initial": {"not_around": 2}, "terminated": "no valid action"}}
+
+    records = [rec(0, True, [(True, True), (True, True)]),  # valid: 2 actions
+               rec(1, True, [(False, True), (True, True)]),  # a base-to-tip timed out: controller failure
+               rec(2, True, [(True, False)]),  # selected for a finger already on: detection failure
+               rec(3, False, [(True, True)])]  # the trial failed
+    fig4 = summarise(records)["fig4"]["2"]
+    assert fig4["trials"] == 4 and fig4["valid_trials"] == 1 and fig4["base_to_tip_counts"] == [2]
