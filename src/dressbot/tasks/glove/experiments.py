@@ -111,8 +111,9 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
         "baseline_1": "pulls through catches until 15 N; fails on every jam, fold or misplacement in our model",
         "baseline_2": "backtracking only helps when a free glove finger resettles onto its finger; folds, "
                       "misplacements and tight gloves repeat the same failure until 10 backtracks",
-        "ours": "failures: free glove fingers lying over their finger look 'around' in the image, catches "
-                "without a fold (no applicable primitive), and base-to-tip controller timeouts",
+        "ours": "failures: a hand finger outside every glove finger (or two in one) while the glove fingers' "
+                "openings look 'around' in the image: caught, not folded, so no primitive applies; and no "
+                "collision-free image path for the little or ring finger's opening",
     }
     for m, (k, n) in PAPER["table1"].items():
         s = summary["table1"][m]

@@ -69,14 +69,16 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     rows = [ComparisonRow(q, p, o, v, note) for q, p, o, v, note in comparison_rows(summary)]
     fig4 = summary["fig4"]
     exceed = sum(v["exceeds_misplaced"] for v in fig4.values())
+    exceed_needed = sum(v["exceeds_not_around"] for v in fig4.values())
+    valid = sum(v["valid_trials"] for v in fig4.values())
     discussion = [
-        "Simulated with dressbot's reduced-order glove mechanics. Fig. 5 runs on the MuJoCo Baxter "
-        "(eq. (3) joint velocities, joint-torque wrench estimate with the deadband, SafetyMonitor); Table I "
-        "and Fig. 4 run on the kinematic dual arm, because the 90-trial Table I on the MuJoCo Baxter does not "
-        "fit the 5-minute budget on this 2-core machine (measured 5-8 min; docs/glove.md gives both "
-        "backends' numbers). Perception segments a rendered painted glove.",
-        f"Fig. 4: over {sum(v['valid_trials'] for v in fig4.values())} valid trials, {exceed} needed more "
-        "base-to-tip actions than misplaced fingers.",
+        "Simulated with dressbot's reduced-order glove mechanics on the MuJoCo Baxter (eq. (3) joint "
+        "velocities through the SafetyMonitor, whose 15 N force limit is baseline 1's stop; joint-torque "
+        "wrench estimate with the 0.5 N deadband). Perception segments the rendered painted glove in the "
+        "torso camera's RGB-D image. The kinematic dual arm (`--robot kinematic`) is kept as an ablation.",
+        f"Fig. 4: over {valid} valid trials, {exceed} needed more base-to-tip actions than misplaced fingers "
+        f"and {exceed_needed} more than glove fingers not around their targets (with one misplaced finger the "
+        "displaced neighbour's glove finger hangs free and may need its own base-to-tip).",
     ]
     return ReportSection(key="glove", title="Bi-manual glove dressing (seed 000)", summary=summary, rows=rows,
                          figures=figs, parameters={"profile": profile, **asdict(plan)}, discussion=discussion)
