@@ -32,7 +32,9 @@ class BenchPlan:
 
 
 PROFILES = {
-    "tiny": BenchPlan(1, 1, 1),
+    # tiny (tests, <= 20 s): one trial each; Fig. 4's misplaced-finger trials simulate up to ~5 min each,
+    # so the smoke profile runs them on the kinematic arm (the rows name each experiment's backend)
+    "tiny": BenchPlan(1, 1, 1, fig4_robot="kinematic"),
     "quick": BenchPlan(10, 3, 10),
     "full": BenchPlan(30, 10, 40),
 }
