@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dressbot.core.errors import PlanningError
+from dressbot.core.errors import InputError, PlanningError
 from dressbot.planning.image_planner import ImagePlannerConfig, OpeningObject, densify, plan_opening_path
 
 
@@ -81,3 +81,36 @@ print(path.length_px, path.straight_px)
     assert proc.returncode == 0, f"planner process ended with {proc.returncode}: {proc.stderr[-2000:]}"
     length, straight = (float(x) for x in proc.stdout.split())
     assert length >= straight
+
+
+def _saved_problem(name):
+    from pathlib import Path
+
+    d = np.load(Path(__file__).parent / "data" / name)
+    mask = np.unpackbits(d["mask_bits"])[: int(np.prod(d["shape"]))].reshape(d["shape"]).astype(bool)
+    return mask, d["start_px"], d["goal_px"], d["offset_px"]
+
+
+def test_narrow_channel_along_a_finger_is_solved_with_a_search_budget_and_short_refinement():
+    """A MuJoCo Table I problem (seed 17, ring finger): the opening object straddles the finger and must
+    slide along it past the tip. AORRTC needs far more iterations to find its first path here than to
+    refine it; the glove planner gets a long search budget and a short refinement."""
+    from dressbot.tasks.glove.config import PlannerConfig
+
+    mask, start, goal, offset = _saved_problem("narrow_channel_problem.npz")
+    pc = PlannerConfig()
+    cfg = ImagePlannerConfig(planner="AORRTC", iterations=pc.iterations, refine_iterations=pc.refine_iterations)
+    obj = OpeningObject(mask, offset)
+    lengths = []
+    for seed in range(1, 6):
+        path = plan_opening_path(mask, start, goal, offset, cfg, seed=seed)
+        assert all(obj.valid(*p) for p in densify(path.waypoints_px, 0.5))
+        assert path.length_px >= path.straight_px
+        lengths.append(path.length_px)
+    again = plan_opening_path(mask, start, goal, offset, cfg, seed=3)
+    assert again.length_px == lengths[2]
+
+
+def test_negative_refine_budget_is_rejected():
+    with pytest.raises(InputError, match="refine_iterations"):
+        ImagePlannerConfig(refine_iterations=-1).validate()

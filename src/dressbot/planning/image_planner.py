@@ -38,6 +38,9 @@ class ImagePlannerConfig:
     Attributes:
         planner: OMPL geometric planner.
         iterations: planner iterations (termination-condition evaluations) before stopping [-].
+        refine_iterations: if set, stop this many iterations after the first exact solution (or at
+            ``iterations``): the search may be long in a narrow passage, the refinement of an
+            asymptotically optimal planner stays short [-].
         range_px: maximum extension of one tree step [px] (0: OMPL's default).
         validity_resolution: motion-check resolution as a fraction of the image diagonal [-].
         simplify: shortcut the solution (OMPL's path simplifier) after planning.
@@ -48,12 +51,15 @@ class ImagePlannerConfig:
     range_px: float = 25.0
     validity_resolution: float = 0.004
     simplify: bool = False
+    refine_iterations: int | None = None
 
     def validate(self) -> None:
         check_choice(self.planner, "ImagePlannerConfig.planner", PLANNERS)
         if self.iterations < 1:
             raise InputError(f"ImagePlannerConfig.iterations: expected >= 1, got {self.iterations}")
         check_positive(self.validity_resolution, "ImagePlannerConfig.validity_resolution")
+        if self.refine_iterations is not None and self.refine_iterations < 0:
+            raise InputError(f"ImagePlannerConfig.refine_iterations: expected >= 0, got {self.refine_iterations}")
 
 
 class ImagePath(NamedTuple):
@@ -187,9 +193,15 @@ def plan_opening_path(
     planner.setProblemDefinition(pdef)
     planner.setup()
     count = [0]
+    solved_at: list[int] = []
 
     def terminate() -> bool:
         count[0] += 1
+        if cfg.refine_iterations is not None:
+            if not solved_at and pdef.hasExactSolution():
+                solved_at.append(count[0])
+            if solved_at and count[0] > solved_at[0] + cfg.refine_iterations:
+                return True
         return count[0] > cfg.iterations
 
     status = planner.solve(ob.PlannerTerminationCondition(terminate))

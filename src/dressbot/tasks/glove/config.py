@@ -95,10 +95,19 @@ class RobotModelConfig:
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    """Image-space planner of the base-to-tip primitive (seed 000 §III-D)."""
+    """Image-space planner of the base-to-tip primitive (seed 000 §III-D).
+
+    Attributes:
+        iterations: budget to find a first exact path [planner iterations]; the paper gives none. An
+            opening object straddling a finger near the knuckles moves in a channel a few pixels wide,
+            where AORRTC (OMPL 2.0.1) needed up to ~20000 iterations (RRTConnect ~1500) on the recorded
+            Table I problems.
+        refine_iterations: iterations of AORRTC's path optimisation after its first exact path.
+    """
 
     planner: PlannerName = "AORRTC"
-    iterations: int = 1500
+    iterations: int = 20000
+    refine_iterations: int = 1500
     range_px: float = 25.0
     opening_offset_px: float = 0.0  # 0: from the glove finger opening radius projected to the image
     margin_px: float = 1.0

@@ -531,7 +531,7 @@ def plan_base_to_tip(world: GloveWorld, finger: int, c1: F64, on_finger: int | N
         start = found
     pcfg = world.cfg.planner
     ipc = ImagePlannerConfig(planner=pcfg.planner, iterations=pcfg.iterations, range_px=pcfg.range_px,
-                             validity_resolution=pcfg.validity_resolution)
+                             validity_resolution=pcfg.validity_resolution, refine_iterations=pcfg.refine_iterations)
     path = plan_opening_path(mask, start, goal, offset, ipc, seed=world.seed * 7 + finger)
     wps = np.vstack([*prefix, path.waypoints_px, tip_px[None, :]]) if prefix else np.vstack(
         [path.waypoints_px, tip_px[None, :]])
