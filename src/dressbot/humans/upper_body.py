@@ -13,22 +13,24 @@ thousands of bodies at once.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from dressbot.core.checks import check_array
+from dressbot.core.checks import check_array, check_in_range
 from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
 from dressbot.core.rng import make_rng
-from dressbot.core.transforms import rot_z
+from dressbot.core.transforms import matrix_from_quat, rot_z
 from dressbot.humans._common import F64, RGBA, SHIRT_RGBA, SIDES, SKIN_RGBA, JointSpaceMixin, Vec3, check_side, tuple3
 from dressbot.humans._tree import KinematicTree, Link
 from dressbot.humans._trunk import trunk_link
 from dressbot.humans.anthropometry import BodySize, body_size
-from dressbot.humans.arm import ArmRanges, arm_links, hand_radius_m
+from dressbot.humans.arm import ARM_JOINTS, ArmRanges, arm_links, hand_radius_m
 from dressbot.humans.skeleton import KinectSkeleton, skeleton_from_points
 
 #: The eight labelled upper-body parts of seed 003 (§III-A), in label order 0..7.
@@ -97,11 +99,62 @@ class UpperBodyParams:
         return self.left_arm if check_side(side) == "left" else self.right_arm
 
 
-def right_arm_limitation(abduction_max_deg: float = 60.0, flexion_max_deg: float = 70.0) -> UpperBodyParams:
+#: Maxima of the limited right arm of :func:`right_arm_limitation` (seed 003 §IV-B scenario) [deg].
+LIMITED_ABDUCTION_MAX_DEG = 60.0
+LIMITED_FLEXION_MAX_DEG = 70.0
+
+
+def right_arm_limitation(
+    abduction_max_deg: float = LIMITED_ABDUCTION_MAX_DEG, flexion_max_deg: float = LIMITED_FLEXION_MAX_DEG
+) -> UpperBodyParams:
     """Upper body with the right arm's abduction and flexion maxima reduced (seed 003 §IV-B scenario)."""
     return UpperBodyParams(
         right_arm=ArmRanges().limited(shoulder_abduction_max=abduction_max_deg, shoulder_flexion_max=flexion_max_deg)
     )
+
+
+def right_arm_limitation_level(level: float, params: UpperBodyParams | None = None) -> UpperBodyParams:
+    """``params`` with a right-arm limitation of severity ``level`` in [0, 1].
+
+    The upper limits of the right shoulder's flexion and abduction move linearly from their values in
+    ``params`` (level 0: unchanged) to the maxima of :func:`right_arm_limitation` (level 1:
+    :data:`LIMITED_FLEXION_MAX_DEG`, :data:`LIMITED_ABDUCTION_MAX_DEG`); a limit only narrows a range.
+
+    Args:
+        level: severity [-], 0 = healthy, 1 = the seed 003 limitation.
+        params: the healthy body (default ``UpperBodyParams()``).
+    """
+    lv = check_in_range(level, "level", 0.0, 1.0)
+    p = params if params is not None else UpperBodyParams()
+    r = p.right_arm
+    limits: dict[str, float] = {}
+    ends_deg = {"shoulder_flexion": LIMITED_FLEXION_MAX_DEG, "shoulder_abduction": LIMITED_ABDUCTION_MAX_DEG}
+    for joint, end_deg in ends_deg.items():
+        hi_deg = math.degrees(r.get(joint)[1])
+        limits[f"{joint}_max"] = hi_deg + lv * (min(end_deg, hi_deg) - hi_deg)
+    return replace(p, right_arm=r.limited(**limits))
+
+
+class PosedGeoms(NamedTuple):
+    """The body's drawn primitives (its MJCF geoms) in the world frame for a batch of poses.
+
+    Attributes:
+        names: (G,) geom names without the prefix (``torso``, ``left_upper_arm``, ...).
+        kinds: (G,) ``"capsule"``, ``"sphere"``, ``"box"`` (or ``"cylinder"``).
+        size_m: (G, 3) radius in column 0 (capsule, sphere, cylinder) or box half sizes [m].
+        a_m, b_m: (n, G, 3) end points of capsules and cylinders (``a`` = MJCF ``fromto`` start); both
+            equal the centre for spheres and boxes [m].
+        p_m: (n, G, 3) centres [m].
+        R: (n, G, 3, 3) orientations (geom frame in the world; boxes: columns = half-size axes).
+    """
+
+    names: tuple[str, ...]
+    kinds: tuple[str, ...]
+    size_m: F64
+    a_m: F64
+    b_m: F64
+    p_m: F64
+    R: F64
 
 
 def _colours(label: bool, skin: RGBA) -> dict[str, RGBA]:
@@ -291,6 +344,108 @@ class UpperBody(JointSpaceMixin):
     def body_capsules(self, q: ArrayLike | None = None) -> dict[str, BodyCapsule]:
         """All eight part capsules keyed ``{side}_{part}``."""
         return {c.name: c for side in SIDES for c in self.arm_capsules(side, q).values()}
+
+    def posed_geoms(self, q: ArrayLike | None = None) -> PosedGeoms:
+        """All drawn primitives (the geoms of :meth:`mjcf`) in the world frame, for ray casting.
+
+        Args:
+            q: (n_joints,) or (n, n_joints) [rad]; ``None`` = neutral.
+
+        Returns:
+            :class:`PosedGeoms` with a leading batch axis n (1 for a single q); equal to MuJoCo's
+            ``geom_xpos`` / ``geom_xmat`` of the compiled :meth:`mjcf` at the same ``qpos``.
+        """
+        Q = np.atleast_2d(np.asarray(self.neutral_q() if q is None else q, dtype=float))
+        R_links, p_links = self.tree.link_poses(Q)
+        names, kinds, sizes, a_l, b_l, R_l = [], [], [], [], [], []
+        for i, link in enumerate(self.tree.links):
+            Ri, pi = R_links[:, i], p_links[:, i]
+            for g in link.geoms:
+                a = pi + Ri @ np.asarray(g.from_, dtype=float)
+                b = a if g.to is None else pi + Ri @ np.asarray(g.to, dtype=float)
+                if g.kind in ("capsule", "cylinder"):
+                    # MuJoCo's fromto frame: z along the axis (only its z column is defined uniquely)
+                    z = (b - a) / np.linalg.norm(b - a, axis=-1, keepdims=True)
+                    x = np.cross(np.array([0.0, 0.0, 1.0]), z)
+                    x = np.where(np.linalg.norm(x, axis=-1, keepdims=True) < 1e-9, np.array([1.0, 0.0, 0.0]), x)
+                    x /= np.linalg.norm(x, axis=-1, keepdims=True)
+                    Rg = np.stack([x, np.cross(z, x), z], axis=-1)
+                else:
+                    Rq = np.eye(3) if g.quat is None else matrix_from_quat(np.asarray(g.quat, dtype=float))
+                    Rg = Ri @ Rq
+                size = np.zeros(3)
+                size[: len(g.size)] = g.size
+                names.append(g.name)
+                kinds.append(g.kind)
+                sizes.append(size)
+                a_l.append(a)
+                b_l.append(b)
+                R_l.append(Rg)
+        A = np.stack(a_l, axis=1)
+        B = np.stack(b_l, axis=1)
+        return PosedGeoms(tuple(names), tuple(kinds), np.array(sizes), A, B, 0.5 * (A + B), np.stack(R_l, axis=1))
+
+    def q_from_arm_angles(self, left_rad: ArrayLike, right_rad: ArrayLike) -> F64:
+        """Joint vectors from four angles per arm: elevation, plane of elevation, humeral rotation, elbow.
+
+        The angles (per arm, [rad]) are the top-view data's description of an arm pose (seed 003 Motions
+        A-D): ``elevation`` of the upper arm from hanging (0) towards horizontal (pi/2); ``plane`` of the
+        arm from straight forward (0) towards the arm's own side (positive outwards), so the upper-arm
+        direction in the body frame is ``(sin e cos h, +-sin e sin h, -cos e)``; ``rotation`` tilts the
+        plane of elbow flexion about the upper arm, from the plane containing the upper arm and its
+        forward-up normal ``(cos e cos h, +-cos e sin h, sin e)`` (0); positive is internal rotation
+        (a bent forearm swings towards the midline), as this model's ``shoulder_rotation``; ``elbow``
+        flexion (0 = straight). The map gives the same upper-arm and forearm directions through this
+        model's flexion -> abduction -> rotation chain (exact; checked by FK in the tests); wrist
+        flexion is 0. The result is not clipped to the joint ranges (see :meth:`clip_q`).
+
+        Args:
+            left_rad, right_rad: (4,) or (n, 4) angles of each arm [rad].
+
+        Returns:
+            (n_joints,) for (4,) inputs, else (n, n_joints) [rad].
+        """
+        L = np.asarray(left_rad, dtype=float)
+        single = L.ndim == 1
+        angles = {"left": np.atleast_2d(L), "right": np.atleast_2d(np.asarray(right_rad, dtype=float))}
+        n = angles["left"].shape[0]
+        for side, v in angles.items():
+            if v.shape != (n, 4):
+                raise InputError(f"{side}_rad: expected shape (4,) or ({n}, 4), got {v.shape}")
+        q = np.zeros((n, self.n_joints))
+        for side in SIDES:
+            s = 1.0 if side == "left" else -1.0
+            e, h, r, el = angles[side].T
+            d_up = np.stack([np.sin(e) * np.cos(h), s * np.sin(e) * np.sin(h), -np.cos(e)], axis=1)
+            fwd = np.stack([np.cos(e) * np.cos(h), s * np.cos(e) * np.sin(h), np.sin(e)], axis=1)
+            lat = np.cross(d_up, fwd)
+            n_flex = np.cos(r)[:, None] * fwd + s * np.sin(r)[:, None] * lat
+            # flexion about y_B, then abduction: d = (cos a sin f, s sin a, -cos a cos f)
+            abd = np.arcsin(np.clip(s * d_up[:, 1], -1.0, 1.0))
+            flex = np.arctan2(d_up[:, 0], -d_up[:, 2])
+            cols = {k: self.joint_names.index(f"{side}_{k}") for k in ARM_JOINTS if f"{side}_{k}" in self.joint_names}
+            q[:, cols["shoulder_flexion"]] = flex
+            q[:, cols["shoulder_abduction"]] = abd
+            # humeral rotation: angle from the link's x axis (at zero rotation) to the flexion normal
+            R_b = self._upper_arm_rotation_body(side, q)
+            x0, y0 = R_b[:, :, 0], R_b[:, :, 1]
+            q[:, cols["shoulder_rotation"]] = np.arctan2(
+                s * np.einsum("ij,ij->i", n_flex, y0), np.einsum("ij,ij->i", n_flex, x0)
+            )
+            q[:, cols["elbow_flexion"]] = el
+        return q[0] if single else q
+
+    def _upper_arm_rotation_body(self, side: str, q: F64) -> F64:
+        """(n, 3, 3) orientation of the ``{side}_upper_arm`` link in the body frame B for joint vectors q."""
+        R_links, _ = self.tree.link_poses(q)
+        R_wb = rot_z(self.params.yaw_rad)
+        out: F64 = np.einsum("ji,njk->nik", R_wb, R_links[:, self.tree.link_index(f"{side}_upper_arm")])
+        return out
+
+    def clip_q(self, q: ArrayLike) -> F64:
+        """Joint vector(s) (n_joints,) or (n, n_joints) clipped into the (narrowed) ranges [rad]."""
+        out: F64 = np.clip(np.asarray(q, dtype=float), self._ranges[:, 0], self._ranges[:, 1])
+        return out
 
     def skeleton(self, q: ArrayLike | None = None) -> KinectSkeleton:
         """Kinect v2 read-out: trunk and arms TRACKED, hips INFERRED, legs NOT_TRACKED (NaN)."""
