@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError
 from dressbot.core.transforms import invert_transform, rot_x
+from dressbot.sim.render import CameraRenderer, RGBDFrame, make_camera_renderer
 
 F64 = NDArray[np.float64]
 
@@ -117,6 +118,7 @@ class SimCamera:
         self._cam_id = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_CAMERA, spec.name)
         self._K = intrinsics_from_fovy(spec.fovy_deg, spec.width, spec.height)
         self._rng = rng
+        self._gl: CameraRenderer | None = None  # created at the first image
 
     @property
     def K(self) -> F64:
@@ -139,18 +141,45 @@ class SimCamera:
         return deproject(self._K, self.T_world_camera, uv, depth_m)
 
     def rgb(self) -> NDArray[np.uint8]:
-        r = self._world._renderer(self.height, self.width)
-        r.disable_depth_rendering()
-        r.update_scene(self._world.data, camera=self._cam_id, scene_option=self._world._scene_option)
-        self._world._no_shadows(r)
-        return np.asarray(r.render(), dtype=np.uint8).copy()
+        """RGB image (H, W, 3) uint8 of the current state."""
+        r = self._renderer()
+        r.update_scene(self._world.data, self._cam_id, self._world._scene_option)
+        return r.render_rgb()
 
     def depth(self) -> NDArray[np.float32]:
-        r = self._world._renderer(self.height, self.width)
-        r.enable_depth_rendering()
-        r.update_scene(self._world.data, camera=self._cam_id, scene_option=self._world._scene_option)
-        d = np.asarray(r.render(), dtype=np.float32).copy()
-        r.disable_depth_rendering()
+        """Depth image (H, W) float32 [m] of the current state; 0 outside ``[near_m, far_m)``, noise added."""
+        r = self._renderer()
+        r.update_scene(self._world.data, self._cam_id, self._world._scene_option)
+        return self._sensor_depth(r.render_depth())
+
+    def rgbd(self) -> RGBDFrame:
+        """RGB (H, W, 3) uint8 and depth (H, W) float32 [m] of the current state, from one scene update.
+
+        The same images as :meth:`rgb` then :meth:`depth` (and the same noise draw), at less cost.
+        """
+        r = self._renderer()
+        r.update_scene(self._world.data, self._cam_id, self._world._scene_option)
+        rgb = r.render_rgb()
+        return RGBDFrame(rgb, self._sensor_depth(r.render_depth()))
+
+    def close(self) -> None:
+        """Release this camera's GL contexts (a later image creates them again)."""
+        if self._gl is not None:
+            self._gl.close()
+        self._gl = None
+
+    def _renderer(self) -> CameraRenderer:
+        if self._gl is None:
+            import mujoco
+
+            self._gl = make_camera_renderer(self._world.model, self.height, self.width)
+            flags = self._gl.scene.flags  # as World._no_shadows: no shadow maps, no floor reflections
+            flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+            flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        return self._gl
+
+    def _sensor_depth(self, d: NDArray[np.float32]) -> NDArray[np.float32]:
+        """Clip to the sensor's range (0 = no return) and add its noise, in place on ``d`` (H, W) [m]."""
         d[(d >= self.spec.far_m * 0.999) | (d <= self.spec.near_m)] = 0.0
         if self.spec.depth_noise_m > 0:
             valid = d > 0

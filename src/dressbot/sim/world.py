@@ -345,10 +345,12 @@ class World:
         return np.asarray(r.render(), dtype=np.uint8).copy()
 
     def close(self) -> None:
-        """Release renderers (GL contexts)."""
+        """Release renderers (GL contexts), the cameras' included."""
         for r in self._renderers.values():
             r.close()
         self._renderers.clear()
+        for cam in self.cameras.values():
+            cam.close()
 
 
 class SimArm:
