@@ -7,10 +7,11 @@ these machines are noisy:
   median <= 50 us; reference: one bare ``mj_jacSite`` call on the same model;
 * Baxter + mannequin simulation — target >= 20,000 steps/s on one core; reference: the same model
   stepped by ``mujoco.mj_step`` alone (the ratio is dressbot's overhead);
-* 640x480 rendering — targets depth >= 60 fps, RGB >= 30 fps; reference: the same renderer on an
-  empty scene.
+* 640x480 rendering — targets depth >= 60 fps, RGB >= 30 fps; reference: ``mujoco.Renderer`` on an
+  empty scene (also shown: ``mujoco.Renderer`` on the same scene, i.e. what MuJoCo + Mesa cost without
+  dressbot's renderer); ``rgbd`` renders both images of one state.
 
-Run: ``.venv/bin/python benchmarks/bench_foundation.py``
+Run: ``.venv/bin/python benchmarks/bench_foundation.py`` (``--render`` for the rendering part only)
 """
 
 from __future__ import annotations
@@ -113,23 +114,70 @@ def bench_simulation() -> None:
     print(f"  with 100 Hz control of both arms: {loop_rate:9.0f} steps/s = {loop_rate * w.timestep_s:5.1f}x real time")
 
 
-def bench_render() -> None:
+def bench_render(repeats: int = 5, frames: int = 40) -> None:
+    """640x480 camera images: ``SimCamera`` against ``mujoco.Renderer`` (empty scene, and the same scene).
+
+    Each repeat times every variant in turn (median frame time of ``frames``); printed are the medians
+    over repeats of the rate and of the ratio to the empty-scene reference of the same repeat.
+    """
     w = _world()
     cam = w.camera("cam")
     empty = SceneBuilder(floor=False)
     empty.add_camera(CameraSpec("cam", pos=(0, 0, 1)))
     we = empty.build()
-    ce = we.camera("cam")
-    for name, fn, ref, target in (("depth", cam.depth, ce.depth, 60), ("rgb", cam.rgb, ce.rgb, 30)):
-        fn()
-        ref()
-        t = statistics.median(_timeit(fn, 60))
-        r = statistics.median(_timeit(ref, 60))
-        print(f"render 640x480 {name:5s}: {1 / t:7.1f} fps (target >= {target})  empty-scene {1 / r:7.1f} fps  "
-              f"ratio {r / t:4.2f}")
+    r_empty = mujoco.Renderer(we.model, 480, 640)
+    r_same = mujoco.Renderer(w.model, 480, 640)
+
+    def raw(r: mujoco.Renderer, data: mujoco.MjData, depth: bool):
+        def fn() -> None:
+            if depth:
+                r.enable_depth_rendering()
+            else:
+                r.disable_depth_rendering()
+            r.update_scene(data, camera=0)
+            r.render()
+        return fn
+
+    cases = (  # name, dressbot call, reference (empty scene), MuJoCo's renderer on the same scene, target fps
+        ("depth", cam.depth, raw(r_empty, we.data, True), raw(r_same, w.data, True), 60.0),
+        ("rgb", cam.rgb, raw(r_empty, we.data, False), raw(r_same, w.data, False), 30.0),
+        ("rgbd", cam.rgbd, None, None, None),
+    )
+    fps: dict[str, list[float]] = {c[0]: [] for c in cases}
+    ref_fps: dict[str, list[float]] = {c[0]: [] for c in cases}
+    same_fps: dict[str, list[float]] = {c[0]: [] for c in cases}
+    ratio: dict[str, list[float]] = {c[0]: [] for c in cases}
+    for _ in range(repeats):
+        for name, fn, ref, same, _target in cases:
+            fn()
+            t = statistics.median(_timeit(fn, frames))
+            fps[name].append(1 / t)
+            if ref is not None and same is not None:
+                ref()
+                same()
+                r = statistics.median(_timeit(ref, frames))
+                ref_fps[name].append(1 / r)
+                same_fps[name].append(1 / statistics.median(_timeit(same, frames)))
+                ratio[name].append(r / t)
+    for name, _fn, _ref, _same, target in cases:
+        line = f"render 640x480 {name:5s}: {statistics.median(fps[name]):7.1f} fps"
+        if target is not None:
+            line += (f" (target >= {target:.0f})  empty-scene mujoco.Renderer {statistics.median(ref_fps[name]):7.1f} fps"
+                     f"  ratio {statistics.median(ratio[name]):4.2f}  [same scene, mujoco.Renderer "
+                     f"{statistics.median(same_fps[name]):6.1f} fps]")
+        else:
+            line += f" (both images; rgb then depth would be {1 / (1 / statistics.median(fps['rgb']) + 1 / statistics.median(fps['depth'])):5.1f} fps)"
+        print(line)
+    r_empty.close()
+    r_same.close()
+    w.close()
+    we.close()
 
 
 if __name__ == "__main__":
-    bench_control_step()
-    bench_simulation()
+    import sys
+
+    if "--render" not in sys.argv:
+        bench_control_step()
+        bench_simulation()
     bench_render()

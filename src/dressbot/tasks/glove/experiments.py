@@ -114,8 +114,8 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
         "baseline_2": "backtracking only helps when a free glove finger resettles onto its finger; folds, "
                       "misplacements and tight gloves repeat the same failure until 10 backtracks",
         "ours": "failures: a hand finger outside every glove finger (or two in one) while the glove fingers' "
-                "openings look 'around' in the image: caught, not folded, so no primitive applies; and no "
-                "collision-free image path for the little or ring finger's opening",
+                "openings look 'around' in the image, so the glove is caught, not folded and no primitive "
+                "applies; and a thumb glove finger left short of the thumb's base when the wrist is reached",
     }
     for m, (k, n) in PAPER["table1"].items():
         s = summary["table1"][m]

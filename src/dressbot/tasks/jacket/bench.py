@@ -19,7 +19,13 @@ import numpy as np
 from dressbot.core.io import write_atomic, write_json
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, success_summary, write_table
 from dressbot.perception.body_parts import UpperBodyPoseEstimator
-from dressbot.perception.topview_data import PARTS, DatasetConfig, TopViewCameraConfig, generate_frames
+from dressbot.perception.topview_data import (
+    DEFAULT_BODY_SIZE,
+    PARTS,
+    DatasetConfig,
+    TopViewCameraConfig,
+    generate_frames,
+)
 from dressbot.tasks.jacket.plan import MODES
 from dressbot.tasks.jacket.table2 import PROFILES, Table2Result, calibrate_head, movement_models, run_table2
 
@@ -62,7 +68,7 @@ def build_user_profiles(t2: Table2Result, protocol: TrialProtocol, store_path: P
 
     cam = TopViewCameraConfig()
     store = ProfileStore(store_path)
-    est = UpperBodyPoseEstimator(t2.forest, cam.K(), cam.T_robot_camera(), calibrate_head(cam, "medium"))
+    est = UpperBodyPoseEstimator(t2.forest, cam.K(), cam.T_robot_camera(), calibrate_head(cam, DEFAULT_BODY_SIZE))
     from dressbot.perception.body_parts import extract_foreground, extract_joints
 
     K, T = cam.K(), cam.T_robot_camera()
@@ -70,7 +76,7 @@ def build_user_profiles(t2: Table2Result, protocol: TrialProtocol, store_path: P
     for i, lim in enumerate(protocol.limitations):
         J, J_oracle = [], []
         data = DatasetConfig(n_frames=protocol.user_frames, motion="A", right_limitation=lim,
-                             body_sizes=("medium",), seed=seed * 1000 + 500 + i, camera=cam)
+                             body_sizes=(DEFAULT_BODY_SIZE,), seed=seed * 1000 + 500 + i, camera=cam)
         for f, _ in generate_frames(data):
             dep, fg = extract_foreground(f.depth_m, K, T, est.head)
             J_oracle.append(extract_joints(np.where(fg, f.label, -1), dep, K, T).p_robot_m)

@@ -29,14 +29,15 @@ from dressbot.perception.body_parts import (
 from dressbot.perception.depth_features import DepthStack
 from dressbot.perception.forest import ForestConfig, PixelSamples, RandomisedForest
 from dressbot.perception.topview_data import (
-    BODY_SIZES,
+    DEFAULT_BODY_SIZE,
     MOTIONS,
     N_PARTS,
     DatasetConfig,
     TopViewCameraConfig,
     TopViewRenderer,
-    UpperBody,
+    body_geometry,
     generate_frames,
+    topview_user,
 )
 from dressbot.usermodel import FigueiredoJainGMM
 
@@ -60,7 +61,7 @@ class Table2Config:
         depths: tree depths.
         test_frames_per_motion: test images per motion (A-D).
         test_right_limitation: right-arm limitation level of the test motions (the subject "pretends" one).
-        body_size: the one user of the experiment (``BODY_SIZES`` name).
+        body_size: the one user of the experiment (``dressbot.humans`` body size preset).
         pixels_per_part: training pixels per part and image (63 -> 504 per image).
         forest: forest parameters (depth is overridden per row).
         seed: master seed (training data, test data and forests use named sub-seeds).
@@ -70,7 +71,7 @@ class Table2Config:
     depths: tuple[int, ...] = (10, 20)
     test_frames_per_motion: int = 500
     test_right_limitation: float = 1.0
-    body_size: str = "medium"
+    body_size: str = DEFAULT_BODY_SIZE
     pixels_per_part: int = 63
     forest: ForestConfig = field(default_factory=ForestConfig)
     seed: int = 0
@@ -105,9 +106,10 @@ class Table2Result:
 
 
 def calibrate_head(camera: TopViewCameraConfig, body_size: str) -> HeadAxis:
-    """Head cylinder of a user from a calibration frame with the arms down."""
+    """Head cylinder of a user (``dressbot.humans`` size preset) from a calibration frame with the arms down."""
     r = TopViewRenderer(camera)
-    f = r.render(UpperBody(BODY_SIZES[body_size]).capsules(np.zeros((1, 8))), noise=False)
+    body = topview_user(body_size)
+    f = r.render(body_geometry(body, body.neutral_q()[None]), noise=False)
     return estimate_head_axis(f.depth_m, camera.K(), camera.T_robot_camera())
 
 
