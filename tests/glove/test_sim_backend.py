@@ -118,3 +118,27 @@ def test_base_to_tip_targets_lie_in_the_target_fingers_plane(sim_world):
     n = hand.R[:, 1] - float(hand.R[:, 1] @ thumb.axis) * thumb.axis
     n /= np.linalg.norm(n)
     assert np.allclose((plan.waypoints_world - thumb.base_array) @ n, 0.0, atol=1e-9)
+
+
+def test_a_trial_records_an_episode_the_viewer_can_replay(tmp_path):
+    import mujoco
+
+    from dressbot.experiments.episode import load_episode
+
+    hand = make_hand()
+    path = tmp_path / "b1.episode.npz"
+    result, world = run_trial("baseline_1", sample_table1(hand, 1), 1, SIM_GT, episode_path=path)
+    world.close()
+    ep = load_episode(path)
+    assert len(ep) == len(world.log.t_s)
+    assert {f"glove_{n}" for n in ("wrist", "thumb", "little")} <= set(ep.segment_names)
+    assert "hand_hand" in ep.segment_names and ep.force_names == ["left", "right"]
+    frame = ep.frame(len(ep) - 1)
+    assert frame.qpos is not None and frame.primitive == "pulling"
+    assert np.allclose(frame.segments["glove_wrist"][0], world.model.skeleton()["c_1_1"], atol=1e-5)
+    assert [e[1] for e in ep.events][-1] == "result"
+    model = ep.load_model()
+    proxies = [g for g in range(model.ngeom)
+               if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g])) or "").startswith("p_")]
+    assert proxies and all(model.geom_rgba[g, 3] == 0.0 for g in proxies)
+    assert model.nq == world.robot.world.model.nq

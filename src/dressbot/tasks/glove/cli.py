@@ -20,6 +20,8 @@ def register(parser: argparse.ArgumentParser) -> None:
                      help="sim: Baxter in MuJoCo (default); kinematic: the kinematic dual arm")
     run.add_argument("--out", type=Path, default=Path("out/glove"))
     run.add_argument("--json", action="store_true", help="print the trial record as JSON")
+    run.add_argument("--episode", type=Path, default=None,
+                     help="also record the trial to this .episode.npz (replay: dressbot view PATH)")
     run.set_defaults(func=_run)
     bench = sub.add_parser("bench", help="Table I, Fig. 4 and Fig. 5 of seed 000")
     bench.add_argument("--trials", type=int, default=None, help="trials per Table I method (paper: 30); "
@@ -44,7 +46,7 @@ def _run(args: argparse.Namespace) -> int:
 
     cfg = replace(GloveTaskConfig(), perception=args.perception, robot_backend=args.robot)
     result, world = run_trial(args.method, make_scenario({"scenario": "table1"}, args.seed), args.seed, cfg,
-                              record_frames=True)
+                              record_frames=True, episode_path=args.episode)
     args.out.mkdir(parents=True, exist_ok=True)
     sheet = contact_sheet(world.log.frames, args.out / f"run_{args.seed}_contact_sheet.png")
     plot = force_plot(world.log, args.out / f"run_{args.seed}_forces.png")
@@ -59,7 +61,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"{k:2d}. t={s.get('t_s', 0):6.1f}s {s['primitive']:<16} {s['component']:<7} "
               f"because {s.get('reason', '-')}; -> {s.get('outcome', '')}")
     print(f"terminated: {m['terminated']}; peak forces {result.peak_force_n} N; errors {m['errors_m']}")
-    print(f"wrote {sheet} and {plot}")
+    print(f"wrote {sheet} and {plot}" + (f"; episode {args.episode} (dressbot view {args.episode})"
+                                          if args.episode else ""))
     return 0
 
 

@@ -167,6 +167,7 @@ def figures(records: list[dict[str, Any]], summary: dict[str, Any], out_dir: Pat
         counts = summary["fig4"][str(n)]["base_to_tip_counts"]
         for c in set(counts):
             ax.scatter([n], [c], s=30 + 40 * counts.count(c), color="tab:blue", alpha=0.7)
+            ax.annotate(f"{counts.count(c)}", (n, c), xytext=(9, -3), textcoords="offset points", fontsize=8)
     ax.plot([0.5, 4.5], [0.5, 4.5], "k--", lw=0.8, label="actions = misplaced")
     ax.set_xlabel("misplaced glove fingers")
     ax.set_ylabel("base-to-tip actions")
@@ -176,7 +177,8 @@ def figures(records: list[dict[str, Any]], summary: dict[str, Any], out_dir: Pat
     p = out_dir / "fig4_base_to_tip.png"
     fig.savefig(p, dpi=120)
     plt.close(fig)
-    out.append((p.resolve(), "Fig. 4: base-to-tip actions per number of misplaced fingers (marker size: trials)"))
+    out.append((p.resolve(), "Fig. 4: base-to-tip actions per number of misplaced fingers (label and marker size: "
+                              "valid trials)"))
     fig, axes = plt.subplots(2, 2, figsize=(9, 5), sharex="col")
     for col, m in enumerate(("hybrid", "vision_only")):
         rs = [r for r in records if r["experiment"] == "glove.fig5" and r["method"] == m]

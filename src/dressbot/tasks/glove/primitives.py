@@ -121,6 +121,8 @@ class GloveWorld:
         self._last_skeleton: dict[str, F64] | None = None
         self.mode = "free"
         self.finger: FingerManipulation | None = None
+        #: optional episode recorder (``tasks.glove.episode.GloveEpisode``): step(world) after every tick
+        self.recorder: Any = None
 
     # ------------------------------------------------------------ bookkeeping
     def tick(self, visual_error_m: float = float("nan")) -> None:
@@ -134,11 +136,15 @@ class GloveWorld:
         self.log.visual_error_m.append(visual_error_m)
         for a, f in (("left", fl), ("right", fr)):
             self.log.peak_true_n[a] = max(self.log.peak_true_n[a], f)
+        if self.recorder is not None:
+            self.recorder.step(self)
         if not self.robot.monitors_force and max(fl, fr) > self.cfg.robot.safety_force_n:
             raise SafetyLimit(f"end-effector force {max(fl, fr):.1f} N > {self.cfg.robot.safety_force_n} N")
 
     def event(self, name: str, detail: str) -> None:
         self.log.events.append((round(self.t, 3), name, detail))
+        if self.recorder is not None:
+            self.recorder.event(self.t, name, detail)
         log.debug("t=%.2f %s: %s", self.t, name, detail)
 
     def ee_force_n(self, samples: int = 1) -> float:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -156,12 +157,21 @@ def run_baseline_2(world: GloveWorld) -> dict[str, Any]:
 
 
 def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfig | None = None,
-              record_frames: bool = False, vision_only: bool = False) -> tuple[TrialResult, GloveWorld]:
-    """Run one trial; returns the result and the world (for plots and contact sheets)."""
+              record_frames: bool = False, vision_only: bool = False,
+              episode_path: str | Path | None = None) -> tuple[TrialResult, GloveWorld]:
+    """Run one trial; returns the result and the world (for plots and contact sheets).
+
+    ``episode_path``: also write the trial as a ``dressbot.episode`` file there (``dressbot view``).
+    """
     cfg = config or GloveTaskConfig()
     hand = make_hand()
     model = scenario.model(hand)
     world = GloveWorld(hand, model, cfg, seed, record_frames=record_frames)
+    if episode_path is not None:
+        from dressbot.tasks.glove.episode import GloveEpisode
+
+        world.recorder = GloveEpisode(world, {"method": method, "seed": seed, "robot": cfg.robot_backend,
+                                              "perception": cfg.perception})
     initial = {"contains": [list(c) for c in model.state.contains], "misplaced": model.state.misplaced(),
                "not_around": sum(1 for i, c in enumerate(model.state.contains) if c != (i,)),
                "fold_deg": round(float(np.degrees(model.fold_angle_rad)), 1)}
@@ -205,6 +215,9 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
     result = TrialResult(success=bool(ok), time_s=round(world.t, 3),
                          peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
                          events=list(world.log.events), metrics=metrics)
+    if episode_path is not None and world.recorder is not None:
+        world.recorder.event(world.t, "result", "success" if ok else f"failure ({metrics['terminated']})")
+        world.recorder.save(episode_path)
     return result, world
 
 
