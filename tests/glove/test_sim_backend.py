@@ -138,7 +138,7 @@ def test_a_trial_records_an_episode_the_viewer_can_replay(tmp_path):
     assert np.allclose(frame.segments["glove_wrist"][0], world.model.skeleton()["c_1_1"], atol=1e-5)
     assert [e[1] for e in ep.events][-1] == "result"
     model = ep.load_model()
-    proxies = [g for g in range(model.ngeom)
-               if (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g])) or "").startswith("p_")]
+    body_names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(b)) or "" for b in model.geom_bodyid]
+    proxies = [g for g, name in enumerate(body_names) if name.startswith("p_")]
     assert proxies and all(model.geom_rgba[g, 3] == 0.0 for g in proxies)
     assert model.nq == world.robot.world.model.nq

@@ -1,10 +1,15 @@
 """Shared fixtures of the jacket / top-view perception tests."""
 
-import numpy as np
 import pytest
 
 from dressbot.perception.body_parts import ColourLabeller, estimate_head_axis
-from dressbot.perception.topview_data import BODY_SIZES, TopViewCameraConfig, TopViewRenderer, UpperBody
+from dressbot.perception.topview_data import (
+    BODY_SIZE_NAMES,
+    TopViewCameraConfig,
+    TopViewRenderer,
+    body_geometry,
+    topview_user,
+)
 
 
 @pytest.fixture(scope="session")
@@ -21,5 +26,9 @@ def labeller():
 def heads(camera):
     r = TopViewRenderer(camera)
     K, T = camera.K(), camera.T_robot_camera()
-    return {name: estimate_head_axis(r.render(UpperBody(bs).capsules(np.zeros((1, 8))), noise=False).depth_m,
-                                     K, T) for name, bs in BODY_SIZES.items()}
+    out = {}
+    for name in BODY_SIZE_NAMES:
+        body = topview_user(name)
+        frame = r.render(body_geometry(body, body.neutral_q()[None]), noise=False)
+        out[name] = estimate_head_axis(frame.depth_m, K, T)
+    return out

@@ -2,18 +2,21 @@
 
 import numpy as np
 
+from dressbot.humans import BODY_PARTS
 from dressbot.perception.body_parts import extract_foreground, extract_joints, sample_training_pixels
-from dressbot.perception.topview_data import N_PARTS, DatasetConfig, generate_frames
+from dressbot.perception.topview_data import N_PARTS, DatasetConfig, generate_frames, topview_user
 
 
 def test_joint_extraction_error_within_bound(camera, heads):
     """With true labels, each joint is the visible surface's centroid: within 2.5 cm of it (mean error).
 
     Against the capsule-axis midpoint the error is larger by about the capsule radius (the camera sees
-    the surface): median 5 cm, at most 15 cm for partly occluded arm parts seen with >= 300 pixels.
+    the surface): median 5 cm; for a partly occluded arm part seen with >= 300 pixels the visible centroid
+    moves along the axis but stays inside the part: within half its length + 6 cm (more than any arm
+    radius or half hand breadth) of its midpoint.
     """
     K, T = camera.K(), camera.T_robot_camera()
-    err_surf, err_axis = [], []
+    err_surf, err_axis, bound = [], [], []
     for f, m in generate_frames(DatasetConfig(n_frames=6, seed=4)):
         dep, fg = extract_foreground(f.depth_m, K, T, heads[m.body_size])
         L = np.where(fg, f.label, -1)
@@ -28,11 +31,13 @@ def test_joint_extraction_error_within_bound(camera, heads):
             surf = pc.mean(axis=0) @ T[:3, :3].T + T[:3, 3]
             err_surf.append(np.linalg.norm(est.p_robot_m[k] - surf))
             if k >= 2:  # arm parts; a shoulder part's centroid lies on the trunk, ~10 cm from the joint
+                a, b, _ = topview_user(m.body_size).part_capsule_batch(m.q[None])[BODY_PARTS[k]]
                 err_axis.append(np.linalg.norm(est.p_robot_m[k] - m.part_centres_m[k]))
+                bound.append(0.5 * np.linalg.norm(b[0] - a[0]) + 0.06)
     assert len(err_surf) > 20
     assert np.mean(err_surf) < 0.025
     assert np.median(err_axis) < 0.05
-    assert np.max(err_axis) < 0.15  # a partly occluded part: its visible centroid moves along the axis
+    assert np.all(np.array(err_axis) < np.array(bound))  # a partly occluded part: its centroid moves along it
 
 
 def test_missing_parts_are_nan_and_sampling_is_balanced():

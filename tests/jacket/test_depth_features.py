@@ -4,12 +4,12 @@ import numpy as np
 
 from dressbot.perception.depth_features import BACKGROUND_DEPTH_M, DepthStack, depth_features, sample_offsets
 from dressbot.perception.topview_data import (
-    ArmRanges,
     TopViewCameraConfig,
     TopViewRenderer,
-    UpperBody,
     UserPlacement,
+    body_geometry,
     motion_poses,
+    topview_user,
 )
 
 
@@ -42,13 +42,11 @@ def _frame_shifted(shift_m: float):
     cam = TopViewCameraConfig(depth_noise_coeff_per_m=0.0)
     T = cam.T_robot_camera()
     axis = T[:3, 2]
-    q = motion_poses("A", 1, ArmRanges(), np.random.default_rng(0))
     # move the person along the optical axis (x and z of the robot frame), floor far away
-    body = UpperBody(placement=UserPlacement(neck_xy_m=(0.55 + shift_m * axis[0], 0.0)))
-    caps = body.capsules(q)
-    dz = shift_m * axis[2]
-    caps = caps._replace(a=caps.a + [0, 0, dz], b=caps.b + [0, 0, dz])
-    f = TopViewRenderer(cam, floor_z_m=-50.0).render(caps, noise=False)
+    body = topview_user(placement=UserPlacement(base_xy_m=(0.55 + shift_m * axis[0], 0.0)))
+    q = motion_poses("A", 1, body, np.random.default_rng(0))
+    geometry = body_geometry(body, q).shifted([0.0, 0.0, shift_m * axis[2]])
+    f = TopViewRenderer(cam, floor_z_m=-50.0).render(geometry, noise=False)
     return np.where(f.label >= 0, f.depth_m, 0.0), f
 
 

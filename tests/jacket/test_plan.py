@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from dressbot.core.errors import InputError, PerceptionError
-from dressbot.perception.topview_data import PARTS, UpperBody
+from dressbot.perception.topview_data import PARTS, topview_user
 from dressbot.tasks.jacket.plan import PlanConfig, plan_table1
 
-JOINTS = UpperBody().part_centres(np.radians([[55, 40, 0, 25, 55, 40, 0, 25]]))[0]
+_BODY = topview_user()
+JOINTS = _BODY.part_centres(_BODY.q_from_arm_angles(np.radians([55, 40, 0, 25]), np.radians([55, 40, 0, 25])))[0]
 W = np.array([0.6, 0.3, 0.1])
 MU = JOINTS[PARTS.index("r_hand")] + np.array([[0.05, 0.0, 0.0], [0.0, -0.2, 0.0], [0.02, 0.0, 0.0]])
 

@@ -11,12 +11,13 @@ import numpy as np
 import pytest
 
 from dressbot.perception.topview_data import (
-    ArmRanges,
     TopViewCameraConfig,
     TopViewRenderer,
-    UpperBody,
-    capsules_mjcf,
+    body_geometry,
+    body_mjcf,
+    geometry_mjcf,
     motion_poses,
+    topview_user,
 )
 
 mujoco = pytest.importorskip("mujoco")
@@ -25,11 +26,11 @@ mujoco = pytest.importorskip("mujoco")
 def test_analytic_depth_matches_mujoco_render():
     os.environ.setdefault("MUJOCO_GL", "egl")
     cam = TopViewCameraConfig()
-    body = UpperBody()
-    q = motion_poses("D", 2, ArmRanges(), np.random.default_rng(3))
-    caps = body.capsules(q)
+    body = topview_user()
+    q = motion_poses("D", 2, body, np.random.default_rng(3))
+    caps = body_geometry(body, q)
     ours = TopViewRenderer(cam, floor_z_m=-50.0).render(caps, 0, noise=False)
-    model = mujoco.MjModel.from_xml_string(capsules_mjcf(caps, 0, cam))
+    model = mujoco.MjModel.from_xml_string(geometry_mjcf(caps, 0, cam))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     try:
@@ -53,5 +54,36 @@ def test_analytic_depth_matches_mujoco_render():
     assert np.median(err) < 0.003
     assert np.quantile(err, 0.99) < 0.02
     # labels: map MuJoCo geom ids to our part labels
-    mj_label = np.where(mj_hit, caps.label[np.maximum(seg, 0)], -1)
+    labels = np.concatenate([caps.label, caps.box_label])  # geom order of geometry_mjcf
+    mj_label = np.where(mj_hit, labels[np.maximum(seg, 0)], -1)
     assert (mj_label[both] == ours.label[both]).mean() >= 0.99
+
+
+def test_analytic_depth_matches_mujoco_render_of_the_upper_body_mjcf():
+    """The renderer sees exactly the body that ``UpperBody.mjcf`` puts into a MuJoCo scene."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    cam = TopViewCameraConfig()
+    body = topview_user("female_5th", right_limitation=0.5)
+    q = motion_poses("B", 3, body, np.random.default_rng(5))[1]
+    ours = TopViewRenderer(cam, floor_z_m=-50.0).render(body_geometry(body, q), noise=False)
+    model = mujoco.MjModel.from_xml_string(body_mjcf(body, cam))
+    data = mujoco.MjData(model)
+    for name, v in body.qpos_dict(q).items():
+        data.qpos[model.joint(name).qposadr[0]] = v
+    mujoco.mj_forward(model, data)
+    try:
+        renderer = mujoco.Renderer(model, cam.height, cam.width)
+    except Exception as exc:  # no OpenGL backend on this machine
+        pytest.skip(f"MuJoCo offscreen rendering unavailable: {exc}")
+    renderer.enable_depth_rendering()
+    renderer.update_scene(data, camera="top")
+    depth_mj = renderer.render().astype(float)
+    renderer.close()
+    ours_hit = ours.label >= 0
+    mj_hit = (depth_mj > 0) & (depth_mj < 10.0)
+    assert (ours_hit == mj_hit).mean() >= 0.99
+    both = ours_hit & mj_hit
+    assert both.sum() > 20000
+    err = np.abs(ours.depth_m[both] - depth_mj[both])
+    assert np.median(err) < 0.003
+    assert np.quantile(err, 0.99) < 0.02

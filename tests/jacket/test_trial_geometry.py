@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from dressbot.perception.topview_data import ArmRanges, UpperBody
+from dressbot.perception.topview_data import topview_user
 from dressbot.tasks.jacket.trial import _min_jerk, _safe_schedule, _segment_distance, user_reach
 
 
@@ -45,13 +45,21 @@ def test_schedule_keeps_the_margin_on_the_whole_path(seed):
 
 
 def test_user_reach_respects_ranges_and_limitation():
-    body = UpperBody()
-    q0 = np.radians([30, 30, 0, 30, 30, 30, 0, 30])
-    healthy, limited = ArmRanges(), ArmRanges().with_right_limitation(1.0)
-    high = body.joint_positions(np.radians([[120, 30, 0, 10, 30, 30, 0, 30]]))["r_wrist"][0]
-    ok = user_reach(body, q0, high, healthy, "r")
-    lim = user_reach(body, q0, high, limited, "r")
-    assert ok["residual_m"] < 0.1 < lim["residual_m"]
-    r = limited.array()
-    assert np.all(lim["q"][:4] >= r[:4, 0] - 1e-9) and np.all(lim["q"][:4] <= r[:4, 1] + 1e-9)
-    np.testing.assert_array_equal(lim["q"][4:], q0[4:])  # the other arm does not move
+    healthy, limited = topview_user(), topview_user(right_limitation=1.0)
+    arm = np.radians([30, 30, 0, 30])
+    q0 = healthy.q_from_arm_angles(arm, arm)
+    assert limited.within_ranges(q0)
+    high_q = healthy.q_from_arm_angles(arm, np.radians([120, 30, 0, 10]))
+    high = healthy.part_centres(high_q)[0, 7]  # the right hand of an arm raised high in front
+    ok = user_reach(healthy, q0, high, "right")
+    lim = user_reach(limited, q0, high, "right")
+    assert ok["residual_m"] < 0.02
+    assert lim["residual_m"] > 0.1
+    assert limited.within_ranges(lim["q"])
+    left = [i for i, n in enumerate(limited.joint_names) if n.startswith("left_")]
+    np.testing.assert_array_equal(lim["q"][left], q0[left])  # the other arm does not move
+    # the left upper arm's armhole point (35 % from the shoulder) goes to a ring it can reach
+    pts = healthy.points(healthy.q_from_arm_angles(np.radians([15, -20, 0, 30]), arm))
+    ring = pts["left_shoulder"] + 0.35 * (pts["left_elbow"] - pts["left_shoulder"])
+    back = user_reach(healthy, q0, ring, "left", with_part="upper_arm")
+    assert back["residual_m"] < 0.01

@@ -493,7 +493,7 @@ class TopViewRenderer:
         box_px = [self._pixel_box(c + (corners * h) @ Rb.T, 0.0) for c, Rb, h in boxes]
         keep_c = [i for i, bx in enumerate(cap_px) if bx is not None]
         keep_b = [i for i, bx in enumerate(box_px) if bx is not None]
-        live = [cap_px[i] for i in keep_c] + [box_px[i] for i in keep_b]
+        live = [bx for bx in (*cap_px, *box_px) if bx is not None]
         depth = self._floor_depth.copy()
         label = np.full((H, W), BACKGROUND_LABEL, dtype=np.int8)
         rgb = np.broadcast_to(np.rint(self._floor_rgb).astype(np.uint8), (H, W, 3)).copy()

@@ -1,6 +1,6 @@
 """One end-to-end personalised jacket-dressing trial on the simulated Baxter (seed 003, §III-C, §IV-B).
 
-1. The user (capsule upper body, in the MuJoCo scene) sits with their back to Baxter; the head camera
+1. The user (``dressbot.humans.UpperBody``, posed in the MuJoCo scene) sits with their back to Baxter; the head camera
    renders one depth frame; the forest estimates the eight joints (robot frame).  The arms occlude the
    camera afterwards, so this is the only estimate (the paper's assumption).
 2. The user's right-hand movement model (Figueiredo-Jain GMM of a Motion A session, from the profile)
@@ -28,14 +28,15 @@ from dressbot.core.errors import DressbotError, SafetyStop
 from dressbot.core.geometry import BodyCapsule
 from dressbot.experiments.runner import TrialResult
 from dressbot.garments.jacket import ArmholeState, JacketParams, advance_armhole, armhole_centre
+from dressbot.humans import UpperBody
+from dressbot.humans.arm import hand_radius_m
 from dressbot.perception.body_parts import UpperBodyPoseEstimator
 from dressbot.perception.topview_data import (
-    BODY_SIZES,
-    HEAD_COLOUR_RGB,
-    PART_COLOURS_RGB,
-    ArmRanges,
+    DEFAULT_BODY_SIZE,
     TopViewCameraConfig,
-    UpperBody,
+    TopViewRenderer,
+    body_geometry,
+    topview_user,
 )
 from dressbot.tasks.jacket.plan import JacketPlan, PlanConfig, plan_table1
 
@@ -47,8 +48,6 @@ BASE_HEIGHT_M = 0.93
 #: Baxter arm start pose (out of the head camera's view: arms lowered beside the torso)
 START_Q = {"left": (0.9, 0.9, 0.0, 0.3, 0.0, 0.4, 0.0), "right": (-0.9, 0.9, 0.0, 0.3, 0.0, 0.4, 0.0)}
 ARM_LINKS = ("s0", "s1", "e0", "e1", "w0", "w1", "w2")
-#: shoulder extension of a healthy arm (behind the vertical), used by the reach model [rad]
-EXTENSION_RAD = math.radians(50.0)
 
 
 @dataclass(frozen=True)
@@ -58,7 +57,7 @@ class TrialConfig:
     Attributes:
         mode: step-2 placement, ``personalised`` / ``rehabilitation`` / ``naive``.
         right_limitation: the user's true right-arm limitation level in [0, 1].
-        body_size: ``BODY_SIZES`` name.
+        body_size: ``dressbot.humans`` body size preset.
         friction_range: mu drawn uniformly per trial (fabric on clothing, GARMENTS.md).
         start_jitter_deg: spread of the user's start posture around a relaxed pose [deg].
         control_period_s: control period of the joint moves [s].
@@ -73,7 +72,7 @@ class TrialConfig:
 
     mode: str = "personalised"
     right_limitation: float = 0.5
-    body_size: str = "medium"
+    body_size: str = DEFAULT_BODY_SIZE
     friction_range: tuple[float, float] = (0.3, 0.6)
     start_jitter_deg: float = 8.0
     control_period_s: float = 0.02
@@ -84,85 +83,61 @@ class TrialConfig:
     jacket: JacketParams = field(default_factory=JacketParams)
 
 
-def relaxed_pose(ranges: ArmRanges, rng: np.random.Generator, jitter_deg: float) -> F64:
-    """Start posture: arms raised forward and out, hands in the head camera's view (elevation 55,
-    horizontal 40, elbow 25 deg), plus jitter; clipped to the user's ranges."""
-    q = np.radians([55.0, 40.0, 0.0, 25.0, 55.0, 40.0, 0.0, 25.0]) + rng.normal(0, math.radians(jitter_deg), 8)
-    return ranges.clip(q)
+def relaxed_pose(body: UpperBody, rng: np.random.Generator, jitter_deg: float) -> F64:
+    """Start posture (n_joints,) [rad]: arms raised forward and out, hands in the head camera's view
+    (four arm angles: elevation 55, horizontal 40, elbow 25 deg), plus jitter on every joint; clipped
+    to the user's ranges."""
+    arm = np.radians([55.0, 40.0, 0.0, 25.0])
+    q = body.q_from_arm_angles(arm, arm) + rng.normal(0, math.radians(jitter_deg), body.n_joints)
+    return body.clip_q(q)
 
 
-def user_mjcf(body: UpperBody, q: F64) -> str:
-    """Static MJCF body of the user at pose ``q`` (8,), world frame (robot base at z = 0.93 m)."""
-    caps = body.capsules(q[None])
-    cols = [*PART_COLOURS_RGB, HEAD_COLOUR_RGB]
-    geoms = []
-    for c in range(caps.radius_m.shape[0]):
-        a = caps.a[0, c] + [0, 0, BASE_HEIGHT_M]
-        b = caps.b[0, c] + [0, 0, BASE_HEIGHT_M]
-        rgba = " ".join(f"{v / 255:.3f}" for v in cols[int(caps.label[c])]) + " 1"
-        common = f'contype="0" conaffinity="0" rgba="{rgba}"'
-        if np.linalg.norm(b - a) < 1e-9:
-            geoms.append(f'<geom type="sphere" size="{caps.radius_m[c]:.4f}" pos="{a[0]:.5f} {a[1]:.5f} '
-                         f'{a[2]:.5f}" {common}/>')
-        else:
-            geoms.append(f'<geom type="capsule" size="{caps.radius_m[c]:.4f}" fromto="{a[0]:.5f} {a[1]:.5f} '
-                         f'{a[2]:.5f} {b[0]:.5f} {b[1]:.5f} {b[2]:.5f}" {common}/>')
-    return '<body name="jacket_user">' + "".join(geoms) + "</body>"
+def user_mjcf(body: UpperBody) -> str:
+    """MJCF of the user (``body.mjcf``, visual geoms) in the world frame of the scene (the robot base at
+    z = 0.93 m; ``body`` is placed in the robot frame); pose it with ``world.set_joint_positions``."""
+    return (f'<body name="jacket_user" pos="0 0 {BASE_HEIGHT_M}">' + body.mjcf(collisions=False)
+            + "</body>")
 
 
-def arm_chain(body: UpperBody, q: F64, side: str = "r") -> list[BodyCapsule]:
-    """Hand, forearm, upper arm capsules (base towards the shoulder, tip towards the fingers) [m], robot frame."""
-    j = body.joint_positions(q[None])
-    s = body.size
-    sc = s.scale
-    return [
-        BodyCapsule("hand", tuple(j[f"{side}_wrist"][0]), tuple(j[f"{side}_hand_tip"][0]), s.hand_radius_m * sc),
-        BodyCapsule("forearm", tuple(j[f"{side}_elbow"][0]), tuple(j[f"{side}_wrist"][0]),
-                    s.forearm_radius_m * sc),
-        BodyCapsule("upper_arm", tuple(j[f"{side}_shoulder"][0]), tuple(j[f"{side}_elbow"][0]),
-                    s.upper_arm_radius_m * sc),
-    ]
+def arm_chain(body: UpperBody, q: F64, side: str = "right") -> list[BodyCapsule]:
+    """Hand, forearm, upper arm capsules (base towards the shoulder, tip towards the fingers) [m], robot
+    frame: ``UpperBody.arm_capsules``."""
+    caps = body.arm_capsules(side, q)
+    return [caps["hand"], caps["forearm"], caps["upper_arm"]]
 
 
 class ReachResult(dict):  # type: ignore[type-arg,unused-ignore]
-    """``{"q": (8,), "residual_m": float, "joint_travel_rad": float, "range_used": float}``."""
+    """``{"q": (n_joints,), "residual_m": float, "joint_travel_rad": float, "range_used": float}``."""
 
 
-def user_reach(body: UpperBody, q: F64, target: F64, ranges: ArmRanges, side: str = "r",
+def user_reach(body: UpperBody, q: F64, target: F64, side: str = "right",
                with_part: str = "hand") -> ReachResult:
-    """The user moves one arm so that ``with_part`` comes to ``target``, within their joint ranges.
+    """The user moves one arm so that ``with_part`` comes to ``target``, within the body's joint ranges.
 
     ``with_part="hand"``: the hand's centre (mid wrist-fingertip) goes to the target (reaching into the
     right armhole).  ``"upper_arm"``: the upper arm's point 35 % of the way from the shoulder to the elbow
     (where an armhole sits, near the armpit) goes to the target (pulling the left arm back into the left
-    armhole).  Minimises distance^2 + 1e-3 |q - q0|^2 over that arm's four joints
-    (L-BFGS-B, the joint ranges as bounds).
+    armhole).  Minimises distance^2 + 1e-3 |q - q0|^2 over that arm's joints (L-BFGS-B, the
+    ``UpperBody``'s (narrowed) joint ranges as bounds; a healthy shoulder extends up to 60 deg).
     """
-    cols = slice(0, 4) if side == "r" else slice(4, 8)
-    lo_hi = ranges.array()[cols].copy()
+    cols = [i for i, name in enumerate(body.joint_names) if name.startswith(f"{side}_")]
+    lo_hi = body.joint_ranges()[cols]
     q0 = q.copy()
-    # a healthy shoulder also extends (arm behind the body, up to EXTENSION_RAD behind the vertical),
-    # which the elevation/horizontal ranges of the top-view data do not sample: allow it when reaching
-    healthy = lo_hi[1, 1] >= math.radians(100)
-    if healthy:
-        lo_hi[1, 1] = math.pi
 
     def hand(qa: F64) -> F64:
         qq = q0.copy()
         qq[cols] = qa
-        j = body.joint_positions(qq[None])
+        pts = body.points(qq)
         if with_part == "hand":
-            out: F64 = 0.5 * (j[f"{side}_wrist"][0] + j[f"{side}_hand_tip"][0])
+            out: F64 = 0.5 * (pts[f"{side}_wrist"] + pts[f"{side}_fingertip"])
             return out
-        a, b = j[f"{side}_shoulder"][0], j[f"{side}_elbow"][0]
+        a, b = pts[f"{side}_shoulder"], pts[f"{side}_elbow"]
         out = a + 0.35 * (b - a)  # where an armhole sits on the upper arm, near the armpit
         return out
 
     def cost(qa: F64) -> float:
         d = hand(qa) - target
-        back = -math.sin(qa[0]) * math.cos(qa[1])  # backward component of the upper-arm direction
-        over = max(0.0, back - math.sin(EXTENSION_RAD)) if healthy else 0.0
-        return float(d @ d + 1e-3 * np.sum((qa - q0[cols]) ** 2) + 10.0 * over**2)
+        return float(d @ d + 1e-3 * np.sum((qa - q0[cols]) ** 2))
 
     res = minimize(cost, np.clip(q0[cols], lo_hi[:, 0], lo_hi[:, 1]), method="L-BFGS-B",
                    bounds=[tuple(b) for b in lo_hi], options={"maxiter": 200})
@@ -273,9 +248,8 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
     from dressbot.sim.scenario import BAXTER_HEAD_TOPVIEW
 
     rng = np.random.default_rng(np.random.SeedSequence([seed, 31]))
-    ranges = ArmRanges().with_right_limitation(cfg.right_limitation)
-    body = UpperBody(BODY_SIZES[cfg.body_size])
-    q_user = relaxed_pose(ranges, rng, cfg.start_jitter_deg)
+    body = topview_user(cfg.body_size, cfg.right_limitation)
+    q_user = relaxed_pose(body, rng, cfg.start_jitter_deg)
     mu = float(rng.uniform(*cfg.friction_range))
     jp = JacketParams(**{**{k: getattr(cfg.jacket, k) for k in cfg.jacket.__dataclass_fields__ if k != "tube"},
                          "friction_coefficient": mu})
@@ -285,7 +259,7 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
     metrics: dict[str, Any] = {"mode": cfg.mode, "right_limitation": cfg.right_limitation, "mu": mu}
 
     b = SceneBuilder(timestep_s=0.002).add_robot("baxter", pos=(0.0, 0.0, BASE_HEIGHT_M))
-    b.add_body_xml(user_mjcf(body, q_user))
+    b.add_body_xml(user_mjcf(body))
     # the preset's mount and intrinsics with this system's pitch (TopViewCameraConfig)
     b.add_camera(CameraSpec(name=BAXTER_HEAD_TOPVIEW.name, pos=(0.0, 0.0, 0.0),
                             R_parent_optical=tuple((float(r[0]), float(r[1]), float(r[2])) for r in T_rc[:3, :3]),
@@ -295,6 +269,7 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
     try:
         for name, q in START_Q.items():
             world.arm(name).set_q(q)
+        world.set_joint_positions(body.qpos_dict(q_user))
         # 1. the one pose estimate, from the MuJoCo head-camera depth frame
         from dressbot.tasks.jacket.table2 import calibrate_head
 
@@ -308,9 +283,8 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
         est = UpperBodyPoseEstimator(estimator_forest, sim_cam.K, T_rc_sim, calibrate_head(cam, cfg.body_size))
         if cfg.oracle_labels:
             from dressbot.perception.body_parts import extract_foreground, extract_joints
-            from dressbot.perception.topview_data import TopViewRenderer
 
-            truth_frame = TopViewRenderer(cam).render(body.capsules(q_user[None]), noise=False)
+            truth_frame = TopViewRenderer(cam).render(body_geometry(body, q_user[None]), noise=False)
             dep, fg = extract_foreground(depth, sim_cam.K, T_rc_sim, est.head)
             joints = extract_joints(np.where(fg, truth_frame.label, -1), dep, sim_cam.K, T_rc_sim).p_robot_m
         else:
@@ -327,9 +301,7 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
             mode = "naive"
         plan: JacketPlan = plan_table1(joints, hand_weights, hand_means, mode, cfg.plan)
         metrics["offset_m"] = float(np.linalg.norm(plan.armhole_target - plan.p_hand))
-        metrics["target_to_true_hand_m"] = float(np.linalg.norm(
-            plan.armhole_target - 0.5 * (body.joint_positions(q_user[None])["r_wrist"][0]
-                                         + body.joint_positions(q_user[None])["r_hand_tip"][0])))
+        metrics["target_to_true_hand_m"] = float(np.linalg.norm(plan.armhole_target - truth[7]))
         if plan.choice is not None:
             metrics["region"] = plan.choice.region.value
             metrics["region_fallback"] = plan.choice.fallback
@@ -422,11 +394,11 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
                 # the user reaches into the right armhole within the real joint ranges
                 ring = armhole_centre(world.arm("right").tip_pose().p - [0, 0, BASE_HEIGHT_M], jp)
                 metrics["ring_placement_error_m"] = float(np.linalg.norm(ring - plan.armhole_target))
-                reach = user_reach(body, q_user, ring, ranges, "r")
+                reach = user_reach(body, q_user, ring, "right")
                 metrics["reach_residual_m"] = reach["residual_m"]
                 metrics["reach_joint_travel_rad"] = reach["joint_travel_rad"]
                 metrics["reach_range_used"] = reach["range_used"]
-                clearance = jp.armhole_radius_m - body.size.hand_radius_m * body.size.scale
+                clearance = jp.armhole_radius_m - hand_radius_m(body.size)
                 if reach["residual_m"] <= clearance:
                     q_user = reach["q"]
                     right_state.segment, right_state.depth_m = 0, 0.5 * arm_chain(body, q_user)[0].length_m
@@ -436,9 +408,10 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
                     break
             if step.step == 6:
                 ring_l = armhole_centre(world.arm("left").tip_pose().p - [0, 0, BASE_HEIGHT_M], jp)
-                reach_l = user_reach(body, q_user, ring_l, ranges, "l", with_part="upper_arm")
+                reach_l = user_reach(body, q_user, ring_l, "left", with_part="upper_arm")
                 metrics["left_reach_residual_m"] = reach_l["residual_m"]
-                metrics["left_ring_from_shoulder_m"] = (ring_l - body.shoulders()[1]).round(3).tolist()
+                metrics["left_ring_from_shoulder_m"] = (
+                    ring_l - body.joint_positions(q_user)["left_shoulder"]).round(3).tolist()
                 left_ok = reach_l["residual_m"] <= jp.armhole_radius_m
                 events.append((t, "left_arm_in" if left_ok else "left_arm_missed",
                                f"{reach_l['residual_m'] * 1000:.0f} mm"))
