@@ -159,14 +159,15 @@ def bench_render(repeats: int = 5, frames: int = 40) -> None:
                 ref_fps[name].append(1 / r)
                 same_fps[name].append(1 / statistics.median(_timeit(same, frames)))
                 ratio[name].append(r / t)
+    med = {name: statistics.median(v) for name, v in fps.items()}
     for name, _fn, _ref, _same, target in cases:
-        line = f"render 640x480 {name:5s}: {statistics.median(fps[name]):7.1f} fps"
+        line = f"render 640x480 {name:5s}: {med[name]:7.1f} fps"
         if target is not None:
-            line += (f" (target >= {target:.0f})  empty-scene mujoco.Renderer {statistics.median(ref_fps[name]):7.1f} fps"
-                     f"  ratio {statistics.median(ratio[name]):4.2f}  [same scene, mujoco.Renderer "
-                     f"{statistics.median(same_fps[name]):6.1f} fps]")
+            line += (f" (target >= {target:.0f})  empty-scene mujoco.Renderer "
+                     f"{statistics.median(ref_fps[name]):7.1f} fps  ratio {statistics.median(ratio[name]):4.2f}"
+                     f"  [same scene, mujoco.Renderer {statistics.median(same_fps[name]):6.1f} fps]")
         else:
-            line += f" (both images; rgb then depth would be {1 / (1 / statistics.median(fps['rgb']) + 1 / statistics.median(fps['depth'])):5.1f} fps)"
+            line += f" (both images; rgb then depth would be {1 / (1 / med['rgb'] + 1 / med['depth']):5.1f} fps)"
         print(line)
     r_empty.close()
     r_same.close()
