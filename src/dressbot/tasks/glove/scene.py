@@ -84,7 +84,7 @@ class GloveRenderer:
     PROXIES = ("wrist", *FINGER_NAMES)
 
     def __init__(self, hand: GloveHand, view: PinholeView) -> None:
-        from dressbot.sim.render import configure_gl, make_renderer
+        from dressbot.sim.render import configure_gl, make_camera_renderer
 
         configure_gl()
         import mujoco
@@ -123,11 +123,11 @@ class GloveRenderer:
         self.model = mujoco.MjModel.from_xml_string("".join(parts))
         self.data = mujoco.MjData(self.model)
         self._mj = mujoco
-        self._renderer = make_renderer(self.model, view.height, view.width)
+        self._renderer = make_camera_renderer(self.model, view.height, view.width)
         self._mocap = {n: self.model.body(f"p_{n}").mocapid[0] for n in self.PROXIES}
         self._grip = {a: self.model.body(f"grip_{a}").mocapid[0] for a in ("left", "right")}
         self._geom = {n: self.model.geom(f"g_{n}").id for n in self.PROXIES}
-        self._camera = "torso"
+        self._camera = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, "torso")
 
     def update(self, model: GloveModel, grippers: dict[str, F64] | None = None) -> None:
         """Place the proxies at the glove's current skeleton (and the grippers, if given)."""
@@ -158,18 +158,12 @@ class GloveRenderer:
 
     def render(self) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
         """(RGB (H, W, 3) uint8, depth (H, W) [m]) of the current proxies."""
-        r = self._renderer
-        r.update_scene(self.data, camera=self._camera)  # type: ignore[attr-defined]
-        rgb = r.render().copy()  # type: ignore[attr-defined]
-        r.enable_depth_rendering()  # type: ignore[attr-defined]
-        r.update_scene(self.data, camera=self._camera)  # type: ignore[attr-defined]
-        depth = r.render().astype(np.float32)  # type: ignore[attr-defined]
-        r.disable_depth_rendering()  # type: ignore[attr-defined]
-        depth[depth > 5.0] = 0.0
+        rgb, depth = self._renderer.rgbd(self.data, self._camera)
+        depth[depth > 5.0] = 0.0  # the far plane: no return
         return rgb, depth
 
     def close(self) -> None:
-        self._renderer.close()  # type: ignore[attr-defined]
+        self._renderer.close()
 
 
 class SimGloveRenderer(GloveRenderer):
@@ -194,7 +188,8 @@ class SimGloveRenderer(GloveRenderer):
 
     def render(self) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
         """(RGB (H, W, 3) uint8, depth (H, W) [m], 0 = no return) from the world's camera."""
-        return self._sim_camera.rgb(), self._sim_camera.depth().astype(np.float32)
+        rgb, depth = self._sim_camera.rgbd()
+        return rgb, depth
 
     def close(self) -> None:
         self.world.close()
