@@ -83,3 +83,7 @@ class CameraInterface(Protocol):
     def depth(self) -> NDArray[np.float32]:
         """Depth image (H, W) [m] along the optical axis; 0 where there is no return."""
         ...
+
+    def rgbd(self) -> tuple[NDArray[np.uint8], NDArray[np.float32]]:
+        """Colour and depth images of the same instant (as :meth:`rgb` and :meth:`depth`)."""
+        ...
