@@ -143,3 +143,26 @@ def test_unusable_gl_backend_is_one_clear_error():
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
     assert proc.returncode == 1
     assert "MUJOCO_GL='bogus'" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_a_camera_on_a_moving_link_follows_it_after_step_and_set_q():
+    """A wrist camera (mounted on the gripper tip site) must report the pose of its link now, not at the
+    last mj_forward: World updates cameras (mj_camlight) with the kinematics."""
+    b = SceneBuilder()
+    b.add_robot("baxter")
+    b.add_camera(CameraSpec(name="wrist", pos=(0.0, 0.0, 0.05), site="left_gripper_tip", width=64, height=48))
+    world = b.build(seed=0)
+    try:
+        cam, arm = world.camera("wrist"), world.arm("left")
+
+        def expected() -> np.ndarray:
+            return world.site_position("left_gripper_tip") + arm.tip_pose().R @ np.array([0.0, 0.0, 0.05])
+
+        q = arm.q() + 0.3
+        arm.set_q(q)
+        assert np.allclose(cam.T_world_camera[:3, 3], expected(), atol=1e-9)
+        arm.command_joint_velocities(np.full(7, 0.2))
+        world.step(50)
+        assert np.allclose(cam.T_world_camera[:3, 3], expected(), atol=1e-9)
+    finally:
+        world.close()

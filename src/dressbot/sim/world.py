@@ -274,9 +274,7 @@ class World:
             self._kinematic[adr] = float(value)
             self.data.qpos[adr] = float(value)
             self.data.qvel[int(self.model.jnt_dofadr[jid])] = 0.0
-        mujoco.mj_kinematics(self.model, self.data)
-        self.state_version += 1
-        mujoco.mj_comPos(self.model, self.data)
+        self._update_kinematics()
 
     def site_position(self, name: str) -> F64:
         """World position (3,) of site ``name`` [m]."""
@@ -286,6 +284,14 @@ class World:
         """World pose of body ``name``."""
         b = self.data.body(name)
         return Pose(b.xpos.copy(), b.xmat.reshape(3, 3).copy())
+
+    def _update_kinematics(self) -> None:
+        """Positions of bodies, sites, centres of mass and cameras/lights from ``qpos`` (after a step or a
+        kinematic posing); invalidates cached Jacobians. Cameras on moving bodies need ``mj_camlight``."""
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
+        self.state_version += 1
 
     # -- stepping ------------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -301,9 +307,7 @@ class World:
         if self._kinematic:
             for adr, val in self._kinematic.items():
                 d.qpos[adr] = val
-        mujoco.mj_kinematics(self.model, d)
-        self.state_version += 1
-        mujoco.mj_comPos(self.model, d)
+        self._update_kinematics()
         for arm in self.arms.values():
             arm._sense()
         for fn in self._step_callbacks:
@@ -418,9 +422,7 @@ class SimArm:
         d.ctrl[self._act] = q
         self._q_target = q.copy()
         self._qd_cmd[:] = 0.0
-        mujoco.mj_kinematics(self.world.model, d)
-        self.world.state_version += 1
-        mujoco.mj_comPos(self.world.model, d)
+        self.world._update_kinematics()
 
     def tip_pose(self) -> Pose:
         d = self.world.data
