@@ -47,21 +47,21 @@ def main() -> None:
     from dressbot.perception.forest import ForestConfig, RandomisedForest
     from dressbot.perception.topview_data import (
         N_PARTS,
-        ArmRanges,
         DatasetConfig,
         TopViewCameraConfig,
         TopViewRenderer,
-        UpperBody,
-        capsules_mjcf,
+        body_geometry,
         generate_frames,
+        geometry_mjcf,
         motion_poses,
+        topview_user,
     )
     from dressbot.tasks.jacket.table2 import Table2Config, build_training_set, calibrate_head
     from dressbot.usermodel import FigueiredoJainGMM
 
     res: dict[str, float] = {}
     cam = TopViewCameraConfig()
-    head = calibrate_head(cam, "medium")
+    head = calibrate_head(cam, "male_50th")
     # forest training
     t = time.perf_counter()
     stack, samples = build_training_set(args.forest_images, Table2Config(), cam, head, ColourLabeller())
@@ -73,13 +73,14 @@ def main() -> None:
     res["forest_train_images"] = args.forest_images
     res["forest_train_depth"] = args.forest_depth
     # pose estimate per frame vs a MuJoCo render
-    frames = [f for f, _ in generate_frames(DatasetConfig(n_frames=5, motion="D", body_sizes=("medium",), seed=9))]
+    frames = [f for f, _ in generate_frames(DatasetConfig(n_frames=5, motion="D", body_sizes=("male_50th",), seed=9))]
     est = UpperBodyPoseEstimator(forest, cam.K(), cam.T_robot_camera(), head)
     est.estimate(frames[0].depth_m)
     k = iter(range(10**6))
     res["pose_estimate_ms"] = 1000 * _best(lambda: est.estimate(frames[next(k) % 5].depth_m), 10)
-    caps = UpperBody().capsules(motion_poses("D", 1, ArmRanges(), np.random.default_rng(0)))
-    model = mujoco.MjModel.from_xml_string(capsules_mjcf(caps, 0, cam))
+    body = topview_user()
+    caps = body_geometry(body, motion_poses("D", 1, body, np.random.default_rng(0)))
+    model = mujoco.MjModel.from_xml_string(geometry_mjcf(caps, 0, cam))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     r = mujoco.Renderer(model, cam.height, cam.width)
