@@ -161,36 +161,32 @@ class CameraRenderer:
     # -- images of the current scene -------------------------------------------------------------------
     def render_rgb(self) -> NDArray[np.uint8]:
         """RGB image (H, W, 3) uint8 of the current scene (as filled by :meth:`update_scene`)."""
-        mj = self._mj
-        target = self._target(depth=False)
-        flags = self.scene.flags
-        seg, idc = mj.mjtRndFlag.mjRND_SEGMENT, mj.mjtRndFlag.mjRND_IDCOLOR
-        saved = (flags[seg], flags[idc])
-        flags[seg] = flags[idc] = 0
-        try:
-            target.gl.make_current()
-            mj.mjr_render(self._rect, self.scene, target.con)
-            mj.mjr_readPixels(self._rgb_gl, None, self._rect, target.con)
-        finally:
-            flags[seg], flags[idc] = saved
+        target = self._draw(depth=False)
+        self._mj.mjr_readPixels(self._rgb_gl, None, self._rect, target.con)
         return self._rgb_gl[::-1].copy()
 
     def render_depth(self) -> NDArray[np.float32]:
         """Depth image (H, W) float32 [m] of the current scene (far plane where nothing is drawn)."""
+        target = self._draw(depth=True)
+        self._mj.mjr_readPixels(None, self._z_gl, self._rect, target.con)
+        return self._linearise(self._z_gl[::-1])
+
+    def _draw(self, depth: bool) -> Any:
+        """Draw the current scene into the colour or the depth context (left current for the readback).
+
+        As ``mujoco.Renderer``, depth is drawn in segmentation mode (flat, unlit, no multisampling)."""
         mj = self._mj
-        target = self._target(depth=True)
+        target = self._target(depth=depth)
         flags = self.scene.flags
         seg, idc = mj.mjtRndFlag.mjRND_SEGMENT, mj.mjtRndFlag.mjRND_IDCOLOR
         saved = (flags[seg], flags[idc])
-        # as mujoco.Renderer: segmentation mode (flat, unlit, no multisampling) draws the depth
-        flags[seg] = flags[idc] = 1
+        flags[seg] = flags[idc] = 1 if depth else 0
         try:
             target.gl.make_current()
             mj.mjr_render(self._rect, self.scene, target.con)
-            mj.mjr_readPixels(None, self._z_gl, self._rect, target.con)
         finally:
             flags[seg], flags[idc] = saved
-        return self._linearise(self._z_gl[::-1])
+        return target
 
     # -- one call per frame ------------------------------------------------------------------------------
     def rgb(self, data: Any, camera: int | Any, scene_option: Any = None) -> NDArray[np.uint8]:
