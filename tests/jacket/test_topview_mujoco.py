@@ -23,6 +23,28 @@ from dressbot.perception.topview_data import (
 mujoco = pytest.importorskip("mujoco")
 
 
+def _mujoco_depth(model, data, cam, segmentation=False):
+    """MuJoCo's depth image (H, W) [m] from camera "top", and its geom-id image (or None)."""
+    mujoco.mj_forward(model, data)
+    try:
+        renderer = mujoco.Renderer(model, cam.height, cam.width)
+    except Exception as exc:  # no OpenGL backend on this machine
+        pytest.skip(f"MuJoCo offscreen rendering unavailable: {exc}")
+    try:
+        renderer.enable_depth_rendering()
+        renderer.update_scene(data, camera="top")
+        depth = renderer.render().astype(float)
+        renderer.disable_depth_rendering()
+        seg = None
+        if segmentation:
+            renderer.enable_segmentation_rendering()
+            renderer.update_scene(data, camera="top")
+            seg = renderer.render()[..., 0]  # geom id, -1 background
+        return depth, seg
+    finally:
+        renderer.close()
+
+
 def test_analytic_depth_matches_mujoco_render():
     os.environ.setdefault("MUJOCO_GL", "egl")
     cam = TopViewCameraConfig()
@@ -32,19 +54,7 @@ def test_analytic_depth_matches_mujoco_render():
     ours = TopViewRenderer(cam, floor_z_m=-50.0).render(caps, 0, noise=False)
     model = mujoco.MjModel.from_xml_string(geometry_mjcf(caps, 0, cam))
     data = mujoco.MjData(model)
-    mujoco.mj_forward(model, data)
-    try:
-        renderer = mujoco.Renderer(model, cam.height, cam.width)
-    except Exception as exc:  # no OpenGL backend on this machine
-        pytest.skip(f"MuJoCo offscreen rendering unavailable: {exc}")
-    renderer.enable_depth_rendering()
-    renderer.update_scene(data, camera="top")
-    depth_mj = renderer.render().astype(float)
-    renderer.disable_depth_rendering()
-    renderer.enable_segmentation_rendering()
-    renderer.update_scene(data, camera="top")
-    seg = renderer.render()[..., 0]  # geom id, -1 background
-    renderer.close()
+    depth_mj, seg = _mujoco_depth(model, data, cam, segmentation=True)
     ours_hit = ours.label >= 0
     mj_hit = seg >= 0
     assert (ours_hit == mj_hit).mean() >= 0.99
@@ -70,15 +80,7 @@ def test_analytic_depth_matches_mujoco_render_of_the_upper_body_mjcf():
     data = mujoco.MjData(model)
     for name, v in body.qpos_dict(q).items():
         data.qpos[model.joint(name).qposadr[0]] = v
-    mujoco.mj_forward(model, data)
-    try:
-        renderer = mujoco.Renderer(model, cam.height, cam.width)
-    except Exception as exc:  # no OpenGL backend on this machine
-        pytest.skip(f"MuJoCo offscreen rendering unavailable: {exc}")
-    renderer.enable_depth_rendering()
-    renderer.update_scene(data, camera="top")
-    depth_mj = renderer.render().astype(float)
-    renderer.close()
+    depth_mj, _ = _mujoco_depth(model, data, cam)
     ours_hit = ours.label >= 0
     mj_hit = (depth_mj > 0) & (depth_mj < 10.0)
     assert (ours_hit == mj_hit).mean() >= 0.99
