@@ -384,15 +384,7 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
     recent: list[float] = []
     while True:
         tau = min(1.0, (world.t - t_start) / max(T, 1e-6))
-        for a in ARMS:
-            p_d = start[a] + tau * (goal[a] - start[a])
-            # seed 000, eq. (1): V = K ([P_d, R_d] - [P, R]), qd = J^+ V
-            world.robot.command_velocity(a, c.k_position_per_s * (p_d - world.robot.tip_position(a)), world.dt,
-                                         c.max_speed_m_s)
-        step = world.model.pull(np.stack([world.robot.tip_position("left"), world.robot.tip_position("right")]))
-        for idx, a in enumerate(ARMS):
-            world.robot.set_garment_force(a, step.force_on_grippers_n[idx])
-        world.tick()
+        _move_held_opening(world, {a: start[a] + tau * (goal[a] - start[a]) for a in ARMS})
         k += 1
         if tau >= 1.0 and all(np.linalg.norm(goal[a] - world.robot.tip_position(a)) < 0.004 for a in ARMS):
             return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
@@ -407,6 +399,20 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
             return PrimitiveOutcome("pulling", "wrist", False, "timeout", world.t - t0)
 
 
+def _move_held_opening(world: GloveWorld, p_desired: dict[str, F64]) -> None:
+    """One control step of both arms holding the wrist opening towards ``p_desired`` [m]: eq. (1), the
+    pulling mechanics, the garment's forces back to the grippers."""
+    c = world.cfg.control
+    for a in ARMS:
+        # seed 000, eq. (1): V = K ([P_d, R_d] - [P, R]), qd = J^+ V
+        world.robot.command_velocity(a, c.k_position_per_s * (p_desired[a] - world.robot.tip_position(a)), world.dt,
+                                     c.max_speed_m_s)
+    step = world.model.pull(np.stack([world.robot.tip_position("left"), world.robot.tip_position("right")]))
+    for idx, a in enumerate(ARMS):
+        world.robot.set_garment_force(a, step.force_on_grippers_n[idx])
+    world.tick()
+
+
 def backtrack(world: GloveWorld, distance_m: float) -> None:
     """Move both grasps back (towards the fingertips) by ``distance_m`` with eq. (1), then let the fabric
     settle (free glove fingers take a new random lateral offset)."""
@@ -417,14 +423,7 @@ def backtrack(world: GloveWorld, distance_m: float) -> None:
     t0 = world.t
     while world.t - t0 < T + 1.0:
         tau = min(1.0, (world.t - t0) / T)
-        for a in ARMS:
-            p_d = start[a] - tau * distance_m * axis
-            world.robot.command_velocity(a, c.k_position_per_s * (p_d - world.robot.tip_position(a)), world.dt,
-                                         c.max_speed_m_s)
-        step = world.model.pull(np.stack([world.robot.tip_position("left"), world.robot.tip_position("right")]))
-        for idx, a in enumerate(ARMS):
-            world.robot.set_garment_force(a, step.force_on_grippers_n[idx])
-        world.tick()
+        _move_held_opening(world, {a: start[a] - tau * distance_m * axis for a in ARMS})
     from dressbot.tasks.glove.scenario import FREE_OFFSET_SIGMA_M
 
     world.model.backtrack_relax(world.rng_fabric, FREE_OFFSET_SIGMA_M)
