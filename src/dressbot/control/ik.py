@@ -1,16 +1,17 @@
 """Inverse kinematics with ``mink`` (differential QP IK on the robot's own MuJoCo model).
 
 The solver runs on a stand-alone copy of the robot (base frame = world origin), so people and props in
-the scene never enter the QP; targets are given in the robot base frame, or in the world frame through
-:func:`solve_ik_for_arm`. Joints of the other arm are frozen. The optional minimum distance between the
+the scene never enter the QP; targets are given in the robot base frame, or in the world frame of any
+robot-protocol implementation through :func:`solve_ik_for_robot` (its base pose and current joints).
+Joints of the other arm are frozen. The optional minimum distance between the
 two arms (seed 003) is a collision-avoidance limit between their link geoms.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import lru_cache
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import mujoco
 import numpy as np
@@ -20,6 +21,10 @@ from dressbot.core.checks import check_array
 from dressbot.core.errors import UnreachableError
 from dressbot.core.transforms import rotation_error
 from dressbot.robots import get_robot
+from dressbot.robots.model import robot_model
+
+if TYPE_CHECKING:
+    from dressbot.sim.interfaces import Robot
 
 F64 = NDArray[np.float64]
 
@@ -61,11 +66,6 @@ class IKResult(NamedTuple):
     iterations: int
 
 
-@lru_cache(maxsize=4)
-def _robot_model(robot: str) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(get_robot(robot).mjcf())
-
-
 def _arm_geoms(model: mujoco.MjModel, arm_prefix: str) -> list[int]:
     out = []
     for g in range(model.ngeom):
@@ -80,7 +80,7 @@ def solve_ik(
     arm: str,
     p_base_des: ArrayLike,
     R_base_des: ArrayLike | None = None,
-    q_init: dict[str, ArrayLike] | None = None,
+    q_init: Mapping[str, ArrayLike] | None = None,
     config: IKConfig = IKConfig(),
     raise_on_failure: bool = False,
 ) -> IKResult:
@@ -99,7 +99,7 @@ def solve_ik(
 
     desc = get_robot(robot)
     arm_desc = desc.arm(arm)
-    model = _robot_model(robot)
+    model = robot_model(robot)
     p_des = check_array(p_base_des, "p_base_des", shape=(3,))
     R_des = None if R_base_des is None else check_array(R_base_des, "R_base_des", shape=(3, 3))
     q0 = np.zeros(model.nq)
@@ -179,9 +179,23 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     return IKResult(q, ok, perr, rerr, it)
 
 
+def solve_ik_for_robot(robot: Robot, arm: str, p_world_des: ArrayLike, R_world_des: ArrayLike | None = None,
+                       config: IKConfig = IKConfig(), raise_on_failure: bool = False) -> IKResult:
+    """IK for ``arm`` of any robot-protocol implementation, world-frame target, seeded at the current joints.
+
+    Uses only protocol methods (``base_pose()``, each arm's ``q()``) and the robot's own kinematic model,
+    so it runs the same on the MuJoCo, kinematic and real-robot backends.
+    """
+    base = robot.base_pose()
+    p = base.R.T @ (check_array(p_world_des, "p_world_des", shape=(3,)) - base.p)
+    R = None if R_world_des is None else base.R.T @ np.asarray(R_world_des, dtype=float)
+    q_init = {name: a.q() for name, a in robot.arms.items()}
+    return solve_ik(robot.name, arm, p, R, q_init=q_init, config=config, raise_on_failure=raise_on_failure)
+
+
 def solve_ik_for_arm(arm: Any, p_world_des: ArrayLike, R_world_des: ArrayLike | None = None,
                      config: IKConfig = IKConfig(), raise_on_failure: bool = False) -> IKResult:
-    """IK for a :class:`~dressbot.sim.SimArm` with a world-frame target, seeded at its current joints."""
+    """Deprecated (until the tasks are migrated): IK for a :class:`~dressbot.sim.SimArm`."""
     world = arm.world
     desc_name = next(n for n, m in world.safety_monitors.items() if m is arm.safety)
     base = world.body_pose(get_robot(desc_name).base_body)

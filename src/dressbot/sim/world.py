@@ -33,7 +33,7 @@ from dressbot.core.transforms import matrix_from_quat, quat_from_matrix, rot_z
 from dressbot.robots import get_robot
 from dressbot.robots.description import ArmDescription, RobotDescription
 from dressbot.sim.camera import R_MJCAM_OPTICAL, CameraSpec, SimCamera
-from dressbot.sim.interfaces import Pose
+from dressbot.sim.interfaces import GarmentCoupling, GraspStatus, GripperState, JointLimits, JointState, Pose
 from dressbot.sim.render import configure_gl, make_renderer
 
 log = logging.getLogger(__name__)
@@ -76,6 +76,7 @@ class SceneBuilder:
         self._robots: list[_RobotEntry] = []
         self._bodies: list[str] = []
         self._graspable: list[str] = []
+        self._grasp_sites: dict[str, str | None] = {}
         self._cameras: list[CameraSpec] = []
         self._floor = floor
         self._offscreen = offscreen_size
@@ -97,9 +98,11 @@ class SceneBuilder:
         self._bodies.append(xml)
         return self
 
-    def add_graspable(self, body: str) -> SceneBuilder:
-        """Declare a free body (e.g. a shoe) that grippers can pick up: :meth:`SimArm.grasp` welds it."""
+    def add_graspable(self, body: str, site: str | None = None) -> SceneBuilder:
+        """Declare a free body (e.g. a shoe) that grippers can pick up: closing a gripper within reach of
+        it (of its ``site``, e.g. a handle, if given; else of the body origin) welds it to the gripper."""
         self._graspable.append(body)
+        self._grasp_sites[body] = site
         return self
 
     def add_camera(self, spec: CameraSpec) -> SceneBuilder:
@@ -207,6 +210,9 @@ class World:
         self.state_version = 0
         self._scene_option = mujoco.MjvOption()
         self._step_callbacks: list[Callable[[World], None]] = []
+        self._garments: list[GarmentCoupling] = []
+        self._graspable = list(builder._graspable)
+        self._grasp_sites = dict(builder._grasp_sites)
         self._kinematic: dict[int, float] = {}  # qpos address -> value held by set_joint_positions
         self.arms: dict[str, SimArm] = {}
         self.safety_monitors: dict[str, SafetyMonitor] = {}
@@ -264,6 +270,30 @@ class World:
         """Call ``fn(world)`` after every :meth:`step` call (e.g. a garment model updating its forces)."""
         self._step_callbacks.append(fn)
 
+    def add_garment(self, garment: GarmentCoupling) -> None:
+        """Register a garment model: advanced after every :meth:`step` with the grippers' states (keyed by
+        arm name); the forces it returns act on the grippers during the next step (joint torques
+        ``J^T F``), and its :meth:`~GarmentCoupling.holds` is the arms' grasp status for fabric."""
+        self._garments.append(garment)
+        self._advance_garments(0.0)
+
+    @property
+    def garments(self) -> tuple[GarmentCoupling, ...]:
+        """The registered garment models."""
+        return tuple(self._garments)
+
+    def _advance_garments(self, dt_s: float) -> None:
+        if not self._garments:
+            return
+        states = {name: arm._gripper_state() for name, arm in self.arms.items()}
+        total = {name: np.zeros(3) for name in self.arms}
+        for g in self._garments:
+            for name, f in g.advance(self.time_s, dt_s, states).items():
+                total[name] = total[name] + check_array(f, f"garment force on {name}", shape=(3,))
+        for name, arm in self.arms.items():
+            arm._flush_samples()  # samples already due saw the previous force
+            arm._f_ext = total[name]
+
     def set_joint_positions(self, positions: Mapping[str, float]) -> None:
         """Pose joints kinematically (people, mannequins): held there while the world steps [rad or m]."""
         for name, value in positions.items():
@@ -310,6 +340,7 @@ class World:
         self._update_kinematics()
         for arm in self.arms.values():
             arm._sense()
+        self._advance_garments(horizon)
         for fn in self._step_callbacks:
             fn(self)
 
@@ -385,6 +416,14 @@ class SimArm:
         self.lower_rad = np.array([j.lower_rad for j in desc.joints])
         self.upper_rad = np.array([j.upper_rad for j in desc.joints])
         self.velocity_limit_rad_s = np.array([j.velocity_limit_rad_s for j in desc.joints])
+        self.limits = JointLimits(self.lower_rad.copy(), self.upper_rad.copy(), self.velocity_limit_rad_s.copy())
+        #: hold position when no command arrived for this long [s] (None: hold the last command forever);
+        #: :class:`~dressbot.sim.robot.MujocoRobot` sets the real robot's value
+        self.command_timeout_s: float | None = None
+        self._cmd_time_s = 0.0
+        self._gripper_closed = False
+        #: radius around the grasp point in which a declared graspable body is welded on closing [m]
+        self.grasp_radius_m = 0.05
         self._q_target = np.zeros(len(jids))
         self._qd_cmd = np.zeros(len(jids))
         self._f_ext = np.zeros(3)
@@ -400,6 +439,7 @@ class SimArm:
         d.ctrl[self._act] = home
         self._q_target = home.copy()
         self._qd_cmd[:] = 0.0
+        self._cmd_time_s = 0.0
         self._f_ext[:] = 0.0
         self._pending_samples = 0
         self._last_sample_tick = 0
@@ -412,6 +452,11 @@ class SimArm:
 
     def qd(self) -> F64:
         return self.world.data.qvel[self._dadr].copy()
+
+    def joint_state(self) -> JointState:
+        """The joint state stamped with the simulated time (never stale in the simulator)."""
+        d = self.world.data
+        return JointState(float(d.time), d.qpos[self._qadr].copy(), d.qvel[self._dadr].copy())
 
     def set_q(self, q_rad: ArrayLike) -> None:
         """Teleport the arm to ``q_rad`` (7,) [rad] with zero velocity (scenario set-up, not control)."""
@@ -470,12 +515,17 @@ class SimArm:
             self.hold()
             raise
         self._qd_cmd = safe
+        self._cmd_time_s = float(d.time)
         return safe
 
     def hold(self) -> None:
         """Stop and hold the current position."""
         self._qd_cmd[:] = 0.0
         self._q_target = self.q()
+
+    def halt(self) -> None:
+        """Robot protocol: zero the command and hold the current position."""
+        self.hold()
 
     def set_external_force(self, force_world_n: ArrayLike) -> None:
         """Force (3,) [N] the environment (garment) applies at the grasp point, held until changed."""
@@ -495,6 +545,7 @@ class SimArm:
     def open_gripper(self) -> None:
         """Open the gripper; a welded (grasped) body is let go."""
         self.world.data.ctrl[self._grip_act] = self.world.model.actuator_ctrlrange[self._grip_act, 1]
+        self._gripper_closed = False
         if self.grasped is not None:
             eq = mujoco.mj_name2id(self.world.model, mujoco.mjtObj.mjOBJ_EQUALITY, f"grasp/{self.name}/{self.grasped}")
             if eq >= 0:
@@ -502,7 +553,45 @@ class SimArm:
         self.grasped = None
 
     def close_gripper(self) -> None:
+        """Close the gripper. A declared graspable body (:meth:`SceneBuilder.add_graspable`) whose origin
+        is within :attr:`grasp_radius_m` of the grasp point is held (welded in its relative pose); fabric
+        is held when a registered garment model says so."""
         self.world.data.ctrl[self._grip_act] = self.world.model.actuator_ctrlrange[self._grip_act, 0]
+        self._gripper_closed = True
+        if self.grasped is None:
+            near = self._nearest_graspable()
+            if near is not None:
+                self.grasp(near, max_distance_m=float("inf"))  # in reach of its grasp site
+
+    def _nearest_graspable(self) -> str | None:
+        m, d = self.world.model, self.world.data
+        tip = d.site_xpos[self._tip]
+        best, dist = None, self.grasp_radius_m
+        for body in self.world._graspable:
+            site = self.world._grasp_sites.get(body)
+            if site is not None:
+                at = d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site)]
+            else:
+                at = d.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body)]
+            r = float(np.linalg.norm(at - tip))
+            if r <= dist:
+                best, dist = body, r
+        return best
+
+    def grasp_status(self) -> GraspStatus:
+        """Robot protocol: open, closed on nothing, or holding a welded body or fabric."""
+        if not self._gripper_closed:
+            return GraspStatus.OPEN
+        if self.grasped is not None and self.grasped in self.world._graspable:
+            return GraspStatus.HOLDING
+        if any(g.holds(self.name) for g in self.world._garments):
+            return GraspStatus.HOLDING
+        return GraspStatus.CLOSED_EMPTY
+
+    def _gripper_state(self) -> GripperState:
+        pose = self.tip_pose()
+        v = self.jacobian()[:3] @ self.world.data.qvel[self._dadr]
+        return GripperState(pose.p, pose.R, v, self._gripper_closed)
 
     def grasp(self, name: str, max_distance_m: float = 0.05) -> None:
         """Close the gripper on ``name``.
@@ -531,7 +620,8 @@ class SimArm:
             m.eq_data[eq, 3:6] = rel_p
             m.eq_data[eq, 6:10] = rel_q
             d.eq_active[eq] = 1
-        self.close_gripper()
+        self.world.data.ctrl[self._grip_act] = m.actuator_ctrlrange[self._grip_act, 0]
+        self._gripper_closed = True
         self.grasped = name
 
     def release(self) -> None:
@@ -540,6 +630,9 @@ class SimArm:
     # -- called by World.step ------------------------------------------------------------------------
     def _apply(self, horizon_s: float) -> None:
         d = self.world.data
+        if self.command_timeout_s is not None and self._qd_cmd.any() \
+                and float(d.time) - self._cmd_time_s >= self.command_timeout_s - 1e-9:
+            self.hold()  # no command within the timeout: the arm holds, as Baxter and the WAM do
         q_next = self._q_target + self._qd_cmd * horizon_s
         np.clip(q_next, self.lower_rad, self.upper_rad, out=q_next)
         self._q_target = q_next
