@@ -278,12 +278,12 @@ def test_deterministic_by_seed(make):
     assert not np.array_equal(w1, w3)  # the noise streams follow the seed
 
 
-def test_jacobian_matches_finite_differences_of_the_tip(make):
-    robot = make()
+@pytest.mark.parametrize("name", ["baxter", "wam"])
+def test_jacobian_matches_finite_differences_of_the_tip(name):
+    """On the kinematic backend (exact integration); the MuJoCo backend's mj_jacSite Jacobian equals it
+    (test_backends_agree_on_kinematics)."""
+    robot = FACTORIES["kinematic"](name, 0, SafetyConfig())
     arm = _first_arm(robot)
-    if make.backend != "kinematic":
-        pytest.skip("finite differences need exact integration (checked on the kinematic backend; the "
-                    "MuJoCo Jacobian is mj_jacSite, and both agree in test_backends_agree_on_kinematics)")
     J = arm.jacobian().copy()
     p0 = arm.tip_pose().p
     qd = np.linspace(-0.05, 0.05, len(arm.joint_names))
