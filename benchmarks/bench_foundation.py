@@ -4,7 +4,9 @@ Each number is printed absolute and as a ratio to a reference measured in the sa
 these machines are noisy:
 
 * control step per arm (state read, Jacobian, damped pseudo-inverse, safety-filtered command) — target
-  median <= 50 us; reference: one bare ``mj_jacSite`` call on the same model;
+  median <= 50 us; reference: one bare ``mj_jacSite`` call on the same model; measured on the world's arm
+  and through the robot protocol on both backends (``MujocoRobot``, ``KinematicRobot``, whose Jacobian is
+  recomputed from its kinematic model after every integration);
 * Baxter + mannequin simulation — target >= 20,000 steps/s on one core; reference: the same model
   stepped by ``mujoco.mj_step`` alone (the ratio is dressbot's overhead);
 * 640x480 rendering — targets depth >= 60 fps, RGB >= 30 fps; reference: ``mujoco.Renderer`` on an
@@ -26,7 +28,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from dressbot.control import ResolvedRateController  # noqa: E402
-from dressbot.sim import CameraSpec, SceneBuilder, look_at, rotation_tuple  # noqa: E402
+from dressbot.sim import CameraSpec, KinematicRobot, MujocoRobot, SceneBuilder, look_at, rotation_tuple  # noqa: E402
 
 
 def _person_xml() -> str:
@@ -81,6 +83,41 @@ def bench_control_step() -> None:
     t = statistics.median(_timeit(step, 3000)) * 1e6
     r = statistics.median(_timeit(ref, 3000)) * 1e6
     print(f"control step per arm : median {t:7.1f} us  (target <= 50 us)  ratio to bare mj_jacSite {t / r:6.1f}x")
+
+
+def bench_protocol_step() -> None:
+    """The same control step through the robot protocol on each backend (per arm)."""
+    q = (-0.3, -0.6, -0.4, 1.6, 0.3, 0.6, 0.0)
+    ctl = ResolvedRateController(gain_per_s=2.0)
+    w = _world()
+    jacp = np.zeros((3, w.model.nv))
+    jacr = np.zeros((3, w.model.nv))
+    sid = w.model.site("left_gripper_tip").id
+
+    def ref() -> None:
+        mujoco.mj_jacSite(w.model, w.data, jacp, jacr, sid)
+
+    r = statistics.median(_timeit(ref, 3000)) * 1e6
+    robots = {"MujocoRobot": MujocoRobot(w), "KinematicRobot": KinematicRobot("baxter", base_pos=(0.0, 0.0, 0.93))}
+    for label, robot in robots.items():
+        robot.sim.teleport("left", q)
+        arm = robot.arm("left")
+        p, R = arm.tip_pose()
+        target = p + 0.02
+        bump = (lambda w=w: setattr(w, "state_version", w.state_version + 1)) if label == "MujocoRobot" else None
+        dq = np.full(7, 1e-7)
+
+        def step(arm=arm, bump=bump, target=target, R=R) -> None:
+            if bump is not None:
+                bump()  # as after a physics step: the cached Jacobian is recomputed
+            else:
+                arm._q = arm._q + dq  # as after an integration: FK + Jacobian recomputed
+            arm.command_joint_velocities(ctl.command(arm, target, R))
+
+        _timeit(step, 200)
+        t = statistics.median(_timeit(step, 3000)) * 1e6
+        print(f"  protocol, {label:14s}: median {t:7.1f} us  (target <= 50 us)  ratio to bare mj_jacSite "
+              f"{t / r:6.1f}x")
 
 
 def bench_simulation() -> None:
@@ -180,5 +217,6 @@ if __name__ == "__main__":
 
     if "--render" not in sys.argv:
         bench_control_step()
+        bench_protocol_step()
         bench_simulation()
     bench_render()

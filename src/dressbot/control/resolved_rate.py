@@ -14,6 +14,7 @@ from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import lapack
 
 from dressbot.core.checks import check_array
 from dressbot.core.transforms import rotation_error
@@ -38,12 +39,16 @@ def damped_pinv(J: F64, damping: float = 0.01, sigma_min: float = 0.05) -> F64:
         damping: maximal damping factor lambda.
         sigma_min: singular value below which damping starts.
     """
-    JJt = J @ J.T
-    # smallest singular value of J from the eigenvalues of J J^T (cheap for m = 6)
-    s_min = math.sqrt(max(float(np.linalg.eigvalsh(JJt)[0]), 0.0))
+    # LAPACK directly: numpy's linalg wrappers cost more than the 6x6 arithmetic in a 100 Hz loop
+    A = J @ J.T
+    w, _, info = lapack.dsyev(A, compute_v=0)  # eigenvalues of J J^T, ascending: s_min^2 first
+    s_min = math.sqrt(max(float(w[0]), 0.0)) if info == 0 else 0.0
     if s_min < sigma_min:
-        JJt.flat[:: JJt.shape[0] + 1] += damping**2 * (1.0 - (s_min / sigma_min) ** 2)
-    return np.asarray(np.linalg.solve(JJt, J).T, dtype=float)
+        A.flat[:: A.shape[0] + 1] += damping**2 * (1.0 - (s_min / sigma_min) ** 2)
+    _, X, info = lapack.dposv(A, J)  # Cholesky solve of (J J^T + lambda^2 I) X = J
+    if info != 0:  # not positive definite (an exactly singular J without damping): numpy's error
+        X = np.linalg.solve(A, J)
+    return np.asarray(X.T, dtype=float)
 
 
 def pose_error(p_des: F64, R_des: F64, p: F64, R: F64) -> F64:

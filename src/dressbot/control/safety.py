@@ -66,6 +66,18 @@ class SafetyMonitor:
     events: list[SafetyEvent] = field(default_factory=list)
     _stopped: dict[str, SafetyEvent] = field(default_factory=dict)
     _request: tuple[str, str] | None = None
+    _cache: dict[str, tuple[list[float], list[float], list[float]]] = field(default_factory=dict)
+
+    def _bounds(self, arm: str) -> tuple[list[float], list[float], list[float]]:
+        """Position bounds inside the margin and the inverse of the allowed speeds, per arm (cached)."""
+        b = self._cache.get(arm)
+        if b is None:
+            c = self.config
+            b = ((self.lower_rad[arm] + c.position_margin_rad).tolist(),
+                 (self.upper_rad[arm] - c.position_margin_rad).tolist(),
+                 (1.0 / (c.velocity_scale * self.velocity_limit_rad_s[arm])).tolist())
+            self._cache[arm] = b
+        return b
 
     def request_stop(self, reason: str = "user_stop", detail: str = "") -> None:
         """Latch a stop of every arm at the next command (e.g. the user said "stop" or pressed abort)."""
@@ -113,21 +125,21 @@ class SafetyMonitor:
         f = math.sqrt(float(force_n[0] ** 2 + force_n[1] ** 2 + force_n[2] ** 2))
         if c.force_limit_n is not None and f > c.force_limit_n:
             raise self._trip(time_s, arm, "force_limit", f"|F| = {f:.1f} N > {c.force_limit_n:.1f} N")
-        qd = np.array(qd_cmd, dtype=float)
-        if not np.all(np.isfinite(qd)):
+        # pure Python over the joints: for 7 values this is several times cheaper than numpy's per-call cost
+        qd = np.asarray(qd_cmd, dtype=float).tolist()
+        if not all(map(math.isfinite, qd)):
             raise self._trip(time_s, arm, "invalid_command", "non-finite joint velocity command")
         if c.workspace_min is not None and c.workspace_max is not None:
-            lo = np.asarray(c.workspace_min)
-            hi = np.asarray(c.workspace_max)
-            if np.any(p_tip_world < lo) or np.any(p_tip_world > hi):
+            p = np.asarray(p_tip_world, dtype=float).tolist()
+            if any(v < lo or v > hi for v, lo, hi in zip(p, c.workspace_min, c.workspace_max, strict=True)):
                 raise self._trip(time_s, arm, "workspace", f"grasp point {np.round(p_tip_world, 3)} outside "
-                                 f"[{lo}, {hi}]")
-        lower = self.lower_rad[arm] + c.position_margin_rad
-        upper = self.upper_rad[arm] - c.position_margin_rad
-        qd[(q_rad <= lower) & (qd < 0)] = 0.0
-        qd[(q_rad >= upper) & (qd > 0)] = 0.0
-        vmax = self.velocity_limit_rad_s[arm]
-        ratio = float(np.max(np.abs(qd) / vmax)) / c.velocity_scale if qd.size else 0.0
-        if ratio > 1.0:
-            qd /= ratio
-        return qd
+                                 f"[{np.asarray(c.workspace_min)}, {np.asarray(c.workspace_max)}]")
+        lower, upper, inv_vmax = self._bounds(arm)
+        ratio = 0.0
+        for i, (v, q) in enumerate(zip(qd, np.asarray(q_rad, dtype=float).tolist(), strict=True)):
+            if (v < 0.0 and q <= lower[i]) or (v > 0.0 and q >= upper[i]):  # no motion further past a limit
+                qd[i] = v = 0.0
+            ratio = max(ratio, abs(v) * inv_vmax[i])
+        if ratio > 1.0:  # uniform scaling keeps the direction of motion
+            return np.array(qd) / ratio
+        return np.array(qd)
