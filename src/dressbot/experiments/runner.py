@@ -42,6 +42,8 @@ from dressbot.core.rng import substream
 log = logging.getLogger(__name__)
 
 Backend = Literal["local", "ray"]
+#: times a trial lost with its Ray node or worker (after Ray's own task retries) is submitted again
+RAY_RESUBMITS = 3
 
 _default_backend: list[tuple[Backend, str | None]] = []
 
@@ -388,17 +390,28 @@ def _execute_ray(
             pending[remote.remote(fn_ref, spec)] = spec
             if len(pending) >= window:
                 break
+        retries: dict[str, int] = {}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
                 spec = pending.pop(ref)
                 try:
                     rec = ray.get(ref)
-                except Exception as exc:
+                except ray.exceptions.RayTaskError as exc:  # the trial itself raised: stop the sweep
                     for other in pending:
                         ray.cancel(other)
                     exc.add_note(f"in trial {spec.trial_id}")
                     raise
+                except ray.exceptions.RayError as exc:  # a node or worker was lost after Ray's own retries
+                    retries[spec.trial_id] = retries.get(spec.trial_id, 0) + 1
+                    if retries[spec.trial_id] > RAY_RESUBMITS:
+                        for other in pending:
+                            ray.cancel(other)
+                        exc.add_note(f"in trial {spec.trial_id}, lost {retries[spec.trial_id]} times")
+                        raise
+                    log.warning("trial %s lost (%s); resubmitting", spec.trial_id, type(exc).__name__)
+                    pending[remote.remote(fn_ref, spec)] = spec  # trials are deterministic: run it again
+                    continue
                 yield rec
                 nxt = next(queue, None)
                 if nxt is not None:

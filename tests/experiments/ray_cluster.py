@@ -1,0 +1,85 @@
+"""A real Ray cluster on this machine for the tests: a head node and worker nodes, each its own
+``ray start --block`` process group (killable one node at a time), token-authenticated, small object
+stores; the trial modules of the tests are importable on every node (``PYTHONPATH``)."""
+
+from __future__ import annotations
+
+import os
+import secrets
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+RAY = Path(sys.executable).with_name("ray")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+class RayCluster:
+    """Start with :meth:`start`, add nodes with :meth:`add_worker`, :meth:`kill` one, :meth:`stop` all."""
+
+    def __init__(self, tmp: Path) -> None:
+        self.tmp = tmp
+        self.port = _free_port()
+        self.address = f"127.0.0.1:{self.port}"
+        self.env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "RAY_AUTH_MODE": "token",
+                    "RAY_AUTH_TOKEN": secrets.token_hex(32),
+                    "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+        self.nodes: list[subprocess.Popen[bytes]] = []
+
+    def _start(self, args: list[str], name: str) -> subprocess.Popen[bytes]:
+        log = (self.tmp / f"{name}.log").open("wb")
+        proc = subprocess.Popen([str(RAY), "start", "--block", "--disable-usage-stats", "--num-cpus", "1",
+                                 "--object-store-memory", "80000000", *args],
+                                env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+        self.nodes.append(proc)
+        return proc
+
+    def start(self) -> RayCluster:
+        self._start(["--head", "--port", str(self.port), "--include-dashboard=false"], "head")
+        self.wait_nodes(1)
+        return self
+
+    def add_worker(self) -> subprocess.Popen[bytes]:
+        n = len(self.nodes)
+        proc = self._start(["--address", self.address], f"worker{n}")
+        self.wait_nodes(n + 1)
+        return proc
+
+    def alive_nodes(self) -> int:
+        out = subprocess.run([sys.executable, "-c", (
+            "import ray; ray.init(address=%r, log_to_driver=False); "
+            "print(sum(1 for n in ray.nodes() if n['Alive']))") % self.address],
+            env=self.env, capture_output=True, text=True, timeout=120)
+        try:
+            return int(out.stdout.strip().splitlines()[-1])
+        except (ValueError, IndexError):
+            return 0
+
+    def wait_nodes(self, n: int, timeout_s: float = 120.0) -> None:
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout_s:
+            if self.alive_nodes() >= n:
+                return
+            time.sleep(1.0)
+        raise TimeoutError(f"Ray cluster did not reach {n} nodes in {timeout_s} s (logs in {self.tmp})")
+
+    def kill(self, proc: subprocess.Popen[bytes]) -> None:
+        """SIGKILL a node's whole process group (its raylet, object store and workers)."""
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait(timeout=30)
+
+    def stop(self) -> None:
+        for proc in reversed(self.nodes):  # not `ray stop`: it would stop every Ray runtime on the machine
+            self.kill(proc)
