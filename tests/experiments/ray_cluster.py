@@ -56,8 +56,8 @@ class RayCluster:
 
     def alive_nodes(self) -> int:
         out = subprocess.run([sys.executable, "-c", (
-            "import ray; ray.init(address=%r, log_to_driver=False); "
-            "print(sum(1 for n in ray.nodes() if n['Alive']))") % self.address],
+            f"import ray; ray.init(address={self.address!r}, log_to_driver=False); "
+            "print(sum(1 for n in ray.nodes() if n['Alive']))")],
             env=self.env, capture_output=True, text=True, timeout=120)
         try:
             return int(out.stdout.strip().splitlines()[-1])
