@@ -116,6 +116,20 @@ def test_cli_fk_json(capsys):
     assert len(out["quaternion_wxyz"]) == 4
 
 
+def test_cli_fk_accepts_a_joint_vector_starting_with_a_negative_value(capsys):
+    import json
+
+    from dressbot.cli.main import join_negative_values, main
+
+    q = [-0.5, 0.2, 0.0, 1.0, 0.0, 0.5, 0.0]
+    assert main(["robot", "fk", "baxter", "--arm", "left", "--q", ",".join(map(str, q)), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    np.testing.assert_allclose(out["position"], hand_pose("baxter", q, arm="left")["position"], atol=1e-12)
+    assert join_negative_values(["--q", "-1e-3,-2"]) == ["--q=-1e-3,-2"]
+    assert join_negative_values(["--q", "-x"]) == ["--q", "-x"]  # not a number: left to argparse
+    assert join_negative_values(["--json", "--q=-1"]) == ["--json", "--q=-1"]
+
+
 def test_cli_fk_bad_input_is_one_clear_line(capsys):
     from dressbot.cli.main import main
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import logging
+import re
 import sys
 from collections.abc import Sequence
 
@@ -45,9 +46,29 @@ def _top_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: a value that starts with a minus sign but is a number or a comma-separated list of numbers
+_NEGATIVE_VALUES = re.compile(r"^-\d*\.?\d+(e[-+]?\d+)?(,\s*-?\d*\.?\d+(e[-+]?\d+)?)*$", re.IGNORECASE)
+
+
+def join_negative_values(args: Sequence[str]) -> list[str]:
+    """``["--q", "-0.5,0.2"]`` -> ``["--q=-0.5,0.2"]``: argparse takes a leading minus for an option, so a
+    joint vector starting with a negative value would otherwise be refused ("expected one argument")."""
+    out: list[str] = []
+    i = 0
+    while i < len(args):
+        a = args[i]
+        if a.startswith("--") and "=" not in a and i + 1 < len(args) and _NEGATIVE_VALUES.match(args[i + 1]):
+            out.append(f"{a}={args[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``dressbot`` command; returns the process exit code."""
-    args_in = list(sys.argv[1:] if argv is None else argv)
+    args_in = join_negative_values(list(sys.argv[1:] if argv is None else argv))
     parser = _top_parser()
     command = next((a for a in args_in if not a.startswith("-")), None)
     if command is None or command not in COMMANDS:
