@@ -3,8 +3,11 @@
 Baxter estimates the endpoint wrench from its series-elastic joint torque sensors: the measured joint
 torques minus the model's gravity/dynamics torques give the external joint torques
 ``tau_ext = J^T F_ext``, mapped back to the end effector by the (damped) pseudo-inverse of ``J^T``.
-The simulator provides the true ``tau_ext`` of the garment forces; the estimator adds joint-torque
-noise, maps it back, and applies seed 000's deadband and seed 001's median filter.
+The simulator provides the external joint torques (``WrenchEstimatorConfig.source``: the injected
+garment forces only, or everything the simulated dynamics sensed — garment forces, robot-person and
+robot-object contacts, payloads — plus a stated model error: unmodelled joint friction and a payload /
+gravity-compensation error); the estimator adds joint-torque noise, maps it back, and applies seed 000's
+deadband and seed 001's median filter.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dressbot.control.filters import MedianFilter, deadband
+from dressbot.core.errors import ConfigError
 
 F64 = NDArray[np.float64]
 
@@ -35,6 +39,15 @@ class WrenchEstimatorConfig:
         damping_sigma: smallest singular value of J below which the damping fades in (above it the
             estimate is unbiased).
         rate_hz: update rate of the estimate [Hz] (Baxter publishes endpoint state at 100 Hz).
+        source: ``"injected"``: the external torques of the garment forces given to the world (no contacts);
+            ``"sensed"``: the external joint torques the simulated dynamics produced (garment forces,
+            contacts with people and objects, grasped payloads), as joint-torque sensing minus the robot's
+            model terms would give them, plus the model error below.
+        friction_nm: unmodelled Coulomb joint friction [N m] (``"sensed"`` only): it opposes motion, so a
+            moving arm reads ``-friction * tanh(qd / friction_velocity)`` of spurious external torque.
+        friction_velocity_rad_s: velocity scale of the friction's smooth sign [rad/s].
+        payload_error_kg: mass error of the gravity/payload compensation at the grasp point [kg]
+            (``"sensed"`` only): the estimate reads its weight ``m g`` as an external force.
     """
 
     torque_noise_nm: float = 0.1
@@ -43,6 +56,23 @@ class WrenchEstimatorConfig:
     damping: float = 0.05
     damping_sigma: float = 0.15
     rate_hz: float = 100.0
+    source: str = "injected"
+    friction_nm: float = 0.0
+    friction_velocity_rad_s: float = 0.05
+    payload_error_kg: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.source not in ("injected", "sensed"):
+            raise ConfigError(f"WrenchEstimatorConfig.source: {self.source!r} is not one of 'injected', 'sensed'")
+
+    def model_error_nm(self, jacobian: F64, qd_rad_s: F64) -> F64:
+        """Joint torques (n,) [N m] the robot's model does not explain: friction and the payload error."""
+        tau = np.zeros(jacobian.shape[1])
+        if self.friction_nm > 0:
+            tau -= self.friction_nm * np.tanh(np.asarray(qd_rad_s, dtype=float) / self.friction_velocity_rad_s)
+        if self.payload_error_kg != 0:
+            tau += jacobian[:3].T @ np.array([0.0, 0.0, -9.81 * self.payload_error_kg])
+        return tau
 
 
 class WrenchEstimator:

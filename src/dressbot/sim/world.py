@@ -38,6 +38,10 @@ from dressbot.sim.render import configure_gl, make_renderer
 
 log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
+#: constraint types that are the robot's own model (joint limits, dof friction), not external forces
+_OWN_CONSTRAINTS = np.array([int(c) for c in (
+    mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT, mujoco.mjtConstraint.mjCNSTR_LIMIT_TENDON,
+    mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF, mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)])
 
 
 def _quiet_attach(parent: mujoco.MjSpec, child: mujoco.MjSpec, frame: Any) -> None:
@@ -654,7 +658,31 @@ class SimArm:
         n = min(self._pending_samples, self.estimator.config.median_window)
         self._pending_samples = 0
         J = self.jacobian()
-        self.estimator.update(J, J[:3].T @ self._f_ext, n_samples=n)
+        self.estimator.update(J, self.external_joint_torques(), n_samples=n)
+
+    def external_joint_torques(self) -> F64:
+        """External joint torques (n,) [N m] the wrench estimator senses (``WrenchEstimatorConfig.source``).
+
+        ``"sensed"``: what the simulated dynamics applied from outside the robot's model — contact and
+        equality-constraint forces (people, objects, grasped payloads) and applied forces (garments), as
+        joint torques of this arm — plus the configured model error. The servo, gravity-compensation and
+        passive torques are the robot's own model and are not included (Baxter subtracts them).
+        """
+        c = self.estimator.config
+        if c.source == "injected":
+            return self.jacobian()[:3].T @ self._f_ext
+        m, d = self.world.model, self.world.data
+        tau = d.qfrc_applied[self._dadr].copy()
+        nefc = int(d.nefc)
+        if nefc:
+            # constraint forces of contacts and equalities (welds of grasped bodies); the robot's own joint
+            # limits and dof friction are part of its model, not external
+            f = d.efc_force[:nefc].copy()
+            f[np.isin(d.efc_type[:nefc], _OWN_CONSTRAINTS)] = 0.0
+            full = np.zeros(m.nv)
+            mujoco.mj_mulJacTVec(m, d, full, f)
+            tau += full[self._dadr]
+        return tau + c.model_error_nm(self.jacobian(), d.qvel[self._dadr])
 
 
 def look_at(eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 0.0, 1.0)) -> F64:
