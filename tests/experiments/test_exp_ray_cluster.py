@@ -14,11 +14,13 @@ import time
 from pathlib import Path
 
 import pytest
-from ray_cluster import RayCluster  # tests/experiments is on the path (conftest)
 
+from dressbot.experiments.local_cluster import LocalRayCluster
 from dressbot.experiments.runner import TrialSpec, load_records, run_trials
 
 pytest.importorskip("ray")
+
+HERE = Path(__file__).resolve().parent  # the trial module (_trials.py) must import on every node
 
 pytestmark = pytest.mark.slow
 
@@ -34,7 +36,7 @@ json.dump(recs, open(sys.argv[4], "w"))
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory: pytest.TempPathFactory):
-    c = RayCluster(tmp_path_factory.mktemp("ray")).start()
+    c = LocalRayCluster(tmp_path_factory.mktemp("ray"), extra_paths=(HERE,)).start()
     try:
         yield c
     finally:
@@ -47,7 +49,7 @@ def _specs(tmp: Path, n: int, sleep_s: float) -> list[TrialSpec]:
             for s in range(n)]
 
 
-def _drive(cluster: RayCluster, specs: list[TrialSpec], tmp: Path) -> subprocess.Popen[bytes]:
+def _drive(cluster: LocalRayCluster, specs: list[TrialSpec], tmp: Path) -> subprocess.Popen[bytes]:
     (tmp / "specs.json").write_text(json.dumps([
         {"experiment": s.experiment, "method": s.method, "seed": s.seed, "params": s.params} for s in specs]))
     return subprocess.Popen([sys.executable, "-c", DRIVER, str(tmp / "specs.json"), cluster.address,
@@ -60,7 +62,7 @@ def _finish(proc: subprocess.Popen[bytes], tmp: Path) -> list[dict]:
     return json.loads((tmp / "records.json").read_text())
 
 
-def test_sweep_on_two_nodes_matches_the_local_pool(cluster: RayCluster, tmp_path: Path) -> None:
+def test_sweep_on_two_nodes_matches_the_local_pool(cluster: LocalRayCluster, tmp_path: Path) -> None:
     from _trials import slow_trial
 
     worker = cluster.add_worker()
@@ -76,7 +78,7 @@ def test_sweep_on_two_nodes_matches_the_local_pool(cluster: RayCluster, tmp_path
         cluster.wait_nodes(1)
 
 
-def test_sweep_survives_a_lost_worker_node_and_runs_every_trial_once(cluster: RayCluster, tmp_path: Path) -> None:
+def test_sweep_survives_a_lost_worker_node_and_runs_every_trial_once(cluster: LocalRayCluster, tmp_path: Path) -> None:
     from _trials import slow_trial
 
     worker = cluster.add_worker()

@@ -1,6 +1,11 @@
-"""A real Ray cluster on this machine for the tests: a head node and worker nodes, each its own
-``ray start --block`` process group (killable one node at a time), token-authenticated, small object
-stores; the trial modules of the tests are importable on every node (``PYTHONPATH``)."""
+"""A real multi-node Ray cluster on one machine, for tests and benchmarks of the Ray backend.
+
+A head node and worker nodes, each its own ``ray start --block`` process group (so one node can be killed
+with everything it runs), token-authenticated (``RAY_AUTH_TOKEN`` in :attr:`LocalRayCluster.env`; a
+driver must start with that environment, because Ray reads it at import), with small object stores.
+``extra_paths`` are put on every node's ``PYTHONPATH`` so that trial functions outside the package
+import there.
+"""
 
 from __future__ import annotations
 
@@ -13,7 +18,6 @@ import sys
 import time
 from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
 RAY = Path(sys.executable).with_name("ray")
 
 
@@ -23,27 +27,30 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-class RayCluster:
+class LocalRayCluster:
     """Start with :meth:`start`, add nodes with :meth:`add_worker`, :meth:`kill` one, :meth:`stop` all."""
 
-    def __init__(self, tmp: Path) -> None:
-        self.tmp = tmp
+    def __init__(self, tmp: Path, extra_paths: tuple[str | Path, ...] = (), cpus_per_node: int = 1) -> None:
+        self.tmp = Path(tmp)
+        self.tmp.mkdir(parents=True, exist_ok=True)
+        self.cpus_per_node = cpus_per_node
         self.port = _free_port()
         self.address = f"127.0.0.1:{self.port}"
         self.env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "RAY_AUTH_MODE": "token",
                     "RAY_AUTH_TOKEN": secrets.token_hex(32),
-                    "PYTHONPATH": os.pathsep.join([str(HERE), os.environ.get("PYTHONPATH", "")]).rstrip(os.pathsep)}
+                    "PYTHONPATH": os.pathsep.join([*map(str, extra_paths), os.environ.get("PYTHONPATH", "")]
+                                                  ).rstrip(os.pathsep)}
         self.nodes: list[subprocess.Popen[bytes]] = []
 
     def _start(self, args: list[str], name: str) -> subprocess.Popen[bytes]:
         log = (self.tmp / f"{name}.log").open("wb")
-        proc = subprocess.Popen([str(RAY), "start", "--block", "--disable-usage-stats", "--num-cpus", "1",
-                                 "--object-store-memory", "80000000", *args],
+        proc = subprocess.Popen([str(RAY), "start", "--block", "--disable-usage-stats",
+                                 "--num-cpus", str(self.cpus_per_node), "--object-store-memory", "80000000", *args],
                                 env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         self.nodes.append(proc)
         return proc
 
-    def start(self) -> RayCluster:
+    def start(self) -> LocalRayCluster:
         self._start(["--head", "--port", str(self.port), "--include-dashboard=false"], "head")
         self.wait_nodes(1)
         return self
