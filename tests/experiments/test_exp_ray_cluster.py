@@ -67,12 +67,12 @@ def test_sweep_on_two_nodes_matches_the_local_pool(cluster: LocalRayCluster, tmp
 
     worker = cluster.add_worker()
     try:
-        specs = _specs(tmp_path, 24, 0.05)
+        specs = _specs(tmp_path, 24, 0.3)
         remote = _finish(_drive(cluster, specs, tmp_path), tmp_path)
+        ray_pids = {line.split("\t")[1] for line in (tmp_path / "executions.log").read_text().splitlines()}
+        assert len(ray_pids) >= 2  # both nodes ran trials (7 s of work, 4 in flight, one CPU per node)
         local = run_trials(slow_trial, specs, n_workers=2, progress=False)
         assert remote == local
-        pids = {line.split("\t")[1] for line in (tmp_path / "executions.log").read_text().splitlines()}
-        assert len(pids) >= 4  # two local workers and at least one Ray worker on each node
     finally:
         cluster.kill(worker)
         cluster.wait_nodes(1)

@@ -40,7 +40,8 @@ class LocalRayCluster:
                     "RAY_AUTH_TOKEN": secrets.token_hex(32),
                     "PYTHONPATH": os.pathsep.join([*map(str, extra_paths), os.environ.get("PYTHONPATH", "")]
                                                   ).rstrip(os.pathsep)}
-        self.nodes: list[subprocess.Popen[bytes]] = []
+        self.nodes: list[subprocess.Popen[bytes]] = []  # the live nodes' processes, head first
+        self._started = 0
 
     def _start(self, args: list[str], name: str) -> subprocess.Popen[bytes]:
         log = (self.tmp / f"{name}.log").open("wb")
@@ -56,9 +57,9 @@ class LocalRayCluster:
         return self
 
     def add_worker(self) -> subprocess.Popen[bytes]:
-        n = len(self.nodes)
-        proc = self._start(["--address", self.address], f"worker{n}")
-        self.wait_nodes(n + 1)
+        self._started += 1
+        proc = self._start(["--address", self.address], f"worker{self._started}")
+        self.wait_nodes(len(self.nodes))
         return proc
 
     def alive_nodes(self) -> int:
@@ -74,10 +75,10 @@ class LocalRayCluster:
     def wait_nodes(self, n: int, timeout_s: float = 120.0) -> None:
         t0 = time.monotonic()
         while time.monotonic() - t0 < timeout_s:
-            if self.alive_nodes() >= n:
+            if self.alive_nodes() == n:  # a killed node counts until Ray has marked it dead
                 return
             time.sleep(1.0)
-        raise TimeoutError(f"Ray cluster did not reach {n} nodes in {timeout_s} s (logs in {self.tmp})")
+        raise TimeoutError(f"Ray cluster did not have {n} live nodes in {timeout_s} s (logs in {self.tmp})")
 
     def kill(self, proc: subprocess.Popen[bytes]) -> None:
         """SIGKILL a node's whole process group (its raylet, object store and workers)."""
@@ -86,7 +87,9 @@ class LocalRayCluster:
         except ProcessLookupError:
             pass
         proc.wait(timeout=30)
+        if proc in self.nodes:
+            self.nodes.remove(proc)
 
     def stop(self) -> None:
-        for proc in reversed(self.nodes):  # not `ray stop`: it would stop every Ray runtime on the machine
+        for proc in list(reversed(self.nodes)):  # not `ray stop`: it would stop every Ray runtime on the machine
             self.kill(proc)
