@@ -108,7 +108,12 @@ def test_success_summary_and_wilson_reference_values() -> None:
     # Wilson 95 % for 23/30, reference computed by hand: centre 0.7419, half-width 0.1448
     lo, hi = summ["ci95"]
     assert lo == pytest.approx(0.5907, abs=5e-4) and hi == pytest.approx(0.8821, abs=5e-4)
-    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+    # At k = 0 (k = n) the lower (upper) bound is 0 (1) in exact arithmetic, but centre and half-width are
+    # rounded separately (a sqrt and ~6 operations on numbers <= 1.4), so they cancel only to a few ulps:
+    # an exact == would depend on the rounding of this machine.
+    eps = 2.0**-52  # float64 machine epsilon
+    assert wilson_interval(0, 10)[0] == pytest.approx(0.0, abs=8 * eps)
+    assert wilson_interval(10, 10)[1] == pytest.approx(1.0, abs=8 * eps)
 
 
 def test_write_table_round_trips_nested_fields(tmp_path: Path) -> None:

@@ -46,12 +46,22 @@ def test_phalanx_lengths_follow_hand_length(length):
 
 
 def test_open_hand_has_straight_fingers_and_middle_tip_at_hand_length():
+    """Regression (issue 11): ``arccos`` of a unit dot product one ulp below 1 is sqrt(2 eps) = 1.5e-8 rad,
+    so an angle bound of 1e-9 failed on exactly straight fingers. The sine of the angle, from the cross
+    product, is accurate to a few eps instead; the bound follows from the rounding of the landmarks."""
     hand = Hand(HandParams(openness=1.0))
     lm = hand.landmarks
+    eps = np.finfo(float).eps
+    p_max_m = max(float(np.max(np.abs(p))) for p in lm.values())
     for f in ("index", "middle", "ring", "little"):
         d1 = lm[f"{f}_pip"] - lm[f"{f}_mcp"]
         d2 = lm[f"{f}_tip"] - lm[f"{f}_dip"]
-        assert angle_between(d1, d2) < 1e-9
+        n1, n2 = float(np.linalg.norm(d1)), float(np.linalg.norm(d2))
+        sin_angle = float(np.linalg.norm(np.cross(d1, d2))) / (n1 * n2)
+        # Each landmark coordinate carries <= ~16 roundings at magnitude p_max (a chain of rotations and
+        # offsets), so a difference d has relative error <= 2 * 16 eps p_max / |d|; the sine is bounded by
+        # the sum of both vectors' errors: ~8e-13 here, so a finger bent by 1e-11 rad would fail.
+        assert sin_angle <= 2 * (2 * 16 * eps * p_max_m / min(n1, n2))
     assert np.linalg.norm(lm["middle_tip"] - lm["wrist"]) == pytest.approx(hand.params.hand_length_m, rel=1e-9)
 
 

@@ -67,7 +67,8 @@ def test_pick_point_uses_nearest_valid_depth():
     D[5, 7] = 2.0
     picked = pick_point(D, K, [5, 5], search_radius_px=3)
     np.testing.assert_allclose(picked.uv_px, [7, 5])
-    np.testing.assert_allclose(picked.p_camera, [0.04, 0.0, 2.0])
+    # atol: the zero component has no relative scale (rtol alone would demand an exact 0.0)
+    np.testing.assert_allclose(picked.p_camera, [0.04, 0.0, 2.0], atol=1e-12)
     with pytest.raises(PerceptionError, match="no valid depth"):
         pick_point(D, K, [0, 0], search_radius_px=2)
     with pytest.raises(PerceptionError, match="outside"):

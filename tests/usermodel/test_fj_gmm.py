@@ -86,7 +86,10 @@ def test_predict_and_score_samples_agree_with_scipy():
     g = FigueiredoJainGMM(random_state=0).fit(X)
     ref = np.log(sum(w * multivariate_normal(m, c).pdf(X[:20])
                      for w, m, c in zip(g.weights_, g.means_, g.covariances_, strict=True)))
-    np.testing.assert_allclose(g.score_samples(X[:20]), ref, rtol=1e-9)
+    # log densities are sums of terms of size ~10 (log weight, log det, Mahalanobis) rounded at that
+    # magnitude, so the error is absolute (~1e-14), not relative: a log density near 0 would fail an
+    # rtol-only bound. scipy factorises the covariance differently (eigh): allow 1e-9 either way.
+    np.testing.assert_allclose(g.score_samples(X[:20]), ref, rtol=1e-9, atol=1e-9)
     labels = g.predict(X)
     assert labels.shape == (900,) and set(labels.tolist()) <= set(range(g.n_components_))
     assert np.allclose(g.predict_proba(X[:5]).sum(axis=1), 1.0)
