@@ -5,6 +5,8 @@ these machines are noisy:
 
 * control step per arm (state read, Jacobian, damped pseudo-inverse, safety-filtered command) — target
   median <= 50 us; reference: one bare ``mj_jacSite`` call on the same model;
+* ``core.transforms.rotation_error`` (every control step; plain numpy) against pytransform3d's
+  ``compact_axis_angle_from_matrix(check=False)`` on the same matrices (the reason it stays numpy);
 * Baxter + mannequin simulation — target >= 20,000 steps/s on one core; reference: the same model
   stepped by ``mujoco.mj_step`` alone (the ratio is dressbot's overhead);
 * 640x480 rendering — targets depth >= 60 fps, RGB >= 30 fps; reference: ``mujoco.Renderer`` on an
@@ -81,6 +83,22 @@ def bench_control_step() -> None:
     t = statistics.median(_timeit(step, 3000)) * 1e6
     r = statistics.median(_timeit(ref, 3000)) * 1e6
     print(f"control step per arm : median {t:7.1f} us  (target <= 50 us)  ratio to bare mj_jacSite {t / r:6.1f}x")
+
+
+def bench_rotation_error() -> None:
+    import pytransform3d.rotations as pr
+    from scipy.spatial.transform import Rotation
+
+    from dressbot.core.transforms import rotation_error
+
+    Rc = Rotation.random(random_state=0).as_matrix()
+    for angle in (0.05, 2.5):  # a tracking error, and one past pi/2 (the symmetric-part branch)
+        Rd = Rotation.from_rotvec(angle * np.array([0.6, 0.0, 0.8])).as_matrix() @ Rc
+        ours = statistics.median(_timeit(lambda Rd=Rd: rotation_error(Rd, Rc), 20000)) * 1e6
+        lib = statistics.median(_timeit(lambda Rd=Rd: pr.compact_axis_angle_from_matrix(Rd @ Rc.T, check=False),
+                                        20000)) * 1e6
+        print(f"rotation_error ({angle:4.2f} rad): {ours:5.2f} us; pytransform3d {lib:5.2f} us  "
+              f"ratio pytransform3d / ours {lib / ours:4.1f}x")
 
 
 def bench_simulation() -> None:
@@ -180,5 +198,6 @@ if __name__ == "__main__":
 
     if "--render" not in sys.argv:
         bench_control_step()
+        bench_rotation_error()
         bench_simulation()
     bench_render()

@@ -1,15 +1,18 @@
-"""Frames and rotations.
+"""Frames and rotations, through :mod:`pytransform3d`.
 
 Conventions used everywhere in dressbot:
 
-* quaternions are ``(w, x, y, z)`` (MuJoCo's order), unit norm;
+* quaternions are ``(w, x, y, z)`` — MuJoCo's order, which is also pytransform3d's (scipy's default is
+  ``(x, y, z, w)``); unit norm; :func:`quat_from_matrix` returns the ``w >= 0`` one of ``q`` and ``-q``;
 * ``R_a_b`` is the rotation of frame ``b`` expressed in frame ``a``; ``p_a_b`` the origin of ``b`` in ``a``;
   ``T_a_b`` the 4x4 homogeneous transform with both, so that ``p_a = T_a_b @ p_b``;
 * ``rpy`` is the URDF convention: fixed-axis roll about x, then pitch about y, then yaw about z,
-  i.e. ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)``;
+  i.e. ``R = Rz(yaw) @ Ry(pitch) @ Rx(roll)`` (pytransform3d: extrinsic Euler angles x, y, z);
 * rotation-vector (axis-angle) errors are in [rad].
 
-Small, allocation-light functions, because controllers call them every step.
+The functions are thin wrappers that fix these conventions and turn pytransform3d's ``ValueError`` into
+:class:`~dressbot.core.errors.InputError` naming the argument. Two stay in plain numpy, each saying why:
+:func:`rotation_error` (called every control step) and :func:`transform_points` (point clouds).
 """
 
 from __future__ import annotations
@@ -17,33 +20,64 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytransform3d.batch_rotations as pb
+import pytransform3d.rotations as pr
+import pytransform3d.transformations as pt
 from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.errors import InputError
 
 F64 = NDArray[np.float64]
 
 
+def _rotation(R: ArrayLike, name: str) -> F64:
+    """``R`` as a float (3, 3) rotation matrix (pytransform3d's check: R R^T = I within 1e-6, det > 0)."""
+    try:
+        return np.asarray(pr.check_matrix(R), dtype=np.float64)
+    except ValueError as exc:
+        raise InputError(f"{name}: expected a (3, 3) rotation matrix ({exc})") from None
+
+
+def _canonical(q: F64) -> F64:
+    """Unit quaternions (..., 4) in the ``w >= 0`` hemisphere."""
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., :1] < 0.0, -q, q)
+
+
 def rot_x(angle_rad: float) -> F64:
     """Rotation matrix about x by ``angle_rad`` [rad]."""
-    c, s = math.cos(angle_rad), math.sin(angle_rad)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return np.asarray(pr.active_matrix_from_angle(0, angle_rad), dtype=np.float64)
 
 
 def rot_y(angle_rad: float) -> F64:
     """Rotation matrix about y by ``angle_rad`` [rad]."""
-    c, s = math.cos(angle_rad), math.sin(angle_rad)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return np.asarray(pr.active_matrix_from_angle(1, angle_rad), dtype=np.float64)
 
 
 def rot_z(angle_rad: float) -> F64:
     """Rotation matrix about z by ``angle_rad`` [rad]."""
-    c, s = math.cos(angle_rad), math.sin(angle_rad)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.asarray(pr.active_matrix_from_angle(2, angle_rad), dtype=np.float64)
 
 
 def matrix_from_rpy(rpy_rad: ArrayLike) -> F64:
     """URDF roll-pitch-yaw (fixed axes x, y, z) [rad] -> rotation matrix ``Rz @ Ry @ Rx``."""
-    r, p, y = np.asarray(rpy_rad, dtype=float)
-    return rot_z(y) @ rot_y(p) @ rot_x(r)
+    e = np.asarray(rpy_rad, dtype=float)
+    if e.shape != (3,):
+        raise InputError(f"rpy_rad: expected 3 angles (roll, pitch, yaw), got shape {e.shape}")
+    return np.asarray(pr.matrix_from_euler(e, 0, 1, 2, extrinsic=True), dtype=np.float64)
+
+
+def rpy_from_matrix(R: ArrayLike) -> tuple[float, float, float]:
+    """Rotation matrix (3, 3) -> URDF roll-pitch-yaw [rad] with ``R = Rz(yaw) Ry(pitch) Rx(roll)``.
+
+    Pitch is in [-pi/2, pi/2]. At gimbal lock (pitch = +-pi/2) only roll -+ yaw is defined and
+    pytransform3d puts it all in yaw (roll = 0); the matrix is reproduced either way.
+
+    Raises:
+        InputError: ``R`` is not a rotation matrix.
+    """
+    e = pr.euler_from_matrix(_rotation(R, "R"), 0, 1, 2, extrinsic=True)
+    return (float(e[0]), float(e[1]), float(e[2]))
 
 
 #: rotation of an optical frame (z forward, x right, y down) in a ROS ``camera_link`` (x forward, z up)
@@ -62,97 +96,128 @@ def optical_from_camera_link_rpy(rpy_rad: ArrayLike) -> F64:
 
 
 def quat_from_matrix(R: ArrayLike) -> F64:
-    """Rotation matrix (3, 3) -> unit quaternion ``(w, x, y, z)`` with ``w >= 0``."""
-    m = np.asarray(R, dtype=float)
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0.0:
-        s = 2.0 * math.sqrt(tr + 1.0)
-        q = np.array([0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s])
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = np.array([(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s])
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = np.array([(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s])
-    else:
-        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = np.array([(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s])
-    q /= np.linalg.norm(q)
-    return q if q[0] >= 0 else -q
+    """Rotation matrix (3, 3) -> unit quaternion ``(w, x, y, z)`` with ``w >= 0``.
+
+    Raises:
+        InputError: ``R`` is not a rotation matrix (within pytransform3d's 1e-6).
+    """
+    q = np.asarray(pr.quaternion_from_matrix(_rotation(R, "R")), dtype=np.float64)
+    return _canonical(q)
+
+
+def _quat(q_wxyz: ArrayLike, name: str) -> F64:
+    q = np.asarray(q_wxyz, dtype=float)
+    if q.shape[-1:] != (4,) or not np.all(np.isfinite(q)):
+        raise InputError(f"{name}: expected finite (w, x, y, z) quaternions (..., 4), got shape {q.shape}")
+    if np.any(np.linalg.norm(q, axis=-1) == 0.0):
+        raise InputError(f"{name}: a zero quaternion is not a rotation")
+    return q
 
 
 def matrix_from_quat(q_wxyz: ArrayLike) -> F64:
-    """Unit quaternion ``(w, x, y, z)`` -> rotation matrix (3, 3)."""
-    w, x, y, z = np.asarray(q_wxyz, dtype=float) / np.linalg.norm(q_wxyz)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    """Quaternion ``(w, x, y, z)`` (normalised first) -> rotation matrix (3, 3)."""
+    q = _quat(q_wxyz, "q_wxyz")
+    if q.shape != (4,):
+        raise InputError(f"q_wxyz: expected one quaternion (4,), got shape {q.shape}")
+    return np.asarray(pr.matrix_from_quaternion(q), dtype=np.float64)
 
 
 def quat_multiply(q1: ArrayLike, q2: ArrayLike) -> F64:
-    """Hamilton product ``q1 * q2`` of ``(w, x, y, z)`` quaternions."""
-    w1, x1, y1, z1 = np.asarray(q1, dtype=float)
-    w2, x2, y2, z2 = np.asarray(q2, dtype=float)
-    return np.array(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ]
-    )
+    """Hamilton product ``q1 * q2`` of ``(w, x, y, z)`` quaternions, (4,) or broadcast batches (..., 4).
+
+    ``q1 * q2`` rotates by ``q2`` first, then by ``q1`` (as ``R1 @ R2``). No renormalisation.
+    """
+    a, b = _quat(q1, "q1"), _quat(q2, "q2")
+    if a.shape == b.shape == (4,):
+        return np.asarray(pr.concatenate_quaternions(a, b), dtype=np.float64)
+    a, b = np.broadcast_arrays(a, b)
+    return np.asarray(pb.batch_concatenate_quaternions(a, b), dtype=np.float64)
+
+
+def unit_quat_product(q1: ArrayLike, q2: ArrayLike) -> F64:
+    """:func:`quat_multiply`, renormalised and in the ``w >= 0`` hemisphere (the form of :func:`quat_from_matrix`).
+
+    Args:
+        q1: (n, 4) or (4,) quaternions ``(w, x, y, z)``.
+        q2: (n, 4) or (4,) quaternions, broadcast against ``q1``.
+
+    Returns:
+        (n, 4) (or (4,)) unit quaternions.
+    """
+    return _canonical(quat_multiply(q1, q2))
 
 
 def rotation_error(R_desired: F64, R_current: F64) -> F64:
-    """Orientation error as a rotation vector [rad] in the world frame: ``log(R_d @ R^T)``.
+    """Orientation error as a rotation vector [rad] in the world frame: ``log(R_d @ R^T)``, angle in [0, pi].
 
     For small errors, driving an angular velocity ``omega = K * rotation_error`` makes the error decay
     as ``exp(-K t)``.
+
+    Plain numpy on purpose: controllers call it every step, and pytransform3d's
+    ``compact_axis_angle_from_matrix`` (even with ``check=False``) takes ~5x as long
+    (``benchmarks/bench_foundation.py`` prints the ratio). The same arithmetic choices: the angle from
+    ``atan2(sin, cos)``, which is accurate at 0 and pi where ``arccos`` loses half the digits; the axis
+    from the skew part below pi/2, and from the symmetric part above, where the skew part vanishes
+    (``R_sym = cos(a) I + (1 - cos a) e e^T``, read off its largest diagonal row; the skew part gives the
+    sign). Accurate to a few eps at every angle (``tests/core/test_transforms.py``).
     """
-    R_err = R_desired @ R_current.T
-    cos_angle = max(-1.0, min(1.0, 0.5 * (R_err[0, 0] + R_err[1, 1] + R_err[2, 2] - 1.0)))
-    angle = math.acos(cos_angle)
-    v = np.array([R_err[2, 1] - R_err[1, 2], R_err[0, 2] - R_err[2, 0], R_err[1, 0] - R_err[0, 1]])
-    if angle < 1e-9:
-        return 0.5 * v
-    if math.pi - angle < 1e-6:
-        # near pi: axis from the symmetric part
-        M = 0.5 * (R_err + np.eye(3))
-        axis = M[:, int(np.argmax(np.diag(M)))]
-        axis = axis / np.linalg.norm(axis)
-        return angle * axis
-    return angle / (2.0 * math.sin(angle)) * v
+    E = (R_desired @ R_current.T).tolist()
+    (e00, e01, e02), (e10, e11, e12), (e20, e21, e22) = E
+    vx, vy, vz = e21 - e12, e02 - e20, e10 - e01  # 2 sin(a) * axis
+    norm_v = math.sqrt(vx * vx + vy * vy + vz * vz)
+    cos_a = 0.5 * (e00 + e11 + e22 - 1.0)
+    angle = math.atan2(0.5 * norm_v, cos_a)
+    if cos_a >= 0.0:  # angle <= pi / 2
+        if norm_v == 0.0:
+            return np.zeros(3)
+        f = angle / norm_v
+        return np.array([f * vx, f * vy, f * vz])
+    # angle > pi / 2: e e^T = (R_sym - cos(a) I) / (1 - cos(a)); the row of its largest diagonal entry,
+    # divided by the square root of that entry, is +-e
+    d = (e00, e11, e22)
+    k = d.index(max(d))
+    row = [0.5 * (E[k][j] + E[j][k]) for j in range(3)]
+    row[k] = d[k] - cos_a
+    ax, ay, az = row
+    inv = 1.0 / math.sqrt(ax * ax + ay * ay + az * az)
+    if ax * vx + ay * vy + az * vz < 0.0:
+        inv = -inv
+    f = angle * inv
+    return np.array([f * ax, f * ay, f * az])
 
 
 def make_transform(R: ArrayLike, p: ArrayLike) -> F64:
-    """Homogeneous transform (4, 4) from rotation (3, 3) and translation (3,) [m]."""
-    T = np.eye(4)
-    T[:3, :3] = R
-    T[:3, 3] = p
-    return T
+    """Homogeneous transform (4, 4) from rotation (3, 3) and translation (3,) [m] (``R`` is not re-validated)."""
+    pv = np.asarray(p, dtype=float)
+    if pv.shape != (3,):
+        raise InputError(f"p: expected a (3,) translation, got shape {pv.shape}")
+    return np.asarray(pt.transform_from(np.asarray(R, dtype=float), pv), dtype=np.float64)
 
 
 def invert_transform(T: F64) -> F64:
-    """Inverse of a rigid homogeneous transform (4, 4)."""
-    Ti = np.eye(4)
-    Ti[:3, :3] = T[:3, :3].T
-    Ti[:3, 3] = -T[:3, :3].T @ T[:3, 3]
-    return Ti
+    """Inverse of a rigid homogeneous transform (4, 4) (not re-validated: callers pass built transforms)."""
+    return np.asarray(pt.invert_transform(T, check=False), dtype=np.float64)
 
 
 def transform_points(T: F64, points: ArrayLike) -> F64:
-    """Apply ``T`` (4, 4) to points (n, 3) or (3,) [m]."""
+    """Apply ``T`` (4, 4) to points (n, 3) or (3,) [m].
+
+    Plain numpy: pytransform3d's ``transform`` takes homogeneous (n, 4) points, which would copy every
+    point cloud once more.
+    """
     P = np.asarray(points, dtype=float)
     return P @ T[:3, :3].T + T[:3, 3]
 
 
 def angle_between(u: ArrayLike, v: ArrayLike) -> float:
-    """Angle [rad] between two non-zero vectors, in [0, pi]."""
+    """Angle [rad] between two non-zero vectors, in [0, pi].
+
+    pytransform3d's ``angle_between_vectors`` (Kahan's ``2 atan2(|a - b|, |a + b|)`` of the unit vectors),
+    accurate to a few eps also near 0 and pi, where ``arccos`` of the dot product is off by up to
+    sqrt(2 eps) = 1.5e-8 rad.
+    """
     a = np.asarray(u, dtype=float)
     b = np.asarray(v, dtype=float)
-    c = float(np.dot(a, b) / (np.linalg.norm(a) * np.linalg.norm(b)))
-    return math.acos(max(-1.0, min(1.0, c)))
+    if float(np.linalg.norm(a)) == 0.0 or float(np.linalg.norm(b)) == 0.0:
+        raise InputError("angle_between: a zero-length vector has no direction")
+    return float(pr.angle_between_vectors(a, b))

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -42,19 +40,6 @@ def lateral_sign(side: str) -> float:
 def rotation_from_rpy(rpy_rad: ArrayLike, name: str) -> F64:
     """URDF roll-pitch-yaw [rad] -> (3, 3) rotation, validating the argument."""
     return matrix_from_rpy(check_array(rpy_rad, name, shape=(3,)))
-
-
-def rpy_from_matrix(R: ArrayLike) -> Vec3:
-    """(3, 3) rotation -> URDF roll-pitch-yaw [rad] with ``R = Rz(yaw) Ry(pitch) Rx(roll)``."""
-    M = check_array(R, "R", shape=(3, 3))
-    pitch = math.asin(max(-1.0, min(1.0, -float(M[2, 0]))))
-    if abs(M[2, 0]) < 1.0 - 1e-12:
-        roll = math.atan2(float(M[2, 1]), float(M[2, 2]))
-        yaw = math.atan2(float(M[1, 0]), float(M[0, 0]))
-    else:  # gimbal lock: only roll - yaw (or roll + yaw) is defined; put it all in yaw
-        roll = 0.0
-        yaw = math.atan2(-float(M[0, 1]), float(M[1, 1]))
-    return (roll, pitch, yaw)
 
 
 def unit(v: ArrayLike) -> F64:

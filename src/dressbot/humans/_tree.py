@@ -12,16 +12,17 @@ slide translates along it.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+import pytransform3d.batch_rotations as pb
+import pytransform3d.rotations as pr
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import InputError
-from dressbot.core.transforms import quat_from_matrix
+from dressbot.core.transforms import quat_from_matrix, rot_x, rot_y, rot_z
 
 F64 = NDArray[np.float64]
 Vec3 = tuple[float, float, float]
@@ -97,12 +98,15 @@ def _fmt(values: Sequence[float] | F64) -> str:
 
 
 def _axis_angle_matrices(axis: F64, angles: F64) -> F64:
-    """Rodrigues: (n,) angles about one unit axis -> (n, 3, 3)."""
-    x, y, z = axis
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    s = np.sin(angles)[:, None, None]
-    c = np.cos(angles)[:, None, None]
-    return np.eye(3)[None] + s * K[None] + (1.0 - c) * (K @ K)[None]
+    """(n,) angles [rad] about one unit ``axis`` (3,) -> (n, 3, 3) rotation matrices (pytransform3d)."""
+    n = angles.shape[0]
+    return np.asarray(pb.matrices_from_compact_axis_angles(axes=np.broadcast_to(axis, (n, 3)), angles=angles),
+                      dtype=np.float64)
+
+
+def _axis_angle_matrix(axis: F64, angle: float) -> F64:
+    """One rotation matrix (3, 3) of ``angle`` [rad] about the unit ``axis`` (3,) (pytransform3d)."""
+    return np.asarray(pr.matrix_from_axis_angle(np.r_[axis, angle]), dtype=np.float64)
 
 
 _CYCLIC = ((1, 2), (2, 0), (0, 1))
@@ -120,14 +124,8 @@ def _rotate_about_principal(R: F64, axis: int, angles: F64) -> F64:
     return out
 
 
-def _principal_matrix(axis: int, angle: float) -> F64:
-    """Rotation about ``e_axis`` by ``angle`` [rad] as a (3, 3) matrix."""
-    c, s = math.cos(angle), math.sin(angle)
-    if axis == 0:
-        return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
-    if axis == 1:
-        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+#: rotation about ``e_axis`` by an angle [rad] as a (3, 3) matrix, by axis index
+_PRINCIPAL_MATRIX = (rot_x, rot_y, rot_z)
 
 
 class KinematicTree:
@@ -238,9 +236,9 @@ class KinematicTree:
                 if joint.kind == "slide":
                     pos = pos + (Ri @ self._axes[k]) * qs[k]
                 elif principal is None:
-                    Ri = Ri @ _axis_angle_matrices(self._axes[k], np.array([qs[k]]))[0]
+                    Ri = Ri @ _axis_angle_matrix(self._axes[k], qs[k])
                 else:
-                    Ri = Ri @ _principal_matrix(principal[0], principal[1] * qs[k])
+                    Ri = Ri @ _PRINCIPAL_MATRIX[principal[0]](principal[1] * qs[k])
                 k += 1
             R[0, i] = Ri
             p[0, i] = pos
@@ -360,7 +358,7 @@ class KinematicTree:
                 raise InputError(f"rest_q: joint {j.name!r} is not the first of link {link.name!r}; its rest must be 0")
             axis = np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis)
             if j.kind == "hinge":
-                R_xml = R_xml @ _axis_angle_matrices(axis, np.array([r]))[0]
+                R_xml = R_xml @ _axis_angle_matrix(axis, r)
             else:
                 p_xml = p_xml + R_xml @ axis * r
         quat = quat_from_matrix(R_xml)

@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 from dressbot.core.checks import check_array, check_in_range, check_positive
 from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
-from dressbot.core.transforms import quat_from_matrix, rot_x, rot_y
+from dressbot.core.transforms import quat_from_matrix, rot_x, rot_y, rpy_from_matrix
 from dressbot.humans._common import (
     F64,
     MANNEQUIN_RGBA,
@@ -39,7 +39,6 @@ from dressbot.humans._common import (
     Vec3,
     check_side,
     rotation_from_rpy,
-    rpy_from_matrix,
     tuple3,
 )
 from dressbot.humans._tree import Geom, KinematicTree, Link, capsule_geom

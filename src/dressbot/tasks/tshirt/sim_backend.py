@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from dressbot.core.rng import substream
 from dressbot.core.transforms import make_transform, matrix_from_quat, quat_from_matrix
+from dressbot.core.transforms import unit_quat_product as _quat_mul_batch
 from dressbot.garments.tshirt import ArmholeModel, sample_tshirt_params
 from dressbot.perception.calibration import Calibration
 from dressbot.tasks.tshirt.kinect import calibrate, pick_landmark
@@ -45,7 +46,6 @@ from dressbot.tasks.tshirt.system import (
 )
 from dressbot.tasks.tshirt.teach import (
     REACH_FIRST_FRACTION,
-    _quat_mul_batch,
     gripper_rotation,
     minimum_jerk,
     teacher_path,

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.rng import substream
 from dressbot.core.transforms import quat_from_matrix
+from dressbot.core.transforms import unit_quat_product as _quat_mul_batch
 from dressbot.tasks.tshirt.kinect import KinectParams, calibrate, perceive_landmarks
 from dressbot.tasks.tshirt.mannequin import ARMS, ArmGeometry, Mannequin, MannequinParams
 from dressbot.tasks.tshirt.trajectory import Demonstration
@@ -156,20 +157,6 @@ def teach(
     lm = perceive_landmarks(m, kin, cal, rng_cam)
     return Demonstration(t, P, Q, clothing_start_s=p.reach_s, inclination_deg=inclination_deg,
                          landmarks=lm.points)
-
-
-def _quat_mul_batch(q1: F64, q2: F64) -> F64:
-    """Hamilton products of (n, 4) quaternions with one (4,) quaternion, (w, x, y, z)."""
-    w1, x1, y1, z1 = q1.T
-    w2, x2, y2, z2 = q2
-    out = np.c_[
-        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-    ]
-    out /= np.linalg.norm(out, axis=1, keepdims=True)
-    return np.where(out[:, :1] < 0, -out, out)
 
 
 __all__ = ["REACH_APPROACH_M", "REACH_FIRST_FRACTION", "TeachParams", "gripper_rotation", "minimum_jerk",
