@@ -3,18 +3,9 @@
 import numpy as np
 import pytest
 
+from dressbot.control.trajectory import minimum_jerk
 from dressbot.perception.topview_data import topview_user
-from dressbot.tasks.jacket.trial import _min_jerk, _safe_schedule, _segment_distance, user_reach
-
-
-def test_segment_distance_reference_values():
-    z = np.zeros(3)
-    assert _segment_distance(z, np.array([1.0, 0, 0]), np.array([0.5, 1.0, 0]), np.array([0.5, 2.0, 0])) == \
-        pytest.approx(1.0)
-    assert _segment_distance(z, np.array([1.0, 0, 0]), np.array([0.5, -1.0, 1.0]), np.array([0.5, 1.0, 1.0])) == \
-        pytest.approx(1.0)
-    assert _segment_distance(z, np.array([1.0, 0, 0]), np.array([2.0, 0, 0]), np.array([3.0, 0, 0])) == \
-        pytest.approx(1.0)
+from dressbot.tasks.jacket.trial import _safe_schedule, user_reach
 
 
 class _FakeGeometry:
@@ -37,8 +28,8 @@ def test_schedule_keeps_the_margin_on_the_whole_path(seed):
     for movers in sched:
         goal = {"left": ql if "left" in movers else cur["left"], "right": qr if "right" in movers else cur["right"]}
         for s in np.linspace(0, 1, 101):
-            a = cur["left"] + _min_jerk(s) * (goal["left"] - cur["left"])
-            b = cur["right"] + _min_jerk(s) * (goal["right"] - cur["right"])
+            a = cur["left"] + minimum_jerk(s) * (goal["left"] - cur["left"])
+            b = cur["right"] + minimum_jerk(s) * (goal["right"] - cur["right"])
             assert geo.distance(a, b) >= 0.2 - 0.02  # checked on 11 samples per leg; 101 here
         cur = goal
     assert d >= 0.2

@@ -1,9 +1,14 @@
-"""Cartesian waypoint trajectories: linear segments traversed at constant speed (seed 000, §III-D)."""
+"""Time profiles and Cartesian waypoint trajectories.
+
+* :func:`minimum_jerk` / :func:`minimum_jerk_rate`: the quintic progress ``10 u^3 - 15 u^4 + 6 u^5``
+  (Flash & Hogan 1985) that the T-shirt reach, the jacket's joint moves and the shoe's joint moves use;
+* :class:`CartesianWaypoints`: linear segments traversed at constant speed (seed 000, §III-D).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import NamedTuple, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -12,6 +17,37 @@ from dressbot.core.checks import check_array, check_positive
 from dressbot.core.errors import InputError
 
 F64 = NDArray[np.float64]
+
+
+@overload
+def minimum_jerk(u: float) -> float: ...
+@overload
+def minimum_jerk(u: NDArray[np.floating] | list[float]) -> F64: ...
+def minimum_jerk(u: float | NDArray[np.floating] | list[float]) -> float | F64:
+    """Minimum-jerk progress ``s(u) = 10 u^3 - 15 u^4 + 6 u^5`` of normalised time ``u`` (clamped to [0, 1]).
+
+    ``s`` goes from 0 to 1 with zero velocity and acceleration at both ends; its rate peaks at
+    ``ds/du = 1.875`` at ``u = 1/2``. A float gives a float, an array an array of the same shape.
+    """
+    if isinstance(u, float | int):
+        v = min(max(float(u), 0.0), 1.0)
+        return 10 * v**3 - 15 * v**4 + 6 * v**5
+    w = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
+    return np.asarray(10 * w**3 - 15 * w**4 + 6 * w**5, dtype=np.float64)
+
+
+@overload
+def minimum_jerk_rate(u: float) -> float: ...
+@overload
+def minimum_jerk_rate(u: NDArray[np.floating] | list[float]) -> F64: ...
+def minimum_jerk_rate(u: float | NDArray[np.floating] | list[float]) -> float | F64:
+    """``ds/du = 30 u^2 - 60 u^3 + 30 u^4`` of :func:`minimum_jerk` (0 outside [0, 1]); divide by the duration
+    for a rate per second."""
+    if isinstance(u, float | int):
+        v = float(u)
+        return 30 * v**2 - 60 * v**3 + 30 * v**4 if 0.0 <= v <= 1.0 else 0.0
+    w = np.asarray(u, dtype=np.float64)
+    return np.where((w >= 0.0) & (w <= 1.0), 30 * w**2 - 60 * w**3 + 30 * w**4, 0.0)
 
 
 class PathSample(NamedTuple):

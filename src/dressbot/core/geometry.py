@@ -1,11 +1,14 @@
-"""Plain geometric records shared by the body models and the garment mechanics."""
+"""Plain geometric records and primitives shared by the body models, the garment mechanics and perception."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
+
+from dressbot.core.errors import InputError
 
 F64 = NDArray[np.float64]
 
@@ -48,3 +51,58 @@ class BodyCapsule:
         tip, axis = self.tip_array, self.axis
         s = np.clip((p - tip) @ axis, 0.0, self.length_m)
         return np.linalg.norm(p - (tip + s[:, None] * axis), axis=1) - self.radius_m
+
+
+def _point3(v: ArrayLike, name: str) -> tuple[float, float, float]:
+    a = np.asarray(v, dtype=float).reshape(-1)
+    if a.shape == (2,):
+        return (float(a[0]), float(a[1]), 0.0)
+    if a.shape == (3,):
+        return (float(a[0]), float(a[1]), float(a[2]))
+    raise InputError(f"{name}: expected a 2-D or 3-D point, got shape {np.shape(v)}")
+
+
+def segment_distance(a0: ArrayLike, a1: ArrayLike, b0: ArrayLike, b1: ArrayLike) -> float:
+    """Smallest distance between the segments ``a0 a1`` and ``b0 b1`` (2-D or 3-D points) [m].
+
+    Minimises ``|a0 + s (a1 - a0) - b0 - t (b1 - b0)|`` over ``s, t`` in [0, 1] as in Ericson,
+    *Real-Time Collision Detection* (2005), §5.1.9: the minimiser in ``s`` of the two lines, clamped, then
+    the best ``t`` for it; if that ``t`` leaves [0, 1] it is clamped and ``s`` re-optimised. Zero-length
+    segments (points) are handled explicitly. The line minimiser is written with cross products,
+    ``s = (d1 x d2) . (d2 x r) / |d1 x d2|^2`` (Lagrange's identity applied to the usual
+    ``(b f - c e) / (a e - b^2)``): its relative error grows as eps / sin(angle) instead of
+    eps / sin^2(angle), so nearly parallel segments need no threshold; for exactly parallel ones
+    (``d1 x d2 = 0``) any ``s`` is a line minimiser and ``s = 0`` is taken. The distance is then
+    accurate to a few eps of the coordinates at every angle.
+    """
+    px, py, pz = _point3(a0, "a0")
+    qx, qy, qz = _point3(a1, "a1")
+    ux, uy, uz = _point3(b0, "b0")
+    vx, vy, vz = _point3(b1, "b1")
+    d1x, d1y, d1z = qx - px, qy - py, qz - pz
+    d2x, d2y, d2z = vx - ux, vy - uy, vz - uz
+    rx, ry, rz = px - ux, py - uy, pz - uz
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    if a == 0.0 and e == 0.0:
+        s, t = 0.0, 0.0
+    elif a == 0.0:
+        s, t = 0.0, min(max(f / e, 0.0), 1.0)
+    else:
+        c = d1x * rx + d1y * ry + d1z * rz
+        if e == 0.0:
+            s, t = min(max(-c / a, 0.0), 1.0), 0.0
+        else:
+            b = d1x * d2x + d1y * d2y + d1z * d2z
+            nx, ny, nz = d1y * d2z - d1z * d2y, d1z * d2x - d1x * d2z, d1x * d2y - d1y * d2x  # d1 x d2
+            mx, my, mz = d2y * rz - d2z * ry, d2z * rx - d2x * rz, d2x * ry - d2y * rx  # d2 x r
+            den = nx * nx + ny * ny + nz * nz
+            s = min(max((nx * mx + ny * my + nz * mz) / den, 0.0), 1.0) if den > 0.0 else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                s, t = min(max(-c / a, 0.0), 1.0), 0.0
+            elif t > 1.0:
+                s, t = min(max((b - c) / a, 0.0), 1.0), 1.0
+    wx, wy, wz = rx + s * d1x - t * d2x, ry + s * d1y - t * d2y, rz + s * d1z - t * d2z
+    return math.sqrt(wx * wx + wy * wy + wz * wz)

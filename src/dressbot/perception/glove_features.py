@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_array
 from dressbot.core.errors import PerceptionError
+from dressbot.core.geometry import segment_distance
 from dressbot.garments.tube import BodyCapsule
 from dressbot.sim.camera import deproject, project
 
@@ -68,25 +69,6 @@ class PinholeView:
         return float(self.K[0, 0]) / max(z, 1e-6)
 
 
-def _seg_dist(a0: F64, a1: F64, b0: F64, b1: F64) -> float:
-    """Distance between two 2-D segments."""
-
-    def pt_seg(p: F64, s0: F64, s1: F64) -> float:
-        d = s1 - s0
-        L2 = float(d @ d)
-        t = 0.0 if L2 == 0 else min(1.0, max(0.0, float((p - s0) @ d) / L2))
-        return float(np.linalg.norm(p - (s0 + t * d)))
-
-    def cross(o: F64, a: F64, b: F64) -> float:
-        return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
-
-    d1, d2 = cross(b0, b1, a0), cross(b0, b1, a1)
-    d3, d4 = cross(a0, a1, b0), cross(a0, a1, b1)
-    if d1 * d2 < 0 and d3 * d4 < 0:
-        return 0.0
-    return min(pt_seg(a0, b0, b1), pt_seg(a1, b0, b1), pt_seg(b0, a0, a1), pt_seg(b1, a0, a1))
-
-
 @dataclass(frozen=True)
 class Stadium:
     """A body component projected to the image: axis segment (2,)+(2,) and radius [px]."""
@@ -102,7 +84,7 @@ class Stadium:
         return d / n if n > 0 else np.array([1.0, 0.0])
 
     def intersects_segment(self, a: F64, b: F64) -> bool:
-        return _seg_dist(a, b, self.p0, self.p1) <= self.radius_px
+        return segment_distance(a, b, self.p0, self.p1) <= self.radius_px
 
 
 def project_capsule(view: PinholeView, capsule: BodyCapsule) -> Stadium:

@@ -24,8 +24,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize
 
+from dressbot.control.trajectory import minimum_jerk as _min_jerk
 from dressbot.core.errors import DressbotError, SafetyStop
 from dressbot.core.geometry import BodyCapsule
+from dressbot.core.geometry import segment_distance as _segment_distance
 from dressbot.experiments.runner import TrialResult
 from dressbot.garments.jacket import ArmholeState, JacketParams, advance_armhole, armhole_centre
 from dressbot.humans import UpperBody
@@ -147,22 +149,6 @@ def user_reach(body: UpperBody, q: F64, target: F64, side: str = "right",
     used = float(np.max(np.abs(res.x - lo_hi[:, 0]) / np.maximum(span, 1e-9)))
     return ReachResult(q=qn, residual_m=float(np.linalg.norm(hand(res.x) - target)),
                        joint_travel_rad=float(np.linalg.norm(res.x - q0[cols])), range_used=used)
-
-
-def _min_jerk(s: float) -> float:
-    return 10 * s**3 - 15 * s**4 + 6 * s**5
-
-
-def _segment_distance(p: F64, q: F64, r: F64, s: F64) -> float:
-    """Smallest distance between segments pq and rs [m]."""
-    d1, d2, w = q - p, s - r, p - r
-    a, e, b = float(d1 @ d1), float(d2 @ d2), float(d1 @ d2)
-    c, f = float(d1 @ w), float(d2 @ w)
-    den = a * e - b * b
-    sc = np.clip((b * f - c * e) / den, 0, 1) if den > 1e-12 else 0.0
-    tc = np.clip((b * sc + f) / e, 0, 1) if e > 1e-12 else 0.0
-    sc = np.clip((b * tc - c) / a, 0, 1) if a > 1e-12 else 0.0
-    return float(np.linalg.norm(p + sc * d1 - (r + tc * d2)))
 
 
 class _ArmGeometry:

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from dressbot.control.trajectory import minimum_jerk
 from dressbot.core.rng import substream
 from dressbot.core.transforms import make_transform, matrix_from_quat, quat_from_matrix
 from dressbot.core.transforms import unit_quat_product as _quat_mul_batch
@@ -47,7 +48,6 @@ from dressbot.tasks.tshirt.system import (
 from dressbot.tasks.tshirt.teach import (
     REACH_FIRST_FRACTION,
     gripper_rotation,
-    minimum_jerk,
     teacher_path,
 )
 from dressbot.tasks.tshirt.trajectory import Demonstration

@@ -20,6 +20,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from dressbot.control.trajectory import minimum_jerk
 from dressbot.core.checks import check_choice
 from dressbot.core.rng import substream
 from dressbot.core.transforms import matrix_from_quat, quat_from_matrix
@@ -28,7 +29,7 @@ from dressbot.planning.dmp import DMPParams, PositionDMP, QuaternionDMP
 from dressbot.tasks.tshirt.detector import ForceThresholdDetector, causal_median
 from dressbot.tasks.tshirt.kinect import KinectParams, calibrate, perceive_landmarks
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin, MannequinParams
-from dressbot.tasks.tshirt.teach import TeachParams, minimum_jerk, reach_path, teach
+from dressbot.tasks.tshirt.teach import TeachParams, reach_path, teach
 from dressbot.tasks.tshirt.trajectory import Demonstration
 
 F64 = NDArray[np.float64]

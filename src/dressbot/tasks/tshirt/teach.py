@@ -15,8 +15,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
+from dressbot.control.trajectory import minimum_jerk
 from dressbot.core.rng import substream
 from dressbot.core.transforms import quat_from_matrix
 from dressbot.core.transforms import unit_quat_product as _quat_mul_batch
@@ -75,12 +76,6 @@ def reach_path(home: F64, start: F64, approach: F64, n: int) -> F64:
     u1 = minimum_jerk(np.arange(n1) / n1)
     u2 = minimum_jerk(np.arange(n - n1) / max(1, n - n1))
     return np.vstack([home + u1[:, None] * (pre - home), pre + u2[:, None] * (start - pre)])
-
-
-def minimum_jerk(u: ArrayLike) -> F64:
-    """Minimum-jerk progress 10u^3 - 15u^4 + 6u^5 for u in [0, 1]."""
-    v = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
-    return np.asarray(10 * v**3 - 15 * v**4 + 6 * v**5, dtype=np.float64)
 
 
 def gripper_rotation(approach: F64) -> F64:
