@@ -17,10 +17,14 @@ Seed 001, §3.1 (after Pastor et al. 2009, "smooth scaling"):
 
 and the weights minimise :math:`J = \\sum_s (f_{target}(s) - f(s))^2` (8).
 
-The implementation sits on :mod:`movement_primitives` (``DMP(..., smooth_scaling=True)`` is the same
-transformation system with ``alpha_y = D``, ``beta_y = K / D`` and ``execution_time = tau``; its weights
-carry the factor K: ``w_paper = w_lib / K``; its basis centres/widths and its phase
-``z = exp(-alpha t / tau)`` are used unchanged). Two integrators give the rollout:
+The fit is written here in the paper's notation (eqs. (6)-(8)); :mod:`movement_primitives` is used only
+through its public API (``DMP``, ``CartesianDMP``: ``imitate``, ``set_weights``/``get_weights``,
+``configure``, ``open_loop``). ``DMP(..., smooth_scaling=True)`` is the same transformation system with
+``alpha_y = D``, ``beta_y = K / D`` and ``execution_time = tau``; its weights carry the factor K:
+``w_paper = w_lib / K``. The basis layout is the library's (centres at the phase of equally spaced
+times, widths from the overlap at the next centre; phase ``z = exp(-alpha t / tau)``), so a fitted DMP
+with the library's alpha = ln 100 and overlap 0.8 (the defaults) converts to a library ``DMP`` by
+``set_weights``. Two integrators give the rollout:
 
 * ``"closed_form"`` (default, fast): for critical damping ``D = 2 sqrt(K)`` eq. (1)-(2) is
   ``x'' + 2 w x' + w^2 x = u(t)`` with ``w = sqrt(K) / tau`` and a known input
@@ -28,10 +32,11 @@ carry the factor K: ``w_paper = w_lib / K``; its basis centres/widths and its ph
   exact solution is the homogeneous part plus the convolution of u with the impulse response
   ``t e^{-w t}``; the convolution integrals are evaluated by cumulative Simpson quadrature, vectorised
   over time and dimensions.
-* ``"library"``: :meth:`movement_primitives.dmp.DMP.open_loop` (RK4, Cython), for any damping.
+* ``"library"``: :meth:`movement_primitives.dmp.DMP.open_loop` (RK4, Cython), for any damping (with the
+  library's basis: alpha = ln 100, overlap 0.8).
 
 Both agree with an independent ``scipy.integrate.solve_ivp`` solution of eqs. (1)-(5)
-(``tests/tshirt/test_dmp.py``).
+(``tests/planning/test_dmp.py``).
 
 The orientation DMP (:class:`QuaternionDMP`) wraps :class:`movement_primitives.dmp.CartesianDMP`
 (Ude et al. 2014 quaternion DMP with the same K, D, alpha and smooth scaling).
@@ -59,6 +64,8 @@ Integrator = Literal["closed_form", "library"]
 DEFAULT_K = 156.25
 #: default phase gain alpha: s(tau) = 0.01 (movement_primitives' choice); seed 001 gives no number.
 DEFAULT_ALPHA = math.log(100.0)
+#: basis overlap of movement_primitives' ``DMP`` (fixed there; the only one its public API offers)
+LIBRARY_OVERLAP = 0.8
 
 
 @dataclass(frozen=True)
@@ -134,10 +141,40 @@ def phase(t_s: ArrayLike, tau_s: float, alpha: float) -> F64:
     return np.exp(-alpha * np.asarray(t_s, dtype=float) / tau_s)
 
 
-def _forcing_term_lib(n_dims: int, params: DMPParams, tau_s: float) -> Any:
-    from movement_primitives.dmp._forcing_term import ForcingTerm
+def basis_parameters(n_basis: int, overlap: float, alpha: float) -> tuple[F64, F64]:
+    """Centres ``c_i`` and widths ``h_i`` of the Gaussians of eq. (4), in movement_primitives' layout.
 
-    return ForcingTerm(n_dims, int(params.n_basis), tau_s, 0.0, params.overlap, params.alpha)
+    The centres are the phases (eq. (5)) of ``n_basis`` equally spaced times from 0 to tau, so
+    ``c_0 = 1`` and ``c_{n-1} = exp(-alpha)``; each width makes ``psi_i(c_{i+1}) = overlap``, and the last
+    one repeats the previous width. Independent of tau.
+
+    Returns:
+        centres (n_basis,) and widths (n_basis,) in phase units.
+    """
+    centers = np.array([math.exp(-alpha * (i / (n_basis - 1))) for i in range(n_basis)])
+    widths = np.empty(n_basis)
+    widths[:-1] = -math.log(overlap) / np.diff(centers) ** 2
+    widths[-1] = widths[-2]
+    return centers, widths
+
+
+def _ridge_regression(design: F64, targets: F64, regularization: float) -> F64:
+    """Ridge regression ``W = ((X X^T + lambda I)^+ X Y)^T`` on the normal equations.
+
+    The same formula as movement_primitives' ``imitate`` (pseudo-inverse of the regularised Gram
+    matrix), so fitted weights keep their numbers; ``design`` (n_basis, n), ``targets`` (n, d) ->
+    (d, n_basis).
+    """
+    gram = design @ design.T + regularization * np.eye(design.shape[0])
+    return np.asarray((np.linalg.pinv(gram) @ design @ targets).T, dtype=float)
+
+
+def _library_basis(params: DMPParams) -> bool:
+    """Whether ``params`` use the basis movement_primitives' ``DMP`` builds (alpha = ln 100, overlap 0.8)."""
+    from movement_primitives.dmp import canonical_system_alpha
+
+    lib_alpha = canonical_system_alpha(0.01, 1.0, 0.0)
+    return abs(params.alpha - lib_alpha) <= 1e-12 * lib_alpha and params.overlap == LIBRARY_OVERLAP
 
 
 def _basis(s: F64, centers: F64, widths: F64) -> F64:
@@ -228,16 +265,13 @@ class PositionDMP:
         s = phase(t, tau, p.alpha)
         # seed 001, eq. (6): f_target = (D v + tau v') / K - (g - x) + (g - x0) s
         f_target = (D * v + tau * vd) / K - (g - X) + (g - x0) * s[:, None]
-        ft = _forcing_term_lib(X.shape[1], p, tau)
-        centers = np.asarray(ft.centers, dtype=float)
-        widths = np.asarray(ft.widths, dtype=float)
+        centers, widths = basis_parameters(int(p.n_basis), p.overlap, p.alpha)
         phi = _basis(s, centers, widths)  # (n_basis, n)
         design = phi * s[None, :]  # f(s) = sum_i w_i phi_i(s) s  (eq. (3))
         if p.regression == "least_squares":
-            # eq. (8) with movement_primitives' ridge regression on its design matrix (w_lib / K = w_paper)
-            from movement_primitives.dmp._dmp import ridge_regression
-
-            weights = ridge_regression(design, K * f_target, p.regularization) / K
+            # eq. (8), ridge regression on the targets scaled as movement_primitives scales them (K f_target,
+            # so w_lib = K w_paper and a regularisation coefficient means the same in both)
+            weights = _ridge_regression(design, K * f_target, p.regularization) / K
         else:
             # locally weighted regression (one weighted least-squares fit per Gaussian): the classic
             # approximation of eq. (8), w_i = sum s psi_i f_t / sum s^2 psi_i
@@ -337,8 +371,7 @@ class PositionDMP:
         return DMPRollout(t, x, xd, s)
 
     def _rollout_library(self, x0: F64, g: F64, tau: float, dt: float, t: F64) -> DMPRollout:
-        lib = self.to_library(tau)
-        lib.dt_ = dt
+        lib = self.to_library(tau, dt_s=dt)
         lib.configure(start_y=x0, goal_y=g)
         t_lib, y = lib.open_loop(run_t=float(t[-1]))
         n = min(t.shape[0], len(t_lib))
@@ -346,19 +379,31 @@ class PositionDMP:
         yd = np.gradient(y, t[:n], axis=0)
         return DMPRollout(t[:n], y, yd, phase(t[:n], tau, self.params.alpha))
 
-    def to_library(self, tau_s: float | None = None) -> Any:
-        """An equivalent :class:`movement_primitives.dmp.DMP` (alpha_y = D, beta_y = K/D, w_lib = K w)."""
+    def to_library(self, tau_s: float | None = None, dt_s: float = 0.01) -> Any:
+        """An equivalent :class:`movement_primitives.dmp.DMP` (alpha_y = D, beta_y = K/D, w_lib = K w).
+
+        Built through the library's public API (``set_weights``, ``configure``), which offers only its own
+        basis: ``params.alpha`` must be ln 100 and ``params.overlap`` 0.8 (the defaults).
+
+        Raises:
+            InputError: other alpha or overlap.
+        """
         from movement_primitives.dmp import DMP
 
         self._check_fitted()
         p = self.params
+        if not _library_basis(p):
+            raise InputError(
+                f"DMPParams: movement_primitives' DMP has alpha = ln 100 and overlap = {LIBRARY_OVERLAP}; "
+                f"got alpha = {p.alpha!r}, overlap = {p.overlap!r}",
+                hint="use integrator='closed_form', or the default alpha and overlap",
+            )
         tau = self.tau_s_ if tau_s is None else tau_s
         lib = DMP(
-            self.n_dims, execution_time=tau, dt=0.01, n_weights_per_dim=int(p.n_basis),
+            self.n_dims, execution_time=tau, dt=dt_s, n_weights_per_dim=int(p.n_basis),
             smooth_scaling=True, alpha_y=p.damping, beta_y=p.K / p.damping,
         )
-        lib.forcing_term = _forcing_term_lib(self.n_dims, p, tau)
-        lib.forcing_term.weights_[:, :] = p.K * self.weights_
+        lib.set_weights((p.K * self.weights_).ravel())
         lib.configure(start_y=self.x0_, goal_y=self.g_)
         return lib
 
@@ -400,9 +445,7 @@ class PositionDMP:
         dmp.g_ = check_array(g, f"{name}.g", shape=(x0a.shape[0],))
         dmp.weights_ = check_array(w, f"{name}.weights", shape=(x0a.shape[0], params.n_basis))
         dmp.tau_s_ = check_positive(tau, f"{name}.tau_s")
-        ft = _forcing_term_lib(x0a.shape[0], params, dmp.tau_s_)
-        dmp.centers_ = np.asarray(ft.centers, dtype=float)
-        dmp.widths_ = np.asarray(ft.widths, dtype=float)
+        dmp.centers_, dmp.widths_ = basis_parameters(int(params.n_basis), params.overlap, params.alpha)
         dmp.fit_rmse_ = np.full(x0a.shape[0], np.nan)
         return dmp
 
@@ -465,11 +508,19 @@ class QuaternionDMP:
                            self.q0_ if q0 is None else check_array(q0, "q0", shape=(4,))])
         goal = np.hstack([self.pg_ if pg is None else check_array(pg, "pg", shape=(3,)),
                           self.qg_ if qg is None else check_array(qg, "qg", shape=(4,))])
-        self.lib_.dt_ = check_positive(dt_s, "dt_s")
-        # Euler sub-step of the library's quaternion integrator: half the output period (its default,
-        # 1 ms, costs 10x more for a 10 ms period; the error stays below 1e-3 rad for tau of seconds)
-        self.lib_.int_dt = 0.5 * self.lib_.dt_
-        self.lib_.configure(start_y=start, goal_y=goal)
-        t, Y = self.lib_.open_loop()
+        from movement_primitives.dmp import CartesianDMP
+
+        dt = check_positive(dt_s, "dt_s")
+        pr = self.params
+        # a library DMP at the output period, with the fitted weights; the Euler sub-step of its quaternion
+        # integrator is half that period (its default, 1 ms, costs 10x more for a 10 ms period; the error
+        # stays below 1e-3 rad for tau of seconds)
+        lib = CartesianDMP(
+            execution_time=self.tau_s_, dt=dt, n_weights_per_dim=int(pr.n_basis), int_dt=0.5 * dt,
+            smooth_scaling=True, alpha_y=pr.damping, beta_y=pr.K / pr.damping,
+        )
+        lib.set_weights(self.lib_.get_weights())
+        lib.configure(start_y=start, goal_y=goal)
+        t, Y = lib.open_loop()
         Q = Y[:, 3:] / np.linalg.norm(Y[:, 3:], axis=1, keepdims=True)
         return np.asarray(t, dtype=float), np.asarray(Y[:, :3], dtype=float), Q

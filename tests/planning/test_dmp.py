@@ -1,6 +1,10 @@
-"""Seed 001 DMP (eqs. (1)-(8)): reproduction, generalisation, no start jump, agreement with solve_ivp."""
+"""Seed 001 DMP (eqs. (1)-(8)): reproduction, generalisation, no start jump, agreement with solve_ivp,
+the previous implementation's numbers, and movement_primitives through its public API only."""
 
 from __future__ import annotations
+
+import json
+import math
 
 import numpy as np
 import pytest
@@ -8,6 +12,8 @@ from scipy.integrate import solve_ivp
 
 from dressbot.core.errors import InputError
 from dressbot.planning.dmp import DMPParams, PositionDMP, QuaternionDMP, phase
+
+EPS = float(np.finfo(float).eps)
 
 
 def _demo(n: int = 801, tau: float = 8.0) -> tuple[np.ndarray, np.ndarray]:
@@ -92,19 +98,123 @@ def test_phase_decreases_monotonically_to_exp_minus_alpha():
     assert s[-1] == pytest.approx(np.exp(-4.0))
 
 
+def _gram_condition(dmp: PositionDMP, t: np.ndarray) -> float:
+    s = phase(t - t[0], dmp.tau_s_, dmp.params.alpha)
+    psi = np.exp(-dmp.widths_[:, None] * (s[None, :] - dmp.centers_[:, None]) ** 2)
+    X = psi / psi.sum(axis=0) * s
+    return float(np.linalg.cond(X @ X.T))
+
+
 def test_weights_in_paper_scaling_match_library():
-    """w_paper = w_lib / K: the library's own imitation gives K times our least-squares weights."""
+    """w_paper = w_lib / K: the library's own imitation (public API) gives K times our least-squares weights."""
     from movement_primitives.dmp import DMP
 
     t, x = _demo(n=401)
     p = DMPParams(n_basis=15, smoothing_s=0.0)  # the library differentiates the raw samples
     ours = PositionDMP(p).fit(t, x)
-    lib = ours.to_library()
     lib_fit = DMP(3, execution_time=ours.tau_s_, n_weights_per_dim=15, smooth_scaling=True,
                   alpha_y=p.damping, beta_y=p.K / p.damping)
-    lib_fit.forcing_term = lib.forcing_term
     lib_fit.imitate(t, x)
-    np.testing.assert_allclose(lib_fit.forcing_term.weights_ / p.K, ours.weights_, rtol=1e-6, atol=1e-9)
+    # Both solve the same normal equations from targets and design matrices that differ by a few ulps
+    # (its finite differences are gradient(y) / gradient(t), its alpha = -log(0.01) is one ulp from
+    # log(100)): the weights then differ by at most ~cond(X X^T) times that relative perturbation.
+    tol = 16 * EPS * _gram_condition(ours, t) * float(np.max(np.abs(ours.weights_)))
+    np.testing.assert_allclose(lib_fit.get_weights().reshape(3, 15) / p.K, ours.weights_, rtol=0, atol=tol)
+
+
+def _previous_fit_weights(t: np.ndarray, x: np.ndarray, p: DMPParams) -> np.ndarray:
+    """The fit as the previous implementation computed it, written out from the equations.
+
+    It took the basis from movement_primitives' private ``ForcingTerm`` (centres at the phase of the times
+    ``i * tau / (n - 1)``, widths ``-log(overlap) / (c_{i+1} - c_i)^2``, the last repeated) and solved
+    eq. (8) with its private ``ridge_regression`` (pseudo-inverse of the regularised Gram matrix) on the
+    targets ``K f_target`` of eq. (6), from the Savitzky-Golay-smoothed demonstration.
+    """
+    from scipy.signal import savgol_filter
+
+    t = t - t[0]
+    tau = float(t[-1])
+    if p.smoothing_s > 0:
+        win = int(round(p.smoothing_s / float(np.median(np.diff(t))))) | 1
+        x = savgol_filter(x, win, 3, axis=0, mode="interp")
+    xd = np.gradient(x, t, axis=0)
+    xd[-1] = 0.0
+    xdd = np.gradient(xd, t, axis=0)
+    xdd[-1] = 0.0
+    K, D = p.K, p.damping
+    s = np.exp(-p.alpha * t / tau)
+    f_target = (D * tau * xd + tau * tau * xdd) / K - (x[-1] - x) + (x[-1] - x[0]) * s[:, None]  # eq. (6)
+    n = int(p.n_basis)
+    step = tau / (n - 1)
+    c = np.array([math.exp(-p.alpha * (i * step) / tau) for i in range(n)])
+    h = np.empty(n)
+    h[:-1] = -math.log(p.overlap) / np.diff(c) ** 2
+    h[-1] = h[-2]
+    psi = np.exp(-h[:, None] * (s[None, :] - c[:, None]) ** 2)
+    X = psi / psi.sum(axis=0) * s  # eq. (3): f(s) = sum_i w_i psi_i s / sum_i psi_i
+    W_lib = (np.linalg.pinv(X @ X.T + p.regularization * np.eye(n)) @ X @ (K * f_target)).T
+    return W_lib / K
+
+
+@pytest.mark.parametrize("params", [DMPParams(), DMPParams(n_basis=15, regularization=1e-3, smoothing_s=0.0)])
+def test_fit_and_rollout_keep_the_previous_numbers(params):
+    """The move to movement_primitives' public API changes no number: weights and rollout as before."""
+    t, x = _demo()
+    ours = PositionDMP(params).fit(t, x)
+    prev_w = _previous_fit_weights(t, x, params)
+    # the basis centres are computed with different roundings (i / (n - 1) vs (i tau / (n - 1)) / tau):
+    # a few ulps of the design matrix, amplified by at most cond(X X^T) in the normal equations
+    w_tol = 16 * EPS * _gram_condition(ours, t) * float(np.max(np.abs(prev_w)))
+    np.testing.assert_allclose(ours.weights_, prev_w, rtol=0, atol=w_tol)
+    prev = PositionDMP.from_dict({**ours.to_dict(), "weights": prev_w.tolist()})
+    x0, g = x[0] + np.array([0.02, 0.0, 0.03]), x[-1] + np.array([0.1, 0.05, -0.1])
+    a = ours.rollout(x0=x0, g=g)
+    b = prev.rollout(x0=x0, g=g)
+    # eqs. (1)-(2) are linear in f with impulse response (t / tau^2) e^{-w t}, whose integral times K is 1:
+    # |dx| <= max |df| <= max |dw| (plus the same quadrature's rounding on numbers of size ~1)
+    bound = float(np.max(np.abs(ours.weights_ - prev_w))) + 1e-13
+    assert float(np.max(np.abs(a.x - b.x))) <= bound
+
+
+def test_skill_files_of_the_previous_format_load():
+    """A learned DMP as the previous version wrote it (the JSON format is unchanged; older files have no
+    smoothing_s) loads, rolls out from its x0 and settles on its g."""
+    text = """{"params": {"K": 156.25, "D": 25.0, "alpha": 4.605170185988092, "n_basis": 4, "overlap": 0.8,
+               "regression": "least_squares", "regularization": 0.0},
+               "tau_s": 2.0, "x0": [0.1, -0.2], "g": [0.4, 0.1],
+               "weights": [[0.5, -0.2, 0.1, 0.0], [0.0, 0.3, -0.1, 0.05]]}"""
+    dmp = PositionDMP.from_dict(json.loads(text))
+    assert dmp.params.smoothing_s == 0.0 and dmp.n_dims == 2
+    r = dmp.rollout(run_s=6.0)
+    np.testing.assert_allclose(r.x[0], [0.1, -0.2])
+    assert np.linalg.norm(r.x[-1] - [0.4, 0.1]) < 1e-3
+    back = dmp.to_dict()
+    assert set(back) == {"params", "tau_s", "x0", "g", "weights"}
+    np.testing.assert_array_equal(back["weights"], json.loads(text)["weights"])
+
+
+def test_library_conversion_uses_only_its_own_basis():
+    t, x = _demo(n=401)
+    lib = PositionDMP(DMPParams(n_basis=12)).fit(t, x).to_library()
+    assert lib.get_weights().shape == (3 * 12,)
+    with pytest.raises(InputError, match="overlap"):
+        PositionDMP(DMPParams(overlap=0.5)).fit(t, x).rollout(integrator="library")
+    with pytest.raises(InputError, match="alpha"):
+        PositionDMP(DMPParams(alpha=3.0)).fit(t, x).to_library()
+
+
+def test_no_private_movement_primitives_module_is_used():
+    import ast
+    from pathlib import Path
+
+    import dressbot.planning.dmp as mod
+
+    tree = ast.parse(Path(mod.__file__).read_text())
+    names = [n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+    names += [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    assert not [m for m in names if m.startswith("movement_primitives") and "._" in m]
+    attrs = {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+    assert not attrs & {"forcing_term", "forcing_term_pos", "forcing_term_rot", "int_dt", "dt_"}
 
 
 def test_lwr_regression_also_reproduces():
