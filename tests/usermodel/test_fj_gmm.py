@@ -115,3 +115,46 @@ def test_bad_parameters_rejected_in_fit():
         FigueiredoJainGMM(k_min=3, k_max=2).fit(X)
     with pytest.raises(InputError, match="fit"):
         FigueiredoJainGMM().predict(X)
+
+
+@pytest.mark.filterwarnings("ignore::sklearn.exceptions.SkipTestWarning")
+def test_passes_scikit_learn_check_estimator():
+    """Every scikit-learn estimator check applies and passes (the array-API one skips unless
+    SCIPY_ARRAY_API is set): input validation messages, n_features_in_, pickling, cloning, idempotent
+    fit, sample-order and subset invariance of score_samples/predict/predict_proba, dtype handling."""
+    from sklearn.utils.estimator_checks import check_estimator
+
+    results = check_estimator(FigueiredoJainGMM(random_state=0), on_fail=None)
+    failed = {r["check_name"]: repr(r["exception"]) for r in results if r["status"] == "failed"}
+    assert not failed
+    assert len(results) > 30
+
+
+def test_base_estimator_params_clone_and_errors():
+    from sklearn.base import clone
+    from sklearn.exceptions import NotFittedError
+
+    g = FigueiredoJainGMM(k_max=4, random_state=3)
+    assert g.get_params()["k_max"] == 4 and set(g.get_params()) == {
+        "k_min", "k_max", "tol", "max_iter", "reg_covar", "init_scale", "random_state"}
+    assert g.set_params(k_min=2) is g and g.k_min == 2
+    with pytest.raises(ValueError, match="Invalid parameter"):
+        g.set_params(n_components=3)
+    X = _mixture(np.random.default_rng(6), MEANS, WEIGHTS, 0.03, 400)
+    a, b = g.fit(X), clone(g).fit(X)
+    np.testing.assert_array_equal(a.means_, b.means_)
+    with pytest.raises(NotFittedError):  # also an InputError (test_bad_parameters_rejected_in_fit)
+        FigueiredoJainGMM().score_samples(X)
+    with pytest.raises(InputError, match="X: X has 2 features, but FigueiredoJainGMM is expecting 3"):
+        a.predict(X[:, :2])
+    with pytest.raises(TypeError):  # scikit-learn's convention for non-numeric data; also an InputError
+        FigueiredoJainGMM().fit(np.array([[{"a": 1}, 1.0]] * 30, dtype=object))
+
+
+def test_profile_store_import_does_not_load_scikit_learn():
+    import subprocess
+    import sys
+
+    code = "import sys, dressbot.usermodel.store, dressbot.usermodel; print(int('sklearn' in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["0"]  # the shoe's profile store stays light; FigueiredoJainGMM loads it on first use

@@ -24,8 +24,10 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from sklearn.base import BaseEstimator, DensityMixin
+from sklearn.exceptions import NotFittedError
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError
 from dressbot.core.rng import make_rng
 
@@ -34,6 +36,27 @@ log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
 
 __all__ = ["FigueiredoJainGMM"]
+
+
+class _InputTypeError(InputError, TypeError):
+    """Bad input of the wrong type (scikit-learn's convention is a TypeError, e.g. a dict in X)."""
+
+
+class _NotFitted(InputError, NotFittedError):
+    """The model is used before ``fit`` (scikit-learn's ``NotFittedError`` and dressbot's ``InputError``)."""
+
+
+def _checked_data(estimator: BaseEstimator, X: ArrayLike, reset: bool, min_samples: int = 1) -> F64:
+    """scikit-learn's ``validate_data`` (2-D finite float array; on ``reset`` it records ``n_features_in_``,
+    otherwise it checks it), its errors turned into dressbot errors that name ``X``."""
+    try:
+        out: F64 = validate_data(estimator, X, reset=reset, dtype=np.float64, ensure_min_samples=min_samples)
+    except TypeError as exc:
+        raise _InputTypeError(f"X: {exc}") from None
+    except ValueError as exc:
+        raise InputError(f"X: {exc}", hint="X is (n_samples, n_features); reshape 1-D data with X.reshape(-1, 1)"
+                         if "Reshape" in str(exc) else None) from None
+    return out
 
 
 def _log_gauss(X: F64, mean: F64, cov: F64) -> F64:
@@ -50,11 +73,13 @@ def _log_gauss(X: F64, mean: F64, cov: F64) -> F64:
     return out
 
 
-class FigueiredoJainGMM:
+class FigueiredoJainGMM(DensityMixin, BaseEstimator):
     """Gaussian mixture whose number of components is chosen by the Figueiredo-Jain MML algorithm.
 
-    Follows the scikit-learn estimator API: ``__init__`` stores parameters, ``fit`` validates and
-    returns ``self``, fitted attributes end in ``_``.
+    A scikit-learn density estimator (``BaseEstimator`` gives ``get_params``/``set_params``/``clone``;
+    ``sklearn.utils.estimator_checks.check_estimator`` passes, ``tests/usermodel/test_fj_gmm.py``):
+    ``__init__`` stores parameters, ``fit`` validates and returns ``self``, fitted attributes end in ``_``.
+    Bad input raises :class:`~dressbot.core.errors.InputError` (a ``ValueError``, as scikit-learn expects).
 
     Args:
         k_min: smallest number of components considered (>= 1).
@@ -95,21 +120,6 @@ class FigueiredoJainGMM:
         self.init_scale = init_scale
         self.random_state = random_state
 
-    # scikit-learn style parameter access -------------------------------------------------------
-    def get_params(self, deep: bool = True) -> dict[str, Any]:
-        """Constructor parameters (scikit-learn API)."""
-        return {k: getattr(self, k) for k in
-                ("k_min", "k_max", "tol", "max_iter", "reg_covar", "init_scale", "random_state")}
-
-    def set_params(self, **params: Any) -> FigueiredoJainGMM:
-        """Set constructor parameters (scikit-learn API)."""
-        for k, v in params.items():
-            if k not in self.get_params():
-                valid = ", ".join(self.get_params())
-                raise InputError(f"{k}: not a parameter of FigueiredoJainGMM; valid: {valid}")
-            setattr(self, k, v)
-        return self
-
     # fitting -----------------------------------------------------------------------------------
     def _validate(self, X: ArrayLike) -> F64:
         if not (isinstance(self.k_min, int | np.integer) and self.k_min >= 1):
@@ -118,15 +128,9 @@ class FigueiredoJainGMM:
             raise InputError(f"k_max: expected an integer >= k_min ({self.k_min}), got {self.k_max!r}")
         if not (self.tol > 0):
             raise InputError(f"tol: expected > 0, got {self.tol!r}")
-        Xa = check_array(X, "X")
-        if Xa.ndim != 2:
-            raise InputError(f"X: expected shape (n_samples, n_features), got {Xa.shape}; "
-                             "reshape 1-D data with X.reshape(-1, 1)")
-        Xc = Xa
+        Xc = _checked_data(self, X, reset=True, min_samples=max(2, int(self.k_min)))
         n, d = Xc.shape
         npar = d + d * (d + 1) / 2
-        if n < max(2, self.k_min):
-            raise InputError(f"X: need at least {max(2, self.k_min)} samples, got {n}")
         if n < npar / 2 + 1:
             raise InputError(f"X: {n} samples are too few for one {d}-D full-covariance Gaussian")
         return Xc
@@ -236,9 +240,11 @@ class FigueiredoJainGMM:
 
     # inference ---------------------------------------------------------------------------------
     def _check_fitted(self, X: ArrayLike) -> F64:
-        if not hasattr(self, "means_"):
-            raise InputError("FigueiredoJainGMM: call fit(X) before using the model")
-        return check_array(X, "X", shape=(None, self.n_features_in_))
+        try:
+            check_is_fitted(self, "means_")
+        except NotFittedError:
+            raise _NotFitted("FigueiredoJainGMM: call fit(X) before using the model") from None
+        return _checked_data(self, X, reset=False)
 
     def _log_weighted(self, X: F64) -> F64:
         cols = [math.log(w) + _log_gauss(X, mu, c)
@@ -274,7 +280,10 @@ class FigueiredoJainGMM:
 
     def sample(self, n_samples: int, random_state: int | np.random.Generator | None = None) -> F64:
         """Draw (n_samples, d) samples from the fitted mixture."""
-        self._check_fitted(np.zeros((1, getattr(self, "n_features_in_", 1))))
+        try:
+            check_is_fitted(self, "means_")
+        except NotFittedError:
+            raise _NotFitted("FigueiredoJainGMM: call fit(X) before sampling") from None
         rng = make_rng(random_state)
         comp = rng.choice(self.n_components_, size=n_samples, p=self.weights_)
         out = np.empty((n_samples, self.n_features_in_))
