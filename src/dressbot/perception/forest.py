@@ -222,9 +222,9 @@ def _best_splits_numpy(stack: DepthStack, s: PixelSamples, pix: I64, starts: I64
     return np.zeros(m, np.int64), best_tau, best_gain, best_theta
 
 
-try:  # the fast path; without numba the forest runs on the numpy reference path
+try:  # the fast path (extra "fast"); without numba the forest runs on the numpy reference path
     import numba as _numba
-except ModuleNotFoundError:  # pragma: no cover - depends on the installation
+except ImportError:  # pragma: no cover - depends on the installation (missing, or built for another numpy)
     _numba = None  # type: ignore[assignment]
 
 
@@ -351,7 +351,8 @@ def _k_leaves(flat, off, row, col, rmax, cmax, stride, inv, theta, tau, left, ri
 def _numba_kernels() -> dict[str, Any] | None:
     """The compiled kernels, or None if numba is not installed."""
     if _numba is None:
-        log.warning("numba is not installed: the forest runs on the slower numpy path (pip install numba)")
+        log.warning("numba is not installed: the forest runs on the slower numpy path "
+                    "(pip install 'dressbot[fast]')")
         return None
     return {"best_splits": _k_best_splits, "leaves": _k_leaves}
 
