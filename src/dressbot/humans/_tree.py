@@ -12,17 +12,17 @@ slide translates along it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
 import pytransform3d.batch_rotations as pb
-import pytransform3d.rotations as pr
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import InputError
-from dressbot.core.transforms import quat_from_matrix, rot_x, rot_y, rot_z
+from dressbot.core.transforms import quat_from_matrix
 
 F64 = NDArray[np.float64]
 Vec3 = tuple[float, float, float]
@@ -105,8 +105,21 @@ def _axis_angle_matrices(axis: F64, angles: F64) -> F64:
 
 
 def _axis_angle_matrix(axis: F64, angle: float) -> F64:
-    """One rotation matrix (3, 3) of ``angle`` [rad] about the unit ``axis`` (3,) (pytransform3d)."""
-    return np.asarray(pr.matrix_from_axis_angle(np.r_[axis, angle]), dtype=np.float64)
+    """One rotation matrix (3, 3) of ``angle`` [rad] about the unit ``axis`` (3,) (Rodrigues' formula).
+
+    Plain math on purpose: single-pose forward kinematics calls it once per joint, and pytransform3d's
+    ``matrix_from_axis_angle`` (which validates and renormalises its input) made the upper body's
+    single-pose FK slower (it validates and renormalises its input: 16 -> 23 us per call). Checked against
+    it in ``tests/humans/test_tree.py``.
+    """
+    x, y, z = float(axis[0]), float(axis[1]), float(axis[2])
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    return np.array([
+        [c + t * x * x, t * x * y - s * z, t * x * z + s * y],
+        [t * x * y + s * z, c + t * y * y, t * y * z - s * x],
+        [t * x * z - s * y, t * y * z + s * x, c + t * z * z],
+    ])
 
 
 _CYCLIC = ((1, 2), (2, 0), (0, 1))
@@ -124,8 +137,20 @@ def _rotate_about_principal(R: F64, axis: int, angles: F64) -> F64:
     return out
 
 
-#: rotation about ``e_axis`` by an angle [rad] as a (3, 3) matrix, by axis index
-_PRINCIPAL_MATRIX = (rot_x, rot_y, rot_z)
+def _principal_matrix(axis: int, angle: float) -> F64:
+    """Rotation about ``e_axis`` by ``angle`` [rad] as a (3, 3) matrix (``core.transforms.rot_x/y/z``).
+
+    Plain math on purpose: single-pose forward kinematics calls it once per joint, and through
+    pytransform3d's ``active_matrix_from_angle`` (numpy trigonometry on scalars) the upper body's
+    single-pose FK took 8-25 % more CPU time (114 -> 125-144 us, measured in one process beside the
+    previous version). Checked against ``core.transforms.rot_x/y/z`` in ``tests/humans/test_tree.py``.
+    """
+    c, s = math.cos(angle), math.sin(angle)
+    if axis == 0:
+        return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    if axis == 1:
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 class KinematicTree:
@@ -238,7 +263,7 @@ class KinematicTree:
                 elif principal is None:
                     Ri = Ri @ _axis_angle_matrix(self._axes[k], qs[k])
                 else:
-                    Ri = Ri @ _PRINCIPAL_MATRIX[principal[0]](principal[1] * qs[k])
+                    Ri = Ri @ _principal_matrix(principal[0], principal[1] * qs[k])
                 k += 1
             R[0, i] = Ri
             p[0, i] = pos
