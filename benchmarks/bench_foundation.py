@@ -7,6 +7,8 @@ these machines are noisy:
   median <= 50 us; reference: one bare ``mj_jacSite`` call on the same model; measured on the world's arm
   and through the robot protocol on both backends (``MujocoRobot``, ``KinematicRobot``, whose Jacobian is
   recomputed from its kinematic model after every integration);
+* ``core.transforms.rotation_error`` (every control step; plain numpy) against pytransform3d's
+  ``compact_axis_angle_from_matrix(check=False)`` on the same matrices (the reason it stays numpy);
 * Baxter + mannequin simulation — target >= 20,000 steps/s on one core; reference: the same model
   stepped by ``mujoco.mj_step`` alone (the ratio is dressbot's overhead);
 * 640x480 rendering — targets depth >= 60 fps, RGB >= 30 fps; reference: ``mujoco.Renderer`` on an
@@ -107,7 +109,7 @@ def bench_protocol_step() -> None:
         bump = (lambda w=w: setattr(w, "state_version", w.state_version + 1)) if label == "MujocoRobot" else None
         dq = np.full(7, 1e-7)
 
-        def step(arm=arm, bump=bump, target=target, R=R) -> None:
+        def step(arm=arm, bump=bump, target=target, R=R, dq=dq) -> None:
             if bump is not None:
                 bump()  # as after a physics step: the cached Jacobian is recomputed
             else:
@@ -118,6 +120,22 @@ def bench_protocol_step() -> None:
         t = statistics.median(_timeit(step, 3000)) * 1e6
         print(f"  protocol, {label:14s}: median {t:7.1f} us  (target <= 50 us)  ratio to bare mj_jacSite "
               f"{t / r:6.1f}x")
+
+
+def bench_rotation_error() -> None:
+    import pytransform3d.rotations as pr
+    from scipy.spatial.transform import Rotation
+
+    from dressbot.core.transforms import rotation_error
+
+    Rc = Rotation.random(random_state=0).as_matrix()
+    for angle in (0.05, 2.5):  # a tracking error, and one past pi/2 (the symmetric-part branch)
+        Rd = Rotation.from_rotvec(angle * np.array([0.6, 0.0, 0.8])).as_matrix() @ Rc
+        ours = statistics.median(_timeit(lambda Rd=Rd: rotation_error(Rd, Rc), 20000)) * 1e6
+        lib = statistics.median(_timeit(lambda Rd=Rd: pr.compact_axis_angle_from_matrix(Rd @ Rc.T, check=False),
+                                        20000)) * 1e6
+        print(f"rotation_error ({angle:4.2f} rad): {ours:5.2f} us; pytransform3d {lib:5.2f} us  "
+              f"ratio pytransform3d / ours {lib / ours:4.1f}x")
 
 
 def bench_simulation() -> None:
@@ -218,5 +236,6 @@ if __name__ == "__main__":
     if "--render" not in sys.argv:
         bench_control_step()
         bench_protocol_step()
+        bench_rotation_error()
         bench_simulation()
     bench_render()

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
+import pytransform3d.batch_rotations as pb
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import InputError
@@ -97,12 +98,28 @@ def _fmt(values: Sequence[float] | F64) -> str:
 
 
 def _axis_angle_matrices(axis: F64, angles: F64) -> F64:
-    """Rodrigues: (n,) angles about one unit axis -> (n, 3, 3)."""
-    x, y, z = axis
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    s = np.sin(angles)[:, None, None]
-    c = np.cos(angles)[:, None, None]
-    return np.eye(3)[None] + s * K[None] + (1.0 - c) * (K @ K)[None]
+    """(n,) angles [rad] about one unit ``axis`` (3,) -> (n, 3, 3) rotation matrices (pytransform3d)."""
+    n = angles.shape[0]
+    return np.asarray(pb.matrices_from_compact_axis_angles(axes=np.broadcast_to(axis, (n, 3)), angles=angles),
+                      dtype=np.float64)
+
+
+def _axis_angle_matrix(axis: F64, angle: float) -> F64:
+    """One rotation matrix (3, 3) of ``angle`` [rad] about the unit ``axis`` (3,) (Rodrigues' formula).
+
+    Plain math on purpose: single-pose forward kinematics calls it once per joint, and pytransform3d's
+    ``matrix_from_axis_angle`` (which validates and renormalises its input) made the upper body's
+    single-pose FK slower (it validates and renormalises its input: 16 -> 23 us per call). Checked against
+    it in ``tests/humans/test_tree.py``.
+    """
+    x, y, z = float(axis[0]), float(axis[1]), float(axis[2])
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    return np.array([
+        [c + t * x * x, t * x * y - s * z, t * x * z + s * y],
+        [t * x * y + s * z, c + t * y * y, t * y * z - s * x],
+        [t * x * z - s * y, t * y * z + s * x, c + t * z * z],
+    ])
 
 
 _CYCLIC = ((1, 2), (2, 0), (0, 1))
@@ -121,7 +138,13 @@ def _rotate_about_principal(R: F64, axis: int, angles: F64) -> F64:
 
 
 def _principal_matrix(axis: int, angle: float) -> F64:
-    """Rotation about ``e_axis`` by ``angle`` [rad] as a (3, 3) matrix."""
+    """Rotation about ``e_axis`` by ``angle`` [rad] as a (3, 3) matrix (``core.transforms.rot_x/y/z``).
+
+    Plain math on purpose: single-pose forward kinematics calls it once per joint, and through
+    pytransform3d's ``active_matrix_from_angle`` (numpy trigonometry on scalars) the upper body's
+    single-pose FK took 8-25 % more CPU time (114 -> 125-144 us, measured in one process beside the
+    previous version). Checked against ``core.transforms.rot_x/y/z`` in ``tests/humans/test_tree.py``.
+    """
     c, s = math.cos(angle), math.sin(angle)
     if axis == 0:
         return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
@@ -238,7 +261,7 @@ class KinematicTree:
                 if joint.kind == "slide":
                     pos = pos + (Ri @ self._axes[k]) * qs[k]
                 elif principal is None:
-                    Ri = Ri @ _axis_angle_matrices(self._axes[k], np.array([qs[k]]))[0]
+                    Ri = Ri @ _axis_angle_matrix(self._axes[k], qs[k])
                 else:
                     Ri = Ri @ _principal_matrix(principal[0], principal[1] * qs[k])
                 k += 1
@@ -360,7 +383,7 @@ class KinematicTree:
                 raise InputError(f"rest_q: joint {j.name!r} is not the first of link {link.name!r}; its rest must be 0")
             axis = np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis)
             if j.kind == "hinge":
-                R_xml = R_xml @ _axis_angle_matrices(axis, np.array([r]))[0]
+                R_xml = R_xml @ _axis_angle_matrix(axis, r)
             else:
                 p_xml = p_xml + R_xml @ axis * r
         quat = quat_from_matrix(R_xml)
