@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dressbot.control.trajectory import minimum_jerk, minimum_jerk_rate
 from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError
 
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
 
 F64 = NDArray[np.float64]
 
-#: peak of the minimum-jerk velocity profile relative to the mean speed (ds/du at u = 1/2)
+#: peak of the minimum-jerk rate relative to the mean speed (ds/du at u = 1/2)
 MIN_JERK_PEAK = 1.875
 #: fraction of the joint speed limits a move is planned at when no duration is given
 DEFAULT_SPEED_FRACTION = 0.5
@@ -33,18 +34,6 @@ TRACKING_GAIN_PER_S = 5.0
 REACHED_TOLERANCE_RAD = 0.002
 #: longest settle after the profile ends [s]
 SETTLE_TIMEOUT_S = 1.0
-
-
-def min_jerk(u: float | F64) -> float | F64:
-    """Minimum-jerk position profile ``s(u) = 10u^3 - 15u^4 + 6u^5`` on ``u`` in [0, 1]."""
-    u = np.clip(u, 0.0, 1.0)
-    return u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
-
-
-def min_jerk_velocity(u: float | F64) -> float | F64:
-    """Derivative ``ds/du = 30u^2 (1 - u)^2`` of :func:`min_jerk`."""
-    u = np.clip(u, 0.0, 1.0)
-    return 30.0 * u**2 * (1.0 - u) ** 2
 
 
 def move_joints(robot: Robot, targets_rad: Mapping[str, ArrayLike], duration_s: float | None = None,
@@ -95,8 +84,8 @@ def move_joints(robot: Robot, targets_rad: Mapping[str, ArrayLike], duration_s: 
         for name, q_goal in goals.items():
             arm = robot.arm(name)
             delta = q_goal - starts[name]
-            q_ref = starts[name] + float(min_jerk(u)) * delta
-            v_ref = float(min_jerk_velocity(u - 0.5 / k)) * delta / T
+            q_ref = starts[name] + minimum_jerk(u) * delta
+            v_ref = minimum_jerk_rate(u - 0.5 / k) * delta / T
             arm.command_joint_velocities(v_ref + TRACKING_GAIN_PER_S * (q_ref - arm.q()))
         for arm in others:
             arm.command_joint_velocities(np.zeros(len(arm.joint_names)))
