@@ -136,7 +136,7 @@ def test_ray_and_local_backends_give_identical_records(tmp_path: Path, monkeypat
     local = run_trials(demo_trial, specs, n_workers=2, progress=False)
     monkeypatch.setattr(rep, "SECTION_MODULES", {**rep.SECTION_MODULES, "glove": "_fake_section_ok"})
     rep.reproduce("tiny", tmp_path / "local", only=["glove"], progress=False)
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         stream = tmp_path / "ray.jsonl"
         ray_recs = run_trials(demo_trial, specs, stream_path=stream, n_workers=2, backend="ray", progress=False)

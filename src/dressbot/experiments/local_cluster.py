@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import os
 import secrets
+import shutil
 import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -40,13 +42,17 @@ class LocalRayCluster:
                     "RAY_AUTH_TOKEN": secrets.token_hex(32),
                     "PYTHONPATH": os.pathsep.join([*map(str, extra_paths), os.environ.get("PYTHONPATH", "")]
                                                   ).rstrip(os.pathsep)}
+        # a temp dir of its own keeps the cluster out of /tmp/ray (where ray.init() would find it) and keeps
+        # Ray's socket paths short
+        self.temp_dir = tempfile.mkdtemp(prefix="dressbot-ray-")
         self.nodes: list[subprocess.Popen[bytes]] = []  # the live nodes' processes, head first
         self._started = 0
 
     def _start(self, args: list[str], name: str) -> subprocess.Popen[bytes]:
         log = (self.tmp / f"{name}.log").open("wb")
         proc = subprocess.Popen([str(RAY), "start", "--block", "--disable-usage-stats",
-                                 "--num-cpus", str(self.cpus_per_node), "--object-store-memory", "80000000", *args],
+                                 "--num-cpus", str(self.cpus_per_node), "--object-store-memory", "80000000",
+                                 "--temp-dir", self.temp_dir, *args],
                                 env=self.env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
         self.nodes.append(proc)
         return proc
@@ -93,3 +99,4 @@ class LocalRayCluster:
     def stop(self) -> None:
         for proc in list(reversed(self.nodes)):  # not `ray stop`: it would stop every Ray runtime on the machine
             self.kill(proc)
+        shutil.rmtree(self.temp_dir, ignore_errors=True)

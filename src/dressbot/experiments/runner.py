@@ -377,7 +377,8 @@ def _execute_ray(
         if address:
             ray.init(address=address, **kwargs)
         else:
-            ray.init(num_cpus=workers or os.cpu_count() or 1, **kwargs)
+            # address="local": always a new runtime of our own, never a cluster that happens to run here
+            ray.init(address="local", num_cpus=workers or os.cpu_count() or 1, **kwargs)
         started = True
     try:
         cluster_cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
