@@ -28,12 +28,14 @@ def test_assist_script_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     script = tmp_path / "s.txt"
     script.write_text(SCRIPT, encoding="utf-8")
     db = tmp_path / "p.db"
-    assert main(["shoe", "assist", "--script", str(script), "--user", "ana", "--store", str(db), "--json"]) == 0
+    args = ["shoe", "assist", "--robot", "kinematic", "--script", str(script), "--user", "ana", "--store", str(db),
+            "--json"]
+    assert main(args) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["state"] == "finish" and out["delivered"] == ["blue"] and out["holding"] is None
     assert out["profile"]["adjusted"] and out["profile"]["d_xy_m"] < 0.4
     # the next session of the same user starts with the stored offset
-    assert main(["shoe", "assist", "--script", str(script), "--user", "ana", "--store", str(db), "--json"]) == 0
+    assert main(args) == 0
     again = json.loads(capsys.readouterr().out)
     assert again["profile"]["d_xy_m"] < out["profile"]["d_xy_m"]
 
@@ -41,8 +43,28 @@ def test_assist_script_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
 def test_assist_bad_script_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     script = tmp_path / "s.txt"
     script.write_text("begin\npoint purple\n", encoding="utf-8")
-    assert main(["shoe", "assist", "--script", str(script)]) == 1
+    assert main(["shoe", "assist", "--robot", "kinematic", "--script", str(script)]) == 1
     assert "s.txt:2: point" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flags,robot", [([], "sim"), (["--robot", "kinematic"], "kinematic"),
+                                         (["--sim"], "sim"), (["--robot", "mujoco"], "mujoco")])
+def test_robot_flag_and_its_aliases(flags: list[str], robot: str) -> None:
+    import argparse
+
+    from dressbot.tasks.shoe.backends import robot_choice
+    from dressbot.tasks.shoe.cli import register
+
+    parser = argparse.ArgumentParser()
+    register(parser)
+    for cmd in ("assist", "study"):
+        if cmd == "study" and "--sim" in flags:
+            continue
+        args = parser.parse_args([cmd, *flags])
+        assert args.robot == robot and robot_choice(args.robot) in ("sim", "kinematic")
+    assert robot_choice("mujoco") == "sim"
+    with pytest.raises(InputError, match="robot"):
+        robot_choice("baxter")
 
 
 def test_tlx_scoring(capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,5 +1,6 @@
-"""The assistant session end to end on the kinematic robot: scripted deliveries, calibration and
-adjustment stored per user, thread-safe abort/stop requests, skeleton tracking."""
+"""The assistant session end to end on the kinematic WAM (and the MuJoCo WAM where marked): scripted
+deliveries, calibration and adjustment stored per user, thread-safe abort/stop requests, skeleton
+tracking, grasping through the robot protocol."""
 
 from __future__ import annotations
 
@@ -13,9 +14,13 @@ import pytest
 from dressbot.core.transforms import make_transform
 from dressbot.humans import SeatedUser, SeatedUserParams
 from dressbot.perception.skeleton_tracking import SkeletonTracker, TrackingConfig
+from dressbot.sim.interfaces import GraspStatus
 from dressbot.sim.world import look_at
 from dressbot.tasks.shoe.assist import ScriptRunner, make_session
+from dressbot.tasks.shoe.backends import KinematicShoeBackend, SimShoeBackend
+from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.fsm import State
+from dressbot.tasks.shoe.motion import approach_waypoints
 from dressbot.tasks.shoe.personalization import load_profile
 from dressbot.usermodel.store import ProfileStore
 
@@ -23,7 +28,7 @@ DELIVERY = ["begin", "take the blue shoe", "dress me", "extend", "wait 1", "stop
 
 
 def run(lines: list[str], user: str | None = None, store: Path | None = None):  # type: ignore[no-untyped-def]
-    s, _ = make_session(user, str(store) if store else None, None, silent=True)
+    s, _ = make_session(user, str(store) if store else None, None, silent=True, robot="kinematic")
     r = ScriptRunner(s, seed=3)
     for line in lines:
         r.run_line(line)
@@ -62,7 +67,8 @@ def test_withdrawn_foot_sends_the_robot_home(lines: list[str]) -> None:
     r.run_line("withdraw")
     r.run_line("wait 0.5")  # the recogniser needs the change to hold for 3 frames
     assert s.state is State.PICK and s.fsm.holding == "blue" and s.fsm.adjusting is None
-    np.testing.assert_allclose(s.robot.tip_position(), s.config.motion.home_m)
+    # home up to the IK tolerance (1 mm) and the joint move's reach tolerance (2 mrad per joint)
+    np.testing.assert_allclose(s.robot.tip_position(), s.config.motion.home_m, atol=0.01)
     offset = s.delivery_offset
     r.run_line("wait 1")
     assert s.delivery_offset == offset  # the adjustment stopped when the foot went away
@@ -89,7 +95,7 @@ def test_calibration_and_adjustment_are_stored_and_reused(tmp_path: Path) -> Non
     assert s.profile.calibration.a == pytest.approx(1.0, abs=0.25)
     stored, msg = load_profile(ProfileStore(db), "ana")
     assert msg is None and stored == s.profile
-    s2, _ = make_session("ana", str(db), None, silent=True)  # a later session starts from it
+    s2, _ = make_session("ana", str(db), None, silent=True, robot="kinematic")  # a later session starts from it
     assert s2.profile == s.profile
 
 
@@ -107,7 +113,7 @@ def test_abort_request_from_another_thread(upto: int) -> None:
     assert s.interrupt_requested()
     r.run_line("wait 0.2")  # the next session call polls the request
     assert s.state is State.ABORT and not s.interrupt_requested()
-    np.testing.assert_allclose(s.robot.tip_position(), s.config.motion.home_m)
+    np.testing.assert_allclose(s.robot.tip_position(), s.config.motion.home_m, atol=0.01)
 
 
 def test_stop_request_during_follow_waits_for_the_foot() -> None:
@@ -155,13 +161,14 @@ def test_tracker_noise_dropouts_and_field_of_view() -> None:
 
 @pytest.mark.slow
 def test_mujoco_wam_picks_the_requested_shoe_and_hsv_sees_it_gone() -> None:
-    s, world = make_session(None, None, None, silent=True, sim=True)
-    r = ScriptRunner(s, seed=1, world=world)
+    s, backend = make_session(None, None, None, silent=True, robot="sim")
+    r = ScriptRunner(s, seed=1, backend=backend)
     for line in ["begin", "point green", "take this shoe", "lower"]:
         r.run_line(line)
     robot = s.robot
-    assert s.fsm.holding == "green" and robot.held == "green"  # type: ignore[attr-defined]
-    assert max(robot.tracking_errors_m) < 0.01  # type: ignore[attr-defined]
+    assert s.fsm.holding == "green" and backend.carried_shoe() == "green"
+    assert robot.grasps == [GraspStatus.HOLDING]  # what the gripper reports
+    assert max(robot.tracking_errors_m) < 0.01
     assert "green" not in s._shoes()  # the HSV recogniser no longer sees it on the platform
     for line in ["dress me", "extend", "wait 1"]:
         r.run_line(line)
@@ -174,26 +181,61 @@ def test_mujoco_wam_picks_the_requested_shoe_and_hsv_sees_it_gone() -> None:
     np.testing.assert_allclose(robot.tip_position(), s.config.motion.home_m, atol=0.01)
 
 
-def test_mujoco_wam_grasps_and_reset_restores_the_world() -> None:
-    from dressbot.tasks.shoe.config import AssistConfig
-    from dressbot.tasks.shoe.motion import approach_waypoints
-    from dressbot.tasks.shoe.scene import build_scene
-    from dressbot.tasks.shoe.sim_robot import SimWamRobot
+def _pick_blue(backend: SimShoeBackend | KinematicShoeBackend, marker: np.ndarray) -> float:
+    m = backend.motion
+    pts = approach_waypoints(marker, backend.config.motion.approach_height_m)
+    return m.move_through(pts) + m.close_gripper() + m.move_through([pts[0]])
 
+
+def test_mujoco_wam_grasps_and_reset_restores_the_world() -> None:
     cfg = AssistConfig()
-    scene = build_scene(cfg.scene, timestep_s=0.004)
-    robot = SimWamRobot(scene, cfg.motion, control_period_s=0.02)
-    scene.world.step(5)
-    before = scene.marker_positions_robot()
-    pts = approach_waypoints(before["blue"], cfg.motion.approach_height_m)
-    t = robot.move_through(pts) + robot.close_gripper() + robot.move_through([pts[0]])
-    assert robot.held == "blue" and t > 1.0 and robot.motion_time_s == pytest.approx(t)
-    lifted = scene.marker_positions_robot()["blue"]
+    backend = SimShoeBackend(cfg, timestep_s=0.004, control_period_s=0.02)
+    backend.reset()
+    robot = backend.motion
+    before = backend.scene.marker_positions_robot()
+    t = _pick_blue(backend, before["blue"])
+    assert backend.carried_shoe() == "blue" and robot.grasps == [GraspStatus.HOLDING]
+    assert t > 1.0 and robot.motion_time_s == pytest.approx(t)
+    lifted = backend.scene.marker_positions_robot()["blue"]
     assert lifted[2] - before["blue"][2] > 0.1  # the welded shoe came up with the gripper
-    robot.reset()
-    scene.world.step(5)
-    assert robot.held is None and robot.released == [] and robot.motion_time_s == 0.0
-    after = scene.marker_positions_robot()
+    backend.reset()
+    assert backend.carried_shoe() is None and robot.releases == [] and robot.motion_time_s == 0.0
+    assert robot.grasp_status() is GraspStatus.OPEN
+    after = backend.scene.marker_positions_robot()
     for c in cfg.scene.colors:
         np.testing.assert_allclose(after[c], before[c], atol=2e-3)
     np.testing.assert_allclose(robot.tip_position(), cfg.motion.home_m, atol=5e-3)
+
+
+def test_kinematic_wam_grasps_only_within_reach_and_carries_the_shoe() -> None:
+    cfg = AssistConfig()
+    backend = KinematicShoeBackend(cfg, control_period_s=0.02)
+    robot = backend.motion
+    marker = np.array(cfg.scene.shoe_positions()["blue"])
+    _pick_blue(backend, marker)
+    assert robot.grasps == [GraspStatus.HOLDING] and backend.carried_shoe() == "blue"
+    carried = backend.shoes.positions["blue"] - backend.robot.base_pose().p
+    assert carried[2] - marker[2] > 0.1  # the shoe came up with the gripper
+    robot.open_gripper()
+    assert robot.releases == [GraspStatus.HOLDING] and robot.released_bodies == ["blue"]
+    assert backend.carried_shoe() is None and robot.grasp_status() is GraspStatus.OPEN
+    # closing 0.15 m above a marker (out of the 5 cm reach) grasps nothing
+    backend.reset()
+    robot.move_through([approach_waypoints(marker, 0.15)[0]])
+    robot.close_gripper()
+    assert robot.grasps == [GraspStatus.CLOSED_EMPTY] and backend.carried_shoe() is None
+
+
+def test_stop_request_halts_a_move_in_progress() -> None:
+    cfg = AssistConfig()
+    backend = KinematicShoeBackend(cfg, control_period_s=0.02)
+    robot = backend.motion
+    t0 = backend.robot.now()
+    robot.should_stop = lambda: backend.robot.now() - t0 >= 0.2 - 1e-9  # a request 0.2 s into the move
+    far = np.array(cfg.scene.shoe_positions()["yellow"]) + [0.0, 0.0, 0.15]
+    t = robot.move_through([far, np.array(cfg.motion.home_m)])
+    assert t == pytest.approx(0.2)  # ended at the request, the second point skipped
+    assert len(robot.tracking_errors_m) == 1 and robot.tracking_errors_m[0] > 0.05
+    q = backend.robot.arm("arm").q()
+    backend.robot.step()  # halted: the arm holds where it stopped
+    np.testing.assert_array_equal(backend.robot.arm("arm").q(), q)

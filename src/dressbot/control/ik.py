@@ -1,16 +1,21 @@
-"""Inverse kinematics with ``mink`` (differential QP IK on the robot's own MuJoCo model).
+"""Inverse kinematics on the robot's own kinematic model: ``mink`` (differential QP IK) or damped least squares.
 
-The solver runs on a stand-alone copy of the robot (base frame = world origin), so people and props in
-the scene never enter the QP; targets are given in the robot base frame, or in the world frame of any
+Both solvers run on a stand-alone copy of the robot (base frame = world origin), so people and props in
+the scene never enter them; targets are given in the robot base frame, or in the world frame of any
 robot-protocol implementation through :func:`solve_ik_for_robot` (its base pose and current joints).
 Joints of the other arm are frozen. The optional minimum distance between the
-two arms (seed 003) is a collision-avoidance limit between their link geoms.
+two arms (seed 003) is a collision-avoidance limit between their link geoms (mink only).
+
+``IKConfig(solver="dls")`` selects :func:`solve_ik_dls`, a damped least-squares iteration over
+:class:`~dressbot.sim.kinematics.RobotKinematics` (joint limits by clipping, no collision limits): about
+two orders of magnitude faster than the QP for one arm, for loops that solve many targets.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import mujoco
@@ -18,13 +23,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_array
-from dressbot.core.errors import UnreachableError
+from dressbot.core.errors import InputError, UnreachableError
 from dressbot.core.transforms import rotation_error
 from dressbot.robots import get_robot
 from dressbot.robots.model import robot_model
 
 if TYPE_CHECKING:
     from dressbot.sim.interfaces import Robot
+    from dressbot.sim.kinematics import RobotKinematics
 
 F64 = NDArray[np.float64]
 
@@ -43,6 +49,9 @@ class IKConfig:
         restarts: further attempts from random joint vectors (drawn from ``restart_seed``) when the
             first attempt, from the given initial configuration, ends in a local minimum.
         restart_seed: seed of the restart configurations (IK stays deterministic).
+        solver: ``"mink"`` (QP with limits, the default) or ``"dls"`` (:func:`solve_ik_dls`).
+        dls_damping: damping lambda of the least-squares step (``dls`` only) [m].
+        dls_max_step_rad: largest joint change of one iteration (``dls`` only) [rad].
     """
 
     position_tolerance_m: float = 1e-3
@@ -54,6 +63,9 @@ class IKConfig:
     min_arm_distance_m: float | None = None
     restarts: int = 6
     restart_seed: int = 1
+    solver: str = "mink"
+    dls_damping: float = 1e-2
+    dls_max_step_rad: float = 0.3
 
 
 class IKResult(NamedTuple):
@@ -95,6 +107,11 @@ def solve_ik(
         config: iteration parameters.
         raise_on_failure: raise :class:`UnreachableError` when not converged.
     """
+    if config.solver == "dls":
+        return solve_ik_dls(robot, arm, p_base_des, R_base_des, q_init=(q_init or {}).get(arm), config=config,
+                            raise_on_failure=raise_on_failure)
+    if config.solver != "mink":
+        raise InputError(f"IKConfig.solver: expected 'mink' or 'dls', got {config.solver!r}")
     import mink
 
     desc = get_robot(robot)
@@ -124,13 +141,120 @@ def solve_ik(
             break
     assert best is not None
     if not best.converged and raise_on_failure:
-        raise UnreachableError(
-            f"{robot} {arm} arm cannot reach p = {np.round(p_des, 3).tolist()} m (base frame): "
-            f"remaining error {best.position_error_m * 1000:.1f} mm, {np.degrees(best.rotation_error_rad):.1f} deg "
-            f"after {1 + config.restarts} attempts",
-            hint="move the target inside the arm's workspace or relax the orientation",
-        )
+        _raise_unreachable(robot, arm, p_des, best, config)
     return best
+
+
+def _raise_unreachable(robot: str, arm: str, p_des: F64, best: IKResult, config: IKConfig) -> None:
+    raise UnreachableError(
+        f"{robot} {arm} arm cannot reach p = {np.round(p_des, 3).tolist()} m (base frame): "
+        f"remaining error {best.position_error_m * 1000:.1f} mm, {np.degrees(best.rotation_error_rad):.1f} deg "
+        f"after {1 + config.restarts} attempts",
+        hint="move the target inside the arm's workspace or relax the orientation",
+    )
+
+
+@lru_cache(maxsize=4)
+def _kinematics(robot: str) -> RobotKinematics:
+    from dressbot.sim.kinematics import RobotKinematics
+
+    return RobotKinematics(robot)
+
+
+def solve_ik_dls(
+    robot: str,
+    arm: str,
+    p_base_des: ArrayLike,
+    R_base_des: ArrayLike | None = None,
+    q_init: ArrayLike | None = None,
+    config: IKConfig = IKConfig(solver="dls"),
+    raise_on_failure: bool = False,
+) -> IKResult:
+    """Damped least-squares IK of one arm on the robot's kinematic model, base frame.
+
+    Each iteration takes ``dq = J^T (J J^T + lambda^2 I)^-1 e`` with ``e`` the position error [m] stacked
+    with ``orientation_cost`` times the rotation-vector error [rad] (``orientation_cost`` is a length:
+    metres of position error one radian of orientation error is worth), limits the largest joint change
+    to ``dls_max_step_rad`` and clips to the joint limits; a joint at a limit that the step would push
+    further is left out of that step (active set). Restarts as for mink (``restarts`` random
+    joint vectors from ``restart_seed``) when the first attempt, from ``q_init``, does not converge.
+
+    Args:
+        robot: ``"baxter"`` or ``"wam"``.
+        arm: arm name.
+        p_base_des: target position (3,) [m], robot base frame.
+        R_base_des: target orientation (3, 3), base frame (None or ``orientation_cost == 0``: position only).
+        q_init: initial joint vector (n,) [rad] of ``arm`` (default: its home).
+        config: tolerances, iteration budget, damping, restarts.
+        raise_on_failure: raise :class:`UnreachableError` when not converged.
+    """
+    kin = _kinematics(robot)
+    a = kin.description.arm(arm)
+    n = len(a.joint_names)
+    p_des = check_array(p_base_des, "p_base_des", shape=(3,))
+    R_des = None if R_base_des is None else check_array(R_base_des, "R_base_des", shape=(3, 3))
+    if config.orientation_cost == 0.0:
+        R_des = None
+    q0 = np.asarray(a.home_rad if q_init is None else check_array(q_init, "q_init", shape=(n,)), dtype=float)
+    lo = np.array([j.lower_rad for j in a.joints])
+    hi = np.array([j.upper_rad for j in a.joints])
+    rng = np.random.default_rng(config.restart_seed)
+    best: IKResult | None = None
+    for attempt in range(1 + max(0, config.restarts)):
+        start = np.clip(q0, lo, hi) if attempt == 0 else rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
+        res = _dls_iterate(kin, a.name, start, lo, hi, p_des, R_des, config)
+        if best is None or (res.position_error_m + 0.1 * res.rotation_error_rad
+                            < best.position_error_m + 0.1 * best.rotation_error_rad):
+            best = res
+        if res.converged:
+            break
+    assert best is not None
+    if not best.converged and raise_on_failure:
+        _raise_unreachable(robot, arm, p_des, best, config)
+    return best
+
+
+def _dls_iterate(kin: RobotKinematics, arm: str, q0: F64, lo: F64, hi: F64, p_des: F64, R_des: F64 | None,
+                 config: IKConfig) -> IKResult:
+    w = float(config.orientation_cost)
+    lam2 = float(config.dls_damping) ** 2
+    rows = 3 if R_des is None else 6
+    eye = np.eye(rows)
+    q = q0.copy()
+    perr = rerr = float("inf")
+    it = 0
+    for it in range(config.max_iterations + 1):  # noqa: B007
+        pose, J6 = kin.tip_pose_and_jacobian(arm, q)
+        e_p = p_des - pose.p
+        perr = float(np.linalg.norm(e_p))
+        if R_des is None:
+            rerr = 0.0
+            J, e = J6[:3], e_p
+        else:
+            e_r = rotation_error(R_des, pose.R)
+            rerr = float(np.linalg.norm(e_r))
+            J = np.vstack([J6[:3], w * J6[3:]])
+            e = np.concatenate([e_p, w * e_r])
+        if perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad:
+            break
+        if it == config.max_iterations:
+            break
+        # joints at a limit that the step would push further are taken out of the step (active set), so
+        # that the other joints make up for them instead of the iteration stalling against the limit
+        free = np.ones(len(q), dtype=bool)
+        for _ in range(len(q)):
+            Jf = J * free
+            dq = Jf.T @ np.linalg.solve(Jf @ Jf.T + lam2 * eye, e)
+            pinned = free & (((q <= lo + 1e-9) & (dq < 0)) | ((q >= hi - 1e-9) & (dq > 0)))
+            if not pinned.any():
+                break
+            free &= ~pinned
+        step = float(np.max(np.abs(dq)))
+        if step > config.dls_max_step_rad:
+            dq *= config.dls_max_step_rad / step
+        q = np.clip(q + dq, lo, hi)
+    ok = perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad
+    return IKResult(q, ok, perr, rerr, it)
 
 
 def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64, p_des: F64,

@@ -28,6 +28,7 @@ import numpy as np
 from dressbot.core.errors import InputError
 from dressbot.core.rng import substream
 from dressbot.hri.grammar import COLORS, Command, parse_text
+from dressbot.tasks.shoe.backends import ShoeBackend, SimShoeBackend
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.participants import Participant, SimulatedUser
 from dressbot.tasks.shoe.session import AssistantSession
@@ -59,22 +60,23 @@ class ScriptRunner:
         session: the assistant session.
         seed: seed of the simulated user's skeleton noise.
         recognizer: speech recogniser for ``wav``/``say`` lines (created lazily when None).
+        backend: the session's robot backend; the MuJoCo one shows the simulated user's pose.
     """
 
     def __init__(self, session: AssistantSession, seed: int = 0, recognizer: Any = None,
-                 world: Any = None) -> None:
+                 backend: ShoeBackend | None = None) -> None:
         self.session = session
         self.user = SimulatedUser(neutral_participant(), {}, session.config, substream(seed, "assist"),
                                   tracker_seed=seed)
         self._recognizer = recognizer
-        self.world = world
+        self.backend = backend
         self.user.pass_time(session, 0.2)
         self._pose_world()
 
     def _pose_world(self) -> None:
         """Show the simulated user's pose in the MuJoCo world (when there is one)."""
-        if self.world is not None:
-            self.world.set_joint_positions(self.user.body.qpos_dict(self.user.q))
+        if self.backend is not None:
+            self.backend.pose_user(self.user.body.qpos_dict(self.user.q))
 
     def recognizer(self) -> Any:
         if self._recognizer is None:
@@ -158,49 +160,42 @@ class ScriptRunner:
 
 def make_session(user: str | None, store_path: str | None, echo: Callable[[str], None] | None,
                  silent: bool, config: AssistConfig | None = None, rendered_shoes: bool = False,
-                 sim: bool = False) -> tuple[AssistantSession, Any]:
-    """A session with the profile store (if a user is named) and the robot's voice.
+                 robot: str = "sim") -> tuple[AssistantSession, ShoeBackend]:
+    """A session with the profile store (if a user is named), the robot's voice and a WAM.
 
     Args:
-        rendered_shoes: locate the shoes by HSV on a rendered Kinect 1 frame (once).
-        sim: drive the WAM in the MuJoCo scene (IK + joint moves, grasp welds the shoe) and locate the
-            shoes by HSV on a fresh Kinect 1 frame at every request (a held shoe is then unavailable).
+        rendered_shoes: with the kinematic WAM, locate the shoes by HSV on a rendered Kinect 1 frame
+            (once; else the configured positions).
+        robot: ``"sim"``: the WAM in the MuJoCo scene (IK + joint moves, grasp welds the shoe), the shoes
+            located by HSV on a fresh Kinect 1 frame at every request (a held shoe is then unavailable);
+            ``"kinematic"``: the kinematic WAM (same task code, no arm dynamics, no world).
 
     Returns:
-        (session, world) — world is None without ``sim``.
+        (session, backend) — the backend's ``robot`` is the protocol robot the session drives.
     """
     from dressbot.hri.tts import Speaker
+    from dressbot.tasks.shoe.backends import make_backend
     from dressbot.usermodel.store import ProfileStore
 
     cfg = config or AssistConfig()
     store = ProfileStore(store_path) if user else None
+    backend = make_backend(robot, cfg)
     shoes = None
-    robot = None
-    world = None
-    if sim:
-        from dressbot.tasks.shoe.scene import build_scene
-        from dressbot.tasks.shoe.sim_robot import SimWamRobot
-
-        scene = build_scene(cfg.scene)
-        scene.world.step(50)
-        world = scene.world
-        robot = SimWamRobot(scene, cfg.motion)
-        shoes = live_shoe_source(scene, cfg)
+    if isinstance(backend, SimShoeBackend):
+        shoes = live_shoe_source(backend, cfg)
     elif rendered_shoes:
         shoes = rendered_shoe_source(cfg)
-    session = AssistantSession(cfg, robot=robot, shoes=shoes, speaker=Speaker(silent=silent, echo=echo),
+    session = AssistantSession(cfg, robot=backend.motion, shoes=shoes, speaker=Speaker(silent=silent, echo=echo),
                                store=store, user=user)
-    if robot is not None:
-        robot.interrupt = session.interrupt_requested
-    return session, world
+    return session, backend
 
 
-def live_shoe_source(scene: Any, cfg: AssistConfig) -> Callable[[], dict[str, Any]]:
-    """Shoe positions from the HSV recogniser on the current Kinect 1 frame of the scene."""
+def live_shoe_source(backend: SimShoeBackend, cfg: AssistConfig) -> Callable[[], dict[str, Any]]:
+    """Shoe positions from the HSV recogniser on the current Kinect 1 frame of the MuJoCo scene."""
     from dressbot.perception.shoes import ShoeRecognitionConfig, available_shoes, recognize_markers
 
-    cam = scene.world.camera("kinect1")
-    T = scene.T_robot_camera("kinect1")
+    cam = backend.robot.sim.world.camera("kinect1")
+    T = backend.scene.T_robot_camera("kinect1")
     rc = ShoeRecognitionConfig(platform_h_m=cfg.scene.platform_h_m, marker_height_m=cfg.scene.ribbon_height_m)
 
     def source() -> dict[str, Any]:
@@ -212,11 +207,10 @@ def live_shoe_source(scene: Any, cfg: AssistConfig) -> Callable[[], dict[str, An
 def rendered_shoe_source(cfg: AssistConfig) -> Callable[[], dict[str, Any]]:
     """Shoe positions from the HSV recogniser on a rendered Kinect 1 frame of the MuJoCo scene."""
     from dressbot.perception.shoes import ShoeRecognitionConfig, available_shoes, recognize_markers
-    from dressbot.tasks.shoe.scene import build_scene
+    from dressbot.tasks.shoe.backends import settled_scene
 
-    scene = build_scene(cfg.scene)
-    scene.world.step(50)
-    cam = scene.world.camera("kinect1")
+    scene, robot = settled_scene(cfg)
+    cam = robot.sim.world.camera("kinect1")
     T = scene.T_robot_camera("kinect1")
     rc = ShoeRecognitionConfig(platform_h_m=cfg.scene.platform_h_m, marker_height_m=cfg.scene.ribbon_height_m)
     cache: dict[str, Any] = {}

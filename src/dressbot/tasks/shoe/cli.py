@@ -3,6 +3,7 @@
 Examples::
 
     dressbot shoe assist --text --user ana               # type commands ("begin", "take the blue shoe", ...)
+    dressbot shoe assist --robot kinematic --text        # the kinematic WAM (no MuJoCo world)
     dressbot shoe assist --script session.txt --json     # reproducible scripted demo (see docs/shoe.md)
     dressbot shoe assist --voice --user ana              # speak into the microphone (needs sox 'rec')
     dressbot shoe study --profile quick --json           # the simulated 12-participant study
@@ -32,16 +33,16 @@ def _assist(args: argparse.Namespace) -> int:
 
     quiet = args.json
     echo = None if quiet else (lambda text: print(f"robot: {text}"))
-    session, world = make_session(args.user, args.store, echo,
-                                  silent=args.silent or args.script is not None or quiet,
-                                  rendered_shoes=args.render, sim=args.sim)
+    session, backend = make_session(args.user, args.store, echo,
+                                    silent=args.silent or args.script is not None or quiet,
+                                    rendered_shoes=args.render, robot=args.robot)
     if session.profile_message and not quiet:
         print(f"profile: {session.profile_message}")
     elif args.user and not quiet:
         p = session.profile
         print(f"profile of {args.user}: A={p.calibration.a:.3f} B={p.calibration.b_rad:.3f} rad, "
               f"d_xy={p.offset.d_xy_m:.3f} m, d_z={p.offset.d_z_m:.3f} m")
-    runner = ScriptRunner(session, seed=args.seed, world=world)
+    runner = ScriptRunner(session, seed=args.seed, backend=backend)
 
     def show(r: LineResult) -> None:
         if not quiet:
@@ -67,6 +68,7 @@ def _assist(args: argparse.Namespace) -> int:
                 continue
             if r is not None:
                 show(r)
+    world = backend.robot.sim.world
     if args.frame and world is not None:
         from PIL import Image
 
@@ -156,6 +158,11 @@ def _tlx(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robot_flag(p: argparse.ArgumentParser, help_text: str) -> None:
+    p.add_argument("--robot", choices=("sim", "kinematic", "mujoco"), default="sim",
+                   help=help_text + " ('mujoco' is an alias of 'sim')")
+
+
 def register(parser: argparse.ArgumentParser) -> None:
     """Add the ``shoe`` sub-commands."""
     sub = parser.add_subparsers(dest="shoe_command")
@@ -166,10 +173,12 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--user", help="user name: load and store the personal profile")
     p.add_argument("--store", help="profile database (default $DRESSBOT_PROFILES, $DRESSBOT_HOME or ~/.local/share)")
     p.add_argument("--script", help="run the lines of a session script (reproducible demo)")
-    p.add_argument("--render", action="store_true", help="locate the shoes by HSV on a rendered Kinect 1 frame")
-    p.add_argument("--sim", action="store_true",
-                   help="drive the WAM in the MuJoCo scene (IK, grasp) with live HSV shoe recognition")
-    p.add_argument("--frame", help="with --sim: save a rendered overview PNG at the end")
+    _robot_flag(p, "the WAM the session drives (default sim: the MuJoCo scene, IK, grasp, live HSV shoe "
+                   "recognition on Kinect 1; kinematic: the same moves without arm dynamics or world)")
+    p.add_argument("--sim", dest="robot", action="store_const", const="sim", help="alias of --robot sim")
+    p.add_argument("--render", action="store_true",
+                   help="with --robot kinematic: locate the shoes by HSV on a rendered Kinect 1 frame")
+    p.add_argument("--frame", help="with --robot sim: save a rendered overview PNG at the end")
     p.add_argument("--silent", action="store_true", help="print the robot's phrases without playing them")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated skeleton noise")
     p.add_argument("--json", action="store_true", help="print the final state, profile and events as JSON")
@@ -179,8 +188,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="out/shoe", help="output directory (default out/shoe)")
     p.add_argument("--seed", type=int, default=2019)
     p.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
-    p.add_argument("--robot", choices=("mujoco", "kinematic"), default=None,
-                   help="WAM backend of the trials (default mujoco: IK, joint moves, grasp in the MuJoCo scene)")
+    _robot_flag(p, "WAM backend of the trials (default sim: IK, joint moves, grasp in the MuJoCo scene; "
+                   "kinematic: the same moves without arm dynamics)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_study)

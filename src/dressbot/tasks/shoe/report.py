@@ -68,7 +68,8 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     discussion = [
         "Simulated participants (stated trait distributions, docs/shoe.md) with the "
         + ("simulated WAM in MuJoCo (IK per directional point, joint-space moves, welded grasp; the robot's "
-           "simulated motion advances the trial clock)" if summary.get("robot") == "mujoco" else "kinematic WAM")
+           "simulated motion advances the trial clock)" if summary.get("robot") in ("sim", "mujoco")
+           else "kinematic WAM (the same joint-space moves without arm dynamics)")
         + "; every command "
         "is espeak-ng speech in the participant's voice, with room noise, through the real pocketsphinx "
         "recogniser with out-of-grammar rejection; pointing goes through the simulated Kinect 2 skeleton, "

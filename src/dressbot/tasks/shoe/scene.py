@@ -143,8 +143,8 @@ def build_scene(scene: SceneConfig | None = None, seed: int = 0, with_user: bool
     user = SeatedUser(SeatedUserParams(p_world_seat=(sx, sy, 0.0), yaw_rad=cfg.user_yaw_rad))
     if with_user:
         b.add_body_xml(user.mjcf())
-    for color in cfg.colors:
-        b.add_graspable(f"shoe_{color}")
+    for color in cfg.colors:  # closing the gripper within reach of a marker's grasp site welds that shoe
+        b.add_graspable(f"shoe_{color}", site=f"shoe_{color}_grasp")
     b.add_camera(kinect1_config(cfg).to_spec())
     pelvis = user.joint_positions(user.rest_q())["right_hip"]
     b.add_camera(kinect2_config(cfg, np.asarray(pelvis)).to_spec())

@@ -37,7 +37,7 @@ from dressbot.hri.tts import Speaker
 from dressbot.perception.skeleton_tracking import TrackedFrame
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.fsm import Action, Decision, DecisionModule, State
-from dressbot.tasks.shoe.motion import KinematicRobot, ShoeRobot, approach_waypoints, delivery_position
+from dressbot.tasks.shoe.motion import ShoeMotion, approach_waypoints, delivery_position
 from dressbot.tasks.shoe.personalization import (
     Adjustment,
     CalibrationRoutine,
@@ -77,7 +77,9 @@ class AssistantSession:
 
     Args:
         config: assistant parameters.
-        robot: motion backend (default: a kinematic WAM).
+        robot: the motion layer over a robot-protocol WAM (default: the kinematic WAM,
+            :class:`~dressbot.tasks.shoe.backends.KinematicShoeBackend`); its moves stop early on
+            :meth:`interrupt_requested`.
         shoes: colour -> grasp point (3,) in the robot frame of the shoes on the platform; or a callable
             returning it (e.g. the HSV recogniser on a Kinect 1 frame), evaluated on every request.
         speaker: the robot's voice (default: silent).
@@ -88,14 +90,18 @@ class AssistantSession:
     def __init__(
         self,
         config: AssistConfig | None = None,
-        robot: ShoeRobot | None = None,
+        robot: ShoeMotion | None = None,
         shoes: Mapping[str, F64] | Callable[[], Mapping[str, F64]] | None = None,
         speaker: Speaker | None = None,
         store: ProfileStore | None = None,
         user: str | None = None,
     ) -> None:
         self.config = config or AssistConfig()
-        self.robot: ShoeRobot = robot or KinematicRobot(self.config.motion)
+        if robot is None:
+            from dressbot.tasks.shoe.backends import KinematicShoeBackend
+
+            robot = KinematicShoeBackend(self.config).motion
+        self.robot: ShoeMotion = robot
         if shoes is None:
             fixed = {c: np.array(p) for c, p in self.config.scene.shoe_positions().items()}
             self._shoes: Callable[[], Mapping[str, F64]] = lambda: fixed
@@ -124,6 +130,7 @@ class AssistantSession:
         self._requests: queue.SimpleQueue[str] = queue.SimpleQueue()
         self._interrupt = threading.Event()
         self._lock = threading.RLock()
+        self.robot.should_stop = self.interrupt_requested  # a stop/abort request halts a move in progress
 
     # ------------------------------------------------------------------ thread-safe external requests
     def request_abort(self) -> None:

@@ -11,9 +11,11 @@ Protocol (§IV-B, §IV-C):
 2. *Trials*: for each participant, each modality (speech only; pointing + speech) in the participant's
    counterbalanced order, 5 trials; in each trial the blue and then the green shoe are requested,
    delivered and released. Group 2's sessions load their stored profile; group 1 uses the defaults
-   (A = 1, B = 0, d_xy = 0.4 m, d_z = 0.5 m). The robot is the simulated WAM in MuJoCo (default; one
-   world per worker process, reset before every trial; a delivery counts only if the gripper really
-   carried that shoe) or the kinematic WAM (``robot="kinematic"``).
+   (A = 1, B = 0, d_xy = 0.4 m, d_z = 0.5 m). The robot is the simulated WAM in MuJoCo (``robot="sim"``,
+   default) or the kinematic WAM (``robot="kinematic"``), both behind the robot protocol and driven by the
+   same :class:`~dressbot.tasks.shoe.motion.ShoeMotion`; one backend per worker process, reset before
+   every trial. A delivery counts only if the gripper reported holding a shoe when it released it at the
+   foot and (simulator truth, the named oracle ``carried_shoe``) that shoe was the requested one.
 3. *Metrics*: task success S_i = N_i / 2 (eq. (11)), completion time (the session's simulated clock:
    reaction times, utterances, recogniser latency, robot speech and motion, foot movements), number of
    corrections (wrong shoe grasped and requested again); per-participant means per modality enter a
@@ -35,6 +37,7 @@ import numpy as np
 from dressbot.core.io import write_json
 from dressbot.core.rng import substream
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, write_table
+from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.participants import (
     PERSONALIZATION_UTTERANCES,
@@ -66,15 +69,15 @@ class StudyProfile:
         participants: number of participants (even; half per group).
         trials: trials per modality per participant (paper: 5).
         renditions: noisy renditions per utterance and participant.
-        robot: ``"mujoco"`` (the simulated WAM in the MuJoCo scene: IK per directional point, joint-space
-            moves, welded grasp, HSV on a rendered Kinect 1 frame at every request) or ``"kinematic"``
-            (straight Cartesian moves at constant speed, shoe positions from one rendered frame per run).
+        robot: ``"sim"`` (the WAM in the MuJoCo scene: IK per directional point, joint-space moves,
+            welded grasp) or ``"kinematic"`` (the same moves on the kinematic WAM, ideal joint tracking,
+            the shoes as rigid grasp points); shoe positions from one rendered Kinect 1 frame per run.
     """
 
     participants: int = 12
     trials: int = 5
     renditions: int = 4
-    robot: str = "mujoco"
+    robot: str = "sim"
 
 
 PROFILES: dict[str, StudyProfile] = {
@@ -104,8 +107,8 @@ def _prepare(spec: TrialSpec) -> TrialResult:
         cfg = AssistConfig()
         store = ProfileStore(spec.params["store"])
         store.delete(p.name, "shoe")
-        robot, shoes = _session_backend(spec, cfg)
-        session = AssistantSession(cfg, robot=robot, shoes=shoes, store=store, user=p.name)
+        backend, shoes = _session_backend(spec, cfg)
+        session = AssistantSession(cfg, robot=backend.motion, shoes=shoes, store=store, user=p.name)
         user = SimulatedUser(p, bank, cfg, substream(p.seed, "personalisation"), tracker_seed=p.seed)
         calibrated = user.calibrate(session)
         # one delivery of the blue shoe, adjusting the position before "that's ok"
@@ -151,14 +154,13 @@ def locate_shoes(config: AssistConfig | None = None) -> tuple[dict[str, list[flo
     cfg = config or AssistConfig()
     try:
         from dressbot.perception.shoes import ShoeRecognitionConfig, available_shoes, recognize_markers
-        from dressbot.tasks.shoe.scene import build_scene
+        from dressbot.tasks.shoe.backends import settled_scene
 
-        scene = build_scene(cfg.scene)
-        scene.world.step(50)
-        cam = scene.world.camera("kinect1")
+        scene, robot = settled_scene(cfg)
+        cam = robot.sim.world.camera("kinect1")
         rc = ShoeRecognitionConfig(platform_h_m=cfg.scene.platform_h_m, marker_height_m=cfg.scene.ribbon_height_m)
         det = available_shoes(recognize_markers(cam.rgb(), cam.depth(), cam.K, scene.T_robot_camera("kinect1"), rc))
-        scene.world.close()
+        robot.close()
         if set(det) == set(cfg.scene.colors):
             return {c: [float(v) for v in p] for c, p in det.items()}, "hsv_kinect1"
         log.warning("shoe study: HSV found only %s; using the configured positions", sorted(det))
@@ -167,37 +169,29 @@ def locate_shoes(config: AssistConfig | None = None) -> tuple[dict[str, list[flo
     return {c: list(p) for c, p in cfg.scene.shoe_positions().items()}, "config"
 
 
-#: MuJoCo WAM of this worker process: built once, reset before every trial (``world.reset()``)
-_SIM: dict[str, Any] = {}
-#: physics timestep and control period of the study's MuJoCo WAM [s] (chosen for speed: joint position
+#: robot backends of this worker process: built once, reset before every trial
+_BACKENDS: dict[str, Any] = {}
+#: physics timestep and control period of the study's robots [s] (chosen for speed: joint position
 #: servos stay stable at 4 ms; the 50 Hz control period is 5x the Kinect 2 rate)
 SIM_TIMESTEP_S = 0.004
 SIM_CONTROL_PERIOD_S = 0.02
 
 
-def sim_backend(config: AssistConfig) -> Any:
-    """This process's simulated WAM in the MuJoCo shoe world, reset to the start of a trial.
+def study_backend(robot: str, config: AssistConfig) -> Any:
+    """This process's ``robot`` backend (``"sim"``/``"kinematic"``), reset to the start of a trial."""
+    from dressbot.tasks.shoe.backends import make_backend, robot_choice
 
-    The world is built once per worker process and reset (``world.reset()``: shoes back on the platform,
-    gripper open, arm at home) before every trial.
-    """
-    from dressbot.tasks.shoe.scene import build_scene
-    from dressbot.tasks.shoe.sim_robot import SimWamRobot
-
-    if "robot" not in _SIM:
-        scene = build_scene(config.scene, timestep_s=SIM_TIMESTEP_S)
-        _SIM["robot"] = SimWamRobot(scene, config.motion, control_period_s=SIM_CONTROL_PERIOD_S)
-    robot = _SIM["robot"]
-    robot.reset()
-    robot.world.step(5)  # let the shoes settle on the platform
-    return robot
+    kind = robot_choice(robot)
+    if kind not in _BACKENDS:
+        _BACKENDS[kind] = make_backend(kind, config, timestep_s=SIM_TIMESTEP_S, control_period_s=SIM_CONTROL_PERIOD_S)
+    backend = _BACKENDS[kind]
+    backend.reset()
+    return backend
 
 
 def _session_backend(spec: TrialSpec, cfg: AssistConfig) -> tuple[Any, Any]:
-    """(robot, shoes) for a session: the MuJoCo WAM or the kinematic WAM with the run's shoe positions."""
-    if spec.params.get("robot", "mujoco") == "mujoco":
-        return sim_backend(cfg), _shoes(spec)
-    return None, _shoes(spec)
+    """(backend, shoes) for a session: the spec's WAM and the run's shoe positions."""
+    return study_backend(spec.params.get("robot", "sim"), cfg), _shoes(spec)
 
 
 def _tag_of(text: str) -> str:
@@ -216,8 +210,9 @@ def _trial(spec: TrialSpec) -> TrialResult:
     modality = spec.method
     cfg = AssistConfig()
     store = ProfileStore(spec.params["store"]) if p.group == 2 else None
-    robot, shoes = _session_backend(spec, cfg)
-    session = AssistantSession(cfg, robot=robot, shoes=shoes, store=store,
+    backend, shoes = _session_backend(spec, cfg)
+    motion = backend.motion
+    session = AssistantSession(cfg, robot=motion, shoes=shoes, store=store,
                                user=p.name if store is not None else None)
     rng = substream(spec.seed, "participant_behaviour")
     user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
@@ -225,9 +220,9 @@ def _trial(spec: TrialSpec) -> TrialResult:
     not_held = 0
     for shoe in ("blue", "green"):
         ok = user.deliver(session, shoe, modality)
-        released = getattr(robot, "released", None)
-        if ok and released is not None and (not released or released[-1] != shoe):
-            ok = False  # the simulated gripper did not carry this shoe to the foot
+        held = bool(motion.releases) and motion.releases[-1] is GraspStatus.HOLDING  # the gripper's report
+        if ok and (not held or motion.released_bodies[-1] != shoe):  # released_bodies: the oracle's truth
+            ok = False  # the gripper did not carry this shoe to the foot
             not_held += 1
         delivered += int(ok)
     s_i = delivered / 2.0  # seed 002, eq. (11)
@@ -241,15 +236,13 @@ def _trial(spec: TrialSpec) -> TrialResult:
             "rejected": session.log.rejected_inputs, "inconsistent": session.log.inconsistent_inputs,
             "group": p.group, "participant": p.name, "modality": modality,
             "calibrated": session.profile.calibrated, "adjusted": session.profile.adjusted,
-            "robot": spec.params.get("robot", "mujoco"), "not_held": not_held,
-            "robot_motion_s": float(getattr(robot, "motion_time_s", float("nan"))),
-            "tracking_error_max_m": float(max(getattr(robot, "tracking_errors_m", None) or [float("nan")])),
-            "ik_fallbacks": int(getattr(robot, "ik_fallbacks", 0)),
+            "robot": backend.name, "not_held": not_held,
+            "robot_motion_s": motion.motion_time_s,
+            "tracking_error_max_m": float(max(motion.tracking_errors_m or [float("nan")])),
+            "ik_calls": motion.ik_calls, "ik_fallbacks": motion.ik_fallbacks,
+            "missed_grasps": sum(g is not GraspStatus.HOLDING for g in motion.grasps),
         },
     )
-
-
-ROBOTS = ("mujoco", "kinematic")
 
 
 def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress: bool = True,
@@ -257,18 +250,18 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     """Run the study and write ``trials.jsonl``, ``trials.csv``, ``summary.json``, plots and ``comparison.md``.
 
     Args:
-        robot: ``"mujoco"`` or ``"kinematic"`` (None: the profile's, ``"mujoco"``).
+        robot: ``"sim"`` or ``"kinematic"`` (``"mujoco"``: ``"sim"``; None: the profile's, ``"sim"``).
 
     Returns:
         the summary (the ``dressbot shoe study --json`` object).
     """
     from dataclasses import replace
 
-    from dressbot.core.checks import check_choice
+    from dressbot.tasks.shoe.backends import robot_choice
 
     prof = PROFILES[profile]
     if robot is not None:
-        prof = replace(prof, robot=check_choice(robot, "robot", ROBOTS))
+        prof = replace(prof, robot=robot_choice(robot))
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     store_path = out / "profiles.sqlite3"
@@ -453,8 +446,8 @@ def comparison_markdown(s: dict[str, Any]) -> str:
     lines = [
         "# Seed 002 user study: paper vs. simulated participants",
         "",
-        f"Profile `{s.get('profile')}`, seed {s.get('seed')}, {s['trials']} trials, {s.get('robot', 'kinematic')} "
-        "WAM. Simulated people, real "
+        f"Profile `{s.get('profile')}`, seed {s.get('seed')}, {s['trials']} trials, "
+        f"{ {'sim': 'MuJoCo', 'mujoco': 'MuJoCo'}.get(str(s.get('robot')), 'kinematic')} WAM. Simulated people, real "
         "recogniser on espeak-ng speech; NASA-TLX is not simulated (see `dressbot shoe tlx`).",
         "",
         "| quantity | paper | ours |",
