@@ -72,3 +72,88 @@ def test_grasp_out_of_reach_is_refused():
     w = _shoe_world()
     with pytest.raises(InputError, match="from the arm gripper"):
         w.arm("arm").grasp("shoe")
+
+
+# -- damped least-squares IK (IKConfig(solver="dls")) ------------------------------------------------
+
+DLS = IKConfig(solver="dls", restarts=6)
+
+
+@pytest.mark.parametrize("robot,arm", [("wam", None), ("baxter", "right")])
+def test_dls_ik_reaches_reachable_poses_from_a_nearby_start(robot, arm):
+    from dressbot.control.ik import solve_ik_dls
+
+    rng = np.random.default_rng(12)
+    a = get_robot(robot).arm(arm)
+    lo = np.array([j.lower_rad for j in a.joints])
+    hi = np.array([j.upper_rad for j in a.joints])
+    for _ in range(5):
+        q = rng.uniform(0.8 * lo, 0.8 * hi)
+        pose = hand_pose(robot, q, arm=arm, site=a.tip_site)
+        R = matrix_from_quat(pose["quaternion_wxyz"])
+        q0 = np.clip(q + rng.normal(0.0, 0.3, size=q.shape), lo, hi)
+        r = solve_ik_dls(robot, a.name, pose["position"], R, q_init=q0, config=DLS)
+        assert r.converged
+        assert np.all(r.q_rad >= lo) and np.all(r.q_rad <= hi)
+        got = hand_pose(robot, r.q_rad, arm=arm, site=a.tip_site)
+        assert np.linalg.norm(np.subtract(got["position"], pose["position"])) <= DLS.position_tolerance_m + 1e-12
+        assert np.linalg.norm(rotation_error(R, matrix_from_quat(got["quaternion_wxyz"]))) \
+            <= DLS.rotation_tolerance_rad + 1e-9
+        # the same through the mink entry point's dispatch
+        r2 = solve_ik(robot, a.name, pose["position"], R, q_init={a.name: q0}, config=DLS)
+        assert np.array_equal(r.q_rad, r2.q_rad)
+
+
+def test_dls_ik_position_only_and_determinism():
+    from dressbot.control.ik import solve_ik_dls
+
+    a = solve_ik_dls("wam", "arm", [0.5, 0.1, 0.2], config=DLS)
+    b = solve_ik_dls("wam", "arm", [0.5, 0.1, 0.2], config=DLS)
+    assert a.converged and a.rotation_error_rad == 0.0 and np.array_equal(a.q_rad, b.q_rad)
+    got = hand_pose("wam", a.q_rad, site=get_robot("wam").arm(None).tip_site)
+    assert np.linalg.norm(np.subtract(got["position"], [0.5, 0.1, 0.2])) <= DLS.position_tolerance_m + 1e-12
+
+
+def test_dls_ik_does_not_stall_against_a_joint_limit():
+    """Shoulder pitch at its lower limit, a target 5.8 cm away: a step clipped at the limit stalls ~6 mm
+    short (checked when this case was chosen); leaving the pinned joint out of the step converges."""
+    from dressbot.control.ik import solve_ik_dls
+
+    a = get_robot("wam").arm(None)
+    q0 = np.array([-0.405, a.joints[1].lower_rad, -1.902, -0.238, 0.091, -0.369, 0.244])
+    r = solve_ik_dls("wam", "arm", [-0.7566, 0.5237, -0.4428], q_init=q0, config=IKConfig(solver="dls", restarts=0))
+    assert r.converged and r.q_rad[1] >= a.joints[1].lower_rad
+
+
+def test_dls_ik_unreachable_and_bad_solver():
+    from dressbot.control.ik import solve_ik_dls
+
+    with pytest.raises(UnreachableError, match="cannot reach"):
+        solve_ik_dls("wam", "arm", [3.0, 0.0, 0.0], config=IKConfig(solver="dls", restarts=1), raise_on_failure=True)
+    r = solve_ik_dls("wam", "arm", [3.0, 0.0, 0.0], config=IKConfig(solver="dls", restarts=1))
+    assert not r.converged and r.position_error_m > 1.0
+    with pytest.raises(InputError, match="solver"):
+        solve_ik("wam", "arm", [0.5, 0.0, 0.2], config=IKConfig(solver="newton"))
+
+
+@pytest.mark.parametrize("backend", ["mujoco", "kinematic"])
+def test_dls_ik_for_robot_uses_the_base_pose(backend):
+    """World-frame targets on a moved, rotated base (the robot protocol's base_pose), on both backends."""
+    from dressbot.control.ik import solve_ik_for_robot
+    from dressbot.core.transforms import rot_z
+    from dressbot.sim import KinematicRobot, MujocoRobot
+
+    base_p, yaw = np.array([0.3, -0.2, 0.6]), 0.7
+    if backend == "mujoco":
+        robot = MujocoRobot(SceneBuilder().add_robot("wam", pos=base_p, yaw_rad=yaw).build())
+    else:
+        robot = KinematicRobot("wam", base_pos=base_p, base_yaw_rad=yaw)
+    R_down = np.diag([1.0, -1.0, -1.0])
+    p_world = base_p + rot_z(yaw) @ np.array([0.5, 0.1, 0.0])
+    r = solve_ik_for_robot(robot, "arm", p_world, R_down, config=DLS)
+    assert r.converged
+    if robot.sim is not None:
+        robot.sim.teleport("arm", r.q_rad)
+    tip = robot.arm("arm").tip_pose()
+    assert np.linalg.norm(tip.p - p_world) <= DLS.position_tolerance_m + 1e-6
+    assert np.linalg.norm(rotation_error(R_down, tip.R)) <= DLS.rotation_tolerance_rad + 1e-6
