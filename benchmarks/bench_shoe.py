@@ -3,10 +3,12 @@
     .venv/bin/python benchmarks/bench_shoe.py [--study] [--json]
 
 Targets: skeleton -> posture -> pointing loop >= 10 Hz with room to spare; shoe recognition on a
-640x480 frame < 50 ms; recognition latency < 300 ms per utterance; the whole study <= 5 minutes.
+640x480 frame < 50 ms; recognition latency < 300 ms per utterance; the whole study <= 5 minutes; the
+robot protocol's control step per arm <= 50 us (issue 11).
 Each timing is printed in absolute units and as a ratio to a reference measured in the same run (the
 RGB->HSV conversion of the same frame for perception; the utterance's own duration for speech, i.e. the
-real-time factor; the 10 Hz frame period for the loop).
+real-time factor; the 10 Hz frame period for the loop; one bare ``mj_jacSite`` on the shoe world for the
+control step, and the same number of bare ``mj_step`` calls for a robot step; mink's QP for the IK).
 """
 
 from __future__ import annotations
@@ -68,11 +70,12 @@ def bench_shoes() -> dict[str, float]:
     import cv2
 
     from dressbot.perception.shoes import ShoeRecognitionConfig, recognize_markers
-    from dressbot.tasks.shoe.scene import build_scene
 
-    s = build_scene()
-    s.world.step(50)
-    cam = s.world.camera("kinect1")
+    from dressbot.tasks.shoe.backends import settled_scene
+    from dressbot.tasks.shoe.config import AssistConfig
+
+    s, robot = settled_scene(AssistConfig())
+    cam = robot.sim.world.camera("kinect1")
     rgb, depth = cam.rgb(), cam.depth()
     T = s.T_robot_camera("kinect1")
     rc = ShoeRecognitionConfig(platform_h_m=s.scene.platform_h_m)
@@ -83,6 +86,78 @@ def bench_shoes() -> dict[str, float]:
     return {"shoe_recognition_ms": 1e3 * t_rec, "hsv_conversion_ms": 1e3 * t_hsv,
             "recognition_vs_hsv_conversion": t_rec / t_hsv, "render_rgbd_ms": 1e3 * t_render,
             "frame": f"{rgb.shape[1]}x{rgb.shape[0]}"}  # type: ignore[dict-item]
+
+
+def bench_control() -> dict[str, float]:
+    """The robot protocol in the shoe study's settings (4 ms physics, 50 Hz control), both backends.
+
+    *Control step per arm*: what :func:`dressbot.sim.motion.move_joints` does for the arm each period —
+    read the joints, form the min-jerk reference command, send it through the safety monitor (on MuJoCo
+    this also folds the wrench-sensor samples of the period into the estimate) — timed after a
+    ``robot.step()``, as in the loop. *Robot step overhead*: ``robot.step()`` minus the same number of
+    bare ``mj_step`` calls on a copy of the state (MuJoCo), or the whole step (kinematic: no physics).
+    """
+    import mujoco
+    import numpy as np
+
+    from dressbot.sim.motion import min_jerk, min_jerk_velocity
+    from dressbot.tasks.shoe.backends import KinematicShoeBackend, SimShoeBackend
+    from dressbot.tasks.shoe.config import AssistConfig
+    from dressbot.tasks.shoe.study import SIM_CONTROL_PERIOD_S, SIM_TIMESTEP_S
+
+    cfg = AssistConfig()
+    out: dict[str, float] = {}
+    sim = SimShoeBackend(cfg, timestep_s=SIM_TIMESTEP_S, control_period_s=SIM_CONTROL_PERIOD_S)
+    kin = KinematicShoeBackend(cfg, control_period_s=SIM_CONTROL_PERIOD_S)
+    w = sim.robot.sim.world
+    jacp, jacr = np.zeros((3, w.model.nv)), np.zeros((3, w.model.nv))
+    sid = w.model.site("wam_gripper_tip").id
+    t_ref = _best(lambda: mujoco.mj_jacSite(w.model, w.data, jacp, jacr, sid), repeats=7, number=2000)
+    out["ref_mj_jacSite_us"] = 1e6 * t_ref
+    for name, b in (("sim", sim), ("kinematic", kin)):
+        robot, arm = b.robot, b.robot.arm("arm")
+        q0 = arm.q()
+        delta = np.full(len(q0), 0.3)
+        k, T = 400, 400 * robot.control_period_s
+        times = []
+        for rep in range(3):
+            robot.sim.teleport("arm", q0)
+            for i in range(1, k + 1):
+                robot.step()
+                t = time.perf_counter()
+                u = i / k
+                q_ref = q0 + float(min_jerk(u)) * delta
+                v_ref = float(min_jerk_velocity(u - 0.5 / k)) * delta / T
+                arm.command_joint_velocities(v_ref + 5.0 * (q_ref - arm.q()))
+                times.append(time.perf_counter() - t)
+            arm.halt()
+        step = statistics.median(times)
+        out[f"control_step_{name}_us"] = 1e6 * step
+        out[f"control_step_{name}_vs_mj_jacSite"] = step / t_ref
+        t_step = _best(robot.step, repeats=5, number=200)
+        out[f"robot_step_{name}_us"] = 1e6 * t_step
+        if name == "sim":
+            n = int(round(SIM_CONTROL_PERIOD_S / SIM_TIMESTEP_S))
+            d = mujoco.MjData(w.model)
+            mujoco.mj_copyData(d, w.model, w.data)
+            t_raw = _best(lambda d=d, n=n: mujoco.mj_step(w.model, d, nstep=n), repeats=5, number=200)
+            out["robot_step_sim_overhead_us"] = 1e6 * (t_step - t_raw)
+            out["robot_step_sim_vs_bare_mj_step"] = t_step / t_raw
+    # IK of the study's directional points: the damped least squares against mink's QP
+    from dressbot.control.ik import solve_ik_for_robot
+    from dressbot.tasks.shoe.motion import IK_DLS, IK_QP, approach_waypoints
+
+    m = kin.motion
+    pts = [m.to_world(p) for c in cfg.scene.colors
+           for p in approach_waypoints(np.array(cfg.scene.shoe_positions()[c]), cfg.motion.approach_height_m)]
+    kin.robot.sim.teleport("arm", m.q_home)
+    for name, ik_cfg in (("dls", IK_DLS), ("mink", IK_QP)):
+        t = _best(lambda ik_cfg=ik_cfg: [solve_ik_for_robot(kin.robot, "arm", p, m.R_hold, config=ik_cfg) for p in pts],
+                  repeats=3)
+        out[f"ik_{name}_ms_per_point"] = 1e3 * t / len(pts)
+    out["ik_dls_vs_mink"] = out["ik_dls_ms_per_point"] / out["ik_mink_ms_per_point"]
+    sim.close()
+    return out
 
 
 def bench_speech() -> dict[str, float]:
@@ -112,32 +187,41 @@ def bench_study(out: Path) -> dict[str, float]:
     from dressbot.tasks.shoe.study import run_study
 
     res = {}
-    for robot in ("kinematic", "mujoco"):
+    for robot in ("kinematic", "sim"):
         t = time.perf_counter()
         run_study(out / robot, profile="quick", progress=False, robot=robot)
         res[f"study_quick_{robot}_s"] = time.perf_counter() - t
-    res["study_mujoco_vs_kinematic"] = res["study_quick_mujoco_s"] / res["study_quick_kinematic_s"]
-    res["study_mujoco_vs_5min"] = res["study_quick_mujoco_s"] / 300.0
+    res["study_sim_vs_kinematic"] = res["study_quick_sim_s"] / res["study_quick_kinematic_s"]
+    res["study_sim_vs_5min"] = res["study_quick_sim_s"] / 300.0
     return res
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--study", action="store_true", help="also time the quick 12-participant study")
+    ap.add_argument("--control", action="store_true", help="only the robot protocol (control step, robot step, IK)")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     res: dict[str, object] = {"cpus": os.cpu_count(), "load_1min": os.getloadavg()[0]}
+    res.update(bench_control())
+    if args.control:
+        _print(res, args.json)
+        return 0
     res.update(bench_loop())
     res.update(bench_shoes())
     res.update(bench_speech())
     if args.study:
         res.update(bench_study(Path("out/shoe/bench_study")))
-    if args.json:
+    _print(res, args.json)
+    return 0
+
+
+def _print(res: dict[str, object], as_json: bool) -> None:
+    if as_json:
         print(json.dumps(res))
     else:
         for k, v in res.items():
             print(f"{k:36s} {v:.3f}" if isinstance(v, float) else f"{k:36s} {v}")
-    return 0
 
 
 if __name__ == "__main__":
