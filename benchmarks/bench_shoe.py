@@ -70,7 +70,6 @@ def bench_shoes() -> dict[str, float]:
     import cv2
 
     from dressbot.perception.shoes import ShoeRecognitionConfig, recognize_markers
-
     from dressbot.tasks.shoe.backends import settled_scene
     from dressbot.tasks.shoe.config import AssistConfig
 
@@ -120,7 +119,7 @@ def bench_control() -> dict[str, float]:
         delta = np.full(len(q0), 0.3)
         k, T = 400, 400 * robot.control_period_s
         times = []
-        for rep in range(3):
+        for _ in range(3):
             robot.sim.teleport("arm", q0)
             for i in range(1, k + 1):
                 robot.step()
