@@ -157,3 +157,21 @@ def test_dls_ik_for_robot_uses_the_base_pose(backend):
     tip = robot.arm("arm").tip_pose()
     assert np.linalg.norm(tip.p - p_world) <= DLS.position_tolerance_m + 1e-6
     assert np.linalg.norm(rotation_error(R_down, tip.R)) <= DLS.rotation_tolerance_rad + 1e-6
+
+
+@pytest.mark.parametrize("solver", ["dls", "mink"])
+def test_ik_keeps_the_limit_margin(solver):
+    """A target reached with the base joint at its upper limit: with a margin, the solution stays that far
+    inside (where the safety monitor lets a joint move reach it) and the other joints make up for it."""
+    a = get_robot("wam").arm(None)
+    hi = a.joints[0].upper_rad
+    q = np.array([hi, 0.6, 0.3, 1.5, 0.2, 0.4, 0.0])
+    p = hand_pose("wam", q, site=a.tip_site)["position"]
+    free = solve_ik("wam", "arm", p, q_init={"arm": q}, config=IKConfig(solver=solver, restarts=0))
+    kept = solve_ik("wam", "arm", p, q_init={"arm": q},
+                    config=IKConfig(solver=solver, restarts=0, limit_margin_rad=0.05))
+    assert free.converged and kept.converged
+    assert free.q_rad[0] > hi - 0.05  # without the margin the base joint stays at (or near) its limit
+    lo_all = np.array([j.lower_rad for j in a.joints]) + 0.05 - 1e-6
+    hi_all = np.array([j.upper_rad for j in a.joints]) - 0.05 + 1e-6
+    assert np.all(kept.q_rad >= lo_all) and np.all(kept.q_rad <= hi_all)

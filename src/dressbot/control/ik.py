@@ -52,6 +52,8 @@ class IKConfig:
         solver: ``"mink"`` (QP with limits, the default) or ``"dls"`` (:func:`solve_ik_dls`).
         dls_damping: damping lambda of the least-squares step (``dls`` only) [m].
         dls_max_step_rad: largest joint change of one iteration (``dls`` only) [rad].
+        limit_margin_rad: keep the solution this far inside the joint limits [rad] (e.g. at least the
+            safety monitor's ``position_margin_rad``, inside which a joint move cannot go).
     """
 
     position_tolerance_m: float = 1e-3
@@ -66,6 +68,7 @@ class IKConfig:
     solver: str = "mink"
     dls_damping: float = 1e-2
     dls_max_step_rad: float = 0.3
+    limit_margin_rad: float = 0.0
 
 
 class IKResult(NamedTuple):
@@ -127,6 +130,9 @@ def solve_ik(
     arm_qadr = np.array([model.jnt_qposadr[model.joint(j).id] for j in arm_desc.joint_names])
     lo = np.array([j.lower_rad for j in arm_desc.joints])
     hi = np.array([j.upper_rad for j in arm_desc.joints])
+    if config.limit_margin_rad > 0:  # start inside the margin (mink's limit only slows motion towards it)
+        m = config.limit_margin_rad
+        q0[arm_qadr] = np.clip(q0[arm_qadr], lo + m, hi - m)
     rng = np.random.default_rng(config.restart_seed)
     best: IKResult | None = None
     for attempt in range(1 + max(0, config.restarts)):
@@ -175,9 +181,10 @@ def solve_ik_dls(
     Each iteration takes ``dq = J^T (J J^T + lambda^2 I)^-1 e`` with ``e`` the position error [m] stacked
     with ``orientation_cost`` times the rotation-vector error [rad] (``orientation_cost`` is a length:
     metres of position error one radian of orientation error is worth), limits the largest joint change
-    to ``dls_max_step_rad`` and clips to the joint limits; a joint at a limit that the step would push
-    further is left out of that step (active set). Restarts as for mink (``restarts`` random
-    joint vectors from ``restart_seed``) when the first attempt, from ``q_init``, does not converge.
+    to ``dls_max_step_rad`` and clips to the joint limits (less ``limit_margin_rad``); a joint at a
+    limit that the step would push further is left out of that step (active set). Restarts as for
+    mink (``restarts`` random joint vectors from ``restart_seed``) when the first attempt, from
+    ``q_init``, does not converge.
 
     Args:
         robot: ``"baxter"`` or ``"wam"``.
@@ -196,8 +203,8 @@ def solve_ik_dls(
     if config.orientation_cost == 0.0:
         R_des = None
     q0 = np.asarray(a.home_rad if q_init is None else check_array(q_init, "q_init", shape=(n,)), dtype=float)
-    lo = np.array([j.lower_rad for j in a.joints])
-    hi = np.array([j.upper_rad for j in a.joints])
+    lo = np.array([j.lower_rad for j in a.joints]) + config.limit_margin_rad
+    hi = np.array([j.upper_rad for j in a.joints]) - config.limit_margin_rad
     rng = np.random.default_rng(config.restart_seed)
     best: IKResult | None = None
     for attempt in range(1 + max(0, config.restarts)):
@@ -272,7 +279,7 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     arm_dofs = {int(model.jnt_dofadr[model.joint(j).id]) for j in arm_desc.joint_names}
     frozen = [d for d in range(model.nv) if d not in arm_dofs]
     constraints: list[Any] = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
-    limits: list[Any] = [mink.ConfigurationLimit(model)]
+    limits: list[Any] = [mink.ConfigurationLimit(model, min_distance_from_limits=config.limit_margin_rad)]
     if config.min_arm_distance_m is not None and len(desc.arms) == 2:
         arm_a, arm_b = list(desc.arms)
         limits.append(mink.CollisionAvoidanceLimit(

@@ -88,12 +88,17 @@ class MotionConfig:
         approach_height_m: directional points above the marker before descending [m] (chosen).
         speed_m_s: Cartesian speed of the tip in compliant mode [m/s] (chosen).
         grasp_time_s: closing/opening the four-finger gripper [s] (chosen).
+        home_seed_rad: WAM joints the IK of the home pose starts from [rad] (chosen: the home
+            configuration the MuJoCo WAM used before the robot protocol, every joint >= 0.23 rad inside
+            its limits; from the description's home, elbow at its limit, the IK lands 0.09 rad from the
+            base joint's limit, where the approach solutions run into the limits).
     """
 
     home_m: tuple[float, float, float] = (0.45, -0.1, 0.25)
     approach_height_m: float = 0.15
     speed_m_s: float = 0.25
     grasp_time_s: float = 1.0
+    home_seed_rad: tuple[float, ...] = (0.632, 0.594, -1.523, 1.823, -2.53, -1.336, -1.043)
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dressbot.control.ik import IKConfig, IKResult, solve_ik_for_robot
+from dressbot.control.ik import IKConfig, IKResult, solve_ik, solve_ik_for_robot
 from dressbot.core.checks import check_vector
 from dressbot.core.errors import UnreachableError
 from dressbot.hri.pointing import planar_angle
@@ -69,11 +69,14 @@ MIN_JERK_PEAK = 1.875
 #: a directional point is solved when the IK's position error is at most this [m] (chosen); the
 #: fingers-down orientation is a preference, not a requirement
 IK_ACCEPT_M = 1e-3
+#: IK solutions stay this far inside the joint limits [rad]: twice the safety monitor's default margin,
+#: inside which a joint move cannot go (chosen)
+IK_LIMIT_MARGIN_RAD = 0.02
 #: the fast IK: damped least squares on the WAM's kinematic model, fingers down with a weight of 0.1 m/rad
 IK_DLS = IKConfig(solver="dls", position_tolerance_m=5e-4, rotation_tolerance_rad=1e-2, max_iterations=60,
-                  orientation_cost=0.1, restarts=0)
+                  orientation_cost=0.1, restarts=0, limit_margin_rad=IK_LIMIT_MARGIN_RAD)
 #: the fallback IK: mink's QP with restarts (default tolerances)
-IK_QP = IKConfig()
+IK_QP = IKConfig(limit_margin_rad=IK_LIMIT_MARGIN_RAD)
 #: fingers pointing down (tool z along -z of the robot frame)
 R_DOWN = np.diag([1.0, -1.0, -1.0])
 #: cached IK solutions kept at most (the cache is cleared when full)
@@ -113,15 +116,17 @@ class ShoeMotion:
         self.should_stop = should_stop
         self.carried_oracle = carried_oracle
         self._ik_cache: dict[bytes, F64] = {}
-        home = self.to_world(np.asarray(self.config.home_m, dtype=float))
-        res = self._solve_world(home, R_DOWN, (IK_QP,))
+        base = robot.base_pose()
+        seed = {arm: np.asarray(self.config.home_seed_rad, dtype=float)}
+        res = solve_ik(robot.name, arm, self.config.home_m, R_DOWN, q_init=seed, config=IK_QP)
+        if res.position_error_m > IK_ACCEPT_M:
+            res = solve_ik(robot.name, arm, self.config.home_m, None, q_init=seed, config=IK_QP)
         if res.position_error_m > IK_ACCEPT_M:
             raise UnreachableError(f"WAM home {self.config.home_m} (robot frame) is not reachable",
                                    hint="move MotionConfig.home_m inside the arm's workspace")
         self.q_home = np.asarray(res.q_rad, dtype=float).copy()
         from dressbot.sim.kinematics import RobotKinematics
 
-        base = robot.base_pose()
         #: fingers-down orientation the approach keeps (the home pose's, world frame)
         self.R_hold = base.R @ RobotKinematics(robot.name).tip_pose(arm, self.q_home).R
         self.clear_log()
