@@ -133,6 +133,19 @@ def bench_control() -> dict[str, float]:
         step = statistics.median(times)
         out[f"control_step_{name}_us"] = 1e6 * step
         out[f"control_step_{name}_vs_mj_jacSite"] = step / t_ref
+        if name == "sim":
+            # the same command sent straight to the world's arm after a bare world step, as the task did
+            # before the protocol (the estimator's sampling and the safety filter are in both)
+            direct, v = [], np.full(len(q0), 0.01)
+            robot.sim.teleport("arm", q0)
+            for _ in range(k):
+                w.step(int(round(SIM_CONTROL_PERIOD_S / SIM_TIMESTEP_S)))
+                t = time.perf_counter()
+                arm.command_joint_velocities(v)
+                direct.append(time.perf_counter() - t)
+            arm.halt()
+            out["control_step_sim_direct_command_us"] = 1e6 * statistics.median(direct)
+            out["control_step_sim_protocol_overhead_us"] = 1e6 * (step - statistics.median(direct))
         t_step = _best(robot.step, repeats=5, number=200)
         out[f"robot_step_{name}_us"] = 1e6 * t_step
         if name == "sim":
