@@ -1,4 +1,5 @@
-"""The seed 001 pipeline: generalisation, determinism, success at the taught posture, stop and back off."""
+"""The seed 001 pipeline on the kinematic Baxter (the ablation backend, same task code as the MuJoCo one):
+generalisation, determinism, success at the taught posture, stop and back off."""
 
 from __future__ import annotations
 
@@ -7,12 +8,20 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from dressbot.tasks.tshirt.system import TShirtScenario, generalise_start_goal, run_trial, skill_for
+from dressbot.tasks.tshirt.execution import run_trial as _run_trial
+from dressbot.tasks.tshirt.execution import skill_for
+from dressbot.tasks.tshirt.system import TShirtScenario, generalise_start_goal
+
+BACKEND = "kinematic"
+
+
+def run_trial(scenario, seed, skill):
+    return _run_trial(scenario, seed, skill, BACKEND)
 
 
 @pytest.fixture(scope="module")
 def skill():
-    return skill_for(TShirtScenario())
+    return skill_for(TShirtScenario(), BACKEND)
 
 
 def test_learned_dmps_reproduce_the_taught_clothing_path(skill):

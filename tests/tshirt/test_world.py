@@ -1,4 +1,4 @@
-"""Seed 001 in the MuJoCo world: teaching recorded from the simulated arms, perception in the rendered
+"""Seed 001 on the MuJoCo Baxter: teaching recorded from the simulated arms, perception in the rendered
 depth, execution on both Baxter arms, the arm's own wrench estimate."""
 
 from __future__ import annotations
@@ -9,21 +9,25 @@ import numpy as np
 import pytest
 
 from dressbot.core.rng import substream
+from dressbot.tasks.tshirt.execution import measure_workspace, run_trial, teaching_for
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 from dressbot.tasks.tshirt.system import TShirtScenario, learn
 from dressbot.tasks.tshirt.teach import teacher_path
 
 
+def run_trial_sim(scenario, seed, skill):
+    return run_trial(scenario, seed, skill, "sim")
+
+
+@pytest.fixture(scope="module", params=["sim", "kinematic"])
+def teaching(request):
+    """The teaching run on each backend (the same task code)."""
+    return teaching_for(TShirtScenario(), request.param)
+
+
 @pytest.fixture(scope="module")
-def teaching():
-    from dressbot.tasks.tshirt.sim_backend import sim_teaching
-
-    return sim_teaching(TShirtScenario())
-
-
-@pytest.fixture(scope="module")
-def sim_skill(teaching):
-    return learn(teaching.demo, TShirtScenario().dmp)
+def sim_skill():
+    return learn(teaching_for(TShirtScenario(), "sim").demo, TShirtScenario().dmp)
 
 
 def test_world_teaching_dresses_the_mannequin(teaching):
@@ -58,8 +62,6 @@ def test_demonstration_is_recorded_from_the_arm_not_the_plan(teaching):
 
 @pytest.mark.slow
 def test_world_trial_at_the_taught_posture_succeeds(sim_skill):
-    from dressbot.tasks.tshirt.sim_backend import run_trial_sim
-
     o = run_trial_sim(TShirtScenario(), 1, sim_skill)
     assert o.success, o.outcome
     assert o.tracking_error_m < 0.03
@@ -69,8 +71,6 @@ def test_world_trial_at_the_taught_posture_succeeds(sim_skill):
 
 @pytest.mark.slow
 def test_world_trial_is_deterministic_by_seed(sim_skill):
-    from dressbot.tasks.tshirt.sim_backend import run_trial_sim
-
     sc = replace(TShirtScenario(), inclination_deg=5.0)
     a = run_trial_sim(sc, 4, sim_skill)
     b = run_trial_sim(sc, 4, sim_skill)
@@ -82,8 +82,6 @@ def test_world_trial_is_deterministic_by_seed(sim_skill):
 
 def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
     """docs/tshirt.md "Placement": the clothing path is reachable and trackable within the sweep."""
-    from dressbot.tasks.tshirt.sim_backend import measure_workspace
-
     rows = measure_workspace(TShirtScenario(), (-15.0, 20.0))
     assert len(rows) == 4
     for r in rows:
@@ -95,8 +93,6 @@ def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
 def test_world_detector_stops_and_backs_off_on_the_wrench_estimate(sim_skill):
     """A caught armhole at -15 deg: the arm's own wrench estimate crosses the threshold, the arms stop
     and back off, and the garment force falls."""
-    from dressbot.tasks.tshirt.sim_backend import run_trial_sim
-
     sc = replace(TShirtScenario(), inclination_deg=-15.0)
     seed = 84853  # a force-visible failure of the quick sweep (both armholes caught, then slipping)
     free = run_trial_sim(sc, seed, sim_skill)

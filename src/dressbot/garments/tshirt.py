@@ -26,13 +26,19 @@ Topology (explicit state, changed only by events):
 * ``dropped``: the force exceeded what the gripper's pinch holds; the garment slipped out.
 
 The force on each gripper (world frame) is returned so a wrench estimate can see it.
+
+:class:`TShirtGarment` is the whole shirt as the world steps it (the ``GarmentCoupling`` of
+:mod:`dressbot.sim.interfaces`): one :class:`ArmholeModel` per gripper, advanced after every world step
+from that gripper's pose, its force applied to the gripper during the next step. A task changes it only
+by moving and closing grippers.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -280,6 +286,66 @@ class ArmholeModel:
             st.stuck_since_s = None
         self._check_hold(t, f)
         return ArmholeUpdate(f, res.required_force_n, excess, bool(res.sliding))
+
+
+class TShirtGarment:
+    """The sleeveless T-shirt as a world-stepped garment: one armhole per gripper.
+
+    Implements :class:`dressbot.sim.interfaces.GarmentCoupling`; register it with
+    ``robot.sim.add_garment``. Each armhole is put between the fingers of its gripper before the trial
+    (seed 001: the T-shirt is placed in the grippers); it is held from the first world step at which that
+    gripper is closed, and let go (``dropped``, "released_by_gripper") if the gripper opens afterwards.
+    While held, every :meth:`advance` runs :meth:`ArmholeModel.update` with the gripper's grasp point and
+    approach axis (its z axis) — the same rules and parameters as a direct call — and returns the
+    armhole's force on the gripper.
+
+    The mechanics work in the frame of the body chains (the robot base frame of the T-shirt task);
+    ``p_world_frame`` / ``R_world_frame`` place that frame in the world, so gripper states (world frame)
+    are mapped into it and forces are mapped back.
+
+    Args:
+        params: the garment (one trial's sampled :class:`TShirtParams`).
+        chains: gripper (arm) name -> the capsules of the body arm that armhole dresses, fingertips first.
+        p_world_frame: origin (3,) [m] of the chains' frame in the world.
+        R_world_frame: rotation (3, 3) of the chains' frame in the world.
+    """
+
+    def __init__(self, params: TShirtParams, chains: Mapping[str, tuple[BodyCapsule, ...]],
+                 p_world_frame: ArrayLike = (0.0, 0.0, 0.0), R_world_frame: ArrayLike | None = None) -> None:
+        self.armholes = {arm: ArmholeModel(params, chain) for arm, chain in chains.items()}
+        self._p = np.asarray(p_world_frame, dtype=float).reshape(3)
+        self._R = np.eye(3) if R_world_frame is None else np.asarray(R_world_frame, dtype=float).reshape(3, 3)
+        self._held = dict.fromkeys(self.armholes, False)
+        #: the last update of each armhole (None before it was first held)
+        self.last_update: dict[str, ArmholeUpdate | None] = dict.fromkeys(self.armholes, None)
+
+    def advance(self, t_s: float, dt_s: float, grippers: Mapping[str, Any]) -> dict[str, F64]:
+        """Advance each held armhole to the gripper's state at ``t_s`` [s]; forces (3,) [N], world frame."""
+        out: dict[str, F64] = {}
+        for arm, model in self.armholes.items():
+            g = grippers.get(arm)
+            if g is None:
+                continue
+            if not g.closed:
+                if self._held[arm] and model.state.state != "dropped":
+                    model._event(t_s, "dropped", "released_by_gripper")
+                self._held[arm] = False
+                out[arm] = np.zeros(3)
+                continue
+            if not self._held[arm] and model.state.state == "dropped":
+                out[arm] = np.zeros(3)  # nothing to pick up again: the armhole fell
+                continue
+            self._held[arm] = True
+            R_g = np.asarray(g.R_world, dtype=float)
+            p = self._R.T @ (np.asarray(g.p_world_m, dtype=float) - self._p)
+            upd = model.update(t_s, p, self._R.T @ R_g[:, 2])
+            self.last_update[arm] = upd
+            out[arm] = self._R @ upd.force_on_gripper_n
+        return out
+
+    def holds(self, arm: str) -> bool:
+        """Whether gripper ``arm`` holds its armhole (closed on it, not slipped out)."""
+        return bool(self._held.get(arm, False)) and self.armholes[arm].state.state != "dropped"
 
 
 def sample_tshirt_params(base: TShirtParams, rng: np.random.Generator) -> TShirtParams:

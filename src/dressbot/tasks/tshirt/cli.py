@@ -18,7 +18,7 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--inclination", type=float, default=0.0, help="mannequin arm inclination [deg]")
     p.add_argument("--robot", choices=("sim", "kinematic"), default="sim",
-                   help="record from the MuJoCo Baxter's arms (default) or from a kinematic gripper")
+                   help="record from the MuJoCo Baxter's arms (default) or the kinematic Baxter (ablation)")
     p.set_defaults(func=_teach)
     p = sub.add_parser("learn", help="learn the six position DMPs from a demonstration")
     p.add_argument("demo", type=Path)
@@ -34,7 +34,7 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--detect", type=float, default=None, metavar="N",
                    help="stop and back off when the filtered force exceeds N newtons")
     p.add_argument("--robot", choices=("sim", "kinematic"), default="sim",
-                   help="the MuJoCo Baxter world (default) or a kinematic gripper (ablation, see docs/tshirt.md)")
+                   help="the MuJoCo Baxter (default) or the kinematic Baxter (ablation, see docs/tshirt.md)")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     p.set_defaults(func=_run)
     p = sub.add_parser("bench", help="Fig. 6 sweep, Fig. 7 profiles and the detector (out/tshirt/)")
@@ -47,19 +47,14 @@ def register(parser: argparse.ArgumentParser) -> None:
 
 
 def _teach(args: argparse.Namespace) -> int:
+    from dressbot.tasks.tshirt.execution import teach_run
     from dressbot.tasks.tshirt.system import TShirtScenario
-    from dressbot.tasks.tshirt.teach import teach
     from dressbot.tasks.tshirt.trajectory import write_demonstration
 
-    if args.robot == "sim":
-        from dressbot.tasks.tshirt.sim_backend import teach_sim_run
-
-        st = teach_sim_run(replace(TShirtScenario(), demo_inclination_deg=args.inclination), args.seed)
-        demo = st.demo
-        print(f"taught in the world: armholes {st.outcome}, tip off the teacher's path by <= "
-              f"{st.tracking_error_m * 1000:.1f} mm", file=sys.stderr)
-    else:
-        demo = teach(args.seed, args.inclination)
+    st = teach_run(replace(TShirtScenario(), demo_inclination_deg=args.inclination), args.seed, args.robot)
+    demo = st.demo
+    print(f"taught on the {args.robot} robot: armholes {st.outcome}, tip off the teacher's path by <= "
+          f"{st.tracking_error_m * 1000:.1f} mm", file=sys.stderr)
     write_demonstration(args.out, demo)
     print(f"wrote {args.out}: {len(demo.t_s)} samples, clothing part from {demo.clothing_start_s:.2f} s",
           file=sys.stderr)
@@ -81,7 +76,8 @@ def _learn(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from dressbot.core.errors import InputError
-    from dressbot.tasks.tshirt.system import LearnedSkill, TShirtScenario, run_trial
+    from dressbot.tasks.tshirt.execution import run_trial
+    from dressbot.tasks.tshirt.system import LearnedSkill, TShirtScenario
 
     sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
                  detector_threshold_n=args.detect)
@@ -95,12 +91,7 @@ def _run(args: argparse.Namespace) -> int:
         except json.JSONDecodeError as exc:
             raise InputError(f"{args.skill}: not valid JSON ({exc})") from None
         skill = LearnedSkill.from_dict(data)
-    if args.robot == "sim":
-        from dressbot.tasks.tshirt.sim_backend import run_trial_sim
-
-        o = run_trial_sim(sc, args.seed, skill)
-    else:
-        o = run_trial(sc, args.seed, skill)
+    o = run_trial(sc, args.seed, skill, args.robot)
     peak = {a: float(v.max()) for a, v in o.force_norm_n.items()}
     result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
               "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,

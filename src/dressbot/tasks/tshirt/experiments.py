@@ -6,6 +6,10 @@
 * Fig. 7 (§4.2): mean force-norm profile of the successful and the failed trials (left arm).
 * Detector: ROC of the peak filtered force norm against failure, a Youden threshold learned with
   2-fold cross-validation (folds by seed parity) and the detection delay from the failure onset.
+
+Every sweep is run twice, on the development seeds (master seed 1) and on held-out seeds (master seed
+:data:`HELD_OUT_SEED`, the same protocol and size; no choice in the code or its parameters was made by looking
+at them), and both are reported side by side.
 """
 
 from __future__ import annotations
@@ -20,12 +24,16 @@ import numpy as np
 from dressbot.core.io import write_json
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, success_summary, write_table
 from dressbot.tasks.tshirt.detector import roc_curve, youden_threshold
-from dressbot.tasks.tshirt.system import OrientationMode, TShirtScenario, run_trial
+from dressbot.tasks.tshirt.execution import run_trial
+from dressbot.tasks.tshirt.system import OrientationMode, TShirtScenario
 
 log = logging.getLogger(__name__)
 
 EXPERIMENT = "tshirt.fig6"
 PROFILE_DECIMATION = 2  # store force profiles at 50 Hz
+#: master seed of the development sweeps and of the held-out sweeps (trial seeds ``seed * 100003 + ...``)
+DEV_SEED = 1
+HELD_OUT_SEED = 1000
 
 
 @dataclass(frozen=True)
@@ -38,9 +46,9 @@ class SweepConfig:
         max_deg: largest |relative inclination| tried [deg].
         stop_rate: a direction stops after the first angle whose success rate is <= this.
         orientation: orientation mode of the DMP execution.
-        robot: ``"sim"`` (the MuJoCo Baxter world, default) or ``"kinematic"`` (ablation: the gripper follows
-            the command exactly, ray-cast depth, synthetic force estimate).
-        seed: master seed.
+        robot: ``"sim"`` (the MuJoCo Baxter, default) or ``"kinematic"`` (ablation: the kinematic Baxter, same
+            scene, camera, controllers and sensor model, no arm dynamics).
+        seed: master seed (:data:`DEV_SEED` for development, :data:`HELD_OUT_SEED` for the held-out trials).
         n_workers: processes.
     """
 
@@ -50,19 +58,20 @@ class SweepConfig:
     stop_rate: float = 0.0
     orientation: OrientationMode = "demo"
     robot: str = "sim"
-    seed: int = 1
+    seed: int = DEV_SEED
     n_workers: int = 2
 
 
-#: "tiny": world trials at 0 and +-10 deg, 2 each (tests); "quick": the paper's protocol in the world
-#: (6 trials per angle, 5 deg steps until success 0) + the kinematic ablation (the quaternion-DMP sweep in
-#: the world is left out of quick: with it quick took 3.2 min on the shared 2 cores); "full": as quick plus
-#: the quaternion-DMP sweep, up to +-60 deg.
+#: "tiny": trials at 0 and +-10 deg, 2 each, development seeds only (tests); "quick": the paper's protocol
+#: (6 trials per angle, 5 deg steps until success 0) on development and held-out seeds, + the kinematic
+#: ablation (development and held-out); "full": as quick plus the quaternion-DMP sweep, up to +-60 deg.
 PROFILES: dict[str, dict[str, Any]] = {
     "tiny": {"sweep": SweepConfig(step_deg=10.0, trials_per_angle=2, max_deg=10.0, n_workers=1),
-             "orientation_comparison": False, "kinematic_ablation": False},
-    "quick": {"sweep": SweepConfig(), "orientation_comparison": False, "kinematic_ablation": True},
-    "full": {"sweep": SweepConfig(max_deg=60.0), "orientation_comparison": True, "kinematic_ablation": True},
+             "orientation_comparison": False, "kinematic_ablation": False, "held_out": False},
+    "quick": {"sweep": SweepConfig(), "orientation_comparison": False, "kinematic_ablation": True,
+              "held_out": True},
+    "full": {"sweep": SweepConfig(max_deg=60.0), "orientation_comparison": True, "kinematic_ablation": True,
+             "held_out": True},
 }
 
 
@@ -71,12 +80,7 @@ def trial_fn(spec: TrialSpec) -> TrialResult:
     rel = float(spec.params["relative_deg"])
     base = TShirtScenario()
     sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"])
-    if spec.params.get("robot", "kinematic") == "sim":
-        from dressbot.tasks.tshirt.sim_backend import run_trial_sim
-
-        o = run_trial_sim(sc, spec.seed)
-    else:
-        o = run_trial(sc, spec.seed)
+    o = run_trial(sc, spec.seed, backend=spec.params["robot"])
     k = PROFILE_DECIMATION
     peak = {a: float(np.max(o.force_norm_n[a])) for a in o.force_norm_n}
     return TrialResult(
@@ -111,8 +115,9 @@ def _specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
 
 def run_sweep(cfg: SweepConfig, out_dir: Path, progress: bool = True) -> list[dict[str, Any]]:
     """Fig. 6 sweep outwards from the demonstrated posture in both directions until success ~0."""
-    stream = out_dir / (f"trials_{cfg.orientation}.jsonl" if cfg.robot == "sim"
-                        else f"trials_{cfg.robot}_{cfg.orientation}.jsonl")
+    tag = "" if cfg.seed == DEV_SEED else ("_heldout" if cfg.seed == HELD_OUT_SEED else f"_seed{cfg.seed}")
+    stream = out_dir / (f"trials_{cfg.orientation}{tag}.jsonl" if cfg.robot == "sim"
+                        else f"trials_{cfg.robot}_{cfg.orientation}{tag}.jsonl")
     records: list[dict[str, Any]] = []
     active = {+1: True, -1: True}
     k = 0
@@ -124,7 +129,7 @@ def run_sweep(cfg: SweepConfig, out_dir: Path, progress: bool = True) -> list[di
         if not angles:
             break
         recs = run_trials(trial_fn, _specs(angles, cfg), stream_path=stream, n_workers=cfg.n_workers,
-                          desc=f"tshirt fig6 {cfg.robot} {cfg.orientation} +-{k * cfg.step_deg:g} deg",
+                          desc=f"tshirt fig6 {cfg.robot} {cfg.orientation} seed {cfg.seed} +-{k * cfg.step_deg:g} deg",
                           progress=progress)
         records += recs
         if k > 0:
@@ -316,28 +321,24 @@ def fig5_plot(out_dir: Path, relative_deg: float = 10.0, robot: str = "sim") -> 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from dressbot.tasks.tshirt.kinect import calibrate, perceive_landmarks
+    from dressbot.core.rng import substream
+    from dressbot.tasks.tshirt.execution import perceive, skill_for, teaching_for
     from dressbot.tasks.tshirt.mannequin import Mannequin
-    from dressbot.tasks.tshirt.system import generalise_start_goal, skill_for
-    from dressbot.tasks.tshirt.teach import teach
+    from dressbot.tasks.tshirt.scene import open_setup
+    from dressbot.tasks.tshirt.system import generalise_start_goal
 
     sc = TShirtScenario()
-    if robot == "sim":
-        from dressbot.tasks.tshirt.sim_backend import sim_skill_for, sim_teaching
-
-        demo = sim_teaching(sc).demo
-        skill = sim_skill_for(sc)
-    else:
-        demo = teach(sc.demo_seed, sc.demo_inclination_deg, sc.teacher, sc.mannequin, sc.kinect)
-        skill = skill_for(sc)
+    demo = teaching_for(sc, robot).demo
+    skill = skill_for(sc, robot)
     t, P, _ = demo.clothing_part()
     dmp = skill.dmps["left"]
     rep = dmp.rollout(dt_s=float(np.median(np.diff(t))))
-    from dressbot.core.rng import substream
-
-    rng = substream(0, "fig5_perception")
-    m = Mannequin(sc.demo_inclination_deg + relative_deg, sc.mannequin)
-    lm = perceive_landmarks(m, sc.kinect, calibrate(sc.kinect, rng), rng)
+    inclination = sc.demo_inclination_deg + relative_deg
+    setup = open_setup(robot, sc, inclination, 0)
+    try:
+        lm = perceive(setup, sc, Mannequin(inclination, sc.mannequin), substream(0, "fig5_perception"))
+    finally:
+        setup.robot.close()
     x0, g = generalise_start_goal(skill, "left", lm.points)
     gen = dmp.rollout(x0=x0, g=g, dt_s=float(np.median(np.diff(t))))
     n = min(len(t), len(rep.t_s))
@@ -360,12 +361,23 @@ def fig5_plot(out_dir: Path, relative_deg: float = 10.0, robot: str = "sim") -> 
                   "reproduction_rms_error_m": float(np.sqrt(np.mean(err**2)))}
 
 
+def _sweep_summary(records: list[dict[str, Any]], trials_per_angle: int) -> dict[str, Any]:
+    """Fig. 6, the Fig. 7 peaks and the detector of one sweep (the held-out and ablation entries)."""
+    f7 = fig7_summary(records)
+    det = detector_summary(records)
+    return {"fig6": fig6_summary(records, trials_per_angle),
+            "fig7": {k: v for k, v in f7.items() if k.startswith(("n_", "mean_peak"))},
+            "detector": {k: det[k] for k in ("auc", "auc_excluding_missed", "median_delay_s", "tpr", "fpr",
+                                             "thresholds_n", "n_trials", "n_failures")}}
+
+
 def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progress: bool = True,
               robot: str = "sim") -> dict[str, Any]:
     """All experiments of the profile; writes JSON, trial tables, PNGs and comparison.md; returns the summary.
 
-    ``robot``: ``"sim"`` (MuJoCo world, default) or ``"kinematic"``. With ``"sim"`` the quick and full
-    profiles also run the position-DMP sweep on the kinematic robot (``summary["fig6_kinematic"]``)."""
+    ``robot``: ``"sim"`` (MuJoCo Baxter, default) or ``"kinematic"``. With ``"sim"`` the quick and full
+    profiles also run the position-DMP sweep on the kinematic robot (``summary["fig6_kinematic"]``, ...), and
+    both run the held-out seeds (``summary["held_out"]``, ``summary["held_out_kinematic"]``)."""
     cfg_all = PROFILES[profile]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -379,6 +391,10 @@ def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progre
         "detector": detector_summary(recs),
     }
     write_table([_flat(r) for r in recs], out / "trials.csv")
+    if cfg_all.get("held_out", False):
+        hrecs = run_sweep(replace(cfg, seed=HELD_OUT_SEED), out, progress)
+        summary["held_out"] = _sweep_summary(hrecs, cfg.trials_per_angle)
+        write_table([_flat(r) for r in hrecs], out / "trials_heldout.csv")
     if cfg_all["orientation_comparison"]:
         qcfg = replace(cfg, orientation="quaternion_dmp")
         qrecs = run_sweep(qcfg, out, progress)
@@ -387,13 +403,14 @@ def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progre
     if robot == "sim" and cfg_all.get("kinematic_ablation", False):
         kcfg = replace(cfg, robot="kinematic")
         krecs = run_sweep(kcfg, out, progress)
-        summary["fig6_kinematic"] = fig6_summary(krecs, kcfg.trials_per_angle)
-        summary["fig7_kinematic"] = {k: v for k, v in fig7_summary(krecs).items()
-                                     if k.startswith(("n_", "mean_peak"))}
-        kdet = detector_summary(krecs)
-        summary["detector_kinematic"] = {k: kdet[k] for k in ("auc", "auc_excluding_missed", "median_delay_s",
-                                                                "tpr", "fpr", "thresholds_n")}
+        k = _sweep_summary(krecs, kcfg.trials_per_angle)
+        summary["fig6_kinematic"], summary["fig7_kinematic"], summary["detector_kinematic"] = (
+            k["fig6"], k["fig7"], k["detector"])
         write_table([_flat(r) for r in krecs], out / "trials_kinematic.csv")
+        if cfg_all.get("held_out", False):
+            khrecs = run_sweep(replace(kcfg, seed=HELD_OUT_SEED), out, progress)
+            summary["held_out_kinematic"] = _sweep_summary(khrecs, kcfg.trials_per_angle)
+            write_table([_flat(r) for r in khrecs], out / "trials_kinematic_heldout.csv")
     summary["perception"] = {
         "median_landmark_error_m": float(np.median([r["metrics"]["landmark_error_m"] for r in recs])),
         "median_calibration_rms_m": float(np.median([r["metrics"]["calibration_rms_m"] for r in recs])),
@@ -442,12 +459,24 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
         rows.insert(0, ("Fig. 5: DMP trajectory follows the noisy demonstration, smoother", "yes (qualitative)",
                         f"RMS {f5['reproduction_rms_error_m'] * 1000:.1f} mm from the recording",
                         f5["reproduction_rms_error_m"], "recording noise 2 mm per axis; left arm, taught start/goal"))
+    if "held_out" in summary:
+        h6, hd = summary["held_out"]["fig6"], summary["held_out"]["detector"]
+        hlo, hhi = h6["no_failure_range_deg"]
+        rows.append(("Held-out seeds: range with no failure / detector AUC", "20 deg / not reported",
+                     f"{hhi - hlo:g} deg ({hlo:+g} to {hhi:+g}); AUC {_f2(hd['auc'])}", float(hhi - hlo),
+                     f"same protocol, master seed {HELD_OUT_SEED} (development: {DEV_SEED})"))
     if "fig6_kinematic" in summary:
         k6, kd = summary["fig6_kinematic"], summary["detector_kinematic"]
         klo, khi = k6["no_failure_range_deg"]
         rows.append(("Ablation, kinematic robot: range with no failure / detector AUC", "-",
                      f"{khi - klo:g} deg ({klo:+g} to {khi:+g}); AUC {_f2(kd['auc'])}", float(khi - klo),
-                     "gripper follows the command exactly; ray-cast depth; garment force + 1 N noise + median"))
+                     "same task code on the kinematic Baxter: no arm dynamics; same camera, controllers, sensor"))
+    if "held_out_kinematic" in summary:
+        k6, kd = summary["held_out_kinematic"]["fig6"], summary["held_out_kinematic"]["detector"]
+        klo, khi = k6["no_failure_range_deg"]
+        rows.append(("Ablation, kinematic robot, held-out seeds: range with no failure / detector AUC", "-",
+                     f"{khi - klo:g} deg ({klo:+g} to {khi:+g}); AUC {_f2(kd['auc'])}", float(khi - klo),
+                     f"master seed {HELD_OUT_SEED}"))
     if "fig6_quaternion" in summary:
         q = summary["fig6_quaternion"]
         qlo, qhi = q["no_failure_range_deg"]
@@ -467,9 +496,13 @@ def comparison_markdown(summary: dict[str, Any]) -> str:
               "| angle [deg] | " + " | ".join(f"{a:+g}" for a in f6["angles_deg"]) + " |",
               "|---|" + "---|" * len(f6["angles_deg"]),
               "| success | " + " | ".join(f"{r:.2f}" for r in f6["success_rate"]) + " |", ""]
-    for key, label in (("fig6_quaternion", "+ quaternion DMP"), ("fig6_kinematic", "kinematic robot")):
-        if key in summary:
-            g = summary[key]
+    groups = {"fig6_quaternion": ("+ quaternion DMP", summary.get("fig6_quaternion")),
+              "held_out": ("held-out seeds", summary.get("held_out", {}).get("fig6")),
+              "fig6_kinematic": ("kinematic robot", summary.get("fig6_kinematic")),
+              "held_out_kinematic": ("kinematic robot, held-out seeds",
+                                     summary.get("held_out_kinematic", {}).get("fig6"))}
+    for label, g in groups.values():
+        if g is not None:
             lines += [f"{label}:", "", "| angle [deg] | " + " | ".join(f"{a:+g}" for a in g["angles_deg"]) + " |",
                       "|---|" + "---|" * len(g["angles_deg"]),
                       "| success | " + " | ".join(f"{r:.2f}" for r in g["success_rate"]) + " |", ""]

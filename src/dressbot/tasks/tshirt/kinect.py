@@ -1,10 +1,10 @@
 """A Kinect v2-like depth camera on Baxter's head, calibration to the robot, and landmark picking.
 
-Until the shared ``dressbot.sim`` camera is connected, the depth image is ray-cast analytically against
-the mannequin's capsules (the same geometry the garment mechanics use): a pixel's depth is the first
-surface along its ray, so a click on the wrist returns a point on the arm's surface facing the camera,
-not the joint centre — as on the real point cloud. Kinect v2 depth camera: 512 x 424 px, ~70.6 x 60 deg
-field of view (fx = fy ~ 365 px), depth noise (Gaussian, sigma given in :class:`KinectParams`).
+The camera is any :class:`~dressbot.sim.interfaces.CameraInterface` (in simulation the scene's rendered
+``kinect2``, :mod:`dressbot.tasks.tshirt.scene`): a pixel's depth is the first surface along its ray, so a
+click on the wrist returns a point on the arm's surface facing the camera, not the joint centre — as on
+the real point cloud. Kinect v2 depth camera: 512 x 424 px, ~70.6 x 60 deg field of view (fx = fy ~ 365 px),
+depth noise (Gaussian, sigma given in :class:`KinectParams`).
 
 Seed 001, §3.2: the wrist and shoulder are picked by clicking on the point cloud, and the points are
 mapped to the robot frame with an absolute-orientation calibration from points seen by both.
@@ -13,7 +13,7 @@ mapped to the robot frame with an absolute-orientation calibration from points s
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,6 +23,9 @@ from dressbot.core.transforms import invert_transform, make_transform, rot_y, tr
 from dressbot.perception.calibration import Calibration, absolute_orientation
 from dressbot.perception.point_picking import click_pixel, deproject, pick_point, project
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
+
+if TYPE_CHECKING:
+    from dressbot.sim.interfaces import CameraInterface
 
 F64 = NDArray[np.float64]
 
@@ -67,69 +70,6 @@ class KinectParams:
         return make_transform(R, np.asarray(self.position_m, dtype=float))
 
 
-def render_depth(
-    mannequin: Mannequin,
-    cam: KinectParams,
-    rng: np.random.Generator | None,
-    window: tuple[int, int, int, int] | None = None,
-) -> F64:
-    """Depth image [m] of the mannequin's capsules (0 = no return), with depth noise if ``rng``.
-
-    Args:
-        mannequin: the scene.
-        cam: camera model.
-        rng: noise source (None: noise-free).
-        window: ``(u0, v0, width, height)`` sub-image to render (default: the whole image).
-
-    Returns:
-        (height, width) depth of the window (pixel (u, v) of the image is ``out[v - v0, u - u0]``).
-    """
-    u0, v0, w, h = window if window is not None else (0, 0, cam.width, cam.height)
-    T_cam_robot = invert_transform(cam.T_robot_camera())
-    u, v = np.meshgrid(np.arange(u0, u0 + w) + 0.0, np.arange(v0, v0 + h) + 0.0)
-    d = np.stack([(u - cam.cx_px) / cam.fx_px, (v - cam.cy_px) / cam.fy_px, np.ones_like(u)], axis=-1)
-    d = d.reshape(-1, 3)
-    depth = np.full(d.shape[0], np.inf)
-    for a, b, r in mannequin.depth_capsules():
-        a_c, b_c = transform_points(T_cam_robot, np.stack([a, b]))
-        depth = np.minimum(depth, _ray_capsule(d, a_c, b_c, r))
-    depth[~np.isfinite(depth)] = 0.0
-    out = depth.reshape(h, w)
-    if rng is not None and cam.depth_noise_m > 0:
-        hit = out > 0
-        out[hit] += rng.normal(0.0, cam.depth_noise_m, size=int(hit.sum()))
-    return out
-
-
-def _ray_capsule(d: F64, a: F64, b: F64, r: float) -> F64:
-    """Depth (z) of the first hit of rays ``t * d`` (n, 3) from the origin with a capsule (inf if none)."""
-    best = np.full(d.shape[0], np.inf)
-    ab = b - a
-    L2 = float(ab @ ab)
-    if L2 > 1e-12:
-        # infinite cylinder around ab, clipped to the segment
-        w = ab / np.sqrt(L2)
-        dp = d - (d @ w)[:, None] * w
-        ap = -a - (-a @ w) * w
-        A = np.einsum("ij,ij->i", dp, dp)
-        B = 2.0 * dp @ ap
-        C = float(ap @ ap) - r * r
-        disc = B * B - 4 * A * C
-        ok = (disc >= 0) & (A > 1e-12)
-        t = np.where(ok, (-B - np.sqrt(np.maximum(disc, 0.0))) / (2 * np.where(A > 1e-12, A, 1.0)), np.inf)
-        s = (np.where(ok, t, 0.0)[:, None] * d - a) @ w
-        ok &= (t > 0) & (s >= 0) & (s <= np.sqrt(L2))
-        best = np.where(ok, t, best)
-    for c in (a, b):
-        Bs = -2.0 * d @ c
-        As = np.einsum("ij,ij->i", d, d)
-        Cs = float(c @ c) - r * r
-        disc = Bs * Bs - 4 * As * Cs
-        t = np.where(disc >= 0, (-Bs - np.sqrt(np.maximum(disc, 0.0))) / (2 * As), np.inf)
-        best = np.minimum(best, np.where(t > 0, t, np.inf))
-    return best * d[:, 2]
-
-
 def calibrate(
     cam: KinectParams,
     rng: np.random.Generator,
@@ -157,7 +97,7 @@ def calibrate(
 
 
 def pick_landmark(
-    depth_clean: F64,
+    depth_clean: NDArray[np.floating],
     K: F64,
     T_robot_camera: F64,
     p_robot_joint: F64,
@@ -165,7 +105,7 @@ def pick_landmark(
     cam: KinectParams,
     rng: np.random.Generator,
 ) -> F64:
-    """Click one joint in a full noise-free depth image (H, W) of any camera; returns the robot-frame point."""
+    """Click one joint in a full noise-free depth image (H, W) [m] of any camera; returns the robot-frame point."""
     p_cam = transform_points(invert_transform(T_robot_camera), p_robot_joint[None, :])[0]
     noisy = depth_clean.copy()
     hit = noisy > 0
@@ -178,12 +118,12 @@ def pick_landmark(
     u0 = int(np.clip(round(uv_c[0, 0]) - hw, 0, w - 1))
     v0 = int(np.clip(round(uv_c[0, 1]) - hw, 0, h - 1))
     win = depth_clean[v0 : v0 + 2 * hw + 1, u0 : u0 + 2 * hw + 1]
-    uv = aim_pixel_K(_off_edges(win), K, p_cam, u0, v0)
+    uv = aim_pixel(_off_edges(win), K, p_cam, u0, v0)
     picked = pick_point(noisy, K, click_pixel(uv, cam.click_noise_px, rng))
     return calibration.apply(picked.p_camera)
 
 
-def _off_edges(depth: F64, jump_m: float = 0.05, margin_px: int = 5) -> F64:
+def _off_edges(depth: NDArray[np.floating], jump_m: float = 0.05, margin_px: int = 5) -> NDArray[np.floating]:
     """``depth`` with pixels within ``margin_px`` of a depth jump > ``jump_m`` set to 0 (no return).
 
     In a rendered image the background (floor, walls) returns depth too, so a click that the pixel
@@ -200,8 +140,13 @@ def _off_edges(depth: F64, jump_m: float = 0.05, margin_px: int = 5) -> F64:
     return out
 
 
-def aim_pixel_K(depth_clean: F64, K: F64, p_camera_joint: F64, u0: int = 0, v0: int = 0) -> F64:
-    """:func:`aim_pixel` for an arbitrary intrinsic matrix ``K``."""
+def aim_pixel(depth_clean: NDArray[np.floating], K: F64, p_camera_joint: F64, u0: int = 0, v0: int = 0) -> F64:
+    """The pixel a user aims at for a joint: the visible surface point nearest to the joint centre.
+
+    In a point-cloud viewer one clicks the displayed point that is on the joint, i.e. the surface
+    point closest to it (a joint centre itself is inside the body and may be hidden behind a limb).
+    ``depth_clean`` is a noise-free depth window (H, W) [m] whose top-left pixel is ``(u0, v0)``; ``K`` (3, 3).
+    """
     v, u = np.nonzero(depth_clean > 0)
     if u.size == 0:
         raise PerceptionError("no surface visible around the landmark", hint="is the mannequin in view?")
@@ -210,12 +155,17 @@ def aim_pixel_K(depth_clean: F64, K: F64, p_camera_joint: F64, u0: int = 0, v0: 
     return np.array([u[k] + u0, v[k] + v0], dtype=float)
 
 
+
+
 class Landmarks(NamedTuple):
-    """Perceived wrist and shoulder points per arm in the robot frame [m]."""
+    """Perceived wrist and shoulder points per arm in the robot base frame [m], and the calibration.
+
+    ``true_points`` are the mannequin's joint centres (what the simulated user aims at; an evaluation
+    quantity, not used by the robot)."""
 
     points: dict[str, dict[str, F64]]
     true_points: dict[str, dict[str, F64]]
-    calibration_rms_m: float
+    calibration: Calibration
 
     def error_m(self) -> float:
         """Largest distance between a perceived landmark and the true joint centre [m]."""
@@ -223,52 +173,26 @@ class Landmarks(NamedTuple):
                    for a in self.points for k in self.points[a])
 
 
-def aim_pixel(depth_clean: F64, cam: KinectParams, p_camera_joint: F64, u0: int = 0, v0: int = 0) -> F64:
-    """The pixel a user aims at for a joint: the visible surface point nearest to the joint centre.
+def perceive_landmarks(camera: CameraInterface, T_world_base: F64, mannequin: Mannequin, cam: KinectParams,
+                       rng: np.random.Generator) -> Landmarks:
+    """Calibrate ``camera`` to the robot and click both arms' wrist and shoulder in one depth image.
 
-    In a point-cloud viewer one clicks the displayed point that is on the joint, i.e. the surface
-    point closest to it (a joint centre itself is inside the body and may be hidden behind a limb).
-    ``depth_clean`` is a noise-free depth window whose top-left pixel is ``(u0, v0)``.
+    Args:
+        camera: the Kinect (its intrinsics ``K``, pose ``T_world_camera`` and one ``depth()`` image).
+        T_world_base: pose (4, 4) of the robot base frame in the world (``Robot.base_pose()``).
+        mannequin: the person in the robot base frame: where the simulated user aims (its joint centres).
+        cam: the calibration and clicking protocol (noise levels, number of calibration points).
+        rng: noise of the calibration and the clicks.
+
+    The calibration markers are projected with the camera's pose (seed 001's gripper-held marker, not
+    rendered); the depth image is rendered once.
     """
-    return aim_pixel_K(depth_clean, cam.K, p_camera_joint, u0, v0)
-
-
-def perceive_landmarks(
-    mannequin: Mannequin,
-    cam: KinectParams,
-    calibration: Calibration,
-    rng: np.random.Generator,
-    half_window_px: int = 40,
-) -> Landmarks:
-    """Click the wrist and shoulder of both arms in the depth image and map them to the robot frame.
-
-    Only a window of ``2 half_window_px + 1`` pixels around each landmark is rendered (speed); the
-    click, its noise and the nearest-valid-depth rule are the same as on the full image.
-    """
-    T_cam_robot = invert_transform(cam.T_robot_camera())
-    out: dict[str, dict[str, F64]] = {}
-    true: dict[str, dict[str, F64]] = {}
-    hw = int(half_window_px)
-    for arm in ARMS:
-        g = mannequin.arms[arm]
-        out[arm], true[arm] = {}, {}
-        for name, p_true in (("wrist", g.wrist), ("shoulder", g.shoulder)):
-            p_cam = transform_points(T_cam_robot, p_true[None, :])[0]
-            uv_c, _ = project(cam.K, p_cam[None, :])
-            u0 = int(np.clip(round(uv_c[0, 0]) - hw, 0, cam.width - 1))
-            v0 = int(np.clip(round(uv_c[0, 1]) - hw, 0, cam.height - 1))
-            w = min(2 * hw + 1, cam.width - u0)
-            h = min(2 * hw + 1, cam.height - v0)
-            clean = render_depth(mannequin, cam, None, (u0, v0, w, h))
-            noisy = clean.copy()
-            hit = noisy > 0
-            if cam.depth_noise_m > 0:
-                noisy[hit] += rng.normal(0.0, cam.depth_noise_m, size=int(hit.sum()))
-            uv = aim_pixel(clean, cam, p_cam, u0, v0)
-            click = click_pixel(uv, cam.click_noise_px, rng) - np.array([u0, v0])
-            picked = pick_point(noisy, cam.K, click)
-            uv_img = picked.uv_px + np.array([u0, v0])
-            p_cam_picked = deproject(cam.K, uv_img, picked.depth_m)[0]
-            out[arm][name] = calibration.apply(p_cam_picked)
-            true[arm][name] = p_true.copy()
-    return Landmarks(out, true, calibration.rms_m)
+    T_robot_cam = invert_transform(np.asarray(T_world_base, dtype=float)) @ np.asarray(camera.T_world_camera)
+    K = np.asarray(camera.K, dtype=float)
+    cal = calibrate(cam, rng, K=K, T_robot_camera=T_robot_cam)
+    depth = camera.depth()  # float32 [m]; the only render of the trial
+    true = {a: {k: np.asarray(getattr(mannequin.arms[a], k), dtype=float).copy() for k in ("wrist", "shoulder")}
+            for a in ARMS}
+    points = {a: {k: pick_landmark(depth, K, T_robot_cam, true[a][k], cal, cam, rng) for k in ("wrist", "shoulder")}
+              for a in ARMS}
+    return Landmarks(points, true, cal)

@@ -6,13 +6,13 @@ wrist and shoulder points, the DMP start and goal move with them ("DMP Generaliz
 reaches the fingers with a plain position controller and runs the DMP clothing trajectory; the
 orientation is kept as taught (or, as an option, generalised with a quaternion DMP).
 
-Robot: kinematic (the gripper tip follows the commanded pose at the control rate); the garment force at
-each gripper goes through a Baxter-like endpoint force estimate (Gaussian noise, median filter).
+This module holds the scenario, "Learn Trajectory" and the generalised plan; the robot runs of the
+teaching and testing phases (on either backend, through the robot protocol) are in
+:mod:`dressbot.tasks.tshirt.execution`.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -20,15 +20,14 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from dressbot.control.weighted_resolved_rate import WeightedResolvedRate
 from dressbot.core.checks import check_choice
-from dressbot.core.rng import substream
 from dressbot.core.transforms import matrix_from_quat, quat_from_matrix
-from dressbot.garments.tshirt import ArmholeModel, TShirtParams, sample_tshirt_params
+from dressbot.garments.tshirt import TShirtParams
 from dressbot.planning.dmp import DMPParams, PositionDMP, QuaternionDMP
-from dressbot.tasks.tshirt.detector import ForceThresholdDetector, causal_median
-from dressbot.tasks.tshirt.kinect import KinectParams, calibrate, perceive_landmarks
-from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin, MannequinParams
-from dressbot.tasks.tshirt.teach import TeachParams, minimum_jerk, reach_path, teach
+from dressbot.tasks.tshirt.kinect import KinectParams
+from dressbot.tasks.tshirt.mannequin import ARMS, MannequinParams
+from dressbot.tasks.tshirt.teach import TeachParams, reach_path
 from dressbot.tasks.tshirt.trajectory import Demonstration
 
 F64 = NDArray[np.float64]
@@ -40,13 +39,21 @@ OrientationMode = Literal["demo", "quaternion_dmp"]
 class ForceSensorParams:
     """Baxter endpoint force estimate (from joint torques; seed 001 §6: "raw forces were very noisy").
 
+    The estimate itself (joint-torque noise, damped pseudo-inverse) is the robot's
+    (:class:`dressbot.control.wrench.WrenchEstimatorConfig` defaults, on both backends).
+
     Attributes:
-        noise_n: sigma of the per-axis force noise at 100 Hz [N] (assumed; Baxter's estimate is ~1 N noisy).
         median_window: seed 001's median filter length [samples] (paper gives none; 15 = 0.15 s).
     """
 
-    noise_n: float = 1.0
     median_window: int = 15
+
+
+def default_tracking() -> WeightedResolvedRate:
+    """The grippers' task-space tracker: gains 5/s (position) and 3/s (orientation), orientation rows
+    weighted 0.5 (the position is tracked first), angular speed cap 0.5 rad/s."""
+    return WeightedResolvedRate(gain_per_s=(5.0, 5.0, 5.0, 3.0, 3.0, 3.0), weights=(1.0, 1.0, 1.0, 0.5, 0.5, 0.5),
+                                max_angular_speed_rad_s=0.5)
 
 
 @dataclass(frozen=True)
@@ -67,6 +74,7 @@ class TShirtScenario:
         rate_hz: control / sensing rate [Hz].
         inclination_jitter_deg: sigma of the actual arm inclination around the set one [deg] (the arms
             are re-placed on the stand each trial; assumed 1 deg).
+        tracking: the controller both grippers track their plans with (seed 000 eq. (1), weighted).
     """
 
     inclination_deg: float = 0.0
@@ -86,6 +94,7 @@ class TShirtScenario:
     kinect: KinectParams = field(default_factory=KinectParams)
     mannequin: MannequinParams = field(default_factory=MannequinParams)
     teacher: TeachParams = field(default_factory=TeachParams)
+    tracking: WeightedResolvedRate = field(default_factory=default_tracking)
 
     def validate(self) -> None:
         check_choice(self.orientation, "orientation", ("demo", "quaternion_dmp"))
@@ -232,152 +241,5 @@ class TrialOutcome:
     landmark_error_m: float
     calibration_rms_m: float
     p_tip: dict[str, F64]  # arm -> (n, 3) executed tip positions during the clothing part [m]
-    tracking_error_m: float = 0.0  # largest commanded-vs-actual tip distance (0 for the kinematic robot) [m]
-
-
-@functools.lru_cache(maxsize=8)
-def _cached_skill(demo_seed: int, demo_inclination_deg: float, dmp: DMPParams, teacher: TeachParams,
-                  mannequin: MannequinParams, kinect: KinectParams) -> LearnedSkill:
-    demo = teach(demo_seed, demo_inclination_deg, teacher, mannequin, kinect)
-    return learn(demo, dmp)
-
-
-def skill_for(scenario: TShirtScenario) -> LearnedSkill:
-    """The learned skill of the scenario's (deterministic) teaching phase (cached per process)."""
-    return _cached_skill(scenario.demo_seed, scenario.demo_inclination_deg, scenario.dmp, scenario.teacher,
-                         scenario.mannequin, scenario.kinect)
-
-
-def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None) -> TrialOutcome:
-    """One testing-phase trial at ``scenario.inclination_deg`` (deterministic by ``seed``)."""
-    scenario.validate()
-    sk = skill if skill is not None else skill_for(scenario)
-    jitter = float(substream(seed, "posture").normal(0.0, scenario.inclination_jitter_deg))
-    m = Mannequin(scenario.inclination_deg + jitter, scenario.mannequin)
-    rng_cam = substream(seed, "perception")
-    cal = calibrate(scenario.kinect, rng_cam)
-    lm = perceive_landmarks(m, scenario.kinect, cal, rng_cam)
-    garment = sample_tshirt_params(scenario.garment, substream(seed, "garment"))
-    rng_f = substream(seed, "force_noise")
-    plans: dict[str, Plan] = {}
-    models: dict[str, ArmholeModel] = {}
-    for arm in ARMS:
-        home = np.array(scenario.teacher.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
-        plans[arm] = plan_arm(sk, arm, lm.points, scenario, home)
-        models[arm] = ArmholeModel(garment, m.arms[arm].segments)
-    n = min(len(plans[a].t_s) for a in ARMS)
-    t_all = plans[ARMS[0]].t_s[:n]
-    dt = 1.0 / scenario.rate_hz
-    w = scenario.sensor.median_window
-    detector = (ForceThresholdDetector(scenario.detector_threshold_n, w)
-                if scenario.detector_threshold_n is not None else None)
-    raw: dict[str, list[F64]] = {a: [] for a in ARMS}
-    filt: dict[str, list[float]] = {a: [] for a in ARMS}
-    true: dict[str, list[float]] = {a: [] for a in ARMS}
-    tips: dict[str, list[F64]] = {a: [] for a in ARMS}
-    events: list[tuple[float, str, str]] = []
-    detected_at: float | None = None
-    back_off: dict[str, tuple[F64, F64]] = {}
-    k_back = 0
-    n_back = int(round(scenario.back_off_s * scenario.rate_hz))
-    i = 0
-    while (detected_at is None and i < n) or (detected_at is not None and k_back < n_back):
-        t = float(t_all[i]) if detected_at is None else detected_at + k_back * dt
-        for arm in ARMS:
-            pl = plans[arm]
-            if detected_at is None:
-                p_cmd, ax = pl.p[i], pl.approach[i]
-            else:
-                p_stop, direction = back_off[arm]
-                p_cmd = p_stop - scenario.back_off_m * float(minimum_jerk(np.array([k_back / n_back]))[0]) * direction
-                ax = pl.approach[min(i, n - 1)]
-            upd = models[arm].update(t, p_cmd, ax)
-            f = upd.force_on_gripper_n
-            raw[arm].append(f + rng_f.normal(0.0, scenario.sensor.noise_n, size=3))
-            if detector is not None:  # online median filter (offline below gives the same values)
-                start = max(0, len(raw[arm]) - w)
-                filt[arm].append(float(np.linalg.norm(np.median(np.stack(raw[arm][start:]), axis=0))))
-            true[arm].append(float(np.linalg.norm(f)))
-            if t >= pl.clothing_start_s:
-                tips[arm].append(np.asarray(p_cmd, dtype=float))
-        if detected_at is None and detector is not None and t >= plans[ARMS[0]].clothing_start_s:
-            if any(filt[a][-1] > detector.threshold_n for a in ARMS):
-                detected_at = t
-                events.append((t, "failure_detected", "force threshold exceeded: stop and back off"))
-                for arm in ARMS:
-                    pl = plans[arm]
-                    j0 = max(0, i - 10)
-                    v = pl.p[i] - pl.p[j0]
-                    nv = float(np.linalg.norm(v))
-                    back_off[arm] = (pl.p[i].copy(), v / nv if nv > 1e-9 else -pl.approach[i])
-        if detected_at is None:
-            i += 1
-        else:
-            k_back += 1
-    if detector is None:
-        for arm in ARMS:
-            filt[arm] = filtered_norm(np.asarray(raw[arm]), w).tolist()
-    # outcome by the mechanics (seed 001's success: T-shirt on both arms, up near the shoulders)
-    outcome: dict[str, str] = {}
-    depth: dict[str, float] = {}
-    ok_all = True
-    for arm in ARMS:
-        mod = models[arm]
-        segs = m.arms[arm].segments
-        need = segs[0].length_m + segs[1].length_m + scenario.success_fraction * segs[2].length_m
-        st = mod.state
-        depth[arm] = st.depth_m
-        for te, what in st.events:
-            events.append((te, f"{arm}_{what}", ""))
-        ok = st.state == "on_arm" and st.depth_m >= need
-        if ok:
-            outcome[arm] = "success"
-        elif st.state == "on_arm":
-            outcome[arm] = "stuck_on_arm" if st.depth_m > segs[0].length_m else "stuck_on_hand"
-        else:
-            outcome[arm] = st.state
-        ok_all &= ok
-    if detected_at is not None:
-        ok_all = False
-    events.sort(key=lambda e: e[0])
-    onset = _failure_onset(models, outcome) if not ok_all else None
-    c0 = plans[ARMS[0]].clothing_start_s
-    n_total = len(filt[ARMS[0]])
-    t_rec = np.asarray(np.arange(n_total) * dt - c0, dtype=np.float64)
-    keep = t_rec >= -1e-9
-    return TrialOutcome(
-        success=bool(ok_all),
-        outcome=outcome,
-        depth_m=depth,
-        t_s=t_rec[keep],
-        force_norm_n={a: np.asarray(filt[a])[keep] for a in ARMS},
-        force_true_n={a: np.asarray(true[a])[keep] for a in ARMS},
-        failure_onset_s=None if onset is None else onset - c0,
-        detected_s=None if detected_at is None else detected_at - c0,
-        events=events,
-        landmark_error_m=lm.error_m(),
-        calibration_rms_m=cal.rms_m,
-        p_tip={a: np.asarray(tips[a]) for a in ARMS},
-    )
-
-
-def _failure_onset(models: dict[str, ArmholeModel], outcome: dict[str, str]) -> float | None:
-    """Earliest mechanical onset among the failed arms: catch/miss/drop event or start of the final sticking."""
-    times = []
-    for arm, mod in models.items():
-        if outcome[arm] == "success":
-            continue
-        st = mod.state
-        if st.state in ("caught_fingers", "missed", "dropped"):
-            first_bad = next((te for te, what in st.events
-                              if what in ("caught_on_fingers", "missed_arm", "garment_slipped_from_gripper")), None)
-            if first_bad is not None:
-                times.append(first_bad)
-        elif st.stuck_since_s is not None:
-            times.append(st.stuck_since_s)
-    return min(times) if times else None
-
-
-def filtered_norm(raw_force_n: F64, window: int) -> F64:
-    """Median-filtered force norm of a raw force trace (n, 3) (same as the online filter)."""
-    return np.linalg.norm(causal_median(raw_force_n, window), axis=1)
+    tracking_error_m: float = 0.0  # largest commanded-vs-actual tip distance during the clothing part [m]
+    robot: str = "sim"  # the backend that ran the trial

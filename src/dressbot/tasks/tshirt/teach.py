@@ -6,8 +6,9 @@ clothing part along each arm, ring centred on the limb axis, with a minimum-jerk
 small sway of the teacher's hand. The recorded poses carry sensor noise (Fig. 5: "the demonstration
 trajectory is noisy due to sensor noise").
 
-The robot here is kinematic (the gripper goes where the teacher puts it); the demonstration is checked
-by running it through the garment mechanics.
+This module is the teacher (its path, the gripper orientation, the recording noise); the teaching run
+itself — the robot's arms guided along the path while they hold the T-shirt, recorded from the arms'
+``tip_pose()`` — is :func:`dressbot.tasks.tshirt.execution.teach_run`, on either robot backend.
 """
 
 from __future__ import annotations
@@ -17,11 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from dressbot.core.rng import substream
-from dressbot.core.transforms import quat_from_matrix
-from dressbot.tasks.tshirt.kinect import KinectParams, calibrate, perceive_landmarks
-from dressbot.tasks.tshirt.mannequin import ARMS, ArmGeometry, Mannequin, MannequinParams
-from dressbot.tasks.tshirt.trajectory import Demonstration
+from dressbot.tasks.tshirt.mannequin import ArmGeometry
 
 F64 = NDArray[np.float64]
 
@@ -119,49 +116,23 @@ def teacher_path(arm: ArmGeometry, p: TeachParams, home: F64, rng: np.random.Gen
     return t, np.vstack([reach, cloth]), a
 
 
-def teach(
-    seed: int = 0,
-    inclination_deg: float = 0.0,
-    params: TeachParams | None = None,
-    mannequin_params: MannequinParams | None = None,
-    kinect: KinectParams | None = None,
-) -> Demonstration:
-    """Record one kinesthetic demonstration of both arms at ``inclination_deg`` (deterministic by seed).
-
-    The mannequin's wrist and shoulder are perceived with the Kinect at teaching time too, so that
-    generalisation can move the DMP start/goal with the landmark displacement.
-    """
-    p = params if params is not None else TeachParams()
-    m = Mannequin(inclination_deg, mannequin_params)
-    rng_path = substream(seed, "teacher_path")
-    rng_rec = substream(seed, "record_noise")
-    P: dict[str, F64] = {}
-    Q: dict[str, F64] = {}
-    t = np.zeros(0)
-    for arm in ARMS:
-        home = np.array(p.home_m) * np.array([1.0, 1.0 if arm == "left" else -1.0, 1.0])
-        t, path, a = teacher_path(m.arms[arm], p, home, rng_path)
-        R = gripper_rotation(a)
-        P[arm] = path + rng_rec.normal(0.0, p.record_noise_m, size=path.shape)
-        q0 = quat_from_matrix(R)
-        # small recorded orientation noise: rotate by a random small rotation vector
-        rv = rng_rec.normal(0.0, p.record_noise_rad, size=(len(t), 3))
-        ang = np.linalg.norm(rv, axis=1)
-        axis = rv / np.maximum(ang, 1e-12)[:, None]
-        dq = np.c_[np.cos(ang / 2), axis * np.sin(ang / 2)[:, None]]
-        Q[arm] = _quat_mul_batch(dq, q0)
-    kin = kinect if kinect is not None else KinectParams()
-    rng_cam = substream(seed, "teach_perception")
-    cal = calibrate(kin, rng_cam)
-    lm = perceive_landmarks(m, kin, cal, rng_cam)
-    return Demonstration(t, P, Q, clothing_start_s=p.reach_s, inclination_deg=inclination_deg,
-                         landmarks=lm.points)
+def add_recording_noise(p_m: F64, q_wxyz: F64, params: TeachParams, rng: np.random.Generator) -> tuple[F64, F64]:
+    """The recorded demonstration of one arm: true tip positions (n, 3) [m] and orientations (n, 4) (w, x, y, z)
+    plus the recording noise (Fig. 5: "noisy due to sensor noise"): N(0, ``record_noise_m``) per position
+    axis, and a rotation by a random rotation vector N(0, ``record_noise_rad``) per axis; w >= 0."""
+    n = p_m.shape[0]
+    P = p_m + rng.normal(0.0, params.record_noise_m, size=p_m.shape)
+    rv = rng.normal(0.0, params.record_noise_rad, size=(n, 3))
+    ang = np.linalg.norm(rv, axis=1)
+    axis = rv / np.maximum(ang, 1e-12)[:, None]
+    dq = np.c_[np.cos(ang / 2), axis * np.sin(ang / 2)[:, None]]
+    return P, _hamilton(dq, q_wxyz)
 
 
-def _quat_mul_batch(q1: F64, q2: F64) -> F64:
-    """Hamilton products of (n, 4) quaternions with one (4,) quaternion, (w, x, y, z)."""
+def _hamilton(q1: F64, q2: F64) -> F64:
+    """Row-wise Hamilton products ``q1[i] q2[i]`` of (n, 4) quaternions (w, x, y, z), unit, w >= 0."""
     w1, x1, y1, z1 = q1.T
-    w2, x2, y2, z2 = q2
+    w2, x2, y2, z2 = q2.T
     out = np.c_[
         w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
         w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
@@ -172,5 +143,5 @@ def _quat_mul_batch(q1: F64, q2: F64) -> F64:
     return np.where(out[:, :1] < 0, -out, out)
 
 
-__all__ = ["REACH_APPROACH_M", "REACH_FIRST_FRACTION", "TeachParams", "gripper_rotation", "minimum_jerk",
-           "reach_path", "teach", "teacher_path"]
+__all__ = ["REACH_APPROACH_M", "REACH_FIRST_FRACTION", "TeachParams", "add_recording_noise", "gripper_rotation",
+           "minimum_jerk", "reach_path", "teacher_path"]
