@@ -1,6 +1,8 @@
 """Controllers of the papers, wrench estimation and filters, IK, and the one safety monitor.
 
 * :class:`ResolvedRateController` — seed 000 eq. (1) with damped least squares;
+  :class:`WeightedResolvedRate` — eq. (1) with task-space row weights over explicit state
+  (:class:`TipState`, :class:`PoseTarget`; the T-shirt's tracker);
 * :class:`HybridForcePosition` — seed 000 eq. (2); :class:`HybridForceVision` — seed 000 eq. (4);
   both mapped to joints by eq. (3);
 * :class:`CartesianWaypoints` — linear constant-velocity waypoint paths;
@@ -20,6 +22,7 @@ from dressbot.control.resolved_rate import (
 )
 from dressbot.control.safety import SafetyConfig, SafetyEvent, SafetyMonitor
 from dressbot.control.trajectory import CartesianWaypoints, PathSample, straight_line
+from dressbot.control.weighted_resolved_rate import PoseTarget, TipState, WeightedResolvedRate
 from dressbot.control.wrench import WrenchEstimator, WrenchEstimatorConfig
 
 __all__ = [
@@ -29,10 +32,13 @@ __all__ = [
     "LowPass",
     "MedianFilter",
     "PathSample",
+    "PoseTarget",
     "ResolvedRateController",
     "SafetyConfig",
     "SafetyEvent",
     "SafetyMonitor",
+    "TipState",
+    "WeightedResolvedRate",
     "WrenchEstimator",
     "WrenchEstimatorConfig",
     "applied_force_world",
