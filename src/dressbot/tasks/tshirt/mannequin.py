@@ -1,8 +1,10 @@
 """The seed 001 mannequin as the T-shirt system sees it: both arms stretched towards the robot.
 
-By default the geometry comes from the shared :class:`dressbot.humans.Mannequin` (50th-percentile male,
-placed in front of a Baxter whose base is 0.93 m above the floor); ``MannequinParams(source="standin")``
-selects the local stand-in written before it existed (kept for comparison). Either way this module gives,
+By default the geometry comes from the shared :class:`dressbot.humans.Mannequin`, scaled to a
+5th-percentile female (``MannequinParams.size = "female_5th"``, seed 001's "soft mannequin") and placed in
+front of a Baxter whose base is 0.93 m above the floor, SpineBase at (1.2, 0, 0.55) m in the world, arms
+splayed 20 deg (docs/tshirt.md, "Placement"); ``MannequinParams(source="standin")`` selects the local
+stand-in written before it existed (kept for comparison). Either way this module gives,
 per *robot* arm, the hand, forearm and upper-arm :class:`~dressbot.garments.tube.BodyCapsule` (tip
 towards the robot), the wrist and shoulder landmark points, and a torso/head for the depth image. Frame:
 the robot base frame (x forward towards the mannequin, y left, z up) [m]. The mannequin faces the robot,
