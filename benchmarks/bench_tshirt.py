@@ -38,8 +38,11 @@ def _best_ms(fn, repeat: int = 20) -> float:
     return best * 1e3
 
 
-def control_step_us(backend: str, n_periods: int = 400) -> dict[str, float]:
-    """Median cost [us] of one control period's parts, per arm (step: per period), on ``backend``."""
+def control_step_us(backend: str, n_periods: int = 400, clock: str = "cpu") -> dict[str, float]:
+    """Median cost [us] of one control period's parts, per arm (step: per period), on ``backend``.
+
+    ``clock``: ``"cpu"`` (this thread's CPU time, ``time.thread_time``: what the code costs, not the waits of
+    a shared machine) or ``"wall"`` (``time.perf_counter``)."""
     from dressbot.control.weighted_resolved_rate import PoseTarget, TipState
     from dressbot.core.rng import substream
     from dressbot.garments.tshirt import sample_tshirt_params
@@ -65,7 +68,7 @@ def control_step_us(backend: str, n_periods: int = 400) -> dict[str, float]:
         hand_over_tshirt(robot, sample_tshirt_params(sc.garment, substream(0, "garment")), m)
         base = robot.base_pose()
         ctl = sc.tracking
-        pc = time.perf_counter
+        pc = time.thread_time if clock == "cpu" else time.perf_counter
         for i in range(n_periods):
             k = min(n_r + i, len(paths[ARMS[0]]) - 2)
             for arm in ARMS:
@@ -109,12 +112,13 @@ def main() -> int:
 
     sc = TShirtScenario()
     for backend in ("sim", "kinematic"):
-        us = control_step_us(backend)
-        proto = us["state"] + us["command"] + us["wrench"]
-        print(f"control step per arm, {backend}: protocol {proto:.1f} us (state read {us['state']:.1f}, command "
-              f"{us['command']:.1f}, wrench estimate {us['wrench']:.1f}; target <= 50 us), controller "
-              f"{us['controller']:.1f} us; robot.step() {us['step']:.1f} us per period (both arms); "
-              f"ratio protocol per arm / robot.step() = {proto / us['step']:.2f}")
+        for clock in ("cpu", "wall"):
+            us = control_step_us(backend, clock=clock)
+            proto = us["state"] + us["command"] + us["wrench"]
+            print(f"control step per arm, {backend}, {clock} time: protocol {proto:.1f} us (state read "
+                  f"{us['state']:.1f}, command {us['command']:.1f}, wrench estimate {us['wrench']:.1f}; target <= 50 us),"
+                  f" controller {us['controller']:.1f} us; robot.step() {us['step']:.1f} us per period (both arms); "
+                  f"ratio protocol per arm / robot.step() = {proto / us['step']:.2f}")
 
     times: dict[str, tuple[float, float]] = {}
     for backend in ("sim", "kinematic"):
@@ -122,16 +126,18 @@ def main() -> int:
         teaching_for(sc, backend)
         sk = skill_for(sc, backend)
         teach_s = time.perf_counter() - t0
-        trial_s, sim_s = [], 0.0
+        trial_s, cpu_s, sim_s = [], [], 0.0
         for seed in range(args.trials):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             o = run_trial(sc, seed, sk, backend)
             trial_s.append(time.perf_counter() - t0)
+            cpu_s.append(time.process_time() - c0)
             sim_s = float(o.t_s[-1]) + sc.reach_s
-        times[backend] = (float(np.median(trial_s)), sim_s)
+        times[backend] = (float(np.median(cpu_s)), sim_s)
         print(f"{backend}: teaching (11 s demonstration) + learning {teach_s:.2f} s; one trial ({sim_s:.1f} s "
-              f"simulated): median {np.median(trial_s):.2f} s = {sim_s / np.median(trial_s):.1f}x real time")
-    print(f"ratio of one trial, kinematic / sim: {times['kinematic'][0] / times['sim'][0]:.2f}")
+              f"simulated): median {np.median(trial_s):.2f} s wall, {np.median(cpu_s):.2f} s CPU = "
+              f"{sim_s / np.median(cpu_s):.1f}x real time per core")
+    print(f"ratio of one trial's CPU time, kinematic / sim: {times['kinematic'][0] / times['sim'][0]:.2f}")
 
     demo = teaching_for(sc, "kinematic").demo
     t, P, _ = demo.clothing_part()
