@@ -29,8 +29,11 @@ F64 = NDArray[np.float64]
 
 
 class _PoseLike(Protocol):
-    p: F64
-    R: F64
+    @property
+    def p(self) -> F64: ...
+
+    @property
+    def R(self) -> F64: ...
 
 
 class _ArmLike(Protocol):

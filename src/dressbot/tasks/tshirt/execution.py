@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,6 +53,9 @@ from dressbot.tasks.tshirt.teach import (
     teacher_path,
 )
 from dressbot.tasks.tshirt.trajectory import Demonstration
+
+if TYPE_CHECKING:
+    from dressbot.sim.interfaces import Robot
 
 F64 = NDArray[np.float64]
 
@@ -84,7 +87,7 @@ class Tracker:
         controller: the task-space controller.
     """
 
-    def __init__(self, robot: Any, controller: WeightedResolvedRate) -> None:
+    def __init__(self, robot: Robot, controller: WeightedResolvedRate) -> None:
         self.robot = robot
         self.controller = controller
         base = robot.base_pose()
@@ -150,7 +153,7 @@ class Tracker:
         self.command(arm, reach.p_plan[i + 1], reach.R, (reach.p_plan[i + 1] - reach.p_plan[i]) / self.dt_s)
 
 
-def hand_over_tshirt(robot: Any, params: TShirtParams, mannequin: Mannequin) -> TShirtGarment:
+def hand_over_tshirt(robot: Robot, params: TShirtParams, mannequin: Mannequin) -> TShirtGarment:
     """Scene set-up: put the T-shirt's armholes between the fingers, close both grippers on them and register
     the garment with the world (``robot.sim.add_garment``). Each robot arm dresses the mannequin arm in
     front of it (``mannequin.arms[arm]``, robot base frame)."""
@@ -164,7 +167,7 @@ def hand_over_tshirt(robot: Any, params: TShirtParams, mannequin: Mannequin) -> 
     return garment
 
 
-def oracle_garment_force(robot: Any, arm: str) -> float:
+def oracle_garment_force(robot: Robot, arm: str) -> float:
     """Oracle read (simulator only, evaluation): the norm of the true garment force on ``arm``'s gripper [N]."""
     return float(np.linalg.norm(robot.sim.true_external_force(arm)))
 
