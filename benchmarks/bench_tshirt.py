@@ -117,7 +117,8 @@ def main() -> int:
             proto = us["state"] + us["command"] + us["wrench"]
             print(f"control step per arm, {backend}, {clock} time: protocol {proto:.1f} us (state read "
                   f"{us['state']:.1f}, command {us['command']:.1f}, wrench estimate {us['wrench']:.1f}; "
-                  f"target <= 50 us), controller {us['controller']:.1f} us; robot.step() {us['step']:.1f} us per period (both arms); "
+                  f"target <= 50 us), controller {us['controller']:.1f} us; robot.step() {us['step']:.1f} us per "
+                  "period (both arms); "
                   f"ratio protocol per arm / robot.step() = {proto / us['step']:.2f}")
 
     times: dict[str, tuple[float, float]] = {}
