@@ -184,12 +184,14 @@ def solve_ik_for_robot(robot: Robot, arm: str, p_world_des: ArrayLike, R_world_d
     """IK for ``arm`` of any robot-protocol implementation, world-frame target, seeded at the current joints.
 
     Uses only protocol methods (``base_pose()``, each arm's ``q()``) and the robot's own kinematic model,
-    so it runs the same on the MuJoCo, kinematic and real-robot backends.
+    so it runs the same on the MuJoCo, kinematic and real-robot backends. Joint readings a hair outside
+    the limits (a servo resting on a limit) are clipped into them, else mink's limit constraint has no
+    feasible solution.
     """
     base = robot.base_pose()
     p = base.R.T @ (check_array(p_world_des, "p_world_des", shape=(3,)) - base.p)
     R = None if R_world_des is None else base.R.T @ np.asarray(R_world_des, dtype=float)
-    q_init = {name: a.q() for name, a in robot.arms.items()}
+    q_init = {name: np.clip(a.q(), a.limits.lower_rad, a.limits.upper_rad) for name, a in robot.arms.items()}
     return solve_ik(robot.name, arm, p, R, q_init=q_init, config=config, raise_on_failure=raise_on_failure)
 
 
