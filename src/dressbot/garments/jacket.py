@@ -8,22 +8,46 @@ then slides from the hand over the forearm and the upper arm to the shoulder as 
 The left arm is dressed by the user pulling it back into the left armhole.  Friction, the misalignment of
 the pull and the fit decide whether the armhole slides, sticks (the gripper force rises past the
 "caught" limit) or slides off.
+
+:class:`JacketGarment` is the jacket as a world-stepped garment
+(:class:`~dressbot.sim.interfaces.GarmentCoupling`): registered with ``robot.sim.add_garment``, it reads
+the grippers after every world step, slides the right armhole and returns its force on the right
+gripper; the user's hand enters an armhole when the user moves (the body's pose changes), never
+because task code says so.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_in_range, check_positive
+from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
 from dressbot.garments.tube import SlideResult, TubeParams, slide_opening
 
+if TYPE_CHECKING:
+    from dressbot.sim.interfaces import GripperState
+
 F64 = NDArray[np.float64]
 
-__all__ = ["ArmholeState", "JacketParams", "advance_armhole", "armhole_centre"]
+__all__ = [
+    "ARMHOLE_POINT_ON_UPPER_ARM",
+    "ArmChainSource",
+    "ArmholeState",
+    "JacketGarment",
+    "JacketParams",
+    "advance_armhole",
+    "armhole_centre",
+]
+
+#: where an armhole sits on the upper arm when the arm is in it: this fraction of the way from the
+#: shoulder to the elbow (near the armpit)
+ARMHOLE_POINT_ON_UPPER_ARM = 0.35
 
 
 @dataclass(frozen=True)
@@ -129,3 +153,115 @@ def advance_armhole(state: ArmholeState, chain: list[BodyCapsule], p_grip: Array
             state.segment += 1
             state.depth_m = 0.0
     return res
+
+
+class ArmChainSource(Protocol):
+    """The body a jacket is put on, as the garment sees it (world frame)."""
+
+    def arm_chain(self, side: str) -> list[BodyCapsule]:
+        """Hand, forearm and upper-arm capsules of arm ``side`` (base proximal, tip distal) [m]."""
+        ...
+
+    def pose_version(self, side: str) -> int:
+        """A counter that changes whenever arm ``side`` moves."""
+        ...
+
+
+class JacketGarment:
+    """The sleeveless jacket held at its shoulder areas by two grippers (a ``GarmentCoupling``).
+
+    Each armhole hangs below the gripper that holds that side (:func:`armhole_centre`) while that
+    gripper is closed. Rules (the mechanics of :func:`advance_armhole`, unchanged):
+
+    * right armhole: when the user's right arm moves and the hand's centre (mid wrist-fingertip) is
+      within the ring's clearance (armhole radius - hand radius) of the ring centre, the hand is in:
+      the ring is around the hand at half its length. From then on every world step slides it along
+      hand, forearm and upper arm with the right gripper (:func:`advance_armhole`) and returns its
+      force on the gripper; off the arm (not entered, slid off, or done at the shoulder) it pulls nothing;
+    * left armhole: when the user's left arm moves, the arm is in if the upper arm's armhole point
+      (``ARMHOLE_POINT_ON_UPPER_ARM``) is within the armhole radius of the left ring.
+
+    Args:
+        params: jacket mechanics.
+        body: the user's arms, world frame.
+        grippers: armhole side -> arm name of the gripper holding it.
+    """
+
+    def __init__(self, params: JacketParams, body: ArmChainSource,
+                 grippers: Mapping[str, str] | None = None) -> None:
+        self.params = params
+        self.body = body
+        self.grippers = dict(grippers or {"left": "left", "right": "right"})
+        self.right = ArmholeState()
+        self.left_on = False
+        self.last_force_n = np.zeros(3)
+        self._ring: dict[str, F64 | None] = dict.fromkeys(self.grippers)
+        self._closed: dict[str, bool] = dict.fromkeys(self.grippers.values(), False)
+        self._version = {side: body.pose_version(side) for side in self.grippers}
+
+    # -- GarmentCoupling
+    def advance(self, t_s: float, dt_s: float, grippers: Mapping[str, GripperState]) -> dict[str, F64]:
+        """Read the grippers, apply the user's moves, slide the right armhole; forces (3,) [N] per gripper."""
+        for side, arm in self.grippers.items():
+            g = grippers.get(arm)
+            if g is None:
+                continue
+            self._closed[arm] = bool(g.closed)
+            self._ring[side] = armhole_centre(g.p_world_m, self.params)
+        self._sync_body()
+        force = np.zeros(3)
+        ring = self._ring.get("right")
+        if ring is not None and self._closed[self.grippers["right"]]:
+            res = advance_armhole(self.right, self.body.arm_chain("right"), ring, self.params)
+            if res is not None:
+                force = np.asarray(res.force_on_gripper_n, dtype=float)
+        self.last_force_n = force
+        return {arm: (force.copy() if side == "right" else np.zeros(3)) for side, arm in self.grippers.items()}
+
+    def holds(self, arm: str) -> bool:
+        """A closed gripper holds the jacket's shoulder area."""
+        return self._closed.get(arm, False)
+
+    # -- state (the garment's truth: success criteria and records, not sensing)
+    def ring_centre(self, side: str) -> F64:
+        """Centre (3,) [m, world] of armhole ``side`` at the last world step.
+
+        Raises:
+            InputError: unknown side, or the garment was never advanced (not registered with a world).
+        """
+        ring = self._ring.get(side)
+        if ring is None:
+            raise InputError(f"ring_centre: no armhole {side!r} seen yet (sides: {', '.join(self._ring)}); "
+                             "register the garment with robot.sim.add_garment first")
+        return ring.copy()
+
+    def armhole_on_arm(self, side: str) -> bool:
+        """Whether the user's arm ``side`` is in its armhole (right: around the arm or done)."""
+        self._sync_body()
+        if side == "right":
+            return self.right.segment >= 0 or self.right.done
+        return self.left_on
+
+    def _sync_body(self) -> None:
+        """Apply the entry rules for every arm of the user that moved since the last call."""
+        p = self.params
+        for side in self.grippers:
+            v = self.body.pose_version(side)
+            if v == self._version[side]:
+                continue
+            self._version[side] = v
+            ring = self._ring[side]
+            if ring is None or not self._closed[self.grippers[side]]:
+                continue
+            hand, _, upper = self.body.arm_chain(side)
+            if side == "right":
+                st = self.right
+                if st.segment >= 0 or st.done or st.slid_off:
+                    continue
+                hand_centre = 0.5 * (hand.base_array + hand.tip_array)
+                if float(np.linalg.norm(hand_centre - ring)) <= p.armhole_radius_m - hand.radius_m:
+                    st.segment, st.depth_m = 0, 0.5 * hand.length_m
+            else:
+                a = upper.base_array
+                point = a + ARMHOLE_POINT_ON_UPPER_ARM * (upper.tip_array - a)
+                self.left_on = float(np.linalg.norm(point - ring)) <= p.armhole_radius_m
