@@ -45,18 +45,17 @@ def main() -> None:
 
     from dressbot.perception.body_parts import ColourLabeller, UpperBodyPoseEstimator
     from dressbot.perception.forest import ForestConfig, RandomisedForest
-    from dressbot.perception.topview_data import (
-        N_PARTS,
-        DatasetConfig,
+    from dressbot.perception.part_labels import N_PARTS
+    from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
+    from dressbot.tasks.jacket.motions import motion_poses
+    from dressbot.tasks.jacket.table2 import Table2Config, build_training_set, calibrate_head
+    from dressbot.tasks.jacket.topview import (
         TopViewCameraConfig,
         TopViewRenderer,
         body_geometry,
-        generate_frames,
         geometry_mjcf,
-        motion_poses,
         topview_user,
     )
-    from dressbot.tasks.jacket.table2 import Table2Config, build_training_set, calibrate_head
     from dressbot.usermodel import FigueiredoJainGMM
 
     res: dict[str, float] = {}

@@ -1,9 +1,9 @@
-"""Shared fixtures of the jacket / top-view perception tests."""
+"""Shared fixtures of the top-view perception tests (the jacket's camera, colour labeller, head filters)."""
 
 import pytest
 
 from dressbot.perception.body_parts import ColourLabeller, estimate_head_axis
-from dressbot.perception.topview_data import (
+from dressbot.tasks.jacket.topview import (
     BODY_SIZE_NAMES,
     TopViewCameraConfig,
     TopViewRenderer,

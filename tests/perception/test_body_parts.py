@@ -1,10 +1,12 @@
-"""Joint extraction from per-pixel labels (seed 003, Fig. 3) on synthetic frames."""
+"""Foreground, colour labels and joint extraction (seed 003, §III-A, Fig. 3) on synthetic top-view frames."""
 
 import numpy as np
 
 from dressbot.humans import BODY_PARTS
 from dressbot.perception.body_parts import extract_foreground, extract_joints, sample_training_pixels
-from dressbot.perception.topview_data import N_PARTS, DatasetConfig, generate_frames, topview_user
+from dressbot.perception.part_labels import HEAD_LABEL, N_PARTS
+from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
+from dressbot.tasks.jacket.topview import topview_user
 
 
 def test_joint_extraction_error_within_bound(camera, heads):
@@ -52,3 +54,16 @@ def test_missing_parts_are_nan_and_sampling_is_balanced():
     r, c, y = sample_training_pixels(L, 63, np.random.default_rng(0))
     assert np.bincount(y, minlength=8)[2] == 63 and np.bincount(y, minlength=8)[5] == 63
     assert np.all(L[r, c] == y)
+def test_colour_labels_match_renderer_truth(camera, labeller, heads):
+    K, T = camera.K(), camera.T_robot_camera()
+    agree, kept = [], []
+    for f, m in generate_frames(DatasetConfig(n_frames=4, seed=2)):
+        _, fg = extract_foreground(f.depth_m, K, T, heads[m.body_size])
+        L = labeller.label(f.rgb, fg)
+        sel = L >= 0
+        agree.append((L[sel] == f.label[sel]).mean())
+        body = (f.label >= 0) & (f.label < HEAD_LABEL) & fg  # (an arm over the head is filtered with it)
+        kept.append((sel & body).sum() / body.sum())
+        assert np.mean(fg[f.label == HEAD_LABEL]) < 0.05  # the head is filtered out
+    assert min(agree) > 0.99
+    assert min(kept) > 0.9  # erosion/dilation drops only edges

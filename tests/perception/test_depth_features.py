@@ -3,12 +3,12 @@
 import numpy as np
 
 from dressbot.perception.depth_features import BACKGROUND_DEPTH_M, DepthStack, depth_features, sample_offsets
-from dressbot.perception.topview_data import (
+from dressbot.tasks.jacket.motions import motion_poses
+from dressbot.tasks.jacket.topview import (
     TopViewCameraConfig,
     TopViewRenderer,
     UserPlacement,
     body_geometry,
-    motion_poses,
     topview_user,
 )
 

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError, PerceptionError
-from dressbot.perception.topview_data import HEAD_COLOUR_RGB, N_PARTS, PART_COLOURS_RGB
+from dressbot.perception.part_labels import HEAD_COLOUR_RGB, N_PARTS, PART_COLOURS_RGB
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from dressbot.core.errors import InputError, PerceptionError
-from dressbot.perception.topview_data import PARTS, topview_user
+from dressbot.perception.part_labels import PARTS
 from dressbot.tasks.jacket.plan import PlanConfig, plan_table1
+from dressbot.tasks.jacket.topview import topview_user
 
 _BODY = topview_user()
 JOINTS = _BODY.part_centres(_BODY.q_from_arm_angles(np.radians([55, 40, 0, 25]), np.radians([55, 40, 0, 25])))[0]

@@ -1,38 +1,21 @@
-"""Top-view frame generator: determinism, renderer correctness, ranges, labels."""
+"""Top-view renderer of the jacket's user: closed-form depths, fast/reference paths, the shared body."""
 
 import math
 
 import numpy as np
 import pytest
 
-from dressbot.core.errors import InputError
 from dressbot.humans import BODY_SIZES, UpperBody, right_arm_limitation
-from dressbot.perception.body_parts import extract_foreground
-from dressbot.perception.topview_data import (
-    HEAD_LABEL,
-    PARTS,
+from dressbot.perception.part_labels import HEAD_LABEL, PARTS
+from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
+from dressbot.tasks.jacket.motions import motion_poses
+from dressbot.tasks.jacket.topview import (
     BodyGeometry,
-    DatasetConfig,
     TopViewCameraConfig,
     TopViewRenderer,
     body_geometry,
-    generate_frames,
-    hands_in_view,
-    motion_angles,
-    motion_poses,
-    random_poses,
     topview_user,
 )
-
-
-def test_generator_is_deterministic_per_seed():
-    a = [f for f, _ in generate_frames(DatasetConfig(n_frames=3, seed=5))]
-    b = [f for f, _ in generate_frames(DatasetConfig(n_frames=3, seed=5))]
-    c = [f for f, _ in generate_frames(DatasetConfig(n_frames=3, seed=6))]
-    for x, y in zip(a, b, strict=True):
-        np.testing.assert_array_equal(x.depth_m, y.depth_m)
-        np.testing.assert_array_equal(x.rgb, y.rgb)
-    assert not np.array_equal(a[0].depth_m, c[0].depth_m)
 
 
 def test_sphere_depth_matches_closed_form():
@@ -97,62 +80,3 @@ def test_user_is_the_shared_upper_body():
     # the eight parts' centres of a generated frame are the body's
     f, m = next(generate_frames(DatasetConfig(n_frames=1, body_sizes=("female_5th",), seed=1)))
     np.testing.assert_allclose(m.part_centres_m, topview_user("female_5th").part_centres(m.q[None])[0])
-
-
-def test_right_limitation_narrows_only_the_right_arm():
-    base, lim = topview_user(), topview_user(right_limitation=1.0)
-    names = base.joint_names
-    assert np.all(lim.joint_ranges()[:, 1] <= base.joint_ranges()[:, 1])
-    assert lim.joint_ranges()[names.index("right_shoulder_flexion"), 1] == pytest.approx(math.radians(70))
-    left = [i for i, n in enumerate(names) if n.startswith("left_")]
-    np.testing.assert_array_equal(lim.joint_ranges()[left], base.joint_ranges()[left])
-    q = motion_poses("C", 200, lim, np.random.default_rng(1))
-    assert np.all(lim.within_ranges(q))
-    assert q[:, names.index("right_shoulder_flexion")].max() <= math.radians(70) + 1e-12
-    assert q[:, names.index("left_shoulder_flexion")].max() > math.radians(85)
-
-
-def test_motions_differ_in_their_main_angle_and_hand_path():
-    rng = np.random.default_rng(0)
-    std = {m: motion_angles(m, 400, rng).std(axis=0) for m in "ABCD"}
-    assert np.argmax(std["A"]) == 1  # left-right: horizontal angle
-    assert np.argmax(std["B"]) == 3  # forward-backward: elbow
-    assert np.argmax(std["C"]) == 0  # up-down: elevation
-    assert std["D"][0] > 0.2 and std["D"][1] > 0.2  # circles: both
-    body = topview_user()
-    hand = {m: body.part_centres(motion_poses(m, 400, body, rng))[:, PARTS.index("l_hand")].std(axis=0)
-            for m in "ABCD"}
-    assert np.argmax(hand["A"]) == 1 and np.argmax(hand["C"]) == 2  # sideways; up-down
-    assert hand["B"][1] < 0.5 * min(hand["B"][0], hand["B"][2])  # forward-back (and up), not sideways
-
-
-def test_random_poses_are_in_range_in_view_and_seeded(camera):
-    body = topview_user(right_limitation=0.5)
-    q = random_poses(body, 300, np.random.default_rng(4), camera)
-    assert q.shape == (300, body.n_joints)
-    assert np.all(body.within_ranges(q)) and not np.any(body.arm_in_trunk(q))
-    assert np.all(hands_in_view(body, q, camera))
-    np.testing.assert_array_equal(q[:5], random_poses(body, 5, np.random.default_rng(4), camera))
-    # they spread over the joint ranges (uniform sampling, then the view filter)
-    i = body.joint_names.index("left_elbow_flexion")
-    assert q[:, i].min() < math.radians(20) and q[:, i].max() > math.radians(130)
-
-
-def test_bad_motion_rejected():
-    with pytest.raises(InputError, match="motion"):
-        list(generate_frames(DatasetConfig(n_frames=1, motion="E")))
-
-
-def test_colour_labels_match_renderer_truth(camera, labeller, heads):
-    K, T = camera.K(), camera.T_robot_camera()
-    agree, kept = [], []
-    for f, m in generate_frames(DatasetConfig(n_frames=4, seed=2)):
-        _, fg = extract_foreground(f.depth_m, K, T, heads[m.body_size])
-        L = labeller.label(f.rgb, fg)
-        sel = L >= 0
-        agree.append((L[sel] == f.label[sel]).mean())
-        body = (f.label >= 0) & (f.label < HEAD_LABEL) & fg  # (an arm over the head is filtered with it)
-        kept.append((sel & body).sum() / body.sum())
-        assert np.mean(fg[f.label == HEAD_LABEL]) < 0.05  # the head is filtered out
-    assert min(agree) > 0.99
-    assert min(kept) > 0.9  # erosion/dilation drops only edges

@@ -10,13 +10,13 @@ import os
 import numpy as np
 import pytest
 
-from dressbot.perception.topview_data import (
+from dressbot.tasks.jacket.motions import motion_poses
+from dressbot.tasks.jacket.topview import (
     TopViewCameraConfig,
     TopViewRenderer,
     body_geometry,
     body_mjcf,
     geometry_mjcf,
-    motion_poses,
     topview_user,
 )
 

@@ -4,3 +4,9 @@ Notation: joints J^m of the eight upper-body parts (robot frame [m]); the right 
 ``p(J^m) = sum_k pi_k N(mu_k, Sigma_k)``; eq. (3) ``d_k = |p_rh - mu_k|``; eq. (4)
 ``l = argmin_k pi_k d_k s.t. pi_k >= 1/K``.
 """
+
+#: the robot backends of every jacket command that moves a robot (``--robot``): the MuJoCo Baxter and the
+#: kinematic ablation (:mod:`dressbot.tasks.jacket.scene`)
+ROBOT_BACKENDS: tuple[str, ...] = ("sim", "kinematic")
+
+__all__ = ["ROBOT_BACKENDS"]

@@ -2,6 +2,9 @@
 
 Profiles: ``tiny`` (tests, seconds), ``quick`` (default, a few minutes on 2 cores), ``full`` (the paper's
 image counts: 30/300/1000/3000 training images x depth 10/20, 4 x 500 test images).
+
+Trials run on development seeds and, for ``quick`` and ``full``, on the same number of held-out seeds
+(``HELD_OUT_SEED_OFFSET`` above them; no design or parameter choice looks at them), side by side.
 """
 
 from __future__ import annotations
@@ -16,18 +19,15 @@ from typing import Any
 
 import numpy as np
 
+from dressbot.core.errors import DressbotError, PerceptionError
 from dressbot.core.io import write_atomic, write_json
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, success_summary, write_table
 from dressbot.perception.body_parts import UpperBodyPoseEstimator
-from dressbot.perception.topview_data import (
-    DEFAULT_BODY_SIZE,
-    PARTS,
-    DatasetConfig,
-    TopViewCameraConfig,
-    generate_frames,
-)
+from dressbot.perception.part_labels import PARTS
+from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
 from dressbot.tasks.jacket.plan import MODES
 from dressbot.tasks.jacket.table2 import PROFILES, Table2Result, calibrate_head, movement_models, run_table2
+from dressbot.tasks.jacket.topview import DEFAULT_BODY_SIZE, TopViewCameraConfig
 
 log = logging.getLogger(__name__)
 
@@ -37,7 +37,7 @@ class TrialProtocol:
     """Jacket trials of one profile: limitation levels x modes x seeds; frames of the Motion A session.
 
     ``oracle_modes`` run again with the true part labels in place of the forest's (ablation, method
-    name ``<mode>+oracle``).
+    name ``<mode>+oracle``). ``held_out``: every trial also runs on a held-out seed.
     """
 
     limitations: tuple[float, ...]
@@ -46,13 +46,22 @@ class TrialProtocol:
     user_frames: int
     workers: int
     oracle_modes: tuple[str, ...] = ()
+    held_out: bool = False
 
 
 TRIALS: dict[str, TrialProtocol] = {
     "tiny": TrialProtocol((0.5,), ("personalised", "naive"), 1, 30, 1),
-    "quick": TrialProtocol((0.0, 0.5, 1.0), MODES, 2, 100, 2, ("personalised", "naive")),
-    "full": TrialProtocol((0.0, 0.25, 0.5, 0.75, 1.0), MODES, 10, 500, 2, MODES),
+    "quick": TrialProtocol((0.0, 0.5, 1.0), MODES, 2, 100, 2, ("personalised", "naive"), held_out=True),
+    "full": TrialProtocol((0.0, 0.25, 0.5, 0.75, 1.0), MODES, 10, 500, 2, MODES, held_out=True),
 }
+
+#: held-out trial seeds are the development seeds plus this (development seeds stay below it)
+HELD_OUT_SEED_OFFSET = 50_000
+
+
+def trial_seed(bench_seed: int, limitation_index: int, repeat: int, held_out: bool = False) -> int:
+    """Seed of one trial: ``bench_seed * 100000 + 1000 * limitation_index + repeat`` (+ the held-out offset)."""
+    return bench_seed * 100_000 + 1000 * limitation_index + repeat + (HELD_OUT_SEED_OFFSET if held_out else 0)
 
 
 def user_name(limitation: float, oracle: bool = False) -> str:
@@ -82,7 +91,7 @@ def build_user_profiles(t2: Table2Result, protocol: TrialProtocol, store_path: P
             J_oracle.append(extract_joints(np.where(fg, f.label, -1), dep, K, T).p_robot_m)
             try:
                 J.append(est.estimate(f.depth_m).p_robot_m)
-            except Exception:  # empty foreground
+            except PerceptionError:  # empty foreground
                 continue
         for oracle, JJ in ((False, J), (True, J_oracle)):
             payload = update_profile(store, user_name(lim, oracle), np.array(JJ), seed=seed)
@@ -109,11 +118,11 @@ def jacket_trial(spec: TrialSpec) -> TrialResult:
     try:
         m = load_joint_model(ProfileStore(p["store_path"]), p["user"], "r_hand")
         w, mu = m.weights, m.means
-    except Exception:  # no model: the personalised modes then fail to plan (recorded as a failure)
+    except DressbotError:  # no model: the personalised modes then place naively (recorded)
         log.warning("no right-hand model for %s", p["user"])
     oracle = spec.method.endswith("+oracle")
     cfg = TrialConfig(mode=spec.method.removesuffix("+oracle"), right_limitation=float(p["limitation"]),
-                      oracle_labels=oracle)
+                      oracle_labels=oracle, robot=str(p.get("robot", "sim")))
     return run_trial(spec.seed, cfg, forest, w, mu)
 
 
@@ -188,12 +197,16 @@ def _group(rs: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progress: bool = False,
-              seed: int = 0) -> dict[str, Any]:
-    """Run the whole seed-003 evaluation of ``profile``; writes outputs and returns the JSON summary."""
-    if profile not in PROFILES:
-        from dressbot.core.errors import InputError
+              seed: int = 0, robot: str = "sim") -> dict[str, Any]:
+    """Run the whole seed-003 evaluation of ``profile`` on robot backend ``robot`` (``sim``/``kinematic``);
+    writes outputs and returns the JSON summary."""
+    from dressbot.core.errors import InputError
+    from dressbot.tasks.jacket import ROBOT_BACKENDS
 
+    if profile not in PROFILES:
         raise InputError(f"profile: {profile!r} is not one of {', '.join(PROFILES)}")
+    if robot not in ROBOT_BACKENDS:
+        raise InputError(f"robot: {robot!r} is not one of {', '.join(ROBOT_BACKENDS)}")
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     cfg = PROFILES[profile]
@@ -213,19 +226,24 @@ def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progre
             stale.unlink()  # a fresh store per bench run: profiles would otherwise accumulate runs
     users = build_user_profiles(t2, protocol, store_path, seed, progress)
     methods = [*protocol.modes, *(f"{m}+oracle" for m in protocol.oracle_modes)]
-    specs = [TrialSpec("jacket.e2e", method, seed * 100000 + 1000 * i + s,
+    seed_sets = [False, True] if protocol.held_out else [False]
+    specs = [TrialSpec("jacket.e2e", method, trial_seed(seed, i, s, held_out),
                        {"limitation": lim, "user": user_name(lim, method.endswith("+oracle")),
-                        "forest_path": str(forest_path), "store_path": str(store_path)})
-             for i, lim in enumerate(protocol.limitations) for method in methods
+                        "forest_path": str(forest_path), "store_path": str(store_path), "robot": robot,
+                        "held_out": held_out})
+             for held_out in seed_sets for i, lim in enumerate(protocol.limitations) for method in methods
              for s in range(protocol.seeds)]
     stream = out_dir / f"trials_{profile}.jsonl"
     if stream.exists():
         stream.unlink()  # the forest was retrained: old trials are not comparable
     records = run_trials(jacket_trial, specs, stream_path=stream, n_workers=protocol.workers,
                          desc="jacket trials", progress=progress)
-    jacket = jacket_summary(records)
+    jacket = jacket_summary([r for r in records if not r["params"].get("held_out")])
     jacket["users"] = users
-    summary = {"profile": profile, "table2": table2, "jacket": jacket,
+    jacket["robot"] = robot
+    held = [r for r in records if r["params"].get("held_out")]
+    summary = {"profile": profile, "robot": robot, "table2": table2, "jacket": jacket,
+               "jacket_held_out": jacket_summary(held) if held else None,
                "timings_s": {**t2.timings_s, "total_s": time.perf_counter() - t0},
                "outputs": ["table2.csv", "fig4_movement_spaces.png", f"trials_{profile}.jsonl", "comparison.md"]}
     write_json(out_dir / "summary.json", summary)
@@ -242,13 +260,19 @@ def comparison_markdown(summary: dict[str, Any]) -> str:
         paper = f"{100 * r['paper_accuracy']:.2f} %" if r["paper_accuracy"] is not None else "-"
         lines.append(f"| {r['images']} | {r['depth']} | {100 * r['accuracy']:.2f} % | {paper} |")
     j = summary["jacket"]
-    lines += ["", "## End-to-end jacket trials (simulated Baxter)", "",
-              "| mode | success | mean time [s] | mean step-2 offset [m] | min arm distance [m] | failures |",
-              "|---|---:|---:|---:|---:|---|"]
+    h = summary.get("jacket_held_out")
+    lines += ["", f"## End-to-end jacket trials (Baxter, robot backend `{summary.get('robot', 'sim')}`)", "",
+              "Development seeds" + (" and held-out seeds side by side (held-out: dev + "
+                                     f"{HELD_OUT_SEED_OFFSET})." if h else "."), "",
+              "| mode | success | held-out success | mean time [s] | mean step-2 offset [m] | min arm distance [m] "
+              "| failures | held-out failures |", "|---|---:|---:|---:|---:|---:|---|---|"]
     for mode, g in j["by_mode"].items():
         t = f"{g['mean_time_s']:.1f}" if g["mean_time_s"] is not None else "-"
         off = f"{g['mean_offset_m']:.3f}" if g["mean_offset_m"] is not None else "-"
         md = f"{g['min_arm_distance_m']:.3f}" if g["min_arm_distance_m"] is not None else "-"
-        lines.append(f"| {mode} | {g['successes']}/{g['trials']} | {t} | {off} | {md} | {g['failures']} |")
+        hg = h["by_mode"].get(mode) if h else None
+        hs = f"{hg['successes']}/{hg['trials']}" if hg else "-"
+        lines.append(f"| {mode} | {g['successes']}/{g['trials']} | {hs} | {t} | {off} | {md} | {g['failures']} "
+                     f"| {hg['failures'] if hg else '-'} |")
     lines += ["", "The paper reports two users dressed successfully (qualitative, Fig. 5); no success rate.", ""]
     return "\n".join(lines)

@@ -6,15 +6,19 @@ import argparse
 from pathlib import Path
 
 from dressbot.core.io import dumps_json
+from dressbot.tasks.jacket import ROBOT_BACKENDS
 
 
 def _bench(args: argparse.Namespace) -> int:
     from dressbot.tasks.jacket.bench import run_bench
 
-    summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed)
+    summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed, robot=args.robot)
     if args.json:
-        print(dumps_json({"table2": [{k: r[k] for k in ("images", "depth", "accuracy")} for r in summary["table2"]],
-                          "jacket": summary["jacket"]}))
+        out = {"table2": [{k: r[k] for k in ("images", "depth", "accuracy")} for r in summary["table2"]],
+               "jacket": summary["jacket"]}
+        if summary.get("jacket_held_out") is not None:
+            out["jacket_held_out"] = summary["jacket_held_out"]
+        print(dumps_json(out))
     else:
         print((Path(args.out) / "comparison.md").read_text(encoding="utf-8"))
     return 0
@@ -36,7 +40,8 @@ def _run(args: argparse.Namespace) -> int:
         pickle.load(fh)  # noqa: S301 - validates the file before the trial
     spec = TrialSpec("jacket.run", args.mode, args.seed, {"limitation": args.limitation,
                                                           "user": user_name(args.limitation),
-                                                          "forest_path": str(forest), "store_path": str(store)})
+                                                          "forest_path": str(forest), "store_path": str(store),
+                                                          "robot": args.robot})
     res = jacket_trial(spec)
     rec = {"success": res.success, "time_s": res.time_s, "events": res.events, "metrics": res.metrics}
     if args.json:
@@ -55,12 +60,16 @@ def register(parser: argparse.ArgumentParser) -> None:
     b.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
     b.add_argument("--out", default="out/jacket", help="output directory (default out/jacket)")
     b.add_argument("--seed", type=int, default=0)
-    b.add_argument("--json", action="store_true", help="print {table2, jacket} as JSON")
+    b.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
+                   help="robot backend of the trials: MuJoCo Baxter (default) or the kinematic ablation")
+    b.add_argument("--json", action="store_true", help="print {table2, jacket[, jacket_held_out]} as JSON")
     b.set_defaults(func=_bench)
     r = sub.add_parser("run", help="one end-to-end trial (needs a bench run's forest and profiles)")
     r.add_argument("--mode", choices=("personalised", "rehabilitation", "naive"), default="personalised")
     r.add_argument("--limitation", type=float, default=0.5, help="right-arm limitation level, one the bench used")
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--out", default="out/jacket")
+    r.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
+                   help="robot backend: MuJoCo Baxter (default) or the kinematic ablation")
     r.add_argument("--json", action="store_true")
     r.set_defaults(func=_run)

@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_array, check_choice
 from dressbot.core.errors import PerceptionError
-from dressbot.perception.topview_data import PARTS
+from dressbot.perception.part_labels import PARTS
 from dressbot.usermodel.regions import Region, RegionChoice, choose_component
 
 F64 = NDArray[np.float64]

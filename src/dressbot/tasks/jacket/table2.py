@@ -28,15 +28,14 @@ from dressbot.perception.body_parts import (
 )
 from dressbot.perception.depth_features import DepthStack
 from dressbot.perception.forest import ForestConfig, PixelSamples, RandomisedForest
-from dressbot.perception.topview_data import (
+from dressbot.perception.part_labels import N_PARTS
+from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
+from dressbot.tasks.jacket.motions import MOTIONS
+from dressbot.tasks.jacket.topview import (
     DEFAULT_BODY_SIZE,
-    MOTIONS,
-    N_PARTS,
-    DatasetConfig,
     TopViewCameraConfig,
     TopViewRenderer,
     body_geometry,
-    generate_frames,
     topview_user,
 )
 from dressbot.usermodel import FigueiredoJainGMM
