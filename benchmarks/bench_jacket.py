@@ -1,6 +1,7 @@
 """Speed of the seed-003 pipeline against the issue's targets (run on demand, not a test).
 
     nice -n 10 .venv/bin/python benchmarks/bench_jacket.py [--forest-images 3000] [--forest-depth 20]
+    nice -n 10 .venv/bin/python benchmarks/bench_jacket.py --part robot   # the robot side only (no forest)
 
 Absolute times plus ratios to references measured in the same run:
 
@@ -11,7 +12,13 @@ Absolute times plus ratios to references measured in the same run:
   K fixed to the answer (full covariances, same samples);
 - training one forest (default 300 images, depth 20; the issue's target is 3000 images, depth 20,
   <= 15 min: pass --forest-images 3000);
-- one training frame from the analytic renderer vs one MuJoCo render of the same capsule body.
+- one training frame from the analytic renderer vs one MuJoCo render of the same capsule body;
+- the robot side (``--part robot`` alone): the protocol's control step per arm of the jacket's moves
+  (target <= 50 us of overhead) on both backends, measured two ways: (1) directly, one arm's state read,
+  safety-filtered velocity command and move watch (estimated wrench, 1 in 5 periods the arm distance);
+  (2) as the difference between a ``move_joints`` period and a bare ``robot.step()`` with the same
+  garment, per arm; reference: one bare ``mujoco.mj_step`` of the jacket scene. And one whole trial
+  (naive placement, true labels: no forest) per backend against its simulated time (real-time factor).
 """
 
 from __future__ import annotations
@@ -34,12 +41,109 @@ def _best(fn: Callable[[], object], n: int = 5) -> float:
     return min(ts)
 
 
+def _median_of(fn: Callable[[], object], n: int) -> float:
+    ts = []
+    for _ in range(n):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def _bench_backend(backend: str, res: dict[str, float]) -> None:
+    """Protocol control step per arm, (1) directly and (2) as move period minus bare step, on ``backend``."""
+    import mujoco
+
+    from dressbot.garments.jacket import JacketGarment, JacketParams
+    from dressbot.sim.arm_geometry import ArmLinkDistance
+    from dressbot.tasks.jacket.execute import MoveWatch
+    from dressbot.tasks.jacket.scene import START_Q, build_scene, set_up_arms
+    from dressbot.tasks.jacket.topview import TopViewCameraConfig, topview_user
+    from dressbot.tasks.jacket.trial import ARM_DISTANCE_FIRST_LINK
+    from dressbot.tasks.jacket.user import SimulatedUser
+
+    body = topview_user()
+    scene = build_scene(backend, body, TopViewCameraConfig(), 0, 0.02, 15.0)
+    robot = scene.robot
+    set_up_arms(robot)
+    user = SimulatedUser(body, body.neutral_q(), robot.base_pose(), robot.sim)
+    robot.sim.add_garment(JacketGarment(JacketParams(), user))
+    watch = MoveWatch(robot, ArmLinkDistance("baxter", first_link=ARM_DISTANCE_FIRST_LINK))
+    arm = robot.arm("left")
+    qd = np.full(7, 0.01)
+
+    def control_step() -> None:
+        watch()  # the move's watch (both arms' wrench; 1 in 5: the arm distance), per period
+        arm.q()
+        arm.command_joint_velocities(qd)
+
+    for _ in range(200):
+        control_step()
+    # one period of the watch covers both arms: charge half of it to this arm
+    t_watch = _median_of(watch, 3000)
+    t_step = _median_of(control_step, 3000)
+    res[f"{backend}_control_step_per_arm_us"] = 1e6 * (t_step - t_watch / 2)
+    # (2) a move_joints period minus a bare robot.step(), per arm (both with the garment registered)
+    goal = {n: np.asarray(START_Q[n]) + 0.05 for n in ("left", "right")}
+    back = {n: np.asarray(START_Q[n]) for n in ("left", "right")}
+    moves, steps = [], []
+    for k in range(6):
+        t = time.perf_counter()
+        r = robot.move_joints(goal if k % 2 == 0 else back, duration_s=1.0)
+        moves.append((time.perf_counter() - t) / round(r.duration_s / robot.control_period_s))
+        t = time.perf_counter()
+        for _ in range(50):
+            robot.step()
+        steps.append((time.perf_counter() - t) / 50)
+    res[f"{backend}_move_period_ms"] = 1e3 * float(np.median(moves))
+    res[f"{backend}_bare_step_ms"] = 1e3 * float(np.median(steps))
+    res[f"{backend}_move_overhead_per_arm_us"] = 1e6 * (float(np.median(moves)) - float(np.median(steps))) / 2
+    if backend == "sim":
+        model = robot.sim.world.model
+        data = mujoco.MjData(model)
+        mujoco.mj_step(model, data)
+        res["reference_bare_mj_step_us"] = 1e6 * _median_of(lambda: mujoco.mj_step(model, data), 3000)
+    robot.close()
+
+
+def bench_robot(res: dict[str, float]) -> None:
+    """The jacket's robot side on both backends: protocol control step per arm, whole trial."""
+    from dressbot.tasks.jacket.trial import TrialConfig, run_trial
+
+    for backend in ("sim", "kinematic"):
+        _bench_backend(backend, res)
+    for backend in ("sim", "kinematic"):
+        t = time.perf_counter()
+        tr = run_trial(3, TrialConfig(mode="naive", right_limitation=0.0, oracle_labels=True, robot=backend),
+                       None, None, None)
+        wall = time.perf_counter() - t
+        res[f"{backend}_trial_wall_s"] = wall
+        res[f"{backend}_trial_simulated_s"] = float(tr.metrics["simulated_time_s"])
+        res[f"{backend}_trial_real_time_factor"] = float(tr.metrics["simulated_time_s"]) / wall
+        res[f"{backend}_trial_last_step"] = float(tr.metrics.get("last_step", 0))
+    for backend in ("sim", "kinematic"):
+        res[f"ratio_{backend}_control_step_per_arm_to_bare_mj_step"] = (
+            res[f"{backend}_control_step_per_arm_us"] / res["reference_bare_mj_step_us"])
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--forest-images", type=int, default=300)
     ap.add_argument("--forest-depth", type=int, default=20)
+    ap.add_argument("--part", choices=("all", "perception", "robot"), default="all")
     args = ap.parse_args()
     os.environ.setdefault("MUJOCO_GL", "egl")
+    res: dict[str, float] = {}
+    if args.part in ("all", "robot"):
+        bench_robot(res)
+    if args.part in ("all", "perception"):
+        bench_perception(args, res)
+    res["load_average_1min"] = os.getloadavg()[0]
+    print(json.dumps(res, indent=2))
+
+
+def bench_perception(args: argparse.Namespace, res: dict[str, float]) -> None:
+    """Forest training, pose estimate, Figueiredo-Jain fit, analytic vs MuJoCo render."""
     import mujoco
     from sklearn.mixture import GaussianMixture
 
@@ -58,7 +162,6 @@ def main() -> None:
     )
     from dressbot.usermodel import FigueiredoJainGMM
 
-    res: dict[str, float] = {}
     cam = TopViewCameraConfig()
     head = calibrate_head(cam, "male_50th")
     # forest training
@@ -106,8 +209,6 @@ def main() -> None:
     res["ratio_pose_estimate_to_mujoco_render"] = res["pose_estimate_ms"] / res["mujoco_depth_render_ms"]
     res["ratio_analytic_to_mujoco_render"] = res["analytic_rgbd_render_ms"] / res["mujoco_depth_render_ms"]
     res["ratio_fj_to_sklearn_fixed_k"] = res["fj_fit_3000x3_s"] / res["sklearn_gmm_k3_s"]
-    res["load_average_1min"] = os.getloadavg()[0]
-    print(json.dumps(res, indent=2))
 
 
 if __name__ == "__main__":

@@ -20,26 +20,35 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
                 if r["paper_accuracy"] is not None and r["accuracy"] > r["paper_accuracy"] else "")
         rows.append(ComparisonRow(f"Table II, {r['images']} images, depth {r['depth']}: accuracy", paper,
                                   f"{100 * r['accuracy']:.2f} %", r["accuracy"], note))
+    held = summary.get("jacket_held_out") or {"by_mode": {}}
     for mode, g in summary["jacket"]["by_mode"].items():
         rows.append(ComparisonRow(f"jacket trials, {mode}: success", "2/2 users (qualitative)",
                                   f"{g['successes']}/{g['trials']}", g["success_rate"],
                                   f"failures: {g['failures']}"))
+        h = held["by_mode"].get(mode)
+        if h is not None:
+            rows.append(ComparisonRow(f"jacket trials, {mode}: success, held-out seeds", "2/2 users (qualitative)",
+                                      f"{h['successes']}/{h['trials']}", h["success_rate"],
+                                      f"failures: {h['failures']}"))
     t2 = PROFILES[profile]
     tp = TRIALS[profile]
     return ReportSection(
         key="jacket",
         title="Seed 003: user modelling and personalised jacket dressing (Gao, Chang, Demiris, IROS 2015)",
-        summary={"table2": summary["table2"], "jacket": summary["jacket"]},
+        summary={"table2": summary["table2"], "jacket": summary["jacket"],
+                 "jacket_held_out": summary.get("jacket_held_out")},
         rows=rows,
         figures=[(Path(out_dir) / "fig4_movement_spaces.png", "Fig. 4: per-joint GMM movement spaces, Motions A-D")],
         parameters={"train_sizes": t2.train_sizes, "depths": t2.depths,
                     "test_frames_per_motion": t2.test_frames_per_motion, "features_per_node": t2.forest.n_features,
                     "thresholds_per_feature": t2.forest.n_thresholds, "limitations": tp.limitations,
-                    "modes": tp.modes, "seeds_per_cell": tp.seeds, "motion_A_frames": tp.user_frames},
+                    "modes": tp.modes, "seeds_per_cell": tp.seeds, "held_out_seeds": tp.held_out,
+                    "motion_A_frames": tp.user_frames, "robot": summary.get("robot", "sim")},
         discussion=[
             "Per-pixel accuracy is higher than the paper's because the simulated user is a capsule body whose "
             "eight colours are labelled almost perfectly; real clothing, hair and sensor artefacts are absent.",
             "Jacket trials fail through mechanisms: an armhole goal out of the limited arm's reach, an arm that "
-            "moved after step 2 (the paper assumes it does not), or a left armhole the user cannot pull into.",
+            "moved after step 2 (the paper assumes it does not), a caught armhole (the safety monitor stops at 15 N "
+            "of estimated end-effector force), or a left armhole the user cannot pull into.",
         ],
     )

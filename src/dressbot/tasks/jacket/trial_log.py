@@ -72,9 +72,11 @@ class TrialLog:
     def result(self, success: bool, left_done: bool) -> TrialResult:
         """The trial's result: time [s], the sensed peak force per arm [N], the executed arm distance."""
         w = self.watch
-        self.metrics.update(min_arm_distance_m=w.min_distance_m if w is not None else math.inf, left_done=left_done)
+        self.metrics.update(min_arm_distance_m=w.min_distance_m if w is not None else math.inf, left_done=left_done,
+                            simulated_time_s=self.t())
         return TrialResult(success, self.t(), self._peaks(), self.events, self.metrics)
 
     def failure(self, kind: str, detail: str) -> TrialResult:
         """A trial that stopped (``kind`` ``safety_stop`` or ``error``): time 0 (as before), sensed peaks."""
+        self.metrics["simulated_time_s"] = self.t()
         return TrialResult(False, 0.0, self._peaks(), [*self.events, (0.0, kind, detail)], self.metrics)
