@@ -35,15 +35,21 @@ REACHED_TOLERANCE_RAD = 0.002
 SETTLE_TIMEOUT_S = 1.0
 
 
+def _clip01(u: float | F64) -> float | F64:
+    if isinstance(u, float | int):  # scalars (every control period): np.clip on a float costs ~10 us
+        return min(max(float(u), 0.0), 1.0)
+    return np.clip(u, 0.0, 1.0)
+
+
 def min_jerk(u: float | F64) -> float | F64:
     """Minimum-jerk position profile ``s(u) = 10u^3 - 15u^4 + 6u^5`` on ``u`` in [0, 1]."""
-    u = np.clip(u, 0.0, 1.0)
+    u = _clip01(u)
     return u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
 
 
 def min_jerk_velocity(u: float | F64) -> float | F64:
     """Derivative ``ds/du = 30u^2 (1 - u)^2`` of :func:`min_jerk`."""
-    u = np.clip(u, 0.0, 1.0)
+    u = _clip01(u)
     return 30.0 * u**2 * (1.0 - u) ** 2
 
 
