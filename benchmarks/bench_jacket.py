@@ -14,11 +14,12 @@ Absolute times plus ratios to references measured in the same run:
   <= 15 min: pass --forest-images 3000);
 - one training frame from the analytic renderer vs one MuJoCo render of the same capsule body;
 - the robot side (``--part robot`` alone): the protocol's control step per arm of the jacket's moves
-  (target <= 50 us of overhead) on both backends, measured two ways: (1) directly, one arm's state read,
-  safety-filtered velocity command and move watch (estimated wrench, 1 in 5 periods the arm distance);
-  (2) as the difference between a ``move_joints`` period and a bare ``robot.step()`` with the same
-  garment, per arm; reference: one bare ``mujoco.mj_step`` of the jacket scene. And one whole trial
-  (naive placement, true labels: no forest) per backend against its simulated time (real-time factor).
+  (target <= 50 us of overhead) on both backends, measured two ways: (1) one arm's state read and
+  safety-filtered velocity command plus its half of the move watch (estimated wrenches, 1 in 5 periods
+  the arm distance); (2) whole ``move_joints`` periods (adds the min-jerk reference) with the physics
+  taken out (``step()`` only counts), per arm; reference: one bare ``mujoco.mj_step`` of the jacket scene
+  (a control period is 10 of them) and one ``robot.step()``. And one whole trial (naive placement, true
+  labels: no forest) per backend against its simulated time (real-time factor).
 """
 
 from __future__ import annotations
@@ -50,12 +51,27 @@ def _median_of(fn: Callable[[], object], n: int) -> float:
     return float(np.median(ts))
 
 
+class _NoPhysics:
+    """A robot whose ``step()`` only counts control periods (everything else is the wrapped robot's)."""
+
+    def __init__(self, robot: object) -> None:
+        self._robot = robot
+        self.periods = 0
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._robot, name)
+
+    def step(self) -> None:
+        self.periods += 1
+
+
 def _bench_backend(backend: str, res: dict[str, float]) -> None:
     """Protocol control step per arm, (1) directly and (2) as move period minus bare step, on ``backend``."""
     import mujoco
 
     from dressbot.garments.jacket import JacketGarment, JacketParams
     from dressbot.sim.arm_geometry import ArmLinkDistance
+    from dressbot.sim.motion import move_joints
     from dressbot.tasks.jacket.execute import MoveWatch
     from dressbot.tasks.jacket.scene import START_Q, build_scene, set_up_arms
     from dressbot.tasks.jacket.topview import TopViewCameraConfig, topview_user
@@ -83,21 +99,21 @@ def _bench_backend(backend: str, res: dict[str, float]) -> None:
     t_watch = _median_of(watch, 3000)
     t_step = _median_of(control_step, 3000)
     res[f"{backend}_control_step_per_arm_us"] = 1e6 * (t_step - t_watch / 2)
-    # (2) a move_joints period minus a bare robot.step(), per arm (both with the garment registered)
+    # (2) whole move_joints periods (min-jerk reference, state reads, safety-filtered commands, the watch)
+    # with the physics taken out: the same robot behind a step() that only counts periods
     goal = {n: np.asarray(START_Q[n]) + 0.05 for n in ("left", "right")}
-    back = {n: np.asarray(START_Q[n]) for n in ("left", "right")}
-    moves, steps = [], []
-    for k in range(6):
+    frozen = _NoPhysics(robot)
+    per_period = []
+    for _ in range(7):
+        frozen.periods = 0
         t = time.perf_counter()
-        r = robot.move_joints(goal if k % 2 == 0 else back, duration_s=1.0)
-        moves.append((time.perf_counter() - t) / round(r.duration_s / robot.control_period_s))
-        t = time.perf_counter()
-        for _ in range(50):
-            robot.step()
-        steps.append((time.perf_counter() - t) / 50)
-    res[f"{backend}_move_period_ms"] = 1e3 * float(np.median(moves))
-    res[f"{backend}_bare_step_ms"] = 1e3 * float(np.median(steps))
-    res[f"{backend}_move_overhead_per_arm_us"] = 1e6 * (float(np.median(moves)) - float(np.median(steps))) / 2
+        move_joints(frozen, goal, duration_s=1.0, should_stop=watch)
+        per_period.append((time.perf_counter() - t) / frozen.periods)
+    res[f"{backend}_move_period_without_physics_per_arm_us"] = 1e6 * float(np.median(per_period)) / 2
+    t = time.perf_counter()
+    for _ in range(200):
+        robot.step()
+    res[f"{backend}_step_ms"] = 1e3 * (time.perf_counter() - t) / 200
     if backend == "sim":
         model = robot.sim.world.model
         data = mujoco.MjData(model)
@@ -122,8 +138,9 @@ def bench_robot(res: dict[str, float]) -> None:
         res[f"{backend}_trial_real_time_factor"] = float(tr.metrics["simulated_time_s"]) / wall
         res[f"{backend}_trial_last_step"] = float(tr.metrics.get("last_step", 0))
     for backend in ("sim", "kinematic"):
-        res[f"ratio_{backend}_control_step_per_arm_to_bare_mj_step"] = (
-            res[f"{backend}_control_step_per_arm_us"] / res["reference_bare_mj_step_us"])
+        for key in ("control_step_per_arm_us", "move_period_without_physics_per_arm_us"):
+            res[f"ratio_{backend}_{key.removesuffix('_us')}_to_bare_mj_step"] = (
+                res[f"{backend}_{key}"] / res["reference_bare_mj_step_us"])
 
 
 def main() -> None:
