@@ -35,7 +35,7 @@ from dressbot.garments.jacket import JacketGarment, JacketParams, armhole_centre
 from dressbot.sim.arm_geometry import ArmLinkDistance
 from dressbot.sim.interfaces import Robot
 from dressbot.tasks.jacket.arm_motion import plan_step_motion, step_goals, to_robot
-from dressbot.tasks.jacket.execute import execute_schedule
+from dressbot.tasks.jacket.execute import MoveWatch, execute_schedule
 from dressbot.tasks.jacket.plan import JacketPlan, PlanConfig, plan_table1
 from dressbot.tasks.jacket.scene import build_scene, set_up_arms
 from dressbot.tasks.jacket.start_pose import estimate_start_joints
@@ -46,7 +46,7 @@ from dressbot.tasks.jacket.topview import (
     body_geometry,
     topview_user,
 )
-from dressbot.tasks.jacket.trial_log import MoveWatch, TrialLog
+from dressbot.tasks.jacket.trial_log import TrialLog
 from dressbot.tasks.jacket.user import SimulatedUser, relaxed_pose
 
 F64 = NDArray[np.float64]
