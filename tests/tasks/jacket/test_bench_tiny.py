@@ -22,6 +22,13 @@ def test_bench_tiny_json_outputs_and_report(tmp_path, capsys):
     assert main(["jacket", "run", "--mode", "naive", "--limitation", "0.5", "--out", str(out), "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
     assert isinstance(rec["success"], bool) and "mode" in rec["metrics"]
+    # the same trial on the kinematic ablation: same start frame and draws, same code path
+    assert main(["jacket", "run", "--mode", "naive", "--limitation", "0.5", "--out", str(out), "--robot", "kinematic",
+                 "--json"]) == 0
+    kin = json.loads(capsys.readouterr().out)
+    assert kin["metrics"]["robot"] == "kinematic" and rec["metrics"]["robot"] == "sim"
+    for key in ("pose_error_m", "mu"):
+        assert kin["metrics"][key] == rec["metrics"][key]
 
     from dressbot.tasks.jacket.report import build_section
 
