@@ -99,7 +99,7 @@ def bench_control() -> dict[str, float]:
     import mujoco
     import numpy as np
 
-    from dressbot.sim.motion import min_jerk, min_jerk_velocity
+    from dressbot.control.trajectory import minimum_jerk, minimum_jerk_rate
     from dressbot.tasks.shoe.backends import KinematicShoeBackend, SimShoeBackend
     from dressbot.tasks.shoe.config import AssistConfig
     from dressbot.tasks.shoe.study import SIM_CONTROL_PERIOD_S, SIM_TIMESTEP_S
@@ -125,8 +125,8 @@ def bench_control() -> dict[str, float]:
                 robot.step()
                 t = time.perf_counter()
                 u = i / k
-                q_ref = q0 + float(min_jerk(u)) * delta
-                v_ref = float(min_jerk_velocity(u - 0.5 / k)) * delta / T
+                q_ref = q0 + minimum_jerk(u) * delta
+                v_ref = minimum_jerk_rate(u - 0.5 / k) * delta / T
                 arm.command_joint_velocities(v_ref + 5.0 * (q_ref - arm.q()))
                 times.append(time.perf_counter() - t)
             arm.halt()

@@ -106,3 +106,39 @@ def segment_distance(a0: ArrayLike, a1: ArrayLike, b0: ArrayLike, b1: ArrayLike)
                 s, t = min(max((b - c) / a, 0.0), 1.0), 1.0
     wx, wy, wz = rx + s * d1x - t * d2x, ry + s * d1y - t * d2y, rz + s * d1z - t * d2z
     return math.sqrt(wx * wx + wy * wy + wz * wz)
+
+
+#: squared length below which a segment is treated as a point [m^2]
+_DEGENERATE_M2 = 1e-12
+
+
+def segment_distances(p0: ArrayLike, p1: ArrayLike, q0: ArrayLike, q1: ArrayLike) -> F64:
+    """:func:`segment_distance` for many segment pairs at once (numpy broadcasting), e.g. all link pairs of
+    two polylines [m].
+
+    Args:
+        p0, p1, q0, q1: end points (..., 3) [m]; leading dimensions broadcast.
+
+    Returns:
+        Distances (...) [m] (a 0-d array for single segments).
+
+    The closest points ``p0 + s d1`` and ``q0 + t d2`` minimise a convex quadratic over the unit square:
+    the unconstrained ``s`` (clamped) gives ``t``, which is clamped and gives ``s`` again; parallel
+    segments (zero determinant) start from ``s = 0``, degenerate ones are points.
+    """
+    P0, P1, Q0, Q1 = (np.asarray(x, dtype=float) for x in (p0, p1, q0, q1))
+    d1, d2, w = P1 - P0, Q1 - Q0, P0 - Q0
+    a = np.einsum("...i,...i->...", d1, d1)
+    e = np.einsum("...i,...i->...", d2, d2)
+    b = np.einsum("...i,...i->...", d1, d2)
+    c = np.einsum("...i,...i->...", d1, w)
+    f = np.einsum("...i,...i->...", d2, w)
+    den = a * e - b * b
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.where(den > _DEGENERATE_M2 * np.maximum(a * e, _DEGENERATE_M2),
+                     np.clip((b * f - c * e) / den, 0.0, 1.0), 0.0)
+        t = np.where(e > _DEGENERATE_M2, np.clip((b * s + f) / e, 0.0, 1.0), 0.0)
+        s = np.where(a > _DEGENERATE_M2, np.clip((b * t - c) / a, 0.0, 1.0), 0.0)
+    diff = P0 + s[..., None] * d1 - (Q0 + t[..., None] * d2)
+    out: F64 = np.sqrt(np.einsum("...i,...i->...", diff, diff))
+    return out
