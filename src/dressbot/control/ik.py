@@ -7,7 +7,7 @@ Joints of the other arm are frozen. The optional minimum distance between the
 two arms (seed 003) is a collision-avoidance limit between their link geoms (mink only).
 
 ``IKConfig(solver="dls")`` selects :func:`solve_ik_dls`, a damped least-squares iteration over
-:class:`~dressbot.sim.kinematics.RobotKinematics` (joint limits by clipping, no collision limits): about
+:class:`~dressbot.robots.model.RobotKinematics` (joint limits by clipping, no collision limits): about
 two orders of magnitude faster than the QP for one arm, for loops that solve many targets.
 """
 
@@ -26,11 +26,10 @@ from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError, UnreachableError
 from dressbot.core.transforms import rotation_error
 from dressbot.robots import get_robot
-from dressbot.robots.model import robot_model
+from dressbot.robots.model import RobotKinematics, robot_model
 
 if TYPE_CHECKING:
     from dressbot.sim.interfaces import Robot
-    from dressbot.sim.kinematics import RobotKinematics
 
 F64 = NDArray[np.float64]
 
@@ -162,8 +161,6 @@ def _raise_unreachable(robot: str, arm: str, p_des: F64, best: IKResult, config:
 
 @lru_cache(maxsize=4)
 def _kinematics(robot: str) -> RobotKinematics:
-    from dressbot.sim.kinematics import RobotKinematics
-
     return RobotKinematics(robot)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -11,6 +12,13 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.core.errors import InputError
 
 F64 = NDArray[np.float64]
+
+
+class Pose(NamedTuple):
+    """A rigid pose: position ``p`` (3,) [m] and rotation ``R`` (3, 3) (in the frame a caller names)."""
+
+    p: F64
+    R: F64
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,7 @@ from dressbot.core.gl import check_gl, configure_gl
 configure_gl()
 check_gl()
 
+from dressbot.robots.model import RobotKinematics  # noqa: E402
 from dressbot.sim.camera import CameraSpec, SimCamera, deproject, intrinsics_from_fovy, project  # noqa: E402
 from dressbot.sim.interfaces import (  # noqa: E402
     Arm,
@@ -23,7 +24,6 @@ from dressbot.sim.interfaces import (  # noqa: E402
     Robot,
 )
 from dressbot.sim.kinematic import KinematicRobot, KinematicTracking  # noqa: E402
-from dressbot.sim.kinematics import RobotKinematics  # noqa: E402
 from dressbot.sim.robot import MujocoRobot, SimulatorAccess  # noqa: E402
 from dressbot.sim.world import SceneBuilder, SimArm, World, look_at, rotation_tuple  # noqa: E402
 

@@ -35,14 +35,11 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from dressbot.core.geometry import Pose
+
 F64 = NDArray[np.float64]
-
-
-class Pose(NamedTuple):
-    """A rigid pose: position ``p`` (3,) [m] and rotation ``R`` (3, 3), both in the world frame."""
-
-    p: F64
-    R: F64
+__all__ = ["Arm", "CameraInterface", "GarmentCoupling", "GraspStatus", "GripperState", "JointLimits", "JointState",
+           "MoveResult", "Pose", "Robot"]
 
 
 class GraspStatus(StrEnum):

@@ -3,7 +3,7 @@
 Each arm's joints integrate the commanded joint velocities directly (after the same safety monitor),
 optionally with a per-arm velocity-tracking gain error and white joint-velocity noise — the
 imperfections a velocity-controlled arm shows without its dynamics. Poses and Jacobians come from the
-robot's own kinematic model (:class:`~dressbot.sim.kinematics.RobotKinematics`), placed at the base
+robot's own kinematic model (:class:`~dressbot.robots.model.RobotKinematics`), placed at the base
 pose. Garment models couple exactly as in the MuJoCo world (:meth:`SimulatorAccess.add_garment`), and
 the wrench estimate is the same Baxter-style estimator fed with the external joint torques ``J^T F``.
 
@@ -27,6 +27,7 @@ from dressbot.core.errors import InputError
 from dressbot.core.rng import substream
 from dressbot.core.transforms import rot_z
 from dressbot.robots.description import ArmDescription
+from dressbot.robots.model import RobotKinematics
 from dressbot.sim.interfaces import (
     GarmentCoupling,
     GraspStatus,
@@ -36,7 +37,6 @@ from dressbot.sim.interfaces import (
     MoveResult,
     Pose,
 )
-from dressbot.sim.kinematics import RobotKinematics
 from dressbot.sim.motion import move_joints
 from dressbot.sim.robot import COMMAND_TIMEOUT_S, CONTROL_PERIOD_S
 

@@ -17,8 +17,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import ConfigError, InputError
 from dressbot.robots import get_robot
+from dressbot.robots.model import RobotKinematics
 from dressbot.sim.interfaces import GarmentCoupling, MoveResult, Pose
-from dressbot.sim.kinematics import RobotKinematics
 from dressbot.sim.motion import move_joints
 
 if TYPE_CHECKING:

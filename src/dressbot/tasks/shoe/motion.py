@@ -18,6 +18,7 @@ from dressbot.control.ik import IKConfig, IKResult, solve_ik, solve_ik_for_robot
 from dressbot.core.checks import check_vector
 from dressbot.core.errors import UnreachableError
 from dressbot.hri.pointing import planar_angle
+from dressbot.robots.model import RobotKinematics
 from dressbot.tasks.shoe.config import MotionConfig
 from dressbot.tasks.shoe.personalization import DeliveryOffset
 
@@ -125,8 +126,6 @@ class ShoeMotion:
             raise UnreachableError(f"WAM home {self.config.home_m} (robot frame) is not reachable",
                                    hint="move MotionConfig.home_m inside the arm's workspace")
         self.q_home = np.asarray(res.q_rad, dtype=float).copy()
-        from dressbot.sim.kinematics import RobotKinematics
-
         #: fingers-down orientation the approach keeps (the home pose's, world frame)
         self.R_hold = base.R @ RobotKinematics(robot.name).tip_pose(arm, self.q_home).R
         self.clear_log()
