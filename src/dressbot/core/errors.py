@@ -53,3 +53,8 @@ class SafetyStop(DressbotError):
     def __init__(self, message: str, reason: str, hint: str | None = None) -> None:
         super().__init__(message, hint)
         self.reason = reason
+
+
+class RobotConnectionError(DressbotError):
+    """The link to a real (or served) robot failed: stale joint states, master lost, robot disabled,
+    commands not reaching the robot. The adapter has stopped commanding and asked the arms to hold."""
