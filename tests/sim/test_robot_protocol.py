@@ -10,7 +10,7 @@ from dressbot.control.safety import SafetyConfig
 from dressbot.core.errors import InputError, SafetyStop
 from dressbot.sim import Arm, GraspStatus, Robot
 
-from .robot_backends import FACTORIES, AnchorGarment
+from .robot_backends import FACTORIES, TOLERANCES, AnchorGarment
 
 #: the MuJoCo position servos stop a joint moving at speed v within v * STOPPING_TIME_S [s] of travel (their
 #: lag at a constant velocity command is ~0.06 s; measured ~0.033 s of travel after a halt at 0.3 rad/s)
@@ -74,8 +74,21 @@ def test_clock_is_monotone_one_period_per_step(make):
     for _ in range(25):
         robot.step()
         t.append(robot.now())
-    np.testing.assert_allclose(np.diff(t), robot.control_period_s, rtol=1e-9)
-    assert robot.arm(next(iter(robot.arms))).joint_state().stamp_s == pytest.approx(t[-1])
+    tol = TOLERANCES[make.backend]
+    dt = np.diff(t)
+    assert np.all(dt > 0)
+    if tol.clock_tick_s == 0:
+        np.testing.assert_allclose(dt, robot.control_period_s, rtol=1e-9)
+        assert robot.arm(next(iter(robot.arms))).joint_state().stamp_s == pytest.approx(t[-1])
+    else:
+        # real time: a step ends at the first clock tick at or after its own tick, ticks one period apart;
+        # a step late by less than a period is caught up by the next one, a later one skips ticks. So most
+        # steps take one period, and 24 steps after the first (which only reaches the next tick of the
+        # joint-state grid) span at least 23 periods.
+        assert abs(float(np.median(dt)) - robot.control_period_s) <= tol.clock_tick_s + 1e-9
+        assert t[-1] - t[1] >= 23 * robot.control_period_s - 1e-9
+        age = t[-1] - robot.arm(next(iter(robot.arms))).joint_state().stamp_s
+        assert -tol.clock_tick_s - 1e-9 <= age <= tol.stamp_s
 
 
 def test_velocity_command_integrates(make):
@@ -85,14 +98,17 @@ def test_velocity_command_integrates(make):
     qd = np.zeros(len(q0))
     qd[0] = 0.2 if q0[0] < 0.5 * (arm.limits.lower_rad[0] + arm.limits.upper_rad[0]) else -0.2
     steps = 50
+    t_start = robot.now()
     for _ in range(steps):
         arm.command_joint_velocities(qd)
         robot.step()
+    t_stop = robot.now()
     for _ in range(15):  # a zero command keeps the integrated target; the MuJoCo servos catch up with it
         arm.command_joint_velocities(np.zeros(len(q0)))
         robot.step()
     moved = arm.q() - q0
-    expected = qd * steps * robot.control_period_s  # 0.1 rad on joint 0
+    # 0.1 rad on joint 0: steps * period in process; over ROS the time the command was held on the robot's clock
+    expected = qd * (t_stop - t_start)
     # the servos settle to a few milliradians of their target (the kinematic arm is exact)
     np.testing.assert_allclose(moved, expected, atol=0.005)
 
@@ -273,6 +289,12 @@ def test_deterministic_by_seed(make):
 
     q1, w1 = run(7)
     q2, w2 = run(7)
+    tol = TOLERANCES[make.backend]
+    if tol.replay_rad > 0:
+        # over ROS the instant each command reaches the robot varies with the scheduling: the same commands
+        # replay to within the timing tolerance (the noise samples then fall at different instants)
+        np.testing.assert_allclose(q1, q2, atol=tol.replay_rad)
+        return
     _, w3 = run(8)
     assert np.array_equal(q1, q2) and np.array_equal(w1, w2)
     assert not np.array_equal(w1, w3)  # the noise streams follow the seed

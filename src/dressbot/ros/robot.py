@@ -214,6 +214,7 @@ class RosRobot:
         self._closed = False
         self._sim_time = use_sim_time()
         self._tick_target: float | None = None
+        self._last_step_s = -math.inf
         self.overruns = 0
         self._clock_seen = (self.now(), time.monotonic())
         self._pubs: list[Any] = []
@@ -272,8 +273,12 @@ class RosRobot:
                         f"no joint states from the {self.name} on {self.state_topic} within {timeout_s:.0f} s",
                         hint=f"is the robot (or `dressbot ros serve --robot {self.name}`) running on this master?")
                 self._state_cond.wait(min(left, 0.05))
-        skew = self.now() - min(a._stamp_s for a in self.arms.values())
-        if abs(skew) > 10.0:
+        while True:  # with simulated time, the first /clock may still be on its way
+            skew = self.now() - min(a._stamp_s for a in self.arms.values())
+            if abs(skew) <= 1.0 or time.monotonic() > deadline:
+                break
+            time.sleep(0.005)
+        if abs(skew) > 1.0:
             raise RobotConnectionError(
                 f"the {self.name}'s joint-state stamps are {skew:.1f} s from this node's ROS time",
                 hint="start `dressbot ros serve` before the client (it sets /use_sim_time), or synchronise the "
@@ -306,12 +311,14 @@ class RosRobot:
             target = stamp + k * period
         else:
             target = self._tick_target + period
-            if now > target + period:  # the loop overran by more than a period: re-align, lose the tick
+            if now - target >= period:  # more than a period late: skip the ticks missed
                 self.overruns += 1
-                target = now
+                target += math.ceil((now - target) / period) * period
         self._tick_target = target
-        self._sleep_until(target)
+        # a step is never empty: it waits for the clock to pass the previous step's end as well
+        self._sleep_until(max(target, self._last_step_s + 1e-6))
         self._wait_for_state_at(target)
+        self._last_step_s = self.now()
 
     def _sleep_until(self, target_s: float) -> None:
         if not self._sim_time:
@@ -338,7 +345,7 @@ class RosRobot:
             while min(a._stamp_s for a in self.arms.values()) < fresh_after:
                 if self._failure is not None or time.monotonic() > wall_deadline:
                     break
-                if self.now() - min(a._stamp_s for a in self.arms.values()) > self.stale_after_s:
+                if self._state_age() > self.stale_after_s + self.control_period_s:
                     break
                 self._state_cond.wait(0.002)
         self._check()
@@ -387,13 +394,32 @@ class RosRobot:
             raise self._failure
         if self._closed:
             raise RobotConnectionError(f"the {self.name} connection is closed")
-        now = self.now()
-        oldest = min(a._stamp_s for a in self.arms.values())
-        if now - oldest > self.stale_after_s:
-            self._fail(RobotConnectionError(
-                f"stale joint states: the newest on {self.state_topic} is {now - oldest:.3f} s old "
-                f"(more than {STALE_PERIODS} control periods, {self.stale_after_s:.3f} s)"))
+        age = self._stale_age()
+        if age is not None:
+            self._fail(self._stale_error(age))
             raise self._failure  # type: ignore[misc]
+
+    def _state_age(self) -> float:
+        return self.now() - min(a._stamp_s for a in self.arms.values())
+
+    def _stale_age(self) -> float | None:
+        """The joint states' age if they are stale, else None. A state that looks stale is given one more
+        control period (wall clock) to arrive: this process's own receive thread may be the late one."""
+        if self._state_age() <= self.stale_after_s:
+            return None
+        deadline = time.monotonic() + self.control_period_s
+        with self._state_cond:
+            while (age := self._state_age()) > self.stale_after_s:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return age
+                self._state_cond.wait(min(left, 0.002))
+        return None
+
+    def _stale_error(self, age: float) -> RobotConnectionError:
+        return RobotConnectionError(
+            f"stale joint states: the newest on {self.state_topic} is {age:.3f} s old "
+            f"(more than {STALE_PERIODS} control periods, {self.stale_after_s:.3f} s)")
 
     def _fail(self, error: RobotConnectionError) -> None:
         """Latch ``error``: command a hold once, then nothing."""
@@ -454,11 +480,10 @@ class RosRobot:
 
     def _health(self, now: float) -> None:
         """Checks run by the sender thread (subclasses add theirs)."""
-        oldest = min(a._stamp_s for a in self.arms.values())
-        if any(a._active for a in self.arms.values()) and now - oldest > self.stale_after_s:
-            raise RobotConnectionError(
-                f"stale joint states: the newest on {self.state_topic} is {now - oldest:.3f} s old "
-                f"(more than {STALE_PERIODS} control periods, {self.stale_after_s:.3f} s)")
+        if any(a._active for a in self.arms.values()):
+            age = self._stale_age()
+            if age is not None:
+                raise self._stale_error(age)
 
     # -- kinematics --------------------------------------------------------------------------------------
     def _kinematics_at(self, arm: str, q: F64) -> tuple[Pose, F64]:

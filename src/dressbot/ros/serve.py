@@ -58,6 +58,8 @@ class ServeConfig:
         real_time_factor: simulated seconds per wall-clock second (1: real time).
         enabled: Baxter starts enabled (a real Baxter starts disabled: False).
         torque_noise_nm: std of the joint-effort noise in the published joint states [N m].
+        clock_offset_s: the served clock reads simulated time plus this [s] (a restarted server can go on
+            from where an earlier one stopped instead of sending its clients' time backwards).
     """
 
     robot: str
@@ -67,6 +69,7 @@ class ServeConfig:
     real_time_factor: float = 1.0
     enabled: bool = False
     torque_noise_nm: float = 0.1
+    clock_offset_s: float = 0.0
 
 
 def build_served_world(config: ServeConfig) -> Any:
@@ -214,7 +217,8 @@ class RosServer:
                                     self.publisher(f"/{name}/depth/image_raw", Image, queue_size=2),
                                     self.publisher(f"/{name}/rgb/camera_info", CameraInfo, queue_size=2))
         base = self.robot.base_pose()
-        static = [transform_msg("world", self.endpoints.base_frame, base, ros_time(self.world.time_s))]
+        static = [transform_msg("world", self.endpoints.base_frame, base,
+                                 ros_time(self.world.time_s + self.config.clock_offset_s))]
         self._tf_static_pub.publish(TFMessage(transforms=static))
 
     # -- simulator-only hooks (testing clients) ----------------------------------------------------------
@@ -244,7 +248,7 @@ class RosServer:
             self.endpoints.before_step()
             self.world.step(1)
             self.ticks += 1
-            stamp = ros_time(self.world.time_s)
+            stamp = ros_time(self.world.time_s + self.config.clock_offset_s)
             self.endpoints.after_step(stamp, publish_joint_states=not self._paused_joint_states)
             if self._camera_every and self.ticks % self._camera_every == 0 and self.endpoints.publishing:
                 self._publish_cameras(stamp)
