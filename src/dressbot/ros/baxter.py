@@ -186,14 +186,8 @@ class RosBaxter(RosRobot):
         msg.command = [float(v) for v in q]
         self._cmd_pub[arm.name].publish(msg)
 
-    def _health(self, now: float) -> None:
-        super()._health(now)
-        for side, arm in self.arms.items():
-            if arm._active and self._cmd_pub[side].get_num_connections() == 0 \
-                    and now - arm._cmd_time_s >= self.command_timeout_s:
-                raise RobotConnectionError(
-                    f"joint commands of the {side} limb reach no subscriber: the robot's command timeout "
-                    f"({self.command_timeout_s:.1f} s) has made it hold")
+    def _command_publishers(self, arm: RosArm) -> list[Any]:
+        return [self._cmd_pub[arm.name]]
 
     # -- grippers ----------------------------------------------------------------------------------------
     def _on_gripper_state(self, side: str, msg: Any) -> None:

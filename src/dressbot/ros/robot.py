@@ -219,6 +219,8 @@ class RosRobot:
         self._clock_seen = (self.now(), time.monotonic())
         self._pubs: list[Any] = []
         self._subs: list[Any] = []
+        self._robot_nodes: set[str] = set()
+        self._undelivered_since: float | None = None
         self._threads: list[threading.Thread] = []
         self._stop = threading.Event()
 
@@ -284,6 +286,24 @@ class RosRobot:
                 hint="start `dressbot ros serve` before the client (it sets /use_sim_time), or synchronise the "
                      "clocks (chrony) with the robot")
         self._clock_seen = (self.now(), time.monotonic())
+        self._robot_nodes = self._publisher_nodes(self.state_topic)
+
+    def _publisher_nodes(self, topic: str) -> set[str]:
+        """Names of the nodes publishing ``topic`` (the robot's driver), from the master."""
+        import rosgraph
+
+        try:
+            pubs, _, _ = rosgraph.Master(self._rospy.get_name()).getSystemState()
+        except Exception:  # no master answer: fall back to counting connections
+            return set()
+        name = self._rospy.resolve_name(topic)
+        return {n for t, nodes in pubs if t == name for n in nodes}
+
+    def _delivered(self, pub: Any) -> bool:
+        """Whether the robot's node is connected to ``pub`` (any subscriber if its name is unknown)."""
+        if not self._robot_nodes:
+            return bool(pub.get_num_connections() > 0)
+        return any(info[1] in self._robot_nodes for info in pub.impl.get_stats_info())
 
     # -- protocol: robot ---------------------------------------------------------------------------------
     state_topic = ""
@@ -479,11 +499,27 @@ class RosRobot:
                         f"ROS time stopped: no /clock for {CLOCK_TIMEOUT_S:.0f} s (the simulator is gone)"))
 
     def _health(self, now: float) -> None:
-        """Checks run by the sender thread (subclasses add theirs)."""
-        if any(a._active for a in self.arms.values()):
-            age = self._stale_age()
-            if age is not None:
-                raise self._stale_error(age)
+        """Checks run by the sender thread while a command is active."""
+        active = [a for a in self.arms.values() if a._active]
+        if not active:
+            self._undelivered_since = None
+            return
+        age = self._stale_age()
+        if age is not None:
+            raise self._stale_error(age)
+        if all(self._delivered(p) for a in active for p in self._command_publishers(a)):
+            self._undelivered_since = None
+        elif self._undelivered_since is None:
+            self._undelivered_since = now
+        elif now - self._undelivered_since >= self.command_timeout_s:
+            raise RobotConnectionError(
+                f"the {self.name}'s joint commands reach no robot (no subscription by "
+                f"{', '.join(sorted(self._robot_nodes)) or 'any node'} for {self.command_timeout_s:.1f} s): "
+                "its command timeout has made it hold")
+
+    def _command_publishers(self, arm: RosArm) -> list[Any]:
+        """The publishers that carry ``arm``'s commands (subclasses)."""
+        return []
 
     # -- kinematics --------------------------------------------------------------------------------------
     def _kinematics_at(self, arm: str, q: F64) -> tuple[Pose, F64]:

@@ -13,8 +13,8 @@ loaded machine) therefore stalls time instead of making its clients see stale st
 commands that a real robot would not produce; a client that falls behind still sees what it would see
 on a real robot. Every stamp is simulated time.
 
-Simulator-only hooks (for testing clients, not robot features): :meth:`RosServer.pause_joint_states`
-and :meth:`RosServer.set_enabled` (Baxter's enable state; on the WAM an e-stop, after which
+Simulator-only hooks (for testing clients, not robot features): :meth:`RosServer.pause_joint_states`,
+:meth:`RosServer.drop_command_subscribers` and :meth:`RosServer.set_enabled` (Baxter's enable state; on the WAM an e-stop, after which
 ``wam_node`` would exit: nothing is published any more).
 """
 
@@ -72,36 +72,42 @@ class ServeConfig:
     clock_offset_s: float = 0.0
 
 
-def build_served_world(config: ServeConfig) -> Any:
-    """The world to serve: the task scene of ``config.scenario``, or an empty scene (no floor) with the
-    robot at the origin and one world-fixed camera looking at it.
-
-    A task scene is taken from the public function ``build_world(robot: str, seed: int) -> World`` of
-    ``dressbot.sim.scenes.<scenario>``.
+def scene_builder(config: ServeConfig) -> Any:
+    """The public scene builder of ``config.scenario`` (None for the empty scene):
+    ``dressbot.sim.scenes.<scenario>.build_world(robot: str, seed: int) -> World``.
 
     Raises:
         ConfigError: unknown robot or scenario, a scenario of another robot, or no public scene builder.
     """
-    from dressbot.sim import CameraSpec, SceneBuilder, look_at, rotation_tuple
-
     if config.robot not in ("baxter", "wam"):
         raise ConfigError(f"robot: expected 'baxter' or 'wam', got {config.robot!r}")
-    if config.scenario is not None:
-        if config.scenario not in SCENARIOS:
-            raise ConfigError(f"scenario: expected one of {', '.join(SCENARIOS)}, got {config.scenario!r}")
-        if SCENARIOS[config.scenario] != config.robot:
-            raise ConfigError(f"scenario {config.scenario!r} runs on the {SCENARIOS[config.scenario]}, "
-                              f"not on the {config.robot}")
-        module_name = f"dressbot.sim.scenes.{config.scenario}"
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError:
-            module = None
-        builder = getattr(module, "build_world", None)
-        if builder is None:
-            raise ConfigError(f"scenario {config.scenario!r}: no public scene builder yet "
-                              f"(expected {module_name}.build_world(robot, seed) -> World)",
-                              hint="serve the empty scene: leave out --scenario")
+    if config.scenario is None:
+        return None
+    if config.scenario not in SCENARIOS:
+        raise ConfigError(f"scenario: expected one of {', '.join(SCENARIOS)}, got {config.scenario!r}")
+    if SCENARIOS[config.scenario] != config.robot:
+        raise ConfigError(f"scenario {config.scenario!r} runs on the {SCENARIOS[config.scenario]}, "
+                          f"not on the {config.robot}")
+    module_name = f"dressbot.sim.scenes.{config.scenario}"
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError:
+        module = None
+    builder = getattr(module, "build_world", None)
+    if builder is None:
+        raise ConfigError(f"scenario {config.scenario!r}: no public scene builder yet "
+                          f"(expected {module_name}.build_world(robot, seed) -> World)",
+                          hint="serve the empty scene: leave out --scenario")
+    return builder
+
+
+def build_served_world(config: ServeConfig) -> Any:
+    """The world to serve: the task scene of ``config.scenario`` (:func:`scene_builder`), or an empty
+    scene (no floor) with the robot at the origin and one world-fixed camera looking at it."""
+    from dressbot.sim import CameraSpec, SceneBuilder, look_at, rotation_tuple
+
+    builder = scene_builder(config)
+    if builder is not None:
         return builder(config.robot, config.seed)
     b = SceneBuilder(floor=False)  # the robots' home poses reach below their base plane
     b.add_robot(config.robot)
@@ -167,6 +173,7 @@ class RosServer:
         self._pubs: list[Any] = []
         self._services: list[Any] = []
         self._subs: list[Any] = []
+        self._command_subs: list[Any] = []
         if config.robot == "baxter":
             from dressbot.ros.serve_baxter import BaxterEndpoints
 
@@ -188,11 +195,15 @@ class RosServer:
         self._pubs.append(pub)
         return pub
 
-    def subscriber(self, topic: str, msg_type: Any, callback: Any) -> Any:
+    def subscriber(self, topic: str, msg_type: Any, callback: Any, command: bool = False) -> Any:
+        """Subscribe ``callback``; ``command`` marks a joint-command topic (see
+        :meth:`drop_command_subscribers`)."""
         import rospy
 
         sub = rospy.Subscriber(topic, msg_type, callback, queue_size=10, tcp_nodelay=True)
         self._subs.append(sub)
+        if command:
+            self._command_subs.append(sub)
         return sub
 
     def service(self, name: str, srv_type: Any, handler: Any) -> Any:
@@ -226,6 +237,14 @@ class RosServer:
         """Stop (or resume) publishing joint states while the clock runs on (a stale-state fault)."""
         self._paused_joint_states = paused
 
+    def drop_command_subscribers(self) -> None:
+        """Stop listening to joint commands while everything else goes on (the robot's command
+        subscriber gone): the arms hold after their command timeout."""
+        for sub in self._command_subs:
+            sub.unregister()
+            self._subs.remove(sub)
+        self._command_subs.clear()
+
     def set_enabled(self, enabled: bool) -> None:
         """Enable/disable the robot as its own enable switch or e-stop would."""
         with self.lock:
@@ -252,9 +271,8 @@ class RosServer:
             self.endpoints.after_step(stamp, publish_joint_states=not self._paused_joint_states)
             if self._camera_every and self.ticks % self._camera_every == 0 and self.endpoints.publishing:
                 self._publish_cameras(stamp)
-            if self.endpoints.publishing:
-                self._clock_msg.clock = stamp
-                self._clock_pub.publish(self._clock_msg)
+            self._clock_msg.clock = stamp  # the simulator's clock runs on whatever the robot does
+            self._clock_pub.publish(self._clock_msg)
 
     def _publish_cameras(self, stamp: Any) -> None:
         from sensor_msgs.msg import CameraInfo, Image
@@ -332,6 +350,7 @@ def serve(config: ServeConfig, master_uri: str | None = None, start_master: bool
 
     from dressbot.ros.master import MasterProcess, loopback_env, master_alive
 
+    scene_builder(config)  # bad input fails before anything starts
     os.environ.update(loopback_env())
     master = None
     if start_master:

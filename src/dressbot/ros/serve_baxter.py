@@ -97,7 +97,7 @@ class BaxterEndpoints:
                 senses_grip=True, reverses_grip=False, controls_force=False, senses_force=False,
                 controls_position=False, senses_position=True, properties="{}"))
             server.subscriber(f"/robot/limb/{s}/joint_command", JointCommand,
-                              lambda msg, side=s: self._on_joint_command(side, msg))
+                              lambda msg, side=s: self._on_joint_command(side, msg), command=True)
             server.subscriber(f"/robot/limb/{s}/joint_command_timeout", Float64,
                               lambda msg, side=s: self._on_timeout(side, msg))
             server.subscriber(f"/robot/end_effector/{s}_gripper/command", EndEffectorCommand,
@@ -186,7 +186,12 @@ class BaxterEndpoints:
         for s in self.sides:
             last = self.last_command_s[s]
             if last is not None and t - last >= self.timeout_s[s] - 1e-9:
-                self.robot.arm(s).halt()  # the joint command timed out: hold position
+                # the joint command timed out: hold position (in position mode the servos already hold
+                # the goal; in velocity mode, where the arm is now)
+                if self.goals[s] is None:
+                    self.robot.arm(s).halt()
+                else:
+                    apply_velocity(self.robot.arm(s), np.zeros(len(self._names[s])))
                 self.goals[s] = None
                 self.last_command_s[s] = None
             goal = self.goals[s]

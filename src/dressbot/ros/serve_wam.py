@@ -75,7 +75,7 @@ class WamEndpoints:
         self._hand_pub = server.publisher("bhand/joint_states", JointState)
         self._js_every = max(1, int(round(JOINT_STATE_PERIOD_S / server.tick_s)))
         self._next_hand_s = 0.0
-        server.subscriber("wam/jnt_vel_cmd", RTJointVel, self._on_velocity)
+        server.subscriber("wam/jnt_vel_cmd", RTJointVel, self._on_velocity, command=True)
 
         def hold(req: Any) -> Any:
             with server.lock:

@@ -174,13 +174,8 @@ class RosWam(RosRobot):
                 if self._failure is None:
                     self._fail(RobotConnectionError(f"wam/hold_joint_pos failed: {exc}"))
 
-    def _health(self, now: float) -> None:
-        super()._health(now)
-        arm = self.arms["arm"]
-        if arm._active and self._held_at is None and self._vel_pub.get_num_connections() == 0 \
-                and now - arm._cmd_time_s >= self.command_timeout_s:
-            raise RobotConnectionError("velocity commands reach no subscriber (wam/jnt_vel_cmd): wam_node's "
-                                       f"{RT_TIMEOUT_S:.1f} s timeout has made the WAM hold")
+    def _command_publishers(self, arm: RosArm) -> list[Any]:
+        return [self._vel_pub]
 
     # -- hand --------------------------------------------------------------------------------------------
     def _gripper(self, arm: RosArm, close: bool) -> None:
