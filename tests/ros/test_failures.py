@@ -190,6 +190,19 @@ def _report(client):
         raise AssertionError(f"client failed: {out} {err}") from None
 
 
+def _wait_for_publisher(master_uri, topic, timeout_s=30.0):
+    import xmlrpc.client
+
+    proxy = xmlrpc.client.ServerProxy(master_uri)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        _, _, (pubs, _, _) = proxy.getSystemState("/dressbot_tests_probe")
+        if any(t == topic and nodes for t, nodes in pubs):
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"nothing publishes {topic} on {master_uri}")
+
+
 def _child_env(tmp_path):
     from dressbot.ros.master import loopback_env
 
@@ -238,6 +251,7 @@ def test_master_lost_stops_the_task_and_the_arm_holds(tmp_path):
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     client = None
     try:
+        _wait_for_publisher(master.uri, "/robot/joint_states")  # the server is up and /use_sim_time set
         client = _client(master.uri, "baxter", tmp_path)
         master.kill()
         report = _report(client)
