@@ -10,6 +10,13 @@ have_pkg() { dpkg-query -W -f='${Status}' "$1" 2>/dev/null | grep -q "install ok
 for pkg in espeak-ng libegl1 libgl1 libosmesa6 libgles2 sox; do
   have_pkg "$pkg" || need_apt+=("$pkg")
 done
+# ROS 1 (dressbot.ros, `dressbot ros serve`, the ROS tests): Debian's packages, linked into .venv below
+if [ "${DRESSBOT_ROS:-1}" = "1" ]; then
+  for pkg in ros-core python3-rospy python3-rostest python3-genpy python3-std-msgs python3-std-srvs \
+             python3-sensor-msgs python3-geometry-msgs python3-tf2-msgs ros-std-msgs ros-geometry-msgs; do
+    have_pkg "$pkg" || need_apt+=("$pkg")
+  done
+fi
 if [ "${DRESSBOT_BROWSER:-1}" = "1" ]; then
   for pkg in chromium; do have_pkg "$pkg" || need_apt+=("$pkg"); done
 fi
@@ -24,4 +31,9 @@ PY=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade "pip>=24" 2>&1 | grep -v "is ignored" || true
 .venv/bin/python -m pip install -q -c constraints.txt -e ".[dev,viewer,ray,stats]" 2>&1 | grep -v "is ignored" || true
+if [ "${DRESSBOT_ROS:-1}" = "1" ]; then
+  # only the ROS modules (and Python packages the venv lacks) are linked, appended after the venv's own
+  .venv/bin/python -m dressbot.ros.env --venv .venv
+  .venv/bin/python -m dressbot.ros.messages
+fi
 .venv/bin/python -c "import dressbot, mujoco; print('setup: dressbot', dressbot.__version__, 'with mujoco', mujoco.__version__)"
