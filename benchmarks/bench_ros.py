@@ -163,7 +163,8 @@ def main() -> int:
           f"work {loop_in['work_ms']:.3f} ms/step")
     print(f"  over ROS:   {loop_ros['steps_per_wall_s']:8.1f} steps per wall s, {rate_ros:.1f} steps per robot s "
           f"(target {1 / 0.01:.0f}), {overruns} overruns, work {loop_ros['work_ms']:.3f} ms/step")
-    print(f"  ratios: in-process steps/s over ROS steps/s {loop_in['steps_per_wall_s'] / loop_ros['steps_per_wall_s']:.1f}; "
+    speedup = loop_in["steps_per_wall_s"] / loop_ros["steps_per_wall_s"]
+    print(f"  ratios: in-process steps/s over ROS steps/s {speedup:.1f}; "
           f"ROS rate reached / target {rate_ros / 100.0:.3f}; ROS work / in-process work "
           f"{loop_ros['work_ms'] / loop_in['work_ms']:.2f}")
     return 0

@@ -17,6 +17,7 @@ from __future__ import annotations
 import os
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -85,11 +86,11 @@ class RosBaxter(RosRobot):
             timeout_pub.publish(Float64(self.command_timeout_s))
             self._grip_pub[side] = self._publisher(f"/robot/end_effector/{side}_gripper/command", EndEffectorCommand)
             self._subscriber(f"/robot/limb/{side}/endpoint_state", EndpointState,
-                             lambda msg, s=side: self._on_endpoint(s, msg))
+                             self._callback(self._on_endpoint, side))
             self._subscriber(f"/robot/end_effector/{side}_gripper/state", EndEffectorState,
-                             lambda msg, s=side: self._on_gripper_state(s, msg))
+                             self._callback(self._on_gripper_state, side))
             self._subscriber(f"/robot/end_effector/{side}_gripper/properties", EndEffectorProperties,
-                             lambda msg, s=side: self._grip_id.__setitem__(s, int(msg.id)))
+                             self._callback(self._on_gripper_properties, side))
         self._enable_pub = self._publisher("/robot/set_super_enable", Bool)
         self._state_cond_enable = threading.Condition()
         self._subscriber("/robot/state", AssemblyState, self._on_robot_state)
@@ -101,6 +102,13 @@ class RosBaxter(RosRobot):
         if enable:
             self.enable(timeout_s)
         self._start_threads(master_uri)
+
+    @staticmethod
+    def _callback(fn: Callable[[str, Any], None], side: str) -> Callable[[Any], None]:
+        return lambda msg: fn(side, msg)
+
+    def _on_gripper_properties(self, side: str, msg: Any) -> None:
+        self._grip_id[side] = int(msg.id)
 
     # -- enable ------------------------------------------------------------------------------------------
     def _on_robot_state(self, msg: Any) -> None:

@@ -24,6 +24,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     s.add_argument("--clock-offset", type=float, default=0.0, help="add this to the served clock [s]")
     s.set_defaults(func=_serve)
 
+    e = sub.add_parser("env", help="print the shell exports that make the robots' message types importable "
+                                   "(rostopic echo, rosbag play of their topics)")
+    e.set_defaults(func=_env)
+
     b = sub.add_parser("bag", help="write a recorded episode (.episode.npz) as a rosbag")
     b.add_argument("episode", type=Path)
     b.add_argument("--out", type=Path, required=True)
@@ -40,6 +44,18 @@ def _serve(args: argparse.Namespace) -> int:
     config = ServeConfig(args.robot, args.scenario, args.seed, args.camera_rate, args.real_time_factor,
                          args.enabled, clock_offset_s=args.clock_offset)
     return serve(config, master_uri=args.ros_master, start_master=args.start_master)
+
+
+def _env(args: argparse.Namespace) -> int:
+    import os
+
+    from dressbot.ros.messages import ensure_messages
+
+    path = ensure_messages()
+    print(f'export PYTHONPATH="{path}${{PYTHONPATH:+:$PYTHONPATH}}"')
+    if not os.environ.get("ROS_IP") and not os.environ.get("ROS_HOSTNAME"):
+        print("export ROS_IP=127.0.0.1")
+    return 0
 
 
 def _bag(args: argparse.Namespace) -> int:

@@ -15,6 +15,7 @@ import subprocess
 import time
 import xmlrpc.client
 from pathlib import Path
+from typing import Any
 from urllib.parse import urlparse
 
 from dressbot.core.errors import RobotConnectionError
@@ -47,8 +48,8 @@ def master_alive(uri: str, timeout_s: float = 0.5) -> bool:
         with socket.create_connection((parsed.hostname, parsed.port), timeout=timeout_s):
             pass
         proxy = xmlrpc.client.ServerProxy(uri)
-        code, _, _ = proxy.getPid("/dressbot_probe")
-        return int(code) == 1
+        reply: Any = proxy.getPid("/dressbot_probe")
+        return int(reply[0]) == 1
     except (OSError, xmlrpc.client.Error, ValueError):
         return False
 
@@ -94,9 +95,9 @@ class MasterProcess:
             self._proc.wait(timeout=5)
 
     def stop(self) -> None:
-        """Stop the master (SIGINT, then SIGKILL after 3 s)."""
+        """Stop the master (SIGTERM, then SIGKILL after 3 s)."""
         if self._proc.poll() is None:
-            self._proc.send_signal(signal.SIGINT)
+            self._proc.send_signal(signal.SIGTERM)
             try:
                 self._proc.wait(timeout=3)
             except subprocess.TimeoutExpired:

@@ -82,7 +82,7 @@ def generate(out_dir: Path) -> None:
     from genpy.generator import MsgGenerator, SrvGenerator
 
     search: dict[str, list[str]] = {p: _dependency_dirs(p) for p in DEPENDENCIES}
-    for package, kind in PACKAGES.items():
+    for package in PACKAGES:
         search[package] = [str(DEFINITIONS / package / "msg")]
     for package, kind in PACKAGES.items():
         files = sorted(str(p) for p in (DEFINITIONS / package / kind).glob(f"*.{kind}"))

@@ -14,14 +14,15 @@ commands that a real robot would not produce; a client that falls behind still s
 on a real robot. Every stamp is simulated time.
 
 Simulator-only hooks (for testing clients, not robot features): :meth:`RosServer.pause_joint_states`,
-:meth:`RosServer.drop_command_subscribers` and :meth:`RosServer.set_enabled` (Baxter's enable state; on the WAM an e-stop, after which
-``wam_node`` would exit: nothing is published any more).
+:meth:`RosServer.drop_command_subscribers` and :meth:`RosServer.set_enabled` (Baxter's enable state; on
+the WAM an e-stop, after which ``wam_node`` would exit: nothing is published any more).
 """
 
 from __future__ import annotations
 
 import importlib
 import logging
+import signal
 import threading
 import time
 from dataclasses import dataclass
@@ -323,6 +324,10 @@ class RosServer:
             with self.lock:
                 self.world.close()  # GL contexts belong to this thread
 
+    def request_stop(self) -> None:
+        """Ask :meth:`run` to return (safe from a signal handler)."""
+        self._stop.set()
+
     def start(self) -> RosServer:
         """Serve in a background thread."""
         self._thread = threading.Thread(target=self.run, name=f"dressbot-serve-{self.config.robot}", daemon=True)
@@ -373,6 +378,8 @@ def serve(config: ServeConfig, master_uri: str | None = None, start_master: bool
         rosgraph.Master("/dressbot_sim").setParam("/use_sim_time", True)
         rospy.init_node("dressbot_sim", disable_signals=True)
         server = RosServer(config)
+        for sig in (signal.SIGTERM, signal.SIGINT):  # also when started with SIGINT ignored (a background job)
+            signal.signal(sig, lambda *_: server.request_stop())
         log.info("serving the %s on %s (%s scene, seed %d); simulated time on /clock", config.robot, master_uri,
                  config.scenario or "empty", config.seed)
         try:
