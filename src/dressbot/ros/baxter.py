@@ -98,6 +98,14 @@ class RosBaxter(RosRobot):
         self.wait_for_state(timeout_s)
         self.wait_for_subscribers(list(self._cmd_pub.values()) + list(self._grip_pub.values()), timeout_s)
         self._wait_enable_known(timeout_s)
+        deadline = time.monotonic() + timeout_s
+        with self._grip_cond:
+            while any(side not in self._grip_state for side in self.arms):
+                if time.monotonic() > deadline:
+                    missing = [s for s in self.arms if s not in self._grip_state]
+                    raise RobotConnectionError(f"no state from the {', '.join(missing)} gripper(s) "
+                                               "(/robot/end_effector/<side>_gripper/state)")
+                self._grip_cond.wait(0.01)
         self._was_enabled = self._enabled
         if enable:
             self.enable(timeout_s)

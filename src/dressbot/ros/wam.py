@@ -96,6 +96,13 @@ class RosWam(RosRobot):
                 self._rospy.wait_for_service(name, timeout=timeout_s)
             except self._rospy.ROSException:
                 raise RobotConnectionError(f"the WAM offers no {name} service", hint="is wam_node running?") from None
+        deadline = time.monotonic() + timeout_s
+        with self._hand_cond:
+            while self._hand is None:
+                if time.monotonic() > deadline:
+                    raise RobotConnectionError("no bhand/joint_states from the BarrettHand",
+                                               hint="dressbot drives a WAM with its BarrettHand: is it initialised?")
+                self._hand_cond.wait(0.01)
         self._start_threads(master_uri)
         holder = threading.Thread(target=self._holder, name="dressbot-wam-hold", daemon=True)
         holder.start()
