@@ -349,14 +349,15 @@ class RosRobot:
             return
         cond = self._rospy.rostime.get_rostime_cond()
         wall_deadline = time.monotonic() + CLOCK_TIMEOUT_S
-        with cond:
-            while self.now() < target_s - 1e-9:
+        while self.now() < target_s - 1e-9:
+            self._check()  # (not holding the clock's condition: /clock updates go on meanwhile)
+            if time.monotonic() > wall_deadline:
+                self._fail(RobotConnectionError(
+                    f"ROS time stopped: no /clock for {CLOCK_TIMEOUT_S:.0f} s (the simulator is gone)"))
                 self._check()
-                if time.monotonic() > wall_deadline:
-                    self._fail(RobotConnectionError(
-                        f"ROS time stopped: no /clock for {CLOCK_TIMEOUT_S:.0f} s (the simulator is gone)"))
-                    self._check()
-                cond.wait(0.01)
+            with cond:
+                if self.now() < target_s - 1e-9:
+                    cond.wait(0.01)
 
     def _wait_for_state_at(self, target_s: float) -> None:
         fresh_after = target_s - self.state_period_s + 1e-6
