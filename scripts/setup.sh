@@ -31,9 +31,9 @@ PY=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade "pip>=24" 2>&1 | grep -v "is ignored" || true
 .venv/bin/python -m pip install -q -c constraints.txt -e ".[dev,viewer,ray,stats]" 2>&1 | grep -v "is ignored" || true
+.venv/bin/python -c "import dressbot, mujoco; print('setup: dressbot', dressbot.__version__, 'with mujoco', mujoco.__version__)"
 if [ "${DRESSBOT_ROS:-1}" = "1" ]; then
   # only the ROS modules (and Python packages the venv lacks) are linked, appended after the venv's own
   .venv/bin/python -m dressbot.ros.env --venv .venv
   .venv/bin/python -m dressbot.ros.messages
 fi
-.venv/bin/python -c "import dressbot, mujoco; print('setup: dressbot', dressbot.__version__, 'with mujoco', mujoco.__version__)"

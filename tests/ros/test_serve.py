@@ -144,6 +144,29 @@ def test_cameras_and_tf_are_served(tmp_path):
         while not tfs and time.monotonic() < deadline:
             time.sleep(0.01)
         assert any(t.header.frame_id == "world" and t.child_frame_id == "wam/base_link" for t in tfs)
+        # the camera protocol over these topics, against the same camera in process
+        from dressbot.ros.camera import RosCamera
+        from dressbot.ros.serve import ServeConfig, build_served_world
+        from dressbot.sim import CameraInterface
+
+        world = build_served_world(ServeConfig("wam"))
+        ref = world.camera("scene")
+        cam = RosCamera("scene")
+        try:
+            assert isinstance(cam, CameraInterface)
+            assert (cam.width, cam.height) == (320, 240)
+            np.testing.assert_allclose(cam.K, ref.K)
+            np.testing.assert_allclose(cam.T_world_camera, ref.T_world_camera, atol=1e-9)
+            rgb, dep = cam.rgbd()
+            assert rgb.shape == (240, 320, 3) and rgb.dtype == np.uint8 and dep.dtype == np.float32
+            # a still scene: the served images are the in-process rendering of it
+            ref_rgb, ref_depth = ref.rgbd()
+            assert float(np.mean(np.abs(rgb.astype(int) - ref_rgb.astype(int)))) < 2.0
+            both = (dep > 0) & (ref_depth > 0)
+            np.testing.assert_allclose(dep[both], ref_depth[both], atol=0.01)
+        finally:
+            cam.close()
+            world.close()
     finally:
         tf_sub.unregister()
         for r in recs.values():

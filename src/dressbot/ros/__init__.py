@@ -6,6 +6,7 @@ import ``rospy`` (its modules do, when used).
 
 * :func:`connect` — the one call a task CLI needs for ``--robot ros``: a node on the given master and a
   :class:`RosBaxter` or :class:`RosWam` implementing :class:`dressbot.sim.interfaces.Robot`.
+* :class:`RosCamera` — :class:`dressbot.sim.interfaces.CameraInterface` over image topics and /tf.
 * ``dressbot ros serve`` (:mod:`dressbot.ros.serve`) — the simulator on the real robots' topics.
 * :func:`write_episode_bag` (:mod:`dressbot.ros.bag`) — a trial's episode as a rosbag.
 
@@ -16,7 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["RosBaxter", "RosWam", "connect", "write_episode_bag"]
+__all__ = ["RosBaxter", "RosCamera", "RosWam", "connect", "write_episode_bag"]
 
 
 def __getattr__(name: str) -> Any:
@@ -32,6 +33,10 @@ def __getattr__(name: str) -> Any:
         from dressbot.ros.wam import RosWam
 
         return RosWam
+    if name == "RosCamera":
+        from dressbot.ros.camera import RosCamera
+
+        return RosCamera
     if name == "write_episode_bag":
         from dressbot.ros.bag import write_episode_bag
 
