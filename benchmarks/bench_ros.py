@@ -82,6 +82,24 @@ def step_response(robot, arm, joint: int = 1, speed: float = 0.3, now_wall=time.
     return t1 - t0, w1 - w0
 
 
+def served_rate(robot, seconds: float) -> tuple[float, float]:
+    """Joint-state messages per second of the served robot, on the simulated and on the wall clock."""
+    import rospy
+    from sensor_msgs.msg import JointState
+
+    stamps, walls = [], []
+
+    def cb(msg: JointState) -> None:
+        stamps.append(msg.header.stamp.to_sec())
+        walls.append(time.monotonic())
+
+    sub = rospy.Subscriber(robot.state_topic, JointState, cb, queue_size=1000, tcp_nodelay=True)
+    time.sleep(0.5 + seconds)
+    sub.unregister()
+    s, w = np.array(stamps[20:]), np.array(walls[20:])
+    return (len(s) - 1) / (s[-1] - s[0]), (len(w) - 1) / (w[-1] - w[0])
+
+
 def control_loop(robot, arm, seconds: float) -> dict[str, float]:
     """Resolved-rate tracking of a 3 cm circle for ``seconds`` of robot time."""
     ctl = ResolvedRateController(gain_per_s=2.0)
@@ -129,6 +147,7 @@ def main() -> int:
             _wait_publisher(master.uri, "/robot/joint_states" if args.robot == "baxter" else "/wam/joint_states")
             robot = connect(args.robot, master.uri)
             arm = robot.arm(next(iter(robot.arms)))
+            served = served_rate(robot, 2.0)
             resp = [step_response(robot, arm) for _ in range(args.repeats)]
             grip = []
             if args.robot == "baxter":
@@ -156,6 +175,9 @@ def main() -> int:
           f"(ratio to in process {r_sim / r_in:.2f})")
     if grip:
         print(f"  gripper command -> acknowledging state  {statistics.median(grip) * ms:.1f} ms wall")
+    nominal = 100.0 if args.robot == "baxter" else 250.0
+    print(f"\nserved joint states ({nominal:.0f} Hz nominal): {served[0]:.1f} Hz on the simulated clock, "
+          f"{served[1]:.1f} Hz on the wall clock (real-time factor {served[1] / served[0]:.3f})")
     rt_in = loop_in["robot_s"] / loop_in["wall_s"]
     rate_ros = loop_ros["steps"] / loop_ros["robot_s"]
     print(f"\ncontrol loop (resolved rate, {args.seconds:.0f} s of robot time)")
