@@ -54,6 +54,17 @@ def master_alive(uri: str, timeout_s: float = 0.5) -> bool:
         return False
 
 
+def _die_with_parent() -> None:
+    """In the child before exec: ask Linux to SIGTERM it when the thread that started it dies (no orphaned
+    master; start masters from a thread that lives as long as they should)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+
+
 class MasterProcess:
     """A ``rosmaster --core`` child process on ``127.0.0.1:<port>`` (a free port by default).
 
@@ -73,7 +84,7 @@ class MasterProcess:
         env["ROS_MASTER_URI"] = self.uri
         self._proc = subprocess.Popen([exe, "--core", "-p", str(self.port), "-w", "3"], env=env,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                      start_new_session=True)
+                                      start_new_session=True, preexec_fn=_die_with_parent)
         deadline = time.monotonic() + timeout_s
         while not master_alive(self.uri):
             if self._proc.poll() is not None:
