@@ -186,11 +186,13 @@ class Timing:
         clock_tick_s: resolution of the robot's clock seen by a client (0: steps are exact periods).
         stamp_s: largest age of the latest joint state right after a step [s].
         replay_rad: largest joint difference between two runs of the same commands and seed (0: exact).
+        arrival_s: how much the delays with which two commands reach the robot may differ [s] (0: none).
     """
 
     clock_tick_s: float = 0.0
     stamp_s: float = 0.0
     replay_rad: float = 0.0
+    arrival_s: float = 0.0
 
 
 #: In process, time is the simulation's and steps are exact. Over ROS (real time, the simulated clock on
@@ -199,11 +201,13 @@ class Timing:
 #: differ by when each command and the garment's grasp reach the robot: a command one step (10 ms) late at
 #: 0.1 rad/s is 1 mrad, the 4 N pull through the position servos' compliance deflects a joint by ~8 mrad
 #: over ~0.1 s, so a grasp a step or two apart in time gives a few mrad; measured 0.4-3.6 mrad on an idle
-#: machine, up to 10 mrad at a load average of 10 on 2 cores: 15 mrad bounds it.
+#: machine, up to 10 mrad at a load average of 10 on 2 cores: 15 mrad bounds it. Two commands' delays
+#: to the robot (transport, the robot's tick) differ by a few ms, up to a control period (10 ms) when the
+#: machine is loaded.
 TOLERANCES: dict[str, Timing] = {
     "mujoco": Timing(),
     "kinematic": Timing(),
-    "ros": Timing(clock_tick_s=0.002, stamp_s=0.012, replay_rad=0.015),
+    "ros": Timing(clock_tick_s=0.002, stamp_s=0.012, replay_rad=0.015, arrival_s=0.01),
 }
 
 

@@ -109,8 +109,9 @@ def test_velocity_command_integrates(make):
     moved = arm.q() - q0
     # 0.1 rad on joint 0: steps * period in process; over ROS the time the command was held on the robot's clock
     expected = qd * (t_stop - t_start)
-    # the servos settle to a few milliradians of their target (the kinematic arm is exact)
-    np.testing.assert_allclose(moved, expected, atol=0.005)
+    # the servos settle to a few milliradians of their target (the kinematic arm is exact); over ROS the
+    # first and the last command may reach the robot with delays differing by arrival_s (at 0.2 rad/s)
+    np.testing.assert_allclose(moved, expected, atol=0.005 + 0.2 * TOLERANCES[make.backend].arrival_s)
 
 
 def test_joint_limits_are_respected(make):
