@@ -114,7 +114,9 @@ def move_joints(robot: Robot, targets_rad: Mapping[str, ArrayLike], duration_s: 
                 robot.arm(name).command_joint_velocities(TRACKING_GAIN_PER_S * (q_goal - robot.arm(name).q()))
             robot.step()
             settle += dt
+    # the error at the end of the move, before the hold (on a real robot a state read after it may already
+    # show motion in flight)
+    err = max((float(np.max(np.abs(goals[n] - robot.arm(n).q()))) for n in goals), default=0.0)
     for arm in robot.arms.values():
         arm.halt()
-    err = max((float(np.max(np.abs(goals[n] - robot.arm(n).q()))) for n in goals), default=0.0)
     return MoveResult(err < REACHED_TOLERANCE_RAD, robot.now() - t0, err, interrupted)
