@@ -5,7 +5,7 @@
 
 * **State**: the arms' joint states arrive on a subscriber thread; :meth:`RosArm.joint_state` returns
   the latest one. Poses and Jacobians come from the robot's own kinematic model
-  (:class:`~dressbot.sim.kinematics.RobotKinematics`) at that state, placed at the configured base pose.
+  (:class:`~dressbot.robots.model.RobotKinematics`) at that state, placed at the configured base pose.
 * **Commands** pass dressbot's :class:`~dressbot.control.safety.SafetyMonitor` first, are published at
   once and re-sent by a sender thread at :data:`RESEND_HZ` while active. A command is active until the
   next one, :meth:`RosArm.halt`, or :attr:`RosRobot.command_timeout_s` (ROS time) without a new command;
@@ -36,8 +36,8 @@ from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError, RobotConnectionError
 from dressbot.core.transforms import rot_z
 from dressbot.robots.description import ArmDescription
+from dressbot.robots.model import RobotKinematics
 from dressbot.sim.interfaces import GraspStatus, JointLimits, JointState, MoveResult, Pose
-from dressbot.sim.kinematics import RobotKinematics
 from dressbot.sim.motion import move_joints
 from dressbot.sim.robot import COMMAND_TIMEOUT_S, CONTROL_PERIOD_S
 
