@@ -12,12 +12,18 @@ Durability and concurrency:
 - any number of processes and threads may read and write the same file at once: writers serialise
   on SQLite's lock (waiting up to ``timeout_s``), readers see the last committed revision;
 - :meth:`ProfileStore.update` is an atomic read-modify-write, so two writers never lose each other's
-  changes.
+  changes;
+- :meth:`ProfileStore.merge` writes only the fields a session changed, inside one transaction: two
+  sessions of one user that change different fields both survive, and for one field the change made
+  last wins (every field's time of change is recorded in the ``profile_fields`` table);
+- a profile whose stored schema is newer than the caller's is never read-modify-written (nor returned
+  as defaults): :class:`NewerSchemaError` names both versions.
 
 Errors at the boundary: an unknown profile raises :class:`UnknownProfileError`, a profile that cannot
 be decoded (bad JSON, not an object, newer or older schema without a migration, a file that is not a
 database) raises :class:`CorruptProfileError`; :meth:`ProfileStore.load_or_default` turns both into the
-caller's defaults plus a one-line message saying why.
+caller's defaults plus a one-line message saying why. A newer stored schema raises
+:class:`NewerSchemaError` everywhere (an older client must not work on defaults and later overwrite it).
 
 Example::
 
@@ -37,9 +43,9 @@ import os
 import re
 import sqlite3
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -48,8 +54,8 @@ from dressbot.core.errors import DressbotError, InputError
 
 log = logging.getLogger(__name__)
 
-#: file-format version of the database itself (``PRAGMA user_version``)
-STORE_FORMAT_VERSION = 1
+#: file-format version of the database itself (``PRAGMA user_version``); 2 added ``profile_fields``
+STORE_FORMAT_VERSION = 2
 #: environment variable naming dressbot's data directory
 HOME_ENV = "DRESSBOT_HOME"
 #: environment variable naming the profile database file itself (overrides ``HOME_ENV``)
@@ -67,8 +73,14 @@ CREATE TABLE IF NOT EXISTS profiles (
     updated_at      TEXT    NOT NULL,
     PRIMARY KEY (user, namespace)
 );
+CREATE TABLE IF NOT EXISTS profile_fields (
+    user            TEXT    NOT NULL,
+    namespace       TEXT    NOT NULL,
+    field           TEXT    NOT NULL,
+    changed_at      REAL    NOT NULL,
+    PRIMARY KEY (user, namespace, field)
+);
 """
-
 Migration = Callable[[dict[str, Any], int], dict[str, Any]]
 
 
@@ -87,6 +99,10 @@ class CorruptProfileError(ProfileError):
     """A stored profile (or the database file) cannot be decoded."""
 
 
+class NewerSchemaError(ProfileError):
+    """The stored profile was written with a newer payload schema than the caller's."""
+
+
 @dataclass(frozen=True)
 class Profile:
     """One stored profile.
@@ -98,6 +114,8 @@ class Profile:
         payload: the JSON object.
         revision: number of writes of this profile so far (1 after the first write).
         updated_at: ISO 8601 UTC time of the last write.
+        changed_at: time each top-level field was last changed (Unix time [s]); filled by
+            :meth:`ProfileStore.merge` and :meth:`ProfileStore.read`.
     """
 
     user: str
@@ -106,6 +124,7 @@ class Profile:
     payload: dict[str, Any]
     revision: int
     updated_at: str
+    changed_at: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -230,14 +249,36 @@ class ProfileStore:
         else:
             raise ProfileError(f"profile store {self.path}: locked for too long during set-up")
         try:
-            con.execute(_SCHEMA)
-            if version == 0:
+            version = int(con.execute("PRAGMA user_version").fetchone()[0])  # under the lock now
+            for stmt in _SCHEMA.split(";"):
+                if stmt.strip():
+                    con.execute(stmt)
+            if 0 < version < 2:
+                self._migrate_fields(con)
+            if version < STORE_FORMAT_VERSION:
                 con.execute(f"PRAGMA user_version = {STORE_FORMAT_VERSION}")
             con.execute("COMMIT")
         except BaseException:
             con.execute("ROLLBACK")
             raise
         self._initialised = True
+
+    @staticmethod
+    def _migrate_fields(con: sqlite3.Connection) -> None:
+        """Format 1 -> 2: every field of every decodable payload gets its profile's last write time."""
+        for user, namespace, text, updated_at in con.execute(
+            "SELECT user, namespace, payload, updated_at FROM profiles"
+        ).fetchall():
+            try:
+                payload = json.loads(text)
+                t = datetime.fromisoformat(str(updated_at)).timestamp()
+            except (TypeError, ValueError):
+                continue
+            if isinstance(payload, dict):
+                con.executemany(
+                    "INSERT OR IGNORE INTO profile_fields (user, namespace, field, changed_at) VALUES (?, ?, ?, ?)",
+                    [(user, namespace, k, t) for k in payload],
+                )
 
     @contextmanager
     def _transaction(self, write: bool) -> Iterator[sqlite3.Connection]:
@@ -286,6 +327,19 @@ class ProfileStore:
         ).fetchone()
         return tuple(row) if row is not None else None
 
+    def _field_times(self, con: sqlite3.Connection, user: str, namespace: str) -> dict[str, float]:
+        rows = con.execute(
+            "SELECT field, changed_at FROM profile_fields WHERE user = ? AND namespace = ?", (user, namespace)
+        ).fetchall()
+        return {str(f): float(t) for f, t in rows}
+
+    def _newer(self, user: str, namespace: str, stored: int, mine: int) -> NewerSchemaError:
+        return NewerSchemaError(
+            f"profile {user!r}/{namespace!r} in {self.path}: stored schema version {stored} is newer than "
+            f"this dressbot's version {mine}; refusing to use or overwrite it",
+            hint="upgrade dressbot, or use another user name or $DRESSBOT_PROFILES file",
+        )
+
     def read(
         self,
         user: str,
@@ -304,23 +358,27 @@ class ProfileStore:
 
         Raises:
             UnknownProfileError: nothing stored.
-            CorruptProfileError: undecodable payload, or a schema version the caller cannot use.
+            NewerSchemaError: the stored schema is newer than ``schema_version``.
+            CorruptProfileError: undecodable payload, or an older schema without ``migrate``.
         """
         check_user(user)
         check_namespace(namespace)
         with self._transaction(write=False) as con:
             row = self._select(con, user, namespace)
+            times = self._field_times(con, user, namespace) if row is not None else {}
         if row is None:
             raise UnknownProfileError(f"no {namespace!r} profile for user {user!r} in {self.path}")
-        prof = self._decode(row, user, namespace)
+        prof = replace(self._decode(row, user, namespace), changed_at=times)
         if schema_version is None or prof.schema_version == schema_version:
             return prof
-        if prof.schema_version < schema_version and migrate is not None:
-            new_payload = migrate(dict(prof.payload), prof.schema_version)
-            return Profile(user, namespace, schema_version, new_payload, prof.revision, prof.updated_at)
+        if prof.schema_version > schema_version:
+            raise self._newer(user, namespace, prof.schema_version, schema_version)
+        if migrate is not None:
+            migrated = migrate(dict(prof.payload), prof.schema_version)
+            return replace(prof, schema_version=schema_version, payload=migrated)
         raise CorruptProfileError(
-            f"profile {user!r}/{namespace!r}: stored schema version {prof.schema_version}, "
-            f"this code reads version {schema_version}",
+            f"profile {user!r}/{namespace!r} in {self.path}: stored schema version {prof.schema_version}, "
+            f"this code reads version {schema_version} and has no migration",
             hint="recreate the profile (e.g. recalibrate) or use a dressbot version that wrote it",
         )
 
@@ -336,6 +394,10 @@ class ProfileStore:
 
         A corrupt profile is logged as a warning; an unknown one at info level. Missing keys of a
         stored payload are filled from ``defaults``.
+
+        Raises:
+            NewerSchemaError: the stored schema is newer than ``schema_version`` (no silent defaults: the
+                caller would later overwrite a profile it cannot read).
         """
         try:
             prof = self.read(user, namespace, schema_version=schema_version, migrate=migrate)
@@ -369,8 +431,59 @@ class ProfileStore:
         return [str(r[0]) for r in rows]
 
     # ---------------------------------------------------------------- writing
+    @staticmethod
+    def _check_schema(schema_version: int) -> None:
+        if isinstance(schema_version, bool) or not isinstance(schema_version, int) or schema_version < 1:
+            raise InputError(f"schema_version: expected an integer >= 1, got {schema_version!r}")
+
+    def _locked_old(
+        self, con: sqlite3.Connection, user: str, namespace: str, schema_version: int, migrate: Migration | None
+    ) -> tuple[dict[str, Any] | None, int]:
+        """The stored payload under the write lock (None if absent or corrupt) and its revision."""
+        row = self._select(con, user, namespace)
+        if row is None:
+            return None, 0
+        revision, stored_version = int(row[2]), int(row[0])
+        if stored_version > schema_version:
+            raise self._newer(user, namespace, stored_version, schema_version)
+        try:
+            old = self._decode(row, user, namespace).payload
+        except CorruptProfileError as exc:
+            log.warning("%s; overwriting it", exc)
+            return None, revision
+        if stored_version < schema_version and migrate is not None:
+            old = migrate(dict(old), stored_version)
+        return old, revision
+
+    def _store(
+        self, con: sqlite3.Connection, user: str, namespace: str, schema_version: int, payload: dict[str, Any],
+        revision: int, stamps: dict[str, float], dropped: set[str],
+    ) -> Profile:
+        text = _encode_payload(payload)
+        now = datetime.now(UTC).isoformat(timespec="milliseconds")
+        con.execute(
+            "INSERT INTO profiles (user, namespace, schema_version, payload, revision, updated_at) "
+            "VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT (user, namespace) DO UPDATE SET "
+            "schema_version = excluded.schema_version, payload = excluded.payload, "
+            "revision = excluded.revision, updated_at = excluded.updated_at",
+            (user, namespace, schema_version, text, revision, now),
+        )
+        con.executemany(
+            "INSERT INTO profile_fields (user, namespace, field, changed_at) VALUES (?, ?, ?, ?) "
+            "ON CONFLICT (user, namespace, field) DO UPDATE SET changed_at = excluded.changed_at",
+            [(user, namespace, k, t) for k, t in stamps.items()],
+        )
+        con.executemany("DELETE FROM profile_fields WHERE user = ? AND namespace = ? AND field = ?",
+                        [(user, namespace, k) for k in dropped])
+        times = self._field_times(con, user, namespace)
+        return Profile(user, namespace, schema_version, json.loads(text), revision, now, times)
+
     def write(self, user: str, namespace: str, payload: dict[str, Any], schema_version: int) -> Profile:
-        """Replace the profile of ``user`` in ``namespace`` (one transaction); returns what was stored."""
+        """Replace the profile of ``user`` in ``namespace`` (one transaction); returns what was stored.
+
+        Raises:
+            NewerSchemaError: the stored schema is newer than ``schema_version``.
+        """
         return self.update(user, namespace, lambda _old: payload, schema_version)
 
     def update(
@@ -379,37 +492,87 @@ class ProfileStore:
         namespace: str,
         fn: Callable[[dict[str, Any] | None], dict[str, Any]],
         schema_version: int,
+        migrate: Migration | None = None,
     ) -> Profile:
         """Atomic read-modify-write: ``fn(old_payload or None) -> new_payload`` under the write lock.
 
         If ``fn`` raises, nothing is written. A stored payload that cannot be decoded is passed as None
-        (and overwritten), so that recalibrating repairs a corrupt profile.
+        (and overwritten), so that recalibrating repairs a corrupt profile; an older stored schema is
+        passed through ``migrate`` first when given. Fields whose value changes are stamped with the
+        time of the write.
+
+        Raises:
+            NewerSchemaError: the stored schema is newer than ``schema_version`` (nothing is written).
         """
         check_user(user)
         check_namespace(namespace)
-        if isinstance(schema_version, bool) or not isinstance(schema_version, int) or schema_version < 1:
-            raise InputError(f"schema_version: expected an integer >= 1, got {schema_version!r}")
+        self._check_schema(schema_version)
         with self._transaction(write=True) as con:
-            row = self._select(con, user, namespace)
-            old: dict[str, Any] | None = None
-            revision = 0
-            if row is not None:
-                revision = int(row[2])
-                try:
-                    old = self._decode(row, user, namespace).payload
-                except CorruptProfileError as exc:
-                    log.warning("%s; overwriting it", exc)
+            old, revision = self._locked_old(con, user, namespace, schema_version, migrate)
             new = fn(None if old is None else dict(old))
-            text = _encode_payload(new)
-            now = datetime.now(UTC).isoformat(timespec="milliseconds")
-            con.execute(
-                "INSERT INTO profiles (user, namespace, schema_version, payload, revision, updated_at) "
-                "VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT (user, namespace) DO UPDATE SET "
-                "schema_version = excluded.schema_version, payload = excluded.payload, "
-                "revision = excluded.revision, updated_at = excluded.updated_at",
-                (user, namespace, schema_version, text, revision + 1, now),
-            )
-        return Profile(user, namespace, schema_version, json.loads(text), revision + 1, now)
+            _encode_payload(new)  # validate before computing the stamps
+            now = time.time()
+            base = old or {}
+            stamps = {k: now for k, v in new.items() if k not in base or base[k] != v}
+            dropped = set(base) - set(new)
+            return self._store(con, user, namespace, schema_version, new, revision + 1, stamps, dropped)
+
+    def merge(
+        self,
+        user: str,
+        namespace: str,
+        changes: Mapping[str, Any],
+        schema_version: int,
+        changed_at: Mapping[str, float] | float | None = None,
+        migrate: Migration | None = None,
+    ) -> Profile:
+        """Field-level merge of one session's changes into the stored profile (one ``BEGIN IMMEDIATE``
+        transaction).
+
+        Each field of ``changes`` replaces the stored field unless the stored one was changed later
+        (last writer wins per field, by the recorded time of change); fields not in ``changes`` keep
+        their stored values, so two sessions of one user that change different fields both survive.
+
+        Args:
+            user: user name.
+            namespace: e.g. ``"shoe"``.
+            changes: top-level payload fields this session changed, with their new values.
+            schema_version: the caller's payload schema.
+            changed_at: when each field was changed (Unix time [s]): one time for all, a mapping per
+                field, or None for now.
+            migrate: ``migrate(payload, stored_version)`` for an older stored schema (without it, the
+                fields of an older payload are kept as they are).
+
+        Returns:
+            the stored profile after the merge (``changed_at`` filled).
+
+        Raises:
+            NewerSchemaError: the stored schema is newer than ``schema_version`` (nothing is written).
+            InputError: a value that is not JSON-serialisable or a time that is not finite.
+        """
+        check_user(user)
+        check_namespace(namespace)
+        self._check_schema(schema_version)
+        if not isinstance(changes, Mapping) or not all(isinstance(k, str) for k in changes):
+            raise InputError(f"changes: expected a mapping of field names to values, got {type(changes).__name__}")
+        _encode_payload(dict(changes))
+        now = time.time()
+        stamp: dict[str, float] = {}
+        for k in changes:
+            t = changed_at if isinstance(changed_at, int | float) else (changed_at or {}).get(k, now)
+            if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t):
+                raise InputError(f"changed_at[{k!r}]: expected a finite Unix time, got {t!r}")
+            stamp[k] = float(t)
+        with self._transaction(write=True) as con:
+            old, revision = self._locked_old(con, user, namespace, schema_version, migrate)
+            times = self._field_times(con, user, namespace) if old is not None else {}
+            payload = dict(old or {})
+            won = {k: t for k, t in stamp.items() if k not in times or t >= times[k]}
+            for k in won:
+                payload[k] = changes[k]
+            if old is not None and not won:
+                log.debug("merge %s/%s: every field was changed later by another session", user, namespace)
+            return self._store(con, user, namespace, schema_version, payload, revision + 1, won, set())
 
     def delete(self, user: str, namespace: str) -> bool:
         """Delete one profile; returns whether it existed."""

@@ -14,8 +14,9 @@ d_xy in (0.2, 0.6) m and d_z in (0, 0.5) m.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, replace
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -29,6 +30,9 @@ from dressbot.usermodel.store import LoadedProfile, ProfileStore
 #: profile namespace and schema version of the shoe assistant
 NAMESPACE = "shoe"
 SCHEMA_VERSION = 1
+#: payload fields written by a calibration and by an adjustment
+CALIBRATION_FIELDS: tuple[str, ...] = ("A", "B_rad", "ref_rad", "calibrated")
+OFFSET_FIELDS: tuple[str, ...] = ("d_xy_m", "d_z_m", "adjusted")
 
 
 @dataclass(frozen=True)
@@ -207,12 +211,15 @@ class ShoeProfile:
         offset: delivery offsets (d_xy, d_z).
         calibrated: A, B come from a calibration.
         adjusted: the offsets come from an adjustment.
+        changed_at: payload fields this session changed, with when (Unix time [s]); :func:`save_profile`
+            merges only these into the store, so a concurrent session's other changes survive.
     """
 
     calibration: Calibration = Calibration()
     offset: DeliveryOffset = DeliveryOffset()
     calibrated: bool = False
     adjusted: bool = False
+    changed_at: Mapping[str, float] = field(default_factory=dict, compare=False)
 
     def to_payload(self) -> dict[str, Any]:
         return {
@@ -244,11 +251,15 @@ class ShoeProfile:
         return cls(Calibration(a, b, ref), DeliveryOffset(dxy, dz), bool(payload.get("calibrated", False)),
                    bool(payload.get("adjusted", False)))
 
+    def _stamped(self, fields: tuple[str, ...]) -> dict[str, float]:
+        now = time.time()
+        return {**self.changed_at, **dict.fromkeys(fields, now)}
+
     def with_calibration(self, cal: Calibration) -> ShoeProfile:
-        return replace(self, calibration=cal, calibrated=True)
+        return replace(self, calibration=cal, calibrated=True, changed_at=self._stamped(CALIBRATION_FIELDS))
 
     def with_offset(self, off: DeliveryOffset) -> ShoeProfile:
-        return replace(self, offset=off, adjusted=True)
+        return replace(self, offset=off, adjusted=True, changed_at=self._stamped(OFFSET_FIELDS))
 
 
 def default_profile(config: DeliveryConfig | None = None) -> ShoeProfile:
@@ -260,7 +271,11 @@ def default_profile(config: DeliveryConfig | None = None) -> ShoeProfile:
 def load_profile(
     store: ProfileStore, user: str, config: DeliveryConfig | None = None
 ) -> tuple[ShoeProfile, str | None]:
-    """The user's stored profile, or the defaults plus the reason (unknown, corrupt or invalid)."""
+    """The user's stored profile, or the defaults plus the reason (unknown, corrupt or invalid).
+
+    Raises:
+        NewerSchemaError: the stored profile was written by a newer dressbot (never replaced by defaults).
+    """
     default = default_profile(config)
     got: LoadedProfile = store.load_or_default(user, NAMESPACE, default.to_payload(), SCHEMA_VERSION)
     try:
@@ -269,6 +284,19 @@ def load_profile(
         return default, f"{exc}; using defaults"
 
 
-def save_profile(store: ProfileStore, user: str, profile: ShoeProfile) -> None:
-    """Store the profile (one transaction)."""
-    store.write(user, NAMESPACE, profile.to_payload(), SCHEMA_VERSION)
+def save_profile(store: ProfileStore, user: str, profile: ShoeProfile,
+                 config: DeliveryConfig | None = None) -> ShoeProfile:
+    """Merge the fields this session changed (``profile.changed_at``) into the stored profile, in one
+    transaction; a profile without recorded changes is stored whole. Returns the merged profile.
+
+    Raises:
+        NewerSchemaError: the stored profile has a newer schema (it is left untouched).
+    """
+    payload = profile.to_payload()
+    fields = profile.changed_at or dict.fromkeys(payload, time.time())
+    stored = store.merge(user, NAMESPACE, {k: payload[k] for k in fields}, SCHEMA_VERSION, changed_at=dict(fields))
+    try:
+        merged = ShoeProfile.from_payload({**default_profile(config).to_payload(), **stored.payload}, config)
+    except InputError:
+        return profile
+    return replace(merged, changed_at=dict(profile.changed_at))
