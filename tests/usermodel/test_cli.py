@@ -37,7 +37,7 @@ def test_csv_without_header(tmp_path):
     ("", "no rows"),
     ("a,b\n", "only a header"),
     ("1,2\n3\n", "columns"),
-    ("1,2\n3,x\n", "non-numeric"),
+    ("1,2\n3,x\n", "line 2, column 2: .x. is not a number"),
     ("1,2\nnan,3\n", "NaN"),
 ])
 def test_bad_files_rejected(tmp_path, text, match):

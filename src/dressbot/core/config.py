@@ -14,7 +14,7 @@ import typing
 from pathlib import Path
 from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_hints
 
-from dressbot.core.errors import ConfigError
+from dressbot.core.errors import ConfigError, InputError
 
 T = TypeVar("T")
 
@@ -69,6 +69,8 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{path}: expected a number, got {value!r}")
+        if value != value:  # NaN is never a valid parameter (an infinite limit may be)
+            raise ConfigError(f"{path}: expected a number, got nan")
         return float(value)
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -104,9 +106,10 @@ def config_from_dict(cls: type[T], data: dict[str, Any], path: str = "") -> T:
     kwargs: dict[str, Any] = {}
     for key, value in data.items():
         if key not in fields:
+            shown = key if isinstance(key, str) and key.isprintable() and key.strip() == key and key else repr(key)
             raise ConfigError(
-                f"{prefix}{key}: unknown field; valid fields: {', '.join(sorted(fields))}",
-                hint=f"check the spelling of '{key}' in the {cls.__name__} section",
+                f"{prefix}{shown}: unknown field; valid fields: {', '.join(sorted(fields))}",
+                hint=f"check the spelling of {shown!r} in the {cls.__name__} section",
             )
         kwargs[key] = _convert(hints[key], value, f"{prefix}{key}")
     try:
@@ -140,17 +143,29 @@ def load_config(cls: type[T], path: str | Path, section: str | None = None) -> T
     """Load a dataclass config from a TOML file (optionally one top-level ``section`` of it).
 
     Raises:
-        ConfigError: the file is missing, is not valid TOML, or has a bad field.
+        ConfigError: the file is missing or unreadable, is not UTF-8 TOML, or has a bad field; the
+            message starts with the file name and names the dotted field.
     """
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
+        raw = p.read_bytes()
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such configuration file") from None
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read the configuration file ({exc.strerror or exc})") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not UTF-8 text (byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: not valid TOML ({exc})") from None
+        raise ConfigError(f"{p}: not valid TOML ({str(exc).splitlines()[0]})") from None
     if section is not None:
         if section not in data:
             raise ConfigError(f"{p}: no [{section}] section; found {', '.join(sorted(data)) or 'none'}")
         data = data[section]
-    return config_from_dict(cls, data, section or "")
+        if not isinstance(data, dict):
+            raise ConfigError(f"{p}: {section}: expected a table, got {type(data).__name__}")
+    try:
+        return config_from_dict(cls, data, section or "")
+    except InputError as exc:  # ConfigError, or an InputError of a config's validate()
+        raise ConfigError(f"{p}: {exc}", hint=exc.hint) from None

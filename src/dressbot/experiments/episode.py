@@ -42,7 +42,10 @@ Readers must reject a ``version`` newer than they know; writers add members rath
 from __future__ import annotations
 
 import json
+import os
+import tempfile
 import zipfile
+import zlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -336,8 +339,14 @@ class EpisodeRecorder:
             arrays[f"cam_{k}_step"] = np.asarray(steps, dtype=np.int32)
             arrays[f"cam_{k}_jpeg"] = np.frombuffer(b"".join(blobs), dtype=np.uint8)
             arrays[f"cam_{k}_offsets"] = np.cumsum([0, *map(len, blobs)], dtype=np.int64)
-        with p.open("wb") as fh:
-            np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
+        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.")
+        try:  # a temporary file and rename: an interrupted save never leaves a partial episode
+            with os.fdopen(fd, "wb") as fh:
+                np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
+            os.replace(tmp, p)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
         return p
 
 
@@ -495,51 +504,123 @@ class Episode:
         return self._images[camera][0]
 
 
+def _header_list(header: dict[str, Any], key: str, name: str, kind: type = str) -> list[Any]:
+    v = header.get(key)
+    if not isinstance(v, list) or not all(isinstance(x, kind) and not isinstance(x, bool) for x in v):
+        raise InputError(f"episode: {name}: header field {key!r} must be a list of {kind.__name__}, got {v!r:.60}")
+    return v
+
+
+def _member(arrays: dict[str, NDArray[Any]], key: str, name: str, kind: str, shape: tuple[int | None, ...],
+            note: str = "") -> NDArray[Any]:
+    """Member ``key``: numeric of ``kind`` (``"f"`` float, ``"i"`` integer, ``"u"`` bytes) and ``shape``."""
+    if key not in arrays:
+        raise InputError(f"episode: {name}: member {key!r} is missing")
+    a = arrays[key]
+    ok_kind = a.dtype.kind in ("f",) if kind == "f" else (a.dtype.kind in ("i", "u") if kind == "i" else
+                                                         a.dtype == np.uint8)
+    if not ok_kind or a.ndim != len(shape) or any(n is not None and a.shape[i] != n for i, n in enumerate(shape)):
+        want = "x".join("*" if n is None else str(n) for n in shape)
+        raise InputError(f"episode: {name}: member {key!r} is {a.dtype} {a.shape}, expected {kind} ({want}){note}")
+    return a
+
+
 def load_episode(path: str | Path) -> Episode:
-    """Read an episode file.
+    """Read and check an episode file (every member's dtype and shape, every header field).
 
     Raises:
-        InputError: not a readable episode, another format, or a newer version than this reader.
+        InputError: not a readable episode, another format, a newer version than this reader, or a member
+            or header field of the wrong form (the message names the file and the member/field).
     """
     p = Path(path)
     if not p.is_file():
         raise InputError(f"episode: no such file {p}")
     try:
-        with np.load(p, allow_pickle=False) as z:
+        z = np.load(p, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise ValueError("a single .npy array, not an archive")
+        with z:
             arrays = {k: z[k] for k in z.files}
-    except (OSError, ValueError, zipfile.BadZipFile, EOFError) as exc:
-        raise InputError(f"episode: {p} is not a dressbot episode file ({exc})") from None
+    except (OSError, ValueError, zipfile.BadZipFile, EOFError, KeyError, RuntimeError, NotImplementedError,
+            zlib.error) as exc:
+        raise InputError(f"episode: {p} is not a dressbot episode file ({type(exc).__name__}: {exc})"[:300]) from None
     if "header" not in arrays:
         raise InputError(f"episode: {p} has no header member; not a dressbot episode")
     try:
-        header = json.loads(arrays["header"].tobytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        header = json.loads(np.asarray(arrays["header"]).tobytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise InputError(f"episode: {p}: corrupt header ({exc})") from None
+    if not isinstance(header, dict):
+        raise InputError(f"episode: {p}: corrupt header (a JSON {type(header).__name__}, expected an object)")
     if header.get("format") != FORMAT:
-        raise InputError(f"episode: {p}: format {header.get('format')!r}, expected {FORMAT!r}")
-    if int(header.get("version", 0)) > VERSION:
+        raise InputError(f"episode: {p}: format {header.get('format')!r:.40}, expected {FORMAT!r}")
+    version = header.get("version", 0)
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise InputError(f"episode: {p}: header field 'version' must be an integer, got {version!r:.40}")
+    if version > VERSION:
         raise InputError(
-            f"episode: {p}: version {header['version']} is newer than this reader (version {VERSION})",
+            f"episode: {p}: version {version} is newer than this reader (version {VERSION})",
             hint="upgrade dressbot",
         )
-    images = {
-        name: (arrays[f"cam_{k}_step"], arrays[f"cam_{k}_jpeg"], arrays[f"cam_{k}_offsets"])
-        for k, name in enumerate(header["camera_names"])
-    }
+    name = str(p)
+    joints = _header_list(header, "joint_names", name)
+    segments = _header_list(header, "segment_names", name)
+    forces = _header_list(header, "force_names", name)
+    cameras = _header_list(header, "camera_names", name)
+    labels = _header_list(header, "labels", name)
+    events = header.get("events", [])
+    if not isinstance(events, list) or not all(isinstance(e, list) and len(e) == 3 for e in events):
+        raise InputError(f"episode: {name}: header field 'events' must be a list of [time_s, name, detail]")
+    if not isinstance(header.get("meta", {}), dict):
+        raise InputError(f"episode: {name}: header field 'meta' must be an object")
+    t = _member(arrays, "time_s", name, "f", (None,))
+    T = t.shape[0]
+    if T == 0 or not np.all(np.isfinite(t)):
+        raise InputError(f"episode: {name}: member 'time_s' must hold at least one finite time")
+    J, S, F = len(joints), len(segments), len(forces)
+    steps_note = f"; {T} steps in 'time_s'"
+    m = {k: _member(arrays, k, name, kind, shape, steps_note) for k, kind, shape in (
+        ("q_rad", "f", (T, J)), ("qd_rad_s", "f", (T, J)), ("segment_a_m", "f", (T, S, 3)),
+        ("segment_b_m", "f", (T, S, 3)), ("segment_radius_m", "f", (T, S)), ("force_n", "f", (T, F, 3)),
+        ("state_idx", "i", (T,)), ("primitive_idx", "i", (T,)))}
+    for k in ("state_idx", "primitive_idx"):
+        if T and (int(m[k].min()) < -1 or int(m[k].max()) >= len(labels)):
+            raise InputError(f"episode: {name}: member {k!r} indexes outside the {len(labels)} labels")
+    qpos = None
+    if "qpos" in arrays:
+        nq = header.get("nq", 0)
+        if isinstance(nq, bool) or not isinstance(nq, int) or nq < 0:
+            raise InputError(f"episode: {name}: header field 'nq' must be an integer >= 0, got {nq!r:.40}")
+        qpos = _member(arrays, "qpos", name, "f", (T, nq), steps_note)
+    mjcf = None
+    if "mjcf" in arrays:
+        try:
+            mjcf = _member(arrays, "mjcf", name, "u", (None,)).tobytes().decode("utf-8")
+        except UnicodeDecodeError:
+            raise InputError(f"episode: {name}: member 'mjcf' is not UTF-8 text") from None
+    images = {}
+    for ci, cam in enumerate(cameras):
+        steps = _member(arrays, f"cam_{ci}_step", name, "i", (None,))
+        blob = _member(arrays, f"cam_{ci}_jpeg", name, "u", (None,))
+        offsets = _member(arrays, f"cam_{ci}_offsets", name, "i", (steps.shape[0] + 1,))
+        if (steps.size and (int(steps.min()) < 0 or int(steps.max()) >= T or np.any(np.diff(steps) < 0))) or \
+                int(offsets[0]) != 0 or int(offsets[-1]) != blob.shape[0] or np.any(np.diff(offsets) < 0):
+            raise InputError(f"episode: {name}: camera {cam!r} (cam_{ci}_*): steps or JPEG offsets out of range")
+        images[cam] = (steps, blob, offsets)
     return Episode(
         header=header,
-        time_s=arrays["time_s"],
-        q_rad=arrays["q_rad"],
-        qd_rad_s=arrays["qd_rad_s"],
-        segment_a_m=arrays["segment_a_m"],
-        segment_b_m=arrays["segment_b_m"],
-        segment_radius_m=arrays["segment_radius_m"],
-        force_n=arrays["force_n"],
-        state_idx=arrays["state_idx"],
-        primitive_idx=arrays["primitive_idx"],
-        mjcf=arrays["mjcf"].tobytes().decode("utf-8") if "mjcf" in arrays else None,
-        qpos=arrays.get("qpos"),
-        mjb=arrays["mjb"].tobytes() if "mjb" in arrays else None,
+        time_s=t,
+        q_rad=m["q_rad"],
+        qd_rad_s=m["qd_rad_s"],
+        segment_a_m=m["segment_a_m"],
+        segment_b_m=m["segment_b_m"],
+        segment_radius_m=m["segment_radius_m"],
+        force_n=m["force_n"],
+        state_idx=m["state_idx"],
+        primitive_idx=m["primitive_idx"],
+        mjcf=mjcf,
+        qpos=qpos,
+        mjb=_member(arrays, "mjb", name, "u", (None,)).tobytes() if "mjb" in arrays else None,
         _images=images,
     )
 

@@ -391,9 +391,13 @@ class PositionDMP:
             x0 = data["x0"]
             g = data["g"]
             w = data["weights"]
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"{name}: malformed learned DMP ({type(exc).__name__}: {exc})") from None
-        params.validate()
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            field = f" field {exc}" if isinstance(exc, KeyError) else ""
+            raise InputError(f"{name}: malformed learned DMP{field} ({type(exc).__name__}: {exc})") from None
+        try:
+            params.validate()
+        except InputError as exc:
+            raise InputError(f"{name}.params: {exc}") from None
         dmp = cls(params)
         x0a = check_array(x0, f"{name}.x0", shape=(None,))
         dmp.x0_ = x0a

@@ -18,42 +18,48 @@ def read_samples_csv(path: str | Path) -> np.ndarray:
     """Samples from a CSV file: one sample per row, numeric columns, an optional header row.
 
     Raises:
-        InputError: missing/empty file, ragged rows, non-numeric or non-finite cells.
+        InputError: missing/unreadable/empty file, not UTF-8 or not CSV, ragged rows, non-numeric or
+            non-finite cells; the message names the file, the line and the column.
     """
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: no such file", hint="give a CSV file with one sample per row")
     try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InputError(f"{p}: not a UTF-8 text (CSV) file") from None
-    rows = [r for r in csv.reader(text.splitlines()) if r and any(c.strip() for c in r)]
+        text = p.read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{p}: not a UTF-8 text (CSV) file (byte {exc.start})") from None
+    try:
+        parsed = list(enumerate(csv.reader(text.splitlines()), start=1))
+    except csv.Error as exc:
+        raise InputError(f"{p}: not a CSV file ({exc})") from None
+    rows = [(n, r) for n, r in parsed if r and any(c.strip() for c in r)]
     if not rows:
         raise InputError(f"{p}: the file holds no rows")
 
-    def numeric(row: list[str]) -> bool:
+    def number(cell: str) -> float | None:
         try:
-            [float(c) for c in row]
+            return float(cell)
         except ValueError:
-            return False
-        return True
+            return None
 
-    if not numeric(rows[0]):
+    if any(number(c) is None for c in rows[0][1]):
         rows = rows[1:]  # header row
     if not rows:
         raise InputError(f"{p}: only a header row, no samples")
-    ncol = len(rows[0])
-    data = np.empty((len(rows), ncol))
-    for i, row in enumerate(rows):
-        line = i + 2 if len(rows) != len(text.splitlines()) else i + 1
+    ncol = len(rows[0][1])
+    data = np.zeros((len(rows), ncol))
+    for i, (line, row) in enumerate(rows):
         if len(row) != ncol:
-            raise InputError(f"{p}: row {line} has {len(row)} columns, expected {ncol}")
-        try:
-            data[i] = [float(c) for c in row]
-        except ValueError:
-            raise InputError(f"{p}: row {line} has a non-numeric cell: {row}") from None
-    if not np.all(np.isfinite(data)):
-        raise InputError(f"{p}: NaN or infinite values in the samples")
+            raise InputError(f"{p}: line {line} has {len(row)} columns, expected {ncol}")
+        for j, cell in enumerate(row):
+            v = number(cell)
+            if v is None:
+                raise InputError(f"{p}: line {line}, column {j + 1}: {cell[:40]!r} is not a number")
+            if not np.isfinite(v):
+                raise InputError(f"{p}: line {line}, column {j + 1}: {cell.strip()!r} is not finite (NaN/inf)")
+            data[i, j] = v
     return data
 
 

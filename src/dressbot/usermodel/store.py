@@ -305,9 +305,20 @@ class ProfileStore:
     # ---------------------------------------------------------------- reading
     def _decode(self, row: tuple[Any, ...], user: str, namespace: str) -> Profile:
         schema_version, text, revision, updated_at = row
+        for field_name, v in (("schema_version", schema_version), ("revision", revision)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < (1 if field_name == "schema_version" else 0):
+                raise CorruptProfileError(
+                    f"profile {user!r}/{namespace!r} in {self.path}: {field_name} is {v!r}, expected an integer",
+                    hint=f"recalibrate, or delete it: ProfileStore.delete({user!r}, {namespace!r})",
+                )
+        if isinstance(text, bytes):
+            try:
+                text = text.decode("utf-8")
+            except UnicodeDecodeError:
+                text = None
         try:
             payload = json.loads(text)
-        except (TypeError, json.JSONDecodeError) as exc:
+        except (TypeError, json.JSONDecodeError, RecursionError) as exc:
             raise CorruptProfileError(
                 f"profile {user!r}/{namespace!r} in {self.path}: payload is not valid JSON ({exc})",
                 hint=f"recalibrate, or delete it: ProfileStore.delete({user!r}, {namespace!r})",
@@ -331,7 +342,13 @@ class ProfileStore:
         rows = con.execute(
             "SELECT field, changed_at FROM profile_fields WHERE user = ? AND namespace = ?", (user, namespace)
         ).fetchall()
-        return {str(f): float(t) for f, t in rows}
+        out = {}
+        for f, t in rows:
+            try:
+                out[str(f)] = float(t)
+            except (TypeError, ValueError):
+                log.warning("profile %s/%s in %s: field time of %r is %r; ignored", user, namespace, self.path, f, t)
+        return out
 
     def _newer(self, user: str, namespace: str, stored: int, mine: int) -> NewerSchemaError:
         return NewerSchemaError(
@@ -443,8 +460,12 @@ class ProfileStore:
         row = self._select(con, user, namespace)
         if row is None:
             return None, 0
-        revision, stored_version = int(row[2]), int(row[0])
-        if stored_version > schema_version:
+        def integer(v: Any) -> bool:
+            return isinstance(v, int) and not isinstance(v, bool)
+
+        stored_version = row[0]
+        revision = row[2] if integer(row[2]) and row[2] >= 0 else 0
+        if integer(stored_version) and stored_version > schema_version:
             raise self._newer(user, namespace, stored_version, schema_version)
         try:
             old = self._decode(row, user, namespace).payload

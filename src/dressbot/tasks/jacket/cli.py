@@ -32,6 +32,7 @@ def _run(args: argparse.Namespace) -> int:
     if not forest.exists() or not store.exists():
         raise InputError(f"{out}: no trained forest / user profiles yet",
                          hint="run 'dressbot jacket bench --profile tiny' (or quick) first")
+    check_limitation(args.limitation, args.mode, store)
     with open(forest, "rb") as fh:
         pickle.load(fh)  # noqa: S301 - validates the file before the trial
     spec = TrialSpec("jacket.run", args.mode, args.seed, {"limitation": args.limitation,
@@ -46,6 +47,35 @@ def _run(args: argparse.Namespace) -> int:
         for t, name, detail in res.events:
             print(f"  {t:6.2f} s  {name}: {detail}")
     return 0
+
+
+def check_limitation(limitation: float, mode: str, store_path: Path) -> None:
+    """``--limitation`` must be a level with a user model in the bench's profile store (the personalised
+    and rehabilitation modes plan with it; before issue 15 an unknown level silently ran the naive mode).
+
+    Raises:
+        InputError: a level outside [0, 1], or one without a stored user model; the message lists the
+            levels that have one.
+    """
+    import math
+
+    from dressbot.core.errors import InputError
+    from dressbot.tasks.jacket.bench import user_name
+    from dressbot.usermodel.profiles import NAMESPACE
+    from dressbot.usermodel.store import ProfileStore
+
+    if not (math.isfinite(limitation) and 0.0 <= limitation <= 1.0):
+        raise InputError(f"--limitation: expected a level in [0, 1], got {limitation!r}")
+    if mode == "naive":
+        return
+    users = set(ProfileStore(store_path).users(NAMESPACE))
+    levels = sorted(lv for lv in (i / 100 for i in range(101)) if user_name(lv) in users)
+    if user_name(limitation) not in users:
+        raise InputError(
+            f"--limitation: no user model for level {limitation:g} in {store_path}; valid levels: "
+            + (", ".join(f"{lv:g}" for lv in levels) or "none"),
+            hint="use one of those levels, or --mode naive (which plans without a user model)",
+        )
 
 
 def register(parser: argparse.ArgumentParser) -> None:

@@ -42,6 +42,10 @@ def neutral_participant(name: str = "user") -> Participant:
                        preferred_dz_m=0.5, placement_sd_m=0.01, reaction_median_s=0.8, seed=0)
 
 
+#: longest ``wait`` of a script line [s]
+MAX_WAIT_S = 600.0
+
+
 @dataclass
 class LineResult:
     """What one line did: the input, what the recogniser heard (if any), the state after it."""
@@ -125,6 +129,8 @@ class ScriptRunner:
                 dt = float(rest)
             except ValueError:
                 raise InputError(f"wait: expected seconds, got {rest!r}") from None
+            if not 0.0 <= dt <= MAX_WAIT_S:  # also rejects NaN and inf (an endless wait)
+                raise InputError(f"wait: expected 0 to {MAX_WAIT_S:g} seconds, got {rest.strip()!r}")
             self.user.pass_time(s, dt)
         elif text.lower() in ("abort!", "stop!"):
             (s.request_abort if text.lower() == "abort!" else s.request_stop)()
@@ -140,9 +146,11 @@ class ScriptRunner:
         """Run every line of a script file."""
         p = Path(path)
         try:
-            lines = p.read_text(encoding="utf-8").splitlines()
+            lines = p.read_bytes().decode("utf-8").splitlines()
         except OSError as exc:
             raise InputError(f"{p}: cannot read the script ({exc.strerror})") from None
+        except UnicodeDecodeError as exc:
+            raise InputError(f"{p}: not a text script (not UTF-8 at byte {exc.start})") from None
         out = []
         for i, line in enumerate(lines):
             try:

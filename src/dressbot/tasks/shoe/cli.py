@@ -140,13 +140,19 @@ def _tlx(args: argparse.Namespace) -> int:
                 print("please type a number from 0 to 100")
     s = score(values)
     if args.save:
+        from dressbot.core.io import write_atomic
+
         out = Path(args.save)
-        new = not out.exists()
-        with out.open("a", encoding="utf-8") as fh:
-            if new:
-                fh.write("participant,condition," + ",".join(s.ratings) + ",workload\n")
-            fh.write(f"{args.participant},{args.condition}," + ",".join(f"{v:g}" for v in s.ratings.values())
-                     + f",{s.workload:.2f}\n")
+        try:
+            old = out.read_text(encoding="utf-8") if out.exists() else ""
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InputError(f"{out}: cannot append to it ({exc})") from None
+        header = "participant,condition," + ",".join(s.ratings) + ",workload\n"
+        if old and not old.startswith(header):
+            raise InputError(f"{out}: not a TLX score file (its first line is not {header.strip()!r})")
+        row = f"{args.participant},{args.condition}," + ",".join(f"{v:g}" for v in s.ratings.values()) + \
+            f",{s.workload:.2f}\n"
+        write_atomic(out, (old or header) + ("" if not old or old.endswith("\n") else "\n") + row)
     if args.json:
         print(json.dumps({"ratings": s.ratings, "workload": s.workload}))
     else:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -80,21 +79,11 @@ def _learn(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from dressbot.core.errors import InputError
-    from dressbot.tasks.tshirt.system import LearnedSkill, TShirtScenario, run_trial
+    from dressbot.tasks.tshirt.system import TShirtScenario, load_skill, run_trial
 
     sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
                  detector_threshold_n=args.detect)
-    skill = None
-    if args.skill is not None:
-        try:
-            data = json.loads(args.skill.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InputError(f"{args.skill}: no such skill file",
-                             hint="create one with: dressbot tshirt learn demo.csv --out dmp.json") from None
-        except json.JSONDecodeError as exc:
-            raise InputError(f"{args.skill}: not valid JSON ({exc})") from None
-        skill = LearnedSkill.from_dict(data)
+    skill = load_skill(args.skill) if args.skill is not None else None
     if args.robot == "sim":
         from dressbot.tasks.tshirt.sim_backend import run_trial_sim
 

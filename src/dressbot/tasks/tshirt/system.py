@@ -13,8 +13,10 @@ each gripper goes through a Baxter-like endpoint force estimate (Gaussian noise,
 from __future__ import annotations
 
 import functools
+import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -114,22 +116,67 @@ class LearnedSkill:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> LearnedSkill:
+    def from_dict(cls, data: dict[str, Any], name: str = "skill file") -> LearnedSkill:
+        """Inverse of :meth:`to_dict`; every field is validated (errors name ``name`` and the field)."""
         from dressbot.core.checks import check_array
         from dressbot.core.errors import InputError
 
-        if data.get("format") != "dressbot-tshirt-skill v1":
-            raise InputError("skill file: not a dressbot T-shirt skill (expected format 'dressbot-tshirt-skill v1')",
+        if not isinstance(data, dict) or data.get("format") != "dressbot-tshirt-skill v1":
+            raise InputError(f"{name}: not a dressbot T-shirt skill (expected format 'dressbot-tshirt-skill v1')",
                              hint="create one with: dressbot tshirt learn demo.csv --out dmp.json")
+
+        def table(d: Any, key: str, path: str) -> Any:
+            if not isinstance(d, dict):
+                raise InputError(f"{name}: {path}: expected a JSON object, got {type(d).__name__}")
+            if key not in d:
+                raise InputError(f"{name}: missing field {path}.{key}" if path else f"{name}: missing field {key}")
+            return d[key]
+
         try:
-            dmps = {a: PositionDMP.from_dict(data["dmps"][a], f"dmps.{a}") for a in ARMS}
-            t = check_array(data["t_s"], "t_s", shape=(None,))
-            q = {a: check_array(data["q_demo"][a], f"q_demo.{a}", shape=(t.shape[0], 4)) for a in ARMS}
-            lm = {a: {k: check_array(data["landmarks"][a][k], f"landmarks.{a}.{k}", shape=(3,))
+            dmps = {a: PositionDMP.from_dict(table(table(data, "dmps", ""), a, "dmps"), f"dmps.{a}") for a in ARMS}
+            for a, d in dmps.items():
+                if d.x0_.shape != (3,):
+                    raise InputError(f"dmps.{a}.x0: expected 3 values (x, y, z), got {d.x0_.shape[0]}")
+            t = check_array(table(data, "t_s", ""), "t_s", shape=(None,))
+            if t.shape[0] < 2 or np.any(np.diff(t) <= 0):
+                raise InputError("t_s: expected at least two strictly increasing times")
+            q = {a: check_array(table(table(data, "q_demo", ""), a, "q_demo"), f"q_demo.{a}", shape=(t.shape[0], 4))
+                 for a in ARMS}
+            lm = {a: {k: check_array(table(table(table(data, "landmarks", ""), a, "landmarks"), k, f"landmarks.{a}"),
+                                     f"landmarks.{a}.{k}", shape=(3,))
                       for k in ("wrist", "shoulder")} for a in ARMS}
-        except KeyError as exc:
-            raise InputError(f"skill file: missing field {exc}") from None
+        except InputError as exc:
+            msg = str(exc)
+            raise InputError(msg if msg.startswith(f"{name}: ") else f"{name}: {msg}", hint=exc.hint) from None
         return cls(dmps, t, q, lm)
+
+
+def load_skill(path: str | Path) -> LearnedSkill:
+    """Read and validate a skill file written by ``dressbot tshirt learn`` (JSON).
+
+    Raises:
+        InputError: missing or unreadable file, not JSON, or a bad field (the message names the file and
+            the field).
+    """
+    from dressbot.core.errors import InputError
+
+    p = Path(path)
+    hint = "create one with: dressbot tshirt learn demo.csv --out dmp.json"
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise InputError(f"{p}: no such skill file", hint=hint) from None
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read the skill file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{p}: not a JSON skill file (not UTF-8 at byte {exc.start})", hint=hint) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{p}: not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})", hint=hint) from None
+    except RecursionError:
+        raise InputError(f"{p}: not a skill file (JSON nested too deeply)", hint=hint) from None
+    return LearnedSkill.from_dict(data, str(p))
 
 
 def learn(demo: Demonstration, params: DMPParams | None = None, with_orientation: bool = False) -> LearnedSkill:

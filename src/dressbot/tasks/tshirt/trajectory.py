@@ -113,10 +113,14 @@ def load_demonstration(path: str | Path) -> Demonstration:
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_bytes().decode("utf-8")
     except FileNotFoundError:
         raise InputError(f"{p}: no such demonstration file",
                          hint="record one with: dressbot tshirt teach --out demo.csv") from None
+    except OSError as exc:
+        raise InputError(f"{p}: cannot read the demonstration file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{p}: not a dressbot T-shirt demonstration (not UTF-8 at byte {exc.start})") from None
     return loads_demonstration(text, str(p))
 
 
@@ -158,7 +162,10 @@ def loads_demonstration(text: str, name: str = "demonstration") -> Demonstration
             if v.shape != (3,) or not np.all(np.isfinite(v)):
                 raise InputError(f"{name}: '{key}' must be three finite numbers, got {meta[key]!r}")
             landmarks[arm][lm] = v
-    rows = list(csv.reader(lines[body_start - 1 :]))
+    try:
+        rows = list(csv.reader(lines[body_start - 1 :]))
+    except csv.Error as exc:
+        raise InputError(f"{name}: not CSV after line {body_start} ({exc})") from None
     header = tuple(c.strip() for c in rows[0])
     if header != COLUMNS:
         missing = [c for c in COLUMNS if c not in header]
