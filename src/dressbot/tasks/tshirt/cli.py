@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -75,22 +74,12 @@ def _learn(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from dressbot.core.errors import InputError
     from dressbot.tasks.tshirt.execution import run_trial
-    from dressbot.tasks.tshirt.system import LearnedSkill, TShirtScenario
+    from dressbot.tasks.tshirt.system import TShirtScenario, load_skill
 
     sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
                  detector_threshold_n=args.detect)
-    skill = None
-    if args.skill is not None:
-        try:
-            data = json.loads(args.skill.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InputError(f"{args.skill}: no such skill file",
-                             hint="create one with: dressbot tshirt learn demo.csv --out dmp.json") from None
-        except json.JSONDecodeError as exc:
-            raise InputError(f"{args.skill}: not valid JSON ({exc})") from None
-        skill = LearnedSkill.from_dict(data)
+    skill = load_skill(args.skill) if args.skill is not None else None
     o = run_trial(sc, args.seed, skill, args.robot)
     peak = {a: float(v.max()) for a, v in o.force_norm_n.items()}
     result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
