@@ -51,6 +51,9 @@ class ControlConfig:
         max_speed_m_s: Cartesian speed limit of every primitive [m/s].
         waypoint_tol_m: PBVS switches to the next waypoint within this distance [m].
         primitive_timeout_s: a primitive that has not finished by then stops [s].
+        k_orientation_per_s: gain of the rotational term holding each gripper's start orientation in
+            eqs. (1)-(4) [1/s] (the paper's primitives keep the orientation constant).
+        pinv_damping: largest damping of the pseudo-inverse ``J^+`` of eq. (3) near singularities.
     """
 
     rate_hz: float = 50.0
@@ -67,6 +70,8 @@ class ControlConfig:
     max_speed_m_s: float = 0.05
     waypoint_tol_m: float = 0.008
     primitive_timeout_s: float = 25.0
+    k_orientation_per_s: float = 2.0
+    pinv_damping: float = 0.02
 
     def validate(self) -> None:
         check_positive(self.rate_hz, "ControlConfig.rate_hz")
@@ -74,21 +79,22 @@ class ControlConfig:
 
 @dataclass(frozen=True)
 class RobotModelConfig:
-    """Imperfections of the robot model (kinematic dual arm; Baxter-like).
+    """The robot's limits and sensing, and the tracking imperfections of the kinematic ablation.
 
     Attributes:
         velocity_gain_sigma: per-trial, per-arm relative error of velocity tracking [-] (Baxter's
-            joint velocity control tracks commands to roughly +-10 %; chosen 0.08).
-        velocity_noise_m_s: white noise on the executed Cartesian velocity [m/s].
-        force_noise_n: standard deviation of the end-effector force estimate [N] (Baxter's model-based
-            estimate is noisy at the 0.5-1 N level).
-        deadband_n: deadband filter on the force estimate (seed 000 §III-D) [N].
-        safety_force_n: force at which a trial is stopped as unsafe (baseline 1's criterion, 15 N).
+            joint velocity control tracks commands to roughly +-10 %; chosen 0.08). Kinematic backend only
+            (``KinematicTracking.velocity_gain_sigma``); on MuJoCo the servos make their own errors.
+        velocity_noise_rad_s: white noise on each executed joint velocity [rad/s], kinematic backend only.
+            Chosen as the former 2 mm/s of grasp-point velocity noise per axis divided by the arms' rms
+            lever arm ``sqrt(tr(J_v J_v^T) / 3)`` = 0.68-0.71 m at the glove's start configuration.
+        deadband_n: deadband filter on the force estimate (seed 000 §III-D) [N]; the estimate itself is
+            the Baxter-style joint-torque estimate of ``control.wrench`` on both backends.
+        safety_force_n: force at which the safety monitor stops the robot (baseline 1's criterion, 15 N).
     """
 
     velocity_gain_sigma: float = 0.08
-    velocity_noise_m_s: float = 0.002
-    force_noise_n: float = 0.5
+    velocity_noise_rad_s: float = 0.0029
     deadband_n: float = 0.5
     safety_force_n: float = 15.0
 
@@ -123,9 +129,9 @@ class GloveTaskConfig:
     robot: RobotModelConfig = field(default_factory=RobotModelConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     perception: Perception = "image"
-    #: "sim": Baxter in a dressbot.sim world (eq. (3), joint-torque wrench estimate, safety monitor);
-    #: "kinematic": the kinematic dual arm of tasks/glove/robot.py
-    robot_backend: RobotBackend = "kinematic"
+    #: "sim": Baxter in a dressbot.sim world (MujocoRobot); "kinematic": the kinematic ablation
+    #: (KinematicRobot); both through the same task code (tasks/glove/backend.py)
+    robot_backend: RobotBackend = "sim"
     max_primitives: int = 20
     success_tol_m: float = 0.025
     baseline2_max_backtracks: int = 10

@@ -4,9 +4,9 @@
 trial runs (``world.recorder``); the world calls :meth:`GloveEpisode.step` after every control step and
 :meth:`GloveEpisode.event` for every event. Each step stores:
 
-* on the MuJoCo backend, the Baxter world's ``qpos`` (the scene is stored as the compiled model, with
-  the painted proxy geoms made invisible: they are mocap bodies, which a replay from ``qpos`` cannot
-  pose);
+* when the trial has a MuJoCo scene (always on the MuJoCo backend; on the kinematic backend when it
+  renders), the scene's ``qpos`` (the scene is stored as the compiled model, with the painted proxy
+  geoms made invisible: they are mocap bodies, which a replay from ``qpos`` cannot pose);
 * the glove's six components as capsules (``c_i1 -> c_i2``, the cuff's and each finger tube's rest
   radius) in their paint colours, and the hand's six components as body capsules;
 * the force each gripper applies to the glove (world frame) [N];
@@ -15,7 +15,6 @@ trial runs (``world.recorder``); the world calls :meth:`GloveEpisode.step` after
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +22,8 @@ import numpy as np
 
 from dressbot.experiments.episode import EpisodeRecorder
 from dressbot.perception.glove_features import PAINT_RGB
-from dressbot.tasks.glove.robot import ARMS
+from dressbot.sim.proxies import joint_positions, model_with_proxies_hidden
+from dressbot.tasks.glove.backend import ARMS, BAXTER_ARM
 
 HAND_RGBA = (0.87, 0.75, 0.62, 0.5)
 MODE_PRIMITIVE = {"pull": "pulling", "angle": "angle_alignment", "finger": "base_to_tip", "free": "free motion"}
@@ -39,22 +39,15 @@ class GloveEpisode:
     """
 
     def __init__(self, world: Any, meta: dict[str, Any]) -> None:
-        from dressbot.tasks.glove.primitives import NAMES
+        from dressbot.tasks.glove.perception import NAMES
 
         self._names = NAMES
         segments: dict[str, tuple[str, tuple[float, ...]]] = {
             f"glove_{n}": ("garment", (*(c / 255.0 for c in PAINT_RGB[n]), 1.0)) for n in NAMES}
         segments.update({f"hand_{c.name}": ("body", HAND_RGBA) for c in (world.hand.root, *world.hand.fingers)})
-        sim_world = getattr(world.robot, "world", None)
-        model = None
-        if sim_world is not None:
-            model = copy.deepcopy(sim_world.model)
-            import mujoco
-
-            for g in range(model.ngeom):
-                body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[g])) or ""
-                if body.startswith("p_"):  # the painted proxies (mocap): drawn as segments instead
-                    model.geom_rgba[g, 3] = 0.0
+        sim_world = world.rig.scene
+        # the painted proxies (mocap) are hidden in the stored model and drawn as segments instead
+        model = None if sim_world is None else model_with_proxies_hidden(sim_world)
         self._sim = sim_world
         self.recorder = EpisodeRecorder(segments=segments, force_names=list(ARMS), model=model,
                                         meta={"task": "glove (seed 000)", **meta})
@@ -63,14 +56,15 @@ class GloveEpisode:
 
     def step(self, world: Any) -> None:
         """Record the world's state after one control step."""
-        m = world.model
+        m = world.oracle.for_evaluation
         sk = m.skeleton()
         radii = [m.cuff.rest_radius_m] + [t.rest_radius_m for t in m.finger_tubes]
         segs: dict[str, Any] = {f"glove_{n}": (sk[f"c_{k + 1}_1"], sk[f"c_{k + 1}_2"], radii[k])
                                 for k, n in enumerate(self._names)}
         segs.update(self._hand)
-        forces = {a: world.robot.true_applied_force(a) for a in ARMS}
-        qpos = np.array(self._sim.data.qpos) if self._sim is not None else None
+        # the force each grasp applies to the glove: minus the glove's (true) force on the gripper
+        forces = {a: -world.robot.sim.true_external_force(BAXTER_ARM[a]) for a in ARMS}
+        qpos = joint_positions(self._sim) if self._sim is not None else None
         self.recorder.record(world.t, qpos=qpos, segments=segs, forces_n=forces,
                              primitive=MODE_PRIMITIVE.get(world.mode, world.mode))
 

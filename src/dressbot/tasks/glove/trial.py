@@ -18,16 +18,11 @@ from dressbot.core.config import config_from_dict
 from dressbot.core.errors import InputError, PerceptionError, PlanningError, SafetyStop
 from dressbot.experiments.runner import TrialResult, TrialSpec
 from dressbot.garments.glove import N_FINGERS
-from dressbot.perception.glove_features import across_direction, opening_segment, project_capsule
 from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.decision import Observation, Primitive, select_action
 from dressbot.tasks.glove.hand import make_hand
 from dressbot.tasks.glove.primitives import (
-    GloveWorld,
     PlannedPath,
-    SafetyLimit,
-    _crosses,
-    _extended_past_base,
     angle_alignment,
     backtrack,
     base_to_tip,
@@ -36,6 +31,7 @@ from dressbot.tasks.glove.primitives import (
     success,
 )
 from dressbot.tasks.glove.scenario import Scenario, sample_fig5, sample_misplaced, sample_table1
+from dressbot.tasks.glove.world import GloveWorld
 
 log = logging.getLogger(__name__)
 METHODS = ("ours", "baseline_1", "baseline_2")
@@ -55,14 +51,7 @@ def make_scenario(params: dict[str, Any], seed: int) -> Scenario:
 
 def _opening_on(world: GloveWorld, obs: Observation, k: int) -> int | None:
     """The hand finger whose projected axis the opening of glove finger ``k - 1`` crosses (perceived)."""
-    comp = obs.components[k]
-    radius = world.model.finger_tubes[k - 1].rest_radius_m
-    for j in range(1, 6):
-        st = project_capsule(world.view, _extended_past_base(world.hand.fingers[j - 1]))
-        a, b = opening_segment(world.view, comp.c1, radius, across_direction(st))
-        if _crosses(a, b, st.p0, st.p1):
-            return j - 1
-    return None
+    return world.perception.opening_on(obs, k)
 
 
 def run_ours(world: GloveWorld, vision_only: bool = False) -> dict[str, Any]:
@@ -113,7 +102,7 @@ def run_ours(world: GloveWorld, vision_only: bool = False) -> dict[str, Any]:
                 break
             entry["path_px"] = round(plan.length_px, 1)
             # ground truth at selection, for Fig. 4's exclusion of misalignment-detection errors
-            entry["needed"] = world.model.state.contains[i] != (i,)
+            entry["needed"] = world.oracle.for_evaluation.state.contains[i] != (i,)
             out = base_to_tip(world, i, sk["c_1_1"], sel.component.c1, sk[f"c_{sel.component.index + 1}_2"], plan,
                               vision_only=vision_only)
         entry.update(ok=out.ok, outcome=out.reason)
@@ -135,7 +124,7 @@ def run_baseline_2(world: GloveWorld) -> dict[str, Any]:
     cfg = world.cfg
 
     def criteria_fail(w: GloveWorld) -> bool:
-        obs, _ = w.observe()
+        obs, _ = w.observe(settle=False)
         root = obs.components[0]
         cond = obs.conditions[root.name]
         caught = obs.ee_force_n > cfg.conditions.caught_force_n
@@ -186,7 +175,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
             info = run_baseline_2(world)
         else:
             raise InputError(f"method: {method!r} is not one of {', '.join(METHODS)}")
-    except (SafetyLimit, SafetyStop) as exc:  # kinematic: true force check; sim: the SafetyMonitor
+    except SafetyStop as exc:  # the robot's SafetyMonitor (the 15 N force limit), on both backends
         info = {"sequence": world.log.sequence, "terminated": "safety"}
         if info["sequence"]:
             info["sequence"][-1].update(ok=False, outcome=f"safety stop: {exc}")
@@ -196,7 +185,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         info = {"sequence": world.log.sequence, "terminated": "perception"}
         world.event("perception_failed", str(exc))
     world.snapshot("final")
-    ok, errs = success(world)
+    ok, errs = success(model, cfg.success_tol_m)
     if stopped:
         ok = False
     seq = info.get("sequence", [])
@@ -209,7 +198,9 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         "backtracks": info.get("backtracks", 0),
         "errors_m": {k: round(v, 4) for k, v in errs.items()},
         "final_contains": [list(c) for c in model.state.contains],
-        "peak_hand_contact_n": round(world.log.peak_hand_contact_n, 2),
+        "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2),
+        "oracle_reads": world.oracle.counts(),
+        "garment_events": [[round(t, 3), n, d] for t, n, d in world.oracle.garment_events],
         "b2t_failed": sum(1 for s in seq if s.get("primitive") == "base_to_tip" and not s.get("ok")),
     }
     result = TrialResult(success=bool(ok), time_s=round(world.t, 3),
@@ -259,15 +250,15 @@ def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> Tr
         out = base_to_tip(world, 2, sk["c_1_1"], sk["c_4_1"], sk["c_4_2"], plan, vision_only=method == "vision_only")
         ok = out.ok
         info = {"outcome": out.reason, "path_px": round(plan.length_px, 1)}
-    except (SafetyLimit, SafetyStop) as exc:
+    except SafetyStop as exc:
         info = {"outcome": f"safety stop: {exc}"}
     except PlanningError as exc:
         info = {"outcome": f"planning failed: {exc}"}
     trace = {"t_s": world.log.t_s[::5], "visual_error_m": world.log.visual_error_m[::5],
              "force_left_n": world.log.force_left_n[::5], "force_right_n": world.log.force_right_n[::5]}
     world.close()
-    metrics = {**info, "peak_hand_contact_n": round(world.log.peak_hand_contact_n, 2), "trace": trace,
-               "final_contains": [list(c) for c in model.state.contains]}
+    metrics = {**info, "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2), "trace": trace,
+               "final_contains": [list(c) for c in model.state.contains], "oracle_reads": world.oracle.counts()}
     return TrialResult(success=bool(ok and model.state.contains[2] == (2,)), time_s=round(world.t, 3),
                        peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
                        events=list(world.log.events), metrics=metrics)

@@ -1,0 +1,251 @@
+"""One glove trial's world as the primitives see it: two glove grasps on a :class:`~dressbot.sim.interfaces.Robot`.
+
+:class:`GloveWorld` composes the parts of a trial — the robot and the world's glove
+(:mod:`~dressbot.tasks.glove.backend`), the record (:mod:`~dressbot.tasks.glove.trial_log`), contact-sheet
+frames (:mod:`~dressbot.tasks.glove.frames`), perception (:mod:`~dressbot.tasks.glove.perception`) and the
+counted ground truth (:mod:`~dressbot.tasks.glove.oracle`) — and offers the motions every primitive is
+made of, over the robot protocol only:
+
+* :meth:`GloveWorld.command_position` — seed 000 eq. (1) through
+  :class:`~dressbot.control.ResolvedRateController` (orientation held);
+* :meth:`GloveWorld.command_joints` — a joint velocity from one of the hybrid controllers (eqs. (2)-(4));
+* :meth:`GloveWorld.tick` — arms not commanded this period hold (a zero command through the safety
+  monitor), then one control period (``robot.step()``), then the log;
+* :meth:`GloveWorld.grasp` / :meth:`GloveWorld.release` — approach, close, wait the gripper's closing time;
+  open, wait, retreat to the park poses.
+
+The garment changes only through these motions: the world advances the glove after every step.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import deque
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.control import ResolvedRateController, applied_force_world
+from dressbot.core.rng import substream
+from dressbot.garments.glove import GloveHand, GloveModel
+from dressbot.sim.interfaces import Arm, GraspStatus
+from dressbot.tasks.glove.backend import ARMS, BAXTER_ARM, build_rig
+from dressbot.tasks.glove.config import GloveTaskConfig
+from dressbot.tasks.glove.frames import FrameRecorder
+from dressbot.tasks.glove.oracle import GloveOracle
+from dressbot.tasks.glove.perception import GlovePerception
+from dressbot.tasks.glove.trial_log import TrialLog
+
+log = logging.getLogger(__name__)
+F64 = NDArray[np.float64]
+#: decisions average the force estimates of this many control steps (0.2 s at 50 Hz)
+DECISION_FORCE_SAMPLES = 10
+#: a move has reached its target within this distance [m]
+REACHED_M = 0.004
+#: eq. (1) gain and speed cap of free-space moves, relative to the pulling gain and the approach speed
+FREE_GAIN_FACTOR = 4.0
+FREE_SPEED_FACTOR = 2.0
+
+
+class GloveWorld:
+    """One trial's robot, glove, camera, perception, log and clock.
+
+    Args:
+        hand: the hand.
+        model: the glove (from now on changed only by the world, from the grippers' motions).
+        config: task configuration.
+        seed: trial seed (noise streams are named substreams of it).
+        render: give the trial a camera even with ground-truth perception.
+        record_frames: keep one rendered frame per primitive.
+    """
+
+    def __init__(self, hand: GloveHand, model: GloveModel, config: GloveTaskConfig, seed: int,
+                 render: bool = False, record_frames: bool = False) -> None:
+        from dressbot.tasks.glove.scene import camera_view
+
+        self.hand, self.cfg, self.seed = hand, config, seed
+        c = config.control
+        self.dt = 1.0 / c.rate_hz
+        self.rng_feature = substream(seed, "glove.feature_noise")
+        R = hand.R
+        #: where the grippers start and go after releasing: out of the camera's view of the glove
+        self.park = {"left": hand.root.base_array + 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2],
+                     "right": hand.root.base_array - 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2]}
+        rendering = render or record_frames or config.perception == "image"
+        w, h = int(config.image_width * config.render_scale), int(config.image_height * config.render_scale)
+        self.rig = build_rig(hand, model, config, seed, self.park, camera_view(w, h) if rendering else None)
+        self.robot = self.rig.robot
+        self.oracle = GloveOracle(self.rig.coupling)
+        self.log = TrialLog()
+        self.frames = FrameRecorder(self.rig.camera if record_frames else None, self.log)
+        self.perception = GlovePerception(hand, config, self.rig.camera, self.oracle, self.event)
+        self.arms: dict[str, Arm] = {a: self.robot.arm(BAXTER_ARM[a]) for a in ARMS}
+        self.R_hold = {a: self.arms[a].tip_pose().R.copy() for a in ARMS}
+        #: seed 000 eq. (1) for held moves (pulling, backtracking, holding) and for free-space moves
+        self.eq1_held = ResolvedRateController(
+            gain_per_s=(c.k_position_per_s,) * 3 + (c.k_orientation_per_s,) * 3, damping=c.pinv_damping,
+            max_linear_speed_m_s=c.max_speed_m_s)
+        self.eq1_free = ResolvedRateController(
+            gain_per_s=(FREE_GAIN_FACTOR * c.k_position_per_s,) * 3 + (c.k_orientation_per_s,) * 3,
+            damping=c.pinv_damping, max_linear_speed_m_s=FREE_SPEED_FACTOR * c.approach_speed_m_s)
+        self._t0 = self.robot.now()
+        self._commanded: set[str] = set()
+        self._forces: dict[str, deque[F64]] = {a: deque(maxlen=DECISION_FORCE_SAMPLES) for a in ARMS}
+        #: what the task is doing with the glove ("free", "pull", "angle", "finger"): its own intent
+        self.mode = "free"
+        #: optional episode recorder (``tasks.glove.episode.GloveEpisode``): step(world) after every tick
+        self.recorder: Any = None
+
+    # ------------------------------------------------------------ clock and bookkeeping
+    @property
+    def t(self) -> float:
+        """Trial time [s] on the robot's clock."""
+        return self.robot.now() - self._t0
+
+    def tick(self, visual_error_m: float = float("nan")) -> None:
+        """Hold the arms not commanded this period, wait one control period, log it."""
+        for a in ARMS:
+            if a not in self._commanded:
+                arm = self.arms[a]
+                arm.command_joint_velocities(np.zeros(len(arm.joint_names)))
+        self._commanded.clear()
+        self.robot.step()
+        for a in ARMS:
+            self._forces[a].append(self.applied_force(a))
+        sim = self.robot.sim
+        fl = float(np.linalg.norm(sim.true_external_force(BAXTER_ARM["left"])))
+        fr = float(np.linalg.norm(sim.true_external_force(BAXTER_ARM["right"])))
+        self.log.sample(self.t, fl, fr, visual_error_m)
+        if self.recorder is not None:
+            self.recorder.step(self)
+
+    def event(self, name: str, detail: str) -> None:
+        self.log.events.append((round(self.t, 3), name, detail))
+        if self.recorder is not None:
+            self.recorder.event(self.t, name, detail)
+        log.debug("t=%.2f %s: %s", self.t, name, detail)
+
+    def snapshot(self, label: str) -> None:
+        self.frames.snapshot(label)
+
+    def close(self) -> None:
+        """Release the robot backend's resources (the world's GL contexts)."""
+        self.rig.close()
+
+    # ------------------------------------------------------------ sensing (protocol only)
+    def tip(self, a: str) -> F64:
+        """Grasp-point position (3,) of glove grasp ``a`` [m], world frame."""
+        return self.arms[a].tip_pose().p
+
+    def applied_force(self, a: str) -> F64:
+        """Force (3,) [N] glove grasp ``a`` applies to the glove, from the wrench estimate."""
+        return applied_force_world(self.arms[a].estimated_wrench())
+
+    def ee_force_n(self, samples: int = 1) -> float:
+        """Largest estimated end-effector force magnitude over both grasps [N] (the caught test's input),
+        averaged over the estimates of the last ``samples`` control steps (decisions read 0.2 s)."""
+        out = 0.0
+        for a in ARMS:
+            hist = list(self._forces[a])[-samples:] or [self.applied_force(a)]
+            out = max(out, float(np.linalg.norm(np.mean(hist, axis=0))))
+        return out
+
+    def closed(self, a: str) -> bool:
+        """Whether glove grasp ``a``'s gripper is closed (proprioception, held or not)."""
+        return self.arms[a].grasp_status() is not GraspStatus.OPEN
+
+    def held_opening(self) -> F64 | None:
+        """Centre of the wrist opening while both grippers hold it (pulling), else None [m]."""
+        if self.mode == "pull" and all(self.closed(a) for a in ARMS):
+            return 0.5 * (self.tip("left") + self.tip("right"))
+        return None
+
+    def observe(self, settle: bool = True) -> Any:
+        """Perception's observation (tree, conditions, caught force) and the skeleton used.
+
+        Args:
+            settle: hold the arms still for :data:`DECISION_FORCE_SAMPLES` control steps first, so that the
+                caught test averages estimates taken at rest (decisions between primitives); False reads
+                the estimates of the last steps as they are (checks during a motion, baseline 2).
+        """
+        if settle:
+            self.hold(DECISION_FORCE_SAMPLES * self.dt)
+        return self.perception.observe(self.ee_force_n(DECISION_FORCE_SAMPLES), self.held_opening())
+
+    # ------------------------------------------------------------ commands
+    def command_position(self, a: str, p_des_m: F64, free: bool = False) -> None:
+        """Seed 000 eq. (1): drive grasp ``a`` towards ``p_des_m`` (3,) [m], start orientation held."""
+        ctl = self.eq1_free if free else self.eq1_held
+        self.command_joints(a, ctl.command(self.arms[a], p_des_m, self.R_hold[a]))
+
+    def command_joints(self, a: str, qd_rad_s: F64) -> None:
+        """Send a joint velocity command (n,) [rad/s] to grasp ``a``'s arm (through the safety monitor)."""
+        self.arms[a].command_joint_velocities(qd_rad_s)
+        self._commanded.add(a)
+
+    def hold(self, duration_s: float) -> None:
+        """Keep both arms still for ``duration_s`` [s] (a gripper closing or opening)."""
+        for _ in range(max(1, int(round(duration_s / self.dt)))):
+            self.tick()
+
+    def move_free(self, targets: dict[str, F64], timeout_s: float = 8.0) -> None:
+        """Move the given grasps to ``targets`` [m] with eq. (1), along straight lines at the approach speed."""
+        c = self.cfg.control
+        start = {a: self.tip(a) for a in targets}
+        dist = max(float(np.linalg.norm(targets[a] - start[a])) for a in targets)
+        T = dist / c.approach_speed_m_s
+        t0 = self.t
+        while True:
+            tau = min(1.0, (self.t - t0) / max(T, 1e-6))
+            done = True
+            for a, goal in targets.items():
+                p = self.tip(a)
+                self.command_position(a, start[a] + tau * (goal - start[a]), free=True)
+                done &= bool(tau >= 1.0 and np.linalg.norm(goal - p) < REACHED_M)
+            self.tick()
+            if done or self.t - t0 > timeout_s:
+                break
+
+    def grasp(self, targets: dict[str, F64], timeout_s: float = 8.0) -> bool:
+        """Approach the given grasp points [m] (eq. (1)), close the grippers, wait the closing time.
+
+        Returns whether every gripper holds fabric (``GraspStatus.HOLDING``); a miss is logged.
+        """
+        self.move_free(targets, timeout_s)
+        for a in targets:
+            self.arms[a].close_gripper()
+        self.hold(self.cfg.control.grasp_time_s)
+        missed = [a for a in targets if self.arms[a].grasp_status() is not GraspStatus.HOLDING]
+        if missed:
+            self.event("grasp_missed", f"{', '.join(missed)} closed on nothing")
+        return not missed
+
+    def release(self) -> None:
+        """Open both grippers and move them back to their park poses (out of the camera's view of the
+        glove, so that the next observation sees it; a gripper left over the palm hides the wrist seam and
+        the decision would be taken on a stale skeleton)."""
+        holding = any(self.closed(a) for a in ARMS)
+        for a in ARMS:
+            self.arms[a].open_gripper()
+        self.mode = "free"
+        if holding:
+            self.hold(self.cfg.control.grasp_time_s)
+            self.move_free(self.park)
+
+    def open_gripper(self, a: str) -> None:
+        """Open one gripper (no wait)."""
+        self.arms[a].open_gripper()
+
+    # ------------------------------------------------------------ frames and geometry
+    def wrist_grasp_points(self, c11: F64) -> dict[str, F64]:
+        """The two grasp points on the wrist opening's rim around its centre ``c11`` [m]."""
+        x = self.hand.R[:, 0]
+        r = self.oracle.cuff_radius_m()
+        return {"left": c11 + r * x, "right": c11 - r * x}
+
+    def hand_local(self, v_world: F64) -> F64:
+        return self.hand.R.T @ v_world
+
+    def hand_world(self, v_local: F64) -> F64:
+        return self.hand.R @ v_local
