@@ -1,5 +1,5 @@
-"""The MuJoCo-Baxter backend of the glove trial: commands through the arm, forces through the joint-torque
-estimator, the 15 N stop through the shared SafetyMonitor, determinism by seed."""
+"""The MuJoCo-Baxter backend of the glove trial: commands through the arm, the world's glove forces through
+the joint-torque estimator, the 15 N stop through the shared SafetyMonitor, determinism by seed."""
 
 from __future__ import annotations
 
@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 
 from dressbot.experiments.runner import TrialSpec
+from dressbot.sim import MujocoRobot
 from dressbot.sim.world import SimArm
+from dressbot.tasks.glove.backend import BAXTER_ARM
 from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.hand import make_hand
-from dressbot.tasks.glove.primitives import GloveWorld
 from dressbot.tasks.glove.scenario import sample_table1
-from dressbot.tasks.glove.sim_robot import BAXTER_ARM, SimDualArm
 from dressbot.tasks.glove.trial import run_trial, trial_fn
+from dressbot.tasks.glove.world import GloveWorld
 
 SIM_GT = replace(GloveTaskConfig(), perception="ground_truth", robot_backend="sim")
 
@@ -30,7 +31,7 @@ def sim_world():
 
 def test_cartesian_commands_go_through_the_simulated_arm(sim_world, monkeypatch):
     robot = sim_world.robot
-    assert isinstance(robot, SimDualArm)
+    assert isinstance(robot, MujocoRobot)
     calls: list[str] = []
     original = SimArm.command_joint_velocities
 
@@ -39,40 +40,50 @@ def test_cartesian_commands_go_through_the_simulated_arm(sim_world, monkeypatch)
         return original(self, qd)
 
     monkeypatch.setattr(SimArm, "command_joint_velocities", spy)
-    p0 = robot.tip_position("left")
-    q0 = robot.arms["left"].q()
-    v = np.array([0.0, 0.0, 0.02])
-    for _ in range(25):  # 0.5 s at 50 Hz
-        robot.command_velocity("left", v, sim_world.dt, 0.05)
+    p0 = sim_world.tip("left")
+    q0 = sim_world.arms["left"].q()
+    target = p0 + np.array([0.0, 0.0, 0.02])
+    for _ in range(25):  # 0.5 s at 50 Hz, eq. (1) with K = 2/s towards a point 2 cm above
+        sim_world.command_position("left", target)
         sim_world.tick()
-    dp = robot.tip_position("left") - p0
-    assert not np.allclose(robot.arms["left"].q(), q0)
-    # eq. (3) through the position servos: the tip moves along the command, ~1 cm in 0.5 s
-    assert 0.006 < dp[2] < 0.012 and np.linalg.norm(dp[:2]) < 0.003
+    dp = sim_world.tip("left") - p0
+    assert not np.allclose(sim_world.arms["left"].q(), q0)
+    # eq. (3) through the position servos: the tip moves along the command, 2 cm (1 - e^-1) = 12.6 mm
+    # in 0.5 s less the servo lag
+    assert 0.008 < dp[2] < 0.0135 and np.linalg.norm(dp[:2]) < 0.003
     # the glove's "left" grasp is Baxter's right arm; the uncommanded arm is held (zero velocity)
     assert calls.count(BAXTER_ARM["left"]) == 25 and calls.count(BAXTER_ARM["right"]) == 25
 
 
-def test_garment_force_reaches_the_arm_and_its_joint_torque_estimate(sim_world):
-    robot = sim_world.robot
-    f_on_gripper = np.array([0.0, 3.0, -4.0])
-    robot.set_garment_force("right", f_on_gripper)
-    assert np.allclose(robot.arms["right"].external_force, f_on_gripper)
-    est = []
-    for _ in range(50):
-        sim_world.tick()
-        est.append(robot.estimated_force("right"))
-    mean = np.mean(est, axis=0)
-    # applied force = minus the garment's force, through joint-torque noise and the 0.5 N deadband
-    assert np.linalg.norm(mean + f_on_gripper) < 1.0
-    robot.set_garment_force("right", np.zeros(3))
+def test_the_world_glove_force_reaches_the_arms_and_their_joint_torque_estimates(sim_world):
+    """Both grippers hold the cuff and pull it 2 cm towards the wrist: the world's glove pushes back on
+    them (joint torques J^T F), and the estimate the controllers read follows the true force."""
+    world = sim_world
+    c11 = world.oracle.for_evaluation.wrist_opening()
+    assert world.grasp(world.wrist_grasp_points(c11))
+    assert world.rig.coupling.mode == "pull"
+    axis = world.hand.root.axis
+    start = {a: world.tip(a) for a in ("left", "right")}
+    est, true = [], []
+    for k in range(100):
+        for a in ("left", "right"):
+            world.command_position(a, start[a] + min(1.0, k / 50) * 0.02 * axis)
+        world.tick()
+        if k >= 60:
+            est.append(world.applied_force("left"))
+            true.append(-world.robot.sim.true_external_force(BAXTER_ARM["left"]))
+    mean_est, mean_true = np.mean(est, axis=0), np.mean(true, axis=0)
+    assert np.linalg.norm(mean_true) > 1.0  # the glove resists
+    # applied force = minus the glove's force on the gripper, through joint-torque noise and the deadband
+    assert np.linalg.norm(mean_est - mean_true) < 1.0
+    world.release()
 
 
 def test_baseline1_is_stopped_by_the_safety_monitor_at_15_n():
     hand = make_hand()
     result, world = run_trial("baseline_1", sample_table1(hand, 0), 0, SIM_GT)
     try:
-        events = [e for m in world.robot.world.safety_monitors.values() for e in m.events]
+        events = [e for m in world.rig.scene.safety_monitors.values() for e in m.events]
         assert result.metrics["terminated"] == "safety" and not result.success
         assert [e.reason for e in events] == ["force_limit"]
         assert SIM_GT.robot.safety_force_n == 15.0
@@ -97,7 +108,7 @@ def test_image_perception_in_the_baxter_world_is_not_fooled_by_the_red_arm():
     model = sample_table1(hand, 8).model(hand)
     world = GloveWorld(hand, model, replace(SIM_GT, perception="image"), 8)
     try:
-        sk = world.skeleton()
+        sk = world.perception.skeleton()
     finally:
         world.close()
     truth = model.skeleton()
@@ -135,10 +146,10 @@ def test_a_trial_records_an_episode_the_viewer_can_replay(tmp_path):
     assert "hand_hand" in ep.segment_names and ep.force_names == ["left", "right"]
     frame = ep.frame(len(ep) - 1)
     assert frame.qpos is not None and frame.primitive == "pulling"
-    assert np.allclose(frame.segments["glove_wrist"][0], world.model.skeleton()["c_1_1"], atol=1e-5)
+    assert np.allclose(frame.segments["glove_wrist"][0], world.oracle.for_evaluation.skeleton()["c_1_1"], atol=1e-5)
     assert [e[1] for e in ep.events][-1] == "result"
     model = ep.load_model()
     body_names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(b)) or "" for b in model.geom_bodyid]
     proxies = [g for g, name in enumerate(body_names) if name.startswith("p_")]
     assert proxies and all(model.geom_rgba[g, 3] == 0.0 for g in proxies)
-    assert model.nq == world.robot.world.model.nq
+    assert model.nq == world.rig.scene.model.nq

@@ -11,11 +11,12 @@ from dressbot.experiments.runner import TrialSpec
 from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.decision import Primitive, select_action
 from dressbot.tasks.glove.hand import make_hand
-from dressbot.tasks.glove.primitives import GloveWorld
 from dressbot.tasks.glove.scenario import sample_misplaced, sample_table1
 from dressbot.tasks.glove.trial import run_trial, trial_fn
+from dressbot.tasks.glove.world import GloveWorld
 
-GT = replace(GloveTaskConfig(), perception="ground_truth")
+#: the kinematic robot with ground-truth perception (the decision and mechanics without arm dynamics)
+GT = replace(GloveTaskConfig(), perception="ground_truth", robot_backend="kinematic")
 
 
 def _jammed_seed() -> int:
@@ -109,12 +110,12 @@ def test_a_safety_stop_keeps_the_primitive_sequence_up_to_it():
 def test_release_sends_the_grippers_out_of_the_cameras_view():
     hand = make_hand()
     world = GloveWorld(hand, sample_table1(hand, 0).model(hand), GT, 0)
-    world.approach(world.wrist_grasp_points(hand.root.base_array))
-    assert all(world.robot.closed.values())
+    assert world.grasp(world.wrist_grasp_points(world.oracle.for_evaluation.wrist_opening()))
+    assert all(world.closed(a) for a in ("left", "right"))
     world.release()
     for arm in ("left", "right"):
-        assert np.linalg.norm(world.robot.tip_position(arm) - world.park[arm]) < 0.006
-        assert not world.robot.closed[arm]
+        assert np.linalg.norm(world.tip(arm) - world.park[arm]) < 0.006
+        assert not world.closed(arm)
 
 
 def test_fig4_counts_only_trials_without_detection_or_controller_failures():

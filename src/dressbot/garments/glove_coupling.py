@@ -135,9 +135,9 @@ class GloveCoupling:
             if g.closed and not was:
                 self._grasp[a] = self._classify(np.asarray(g.p_world_m, dtype=float))
                 got = self._grasp[a]
-                self.events.append((t_s, "garment_grasp", f"{a}: " + (
-                    "nothing in reach" if got is None else
-                    f"{got.feature}{'' if got.finger < 0 else ' ' + str(got.finger)} at {got.distance_m * 1000:.0f} mm")))
+                what = "nothing in reach" if got is None else (
+                    f"{got.feature}{'' if got.finger < 0 else ' ' + str(got.finger)} at {got.distance_m * 1000:.0f} mm")
+                self.events.append((t_s, "garment_grasp", f"{a}: {what}"))
             elif not g.closed and was:
                 self._grasp[a] = None
             self._closed[a] = bool(g.closed)

@@ -18,8 +18,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from dressbot.experiments.episode import EpisodeRecorder
 from dressbot.perception.glove_features import PAINT_RGB
 from dressbot.sim.proxies import joint_positions, model_with_proxies_hidden

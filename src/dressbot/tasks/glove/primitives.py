@@ -131,7 +131,8 @@ def angle_alignment(world: GloveWorld, c11: F64, c12: F64) -> PrimitiveOutcome:
     wrist = world.hand.root.base_array
     left_hold = world.tip("left")
     # seed 000, eq. (2): V_local = K [p_x,d - p_x, p_y,d - p_y, f_z,d - f_z] with p_x,d = p_y,d = 0 (hand frame)
-    eq2 = HybridForcePosition(gain_position_per_s=c.k_angle_position_per_s, gain_force_m_per_n_s=c.k_angle_force_m_per_ns,
+    eq2 = HybridForcePosition(gain_position_per_s=c.k_angle_position_per_s,
+                              gain_force_m_per_n_s=c.k_angle_force_m_per_ns,
                               gain_orientation_per_s=c.k_orientation_per_s, max_speed_m_s=c.max_speed_m_s,
                               damping=c.pinv_damping)
     right = world.arms["right"]
