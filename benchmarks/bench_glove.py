@@ -1,23 +1,28 @@
-"""Speed of the glove system: real-time factor of one trial per method, and the Table I bench.
+"""Speed of the glove system: the control step per arm, real-time factor of one trial per method, and the
+Table I bench.
 
-Run on demand: ``.venv/bin/python benchmarks/bench_glove.py [--table1]``. Prints absolute numbers and
-ratios to a reference measured in the same run (one pure control step of the mechanics), so results
-are comparable across machines. Targets (issue 3): one trial of ours >= 10x real time on one core; the
-90-trial Table I <= 5 min on 2 cores.
+Run on demand: ``.venv/bin/python benchmarks/bench_glove.py [--table1] [--robot sim|kinematic]``. Prints
+absolute numbers and ratios to a reference measured in the same run (one pure pulling update of the
+glove mechanics), so results are comparable across machines. Targets (issues 3 and 11): the control
+step per arm (eq. (1) through the robot protocol: controller, Jacobian, safety monitor) <= 50 us; one
+trial of ours >= 10x real time on one core; the 90-trial Table I <= 5 min on 2 cores.
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from dressbot.experiments.runner import TrialSpec, run_trials
+from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.hand import make_hand
 from dressbot.tasks.glove.scenario import sample_table1
 from dressbot.tasks.glove.trial import trial_fn
+from dressbot.tasks.glove.world import GloveWorld
 
 
 def reference_step_s(n: int = 2000) -> float:
@@ -31,6 +36,37 @@ def reference_step_s(n: int = 2000) -> float:
         p = g0 + 1e-5 * k * ax
         m.pull(np.stack([p + 0.03 * x, p - 0.03 * x]))
     return (time.perf_counter() - t) / n
+
+
+def control_step_s(robot: str, n: int = 2000) -> tuple[float, float]:
+    """Median wall time of one glove control step per arm [s]: (eq. (1) through the robot protocol with the
+    Jacobian recomputed, the whole period including the physics and the world's glove)."""
+    hand = make_hand()
+    cfg = replace(GloveTaskConfig(), perception="ground_truth", robot_backend=robot)
+    world = GloveWorld(hand, sample_table1(hand, 0).model(hand), cfg, 0)
+    target = {a: world.tip(a) + np.array([0.0, 0.0, 0.01]) for a in ("left", "right")}
+    arm = world.arms["left"]
+    q0 = arm.q()
+    out = []
+    for k in range(n):
+        # a new kinematic state, as after a physics step (the cached Jacobian is recomputed)
+        if world.rig.scene is not None and robot == "sim":
+            world.rig.scene.state_version += 1
+        else:
+            world.robot.sim.teleport(arm.name, q0 + 1e-6 * (k % 2))
+        t = time.perf_counter()
+        world.command_position("left", target["left"])
+        out.append(time.perf_counter() - t)
+    command = float(np.median(out))
+    periods = []
+    for _ in range(n // 4):
+        t = time.perf_counter()
+        for a in ("left", "right"):
+            world.command_position(a, target[a])
+        world.tick()
+        periods.append(time.perf_counter() - t)
+    world.close()
+    return command, float(np.median(periods)) / 2
 
 
 def one_trial(method: str, seed: int, params: dict) -> tuple[float, float]:
@@ -60,6 +96,9 @@ def main() -> None:
     args = ap.parse_args()
     ref = reference_step_s()
     print(f"reference: one mechanics pulling step = {ref * 1e6:.0f} us")
+    cmd, period = control_step_s(args.robot)
+    print(f"control step per arm ({args.robot}): eq. (1) through the protocol {cmd * 1e6:.0f} us (target 50 us; "
+          f"{cmd / ref:.2f} reference steps); whole period incl. physics and glove {period * 1e6:.0f} us per arm")
     if args.table1:
         table1(ref, args.robot)
     # warm-up (renderer, imports)

@@ -6,8 +6,11 @@ applies to each gripper. A task changes the glove only by moving and closing gri
 
 * **Grasping.** When a gripper closes, it takes hold of the nearest graspable glove feature within
   :attr:`GloveCoupling.GRASP_RADIUS_M` of its grasp point: the rim of the wrist opening (the cuff), the
-  glove palm's far end ``c_12``, or a glove fingertip ``c_i2``; nothing in reach is a closed, empty
-  gripper. Opening a gripper lets go.
+  glove palm's far end ``c_12``, or a glove finger's fabric, the distal half of the segment from its
+  opening ``c_i1`` to its tip ``c_i2`` (the proximal half is the palm's edge at the finger line); nothing
+  in reach is a closed, empty gripper. Opening a gripper lets go. (A finger's fabric, not only its tip
+  point: a perceived glove fingertip is mostly off along the finger — the gripper hides the tip — and
+  a gripper closing there still pinches that finger.)
 * **What the grasps do** (the seed 000 §III-D settings, mechanics of ``garments.glove``):
   two grippers on the cuff pull the wrist opening (:meth:`GloveModel.pull`); one on the cuff and one on
   the palm's far end set the fold to that grasp's lateral offset and stretch the palm axially with
@@ -77,6 +80,13 @@ class FingerEntry:
     entered: int
     changed: tuple[int, ...]
     t_s: float
+
+
+def _point_segment_distance(p: F64, a: F64, b: F64) -> float:
+    d = b - a
+    L2 = float(d @ d)
+    t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, float((p - a) @ d) / L2))
+    return float(np.linalg.norm(p - (a + t * d)))
 
 
 class GloveCoupling:
@@ -167,7 +177,10 @@ class GloveCoupling:
         radial = float(np.linalg.norm(rel - along * axis))
         cands = [GloveGrasp(CUFF, -1, float(np.hypot(along, radial - m.cuff.rest_radius_m))),
                  GloveGrasp(PALM_END, -1, float(np.linalg.norm(p - m.palm_tip())))]
-        cands += [GloveGrasp(FINGERTIP, i, float(np.linalg.norm(p - m.finger_tip(i)))) for i in range(N_FINGERS)]
+        for i in range(N_FINGERS):
+            tip = m.finger_tip(i)
+            mid = 0.5 * (m.opening_centre(i) + tip)
+            cands.append(GloveGrasp(FINGERTIP, i, _point_segment_distance(p, mid, tip)))
         best = min(cands, key=lambda g: g.distance_m)
         return best if best.distance_m <= self.GRASP_RADIUS_M else None
 

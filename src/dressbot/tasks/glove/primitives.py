@@ -289,6 +289,10 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
         entry = world.oracle.new_finger_entry()
         if entry is not None:
             world.release()
+            if entry.finger != finger:
+                return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], False,
+                                        f"the grasp held the {NAMES[entry.finger + 1]} glove finger, which went over "
+                                        f"the {NAMES[entry.entered + 1]} finger", world.t - t0)
             if entry.entered == finger:
                 return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], True,
                                         f"opening around its fingertip (topology changed: {list(entry.changed)})",
