@@ -42,7 +42,8 @@ def control_step_s(robot: str, n: int = 2000) -> tuple[float, float]:
     """Median wall time of one glove control step per arm [s]: (eq. (1) through the robot protocol with the
     Jacobian recomputed, the whole period including the physics and the world's glove)."""
     hand = make_hand()
-    cfg = replace(GloveTaskConfig(), perception="ground_truth", robot_backend=robot)
+    cfg = replace(GloveTaskConfig(), perception="ground_truth",
+                  robot_backend="sim" if robot == "sim" else "kinematic")
     world = GloveWorld(hand, sample_table1(hand, 0).model(hand), cfg, 0)
     target = {a: world.tip(a) + np.array([0.0, 0.0, 0.01]) for a in ("left", "right")}
     arm = world.arms["left"]

@@ -44,9 +44,9 @@ def test_a_closing_gripper_holds_the_nearest_glove_feature_in_reach():
     places = {"a": a, "b": m.palm_tip(), "c": m.finger_tip(2), "d": m.palm_tip() + np.array([0.0, 0.0, 0.2])}
     c.advance(0.0, 0.0, {k: G(p, False) for k, p in places.items()})
     c.advance(0.02, 0.02, {k: G(p, True) for k, p in places.items()})
-    assert c.grasp_of("a").feature == "cuff"
-    assert c.grasp_of("b").feature == "palm_end"
-    assert c.grasp_of("c").feature == "fingertip" and c.grasp_of("c").finger == 2
+    held = {k: c.grasp_of(k) for k in "abc"}
+    assert [None if g is None else (g.feature, g.finger) for g in held.values()] == [
+        ("cuff", -1), ("palm_end", -1), ("fingertip", 2)]
     assert c.grasp_of("d") is None and not c.holds("d")
     c.advance(0.04, 0.02, {k: G(p, k != "a") for k, p in places.items()})
     assert not c.holds("a")  # opening lets go

@@ -83,6 +83,7 @@ def test_baseline1_is_stopped_by_the_safety_monitor_at_15_n():
     hand = make_hand()
     result, world = run_trial("baseline_1", sample_table1(hand, 0), 0, SIM_GT)
     try:
+        assert world.rig.scene is not None
         events = [e for m in world.rig.scene.safety_monitors.values() for e in m.events]
         assert result.metrics["terminated"] == "safety" and not result.success
         assert [e.reason for e in events] == ["force_limit"]
@@ -152,4 +153,4 @@ def test_a_trial_records_an_episode_the_viewer_can_replay(tmp_path):
     body_names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(b)) or "" for b in model.geom_bodyid]
     proxies = [g for g, name in enumerate(body_names) if name.startswith("p_")]
     assert proxies and all(model.geom_rgba[g, 3] == 0.0 for g in proxies)
-    assert model.nq == world.rig.scene.model.nq
+    assert world.rig.scene is not None and model.nq == world.rig.scene.model.nq
