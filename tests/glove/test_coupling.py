@@ -52,6 +52,19 @@ def test_a_closing_gripper_holds_the_nearest_glove_feature_in_reach():
     assert not c.holds("a")  # opening lets go
 
 
+def test_a_gripper_at_a_glove_fingertip_holds_that_finger_where_another_overlaps_it():
+    """Fig. 5's seed 9: the middle glove finger lies on the ring finger and the free ring glove finger's
+    fabric passes within 0.1 mm of its tip; a gripper closed 2 mm from the middle tip holds the middle."""
+    c = _coupling(9, sample_fig5)
+    m = c.model
+    assert m.state.contains[2] == (3,) and m.state.contains[3] == ()
+    p = m.finger_tip(2) + 0.002 * HAND.R[:, 1]
+    c.advance(0.0, 0.0, {"g": G(p, False)})
+    c.advance(0.02, 0.02, {"g": G(p, True)})
+    held = c.grasp_of("g")
+    assert held is not None and (held.feature, held.finger) == ("fingertip", 2)
+
+
 def test_a_gripper_closing_on_nothing_reports_a_closed_empty_grasp():
     robot = KinematicRobot("baxter", base_pos=(0.0, 0.0, 0.93))
     robot.sim.add_garment(_coupling())

@@ -8,9 +8,10 @@ applies to each gripper. A task changes the glove only by moving and closing gri
   :attr:`GloveCoupling.GRASP_RADIUS_M` of its grasp point: the rim of the wrist opening (the cuff), the
   glove palm's far end ``c_12``, or a glove finger's fabric, the distal half of the segment from its
   opening ``c_i1`` to its tip ``c_i2`` (the proximal half is the palm's edge at the finger line); nothing
-  in reach is a closed, empty gripper. Opening a gripper lets go. (A finger's fabric, not only its tip
-  point: a perceived glove fingertip is mostly off along the finger — the gripper hides the tip — and
-  a gripper closing there still pinches that finger.)
+  in reach is a closed, empty gripper; where two glove fingers' fabric overlaps there (within
+  :attr:`GloveCoupling.OVERLAP_M`), the one whose tip is nearest. Opening a gripper lets go. (A finger's
+  fabric, not only its tip point: a perceived glove fingertip is mostly off along the finger — the
+  gripper hides the tip — and a gripper closing there still pinches that finger.)
 * **What the grasps do** (the seed 000 §III-D settings, mechanics of ``garments.glove``):
   two grippers on the cuff pull the wrist opening (:meth:`GloveModel.pull`); one on the cuff and one on
   the palm's far end set the fold to that grasp's lateral offset and stretch the palm axially with
@@ -102,6 +103,9 @@ class GloveCoupling:
     #: a closing gripper takes hold of a glove feature within this distance of its grasp point [m]
     #: (about half the span of Baxter's parallel gripper fingers plus the fabric's bunching)
     GRASP_RADIUS_M = 0.03
+    #: glove fingers' fabric within this distance of the nearest one overlaps at the grasp point; the
+    #: gripper then holds the one whose tip is nearest (it closed at a tip) [m]
+    OVERLAP_M = 0.005
     #: the opening held at the cuff must have moved back this far before the fabric resettles [m]
     RELAX_BACKTRACK_M = 0.02
 
@@ -177,10 +181,12 @@ class GloveCoupling:
         radial = float(np.linalg.norm(rel - along * axis))
         cands = [GloveGrasp(CUFF, -1, float(np.hypot(along, radial - m.cuff.rest_radius_m))),
                  GloveGrasp(PALM_END, -1, float(np.linalg.norm(p - m.palm_tip())))]
-        for i in range(N_FINGERS):
-            tip = m.finger_tip(i)
-            mid = 0.5 * (m.opening_centre(i) + tip)
-            cands.append(GloveGrasp(FINGERTIP, i, _point_segment_distance(p, mid, tip)))
+        tips = [m.finger_tip(i) for i in range(N_FINGERS)]
+        seg = [_point_segment_distance(p, 0.5 * (m.opening_centre(i) + tips[i]), tips[i]) for i in range(N_FINGERS)]
+        # glove fingers whose fabric overlaps within the gripper's reach: the one whose tip it closed at
+        near = [i for i in range(N_FINGERS) if seg[i] <= min(seg) + self.OVERLAP_M]
+        i = min(near, key=lambda k: float(np.linalg.norm(p - tips[k])))
+        cands.append(GloveGrasp(FINGERTIP, i, seg[i]))
         best = min(cands, key=lambda g: g.distance_m)
         return best if best.distance_m <= self.GRASP_RADIUS_M else None
 

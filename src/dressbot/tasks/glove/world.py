@@ -32,6 +32,7 @@ from dressbot.garments.glove import GloveHand, GloveModel
 from dressbot.sim.interfaces import Arm, GraspStatus
 from dressbot.tasks.glove.backend import ARMS, BAXTER_ARM, build_rig
 from dressbot.tasks.glove.config import GloveTaskConfig
+from dressbot.tasks.glove.decision import Observation
 from dressbot.tasks.glove.frames import FrameRecorder
 from dressbot.tasks.glove.oracle import GloveOracle
 from dressbot.tasks.glove.perception import GlovePerception
@@ -161,7 +162,7 @@ class GloveWorld:
             return 0.5 * (self.tip("left") + self.tip("right"))
         return None
 
-    def observe(self, settle: bool = True) -> Any:
+    def observe(self, settle: bool = True) -> tuple[Observation, dict[str, F64]]:
         """Perception's observation (tree, conditions, caught force) and the skeleton used.
 
         Args:
