@@ -322,14 +322,3 @@ def solve_ik_for_robot(robot: Robot, arm: str, p_world_des: ArrayLike, R_world_d
     q_init = {name: np.clip(a.q(), a.limits.lower_rad, a.limits.upper_rad) for name, a in robot.arms.items()}
     return solve_ik(robot.name, arm, p, R, q_init=q_init, config=config, raise_on_failure=raise_on_failure)
 
-
-def solve_ik_for_arm(arm: Any, p_world_des: ArrayLike, R_world_des: ArrayLike | None = None,
-                     config: IKConfig = IKConfig(), raise_on_failure: bool = False) -> IKResult:
-    """Deprecated (until the tasks are migrated): IK for a :class:`~dressbot.sim.SimArm`."""
-    world = arm.world
-    desc_name = next(n for n, m in world.safety_monitors.items() if m is arm.safety)
-    base = world.body_pose(get_robot(desc_name).base_body)
-    p = base.R.T @ (check_array(p_world_des, "p_world_des", shape=(3,)) - base.p)
-    R = None if R_world_des is None else base.R.T @ np.asarray(R_world_des, dtype=float)
-    q_init = {name: a.q() for name, a in world.arms.items() if a.safety is arm.safety}
-    return solve_ik(desc_name, arm.name, p, R, q_init=q_init, config=config, raise_on_failure=raise_on_failure)

@@ -7,8 +7,9 @@ bit for bit (MuJoCo is deterministic on one thread; every noise source draws fro
 ``substream`` of the world seed).
 
 Arms are driven as Baxter and the WAM are in velocity mode: a velocity command is integrated into the
-target of stiff joint position servos (gravity compensated), held until the next command. External
-(garment) forces on a gripper are given with :meth:`SimArm.set_external_force` and applied as joint
+target of stiff joint position servos (gravity compensated), held until the next command. Garment
+models registered with :meth:`World.add_garment` push on the grippers after every step (a fixed force
+can also be given with :meth:`SimArm.set_external_force`, for tests and demos); forces are applied as joint
 torques ``J^T F`` every step, so the wrench estimate sees them.
 """
 
