@@ -12,12 +12,14 @@ Pure numpy: the simulator's arms and real-robot adapters share it.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dressbot.core.errors import SafetyStop
+from dressbot.robots.description import ArmDescription
 
 F64 = NDArray[np.float64]
 
@@ -67,6 +69,15 @@ class SafetyMonitor:
     _stopped: dict[str, SafetyEvent] = field(default_factory=dict)
     _request: tuple[str, str] | None = None
     _cache: dict[str, tuple[list[float], list[float], list[float]]] = field(default_factory=dict)
+
+    @classmethod
+    def for_arms(cls, config: SafetyConfig, arms: Mapping[str, ArmDescription]) -> SafetyMonitor:
+        """The monitor of a robot's arms, with the joint limits of their descriptions."""
+        return cls(config,
+                   lower_rad={n: np.array([j.lower_rad for j in a.joints]) for n, a in arms.items()},
+                   upper_rad={n: np.array([j.upper_rad for j in a.joints]) for n, a in arms.items()},
+                   velocity_limit_rad_s={n: np.array([j.velocity_limit_rad_s for j in a.joints])
+                                         for n, a in arms.items()})
 
     def _bounds(self, arm: str) -> tuple[list[float], list[float], list[float]]:
         """Position bounds inside the margin and the inverse of the allowed speeds, per arm (cached)."""

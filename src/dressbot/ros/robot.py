@@ -25,7 +25,7 @@ import logging
 import math
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -37,9 +37,9 @@ from dressbot.core.errors import InputError, RobotConnectionError
 from dressbot.core.transforms import rot_z
 from dressbot.robots.description import ArmDescription
 from dressbot.robots.model import RobotKinematics
-from dressbot.sim.interfaces import GraspStatus, JointLimits, JointState, MoveResult, Pose
-from dressbot.sim.motion import move_joints
+from dressbot.sim.interfaces import GraspStatus, JointLimits, JointState, Pose
 from dressbot.sim.robot import COMMAND_TIMEOUT_S, CONTROL_PERIOD_S
+from dressbot.sim.robot_base import RobotBase
 
 log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
@@ -168,7 +168,7 @@ class RosArm:
         return self._robot._grasp_status(self)
 
 
-class RosRobot:
+class RosRobot(RobotBase["RosArm"]):
     """Base of the ROS adapters (use :func:`dressbot.ros.connect`, or a subclass directly on an
     initialised node).
 
@@ -199,12 +199,7 @@ class RosRobot:
         self.stale_after_s = stale_periods * self.control_period_s
         self._base = Pose(check_array(base_pos, "base_pos", shape=(3,)).copy(), rot_z(float(base_yaw_rad)))
         arms = self.description.arms
-        self.safety = SafetyMonitor(
-            safety or SafetyConfig(),
-            lower_rad={n: np.array([j.lower_rad for j in a.joints]) for n, a in arms.items()},
-            upper_rad={n: np.array([j.upper_rad for j in a.joints]) for n, a in arms.items()},
-            velocity_limit_rad_s={n: np.array([j.velocity_limit_rad_s for j in a.joints]) for n, a in arms.items()},
-        )
+        self.safety = SafetyMonitor.for_arms(safety or SafetyConfig(), arms)
         self.arms: dict[str, RosArm] = {n: self._make_arm(a) for n, a in arms.items()}
         self._state_lock = threading.Lock()
         self._state_cond = threading.Condition(self._state_lock)
@@ -308,10 +303,6 @@ class RosRobot:
     # -- protocol: robot ---------------------------------------------------------------------------------
     state_topic = ""
 
-    def arm(self, name: str) -> RosArm:
-        if name not in self.arms:
-            raise InputError(f"{self.name} has no arm {name!r}; arms: {', '.join(self.arms)}")
-        return self.arms[name]
 
     def base_pose(self) -> Pose:
         return Pose(self._base.p.copy(), self._base.R.copy())
@@ -371,12 +362,7 @@ class RosRobot:
                 self._state_cond.wait(0.002)
         self._check()
 
-    def move_joints(self, targets_rad: Mapping[str, ArrayLike], duration_s: float | None = None,
-                    should_stop: Callable[[], bool] | None = None) -> MoveResult:
-        return move_joints(self, targets_rad, duration_s, should_stop)
 
-    def request_stop(self, reason: str = "user_stop", detail: str = "") -> None:
-        self.safety.request_stop(reason, detail)
 
     @property
     def sim(self) -> None:

@@ -13,7 +13,7 @@ after every step, so rendered images show the kinematic arms.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -34,11 +34,10 @@ from dressbot.sim.interfaces import (
     GripperState,
     JointLimits,
     JointState,
-    MoveResult,
     Pose,
 )
-from dressbot.sim.motion import move_joints
 from dressbot.sim.robot import COMMAND_TIMEOUT_S, CONTROL_PERIOD_S
+from dressbot.sim.robot_base import RobotBase
 
 if TYPE_CHECKING:
     from dressbot.sim.world import World
@@ -200,7 +199,7 @@ class KinematicSimulatorAccess:
         self.world.set_joint_positions(positions)
 
 
-class KinematicRobot:
+class KinematicRobot(RobotBase["KinematicArm"]):
     """Robot protocol without dynamics (the kinematic ablation).
 
     Args:
@@ -229,12 +228,7 @@ class KinematicRobot:
         self.wrench_config = wrench or WrenchEstimatorConfig()
         self._base = Pose(check_array(base_pos, "base_pos", shape=(3,)).copy(), rot_z(float(base_yaw_rad)))
         arms = self.description.arms
-        self.safety = SafetyMonitor(
-            safety or SafetyConfig(),
-            lower_rad={n: np.array([j.lower_rad for j in a.joints]) for n, a in arms.items()},
-            upper_rad={n: np.array([j.upper_rad for j in a.joints]) for n, a in arms.items()},
-            velocity_limit_rad_s={n: np.array([j.velocity_limit_rad_s for j in a.joints]) for n, a in arms.items()},
-        )
+        self.safety = SafetyMonitor.for_arms(safety or SafetyConfig(), arms)
         self._tick = 0
         self._garments: list[GarmentCoupling] = []
         self.scene = scene
@@ -244,10 +238,6 @@ class KinematicRobot:
         self._sim = KinematicSimulatorAccess(self)
         self._mirror()
 
-    def arm(self, name: str) -> KinematicArm:
-        if name not in self.arms:
-            raise InputError(f"{self.name} has no arm {name!r}; arms: {', '.join(self.arms)}")
-        return self.arms[name]
 
     def base_pose(self) -> Pose:
         return Pose(self._base.p.copy(), self._base.R.copy())
@@ -283,12 +273,7 @@ class KinematicRobot:
         self.scene.set_joint_positions({j: float(v) for a in self.arms.values()
                                         for j, v in zip(a.joint_names, a._q, strict=True)})
 
-    def move_joints(self, targets_rad: Mapping[str, ArrayLike], duration_s: float | None = None,
-                    should_stop: Callable[[], bool] | None = None) -> MoveResult:
-        return move_joints(self, targets_rad, duration_s, should_stop)
 
-    def request_stop(self, reason: str = "user_stop", detail: str = "") -> None:
-        self.safety.request_stop(reason, detail)
 
     @property
     def sim(self) -> KinematicSimulatorAccess:

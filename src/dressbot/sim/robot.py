@@ -9,7 +9,7 @@ scene, and the shared :func:`~dressbot.sim.motion.move_joints`. Simulator-only c
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,8 +18,8 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.core.errors import ConfigError, InputError
 from dressbot.robots import get_robot
 from dressbot.robots.model import RobotKinematics
-from dressbot.sim.interfaces import GarmentCoupling, MoveResult, Pose
-from dressbot.sim.motion import move_joints
+from dressbot.sim.interfaces import GarmentCoupling, Pose
+from dressbot.sim.robot_base import RobotBase
 
 if TYPE_CHECKING:
     from dressbot.sim.world import SimArm, World
@@ -69,7 +69,7 @@ class SimulatorAccess:
         self.world.set_joint_positions(positions)
 
 
-class MujocoRobot:
+class MujocoRobot(RobotBase["SimArm"]):
     """Robot protocol over the arms of one robot in a MuJoCo world.
 
     Args:
@@ -99,10 +99,6 @@ class MujocoRobot:
             arm.command_timeout_s = self.command_timeout_s
         self._sim = SimulatorAccess(self)
 
-    def arm(self, name: str) -> SimArm:
-        if name not in self.arms:
-            raise InputError(f"{self.name} has no arm {name!r}; arms: {', '.join(self.arms)}")
-        return self.arms[name]
 
     def base_pose(self) -> Pose:
         return self.world.body_pose(self.description.base_body)
@@ -114,12 +110,7 @@ class MujocoRobot:
         """Advance the physics by one control period."""
         self.world.step(self._substeps)
 
-    def move_joints(self, targets_rad: Mapping[str, ArrayLike], duration_s: float | None = None,
-                    should_stop: Callable[[], bool] | None = None) -> MoveResult:
-        return move_joints(self, targets_rad, duration_s, should_stop)
 
-    def request_stop(self, reason: str = "user_stop", detail: str = "") -> None:
-        self.safety.request_stop(reason, detail)
 
     @property
     def sim(self) -> SimulatorAccess:

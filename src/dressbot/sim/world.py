@@ -224,12 +224,7 @@ class World:
         for entry in builder._robots:
             desc = entry.description
             arms = {name: a for name, a in desc.arms.items()}
-            monitor = SafetyMonitor(
-                builder.safety,
-                lower_rad={n: np.array([j.lower_rad for j in a.joints]) for n, a in arms.items()},
-                upper_rad={n: np.array([j.upper_rad for j in a.joints]) for n, a in arms.items()},
-                velocity_limit_rad_s={n: np.array([j.velocity_limit_rad_s for j in a.joints]) for n, a in arms.items()},
-            )
+            monitor = SafetyMonitor.for_arms(builder.safety, arms)
             self.safety_monitors[desc.name] = monitor
             for name, a in arms.items():
                 if name in self.arms:
