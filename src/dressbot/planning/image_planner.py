@@ -3,20 +3,27 @@
 The feature ``xi`` (middle of a glove finger's opening) is planned in the 2-D image. Because a point
 does not carry the opening's geometry, the planned object is the pair of unconnected points
 ``xi + offset`` and ``xi - offset``; the planner's validity check tests both against the hand's
-silhouette (the paper's "for simplicity we alter the planner's collision check step"). The paper uses a
-bidirectional RRT*; OMPL's AORRTC (bidirectional, asymptotically optimal) is the default stand-in, and
-RRTstar, InformedRRTstar and RRTConnect are selectable. Planning stops after a fixed number of planner
-iterations (not wall time), so a path is a deterministic function of the inputs and the seed.
+silhouette (the paper's "for simplicity we alter the planner's collision check step").
 
-OMPL is imported when a plan is requested, not at module import.
+The paper uses a bidirectional RRT*. The default planner, ``"BiRRTstar"``
+(:mod:`dressbot.planning.birrt_star`), is one: compiled, over a clearance field of the mask
+(:mod:`dressbot.planning.clearance`), so that states and motions are validated by clearance bounds,
+not by a Python call per state. OMPL's AORRTC, RRTstar, InformedRRTstar and RRTConnect stay
+selectable (validity through Python callbacks, motions stepped every half pixel). Planning stops after
+a fixed number of planner iterations (not wall time), so a path is a deterministic function of the
+inputs and the seed.
+
+OMPL (and OpenCV, for the clearance field) are imported when a plan is requested, not at module import.
 """
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
-from typing import Any, Literal, NamedTuple
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,11 +31,15 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.core.checks import check_array, check_choice, check_positive
 from dressbot.core.errors import InputError, PlanningError
 
+if TYPE_CHECKING:
+    from dressbot.planning.clearance import ClearanceField
+
 log = logging.getLogger(__name__)
 
 F64 = NDArray[np.float64]
-PLANNERS = ("AORRTC", "RRTstar", "InformedRRTstar", "RRTConnect")
-PlannerName = Literal["AORRTC", "RRTstar", "InformedRRTstar", "RRTConnect"]
+PLANNERS = ("BiRRTstar", "AORRTC", "RRTstar", "InformedRRTstar", "RRTConnect")
+PlannerName = Literal["BiRRTstar", "AORRTC", "RRTstar", "InformedRRTstar", "RRTConnect"]
+OMPL_PLANNERS = PLANNERS[1:]
 
 
 @dataclass(frozen=True)
@@ -36,22 +47,27 @@ class ImagePlannerConfig:
     """Settings of :func:`plan_opening_path`.
 
     Attributes:
-        planner: OMPL geometric planner.
-        iterations: planner iterations (termination-condition evaluations) before stopping [-].
+        planner: ``"BiRRTstar"`` (compiled bidirectional informed RRT*) or an OMPL geometric planner.
+        iterations: planner iterations before stopping (OMPL: termination-condition evaluations) [-].
         refine_iterations: if set, stop this many iterations after the first exact solution (or at
             ``iterations``): the search may be long in a narrow passage, the refinement of an
             asymptotically optimal planner stays short [-].
-        range_px: maximum extension of one tree step [px] (0: OMPL's default).
-        validity_resolution: motion-check resolution as a fraction of the image diagonal [-].
-        simplify: shortcut the solution (OMPL's path simplifier) after planning.
+        range_px: maximum extension of one tree step [px] (0: OMPL's default; BiRRTstar needs > 0).
+        validity_resolution: OMPL's motion-check resolution as a fraction of the image diagonal [-]
+            (BiRRTstar validates motions by clearance bounds).
+        simplify: shortcut an OMPL solution (OMPL's path simplifier); BiRRTstar always shortens its
+            path (:func:`dressbot.planning.birrt_star.birrt_star`).
+        margin_px: clearance BiRRTstar's motions keep from the silhouette [px] (a start or goal closer
+            than that lowers it to half their clearance).
     """
 
-    planner: PlannerName = "AORRTC"
-    iterations: int = 1500
+    planner: PlannerName = "BiRRTstar"
+    iterations: int = 20000
     range_px: float = 25.0
     validity_resolution: float = 0.004
     simplify: bool = False
-    refine_iterations: int | None = None
+    refine_iterations: int | None = 1500
+    margin_px: float = 0.01
 
     def validate(self) -> None:
         check_choice(self.planner, "ImagePlannerConfig.planner", PLANNERS)
@@ -60,6 +76,8 @@ class ImagePlannerConfig:
         check_positive(self.validity_resolution, "ImagePlannerConfig.validity_resolution")
         if self.refine_iterations is not None and self.refine_iterations < 0:
             raise InputError(f"ImagePlannerConfig.refine_iterations: expected >= 0, got {self.refine_iterations}")
+        check_positive(self.margin_px, "ImagePlannerConfig.margin_px")
+        check_positive(self.range_px, "ImagePlannerConfig.range_px", strict=self.planner == "BiRRTstar")
 
 
 class ImagePath(NamedTuple):
@@ -135,8 +153,8 @@ def plan_opening_path(
         goal_px: (2,) feature goal (u, v) [px], e.g. the target fingertip.
         offset_px: (2,) half of the opening across the finger [px].
         config: planner settings.
-        seed: OMPL seed; OMPL rejects 0, so seeds are mapped to ``>= 1`` (``seed`` and ``seed + 1``
-            for seed 0 would collide: the mapping is ``max(seed, 0) + 1``).
+        seed: planner seed. OMPL rejects 0, so for OMPL seeds are mapped to ``>= 1`` (``seed`` and
+            ``seed + 1`` for seed 0 would collide: the mapping is ``max(seed, 0) + 1``).
 
     Returns:
         The path (straight line when it is collision-free).
@@ -154,6 +172,57 @@ def plan_opening_path(
         if not obj.valid(*p):
             raise PlanningError(f"{name}: the opening object at {p.round(1).tolist()} collides with the hand",
                                 hint="the opening offset may be wider than the gap between fingers")
+    if cfg.planner == "BiRRTstar":
+        return _plan_birrt_star(obj, start, goal, cfg, seed)
+    return _plan_ompl(obj, start, goal, cfg, seed)
+
+
+_FIELDS: OrderedDict[tuple[tuple[int, ...], bytes], ClearanceField] = OrderedDict()  # most recent last
+
+
+def clearance_field(obstacle_mask: NDArray[np.bool_]) -> ClearanceField:
+    """The clearance field of a mask, reused across plans on the same mask (by content; last 4 kept)."""
+    from dressbot.planning.clearance import ClearanceField
+
+    m = np.asarray(obstacle_mask, dtype=bool)
+    key = (m.shape, hashlib.blake2b(np.packbits(m).tobytes(), digest_size=16).digest())
+    field = _FIELDS.get(key)
+    if field is None:
+        field = ClearanceField(m)
+        _FIELDS[key] = field
+        while len(_FIELDS) > 4:
+            _FIELDS.popitem(last=False)
+    else:
+        _FIELDS.move_to_end(key)
+    return field
+
+
+def _plan_birrt_star(obj: OpeningObject, start: F64, goal: F64, cfg: ImagePlannerConfig, seed: int) -> ImagePath:
+    from dressbot.planning.birrt_star import birrt_star
+
+    field = clearance_field(obj.mask)
+    c_start, c_goal = field.opening_clearance_px(np.stack([start, goal]), obj.offset)
+    margin = min(cfg.margin_px, 0.5 * float(min(c_start, c_goal)))
+    straight = float(np.linalg.norm(goal - start))
+    if margin <= 1e-6:
+        raise PlanningError(f"BiRRTstar: the opening object at the start or goal touches the hand (clearance "
+                            f"{float(min(c_start, c_goal)):.2g} px)", hint="move the start or goal off the silhouette")
+    if field.motion_free(start, goal, obj.offset, margin):
+        return ImagePath(np.stack([start, goal]), straight, straight, True)
+    pts, first, n_it = birrt_star(field, start, goal, obj.offset, iterations=cfg.iterations,
+                                  refine_iterations=cfg.refine_iterations, range_px=cfg.range_px, seed=seed,
+                                  margin_px=margin)
+    if len(pts) < 2:
+        raise PlanningError(f"BiRRTstar: no path within {cfg.iterations} iterations",
+                            hint="the goal may be enclosed by the hand; else raise the planner iteration budget")
+    log.debug("BiRRTstar: first path at iteration %d, stopped at %d, %d waypoints", first, n_it, len(pts))
+    pts[0], pts[-1] = start, goal
+    length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+    return ImagePath(pts, length, straight, True)
+
+
+def _plan_ompl(obj: OpeningObject, start: F64, goal: F64, cfg: ImagePlannerConfig, seed: int) -> ImagePath:
+    straight = float(np.linalg.norm(goal - start))
     if obj.segment_valid(start, goal):
         return ImagePath(np.stack([start, goal]), straight, straight, True)
 

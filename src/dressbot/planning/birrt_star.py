@@ -1,0 +1,636 @@
+"""Bidirectional informed RRT* for the opening object in the image, compiled with numba.
+
+seed 000 §III-D plans the opening object with "a bidirectional RRT*" (its ref. [30]). This module is
+that planner written over the clearance field of :mod:`dressbot.planning.clearance`, so that a state
+check is one lookup and a motion check a few (no Python call per state):
+
+* two trees, rooted at the start and at the goal, grow in turns. Each iteration draws a sample
+  (uniform in the feasible box; once a path is known, uniform in the informed ellipse of the current
+  best cost, Gammell et al. 2014), steers the nearest node of the growing tree towards it by at most
+  ``range_px``, picks the parent of least cost among the nodes within the RRT* radius
+  ``min(range_px, gamma * sqrt(log n / n))`` (Karaman & Frazzoli 2011) and rewires those nodes
+  through the new one when that is shorter (costs of the rewired subtrees are updated);
+* the new node is then joined by a straight motion to the other tree's nearest node and to its nodes
+  within the radius whenever that lowers the best start-goal cost (the bidirectional connection of
+  B-RRT*, Jordan & Perez 2013, with RRT-Connect's greedy step replaced by one straight motion, which is
+  cheap to validate here);
+* the search stops after ``iterations`` iterations, or ``refine_iterations`` after the first path.
+
+The returned path is then shortened (:func:`shorten`): shortcuts between its vertices chosen by a
+dynamic programme, repeated on the path resampled ever closer to its bends, which pulls it taut
+against the corners it wraps (the local optimisation OMPL offers as path simplification).
+
+Random numbers come from a splitmix64 stream seeded by ``seed``: a path is a deterministic function of
+the problem, the settings and the seed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from numpy.typing import NDArray
+
+from dressbot.core.jit import njit
+from dressbot.planning.clearance import _QUEUE, ClearanceField, _k_motion_free, _k_opening_clearance
+
+F64 = NDArray[np.float64]
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_INF = math.inf
+#: RRT*'s k-nearest constant in 2-D, e (1 + 1/2) (Karaman & Frazzoli 2011), times OMPL's rewire factor 1.1
+K_RRG = 1.1 * math.e * 1.5
+#: trees up to this size are searched by a scan of all nodes (grid rings cost more while they are sparse)
+_SCAN_NODES = 4096
+#: slack of the tangency test at a corner, as a fraction of the squared motion length [-]
+_TANGENT_TOL = 0.02
+
+
+@njit
+def _k_uniform(state):  # type: ignore[no-untyped-def]
+    """Next double in [0, 1) of the splitmix64 stream ``state`` (1-element uint64 array)."""
+    state[0] += _GOLDEN
+    z = state[0]
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    z = z ^ (z >> np.uint64(31))
+    return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit
+def _k_cell(x, y, lo_u, lo_v, cell, gw, gh):  # type: ignore[no-untyped-def]
+    cx = min(max(int((x - lo_u) / cell), 0), gw - 1)
+    cy = min(max(int((y - lo_v) / cell), 0), gh - 1)
+    return cx, cy
+
+
+@njit
+def _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout):  # type: ignore[no-untyped-def]
+    """The ``k`` nodes of one tree nearest to (x, y), nearest first, into ``out`` (distances ``dout``).
+
+    Returns their count (less than ``k`` if the tree is smaller).
+    """
+    cx, cy = _k_cell(x, y, lo_u, lo_v, cell, gw, gh)
+    m = 0
+    for ring in range(max(gw, gh) + 1):
+        for gy in range(cy - ring, cy + ring + 1):
+            if gy < 0 or gy >= gh:
+                continue
+            step = 1 if (gy == cy - ring or gy == cy + ring) else max(2 * ring, 1)
+            gx = cx - ring
+            while gx <= cx + ring:
+                if 0 <= gx < gw:
+                    q = head[gy * gw + gx]
+                    while q >= 0:
+                        d = math.hypot(P[q, 0] - x, P[q, 1] - y)
+                        if m < k or d < dout[m - 1]:
+                            s = m if m < k else k - 1
+                            while s > 0 and dout[s - 1] > d:
+                                out[s] = out[s - 1]
+                                dout[s] = dout[s - 1]
+                                s -= 1
+                            out[s] = q
+                            dout[s] = d
+                            if m < k:
+                                m += 1
+                        q = nxt[q]
+                gx += step
+        if m == k and dout[m - 1] <= ring * cell:
+            break
+    return m
+
+
+@njit
+def _k_knearest_brute(P, n, x, y, k, out, dout):  # type: ignore[no-untyped-def]
+    """:func:`_k_knearest` by a scan of all ``n`` nodes (faster while a tree is small or far away)."""
+    m = 0
+    worst = _INF
+    for q in range(n):
+        dx = P[q, 0] - x
+        dy = P[q, 1] - y
+        d2 = dx * dx + dy * dy
+        if d2 >= worst:
+            continue
+        s = m if m < k else k - 1
+        while s > 0 and dout[s - 1] > d2:
+            out[s] = out[s - 1]
+            dout[s] = dout[s - 1]
+            s -= 1
+        out[s] = q
+        dout[s] = d2
+        if m < k:
+            m += 1
+        if m == k:
+            worst = dout[k - 1]
+    for s in range(m):
+        dout[s] = math.sqrt(dout[s])
+    return m
+
+
+@njit
+def _k_knn(P, n, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout, local):  # type: ignore[no-untyped-def]
+    """k nearest nodes: the grid search for ``local`` queries of a large tree, else a scan."""
+    if local and n > _SCAN_NODES // 8 or n > _SCAN_NODES:
+        return _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout)
+    return _k_knearest_brute(P, n, x, y, k, out, dout)
+
+
+@njit
+def _k_add_child(fc, ns, ps, parent, c, p):  # type: ignore[no-untyped-def]
+    parent[c] = p
+    ps[c] = -1
+    ns[c] = fc[p]
+    if fc[p] >= 0:
+        ps[fc[p]] = c
+    fc[p] = c
+
+
+@njit
+def _k_detach(fc, ns, ps, parent, c):  # type: ignore[no-untyped-def]
+    p = parent[c]
+    if ps[c] >= 0:
+        ns[ps[c]] = ns[c]
+    else:
+        fc[p] = ns[c]
+    if ns[c] >= 0:
+        ps[ns[c]] = ps[c]
+    ns[c] = -1
+    ps[c] = -1
+
+
+@njit
+def _k_lower_subtree(C, fc, ns, root, delta, stack):  # type: ignore[no-untyped-def]
+    top = 0
+    stack[top] = root
+    top += 1
+    while top > 0:
+        top -= 1
+        k = stack[top]
+        C[k] -= delta
+        c = fc[k]
+        while c >= 0:
+            stack[top] = c
+            top += 1
+            c = ns[c]
+
+
+@njit
+def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, seed, iterations,  # type: ignore[no-untyped-def]
+                  refine_iterations, range_px, k_rrg, margin, max_near):
+    """The search (module docstring). Returns (path (n, 2), iteration of the first path or -1, iterations run)."""
+    cap = iterations + 2
+    # per-node arrays are written when a node is added (np.empty: a large budget costs no set-up time)
+    P = np.empty((2, cap, 2))
+    C = np.empty((2, cap))
+    K = np.empty((2, cap))
+    parent = np.empty((2, cap), dtype=np.int64)
+    fc = np.empty((2, cap), dtype=np.int64)
+    ns = np.empty((2, cap), dtype=np.int64)
+    ps = np.empty((2, cap), dtype=np.int64)
+    nxt = np.empty((2, cap), dtype=np.int64)
+    cell = max(4.0, math.sqrt((hi_u - lo_u) * (hi_v - lo_v) / 1024.0))  # nearest-neighbour grid [px]
+    gw = int((hi_u - lo_u) / cell) + 1
+    gh = int((hi_v - lo_v) / cell) + 1
+    head = np.full((2, gw * gh), -1, dtype=np.int64)
+    n = np.zeros(2, dtype=np.int64)
+    roots = np.array([[sx, sy], [gx_, gy_]])
+    for t in range(2):
+        P[t, 0, 0] = roots[t, 0]
+        P[t, 0, 1] = roots[t, 1]
+        C[t, 0] = 0.0
+        parent[t, 0] = -1
+        fc[t, 0] = -1
+        ns[t, 0] = -1
+        ps[t, 0] = -1
+        nxt[t, 0] = -1
+        K[t, 0] = _k_opening_clearance(pad, dist, du, dv, roots[t, 0], roots[t, 1])
+        cx, cy = _k_cell(roots[t, 0], roots[t, 1], lo_u, lo_v, cell, gw, gh)
+        head[t, cy * gw + cx] = 0
+        n[t] = 1
+    near = np.empty(max_near, dtype=np.int64)
+    dnear = np.empty(max_near)
+    cand = np.empty(max_near)
+    state = np.empty(max_near, dtype=np.int64)  # 0 unknown, 1 free, 2 blocked
+    queue = np.empty((_QUEUE, 4))
+    stack = np.empty(cap, dtype=np.int64)
+    conn = np.empty((cap, 2), dtype=np.int64)
+    conn_len = np.empty(cap)
+    n_conn = 0
+    best = _INF
+    c_min = math.hypot(gx_ - sx, gy_ - sy)
+    mx = 0.5 * (sx + gx_)
+    my = 0.5 * (sy + gy_)
+    cos_t = (gx_ - sx) / c_min if c_min > 0 else 1.0
+    sin_t = (gy_ - sy) / c_min if c_min > 0 else 0.0
+    box_area = (hi_u - lo_u) * (hi_v - lo_v)
+    rng = np.array([seed], dtype=np.uint64)
+    first = -1
+    it = 0
+    while it < iterations:
+        if first >= 0 and it >= first + refine_iterations:
+            break
+        a = it & 1
+        b = 1 - a
+        it += 1
+        # ---- sample
+        informed = best < _INF and 0.25 * math.pi * best * math.sqrt(max(best * best - c_min * c_min, 0.0)) < box_area
+        x = 0.0
+        y = 0.0
+        got = False
+        if informed:
+            ra = 0.5 * best
+            rb = 0.5 * math.sqrt(max(best * best - c_min * c_min, 0.0))
+            for _ in range(16):
+                rr = math.sqrt(_k_uniform(rng))
+                th = 2.0 * math.pi * _k_uniform(rng)
+                ex = ra * rr * math.cos(th)
+                ey = rb * rr * math.sin(th)
+                x = mx + cos_t * ex - sin_t * ey
+                y = my + sin_t * ex + cos_t * ey
+                if lo_u <= x <= hi_u and lo_v <= y <= hi_v:
+                    got = True
+                    break
+        if not got:
+            x = lo_u + (hi_u - lo_u) * _k_uniform(rng)
+            y = lo_v + (hi_v - lo_v) * _k_uniform(rng)
+        # ---- steer from the nearest node of tree a
+        Pa = P[a]
+        _k_knn(Pa, n[a], head[a], nxt[a], x, y, 1, lo_u, lo_v, cell, gw, gh, near, dnear, False)
+        j = near[0]
+        ddx = x - Pa[j, 0]
+        ddy = y - Pa[j, 1]
+        d = math.hypot(ddx, ddy)
+        if d < 1e-9:
+            continue
+        if d > range_px:
+            x = Pa[j, 0] + ddx * range_px / d
+            y = Pa[j, 1] + ddy * range_px / d
+        if best < _INF and math.hypot(x - sx, y - sy) + math.hypot(x - gx_, y - gy_) >= best:
+            continue  # cannot improve the best path (informed pruning)
+        c_new = _k_opening_clearance(pad, dist, du, dv, x, y)
+        if c_new < margin:
+            continue
+        # ---- choose the parent among the k nearest nodes (k_RRG log n, as OMPL's RRTstar)
+        na = n[a]
+        kn = min(max_near, int(math.ceil(k_rrg * math.log(na + 1.0))) + 1)
+        m = _k_knn(Pa, na, head[a], nxt[a], x, y, kn, lo_u, lo_v, cell, gw, gh, near, dnear, True)
+        Ca = C[a]
+        Ka = K[a]
+        for q in range(m):
+            cand[q] = Ca[near[q]] + dnear[q]
+            state[q] = 0
+        best_q = -1
+        while True:  # lowest candidate cost first; check motions lazily
+            q_min = -1
+            c_q = _INF
+            for q in range(m):
+                if state[q] == 0 and cand[q] < c_q:
+                    c_q = cand[q]
+                    q_min = q
+            if q_min < 0:
+                break
+            k = near[q_min]
+            if _k_motion_free(pad, dist, du, dv, Pa[k, 0], Pa[k, 1], Ka[k], x, y, c_new, margin, queue):
+                state[q_min] = 1
+                best_q = q_min
+                break
+            state[q_min] = 2
+        if best_q < 0:
+            continue
+        i_new = na
+        Pa[i_new, 0] = x
+        Pa[i_new, 1] = y
+        Ca[i_new] = cand[best_q]
+        Ka[i_new] = c_new
+        fc[a, i_new] = -1
+        _k_add_child(fc[a], ns[a], ps[a], parent[a], i_new, near[best_q])
+        cx, cy = _k_cell(x, y, lo_u, lo_v, cell, gw, gh)
+        nxt[a, i_new] = head[a, cy * gw + cx]
+        head[a, cy * gw + cx] = i_new
+        n[a] = na + 1
+        # ---- rewire the near nodes through the new one
+        for q in range(m):
+            k = near[q]
+            new_cost = Ca[i_new] + dnear[q]
+            if q == best_q or new_cost >= Ca[k] - 1e-9:
+                continue
+            if state[q] == 0:
+                free = _k_motion_free(pad, dist, du, dv, Pa[k, 0], Pa[k, 1], Ka[k], x, y, c_new, margin, queue)
+                state[q] = 1 if free else 2
+            if state[q] != 1:
+                continue
+            _k_detach(fc[a], ns[a], ps[a], parent[a], k)
+            _k_add_child(fc[a], ns[a], ps[a], parent[a], k, i_new)
+            _k_lower_subtree(Ca, fc[a], ns[a], k, Ca[k] - new_cost, stack)
+        # ---- connect to the other tree
+        Pb = P[b]
+        Cb = C[b]
+        Kb = K[b]
+        kb = min(max_near, int(math.ceil(k_rrg * math.log(n[b] + 1.0))) + 1)
+        m = _k_knn(Pb, n[b], head[b], nxt[b], x, y, kb, lo_u, lo_v, cell, gw, gh, near, dnear, False)
+        for q in range(m):  # the nearest node, and the others within the steering range
+            cand[q] = Ca[i_new] + dnear[q] + Cb[near[q]] if (q == 0 or dnear[q] <= range_px) else _INF
+        while True:  # the lowest total cost first; the first free motion is this node's best connection
+            q_min = -1
+            c_q = best - 1e-9
+            for q in range(m):
+                if cand[q] < c_q:
+                    c_q = cand[q]
+                    q_min = q
+            if q_min < 0:
+                break
+            cand[q_min] = _INF
+            k = near[q_min]
+            if _k_motion_free(pad, dist, du, dv, x, y, c_new, Pb[k, 0], Pb[k, 1], Kb[k], margin, queue):
+                if a == 0:
+                    conn[n_conn, 0] = i_new
+                    conn[n_conn, 1] = k
+                else:
+                    conn[n_conn, 0] = k
+                    conn[n_conn, 1] = i_new
+                conn_len[n_conn] = dnear[q_min]
+                n_conn += 1
+                best = c_q
+                break
+        # costs fall when subtrees are rewired: the best connection is recomputed
+        for q in range(n_conn):
+            tot = C[0, conn[q, 0]] + conn_len[q] + C[1, conn[q, 1]]
+            if tot < best:
+                best = tot
+        if best < _INF and first < 0:
+            first = it
+    if n_conn == 0:
+        return np.zeros((0, 2)), first, it
+    q_best = 0
+    c_best = _INF
+    for q in range(n_conn):
+        tot = C[0, conn[q, 0]] + conn_len[q] + C[1, conn[q, 1]]
+        if tot < c_best:
+            c_best = tot
+            q_best = q
+    cnt0 = 0
+    k = conn[q_best, 0]
+    while k >= 0:
+        cnt0 += 1
+        k = parent[0, k]
+    cnt1 = 0
+    k = conn[q_best, 1]
+    while k >= 0:
+        cnt1 += 1
+        k = parent[1, k]
+    path = np.empty((cnt0 + cnt1, 2))
+    k = conn[q_best, 0]
+    for s in range(cnt0 - 1, -1, -1):
+        path[s, 0] = P[0, k, 0]
+        path[s, 1] = P[0, k, 1]
+        k = parent[0, k]
+    k = conn[q_best, 1]
+    for s in range(cnt0, cnt0 + cnt1):
+        path[s, 0] = P[1, k, 0]
+        path[s, 1] = P[1, k, 1]
+        k = parent[1, k]
+    return path, first, it
+
+
+@njit
+def _k_shortcut(pad, dist, du, dv, Q, free_next, margin, window):  # type: ignore[no-untyped-def]
+    """Shortest sub-polyline of Q (n, 2) by straight shortcuts between its points (dynamic programme).
+
+    ``free_next[i]`` says that Q[i] -> Q[i + 1] is known to be free (it lies on a checked motion);
+    shortcuts span at most ``window`` points.
+    """
+    nq = Q.shape[0]
+    cq = np.empty(nq)
+    for i in range(nq):
+        cq[i] = _k_opening_clearance(pad, dist, du, dv, Q[i, 0], Q[i, 1])
+    cost = np.full(nq, _INF)
+    prev = -np.ones(nq, dtype=np.int64)
+    queue = np.empty((_QUEUE, 4))
+    cost[0] = 0.0
+    for j in range(1, nq):
+        for i in range(max(0, j - window), j):
+            if cost[i] == _INF:
+                continue
+            d = math.hypot(Q[j, 0] - Q[i, 0], Q[j, 1] - Q[i, 1])
+            c = cost[i] + d + 1e-9  # a hair per segment: fewer vertices among equal lengths
+            if c >= cost[j]:
+                continue
+            if (i == j - 1 and free_next[i]) or _k_motion_free(pad, dist, du, dv, Q[i, 0], Q[i, 1], cq[i],
+                                                               Q[j, 0], Q[j, 1], cq[j], margin, queue):
+                cost[j] = c
+                prev[j] = i
+    cnt = 0
+    k = nq - 1
+    while k >= 0:
+        cnt += 1
+        k = prev[k]
+    out = np.empty((cnt, 2))
+    k = nq - 1
+    for s in range(cnt - 1, -1, -1):
+        out[s, 0] = Q[k, 0]
+        out[s, 1] = Q[k, 1]
+        k = prev[k]
+    return out
+
+
+@njit
+def _k_resample_bends(W, levels):  # type: ignore[no-untyped-def]
+    """Points on every segment of W at fractions 2^-1 .. 2^-levels of its length from both ends."""
+    ns_ = W.shape[0] - 1
+    out = np.empty((ns_ * 2 * levels + 1, 2))
+    s = 0
+    for i in range(ns_):
+        ax, ay = W[i, 0], W[i, 1]
+        bx, by = W[i + 1, 0], W[i + 1, 1]
+        out[s, 0] = ax
+        out[s, 1] = ay
+        s += 1
+        for lv in range(levels, 1, -1):
+            t = 0.5 ** lv
+            out[s, 0] = ax + t * (bx - ax)
+            out[s, 1] = ay + t * (by - ay)
+            s += 1
+        for lv in range(1, levels + 1):
+            t = 1.0 - 0.5 ** lv
+            out[s, 0] = ax + t * (bx - ax)
+            out[s, 1] = ay + t * (by - ay)
+            s += 1
+    out[s, 0] = W[ns_, 0]
+    out[s, 1] = W[ns_, 1]
+    return out[: s + 1]
+
+
+@njit
+def _k_length(W):  # type: ignore[no-untyped-def]
+    s = 0.0
+    for i in range(W.shape[0] - 1):
+        s += math.hypot(W[i + 1, 0] - W[i, 0], W[i + 1, 1] - W[i, 1])
+    return s
+
+
+@njit
+def _k_point_polyline_distance(x, y, W):  # type: ignore[no-untyped-def]
+    best = _INF
+    for i in range(W.shape[0] - 1):
+        ex = W[i + 1, 0] - W[i, 0]
+        ey = W[i + 1, 1] - W[i, 1]
+        ll = ex * ex + ey * ey
+        t = 0.0 if ll == 0.0 else min(max(((x - W[i, 0]) * ex + (y - W[i, 1]) * ey) / ll, 0.0), 1.0)
+        best = min(best, math.hypot(W[i, 0] + t * ex - x, W[i, 1] + t * ey - y))
+    return best
+
+
+@njit
+def _k_corner_graph(pad, dist, du, dv, W, cpos, cside, ckind, margin, radius, push):  # type: ignore[no-untyped-def]
+    """Shortest path from W[0] to W[-1] over W's vertices and the obstacle corners within ``radius`` of W.
+
+    A shortest path among polygonal obstacles bends only at their convex corners; for the opening
+    object these are the mask's corners shifted by ``-offset`` (where ``xi + offset`` touches them)
+    and by ``+offset``. Each corner enters pushed ``push`` px diagonally into the free pixel it is seen
+    from; a motion leaving it must be tangent to it (``ClearanceField.convex_corners``). W's own
+    segments are known to be free, so the result is never longer than W. Lazy A* (edges are checked
+    when a node is expanded).
+    """
+    nw = W.shape[0]
+    nc = cpos.shape[0]
+    X = np.empty((nw + 2 * nc, 2))
+    S = np.zeros((nw + 2 * nc, 2))
+    F = np.zeros(nw + 2 * nc)
+    for i in range(nw):
+        X[i, 0] = W[i, 0]
+        X[i, 1] = W[i, 1]
+    n = nw
+    for c in range(nc):
+        for sgn in (-1.0, 1.0):
+            x = cpos[c, 0] + sgn * du + push * cside[c, 0]
+            y = cpos[c, 1] + sgn * dv + push * cside[c, 1]
+            if _k_point_polyline_distance(x, y, W) > radius:
+                continue
+            if _k_opening_clearance(pad, dist, du, dv, x, y) < margin:
+                continue
+            X[n, 0] = x
+            X[n, 1] = y
+            S[n, 0] = cside[c, 0]
+            S[n, 1] = cside[c, 1]
+            F[n] = ckind[c]
+            n += 1
+    goal = nw - 1
+    cx = np.empty(n)
+    for i in range(n):
+        cx[i] = _k_opening_clearance(pad, dist, du, dv, X[i, 0], X[i, 1])
+    g = np.full(n, _INF)
+    prev = -np.ones(n, dtype=np.int64)
+    closed = np.zeros(n, dtype=np.bool_)
+    queue = np.empty((_QUEUE, 4))
+    g[0] = 0.0
+    while True:
+        u = -1
+        fu = _INF
+        for i in range(n):
+            if not closed[i] and g[i] < _INF:
+                f = g[i] + math.hypot(X[goal, 0] - X[i, 0], X[goal, 1] - X[i, 1])
+                if f < fu:
+                    fu = f
+                    u = i
+        if u < 0 or u == goal:
+            break
+        closed[u] = True
+        for v in range(n):
+            if closed[v] or v == u:
+                continue
+            ex = X[v, 0] - X[u, 0]
+            ey = X[v, 1] - X[u, 1]
+            dd = ex * ex + ey * ey
+            nd = g[u] + math.sqrt(dd)
+            if nd >= g[v]:
+                continue
+            if F[u] != 0.0 and F[u] * (S[u, 0] * ex) * (S[u, 1] * ey) > _TANGENT_TOL * dd:
+                continue
+            if F[v] != 0.0 and F[v] * (S[v, 0] * ex) * (S[v, 1] * ey) > _TANGENT_TOL * dd:
+                continue
+            known = u < nw and v == u + 1
+            if known or _k_motion_free(pad, dist, du, dv, X[u, 0], X[u, 1], cx[u], X[v, 0], X[v, 1], cx[v],
+                                       margin, queue):
+                g[v] = nd
+                prev[v] = u
+    cnt = 0
+    k = goal
+    while k >= 0:
+        cnt += 1
+        k = prev[k]
+    out = np.empty((cnt, 2))
+    k = goal
+    for s in range(cnt - 1, -1, -1):
+        out[s, 0] = X[k, 0]
+        out[s, 1] = X[k, 1]
+        k = prev[k]
+    return out
+
+
+@njit
+def _k_shorten(pad, dist, du, dv, W, margin, rounds, levels, cpos, cside, ckind, radius, push):  # type: ignore[no-untyped-def]
+    """Shortcut W, resample it towards its bends and shortcut again ``rounds`` times, then pull it onto
+    the obstacle corners near it until that no longer shortens it (module docstring)."""
+    free = np.ones(W.shape[0], dtype=np.bool_)
+    W = _k_shortcut(pad, dist, du, dv, W, free, margin, W.shape[0])
+    for _ in range(rounds):
+        if W.shape[0] <= 2:
+            break
+        Q = _k_resample_bends(W, levels)
+        free = np.ones(Q.shape[0], dtype=np.bool_)
+        W = _k_shortcut(pad, dist, du, dv, Q, free, margin, 6 * levels)
+    length = _k_length(W)
+    for _ in range(4):
+        if W.shape[0] <= 2:
+            break
+        W2 = _k_corner_graph(pad, dist, du, dv, W, cpos, cside, ckind, margin, radius, push)
+        l2 = _k_length(W2)
+        improved = length - l2 > 1e-9 * length
+        W = W2
+        length = l2
+        if not improved:
+            break
+    return W
+
+
+def birrt_star(field: ClearanceField, start_px: F64, goal_px: F64, offset_px: F64, *, iterations: int,
+               refine_iterations: int | None, range_px: float, seed: int, margin_px: float,
+               shorten_rounds: int = 1, shorten_levels: int = 4, corner_radius_px: float = 10.0
+               ) -> tuple[F64, int, int]:
+    """Plan the opening object from ``start_px`` to ``goal_px`` over ``field`` (module docstring).
+
+    Args:
+        field: clearance field of the obstacle mask.
+        start_px, goal_px: (2,) feature positions (u, v) [px]; both must have clearance >= ``margin_px``.
+        offset_px: (2,) offset from the feature to one point of the opening object [px].
+        iterations: iteration budget of the search [-].
+        refine_iterations: stop this many iterations after the first path (None: run ``iterations``).
+        range_px: maximum extension of a tree per iteration and cap of the rewiring radius [px].
+        seed: seed of the sample stream (any integer).
+        margin_px: clearance every motion keeps from the obstacles [px].
+        shorten_rounds, shorten_levels: rounds of resampling-and-shortcutting, and the number of
+            resampled points per segment end (fractions 2^-1 .. 2^-levels).
+        corner_radius_px: obstacle corners within this distance of the path are offered to it [px].
+
+    Returns:
+        (waypoints (n, 2), iteration of the first path or -1, iterations run); no waypoints if no path
+        was found.
+    """
+    du, dv = abs(float(offset_px[0])), abs(float(offset_px[1]))
+    lo_u, hi_u = -0.5 + du, field.width - 0.5 - du
+    lo_v, hi_v = -0.5 + dv, field.height - 0.5 - dv
+    seed64 = np.uint64(int(seed) & 0xFFFFFFFFFFFFFFFF)
+    refine = iterations if refine_iterations is None else int(refine_iterations)
+    path, first, n_it = _k_birrt_star(field.pad, field.dist_px, float(offset_px[0]), float(offset_px[1]),
+                                      float(start_px[0]), float(start_px[1]), float(goal_px[0]), float(goal_px[1]),
+                                      lo_u, lo_v, hi_u, hi_v, seed64, int(iterations), refine, float(range_px),
+                                      K_RRG, float(margin_px), 256)
+    if len(path) >= 2:
+        cpos, cside, ckind = field.convex_corners()
+        path = _k_shorten(field.pad, field.dist_px, float(offset_px[0]), float(offset_px[1]), path,
+                          float(margin_px), int(shorten_rounds), int(shorten_levels), cpos, cside, ckind,
+                          float(corner_radius_px), 2.0 * float(margin_px))
+    return np.asarray(path), int(first), int(n_it)
