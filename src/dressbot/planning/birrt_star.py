@@ -44,9 +44,13 @@ _INF = math.inf
 #: RRT*'s k-nearest constant in 2-D, e (1 + 1/2) (Karaman & Frazzoli 2011), times OMPL's rewire factor 1.1
 K_RRG = 1.1 * math.e * 1.5
 #: trees up to this size are searched by a scan of all nodes (grid rings cost more while they are sparse)
-_SCAN_NODES = 4096
+_SCAN_NODES = 256
 #: slack of the tangency test at a corner, as a fraction of the squared motion length [-]
 _TANGENT_TOL = 0.02
+#: the shortest step a tree takes after halving a blocked one [px]
+_MIN_STEP_PX = 1.0
+#: nodes closer than this to the obstacles expand to the narrow-passage corners near them [px]
+_NARROW_PX = 1.0
 
 
 @njit
@@ -68,10 +72,57 @@ def _k_cell(x, y, lo_u, lo_v, cell, gw, gh):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout):  # type: ignore[no-untyped-def]
-    """The ``k`` nodes of one tree nearest to (x, y), nearest first, into ``out`` (distances ``dout``).
+def _k_heap_offer(out, dout, m, k, q, d2):  # type: ignore[no-untyped-def]
+    """Offer node q at squared distance d2 to the max-heap (out, dout) of the k nearest; returns its size."""
+    if m < k:
+        s = m
+        m += 1
+        while s > 0:  # sift up
+            p = (s - 1) // 2
+            if dout[p] >= d2:
+                break
+            out[s] = out[p]
+            dout[s] = dout[p]
+            s = p
+        out[s] = q
+        dout[s] = d2
+        return m
+    if d2 >= dout[0]:
+        return m
+    s = 0
+    while True:  # sift down from the root
+        c = 2 * s + 1
+        if c >= m:
+            break
+        if c + 1 < m and dout[c + 1] > dout[c]:
+            c += 1
+        if dout[c] <= d2:
+            break
+        out[s] = out[c]
+        dout[s] = dout[c]
+        s = c
+    out[s] = q
+    dout[s] = d2
+    return m
 
-    Returns their count (less than ``k`` if the tree is smaller).
+
+@njit
+def _k_heap_finish(dout, m):  # type: ignore[no-untyped-def]
+    """Squared distances of the heap into distances; returns the position of the nearest node."""
+    best = 0
+    for i in range(m):
+        dout[i] = math.sqrt(dout[i])
+        if dout[i] < dout[best]:
+            best = i
+    return best
+
+
+@njit
+def _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout):  # type: ignore[no-untyped-def]
+    """The ``k`` nodes of one tree nearest to (x, y) into ``out`` (distances ``dout``, in heap order).
+
+    Searches the grid in rings outwards. Returns their count (less than ``k`` if the tree is smaller)
+    and the position of the nearest among them.
     """
     cx, cy = _k_cell(x, y, lo_u, lo_v, cell, gw, gh)
     m = 0
@@ -85,54 +136,27 @@ def _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout):  # 
                 if 0 <= gx < gw:
                     q = head[gy * gw + gx]
                     while q >= 0:
-                        d = math.hypot(P[q, 0] - x, P[q, 1] - y)
-                        if m < k or d < dout[m - 1]:
-                            s = m if m < k else k - 1
-                            while s > 0 and dout[s - 1] > d:
-                                out[s] = out[s - 1]
-                                dout[s] = dout[s - 1]
-                                s -= 1
-                            out[s] = q
-                            dout[s] = d
-                            if m < k:
-                                m += 1
+                        m = _k_heap_offer(out, dout, m, k, q, (P[q, 0] - x) ** 2 + (P[q, 1] - y) ** 2)
                         q = nxt[q]
                 gx += step
-        if m == k and dout[m - 1] <= ring * cell:
+        if m == k and dout[0] <= (ring * cell) ** 2:
             break
-    return m
+    return m, _k_heap_finish(dout, m)
 
 
 @njit
 def _k_knearest_brute(P, n, x, y, k, out, dout):  # type: ignore[no-untyped-def]
     """:func:`_k_knearest` by a scan of all ``n`` nodes (faster while a tree is small or far away)."""
     m = 0
-    worst = _INF
     for q in range(n):
-        dx = P[q, 0] - x
-        dy = P[q, 1] - y
-        d2 = dx * dx + dy * dy
-        if d2 >= worst:
-            continue
-        s = m if m < k else k - 1
-        while s > 0 and dout[s - 1] > d2:
-            out[s] = out[s - 1]
-            dout[s] = dout[s - 1]
-            s -= 1
-        out[s] = q
-        dout[s] = d2
-        if m < k:
-            m += 1
-        if m == k:
-            worst = dout[k - 1]
-    for s in range(m):
-        dout[s] = math.sqrt(dout[s])
-    return m
+        m = _k_heap_offer(out, dout, m, k, q, (P[q, 0] - x) ** 2 + (P[q, 1] - y) ** 2)
+    return m, _k_heap_finish(dout, m)
 
 
 @njit
 def _k_knn(P, n, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout, local):  # type: ignore[no-untyped-def]
-    """k nearest nodes: the grid search for ``local`` queries of a large tree, else a scan."""
+    """k nearest nodes (and the position of the nearest among them): the grid search for ``local``
+    queries of a large tree, else a scan."""
     if local and n > _SCAN_NODES // 8 or n > _SCAN_NODES:
         return _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout)
     return _k_knearest_brute(P, n, x, y, k, out, dout)
@@ -178,10 +202,60 @@ def _k_lower_subtree(C, fc, ns, root, delta, stack):  # type: ignore[no-untyped-
 
 
 @njit
+def _k_insert(P, C, K, parent, fc, ns, ps, nxt, head, n, x, y, cost, clr, par, lo_u, lo_v, cell, gw, gh):  # type: ignore[no-untyped-def]
+    """Add a node to one tree (its arrays); returns its index."""
+    i = n[0]
+    P[i, 0] = x
+    P[i, 1] = y
+    C[i] = cost
+    K[i] = clr
+    fc[i] = -1
+    _k_add_child(fc, ns, ps, parent, i, par)
+    cx, cy = _k_cell(x, y, lo_u, lo_v, cell, gw, gh)
+    nxt[i] = head[cy * gw + cx]
+    head[cy * gw + cx] = i
+    n[0] = i + 1
+    return i
+
+
+@njit
+def _k_expand_corners(pad, dist, du, dv, P, C, K, parent, fc, ns, ps, nxt, head, n, i0, corners, ck, in_tree,  # type: ignore[no-untyped-def]
+                      chead, cnxt, ccell, cgw, cgh, lo_u, lo_v, cell, gw, gh, margin, radius, work, queue):
+    """From node i0 of one tree, add every narrow-passage corner visible within ``radius`` as a child,
+    and expand from those in turn (breadth first); ``in_tree`` marks the corners already added."""
+    top = 0
+    work[top] = i0
+    top += 1
+    r2 = radius * radius
+    while top > 0:
+        top -= 1
+        u = work[top]
+        x = P[u, 0]
+        y = P[u, 1]
+        c0x, c0y = _k_cell(x - radius, y - radius, lo_u, lo_v, ccell, cgw, cgh)
+        c1x, c1y = _k_cell(x + radius, y + radius, lo_u, lo_v, ccell, cgw, cgh)
+        for gy in range(c0y, c1y + 1):
+            for gx in range(c0x, c1x + 1):
+                q = chead[gy * cgw + gx]
+                while q >= 0:
+                    if not in_tree[q]:
+                        d2 = (corners[q, 0] - x) ** 2 + (corners[q, 1] - y) ** 2
+                        if d2 <= r2 and _k_motion_free(pad, dist, du, dv, x, y, K[u], corners[q, 0], corners[q, 1],
+                                                       ck[q], margin, queue):
+                            in_tree[q] = True
+                            v = _k_insert(P, C, K, parent, fc, ns, ps, nxt, head, n, corners[q, 0], corners[q, 1],
+                                          C[u] + math.sqrt(d2), ck[q], u, lo_u, lo_v, cell, gw, gh)
+                            work[top] = v
+                            top += 1
+                    q = cnxt[q]
+
+
+@njit
 def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, seed, iterations,  # type: ignore[no-untyped-def]
-                  refine_iterations, range_px, k_rrg, margin, max_near):
+                  refine_iterations, range_px, k_rrg, margin, max_near, corners, corner_radius):
     """The search (module docstring). Returns (path (n, 2), iteration of the first path or -1, iterations run)."""
-    cap = iterations + 2
+    nc = corners.shape[0]
+    cap = iterations + 2 + nc
     # per-node arrays are written when a node is added (np.empty: a large budget costs no set-up time)
     P = np.empty((2, cap, 2))
     C = np.empty((2, cap))
@@ -191,7 +265,7 @@ def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, s
     ns = np.empty((2, cap), dtype=np.int64)
     ps = np.empty((2, cap), dtype=np.int64)
     nxt = np.empty((2, cap), dtype=np.int64)
-    cell = max(4.0, math.sqrt((hi_u - lo_u) * (hi_v - lo_v) / 1024.0))  # nearest-neighbour grid [px]
+    cell = max(4.0, math.sqrt((hi_u - lo_u) * (hi_v - lo_v) / 4096.0))  # nearest-neighbour grid [px]
     gw = int((hi_u - lo_u) / cell) + 1
     gh = int((hi_v - lo_v) / cell) + 1
     head = np.full((2, gw * gh), -1, dtype=np.int64)
@@ -210,11 +284,30 @@ def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, s
         cx, cy = _k_cell(roots[t, 0], roots[t, 1], lo_u, lo_v, cell, gw, gh)
         head[t, cy * gw + cx] = 0
         n[t] = 1
+    queue = np.empty((_QUEUE, 4))
+    # narrow-passage corners (module docstring), bucketed for the range queries of the expansion
+    ccell = max(corner_radius, 1.0)
+    cgw = int((hi_u - lo_u) / ccell) + 1
+    cgh = int((hi_v - lo_v) / ccell) + 1
+    chead = np.full(cgw * cgh, -1, dtype=np.int64)
+    cnxt = np.full(max(nc, 1), -1, dtype=np.int64)
+    ck = np.empty(max(nc, 1))
+    for q in range(nc):
+        ck[q] = _k_opening_clearance(pad, dist, du, dv, corners[q, 0], corners[q, 1])
+        cx, cy = _k_cell(corners[q, 0], corners[q, 1], lo_u, lo_v, ccell, cgw, cgh)
+        cnxt[q] = chead[cy * cgw + cx]
+        chead[cy * cgw + cx] = q
+    in_tree = np.zeros((2, max(nc, 1)), dtype=np.bool_)
+    work = np.empty(max(nc, 1) + 1, dtype=np.int64)
+    for t in range(2):
+        if nc > 0 and K[t, 0] < _NARROW_PX:
+            _k_expand_corners(pad, dist, du, dv, P[t], C[t], K[t], parent[t], fc[t], ns[t], ps[t], nxt[t], head[t],
+                              n[t:t + 1], 0, corners, ck, in_tree[t], chead, cnxt, ccell, cgw, cgh, lo_u, lo_v, cell,
+                              gw, gh, margin, corner_radius, work, queue)
     near = np.empty(max_near, dtype=np.int64)
     dnear = np.empty(max_near)
     cand = np.empty(max_near)
     state = np.empty(max_near, dtype=np.int64)  # 0 unknown, 1 free, 2 blocked
-    queue = np.empty((_QUEUE, 4))
     stack = np.empty(cap, dtype=np.int64)
     conn = np.empty((cap, 2), dtype=np.int64)
     conn_len = np.empty(cap)
@@ -265,52 +358,55 @@ def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, s
         d = math.hypot(ddx, ddy)
         if d < 1e-9:
             continue
-        if d > range_px:
-            x = Pa[j, 0] + ddx * range_px / d
-            y = Pa[j, 1] + ddy * range_px / d
+        # a step of at most range_px towards the sample; if it is not free, half of it, and so on down to
+        # _MIN_STEP_PX (narrow corridors admit short steps only; stopping at the obstacle instead would
+        # crowd the trees against the walls)
+        step = min(d, range_px)
+        c_new = -1.0
+        while True:
+            x = Pa[j, 0] + ddx * step / d
+            y = Pa[j, 1] + ddy * step / d
+            c_new = _k_opening_clearance(pad, dist, du, dv, x, y)
+            if c_new >= margin and _k_motion_free(pad, dist, du, dv, Pa[j, 0], Pa[j, 1], K[a, j], x, y, c_new,
+                                                  margin, queue):
+                break
+            step *= 0.5
+            if step < _MIN_STEP_PX:
+                break
+        if step < _MIN_STEP_PX:
+            continue
         if best < _INF and math.hypot(x - sx, y - sy) + math.hypot(x - gx_, y - gy_) >= best:
             continue  # cannot improve the best path (informed pruning)
-        c_new = _k_opening_clearance(pad, dist, du, dv, x, y)
-        if c_new < margin:
-            continue
         # ---- choose the parent among the k nearest nodes (k_RRG log n, as OMPL's RRTstar)
         na = n[a]
         kn = min(max_near, int(math.ceil(k_rrg * math.log(na + 1.0))) + 1)
-        m = _k_knn(Pa, na, head[a], nxt[a], x, y, kn, lo_u, lo_v, cell, gw, gh, near, dnear, True)
+        m, _ = _k_knn(Pa, na, head[a], nxt[a], x, y, kn, lo_u, lo_v, cell, gw, gh, near, dnear, True)
         Ca = C[a]
         Ka = K[a]
         for q in range(m):
             cand[q] = Ca[near[q]] + dnear[q]
-            state[q] = 0
+            state[q] = 1 if near[q] == j else 0  # the advance from j is free
         best_q = -1
         while True:  # lowest candidate cost first; check motions lazily
             q_min = -1
             c_q = _INF
             for q in range(m):
-                if state[q] == 0 and cand[q] < c_q:
+                if state[q] != 2 and cand[q] < c_q:
                     c_q = cand[q]
                     q_min = q
             if q_min < 0:
                 break
             k = near[q_min]
-            if _k_motion_free(pad, dist, du, dv, Pa[k, 0], Pa[k, 1], Ka[k], x, y, c_new, margin, queue):
+            if state[q_min] == 1 or _k_motion_free(pad, dist, du, dv, Pa[k, 0], Pa[k, 1], Ka[k], x, y, c_new,
+                                                   margin, queue):
                 state[q_min] = 1
                 best_q = q_min
                 break
             state[q_min] = 2
         if best_q < 0:
             continue
-        i_new = na
-        Pa[i_new, 0] = x
-        Pa[i_new, 1] = y
-        Ca[i_new] = cand[best_q]
-        Ka[i_new] = c_new
-        fc[a, i_new] = -1
-        _k_add_child(fc[a], ns[a], ps[a], parent[a], i_new, near[best_q])
-        cx, cy = _k_cell(x, y, lo_u, lo_v, cell, gw, gh)
-        nxt[a, i_new] = head[a, cy * gw + cx]
-        head[a, cy * gw + cx] = i_new
-        n[a] = na + 1
+        i_new = _k_insert(Pa, Ca, Ka, parent[a], fc[a], ns[a], ps[a], nxt[a], head[a], n[a:a + 1], x, y,
+                          cand[best_q], c_new, near[best_q], lo_u, lo_v, cell, gw, gh)
         # ---- rewire the near nodes through the new one
         for q in range(m):
             k = near[q]
@@ -325,14 +421,18 @@ def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, s
             _k_detach(fc[a], ns[a], ps[a], parent[a], k)
             _k_add_child(fc[a], ns[a], ps[a], parent[a], k, i_new)
             _k_lower_subtree(Ca, fc[a], ns[a], k, Ca[k] - new_cost, stack)
+        if nc > 0 and c_new < _NARROW_PX:
+            _k_expand_corners(pad, dist, du, dv, Pa, Ca, Ka, parent[a], fc[a], ns[a], ps[a], nxt[a], head[a],
+                              n[a:a + 1], i_new, corners, ck, in_tree[a], chead, cnxt, ccell, cgw, cgh, lo_u, lo_v,
+                              cell, gw, gh, margin, corner_radius, work, queue)
         # ---- connect to the other tree
         Pb = P[b]
         Cb = C[b]
         Kb = K[b]
         kb = min(max_near, int(math.ceil(k_rrg * math.log(n[b] + 1.0))) + 1)
-        m = _k_knn(Pb, n[b], head[b], nxt[b], x, y, kb, lo_u, lo_v, cell, gw, gh, near, dnear, False)
+        m, q0 = _k_knn(Pb, n[b], head[b], nxt[b], x, y, kb, lo_u, lo_v, cell, gw, gh, near, dnear, False)
         for q in range(m):  # the nearest node, and the others within the steering range
-            cand[q] = Ca[i_new] + dnear[q] + Cb[near[q]] if (q == 0 or dnear[q] <= range_px) else _INF
+            cand[q] = Ca[i_new] + dnear[q] + Cb[near[q]] if (q == q0 or dnear[q] <= range_px) else _INF
         while True:  # the lowest total cost first; the first free motion is this node's best connection
             q_min = -1
             c_q = best - 1e-9
@@ -596,6 +696,32 @@ def _k_shorten(pad, dist, du, dv, W, margin, rounds, levels, cpos, cside, ckind,
     return W
 
 
+#: a corner is in a narrow passage if its clearance 1 px out along both axes is below this [px]
+_NARROW_OUT_PX = 1.0
+#: corners at most this far apart are joined when a tree expands through a narrow passage [px]
+NARROW_CORNER_RADIUS_PX = 6.0
+
+
+def narrow_corners(field: ClearanceField, offset_px: F64, margin_px: float) -> F64:
+    """(n, 2) corner points of the opening object's obstacles that lie in narrow passages [px].
+
+    The convex corners of both translated copies of the obstacle set (``xi + offset`` or ``xi - offset``
+    touching a mask corner), moved 1.5 ``margin_px`` along both axes into the free pixel they are seen from,
+    whose clearance is at least ``margin_px`` but which have another obstacle within about half a pixel
+    (their clearance half a pixel further out, diagonally, is below 0.5 px). A free passage narrower
+    than a pixel between two staircase boundaries is a chain of such corners, each visible from the
+    next; the trees walk it corner by corner (:func:`_k_expand_corners`).
+    """
+    cpos, cside, _ = field.convex_corners()
+    o = np.asarray(offset_px, dtype=float)
+    X = np.concatenate([cpos - o, cpos + o])
+    S = np.concatenate([cside, cside])
+    c_at = field.opening_clearance_px(X + 1.5 * margin_px * S, o)
+    c_out = field.opening_clearance_px(X + S, o)
+    keep = (c_at >= margin_px) & (c_out < _NARROW_OUT_PX)
+    return np.ascontiguousarray(X[keep] + 1.5 * margin_px * S[keep])
+
+
 def birrt_star(field: ClearanceField, start_px: F64, goal_px: F64, offset_px: F64, *, iterations: int,
                refine_iterations: int | None, range_px: float, seed: int, margin_px: float,
                shorten_rounds: int = 1, shorten_levels: int = 4, corner_radius_px: float = 10.0
@@ -619,18 +745,19 @@ def birrt_star(field: ClearanceField, start_px: F64, goal_px: F64, offset_px: F6
         (waypoints (n, 2), iteration of the first path or -1, iterations run); no waypoints if no path
         was found.
     """
-    du, dv = abs(float(offset_px[0])), abs(float(offset_px[1]))
+    o = (float(offset_px[0]), float(offset_px[1]))
+    du, dv = abs(o[0]), abs(o[1])
     lo_u, hi_u = -0.5 + du, field.width - 0.5 - du
     lo_v, hi_v = -0.5 + dv, field.height - 0.5 - dv
     seed64 = np.uint64(int(seed) & 0xFFFFFFFFFFFFFFFF)
     refine = iterations if refine_iterations is None else int(refine_iterations)
-    path, first, n_it = _k_birrt_star(field.pad, field.dist_px, float(offset_px[0]), float(offset_px[1]),
-                                      float(start_px[0]), float(start_px[1]), float(goal_px[0]), float(goal_px[1]),
-                                      lo_u, lo_v, hi_u, hi_v, seed64, int(iterations), refine, float(range_px),
-                                      K_RRG, float(margin_px), 256)
+    cpos, cside, ckind = field.convex_corners()
+    narrow = narrow_corners(field, offset_px, margin_px)
+    path, first, n_it = _k_birrt_star(field.pad, field.dist_px, o[0], o[1], float(start_px[0]), float(start_px[1]),
+                                      float(goal_px[0]), float(goal_px[1]), lo_u, lo_v, hi_u, hi_v, seed64,
+                                      int(iterations), refine, float(range_px), K_RRG, float(margin_px), 256, narrow,
+                                      NARROW_CORNER_RADIUS_PX)
     if len(path) >= 2:
-        cpos, cside, ckind = field.convex_corners()
-        path = _k_shorten(field.pad, field.dist_px, float(offset_px[0]), float(offset_px[1]), path,
-                          float(margin_px), int(shorten_rounds), int(shorten_levels), cpos, cside, ckind,
-                          float(corner_radius_px), 2.0 * float(margin_px))
+        path = _k_shorten(field.pad, field.dist_px, o[0], o[1], path, float(margin_px), int(shorten_rounds),
+                          int(shorten_levels), cpos, cside, ckind, float(corner_radius_px), 2.0 * float(margin_px))
     return np.asarray(path), int(first), int(n_it)
