@@ -1,39 +1,45 @@
 """Bidirectional informed RRT* for the opening object in the image, compiled with numba.
 
-seed 000 §III-D plans the opening object with "a bidirectional RRT*" (its ref. [30]). This module is
-that planner written over the clearance field of :mod:`dressbot.planning.clearance`, so that a state
-check is one lookup and a motion check a few (no Python call per state):
+seed 000 §III-D plans the opening object with "a bidirectional RRT*" (its ref. [30]). This is that
+planner written over the clearance field of :mod:`dressbot.planning.clearance`: a state check is a
+lookup and a motion check a few (:func:`~dressbot.planning.clearance._k_motion_free`), all inside
+compiled code, with no Python call per state.
 
-* two trees, rooted at the start and at the goal, grow in turns. Each iteration draws a sample
-  (uniform in the feasible box; once a path is known, uniform in the informed ellipse of the current
-  best cost, Gammell et al. 2014), steers the nearest node of the growing tree towards it by at most
-  ``range_px``, picks the parent of least cost among the nodes within the RRT* radius
-  ``min(range_px, gamma * sqrt(log n / n))`` (Karaman & Frazzoli 2011) and rewires those nodes
-  through the new one when that is shorter (costs of the rewired subtrees are updated);
-* the new node is then joined by a straight motion to the other tree's nearest node and to its nodes
-  within the radius whenever that lowers the best start-goal cost (the bidirectional connection of
-  B-RRT*, Jordan & Perez 2013, with RRT-Connect's greedy step replaced by one straight motion, which is
-  cheap to validate here);
-* the search stops after ``iterations`` iterations, or ``refine_iterations`` after the first path.
+* Two trees, rooted at the start and at the goal, grow in turns. Each iteration draws a sample
+  (uniform in the box where both points of the object are in the image; once a path is known,
+  uniform in the informed ellipse of its cost, Gammell et al. 2014, and samples that cannot improve
+  it are skipped), steps from the growing tree's nearest node towards it by at most ``range_px``
+  (halving a blocked step down to ``_MIN_STEP_PX``, as narrow corridors admit short steps only),
+  takes as parent the node of least cost among the ``k_RRG log n`` nearest (as OMPL's RRTstar;
+  Karaman & Frazzoli 2011) and rewires those through the new node where that is shorter (the costs
+  of rewired subtrees are updated).
+* The new node is then joined by a straight motion to the other tree: to its nearest node, and to
+  its nodes within ``range_px`` among the ``k_RRG log n`` nearest, lowest total cost first, whenever
+  that lowers the best start-goal cost (B-RRT*'s connection, Jordan & Perez 2013, as one straight
+  motion, which is cheap to validate here).
+* A node closer than ``_NARROW_PX`` to the obstacles adds the narrow-passage corners
+  (:func:`narrow_corners`) it sees within ``NARROW_CORNER_RADIUS_PX`` as children, and those theirs:
+  the free space of an opening object that straddles a finger is often a sliver under a pixel wide
+  along the finger's staircase outline, which random steps almost never follow.
+* The search stops after ``iterations`` iterations, or ``refine_iterations`` after the first path.
 
-The returned path is then shortened (:func:`shorten`): shortcuts between its vertices chosen by a
-dynamic programme, repeated on the path resampled ever closer to its bends, which pulls it taut
-against the corners it wraps (the local optimisation OMPL offers as path simplification).
-
-Random numbers come from a splitmix64 stream seeded by ``seed``: a path is a deterministic function of
-the problem, the settings and the seed.
+The path is then shortened (:mod:`dressbot.planning.path_shortening`). Random numbers come from a
+splitmix64 stream seeded by ``seed``: a path is a deterministic function of the problem, the
+settings and the seed.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-from numpy.typing import NDArray
-
+from dressbot.core.checks import check_array
 from dressbot.core.jit import njit
 from dressbot.planning.clearance import _QUEUE, ClearanceField, _k_motion_free, _k_opening_clearance
+from dressbot.planning.path_shortening import shorten_path
 
 F64 = NDArray[np.float64]
 
@@ -45,8 +51,6 @@ _INF = math.inf
 K_RRG = 1.1 * math.e * 1.5
 #: trees up to this size are searched by a scan of all nodes (grid rings cost more while they are sparse)
 _SCAN_NODES = 256
-#: slack of the tangency test at a corner, as a fraction of the squared motion length [-]
-_TANGENT_TOL = 0.02
 #: the shortest step a tree takes after halving a blocked one [px]
 _MIN_STEP_PX = 1.0
 #: nodes closer than this to the obstacles expand to the narrow-passage corners near them [px]
@@ -54,7 +58,7 @@ _NARROW_PX = 1.0
 
 
 @njit
-def _k_uniform(state):  # type: ignore[no-untyped-def]
+def _k_uniform(state):
     """Next double in [0, 1) of the splitmix64 stream ``state`` (1-element uint64 array)."""
     state[0] += _GOLDEN
     z = state[0]
@@ -65,14 +69,14 @@ def _k_uniform(state):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_cell(x, y, lo_u, lo_v, cell, gw, gh):  # type: ignore[no-untyped-def]
+def _k_cell(x, y, lo_u, lo_v, cell, gw, gh):
     cx = min(max(int((x - lo_u) / cell), 0), gw - 1)
     cy = min(max(int((y - lo_v) / cell), 0), gh - 1)
     return cx, cy
 
 
 @njit
-def _k_heap_offer(out, dout, m, k, q, d2):  # type: ignore[no-untyped-def]
+def _k_heap_offer(out, dout, m, k, q, d2):
     """Offer node q at squared distance d2 to the max-heap (out, dout) of the k nearest; returns its size."""
     if m < k:
         s = m
@@ -107,7 +111,7 @@ def _k_heap_offer(out, dout, m, k, q, d2):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_heap_finish(dout, m):  # type: ignore[no-untyped-def]
+def _k_heap_finish(dout, m):
     """Squared distances of the heap into distances; returns the position of the nearest node."""
     best = 0
     for i in range(m):
@@ -118,7 +122,7 @@ def _k_heap_finish(dout, m):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout):  # type: ignore[no-untyped-def]
+def _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout):
     """The ``k`` nodes of one tree nearest to (x, y) into ``out`` (distances ``dout``, in heap order).
 
     Searches the grid in rings outwards. Returns their count (less than ``k`` if the tree is smaller)
@@ -145,7 +149,7 @@ def _k_knearest(P, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout):  # 
 
 
 @njit
-def _k_knearest_brute(P, n, x, y, k, out, dout):  # type: ignore[no-untyped-def]
+def _k_knearest_brute(P, n, x, y, k, out, dout):
     """:func:`_k_knearest` by a scan of all ``n`` nodes (faster while a tree is small or far away)."""
     m = 0
     for q in range(n):
@@ -154,7 +158,7 @@ def _k_knearest_brute(P, n, x, y, k, out, dout):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_knn(P, n, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout, local):  # type: ignore[no-untyped-def]
+def _k_knn(P, n, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout, local):
     """k nearest nodes (and the position of the nearest among them): the grid search for ``local``
     queries of a large tree, else a scan."""
     if local and n > _SCAN_NODES // 8 or n > _SCAN_NODES:
@@ -163,7 +167,7 @@ def _k_knn(P, n, head, nxt, x, y, k, lo_u, lo_v, cell, gw, gh, out, dout, local)
 
 
 @njit
-def _k_add_child(fc, ns, ps, parent, c, p):  # type: ignore[no-untyped-def]
+def _k_add_child(fc, ns, ps, parent, c, p):
     parent[c] = p
     ps[c] = -1
     ns[c] = fc[p]
@@ -173,7 +177,7 @@ def _k_add_child(fc, ns, ps, parent, c, p):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_detach(fc, ns, ps, parent, c):  # type: ignore[no-untyped-def]
+def _k_detach(fc, ns, ps, parent, c):
     p = parent[c]
     if ps[c] >= 0:
         ns[ps[c]] = ns[c]
@@ -186,7 +190,7 @@ def _k_detach(fc, ns, ps, parent, c):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_lower_subtree(C, fc, ns, root, delta, stack):  # type: ignore[no-untyped-def]
+def _k_lower_subtree(C, fc, ns, root, delta, stack):
     top = 0
     stack[top] = root
     top += 1
@@ -202,7 +206,7 @@ def _k_lower_subtree(C, fc, ns, root, delta, stack):  # type: ignore[no-untyped-
 
 
 @njit
-def _k_insert(P, C, K, parent, fc, ns, ps, nxt, head, n, x, y, cost, clr, par, lo_u, lo_v, cell, gw, gh):  # type: ignore[no-untyped-def]
+def _k_insert(P, C, K, parent, fc, ns, ps, nxt, head, n, x, y, cost, clr, par, lo_u, lo_v, cell, gw, gh):
     """Add a node to one tree (its arrays); returns its index."""
     i = n[0]
     P[i, 0] = x
@@ -219,7 +223,7 @@ def _k_insert(P, C, K, parent, fc, ns, ps, nxt, head, n, x, y, cost, clr, par, l
 
 
 @njit
-def _k_expand_corners(pad, dist, du, dv, P, C, K, parent, fc, ns, ps, nxt, head, n, i0, corners, ck, in_tree,  # type: ignore[no-untyped-def]
+def _k_expand_corners(pad, dist, du, dv, P, C, K, parent, fc, ns, ps, nxt, head, n, i0, corners, ck, in_tree,
                       chead, cnxt, ccell, cgw, cgh, lo_u, lo_v, cell, gw, gh, margin, radius, work, queue):
     """From node i0 of one tree, add every narrow-passage corner visible within ``radius`` as a child,
     and expand from those in turn (breadth first); ``in_tree`` marks the corners already added."""
@@ -251,7 +255,7 @@ def _k_expand_corners(pad, dist, du, dv, P, C, K, parent, fc, ns, ps, nxt, head,
 
 
 @njit
-def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, seed, iterations,  # type: ignore[no-untyped-def]
+def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, seed, iterations,
                   refine_iterations, range_px, k_rrg, margin, max_near, corners, corner_radius):
     """The search (module docstring). Returns (path (n, 2), iteration of the first path or -1, iterations run)."""
     nc = corners.shape[0]
@@ -495,269 +499,80 @@ def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, s
     return path, first, it
 
 
-@njit
-def _k_shortcut(pad, dist, du, dv, Q, free_next, margin, window):  # type: ignore[no-untyped-def]
-    """Shortest sub-polyline of Q (n, 2) by straight shortcuts between its points (dynamic programme).
-
-    ``free_next[i]`` says that Q[i] -> Q[i + 1] is known to be free (it lies on a checked motion);
-    shortcuts span at most ``window`` points.
-    """
-    nq = Q.shape[0]
-    cq = np.empty(nq)
-    for i in range(nq):
-        cq[i] = _k_opening_clearance(pad, dist, du, dv, Q[i, 0], Q[i, 1])
-    cost = np.full(nq, _INF)
-    prev = -np.ones(nq, dtype=np.int64)
-    queue = np.empty((_QUEUE, 4))
-    cost[0] = 0.0
-    for j in range(1, nq):
-        for i in range(max(0, j - window), j):
-            if cost[i] == _INF:
-                continue
-            d = math.hypot(Q[j, 0] - Q[i, 0], Q[j, 1] - Q[i, 1])
-            c = cost[i] + d + 1e-9  # a hair per segment: fewer vertices among equal lengths
-            if c >= cost[j]:
-                continue
-            if (i == j - 1 and free_next[i]) or _k_motion_free(pad, dist, du, dv, Q[i, 0], Q[i, 1], cq[i],
-                                                               Q[j, 0], Q[j, 1], cq[j], margin, queue):
-                cost[j] = c
-                prev[j] = i
-    cnt = 0
-    k = nq - 1
-    while k >= 0:
-        cnt += 1
-        k = prev[k]
-    out = np.empty((cnt, 2))
-    k = nq - 1
-    for s in range(cnt - 1, -1, -1):
-        out[s, 0] = Q[k, 0]
-        out[s, 1] = Q[k, 1]
-        k = prev[k]
-    return out
-
-
-@njit
-def _k_resample_bends(W, levels):  # type: ignore[no-untyped-def]
-    """Points on every segment of W at fractions 2^-1 .. 2^-levels of its length from both ends."""
-    ns_ = W.shape[0] - 1
-    out = np.empty((ns_ * 2 * levels + 1, 2))
-    s = 0
-    for i in range(ns_):
-        ax, ay = W[i, 0], W[i, 1]
-        bx, by = W[i + 1, 0], W[i + 1, 1]
-        out[s, 0] = ax
-        out[s, 1] = ay
-        s += 1
-        for lv in range(levels, 1, -1):
-            t = 0.5 ** lv
-            out[s, 0] = ax + t * (bx - ax)
-            out[s, 1] = ay + t * (by - ay)
-            s += 1
-        for lv in range(1, levels + 1):
-            t = 1.0 - 0.5 ** lv
-            out[s, 0] = ax + t * (bx - ax)
-            out[s, 1] = ay + t * (by - ay)
-            s += 1
-    out[s, 0] = W[ns_, 0]
-    out[s, 1] = W[ns_, 1]
-    return out[: s + 1]
-
-
-@njit
-def _k_length(W):  # type: ignore[no-untyped-def]
-    s = 0.0
-    for i in range(W.shape[0] - 1):
-        s += math.hypot(W[i + 1, 0] - W[i, 0], W[i + 1, 1] - W[i, 1])
-    return s
-
-
-@njit
-def _k_point_polyline_distance(x, y, W):  # type: ignore[no-untyped-def]
-    best = _INF
-    for i in range(W.shape[0] - 1):
-        ex = W[i + 1, 0] - W[i, 0]
-        ey = W[i + 1, 1] - W[i, 1]
-        ll = ex * ex + ey * ey
-        t = 0.0 if ll == 0.0 else min(max(((x - W[i, 0]) * ex + (y - W[i, 1]) * ey) / ll, 0.0), 1.0)
-        best = min(best, math.hypot(W[i, 0] + t * ex - x, W[i, 1] + t * ey - y))
-    return best
-
-
-@njit
-def _k_corner_graph(pad, dist, du, dv, W, cpos, cside, ckind, margin, radius, push):  # type: ignore[no-untyped-def]
-    """Shortest path from W[0] to W[-1] over W's vertices and the obstacle corners within ``radius`` of W.
-
-    A shortest path among polygonal obstacles bends only at their convex corners; for the opening
-    object these are the mask's corners shifted by ``-offset`` (where ``xi + offset`` touches them)
-    and by ``+offset``. Each corner enters pushed ``push`` px diagonally into the free pixel it is seen
-    from; a motion leaving it must be tangent to it (``ClearanceField.convex_corners``). W's own
-    segments are known to be free, so the result is never longer than W. Lazy A* (edges are checked
-    when a node is expanded).
-    """
-    nw = W.shape[0]
-    nc = cpos.shape[0]
-    X = np.empty((nw + 2 * nc, 2))
-    S = np.zeros((nw + 2 * nc, 2))
-    F = np.zeros(nw + 2 * nc)
-    for i in range(nw):
-        X[i, 0] = W[i, 0]
-        X[i, 1] = W[i, 1]
-    n = nw
-    for c in range(nc):
-        for sgn in (-1.0, 1.0):
-            x = cpos[c, 0] + sgn * du + push * cside[c, 0]
-            y = cpos[c, 1] + sgn * dv + push * cside[c, 1]
-            if _k_point_polyline_distance(x, y, W) > radius:
-                continue
-            if _k_opening_clearance(pad, dist, du, dv, x, y) < margin:
-                continue
-            X[n, 0] = x
-            X[n, 1] = y
-            S[n, 0] = cside[c, 0]
-            S[n, 1] = cside[c, 1]
-            F[n] = ckind[c]
-            n += 1
-    goal = nw - 1
-    cx = np.empty(n)
-    for i in range(n):
-        cx[i] = _k_opening_clearance(pad, dist, du, dv, X[i, 0], X[i, 1])
-    g = np.full(n, _INF)
-    prev = -np.ones(n, dtype=np.int64)
-    closed = np.zeros(n, dtype=np.bool_)
-    queue = np.empty((_QUEUE, 4))
-    g[0] = 0.0
-    while True:
-        u = -1
-        fu = _INF
-        for i in range(n):
-            if not closed[i] and g[i] < _INF:
-                f = g[i] + math.hypot(X[goal, 0] - X[i, 0], X[goal, 1] - X[i, 1])
-                if f < fu:
-                    fu = f
-                    u = i
-        if u < 0 or u == goal:
-            break
-        closed[u] = True
-        for v in range(n):
-            if closed[v] or v == u:
-                continue
-            ex = X[v, 0] - X[u, 0]
-            ey = X[v, 1] - X[u, 1]
-            dd = ex * ex + ey * ey
-            nd = g[u] + math.sqrt(dd)
-            if nd >= g[v]:
-                continue
-            if F[u] != 0.0 and F[u] * (S[u, 0] * ex) * (S[u, 1] * ey) > _TANGENT_TOL * dd:
-                continue
-            if F[v] != 0.0 and F[v] * (S[v, 0] * ex) * (S[v, 1] * ey) > _TANGENT_TOL * dd:
-                continue
-            known = u < nw and v == u + 1
-            if known or _k_motion_free(pad, dist, du, dv, X[u, 0], X[u, 1], cx[u], X[v, 0], X[v, 1], cx[v],
-                                       margin, queue):
-                g[v] = nd
-                prev[v] = u
-    cnt = 0
-    k = goal
-    while k >= 0:
-        cnt += 1
-        k = prev[k]
-    out = np.empty((cnt, 2))
-    k = goal
-    for s in range(cnt - 1, -1, -1):
-        out[s, 0] = X[k, 0]
-        out[s, 1] = X[k, 1]
-        k = prev[k]
-    return out
-
-
-@njit
-def _k_shorten(pad, dist, du, dv, W, margin, rounds, levels, cpos, cside, ckind, radius, push):  # type: ignore[no-untyped-def]
-    """Shortcut W, resample it towards its bends and shortcut again ``rounds`` times, then pull it onto
-    the obstacle corners near it until that no longer shortens it (module docstring)."""
-    free = np.ones(W.shape[0], dtype=np.bool_)
-    W = _k_shortcut(pad, dist, du, dv, W, free, margin, W.shape[0])
-    for _ in range(rounds):
-        if W.shape[0] <= 2:
-            break
-        Q = _k_resample_bends(W, levels)
-        free = np.ones(Q.shape[0], dtype=np.bool_)
-        W = _k_shortcut(pad, dist, du, dv, Q, free, margin, 6 * levels)
-    length = _k_length(W)
-    for _ in range(4):
-        if W.shape[0] <= 2:
-            break
-        W2 = _k_corner_graph(pad, dist, du, dv, W, cpos, cside, ckind, margin, radius, push)
-        l2 = _k_length(W2)
-        improved = length - l2 > 1e-9 * length
-        W = W2
-        length = l2
-        if not improved:
-            break
-    return W
-
-
 #: a corner is in a narrow passage if its clearance 1 px out along both axes is below this [px]
 _NARROW_OUT_PX = 1.0
 #: corners at most this far apart are joined when a tree expands through a narrow passage [px]
 NARROW_CORNER_RADIUS_PX = 6.0
+#: capacity of the near-node buffers (k_RRG log n stays far below it for any budget)
+_MAX_NEAR = 256
+
+
+class BiRRTStarResult(NamedTuple):
+    """Outcome of :func:`birrt_star`.
+
+    Attributes:
+        waypoints_px: (n, 2) shortened path of the feature (empty if no path was found) [px].
+        first_iteration: iteration at which the trees first met (-1: never) [-].
+        iterations: iterations run [-].
+    """
+
+    waypoints_px: F64
+    first_iteration: int
+    iterations: int
 
 
 def narrow_corners(field: ClearanceField, offset_px: F64, margin_px: float) -> F64:
-    """(n, 2) corner points of the opening object's obstacles that lie in narrow passages [px].
+    """(n, 2) corners of the opening object's obstacles that lie in narrow passages [px].
 
-    The convex corners of both translated copies of the obstacle set (``xi + offset`` or ``xi - offset``
-    touching a mask corner), moved 1.5 ``margin_px`` along both axes into the free pixel they are seen from,
-    whose clearance is at least ``margin_px`` but which have another obstacle within about half a pixel
-    (their clearance half a pixel further out, diagonally, is below 0.5 px). A free passage narrower
-    than a pixel between two staircase boundaries is a chain of such corners, each visible from the
-    next; the trees walk it corner by corner (:func:`_k_expand_corners`).
+    The convex corners of both translated copies of the obstacle set (``xi + offset`` or
+    ``xi - offset`` on a mask corner), moved ``1.5 margin_px`` along both axes into the free pixel
+    they are seen from, where the opening object keeps ``margin_px``, and whose clearance one pixel
+    further out (along both axes) is below ``_NARROW_OUT_PX``: another obstacle is near. A passage
+    narrower than a pixel between two staircase boundaries is a chain of such corners, each visible
+    from the next, which the trees walk corner by corner.
     """
     cpos, cside, _ = field.convex_corners()
     o = np.asarray(offset_px, dtype=float)
     X = np.concatenate([cpos - o, cpos + o])
     S = np.concatenate([cside, cside])
-    c_at = field.opening_clearance_px(X + 1.5 * margin_px * S, o)
-    c_out = field.opening_clearance_px(X + S, o)
-    keep = (c_at >= margin_px) & (c_out < _NARROW_OUT_PX)
-    return np.ascontiguousarray(X[keep] + 1.5 * margin_px * S[keep])
+    at = X + 1.5 * margin_px * S
+    keep = (field.opening_clearance_px(at, o) >= margin_px) & (field.opening_clearance_px(X + S, o) < _NARROW_OUT_PX)
+    return np.ascontiguousarray(at[keep])
 
 
-def birrt_star(field: ClearanceField, start_px: F64, goal_px: F64, offset_px: F64, *, iterations: int,
-               refine_iterations: int | None, range_px: float, seed: int, margin_px: float,
-               shorten_rounds: int = 1, shorten_levels: int = 4, corner_radius_px: float = 10.0
-               ) -> tuple[F64, int, int]:
+def birrt_star(field: ClearanceField, start_px: ArrayLike, goal_px: ArrayLike, offset_px: ArrayLike, *,
+               iterations: int, refine_iterations: int | None, range_px: float, seed: int, margin_px: float,
+               corner_radius_px: float = 10.0) -> BiRRTStarResult:
     """Plan the opening object from ``start_px`` to ``goal_px`` over ``field`` (module docstring).
 
     Args:
         field: clearance field of the obstacle mask.
-        start_px, goal_px: (2,) feature positions (u, v) [px]; both must have clearance >= ``margin_px``.
+        start_px, goal_px: (2,) feature positions (u, v) [px]; the opening object must keep
+            ``margin_px`` at both.
         offset_px: (2,) offset from the feature to one point of the opening object [px].
         iterations: iteration budget of the search [-].
         refine_iterations: stop this many iterations after the first path (None: run ``iterations``).
-        range_px: maximum extension of a tree per iteration and cap of the rewiring radius [px].
+        range_px: longest tree step [px].
         seed: seed of the sample stream (any integer).
         margin_px: clearance every motion keeps from the obstacles [px].
-        shorten_rounds, shorten_levels: rounds of resampling-and-shortcutting, and the number of
-            resampled points per segment end (fractions 2^-1 .. 2^-levels).
-        corner_radius_px: obstacle corners within this distance of the path are offered to it [px].
-
-    Returns:
-        (waypoints (n, 2), iteration of the first path or -1, iterations run); no waypoints if no path
-        was found.
+        corner_radius_px: obstacle corners within this distance of the path are offered to it when it
+            is shortened [px].
     """
-    o = (float(offset_px[0]), float(offset_px[1]))
-    du, dv = abs(o[0]), abs(o[1])
+    s = check_array(start_px, "start_px", shape=(2,))
+    g = check_array(goal_px, "goal_px", shape=(2,))
+    o = check_array(offset_px, "offset_px", shape=(2,))
+    du, dv = abs(float(o[0])), abs(float(o[1]))
     lo_u, hi_u = -0.5 + du, field.width - 0.5 - du
     lo_v, hi_v = -0.5 + dv, field.height - 0.5 - dv
-    seed64 = np.uint64(int(seed) & 0xFFFFFFFFFFFFFFFF)
     refine = iterations if refine_iterations is None else int(refine_iterations)
-    cpos, cside, ckind = field.convex_corners()
-    narrow = narrow_corners(field, offset_px, margin_px)
-    path, first, n_it = _k_birrt_star(field.pad, field.dist_px, o[0], o[1], float(start_px[0]), float(start_px[1]),
-                                      float(goal_px[0]), float(goal_px[1]), lo_u, lo_v, hi_u, hi_v, seed64,
-                                      int(iterations), refine, float(range_px), K_RRG, float(margin_px), 256, narrow,
-                                      NARROW_CORNER_RADIUS_PX)
+    path, first, n_it = _k_birrt_star(field.pad, field.dist_px, float(o[0]), float(o[1]), float(s[0]), float(s[1]),
+                                      float(g[0]), float(g[1]), lo_u, lo_v, hi_u, hi_v,
+                                      np.uint64(int(seed) & 0xFFFFFFFFFFFFFFFF), int(iterations), refine,
+                                      float(range_px), K_RRG, float(margin_px), _MAX_NEAR,
+                                      narrow_corners(field, o, margin_px), NARROW_CORNER_RADIUS_PX)
     if len(path) >= 2:
-        path = _k_shorten(field.pad, field.dist_px, o[0], o[1], path, float(margin_px), int(shorten_rounds),
-                          int(shorten_levels), cpos, cside, ckind, float(corner_radius_px), 2.0 * float(margin_px))
-    return np.asarray(path), int(first), int(n_it)
+        path = shorten_path(field, path, o, margin_px, corner_radius_px)
+    return BiRRTStarResult(np.asarray(path), int(first), int(n_it))
+
+
+__all__ = ["K_RRG", "NARROW_CORNER_RADIUS_PX", "BiRRTStarResult", "birrt_star", "narrow_corners"]

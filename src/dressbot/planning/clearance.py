@@ -44,7 +44,7 @@ EXACT_PIECE_PX = 2.0
 
 
 @njit
-def _k_point_clearance(pad, dist, u, v):  # type: ignore[no-untyped-def]
+def _k_point_clearance(pad, dist, u, v):
     """Clearance of the image point (u, v) [px]; <= 0 in collision (see the module docstring)."""
     H = pad.shape[0] - 2
     W = pad.shape[1] - 2
@@ -78,7 +78,7 @@ def _k_point_clearance(pad, dist, u, v):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_opening_clearance(pad, dist, du, dv, u, v):  # type: ignore[no-untyped-def]
+def _k_opening_clearance(pad, dist, du, dv, u, v):
     """Clearance of the opening object ``xi +- offset`` at xi = (u, v) [px]."""
     a = _k_point_clearance(pad, dist, u + du, v + dv)
     if a <= 0.0:
@@ -87,7 +87,7 @@ def _k_opening_clearance(pad, dist, du, dv, u, v):  # type: ignore[no-untyped-de
 
 
 @njit
-def _k_opening_clearance_many(pad, dist, du, dv, xy):  # type: ignore[no-untyped-def]
+def _k_opening_clearance_many(pad, dist, du, dv, xy):
     out = np.empty(xy.shape[0])
     for k in range(xy.shape[0]):
         out[k] = _k_opening_clearance(pad, dist, du, dv, xy[k, 0], xy[k, 1])
@@ -95,7 +95,7 @@ def _k_opening_clearance_many(pad, dist, du, dv, xy):  # type: ignore[no-untyped
 
 
 @njit
-def _k_point_clearance_many(pad, dist, xy):  # type: ignore[no-untyped-def]
+def _k_point_clearance_many(pad, dist, xy):
     out = np.empty(xy.shape[0])
     for k in range(xy.shape[0]):
         out[k] = _k_point_clearance(pad, dist, xy[k, 0], xy[k, 1])
@@ -103,7 +103,7 @@ def _k_point_clearance_many(pad, dist, xy):  # type: ignore[no-untyped-def]
 
 
 @njit
-def _k_segment_box_distance(ax, ay, bx, by, x0, y0, x1, y1):  # type: ignore[no-untyped-def]
+def _k_segment_box_distance(ax, ay, bx, by, x0, y0, x1, y1):
     """Euclidean distance between the segment a-b and the closed box [x0, x1] x [y0, y1]."""
     # Liang-Barsky clipping: does the segment meet the box?
     ex = bx - ax
@@ -153,7 +153,7 @@ def _k_segment_box_distance(ax, ay, bx, by, x0, y0, x1, y1):  # type: ignore[no-
 
 
 @njit
-def _k_point_segment_free(pad, ax, ay, bx, by, margin):  # type: ignore[no-untyped-def]
+def _k_point_segment_free(pad, ax, ay, bx, by, margin):
     """True if the image segment a-b keeps ``margin`` from every obstacle square and the image border."""
     H = pad.shape[0] - 2
     W = pad.shape[1] - 2
@@ -176,14 +176,14 @@ def _k_point_segment_free(pad, ax, ay, bx, by, margin):  # type: ignore[no-untyp
 
 
 @njit
-def _k_piece_free(pad, du, dv, ax, ay, bx, by, margin):  # type: ignore[no-untyped-def]
+def _k_piece_free(pad, du, dv, ax, ay, bx, by, margin):
     """Exact check of a short motion of the opening object a -> b (both of its points)."""
     return (_k_point_segment_free(pad, ax + du, ay + dv, bx + du, by + dv, margin)
             and _k_point_segment_free(pad, ax - du, ay - dv, bx - du, by - dv, margin))
 
 
 @njit
-def _k_motion_free(pad, dist, du, dv, ax, ay, ca, bx, by, cb, margin, queue):  # type: ignore[no-untyped-def]
+def _k_motion_free(pad, dist, du, dv, ax, ay, ca, bx, by, cb, margin, queue):
     """True if the straight motion of the opening object a -> b keeps ``margin`` everywhere.
 
     ``ca``, ``cb`` are the (lower bounds of the) clearances at a and b; ``queue`` is a work array

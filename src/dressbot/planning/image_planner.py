@@ -66,7 +66,7 @@ class ImagePlannerConfig:
     range_px: float = 25.0
     validity_resolution: float = 0.004
     simplify: bool = False
-    refine_iterations: int | None = 1500
+    refine_iterations: int | None = 3000
     margin_px: float = 0.01
 
     def validate(self) -> None:
@@ -167,7 +167,6 @@ def plan_opening_path(
     start = check_array(start_px, "start_px", shape=(2,))
     goal = check_array(goal_px, "goal_px", shape=(2,))
     obj = OpeningObject(obstacle_mask, offset_px)
-    straight = float(np.linalg.norm(goal - start))
     for name, p in (("start_px", start), ("goal_px", goal)):
         if not obj.valid(*p):
             raise PlanningError(f"{name}: the opening object at {p.round(1).tolist()} collides with the hand",
@@ -209,13 +208,14 @@ def _plan_birrt_star(obj: OpeningObject, start: F64, goal: F64, cfg: ImagePlanne
                             f"{float(min(c_start, c_goal)):.2g} px)", hint="move the start or goal off the silhouette")
     if field.motion_free(start, goal, obj.offset, margin):
         return ImagePath(np.stack([start, goal]), straight, straight, True)
-    pts, first, n_it = birrt_star(field, start, goal, obj.offset, iterations=cfg.iterations,
-                                  refine_iterations=cfg.refine_iterations, range_px=cfg.range_px, seed=seed,
-                                  margin_px=margin)
+    res = birrt_star(field, start, goal, obj.offset, iterations=cfg.iterations,
+                     refine_iterations=cfg.refine_iterations, range_px=cfg.range_px, seed=seed, margin_px=margin)
+    pts = res.waypoints_px
     if len(pts) < 2:
         raise PlanningError(f"BiRRTstar: no path within {cfg.iterations} iterations",
                             hint="the goal may be enclosed by the hand; else raise the planner iteration budget")
-    log.debug("BiRRTstar: first path at iteration %d, stopped at %d, %d waypoints", first, n_it, len(pts))
+    log.debug("BiRRTstar: first path at iteration %d, stopped at %d, %d waypoints", res.first_iteration,
+              res.iterations, len(pts))
     pts[0], pts[-1] = start, goal
     length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
     return ImagePath(pts, length, straight, True)

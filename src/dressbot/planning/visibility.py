@@ -35,7 +35,7 @@ EPS_PX = 1e-7
 
 
 @njit
-def _k_blocked(pad, ax, ay, bx, by, pinches, eps):  # type: ignore[no-untyped-def]
+def _k_blocked(pad, ax, ay, bx, by, pinches, eps):
     """True if the image segment a-b enters the interior of the obstacle set of ``pad``."""
     H = pad.shape[0] - 2
     W = pad.shape[1] - 2
@@ -114,7 +114,7 @@ def _k_blocked(pad, ax, ay, bx, by, pinches, eps):  # type: ignore[no-untyped-de
 
 
 @njit
-def _k_edges(pad, pinches, du, dv, X, side, kind, eps):  # type: ignore[no-untyped-def]
+def _k_edges(pad, pinches, du, dv, X, side, kind, eps):
     """All free, tangent edges between the nodes X (n, 2) (kind 0: no tangency condition)."""
     n = X.shape[0]
     cap = 1024
