@@ -6,10 +6,10 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from dressbot.core.checks import check_positive
+from dressbot.planning.image_planner import PlannerName
 
 Perception = Literal["image", "ground_truth"]
 RobotBackend = Literal["kinematic", "sim"]
-PlannerName = Literal["AORRTC", "RRTstar", "RRTConnect", "InformedRRTstar"]
 
 
 @dataclass(frozen=True)
@@ -98,16 +98,21 @@ class PlannerConfig:
     """Image-space planner of the base-to-tip primitive (seed 000 §III-D).
 
     Attributes:
+        planner: ``"BiRRTstar"`` (the compiled bidirectional RRT* of ``planning/birrt_star.py``) or an
+            OMPL planner.
         iterations: budget to find a first exact path [planner iterations]; the paper gives none. An
             opening object straddling a finger near the knuckles moves in a channel a few pixels wide,
             where AORRTC (OMPL 2.0.1) needed up to ~20000 iterations (RRTConnect ~1500) on the recorded
-            Table I problems.
-        refine_iterations: iterations of AORRTC's path optimisation after its first exact path.
+            Table I problems; BiRRTstar needs at most a few hundred there, and gives up on an enclosed
+            goal after the full budget (~60 ms).
+        refine_iterations: iterations of the path optimisation after the first exact path; 3000 find
+            the shortest path's homotopy class on every recorded glove problem
+            (``benchmarks/bench_planner.py``), 1500 missed it on one (5.8 % longer).
     """
 
-    planner: PlannerName = "AORRTC"
+    planner: PlannerName = "BiRRTstar"
     iterations: int = 20000
-    refine_iterations: int = 1500
+    refine_iterations: int = 3000
     range_px: float = 25.0
     opening_offset_px: float = 0.0  # 0: from the glove finger opening radius projected to the image
     margin_px: float = 1.0
