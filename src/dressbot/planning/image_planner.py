@@ -196,6 +196,11 @@ def clearance_field(obstacle_mask: NDArray[np.bool_]) -> ClearanceField:
     return field
 
 
+def clear_field_cache() -> None:
+    """Forget the cached clearance fields (benchmarks time a plan with its field's construction)."""
+    _FIELDS.clear()
+
+
 def _plan_birrt_star(obj: OpeningObject, start: F64, goal: F64, cfg: ImagePlannerConfig, seed: int) -> ImagePath:
     from dressbot.planning.birrt_star import birrt_star
 
