@@ -112,3 +112,88 @@ def test_bad_parameters_rejected_in_fit():
         FigueiredoJainGMM(k_min=3, k_max=2).fit(X)
     with pytest.raises(InputError, match="fit"):
         FigueiredoJainGMM().predict(X)
+
+
+def _reference_fit(X, k_max, seed, k_min=1, tol=1e-4, max_iter=1000, reg_covar=1e-9, init_scale=0.1):
+    """CEM^2 on the MML criterion written plainly (one posterior matrix recomputed in full after every
+    component update, samples in rows): the reference the estimator's vectorised path must reproduce."""
+    from dressbot.core.rng import make_rng
+
+    rng = make_rng(seed)
+    n, d = X.shape
+    npar = d + d * (d + 1) / 2
+    k = min(k_max, n)
+    means = X[rng.choice(n, size=k, replace=False)].copy()
+    var0 = max(float(np.trace(np.atleast_2d(np.cov(X.T)))) / d, 1e-12)
+    covs = np.repeat((init_scale * var0 * np.eye(d))[None], k, axis=0)
+    w = np.full(k, 1.0 / k)
+    alive = np.ones(k, dtype=bool)
+
+    def logpdf(mu, c):
+        L = np.linalg.cholesky(c)
+        z = np.linalg.solve(L, (X - mu).T)
+        return -0.5 * (d * np.log(2 * np.pi) + 2 * np.sum(np.log(np.diag(L))) + np.sum(z * z, axis=0))
+
+    logdens = np.stack([logpdf(means[m], covs[m]) for m in range(k)], axis=1)
+
+    def estep():
+        with np.errstate(divide="ignore"):
+            lu = np.where(alive, logdens + np.log(w), -np.inf)
+        mx = lu.max(axis=1, keepdims=True)
+        lse = np.log(np.exp(lu - mx).sum(axis=1, keepdims=True)) + mx
+        return float(lse.sum()), np.exp(lu - lse)
+
+    def mml(ll):
+        return (npar / 2 * np.sum(np.log(n * w[alive] / 12)) + alive.sum() / 2 * np.log(n / 12)
+                + alive.sum() * (npar + 1) / 2 - ll)
+
+    best, path, sweeps = None, [], 0
+    while True:
+        ll, post = estep()
+        cost = mml(ll)
+        for _ in range(max_iter):
+            sweeps += 1
+            for m in np.flatnonzero(alive):
+                w[m] = max(0.0, post[:, m].sum() - npar / 2) / n
+                if w[m] <= 0:
+                    alive[m] = False
+                else:
+                    sw = post[:, m].sum()
+                    means[m] = post[:, m] @ X / sw
+                    D = X - means[m]
+                    covs[m] = (D * post[:, m][:, None]).T @ D / sw + reg_covar * np.eye(d)
+                    logdens[:, m] = logpdf(means[m], covs[m])
+                w[~alive] = 0
+                w /= w.sum()
+                ll, post = estep()
+            new = mml(ll)
+            done = abs(new - cost) < tol * abs(cost)
+            cost = new
+            if done:
+                break
+        path.append((int(alive.sum()), cost))
+        if best is None or cost < best[0]:
+            best = (cost, w[alive].copy(), means[alive].copy(), covs[alive].copy())
+        if alive.sum() <= k_min:
+            break
+        live = np.flatnonzero(alive)
+        alive[live[np.argmin(w[live])]] = False
+        w[~alive] = 0
+        w /= w.sum()
+    return best, path, sweeps
+
+
+@pytest.mark.parametrize("case", range(8))
+def test_fit_reproduces_the_plain_reference_to_floating_point_tolerance(case):
+    rng = np.random.default_rng(20 + case)
+    d, K = (1, 2, 3)[case % 3], 1 + case % 4
+    X = np.concatenate([rng.normal(m, rng.uniform(0.05, 0.3), (int(rng.integers(100, 700)), d))
+                        for m in rng.uniform(-1, 1, (K, d))])
+    k_max = (6, 10, 15)[case % 3]
+    (cost, w, mu, cov), path, sweeps = _reference_fit(X, k_max, case)
+    g = FigueiredoJainGMM(k_max=k_max, random_state=case).fit(X)
+    assert g.n_iter_ == sweeps and [k for k, _ in g.mml_path_] == [k for k, _ in path]
+    np.testing.assert_allclose(g.weights_, w, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(g.means_, mu, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(g.covariances_, cov, rtol=1e-8, atol=1e-14)
+    assert g.mml_ == pytest.approx(cost, rel=1e-10)

@@ -38,12 +38,17 @@ __all__ = ["FigueiredoJainGMM"]
 
 def _log_gauss(X: F64, mean: F64, cov: F64) -> F64:
     """log N(x | mean, cov) for each row of ``X`` (n, d) -> (n,)."""
-    d = X.shape[1]
+    return _log_gauss_centred_t((X - mean).T, cov)
+
+
+def _log_gauss_centred_t(DT: F64, cov: F64) -> F64:
+    """log N(x | mean, cov) from the centred samples transposed, ``DT = (X - mean).T`` (d, n) -> (n,)."""
+    d = DT.shape[0]
     try:
         L = np.linalg.cholesky(cov)
     except np.linalg.LinAlgError:
-        return np.full(X.shape[0], -np.inf)
-    z = np.linalg.solve(L, (X - mean).T)
+        return np.full(DT.shape[1], -np.inf)
+    z = np.linalg.solve(L, DT)
     maha = np.einsum("ij,ij->j", z, z)
     logdet = 2.0 * float(np.sum(np.log(np.diag(L))))
     out: F64 = -0.5 * (d * math.log(2.0 * math.pi) + logdet + maha)
@@ -159,20 +164,27 @@ class FigueiredoJainGMM:
         weights = np.full(k, 1.0 / k)
         alive = np.ones(k, dtype=bool)
 
-        # log N(x_i | m) for each component; columns of annihilated components are unused
-        logdens = np.empty((n, k))
+        # log N(x_i | m), one row per component (rows of annihilated components are unused); rows, not
+        # columns, so that the reductions over components run along the fast axis
+        XT = np.ascontiguousarray(Xc.T)  # (d, n): the per-component sums below run over contiguous rows
+        logdens = np.empty((k, n))
         for m in range(k):
-            logdens[:, m] = _log_gauss(Xc, means[m], covs[m])
+            logdens[m] = _log_gauss(Xc, means[m], covs[m])
+
+        post = np.zeros((k, n))  # posteriors of the live components
 
         def loglik_and_post() -> tuple[float, F64]:
-            with np.errstate(divide="ignore"):
-                logu = np.where(alive, logdens + np.log(weights), -np.inf)
-            mx = np.max(logu, axis=1, keepdims=True)
-            mx = np.where(np.isfinite(mx), mx, 0.0)
-            s = np.sum(np.exp(logu - mx), axis=1, keepdims=True)
+            # log-sum-exp over the live components only (the posteriors are exp(logu - max) / sum)
+            live = np.flatnonzero(alive)
+            E = logdens[live] + np.log(weights[live])[:, None]
+            mx = np.max(E, axis=0)
+            mx[~np.isfinite(mx)] = 0.0
+            np.subtract(E, mx, out=E)
+            np.exp(E, out=E)
+            s = np.sum(E, axis=0)
             with np.errstate(divide="ignore"):
                 lse = np.log(s) + mx
-            post = np.exp(logu - lse)
+            post[live] = E / s  # rows of annihilated components are never read again
             return float(np.sum(lse)), post
 
         def mml(loglik: float) -> float:
@@ -190,24 +202,23 @@ class FigueiredoJainGMM:
             for _ in range(self.max_iter):  # CEM^2 sweeps over the live components
                 total_iter += 1
                 for m in np.flatnonzero(alive).tolist():
-                    wm = post[:, m]
+                    wm = post[m]
+                    sw = float(np.sum(wm))
                     # ref. [15], eq. (17): MML weight update; a weight that reaches 0 annihilates m
-                    weights[m] = max(0.0, float(np.sum(wm)) - npar / 2) / n
+                    weights[m] = max(0.0, sw - npar / 2) / n
                     if weights[m] <= 0.0:
                         alive[m] = False
                         if not alive.any():
                             raise InputError("X: every mixture component was annihilated; too few samples")
                     else:
-                        sw = float(np.sum(wm))
-                        mu = wm @ Xc / sw
-                        D = Xc - mu
+                        mu = XT @ wm / sw
+                        DT = XT - mu[:, None]
                         means[m] = mu
-                        covs[m] = (D * wm[:, None]).T @ D / sw + reg
-                        logdens[:, m] = _log_gauss(Xc, mu, covs[m])
+                        covs[m] = (DT * wm) @ DT.T / sw + reg
+                        logdens[m] = _log_gauss_centred_t(DT, covs[m])
                     weights[~alive] = 0.0
                     weights /= weights.sum()
-                    _, post = loglik_and_post()
-                loglik, post = loglik_and_post()
+                    loglik, post = loglik_and_post()
                 new_cost = mml(loglik)
                 converged = abs(new_cost - cost) < self.tol * abs(cost)
                 cost = new_cost
