@@ -52,3 +52,23 @@ def test_missing_parts_are_nan_and_sampling_is_balanced():
     r, c, y = sample_training_pixels(L, 63, np.random.default_rng(0))
     assert np.bincount(y, minlength=8)[2] == 63 and np.bincount(y, minlength=8)[5] == 63
     assert np.all(L[r, c] == y)
+
+
+def test_foreground_equals_the_per_pixel_definition(camera, heads):
+    """The foreground tests every pixel's robot-frame point (points_robot) against the floor, the workspace
+    box and the head cylinder; the extraction computes the last two only where the first passes."""
+    from dressbot.perception.body_parts import ForegroundConfig, points_robot
+
+    K, T, c = camera.K(), camera.T_robot_camera(), ForegroundConfig()
+    for f, m in generate_frames(DatasetConfig(n_frames=4, seed=11)):
+        for head in (heads[m.body_size], None):
+            P = points_robot(f.depth_m, K, T)
+            fg = (f.depth_m > 0) & (P[..., 2] > c.floor_z_m + c.min_height_above_floor_m)
+            fg &= np.all((P >= np.array(c.box_min_m)) & (P <= np.array(c.box_max_m)), axis=-1)
+            if head is not None:
+                r = np.hypot(P[..., 0] - head.xy_m[0], P[..., 1] - head.xy_m[1])
+                fg &= ~((r < head.radius_m + c.head_radius_margin_m) & (P[..., 2] > head.z_min_m))
+            dep, got = extract_foreground(f.depth_m, K, T, head)
+            np.testing.assert_array_equal(got, fg)
+            np.testing.assert_array_equal(dep, np.where(fg, f.depth_m, 0).astype(np.float32))
+            assert fg.sum() > 1000

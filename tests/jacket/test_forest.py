@@ -82,3 +82,12 @@ def test_bad_labels_and_unfitted_rejected():
         RandomisedForest(CFG).fit(st, s, 1)
     with pytest.raises(InputError, match="fit"):
         RandomisedForest(CFG).predict(st, s)
+
+
+@pytest.mark.parametrize("n_trees", [1, 3])
+def test_predict_is_the_argmax_of_the_averaged_distribution(n_trees):
+    st, s = _toy(5, seed=2)
+    cfg = ForestConfig(max_depth=5, n_features=20, n_thresholds=4, max_offset_px_m=20.0, n_trees=n_trees)
+    f = RandomisedForest(cfg, random_state=1).fit(st, s, 2)
+    st2, s2 = _toy(3, seed=6)
+    np.testing.assert_array_equal(f.predict(st2, s2), np.argmax(f.predict_proba(st2, s2), axis=1))

@@ -135,12 +135,18 @@ def extract_foreground(depth_m: ArrayLike, K: F64, T_robot_camera: F64, head: He
     D = np.asarray(depth_m, dtype=np.float32)
     if D.ndim != 2:
         raise InputError(f"depth_m: expected an (H, W) image, got shape {D.shape}")
-    P = points_robot(D, K, T_robot_camera)
-    fg = (D > 0) & (P[..., 2] > c.floor_z_m + c.min_height_above_floor_m)
-    fg &= np.all((P >= np.array(c.box_min_m)) & (P <= np.array(c.box_max_m)), axis=-1)
+    rays, origin = _robot_rays((int(D.shape[0]), int(D.shape[1])), K, T_robot_camera)
+    # the height test on every pixel, the others only on the pixels that pass it (the same float32
+    # arithmetic as points_robot, per pixel)
+    z = origin[2] + D * rays[..., 2]
+    idx = np.flatnonzero((D > 0) & (z > c.floor_z_m + c.min_height_above_floor_m))
+    P = origin + D.ravel()[idx][:, None] * rays.reshape(-1, 3)[idx]
+    keep = np.all((P >= np.array(c.box_min_m)) & (P <= np.array(c.box_max_m)), axis=-1)
     if head is not None:
-        r = np.hypot(P[..., 0] - head.xy_m[0], P[..., 1] - head.xy_m[1])
-        fg &= ~((r < head.radius_m + c.head_radius_margin_m) & (P[..., 2] > head.z_min_m))
+        r = np.hypot(P[:, 0] - head.xy_m[0], P[:, 1] - head.xy_m[1])
+        keep &= ~((r < head.radius_m + c.head_radius_margin_m) & (P[:, 2] > head.z_min_m))
+    fg = np.zeros(D.shape, dtype=bool)
+    fg.ravel()[idx[keep]] = True
     return np.where(fg, D, np.float32(0.0)).astype(np.float32), fg
 
 

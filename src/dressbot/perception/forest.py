@@ -496,4 +496,8 @@ class RandomisedForest:
 
     def predict(self, stack: DepthStack, samples: PixelSamples) -> I64:
         """(n,) most probable label of each pixel."""
+        if getattr(self, "trees_", None) is not None and len(self.trees_) == 1:
+            # one tree: the average is its leaf distribution, so its most probable label per leaf serves
+            t = self.trees_[0]
+            return np.argmax(t.dist, axis=1).astype(np.int64)[t.leaf_of(stack, samples, self.backend)]
         return np.argmax(self.predict_proba(stack, samples), axis=1).astype(np.int64)
