@@ -252,8 +252,9 @@ def report_glove(r: dict[str, Any]) -> None:
         tr = [x["today_len"][0] / x["exact_px"] for x in reach if np.isfinite(x["today_len"][0])]
         td = _stats([t for x in rows for t in x["today_ms"]])
         print(f"today (AORRTC, glove budget, 1 seed): lost {len(tl)} of {len(reach)} reachable; length/exact median "
-              f"{np.median(tr):.5f} max {max(tr):.5f} (below 1: corners cut between its half-pixel motion checks); "
-              f"time median {td['median']:.0f} ms -> ours {td['median'] / _stats(times)['median']:.0f}x faster")
+              f"{np.median(tr):.5f} min {min(tr):.5f} max {max(tr):.5f} (below 1: corners cut between its "
+              f"half-pixel motion checks); time median {td['median']:.0f} ms -> ours "
+              f"{td['median'] / _stats(times)['median']:.0f}x faster")
     print(f"{'problem':<28} {'exact px':>9} {'ours/exact':>11} {'ours ms':>8} {'RRT*1s/exact':>13} "
           f"{'RRT* valid':>10} {'today/exact':>11} {'today ms':>9}")
     for x in rows:
