@@ -72,3 +72,14 @@ def test_foreground_equals_the_per_pixel_definition(camera, heads):
             np.testing.assert_array_equal(got, fg)
             np.testing.assert_array_equal(dep, np.where(fg, f.depth_m, 0).astype(np.float32))
             assert fg.sum() > 1000
+
+
+def test_counting_median_equals_numpy_median():
+    from dressbot.perception.body_parts import _median_of_halves
+
+    rng = np.random.default_rng(0)
+    for _ in range(3000):
+        a = rng.integers(0, int(rng.integers(1, 1500)), int(rng.integers(1, 400)))
+        assert _median_of_halves(a) == np.median(a)
+        dev = np.abs(a - np.median(a))
+        assert _median_of_halves((2 * dev).astype(np.int64)) / 2.0 == np.median(dev)

@@ -61,6 +61,24 @@ def _robot_rays(shape: tuple[int, int], K: F64, T_robot_camera: F64) -> tuple[ND
     return hit
 
 
+_AXES_CACHE: dict[bytes, tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]] = {}
+
+
+def _robot_ray_axes(shape: tuple[int, int], K: F64, T_robot_camera: F64) -> tuple[
+        tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]], NDArray[np.float32]]:
+    """The x, y, z components of :func:`_robot_rays` as contiguous (H, W) arrays, and the ray origin."""
+    rays, origin = _robot_rays(shape, K, T_robot_camera)
+    key = np.asarray(shape).tobytes() + np.asarray(K).tobytes() + np.asarray(T_robot_camera).tobytes()
+    hit = _AXES_CACHE.get(key)
+    if hit is None:
+        hit = (np.ascontiguousarray(rays[..., 0]), np.ascontiguousarray(rays[..., 1]),
+               np.ascontiguousarray(rays[..., 2]))
+        if len(_AXES_CACHE) > 8:
+            _AXES_CACHE.clear()
+        _AXES_CACHE[key] = hit
+    return hit, origin
+
+
 def points_robot(depth_m: ArrayLike, K: F64, T_robot_camera: F64) -> NDArray[np.float32]:
     """(H, W, 3) robot-frame points of every pixel [m] (pixels with depth 0 map to the camera centre)."""
     D = np.asarray(depth_m, dtype=np.float32)
@@ -135,16 +153,18 @@ def extract_foreground(depth_m: ArrayLike, K: F64, T_robot_camera: F64, head: He
     D = np.asarray(depth_m, dtype=np.float32)
     if D.ndim != 2:
         raise InputError(f"depth_m: expected an (H, W) image, got shape {D.shape}")
-    rays, origin = _robot_rays((int(D.shape[0]), int(D.shape[1])), K, T_robot_camera)
-    # the height test on every pixel, the others only on the pixels that pass it (the same float32
-    # arithmetic as points_robot, per pixel)
-    z = origin[2] + D * rays[..., 2]
-    idx = np.flatnonzero((D > 0) & (z > c.floor_z_m + c.min_height_above_floor_m))
-    P = origin + D.ravel()[idx][:, None] * rays.reshape(-1, 3)[idx]
-    keep = np.all((P >= np.array(c.box_min_m)) & (P <= np.array(c.box_max_m)), axis=-1)
+    (rx, ry, rz), origin = _robot_ray_axes((int(D.shape[0]), int(D.shape[1])), K, T_robot_camera)
+    # the height test on every pixel, the others only on the pixels that pass it, one coordinate at a
+    # time (the same float32 arithmetic and float64 comparisons as points_robot and the box test, per pixel)
+    idx = np.flatnonzero((D > 0) & (origin[2] + D * rz > c.floor_z_m + c.min_height_above_floor_m))
+    d = D.ravel()[idx]
+    P = [origin[a] + d * r.ravel()[idx] for a, r in enumerate((rx, ry, rz))]
+    keep = np.ones(idx.size, dtype=bool)
+    for a in range(3):
+        keep &= (P[a] >= np.float64(c.box_min_m[a])) & (P[a] <= np.float64(c.box_max_m[a]))
     if head is not None:
-        r = np.hypot(P[:, 0] - head.xy_m[0], P[:, 1] - head.xy_m[1])
-        keep &= ~((r < head.radius_m + c.head_radius_margin_m) & (P[:, 2] > head.z_min_m))
+        r = np.hypot(P[0] - head.xy_m[0], P[1] - head.xy_m[1])
+        keep &= ~((r < head.radius_m + c.head_radius_margin_m) & (P[2] > head.z_min_m))
     fg = np.zeros(D.shape, dtype=bool)
     fg.ravel()[idx[keep]] = True
     return np.where(fg, D, np.float32(0.0)).astype(np.float32), fg
@@ -235,6 +255,15 @@ class JointEstimate(NamedTuple):
     n_pixels: I64
 
 
+def _median_of_halves(k: NDArray[np.int64]) -> float:
+    """``np.median(k)`` of non-negative integers, by counting: the middle value, or the mean of the two."""
+    counts = np.cumsum(np.bincount(k))
+    n = int(counts[-1])
+    lo = int(np.searchsorted(counts, (n - 1) // 2, side="right"))  # order statistic (n - 1) // 2
+    hi = int(np.searchsorted(counts, n // 2, side="right"))  # order statistic n // 2
+    return (lo + hi) / 2.0
+
+
 def extract_joints(labels: ArrayLike, depth_m: ArrayLike, K: F64, T_robot_camera: F64,
                    min_pixels: int = 20, outlier_mad: float = 3.0) -> JointEstimate:
     """Mean point of each body part -> 3-D joint (seed 003, §III-A, Fig. 3).
@@ -272,9 +301,10 @@ def extract_joints(labels: ArrayLike, depth_m: ArrayLike, K: F64, T_robot_camera
         v, u = np.divmod(idx, W)
         keep = np.ones(idx.size, dtype=bool)
         for a in (u, v):
-            med = np.median(a)
-            sd = 1.4826 * np.median(np.abs(a - med)) + 1.0
-            keep &= np.abs(a - med) <= outlier_mad * sd
+            med = _median_of_halves(2 * a) / 2.0  # = np.median(a), by counting (pixel indices are small ints)
+            dev = np.abs(a - med)
+            sd = 1.4826 * (_median_of_halves((2 * dev).astype(np.int64)) / 2.0) + 1.0
+            keep &= dev <= outlier_mad * sd
         if keep.sum() < min_pixels:
             continue
         uk, vk = u[keep].mean(), v[keep].mean()
