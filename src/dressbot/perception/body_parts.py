@@ -280,7 +280,7 @@ def extract_joints(labels: ArrayLike, depth_m: ArrayLike, K: F64, T_robot_camera
         outlier_mad: outlier threshold.
     """
     L = np.asarray(labels)
-    D = np.asarray(depth_m, dtype=np.float64)
+    D = np.asarray(depth_m)  # its selected pixels are taken to float64 below, not the whole image
     if L.shape != D.shape:
         raise InputError(f"labels/depth_m: shapes differ ({L.shape} vs {D.shape})")
     check_array(K, "K", shape=(3, 3))
@@ -308,7 +308,7 @@ def extract_joints(labels: ArrayLike, depth_m: ArrayLike, K: F64, T_robot_camera
         if keep.sum() < min_pixels:
             continue
         uk, vk = u[keep].mean(), v[keep].mean()
-        z = float(np.median(D.ravel()[idx[keep]]))
+        z = float(np.median(D.ravel()[idx[keep]].astype(np.float64)))
         p_cam[k] = [(uk - K[0, 2]) / K[0, 0] * z, (vk - K[1, 2]) / K[1, 1] * z, z]
         uv[k] = [uk, vk]
         counts[k] = int(keep.sum())
