@@ -48,7 +48,12 @@ def _log_gauss_centred_t(DT: F64, cov: F64) -> F64:
         L = np.linalg.cholesky(cov)
     except np.linalg.LinAlgError:
         return np.full(DT.shape[1], -np.inf)
-    z = np.linalg.solve(L, DT)
+    z = np.empty_like(DT)
+    for i in range(d):  # forward substitution L z = DT, row by row (d is small; no LAPACK call per component)
+        r = DT[i].copy()
+        for j in range(i):
+            r -= L[i, j] * z[j]
+        z[i] = r / L[i, i]
     maha = np.einsum("ij,ij->j", z, z)
     logdet = 2.0 * float(np.sum(np.log(np.diag(L))))
     out: F64 = -0.5 * (d * math.log(2.0 * math.pi) + logdet + maha)
