@@ -389,7 +389,7 @@ def _k_birrt_star(pad, dist, du, dv, sx, sy, gx_, gy_, lo_u, lo_v, hi_u, hi_v, s
         Ka = K[a]
         for q in range(m):
             cand[q] = Ca[near[q]] + dnear[q]
-            state[q] = 1 if near[q] == j else 0  # the advance from j is free
+            state[q] = 1 if near[q] == j else 0  # the step from j was checked
         best_q = -1
         while True:  # lowest candidate cost first; check motions lazily
             q_min = -1
