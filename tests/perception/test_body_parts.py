@@ -67,3 +67,34 @@ def test_colour_labels_match_renderer_truth(camera, labeller, heads):
         assert np.mean(fg[f.label == HEAD_LABEL]) < 0.05  # the head is filtered out
     assert min(agree) > 0.99
     assert min(kept) > 0.9  # erosion/dilation drops only edges
+
+
+def test_foreground_equals_the_per_pixel_definition(camera, heads):
+    """The foreground tests every pixel's robot-frame point (points_robot) against the floor, the workspace
+    box and the head cylinder; the extraction computes the last two only where the first passes."""
+    from dressbot.perception.body_parts import ForegroundConfig, points_robot
+
+    K, T, c = camera.K(), camera.T_robot_camera(), ForegroundConfig()
+    for f, m in generate_frames(DatasetConfig(n_frames=4, seed=11)):
+        for head in (heads[m.body_size], None):
+            P = points_robot(f.depth_m, K, T)
+            fg = (f.depth_m > 0) & (P[..., 2] > c.floor_z_m + c.min_height_above_floor_m)
+            fg &= np.all((P >= np.array(c.box_min_m)) & (P <= np.array(c.box_max_m)), axis=-1)
+            if head is not None:
+                r = np.hypot(P[..., 0] - head.xy_m[0], P[..., 1] - head.xy_m[1])
+                fg &= ~((r < head.radius_m + c.head_radius_margin_m) & (P[..., 2] > head.z_min_m))
+            dep, got = extract_foreground(f.depth_m, K, T, head)
+            np.testing.assert_array_equal(got, fg)
+            np.testing.assert_array_equal(dep, np.where(fg, f.depth_m, 0).astype(np.float32))
+            assert fg.sum() > 1000
+
+
+def test_counting_median_equals_numpy_median():
+    from dressbot.perception.body_parts import _median_of_halves
+
+    rng = np.random.default_rng(0)
+    for _ in range(3000):
+        a = rng.integers(0, int(rng.integers(1, 1500)), int(rng.integers(1, 400)))
+        assert _median_of_halves(a) == np.median(a)
+        dev = np.abs(a - np.median(a))
+        assert _median_of_halves((2 * dev).astype(np.int64)) / 2.0 == np.median(dev)

@@ -202,12 +202,12 @@ class Timing:
 #: 0.1 rad/s is 1 mrad, the 4 N pull through the position servos' compliance deflects a joint by ~8 mrad
 #: over ~0.1 s, so a grasp a step or two apart in time gives a few mrad; measured 0.4-3.6 mrad on an idle
 #: machine, up to 10 mrad at a load average of 10 on 2 cores: 15 mrad bounds it. Two commands' delays
-#: to the robot (transport, the robot's tick) differ by a few ms, up to a control period (10 ms) when the
-#: machine is loaded.
+#: to the robot (transport, the robot's tick) differ by a few ms on an idle machine; at a load average of
+#: 10-14 on 2 cores a full suite run saw 52 ms (a velocity test 10.5 mrad short at 0.2 rad/s): 60 ms bounds it.
 TOLERANCES: dict[str, Timing] = {
     "mujoco": Timing(),
     "kinematic": Timing(),
-    "ros": Timing(clock_tick_s=0.002, stamp_s=0.012, replay_rad=0.015, arrival_s=0.01),
+    "ros": Timing(clock_tick_s=0.002, stamp_s=0.012, replay_rad=0.015, arrival_s=0.06),
 }
 
 
