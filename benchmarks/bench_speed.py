@@ -85,9 +85,10 @@ def bench_dmp() -> dict[str, float]:
 
 
 def _forest(path: Path | None) -> Any:
+    from dressbot.perception.topview_data import N_PARTS, TopViewCameraConfig
+
     from dressbot.perception.body_parts import ColourLabeller
     from dressbot.perception.forest import ForestConfig, RandomisedForest
-    from dressbot.perception.topview_data import N_PARTS, TopViewCameraConfig
     from dressbot.tasks.jacket.table2 import Table2Config, build_training_set, calibrate_head
 
     cache = Path("out/bench/forest_300_d20.pkl")
@@ -107,8 +108,6 @@ def _forest(path: Path | None) -> Any:
 def bench_pose(forest_path: Path | None) -> dict[str, float]:
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
-
-    from dressbot.perception.body_parts import UpperBodyPoseEstimator
     from dressbot.perception.topview_data import (
         DatasetConfig,
         TopViewCameraConfig,
@@ -118,6 +117,8 @@ def bench_pose(forest_path: Path | None) -> dict[str, float]:
         motion_poses,
         topview_user,
     )
+
+    from dressbot.perception.body_parts import UpperBodyPoseEstimator
     from dressbot.tasks.jacket.table2 import calibrate_head
 
     cam = TopViewCameraConfig()

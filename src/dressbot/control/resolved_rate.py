@@ -51,6 +51,20 @@ def damped_pinv(J: F64, damping: float = 0.01, sigma_min: float = 0.05) -> F64:
     return np.asarray(X.T, dtype=float)
 
 
+def cap_twist(v: F64, max_linear_m_s: float | None, max_angular_rad_s: float | None) -> F64:
+    """Scale the linear and the angular part of a twist (6,) [m/s; rad/s] down to their caps (None: no cap),
+    each keeping its direction; ``v`` is changed in place and returned."""
+    if max_linear_m_s is not None:
+        s = float(np.linalg.norm(v[:3]))
+        if s > max_linear_m_s:
+            v[:3] *= max_linear_m_s / s
+    if max_angular_rad_s is not None:
+        w = float(np.linalg.norm(v[3:]))
+        if w > max_angular_rad_s:
+            v[3:] *= max_angular_rad_s / w
+    return v
+
+
 def pose_error(p_des: F64, R_des: F64, p: F64, R: F64) -> F64:
     """6-D error [position (3) [m]; rotation vector (3) [rad]] in the world frame."""
     return np.concatenate([p_des - p, rotation_error(R_des, R)])
@@ -77,16 +91,8 @@ class ResolvedRateController:
     def twist(self, p_des: ArrayLike, R_des: ArrayLike, p: F64, R: F64) -> F64:
         """Task-space velocity ``K e`` (6,) [m/s; rad/s]."""
         e = pose_error(np.asarray(p_des, dtype=float), np.asarray(R_des, dtype=float), p, R)
-        v = np.asarray(self.gain_per_s, dtype=float) * e
-        if self.max_linear_speed_m_s is not None:
-            s = float(np.linalg.norm(v[:3]))
-            if s > self.max_linear_speed_m_s:
-                v[:3] *= self.max_linear_speed_m_s / s
-        if self.max_angular_speed_rad_s is not None:
-            w = float(np.linalg.norm(v[3:]))
-            if w > self.max_angular_speed_rad_s:
-                v[3:] *= self.max_angular_speed_rad_s / w
-        return v
+        return cap_twist(np.asarray(self.gain_per_s, dtype=float) * e, self.max_linear_speed_m_s,
+                         self.max_angular_speed_rad_s)
 
     def command(self, arm: _Arm, p_des: ArrayLike, R_des: ArrayLike, v_ff: ArrayLike | None = None) -> F64:
         """Joint velocities (n,) [rad/s] driving ``arm``'s grasp point to ``(p_des, R_des)``.

@@ -22,7 +22,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from dressbot.control.resolved_rate import damped_pinv, pose_error
+from dressbot.control.resolved_rate import cap_twist, damped_pinv, pose_error
 from dressbot.core.errors import InputError
 
 F64 = NDArray[np.float64]
@@ -124,15 +124,7 @@ class WeightedResolvedRate:
             raise InputError(f"target: expected p_world_m (3,) and R_world (3, 3), got {p_des.shape} and "
                              f"{R_des.shape}")
         e = pose_error(p_des, R_des, np.asarray(state.p_world_m, dtype=float), np.asarray(state.R_world, dtype=float))
-        v: F64 = self._K * e
-        if self.max_linear_speed_m_s is not None:
-            s = float(np.linalg.norm(v[:3]))
-            if s > self.max_linear_speed_m_s:
-                v[:3] *= self.max_linear_speed_m_s / s
-        if self.max_angular_speed_rad_s is not None:
-            w = float(np.linalg.norm(v[3:]))
-            if w > self.max_angular_speed_rad_s:
-                v[3:] *= self.max_angular_speed_rad_s / w
+        v = cap_twist(self._K * e, self.max_linear_speed_m_s, self.max_angular_speed_rad_s)
         if target.v_ff is not None:
             ff = np.asarray(target.v_ff, dtype=float)
             if ff.shape == (3,):

@@ -28,7 +28,7 @@ from dressbot.core.errors import RobotConnectionError
 from dressbot.ros.messages import ensure_messages
 from dressbot.ros.robot import REPLY_TIMEOUT_S, RosArm, RosRobot
 from dressbot.sim.interfaces import GraspStatus
-from dressbot.sim.robot import CONTROL_PERIOD_S
+from dressbot.sim.robot_base import CONTROL_PERIOD_S
 
 #: the gripper id used until the robot's ``properties`` topic says otherwise
 DEFAULT_GRIPPER_ID = 65538

@@ -19,7 +19,7 @@ from dressbot.control.wrench import WrenchEstimatorConfig
 from dressbot.core.errors import InputError, RobotConnectionError
 from dressbot.ros.env import require_rospy
 from dressbot.ros.master import loopback_env, master_alive
-from dressbot.sim.robot import CONTROL_PERIOD_S
+from dressbot.sim.robot_base import CONTROL_PERIOD_S
 
 DEFAULT_MASTER_URI = "http://127.0.0.1:11311"
 

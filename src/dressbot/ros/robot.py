@@ -36,10 +36,8 @@ from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError, RobotConnectionError
 from dressbot.core.transforms import rot_z
 from dressbot.robots.description import ArmDescription
-from dressbot.robots.model import RobotKinematics
 from dressbot.sim.interfaces import GraspStatus, JointLimits, JointState, Pose
-from dressbot.sim.robot import COMMAND_TIMEOUT_S, CONTROL_PERIOD_S
-from dressbot.sim.robot_base import RobotBase
+from dressbot.sim.robot_base import CONTROL_PERIOD_S, RobotBase
 
 log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
@@ -189,13 +187,7 @@ class RosRobot(RobotBase["RosArm"]):
         import rospy
 
         self._rospy = rospy
-        self.kinematics = RobotKinematics(robot)
-        self.description = self.kinematics.description
-        self.name = self.description.name
-        self.control_period_s = float(control_period_s)
-        if not self.control_period_s > 0:
-            raise InputError(f"control_period_s: expected > 0, got {control_period_s}")
-        self.command_timeout_s = COMMAND_TIMEOUT_S[self.name]
+        self._identify(robot, control_period_s)
         self.stale_after_s = stale_periods * self.control_period_s
         self._base = Pose(check_array(base_pos, "base_pos", shape=(3,)).copy(), rot_z(float(base_yaw_rad)))
         arms = self.description.arms

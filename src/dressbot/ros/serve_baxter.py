@@ -30,7 +30,7 @@ import numpy as np
 
 from dressbot.ros.serve_common import PositionGoal, apply_velocity
 from dressbot.sim.interfaces import GraspStatus, Pose
-from dressbot.sim.robot import COMMAND_TIMEOUT_S
+from dressbot.sim.robot_base import COMMAND_TIMEOUT_S
 
 log = logging.getLogger(__name__)
 

@@ -32,7 +32,7 @@ from dressbot.core.rng import substream
 from dressbot.ros.messages import ensure_messages
 from dressbot.ros.robot import REPLY_TIMEOUT_S, RosArm, RosRobot
 from dressbot.sim.interfaces import GraspStatus
-from dressbot.sim.robot import CONTROL_PERIOD_S
+from dressbot.sim.robot_base import CONTROL_PERIOD_S
 
 #: wam_node's real-time message timeout [s]
 RT_TIMEOUT_S = 0.3

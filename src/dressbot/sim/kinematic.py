@@ -27,7 +27,6 @@ from dressbot.core.errors import InputError
 from dressbot.core.rng import substream
 from dressbot.core.transforms import rot_z
 from dressbot.robots.description import ArmDescription
-from dressbot.robots.model import RobotKinematics
 from dressbot.sim.interfaces import (
     GarmentCoupling,
     GraspStatus,
@@ -36,8 +35,7 @@ from dressbot.sim.interfaces import (
     JointState,
     Pose,
 )
-from dressbot.sim.robot import COMMAND_TIMEOUT_S, CONTROL_PERIOD_S
-from dressbot.sim.robot_base import RobotBase
+from dressbot.sim.robot_base import CONTROL_PERIOD_S, RobotBase
 
 if TYPE_CHECKING:
     from dressbot.sim.world import World
@@ -216,13 +214,7 @@ class KinematicRobot(RobotBase["KinematicArm"]):
                  control_period_s: float = CONTROL_PERIOD_S, safety: SafetyConfig | None = None,
                  wrench: WrenchEstimatorConfig | None = None, tracking: KinematicTracking | None = None,
                  seed: int = 0, scene: World | None = None) -> None:
-        self.kinematics = RobotKinematics(robot)
-        self.description = self.kinematics.description
-        self.name = self.description.name
-        self.control_period_s = float(control_period_s)
-        if not self.control_period_s > 0:
-            raise InputError(f"control_period_s: expected > 0, got {control_period_s}")
-        self.command_timeout_s = COMMAND_TIMEOUT_S[self.name]
+        self._identify(robot, control_period_s)
         self.seed = seed
         self.tracking = tracking or KinematicTracking()
         self.wrench_config = wrench or WrenchEstimatorConfig()

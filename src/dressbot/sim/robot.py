@@ -16,22 +16,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import ConfigError, InputError
-from dressbot.robots import get_robot
-from dressbot.robots.model import RobotKinematics
 from dressbot.sim.interfaces import GarmentCoupling, Pose
-from dressbot.sim.robot_base import RobotBase
+from dressbot.sim.robot_base import CONTROL_PERIOD_S, RobotBase
 
 if TYPE_CHECKING:
     from dressbot.sim.world import SimArm, World
 
 F64 = NDArray[np.float64]
-
-#: joint-command timeout of the real robots [s]: Baxter's default ``joint_command_timeout`` (0.2 s) and
-#: ``wam_node``'s velocity-command timeout (0.3 s)
-COMMAND_TIMEOUT_S = {"baxter": 0.2, "wam": 0.3}
-#: default control period [s] (Baxter's SDK examples and the seeds' controllers run at 100 Hz)
-CONTROL_PERIOD_S = 0.01
-
 
 def control_substeps(control_period_s: float, timestep_s: float) -> int:
     """Physics steps per control period; the period must be a whole multiple of the timestep."""
@@ -87,12 +78,8 @@ class MujocoRobot(RobotBase["SimArm"]):
         if robot not in world.safety_monitors:
             raise InputError(f"no robot {robot!r} in this world; robots: {', '.join(names) or 'none'}")
         self.world = world
-        self.description = get_robot(robot)
-        self.name = self.description.name
+        self._identify(robot, control_period_s)
         self.safety = world.safety_monitors[robot]
-        self.kinematics = RobotKinematics(robot)
-        self.control_period_s = float(control_period_s)
-        self.command_timeout_s = COMMAND_TIMEOUT_S[self.name]
         self._substeps = control_substeps(self.control_period_s, world.timestep_s)
         self.arms: dict[str, SimArm] = {n: world.arm(n) for n in self.description.arms}
         for arm in self.arms.values():
