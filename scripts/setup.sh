@@ -30,7 +30,7 @@ fi
 PY=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade "pip>=24" 2>&1 | grep -v "is ignored" || true
-.venv/bin/python -m pip install -q -c constraints.txt -e ".[dev,fast,viewer,ray,stats]" 2>&1 | grep -v "is ignored" || true
+.venv/bin/python -m pip install -q -c constraints.txt -e ".[dev,fast,viewer,ray,stats,envs]" 2>&1 | grep -v "is ignored" || true
 .venv/bin/python -c "import dressbot, mujoco; print('setup: dressbot', dressbot.__version__, 'with mujoco', mujoco.__version__)"
 if [ "${DRESSBOT_ROS:-1}" = "1" ]; then
   # only the ROS modules (and Python packages the venv lacks) are linked, appended after the venv's own

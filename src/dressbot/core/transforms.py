@@ -30,12 +30,25 @@ from dressbot.core.errors import InputError
 F64 = NDArray[np.float64]
 
 
+#: largest deviation of ``R R^T`` from the identity accepted for a rotation matrix (pytransform3d's tolerance)
+ROTATION_TOLERANCE = 1e-6
+
+
 def _rotation(R: ArrayLike, name: str) -> F64:
-    """``R`` as a float (3, 3) rotation matrix (pytransform3d's check: R R^T = I within 1e-6, det > 0)."""
-    try:
-        return np.asarray(pr.check_matrix(R), dtype=np.float64)
-    except ValueError as exc:
-        raise InputError(f"{name}: expected a (3, 3) rotation matrix ({exc})") from None
+    """``R`` as a float (3, 3) rotation matrix: ``R R^T = I`` within :data:`ROTATION_TOLERANCE`, det > 0.
+
+    The same test as pytransform3d's ``check_matrix``, written out once here: that one costs ~0.4 ms a
+    call (``allclose``), more than a whole control step of the kinematic robot.
+    """
+    M = np.asarray(R, dtype=np.float64)
+    if M.shape != (3, 3) or not np.all(np.isfinite(M)):
+        raise InputError(f"{name}: expected a finite (3, 3) rotation matrix, got shape {M.shape}")
+    dev = float(np.max(np.abs(M @ M.T - np.eye(3))))
+    if dev > ROTATION_TOLERANCE:
+        raise InputError(f"{name}: expected a (3, 3) rotation matrix (R R^T differs from I by {dev:.2g})")
+    if float(np.linalg.det(M)) < 0.0:
+        raise InputError(f"{name}: expected a (3, 3) rotation matrix, got a reflection (det < 0)")
+    return M
 
 
 def _canonical(q: F64) -> F64:
@@ -101,7 +114,7 @@ def quat_from_matrix(R: ArrayLike) -> F64:
     Raises:
         InputError: ``R`` is not a rotation matrix (within pytransform3d's 1e-6).
     """
-    q = np.asarray(pr.quaternion_from_matrix(_rotation(R, "R")), dtype=np.float64)
+    q = np.asarray(pr.quaternion_from_matrix(_rotation(R, "R"), strict_check=False), dtype=np.float64)
     return _canonical(q)
 
 

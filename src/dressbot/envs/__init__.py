@@ -1,0 +1,34 @@
+"""Gymnasium environments of the dressing tasks (``pip install dressbot[envs]``).
+
+Registered ids (``import dressbot.envs`` registers them; ``gymnasium.make(id, **kwargs)``):
+
+* ``dressbot/GloveDressing-v0`` — seed 000, :mod:`dressbot.envs.glove`.
+
+Every env is a :class:`~dressbot.envs.base.DressingEnv` over one task's world and robot; a task's own
+controller runs as a policy with :class:`~dressbot.envs.lockstep.ControllerPolicy`.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+from dressbot.envs.base import DressingEnv, EnvTask, TaskSpec, make_env_factory
+from dressbot.envs.lockstep import ControllerPolicy
+
+ENV_IDS = ("dressbot/GloveDressing-v0",)
+
+
+def make_glove_env(**kwargs: object) -> DressingEnv:
+    from dressbot.envs.glove import make_glove_spec
+
+    return make_env_factory(make_glove_spec)(**kwargs)
+
+
+def _register() -> None:
+    if "dressbot/GloveDressing-v0" not in gym.registry:
+        gym.register("dressbot/GloveDressing-v0", entry_point="dressbot.envs:make_glove_env")
+
+
+_register()
+
+__all__ = ["ENV_IDS", "ControllerPolicy", "DressingEnv", "EnvTask", "TaskSpec", "make_env_factory", "make_glove_env"]
