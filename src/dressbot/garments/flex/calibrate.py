@@ -1,0 +1,119 @@
+"""Calibration of the reduced-order opening-over-tip rule against flex cloth.
+
+The reduced-order rule (``garments.tube.ring_enters_tip``) lets an opening of radius ``r`` pass over a
+fingertip of radius ``rho`` when its centre is within ``(r - rho) + c`` of the finger axis, where ``c`` is
+the fabric's opening compliance: how far the opening's free rim gives way to a finger that meets it off
+centre. Here ``c`` is measured: the lateral offset at which a flex opening, held at two grasp points like
+seed 000's pulling, stops entering the tip is found by bisection, and ``c`` is that offset less
+``r - rho``. The fit residual is half the final bisection bracket. The same search at several tilts shows
+how the tilt changes the threshold (the reduced-order rule treats the tilt separately).
+
+Offsets are across the grasp line (``+y`` in :mod:`~dressbot.garments.flex.tube`), where the rim is free;
+along the grasp line the grippers themselves fix the rim's extent.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from dressbot import __version__
+from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexRun, FlexTube, pull_onto_tip
+
+#: version of the parameter file this module writes
+PARAMETER_FILE_VERSION = 1
+#: glove finger inner radius / hand finger radius (``GloveParams.finger_radius_ratio``'s default)
+GLOVE_FINGER_RADIUS_RATIO = 1.05
+
+
+@dataclass
+class ThresholdSearch:
+    """Bisection of the lateral offset where entering stops, at one tilt."""
+
+    tilt_deg: float
+    #: largest offset that entered and smallest that did not [m] (the bracket)
+    entered_m: float
+    not_entered_m: float
+    #: every run: (offset [m], outcome, 95th-percentile finger force [N])
+    runs: list[tuple[float, str, float]] = field(default_factory=list)
+    diverged: int = 0
+
+    @property
+    def threshold_m(self) -> float:
+        return 0.5 * (self.entered_m + self.not_entered_m)
+
+    @property
+    def residual_m(self) -> float:
+        return 0.5 * (self.not_entered_m - self.entered_m)
+
+
+def entry_threshold(tube: FlexTube, material: FlexMaterial, finger: FingerSpec, tilt_rad: float = 0.0,
+                    iterations: int = 5, max_offset_m: float | None = None, **pull: Any) -> ThresholdSearch:
+    """Bisect the lateral offset [m] between a centred opening (which must enter) and ``max_offset_m``
+    (default ``r + rho``: the rim clears the finger, which must not enter)."""
+    hi = tube.radius_m + finger.radius_m if max_offset_m is None else max_offset_m
+    search = ThresholdSearch(math.degrees(tilt_rad), 0.0, hi)
+
+    def run(offset: float) -> FlexRun:
+        r = pull_onto_tip(tube, material, finger, lateral_m=offset, tilt_rad=tilt_rad, **pull)
+        search.runs.append((offset, r.outcome, round(r.force_p95_n, 4)))
+        search.diverged += r.outcome == "diverged"
+        return r
+
+    lo_run = run(0.0)
+    if lo_run.outcome != "entered":
+        search.entered_m = search.not_entered_m = float("nan")
+        return search
+    lo = 0.0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if run(mid).outcome == "entered":
+            lo = mid
+        else:
+            hi = mid
+    search.entered_m, search.not_entered_m = lo, hi
+    return search
+
+
+@dataclass
+class GloveCalibration:
+    """The fitted opening compliance of a glove finger and what it was fitted from."""
+
+    opening_compliance_m: float
+    residual_m: float
+    tube: dict[str, Any]
+    material: dict[str, Any]
+    finger: dict[str, Any]
+    searches: list[dict[str, Any]]
+    diverged: int
+    version: int = PARAMETER_FILE_VERSION
+    dressbot_version: str = __version__
+
+
+def calibrate_glove(tube: FlexTube | None = None, material: FlexMaterial | None = None,
+                    finger: FingerSpec | None = None, tilts_deg: tuple[float, ...] = (0.0, 15.0, 30.0),
+                    iterations: int = 5) -> GloveCalibration:
+    """Fit the glove finger's opening compliance ``c`` (the tilt-0 threshold less ``r - rho``) and report
+    the thresholds at the other tilts.
+
+    Defaults: the ring finger of ``humans.hand`` (radius 9.5 mm) and a glove finger whose inner radius is
+    ``GloveParams.finger_radius_ratio`` (1.05) times it; the flex mesh is the fabric's mid-surface, so its
+    radius is that plus half the fabric thickness. ``r`` in ``r - rho`` is the inner radius, as in the
+    reduced-order model (which has no thickness).
+    """
+    material = material or FlexMaterial()
+    finger = finger or FingerSpec()
+    tube = tube or FlexTube(radius_m=GLOVE_FINGER_RADIUS_RATIO * finger.radius_m + 0.5 * material.thickness_m)
+    searches = [entry_threshold(tube, material, finger, math.radians(t), iterations) for t in tilts_deg]
+    s0 = searches[0]
+    clearance = (tube.radius_m - 0.5 * material.thickness_m) - finger.radius_m  # inner radius - rho
+    return GloveCalibration(
+        opening_compliance_m=round(s0.threshold_m - clearance, 6), residual_m=round(s0.residual_m, 6),
+        tube=asdict(tube), material=asdict(material), finger=asdict(finger),
+        searches=[{"tilt_deg": s.tilt_deg, "threshold_m": round(s.threshold_m, 6), "residual_m": round(s.residual_m, 6),
+                   "runs": s.runs, "diverged": s.diverged} for s in searches],
+        diverged=sum(s.diverged for s in searches))
+
+
+__all__ = ["GloveCalibration", "PARAMETER_FILE_VERSION", "ThresholdSearch", "calibrate_glove", "entry_threshold"]

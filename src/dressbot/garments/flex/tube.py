@@ -1,0 +1,378 @@
+"""A MuJoCo flex fabric tube over a finger capsule: the physical reference of the reduced-order tube.
+
+The reduced-order glove (``garments.glove``, ``garments.tube``) decides with rules whether an opening
+passes over a fingertip and how hard fabric drags along a finger. Here the same tube is cloth: a triangle
+mesh (``flexcomp type="direct"``, ``dim="2"``) whose edges are soft equality constraints (the cheap,
+stable cloth of MuJoCo's flex; ``elastic2d`` costs ~4x more), colliding with the finger through vertex
+spheres, held at its opening by two grasp patches pinned to one mocap body (the two grippers of seed
+000's pulling, which move together). Experiments move that body and read the contact forces on the finger.
+
+Frames: the finger capsule lies along the world z axis with its tip at the origin (``z = 0``) and its base
+at ``z = -finger_length_m``. The opening (rim) is the tube's lowest ring; the two grasp patches sit on the
+rim at ``+-x``. A lateral offset moves the tube along ``+y`` (across the grasp line, where the free rim
+meets the finger); a tilt turns it about the ``x`` axis (the grasp line).
+
+Material parameters (:class:`FlexMaterial`) are stated with their sources; the flex API is that of the
+pinned ``mujoco`` (4.0.x: ``flexcomp`` with ``<edge equality="true" solref=...>``, ``<pin id=...>``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Literal
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.errors import InputError
+
+F64 = NDArray[np.float64]
+Outcome = Literal["entered", "caught", "slid_off", "diverged"]
+#: a flex run is diverged when an edge is stretched beyond this factor of its rest length (or a NaN)
+MAX_EDGE_STRETCH = 3.0
+#: a contact row whose approximate inverse inertia is below this has no mobility (fabric pinned to a mocap body)
+NO_MOBILITY = 1e-9
+
+
+@dataclass(frozen=True)
+class FlexMaterial:
+    """Fabric of a flex garment (SI units).
+
+    Attributes:
+        mass_per_area_kg_m2: areal density. 0.25 kg/m^2: cotton jersey knit is 0.15-0.25 kg/m^2 and the
+            knit shell of a gardening glove ~0.2-0.3 kg/m^2 (fabric weights as sold, g/m^2); our choice
+            within that range.
+        edge_timeconst_s: ``solref`` time constant of the edge equality constraints [s]: how soft the
+            fabric's stretch is (0 would be inextensible). 0.02 s: our choice, ten physics steps, the
+            softest value that keeps the mesh from visibly stretching under its own weight.
+        friction: fabric-on-skin/plastic Coulomb coefficient, 0.45 (``GloveParams.friction_coefficient``,
+            the reduced-order glove's value), so the two models start from the same constant.
+        thickness_m: fabric thickness; the vertex spheres have half of it as radius. 1.6 mm: a knit
+            gardening-glove shell (1-2 mm); our choice.
+        impratio: MuJoCo's ratio of frictional to normal constraint impedance (``option/impratio``):
+            MuJoCo's friction is a soft constraint that creeps below the Coulomb limit; a higher ratio
+            makes it harder (MuJoCo's default 1).
+        contact_timeconst_s: ``solref`` time constant of the fabric's contacts [s] (MuJoCo's default 0.02
+            s lets the mesh sink into the finger by ~1 mm under the pull; 0.005 s keeps it < 0.3 mm).
+    """
+
+    mass_per_area_kg_m2: float = 0.25
+    edge_timeconst_s: float = 0.02
+    friction: float = 0.45
+    thickness_m: float = 0.0016
+    contact_timeconst_s: float = 0.005
+    impratio: float = 1.0
+    noslip_iterations: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("mass_per_area_kg_m2", "edge_timeconst_s", "friction", "thickness_m", "contact_timeconst_s",
+                     "impratio"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise InputError(f"FlexMaterial.{name}: expected a finite value > 0, got {v}")
+
+
+@dataclass(frozen=True)
+class FlexTube:
+    """Geometry and resolution of one fabric tube (a glove finger, a sleeve).
+
+    Attributes:
+        radius_m: rest radius of the tube (of the opening).
+        length_m: length of the tube.
+        n_around: vertices around each ring (even: the grasp patches sit at vertices 0 and n/2).
+        n_along: rings along the tube (the rim is ring 0).
+        grasp_patch: vertices on each side of a grasp point that the gripper pins (0: one vertex).
+    """
+
+    radius_m: float = 0.0105
+    length_m: float = 0.05
+    n_around: int = 16
+    n_along: int = 8
+    grasp_patch: int = 1
+
+    def __post_init__(self) -> None:
+        if not (self.radius_m > 0 and self.length_m > 0):
+            raise InputError(f"FlexTube: radius and length must be > 0, got {self.radius_m}, {self.length_m}")
+        if self.n_around < 6 or self.n_around % 2 or self.n_along < 2:
+            raise InputError(f"FlexTube: need an even n_around >= 6 and n_along >= 2, got {self.n_around}, "
+                             f"{self.n_along}")
+
+    @property
+    def n_vertices(self) -> int:
+        return self.n_around * self.n_along
+
+    def vertices_local(self) -> F64:
+        """(n_vertices, 3) rest positions [m], rim ring first, in the tube frame (rim centre at the origin,
+        the tube along +z)."""
+        a = 2.0 * np.pi * np.arange(self.n_around) / self.n_around
+        z = np.linspace(0.0, self.length_m, self.n_along)
+        ring = np.stack([self.radius_m * np.cos(a), self.radius_m * np.sin(a), np.zeros_like(a)], axis=1)
+        return np.concatenate([ring + np.array([0.0, 0.0, zj]) for zj in z])
+
+    def triangles(self) -> NDArray[np.int64]:
+        """(n, 3) vertex indices of the mesh's triangles (two per quad)."""
+        n = self.n_around
+        out = []
+        for j in range(self.n_along - 1):
+            for i in range(n):
+                a, b = j * n + i, j * n + (i + 1) % n
+                c, d = a + n, b + n
+                out += [(a, b, c), (b, d, c)]
+        return np.array(out, dtype=np.int64)
+
+    def rim(self) -> NDArray[np.int64]:
+        return np.arange(self.n_around)
+
+    def grasp_vertices(self) -> NDArray[np.int64]:
+        """Rim vertices the two grippers pin (patches around vertices 0 and n/2)."""
+        n, k = self.n_around, self.grasp_patch
+        ids = {(c + o) % n for c in (0, n // 2) for o in range(-k, k + 1)}
+        return np.array(sorted(ids), dtype=np.int64)
+
+    def area_m2(self) -> float:
+        return 2.0 * math.pi * self.radius_m * self.length_m
+
+
+@dataclass(frozen=True)
+class FingerSpec:
+    """The finger the tube goes on: a capsule along z with its tip at the origin."""
+
+    radius_m: float = 0.0095
+    length_m: float = 0.08
+    friction: float = 0.45
+
+
+def _fmt(values: F64 | NDArray[np.int64]) -> str:
+    return " ".join(f"{v:.6g}" for v in np.asarray(values).ravel())
+
+
+def tube_over_finger_mjcf(tube: FlexTube, material: FlexMaterial, finger: FingerSpec,
+                          rim_centre_m: tuple[float, float, float], tilt_rad: float = 0.0,
+                          timestep_s: float = 0.002, gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0)
+                          ) -> str:
+    """MJCF of one experiment: the finger, and the tube hanging from its grasp patches on a mocap body
+    ``grippers`` whose frame is the tube frame (rim centre ``rim_centre_m``, tilted by ``tilt_rad`` about x).
+
+    Gravity (``gravity_m_s2``, world frame) is off by default: a glove finger's fabric weighs ~1 g (0.01 N),
+    three orders below the contact and stretch forces of a pull, and without it the free tube keeps its shape instead of collapsing onto
+    the rim (the grippers hold the glove open in seed 000; a real glove keeps its shape by its knit).
+    """
+    mass_kg = material.mass_per_area_kg_m2 * tube.area_m2()
+    impratio, noslip = material.impratio, material.noslip_iterations
+    c, s = math.cos(tilt_rad / 2.0), math.sin(tilt_rad / 2.0)
+    quat = f"{c:.9g} {s:.9g} 0 0"
+    g = _fmt(np.asarray(gravity_m_s2, dtype=float))
+    f = finger
+    return f"""<mujoco model="flex_tube_over_finger">
+  <compiler angle="radian"/>
+  <option timestep="{timestep_s}" integrator="implicitfast" gravity="{g}" cone="elliptic"
+          impratio="{impratio}" noslip_iterations="{noslip}"/>
+  <worldbody>
+    <geom name="finger" type="capsule" fromto="0 0 {-f.length_m + f.radius_m} 0 0 {-f.radius_m}"
+          size="{f.radius_m}" friction="{f.friction} 0.005 0.0001" rgba="0.85 0.65 0.55 1"/>
+    <body name="grippers" mocap="true" pos="{_fmt(np.asarray(rim_centre_m))}" quat="{quat}">
+      <flexcomp name="tube" type="direct" dim="2" radius="{material.thickness_m / 2.0:.6g}" mass="{mass_kg:.6g}"
+                point="{_fmt(tube.vertices_local())}" element="{_fmt(tube.triangles())}" rgba="0.2 0.5 0.9 1">
+        <edge equality="true" solref="{material.edge_timeconst_s} 1"/>
+        <contact selfcollide="none" condim="3" friction="{material.friction} 0.005 0.0001"
+                 solref="{material.contact_timeconst_s} 1"/>
+        <pin id="{_fmt(tube.grasp_vertices())}"/>
+      </flexcomp>
+    </body>
+  </worldbody>
+</mujoco>"""
+
+
+@dataclass
+class FlexRun:
+    """What one flex experiment measured."""
+
+    outcome: Outcome
+    #: 95th percentile of the magnitude of the fabric's contact force on the finger over the samples [N]
+    #: (a percentile, not the peak: single samples of contacts against the rigidly held grasp patches
+    #: reach tens of newtons for one step, a solver artefact of the mocap grippers)
+    force_p95_n: float
+    #: the finger-axis force on the finger at the end [N] (positive: pushed towards its base)
+    final_axial_force_n: float
+    #: mean depth of the rim below the fingertip at the end [m] (negative: above the tip)
+    rim_depth_m: float
+    steps: int
+    wall_s: float
+    sim_s: float
+    #: detail of a divergence (first step and what happened), else ""
+    detail: str = ""
+    #: (k, 3) sampled fabric-on-finger forces, world frame [N]
+    force_trace_n: list[tuple[float, float, float]] = field(default_factory=list)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_s / self.wall_s if self.wall_s > 0 else float("inf")
+
+
+def finger_contact_force(model: mujoco.MjModel, data: mujoco.MjData, finger_geom: int) -> F64:
+    """Total force (3,) [N] the contacts apply to the finger geom, world frame.
+
+    Contacts at fabric pinned to the grippers (a mocap body, which forces do not move) have constraint rows
+    with no mobility (``efc_diagA`` ~ 0), for which the solver's force is meaningless (~1e15 N);
+    they are left out, so forces through the grasp patches themselves are not counted.
+    """
+    total = np.zeros(3)
+    f6 = np.zeros(6)
+    for i in range(data.ncon):
+        con = data.contact[i]
+        if finger_geom not in (con.geom[0], con.geom[1]) or con.efc_address < 0:
+            continue  # another pair, or a contact within the margin that is not in the constraint set
+        if data.efc_diagA[con.efc_address] < NO_MOBILITY:
+            continue
+        mujoco.mj_contactForce(model, data, i, f6)
+        f_world = con.frame.reshape(3, 3).T @ f6[:3]  # on geom[1], from geom[0]
+        total += f_world if con.geom[1] == finger_geom else -f_world
+    return total
+
+
+def _winds_around_axis(xy: F64) -> bool:
+    """Whether the closed polygon ``xy`` (n, 2) winds once around the origin (the finger axis)."""
+    ang = np.arctan2(xy[:, 1], xy[:, 0])
+    d = np.diff(np.concatenate([ang, ang[:1]]))
+    d = (d + np.pi) % (2.0 * np.pi) - np.pi
+    return bool(abs(abs(float(d.sum())) - 2.0 * np.pi) < 1e-6)
+
+
+def _max_edge_stretch(pos: F64, rest: F64, edges: NDArray[np.int64]) -> float:
+    cur = np.linalg.norm(pos[edges[:, 0]] - pos[edges[:, 1]], axis=1)
+    ref = np.linalg.norm(rest[edges[:, 0]] - rest[edges[:, 1]], axis=1)
+    return float(np.max(cur / ref))
+
+
+class _Experiment:
+    """One compiled flex experiment: the model, the finger, the mesh's edges, and the stepping loop with
+    divergence detection shared by every experiment."""
+
+    def __init__(self, tube: FlexTube, material: FlexMaterial, finger: FingerSpec,
+                 rim_centre_m: tuple[float, float, float], tilt_rad: float, timestep_s: float,
+                 gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
+        xml = tube_over_finger_mjcf(tube, material, finger, rim_centre_m, tilt_rad, timestep_s, gravity_m_s2)
+        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.data = mujoco.MjData(self.model)
+        self.finger_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "finger")
+        mujoco.mj_forward(self.model, self.data)
+        self.rest = self.data.flexvert_xpos.copy()
+        tri = tube.triangles()
+        self.edges = np.unique(np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]]), axis=1),
+                               axis=0)
+        self.p0 = self.data.mocap_pos[0].copy()
+
+    def run(self, velocity_m_s: F64, move_s: float, hold_s: float, sample_every: int
+            ) -> tuple[list[F64], list[float], str, float]:
+        """Move the grippers at ``velocity_m_s`` (3,) for ``move_s``, hold ``hold_s``; return the sampled
+        finger forces (world, [N]), the sample times [s], a divergence detail ("" if none) and the wall time."""
+        m, d = self.model, self.data
+        n_steps = int(round((move_s + hold_s) / m.opt.timestep))
+        forces: list[F64] = []
+        times: list[float] = []
+        t0 = time.perf_counter()
+        for k in range(n_steps):
+            d.mocap_pos[0] = self.p0 + velocity_m_s * min(d.time, move_s)
+            mujoco.mj_step(m, d)
+            if k % sample_every and k != n_steps - 1:
+                continue
+            pos = d.flexvert_xpos
+            if not np.all(np.isfinite(pos)):
+                return forces, times, f"step {k + 1}: non-finite vertex positions", time.perf_counter() - t0
+            stretch = _max_edge_stretch(pos, self.rest, self.edges)
+            if stretch > MAX_EDGE_STRETCH:
+                return forces, times, (f"step {k + 1}: an edge stretched {stretch:.1f}x its rest length"
+                                       f" (> {MAX_EDGE_STRETCH})"), time.perf_counter() - t0
+            forces.append(finger_contact_force(m, d, self.finger_id))
+            times.append(float(d.time))
+        return forces, times, "", time.perf_counter() - t0
+
+
+def _p95(forces: list[F64]) -> float:
+    return float(np.percentile([np.linalg.norm(f) for f in forces], 95)) if forces else 0.0
+
+
+def pull_onto_tip(tube: FlexTube, material: FlexMaterial, finger: FingerSpec, lateral_m: float = 0.0,
+                  tilt_rad: float = 0.0, start_height_m: float = 0.006, pull_m: float = 0.03,
+                  speed_m_s: float = 0.1, timestep_s: float = 0.002, sample_every: int = 10,
+                  entered_depth_m: float = 0.01) -> FlexRun:
+    """Pull the tube's opening down over the fingertip: seed 000's opening-over-tip event in cloth.
+
+    The grasp patches start with the rim centre ``start_height_m`` above the tip, offset ``lateral_m``
+    along +y and tilted ``tilt_rad`` about x, and move ``pull_m`` down the finger axis at ``speed_m_s``,
+    then hold for 0.1 s. Outcome: ``"entered"`` if the rim ends at least ``entered_depth_m`` below the tip
+    and winds around the finger's axis; ``"caught"`` if some of the rim is still above the tip (the
+    fabric is stuck on it); ``"slid_off"`` if the rim is past the tip but beside the finger; ``"diverged"``
+    on a NaN or an edge stretched beyond :data:`MAX_EDGE_STRETCH` (the run stops there).
+    """
+    if not (math.isfinite(lateral_m) and math.isfinite(tilt_rad)):
+        raise InputError(f"pull_onto_tip: lateral_m and tilt_rad must be finite, got {lateral_m}, {tilt_rad}")
+    ex = _Experiment(tube, material, finger, (0.0, lateral_m, start_height_m), tilt_rad, timestep_s)
+    forces, _, detail, wall = ex.run(np.array([0.0, 0.0, -speed_m_s]), pull_m / speed_m_s, 0.1, sample_every)
+    trace = [(float(f[0]), float(f[1]), float(f[2])) for f in forces]
+    steps = int(round(ex.data.time / timestep_s))
+    if detail:
+        return FlexRun("diverged", _p95(forces), float("nan"), float("nan"), steps, wall, ex.data.time, detail, trace)
+    rim = ex.data.flexvert_xpos[tube.rim()]
+    depth = -float(np.mean(rim[:, 2]))
+    if float(np.max(rim[:, 2])) > -0.001:
+        outcome: Outcome = "caught"
+    elif depth >= entered_depth_m and _winds_around_axis(rim[:, :2]):
+        outcome = "entered"
+    else:
+        outcome = "slid_off"
+    return FlexRun(outcome, _p95(forces), -trace[-1][2], depth, steps, wall, ex.data.time, "", trace)
+
+
+@dataclass
+class FrictionRun:
+    """A tube dragged along the finger under a sideways load: the Coulomb ratio the cloth shows."""
+
+    #: mean normal force of the fabric on the finger while sliding [N]
+    normal_force_n: float
+    #: mean force along the finger's axis while sliding [N]
+    axial_force_n: float
+    diverged: str
+    wall_s: float
+    sim_s: float
+
+    @property
+    def ratio(self) -> float:
+        return self.axial_force_n / self.normal_force_n if self.normal_force_n > 0 else float("nan")
+
+
+def drag_along_finger(tube: FlexTube, material: FlexMaterial, finger: FingerSpec, load_m_s2: float,
+                      depth_m: float = 0.015, drag_m: float = 0.008, speed_m_s: float = 0.04,
+                      timestep_s: float = 0.002, settle_s: float = 0.15) -> FrictionRun:
+    """Drag a tube that lies on the finger towards the tip, with the fabric pressed on the finger by a
+    sideways body load ``load_m_s2`` (a gravity along -y, the normal load a real finger gets from the
+    fabric's tension; several values give several normal loads).
+
+    The tube hangs from its rim ``depth_m`` below the tip, turned to lie along the finger (towards its
+    base), settles for ``settle_s`` and is then pulled ``drag_m`` towards the tip at ``speed_m_s``. Forces
+    are averaged over the second half of the drag (steady sliding): the normal force is the force across
+    the finger's axis and the axial force the one along it, both from the contacts.
+    """
+    if not (math.isfinite(load_m_s2) and load_m_s2 > 0):
+        raise InputError(f"drag_along_finger: load_m_s2 must be finite and > 0, got {load_m_s2}")
+    ex = _Experiment(tube, material, finger, (0.0, 0.0, -depth_m), math.pi, timestep_s, (0.0, -load_m_s2, 0.0))
+    _, _, detail, wall0 = ex.run(np.zeros(3), 0.0, settle_s, 10)
+    if detail:
+        return FrictionRun(float("nan"), float("nan"), detail, wall0, ex.data.time)
+    ex.p0 = ex.data.mocap_pos[0].copy()
+    t_start = ex.data.time
+    ex.data.time = 0.0  # the drag's clock (the mocap path is a function of data.time)
+    forces, times, detail, wall = ex.run(np.array([0.0, 0.0, speed_m_s]), drag_m / speed_m_s, 0.0, 2)
+    sim_s = t_start + ex.data.time
+    if detail or not forces:
+        return FrictionRun(float("nan"), float("nan"), detail or "no samples", wall0 + wall, sim_s)
+    half = [f for f, t in zip(forces, times, strict=True) if t >= 0.5 * drag_m / speed_m_s]
+    F = np.mean(half, axis=0)
+    return FrictionRun(float(np.hypot(F[0], F[1])), float(abs(F[2])), "", wall0 + wall, sim_s)
+
+
+__all__ = ["FingerSpec", "FlexMaterial", "FlexRun", "FlexTube", "FrictionRun", "drag_along_finger",
+           "finger_contact_force", "pull_onto_tip", "tube_over_finger_mjcf"]

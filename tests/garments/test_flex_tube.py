@@ -1,0 +1,83 @@
+"""Flex cloth reference of the glove finger: outcomes, divergence detection, the compliance fit (small meshes)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from dressbot.cli.main import main
+from dressbot.core.errors import InputError
+from dressbot.garments.flex.calibrate import calibrate_glove, entry_threshold
+from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, drag_along_finger, pull_onto_tip
+
+#: a coarse tube: 12 x 4 vertices, enough for the rim to wrap a finger, ~10x cheaper than the default
+SMALL = FlexTube(radius_m=0.0108, length_m=0.03, n_around=12, n_along=4)
+FINGER = FingerSpec()
+CLOTH = FlexMaterial()
+
+
+def test_mesh_topology() -> None:
+    t = FlexTube(n_around=8, n_along=3)
+    tri = t.triangles()
+    assert tri.shape == (2 * 8 * 2, 3) and tri.max() == t.n_vertices - 1
+    v = t.vertices_local()
+    np.testing.assert_allclose(np.hypot(v[:, 0], v[:, 1]), t.radius_m)
+    assert set(t.grasp_vertices()) == {7, 0, 1, 3, 4, 5}
+    with pytest.raises(InputError, match="even n_around"):
+        FlexTube(n_around=7)
+    with pytest.raises(InputError, match="friction"):
+        FlexMaterial(friction=float("nan"))
+
+
+def test_a_centred_opening_enters_and_one_beside_the_finger_slides_off() -> None:
+    centred = pull_onto_tip(SMALL, CLOTH, FINGER, lateral_m=0.0)
+    beside = pull_onto_tip(SMALL, CLOTH, FINGER, lateral_m=SMALL.radius_m + FINGER.radius_m + 0.002)
+    assert centred.outcome == "entered"
+    assert centred.rim_depth_m > 0.01  # pulled 30 mm from 6 mm above the tip: ~24 mm down the finger
+    assert beside.outcome == "slid_off"
+    assert math.isfinite(centred.force_p95_n) and math.isfinite(beside.force_p95_n)
+
+
+def test_divergence_is_detected_and_named() -> None:
+    # a body load 40x gravity on a soft mesh: the edges tear apart within a few steps
+    run = drag_along_finger(SMALL, FlexMaterial(edge_timeconst_s=0.2), FINGER, load_m_s2=400.0)
+    assert run.diverged.startswith("step ") and "stretched" in run.diverged
+    assert math.isnan(run.ratio)
+    stable = drag_along_finger(SMALL, CLOTH, FINGER, load_m_s2=10.0)
+    assert stable.diverged == "" and stable.normal_force_n > 0
+
+
+def test_entry_threshold_brackets_the_outcome_change_and_grows_with_the_opening() -> None:
+    wide = FlexTube(radius_m=0.0135, length_m=0.03, n_around=12, n_along=4)
+    small = entry_threshold(SMALL, CLOTH, FINGER, iterations=3)
+    big = entry_threshold(wide, CLOTH, FINGER, iterations=3)
+    for s, tube in ((small, SMALL), (big, wide)):
+        outcome = {off: o for off, o, _ in s.runs}
+        assert outcome[s.entered_m] == "entered"
+        # the upper end is a run that did not enter, or the search's start r + rho (never run)
+        assert outcome.get(s.not_entered_m, "not run") != "entered"
+        # three bisections of [0, r + rho]: the bracket is an eighth of it
+        assert s.residual_m == pytest.approx((tube.radius_m + FINGER.radius_m) / 16, rel=1e-9)
+    # a wider opening (13.5 vs 10.8 mm over the same 9.5 mm finger) still enters further off axis
+    assert big.threshold_m > small.entered_m
+
+
+def test_calibration_subtracts_the_rigid_clearance() -> None:
+    cal = calibrate_glove(tube=SMALL, tilts_deg=(0.0,), iterations=2)
+    s = cal.searches[0]
+    inner = SMALL.radius_m - 0.5 * CLOTH.thickness_m
+    assert cal.opening_compliance_m == pytest.approx(s["threshold_m"] - (inner - FINGER.radius_m), abs=1e-6)
+    assert cal.version == 1 and cal.diverged == 0
+
+
+def test_cli_rejects_unknown_garments_and_writes_the_parameter_file(tmp_path, capsys) -> None:
+    assert main(["garments", "calibrate", "--garment", "sock"]) != 0
+    assert "not one of glove" in capsys.readouterr().err
+    out = tmp_path / "p.json"
+    assert main(["garments", "calibrate", "--tilts", "0", "--iterations", "1", "--out", str(out), "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert json.loads(out.read_text()) == printed
+    assert printed["version"] == 1 and len(printed["searches"]) == 1
