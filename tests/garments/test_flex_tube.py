@@ -10,7 +10,7 @@ import pytest
 
 from dressbot.cli.main import main
 from dressbot.core.errors import InputError
-from dressbot.garments.flex.calibrate import calibrate_glove, entry_threshold
+from dressbot.garments.flex.calibrate import calibrate_glove, entry_threshold, friction_ratios
 from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, drag_along_finger, pull_onto_tip
 
 #: a coarse tube: 12 x 4 vertices, enough for the rim to wrap a finger, ~10x cheaper than the default
@@ -65,12 +65,21 @@ def test_entry_threshold_brackets_the_outcome_change_and_grows_with_the_opening(
     assert big.threshold_m > small.entered_m
 
 
+@pytest.mark.parametrize("mu", [0.2, 0.45])
+def test_friction_calibration_recovers_the_coefficient_the_flex_run_was_given(mu: float) -> None:
+    run = friction_ratios(SMALL, FlexMaterial(friction=mu), FingerSpec(friction=mu), loads_m_s2=(10.0,))[0]
+    assert run.diverged == ""
+    # the whole light tube slides: Coulomb's ratio within 10 % (measured 0.206 and 0.446 on this mesh)
+    assert run.ratio == pytest.approx(mu, rel=0.1)
+
+
 def test_calibration_subtracts_the_rigid_clearance() -> None:
     cal = calibrate_glove(tube=SMALL, tilts_deg=(0.0,), iterations=2)
     s = cal.searches[0]
     inner = SMALL.radius_m - 0.5 * CLOTH.thickness_m
     assert cal.opening_compliance_m == pytest.approx(s["threshold_m"] - (inner - FINGER.radius_m), abs=1e-6)
     assert cal.version == 1 and cal.diverged == 0
+    assert cal.friction_coefficient == pytest.approx(cal.friction_runs[0]["ratio"], abs=1e-4)
 
 
 def test_cli_rejects_unknown_garments_and_writes_the_parameter_file(tmp_path, capsys) -> None:

@@ -1,4 +1,4 @@
-"""Calibration of the reduced-order opening-over-tip rule against flex cloth.
+"""Calibration of the reduced-order glove finger against flex cloth: opening compliance and friction.
 
 The reduced-order rule (``garments.tube.ring_enters_tip``) lets an opening of radius ``r`` pass over a
 fingertip of radius ``rho`` when its centre is within ``(r - rho) + c`` of the finger axis, where ``c`` is
@@ -7,6 +7,10 @@ centre. Here ``c`` is measured: the lateral offset at which a flex opening, held
 seed 000's pulling, stops entering the tip is found by bisection, and ``c`` is that offset less
 ``r - rho``. The fit residual is half the final bisection bracket. The same search at several tilts shows
 how the tilt changes the threshold (the reduced-order rule treats the tilt separately).
+
+Friction: the tube is dragged along the finger at three normal loads; the axial/normal force ratio at the
+lightest load (where the whole tube slides) is the fabric-on-finger Coulomb coefficient, and the spread
+over the heavier loads (where part of the stretchy tube sticks) is its residual.
 
 Offsets are across the grasp line (``+y`` in :mod:`~dressbot.garments.flex.tube`), where the rim is free;
 along the grasp line the grippers themselves fix the rim's extent.
@@ -19,7 +23,15 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from dressbot import __version__
-from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexRun, FlexTube, pull_onto_tip
+from dressbot.garments.flex.tube import (
+    FingerSpec,
+    FlexMaterial,
+    FlexRun,
+    FlexTube,
+    FrictionRun,
+    drag_along_finger,
+    pull_onto_tip,
+)
 
 #: version of the parameter file this module writes
 PARAMETER_FILE_VERSION = 1
@@ -76,12 +88,23 @@ def entry_threshold(tube: FlexTube, material: FlexMaterial, finger: FingerSpec, 
     return search
 
 
+def friction_ratios(tube: FlexTube, material: FlexMaterial, finger: FingerSpec,
+                    loads_m_s2: tuple[float, ...] = (10.0, 20.0, 40.0)) -> list[FrictionRun]:
+    """Drag the tube along the finger at several normal loads (:func:`drag_along_finger`)."""
+    return [drag_along_finger(tube, material, finger, g) for g in loads_m_s2]
+
+
 @dataclass
 class GloveCalibration:
     """The fitted opening compliance of a glove finger and what it was fitted from."""
 
     opening_compliance_m: float
     residual_m: float
+    #: fabric-on-finger friction: axial / normal force while the whole tube slides (the lightest load)
+    friction_coefficient: float
+    #: spread of that ratio over the heavier loads (max - min): partial sticking of the stretchy tube
+    friction_residual: float
+    friction_runs: list[dict[str, float]]
     tube: dict[str, Any]
     material: dict[str, Any]
     finger: dict[str, Any]
@@ -106,14 +129,20 @@ def calibrate_glove(tube: FlexTube | None = None, material: FlexMaterial | None 
     finger = finger or FingerSpec()
     tube = tube or FlexTube(radius_m=GLOVE_FINGER_RADIUS_RATIO * finger.radius_m + 0.5 * material.thickness_m)
     searches = [entry_threshold(tube, material, finger, math.radians(t), iterations) for t in tilts_deg]
+    drags = friction_ratios(tube, material, finger)
+    ratios = [d.ratio for d in drags if not d.diverged]
     s0 = searches[0]
     clearance = (tube.radius_m - 0.5 * material.thickness_m) - finger.radius_m  # inner radius - rho
     return GloveCalibration(
         opening_compliance_m=round(s0.threshold_m - clearance, 6), residual_m=round(s0.residual_m, 6),
+        friction_coefficient=round(ratios[0], 4) if ratios else float("nan"),
+        friction_residual=round(max(ratios) - min(ratios), 4) if ratios else float("nan"),
+        friction_runs=[{"normal_n": round(d.normal_force_n, 5), "axial_n": round(d.axial_force_n, 5),
+                        "ratio": round(d.ratio, 4), "diverged": d.diverged} for d in drags],
         tube=asdict(tube), material=asdict(material), finger=asdict(finger),
         searches=[{"tilt_deg": s.tilt_deg, "threshold_m": round(s.threshold_m, 6), "residual_m": round(s.residual_m, 6),
                    "runs": s.runs, "diverged": s.diverged} for s in searches],
-        diverged=sum(s.diverged for s in searches))
+        diverged=sum(s.diverged for s in searches) + sum(1 for d in drags if d.diverged))
 
 
 __all__ = ["GloveCalibration", "PARAMETER_FILE_VERSION", "ThresholdSearch", "calibrate_glove", "entry_threshold"]

@@ -45,6 +45,8 @@ def _calibrate(args: argparse.Namespace) -> int:
     else:
         print(f"glove finger opening compliance c = {1000 * result['opening_compliance_m']:.2f} mm "
               f"(fit residual {1000 * result['residual_m']:.2f} mm; flex runs that diverged: {result['diverged']})")
+        print(f"fabric-on-finger friction mu = {result['friction_coefficient']:.3f} "
+              f"(spread over the loads {result['friction_residual']:.3f})")
         for s in result["searches"]:
             print(f"  tilt {s['tilt_deg']:4.1f} deg: entry stops at {1000 * s['threshold_m']:.2f} "
                   f"+- {1000 * s['residual_m']:.2f} mm off axis")

@@ -33,6 +33,8 @@ F64 = NDArray[np.float64]
 Outcome = Literal["entered", "caught", "slid_off", "diverged"]
 #: a flex run is diverged when an edge is stretched beyond this factor of its rest length (or a NaN)
 MAX_EDGE_STRETCH = 3.0
+#: ``solref`` time constant of the grippers' hold on the grasped vertices [s] (stiff: two physics steps)
+GRASP_TIMECONST_S = 0.004
 #: a contact row whose approximate inverse inertia is below this has no mobility (fabric pinned to a mocap body)
 NO_MOBILITY = 1e-9
 
@@ -165,6 +167,12 @@ def tube_over_finger_mjcf(tube: FlexTube, material: FlexMaterial, finger: Finger
     c, s = math.cos(tilt_rad / 2.0), math.sin(tilt_rad / 2.0)
     quat = f"{c:.9g} {s:.9g} 0 0"
     g = _fmt(np.asarray(gravity_m_s2, dtype=float))
+    pos = _fmt(np.asarray(rim_centre_m, dtype=float))
+    # each grasped vertex is held to the grippers by a stiff point constraint: the grippers drag the fabric
+    # through the constraint, so the cloth moves by dynamics (a vertex body pinned to, or nested in, a
+    # mocap body would be teleported with it and its contacts would see no sliding velocity)
+    grasps = "\n".join(f'    <connect body1="tube_{i}" body2="grippers" anchor="0 0 0" solref="{GRASP_TIMECONST_S} 1"/>'
+                        for i in tube.grasp_vertices())
     f = finger
     return f"""<mujoco model="flex_tube_over_finger">
   <compiler angle="radian"/>
@@ -173,16 +181,18 @@ def tube_over_finger_mjcf(tube: FlexTube, material: FlexMaterial, finger: Finger
   <worldbody>
     <geom name="finger" type="capsule" fromto="0 0 {-f.length_m + f.radius_m} 0 0 {-f.radius_m}"
           size="{f.radius_m}" friction="{f.friction} 0.005 0.0001" rgba="0.85 0.65 0.55 1"/>
-    <body name="grippers" mocap="true" pos="{_fmt(np.asarray(rim_centre_m))}" quat="{quat}">
-      <flexcomp name="tube" type="direct" dim="2" radius="{material.thickness_m / 2.0:.6g}" mass="{mass_kg:.6g}"
-                point="{_fmt(tube.vertices_local())}" element="{_fmt(tube.triangles())}" rgba="0.2 0.5 0.9 1">
-        <edge equality="true" solref="{material.edge_timeconst_s} 1"/>
-        <contact selfcollide="none" condim="3" friction="{material.friction} 0.005 0.0001"
-                 solref="{material.contact_timeconst_s} 1"/>
-        <pin id="{_fmt(tube.grasp_vertices())}"/>
-      </flexcomp>
-    </body>
+    <body name="grippers" mocap="true" pos="{pos}" quat="{quat}"/>
+    <flexcomp name="tube" type="direct" dim="2" radius="{material.thickness_m / 2.0:.6g}" mass="{mass_kg:.6g}"
+              pos="{pos}" quat="{quat}" point="{_fmt(tube.vertices_local())}" element="{_fmt(tube.triangles())}"
+              rgba="0.2 0.5 0.9 1">
+      <edge equality="true" solref="{material.edge_timeconst_s} 1"/>
+      <contact selfcollide="none" condim="3" friction="{material.friction} 0.005 0.0001"
+               solref="{material.contact_timeconst_s} 1"/>
+    </flexcomp>
   </worldbody>
+  <equality>
+{grasps}
+  </equality>
 </mujoco>"""
 
 
@@ -213,13 +223,19 @@ class FlexRun:
 
 
 def finger_contact_force(model: mujoco.MjModel, data: mujoco.MjData, finger_geom: int) -> F64:
-    """Total force (3,) [N] the contacts apply to the finger geom, world frame.
+    """Total force (3,) [N] the contacts apply to the finger geom, world frame (see :func:`finger_contacts`)."""
+    return finger_contacts(model, data, finger_geom)[0]
 
-    Contacts at fabric pinned to the grippers (a mocap body, which forces do not move) have constraint rows
-    with no mobility (``efc_diagA`` ~ 0), for which the solver's force is meaningless (~1e15 N);
-    they are left out, so forces through the grasp patches themselves are not counted.
+
+def finger_contacts(model: mujoco.MjModel, data: mujoco.MjData, finger_geom: int) -> tuple[F64, float]:
+    """Total force (3,) [N] the contacts apply to the finger geom (world frame) and the sum of their normal
+    force magnitudes [N] (the load Coulomb friction scales with; normals around a finger cancel in the total).
+
+    Contacts with no mobility (``efc_diagA`` ~ 0: fabric held rigidly, e.g. a vertex constrained into the
+    finger by the grippers' hold) get meaningless solver forces (~1e15 N) and are left out.
     """
     total = np.zeros(3)
+    normal = 0.0
     f6 = np.zeros(6)
     for i in range(data.ncon):
         con = data.contact[i]
@@ -230,7 +246,8 @@ def finger_contact_force(model: mujoco.MjModel, data: mujoco.MjData, finger_geom
         mujoco.mj_contactForce(model, data, i, f6)
         f_world = con.frame.reshape(3, 3).T @ f6[:3]  # on geom[1], from geom[0]
         total += f_world if con.geom[1] == finger_geom else -f_world
-    return total
+        normal += abs(float(f6[0]))
+    return total, normal
 
 
 def _winds_around_axis(xy: F64) -> bool:
@@ -273,6 +290,7 @@ class _Experiment:
         n_steps = int(round((move_s + hold_s) / m.opt.timestep))
         forces: list[F64] = []
         times: list[float] = []
+        self.normal_n: list[float] = []
         t0 = time.perf_counter()
         for k in range(n_steps):
             d.mocap_pos[0] = self.p0 + velocity_m_s * min(d.time, move_s)
@@ -286,7 +304,9 @@ class _Experiment:
             if stretch > MAX_EDGE_STRETCH:
                 return forces, times, (f"step {k + 1}: an edge stretched {stretch:.1f}x its rest length"
                                        f" (> {MAX_EDGE_STRETCH})"), time.perf_counter() - t0
-            forces.append(finger_contact_force(m, d, self.finger_id))
+            f, n = finger_contacts(m, d, self.finger_id)
+            forces.append(f)
+            self.normal_n.append(n)
             times.append(float(d.time))
         return forces, times, "", time.perf_counter() - t0
 
@@ -331,7 +351,7 @@ def pull_onto_tip(tube: FlexTube, material: FlexMaterial, finger: FingerSpec, la
 class FrictionRun:
     """A tube dragged along the finger under a sideways load: the Coulomb ratio the cloth shows."""
 
-    #: mean normal force of the fabric on the finger while sliding [N]
+    #: mean sum of the contacts' normal force magnitudes while sliding [N]
     normal_force_n: float
     #: mean force along the finger's axis while sliding [N]
     axial_force_n: float
@@ -353,8 +373,8 @@ def drag_along_finger(tube: FlexTube, material: FlexMaterial, finger: FingerSpec
 
     The tube hangs from its rim ``depth_m`` below the tip, turned to lie along the finger (towards its
     base), settles for ``settle_s`` and is then pulled ``drag_m`` towards the tip at ``speed_m_s``. Forces
-    are averaged over the second half of the drag (steady sliding): the normal force is the force across
-    the finger's axis and the axial force the one along it, both from the contacts.
+    are averaged over the second half of the drag (steady sliding): the normal load is the sum of the
+    contacts' normal force magnitudes and the axial force the total contact force along the finger.
     """
     if not (math.isfinite(load_m_s2) and load_m_s2 > 0):
         raise InputError(f"drag_along_finger: load_m_s2 must be finite and > 0, got {load_m_s2}")
@@ -369,10 +389,10 @@ def drag_along_finger(tube: FlexTube, material: FlexMaterial, finger: FingerSpec
     sim_s = t_start + ex.data.time
     if detail or not forces:
         return FrictionRun(float("nan"), float("nan"), detail or "no samples", wall0 + wall, sim_s)
-    half = [f for f, t in zip(forces, times, strict=True) if t >= 0.5 * drag_m / speed_m_s]
-    F = np.mean(half, axis=0)
-    return FrictionRun(float(np.hypot(F[0], F[1])), float(abs(F[2])), "", wall0 + wall, sim_s)
+    steady = [k for k, t in enumerate(times) if t >= 0.5 * drag_m / speed_m_s]
+    axial = float(abs(np.mean([forces[k][2] for k in steady])))
+    return FrictionRun(float(np.mean([ex.normal_n[k] for k in steady])), axial, "", wall0 + wall, sim_s)
 
 
 __all__ = ["FingerSpec", "FlexMaterial", "FlexRun", "FlexTube", "FrictionRun", "drag_along_finger",
-           "finger_contact_force", "pull_onto_tip", "tube_over_finger_mjcf"]
+           "finger_contact_force", "finger_contacts", "pull_onto_tip", "tube_over_finger_mjcf"]
