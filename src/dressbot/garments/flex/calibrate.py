@@ -104,7 +104,7 @@ class GloveCalibration:
     friction_coefficient: float
     #: spread of that ratio over the heavier loads (max - min): partial sticking of the stretchy tube
     friction_residual: float
-    friction_runs: list[dict[str, float]]
+    friction_runs: list[dict[str, float | str]]
     tube: dict[str, Any]
     material: dict[str, Any]
     finger: dict[str, Any]

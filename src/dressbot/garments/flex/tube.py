@@ -4,8 +4,9 @@ The reduced-order glove (``garments.glove``, ``garments.tube``) decides with rul
 passes over a fingertip and how hard fabric drags along a finger. Here the same tube is cloth: a triangle
 mesh (``flexcomp type="direct"``, ``dim="2"``) whose edges are soft equality constraints (the cheap,
 stable cloth of MuJoCo's flex; ``elastic2d`` costs ~4x more), colliding with the finger through vertex
-spheres, held at its opening by two grasp patches pinned to one mocap body (the two grippers of seed
-000's pulling, which move together). Experiments move that body and read the contact forces on the finger.
+spheres, held at its opening by two grasp patches that stiff point constraints tie to one mocap body (the
+two grippers of seed 000's pulling, which move together). Experiments move that body, which drags the
+fabric through the constraints, and read the contact forces on the finger.
 
 Frames: the finger capsule lies along the world z axis with its tip at the origin (``z = 0``) and its base
 at ``z = -finger_length_m``. The opening (rim) is the tube's lowest ring; the two grasp patches sit on the
@@ -13,7 +14,8 @@ rim at ``+-x``. A lateral offset moves the tube along ``+y`` (across the grasp l
 meets the finger); a tilt turns it about the ``x`` axis (the grasp line).
 
 Material parameters (:class:`FlexMaterial`) are stated with their sources; the flex API is that of the
-pinned ``mujoco`` (4.0.x: ``flexcomp`` with ``<edge equality="true" solref=...>``, ``<pin id=...>``).
+pinned ``mujoco`` (4.0.x: ``flexcomp`` with ``<edge equality="true" solref=...>``; vertex bodies are
+named ``<flex>_<i>``, which the grasp's ``<connect>`` constraints use).
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ Outcome = Literal["entered", "caught", "slid_off", "diverged"]
 MAX_EDGE_STRETCH = 3.0
 #: ``solref`` time constant of the grippers' hold on the grasped vertices [s] (stiff: two physics steps)
 GRASP_TIMECONST_S = 0.004
-#: a contact row whose approximate inverse inertia is below this has no mobility (fabric pinned to a mocap body)
+#: a contact row whose approximate inverse inertia is below this has no mobility (its solver force is meaningless)
 NO_MOBILITY = 1e-9
 
 
@@ -155,12 +157,12 @@ def tube_over_finger_mjcf(tube: FlexTube, material: FlexMaterial, finger: Finger
                           rim_centre_m: tuple[float, float, float], tilt_rad: float = 0.0,
                           timestep_s: float = 0.002, gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0)
                           ) -> str:
-    """MJCF of one experiment: the finger, and the tube hanging from its grasp patches on a mocap body
-    ``grippers`` whose frame is the tube frame (rim centre ``rim_centre_m``, tilted by ``tilt_rad`` about x).
+    """MJCF of one experiment: the finger, the mocap body ``grippers`` in the tube frame (rim centre
+    ``rim_centre_m``, tilted by ``tilt_rad`` about x), and the tube, whose grasp patches the grippers hold.
 
     Gravity (``gravity_m_s2``, world frame) is off by default: a glove finger's fabric weighs ~1 g (0.01 N),
-    three orders below the contact and stretch forces of a pull, and without it the free tube keeps its shape instead of collapsing onto
-    the rim (the grippers hold the glove open in seed 000; a real glove keeps its shape by its knit).
+    three orders below the contact and stretch forces of a pull, and without it the free tube keeps its
+    shape instead of collapsing onto the rim (a real glove keeps its shape by its knit).
     """
     mass_kg = material.mass_per_area_kg_m2 * tube.area_m2()
     impratio, noslip = material.impratio, material.noslip_iterations
