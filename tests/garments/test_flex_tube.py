@@ -11,6 +11,7 @@ import pytest
 from dressbot.cli.main import main
 from dressbot.core.errors import InputError
 from dressbot.garments.flex.calibrate import calibrate_glove, entry_threshold, friction_ratios
+from dressbot.garments.flex.compare import compare_glove_entry, reduced_order_outcome
 from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, drag_along_finger, pull_onto_tip
 
 #: a coarse tube: 12 x 4 vertices, enough for the rim to wrap a finger, ~10x cheaper than the default
@@ -90,3 +91,25 @@ def test_cli_rejects_unknown_garments_and_writes_the_parameter_file(tmp_path, ca
     printed = json.loads(capsys.readouterr().out)
     assert json.loads(out.read_text()) == printed
     assert printed["version"] == 1 and len(printed["searches"]) == 1
+
+
+def test_reduced_order_outcome_follows_the_rule_and_the_rim_geometry() -> None:
+    r = 0.00998  # 1.05 x the 9.5 mm finger
+    assert reduced_order_outcome(0.0, 0.0, r, FINGER, math.radians(35.0)) == "entered"
+    # tilted beyond the rule's limit: not entered, and centred, so the rim meets the tip
+    assert reduced_order_outcome(0.0, math.radians(40.0), r, FINGER, math.radians(35.0)) == "caught"
+    # beyond r + rho the rim misses the finger
+    assert reduced_order_outcome(r + FINGER.radius_m + 1e-4, 0.0, r, FINGER, math.radians(35.0)) == "slid_off"
+
+
+def test_comparison_counts_every_sample_once() -> None:
+    cmp = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, max_tilt_rad=math.radians(35.0),
+                              tube=SMALL)
+    m = cmp.matrix()
+    assert sum(sum(row.values()) for row in m.values()) == 3
+    diag = sum(m[o][o] for o in m)
+    assert cmp.agreement == pytest.approx(diag / 3)
+    assert sum(int(d["n"]) for d in cmp.disagreements().values()) == 3 - diag
+    again = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0,
+                                max_tilt_rad=math.radians(35.0), tube=SMALL)
+    assert again.samples == cmp.samples  # deterministic by seed

@@ -30,7 +30,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "jacket": ("dressbot.tasks.jacket.cli", "personalised jacket dressing (seed 003): run, bench"),
     "usermodel": ("dressbot.usermodel.cli", "movement-space user models (Figueiredo-Jain GMM)"),
     "view": ("dressbot.viewer.cli", "watch a recorded or live trial in the browser"),
-    "garments": ("dressbot.garments.flex.cli", "flex cloth: calibrate the reduced-order garment constants"),
+    "garments": ("dressbot.cli.garments", "flex cloth: calibrate the reduced-order garment constants"),
     "ros": ("dressbot.ros.cli", "ROS 1: serve the simulated Baxter/WAM on the real topics, episodes as rosbags"),
 }
 
