@@ -12,6 +12,9 @@ Table II of the paper (utterance -> semantic tag -> robot action)::
     "that's ok"               ok          releases the shoe from the gripper
     "abort"                   abort       returns to the home position
 
+Beyond Table II, the answers to the assistant's read-back before a motion (issue 15: "the red shoe,
+shall I take it?"): ``"yes"`` (tag ``yes``; ``"that's ok"`` also confirms) and ``"no"`` (tag ``no``).
+
 The same tags come from the speech recogniser (:mod:`dressbot.hri.speech`, which decodes with the JSGF
 text of :func:`jsgf_grammar`) and from typed text (:func:`parse_text`), so the decision module never
 knows which modality produced a command.
@@ -27,7 +30,11 @@ COLORS: tuple[str, ...] = ("blue", "red", "green", "yellow")
 #: adjustment directions of §III-B
 DIRECTIONS: tuple[str, ...] = ("forward", "back", "up", "down")
 #: every semantic tag the grammar can produce
-TAGS: tuple[str, ...] = ("start", "pointing", "take", *COLORS, "dress", *DIRECTIONS, "stop", "ok", "abort")
+TAGS: tuple[str, ...] = ("start", "pointing", "take", *COLORS, "dress", *DIRECTIONS, "stop", "ok", "abort",
+                         "yes", "no")
+#: answers to a read-back: affirmative and negative tags
+AFFIRMATIVE_TAGS: tuple[str, ...] = ("yes", "ok")
+NEGATIVE_TAGS: tuple[str, ...] = ("no",)
 
 
 @dataclass(frozen=True)
@@ -62,6 +69,8 @@ def _table() -> dict[str, str]:
         "stop": "stop",
         "that's ok": "ok",
         "abort": "abort",
+        "yes": "yes",
+        "no": "no",
     }
     for c in COLORS:
         table[f"take the {c} shoe"] = c
@@ -70,7 +79,8 @@ def _table() -> dict[str, str]:
     return table
 
 
-#: canonical utterance -> semantic tag (the 15 sentences of Table II with {color}/{direction} expanded)
+#: canonical utterance -> semantic tag (the 15 sentences of Table II with {color}/{direction} expanded, and
+#: the two read-back answers "yes"/"no")
 UTTERANCES: dict[str, str] = _table()
 #: semantic tag -> canonical utterance
 TAG_TO_TEXT: dict[str, str] = {tag: text for text, tag in UTTERANCES.items()}
@@ -90,7 +100,7 @@ def jsgf_grammar(name: str = "dressing") -> str:
         "#JSGF V1.0;\n"
         f"grammar {name};\n"
         "public <command> = <start> | <pointing> | <take> | <color> | <dress> | <direction>"
-        " | <stop> | <ok> | <abort>;\n"
+        " | <stop> | <ok> | <abort> | <yes> | <no>;\n"
         "<start> = begin;\n"
         "<pointing> = calibrate pointing;\n"
         "<take> = take this shoe;\n"
@@ -100,6 +110,8 @@ def jsgf_grammar(name: str = "dressing") -> str:
         "<stop> = stop;\n"
         "<ok> = that's ok;\n"
         "<abort> = abort;\n"
+        "<yes> = yes;\n"
+        "<no> = no;\n"
     )
 
 

@@ -51,6 +51,17 @@ VOCABULARY: dict[str, str] = {
     "finished": "finished, thank you",
     "aborting": "aborting, going home",
     "not_now": "I cannot do that now",
+    # read-back before a motion and first contact (issue 15)
+    "greeting": "hello, I am the shoe assistant. Say begin to start",
+    "not_started": "I am not moving. Say begin to start",
+    "confirm_take": "the {color} shoe, shall I take it?",
+    "confirm_take_pointed": "the {color} shoe you pointed at, shall I take it?",
+    "confirm_dress": "shall I bring the {color} shoe to your foot?",
+    "confirm_move": "shall I move {direction}?",
+    "confirm_release": "shall I release the {color} shoe?",
+    "cancelled": "OK, I will not do it",
+    "nothing_to_confirm": "there is nothing to confirm",
+    "not_taken": "I did not take the {color} shoe",
 }
 
 #: espeak-ng default speaking rate [words per minute]

@@ -123,7 +123,13 @@ class KinematicArm:
         return safe
 
     def halt(self) -> None:
+        """Zero the command now and hold: without dynamics the arm stops at once (its velocity is 0)."""
         self._cmd = np.zeros(len(self._q))
+        self._qd = np.zeros(len(self._q))
+
+    def commanded_velocity(self) -> F64:
+        """The joint velocity command in force (n,) [rad/s] (after the safety monitor; 0 after a halt)."""
+        return self._cmd.copy()
 
     def set_q(self, q_rad: ArrayLike) -> None:
         """Teleport (scene set-up): joints to ``q_rad`` at rest."""

@@ -11,8 +11,13 @@ A line is either a command to the robot or an action of the simulated user in fr
 ``extend`` / ``withdraw``  the user extends / withdraws the right leg (1.5 s)
 ``wait SECONDS``        time passes (skeleton frames keep coming at 10 Hz)
 ``abort!`` / ``stop!``  an abort/stop request from outside (as the viewer's button)
+``after SECONDS TEXT``  the command TEXT is heard SECONDS from now on the session clock, whatever the
+                        robot does then (e.g. ``after 1.5 stop`` before ``yes`` stops the pick 1.5 s in)
 ``# ...``               a comment
 =====================  ==========================================================================
+
+Commands that pick a shoe, move towards the person or release the shoe are read back ("the red shoe,
+shall I take it?") and run on ``yes`` (or ``that's ok``); ``no`` cancels them (docs/shoe.md).
 """
 
 from __future__ import annotations
@@ -30,6 +35,8 @@ from dressbot.core.rng import substream
 from dressbot.hri.grammar import COLORS, Command, parse_text
 from dressbot.tasks.shoe.backends import ShoeBackend, SimShoeBackend
 from dressbot.tasks.shoe.config import AssistConfig
+from dressbot.tasks.shoe.dialogue import HeardCommand, ScriptedCommands
+from dressbot.tasks.shoe.fsm import DecisionModule, State
 from dressbot.tasks.shoe.participants import Participant, SimulatedUser
 from dressbot.tasks.shoe.session import AssistantSession
 
@@ -47,14 +54,25 @@ def neutral_participant(name: str = "user") -> Participant:
 MAX_WAIT_S = 600.0
 
 
+def status_text(fsm: DecisionModule) -> str:
+    """The task's state as shown to a user: ``abort`` before anything started reads ``idle``, and a
+    pending read-back is named."""
+    text = "idle (say begin)" if fsm.state is State.ABORT and not fsm.started else fsm.state.value
+    if fsm.pending is not None:
+        text += ", waiting for yes or no"
+    return text
+
+
 @dataclass
 class LineResult:
-    """What one line did: the input, what the recogniser heard (if any), the state after it."""
+    """What one line did: the input, what the recogniser heard (if any), the state after it (the FSM's
+    name, and as shown to the user)."""
 
     line: str
     heard: str | None
     tag: str | None
     state: str
+    status: str = ""
 
 
 class ScriptRunner:
@@ -89,9 +107,29 @@ class ScriptRunner:
             self._recognizer = SpeechRecognizer()
         return self._recognizer
 
-    def _command(self, cmd: Command | None, heard: str) -> None:
-        self.session.handle_command(cmd, heard=heard)
+    def _command(self, cmd: Command | None, heard: str, confidence: float | None = None) -> None:
+        self.session.handle_command(cmd, heard=heard, confidence=confidence)
         self.user.pass_time(self.session, 0.1)
+
+    def _schedule(self, rest: str) -> str | None:
+        """``after SECONDS TEXT``: TEXT is heard SECONDS from now (on the session clock); returns its tag."""
+        delay, _, text = rest.strip().partition(" ")
+        try:
+            dt = float(delay)
+        except ValueError:
+            raise InputError(f"after: expected seconds then a command, got {rest.strip()!r}") from None
+        if not 0.0 <= dt <= MAX_WAIT_S:
+            raise InputError(f"after: expected 0 to {MAX_WAIT_S:g} seconds, got {delay!r}")
+        if not text.strip():
+            raise InputError("after: expected a command after the seconds")
+        src = self.session.commands
+        if src is None:
+            src = self.session.commands = ScriptedCommands()
+        if not isinstance(src, ScriptedCommands):
+            raise InputError("after: this session already listens to another command source")
+        cmd = parse_text(text)
+        src.add(HeardCommand(self.session.now_s() + dt, cmd, text))
+        return cmd.tag if cmd is not None else None
 
     def run_line(self, line: str) -> LineResult | None:
         """Execute one line (None for blank lines and comments)."""
@@ -106,13 +144,13 @@ class ScriptRunner:
         if word == "wav":
             rec = self.recognizer().recognize_file(Path(rest.strip()))
             heard, tag = rec.text, rec.tag
-            self._command(parse_text(rec.text) if rec.accepted else None, rec.text)
+            self._command(parse_text(rec.text) if rec.accepted else None, rec.text, getattr(rec, "confidence", None))
         elif word == "say":
             from dressbot.hri.tts import synthesize
 
             rec = self.recognizer().recognize(synthesize(rest))
             heard, tag = rec.text, rec.tag
-            self._command(parse_text(rec.text) if rec.accepted else None, rec.text)
+            self._command(parse_text(rec.text) if rec.accepted else None, rec.text, getattr(rec, "confidence", None))
         elif word == "point":
             color = rest.strip().lower()
             if color not in COLORS:
@@ -134,6 +172,8 @@ class ScriptRunner:
             if not 0.0 <= dt <= MAX_WAIT_S:  # also rejects NaN and inf (an endless wait)
                 raise InputError(f"wait: expected 0 to {MAX_WAIT_S:g} seconds, got {rest.strip()!r}")
             self.user.pass_time(s, dt)
+        elif word == "after":
+            tag = self._schedule(rest)
         elif text.lower() in ("abort!", "stop!"):
             (s.request_abort if text.lower() == "abort!" else s.request_stop)()
             s.poll()
@@ -142,7 +182,7 @@ class ScriptRunner:
             tag = cmd.tag if cmd is not None else None
             self._command(cmd, text)
         self._pose_world()
-        return LineResult(text, heard, tag, s.state.value)
+        return LineResult(text, heard, tag, s.state.value, status_text(s.fsm))
 
     def run_script(self, path: str | Path, on_line: Callable[[LineResult], None] | None = None) -> list[LineResult]:
         """Run every line of a script file."""

@@ -19,17 +19,24 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from dressbot.core.errors import DressbotError, InputError
 
-HELP_LINES = """commands: begin | calibrate pointing | take this shoe | take the {blue,red,green,yellow} shoe |
+if TYPE_CHECKING:
+    from dressbot.tasks.shoe.session import AssistantSession
+
+HELP_LINES = """first say: begin
+commands: begin | calibrate pointing | take this shoe | take the {blue,red,green,yellow} shoe |
           dress me | move {forward,back,up,down} | stop | that's ok | abort
+answers:  yes | no          (taking, bringing, moving and releasing are read back first)
 user:     point COLOR | lower | extend | withdraw | wait SECONDS | wav FILE.wav | say TEXT
+timed:    after SECONDS COMMAND   (heard SECONDS later, e.g. during a motion)
 outside:  abort! | stop!          (as the viewer's button)      quit: q"""
 
 
 def _assist(args: argparse.Namespace) -> int:
-    from dressbot.tasks.shoe.assist import LineResult, ScriptRunner, make_session
+    from dressbot.tasks.shoe.assist import LineResult, ScriptRunner, make_session, status_text
 
     quiet = args.json
     echo = None if quiet else (lambda text: print(f"robot: {text}"))
@@ -47,13 +54,18 @@ def _assist(args: argparse.Namespace) -> int:
     def show(r: LineResult) -> None:
         if not quiet:
             heard = f" (heard: \"{r.heard}\")" if r.heard is not None else ""
-            print(f"[{session.clock_s:7.1f} s] {r.line}{heard} -> state {r.state}")
+            print(f"[{session.clock_s:7.1f} s] {r.line}{heard} -> {r.status}")
 
+    if args.skip_confirmation_above is not None:
+        _set_policy(args, session)
+    session.greet()  # first contact: what to say first
+    if not quiet:
+        print(f"[{session.clock_s:7.1f} s] {status_text(session.fsm)}")
+        if not args.script:
+            print(HELP_LINES)
     if args.script:
         runner.run_script(args.script, on_line=show)
     else:
-        if not quiet:
-            print(HELP_LINES)
         while True:
             try:
                 line = _voice_line() if args.voice else input("> ")
@@ -80,11 +92,36 @@ def _assist(args: argparse.Namespace) -> int:
             "state": session.state.value, "clock_s": round(session.clock_s, 3),
             "delivered": sorted(set(session.config.scene.colors) - session.fsm.available - {session.fsm.holding}),
             "holding": session.fsm.holding,
+            "awaiting_confirmation": session.fsm.pending is not None,
+            "stop_latencies_s": [round(t, 4) for t in session.log.stop_latencies_s],
             "profile": {"A": p.calibration.a, "B_rad": p.calibration.b_rad, "d_xy_m": p.offset.d_xy_m,
                         "d_z_m": p.offset.d_z_m, "calibrated": p.calibrated, "adjusted": p.adjusted},
             "events": session.log.events,
         }))
     return 0
+
+
+def _set_policy(args: argparse.Namespace, session: AssistantSession) -> None:
+    """``--skip-confirmation-above``: store the user's read-back policy and use it in this session."""
+    from dressbot.tasks.shoe.dialogue import ConfirmationPolicy, save_policy
+
+    if not args.user or session.store is None:
+        raise InputError("--skip-confirmation-above: needs --user (the policy is stored in the user's profile)")
+    v = args.skip_confirmation_above
+    policy = ConfirmationPolicy(None if v.lower() in ("never", "none") else _fraction(v))
+    save_policy(session.store, args.user, policy)
+    session.policy = policy
+    if not args.json:
+        t = policy.skip_above_confidence
+        print(f"read-back policy of {args.user}: " +
+              ("always read back" if t is None else f"skip above a recognition confidence of {t:g}"))
+
+
+def _fraction(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(f"--skip-confirmation-above: expected a number from 0 to 1 or 'never', got {text!r}") from None
 
 
 def _voice_line() -> str:
@@ -185,6 +222,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--render", action="store_true",
                    help="with --robot kinematic: locate the shoes by HSV on a rendered Kinect 1 frame")
     p.add_argument("--frame", help="with --robot sim: save a rendered overview PNG at the end")
+    p.add_argument("--skip-confirmation-above", metavar="CONFIDENCE",
+                   help="store the user's read-back policy: skip the question for spoken commands recognised "
+                        "with a confidence above this (0-1), or 'never' (the default: always ask); needs --user")
     p.add_argument("--silent", action="store_true", help="print the robot's phrases without playing them")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated skeleton noise")
     p.add_argument("--json", action="store_true", help="print the final state, profile and events as JSON")

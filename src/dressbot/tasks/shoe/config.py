@@ -111,6 +111,8 @@ class AssistConfig:
         motion: robot motion.
         skeleton_rate_hz: Kinect 2 skeleton rate [Hz] (paper: 10).
         posture_threshold_m: posture criterion [m] (paper: 0.05).
+        confirm_motion: read back pick, delivery, move and release commands and execute them only on
+            "yes" (issue 15; not in the paper, whose study ran without it: the study turns it off).
     """
 
     scene: SceneConfig = field(default_factory=SceneConfig)
@@ -118,3 +120,4 @@ class AssistConfig:
     motion: MotionConfig = field(default_factory=MotionConfig)
     skeleton_rate_hz: float = 10.0
     posture_threshold_m: float = 0.05
+    confirm_motion: bool = True

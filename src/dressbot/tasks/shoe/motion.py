@@ -98,7 +98,8 @@ class ShoeMotion:
     Args:
         robot: any robot-protocol WAM (``arm`` names its arm).
         config: home pose, approach height, grasp time.
-        should_stop: polled once per control period during moves (True: halt, skip the rest of the points).
+        should_stop: polled once per control period during moves and gripper waits (True: halt, skip the
+            rest of the points).
         carried_oracle: simulator only, for scoring a study: returns the name of the body the gripper
             really carries (``None``: none). Read at every release; never used for decisions.
         arm: the arm's name.
@@ -214,11 +215,15 @@ class ShoeMotion:
         return t
 
     def _wait(self, duration_s: float) -> float:
-        """Hold the arm for ``duration_s`` of the robot's clock (the gripper closing or opening)."""
+        """Hold the arm for ``duration_s`` of the robot's clock (the gripper closing or opening).
+
+        ``should_stop`` is still polled every control period (a stop heard now is noted at once; the arm
+        already holds, and the gripper finishes its stroke, so what it holds is what it reports)."""
         t0 = self.robot.now()
         self.halt()
         n = max(1, int(math.ceil(duration_s / self.robot.control_period_s - 1e-9)))
         for _ in range(n):
+            self._stop_requested()
             self.robot.step()
         t = self.robot.now() - t0
         self.motion_time_s += t

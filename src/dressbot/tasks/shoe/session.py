@@ -9,6 +9,14 @@ Thread safety: :meth:`AssistantSession.request_abort` and :meth:`AssistantSessio
 called from any thread (e.g. the browser viewer's abort button); the request is queued and handled, as
 the spoken "abort"/"stop", at the next :meth:`AssistantSession.poll` (the CLI loop and every session
 call poll first), and a robot in motion sees :meth:`AssistantSession.interrupt_requested`.
+
+Listening while moving (issue 15): every motion runs in control periods of the robot, and before each
+period the session polls its :class:`~dressbot.tasks.shoe.dialogue.CommandSource` at the session time
+(:meth:`AssistantSession.now_s`). A "stop" or "abort" heard by then halts the arm at once -- within one
+control period of its recognition -- and skips the rest of the motion (the remaining directional
+points, the gripper closing of a pick); it is then handled as a decision. Other commands heard during a
+motion are handled after it. What the gripper holds after a pick, return or release is reported to the
+decision module from the robot's grasp status, so the task state always matches the gripper.
 """
 
 from __future__ import annotations
@@ -35,8 +43,10 @@ from dressbot.hri.pointing import (
 from dressbot.hri.posture import PostureConfig, PostureRecognizer
 from dressbot.hri.tts import Speaker
 from dressbot.perception.skeleton_tracking import TrackedFrame
+from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.shoe.config import AssistConfig
-from dressbot.tasks.shoe.fsm import Action, Decision, DecisionModule, State
+from dressbot.tasks.shoe.dialogue import CommandSource, ConfirmationPolicy, HeardCommand, load_policy
+from dressbot.tasks.shoe.fsm import IMMEDIATE_EVENTS, Action, Decision, DecisionModule, State
 from dressbot.tasks.shoe.motion import ShoeMotion, approach_waypoints, delivery_position
 from dressbot.tasks.shoe.personalization import (
     Adjustment,
@@ -70,6 +80,11 @@ class SessionLog:
     picks: int = 0
     rejected_inputs: int = 0
     inconsistent_inputs: int = 0
+    #: read-backs asked, and how they ended
+    confirmations_asked: int = 0
+    confirmations_skipped: int = 0
+    #: session time from a heard "stop"/"abort" to the arm's halt, per interrupt of a motion [s]
+    stop_latencies_s: list[float] = field(default_factory=list)
 
 
 class AssistantSession:
@@ -85,6 +100,9 @@ class AssistantSession:
         speaker: the robot's voice (default: silent).
         store: profile store (None: nothing is loaded or saved).
         user: user name for the profile.
+        commands: commands heard while the session runs (polled between control periods of every
+            motion, and at every session call); None: only the calls' own commands.
+        policy: when a read-back may be skipped (default: the user's stored policy, else never).
     """
 
     def __init__(
@@ -95,6 +113,8 @@ class AssistantSession:
         speaker: Speaker | None = None,
         store: ProfileStore | None = None,
         user: str | None = None,
+        commands: CommandSource | None = None,
+        policy: ConfirmationPolicy | None = None,
     ) -> None:
         self.config = config or AssistConfig()
         if robot is None:
@@ -117,7 +137,11 @@ class AssistantSession:
         self.profile_message: str | None = None
         if store is not None and user is not None:
             self.profile, self.profile_message = load_profile(store, user, self.config.delivery)
-        self.fsm = DecisionModule(calibration_order=self.config.scene.colors)
+        if policy is None:
+            policy = load_policy(store, user) if store is not None and user is not None else ConfirmationPolicy()
+        self.policy = policy
+        self.commands = commands
+        self.fsm = DecisionModule(calibration_order=self.config.scene.colors, confirm=self.config.confirm_motion)
         self.posture = PostureRecognizer(PostureConfig(self.config.posture_threshold_m, self.config.skeleton_rate_hz))
         self.clock_s = 0.0
         self.log = SessionLog()
@@ -130,7 +154,13 @@ class AssistantSession:
         self._requests: queue.SimpleQueue[str] = queue.SimpleQueue()
         self._interrupt = threading.Event()
         self._lock = threading.RLock()
-        self.robot.should_stop = self.interrupt_requested  # a stop/abort request halts a move in progress
+        #: (session clock, robot clock) at the start of the running motion (None: not moving)
+        self._motion_base: tuple[float, float] | None = None
+        #: commands heard during a motion, handled after it; times of heard stops not yet halted
+        self._deferred: list[HeardCommand] = []
+        self._stop_heard_s: list[float] = []
+        self._polling = False
+        self.robot.should_stop = self._should_stop  # a stop/abort request halts a move in progress
 
     # ------------------------------------------------------------------ thread-safe external requests
     def request_abort(self) -> None:
@@ -147,19 +177,66 @@ class AssistantSession:
         """True while a stop/abort request waits (robots in motion check this to halt)."""
         return self._interrupt.is_set()
 
+    def now_s(self) -> float:
+        """The session clock [s], including the part of a motion in progress."""
+        base = self._motion_base
+        if base is None:
+            return self.clock_s
+        return base[0] + (self.robot.robot.now() - base[1])
+
+    def _should_stop(self) -> bool:
+        """Polled once per control period while the robot moves: a heard or requested stop/abort."""
+        if self.commands is not None:
+            for hc in self.commands.poll(self.now_s()):
+                if hc.command is not None and hc.command.tag in IMMEDIATE_EVENTS:
+                    self._note("heard_moving", hc.command.tag)
+                    self._stop_heard_s.append(hc.time_s)
+                    self._requests.put(hc.command.tag)
+                    self._interrupt.set()
+                else:
+                    self._deferred.append(hc)
+        stop = self._interrupt.is_set()
+        if stop and self._stop_heard_s:
+            # the caller halts the arm now (before the next control period)
+            t = self.now_s()
+            self.log.stop_latencies_s += [t - h for h in self._stop_heard_s]
+            self._stop_heard_s = []
+        return stop
+
     def poll(self) -> list[Decision]:
-        """Handle queued stop/abort requests; returns their decisions."""
-        out = []
-        while True:
-            try:
-                ev = self._requests.get_nowait()
-            except queue.Empty:
-                break
-            with self._lock:
-                self._interrupt.clear()
-                self._note("request", ev)
-                out.append(self._dispatch(ev, None))
+        """Handle queued stop/abort requests, then commands heard by now; returns their decisions."""
+        out: list[Decision] = []
+        if self._polling:
+            return out
+        self._polling = True
+        try:
+            while True:
+                try:
+                    ev = self._requests.get_nowait()
+                except queue.Empty:
+                    heard = self._deferred + (self.commands.poll(self.now_s()) if self.commands is not None else [])
+                    self._deferred = []
+                    if not heard:
+                        break
+                    for hc in heard:
+                        d = self._handle(hc.command, hc.heard, hc.confidence)
+                        if d is not None:
+                            out.append(d)
+                    continue
+                with self._lock:
+                    if self._requests.empty():
+                        self._interrupt.clear()
+                    self._stop_heard_s = []
+                    self._note("request", ev)
+                    out.append(self._dispatch(ev, None))
+        finally:
+            self._polling = False
         return out
+
+    def greet(self) -> None:
+        """First contact: the robot says what to say first ("say begin to start")."""
+        with self._lock:
+            self.clock_s += self._speak("greeting")
 
     @property
     def state(self) -> State:
@@ -169,9 +246,23 @@ class AssistantSession:
     def _note(self, kind: str, detail: str) -> None:
         self.log.events.append((round(self.clock_s, 3), kind, detail))
 
-    def handle_command(self, command: Command | None, heard: str = "") -> Decision | None:
-        """A recognised command (None: a rejected or unknown utterance -> "please repeat")."""
+    def handle_command(self, command: Command | None, heard: str = "",
+                       confidence: float | None = None) -> Decision | None:
+        """A recognised command (None: a rejected or unknown utterance -> "please repeat").
+
+        Args:
+            command: the command, or None.
+            heard: what was heard (for the log).
+            confidence: the recogniser's confidence (0-1; None: unknown, e.g. typed); the user's
+                :class:`~dressbot.tasks.shoe.dialogue.ConfirmationPolicy` may skip the read-back above a
+                threshold.
+        """
         self.poll()
+        d = self._handle(command, heard, confidence)
+        self.poll()  # stops heard during its motion, then what else was heard
+        return d
+
+    def _handle(self, command: Command | None, heard: str, confidence: float | None) -> Decision | None:
         with self._lock:
             if command is None:
                 self.log.rejected_inputs += 1
@@ -180,12 +271,21 @@ class AssistantSession:
                 return None
             self._note("command", command.tag)
             color = None
-            if command.tag == "take":
+            if command.tag == "take" and self.fsm.pending is None:
                 est = self.pointed_shoe()
                 color = est.shoe if est is not None else None
                 if est is not None:
                     self._note("pointing", est.shoe)
-            return self._dispatch(command.tag, color)
+            skip = self.policy.skips(confidence)
+            d = self._dispatch(command.tag, color, confirmed=skip)
+            if d.after is d.before and self.fsm.pending is not None and d.event == self.fsm.pending.event:
+                self.log.confirmations_asked += 1
+                self._note("confirm", self.fsm.pending.readback)
+            elif skip and (any(a.kind in ("pick", "release", "start_adjust") for a in d.actions)
+                           or (d.after is State.WAIT_POSTURE and d.before is not State.WAIT_POSTURE)):
+                self.log.confirmations_skipped += 1
+                self._note("confirm_skipped", f"{command.tag} {confidence:.3f}" if confidence is not None else "")
+            return d
 
     def on_skeleton(self, frame: TrackedFrame | None) -> Decision | None:
         """A Kinect 2 frame (None: lost); updates posture (10 Hz) and the followed delivery pose."""
@@ -264,13 +364,15 @@ class AssistantSession:
         return PointingEstimate(p_t, p_c, th_u, th_c, closest_shoe(p_c, shoes))  # eq. (3)
 
     # ------------------------------------------------------------------ decisions -> actions
-    def _dispatch(self, event: str, color: str | None) -> Decision:
+    def _dispatch(self, event: str, color: str | None, confirmed: bool = False) -> Decision:
         before_holding = self.fsm.holding
-        d = self.fsm.handle(event, color)
+        d = self.fsm.handle(event, color, confirmed=confirmed)
         if not d.consistent:
             self.log.inconsistent_inputs += 1
         self._note("state", f"{d.before.value}->{d.after.value}")
         self._execute(d.actions, before_holding)
+        if self.fsm.state is not d.after:  # a gripper report changed it (e.g. a pick that holds nothing)
+            d = Decision(d.before, self.fsm.state, d.event, d.consistent, d.actions)
         if d.after is State.WAIT_POSTURE and d.before is not State.WAIT_POSTURE and self.posture.extended:
             # the leg is already out: the posture event will not come again
             return self._dispatch("extended", None)
@@ -282,52 +384,75 @@ class AssistantSession:
     def _execute(self, actions: tuple[Action, ...], held_before: str | None) -> None:
         t_speech = 0.0
         t_motion = 0.0
-        for a in actions:
-            if a.kind == "say":
-                t_speech += self._speak(str(a.arg), **dict(a.fields))
-            elif a.kind == "halt":
-                self.robot.halt()
-            elif a.kind == "home":
-                t_motion += self.robot.move_through([np.array(self.config.motion.home_m)])
-            elif a.kind == "pick":
-                t_motion += self._pick(str(a.arg))
-            elif a.kind == "return_shoe":
-                t_motion += self._return(str(a.arg))
-            elif a.kind == "follow":
-                t_motion += self._follow(update_only=False)
-            elif a.kind == "release":
-                t_motion += self.robot.open_gripper()
-                self._note("released", held_before or "")
-                if self._adjusted and self._adjust is not None and self.store is not None and self.user:
-                    self.profile = self.profile.with_offset(self._adjust.offset)
-                    save_profile(self.store, self.user, self.profile)
-                    t_speech += self._speak("adjust_saved")
-                elif self._adjusted and self._adjust is not None:
-                    self.profile = self.profile.with_offset(self._adjust.offset)
-                self._adjust = None
-                self._adjusted = False
-            elif a.kind == "start_adjust":
-                if self._adjust is None:
-                    self._adjust = Adjustment(self.profile.offset, self.config.delivery)
-                self._adjust.start(str(a.arg))
-            elif a.kind == "stop_adjust":
-                if self._adjust is not None:
-                    self._adjust.stop()
-            elif a.kind == "calibration_start":
-                self._calibration = CalibrationRoutine(self.config.scene.colors)
-            elif a.kind == "calibration_sample":
-                self._calibration_sample()
-            elif a.kind == "calibration_finish":
-                if self._calibration is not None and self._calibration.done:
-                    cal = self._calibration.result()
-                    self.profile = self.profile.with_calibration(cal)
-                    self._note("calibrated", f"A={cal.a:.3f} B={cal.b_rad:.3f}")
-                    if self.store is not None and self.user:
+        self._motion_base = (self.clock_s, self.robot.robot.now())
+        try:
+            for a in actions:
+                if a.kind in ("home", "pick", "return_shoe", "follow", "release") and self._interrupt.is_set():
+                    # a stop/abort was heard: nothing more moves; it is handled next (poll)
+                    self._note("skipped", a.kind)
+                    if a.kind == "release" or (a.kind == "pick" and
+                                               self.robot.grasp_status() is not GraspStatus.HOLDING):
+                        self._report(a.kind, a.arg)  # the shoe stays where it is; the state follows
+                    continue
+                if a.kind == "say":
+                    t_speech += self._speak(str(a.arg), **dict(a.fields))
+                elif a.kind == "halt":
+                    self.robot.halt()
+                elif a.kind == "home":
+                    t_motion += self.robot.move_through([np.array(self.config.motion.home_m)])
+                elif a.kind == "pick":
+                    t_motion += self._pick(str(a.arg))
+                elif a.kind == "return_shoe":
+                    t_motion += self._return(str(a.arg))
+                elif a.kind == "follow":
+                    t_motion += self._follow(update_only=False)
+                elif a.kind == "release":
+                    t_motion += self.robot.open_gripper()
+                    self._report("release", a.arg)
+                    if self.fsm.holding is not None:
+                        continue
+                    self._note("released", held_before or "")
+                    if self._adjusted and self._adjust is not None and self.store is not None and self.user:
+                        self.profile = self.profile.with_offset(self._adjust.offset)
                         save_profile(self.store, self.user, self.profile)
-                self._calibration = None
-            elif a.kind == "calibration_cancel":
-                self._calibration = None
+                        t_speech += self._speak("adjust_saved")
+                    elif self._adjusted and self._adjust is not None:
+                        self.profile = self.profile.with_offset(self._adjust.offset)
+                    self._adjust = None
+                    self._adjusted = False
+                elif a.kind == "start_adjust":
+                    if self._adjust is None:
+                        self._adjust = Adjustment(self.profile.offset, self.config.delivery)
+                    self._adjust.start(str(a.arg))
+                elif a.kind == "stop_adjust":
+                    if self._adjust is not None:
+                        self._adjust.stop()
+                elif a.kind == "calibration_start":
+                    self._calibration = CalibrationRoutine(self.config.scene.colors)
+                elif a.kind == "calibration_sample":
+                    self._calibration_sample()
+                elif a.kind == "calibration_finish":
+                    if self._calibration is not None and self._calibration.done:
+                        cal = self._calibration.result()
+                        self.profile = self.profile.with_calibration(cal)
+                        self._note("calibrated", f"A={cal.a:.3f} B={cal.b_rad:.3f}")
+                        if self.store is not None and self.user:
+                            save_profile(self.store, self.user, self.profile)
+                    self._calibration = None
+                elif a.kind == "calibration_cancel":
+                    self._calibration = None
+        finally:
+            self._motion_base = None
         self.clock_s += max(t_speech, t_motion)
+
+    def _report(self, action: str, color: str | None) -> None:
+        """Tell the decision module what the gripper holds after ``action`` (the robot's grasp status)."""
+        holding = self.robot.grasp_status() is GraspStatus.HOLDING
+        d = self.fsm.gripper_report(action, color, holding)
+        self._note("gripper", f"{action} {color or ''} {'holding' if holding else 'empty'}")
+        for a in d.actions:
+            if a.kind == "say":
+                self._speak(str(a.arg), **dict(a.fields))
 
     def _calibration_sample(self) -> None:
         routine = self._calibration
@@ -344,29 +469,44 @@ class AssistantSession:
         routine.add(user_angle(*joints), shoe_angle(joints[0], p_s))  # Algorithm 1, lines 7-10
 
     def _pick(self, color: str) -> float:
+        """Approach, grasp and lift the shoe; the grasp status decides whether it is held (reported)."""
+        if self.robot.grasp_status() is GraspStatus.HOLDING:
+            # the held shoe was not put back (its return was interrupted): nothing to pick with
+            self._note("skipped", "pick")
+            return 0.0
         p = self._shoes().get(color)
         if p is None:
             self._speak("not_found", color=color)
+            self._report("pick", color)
             return 0.0
         self._grasp_points[color] = np.asarray(p, dtype=float)
         self.log.picks += 1
         self._note("pick", color)
         pts = approach_waypoints(p, self.config.motion.approach_height_m)
         t = self.robot.move_through(pts)
-        t += self.robot.close_gripper()
-        t += self.robot.move_through([pts[0], np.array(self.config.motion.home_m)])
+        if not self._interrupt.is_set():
+            t += self.robot.close_gripper()
+            if self.robot.grasp_status() is GraspStatus.CLOSED_EMPTY:
+                self._note("missed", color)
+                t += self.robot.open_gripper()  # a missed grasp: do not carry a closed, empty gripper
+        if not self._interrupt.is_set():
+            t += self.robot.move_through([pts[0], np.array(self.config.motion.home_m)])
+        self._report("pick", color)
         return t
 
     def _return(self, color: str) -> float:
         self.log.wrong_picks += 1
         self._note("return", color)
+        # where it was picked up (else where the platform's shoe of that colour stands)
         p = self._grasp_points.get(color)
         if p is None:
-            return 0.0
+            p = np.asarray(self.config.scene.shoe_positions()[color], dtype=float)
         pts = approach_waypoints(p, self.config.motion.approach_height_m)
         t = self.robot.move_through(pts)
-        t += self.robot.open_gripper()
-        t += self.robot.move_through([pts[0]])
+        if not self._interrupt.is_set():
+            t += self.robot.open_gripper()
+            t += self.robot.move_through([pts[0]])
+        self._report("return_shoe", color)
         return t
 
     def delivery_target(self) -> F64 | None:
@@ -386,7 +526,14 @@ class AssistantSession:
             return 0.0  # hold until the tracked shank gives a trustworthy direction
         if update_only and np.linalg.norm(target - self.robot.tip_position()) < FOLLOW_DEADBAND_M:
             return 0.0
-        t = self.robot.move_through([target])
+        own = self._motion_base is None  # a follow update or an adjustment step: its own motion
+        if own:
+            self._motion_base = (self.clock_s, self.robot.robot.now())
+        try:
+            t = self.robot.move_through([target])
+        finally:
+            if own:
+                self._motion_base = None
         if update_only and count_time:
             self.clock_s += t
         return t

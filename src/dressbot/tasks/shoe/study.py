@@ -104,7 +104,7 @@ def _prepare(spec: TrialSpec) -> TrialResult:
     metrics["recognition_accuracy_repeat"] = float(np.mean(
         [tag == _tag_of(text) for text, levels in bank.items() for tag, _ in levels[-1]]))
     if p.group == 2:
-        cfg = AssistConfig()
+        cfg = AssistConfig(confirm_motion=False)  # the paper's protocol: no read-back (issue 15)
         store = ProfileStore(spec.params["store"])
         store.delete(p.name, "shoe")
         backend, shoes = _session_backend(spec, cfg)
@@ -208,7 +208,7 @@ def _trial(spec: TrialSpec) -> TrialResult:
     p = Participant.from_dict(spec.params["participant"])
     bank = {k: [[(t, float(d)) for t, d in lv] for lv in v] for k, v in spec.params["bank"].items()}
     modality = spec.method
-    cfg = AssistConfig()
+    cfg = AssistConfig(confirm_motion=False)  # the paper's protocol: no read-back (issue 15)
     store = ProfileStore(spec.params["store"]) if p.group == 2 else None
     backend, shoes = _session_backend(spec, cfg)
     motion = backend.motion
