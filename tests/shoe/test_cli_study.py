@@ -14,13 +14,17 @@ from dressbot.tasks.shoe.tlx import score
 SCRIPT = """# one delivery with an adjustment
 begin
 take the blue shoe
+yes
 dress me
+yes
 extend
 move forward
+yes
 wait 1
 stop
 stop
 that's ok
+yes
 """
 
 

@@ -24,7 +24,11 @@ from dressbot.tasks.shoe.motion import approach_waypoints
 from dressbot.tasks.shoe.personalization import load_profile
 from dressbot.usermodel.store import ProfileStore
 
-DELIVERY = ["begin", "take the blue shoe", "dress me", "extend", "wait 1", "stop", "that's ok", "withdraw"]
+#: one delivery; each pick, delivery and release is read back and confirmed with "yes"
+DELIVERY = ["begin", "take the blue shoe", "yes", "dress me", "yes", "extend", "wait 1", "stop", "that's ok", "yes",
+            "withdraw"]
+#: DELIVERY[:TO_FOLLOW] ends in the state follow
+TO_FOLLOW = 7
 
 
 def run(lines: list[str], user: str | None = None, store: Path | None = None):  # type: ignore[no-untyped-def]
@@ -36,15 +40,15 @@ def run(lines: list[str], user: str | None = None, store: Path | None = None):  
 
 
 def test_scripted_delivery_of_two_shoes() -> None:
-    s, _ = run([*DELIVERY, "begin", "point green", "take this shoe", "lower", "dress me", "extend", "wait 1",
-                "stop", "that's ok"])
+    s, _ = run([*DELIVERY, "begin", "point green", "take this shoe", "yes", "lower", "dress me", "yes", "extend",
+                "wait 1", "stop", "that's ok", "yes"])
     assert s.state is State.FINISH and s.fsm.holding is None
     assert s.fsm.available == {"red", "yellow"}
     assert s.log.wrong_picks == 0 and s.clock_s > 20.0
 
 
 def test_delivery_pose_follows_the_ankle() -> None:
-    s, r = run(DELIVERY[:5])
+    s, r = run(DELIVERY[:TO_FOLLOW])
     assert s.state is State.FOLLOW
     sk = r.user._skeleton()
     target = s.delivery_target()
@@ -58,11 +62,11 @@ def test_delivery_pose_follows_the_ankle() -> None:
 @pytest.mark.parametrize("lines", [
     [],  # follow
     ["stop"],  # wait_finish
-    ["move up", "wait 0.5"],  # follow, adjusting
-    ["stop", "move forward", "wait 0.5"],  # wait_finish, adjusting
+    ["move up", "yes", "wait 0.5"],  # follow, adjusting
+    ["stop", "move forward", "yes", "wait 0.5"],  # wait_finish, adjusting
 ], ids=["follow", "wait_finish", "follow_adjusting", "wait_finish_adjusting"])
 def test_withdrawn_foot_sends_the_robot_home(lines: list[str]) -> None:
-    s, r = run([*DELIVERY[:5], *lines])
+    s, r = run([*DELIVERY[:TO_FOLLOW], *lines])
     assert s.state in (State.FOLLOW, State.WAIT_FINISH)
     r.run_line("withdraw")
     r.run_line("wait 0.5")  # the recogniser needs the change to hold for 3 frames
@@ -76,7 +80,7 @@ def test_withdrawn_foot_sends_the_robot_home(lines: list[str]) -> None:
     for line in ["extend", "wait 1"]:
         r.run_line(line)
     assert s.state is State.PICK
-    for line in ["withdraw", "dress me", "extend", "wait 1"]:
+    for line in ["withdraw", "dress me", "yes", "extend", "wait 1"]:
         r.run_line(line)
     assert s.state is State.FOLLOW
 
@@ -86,8 +90,8 @@ def test_calibration_and_adjustment_are_stored_and_reused(tmp_path: Path) -> Non
     lines = ["calibrate pointing"]
     for c in ("blue", "red", "green", "yellow"):
         lines += [f"point {c}", "that's ok", "lower"]
-    lines += ["begin", "take the blue shoe", "dress me", "extend", "move down", "wait 2", "stop", "stop",
-              "move forward", "wait 1", "stop", "that's ok"]
+    lines += ["begin", "take the blue shoe", "yes", "dress me", "yes", "extend", "move down", "yes", "wait 2", "stop",
+              "stop", "move forward", "yes", "wait 1", "stop", "that's ok", "yes"]
     s, _ = run(lines, user="ana", store=db)
     assert s.profile.calibrated and s.profile.adjusted
     assert s.profile.offset.d_z_m < 0.45 and s.profile.offset.d_xy_m < 0.38
@@ -104,7 +108,7 @@ def test_stop_during_calibration_cancels_it(tmp_path: Path) -> None:
     assert s.state is State.STOP and not s.profile.calibrated
 
 
-@pytest.mark.parametrize("upto", [1, 2, 3, 4, 6])
+@pytest.mark.parametrize("upto", [1, 3, 5, 6, 8])
 def test_abort_request_from_another_thread(upto: int) -> None:
     s, r = run(DELIVERY[:upto])
     t = threading.Thread(target=s.request_abort)
@@ -117,7 +121,7 @@ def test_abort_request_from_another_thread(upto: int) -> None:
 
 
 def test_stop_request_during_follow_waits_for_the_foot() -> None:
-    s, r = run(DELIVERY[:5])
+    s, r = run(DELIVERY[:TO_FOLLOW])
     s.request_stop()
     s.poll()
     assert s.state is State.WAIT_FINISH
@@ -163,14 +167,14 @@ def test_tracker_noise_dropouts_and_field_of_view() -> None:
 def test_mujoco_wam_picks_the_requested_shoe_and_hsv_sees_it_gone() -> None:
     s, backend = make_session(None, None, None, silent=True, robot="sim")
     r = ScriptRunner(s, seed=1, backend=backend)
-    for line in ["begin", "point green", "take this shoe", "lower"]:
+    for line in ["begin", "point green", "take this shoe", "yes", "lower"]:
         r.run_line(line)
     robot = s.robot
     assert s.fsm.holding == "green" and backend.carried_shoe() == "green"
     assert robot.grasps == [GraspStatus.HOLDING]  # what the gripper reports
     assert max(robot.tracking_errors_m) < 0.01
     assert "green" not in s._shoes()  # the HSV recogniser no longer sees it on the platform
-    for line in ["dress me", "extend", "wait 1"]:
+    for line in ["dress me", "yes", "extend", "wait 1"]:
         r.run_line(line)
     assert s.state is State.FOLLOW
     target = s.delivery_target()
