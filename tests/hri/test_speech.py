@@ -31,7 +31,7 @@ OUT_OF_GRAMMAR = [
 
 
 def test_table_ii_has_fifteen_sentences_and_every_tag() -> None:
-    assert len(UTTERANCES) == 15
+    assert len(UTTERANCES) == 15 + 2  # Table II and the read-back answers "yes"/"no" (issue 15)
     assert set(UTTERANCES.values()) == set(TAGS)
     assert UTTERANCES["take the yellow shoe"] == "yellow" and UTTERANCES["move back"] == "back"
     gram = jsgf_grammar()
