@@ -44,6 +44,41 @@ def test_assist_script_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert again["profile"]["d_xy_m"] < out["profile"]["d_xy_m"]
 
 
+def test_assist_text_first_contact(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A new user: told what to say first, the task's states (idle, not abort), a clear reply to an early
+    "stop", and read-backs that wait for yes/no."""
+    lines = iter(["stop", "begin", "take the red shoe", "no", "q"])
+    monkeypatch.setattr("builtins.input", lambda prompt="": next(lines))
+    assert main(["shoe", "assist", "--robot", "kinematic", "--text", "--silent"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "robot: hello, I am the shoe assistant. Say begin to start"
+    assert out[1].endswith("] idle (say begin)") and out[2] == "first say: begin"
+    shown = [ln.split("-> ", 1)[1] for ln in out if "-> " in ln]
+    assert shown == ["idle (say begin)", "stop (waiting for an instruction)",
+                     "stop (waiting for an instruction), waiting for yes or no", "stop (waiting for an instruction)"]
+    said = [ln.removeprefix("robot: ") for ln in out if ln.startswith("robot: ")]
+    assert said[1:] == ["I am not moving. Say begin to start", "ready to help", "the red shoe, shall I take it?",
+                        "OK, I will not do it"]
+
+
+def test_assist_stores_the_read_back_policy(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from dressbot.tasks.shoe.dialogue import ConfirmationPolicy, load_policy
+    from dressbot.usermodel.store import ProfileStore
+
+    script = tmp_path / "s.txt"
+    script.write_text("begin\n", encoding="utf-8")
+    db = tmp_path / "p.db"
+    base = ["shoe", "assist", "--robot", "kinematic", "--script", str(script), "--store", str(db)]
+    assert main([*base, "--user", "ana", "--skip-confirmation-above", "0.9"]) == 0
+    assert "skip above a recognition confidence of 0.9" in capsys.readouterr().out
+    assert load_policy(ProfileStore(db), "ana") == ConfirmationPolicy(0.9)
+    assert main([*base, "--skip-confirmation-above", "0.9"]) == 1  # no user to store it for
+    assert "needs --user" in capsys.readouterr().err
+    assert main([*base, "--user", "ana", "--skip-confirmation-above", "lots"]) == 1
+    assert main([*base, "--user", "ana", "--skip-confirmation-above", "never"]) == 0
+    assert load_policy(ProfileStore(db), "ana") == ConfirmationPolicy(None)
+
+
 def test_assist_bad_script_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     script = tmp_path / "s.txt"
     script.write_text("begin\npoint purple\n", encoding="utf-8")

@@ -54,10 +54,25 @@ def neutral_participant(name: str = "user") -> Participant:
 MAX_WAIT_S = 600.0
 
 
+#: what each state means to the user (shown beside the paper's state name)
+STATE_HINTS: dict[State, str] = {
+    State.STOP: "waiting for an instruction",
+    State.PICK: "holding the {shoe} shoe",
+    State.WAIT_POSTURE: "extend your right foot",
+    State.FOLLOW: "following your foot",
+    State.WAIT_FINISH: "put your foot in, then say that's ok",
+    State.FINISH: "shoe released",
+    State.POINTING: "calibrating pointing",
+}
+
+
 def status_text(fsm: DecisionModule) -> str:
-    """The task's state as shown to a user: ``abort`` before anything started reads ``idle``, and a
-    pending read-back is named."""
-    text = "idle (say begin)" if fsm.state is State.ABORT and not fsm.started else fsm.state.value
+    """The task's state as shown to a user: the paper's name and what it means; the initial ``abort``
+    state (home, task not started) reads ``idle``; a pending read-back is named."""
+    if fsm.state is State.ABORT:
+        text = "idle (say begin)"
+    else:
+        text = f"{fsm.state.value} ({STATE_HINTS[fsm.state].format(shoe=fsm.holding or 'no')})"
     if fsm.pending is not None:
         text += ", waiting for yes or no"
     return text

@@ -1,0 +1,76 @@
+"""The read-back policy (stored per user) and the command sources of the shoe assistant (issue 15)."""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import pytest
+
+from dressbot.core.errors import InputError
+from dressbot.hri.grammar import command_for_tag
+from dressbot.tasks.shoe.dialogue import (
+    NAMESPACE,
+    SCHEMA_VERSION,
+    ConfirmationPolicy,
+    HeardCommand,
+    QueuedCommands,
+    ScriptedCommands,
+    load_policy,
+    save_policy,
+)
+from dressbot.usermodel.store import ProfileStore
+
+
+@pytest.mark.parametrize(("threshold", "confidence", "skips"), [
+    (None, 0.99, False),  # the default: always read back
+    (0.8, None, False),  # typed: no confidence
+    (0.8, 0.8, False),  # strictly above
+    (0.8, 0.81, True),
+    (0.8, float("nan"), False),
+    (0.0, 0.01, True),
+])
+def test_policy_skips_only_above_its_confidence(threshold: float | None, confidence: float | None,
+                                                skips: bool) -> None:
+    assert ConfirmationPolicy(threshold).skips(confidence) is skips
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), float("inf"), True, "0.9"])
+def test_policy_rejects_a_threshold_outside_zero_to_one(bad: object) -> None:
+    with pytest.raises(InputError, match="skip_above_confidence"):
+        ConfirmationPolicy(bad)  # type: ignore[arg-type]
+
+
+def test_policy_is_stored_per_user(tmp_path: Path) -> None:
+    store = ProfileStore(tmp_path / "p.db")
+    assert load_policy(store, "ana") == ConfirmationPolicy()
+    save_policy(store, "ana", ConfirmationPolicy(0.9))
+    assert load_policy(store, "ana") == ConfirmationPolicy(0.9)
+    assert load_policy(store, "bob") == ConfirmationPolicy()
+    save_policy(store, "ana", ConfirmationPolicy(None))
+    assert load_policy(store, "ana") == ConfirmationPolicy()
+
+
+def test_a_bad_stored_policy_is_one_error_naming_store_and_field(tmp_path: Path) -> None:
+    store = ProfileStore(tmp_path / "p.db")
+    store.write("ana", NAMESPACE, {"skip_above_confidence": 7}, SCHEMA_VERSION)
+    with pytest.raises(InputError, match=r"p\.db: profile 'ana'/'shoe_dialogue': skip_above_confidence"):
+        load_policy(store, "ana")
+
+
+def test_scripted_commands_come_when_due_in_time_order() -> None:
+    stop, yes = command_for_tag("stop"), command_for_tag("yes")
+    src = ScriptedCommands([HeardCommand(2.0, stop), HeardCommand(1.0, yes)])
+    assert src.poll(0.5) == []
+    assert [c.command for c in src.poll(1.0)] == [yes]
+    src.add(HeardCommand(1.5, None, "mumble"))
+    assert [c.heard for c in src.poll(5.0)] == ["mumble", ""] and len(src) == 0
+
+
+def test_queued_commands_from_another_thread_are_stamped_when_polled() -> None:
+    src = QueuedCommands()
+    t = threading.Thread(target=src.put, args=(command_for_tag("stop"), "stop", 0.7))
+    t.start()
+    t.join()
+    got = src.poll(3.25)
+    assert got == [HeardCommand(3.25, command_for_tag("stop"), "stop", 0.7)] and src.poll(4.0) == []
