@@ -286,3 +286,15 @@ def test_without_read_back_the_paper_fsm_runs_commands_at_once() -> None:
     s = AssistantSession(AssistConfig(confirm_motion=False), robot=backend.motion)
     say(s, "begin", "take the red shoe")
     assert s.fsm.holding == "red" and s.log.confirmations_asked == 0
+
+
+def test_pointing_while_a_question_is_pending_asks_about_the_pointed_shoe() -> None:
+    s, backend, _ = make()
+    r = ScriptRunner(s, seed=1)
+    for line in ["begin", "take the red shoe", "point green", "take this shoe"]:
+        r.run_line(line)
+    assert s.fsm.pending is not None and s.fsm.pending.color == "green"
+    assert s.speaker.history[-1].key == "confirm_take_pointed"
+    r.run_line("yes")
+    assert s.fsm.holding == "green" and "red" in s.fsm.available
+    consistent(s, backend)

@@ -271,7 +271,7 @@ class AssistantSession:
                 return None
             self._note("command", command.tag)
             color = None
-            if command.tag == "take" and self.fsm.pending is None:
+            if command.tag == "take":
                 est = self.pointed_shoe()
                 color = est.shoe if est is not None else None
                 if est is not None:
