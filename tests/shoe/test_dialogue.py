@@ -23,16 +23,31 @@ from dressbot.usermodel.store import ProfileStore
 
 
 @pytest.mark.parametrize(("threshold", "confidence", "skips"), [
-    (None, 0.99, False),  # the default: always read back
+    (None, 0.999, False),  # the default: always read back
     (0.8, None, False),  # typed: no confidence
     (0.8, 0.8, False),  # strictly above
-    (0.8, 0.81, True),
+    (0.8, 0.999, True),
     (0.8, float("nan"), False),
-    (0.0, 0.01, True),
+    (0.9995, 0.999, False),
 ])
 def test_policy_skips_only_above_its_confidence(threshold: float | None, confidence: float | None,
                                                 skips: bool) -> None:
     assert ConfirmationPolicy(threshold).skips(confidence) is skips
+
+
+@pytest.mark.parametrize("floor", [None, 0.97])
+def test_policy_never_skips_below_the_recognisers_floor(monkeypatch: pytest.MonkeyPatch, floor: float | None) -> None:
+    from dressbot.hri import speech
+
+    monkeypatch.setattr(speech, "SKIP_CONFIRMATION_MIN_CONFIDENCE", floor, raising=False)
+    policy = ConfirmationPolicy(0.5)
+    assert policy.skips(0.9) is (floor is None)
+    assert policy.skips(0.98)
+    if floor is None:
+        with pytest.raises(InputError, match="recommends no confidence"):
+            ConfirmationPolicy.recommended()
+    else:
+        assert ConfirmationPolicy.recommended() == ConfirmationPolicy(floor)
 
 
 @pytest.mark.parametrize("bad", [-0.1, 1.5, float("nan"), float("inf"), True, "0.9"])

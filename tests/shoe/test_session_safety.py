@@ -273,7 +273,7 @@ def test_a_users_policy_skips_the_read_back_above_its_confidence(tmp_path: Path)
     s, backend, _ = make(store=store, user="ana")
     assert s.policy == ConfirmationPolicy(0.8)
     say(s, "begin")
-    s.handle_command(cmd("take the red shoe"), confidence=0.93)
+    s.handle_command(cmd("take the red shoe"), confidence=0.999)  # above ana's 0.8 and any recogniser floor
     assert s.fsm.pending is None and s.fsm.holding == "red" and s.log.confirmations_skipped == 1
     s.handle_command(cmd("dress me"), confidence=0.5)
     assert s.fsm.pending is not None and s.state is State.PICK

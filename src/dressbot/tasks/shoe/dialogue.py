@@ -3,8 +3,9 @@
 *Read-back.* The decision module (:mod:`dressbot.tasks.shoe.fsm`) reads back every command that would
 pick a shoe, move towards the person or release the shoe, and executes it only on "yes" (or "that's
 ok"). A user's :class:`ConfirmationPolicy`, stored in their profile (namespace :data:`NAMESPACE`), may
-skip the question for commands the recogniser reports with a confidence above the user's threshold; the
-default policy never skips. "stop" and "abort" are never read back.
+skip the question for commands the recogniser reports with a confidence above the user's threshold --
+and never below the recogniser's own ROC-based floor, ``hri.speech.SKIP_CONFIRMATION_MIN_CONFIDENCE``,
+when the recogniser states one; the default policy never skips. "stop" and "abort" are never read back.
 
 *Commands during a motion.* A :class:`CommandSource` is polled by the session once per control period
 while the robot moves (and whenever the session is called): :class:`ScriptedCommands` replays commands at
@@ -43,8 +44,8 @@ class ConfirmationPolicy:
 
     Attributes:
         skip_above_confidence: skip the read-back for commands recognised with a confidence strictly
-            above this (0-1); None (the default): always read back. Typed commands carry no confidence and
-            are always read back.
+            above this (0-1) and at least the recogniser's floor (if it states one); None (the default):
+            always read back. Typed commands carry no confidence and are always read back.
     """
 
     skip_above_confidence: float | None = None
@@ -58,7 +59,10 @@ class ConfirmationPolicy:
     def skips(self, confidence: float | None) -> bool:
         """True if a command recognised with ``confidence`` runs without the read-back."""
         t = self.skip_above_confidence
-        return t is not None and confidence is not None and math.isfinite(confidence) and confidence > t
+        if t is None or confidence is None or not math.isfinite(confidence) or not confidence > t:
+            return False
+        floor = _recogniser_threshold()  # what the recogniser's ROC justifies, for every user
+        return floor is None or confidence >= floor
 
     @classmethod
     def recommended(cls) -> ConfirmationPolicy:
