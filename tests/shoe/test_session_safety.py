@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from dressbot.hri.grammar import Command, parse_text
 from dressbot.sim.interfaces import GraspStatus
+from dressbot.sim.motion import REACHED_TOLERANCE_RAD
 from dressbot.tasks.shoe.assist import ScriptRunner
 from dressbot.tasks.shoe.backends import KinematicShoeBackend
 from dressbot.tasks.shoe.config import AssistConfig
@@ -298,3 +299,24 @@ def test_pointing_while_a_question_is_pending_asks_about_the_pointed_shoe() -> N
     r.run_line("yes")
     assert s.fsm.holding == "green" and "red" in s.fsm.available
     consistent(s, backend)
+
+
+def test_stop_heard_during_a_pick_on_the_mujoco_wam() -> None:
+    from dressbot.tasks.shoe.backends import SimShoeBackend
+
+    backend = SimShoeBackend(CFG, timestep_s=0.004, control_period_s=0.02)
+    src = ScriptedCommands()
+    s = AssistantSession(CFG, robot=backend.motion, commands=src)
+    say(s, "begin", "take the red shoe")
+    src.add(HeardCommand(s.now_s() + 1.0, cmd("stop"), "stop"))
+    say(s, "yes")
+    assert len(s.log.stop_latencies_s) == 1 and 0.0 <= s.log.stop_latencies_s[0] < 0.02
+    assert s.state is State.STOP and s.fsm.holding is None and backend.carried_shoe() is None
+    assert s.robot.grasp_status() is GraspStatus.OPEN and "red" in s.fsm.available
+    arm = backend.robot.arm("arm")
+    q = arm.q()
+    for _ in range(10):  # the halted arm holds (joint servos at the halt position)
+        backend.robot.step()
+    # within the joint moves' own reach tolerance (2 mrad; measured 0.3 mrad over 0.2 s after the halt)
+    assert float(np.max(np.abs(arm.q() - q))) < REACHED_TOLERANCE_RAD
+    backend.close()
