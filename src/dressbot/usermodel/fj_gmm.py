@@ -83,6 +83,10 @@ def _log_gauss_centred_t(DT: F64, cov: F64) -> F64:
     return out
 
 
+#: largest exponent the incremental mixture sum lets a row reach before it rebases (exp(700) ~ 1e304)
+EXP_SAFE = 700.0
+
+
 class FigueiredoJainGMM(DensityMixin, BaseEstimator):
     """Gaussian mixture whose number of components is chosen by the Figueiredo-Jain MML algorithm.
 
@@ -180,21 +184,42 @@ class FigueiredoJainGMM(DensityMixin, BaseEstimator):
         for m in range(k):
             logdens[m] = _log_gauss(Xc, means[m], covs[m])
 
-        post = np.zeros((k, n))  # posteriors of the live components
+        # The mixture density per sample is kept as U = sum_m w_m P_m with P_m = exp(log N_m - shift) and a
+        # per-sample shift (the largest live log-density when last refreshed), so that one component's update
+        # costs one exp over its row and one weights @ P product instead of a log-sum-exp over all rows; the
+        # shift is refreshed (a full log-sum-exp's worth) whenever a row would overflow or every term of a
+        # sample underflow. Posteriors and the log-likelihood follow exactly: post_m = w_m P_m / U,
+        # log L = sum(log U + shift).
+        shift = np.zeros(n)
+        P = np.zeros((k, n))
+        U = np.zeros(n)
 
-        def loglik_and_post() -> tuple[float, F64]:
-            # log-sum-exp over the live components only (the posteriors are exp(logu - max) / sum)
+        def refresh() -> None:
             live = np.flatnonzero(alive)
-            E = logdens[live] + np.log(weights[live])[:, None]
-            mx = np.max(E, axis=0)
-            mx[~np.isfinite(mx)] = 0.0
-            np.subtract(E, mx, out=E)
-            np.exp(E, out=E)
-            s = np.sum(E, axis=0)
+            np.max(logdens[live], axis=0, out=shift)
+            shift[~np.isfinite(shift)] = 0.0
+            P[:] = 0.0
+            P[live] = np.exp(logdens[live] - shift)
+
+        def update_row(m: int) -> None:
+            """Component ``m``'s log-density changed (or it died): its row of P, then the mixture U."""
+            if not alive[m]:
+                P[m] = 0.0
+            elif float(np.max(logdens[m] - shift)) > EXP_SAFE:
+                refresh()
+            else:
+                np.exp(logdens[m] - shift, out=P[m])
+            np.dot(weights, P, out=U)
+            if not float(np.min(U)) > 0.0:  # every term of some sample underflowed: rebase
+                refresh()
+                np.dot(weights, P, out=U)
+
+        def posterior(m: int) -> F64:
+            return weights[m] * P[m] / U
+
+        def loglik() -> float:
             with np.errstate(divide="ignore"):
-                lse = np.log(s) + mx
-            post[live] = E / s  # rows of annihilated components are never read again
-            return float(np.sum(lse)), post
+                return float(np.sum(np.log(U) + shift))
 
         def mml(loglik: float) -> float:
             knz = int(alive.sum())
@@ -205,13 +230,14 @@ class FigueiredoJainGMM(DensityMixin, BaseEstimator):
         best: tuple[float, F64, F64, F64] | None = None
         path: list[tuple[int, float]] = []
         total_iter = 0
+        refresh()
+        np.dot(weights, P, out=U)
         while True:
-            loglik, post = loglik_and_post()
-            cost = mml(loglik)
+            cost = mml(loglik())
             for _ in range(self.max_iter):  # CEM^2 sweeps over the live components
                 total_iter += 1
                 for m in np.flatnonzero(alive).tolist():
-                    wm = post[m]
+                    wm = posterior(m)
                     sw = float(np.sum(wm))
                     # ref. [15], eq. (17): MML weight update; a weight that reaches 0 annihilates m
                     weights[m] = max(0.0, sw - npar / 2) / n
@@ -227,8 +253,8 @@ class FigueiredoJainGMM(DensityMixin, BaseEstimator):
                         logdens[m] = _log_gauss_centred_t(DT, covs[m])
                     weights[~alive] = 0.0
                     weights /= weights.sum()
-                    loglik, post = loglik_and_post()
-                new_cost = mml(loglik)
+                    update_row(m)
+                new_cost = mml(loglik())
                 converged = abs(new_cost - cost) < self.tol * abs(cost)
                 cost = new_cost
                 if converged:
@@ -242,9 +268,11 @@ class FigueiredoJainGMM(DensityMixin, BaseEstimator):
                 break
             # annihilate the weakest component and run CEM^2 again with one fewer
             live = np.flatnonzero(alive)
-            alive[int(live[np.argmin(weights[live])])] = False
+            weakest = int(live[np.argmin(weights[live])])
+            alive[weakest] = False
             weights[~alive] = 0.0
             weights /= weights.sum()
+            update_row(weakest)
 
         assert best is not None
         self.mml_, self.weights_, self.means_, self.covariances_ = best
