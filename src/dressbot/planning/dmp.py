@@ -166,7 +166,8 @@ def _ridge_regression(design: F64, targets: F64, regularization: float) -> F64:
     (d, n_basis).
     """
     gram = design @ design.T + regularization * np.eye(design.shape[0])
-    return np.asarray((np.linalg.pinv(gram) @ design @ targets).T, dtype=float)
+    # (X Y) first: an (n_basis, d) product instead of an (n_basis, n) one before the right-hand side
+    return np.asarray((np.linalg.pinv(gram) @ (design @ targets)).T, dtype=float)
 
 
 def _library_basis(params: DMPParams) -> bool:
