@@ -1,110 +1,99 @@
-"""The sensed wrench estimate (``WrenchEstimatorConfig(source="sensed")``) against MuJoCo's contact forces."""
+"""The sensed wrench estimate (joint torques minus the robot's model) against MuJoCo's contact forces.
+
+Baxter's left gripper presses into a wall (a box), the seed 000 hand (palm up) and the seed 001
+mannequin (on top of the head); the estimate at the grasp point is compared with the sum of
+``mj_contactForce`` over the arm's contacts, in the world frame.
+"""
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
-from dressbot.control import ResolvedRateController
 from dressbot.control.safety import SafetyConfig
 from dressbot.control.wrench import WrenchEstimatorConfig
 from dressbot.core.errors import ConfigError
-from dressbot.sim import MujocoRobot, SceneBuilder
 
-BENT = np.array([0.17, -0.23, 0.15, 1.88, 0.15, 0.81, 0.0])
+from .contact_scenes import BENT, TARGETS, contact_force_on_gripper, press, press_scene
 
-
-def _tip_at_bent() -> np.ndarray:
-    b = SceneBuilder(floor=False)
-    b.add_robot("baxter")
-    r = MujocoRobot(b.build())
-    r.sim.teleport("left", BENT)
-    return r.arm("left").tip_pose().p
+EXACT = WrenchEstimatorConfig(torque_noise_nm=0.0, friction_nm=0.0, gravity_error_fraction=0.0)
 
 
-def _table_scene(wrench: WrenchEstimatorConfig, seed: int = 0) -> tuple[MujocoRobot, float]:
-    """Baxter's left gripper 2 cm above a table (a box that collides with the robot's geoms)."""
-    p0 = _tip_at_bent()
-    top = float(p0[2] - 0.02)
-    b = SceneBuilder(floor=False)
-    b.add_robot("baxter")
-    b.add_body_xml(f'<body name="table" pos="{p0[0]} {p0[1]} {top - 0.05}">'
-                   f'<geom name="table" type="box" size="0.3 0.3 0.05" contype="1" conaffinity="2"/></body>')
-    b.wrench = wrench
-    b.safety = SafetyConfig(force_limit_n=None)
-    robot = MujocoRobot(b.build(seed=seed))
-    robot.sim.teleport("left", BENT)
-    return robot, top
-
-
-def _force_of_table_on_robot(robot: MujocoRobot) -> np.ndarray:
-    m, d = robot.world.model, robot.world.data
-    table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
-    total = np.zeros(3)
-    f6 = np.zeros(6)
-    for i in range(d.ncon):
-        c = d.contact[i]
-        if table not in (c.geom1, c.geom2):
-            continue
-        mujoco.mj_contactForce(m, d, i, f6)
-        f_world = c.frame.reshape(3, 3).T @ f6[:3]  # force of geom1 on geom2, world frame
-        total += f_world if c.geom1 == table else -f_world
-    return total
-
-
-def _press(robot: MujocoRobot, steps: int):
+def _pairs(name: str, wrench: WrenchEstimatorConfig, seed: int = 0, steps: int = 70):
+    """(estimate, contact force, predicted model error) per control period while in contact below 130 N."""
+    # no safety stop: the push goes past the ISO/TS 15066 limits (the safety tests check those)
+    robot = press_scene(name, wrench, SafetyConfig(force_limit_n=None, body_region_limits=False), seed=seed)
     arm = robot.arm("left")
-    ctl = ResolvedRateController(gain_per_s=2.0)
-    p, R = arm.tip_pose()
-    for k in range(steps):  # the target sinks 1 mm per period into the table
-        arm.command_joint_velocities(ctl.command(arm, p + np.array([0.0, 0.0, -0.001 * k]), R))
-        robot.step()
-        yield k
+    sim_arm = robot.world.arm("left")
+    d = robot.world.data
+    rows = []
+    for _ in press(robot, steps, rate_m=0.002):
+        est = arm.estimated_wrench()[:3]
+        true = contact_force_on_gripper(robot)
+        J = sim_arm.jacobian()
+        tau_err = wrench.model_error_nm(J, d.qvel[sim_arm._dadr], d.qfrc_gravcomp[sim_arm._dadr])
+        predicted = np.linalg.lstsq(J.T, tau_err, rcond=None)[0][:3]  # J^T F = tau: the force it reads
+        if 5.0 < np.linalg.norm(true) < 130.0:
+            rows.append((est, true, predicted))
+    assert len(rows) >= 10, f"{name}: only {len(rows)} periods in contact"
+    return tuple(np.array(c) for c in zip(*rows, strict=True))
 
 
-def test_pressing_into_a_table_reads_the_contact_force():
-    robot, _ = _table_scene(WrenchEstimatorConfig(source="sensed", torque_noise_nm=0.0))
-    arm = robot.arm("left")
-    pairs = []
-    for k in _press(robot, 120):
-        if k >= 40:
-            pairs.append((arm.estimated_wrench()[:3], _force_of_table_on_robot(robot)))
-    est, true = map(np.array, zip(*pairs, strict=True))
-    assert float(np.max(true[:, 2])) > 30.0  # a real push, upwards on the gripper
-    # the contacts are on the gripper, whose wrench at the grasp point J^T maps back exactly: the error is
-    # the one-step lag between the contact solve and the sample (sub-newton at these force rates)
+@pytest.mark.parametrize("name", list(TARGETS))
+def test_exact_model_reads_the_contact_force(name):
+    est, true, _ = _pairs(name, EXACT)
+    assert float(np.max(np.linalg.norm(true, axis=1))) > 60.0  # a real push
+    # with the robot's model exact and no noise the difference of torques is J^T F_contact: the only
+    # error is that the estimate is formed at the configuration after the step (sub-newton here)
     np.testing.assert_allclose(est, true, atol=0.2)
 
 
-def test_with_joint_torque_noise_the_mean_error_stays_within_the_noise():
-    robot, _ = _table_scene(WrenchEstimatorConfig(source="sensed"), seed=3)
-    arm = robot.arm("left")
-    errors = []
-    for k in _press(robot, 120):
-        if k >= 60:
-            errors.append(arm.estimated_wrench()[:3] - _force_of_table_on_robot(robot))
-    errors = np.array(errors)
-    # 0.1 N m joint-torque noise gives ~0.3-1 N per sample and axis; 60 samples average it to < 0.5 N
-    np.testing.assert_allclose(np.mean(errors, axis=0), 0.0, atol=0.5)
-    assert float(np.max(np.std(errors, axis=0))) < 3.0
+@pytest.mark.parametrize("name", list(TARGETS))
+def test_default_model_error_is_the_stated_one(name):
+    cfg = WrenchEstimatorConfig()
+    est, true, predicted = _pairs(name, cfg, seed=3)
+    err = est - true
+    # the stated model error (2 % gravity model, 0.2 N m friction) explains the mean error: what is
+    # left is the joint-torque noise, 0.1 N m -> ~0.3-1 N per sample and axis, averaged over >= 10 samples
+    n = len(err)
+    noise_n = 1.0
+    np.testing.assert_allclose(np.mean(err - predicted, axis=0), 0.0, atol=4.0 * noise_n / np.sqrt(n))
+    # and bounds every sample: |error| <= |predicted bias| + 4 sigma of the noise
+    assert float(np.max(np.abs(err - predicted))) < 4.0 * noise_n
+    assert float(np.max(np.linalg.norm(predicted, axis=1))) > 1.0  # the model error is not negligible
 
 
-def test_injected_source_does_not_see_contacts():
-    robot, _ = _table_scene(WrenchEstimatorConfig(source="injected", torque_noise_nm=0.0))
+def test_friction_and_garment_force_on_the_kinematic_backend():
+    from dressbot.sim import KinematicRobot
+
+    robot = KinematicRobot("baxter", seed=0, wrench=WrenchEstimatorConfig(torque_noise_nm=0.0))
+    robot.sim.teleport("left", BENT)  # well away from singularities: the pseudo-inverse is undamped
     arm = robot.arm("left")
-    for _ in _press(robot, 90):
-        pass
-    assert float(np.linalg.norm(_force_of_table_on_robot(robot))) > 20.0
-    np.testing.assert_allclose(arm.estimated_wrench()[:3], 0.0, atol=1e-9)
+    robot.step()
+    np.testing.assert_allclose(arm.estimated_wrench()[:3], 0.0, atol=1e-12)  # no gravity model here
+    arm.command_joint_velocities(np.array([0.0, 0.0, 0.0, 0.2, 0.0, 0.0, 0.0]))
+    robot.step()
+    robot.step()
+    J = arm.jacobian()
+    tau = np.zeros(7)
+    tau[3] = -0.2 * np.tanh(arm.qd()[3] / 0.05)  # friction opposes the elbow's motion
+    # maps back to the friction; the sample was formed one period earlier, 0.2 rad/s x 10 ms of elbow motion
+    np.testing.assert_allclose(J.T @ arm.estimated_wrench(), tau, atol=5e-3)
+    assert abs(tau[3]) > 0.19
 
 
 def test_model_error_terms():
-    c = WrenchEstimatorConfig(source="sensed", friction_nm=0.5, payload_error_kg=0.2)
+    c = WrenchEstimatorConfig(friction_nm=0.5, payload_error_kg=0.2, gravity_error_fraction=0.1)
     J = np.vstack([np.eye(3, 7), np.zeros((3, 7))])
-    tau = c.model_error_nm(J, np.array([1.0, -1.0, 0, 0, 0, 0, 0]))
-    # friction opposes the motion (tanh(20) = 1 to double precision); the payload error weighs down
-    np.testing.assert_allclose(tau[:2], [-0.5, 0.5], rtol=1e-12)
-    np.testing.assert_allclose(tau[2], -9.81 * 0.2, rtol=1e-12)
-    with pytest.raises(ConfigError, match="source"):
-        WrenchEstimatorConfig(source="truth")
+    g = np.arange(7, dtype=float)
+    tau = c.model_error_nm(J, np.array([1.0, -1.0, 0, 0, 0, 0, 0]), g)
+    # friction opposes the motion (tanh(20) = 1 to double precision); the payload error weighs down;
+    # the gravity model is 10 % off
+    np.testing.assert_allclose(tau[:2], [-0.5 + 0.0, 0.5 + 0.1], rtol=1e-12)
+    np.testing.assert_allclose(tau[2], -9.81 * 0.2 + 0.2, rtol=1e-12)
+    np.testing.assert_allclose(tau[3:], 0.1 * g[3:], rtol=1e-12)
+    np.testing.assert_allclose(c.model_error_nm(J, np.zeros(7))[3:], 0.0)  # no gravity torques given
+    with pytest.raises(ConfigError, match="friction_nm"):
+        WrenchEstimatorConfig(friction_nm=-1.0)
+    with pytest.raises(ConfigError, match="median_window"):
+        WrenchEstimatorConfig(median_window=0)

@@ -1,7 +1,8 @@
 """The one safety monitor every arm command passes through.
 
 It enforces, in this order: a latched stop (user "stop"/"abort", or a previous trip), the per-end-effector
-force limit, the Cartesian workspace box of the grasp point, joint position limits (no motion further
+force limit (the task's limit, and on contact with a person at most the ISO/TS 15066 quasi-static limit of
+the touched body region), the Cartesian workspace box of the grasp point, joint position limits (no motion further
 past a limit) and joint velocity limits (uniform scaling, so the direction of motion is kept).
 A trip raises :class:`~dressbot.core.errors.SafetyStop` with a machine-readable reason and latches: the
 arm holds its position until :meth:`SafetyMonitor.reset` is called.
@@ -12,7 +13,7 @@ Pure numpy: the simulator's arms and real-robot adapters share it.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,6 +24,24 @@ from dressbot.robots.description import ArmDescription
 
 F64 = NDArray[np.float64]
 
+#: Maximum permissible force of quasi-static (clamping) contact per body region [N]: ISO/TS 15066:2016,
+#: Annex A, Table A.2 ("Biomechanical limits"), one value per body region (the region's specific areas
+#: share it). Keys are ``dressbot.humans.body_regions.REGIONS``.
+ISO_TS_15066_QUASI_STATIC_FORCE_N: Mapping[str, float] = {
+    "skull_forehead": 130.0,
+    "face": 65.0,
+    "neck": 150.0,
+    "back_shoulders": 210.0,
+    "chest": 140.0,
+    "abdomen": 110.0,
+    "pelvis": 180.0,
+    "upper_arm_elbow": 150.0,
+    "lower_arm_wrist": 160.0,
+    "hand_finger": 140.0,
+    "thigh_knee": 220.0,
+    "lower_leg": 130.0,
+}
+
 
 @dataclass(frozen=True)
 class SafetyConfig:
@@ -30,12 +49,17 @@ class SafetyConfig:
 
     Attributes:
         force_limit_n: stop when the estimated end-effector force norm exceeds this [N] (None: off).
+        body_region_limits: while the arm touches a person, also stop when the estimated force exceeds the
+            ISO/TS 15066 quasi-static limit of the touched body region
+            (:data:`ISO_TS_15066_QUASI_STATIC_FORCE_N`, the lowest of several touched regions): the outer
+            bound that holds whatever ``force_limit_n`` a task sets, or with ``force_limit_n=None``.
         workspace_min, workspace_max: axis-aligned box for the grasp point, world frame [m] (None: off).
         velocity_scale: fraction of the joint velocity limits allowed (0 < s <= 1).
         position_margin_rad: keep this far inside the joint limits [rad].
     """
 
     force_limit_n: float | None = 40.0
+    body_region_limits: bool = True
     workspace_min: tuple[float, float, float] | None = None
     workspace_max: tuple[float, float, float] | None = None
     velocity_scale: float = 1.0
@@ -48,7 +72,7 @@ class SafetyEvent:
 
     time_s: float
     arm: str
-    reason: str  # "force_limit" | "workspace" | "user_stop" | "user_abort"
+    reason: str  # "force_limit" | "body_region_limit" | "workspace" | "user_stop" | "user_abort" | ...
     detail: str
 
 
@@ -110,7 +134,8 @@ class SafetyMonitor:
         return SafetyStop(f"safety stop of arm '{arm}' ({reason}): {detail}", reason=reason)
 
     def filter(
-        self, arm: str, time_s: float, q_rad: F64, qd_cmd: F64, p_tip_world: F64, force_n: F64
+        self, arm: str, time_s: float, q_rad: F64, qd_cmd: F64, p_tip_world: F64, force_n: F64,
+        contact_regions: Sequence[str] = (),
     ) -> F64:
         """Return the joint velocity command allowed for ``arm``; raise SafetyStop on a trip.
 
@@ -121,6 +146,8 @@ class SafetyMonitor:
             qd_cmd: requested joint velocities (n,) [rad/s].
             p_tip_world: grasp-point position (3,) [m].
             force_n: estimated end-effector force (3,) [N].
+            contact_regions: ISO/TS 15066 body regions of a person the arm touches now (empty: no
+                person contact). The force checked is still ``force_n``, the sensed estimate.
         """
         if arm in self._stopped:
             ev = self._stopped[arm]
@@ -136,6 +163,12 @@ class SafetyMonitor:
         f = math.sqrt(float(force_n[0] ** 2 + force_n[1] ** 2 + force_n[2] ** 2))
         if c.force_limit_n is not None and f > c.force_limit_n:
             raise self._trip(time_s, arm, "force_limit", f"|F| = {f:.1f} N > {c.force_limit_n:.1f} N")
+        if contact_regions and c.body_region_limits:
+            region = min(contact_regions, key=lambda r: ISO_TS_15066_QUASI_STATIC_FORCE_N[r])
+            limit = ISO_TS_15066_QUASI_STATIC_FORCE_N[region]
+            if f > limit:
+                raise self._trip(time_s, arm, "body_region_limit",
+                                 f"|F| = {f:.1f} N > {limit:.0f} N on the {region} (ISO/TS 15066 Table A.2)")
         # pure Python over the joints: for 7 values this is several times cheaper than numpy's per-call cost
         qd = np.asarray(qd_cmd, dtype=float).tolist()
         if not all(map(math.isfinite, qd)):

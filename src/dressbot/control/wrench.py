@@ -1,13 +1,17 @@
 """End-effector wrench estimation without a wrist force sensor, as on Baxter.
 
 Baxter estimates the endpoint wrench from its series-elastic joint torque sensors: the measured joint
-torques minus the model's gravity/dynamics torques give the external joint torques
-``tau_ext = J^T F_ext``, mapped back to the end effector by the (damped) pseudo-inverse of ``J^T``.
-The simulator provides the external joint torques (``WrenchEstimatorConfig.source``: the injected
-garment forces only, or everything the simulated dynamics sensed — garment forces, robot-person and
-robot-object contacts, payloads — plus a stated model error: unmodelled joint friction and a payload /
-gravity-compensation error); the estimator adds joint-torque noise, maps it back, and applies seed 000's
-deadband and seed 001's median filter.
+torques minus the torques its model explains (gravity, the arm's own dynamics, its spring and damping
+compensation) leave the external joint torques ``tau_ext = J^T F_ext``, mapped back to the end effector
+by the (damped) pseudo-inverse of ``J^T`` (seed 000 §III-D: "Baxter robot's forward dynamics model ...
+gravity compensation and spring compensation torques, followed by a deadband filter").
+
+The simulator forms the same difference from its own joint torques (``sim.world.SimArm``): whatever the
+world pushed on the arm (garment forces, contact with people, props and the world, grasped payloads)
+appears in it. The robot's model is not the world's: :meth:`WrenchEstimatorConfig.model_error_nm` adds
+the torques the model gets wrong (unmodelled joint friction, a gravity-model error, a payload error), the
+estimator adds joint-torque noise, maps the torques back, and applies seed 000's deadband and seed 001's
+median filter. Parameters and their sources: docs/foundation.md, "Wrench estimate".
 """
 
 from __future__ import annotations
@@ -39,15 +43,18 @@ class WrenchEstimatorConfig:
         damping_sigma: smallest singular value of J below which the damping fades in (above it the
             estimate is unbiased).
         rate_hz: update rate of the estimate [Hz] (Baxter publishes endpoint state at 100 Hz).
-        source: ``"injected"``: the external torques of the garment forces given to the world (no contacts);
-            ``"sensed"``: the external joint torques the simulated dynamics produced (garment forces,
-            contacts with people and objects, grasped payloads), as joint-torque sensing minus the robot's
-            model terms would give them, plus the model error below.
-        friction_nm: unmodelled Coulomb joint friction [N m] (``"sensed"`` only): it opposes motion, so a
-            moving arm reads ``-friction * tanh(qd / friction_velocity)`` of spurious external torque.
+        friction_nm: unmodelled Coulomb joint friction [N m]: the actuators overcome it, the model does not
+            know it, so a moving arm reads ``-friction * tanh(qd / friction_velocity)`` of spurious external
+            torque. Default 0.2 N m: our choice (Baxter senses torque at the series elastic element, on the
+            output side of the gearbox, so only the output bearings' friction is unmodelled).
         friction_velocity_rad_s: velocity scale of the friction's smooth sign [rad/s].
-        payload_error_kg: mass error of the gravity/payload compensation at the grasp point [kg]
-            (``"sensed"`` only): the estimate reads its weight ``m g`` as an external force.
+        gravity_error_fraction: relative error of the robot's gravity model [-]: the estimate reads
+            ``fraction * g(q)`` of the arm's own gravity torques as external. Default 0.02: our choice (a
+            2 % error of link masses / centres of mass of a URDF identified without load). Needs the
+            arm's gravity torques; the kinematic backend has none and leaves it out.
+        payload_error_kg: mass error of the gravity/payload compensation at the grasp point [kg]: the
+            estimate reads its weight ``m g`` as an external force (0: the grippers' own mass is modelled;
+            set it to study an unmodelled payload).
     """
 
     torque_noise_nm: float = 0.1
@@ -56,18 +63,32 @@ class WrenchEstimatorConfig:
     damping: float = 0.05
     damping_sigma: float = 0.15
     rate_hz: float = 100.0
-    source: str = "injected"
-    friction_nm: float = 0.0
+    friction_nm: float = 0.2
     friction_velocity_rad_s: float = 0.05
+    gravity_error_fraction: float = 0.02
     payload_error_kg: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.source not in ("injected", "sensed"):
-            raise ConfigError(f"WrenchEstimatorConfig.source: {self.source!r} is not one of 'injected', 'sensed'")
+        for name in ("torque_noise_nm", "deadband_n", "friction_nm", "damping"):
+            if not getattr(self, name) >= 0:
+                raise ConfigError(f"WrenchEstimatorConfig.{name}: expected >= 0, got {getattr(self, name)}")
+        if not self.friction_velocity_rad_s > 0 or not self.rate_hz > 0:
+            raise ConfigError("WrenchEstimatorConfig.friction_velocity_rad_s, rate_hz: expected > 0")
+        if self.median_window < 1:
+            raise ConfigError(f"WrenchEstimatorConfig.median_window: expected >= 1, got {self.median_window}")
 
-    def model_error_nm(self, jacobian: F64, qd_rad_s: F64) -> F64:
-        """Joint torques (n,) [N m] the robot's model does not explain: friction and the payload error."""
+    def model_error_nm(self, jacobian: F64, qd_rad_s: F64, gravity_nm: F64 | None = None) -> F64:
+        """Joint torques (n,) [N m] the robot's model does not explain, read as external.
+
+        Args:
+            jacobian: (6, n) Jacobian at the grasp point (world frame).
+            qd_rad_s: (n,) joint velocities [rad/s] (friction opposes them).
+            gravity_nm: (n,) the arm's gravity torques [N m] (what gravity compensation supplies), or None
+                where the backend has no dynamics (the gravity-model error is then left out).
+        """
         tau = np.zeros(jacobian.shape[1])
+        if gravity_nm is not None and self.gravity_error_fraction != 0:
+            tau += self.gravity_error_fraction * np.asarray(gravity_nm, dtype=float)
         if self.friction_nm > 0:
             tau -= self.friction_nm * np.tanh(np.asarray(qd_rad_s, dtype=float) / self.friction_velocity_rad_s)
         if self.payload_error_kg != 0:

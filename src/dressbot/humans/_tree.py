@@ -23,15 +23,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import InputError
 from dressbot.core.transforms import quat_from_matrix
+from dressbot.core.collision import PERSON_CONAFFINITY, PERSON_CONTYPE, PROP_CONAFFINITY, PROP_CONTYPE
+from dressbot.humans.body_regions import PROP_CONTACT, SKIN_CONTACT, region_of_part
 
 F64 = NDArray[np.float64]
 Vec3 = tuple[float, float, float]
 RGBA = tuple[float, float, float, float]
 
-# Human geoms collide with the robot and the world (contype/conaffinity 1) but not with each other:
-# contact happens if (contype_a & conaffinity_b) or (contype_b & conaffinity_a).
-HUMAN_CONTYPE = 2
-HUMAN_CONAFFINITY = 1
 SITE_GROUP = 5  # not drawn by default renderers (groups 0-2), so cameras never see the sites
 
 
@@ -189,7 +187,7 @@ class KinematicTree:
         self._cache: tuple[bytes, F64, F64] | None = None
         self._R_fix = [np.asarray(lk.R_parent_link, dtype=float) for lk in self.links]
         self._p_fix = [np.asarray(lk.p_parent_link, dtype=float) for lk in self.links]
-        self._contact = (HUMAN_CONTYPE, HUMAN_CONAFFINITY)
+        self._collisions = True
         self._axes = [np.asarray(j.axis, dtype=float) / np.linalg.norm(j.axis) for j in self.joints]
         # Hinges about +-x, +-y, +-z take a fast column-rotation path: (axis index, sign) or None.
         self._principal: list[tuple[int, float] | None] = []
@@ -342,8 +340,9 @@ class KinematicTree:
                 ``ref`` values with the body frames drawn in that pose. Only the first joint of a link may
                 have a non-zero rest value (MuJoCo applies ``q - ref`` per joint in sequence). Joint
                 values stay absolute: ``qpos`` = the Python ``q``.
-            collisions: if False, the geoms are visual only (contype = conaffinity = 0); if True they
-                collide with the robot and the world but not with each other (contype 2, conaffinity 1).
+            collisions: if False, the geoms are visual only (contype = conaffinity = 0); if True the
+                person's geoms collide with the robot only, with the skin contact parameters, and the props
+                (stands, chair) with the robot only, as rigid bodies (``humans.body_regions``).
 
         Returns:
             One ``<body>...</body>`` element (for ``SceneBuilder.add_body_xml``). Names carry ``prefix``.
@@ -356,7 +355,7 @@ class KinematicTree:
         if rest.shape != (self.n_joints,):
             raise InputError(f"rest_q: expected shape ({self.n_joints},), got {rest.shape}")
         self._rest = {j.name: float(v) for j, v in zip(self.joints, rest, strict=True)}
-        self._contact = (HUMAN_CONTYPE, HUMAN_CONAFFINITY) if collisions else (0, 0)
+        self._collisions = collisions
         out: list[str] = []
         self._emit(0, children, out, 0, joint_damping, gravcomp)
         return "\n".join(out)
@@ -397,10 +396,14 @@ class KinematicTree:
                 f'range="{_fmt(j.range_rad)}"{ref_attr} damping="{damping:g}" armature="0.01"/>'
             )
         for g in link.geoms:
-            common = (
-                f'name="{pre}{g.name}" type="{g.kind}" rgba="{_fmt(g.rgba)}" '
-                f'contype="{self._contact[0]}" conaffinity="{self._contact[1]}" group="1"'
-            )
+            if not self._collisions:
+                contact = 'contype="0" conaffinity="0"'
+            elif region_of_part(g.name) is None:
+                contact = f'contype="{PROP_CONTYPE}" conaffinity="{PROP_CONAFFINITY}" {PROP_CONTACT.mjcf_attributes()}'
+            else:
+                contact = (f'contype="{PERSON_CONTYPE}" conaffinity="{PERSON_CONAFFINITY}" '
+                           f'{SKIN_CONTACT.mjcf_attributes()}')
+            common = f'name="{pre}{g.name}" type="{g.kind}" rgba="{_fmt(g.rgba)}" {contact} group="1"'
             if g.kind in ("capsule", "cylinder"):
                 if g.to is None:
                     raise InputError(f"geom {g.name!r}: a {g.kind} needs both end points")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from dressbot.core.collision import ROBOT_CONAFFINITY, ROBOT_CONTYPE
 from dressbot.robots.description import ArmDescription, JointSpec, RobotDescription
 from dressbot.robots.mjcf import capsule_between, fmt, quat_attr_from_rpy
 
@@ -142,7 +143,7 @@ def mjcf() -> str:
     <material name="baxter_screen" rgba="0.1 0.1 0.12 1"/>
   </asset>
   <default>
-    <default class="robot"><geom contype="2" conaffinity="1" group="1"/></default>
+    <default class="robot"><geom contype="{ROBOT_CONTYPE}" conaffinity="{ROBOT_CONAFFINITY}" group="1"/></default>
   </default>
   <worldbody>
     <body name="base">

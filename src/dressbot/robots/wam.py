@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dressbot.core.transforms import quat_from_matrix, rot_x
+from dressbot.core.collision import ROBOT_CONAFFINITY, ROBOT_CONTYPE
 from dressbot.robots.description import ArmDescription, JointSpec, RobotDescription
 from dressbot.robots.mjcf import capsule_between, fmt
 
@@ -150,7 +151,7 @@ def mjcf() -> str:
     <material name="wam_grey" rgba="0.35 0.36 0.38 1"/>
   </asset>
   <default>
-    <default class="robot"><geom contype="2" conaffinity="1" group="1"/></default>
+    <default class="robot"><geom contype="{ROBOT_CONTYPE}" conaffinity="{ROBOT_CONAFFINITY}" group="1"/></default>
   </default>
   <worldbody>
 {body}

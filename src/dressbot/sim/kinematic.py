@@ -5,7 +5,8 @@ optionally with a per-arm velocity-tracking gain error and white joint-velocity 
 imperfections a velocity-controlled arm shows without its dynamics. Poses and Jacobians come from the
 robot's own kinematic model (:class:`~dressbot.robots.model.RobotKinematics`), placed at the base
 pose. Garment models couple exactly as in the MuJoCo world (:meth:`SimulatorAccess.add_garment`), and
-the wrench estimate is the same Baxter-style estimator fed with the external joint torques ``J^T F``.
+the wrench estimate is the same Baxter-style estimator fed with the external joint torques ``J^T F`` plus
+the estimator's friction and payload errors (no gravity-model error: there is no gravity here).
 
 If a ``scene`` world is given (for cameras and people), the arms' joint values are written into it
 after every step, so rendered images show the kinematic arms.
@@ -166,7 +167,10 @@ class KinematicArm:
 
     def _sense(self, n_samples: int) -> None:
         J = self.jacobian()
-        self.estimator.update(J, J[:3].T @ self._f_ext, n_samples=n_samples)
+        # no dynamics: the garment forces plus the model error the robot's estimate makes without a gravity
+        # model term (friction, payload); no contacts (this backend has no collision geometry)
+        tau = J[:3].T @ self._f_ext + self.estimator.config.model_error_nm(J, self._qd)
+        self.estimator.update(J, tau, n_samples=n_samples)
 
     def _gripper_state(self) -> GripperState:
         pose = self._pose_jac()[0]

@@ -10,7 +10,10 @@ Arms are driven as Baxter and the WAM are in velocity mode: a velocity command i
 target of stiff joint position servos (gravity compensated), held until the next command. Garment
 models registered with :meth:`World.add_garment` push on the grippers after every step (a fixed force
 can also be given with :meth:`SimArm.set_external_force`, for tests and demos); forces are applied as joint
-torques ``J^T F`` every step, so the wrench estimate sees them.
+torques ``J^T F`` every step. People and props collide with the robot (``dressbot.core.collision``); the
+wrench estimate is formed from the simulated joint torques, as Baxter's (:meth:`SimArm.external_joint_torques`),
+so garment forces and every contact appear in it, and the safety monitor learns the body region of a
+person the arm touches.
 """
 
 from __future__ import annotations
@@ -28,9 +31,11 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.control.safety import SafetyConfig, SafetyMonitor
 from dressbot.control.wrench import WrenchEstimator, WrenchEstimatorConfig
 from dressbot.core.checks import check_array
+from dressbot.core.collision import PERSON_CONTYPE
 from dressbot.core.errors import ConfigError, InputError
 from dressbot.core.rng import substream
 from dressbot.core.transforms import matrix_from_quat, quat_from_matrix, rot_z
+from dressbot.humans.body_regions import region_of_part
 from dressbot.robots import get_robot
 from dressbot.robots.description import ArmDescription, RobotDescription
 from dressbot.sim.camera import R_MJCAM_OPTICAL, CameraSpec, SimCamera
@@ -39,10 +44,6 @@ from dressbot.sim.render import configure_gl, make_renderer
 
 log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
-#: constraint types that are the robot's own model (joint limits, dof friction), not external forces
-_OWN_CONSTRAINTS = np.array([int(c) for c in (
-    mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT, mujoco.mjtConstraint.mjCNSTR_LIMIT_TENDON,
-    mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF, mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)])
 
 
 def _quiet_attach(parent: mujoco.MjSpec, child: mujoco.MjSpec, frame: Any) -> None:
@@ -219,6 +220,16 @@ class World:
         self._graspable = list(builder._graspable)
         self._grasp_sites = dict(builder._grasp_sites)
         self._kinematic: dict[int, float] = {}  # qpos address -> value held by set_joint_positions
+        self._kinematic_dofs: list[int] = []  # their dof addresses (held at zero velocity)
+        #: geom id -> ISO/TS 15066 body region, for every person geom (collision bit PERSON_CONTYPE)
+        self._geom_region: dict[int, str] = {}
+        for gid in np.nonzero(model.geom_contype & PERSON_CONTYPE)[0]:
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, int(gid)) or ""
+            region = region_of_part(name) if name else None
+            if region is None:
+                raise ConfigError(f"person geom #{gid} {name!r}: no body region (name it after its part)")
+            self._geom_region[int(gid)] = region
+        self._person_geoms = bool(self._geom_region)
         self.arms: dict[str, SimArm] = {}
         self.safety_monitors: dict[str, SafetyMonitor] = {}
         for entry in builder._robots:
@@ -303,7 +314,10 @@ class World:
             adr = int(self.model.jnt_qposadr[jid])
             self._kinematic[adr] = float(value)
             self.data.qpos[adr] = float(value)
-            self.data.qvel[int(self.model.jnt_dofadr[jid])] = 0.0
+            dof = int(self.model.jnt_dofadr[jid])
+            self.data.qvel[dof] = 0.0
+            if dof not in self._kinematic_dofs:
+                self._kinematic_dofs.append(dof)
         self._update_kinematics()
 
     def site_position(self, name: str) -> F64:
@@ -337,6 +351,7 @@ class World:
         if self._kinematic:
             for adr, val in self._kinematic.items():
                 d.qpos[adr] = val
+            d.qvel[self._kinematic_dofs] = 0.0  # a posed person is held: contact does not set it moving
         self._update_kinematics()
         for arm in self.arms.values():
             arm._sense()
@@ -408,6 +423,9 @@ class SimArm:
         self._tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, desc.tip_site)
         self._hand = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, desc.hand_site)
         self._tip_body = int(m.site_bodyid[self._tip])
+        root = int(m.jnt_bodyid[jids[0]])
+        self._bodies = np.array([b for b in range(m.nbody) if self._descends(m, b, root)], dtype=int)
+        self._Mqdd = np.zeros(m.nv)
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
         self._J = np.zeros((6, len(desc.joint_names)))
@@ -431,6 +449,14 @@ class SimArm:
         self._sensor_period_s = 1.0 / estimator.config.rate_hz
         self._last_sample_tick = 0
         self.grasped: str | None = None
+
+    @staticmethod
+    def _descends(m: mujoco.MjModel, body: int, root: int) -> bool:
+        while body > 0:
+            if body == root:
+                return True
+            body = int(m.body_parentid[body])
+        return False
 
     def _reset(self) -> None:
         d = self.world.data
@@ -510,7 +536,7 @@ class SimArm:
         self._flush_samples()
         try:
             safe = self.safety.filter(self.name, float(d.time), d.qpos[self._qadr], qd, d.site_xpos[self._tip],
-                                      self.estimator.wrench[:3])
+                                      self.estimator.wrench[:3], self.person_contact_regions())
         except Exception:
             self.hold()
             raise
@@ -657,29 +683,36 @@ class SimArm:
         self.estimator.update(J, self.external_joint_torques(), n_samples=n)
 
     def external_joint_torques(self) -> F64:
-        """External joint torques (n,) [N m] the wrench estimator senses (``WrenchEstimatorConfig.source``).
+        """External joint torques (n,) [N m] the wrench estimator senses, as Baxter forms them.
 
-        ``"sensed"``: what the simulated dynamics applied from outside the robot's model — contact and
-        equality-constraint forces (people, objects, grasped payloads) and applied forces (garments), as
-        joint torques of this arm — plus the configured model error. The servo, gravity-compensation and
-        passive torques are the robot's own model and are not included (Baxter subtracts them).
+        The joint torques the arm produced (servo and gravity-compensation torques, ``qfrc_actuator`` and
+        ``qfrc_passive``) are subtracted from the torques its model predicts for the motion that happened
+        (``M(q) qdd + c(q, qd)``, gravity included); what remains is what the world applied from outside:
+        garment forces, contact with people, props and the world, grasped payloads (through their welds),
+        and the arm's joint limits. Then the configured model error (friction, gravity model, payload).
+        All terms are those of the last physics step (MuJoCo keeps them consistent until the next one).
         """
-        c = self.estimator.config
-        if c.source == "injected":
-            return self.jacobian()[:3].T @ self._f_ext
         m, d = self.world.model, self.world.data
-        tau = d.qfrc_applied[self._dadr].copy()
-        nefc = int(d.nefc)
-        if nefc:
-            # constraint forces of contacts and equalities (welds of grasped bodies); the robot's own joint
-            # limits and dof friction are part of its model, not external
-            f = d.efc_force[:nefc].copy()
-            f[np.isin(d.efc_type[:nefc], _OWN_CONSTRAINTS)] = 0.0
-            full = np.zeros(m.nv)
-            mujoco.mj_mulJacTVec(m, d, full, f)
-            tau += full[self._dadr]
-        return tau + c.model_error_nm(self.jacobian(), d.qvel[self._dadr])
+        Mqdd = self._Mqdd
+        mujoco.mj_mulM(m, d, Mqdd, d.qacc)
+        i = self._dadr
+        tau = Mqdd[i] + d.qfrc_bias[i] - d.qfrc_actuator[i] - d.qfrc_passive[i]
+        c = self.estimator.config
+        return tau + c.model_error_nm(self.jacobian(), d.qvel[i], d.qfrc_gravcomp[i])
 
+    def person_contact_regions(self) -> tuple[str, ...]:
+        """ISO/TS 15066 body regions of the people this arm (any of its links or its gripper) touches now."""
+        d = self.world.data
+        n = int(d.ncon)
+        if n == 0 or not self.world._person_geoms:
+            return ()
+        g = d.contact.geom[:n]
+        b = self.world.model.geom_bodyid[g]
+        mine = np.isin(b, self._bodies)
+        regions = self.world._geom_region
+        out = {regions[int(g[k, 1 - s])] for k, s in zip(*np.nonzero(mine), strict=True)
+               if int(g[k, 1 - s]) in regions}
+        return tuple(sorted(out))
 
 def look_at(eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 0.0, 1.0)) -> F64:
     """Rotation (3, 3) of an optical frame (z forward, x right, y down) at ``eye`` looking at ``target``."""

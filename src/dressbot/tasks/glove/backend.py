@@ -82,7 +82,7 @@ def kinematic_tracking(config: RobotModelConfig) -> KinematicTracking:
 def _scene(hand: GloveHand, view: PinholeView | None, config: GloveTaskConfig, seed: int) -> World:
     b = SceneBuilder(timestep_s=0.002, floor=False)
     b.add_robot("baxter", pos=BASE_POS_M)
-    b.add_body_xml(shared_hand(hand.root.base_array, hand.R).mjcf(collisions=False))
+    b.add_body_xml(shared_hand(hand.root.base_array, hand.R).mjcf(collisions=True))
     b.add_body_xml(capsule_proxies_xml(proxy_rgba()))
     b.safety = SafetyConfig(force_limit_n=config.robot.safety_force_n)
     b.wrench = WrenchEstimatorConfig(deadband_n=config.robot.deadband_n)

@@ -42,7 +42,7 @@ def user_mjcf(body: UpperBody, p_world_robot_m: ArrayLike) -> str:
     """MJCF of the user (``body.mjcf``, visual geoms) under a body at the robot base position
     ``p_world_robot_m`` (3,) [m] (``body`` is placed in the robot frame)."""
     p = np.asarray(p_world_robot_m, dtype=float)
-    return f'<body name="jacket_user" pos="{p[0]} {p[1]} {p[2]}">' + body.mjcf(collisions=False) + "</body>"
+    return f'<body name="jacket_user" pos="{p[0]} {p[1]} {p[2]}">' + body.mjcf(collisions=True) + "</body>"
 
 
 def arm_chain(body: UpperBody, q: F64, side: str = "right") -> list[BodyCapsule]:
