@@ -10,9 +10,17 @@ from dressbot.sim import SceneBuilder
 BAXTER_Q = (-0.3, -0.6, -0.4, 1.6, 0.3, 0.6, 0.2)
 
 
+#: the sensed estimate with the robot's model exact (joint-torque noise kept): the controller tests check the
+#: controllers, not the model error (tests/sim/test_sensed_wrench.py does)
+EXACT_MODEL = {"friction_nm": 0.0, "gravity_error_fraction": 0.0}
+
+
 def _world(**safety):
+    from dressbot.control import WrenchEstimatorConfig
+
     b = SceneBuilder()
     b.add_robot("baxter", pos=(0.0, 0.0, 0.93))
+    b.wrench = WrenchEstimatorConfig(**EXACT_MODEL)
     if safety:
         from dressbot.control import SafetyConfig
 
@@ -152,7 +160,7 @@ def test_wrench_estimate_recovers_applied_force():
     from dressbot.control import WrenchEstimatorConfig
 
     b = SceneBuilder().add_robot("baxter", pos=(0, 0, 0.93))
-    b.wrench = WrenchEstimatorConfig(torque_noise_nm=0.0)
+    b.wrench = WrenchEstimatorConfig(torque_noise_nm=0.0, **EXACT_MODEL)
     w = b.build()
     arm = w.arm("left")
     arm.set_q(BAXTER_Q)
@@ -160,14 +168,16 @@ def test_wrench_estimate_recovers_applied_force():
     w.step(2)  # 4 ms: no 100 Hz sensor sample has fallen due yet
     np.testing.assert_allclose(arm.estimated_wrench(), 0.0)
     w.step(3)  # 10 ms
-    np.testing.assert_allclose(arm.estimated_wrench()[:3], [2.0, -3.0, 5.0], atol=1e-3)
+    # the torques were applied through J at the start of the step and mapped back through J after it; the
+    # servos yield ~1e-4 rad under the load in 10 ms, a few mN here
+    np.testing.assert_allclose(arm.estimated_wrench()[:3], [2.0, -3.0, 5.0], atol=5e-3)
 
 
 def test_median_filter_rejects_force_spikes():
     from dressbot.control import WrenchEstimatorConfig
 
     b = SceneBuilder().add_robot("baxter", pos=(0, 0, 0.93))
-    b.wrench = WrenchEstimatorConfig(torque_noise_nm=0.0, median_window=5)
+    b.wrench = WrenchEstimatorConfig(torque_noise_nm=0.0, median_window=5, **EXACT_MODEL)
     w = b.build()
     arm = w.arm("left")
     arm.set_q(BAXTER_Q)

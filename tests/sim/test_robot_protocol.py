@@ -192,18 +192,27 @@ def test_wrench_is_the_force_on_the_end_effector_in_the_world_frame(make):
     robot = make()
     arm = _first_arm(robot)
     f_on_gripper = np.array([3.0, -2.0, -8.0])
+    arm.close_gripper()
+
+    def hold(n: int) -> np.ndarray:
+        samples = []
+        for _ in range(n):
+            arm.command_joint_velocities(np.zeros(len(arm.joint_names)))
+            robot.step()
+            samples.append(arm.estimated_wrench()[:3])
+        return np.mean(samples[20:], axis=0)
+
+    # the sensed estimate of an arm at rest reads its gravity-model error: the force is the change from it,
+    # as on a robot whose estimate is tared at rest
+    offset = hold(80)
     garment = AnchorGarment(arm.tip_pose().p, f_on_gripper)
     robot.sim.add_garment(garment)
-    arm.close_gripper()
-    samples = []
-    for _ in range(80):
-        arm.command_joint_velocities(np.zeros(len(arm.joint_names)))
-        robot.step()
-        samples.append(arm.estimated_wrench()[:3])
+    loaded = hold(80)
     assert garment.calls >= 80
     np.testing.assert_allclose(robot.sim.true_external_force(arm.name), f_on_gripper)
-    # default joint-torque noise 0.1 N m gives ~0.3-1 N per sample; the mean of 60 samples is within 0.5 N
-    np.testing.assert_allclose(np.mean(samples[20:], axis=0), f_on_gripper, atol=0.5)
+    # default joint-torque noise 0.1 N m gives ~0.3-1 N per sample; a difference of two means of 60 samples
+    # is within 0.7 N (sqrt(2) x the single mean's 0.5 N)
+    np.testing.assert_allclose(loaded - offset, f_on_gripper, atol=0.7)
 
 
 def test_force_limit_and_requested_stop_latch(make):
