@@ -11,11 +11,17 @@ these machines are noisy:
   ``compact_axis_angle_from_matrix(check=False)`` on the same matrices (the reason it stays numpy);
 * Baxter + mannequin simulation — target >= 20,000 steps/s on one core; reference: the same model
   stepped by ``mujoco.mj_step`` alone (the ratio is dressbot's overhead);
+* the cost of contacts: physics steps/s of the glove world (Baxter, the seed 000 hand, the glove's proxy
+  geoms) with the hand's collision geometry on, against the same compiled world with the person's
+  collision bits cleared, alternating in the same process; once with the grippers at their start pose (no
+  contact: broad- and narrow-phase only) and once with the left gripper pressed into the hand's palm
+  (contacts in the constraint solver);
 * 640x480 rendering — targets depth >= 60 fps, RGB >= 30 fps; reference: ``mujoco.Renderer`` on an
   empty scene (also shown: ``mujoco.Renderer`` on the same scene, i.e. what MuJoCo + Mesa cost without
   dressbot's renderer); ``rgbd`` renders both images of one state.
 
-Run: ``.venv/bin/python benchmarks/bench_foundation.py`` (``--render`` for the rendering part only)
+Run: ``.venv/bin/python benchmarks/bench_foundation.py`` (``--render`` for the rendering part only,
+``--contacts`` for the contact cost only)
 """
 
 from __future__ import annotations
@@ -169,6 +175,79 @@ def bench_simulation() -> None:
     print(f"  with 100 Hz control of both arms: {loop_rate:9.0f} steps/s = {loop_rate * w.timestep_s:5.1f}x real time")
 
 
+def _steps_per_s(world, n: int, person_bits: tuple, geoms) -> tuple[float, float]:
+    """(raw ``mj_step`` rate, world step rate) [steps/s] from the world's current state, which is kept."""
+    m = world.model
+    m.geom_contype[geoms], m.geom_conaffinity[geoms] = person_bits
+    d = mujoco.MjData(m)
+    mujoco.mj_copyData(d, m, world.data)
+    t0 = time.perf_counter()
+    mujoco.mj_step(m, d, nstep=n)
+    raw = n / (time.perf_counter() - t0)
+    state = mujoco.MjData(m)
+    mujoco.mj_copyData(state, m, world.data)
+    t0 = time.perf_counter()
+    for _ in range(n // 10):
+        world.step(10)
+    stepped = n / (time.perf_counter() - t0)
+    mujoco.mj_copyData(world.data, m, state)  # the next run starts from the same state
+    return raw, stepped
+
+
+def bench_contacts(repeats: int = 5, n: int = 4000) -> None:
+    """Physics steps/s of the glove world with and without the hand's collision geometry (one process)."""
+    from dataclasses import replace
+
+    from dressbot.control.safety import SafetyConfig
+    from dressbot.core.collision import PERSON_CONTYPE
+    from dressbot.tasks.glove.config import GloveTaskConfig
+    from dressbot.tasks.glove.hand import make_hand
+    from dressbot.tasks.glove.scenario import sample_table1
+    from dressbot.tasks.glove.world import GloveWorld
+
+    hand = make_hand()
+    cfg = replace(GloveTaskConfig(), perception="ground_truth", robot_backend="sim")
+    glove = GloveWorld(hand, sample_table1(hand, 0).model(hand), cfg, 0)
+    world = glove.robot.world  # type: ignore[attr-defined]
+    m = world.model
+    person = np.nonzero(m.geom_contype & PERSON_CONTYPE)[0]
+    on = (m.geom_contype[person].copy(), m.geom_conaffinity[person].copy())
+    off = (np.zeros_like(on[0]), np.zeros_like(on[1]))
+    for a in world.arms.values():
+        a.safety.config = SafetyConfig(force_limit_n=None, body_region_limits=False)
+
+    def ratio(label: str) -> None:
+        rows = []
+        for _ in range(repeats):  # alternate, so drifts of the machine's load hit both
+            rows.append((_steps_per_s(world, n, on, person), _steps_per_s(world, n, off, person)))
+        m.geom_contype[person], m.geom_conaffinity[person] = on
+        for k, what in ((0, "raw mj_step"), (1, "world.step (glove model included)")):
+            w_med = statistics.median(r[0][k] for r in rows)
+            wo_med = statistics.median(r[1][k] for r in rows)
+            ratio_med = statistics.median(r[0][k] / r[1][k] for r in rows)
+            print(f"  {label}, {what}: with collisions {w_med:8.0f} steps/s, without {wo_med:8.0f} steps/s, "
+                  f"with/without {ratio_med:4.2f}")
+
+    print(f"contacts, glove world ({len(person)} person geoms):")
+    ratio(f"grippers at the start pose (ncon {world.data.ncon})")
+    # press the left gripper's fingers into the palm: drive it towards the palm centre until it touches
+    arm = world.arm("left")
+    ctl = ResolvedRateController(gain_per_s=2.0, max_linear_speed_m_s=0.1)
+    palm = world.data.geom("hand_palm").xpos.copy()
+    _, R = arm.tip_pose()
+    for _ in range(300):
+        if arm.person_contact_regions():
+            break
+        arm.command_joint_velocities(ctl.command(arm, palm, R))
+        world.step(10)
+    for _ in range(20):  # and hold on
+        arm.command_joint_velocities(ctl.command(arm, palm, R))
+        world.step(10)
+    ratio(f"left gripper pressed on the hand (ncon {world.data.ncon}: "
+          f"{', '.join(arm.person_contact_regions()) or 'no contact'})")
+    glove.close()
+
+
 def bench_render(repeats: int = 5, frames: int = 40) -> None:
     """640x480 camera images: ``SimCamera`` against ``mujoco.Renderer`` (empty scene, and the same scene).
 
@@ -233,9 +312,13 @@ def bench_render(repeats: int = 5, frames: int = 40) -> None:
 if __name__ == "__main__":
     import sys
 
+    if "--contacts" in sys.argv:
+        bench_contacts()
+        sys.exit(0)
     if "--render" not in sys.argv:
         bench_control_step()
         bench_protocol_step()
         bench_rotation_error()
         bench_simulation()
+        bench_contacts()
     bench_render()

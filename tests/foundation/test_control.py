@@ -169,7 +169,7 @@ def test_wrench_estimate_recovers_applied_force():
     np.testing.assert_allclose(arm.estimated_wrench(), 0.0)
     w.step(3)  # 10 ms
     # the torques were applied through J at the start of the step and mapped back through J after it; the
-    # servos yield ~1e-4 rad under the load in 10 ms, a few mN here
+    # arm yields a little under the load within the 10 ms (a few mN of error here)
     np.testing.assert_allclose(arm.estimated_wrench()[:3], [2.0, -3.0, 5.0], atol=5e-3)
 
 

@@ -21,9 +21,9 @@ import numpy as np
 import pytransform3d.batch_rotations as pb
 from numpy.typing import ArrayLike, NDArray
 
+from dressbot.core.collision import PERSON_CONAFFINITY, PERSON_CONTYPE, PROP_CONAFFINITY, PROP_CONTYPE
 from dressbot.core.errors import InputError
 from dressbot.core.transforms import quat_from_matrix
-from dressbot.core.collision import PERSON_CONAFFINITY, PERSON_CONTYPE, PROP_CONAFFINITY, PROP_CONTYPE
 from dressbot.humans.body_regions import PROP_CONTACT, SKIN_CONTACT, region_of_part
 
 F64 = NDArray[np.float64]

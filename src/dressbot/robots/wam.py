@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dressbot.core.transforms import quat_from_matrix, rot_x
 from dressbot.core.collision import ROBOT_CONAFFINITY, ROBOT_CONTYPE
+from dressbot.core.transforms import quat_from_matrix, rot_x
 from dressbot.robots.description import ArmDescription, JointSpec, RobotDescription
 from dressbot.robots.mjcf import capsule_between, fmt
 
