@@ -83,20 +83,28 @@ def test_registered_tshirt_pulls_the_grippers_and_the_wrench_estimate_sees_it(ba
     setup = open_setup(backend, sc, 0.0, 3)
     robot = setup.robot
     try:
+        def hold() -> dict[str, float]:
+            fz: dict[str, list[float]] = {a: [] for a in ARMS}
+            for _ in range(60):
+                for a in ARMS:
+                    robot.arm(a).command_joint_velocities(np.zeros(7))
+                robot.step()
+                for a in ARMS:
+                    fz[a].append(float(robot.arm(a).estimated_wrench()[2]))
+            return {a: float(np.median(fz[a][20:])) for a in ARMS}
+
+        # the sensed estimate of an arm at rest reads its gravity-model error: the shirt's weight is the
+        # change from the estimate before the hand-over (as on a robot tared at rest)
+        offset = hold()
         params = sample_tshirt_params(sc.garment, substream(3, "garment"))
         garment = hand_over_tshirt(robot, params, Mannequin(0.0, sc.mannequin))
         weight = 0.5 * params.mass_kg * GRAVITY_M_S2
-        fz = {a: [] for a in ARMS}
-        for _ in range(60):
-            for a in ARMS:
-                robot.arm(a).command_joint_velocities(np.zeros(7))
-            robot.step()
-            for a in ARMS:
-                fz[a].append(float(robot.arm(a).estimated_wrench()[2]))
+        loaded = hold()
         for a in ARMS:
             assert robot.arm(a).grasp_status() == GraspStatus.HOLDING
             np.testing.assert_allclose(robot.sim.true_external_force(a), [0.0, 0.0, -weight], atol=1e-12)
-            assert np.median(fz[a][20:]) == pytest.approx(-weight, abs=0.3)  # joint-torque noise, median filter
+            # joint-torque noise through the median filter, on a difference of two medians
+            assert loaded[a] - offset[a] == pytest.approx(-weight, abs=0.4)
             assert garment.armholes[a].state.state == "approach"
     finally:
         robot.close()
