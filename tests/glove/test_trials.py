@@ -33,9 +33,11 @@ def test_baseline1_stops_at_the_safety_force():
     result, world = run_trial("baseline_1", sample_table1(make_hand(), seed), seed, GT)
     limit = GT.robot.safety_force_n
     if result.metrics["terminated"] == "safety":
-        assert max(result.peak_force_n.values()) > limit
-        # the stop happens in the control step that crosses the limit
-        assert max(result.peak_force_n.values()) < limit + 1.0
+        # the monitor acts on the sensed estimate, which reads the arm's unmodelled joint friction (0.2 N m
+        # per joint while moving) and joint-torque noise (0.1 N m) as up to ~2.5 N at the grasp point: the
+        # true force at the stop is within that of the limit, and the stop comes in the control step that
+        # crosses it (no more than ~1 N of rise per step at the pulling speed)
+        assert limit - 2.5 < max(result.peak_force_n.values()) < limit + 1.0
         assert not result.success
     else:
         assert max(result.peak_force_n.values()) <= limit

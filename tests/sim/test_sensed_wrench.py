@@ -49,8 +49,9 @@ def test_exact_model_reads_the_contact_force(name):
 
 
 @pytest.mark.parametrize("name", list(TARGETS))
-def test_default_model_error_is_the_stated_one(name):
-    cfg = WrenchEstimatorConfig()
+def test_a_stated_model_error_is_what_the_estimate_reads(name):
+    # the default friction, and the 2 % gravity-model error studied as a sensitivity (docs/foundation.md)
+    cfg = WrenchEstimatorConfig(gravity_error_fraction=0.02)
     est, true, predicted = _pairs(name, cfg, seed=3)
     err = est - true
     # the stated model error (2 % gravity model, 0.2 N m friction) explains the mean error: what is

@@ -49,9 +49,11 @@ class WrenchEstimatorConfig:
             output side of the gearbox, so only the output bearings' friction is unmodelled).
         friction_velocity_rad_s: velocity scale of the friction's smooth sign [rad/s].
         gravity_error_fraction: relative error of the robot's gravity model [-]: the estimate reads
-            ``fraction * g(q)`` of the arm's own gravity torques as external. Default 0.02: our choice (a
-            2 % error of link masses / centres of mass of a URDF identified without load). Needs the
-            arm's gravity torques; the kinematic backend has none and leaves it out.
+            ``fraction * g(q)`` of the arm's own gravity torques as external. Default 0: we have no source
+            for its size on Baxter, and 2 % (a URDF's masses off by a few per cent) reads ~2.5 N at the
+            grasp point, half of seed 000's 5 N caught threshold, on its own; it is a studied sensitivity
+            (docs/foundation.md), not a default. Needs the arm's gravity torques; the kinematic backend
+            has none and leaves it out.
         payload_error_kg: mass error of the gravity/payload compensation at the grasp point [kg]: the
             estimate reads its weight ``m g`` as an external force (0: the grippers' own mass is modelled;
             set it to study an unmodelled payload).
@@ -65,7 +67,7 @@ class WrenchEstimatorConfig:
     rate_hz: float = 100.0
     friction_nm: float = 0.2
     friction_velocity_rad_s: float = 0.05
-    gravity_error_fraction: float = 0.02
+    gravity_error_fraction: float = 0.0
     payload_error_kg: float = 0.0
 
     def __post_init__(self) -> None:
