@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import logging
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -43,6 +44,20 @@ F64 = NDArray[np.float64]
 _OWN_CONSTRAINTS = np.array([int(c) for c in (
     mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT, mujoco.mjtConstraint.mjCNSTR_LIMIT_TENDON,
     mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF, mujoco.mjtConstraint.mjCNSTR_FRICTION_TENDON)])
+#: functions called with every new World (see :func:`observe_worlds`)
+_WORLD_OBSERVERS: list[Callable[[World], None]] = []
+
+
+@contextmanager
+def observe_worlds(fn: Callable[[World], None]) -> Iterator[None]:
+    """Call ``fn(world)`` with every :class:`World` created inside the ``with`` block (in this thread of
+    this process), e.g. to attach a scene recorder (``world.add_step_callback``) to a trial's world that
+    the trial builds itself."""
+    _WORLD_OBSERVERS.append(fn)
+    try:
+        yield
+    finally:
+        _WORLD_OBSERVERS.remove(fn)
 
 
 def _quiet_attach(parent: mujoco.MjSpec, child: mujoco.MjSpec, frame: Any) -> None:
@@ -233,6 +248,8 @@ class World:
                 self.arms[name] = SimArm(self, a, monitor, est)
         self.cameras = {c.name: SimCamera(self, c, substream(seed, f"camera/{c.name}")) for c in builder._cameras}
         self.reset()
+        for fn in tuple(_WORLD_OBSERVERS):
+            fn(self)
 
     def mjcf(self) -> str:
         """MJCF text of the composed scene (for episode files and inspection; empty if export failed)."""

@@ -22,6 +22,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--json", action="store_true", help="print the trial record as JSON")
     run.add_argument("--episode", type=Path, default=None,
                      help="also record the trial to this .episode.npz (replay: dressbot view PATH)")
+    run.add_argument("--no-pictures", action="store_true",
+                     help="skip the scene filmstrip PNG and animated GIF (written by default; needs --robot sim)")
     run.set_defaults(func=_run)
     bench = sub.add_parser("bench", help="Table I, Fig. 4 and Fig. 5 of seed 000")
     bench.add_argument("--trials", type=int, default=None, help="trials per Table I method (paper: 30); "
@@ -40,16 +42,28 @@ def register(parser: argparse.ArgumentParser) -> None:
 def _run(args: argparse.Namespace) -> int:
     from dataclasses import asdict, replace
 
+    from dressbot.experiments.filmstrip import label_from_events, record_scenes, write_trial_pictures
     from dressbot.tasks.glove.config import GloveTaskConfig
-    from dressbot.tasks.glove.report import contact_sheet, force_plot
+    from dressbot.tasks.glove.report import FILMSTRIP, contact_sheet, force_plot, primitive_frames, primitive_label
     from dressbot.tasks.glove.trial import make_scenario, run_trial
 
     cfg = replace(GloveTaskConfig(), perception=args.perception, robot_backend=args.robot)
-    result, world = run_trial(args.method, make_scenario({"scenario": "table1"}, args.seed), args.seed, cfg,
-                              record_frames=True, episode_path=args.episode)
+    pictures = not args.no_pictures and args.robot == "sim"
+    with record_scenes(FILMSTRIP) as rec:
+        result, world = run_trial(args.method, make_scenario({"scenario": "table1"}, args.seed), args.seed, cfg,
+                                  record_frames=True, episode_path=args.episode)
     args.out.mkdir(parents=True, exist_ok=True)
-    sheet = contact_sheet(world.log.frames, args.out / f"run_{args.seed}_contact_sheet.png")
-    plot = force_plot(world.log, args.out / f"run_{args.seed}_forces.png")
+    frames = world.log.frames
+    film = None
+    if pictures:
+        rec.relabel(label_from_events(world.log.events, primitive_label))
+        ending = "success" if result.success else f"failure ({result.metrics['terminated']})"
+        film = write_trial_pictures(rec, args.out, f"run_{args.seed}",
+                                    f"glove trial seed {args.seed} ({args.method}): {ending}", ending)
+        frames = primitive_frames(rec, world.log.events)
+    sheet = contact_sheet(frames, args.out / f"run_{args.seed}_contact_sheet.png", result.metrics["initial"],
+                          result.metrics["final_contains"])
+    plot = force_plot(world.log, args.out / f"run_{args.seed}_forces.png", rec.forces if pictures else None)
     if args.json:
         print(dumps_json(asdict(result)))
         return 0
@@ -63,6 +77,8 @@ def _run(args: argparse.Namespace) -> int:
     print(f"terminated: {m['terminated']}; peak forces {result.peak_force_n} N; errors {m['errors_m']}")
     print(f"wrote {sheet} and {plot}" + (f"; episode {args.episode} (dressbot view {args.episode})"
                                           if args.episode else ""))
+    if film is not None:
+        print(f"wrote {film.filmstrip} and {film.animation} ({film.n_frames} frames)")
     return 0
 
 

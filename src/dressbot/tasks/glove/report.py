@@ -7,53 +7,165 @@ from typing import Any
 
 import numpy as np
 
+from dressbot.experiments.filmstrip import ExternalView, FilmstripConfig, SceneRecorder
 from dressbot.experiments.report_types import ComparisonRow, Profile, ReportSection
 
+#: the scene pictures of ``dressbot glove run``: a view from the fingertips' side, below the grippers, so
+#: the wrist, the glove and both grasps stay visible (the torso camera looks down past the grippers)
+FILMSTRIP = FilmstripConfig(ExternalView(lookat=(0.66, 0.0, 0.97), distance_m=0.7, azimuth_deg=60.0,
+                                         elevation_deg=-25.0), interval_s=0.5)
+#: the glove's grasps on Baxter's arms (see ``tasks.glove.backend``)
+GRASP_OF_BAXTER_ARM = {"right": "left", "left": "right"}
 
-def contact_sheet(frames: list[tuple[str, Any]], path: Path) -> Path:
-    """One rendered frame per primitive, labelled, in a grid (PNG)."""
+
+def primitive_label(name: str, detail: str) -> str | None:
+    """The primitive an event starts (``select`` events: "pulling on wrist"), for frame labels."""
+    if name == "select":
+        return detail.split(":")[0]
+    if name in ("safety_stop", "perception_failed"):
+        return name.replace("_", " ")
+    return None
+
+
+def primitive_frames(rec: SceneRecorder, events: list[tuple[float, str, str]]) -> list[tuple[str, Any]]:
+    """One rendered frame (external view beside the torso camera) at the start of every primitive and at
+    the end, labelled with time and primitive, for :func:`contact_sheet`."""
+    if not rec.samples:
+        return []
+    times = np.array([s.time_s for s in rec.samples])
+    marks = [(t, d.split(":")[0]) for t, n, d in events if n == "select"]
+    idx = [int(np.argmin(np.abs(times - t))) for t, _ in marks] + [len(times) - 1]
+    labels = [f"t={times[i]:.1f} s: {name}" for i, (_, name) in zip(idx, marks, strict=False)] + [
+        f"t={times[-1]:.1f} s: end"]
+    out = []
+    for label, frame in zip(labels, rec.render(idx), strict=True):
+        imgs = list(frame.images.values())
+        out.append((label, np.concatenate(imgs, axis=1) if len({i.shape[0] for i in imgs}) == 1 else imgs[0]))
+    return out
+
+
+def _topology_rows(contains: list[list[int]]) -> list[tuple[str, str, str]]:
+    """(glove finger, what is in it, colour) per glove finger: green = its own hand finger, red =
+    another finger (misplaced) or two fingers, grey = empty."""
+    from dressbot.garments.glove import FINGER_NAMES
+
+    rows = []
+    for i, c in enumerate(contains[:len(FINGER_NAMES)]):
+        what = " + ".join(FINGER_NAMES[j] for j in c) if c else "empty"
+        colour = "tab:green" if list(c) == [i] else ("0.5" if not c else "tab:red")
+        rows.append((FINGER_NAMES[i], what, colour))
+    return rows
+
+
+def contact_sheet(frames: list[tuple[str, Any]], path: Path, initial: dict[str, Any] | None = None,
+                  final_contains: list[list[int]] | None = None) -> Path:
+    """One frame per primitive, labelled, in a grid (PNG), with the glove's topology beside them.
+
+    Args:
+        frames: (label, RGB image) per primitive.
+        path: PNG to write.
+        initial: the trial's initial condition (``metrics["initial"]``: ``contains``, ``fold_deg``).
+        final_contains: ``metrics["final_contains"]`` (which hand fingers each glove finger holds at the end).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from dressbot.garments.glove import FINGER_NAMES
+
     n = max(1, len(frames))
-    cols = min(4, n)
+    cols = min(2, n)
     rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False)
-    for ax in axes.ravel():
-        ax.axis("off")
-    for ax, (label, img) in zip(axes.ravel(), frames, strict=False):
+    topo = initial is not None
+    aspect = max((np.asarray(img).shape[1] / np.asarray(img).shape[0] for _, img in frames), default=4 / 3)
+    w_frame = 2.6 * aspect
+    fig = plt.figure(figsize=(w_frame * cols + (3.4 if topo else 0), 2.8 * rows))
+    gs = fig.add_gridspec(rows, cols + (1 if topo else 0),
+                          width_ratios=[w_frame] * cols + ([3.4] if topo else []))
+    for k, (label, img) in enumerate(frames):
+        ax = fig.add_subplot(gs[k // cols, k % cols])
         ax.imshow(np.asarray(img))
         ax.set_title(label, fontsize=8)
+        ax.axis("off")
+    if topo and initial is not None:
+        ax = fig.add_subplot(gs[:, cols])
+        ax.axis("off")
+        y = 0.97
+        ax.text(0.0, y, "glove topology\n(glove finger: hand finger(s) in it)", fontsize=9, weight="bold",
+                va="top", transform=ax.transAxes)
+        y -= 0.12
+        blocks = [("initial", initial.get("contains", []))]
+        if final_contains is not None:
+            blocks.append(("final", final_contains))
+        for title, contains in blocks:
+            ax.text(0.0, y, title + (f" (fold {initial.get('fold_deg', float('nan')):.1f} deg)"
+                                     if title == "initial" else ""), fontsize=8.5, weight="bold",
+                    va="top", transform=ax.transAxes)
+            y -= 0.065
+            for glove_finger, what, colour in _topology_rows(contains):
+                ax.text(0.04, y, f"{glove_finger:<7}: {what}", fontsize=8, family="monospace", color=colour,
+                        va="top", transform=ax.transAxes)
+                y -= 0.055
+            inside = {j for c in contains for j in c}
+            loose = [f for j, f in enumerate(FINGER_NAMES) if j not in inside]
+            if loose:
+                ax.text(0.04, y, "in the glove palm, no glove finger:\n  " + ", ".join(loose), fontsize=7.5,
+                        color="tab:red", va="top", transform=ax.transAxes)
+                y -= 0.09
+            y -= 0.04
+        ax.text(0.0, y, "green: own finger; red: misplaced\nor two fingers; grey: empty", fontsize=7,
+                va="top", transform=ax.transAxes, color="0.3")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
 
 
-def force_plot(log: Any, path: Path) -> Path:
-    """True end-effector force magnitudes over the trial, with the 5 N caught and 15 N safety lines."""
+def force_plot(log: Any, path: Path, trace: Any = None) -> Path:
+    """Force magnitude at each glove grasp over the trial: true (simulator) and, with ``trace`` (a
+    :class:`~dressbot.experiments.filmstrip.ForceTrace` of the trial's world), the joint-torque wrench
+    estimate the controllers and the caught test read; the 5 N caught and 15 N safety lines, and the
+    primitives as shaded spans."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 3))
-    ax.plot(log.t_s, log.force_left_n, label="left")
-    ax.plot(log.t_s, log.force_right_n, label="right")
-    ax.axhline(5.0, color="k", ls="--", lw=0.8, label="caught (5 N)")
-    ax.axhline(15.0, color="r", ls=":", lw=0.8, label="safety (15 N)")
-    for t, name, detail in log.events:
-        if name == "select":
-            ax.axvline(t, color="0.7", lw=0.6)
-            ax.text(t, ax.get_ylim()[1] * 0.95, detail.split(" on ")[0], rotation=90, fontsize=6, va="top")
-    ax.set_xlabel("simulated time [s]")
-    ax.set_ylabel("|F| [N]")
-    ax.legend(fontsize=7)
+    grasps = ("left", "right")
+    fig, axes = plt.subplots(2, 1, figsize=(8.5, 4.6), sharex=True)
+    baxter = {g: a for a, g in GRASP_OF_BAXTER_ARM.items()}
+    have_trace = trace is not None and bool(trace.t_s)
+    spans = [(t0, d.split(":")[0]) for t0, n, d in log.events if n == "select"]
+    end_s = log.t_s[-1] if log.t_s else 0.0
+    shade = {"pulling": "0.92", "angle_alignment": "#fde4bd", "base_to_tip": "#d5ecd1"}
+    for ax, grasp in zip(axes, grasps, strict=True):
+        for k, (t0, name) in enumerate(spans):
+            t1 = spans[k + 1][0] if k + 1 < len(spans) else end_s
+            ax.axvspan(t0, t1, color=shade.get(name.split(" ")[0], "0.95"), lw=0, zorder=0)
+            if grasp == "left":
+                ax.text(t0 + 0.2, 14.5, name.replace("angle_alignment", "angle align.").replace(" on ", "\n"),
+                        fontsize=6, va="top")
+        if have_trace:
+            true_n, est_n = trace.magnitudes(baxter[grasp])
+            ax.plot(trace.t_s, est_n, color="tab:orange", lw=0.7, alpha=0.9,
+                    label="estimate |F̂| (joint torques; what the controllers read)")
+            ax.plot(trace.t_s, true_n, color="k", lw=1.2, label="true |F| (simulator)")
+        else:
+            ax.plot(log.t_s, log.force_left_n if grasp == "left" else log.force_right_n, color="k", lw=1.2,
+                    label="true |F| (simulator; no estimate recorded on this backend)")
+        ax.axhline(5.0, color="tab:blue", ls="--", lw=0.9, label="caught: 5 N on the estimate")
+        ax.axhline(15.0, color="r", ls=":", lw=0.9, label="safety stop: 15 N")
+        ax.set_ylim(0.0, 16.0)
+        ax.set_ylabel(f"{grasp} grasp\n(Baxter {baxter[grasp]}) [N]", fontsize=8)
+    axes[0].legend(fontsize=6.5, loc="center right", framealpha=0.9)
+    axes[-1].set_xlabel("simulated time [s]")
+    axes[-1].set_xlim(0.0, max(end_s, 1e-3))
+    axes[0].set_title("force magnitude at each glove grasp; shaded: pulling (grey), angle alignment (orange), "
+                      "base-to-tip (green)", fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
 

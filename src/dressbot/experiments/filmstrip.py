@@ -1,0 +1,492 @@
+"""Pictures of a trial: rendered scene frames at a fixed interval of simulated time, a filmstrip PNG and
+an animated image, for every system's ``run`` command (one implementation for all four).
+
+How it works:
+
+* :func:`record_scenes` attaches a :class:`SceneRecorder` to every :class:`~dressbot.sim.World` built
+  inside its ``with`` block (:func:`dressbot.sim.world.observe_worlds`); the recorder follows the last
+  world built (a T-shirt run without ``--skill`` first teaches in a world of its own). After every world
+  step it keeps the state (``qpos``, mocap poses, the garments' shapes, a label); every ``interval_s`` of
+  simulated time that state becomes a sample, and the last state of the trial is always a sample. Nothing
+  is rendered during the trial (no GL work in the control loop; the trial's own cameras are untouched).
+* :meth:`SceneRecorder.render` poses a copy of the world's data at each sample and renders one external
+  view (robot, person and garment) and the world's cameras (the simulated RGB(-D) sensors' colour
+  images) at a small size.
+* Reduced-order garments have no MuJoCo body; they are drawn as capsules in the rendered scene
+  (:func:`garment_shapes`: the glove's six tubes in their paint colours, the T-shirt's and the jacket's
+  armhole rings where the garment models put them). The glove's mocap paint proxies, which the task's
+  camera poses only when it takes an image, are hidden in these pictures so the glove is drawn once.
+* :func:`write_filmstrip` lays out a few evenly spaced samples, each labelled with its simulated time
+  and the primitive/state, as one PNG; :func:`write_animation` writes all samples as an animated GIF
+  (Pillow; no video encoder needed).
+
+The pictures show simulator truth (for a reader), never what a task may sense.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from dressbot.core.errors import InputError
+
+log = logging.getLogger(__name__)
+F64 = NDArray[np.float64]
+U8 = NDArray[np.uint8]
+
+#: a garment drawn as a capsule: end points a, b (3,) [m, world], radius [m], RGBA in [0, 1]
+Shape = tuple[F64, F64, float, tuple[float, float, float, float]]
+#: sides of a polygon drawn for an armhole ring
+RING_SIDES = 16
+#: tube radius of a drawn armhole ring [m]
+RING_TUBE_M = 0.006
+TSHIRT_RGBA = (0.15, 0.55, 0.85, 1.0)
+JACKET_RGBA = (0.85, 0.35, 0.15, 1.0)
+
+
+@dataclass(frozen=True)
+class ExternalView:
+    """A free orbit camera looking at the scene (MuJoCo's ``MjvCamera`` conventions).
+
+    Attributes:
+        lookat: (3,) point looked at [m, world].
+        distance_m: distance from it [m].
+        azimuth_deg: azimuth [deg] (0: looking along +x ... MuJoCo convention).
+        elevation_deg: elevation [deg] (negative: from above).
+    """
+
+    lookat: tuple[float, float, float]
+    distance_m: float = 2.0
+    azimuth_deg: float = 150.0
+    elevation_deg: float = -25.0
+
+
+@dataclass(frozen=True)
+class FilmstripConfig:
+    """What a :class:`SceneRecorder` keeps and renders.
+
+    Attributes:
+        view: the external view.
+        interval_s: simulated time between samples [s].
+        height_px: height of every rendered image [px] (cameras keep their aspect ratio).
+        external_width_px: width of the external view [px].
+        cameras: world cameras to render beside it (None: all of the world's cameras).
+        max_samples: samples kept at most (the interval doubles, dropping every other sample, when a long
+            trial would exceed it).
+    """
+
+    view: ExternalView
+    interval_s: float = 0.5
+    height_px: int = 240
+    external_width_px: int = 320
+    cameras: tuple[str, ...] | None = None
+    max_samples: int = 120
+
+    def __post_init__(self) -> None:
+        if not self.interval_s > 0:
+            raise InputError(f"FilmstripConfig.interval_s: expected > 0 s, got {self.interval_s!r}")
+        if self.height_px < 16 or self.external_width_px < 16:
+            raise InputError("FilmstripConfig: images must be at least 16 px high and wide")
+        if self.max_samples < 2:
+            raise InputError(f"FilmstripConfig.max_samples: expected >= 2, got {self.max_samples!r}")
+
+
+@dataclass
+class _Sample:
+    time_s: float
+    qpos: F64
+    mocap_pos: F64
+    mocap_quat: F64
+    shapes: list[Shape]
+    label: str
+
+
+@dataclass(frozen=True)
+class SceneFrame:
+    """One rendered sample: simulated time [s], label, and the images ``{view name: (H, W, 3) uint8}``
+    (``"external"`` first, then the world's cameras)."""
+
+    time_s: float
+    label: str
+    images: dict[str, U8]
+
+
+# -- garments as drawn shapes ------------------------------------------------------------------------------
+def _ring(centre: F64, normal: F64, radius_m: float, rgba: tuple[float, float, float, float]) -> list[Shape]:
+    n = normal / max(float(np.linalg.norm(normal)), 1e-12)
+    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(n, a)
+    u /= np.linalg.norm(u)
+    v = np.cross(n, u)
+    ang = np.linspace(0.0, 2.0 * np.pi, RING_SIDES + 1)
+    pts = [centre + radius_m * (np.cos(t) * u + np.sin(t) * v) for t in ang]
+    return [(pts[k], pts[k + 1], RING_TUBE_M, rgba) for k in range(RING_SIDES)]
+
+
+def _glove_shapes(garment: Any) -> list[Shape]:
+    from dressbot.garments.glove import FINGER_NAMES
+    from dressbot.perception.glove_features import PAINT_RGB
+
+    m = garment.model
+    sk = m.skeleton()
+    radii = [m.cuff.rest_radius_m] + [t.rest_radius_m for t in m.finger_tubes]
+    out: list[Shape] = []
+    for k, name in enumerate(("wrist", *FINGER_NAMES)):
+        r, g, b = (c / 255.0 for c in PAINT_RGB[name])
+        out.append((np.asarray(sk[f"c_{k + 1}_1"], float), np.asarray(sk[f"c_{k + 1}_2"], float), float(radii[k]),
+                    (r, g, b, 1.0)))
+    return out
+
+
+def _tshirt_shapes(garment: Any, world: Any) -> list[Shape]:
+    from dressbot.garments.tshirt import ring_frame
+
+    out: list[Shape] = []
+    for arm, model in garment.armholes.items():
+        if model.state.state == "dropped" or arm not in world.arms:
+            continue
+        pose = world.arms[arm].tip_pose()
+        c, n = ring_frame(pose.p, pose.R[:, 2], model.params.hang_m)
+        out += _ring(c, n, model.params.armhole_radius_m, TSHIRT_RGBA)
+    return out
+
+
+def _jacket_shapes(garment: Any) -> list[Shape]:
+    out: list[Shape] = []
+    for side in garment.grippers:
+        try:
+            c = garment.ring_centre(side)
+        except InputError:
+            continue  # not advanced yet
+        normal = np.array([0.0, 1.0, 0.0])
+        seg = garment.right.segment if side == "right" else (2 if garment.left_on else -1)
+        if seg >= 0:  # around the arm: the ring's plane is across that arm segment
+            cap = garment.body.arm_chain(side)[seg]
+            normal = cap.tip_array - cap.base_array
+        out += _ring(c, normal, garment.params.armhole_radius_m, JACKET_RGBA)
+    return out
+
+
+def garment_shapes(world: Any) -> list[Shape]:
+    """The world's registered garments as capsules to draw (simulator truth, for pictures only)."""
+    from dressbot.garments.glove_coupling import GloveCoupling
+    from dressbot.garments.jacket import JacketGarment
+    from dressbot.garments.tshirt import TShirtGarment
+
+    out: list[Shape] = []
+    for g in world.garments:
+        if isinstance(g, GloveCoupling):
+            out += _glove_shapes(g)
+        elif isinstance(g, TShirtGarment):
+            out += _tshirt_shapes(g, world)
+        elif isinstance(g, JacketGarment):
+            out += _jacket_shapes(g)
+    return out
+
+
+# -- recording ----------------------------------------------------------------------------------------------
+@dataclass
+class ForceTrace:
+    """The force at each arm's grasp point after every world step: the true external force (3,) [N] and
+    the wrench estimate's force (3,) [N] as the task last read it (world frame).
+
+    The estimate is not read by the recorder (reading it would draw sensor samples at other instants than
+    the task does): the recorder copies the estimator's last output at the next step, so each row is the
+    estimate the controller saw after that step, and the true force at the same instant.
+    """
+
+    t_s: list[float] = field(default_factory=list)
+    true_n: dict[str, list[F64]] = field(default_factory=dict)
+    estimated_n: dict[str, list[F64]] = field(default_factory=dict)
+    _pending_true: dict[str, F64] = field(default_factory=dict)
+
+    def add(self, t_s: float, arms: Mapping[str, Any]) -> None:
+        self.t_s.append(t_s)
+        for name, arm in arms.items():
+            self.true_n.setdefault(name, []).append(self._pending_true.get(name, arm.external_force))
+            self.estimated_n.setdefault(name, []).append(np.asarray(arm.estimator.wrench[:3], dtype=float).copy())
+
+    def hold_true(self, arms: Mapping[str, Any]) -> None:
+        self._pending_true = {name: arm.external_force for name, arm in arms.items()}
+
+    def magnitudes(self, arm: str) -> tuple[F64, F64]:
+        """|F_true| and |F_estimated| (T,) [N] of ``arm``."""
+        return (np.linalg.norm(np.asarray(self.true_n.get(arm, np.zeros((0, 3)))).reshape(-1, 3), axis=1),
+                np.linalg.norm(np.asarray(self.estimated_n.get(arm, np.zeros((0, 3)))).reshape(-1, 3), axis=1))
+
+
+class SceneRecorder:
+    """Keeps a world's state every ``config.interval_s`` of simulated time (see the module docstring).
+
+    Args:
+        config: views, interval, sizes.
+        label: called at every sample for its label (e.g. the task's current state); None: no label
+            (:meth:`relabel` can name samples from the trial's events afterwards).
+    """
+
+    def __init__(self, config: FilmstripConfig, label: Callable[[], str] | None = None) -> None:
+        self.config = config
+        self._label = label
+        self.world: Any = None
+        self.samples: list[_Sample] = []
+        self._last: _Sample | None = None
+        self._next_s = 0.0
+        self._interval_s = config.interval_s
+        self.forces = ForceTrace()
+        self._prev_t: float | None = None
+
+    def attach(self, world: Any) -> None:
+        """Follow ``world`` from now on (samples of a previously followed world are dropped)."""
+        self.world = world
+        self.samples = []
+        self._last = None
+        self._interval_s = self.config.interval_s
+        self._next_s = world.time_s
+        self.forces = ForceTrace()
+        self._prev_t = None
+        world.add_step_callback(self._on_step)
+
+    def _on_step(self, world: Any) -> None:
+        if world is not self.world:
+            return
+        if self._prev_t is not None:
+            self.forces.add(self._prev_t, world.arms)
+        self._prev_t = world.time_s
+        self.forces.hold_true(world.arms)
+        d = world.data
+        s = _Sample(world.time_s, d.qpos.copy(), d.mocap_pos.copy(), d.mocap_quat.copy(), garment_shapes(world),
+                    self._label() if self._label is not None else "")
+        self._last = s
+        if s.time_s + 1e-9 >= self._next_s:
+            self.samples.append(s)
+            self._next_s = s.time_s + self._interval_s
+            if len(self.samples) >= self.config.max_samples:
+                self.samples = self.samples[::2]
+                self._interval_s *= 2.0
+
+    def finish(self) -> None:
+        """Make the world's last state a sample (the trial's ending)."""
+        if self._last is not None and (not self.samples or self.samples[-1] is not self._last):
+            self.samples.append(self._last)
+
+    def relabel(self, label_at: Callable[[float], str]) -> None:
+        """Set each sample's label to ``label_at(time_s)`` (e.g. from the trial's event list)."""
+        for s in self.samples:
+            s.label = label_at(s.time_s)
+
+    def render(self, indices: Sequence[int] | None = None) -> list[SceneFrame]:
+        """Render the samples (all, or those at ``indices``)."""
+        import mujoco
+
+        from dressbot.sim.proxies import model_with_proxies_hidden
+        from dressbot.sim.render import make_camera_renderer
+
+        if self.world is None:
+            return []
+        world, cfg = self.world, self.config
+        model = model_with_proxies_hidden(world)
+        data = mujoco.MjData(model)
+        h = cfg.height_px
+        cams = list(world.cameras) if cfg.cameras is None else list(cfg.cameras)
+        for c in cams:
+            if c not in world.cameras:
+                raise InputError(f"filmstrip camera {c!r}: not a camera of this world ({', '.join(world.cameras)})")
+        sizes = {"external": (h, cfg.external_width_px)}
+        for c in cams:
+            spec = world.cameras[c].spec
+            sizes[c] = (h, max(16, int(round(h * spec.width / spec.height))))
+        renderers = {k: make_camera_renderer(model, hh, ww) for k, (hh, ww) in sizes.items()}
+        free = mujoco.MjvCamera()
+        v = cfg.view
+        free.lookat[:] = np.asarray(v.lookat, dtype=float)
+        free.distance, free.azimuth, free.elevation = v.distance_m, v.azimuth_deg, v.elevation_deg
+        cam_ids = {c: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, c) for c in cams}
+        chosen = range(len(self.samples)) if indices is None else indices
+        frames: list[SceneFrame] = []
+        try:
+            for i in chosen:
+                s = self.samples[i]
+                data.qpos[:] = s.qpos
+                data.mocap_pos[:] = s.mocap_pos
+                data.mocap_quat[:] = s.mocap_quat
+                mujoco.mj_kinematics(model, data)
+                mujoco.mj_camlight(model, data)
+                images: dict[str, U8] = {}
+                for name, r in renderers.items():
+                    r.update_scene(data, free if name == "external" else cam_ids[name])
+                    r.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+                    _add_shapes(r.scene, s.shapes)
+                    images[name] = r.render_rgb()
+                frames.append(SceneFrame(s.time_s, s.label, images))
+        finally:
+            for r in renderers.values():
+                r.close()
+        return frames
+
+
+def _add_shapes(scene: Any, shapes: Sequence[Shape]) -> None:
+    import mujoco
+
+    for a, b, radius, rgba in shapes:
+        if scene.ngeom >= scene.maxgeom:
+            log.warning("filmstrip: scene full, %d garment shapes not drawn", len(shapes))
+            return
+        g = scene.geoms[scene.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                            np.asarray(rgba, dtype=np.float32))
+        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, float(radius), np.asarray(a, dtype=float),
+                             np.asarray(b, dtype=float))
+        scene.ngeom += 1
+
+
+@contextmanager
+def record_scenes(config: FilmstripConfig, label: Callable[[], str] | None = None) -> Iterator[SceneRecorder]:
+    """A :class:`SceneRecorder` following the last world built inside the ``with`` block; finished on exit."""
+    from dressbot.sim.world import observe_worlds
+
+    rec = SceneRecorder(config, label)
+    with observe_worlds(rec.attach):
+        try:
+            yield rec
+        finally:
+            rec.finish()
+
+
+def label_from_events(events: Sequence[tuple[float, str, str]],
+                      state_of: Callable[[str, str], str | None]) -> Callable[[float], str]:
+    """A ``label_at(time_s)`` for :meth:`SceneRecorder.relabel`: the state named by the last event at or
+    before ``time_s``. ``state_of(name, detail)`` returns the state an event starts (None: no change)."""
+    marks = [(float(t), st) for t, n, d in events if (st := state_of(n, d)) is not None]
+    marks.sort(key=lambda m: m[0])
+
+    def label_at(time_s: float) -> str:
+        cur = ""
+        for t, st in marks:
+            if t <= time_s + 1e-9:
+                cur = st
+            else:
+                break
+        return cur
+
+    return label_at
+
+
+# -- output --------------------------------------------------------------------------------------------------
+def _font(size_px: int) -> Any:
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size_px)
+    except TypeError:  # Pillow < 10.1: one bitmap size
+        return ImageFont.load_default()
+
+
+def compose(frame: SceneFrame, band_px: int = 18) -> U8:
+    """One frame as one image: the views side by side under a band with ``t = ... s | label``."""
+    from PIL import Image, ImageDraw
+
+    imgs = list(frame.images.values())
+    h = max(i.shape[0] for i in imgs)
+    w = sum(i.shape[1] for i in imgs) + 2 * (len(imgs) - 1)
+    canvas = Image.new("RGB", (w, h + band_px), (255, 255, 255))
+    x = 0
+    draw = ImageDraw.Draw(canvas)
+    font = _font(max(9, band_px - 6))
+    small = _font(max(8, band_px - 8))
+    for name, img in frame.images.items():
+        canvas.paste(Image.fromarray(img), (x, band_px))
+        draw.text((x + 3, band_px + 2), name, fill=(255, 255, 255), font=small, stroke_width=1,
+                  stroke_fill=(0, 0, 0))
+        x += img.shape[1] + 2
+    text = f"t = {frame.time_s:6.2f} s" + (f"  |  {frame.label}" if frame.label else "")
+    draw.text((4, 2), text, fill=(0, 0, 0), font=font)
+    return np.asarray(canvas, dtype=np.uint8)
+
+
+def evenly_spaced(n_samples: int, n: int) -> list[int]:
+    """``n`` indices spread evenly over ``n_samples`` samples, the first and the last included."""
+    if n_samples <= 0:
+        return []
+    if n_samples <= n:
+        return list(range(n_samples))
+    return sorted({int(round(k)) for k in np.linspace(0, n_samples - 1, n)})
+
+
+def write_filmstrip(frames: Sequence[SceneFrame], path: str | Path, title: str = "", columns: int = 2) -> Path:
+    """The frames (composed) as one PNG, in reading order on a grid of ``columns``, under a title line."""
+    from PIL import Image, ImageDraw
+
+    if not frames:
+        raise InputError(f"{path}: no frames to write (was a world stepped inside record_scenes?)")
+    tiles = [compose(f) for f in frames]
+    tw, th = max(t.shape[1] for t in tiles), max(t.shape[0] for t in tiles)
+    cols = max(1, min(columns, len(tiles)))
+    n_rows = (len(tiles) + cols - 1) // cols
+    gap, top = 4, (22 if title else 0)
+    canvas = Image.new("RGB", (cols * tw + (cols - 1) * gap, top + n_rows * (th + gap)), (255, 255, 255))
+    if title:
+        ImageDraw.Draw(canvas).text((4, 3), title, fill=(0, 0, 0), font=_font(14))
+    for k, t in enumerate(tiles):
+        r, c = divmod(k, cols)
+        canvas.paste(Image.fromarray(t), (c * (tw + gap), top + r * (th + gap)))
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    canvas.save(out, optimize=True)
+    return out
+
+
+def write_animation(frames: Sequence[SceneFrame], path: str | Path, sim_seconds_per_s: float = 4.0) -> Path:
+    """All frames as an animated GIF, played ``sim_seconds_per_s`` simulated seconds per second (each frame
+    shown for its share of simulated time, at least 50 ms), the last frame held 1.5 s."""
+    from PIL import Image
+
+    if not frames:
+        raise InputError(f"{path}: no frames to write")
+    imgs = [Image.fromarray(compose(f)) for f in frames]
+    times = [f.time_s for f in frames]
+    durations = [max(50, int(round(1000.0 * (b - a) / sim_seconds_per_s)))
+                 for a, b in zip(times[:-1], times[1:], strict=True)]
+    durations.append(1500)
+    # one shared palette keeps the file small and the colours steady between frames
+    pal = imgs[len(imgs) // 2].quantize(colors=128, method=Image.Quantize.MEDIANCUT)
+    q = [im.quantize(palette=pal, dither=Image.Dither.NONE) for im in imgs]
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    q[0].save(out, save_all=True, append_images=q[1:], duration=durations, loop=0, optimize=True)
+    return out
+
+
+@dataclass
+class TrialPictures:
+    """What :func:`write_trial_pictures` wrote."""
+
+    filmstrip: Path
+    animation: Path
+    n_frames: int
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def write_trial_pictures(rec: SceneRecorder, out_dir: str | Path, stem: str, title: str = "",
+                         ending: str = "", strip_frames: int = 6) -> TrialPictures:
+    """Render a recorder's samples: ``{stem}_filmstrip.png`` (``strip_frames`` evenly spaced samples, the
+    first and the last included) and ``{stem}.gif`` (all samples) in ``out_dir``; ``ending`` (e.g.
+    "success", "failure: safety stop") is added to the last frame's label."""
+    out = Path(out_dir)
+    frames = rec.render()
+    if not frames:
+        raise InputError(f"{stem}: no scene was recorded (the filmstrip needs a MuJoCo world: --robot sim)")
+    if ending:
+        last = frames[-1]
+        frames[-1] = SceneFrame(last.time_s, f"{last.label} -> END: {ending}" if last.label else f"END: {ending}",
+                                last.images)
+    strip = [frames[i] for i in evenly_spaced(len(frames), strip_frames)]
+    return TrialPictures(write_filmstrip(strip, out / f"{stem}_filmstrip.png", title),
+                         write_animation(frames, out / f"{stem}.gif"), len(frames))
+
