@@ -438,7 +438,8 @@ def write_filmstrip(frames: Sequence[SceneFrame], path: str | Path, title: str =
         canvas.paste(Image.fromarray(t), (c * (tw + gap), top + r * (th + gap)))
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    canvas.save(out, optimize=True)
+    # a 256-colour palette: renders are flat-shaded, so this keeps the file small (docs pictures < 200 kB)
+    canvas.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(out, optimize=True)
     return out
 
 

@@ -35,6 +35,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", choices=("sim", "kinematic"), default="sim",
                    help="the MuJoCo Baxter (default) or the kinematic Baxter (ablation, see docs/tshirt.md)")
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
+    p.add_argument("--out", type=Path, default=Path("out/tshirt"),
+                   help="directory of the pictures: filmstrip PNG, animated GIF, 3-D trajectories, force profile")
+    p.add_argument("--no-pictures", action="store_true", help="write no pictures")
     p.set_defaults(func=_run)
     p = sub.add_parser("bench", help="Fig. 6 sweep, Fig. 7 profiles and the detector (out/tshirt/)")
     p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
@@ -68,24 +71,43 @@ def _learn(args: argparse.Namespace) -> int:
     params = DMPParams(n_basis=args.n_basis) if args.K is None else DMPParams(K=args.K, n_basis=args.n_basis)
     skill = learn(load_demonstration(args.demo), params)
     write_json(args.out, skill.to_dict())
-    rmse = {a: [round(float(v), 5) for v in d.fit_rmse_] for a, d in skill.dmps.items()}
-    print(f"wrote {args.out}: 6 DMPs, forcing-term fit RMSE per axis {rmse}", file=sys.stderr)
+    rmse = {a: [round(float(v) * 1000.0, 2) for v in d.fit_rmse_] for a, d in skill.dmps.items()}
+    print(f"wrote {args.out}: 6 DMPs (x, y, z per arm); forcing-term fit RMSE per axis [mm] "
+          f"(seed 001 eq. (6) target vs the fitted f, in the paper's scaling) {rmse}", file=sys.stderr)
     return 0
 
 
 def _run(args: argparse.Namespace) -> int:
-    from dressbot.tasks.tshirt.execution import run_trial
+    from dressbot.experiments.filmstrip import record_scenes, write_trial_pictures
+    from dressbot.tasks.tshirt.execution import run_trial, skill_for, teaching_for
+    from dressbot.tasks.tshirt.report import FILMSTRIP, force_profile_plot, phase_labeller, trajectory_plot
     from dressbot.tasks.tshirt.system import TShirtScenario, load_skill
 
     sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
                  detector_threshold_n=args.detect)
     skill = load_skill(args.skill) if args.skill is not None else None
-    o = run_trial(sc, args.seed, skill, args.robot)
+    pictures = not args.no_pictures
+    with record_scenes(FILMSTRIP) as rec:
+        o = run_trial(sc, args.seed, skill, args.robot)
+    written: list[Path] = []
+    if pictures:
+        stem = f"run_{args.seed}_{args.inclination:+g}deg"
+        verdict = "success" if o.success else "failure: " + ", ".join(f"{a} {v}" for a, v in o.outcome.items())
+        title = f"T-shirt trial seed {args.seed}, inclination {args.inclination:+g} deg ({args.robot}): {verdict}"
+        demo = teaching_for(sc, args.robot).demo if skill is None else None
+        written += [trajectory_plot(skill or skill_for(sc, args.robot), o, args.out / f"{stem}_trajectories.png",
+                                    demo, title),
+                    force_profile_plot(o, args.out / f"{stem}_forces.png", args.detect, title)]
+        if rec.samples:
+            rec.relabel(phase_labeller(sc.reach_s, o.events, o.detected_s))
+            film = write_trial_pictures(rec, args.out, stem, title, verdict)
+            written += [film.filmstrip, film.animation]
     peak = {a: float(v.max()) for a, v in o.force_norm_n.items()}
     result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
               "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,
               "landmark_error_m": o.landmark_error_m, "calibration_rms_m": o.calibration_rms_m,
-              "tracking_error_m": o.tracking_error_m, "robot": args.robot, "events": o.events}
+              "tracking_error_m": o.tracking_error_m, "robot": args.robot, "events": o.events,
+              "pictures": [str(p) for p in written]}
     if args.json:
         print(dumps_json(result))
     else:
@@ -93,6 +115,8 @@ def _run(args: argparse.Namespace) -> int:
               + ", ".join(f"{a} {v:.1f} N" for a, v in peak.items()))
         for t, e, d in o.events:
             print(f"  {t:6.2f} s  {e} {d}")
+        for p in written:
+            print(f"wrote {p}")
     return 0
 
 

@@ -2,12 +2,135 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
+import numpy as np
+
+from dressbot.experiments.filmstrip import ExternalView, FilmstripConfig
 from dressbot.experiments.report_types import ComparisonRow, Profile, ReportSection
 from dressbot.tasks.tshirt.experiments import PROFILES, comparison_rows, run_bench
 
 TITLE = "Robotic cloth manipulation for clothing assistance using DMPs (seed 001)"
+#: the scene pictures of ``dressbot tshirt run``: Baxter, the mannequin and both armholes, from the
+#: mannequin's left-front
+FILMSTRIP = FilmstripConfig(ExternalView(lookat=(0.75, 0.0, 1.1), distance_m=1.8, azimuth_deg=150.0,
+                                         elevation_deg=-20.0), interval_s=0.25)
+ARM_COLOURS = {"left": "tab:blue", "right": "tab:orange"}
+
+
+def phase_labeller(reach_s: float, events: list[tuple[float, str, str]],
+                   detected_s: float | None) -> Callable[[float], str]:
+    """Frame labels of a trial: the phase (reach, DMP clothing, back off) and the armholes' last events.
+
+    Args:
+        reach_s: end of the reaching part = start of the clothing part [s] (trial time = world time).
+        events: the trial's events (``TrialOutcome.events``, world time [s]).
+        detected_s: detection time from the start of the clothing part [s], or None.
+    """
+    marks = sorted((t, n.replace("_", " ")) for t, n, _ in events if n.startswith(("left_", "right_")))
+
+    def label_at(t: float) -> str:
+        if detected_s is not None and t >= reach_s + detected_s:
+            phase = "failure detected: back off"
+        elif t < reach_s:
+            phase = "reach the fingers (position control)"
+        else:
+            phase = "DMP clothing trajectory"
+        last: dict[str, str] = {}
+        for te, what in marks:
+            if te <= t + 1e-9:
+                last[what.split(" ")[0]] = what
+        return phase + ("; " + ", ".join(last[a] for a in sorted(last)) if last else "")
+
+    return label_at
+
+
+def trajectory_plot(skill: Any, outcome: Any, path: Path, demo: Any = None, title: str = "") -> Path:
+    """One 3-D plot per arm: the demonstration's clothing part (recorded, noisy), the DMP rollout with the
+    taught start and goal, and this trial's executed gripper path (tracking the DMP generalised to the
+    perceived wrist and shoulder), robot base frame [m]."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(9.5, 4.6))
+    for k, arm in enumerate(("left", "right")):
+        ax = fig.add_subplot(1, 2, k + 1, projection="3d")
+        dmp = skill.dmps[arm]
+        dt = float(np.median(np.diff(skill.t_s))) if len(skill.t_s) > 1 else 0.01
+        roll = dmp.rollout(dt_s=dt).x
+        if demo is not None:
+            _, P, _ = demo.clothing_part()
+            ax.plot(*P[arm].T, color="0.55", lw=0.8, label="demonstration (recorded, noisy)")
+        ax.plot(*roll.T, color="k", lw=1.3, ls="--", label="DMP rollout, taught start/goal")
+        tips = np.asarray(outcome.p_tip[arm])
+        if len(tips):
+            ax.plot(*tips.T, color=ARM_COLOURS[arm], lw=1.8,
+                    label="this trial: DMP generalised to the\nperceived wrist/shoulder (executed path)")
+            ax.scatter(*tips[0], color=ARM_COLOURS[arm], marker="o", s=18)
+            ax.scatter(*tips[-1], color=ARM_COLOURS[arm], marker="x", s=30)
+        ax.scatter(*roll[0], color="k", marker="o", s=14)
+        ax.scatter(*roll[-1], color="k", marker="x", s=24)
+        for lm_name, marker in (("wrist", "^"), ("shoulder", "s")):
+            if arm in skill.landmarks and lm_name in skill.landmarks[arm]:
+                ax.scatter(*np.asarray(skill.landmarks[arm][lm_name]), color="tab:green", marker=marker, s=22,
+                           label=f"taught {lm_name} (perceived at the demonstration)")
+        ax.set_xlabel("x [m]", fontsize=7)
+        ax.set_ylabel("y [m]", fontsize=7)
+        ax.set_zlabel("z [m]", fontsize=7)
+        ax.tick_params(labelsize=6)
+        ax.set_title(f"robot {arm} arm (o start, x end)", fontsize=8)
+        if k == 0:
+            ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(0.0, 1.02))
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def force_profile_plot(outcome: Any, path: Path, threshold_n: float | None, title: str = "") -> Path:
+    """Force norm at each gripper over the clothing part: the median-filtered joint-torque estimate (what
+    the detector reads) and the armhole's true force, with the detector's threshold, the detection time
+    and the failure's mechanical onset."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.4))
+    t = np.asarray(outcome.t_s)
+    for arm in ("left", "right"):
+        ax.plot(t, outcome.force_norm_n[arm], color=ARM_COLOURS[arm], lw=1.0,
+                label=f"robot {arm} arm: estimate, median filtered (detector input)")
+        ax.plot(t, outcome.force_true_n[arm], color=ARM_COLOURS[arm], lw=1.0, ls=":",
+                label=f"robot {arm} arm: true armhole force (simulator)")
+    if threshold_n is not None:
+        ax.axhline(threshold_n, color="r", ls="--", lw=0.9, label=f"detector threshold ({threshold_n:g} N)")
+    else:
+        ax.text(0.99, 0.95, "detector off (dressbot tshirt run --detect N arms it)", transform=ax.transAxes,
+                fontsize=7, va="top", ha="right", color="r")
+    if outcome.detected_s is not None:
+        ax.axvline(outcome.detected_s, color="r", lw=1.2, label=f"detected at {outcome.detected_s:.2f} s")
+    if outcome.failure_onset_s is not None:
+        ax.axvline(outcome.failure_onset_s, color="0.3", lw=1.0, ls="-.",
+                   label=f"failure onset (catch/stick) {outcome.failure_onset_s:.2f} s")
+    ax.set_xlabel("time from the start of the clothing part [s]")
+    ax.set_ylabel("end-effector force norm [N]")
+    ax.set_xlim(0.0, max(float(t[-1]) if len(t) else 1.0, 1e-3))
+    ax.legend(fontsize=6.5, loc="upper left", framealpha=0.9)
+    ax.grid(alpha=0.3)
+    ax.set_title(title or "force profile (seed 001, Fig. 7 style)", fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
 
 
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
