@@ -80,6 +80,7 @@ class FilmstripConfig:
         cameras: world cameras to render beside it (None: all of the world's cameras).
         max_samples: samples kept at most (the interval doubles, dropping every other sample, when a long
             trial would exceed it).
+        columns: frames per row of the filmstrip.
     """
 
     view: ExternalView
@@ -88,6 +89,7 @@ class FilmstripConfig:
     external_width_px: int = 320
     cameras: tuple[str, ...] | None = None
     max_samples: int = 120
+    columns: int = 2
 
     def __post_init__(self) -> None:
         if not self.interval_s > 0:
@@ -229,11 +231,16 @@ class SceneRecorder:
         config: views, interval, sizes.
         label: called at every sample for its label (e.g. the task's current state); None: no label
             (:meth:`relabel` can name samples from the trial's events afterwards).
+        clock: the time a sample is shown with [s] (e.g. a session clock that also counts speech and the
+            user's own moves); None: the world's simulated time. Samples are still taken every
+            ``interval_s`` of the world's time, and whenever :meth:`capture` is called.
     """
 
-    def __init__(self, config: FilmstripConfig, label: Callable[[], str] | None = None) -> None:
+    def __init__(self, config: FilmstripConfig, label: Callable[[], str] | None = None,
+                 clock: Callable[[], float] | None = None) -> None:
         self.config = config
         self._label = label
+        self._clock = clock
         self.world: Any = None
         self.samples: list[_Sample] = []
         self._last: _Sample | None = None
@@ -260,16 +267,30 @@ class SceneRecorder:
             self.forces.add(self._prev_t, world.arms)
         self._prev_t = world.time_s
         self.forces.hold_true(world.arms)
-        d = world.data
-        s = _Sample(world.time_s, d.qpos.copy(), d.mocap_pos.copy(), d.mocap_quat.copy(), garment_shapes(world),
-                    self._label() if self._label is not None else "")
+        s = self._state(world)
         self._last = s
-        if s.time_s + 1e-9 >= self._next_s:
-            self.samples.append(s)
-            self._next_s = s.time_s + self._interval_s
-            if len(self.samples) >= self.config.max_samples:
-                self.samples = self.samples[::2]
-                self._interval_s *= 2.0
+        if world.time_s + 1e-9 >= self._next_s:
+            self._keep(s)
+            self._next_s = world.time_s + self._interval_s
+
+    def _state(self, world: Any) -> _Sample:
+        d = world.data
+        return _Sample(world.time_s if self._clock is None else float(self._clock()), d.qpos.copy(),
+                       d.mocap_pos.copy(), d.mocap_quat.copy(), garment_shapes(world),
+                       self._label() if self._label is not None else "")
+
+    def _keep(self, s: _Sample) -> None:
+        self.samples.append(s)
+        if len(self.samples) >= self.config.max_samples:
+            self.samples = self.samples[::2]
+            self._interval_s *= 2.0
+
+    def capture(self) -> None:
+        """Take a sample now (e.g. after a person moved kinematically, which steps no world)."""
+        if self.world is not None:
+            s = self._state(self.world)
+            self._last = s
+            self._keep(s)
 
     def finish(self) -> None:
         """Make the world's last state a sample (the trial's ending)."""
@@ -347,11 +368,12 @@ def _add_shapes(scene: Any, shapes: Sequence[Shape]) -> None:
 
 
 @contextmanager
-def record_scenes(config: FilmstripConfig, label: Callable[[], str] | None = None) -> Iterator[SceneRecorder]:
+def record_scenes(config: FilmstripConfig, label: Callable[[], str] | None = None,
+                  clock: Callable[[], float] | None = None) -> Iterator[SceneRecorder]:
     """A :class:`SceneRecorder` following the last world built inside the ``with`` block; finished on exit."""
     from dressbot.sim.world import observe_worlds
 
-    rec = SceneRecorder(config, label)
+    rec = SceneRecorder(config, label, clock)
     with observe_worlds(rec.attach):
         try:
             yield rec
@@ -488,6 +510,6 @@ def write_trial_pictures(rec: SceneRecorder, out_dir: str | Path, stem: str, tit
         frames[-1] = SceneFrame(last.time_s, f"{last.label} -> END: {ending}" if last.label else f"END: {ending}",
                                 last.images)
     strip = [frames[i] for i in evenly_spaced(len(frames), strip_frames)]
-    return TrialPictures(write_filmstrip(strip, out / f"{stem}_filmstrip.png", title),
+    return TrialPictures(write_filmstrip(strip, out / f"{stem}_filmstrip.png", title, rec.config.columns),
                          write_animation(frames, out / f"{stem}.gif"), len(frames))
 

@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from dressbot.core.errors import DressbotError, InputError
 
@@ -29,13 +30,26 @@ outside:  abort! | stop!          (as the viewer's button)      quit: q"""
 
 
 def _assist(args: argparse.Namespace) -> int:
-    from dressbot.tasks.shoe.assist import LineResult, ScriptRunner, make_session
+    from dressbot.experiments.filmstrip import record_scenes
+    from dressbot.tasks.shoe.assist import make_session
+    from dressbot.tasks.shoe.report import FILMSTRIP
 
     quiet = args.json
     echo = None if quiet else (lambda text: print(f"robot: {text}"))
+    live: list[Any] = []  # the session, once made (labels and clock of the pictures)
+    with record_scenes(FILMSTRIP, label=lambda: live[0].state.value if live else "",
+                       clock=lambda: live[0].clock_s if live else 0.0) as rec:
+        return _assist_session(args, make_session, quiet, echo, live, rec)
+
+
+def _assist_session(args: argparse.Namespace, make_session: Any, quiet: bool, echo: Any, live: list[Any],
+                    rec: Any) -> int:
+    from dressbot.tasks.shoe.assist import LineResult, ScriptRunner
+
     session, backend = make_session(args.user, args.store, echo,
                                     silent=args.silent or args.script is not None or quiet,
                                     rendered_shoes=args.render, robot=args.robot)
+    live.append(session)
     if session.profile_message and not quiet:
         print(f"profile: {session.profile_message}")
     elif args.user and not quiet:
@@ -45,6 +59,7 @@ def _assist(args: argparse.Namespace) -> int:
     runner = ScriptRunner(session, seed=args.seed, backend=backend)
 
     def show(r: LineResult) -> None:
+        rec.capture()  # the user's moves pose the person without stepping the world
         if not quiet:
             heard = f" (heard: \"{r.heard}\")" if r.heard is not None else ""
             print(f"[{session.clock_s:7.1f} s] {r.line}{heard} -> state {r.state}")
@@ -68,6 +83,7 @@ def _assist(args: argparse.Namespace) -> int:
                 continue
             if r is not None:
                 show(r)
+    written = _pictures(args, session, rec)
     world = backend.robot.sim.world
     if args.frame and world is not None:
         from PIL import Image
@@ -82,9 +98,27 @@ def _assist(args: argparse.Namespace) -> int:
             "holding": session.fsm.holding,
             "profile": {"A": p.calibration.a, "B_rad": p.calibration.b_rad, "d_xy_m": p.offset.d_xy_m,
                         "d_z_m": p.offset.d_z_m, "calibrated": p.calibrated, "adjusted": p.adjusted},
-            "events": session.log.events,
+            "events": session.log.events, "pictures": [str(p) for p in written],
         }))
+    else:
+        for p in written:
+            print(f"wrote {p}")
     return 0
+
+
+def _pictures(args: argparse.Namespace, session: Any, rec: Any) -> list[Path]:
+    """The session's filmstrip PNG and animated GIF (MuJoCo backend only), under ``--out``."""
+    from dressbot.experiments.filmstrip import write_trial_pictures
+
+    if args.no_pictures or rec.world is None:
+        return []
+    rec.finish()
+    delivered = sorted(set(session.config.scene.colors) - session.fsm.available - {session.fsm.holding})
+    ending = f"state {session.state.value}; delivered {', '.join(delivered) or 'none'}"
+    name = Path(args.script).stem if args.script else "interactive"
+    film = write_trial_pictures(rec, Path(args.out), f"assist_{name}_{args.seed}",
+                                f"shoe assist ({name}, seed {args.seed}); time = session clock", ending)
+    return [film.filmstrip, film.animation]
 
 
 def _voice_line() -> str:
@@ -188,6 +222,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--silent", action="store_true", help="print the robot's phrases without playing them")
     p.add_argument("--seed", type=int, default=0, help="seed of the simulated skeleton noise")
     p.add_argument("--json", action="store_true", help="print the final state, profile and events as JSON")
+    p.add_argument("--out", default="out/shoe", help="directory of the filmstrip PNG and GIF (default out/shoe)")
+    p.add_argument("--no-pictures", action="store_true", help="write no filmstrip / GIF")
     p.set_defaults(func=_assist)
     p = sub.add_parser("study", help="simulated 12-participant user study of §IV (mixed ANOVA, plots)")
     p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")

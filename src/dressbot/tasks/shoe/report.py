@@ -6,7 +6,14 @@ import math
 from pathlib import Path
 from typing import Any
 
+from dressbot.experiments.filmstrip import ExternalView, FilmstripConfig
 from dressbot.experiments.report_types import ComparisonRow, Profile, ReportSection
+
+#: the scene pictures of ``dressbot shoe assist``: the seated user, the WAM and the shoe platform, from
+#: behind the user's left; the Kinect 1 (shoes) and Kinect 2 (user) images beside it
+FILMSTRIP = FilmstripConfig(ExternalView(lookat=(0.65, -0.15, 0.45), distance_m=2.0, azimuth_deg=215.0,
+                                         elevation_deg=-25.0), interval_s=0.5, height_px=200,
+                            external_width_px=300)
 
 
 def _pct(x: float | None) -> str:
