@@ -46,7 +46,9 @@ Shape = tuple[F64, F64, float, tuple[float, float, float, float]]
 #: sides of a polygon drawn for an armhole ring
 RING_SIDES = 16
 #: tube radius of a drawn armhole ring [m]
-RING_TUBE_M = 0.006
+RING_TUBE_M = 0.008
+#: radius of the line drawn between two held armholes (the garment's back between the grippers) [m]
+BACK_RADIUS_M = 0.012
 TSHIRT_RGBA = (0.15, 0.55, 0.85, 1.0)
 JACKET_RGBA = (0.85, 0.35, 0.15, 1.0)
 
@@ -151,17 +153,27 @@ def _tshirt_shapes(garment: Any, world: Any) -> list[Shape]:
     from dressbot.garments.tshirt import ring_frame
 
     out: list[Shape] = []
+    tops: list[F64] = []
     for arm, model in garment.armholes.items():
         if model.state.state == "dropped" or arm not in world.arms:
             continue
         pose = world.arms[arm].tip_pose()
         c, n = ring_frame(pose.p, pose.R[:, 2], model.params.hang_m)
         out += _ring(c, n, model.params.armhole_radius_m, TSHIRT_RGBA)
-    return out
+        tops.append(pose.p)
+    return out + _back(tops, TSHIRT_RGBA)
+
+
+def _back(points: list[F64], rgba: tuple[float, float, float, float]) -> list[Shape]:
+    """The garment's back between two held points (one capsule), or nothing."""
+    if len(points) != 2:
+        return []
+    return [(np.asarray(points[0], dtype=float), np.asarray(points[1], dtype=float), BACK_RADIUS_M, rgba)]
 
 
 def _jacket_shapes(garment: Any) -> list[Shape]:
     out: list[Shape] = []
+    tops: list[F64] = []
     for side in garment.grippers:
         try:
             c = garment.ring_centre(side)
@@ -173,7 +185,9 @@ def _jacket_shapes(garment: Any) -> list[Shape]:
             cap = garment.body.arm_chain(side)[seg]
             normal = cap.tip_array - cap.base_array
         out += _ring(c, normal, garment.params.armhole_radius_m, JACKET_RGBA)
-    return out
+        if garment.holds(garment.grippers[side]):
+            tops.append(c + np.array([0.0, 0.0, garment.params.armhole_radius_m]))
+    return out + _back(tops, JACKET_RGBA)
 
 
 def garment_shapes(world: Any) -> list[Shape]:
@@ -293,9 +307,16 @@ class SceneRecorder:
             self._keep(s)
 
     def finish(self) -> None:
-        """Make the world's last state a sample (the trial's ending)."""
-        if self._last is not None and (not self.samples or self.samples[-1] is not self._last):
-            self.samples.append(self._last)
+        """Make the world's state now a sample (the trial's ending: after the last step, a person may
+        have moved kinematically); it replaces a sample of the same instant."""
+        if self.world is None or self._last is None:
+            return  # never stepped: nothing happened in this world
+        s = self._state(self.world)
+        if self.samples and abs(self.samples[-1].time_s - s.time_s) < 1e-9:
+            self.samples[-1] = s
+        else:
+            self.samples.append(s)
+        self._last = s
 
     def relabel(self, label_at: Callable[[float], str]) -> None:
         """Set each sample's label to ``label_at(time_s)`` (e.g. from the trial's event list)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from dressbot.core.io import dumps_json
 from dressbot.tasks.jacket import ROBOT_BACKENDS
@@ -28,8 +29,10 @@ def _run(args: argparse.Namespace) -> int:
     import pickle
 
     from dressbot.core.errors import InputError
+    from dressbot.experiments.filmstrip import record_scenes, write_trial_pictures
     from dressbot.experiments.runner import TrialSpec
     from dressbot.tasks.jacket.bench import jacket_trial, user_name
+    from dressbot.tasks.jacket.report import FILMSTRIP, garment_label
 
     out = Path(args.out)
     forest, store = out / "forest.pkl", out / "profiles.sqlite3"
@@ -43,15 +46,35 @@ def _run(args: argparse.Namespace) -> int:
                                                           "user": user_name(args.limitation),
                                                           "forest_path": str(forest), "store_path": str(store),
                                                           "robot": args.robot})
-    res = jacket_trial(spec)
-    rec = {"success": res.success, "time_s": res.time_s, "events": res.events, "metrics": res.metrics}
+    holder: list[Any] = []
+    with record_scenes(FILMSTRIP, label=lambda: garment_label(holder[0].world) if holder else "") as film:
+        holder.append(film)
+        res = jacket_trial(spec)
+    written: list[Path] = []
+    if not args.no_pictures and film.samples:
+        ending = "success" if res.success else "failure: " + str(res.metrics.get("failure", "") or _missing(res))
+        pics = write_trial_pictures(film, out, f"run_{args.mode}_{args.limitation:g}_{args.seed}",
+                                    f"jacket trial {args.mode}, limitation {args.limitation:g}, seed {args.seed}",
+                                    ending)
+        written = [pics.filmstrip, pics.animation]
+    rec = {"success": res.success, "time_s": res.time_s, "events": res.events, "metrics": res.metrics,
+           "pictures": [str(p) for p in written]}
     if args.json:
         print(dumps_json(rec))
     else:
         print(f"success: {res.success}  time: {res.time_s:.1f} s")
         for t, name, detail in res.events:
             print(f"  {t:6.2f} s  {name}: {detail}")
+        for p in written:
+            print(f"wrote {p}")
     return 0
+
+
+def _missing(res: Any) -> str:
+    """What a finished but failed trial lacks (its metrics: the left arm, the right armhole)."""
+    if not res.metrics.get("left_done", True):
+        return "left arm not in its armhole"
+    return "right armhole not pulled to the shoulder"
 
 
 def check_limitation(limitation: float, mode: str, store_path: Path) -> None:
@@ -102,4 +125,5 @@ def register(parser: argparse.ArgumentParser) -> None:
     r.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
                    help="robot backend: MuJoCo Baxter (default) or the kinematic ablation")
     r.add_argument("--json", action="store_true")
+    r.add_argument("--no-pictures", action="store_true", help="write no filmstrip PNG / GIF (default: into --out)")
     r.set_defaults(func=_run)

@@ -3,8 +3,31 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
+from dressbot.experiments.filmstrip import ExternalView, FilmstripConfig
 from dressbot.experiments.report_types import ComparisonRow, Profile, ReportSection
+
+#: the scene pictures of ``dressbot jacket run``: Baxter, the seated user and both armholes, from the
+#: user's front right; the head-mounted top-view camera beside it
+FILMSTRIP = FilmstripConfig(ExternalView(lookat=(0.7, 0.0, 0.95), distance_m=1.8, azimuth_deg=210.0,
+                                         elevation_deg=-35.0), interval_s=0.5)
+#: the right arm chain's segments, hand first (``garments.jacket.ArmholeState.segment``)
+ARM_SEGMENTS = ("hand", "forearm", "upper arm")
+
+
+def garment_label(world: Any) -> str:
+    """The jacket's topology in a world (simulator truth, for picture labels): where the right armhole
+    is and whether the left arm is in."""
+    from dressbot.garments.jacket import JacketGarment
+
+    for g in world.garments:
+        if isinstance(g, JacketGarment):
+            r = g.right
+            right = "done (at the shoulder)" if r.done else (
+                f"around the {ARM_SEGMENTS[r.segment]}" if 0 <= r.segment < len(ARM_SEGMENTS) else "off the arm")
+            return f"right armhole {right}; left arm {'in' if g.left_on else 'out'}"
+    return ""
 
 
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
