@@ -10,6 +10,7 @@ from dressbot.experiments.filmstrip import (
     ExternalView,
     FilmstripConfig,
     SceneFrame,
+    compose,
     evenly_spaced,
     label_from_events,
     record_scenes,
@@ -95,7 +96,7 @@ def test_files(tmp_path) -> None:
     png = write_filmstrip(frames, tmp_path / "a.png", "title", columns=2)
     with Image.open(png) as im:
         assert im.width >= 2 * 30 and im.height >= 2 * (20 + 18)
-    gif = write_animation(frames, tmp_path / "a.gif", sim_seconds_per_s=4.0)
+    gif = write_animation(frames, tmp_path / "a.gif", sim_seconds_per_s=4.0, scale=1.0)
     with Image.open(gif) as im:
         assert im.n_frames == 3
         durations = []
@@ -105,6 +106,9 @@ def test_files(tmp_path) -> None:
     assert durations == [250, 500, 1500]  # 1 s and 2 s of simulated time at 4x, the last frame held
     with pytest.raises(InputError):
         write_filmstrip([], tmp_path / "b.png")
+    small = write_animation(frames, tmp_path / "b.gif", max_frames=2, scale=0.5)
+    with Image.open(small) as im:
+        assert im.n_frames == 2 and im.width == round(compose(frames[0]).shape[1] * 0.5)
 
 
 def test_labels_and_spacing() -> None:

@@ -17,8 +17,8 @@ How it works:
   armhole rings where the garment models put them). The glove's mocap paint proxies, which the task's
   camera poses only when it takes an image, are hidden in these pictures so the glove is drawn once.
 * :func:`write_filmstrip` lays out a few evenly spaced samples, each labelled with its simulated time
-  and the primitive/state, as one PNG; :func:`write_animation` writes all samples as an animated GIF
-  (Pillow; no video encoder needed).
+  and the primitive/state, as one PNG; :func:`write_animation` writes up to 60 of the samples as an
+  animated GIF at 3/4 size (Pillow; no video encoder to install), played at 4x simulated time.
 
 The pictures show simulator truth (for a reader), never what a task may sense.
 """
@@ -486,14 +486,22 @@ def write_filmstrip(frames: Sequence[SceneFrame], path: str | Path, title: str =
     return out
 
 
-def write_animation(frames: Sequence[SceneFrame], path: str | Path, sim_seconds_per_s: float = 4.0) -> Path:
-    """All frames as an animated GIF, played ``sim_seconds_per_s`` simulated seconds per second (each frame
-    shown for its share of simulated time, at least 50 ms), the last frame held 1.5 s."""
+def write_animation(frames: Sequence[SceneFrame], path: str | Path, sim_seconds_per_s: float = 4.0,
+                    max_frames: int = 60, scale: float = 0.75) -> Path:
+    """The frames as an animated GIF (at most ``max_frames``, evenly spaced, the last included; each
+    ``scale`` times its composed size), played ``sim_seconds_per_s`` simulated seconds per second (each
+    frame shown for its share of simulated time, at least 50 ms), the last frame held 1.5 s."""
     from PIL import Image
 
     if not frames:
         raise InputError(f"{path}: no frames to write")
+    if not 0.0 < scale <= 1.0:
+        raise InputError(f"scale: expected 0 < scale <= 1, got {scale!r}")
+    frames = [frames[i] for i in evenly_spaced(len(frames), max(2, max_frames))]
     imgs = [Image.fromarray(compose(f)) for f in frames]
+    if scale < 1.0:
+        imgs = [im.resize((max(1, round(im.width * scale)), max(1, round(im.height * scale))),
+                          Image.Resampling.LANCZOS) for im in imgs]
     times = [f.time_s for f in frames]
     durations = [max(50, int(round(1000.0 * (b - a) / sim_seconds_per_s)))
                  for a, b in zip(times[:-1], times[1:], strict=True)]

@@ -44,7 +44,14 @@ def _run(args: argparse.Namespace) -> int:
 
     from dressbot.experiments.filmstrip import label_from_events, record_scenes, write_trial_pictures
     from dressbot.tasks.glove.config import GloveTaskConfig
-    from dressbot.tasks.glove.report import FILMSTRIP, contact_sheet, force_plot, primitive_frames, primitive_label
+    from dressbot.tasks.glove.report import (
+        FILMSTRIP,
+        contact_sheet,
+        force_plot,
+        primitive_frames,
+        primitive_label,
+        ranking,
+    )
     from dressbot.tasks.glove.trial import make_scenario, run_trial
 
     cfg = replace(GloveTaskConfig(), perception=args.perception, robot_backend=args.robot)
@@ -74,6 +81,12 @@ def _run(args: argparse.Namespace) -> int:
     for k, s in enumerate(m["sequence"], 1):
         print(f"{k:2d}. t={s.get('t_s', 0):6.1f}s {s['primitive']:<16} {s['component']:<7} "
               f"because {s.get('reason', '-')}; -> {s.get('outcome', '')}")
+        ranked = ranking(s.get("reason", ""))
+        if ranked:
+            print("    Algorithm 1 ranking (misalignment F, largest first): "
+                  + " > ".join(f"{n} {v:.0f} px" for n, v in ranked) + f" -> {s['primitive']} on {s['component']}")
+    c = m["counts"]
+    print("primitives: " + ", ".join(f"{n} x{c.get(n, 0)}" for n in ("pulling", "angle_alignment", "base_to_tip")))
     print(f"terminated: {m['terminated']}; peak forces {result.peak_force_n} N; errors {m['errors_m']}")
     print(f"wrote {sheet} and {plot}" + (f"; episode {args.episode} (dressbot view {args.episode})"
                                           if args.episode else ""))

@@ -27,6 +27,18 @@ def primitive_label(name: str, detail: str) -> str | None:
     return None
 
 
+def ranking(reason: str) -> list[tuple[str, float]] | None:
+    """Algorithm 1's candidates, largest misalignment ``F`` first, from a selection's reason
+    (``Selection.reason``: "largest misalignment F among thumb: F=18px, middle: F=67px"); None when a single
+    action was valid."""
+    import re
+
+    if "among" not in reason:
+        return None
+    found = [(n, float(v)) for n, v in re.findall(r"(\w+): F=(-?[\d.]+|nan|inf)px", reason.split("among", 1)[1])]
+    return sorted(found, key=lambda c: -c[1]) or None
+
+
 def primitive_frames(rec: SceneRecorder, events: list[tuple[float, str, str]]) -> list[tuple[str, Any]]:
     """One rendered frame (external view beside the torso camera) at the start of every primitive and at
     the end, labelled with time and primitive, for :func:`contact_sheet`."""
