@@ -542,3 +542,56 @@ def write_trial_pictures(rec: SceneRecorder, out_dir: str | Path, stem: str, tit
     return TrialPictures(write_filmstrip(strip, out / f"{stem}_filmstrip.png", title, rec.config.columns),
                          write_animation(frames, out / f"{stem}.gif"), len(frames))
 
+
+
+#: report pictures: smaller and sparser than a ``run`` command's (``dressbot reproduce`` stays fast)
+REPORT_HEIGHT_PX = 150
+REPORT_INTERVAL_S = 1.0
+
+
+def report_config(config: FilmstripConfig) -> FilmstripConfig:
+    """``config`` at the report's size and interval (same views)."""
+    from dataclasses import replace
+
+    scale = REPORT_HEIGHT_PX / config.height_px
+    width = max(16, round(config.external_width_px * scale))
+    return replace(config, height_px=REPORT_HEIGHT_PX, external_width_px=width,
+                   interval_s=max(config.interval_s, REPORT_INTERVAL_S), max_samples=40)
+
+
+def pick_success_failure(records: Sequence[Mapping[str, Any]], keep: Callable[[Mapping[str, Any]], bool]
+                         ) -> tuple[Mapping[str, Any] | None, Mapping[str, Any] | None]:
+    """The first successful and the first failed trial record (runner records: ``success``, ``seed`` ...)
+    among those ``keep`` accepts (e.g. the main method of the main experiment)."""
+    kept = [r for r in records if keep(r)]
+    ok = next((r for r in kept if r.get("success")), None)
+    bad = next((r for r in kept if not r.get("success")), None)
+    return ok, bad
+
+
+def trial_filmstrip(run: Callable[[SceneRecorder], tuple[str, str]], config: FilmstripConfig, path: str | Path,
+                    title: str, frames: int = 4) -> tuple[Path, str] | None:
+    """Run one trial under :func:`record_scenes` at the report's size and write its filmstrip.
+
+    Args:
+        run: runs the trial (the recorder is passed for labels: ``relabel``) and returns (ending, caption),
+            e.g. ("failure: safety stop", "seed 7, ours").
+        config: the system's filmstrip configuration (scaled with :func:`report_config`).
+        path: PNG to write.
+        title: the picture's title line (the ending is appended).
+        frames: frames in the strip (evenly spaced, first and last included).
+
+    Returns:
+        The PNG and its caption (``caption`` and the ending); None when no world was stepped (a kinematic
+        backend).
+    """
+    with record_scenes(report_config(config)) as rec:
+        ending, caption = run(rec)
+    if not rec.samples:
+        return None
+    shots = rec.render(evenly_spaced(len(rec.samples), frames))
+    if ending:
+        last = shots[-1]
+        shots[-1] = SceneFrame(last.time_s, f"{last.label} -> END: {ending}" if last.label else f"END: {ending}",
+                               last.images)
+    return write_filmstrip(shots, path, f"{title}: {ending}", columns=2), f"{caption}; ending: {ending}"

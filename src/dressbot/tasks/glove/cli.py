@@ -63,7 +63,8 @@ def _run(args: argparse.Namespace) -> int:
     frames = world.log.frames
     film = None
     if pictures:
-        rec.relabel(label_from_events(world.log.events, primitive_label))
+        label_at = label_from_events(world.log.events, primitive_label)
+        rec.relabel(lambda t: label_at(t) or ("" if args.method == "ours" else args.method))
         ending = "success" if result.success else f"failure ({result.metrics['terminated']})"
         film = write_trial_pictures(rec, args.out, f"run_{args.seed}",
                                     f"glove trial seed {args.seed} ({args.method}): {ending}", ending)

@@ -182,6 +182,31 @@ def force_plot(log: Any, path: Path, trace: Any = None) -> Path:
     return path
 
 
+def scene_figures(records: list[dict[str, Any]], out_dir: Path) -> list[tuple[Path, str]]:
+    """Filmstrips of one successful and one failed Table I trial of ours (re-run with the scene recorded)."""
+    from dressbot.experiments.filmstrip import label_from_events, pick_success_failure, trial_filmstrip
+    from dressbot.experiments.runner import TrialSpec
+    from dressbot.tasks.glove.trial import trial_fn
+
+    ok, bad = pick_success_failure(records, lambda r: r["experiment"] == "glove.table1" and r["method"] == "ours")
+    out: list[tuple[Path, str]] = []
+    for kind, r in (("success", ok), ("failure", bad)):
+        if r is None:
+            continue
+        spec = TrialSpec(r["experiment"], r["method"], int(r["seed"]), dict(r["params"]))
+
+        def run(rec: SceneRecorder, spec: TrialSpec = spec) -> tuple[str, str]:
+            res = trial_fn(spec)
+            rec.relabel(label_from_events(res.events, primitive_label))
+            ending = "success" if res.success else f"failure ({res.metrics.get('terminated', '')})"
+            return ending, f"Table I, ours, seed {spec.seed}: scene (external view, torso camera)"
+
+        fig = trial_filmstrip(run, FILMSTRIP, out_dir / f"scene_{kind}.png", f"glove, ours, seed {spec.seed}")
+        if fig is not None:
+            out.append(fig)
+    return out
+
+
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
     """Run the glove experiments at ``profile`` and return the report section."""
     from dataclasses import asdict
@@ -189,7 +214,9 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     from dressbot.tasks.glove.experiments import PROFILES, comparison_rows, run_bench
 
     plan = PROFILES[profile]
-    summary, _, figs = run_bench(plan, Path(out_dir), progress=progress)
+    summary, records, figs = run_bench(plan, Path(out_dir), progress=progress)
+    scenes = scene_figures(records, Path(out_dir))
+    figs = [*figs, *scenes]
     rows = [ComparisonRow(q, p, o, v, note) for q, p, o, v, note in comparison_rows(summary)]
     fig4 = summary["fig4"]
     exceed = sum(v["exceeds_misplaced"] for v in fig4.values())
