@@ -133,6 +133,38 @@ def force_profile_plot(outcome: Any, path: Path, threshold_n: float | None, titl
     return path
 
 
+def scene_figures(out_dir: Path) -> list[tuple[Path, str]]:
+    """Filmstrips of one successful and one failed Fig. 6 trial (position DMPs, development seeds), re-run
+    from the sweep's trial stream with the scene recorded."""
+    from dressbot.experiments.filmstrip import pick_success_failure, trial_filmstrip
+    from dressbot.experiments.runner import TrialSpec, load_records
+    from dressbot.tasks.tshirt.experiments import trial_fn
+    from dressbot.tasks.tshirt.system import TShirtScenario
+
+    records = load_records(out_dir / "trials_demo.jsonl")
+    ok, bad = pick_success_failure(records, lambda r: r.get("params", {}).get("robot") == "sim")
+    reach_s = TShirtScenario().reach_s
+    out: list[tuple[Path, str]] = []
+    for kind, r in (("success", ok), ("failure", bad)):
+        if r is None:
+            continue
+        spec = TrialSpec(r["experiment"], r["method"], int(r["seed"]), dict(r["params"]))
+        rel = float(spec.params["relative_deg"])
+
+        def run(rec: Any, spec: TrialSpec = spec, rel: float = rel) -> tuple[str, str]:
+            res = trial_fn(spec)
+            rec.relabel(phase_labeller(reach_s, [(float(t), str(n), str(d)) for t, n, d in res.events], None))
+            outcome = res.metrics["outcome"]
+            ending = "success" if res.success else "failure: " + ", ".join(f"{a} {v}" for a, v in outcome.items())
+            return ending, f"Fig. 6 trial at {rel:+g} deg from the demonstration, seed {spec.seed}: scene"
+
+        fig = trial_filmstrip(run, FILMSTRIP, out_dir / f"scene_{kind}.png",
+                              f"T-shirt, {rel:+g} deg, seed {spec.seed}")
+        if fig is not None:
+            out.append(fig)
+    return out
+
+
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
     """Run the profile's experiments into ``out_dir`` and return the report section.
 
@@ -141,13 +173,14 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     kinematic-robot ablation on both), "full" (as quick up to +-60 deg, plus the quaternion-DMP sweep).
     """
     summary = run_bench(profile, out_dir, progress)
+    scenes = scene_figures(Path(out_dir))
     rows = [ComparisonRow(q, p, o, v, n) for q, p, o, v, n in comparison_rows(summary)]
-    figs = [(Path(f), cap) for f, cap in zip(summary["figures"], (
+    figs = [*scenes, *((Path(f), cap) for f, cap in zip(summary["figures"], (
         "Fig. 6: success rate vs. inclination relative to the demonstrated posture",
         "Fig. 7: mean force norm of successful and failed trials (mannequin's left arm = robot right arm)",
         "ROC of the peak median-filtered force norm as failure detector",
         "Fig. 5: noisy left-arm demonstration and the DMP trajectories (taught and generalised start/goal)"),
-        strict=False)]
+        strict=False))]
     f6 = summary["fig6"]
     lo, hi = f6["no_failure_range_deg"]
     discussion = [
