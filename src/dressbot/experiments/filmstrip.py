@@ -570,7 +570,8 @@ def pick_success_failure(records: Sequence[Mapping[str, Any]], keep: Callable[[M
 
 
 def trial_filmstrip(run: Callable[[SceneRecorder], tuple[str, str]], config: FilmstripConfig, path: str | Path,
-                    title: str, frames: int = 4) -> tuple[Path, str] | None:
+                    title: str, frames: int = 4, label: Callable[[SceneRecorder], str] | None = None
+                    ) -> tuple[Path, str] | None:
     """Run one trial under :func:`record_scenes` at the report's size and write its filmstrip.
 
     Args:
@@ -580,12 +581,16 @@ def trial_filmstrip(run: Callable[[SceneRecorder], tuple[str, str]], config: Fil
         path: PNG to write.
         title: the picture's title line (the ending is appended).
         frames: frames in the strip (evenly spaced, first and last included).
+        label: a sample's label from the recorder while the trial runs (e.g. the garment's state).
 
     Returns:
         The PNG and its caption (``caption`` and the ending); None when no world was stepped (a kinematic
         backend).
     """
-    with record_scenes(report_config(config)) as rec:
+    holder: list[SceneRecorder] = []
+    live = None if label is None else (lambda: label(holder[0]) if holder else "")
+    with record_scenes(report_config(config), live) as rec:
+        holder.append(rec)
         ending, caption = run(rec)
     if not rec.samples:
         return None

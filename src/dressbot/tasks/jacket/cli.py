@@ -32,7 +32,7 @@ def _run(args: argparse.Namespace) -> int:
     from dressbot.experiments.filmstrip import record_scenes, write_trial_pictures
     from dressbot.experiments.runner import TrialSpec
     from dressbot.tasks.jacket.bench import jacket_trial, user_name
-    from dressbot.tasks.jacket.report import FILMSTRIP, garment_label
+    from dressbot.tasks.jacket.report import FILMSTRIP, ending, garment_label
 
     out = Path(args.out)
     forest, store = out / "forest.pkl", out / "profiles.sqlite3"
@@ -52,10 +52,9 @@ def _run(args: argparse.Namespace) -> int:
         res = jacket_trial(spec)
     written: list[Path] = []
     if not args.no_pictures and film.samples:
-        ending = "success" if res.success else "failure: " + str(res.metrics.get("failure", "") or _missing(res))
         pics = write_trial_pictures(film, out, f"run_{args.mode}_{args.limitation:g}_{args.seed}",
                                     f"jacket trial {args.mode}, limitation {args.limitation:g}, seed {args.seed}",
-                                    ending)
+                                    ending(res))
         written = [pics.filmstrip, pics.animation]
     rec = {"success": res.success, "time_s": res.time_s, "events": res.events, "metrics": res.metrics,
            "pictures": [str(p) for p in written]}
@@ -68,13 +67,6 @@ def _run(args: argparse.Namespace) -> int:
         for p in written:
             print(f"wrote {p}")
     return 0
-
-
-def _missing(res: Any) -> str:
-    """What a finished but failed trial lacks (its metrics: the left arm, the right armhole)."""
-    if not res.metrics.get("left_done", True):
-        return "left arm not in its armhole"
-    return "right armhole not pulled to the shoulder"
 
 
 def check_limitation(limitation: float, mode: str, store_path: Path) -> None:

@@ -30,12 +30,50 @@ def garment_label(world: Any) -> str:
     return ""
 
 
+def ending(res: Any) -> str:
+    """How a jacket trial (``TrialResult``) ended, in words: success, or what failed."""
+    if res.success:
+        return "success"
+    failure = res.metrics.get("failure") or (
+        "left arm not in its armhole" if not res.metrics.get("left_done", True)
+        else "right armhole not pulled to the shoulder")
+    return f"failure: {failure}"
+
+
+def scene_figures(stream: Path, out_dir: Path) -> list[tuple[Path, str]]:
+    """Filmstrips of one successful and one failed end-to-end trial of the personalised mode (development
+    seeds), re-run from the bench's trial stream with the scene recorded."""
+    from dressbot.experiments.filmstrip import pick_success_failure, trial_filmstrip
+    from dressbot.experiments.runner import TrialSpec, load_records
+    from dressbot.tasks.jacket.bench import jacket_trial
+
+    records = load_records(stream)
+    ok, bad = pick_success_failure(records, lambda r: r["method"] == "personalised"
+                                   and not r["params"].get("held_out", False) and r["params"].get("robot") == "sim")
+    out: list[tuple[Path, str]] = []
+    for kind, r in (("success", ok), ("failure", bad)):
+        if r is None:
+            continue
+        spec = TrialSpec(r["experiment"], r["method"], int(r["seed"]), dict(r["params"]))
+
+        def run(rec: Any, spec: TrialSpec = spec) -> tuple[str, str]:
+            res = jacket_trial(spec)
+            return (ending(res), f"personalised, limitation {spec.params['limitation']:g}, seed {spec.seed}: scene")
+
+        fig = trial_filmstrip(run, FILMSTRIP, out_dir / f"scene_{kind}.png",
+                              f"jacket, personalised, seed {spec.seed}", label=lambda rec: garment_label(rec.world))
+        if fig is not None:
+            out.append(fig)
+    return out
+
+
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
     """Run the jacket bench of ``profile`` into ``out_dir`` and return the report section."""
     from dressbot.tasks.jacket.bench import TRIALS, run_bench
     from dressbot.tasks.jacket.table2 import PROFILES
 
     summary = run_bench(profile, Path(out_dir), progress=progress)
+    scenes = scene_figures(Path(out_dir) / f"trials_{profile}.jsonl", Path(out_dir))
     rows = []
     for r in summary["table2"]:
         paper = f"{100 * r['paper_accuracy']:.2f} %" if r["paper_accuracy"] is not None else "-"
@@ -61,7 +99,8 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
         summary={"table2": summary["table2"], "jacket": summary["jacket"],
                  "jacket_held_out": summary.get("jacket_held_out")},
         rows=rows,
-        figures=[(Path(out_dir) / "fig4_movement_spaces.png", "Fig. 4: per-joint GMM movement spaces, Motions A-D")],
+        figures=[*scenes,
+                 (Path(out_dir) / "fig4_movement_spaces.png", "Fig. 4: per-joint GMM movement spaces, Motions A-D")],
         parameters={"train_sizes": t2.train_sizes, "depths": t2.depths,
                     "test_frames_per_motion": t2.test_frames_per_motion, "features_per_node": t2.forest.n_features,
                     "thresholds_per_feature": t2.forest.n_thresholds, "limitations": tp.limitations,

@@ -60,6 +60,35 @@ def comparison_rows(s: dict[str, Any]) -> list[ComparisonRow]:
     return rows
 
 
+def scene_figures(out_dir: Path) -> list[tuple[Path, str]]:
+    """Filmstrips of one successful and one failed study trial (group 1: re-running it writes no profile),
+    re-run from the study's trial stream with the scene recorded."""
+    from dressbot.experiments.filmstrip import pick_success_failure, trial_filmstrip
+    from dressbot.experiments.runner import TrialSpec, load_records
+    from dressbot.tasks.shoe.study import _trial
+
+    records = load_records(out_dir / "trials.jsonl")
+    ok, bad = pick_success_failure(records, lambda r: r.get("metrics", {}).get("group") == 1
+                                   and r.get("metrics", {}).get("robot") in ("sim", "mujoco"))
+    out: list[tuple[Path, str]] = []
+    for kind, r in (("success", ok), ("failure", bad)):
+        if r is None:
+            continue
+        spec = TrialSpec(r["experiment"], r["method"], int(r["seed"]), dict(r["params"]))
+
+        def run(rec: Any, spec: TrialSpec = spec) -> tuple[str, str]:
+            res = _trial(spec)
+            m = res.metrics
+            how = f"delivered {m['delivered']}/2, dropped {m['dropped']}, not held {m['not_held']}"
+            return (("success: " if res.success else "failure: ") + how,
+                    f"study trial, {spec.method}, participant {m['participant']} (group 1): scene")
+
+        fig = trial_filmstrip(run, FILMSTRIP, out_dir / f"scene_{kind}.png", f"shoe study, {spec.method}")
+        if fig is not None:
+            out.append(fig)
+    return out
+
+
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
     """Run the study at ``profile`` (tiny: 2 participants x 1 trial; quick/full: 12 x 5) and report it."""
     from dataclasses import asdict
@@ -70,7 +99,7 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     summary = run_study(out, profile=profile, progress=progress)
     figs = [(out / "fig9_corrections.png", "Corrections per trial by modality and group (cf. Fig. 9)"),
             (out / "fig10_time.png", "Task completion time by modality and group (cf. Fig. 10)")]
-    figs = [(p, c) for p, c in figs if p.exists()]
+    figs = [*scene_figures(out), *((p, c) for p, c in figs if p.exists())]
     g = summary["groups"]
     discussion = [
         "Simulated participants (stated trait distributions, docs/shoe.md) with the "
