@@ -587,6 +587,9 @@ def trial_filmstrip(run: Callable[[SceneRecorder], tuple[str, str]], config: Fil
         The PNG and its caption (``caption`` and the ending); None when no world was stepped (a kinematic
         backend).
     """
+    import time
+
+    t0 = time.perf_counter()
     holder: list[SceneRecorder] = []
     live = None if label is None else (lambda: label(holder[0]) if holder else "")
     with record_scenes(report_config(config), live) as rec:
@@ -599,4 +602,6 @@ def trial_filmstrip(run: Callable[[SceneRecorder], tuple[str, str]], config: Fil
         last = shots[-1]
         shots[-1] = SceneFrame(last.time_s, f"{last.label} -> END: {ending}" if last.label else f"END: {ending}",
                                last.images)
-    return write_filmstrip(shots, path, f"{title}: {ending}", columns=2), f"{caption}; ending: {ending}"
+    png = write_filmstrip(shots, path, f"{title}: {ending}", columns=2)
+    log.info("%s: trial re-run and filmstrip in %.1f s wall", png, time.perf_counter() - t0)
+    return png, f"{caption}; ending: {ending}"

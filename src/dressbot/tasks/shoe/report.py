@@ -65,7 +65,7 @@ def scene_figures(out_dir: Path) -> list[tuple[Path, str]]:
     re-run from the study's trial stream with the scene recorded."""
     from dressbot.experiments.filmstrip import pick_success_failure, trial_filmstrip
     from dressbot.experiments.runner import TrialSpec, load_records
-    from dressbot.tasks.shoe.study import _trial
+    from dressbot.tasks.shoe.study import trial_fn
 
     records = load_records(out_dir / "trials.jsonl")
     ok, bad = pick_success_failure(records, lambda r: r.get("metrics", {}).get("group") == 1
@@ -77,7 +77,7 @@ def scene_figures(out_dir: Path) -> list[tuple[Path, str]]:
         spec = TrialSpec(r["experiment"], r["method"], int(r["seed"]), dict(r["params"]))
 
         def run(rec: Any, spec: TrialSpec = spec) -> tuple[str, str]:
-            res = _trial(spec)
+            res = trial_fn(spec)
             m = res.metrics
             how = f"delivered {m['delivered']}/2, dropped {m['dropped']}, not held {m['not_held']}"
             return (("success: " if res.success else "failure: ") + how,

@@ -245,6 +245,10 @@ def _trial(spec: TrialSpec) -> TrialResult:
     )
 
 
+#: one study trial from its spec (the runner's entry point; the report re-runs trials with it)
+trial_fn = _trial
+
+
 def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress: bool = True,
               n_workers: int | None = None, robot: str | None = None) -> dict[str, Any]:
     """Run the study and write ``trials.jsonl``, ``trials.csv``, ``summary.json``, plots and ``comparison.md``.
