@@ -17,8 +17,8 @@ How it works:
   armhole rings where the garment models put them). The glove's mocap paint proxies, which the task's
   camera poses only when it takes an image, are hidden in these pictures so the glove is drawn once.
 * :func:`write_filmstrip` lays out a few evenly spaced samples, each labelled with its simulated time
-  and the primitive/state, as one PNG; :func:`write_animation` writes up to 60 of the samples as an
-  animated GIF at 3/4 size (Pillow; no video encoder to install), played at 4x simulated time.
+  and the primitive/state, as one PNG; :func:`write_animation` writes up to 48 of the samples as an
+  animated GIF at 0.6 times the size (Pillow; no video encoder to install), played at 4x simulated time.
 
 The pictures show simulator truth (for a reader), never what a task may sense.
 """
@@ -453,6 +453,16 @@ def compose(frame: SceneFrame, band_px: int = 18) -> U8:
     return np.asarray(canvas, dtype=np.uint8)
 
 
+def palette_png(path: str | Path) -> Path:
+    """Rewrite a PNG (e.g. a matplotlib figure of rendered frames) with a 256-colour palette (smaller)."""
+    from PIL import Image
+
+    with Image.open(path) as im:
+        small = im.convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    small.save(path, optimize=True)
+    return Path(path)
+
+
 def evenly_spaced(n_samples: int, n: int) -> list[int]:
     """``n`` indices spread evenly over ``n_samples`` samples, the first and the last included."""
     if n_samples <= 0:
@@ -481,13 +491,13 @@ def write_filmstrip(frames: Sequence[SceneFrame], path: str | Path, title: str =
         canvas.paste(Image.fromarray(t), (c * (tw + gap), top + r * (th + gap)))
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
+    canvas.save(out)
     # a 256-colour palette: renders are flat-shaded, so this keeps the file small (docs pictures < 200 kB)
-    canvas.quantize(colors=256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(out, optimize=True)
-    return out
+    return palette_png(out)
 
 
 def write_animation(frames: Sequence[SceneFrame], path: str | Path, sim_seconds_per_s: float = 4.0,
-                    max_frames: int = 60, scale: float = 0.75) -> Path:
+                    max_frames: int = 48, scale: float = 0.6) -> Path:
     """The frames as an animated GIF (at most ``max_frames``, evenly spaced, the last included; each
     ``scale`` times its composed size), played ``sim_seconds_per_s`` simulated seconds per second (each
     frame shown for its share of simulated time, at least 50 ms), the last frame held 1.5 s."""

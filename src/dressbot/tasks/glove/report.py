@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from dressbot.experiments.filmstrip import ExternalView, FilmstripConfig, SceneRecorder
+from dressbot.experiments.filmstrip import ExternalView, FilmstripConfig, SceneRecorder, palette_png
 from dressbot.experiments.report_types import ComparisonRow, Profile, ReportSection
 
 #: the scene pictures of ``dressbot glove run``: a view from the fingertips' side, below the grippers, so
@@ -132,7 +132,7 @@ def contact_sheet(frames: list[tuple[str, Any]], path: Path, initial: dict[str, 
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=80)
     plt.close(fig)
-    return path
+    return palette_png(path)
 
 
 def force_plot(log: Any, path: Path, trace: Any = None) -> Path:
