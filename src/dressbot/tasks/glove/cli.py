@@ -60,18 +60,19 @@ def _run(args: argparse.Namespace) -> int:
         result, world = run_trial(args.method, make_scenario({"scenario": "table1"}, args.seed), args.seed, cfg,
                                   record_frames=True, episode_path=args.episode)
     args.out.mkdir(parents=True, exist_ok=True)
+    stem = f"run_{args.seed}" + ("" if args.method == "ours" else f"_{args.method}")
     frames = world.log.frames
     film = None
     if pictures:
         label_at = label_from_events(world.log.events, primitive_label)
         rec.relabel(lambda t: label_at(t) or ("" if args.method == "ours" else args.method))
         ending = "success" if result.success else f"failure ({result.metrics['terminated']})"
-        film = write_trial_pictures(rec, args.out, f"run_{args.seed}",
+        film = write_trial_pictures(rec, args.out, stem,
                                     f"glove trial seed {args.seed} ({args.method}): {ending}", ending)
         frames = primitive_frames(rec, world.log.events)
-    sheet = contact_sheet(frames, args.out / f"run_{args.seed}_contact_sheet.png", result.metrics["initial"],
+    sheet = contact_sheet(frames, args.out / f"{stem}_contact_sheet.png", result.metrics["initial"],
                           result.metrics["final_contains"])
-    plot = force_plot(world.log, args.out / f"run_{args.seed}_forces.png", rec.forces if pictures else None)
+    plot = force_plot(world.log, args.out / f"{stem}_forces.png", rec.forces if pictures else None)
     if args.json:
         print(dumps_json(asdict(result)))
         return 0
