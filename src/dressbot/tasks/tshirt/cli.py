@@ -64,6 +64,8 @@ def _teach(args: argparse.Namespace) -> int:
 
 
 def _learn(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from dressbot.planning.dmp import DMPParams
     from dressbot.tasks.tshirt.system import learn
     from dressbot.tasks.tshirt.trajectory import load_demonstration
@@ -71,9 +73,18 @@ def _learn(args: argparse.Namespace) -> int:
     params = DMPParams(n_basis=args.n_basis) if args.K is None else DMPParams(K=args.K, n_basis=args.n_basis)
     skill = learn(load_demonstration(args.demo), params)
     write_json(args.out, skill.to_dict())
-    rmse = {a: [round(float(v) * 1000.0, 2) for v in d.fit_rmse_] for a, d in skill.dmps.items()}
-    print(f"wrote {args.out}: 6 DMPs (x, y, z per arm); forcing-term fit RMSE per axis [mm] "
-          f"(seed 001 eq. (6) target vs the fitted f, in the paper's scaling) {rmse}", file=sys.stderr)
+    demo = load_demonstration(args.demo)
+    rmse = {a: [round(float(v) * 1000.0, 1) for v in d.fit_rmse_] for a, d in skill.dmps.items()}
+    t, P, _ = demo.clothing_part()
+    rep = {}
+    for a, d in skill.dmps.items():  # the rollout with the taught start/goal against the recorded path
+        x = d.rollout(dt_s=float(np.median(np.diff(t)))).x
+        n = min(len(x), len(P[a]))
+        rep[a] = round(float(np.sqrt(np.mean(np.sum((x[:n] - P[a][:n]) ** 2, axis=1)))) * 1000.0, 1)
+    print(f"wrote {args.out}: 6 DMPs (x, y, z per arm) on the {t[-1]:.2f} s clothing part", file=sys.stderr)
+    print(f"  rollout vs the recorded demonstration, RMS distance [mm]: {rep}", file=sys.stderr)
+    print(f"  forcing-term fit RMSE per axis [mm] (seed 001 eq. (6): f_target - f; f_target holds the "
+          f"demonstration's acceleration times tau^2/K, so it is not a path error): {rmse}", file=sys.stderr)
     return 0
 
 
