@@ -93,7 +93,7 @@ def _run(args: argparse.Namespace) -> int:
     print(f"wrote {sheet} and {plot}" + (f"; episode {args.episode} (dressbot view {args.episode})"
                                           if args.episode else ""))
     if film is not None:
-        print(f"wrote {film.filmstrip} and {film.animation} ({film.n_frames} frames)")
+        print(f"wrote {film.filmstrip} and {film.animation} ({film.n_frames} scene samples)")
     return 0
 
 
