@@ -14,8 +14,9 @@ How it works:
   images) at a small size.
 * Reduced-order garments have no MuJoCo body; they are drawn as capsules in the rendered scene
   (:func:`garment_shapes`: the glove's six tubes in their paint colours, the T-shirt's and the jacket's
-  armhole rings where the garment models put them). The glove's mocap paint proxies, which the task's
-  camera poses only when it takes an image, are hidden in these pictures so the glove is drawn once.
+  armhole rings where the garment models put them, and the jacket's back between its grippers). The
+  glove's mocap paint proxies, which the task's camera poses only when it takes an image, are hidden in
+  these pictures so the glove is drawn once.
 * :func:`write_filmstrip` lays out a few evenly spaced samples, each labelled with its simulated time
   and the primitive/state, as one PNG; :func:`write_animation` writes up to 48 of the samples as an
   animated GIF at 0.6 times the size (Pillow; no video encoder to install), played at 4x simulated time.
@@ -153,15 +154,13 @@ def _tshirt_shapes(garment: Any, world: Any) -> list[Shape]:
     from dressbot.garments.tshirt import ring_frame
 
     out: list[Shape] = []
-    tops: list[F64] = []
     for arm, model in garment.armholes.items():
         if model.state.state == "dropped" or arm not in world.arms:
             continue
         pose = world.arms[arm].tip_pose()
         c, n = ring_frame(pose.p, pose.R[:, 2], model.params.hang_m)
         out += _ring(c, n, model.params.armhole_radius_m, TSHIRT_RGBA)
-        tops.append(pose.p)
-    return out + _back(tops, TSHIRT_RGBA)
+    return out
 
 
 def _back(points: list[F64], rgba: tuple[float, float, float, float]) -> list[Shape]:
@@ -449,6 +448,12 @@ def compose(frame: SceneFrame, band_px: int = 18) -> U8:
                   stroke_fill=(0, 0, 0))
         x += img.shape[1] + 2
     text = f"t = {frame.time_s:6.2f} s" + (f"  |  {frame.label}" if frame.label else "")
+    size = max(9, band_px - 6)
+    while size > 8 and draw.textlength(text, font=font) > w - 8:  # a long label: a smaller font
+        size -= 1
+        font = _font(size)
+    while len(text) > 10 and draw.textlength(text, font=font) > w - 8:  # still too long: cut it
+        text = text[:-2].rstrip() + "…"
     draw.text((4, 2), text, fill=(0, 0, 0), font=font)
     return np.asarray(canvas, dtype=np.uint8)
 

@@ -122,7 +122,11 @@ def force_profile_plot(outcome: Any, path: Path, threshold_n: float | None, titl
                    label=f"failure onset (catch/stick) {outcome.failure_onset_s:.2f} s")
     ax.set_xlabel("time from the start of the clothing part [s]")
     ax.set_ylabel("end-effector force norm [N]")
-    ax.set_xlim(0.0, max(float(t[-1]) if len(t) else 1.0, 1e-3))
+    left = min(0.0, outcome.failure_onset_s - 0.1) if outcome.failure_onset_s is not None else 0.0
+    if left < 0.0:  # the failure began during the reach: before the recorded profile starts
+        ax.axvspan(left, 0.0, color="0.9", lw=0)
+        ax.text(left + 0.02, 0.5, "reach (not recorded)", rotation=90, fontsize=6, transform=ax.get_xaxis_transform())
+    ax.set_xlim(left, max(float(t[-1]) if len(t) else 1.0, 1e-3))
     ax.legend(fontsize=6.5, loc="upper left", framealpha=0.9)
     ax.grid(alpha=0.3)
     ax.set_title(title or "force profile (seed 001, Fig. 7 style)", fontsize=8)
