@@ -15,9 +15,14 @@ def test_teach_learn_run_round_trip(tmp_path, capsys):
     data = json.loads(skill.read_text())
     assert set(data["dmps"]) == {"left", "right"}
     capsys.readouterr()
-    assert main(["tshirt", "run", "--skill", str(skill), "--inclination", "0", "--json"]) == 0
+    pics = tmp_path / "pics"
+    assert main(["tshirt", "run", "--skill", str(skill), "--inclination", "0", "--json", "--out", str(pics)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["success"] is True
+    # trajectories, force profile, filmstrip, animation
+    names = sorted(p.rsplit("_", 1)[-1] for p in out["pictures"])
+    assert names == ["+0deg.gif", "filmstrip.png", "forces.png", "trajectories.png"]
+    assert all((pics / p.rsplit("/", 1)[-1]).stat().st_size > 1000 for p in out["pictures"])
 
 
 def test_bad_files_give_one_line_errors(tmp_path, capsys):
