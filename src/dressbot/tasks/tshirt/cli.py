@@ -38,6 +38,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, default=Path("out/tshirt"),
                    help="directory of the pictures: filmstrip PNG, animated GIF, 3-D trajectories, force profile")
     p.add_argument("--no-pictures", action="store_true", help="write no pictures")
+    p.add_argument("--demo", type=Path, default=None,
+                   help="with --skill: the demonstration CSV it was learned from, drawn in the 3-D plot")
     p.set_defaults(func=_run)
     p = sub.add_parser("bench", help="Fig. 6 sweep, Fig. 7 profiles and the detector (out/tshirt/)")
     p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
@@ -93,6 +95,7 @@ def _run(args: argparse.Namespace) -> int:
     from dressbot.tasks.tshirt.execution import run_trial, skill_for, teaching_for
     from dressbot.tasks.tshirt.report import FILMSTRIP, force_profile_plot, phase_labeller, trajectory_plot
     from dressbot.tasks.tshirt.system import TShirtScenario, load_skill
+    from dressbot.tasks.tshirt.trajectory import load_demonstration
 
     sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
                  detector_threshold_n=args.detect)
@@ -105,7 +108,8 @@ def _run(args: argparse.Namespace) -> int:
         stem = f"run_{args.seed}_{args.inclination:+g}deg"
         verdict = "success" if o.success else "failure: " + ", ".join(f"{a} {v}" for a, v in o.outcome.items())
         title = f"T-shirt trial seed {args.seed}, inclination {args.inclination:+g} deg ({args.robot}): {verdict}"
-        demo = teaching_for(sc, args.robot).demo if skill is None else None
+        demo = teaching_for(sc, args.robot).demo if skill is None else (
+            load_demonstration(args.demo) if args.demo is not None else None)
         written += [trajectory_plot(skill or skill_for(sc, args.robot), o, args.out / f"{stem}_trajectories.png",
                                     demo, title),
                     force_profile_plot(o, args.out / f"{stem}_forces.png", args.detect, title)]

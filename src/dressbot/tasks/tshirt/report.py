@@ -68,8 +68,9 @@ def trajectory_plot(skill: Any, outcome: Any, path: Path, demo: Any = None, titl
         ax.plot(*roll.T, color="k", lw=1.3, ls="--", label="DMP rollout, taught start/goal")
         tips = np.asarray(outcome.p_tip[arm])
         if len(tips):
+            back = ",\nthen the back-off" if outcome.detected_s is not None else ""
             ax.plot(*tips.T, color=ARM_COLOURS[arm], lw=1.8,
-                    label="this trial: DMP generalised to the\nperceived wrist/shoulder (executed path)")
+                    label=f"this trial: DMP generalised to the\nperceived wrist/shoulder (executed path{back})")
             ax.scatter(*tips[0], color=ARM_COLOURS[arm], marker="o", s=18)
             ax.scatter(*tips[-1], color=ARM_COLOURS[arm], marker="x", s=30)
         ax.scatter(*roll[0], color="k", marker="o", s=14)
