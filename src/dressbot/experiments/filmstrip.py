@@ -311,6 +311,8 @@ class SceneRecorder:
         if self.world is None or self._last is None:
             return  # never stepped: nothing happened in this world
         s = self._state(self.world)
+        if not s.label and self.samples:  # no live label: the last one still holds
+            s.label = self.samples[-1].label
         if self.samples and abs(self.samples[-1].time_s - s.time_s) < 1e-9:
             self.samples[-1] = s
         else:
