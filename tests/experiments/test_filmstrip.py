@@ -120,3 +120,24 @@ def test_labels_and_spacing() -> None:
     assert evenly_spaced(3, 6) == [0, 1, 2]
     with pytest.raises(InputError):
         FilmstripConfig(CFG.view, interval_s=0.0)
+
+
+def test_episode_of_the_samples_replays_their_state(tmp_path) -> None:
+    from dressbot.experiments.episode import load_episode
+    from dressbot.experiments.filmstrip import write_episode
+
+    with record_scenes(CFG) as rec:
+        robot = MujocoRobot(_world(), "baxter", control_period_s=PERIOD_S)
+        robot.sim.world.arm("left").set_external_force(np.array([0.0, 2.0, 0.0]))
+        _drive(robot, 1.1)
+    rec.samples[1].shapes = [(np.zeros(3), np.ones(3), 0.02, (1.0, 0.0, 0.0, 1.0))]
+    frames = rec.render()
+    path = write_episode(rec, frames, tmp_path / "a.episode.npz", [(0.5, "select", "x")], {"task": "test"})
+    ep = load_episode(path)
+    assert len(ep) == len(rec.samples) == 4  # 0.02, 0.52, 1.02 and the end, 1.1
+    assert ep.camera_names == ["external", "front"] and ep.segment_names == ["garment_0"]
+    f = ep.frame(1)
+    np.testing.assert_allclose(f.qpos, rec.samples[1].qpos, atol=1e-6)  # stored as float32
+    np.testing.assert_allclose(f.forces_n["left"], [0.0, 2.0, 0.0])
+    assert "garment_0" not in ep.frame(0).segments and "garment_0" in f.segments  # drawn at sample 1 only
+    assert ep.image("front", 2).shape == (48, 96, 3) and ep.events == [(0.5, "select", "x")]

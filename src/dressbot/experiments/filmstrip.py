@@ -532,6 +532,51 @@ def write_animation(frames: Sequence[SceneFrame], path: str | Path, sim_seconds_
     return out
 
 
+def write_episode(rec: SceneRecorder, frames: Sequence[SceneFrame], path: str | Path,
+                  events: Sequence[tuple[float, str, str]] = (), meta: Mapping[str, Any] | None = None) -> Path:
+    """The recorder's samples as a ``dressbot.episode`` file for ``dressbot view``.
+
+    Each sample is one step: the scene's ``qpos`` (the model stored with the glove's mocap paint proxies
+    hidden), the garments' drawn capsules as ``garment_<k>`` segments (NaN where a sample has fewer), the
+    force of the garment on each gripper (the true force, world frame [N]; the arm's name), the sample's
+    label as the state, and the rendered ``frames`` (one per sample, e.g. from :meth:`SceneRecorder.render`)
+    as camera images. A sample whose time does not increase (a clock that stood still) is left out.
+    """
+    from dressbot.experiments.episode import EpisodeRecorder
+    from dressbot.sim.proxies import model_with_proxies_hidden
+
+    if rec.world is None or not rec.samples:
+        raise InputError(f"{path}: no scene was recorded")
+    if len(frames) != len(rec.samples):
+        raise InputError(f"{path}: {len(frames)} frames for {len(rec.samples)} samples")
+    n_shapes = max(len(s.shapes) for s in rec.samples)
+    rgba = [(0.6, 0.6, 0.6, 1.0)] * n_shapes
+    for s in reversed(rec.samples):
+        for k, (_, _, _, c) in enumerate(s.shapes):
+            rgba[k] = tuple(float(v) for v in c)  # type: ignore[assignment]
+    arms = list(rec.world.arms)
+    cams = list(frames[0].images)
+    er = EpisodeRecorder(segments={f"garment_{k}": ("garment", rgba[k]) for k in range(n_shapes)},
+                         force_names=arms, camera_names=cams, model=model_with_proxies_hidden(rec.world),
+                         meta=dict(meta or {}), jpeg_quality=80)
+    trace_t = np.asarray(rec.forces.t_s)
+    last = -np.inf
+    for s, f in zip(rec.samples, frames, strict=True):
+        if not s.time_s > last:
+            continue
+        last = s.time_s
+        forces = {}
+        if len(trace_t):
+            i = int(np.argmin(np.abs(trace_t - s.time_s)))
+            forces = {a: rec.forces.true_n[a][i] for a in arms if a in rec.forces.true_n}
+        er.record(s.time_s, qpos=s.qpos,
+                  segments={f"garment_{k}": (a, b, r) for k, (a, b, r, _) in enumerate(s.shapes)},
+                  forces_n=forces, state=s.label or None, images=f.images)
+    for t, name, detail in events:
+        er.event(float(t), str(name), str(detail))
+    return er.save(path)
+
+
 @dataclass
 class TrialPictures:
     """What :func:`write_trial_pictures` wrote."""
@@ -543,10 +588,13 @@ class TrialPictures:
 
 
 def write_trial_pictures(rec: SceneRecorder, out_dir: str | Path, stem: str, title: str = "",
-                         ending: str = "", strip_frames: int = 6) -> TrialPictures:
+                         ending: str = "", strip_frames: int = 6,
+                         events: Sequence[tuple[float, str, str]] | None = None) -> TrialPictures:
     """Render a recorder's samples: ``{stem}_filmstrip.png`` (``strip_frames`` evenly spaced samples, the
-    first and the last included) and ``{stem}.gif`` (all samples) in ``out_dir``; ``ending`` (e.g.
-    "success", "failure: safety stop") is added to the last frame's label."""
+    first and the last included), ``{stem}.gif`` and, when ``events`` is given (the trial's events, same
+    clock as the samples), ``{stem}.episode.npz`` for ``dressbot view`` (every sample, with its rendered
+    views as camera images) in ``out_dir``; ``ending`` (e.g. "success", "failure: safety stop") is added to
+    the last frame's label."""
     out = Path(out_dir)
     frames = rec.render()
     if not frames:
@@ -556,8 +604,13 @@ def write_trial_pictures(rec: SceneRecorder, out_dir: str | Path, stem: str, tit
         frames[-1] = SceneFrame(last.time_s, f"{last.label} -> END: {ending}" if last.label else f"END: {ending}",
                                 last.images)
     strip = [frames[i] for i in evenly_spaced(len(frames), strip_frames)]
-    return TrialPictures(write_filmstrip(strip, out / f"{stem}_filmstrip.png", title, rec.config.columns),
+    pics = TrialPictures(write_filmstrip(strip, out / f"{stem}_filmstrip.png", title, rec.config.columns),
                          write_animation(frames, out / f"{stem}.gif"), len(frames))
+    if events is not None:
+        ep = write_episode(rec, frames, out / f"{stem}.episode.npz", [*events, (frames[-1].time_s, "end", ending)],
+                           {"task": title, "stem": stem})
+        pics.extra["episode"] = ep
+    return pics
 
 
 

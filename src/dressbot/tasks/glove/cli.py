@@ -68,7 +68,8 @@ def _run(args: argparse.Namespace) -> int:
         rec.relabel(lambda t: label_at(t) or ("" if args.method == "ours" else args.method))
         ending = "success" if result.success else f"failure ({result.metrics['terminated']})"
         film = write_trial_pictures(rec, args.out, stem,
-                                    f"glove trial seed {args.seed} ({args.method}): {ending}", ending)
+                                    f"glove trial seed {args.seed} ({args.method}): {ending}", ending,
+                                    events=world.log.events)
         frames = primitive_frames(rec, world.log.events)
     sheet = contact_sheet(frames, args.out / f"{stem}_contact_sheet.png", result.metrics["initial"],
                           result.metrics["final_contains"])
@@ -93,7 +94,8 @@ def _run(args: argparse.Namespace) -> int:
     print(f"wrote {sheet} and {plot}" + (f"; episode {args.episode} (dressbot view {args.episode})"
                                           if args.episode else ""))
     if film is not None:
-        print(f"wrote {film.filmstrip} and {film.animation} ({film.n_frames} scene samples)")
+        print(f"wrote {film.filmstrip} and {film.animation} ({film.n_frames} scene samples); replay: "
+              f"dressbot view {film.extra['episode']}")
     return 0
 
 

@@ -54,8 +54,8 @@ def _run(args: argparse.Namespace) -> int:
     if not args.no_pictures and film.samples:
         pics = write_trial_pictures(film, out, f"run_{args.mode}_{args.limitation:g}_{args.seed}",
                                     f"jacket trial {args.mode}, limitation {args.limitation:g}, seed {args.seed}",
-                                    ending(res))
-        written = [pics.filmstrip, pics.animation]
+                                    ending(res), events=res.events)
+        written = [pics.filmstrip, pics.animation, pics.extra["episode"]]
     rec = {"success": res.success, "time_s": res.time_s, "events": res.events, "metrics": res.metrics,
            "pictures": [str(p) for p in written]}
     if args.json:

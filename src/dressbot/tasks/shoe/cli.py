@@ -117,8 +117,9 @@ def _pictures(args: argparse.Namespace, session: Any, rec: Any) -> list[Path]:
     ending = f"state {session.state.value}; delivered {', '.join(delivered) or 'none'}"
     name = Path(args.script).stem if args.script else "interactive"
     film = write_trial_pictures(rec, Path(args.out), f"assist_{name}_{args.seed}",
-                                f"shoe assist ({name}, seed {args.seed}); time = session clock", ending)
-    return [film.filmstrip, film.animation]
+                                f"shoe assist ({name}, seed {args.seed}); time = session clock", ending,
+                                events=[(float(t), str(n), str(d)) for t, n, d in session.log.events])
+    return [film.filmstrip, film.animation, film.extra["episode"]]
 
 
 def _voice_line() -> str:

@@ -115,8 +115,8 @@ def _run(args: argparse.Namespace) -> int:
                     force_profile_plot(o, args.out / f"{stem}_forces.png", args.detect, title)]
         if rec.samples:
             rec.relabel(phase_labeller(sc.reach_s, o.events, o.detected_s))
-            film = write_trial_pictures(rec, args.out, stem, title, verdict)
-            written += [film.filmstrip, film.animation]
+            film = write_trial_pictures(rec, args.out, stem, title, verdict, events=o.events)
+            written += [film.filmstrip, film.animation, film.extra["episode"]]
     peak = {a: float(v.max()) for a, v in o.force_norm_n.items()}
     result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
               "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,
