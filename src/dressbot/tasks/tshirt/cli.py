@@ -87,6 +87,11 @@ def _learn(args: argparse.Namespace) -> int:
     print(f"  rollout vs the recorded demonstration, RMS distance [mm]: {rep}", file=sys.stderr)
     print(f"  forcing-term fit RMSE per axis [mm] (seed 001 eq. (6): f_target - f; f_target holds the "
           f"demonstration's acceleration times tau^2/K, so it is not a path error): {rmse}", file=sys.stderr)
+    from dressbot.tasks.tshirt.report import trajectory_plot
+
+    png = trajectory_plot(skill, None, args.out.with_name(args.out.stem + "_fit.png"), demo,
+                          f"DMPs learned from {args.demo.name}: demonstration and rollout")
+    print(f"wrote {png}", file=sys.stderr)
     return 0
 
 

@@ -49,8 +49,8 @@ def phase_labeller(reach_s: float, events: list[tuple[float, str, str]],
 
 def trajectory_plot(skill: Any, outcome: Any, path: Path, demo: Any = None, title: str = "") -> Path:
     """One 3-D plot per arm: the demonstration's clothing part (recorded, noisy), the DMP rollout with the
-    taught start and goal, and this trial's executed gripper path (tracking the DMP generalised to the
-    perceived wrist and shoulder), robot base frame [m]."""
+    taught start and goal, and (``outcome`` not None) a trial's executed gripper path (tracking the DMP
+    generalised to the perceived wrist and shoulder), robot base frame [m]."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -66,9 +66,9 @@ def trajectory_plot(skill: Any, outcome: Any, path: Path, demo: Any = None, titl
             _, P, _ = demo.clothing_part()
             ax.plot(*P[arm].T, color="0.55", lw=0.8, label="demonstration (recorded, noisy)")
         ax.plot(*roll.T, color="k", lw=1.3, ls="--", label="DMP rollout, taught start/goal")
-        tips = np.asarray(outcome.p_tip[arm])
+        tips = np.asarray(outcome.p_tip[arm]) if outcome is not None else np.zeros((0, 3))
         if len(tips):
-            back = ",\nthen the back-off" if outcome.detected_s is not None else ""
+            back = ",\nthen the back-off" if outcome is not None and outcome.detected_s is not None else ""
             ax.plot(*tips.T, color=ARM_COLOURS[arm], lw=1.8,
                     label=f"this trial: DMP generalised to the\nperceived wrist/shoulder (executed path{back})")
             ax.scatter(*tips[0], color=ARM_COLOURS[arm], marker="o", s=18)
