@@ -32,7 +32,7 @@ def _run(args: argparse.Namespace) -> int:
     from dressbot.experiments.filmstrip import record_scenes, write_trial_pictures
     from dressbot.experiments.runner import TrialSpec
     from dressbot.tasks.jacket.bench import jacket_trial, user_name
-    from dressbot.tasks.jacket.report import FILMSTRIP, ending, garment_label
+    from dressbot.tasks.jacket.report import FILMSTRIP, ending, force_plot, garment_label
 
     out = Path(args.out)
     forest, store = out / "forest.pkl", out / "profiles.sqlite3"
@@ -56,6 +56,11 @@ def _run(args: argparse.Namespace) -> int:
                                     f"jacket trial {args.mode}, limitation {args.limitation:g}, seed {args.seed}",
                                     ending(res), events=res.events)
         written = [pics.filmstrip, pics.animation, pics.extra["episode"]]
+        from dressbot.tasks.jacket.trial import TrialConfig
+
+        written.append(force_plot(film.forces, out / f"run_{args.mode}_{args.limitation:g}_{args.seed}_forces.png",
+                                  TrialConfig().force_limit_n, [(float(t), str(n), str(d)) for t, n, d in res.events],
+                                  f"jacket trial {args.mode}, limitation {args.limitation:g}, seed {args.seed}"))
     rec = {"success": res.success, "time_s": res.time_s, "events": res.events, "metrics": res.metrics,
            "pictures": [str(p) for p in written]}
     if args.json:

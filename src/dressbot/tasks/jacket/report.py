@@ -30,6 +30,50 @@ def garment_label(world: Any) -> str:
     return ""
 
 
+def force_plot(trace: Any, path: Path, limit_n: float, events: list[tuple[float, str, str]], title: str = "") -> Path:
+    """Force magnitude at each gripper over a trial: the true force (simulator) and the joint-torque
+    estimate the safety monitor stops on, with its limit and the trial's events.
+
+    Args:
+        trace: the trial's :class:`~dressbot.experiments.filmstrip.ForceTrace`.
+        path: PNG to write.
+        limit_n: the safety monitor's force limit [N] (``TrialConfig.force_limit_n``).
+        events: the trial's events (time [s], name, detail).
+        title: figure title.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    colours = {"left": ("tab:blue", "navy"), "right": ("tab:orange", "saddlebrown")}
+    for arm in sorted(trace.true_n):
+        true_n, est_n = trace.magnitudes(arm)
+        light, dark = colours.get(arm, ("0.6", "k"))
+        ax.plot(trace.t_s, est_n, color=light, lw=0.7, alpha=0.7,
+                label=f"{arm} gripper: estimate (safety monitor input)")
+        ax.plot(trace.t_s, true_n, color=dark, lw=1.3, zorder=3, label=f"{arm} gripper: true (simulator)")
+    ax.axhline(limit_n, color="r", ls="--", lw=0.9, label=f"safety stop ({limit_n:g} N on the estimate)")
+    top = max(limit_n * 1.1, float(np.nanmax([m.max() if len(m) else 0.0 for a in trace.true_n
+                                               for m in trace.magnitudes(a)] or [0.0])) * 1.05)
+    for t, name, _ in events:
+        ax.axvline(t, color="0.6", lw=0.6)
+        ax.text(t, top * 0.98, name.replace("_", " "), rotation=90, fontsize=6, va="top")
+    ax.set_ylim(0.0, top)
+    ax.set_xlabel("simulated time [s]")
+    ax.set_ylabel("force magnitude at the gripper [N]")
+    ax.legend(fontsize=6.5, loc="center left", framealpha=0.9)
+    ax.grid(alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def ending(res: Any) -> str:
     """How a jacket trial (``TrialResult``) ended, in words: success, or what failed."""
     if res.success:
