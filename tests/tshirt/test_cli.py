@@ -19,9 +19,9 @@ def test_teach_learn_run_round_trip(tmp_path, capsys):
     assert main(["tshirt", "run", "--skill", str(skill), "--inclination", "0", "--json", "--out", str(pics)]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["success"] is True
-    # trajectories, force profile, filmstrip, animation
+    # trajectories, force profile, filmstrip, animation, episode
     names = sorted(p.rsplit("_", 1)[-1] for p in out["pictures"])
-    assert names == ["+0deg.gif", "filmstrip.png", "forces.png", "trajectories.png"]
+    assert names == ["+0deg.episode.npz", "+0deg.gif", "filmstrip.png", "forces.png", "trajectories.png"]
     assert all((pics / p.rsplit("/", 1)[-1]).stat().st_size > 1000 for p in out["pictures"])
 
 
