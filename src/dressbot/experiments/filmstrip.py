@@ -5,10 +5,10 @@ How it works:
 
 * :func:`record_scenes` attaches a :class:`SceneRecorder` to every :class:`~dressbot.sim.World` built
   inside its ``with`` block (:func:`dressbot.sim.world.observe_worlds`); the recorder follows the last
-  world built (a T-shirt run without ``--skill`` first teaches in a world of its own). After every world
-  step it keeps the state (``qpos``, mocap poses, the garments' shapes, a label); every ``interval_s`` of
-  simulated time that state becomes a sample, and the last state of the trial is always a sample. Nothing
-  is rendered during the trial (no GL work in the control loop; the trial's own cameras are untouched).
+  world built (a T-shirt run without ``--skill`` first teaches in a world of its own). Every
+  ``interval_s`` of simulated time it copies the state (``qpos``, mocap poses, the garments' shapes, a
+  label) as a sample, and the state at the end of the trial is always a sample. Nothing is rendered
+  during the trial (no GL work in the control loop; the trial's own cameras are untouched).
 * :meth:`SceneRecorder.render` poses a copy of the world's data at each sample and renders one external
   view (robot, person and garment) and the world's cameras (the simulated RGB(-D) sensors' colour
   images) at a small size.
@@ -256,7 +256,7 @@ class SceneRecorder:
         self._clock = clock
         self.world: Any = None
         self.samples: list[_Sample] = []
-        self._last: _Sample | None = None
+        self._stepped = False
         self._next_s = 0.0
         self._interval_s = config.interval_s
         self.forces = ForceTrace()
@@ -266,7 +266,7 @@ class SceneRecorder:
         """Follow ``world`` from now on (samples of a previously followed world are dropped)."""
         self.world = world
         self.samples = []
-        self._last = None
+        self._stepped = False
         self._interval_s = self.config.interval_s
         self._next_s = world.time_s
         self.forces = ForceTrace()
@@ -280,10 +280,9 @@ class SceneRecorder:
             self.forces.add(self._prev_t, world.arms)
         self._prev_t = world.time_s
         self.forces.hold_true(world.arms)
-        s = self._state(world)
-        self._last = s
-        if world.time_s + 1e-9 >= self._next_s:
-            self._keep(s)
+        self._stepped = True
+        if world.time_s + 1e-9 >= self._next_s:  # the state is copied only when it becomes a sample
+            self._keep(self._state(world))
             self._next_s = world.time_s + self._interval_s
 
     def _state(self, world: Any) -> _Sample:
@@ -301,14 +300,12 @@ class SceneRecorder:
     def capture(self) -> None:
         """Take a sample now (e.g. after a person moved kinematically, which steps no world)."""
         if self.world is not None:
-            s = self._state(self.world)
-            self._last = s
-            self._keep(s)
+            self._keep(self._state(self.world))
 
     def finish(self) -> None:
         """Make the world's state now a sample (the trial's ending: after the last step, a person may
         have moved kinematically); it replaces a sample of the same instant."""
-        if self.world is None or self._last is None:
+        if self.world is None or not self._stepped:
             return  # never stepped: nothing happened in this world
         s = self._state(self.world)
         if not s.label and self.samples:  # no live label: the last one still holds
@@ -317,7 +314,6 @@ class SceneRecorder:
             self.samples[-1] = s
         else:
             self.samples.append(s)
-        self._last = s
 
     def relabel(self, label_at: Callable[[float], str]) -> None:
         """Set each sample's label to ``label_at(time_s)`` (e.g. from the trial's event list)."""
