@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import logging
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,6 +45,20 @@ from dressbot.sim.render import configure_gl, make_renderer
 
 log = logging.getLogger(__name__)
 F64 = NDArray[np.float64]
+#: functions called with every new World (see :func:`observe_worlds`)
+_WORLD_OBSERVERS: list[Callable[[World], None]] = []
+
+
+@contextmanager
+def observe_worlds(fn: Callable[[World], None]) -> Iterator[None]:
+    """Call ``fn(world)`` with every :class:`World` created inside the ``with`` block (in this thread of
+    this process), e.g. to attach a scene recorder (``world.add_step_callback``) to a trial's world that
+    the trial builds itself."""
+    _WORLD_OBSERVERS.append(fn)
+    try:
+        yield
+    finally:
+        _WORLD_OBSERVERS.remove(fn)
 
 
 def _quiet_attach(parent: mujoco.MjSpec, child: mujoco.MjSpec, frame: Any) -> None:
@@ -244,6 +259,8 @@ class World:
                 self.arms[name] = SimArm(self, a, monitor, est)
         self.cameras = {c.name: SimCamera(self, c, substream(seed, f"camera/{c.name}")) for c in builder._cameras}
         self.reset()
+        for fn in tuple(_WORLD_OBSERVERS):
+            fn(self)
 
     def mjcf(self) -> str:
         """MJCF text of the composed scene (for episode files and inspection; empty if export failed)."""
