@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -30,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dressbot.core.errors import InputError
+from dressbot.core.geometry import BodyCapsule
 
 F64 = NDArray[np.float64]
 Outcome = Literal["entered", "caught", "slid_off", "diverged"]
@@ -153,37 +155,38 @@ def _fmt(values: F64 | NDArray[np.int64]) -> str:
     return " ".join(f"{v:.6g}" for v in np.asarray(values).ravel())
 
 
-def tube_over_finger_mjcf(tube: FlexTube, material: FlexMaterial, finger: FingerSpec,
-                          rim_centre_m: tuple[float, float, float], tilt_rad: float = 0.0,
-                          timestep_s: float = 0.002, gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0)
-                          ) -> str:
-    """MJCF of one experiment: the finger, the mocap body ``grippers`` in the tube frame (rim centre
-    ``rim_centre_m``, tilted by ``tilt_rad`` about x), and the tube, whose grasp patches the grippers hold.
+def flex_tube_mjcf(tube: FlexTube, material: FlexMaterial, bodies: tuple[BodyCapsule, ...], body_friction: float,
+                   frame_pos_m: F64, frame_quat: F64, grasp_vertices: NDArray[np.int64], gripper_pos_m: F64,
+                   timestep_s: float = 0.002, gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0),
+                   model_name: str = "flex_tube") -> str:
+    """MJCF of one flex experiment: the person's ``bodies`` (capsules from ``base`` to ``tip``, static geoms
+    named after the capsules), the tube placed in the frame (``frame_pos_m``, ``frame_quat`` (w, x, y, z)),
+    and the mocap body ``grippers`` at ``gripper_pos_m`` (same orientation), which holds the tube's
+    ``grasp_vertices`` through stiff ``<connect>`` constraints (world frame throughout).
 
-    Gravity (``gravity_m_s2``, world frame) is off by default: a glove finger's fabric weighs ~1 g (0.01 N),
-    three orders below the contact and stretch forces of a pull, and without it the free tube keeps its
-    shape instead of collapsing onto the rim (a real glove keeps its shape by its knit).
+    Each grasped vertex is held to the grippers by a point constraint: the grippers drag the fabric through
+    the constraint, so the cloth moves by dynamics (a vertex body pinned to, or nested in, a mocap body
+    would be teleported with it and its contacts would see no sliding velocity).
     """
     mass_kg = material.mass_per_area_kg_m2 * tube.area_m2()
     impratio, noslip = material.impratio, material.noslip_iterations
-    c, s = math.cos(tilt_rad / 2.0), math.sin(tilt_rad / 2.0)
-    quat = f"{c:.9g} {s:.9g} 0 0"
+    quat = _fmt(np.asarray(frame_quat, dtype=float))
     g = _fmt(np.asarray(gravity_m_s2, dtype=float))
-    pos = _fmt(np.asarray(rim_centre_m, dtype=float))
-    # each grasped vertex is held to the grippers by a stiff point constraint: the grippers drag the fabric
-    # through the constraint, so the cloth moves by dynamics (a vertex body pinned to, or nested in, a
-    # mocap body would be teleported with it and its contacts would see no sliding velocity)
+    pos = _fmt(np.asarray(frame_pos_m, dtype=float))
+    gpos = _fmt(np.asarray(gripper_pos_m, dtype=float))
     grasps = "\n".join(f'    <connect body1="tube_{i}" body2="grippers" anchor="0 0 0" solref="{GRASP_TIMECONST_S} 1"/>'
-                        for i in tube.grasp_vertices())
-    f = finger
-    return f"""<mujoco model="flex_tube_over_finger">
+                        for i in grasp_vertices)
+    geoms = "\n".join(
+        f'    <geom name="{c.name}" type="capsule" fromto="{_fmt(c.base_array)} {_fmt(c.tip_array)}" '
+        f'size="{c.radius_m:.6g}" friction="{body_friction:.6g} 0.005 0.0001" rgba="0.85 0.65 0.55 1"/>'
+        for c in bodies)
+    return f"""<mujoco model="{model_name}">
   <compiler angle="radian"/>
   <option timestep="{timestep_s}" integrator="implicitfast" gravity="{g}" cone="elliptic"
           impratio="{impratio}" noslip_iterations="{noslip}"/>
   <worldbody>
-    <geom name="finger" type="capsule" fromto="0 0 {-f.length_m + f.radius_m} 0 0 {-f.radius_m}"
-          size="{f.radius_m}" friction="{f.friction} 0.005 0.0001" rgba="0.85 0.65 0.55 1"/>
-    <body name="grippers" mocap="true" pos="{pos}" quat="{quat}"/>
+{geoms}
+    <body name="grippers" mocap="true" pos="{gpos}" quat="{quat}"/>
     <flexcomp name="tube" type="direct" dim="2" radius="{material.thickness_m / 2.0:.6g}" mass="{mass_kg:.6g}"
               pos="{pos}" quat="{quat}" point="{_fmt(tube.vertices_local())}" element="{_fmt(tube.triangles())}"
               rgba="0.2 0.5 0.9 1">
@@ -196,6 +199,29 @@ def tube_over_finger_mjcf(tube: FlexTube, material: FlexMaterial, finger: Finger
 {grasps}
   </equality>
 </mujoco>"""
+
+
+def _finger_capsule(finger: FingerSpec) -> BodyCapsule:
+    """The finger as a capsule whose rounded tip ends at the origin."""
+    return BodyCapsule("finger", (0.0, 0.0, -finger.length_m + finger.radius_m), (0.0, 0.0, -finger.radius_m),
+                       finger.radius_m)
+
+
+def tube_over_finger_mjcf(tube: FlexTube, material: FlexMaterial, finger: FingerSpec,
+                          rim_centre_m: tuple[float, float, float], tilt_rad: float = 0.0,
+                          timestep_s: float = 0.002, gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0)
+                          ) -> str:
+    """MJCF of one finger experiment: the finger, the mocap body ``grippers`` in the tube frame (rim centre
+    ``rim_centre_m``, tilted by ``tilt_rad`` about x), and the tube, whose grasp patches the grippers hold.
+
+    Gravity (``gravity_m_s2``, world frame) is off by default: a glove finger's fabric weighs ~1 g (0.01 N),
+    three orders below the contact and stretch forces of a pull, and without it the free tube keeps its
+    shape instead of collapsing onto the rim (a real glove keeps its shape by its knit).
+    """
+    quat = np.array([math.cos(tilt_rad / 2.0), math.sin(tilt_rad / 2.0), 0.0, 0.0])
+    pos = np.asarray(rim_centre_m, dtype=float)
+    return flex_tube_mjcf(tube, material, (_finger_capsule(finger),), finger.friction, pos, quat,
+                          tube.grasp_vertices(), pos, timestep_s, gravity_m_s2, "flex_tube_over_finger")
 
 
 @dataclass
@@ -231,7 +257,14 @@ def finger_contact_force(model: mujoco.MjModel, data: mujoco.MjData, finger_geom
 
 def finger_contacts(model: mujoco.MjModel, data: mujoco.MjData, finger_geom: int) -> tuple[F64, float]:
     """Total force (3,) [N] the contacts apply to the finger geom (world frame) and the sum of their normal
-    force magnitudes [N] (the load Coulomb friction scales with; normals around a finger cancel in the total).
+    force magnitudes [N] (see :func:`body_contacts`)."""
+    return body_contacts(model, data, frozenset((finger_geom,)))
+
+
+def body_contacts(model: mujoco.MjModel, data: mujoco.MjData, geoms: frozenset[int]) -> tuple[F64, float]:
+    """Total force (3,) [N] the contacts apply to the body geoms ``geoms`` (world frame) and the sum of their
+    normal force magnitudes [N] (the load Coulomb friction scales with; normals around a limb cancel in the
+    total).
 
     Contacts with no mobility (``efc_diagA`` ~ 0: fabric held rigidly, e.g. a vertex constrained into the
     finger by the grippers' hold) get meaningless solver forces (~1e15 N) and are left out.
@@ -241,15 +274,31 @@ def finger_contacts(model: mujoco.MjModel, data: mujoco.MjData, finger_geom: int
     f6 = np.zeros(6)
     for i in range(data.ncon):
         con = data.contact[i]
-        if finger_geom not in (con.geom[0], con.geom[1]) or con.efc_address < 0:
+        g0, g1 = int(con.geom[0]), int(con.geom[1])
+        if (g0 not in geoms and g1 not in geoms) or con.efc_address < 0:
             continue  # another pair, or a contact within the margin that is not in the constraint set
         if data.efc_diagA[con.efc_address] < NO_MOBILITY:
             continue
         mujoco.mj_contactForce(model, data, i, f6)
         f_world = con.frame.reshape(3, 3).T @ f6[:3]  # on geom[1], from geom[0]
-        total += f_world if con.geom[1] == finger_geom else -f_world
+        total += f_world if g1 in geoms else -f_world
         normal += abs(float(f6[0]))
     return total, normal
+
+
+def grasp_force(model: mujoco.MjModel, data: mujoco.MjData) -> F64:
+    """Force (3,) [N] the fabric applies to the grippers through the grasp constraints, world frame.
+
+    A ``<connect>`` constraint's three rows are world-frame position components with the Jacobian of
+    ``body1 - body2``: ``efc_force`` is the force on the grasped vertex (body1), and the gripper (body2) gets
+    its opposite. The connect equalities of these models are the grasps (the edges are a flex equality).
+    """
+    n = data.nefc
+    eq_rows = data.efc_type[:n] == int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+    ids = np.where(eq_rows, data.efc_id[:n], 0)
+    rows = eq_rows & (model.eq_type[ids] == int(mujoco.mjtEq.mjEQ_CONNECT))
+    f = data.efc_force[:n][rows]
+    return -f.reshape(-1, 3).sum(axis=0) if f.size else np.zeros(3)
 
 
 def _winds_around_axis(xy: F64) -> bool:
@@ -267,32 +316,41 @@ def _max_edge_stretch(pos: F64, rest: F64, edges: NDArray[np.int64]) -> float:
 
 
 class _Experiment:
-    """One compiled flex experiment: the model, the finger, the mesh's edges, and the stepping loop with
-    divergence detection shared by every experiment."""
+    """One compiled flex experiment: the model, the person's body geoms, the mesh's edges, and the stepping
+    loop with divergence detection shared by every experiment (glove finger, sleeve on an arm)."""
 
-    def __init__(self, tube: FlexTube, material: FlexMaterial, finger: FingerSpec,
-                 rim_centre_m: tuple[float, float, float], tilt_rad: float, timestep_s: float,
-                 gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
-        xml = tube_over_finger_mjcf(tube, material, finger, rim_centre_m, tilt_rad, timestep_s, gravity_m_s2)
+    def __init__(self, xml: str, tube: FlexTube, body_geoms: tuple[str, ...]) -> None:
         self.model = mujoco.MjModel.from_xml_string(xml)
         self.data = mujoco.MjData(self.model)
-        self.finger_id = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "finger")
+        self.body_ids = frozenset(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in body_geoms)
         mujoco.mj_forward(self.model, self.data)
         self.rest = self.data.flexvert_xpos.copy()
         tri = tube.triangles()
         self.edges = np.unique(np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]]), axis=1),
                                axis=0)
         self.p0 = self.data.mocap_pos[0].copy()
+        self.normal_n: list[float] = []
+        self.grasp_n: list[F64] = []
 
-    def run(self, velocity_m_s: F64, move_s: float, hold_s: float, sample_every: int
-            ) -> tuple[list[F64], list[float], str, float]:
+    @classmethod
+    def on_finger(cls, tube: FlexTube, material: FlexMaterial, finger: FingerSpec,
+                  rim_centre_m: tuple[float, float, float], tilt_rad: float, timestep_s: float,
+                  gravity_m_s2: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> _Experiment:
+        xml = tube_over_finger_mjcf(tube, material, finger, rim_centre_m, tilt_rad, timestep_s, gravity_m_s2)
+        return cls(xml, tube, ("finger",))
+
+    def run(self, velocity_m_s: F64, move_s: float, hold_s: float, sample_every: int,
+            on_sample: Callable[[mujoco.MjData], None] | None = None) -> tuple[list[F64], list[float], str, float]:
         """Move the grippers at ``velocity_m_s`` (3,) for ``move_s``, hold ``hold_s``; return the sampled
-        finger forces (world, [N]), the sample times [s], a divergence detail ("" if none) and the wall time."""
+        body contact forces (world, [N]), the sample times [s], a divergence detail ("" if none) and the
+        wall time. Each sample also appends the contacts' normal load to ``normal_n`` and the grasp force
+        (:func:`grasp_force`) to ``grasp_n``, and calls ``on_sample(data)``."""
         m, d = self.model, self.data
         n_steps = int(round((move_s + hold_s) / m.opt.timestep))
         forces: list[F64] = []
         times: list[float] = []
-        self.normal_n: list[float] = []
+        self.normal_n = []
+        self.grasp_n = []
         t0 = time.perf_counter()
         for k in range(n_steps):
             d.mocap_pos[0] = self.p0 + velocity_m_s * min(d.time, move_s)
@@ -306,10 +364,13 @@ class _Experiment:
             if stretch > MAX_EDGE_STRETCH:
                 return forces, times, (f"step {k + 1}: an edge stretched {stretch:.1f}x its rest length"
                                        f" (> {MAX_EDGE_STRETCH})"), time.perf_counter() - t0
-            f, n = finger_contacts(m, d, self.finger_id)
+            f, n = body_contacts(m, d, self.body_ids)
             forces.append(f)
             self.normal_n.append(n)
+            self.grasp_n.append(grasp_force(m, d))
             times.append(float(d.time))
+            if on_sample is not None:
+                on_sample(d)
         return forces, times, "", time.perf_counter() - t0
 
 
@@ -332,7 +393,7 @@ def pull_onto_tip(tube: FlexTube, material: FlexMaterial, finger: FingerSpec, la
     """
     if not (math.isfinite(lateral_m) and math.isfinite(tilt_rad)):
         raise InputError(f"pull_onto_tip: lateral_m and tilt_rad must be finite, got {lateral_m}, {tilt_rad}")
-    ex = _Experiment(tube, material, finger, (0.0, lateral_m, start_height_m), tilt_rad, timestep_s)
+    ex = _Experiment.on_finger(tube, material, finger, (0.0, lateral_m, start_height_m), tilt_rad, timestep_s)
     forces, _, detail, wall = ex.run(np.array([0.0, 0.0, -speed_m_s]), pull_m / speed_m_s, 0.1, sample_every)
     trace = [(float(f[0]), float(f[1]), float(f[2])) for f in forces]
     steps = int(round(ex.data.time / timestep_s))
@@ -380,7 +441,7 @@ def drag_along_finger(tube: FlexTube, material: FlexMaterial, finger: FingerSpec
     """
     if not (math.isfinite(load_m_s2) and load_m_s2 > 0):
         raise InputError(f"drag_along_finger: load_m_s2 must be finite and > 0, got {load_m_s2}")
-    ex = _Experiment(tube, material, finger, (0.0, 0.0, -depth_m), math.pi, timestep_s, (0.0, -load_m_s2, 0.0))
+    ex = _Experiment.on_finger(tube, material, finger, (0.0, 0.0, -depth_m), math.pi, timestep_s, (0.0, -load_m_s2, 0.0))
     _, _, detail, wall0 = ex.run(np.zeros(3), 0.0, settle_s, 10)
     if detail:
         return FrictionRun(float("nan"), float("nan"), detail, wall0, ex.data.time)
@@ -396,5 +457,6 @@ def drag_along_finger(tube: FlexTube, material: FlexMaterial, finger: FingerSpec
     return FrictionRun(float(np.mean([ex.normal_n[k] for k in steady])), axial, "", wall0 + wall, sim_s)
 
 
-__all__ = ["FingerSpec", "FlexMaterial", "FlexRun", "FlexTube", "FrictionRun", "drag_along_finger",
-           "finger_contact_force", "finger_contacts", "pull_onto_tip", "tube_over_finger_mjcf"]
+__all__ = ["FingerSpec", "FlexMaterial", "FlexRun", "FlexTube", "FrictionRun", "body_contacts", "drag_along_finger",
+           "finger_contact_force", "finger_contacts", "flex_tube_mjcf", "grasp_force", "pull_onto_tip",
+           "tube_over_finger_mjcf"]
