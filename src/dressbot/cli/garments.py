@@ -4,6 +4,8 @@ and measure how often the reduced-order rules agree with the cloth."""
 from __future__ import annotations
 
 import argparse
+import math
+import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -12,6 +14,8 @@ from dressbot.core.io import dumps_json, write_json
 
 #: garments with a flex reference model, and the ones still to come
 FLEX_GARMENTS = ("glove",)
+#: garments ``compare`` supports (the T-shirt sleeve has no calibration yet)
+COMPARE_GARMENTS = ("glove", "tshirt")
 PLANNED = ("tshirt", "jacket")
 
 
@@ -25,18 +29,93 @@ def register(parser: argparse.ArgumentParser) -> None:
                    help="versioned parameter file to write")
     c.add_argument("--json", action="store_true", help="print the result as JSON")
     c.set_defaults(func=_calibrate)
-    k = sub.add_parser("compare", help="reduced-order vs flex outcomes of openings pulled over a fingertip")
-    k.add_argument("--garment", default="glove", help=f"one of {', '.join(FLEX_GARMENTS)}")
-    k.add_argument("--n", type=int, default=200, help="sampled configurations")
-    k.add_argument("--seed", type=int, default=0)
+    k = sub.add_parser("compare", help="reduced-order vs flex outcomes: openings over a fingertip (glove), "
+                                       "a sleeve over the mannequin arm at Fig. 6 inclinations (tshirt)")
+    k.add_argument("--garment", default="glove", help=f"one of {', '.join(COMPARE_GARMENTS)}")
+    k.add_argument("--n", type=int, default=200, help="sampled configurations (glove)")
+    k.add_argument("--seed", type=int, default=0, help="sampling seed (glove)")
+    k.add_argument("--angles", default="-45:45:15",
+                   help="tshirt: inclinations [deg], 'first:last:step' or comma-separated (Fig. 6 range: +-45 deg)")
+    k.add_argument("--speed", type=float, default=0.1, help="tshirt: gripper speed along the arm [m/s]")
+    k.add_argument("--orientation", choices=("demo", "aligned"), default="demo",
+                   help="tshirt: gripper approach axis as taught on the 0 deg arm (seed 001) or along each arm")
+    k.add_argument("--offsets-mm", default="0",
+                   help="tshirt: sideways errors of the gripper path from the arm axis [mm], comma-separated")
     k.add_argument("--json", action="store_true", help="print the result as JSON")
     k.set_defaults(func=_compare)
 
 
-def _check_garment(name: str) -> None:
-    if name not in FLEX_GARMENTS:
-        later = f" ({', '.join(PLANNED)} have no flex model yet)" if name in PLANNED else ""
-        raise InputError(f"--garment: {name!r} is not one of {', '.join(FLEX_GARMENTS)}{later}")
+def _check_garment(name: str, known: tuple[str, ...] = FLEX_GARMENTS) -> None:
+    if name not in known:
+        later = (f" ({', '.join(p for p in PLANNED if p not in known)} have no flex model for this yet)"
+                 if name in PLANNED else "")
+        raise InputError(f"--garment: {name!r} is not one of {', '.join(known)}{later}")
+
+
+def _angles(text: str) -> list[float]:
+    """``first:last:step`` (inclusive) or a comma-separated list of inclinations [deg]."""
+    try:
+        if ":" in text:
+            first, last, step = (float(v) for v in text.split(":"))
+            if step <= 0 or last < first:
+                raise ValueError
+            out = [first + k * step for k in range(int(math.floor((last - first) / step + 1e-9)) + 1)]
+        else:
+            out = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"--angles: expected 'first:last:step' (step > 0) or comma-separated degrees, "
+                         f"got {text!r}") from None
+    if not out or any(not (math.isfinite(a) and -80.0 <= a <= 80.0) for a in out) or len(set(out)) != len(out):
+        raise InputError(f"--angles: expected distinct inclinations within +-80 deg, got {text!r}")
+    return out
+
+
+def _compare_tshirt(args: argparse.Namespace) -> int:
+    from dressbot.garments.flex.compare import compare_tshirt_sleeve
+    from dressbot.garments.tshirt import TShirtParams
+    from dressbot.tasks.tshirt.mannequin import Mannequin
+    from dressbot.tasks.tshirt.system import TShirtScenario
+    from dressbot.tasks.tshirt.teach import TeachParams
+
+    angles = _angles(args.angles)
+    try:
+        offsets = tuple(float(v) / 1000.0 for v in args.offsets_mm.split(","))
+    except ValueError:
+        raise InputError(f"--offsets-mm: expected comma-separated millimetres, got {args.offsets_mm!r}") from None
+    if any(not (math.isfinite(o) and abs(o) <= 0.3) for o in offsets):
+        raise InputError(f"--offsets-mm: expected finite offsets within +-300 mm, got {args.offsets_mm!r}")
+    if not (math.isfinite(args.speed) and 0.0 < args.speed <= 1.0):
+        raise InputError(f"--speed: expected 0 < speed <= 1 m/s, got {args.speed}")
+    # seed 001's mannequin arm at each inclination (the robot's left arm dresses it), fingertips first
+    chains = {a: Mannequin(a).arms["left"].segments for a in angles}
+    # seed 001 keeps the taught orientation: the approach axis of the demonstration (the hand axis at the
+    # demonstrated inclination)
+    demo = Mannequin(TShirtScenario().demo_inclination_deg).arms["left"].segments[0].axis
+    approach = demo if args.orientation == "demo" else None
+    teach = TeachParams()  # the taught path: from 2 cm before the fingertips to 6 cm before the shoulder
+    t0 = time.perf_counter()
+    cmp = compare_tshirt_sleeve(chains, TShirtParams(), -teach.pre_entry_m, teach.goal_before_shoulder_m,
+                                speed_m_s=args.speed, approach_axis=approach,
+                                lateral_offsets_m=offsets, progress=not args.json)
+    wall = time.perf_counter() - t0
+    result = {"garment": "tshirt", "angles_deg": angles, "speed_m_s": args.speed, "orientation": args.orientation,
+              "offsets_m": list(offsets),
+              "agreement": round(cmp.agreement, 4), "outcome_agreement": round(cmp.outcome_agreement, 4),
+              "flex_wall_s": round(cmp.wall_s, 2), "flex_sim_s": round(cmp.sim_s, 2),
+              "flex_real_time_factor": round(cmp.real_time_factor, 3), "wall_s": round(wall, 2), "rows": cmp.rows}
+    if args.json:
+        print(dumps_json(result))
+        return 0
+    print(f"sleeve over the mannequin arm, {len(cmp.rows)} runs at {args.speed} m/s, {args.orientation} "
+          f"orientation: agreement "
+          f"{100 * cmp.agreement:.0f} % (outcome only {100 * cmp.outcome_agreement:.0f} %)")
+    for r in cmp.rows:
+        print(f"  {r['inclination_deg']:6.1f} deg {1000 * r['lateral_m']:5.0f} mm  flex {r['flex']:>14} {r['flex_depth']:<11}  reduced-order "
+              f"{r['reduced_order']:>14} {r['reduced_order_depth']:<11}  force p95 {r['flex_grasp_force_p95_n']:.2f} / "
+              f"{r['reduced_order_force_p95_n']:.2f} N (rms diff {r['force_rms_diff_n']:.2f} N)")
+    print(f"flex: {cmp.sim_s:.1f} s simulated in {cmp.wall_s:.1f} s ({cmp.real_time_factor:.2f}x real time); "
+          f"total {wall:.1f} s")
+    return 0
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -44,7 +123,9 @@ def _compare(args: argparse.Namespace) -> int:
     from dressbot.garments.glove import GloveModel
     from dressbot.tasks.glove.scenario import FREE_OFFSET_SIGMA_M, TILT_MAX_DEG
 
-    _check_garment(args.garment)
+    _check_garment(args.garment, COMPARE_GARMENTS)
+    if args.garment == "tshirt":
+        return _compare_tshirt(args)
     if args.n < 1:
         raise InputError(f"--n: expected >= 1, got {args.n}")
     # seed 000's initial-state distribution: free glove-finger offsets N(0, 12 mm), tilt U(0, 25 deg)

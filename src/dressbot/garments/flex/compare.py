@@ -6,6 +6,11 @@ confusion matrix. The reduced-order prediction is ``garments.tube.ring_enters_ti
 opening that does not enter is *caught* when its rim meets the fingertip (a ring of radius ``r`` whose
 centre is within ``r + rho`` of the axis) and *slid_off* otherwise — the rigid-ring geometry the glove
 model uses when an opening stays at a tip.
+
+The T-shirt comparison (:func:`compare_tshirt_sleeve`) pulls the flex sleeve
+(:func:`~dressbot.garments.flex.sleeve.pull_sleeve_over_arm`) and steps the reduced-order
+:class:`~dressbot.garments.tshirt.ArmholeModel` along the same gripper path, one arm chain per inclination,
+and classifies both ends the same way (:func:`reduced_order_sleeve_outcome`).
 """
 
 from __future__ import annotations
@@ -15,11 +20,18 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 from tqdm import tqdm
+
+import time
+from dataclasses import replace
+from typing import Any
 
 from dressbot.core.geometry import BodyCapsule
 from dressbot.core.rng import substream
+from dressbot.garments.flex.sleeve import JERSEY, FlexSleeve, depth_class, path_side, pull_sleeve_over_arm
 from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, Outcome, pull_onto_tip
+from dressbot.garments.tshirt import ArmholeModel, TShirtParams
 from dressbot.garments.tube import ring_enters_tip
 
 OUTCOMES: tuple[Outcome, ...] = ("entered", "caught", "slid_off", "diverged")
@@ -91,4 +103,124 @@ def compare_glove_entry(n: int, seed: int, lateral_sigma_m: float, tilt_max_deg:
     return out
 
 
-__all__ = ["Comparison", "OUTCOMES", "compare_glove_entry", "reduced_order_outcome"]
+def reduced_order_sleeve_outcome(model: ArmholeModel, gripper_depth_m: float, stuck_lag_m: float) -> tuple[str, str]:
+    """Outcome and depth class of an armhole at the end of a pull, by the flex sleeve's rules: caught on the
+    fingers -> ``stuck_on_hand``; on the arm but lagging the grippers' armhole centre by more than
+    ``stuck_lag_m`` -> ``stuck_on_hand`` / ``stuck_on_elbow`` (by where it is); on the arm -> ``on_arm`` with
+    :func:`~dressbot.garments.flex.sleeve.depth_class`; missed or back before the fingertips ->
+    ``slid_off``; slipped out of the gripper -> ``dropped`` (the flex grasp cannot drop)."""
+    st = model.state
+    if st.state == "caught_fingers":
+        return "stuck_on_hand", ""
+    if st.state == "dropped":
+        return "dropped", ""
+    if st.state != "on_arm":
+        return "slid_off", ""
+    if gripper_depth_m - st.depth_m > stuck_lag_m:
+        return ("stuck_on_hand" if st.depth_m < model.chain[0].length_m else "stuck_on_elbow"), ""
+    return "on_arm", depth_class(st.depth_m, model.chain)
+
+
+def run_reduced_order_sleeve(params: TShirtParams, chain: tuple[BodyCapsule, ...], start_depth_m: float,
+                             end_depth_m: float, speed_m_s: float, hold_s: float, dt_s: float, stuck_lag_m: float,
+                             approach_axis: NDArray[np.float64] | None = None, lateral_m: float = 0.0
+                             ) -> dict[str, Any]:
+    """Step an ``ArmholeModel`` every ``dt_s`` along the flex pull's gripper path (straight along the hand
+    axis at ``speed_m_s``, approach axis ``approach_axis`` (default the hand axis), grasp ``hang_m`` above
+    the armhole centre in the armhole plane, as :func:`~dressbot.garments.tshirt.ring_frame` hangs it,
+    displaced ``lateral_m`` along :func:`~dressbot.garments.flex.sleeve.path_side`);
+    return its outcome, depth class, final depth [m] and the gripper-force magnitudes [N] per step."""
+    model = ArmholeModel(params, chain)
+    hand = chain[0]
+    a = hand.axis
+    n_app = a if approach_axis is None else np.asarray(approach_axis, dtype=float) / np.linalg.norm(approach_axis)
+    up = np.array([0.0, 0.0, 1.0]) - float(n_app[2]) * n_app
+    up /= np.linalg.norm(up)
+    side = lateral_m * path_side(a)
+    pull_s = (end_depth_m - start_depth_m) / speed_m_s
+    n = int(round((pull_s + hold_s) / dt_s)) + 1
+    t = np.arange(n) * dt_s
+    force = []
+    for ti in t:
+        centre = hand.point_at_depth(start_depth_m + speed_m_s * min(float(ti), pull_s)) + side
+        upd = model.update(float(ti), centre + params.hang_m * up, n_app)
+        force.append(float(np.linalg.norm(upd.force_on_gripper_n)))
+    outcome, depth = reduced_order_sleeve_outcome(model, end_depth_m, stuck_lag_m)
+    return {"outcome": outcome, "depth": depth, "depth_m": float(model.state.depth_m), "t_s": t,
+            "force_n": np.asarray(force), "events": [e for _, e in model.state.events]}
+
+
+@dataclass
+class SleeveComparison:
+    """Flex sleeve vs reduced-order armhole, one row per inclination."""
+
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    wall_s: float = 0.0
+    sim_s: float = 0.0
+
+    @property
+    def agreement(self) -> float:
+        """Share of rows whose outcome and depth class agree."""
+        n = len(self.rows)
+        return sum(1 for r in self.rows if r["agree"]) / n if n else float("nan")
+
+    @property
+    def outcome_agreement(self) -> float:
+        """Share of rows whose outcome agrees (depth class ignored)."""
+        n = len(self.rows)
+        return sum(1 for r in self.rows if r["flex"] == r["reduced_order"]) / n if n else float("nan")
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_s / self.wall_s if self.wall_s > 0 else float("inf")
+
+
+def compare_tshirt_sleeve(chains: dict[float, tuple[BodyCapsule, ...]], params: TShirtParams,
+                          start_depth_m: float, end_before_shoulder_m: float, speed_m_s: float = 0.1,
+                          sleeve: FlexSleeve | None = None, material: FlexMaterial | None = None,
+                          stuck_lag_m: float = 0.1, hold_s: float = 0.2, timestep_s: float = 0.002,
+                          sample_every: int = 10, approach_axis: NDArray[np.float64] | None = None,
+                          lateral_offsets_m: tuple[float, ...] = (0.0,), progress: bool = False) -> SleeveComparison:
+    """For each inclination [deg] -> arm chain (hand, forearm, upper arm), pull the flex sleeve from
+    ``start_depth_m`` to ``end_before_shoulder_m`` before the shoulder along the chain and step the
+    reduced-order armhole along the same path (gripper approach axis ``approach_axis`` for every chain, e.g.
+    the taught one; None: each chain's hand axis), at each of ``lateral_offsets_m`` (sideways path errors);
+    one row per inclination and offset with both outcomes, their agreement,
+    the grasp-force percentiles and the RMS difference of the force magnitudes (reduced-order sampled at
+    the flex samples' times)."""
+    sleeve = sleeve or FlexSleeve.from_tshirt(params.armhole_radius_m, params.hang_m)
+    material = material or replace(JERSEY, friction=params.friction_coefficient)
+    out = SleeveComparison()
+    cases = [(inc, off) for inc in sorted(chains) for off in lateral_offsets_m]
+    for inc, off in tqdm(cases, desc="flex sleeves", unit="run", disable=not progress):
+        chain = chains[inc]
+        end = sum(c.length_m for c in chain) - end_before_shoulder_m
+        t0 = time.perf_counter()
+        run = pull_sleeve_over_arm(chain, start_depth_m, end, sleeve, material, params.friction_coefficient,
+                                   speed_m_s=speed_m_s, hold_s=hold_s, timestep_s=timestep_s,
+                                   sample_every=sample_every, stuck_lag_m=stuck_lag_m, approach_axis=approach_axis,
+                                   lateral_m=off)
+        out.wall_s += time.perf_counter() - t0
+        out.sim_s += run.sim_s
+        ro = run_reduced_order_sleeve(params, chain, start_depth_m, end, speed_m_s, hold_s,
+                                      sample_every * timestep_s, stuck_lag_m, approach_axis, off)
+        flex_f = np.linalg.norm(np.asarray(run.grasp_force_n).reshape(-1, 3), axis=1)
+        ro_f = np.interp(np.asarray(run.t_s), ro["t_s"], ro["force_n"]) if len(run.t_s) else np.zeros(0)
+        rms = float(np.sqrt(np.mean((flex_f - ro_f) ** 2))) if flex_f.size else float("nan")
+        out.rows.append({
+            "inclination_deg": float(inc), "lateral_m": float(off),
+            "flex": run.outcome, "flex_depth": run.depth, "flex_rim_depth_m": round(run.rim_depth_m, 4),
+            "reduced_order": ro["outcome"], "reduced_order_depth": ro["depth"],
+            "reduced_order_depth_m": round(ro["depth_m"], 4), "reduced_order_events": ro["events"],
+            "agree": run.outcome == ro["outcome"] and run.depth == ro["depth"],
+            "flex_grasp_force_p95_n": round(run.grasp_force_p95_n, 4),
+            "reduced_order_force_p95_n": round(float(np.percentile(ro["force_n"], 95)), 4),
+            "force_rms_diff_n": round(rms, 4),
+            "flex_detail": run.detail,
+            "flex_real_time_factor": round(run.real_time_factor, 3),
+        })
+    return out
+
+
+__all__ = ["Comparison", "OUTCOMES", "SleeveComparison", "compare_glove_entry", "compare_tshirt_sleeve",
+           "reduced_order_outcome", "reduced_order_sleeve_outcome", "run_reduced_order_sleeve"]

@@ -158,6 +158,13 @@ def depth_class(depth_m: float, chain: tuple[BodyCapsule, ...]) -> Depth:
     return "past_hand" if depth_m >= hand else "on_hand"
 
 
+def path_side(axis: F64) -> F64:
+    """Horizontal unit vector (3,) normal to ``axis``: the direction of a sideways path error."""
+    side = np.cross(np.array([0.0, 0.0, 1.0]), axis)
+    n = float(np.linalg.norm(side))
+    return side / n if n > 1e-9 else np.array([0.0, 1.0, 0.0])
+
+
 def _frame(axis: F64) -> tuple[F64, F64]:
     """Rotation (3, 3) of the sleeve frame (z = -axis, y = world up in the armhole plane) and its quaternion."""
     z = -axis / np.linalg.norm(axis)
@@ -176,9 +183,13 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
                          sleeve: FlexSleeve | None = None, material: FlexMaterial = JERSEY, skin_friction: float = 0.45,
                          speed_m_s: float = 0.1, settle_s: float = 0.3, hold_s: float = 0.2,
                          timestep_s: float = 0.002, sample_every: int = 10, stuck_lag_m: float = 0.1,
-                         gravity: bool = True) -> SleeveRun:
+                         gravity: bool = True, approach_axis: F64 | None = None, lateral_m: float = 0.0
+                         ) -> SleeveRun:
     """Pull the sleeve's armhole along ``chain`` (hand, forearm, upper arm) from ``start_depth_m`` (negative:
     beyond the fingertips) to ``end_depth_m`` along the hand axis, in a straight line at ``speed_m_s``.
+    The armhole plane is normal to the grippers' ``approach_axis`` (3,) (default: the hand axis; seed 001
+    keeps the taught orientation, so on an inclined arm the armhole starts tilted to it). The path is
+    displaced ``lateral_m`` sideways (:func:`path_side`) from the hand axis (an error of the planned path).
 
     The armhole starts centred on the hand axis (the grasp point ``hang_m`` above it), the cloth settles
     under gravity for ``settle_s`` with the grippers still, then the grippers move and hold ``hold_s`` at
@@ -198,9 +209,9 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
     tube = sleeve.tube()
     hand = chain[0]
     a = hand.axis
-    R, q = _frame(a)
+    R, q = _frame(a if approach_axis is None else np.asarray(approach_axis, dtype=float))
     up = R[:, 1]
-    centre0 = hand.point_at_depth(start_depth_m)
+    centre0 = hand.point_at_depth(start_depth_m) + lateral_m * path_side(a)
     grip0 = centre0 + sleeve.hang_m * up
     g = (0.0, 0.0, -GRAVITY_M_S2) if gravity else (0.0, 0.0, 0.0)
     xml = flex_tube_mjcf(tube, material, chain, skin_friction, centre0, q, sleeve.grasp_vertices(), grip0,
@@ -250,4 +261,4 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
                      rim_trace)
 
 
-__all__ = ["JERSEY", "FlexSleeve", "SleeveRun", "chain_depth", "depth_class", "pull_sleeve_over_arm"]
+__all__ = ["JERSEY", "FlexSleeve", "SleeveRun", "chain_depth", "depth_class", "path_side", "pull_sleeve_over_arm"]
