@@ -110,9 +110,10 @@ def _compare_tshirt(args: argparse.Namespace) -> int:
           f"orientation: agreement "
           f"{100 * cmp.agreement:.0f} % (outcome only {100 * cmp.outcome_agreement:.0f} %)")
     for r in cmp.rows:
-        print(f"  {r['inclination_deg']:6.1f} deg {1000 * r['lateral_m']:5.0f} mm  flex {r['flex']:>14} {r['flex_depth']:<11}  reduced-order "
-              f"{r['reduced_order']:>14} {r['reduced_order_depth']:<11}  force p95 {r['flex_grasp_force_p95_n']:.2f} / "
-              f"{r['reduced_order_force_p95_n']:.2f} N (rms diff {r['force_rms_diff_n']:.2f} N)")
+        print(f"  {r['inclination_deg']:6.1f} deg {1000 * r['lateral_m']:5.0f} mm  flex {r['flex']:>14} "
+              f"{r['flex_depth']:<11}  reduced-order {r['reduced_order']:>14} {r['reduced_order_depth']:<11}  "
+              f"force p95 {r['flex_grasp_force_p95_n']:.2f} / {r['reduced_order_force_p95_n']:.2f} N "
+              f"(rms diff {r['force_rms_diff_n']:.2f} N)")
     print(f"flex: {cmp.sim_s:.1f} s simulated in {cmp.wall_s:.1f} s ({cmp.real_time_factor:.2f}x real time); "
           f"total {wall:.1f} s")
     return 0

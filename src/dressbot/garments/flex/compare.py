@@ -16,16 +16,15 @@ and classifies both ends the same way (:func:`reduced_order_sleeve_outcome`).
 from __future__ import annotations
 
 import math
+import time
 from collections import Counter
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from tqdm import tqdm
-
-import time
-from dataclasses import replace
-from typing import Any
 
 from dressbot.core.geometry import BodyCapsule
 from dressbot.core.rng import substream
@@ -175,7 +174,7 @@ class SleeveComparison:
         return self.sim_s / self.wall_s if self.wall_s > 0 else float("inf")
 
 
-def compare_tshirt_sleeve(chains: dict[float, tuple[BodyCapsule, ...]], params: TShirtParams,
+def compare_tshirt_sleeve(chains: Mapping[float, tuple[BodyCapsule, ...]], params: TShirtParams,
                           start_depth_m: float, end_before_shoulder_m: float, speed_m_s: float = 0.1,
                           sleeve: FlexSleeve | None = None, material: FlexMaterial | None = None,
                           stuck_lag_m: float = 0.1, hold_s: float = 0.2, timestep_s: float = 0.002,

@@ -139,7 +139,7 @@ def chain_depth(point: F64, chain: tuple[BodyCapsule, ...]) -> tuple[float, int]
         lat = float(np.linalg.norm(point - c.point_at_depth(s)))
         # the first segment is unclamped before its tip (a rim in front of the fingertips has a negative depth)
         if k == 0:
-            s = float(min((point - c.tip_array) @ c.axis, c.length_m))
+            s = min(float((point - c.tip_array) @ c.axis), c.length_m)
         if lat < best[0] - 1e-12:
             best = (lat, offset + s, k)
         offset += c.length_m
@@ -250,7 +250,7 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
         outcome = "stuck_on_hand" if depth < hand.length_m else "stuck_on_elbow"
     else:
         cap = chain[k]
-        s = float(np.clip((pos[tube.rim()] - cap.tip_array) @ cap.axis, 0.0, cap.length_m).mean())
+        s = float(np.mean(np.clip((pos[tube.rim()] - cap.tip_array) @ cap.axis, 0.0, cap.length_m)))
         rel = pos[tube.rim()] - cap.point_at_depth(s)
         Rc, _ = _frame(cap.axis)
         if _winds_around_axis(np.column_stack([rel @ Rc[:, 0], rel @ Rc[:, 1]])) and depth > 0.0:

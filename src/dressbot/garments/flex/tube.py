@@ -441,7 +441,8 @@ def drag_along_finger(tube: FlexTube, material: FlexMaterial, finger: FingerSpec
     """
     if not (math.isfinite(load_m_s2) and load_m_s2 > 0):
         raise InputError(f"drag_along_finger: load_m_s2 must be finite and > 0, got {load_m_s2}")
-    ex = _Experiment.on_finger(tube, material, finger, (0.0, 0.0, -depth_m), math.pi, timestep_s, (0.0, -load_m_s2, 0.0))
+    ex = _Experiment.on_finger(tube, material, finger, (0.0, 0.0, -depth_m), math.pi, timestep_s,
+                               (0.0, -load_m_s2, 0.0))
     _, _, detail, wall0 = ex.run(np.zeros(3), 0.0, settle_s, 10)
     if detail:
         return FrictionRun(float("nan"), float("nan"), detail, wall0, ex.data.time)
