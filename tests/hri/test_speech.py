@@ -99,7 +99,7 @@ def test_every_table_ii_utterance_is_recognised(recognizer, utterance: str) -> N
 def test_out_of_grammar_speech_is_rejected(recognizer, utterance: str) -> None:  # type: ignore[no-untyped-def]
     rec = recognizer.recognize(synthesize(utterance))
     assert not rec.accepted and rec.tag is None, rec
-    assert rec.reason in ("no_speech", "partial", "out_of_grammar", "near_miss")
+    assert rec.reason in ("no_speech", "partial", "out_of_grammar", "ambiguous")
 
 
 def test_silence_is_rejected(recognizer) -> None:  # type: ignore[no-untyped-def]
@@ -118,6 +118,7 @@ def test_cli_recognize_json_any_rate(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert main(["hri", "recognize", str(path), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["text"] == "take the green shoe" and out["tag"] == "green" and out["accepted"] is True
+    assert 0.5 <= out["confidence"] <= 1.0 and out["reason"] == "ok"
 
 
 def test_vocabulary_phrases() -> None:
@@ -126,31 +127,96 @@ def test_vocabulary_phrases() -> None:
     assert phrase("approach") == "please, approach"
 
 
-def test_near_miss_grammar_has_no_command_and_complete_dictionary(recognizer) -> None:  # type: ignore[no-untyped-def]
-    from dressbot.hri.grammar import NEAR_MISS_JSGF, NEAR_MISS_SENTENCES
-
-    assert not set(NEAR_MISS_SENTENCES) & set(UTTERANCES)
-    assert "take the purple shoe" in NEAR_MISS_SENTENCES and "take the purple shoe" in NEAR_MISS_JSGF
-    # the decoder loaded both grammars (a missing pronunciation would have raised)
-    assert recognizer.config.near_miss
+#: the misrecognitions of issue 15 (default voice, clean): each was accepted as a command before
+ISSUE_15_NEAR_MISSES = ["take the violet shoe", "bring me the red shoes", "that is not ok"]
 
 
-def test_rejection_roc_rates_and_operating_point() -> None:
-    from dressbot.hri.rejection_roc import analyse, rates
+@needs_espeak
+@pytest.mark.parametrize("utterance", ISSUE_15_NEAR_MISSES)
+def test_issue_15_near_misses_are_rejected(recognizer, utterance: str) -> None:  # type: ignore[no-untyped-def]
+    rec = recognizer.recognize(synthesize(utterance))
+    assert not rec.accepted and rec.tag is None, rec
+    assert rec.confidence < 0.5
 
-    def rec(split: str, kind: str, margin: float, tag: str | None = "blue", reason: str = "ok"):  # type: ignore[no-untyped-def]
-        return {"split": split, "kind": kind, "reason": reason, "tag": tag, "want": "blue" if kind == "in" else None,
-                "margin": margin}
 
-    recs = []
-    for split in ("selection", "evaluation"):
-        recs += [rec(split, "in", m) for m in (-2.0, -1.0, -0.5, 0.4)]
-        recs += [rec(split, "near", m) for m in (-0.8, 0.5, 1.5, 2.0)]
-        recs += [rec(split, "far", 3.0, reason="out_of_grammar")]
-    before = rates(recs[:9], None)
-    assert before["false_reject"] == 0.0 and before["false_accept_near"] == 1.0 and before["false_accept_far"] == 0.0
-    res = analyse(recs)
-    # the strictest margin that rejects no command more than before (FR rise <= 2 %): just above 0.4
-    assert res["chosen_margin_nats_per_frame"] == pytest.approx(0.4)
-    assert res["evaluation"]["after"]["false_accept_near"] == pytest.approx(0.25)
-    assert res["evaluation"]["after"]["false_reject"] == 0.0
+@needs_espeak
+def test_move_back_in_a_scottish_voice_is_never_up(recognizer) -> None:  # type: ignore[no-untyped-def]
+    # issue 15: "move back" was accepted as "up"; the N-best margin test rejects the ambiguous decode
+    rec = recognizer.recognize(synthesize("move back", voice="en-gb-scotland"))
+    assert rec.tag in (None, "back"), rec
+    assert rec.text == "move back" or not rec.accepted
+
+
+def test_decide_tests_and_confidence() -> None:
+    from dressbot.hri.speech import RecognizerConfig, decide
+
+    cfg = RecognizerConfig(word_max_gap=(("move", 2.0), ("up", 3.0), ("<sil>", 1.5), ("stop", 4.0)))
+    at_threshold = decide("move up", [("move", 30, 2.0), ("up", 20, 3.0)], 1.0, cfg)
+    assert at_threshold.accepted and at_threshold.tag == "up"
+    assert at_threshold.confidence == pytest.approx(0.5)  # exactly at the word threshold
+    over = decide("move up", [("move", 30, 1.0), ("up", 20, 3.2)], 1.0, cfg)
+    assert not over.accepted and over.reason == "out_of_grammar" and over.worst_word == "up"
+    assert over.gap_excess_nats_per_frame == pytest.approx(0.2)
+    # a silence forced over speech counts like a word (unknown fillers use the <sil> threshold)
+    sil = decide("move up", [("move", 30, 1.0), ("[NOISE]", 20, 1.6), ("up", 20, 1.0)], 1.0, cfg)
+    assert not sil.accepted and sil.worst_word == "[NOISE]"
+    # a close runner-up with another tag rejects a motion command, but not "stop"
+    amb = decide("move up", [("move", 30, 1.0), ("up", 20, 1.0)], 0.05, cfg)
+    assert not amb.accepted and amb.reason == "ambiguous" and amb.confidence < 0.5
+    stop = decide("stop", [("stop", 30, 1.0)], 0.01, cfg)
+    assert stop.accepted and stop.tag == "stop" and stop.confidence > 0.5
+    lenient = decide("move up", [("move", 30, 1.0), ("up", 20, 3.2)], 1.0,
+                     RecognizerConfig(word_max_gap=cfg.word_max_gap, gap_offset=0.5))
+    assert lenient.accepted
+
+
+def test_skip_confirmation_threshold_is_above_acceptance() -> None:
+    from dressbot.hri.speech import SKIP_CONFIRMATION_MIN_CONFIDENCE, skip_confirmation_allowed
+
+    assert 0.5 < SKIP_CONFIRMATION_MIN_CONFIDENCE <= 1.0
+    assert skip_confirmation_allowed(SKIP_CONFIRMATION_MIN_CONFIDENCE)
+    assert not skip_confirmation_allowed(SKIP_CONFIRMATION_MIN_CONFIDENCE - 0.01)
+
+
+def test_eval_set_parts_are_disjoint_speakers() -> None:
+    from dressbot.hri.rejection_roc import load_eval_set
+
+    tun, held = load_eval_set("tuning"), load_eval_set("heldout")
+    tv = {v for v, _r, _p in tun.speakers}
+    hv = {v for v, _r, _p in held.speakers}
+    assert not tv & hv
+    # no held-out variant is used in tuning (a variant is the part after '+')
+    assert not {v.split("+")[1] for v in hv} & {v.split("+")[1] for v in tv if "+" in v}
+    for part in (tun, held):
+        assert {t for t, e, g in part.items if g == "in"} == set(UTTERANCES)
+        assert all(e == "reject" for _t, e, g in part.items if g != "in")
+        assert any(s == float("inf") for s in part.snr_db) and min(part.snr_db) == 15.0
+    assert {"take the violet shoe", "bring me the red shoes", "that is not ok"} <= {t for t, _e, _g in held.items}
+
+
+def test_eval_set_rejects_unknown_split() -> None:
+    from dressbot.core.errors import InputError
+    from dressbot.hri.rejection_roc import load_eval_set
+
+    with pytest.raises(InputError, match="unknown split"):
+        load_eval_set("test")
+
+
+def test_threshold_fit_and_rates_on_records() -> None:
+    from dressbot.hri.rejection_roc import fit_word_thresholds, rates
+    from dressbot.hri.speech import RecognizerConfig
+
+    def rec(text: str, expect: str, group: str, decoded: str, gaps: list[list[object]]):  # type: ignore[no-untyped-def]
+        return {"text": text, "expect": expect, "group": group, "decoded": decoded, "complete": decoded in UTTERANCES,
+                "segment_gaps": gaps, "nbest_margin": 1.0, "snr_db": 30.0, "voice": "v"}
+
+    tuning = [rec("move up", "up", "in", "move up", [["move", 1.0], ["up", 2.004]]),
+              rec("move up", "up", "in", "move up", [["move", 1.5], ["up", 1.0]]),
+              rec("move back", "back", "in", "move up", [["move", 9.0], ["up", 9.0]]),  # wrong: not fitted
+              rec("move it", "reject", "near", "move up", [["move", 1.2], ["up", 2.5]])]
+    thr = fit_word_thresholds(tuning)
+    assert thr == {"move": 1.5, "up": 2.01}
+    r = rates(tuning, RecognizerConfig(word_max_gap=tuple(thr.items())))
+    assert r["accepted_right"] == pytest.approx(2 / 3) and r["wrong_tag"] == 0 and r["rejected_near"] == 1.0
+    lenient = rates(tuning, RecognizerConfig(word_max_gap=tuple(thr.items()), gap_offset=10.0))
+    assert lenient["wrong_motion"] == 1 and lenient["accepted_as_motion_near_out"] == 1

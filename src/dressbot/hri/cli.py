@@ -2,7 +2,8 @@
 
 Examples::
 
-    dressbot hri recognize command.wav --json     # {"text": "take the blue shoe", "tag": "blue", "accepted": true, ...}
+    dressbot hri recognize command.wav --json
+    #   {"text": "take the blue shoe", "tag": "blue", "accepted": true, "confidence": 0.87, …}
     dressbot hri say "take the blue shoe" --out command.wav   # espeak-ng to a WAV file
     dressbot hri grammar                           # print the JSGF grammar of Table II
 """
@@ -19,14 +20,13 @@ from dressbot.core.errors import InputError
 def _recognize(args: argparse.Namespace) -> int:
     from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
 
-    cfg = RecognizerConfig(max_gap_nats_per_frame=args.max_gap)
-    if args.max_gap != 4.0:  # one threshold for every command when set explicitly
-        cfg = RecognizerConfig(max_gap_nats_per_frame=args.max_gap, max_gap_by_tag=())
+    cfg = RecognizerConfig() if args.gap_offset is None else RecognizerConfig(gap_offset=args.gap_offset)
     rec = SpeechRecognizer(cfg).recognize_file(args.file)
     if args.json:
         print(json.dumps(rec.to_json()))
     else:
-        verdict = f"accepted as '{rec.tag}'" if rec.accepted else f"rejected ({rec.reason})"
+        verdict = (f"accepted as '{rec.tag}'" if rec.accepted else f"rejected ({rec.reason})") + \
+            f", confidence {rec.confidence:.2f}"
         print(f"{args.file}: \"{rec.text}\" {verdict}")
     return 0 if rec.accepted or not args.strict else 3
 
@@ -67,7 +67,8 @@ def _roc(args: argparse.Namespace) -> int:
     from dressbot.hri.rejection_roc import run
 
     res = run(Path(args.out), workers=args.workers, records=Path(args.records) if args.records else None)
-    print(json.dumps({k: res[k] for k in ("chosen_margin_nats_per_frame", "selection", "evaluation")}, indent=1))
+    print(json.dumps({k: res[k] for k in ("word_max_gap", "min_nbest_margin", "skip_confirmation_min_confidence")}
+                     | {split: res[split]["all"] for split in ("tuning", "heldout")}, indent=1))
     return 0
 
 
@@ -77,8 +78,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     p = sub.add_parser("recognize", help="recognise a Table II command in a WAV file (any rate/channels)")
     p.add_argument("file", help="WAV file")
     p.add_argument("--json", action="store_true", help='print {"text", "tag", "accepted", ...} as JSON')
-    p.add_argument("--max-gap", type=float, default=4.0,
-                   help="rejection threshold: phone-loop advantage per frame [nats] (default 4.0)")
+    p.add_argument("--gap-offset", type=float, default=None,
+                   help="added to every word's rejection threshold [nats/frame] instead of the fitted "
+                        "offset; larger is more lenient")
     p.add_argument("--strict", action="store_true", help="exit code 3 when the utterance is rejected")
     p.set_defaults(func=_recognize)
     p = sub.add_parser("say", help="speak a phrase with espeak-ng, or write it to a WAV file")
@@ -90,8 +92,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p = sub.add_parser("grammar", help="print the JSGF grammar (or the utterance -> tag table with --json)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_grammar)
-    p = sub.add_parser("roc", help="ROC of out-of-grammar rejection on held-out synthesised phrases (~3 min)")
+    p = sub.add_parser("roc", help="fit rejection thresholds on the tuning voices, report tuning and held-out (~5 min)")
     p.add_argument("--out", default="out/shoe/rejection_roc.json")
-    p.add_argument("--records", help="reuse the utterance records of an earlier run")
+    p.add_argument("--records", help="reuse the utterance records of an earlier run (OUT with .records.json)")
     p.add_argument("--workers", type=int, default=2)
     p.set_defaults(func=_roc)

@@ -103,35 +103,9 @@ def jsgf_grammar(name: str = "dressing") -> str:
     )
 
 
-#: near-miss garbage model: sentences that share most words with a command but are not commands. Its
-#: best path competes with the command grammar's best path (``dressbot.hri.speech``); a command is accepted
-#: only if the command grammar explains the audio better than this grammar by a margin. Colours and
-#: directions outside Table II, other objects, other verbs with the same frame, and single command words.
-NEAR_MISS_COLORS: tuple[str, ...] = ("purple", "black", "white", "pink", "orange", "brown", "gray")
-def _near_miss_sentences() -> tuple[str, ...]:
-    out = [f"take the {c} shoe" for c in NEAR_MISS_COLORS]
-    out += [f"take {d} {o}" for d in ("the", "this", "that") for o in ("sock", "boot")]
-    out += ["take it", "take that", "take the shoe", "take this"]
-    out += [f"move {d}" for d in ("it", "left", "right", "away", "closer")] + ["move"]
-    out += [f"{v} {d} shoe" for v in ("pick", "give", "bring") for d in ("the", "this")]
-    out += ["address me", "press me", "stop it", "that's all", "start"]
-    out += ["shoe", "take", "the", "dress", "pointing", "hello"]
-    assert not set(out) & set(UTTERANCES)
-    return tuple(out)
-
-
-#: the near-miss sentences (none is a command)
-NEAR_MISS_SENTENCES: tuple[str, ...] = _near_miss_sentences()
-NEAR_MISS_JSGF = (
-    "#JSGF V1.0;\n"
-    "grammar nearmiss;\n"
-    "public <near> = " + " | ".join(NEAR_MISS_SENTENCES) + ";\n"
-)
-
-#: words of the near-miss grammar (added to the recogniser's dictionary)
-NEAR_MISS_WORDS: tuple[str, ...] = ("purple", "black", "white", "pink", "orange", "brown", "gray", "sock",
-                                    "boot", "it", "that", "left", "right", "away", "closer", "pick", "give",
-                                    "bring", "address", "press", "all", "start", "hello")
+#: tags whose command moves the arm towards a shoe or the person, or releases the shoe: a misheard one
+#: of these must never be accepted as another (issue 15); "start", "pointing", "stop" and "abort" are not
+MOTION_TAGS: frozenset[str] = frozenset({"take", *COLORS, "dress", *DIRECTIONS, "ok"})
 
 
 _ALIASES = {

@@ -1,137 +1,281 @@
-"""ROC of out-of-grammar rejection on held-out synthesised phrases (seed 002, §II-C1).
+"""Evaluation set, threshold fit and ROC of the recogniser's rejection (seed 002, §II-C1; issue 15).
 
-Two disjoint sets, each of 6 espeak-ng voices that neither the tests nor the study's participants use,
-at 20 dB white-noise SNR:
+The evaluation set is two TOML files in ``dressbot/hri/data``: ``speech_eval_tuning.toml`` (every
+threshold of :mod:`dressbot.hri.speech` is fitted here) and ``speech_eval_heldout.toml`` (other espeak-ng
+accents and variants, other rates and pitches, six extra near-miss and four extra out-of-grammar
+sentences; only reported). Each sentence is synthesised once per speaker (cached by content hash under
+``out/cache/speech``, never committed) and heard clean and with white noise at each stated SNR.
 
-- *selection*: the operating point of the near-miss margin is chosen here;
-- *evaluation*: the false accept / false reject rates before (phone loop only) and after (phone loop +
-  near-miss grammar at the chosen margin) are reported here.
+Fit (tuning part only, rule fixed before the held-out part was decoded):
 
-Each set has the 15 Table II sentences (in-grammar), 12 near-grammar phrases and 6 far phrases; the
-near-grammar phrases of the two sets differ, and some of the evaluation set's are not in the near-miss
-grammar at all (``"take the violet shoe"``, ``"take those shoes"``). The rule for the operating point was
-fixed before any measurement: the strictest margin whose in-grammar false-reject rate on the selection
-set is at most 2 percentage points above the phone-loop-only recogniser's.
+- :data:`dressbot.hri.speech.WORD_MAX_GAP`: per word (and per silence between words), the largest
+  segment gap over the in-grammar utterances decoded to their own sentence, rounded up to 0.01;
+- a common offset added to all word thresholds, by leave-one-speaker-out cross-validation on the
+  tuning part (:func:`analyse`), and the N-best margin of motion commands: the smallest on a 0.01 grid
+  with no wrong motion tag accepted;
+- :data:`dressbot.hri.speech.SKIP_CONFIRMATION_MIN_CONFIDENCE`: the smallest confidence on a 0.01 grid at
+  and above which no out-of-grammar, near-miss or wrong-tag utterance scored.
 
-Run: ``dressbot hri roc --out out/shoe/rejection_roc.json`` (about 3 minutes on 2
-cores).
+Scores are kept per utterance (segment gaps, N-best margin), so the decision is re-applied offline with
+:func:`dressbot.hri.speech.decide` for any thresholds (the ROC sweeps a common offset of all word
+thresholds). Run: ``dressbot hri roc --out out/shoe/rejection_roc.json`` (a few minutes on 2 cores).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import subprocess
+import tomllib
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from dressbot.hri.grammar import UTTERANCES
+from dressbot.core.errors import InputError
+from dressbot.hri.grammar import MOTION_TAGS, TAGS, UTTERANCES
 
-SNR_DB = 20.0
-VOICES = {
-    "selection": ("en-us+m1", "en-gb+m4", "en-029+f2", "en-gb-scotland+m2", "en-us-nyc+f4", "en-gb-x-rp+f3"),
-    "evaluation": ("en-us+m2", "en-gb+f4", "en-029+m3", "en-gb-scotland+f2", "en-us-nyc+m4", "en-gb-x-gbclan+f3"),
-}
-NEAR = {
-    "selection": ("take the purple shoe", "take the black shoe", "move it", "move left", "start",
-                  "take the shoe", "take that sock", "dress up", "stop it", "that's all", "calibrate",
-                  "pick the shoe"),
-    "evaluation": ("take the pink shoe", "take the orange shoe", "move right", "move away", "begin again",
-                   "take this sock", "give the shoe", "address me", "take the violet shoe", "move closer",
-                   "take those shoes", "that's not ok"),
-}
-FAR = {
-    "selection": ("hello", "what time is it", "good morning robot", "i like coffee", "open the window",
-                  "turn on the light"),
-    "evaluation": ("thank you very much", "how are you", "where is my phone", "play some music",
-                   "close the door", "it is cold today"),
-}
-#: allowed rise of the in-grammar false-reject rate over the phone-loop-only recogniser (fixed beforehand)
-MAX_FR_RISE = 0.02
-MARGINS = np.round(np.arange(-4.0, 4.0001, 0.05), 3)
+SPLITS = ("tuning", "heldout")
+CACHE_DIR = Path("out/cache/speech")
+GAP_OFFSETS = np.round(np.arange(-1.5, 2.0001, 0.25), 3)
+CONFIDENCE_GRID = np.round(np.arange(0.5, 1.0001, 0.01), 3)
 
 
-def _voice_records(args: tuple[str, str, int]) -> list[dict[str, Any]]:
-    from dressbot.core.rng import substream
-    from dressbot.hri.audio import add_noise
-    from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
+@dataclass(frozen=True)
+class EvalSet:
+    """One part of the evaluation set.
+
+    Attributes:
+        split: ``"tuning"`` or ``"heldout"``.
+        snr_db: white-noise SNRs [dB]; ``inf`` = clean.
+        speakers: (voice, rate [words/min], pitch 0-99) per speaker.
+        items: (sentence, expected tag or "reject", group "in"/"near"/"out").
+    """
+
+    split: str
+    snr_db: tuple[float, ...]
+    speakers: tuple[tuple[str, int, int], ...]
+    items: tuple[tuple[str, str, str], ...]
+
+
+def load_eval_set(split: str) -> EvalSet:
+    """Read ``speech_eval_<split>.toml`` (bad content -> :class:`InputError` naming the field)."""
+    if split not in SPLITS:
+        raise InputError(f"speech eval: unknown split {split!r}; valid: {', '.join(SPLITS)}")
+    name = f"speech_eval_{split}.toml"
+    d = tomllib.loads(resources.files("dressbot.hri").joinpath("data", name).read_text(encoding="utf-8"))
+    try:
+        speakers = tuple((str(s["voice"]), int(s["rate_wpm"]), int(s["pitch"])) for s in d["speakers"])
+        snrs = tuple(float(x) for x in d["snr_db"])
+        items = []
+        for block in d["sentence"]:
+            group = str(block["group"])
+            if group not in ("in", "near", "out"):
+                raise InputError(f"{name}: sentence.group must be in/near/out (got {group!r})")
+            for text, expect in block["items"]:
+                if expect != "reject" and expect not in TAGS:
+                    raise InputError(f"{name}: sentence.items: unknown tag {expect!r} for {text!r}")
+                if (group == "in") != (expect != "reject") or (group == "in" and UTTERANCES.get(text) != expect):
+                    raise InputError(f"{name}: sentence.items: {text!r} -> {expect!r} does not match group {group!r}")
+                items.append((str(text), str(expect), group))
+    except KeyError as exc:
+        raise InputError(f"{name}: missing field {exc.args[0]!r}") from None
+    return EvalSet(split, snrs, speakers, tuple(items))
+
+
+def _espeak_version() -> str:
+    try:
+        return subprocess.run(["espeak-ng", "--version"], capture_output=True, text=True, check=False).stdout.strip()
+    except OSError:
+        return ""
+
+
+def cached_synthesis(text: str, voice: str, rate_wpm: int, pitch: int, cache_dir: Path = CACHE_DIR) -> Any:
+    """espeak-ng audio of ``text``, cached as ``<sha256>.npy`` of (text, voice, rate, pitch, espeak-ng version)."""
+    from dressbot.hri.audio import RECOGNIZER_RATE_HZ, Audio
     from dressbot.hri.tts import synthesize
 
-    split, voice, k = args
-    rec = SpeechRecognizer(replace(RecognizerConfig(), max_near_margin_nats_per_frame=math.inf))
-    rng = substream(k, f"roc_{split}_{voice}")
-    items = ([(t, "in") for t in UTTERANCES] + [(t, "near") for t in NEAR[split]] +
-             [(t, "far") for t in FAR[split]])
+    key = hashlib.sha256(json.dumps([text, voice, rate_wpm, pitch, _espeak_version()]).encode()).hexdigest()
+    path = Path(cache_dir) / f"{key}.npy"
+    if path.exists():
+        return Audio(np.load(path).astype(np.int16), RECOGNIZER_RATE_HZ)
+    a = synthesize(text, voice=voice, rate_wpm=rate_wpm, pitch=pitch)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp.npy")
+    np.save(tmp, a.samples)
+    tmp.replace(path)
+    return a
+
+
+def _speaker_records(args: tuple[str, int]) -> list[dict[str, Any]]:
+    from dressbot.core.rng import substream
+    from dressbot.hri.audio import add_noise
+    from dressbot.hri.speech import SpeechRecognizer
+
+    split, k = args
+    ev = load_eval_set(split)
+    voice, rate, pitch = ev.speakers[k]
+    rec = SpeechRecognizer()
     out = []
-    for text, kind in items:
-        rate = 150 + 20 * (k % 2)
-        r = rec.recognize(add_noise(synthesize(text, voice=voice, rate_wpm=rate), SNR_DB, rng))
-        out.append({"split": split, "voice": voice, "text": text, "kind": kind, "reason": r.reason,
-                    "decoded": r.text, "tag": r.tag, "gap": r.gap_nats_per_frame,
-                    "margin": r.near_margin_nats_per_frame, "near_text": r.near_text,
-                    "want": UTTERANCES.get(text)})
+    for text, expect, group in ev.items:
+        clean = cached_synthesis(text, voice, rate, pitch)
+        for snr in ev.snr_db:
+            audio = clean if math.isinf(snr) else add_noise(clean, snr, substream(k, f"{split}|{text}|{snr}"))
+            r = rec.recognize(audio)
+            out.append({"split": split, "voice": voice, "rate_wpm": rate, "pitch": pitch, "snr_db": snr,
+                        "text": text, "expect": expect, "group": group, "decoded": r.text, "reason": r.reason,
+                        "complete": r.text in UTTERANCES, "segment_gaps": [list(x) for x in r.segment_gaps],
+                        "nbest_margin": r.nbest_margin, "confidence": r.confidence, "tag": r.tag})
     return out
 
 
-def collect(workers: int = 2) -> list[dict[str, Any]]:
-    """Synthesise and recognise both sets; one record per utterance."""
-    jobs = [(split, v, i) for split, voices in VOICES.items() for i, v in enumerate(voices)]
+def collect(split: str, workers: int = 2) -> list[dict[str, Any]]:
+    """Recognise every utterance of one part; one record per utterance."""
+    ev = load_eval_set(split)
     with ProcessPoolExecutor(workers) as ex:
-        return [r for recs in ex.map(_voice_records, jobs) for r in recs]
+        return [r for recs in ex.map(_speaker_records, [(split, k) for k in range(len(ev.speakers))]) for r in recs]
 
 
-def _accepted(r: dict[str, Any], margin: float | None) -> bool:
-    """Accepted by the phone-loop recogniser (margin None) or with the near-miss margin ``margin``."""
-    if r["reason"] != "ok":
-        return False
-    m = r["margin"]
-    return margin is None or m is None or not math.isfinite(m) or m <= margin
+def _decision(r: dict[str, Any], config: Any) -> tuple[bool, str | None, float]:
+    """(accepted, tag, confidence) of a record under ``config`` (None tag when rejected)."""
+    from dressbot.hri.speech import decide
+
+    if not r["complete"]:
+        return False, None, 0.0
+    margin = r["nbest_margin"] if r["nbest_margin"] is not None else math.inf
+    d = decide(r["decoded"], [(w, 3, g) for w, g in r["segment_gaps"]], margin, config)
+    return d.accepted, d.tag, d.confidence
 
 
-def rates(recs: list[dict[str, Any]], margin: float | None) -> dict[str, float]:
-    """False reject (in-grammar not accepted with its own tag), wrong tag, false accept near / far."""
-    def mean(xs: list[bool]) -> float:
+def fit_word_thresholds(tuning: list[dict[str, Any]]) -> dict[str, float]:
+    """Per word (and ``<sil>``): the largest gap over in-grammar utterances decoded to their own sentence."""
+    from dressbot.hri.speech import tested_segments
+
+    best: dict[str, float] = {}
+    for r in tuning:
+        if r["group"] == "in" and r["complete"] and UTTERANCES[r["decoded"]] == r["expect"]:
+            for w, _n, g in tested_segments([(w, 3, g) for w, g in r["segment_gaps"]]):
+                best[w] = max(best.get(w, -math.inf), g)
+    return {w: math.ceil(g * 100.0) / 100.0 for w, g in sorted(best.items())}
+
+
+def rates(recs: list[dict[str, Any]], config: Any) -> dict[str, Any]:
+    """Accepted-with-right-tag (in-grammar), rejected (near-miss, out-of-grammar), wrong tags."""
+    dec = [(r, *_decision(r, config)) for r in recs]
+    ins = [(r, a, t) for r, a, t, _ in dec if r["group"] == "in"]
+
+    def frac(xs: list[bool]) -> float:
         return float(np.mean(xs)) if xs else float("nan")
 
-    ins = [r for r in recs if r["kind"] == "in"]
+    wrong = [(r["voice"], r["snr_db"], r["text"], t) for r, a, t in ins if a and t != r["expect"]]
     return {
-        "false_reject": mean([not (_accepted(r, margin) and r["tag"] == r["want"]) for r in ins]),
-        "wrong_tag": mean([_accepted(r, margin) and r["tag"] != r["want"] for r in ins]),
-        "false_accept_near": mean([_accepted(r, margin) for r in recs if r["kind"] == "near"]),
-        "false_accept_far": mean([_accepted(r, margin) for r in recs if r["kind"] == "far"]),
+        "n_in": len(ins),
+        "accepted_right": frac([a and t == r["expect"] for r, a, t in ins]),
+        "rejected_near": frac([not a for r, a, _t, _c in dec if r["group"] == "near"]),
+        "rejected_out": frac([not a for r, a, _t, _c in dec if r["group"] == "out"]),
+        "rejected_near_out": frac([not a for r, a, _t, _c in dec if r["group"] != "in"]),
+        "wrong_tag": len(wrong),
+        "wrong_motion": sum(1 for *_x, t in wrong if t in MOTION_TAGS),
+        "accepted_as_motion_near_out": sum(1 for r, a, t, _c in dec if r["group"] != "in" and a and t in MOTION_TAGS),
+        "wrong_examples": wrong[:10],
     }
 
 
-def analyse(recs: list[dict[str, Any]]) -> dict[str, Any]:
-    """ROC on the selection set, the operating point, and before/after rates on both sets."""
-    sel = [r for r in recs if r["split"] == "selection"]
-    ev = [r for r in recs if r["split"] == "evaluation"]
-    base = rates(sel, None)
-    roc = [{"margin": float(m), **rates(sel, float(m))} for m in MARGINS]
-    ok = [p for p in roc if p["false_reject"] <= base["false_reject"] + MAX_FR_RISE + 1e-12]
-    chosen = min(ok, key=lambda p: p["margin"])["margin"] if ok else float(MARGINS[-1])
-    return {
-        "snr_db": SNR_DB, "voices": VOICES, "rule": f"strictest margin with FR <= FR(before) + {MAX_FR_RISE}",
-        "chosen_margin_nats_per_frame": chosen,
-        "selection": {"before": base, "after": rates(sel, chosen), "n": len(sel)},
-        "evaluation": {"before": rates(ev, None), "after": rates(ev, chosen), "n": len(ev)},
-        "roc_selection": roc,
-        "roc_evaluation": [{"margin": float(m), **rates(ev, float(m))} for m in MARGINS],
+def _bad_confidences(recs: list[dict[str, Any]], config: Any) -> tuple[list[float], list[float]]:
+    good: list[float] = []
+    bad: list[float] = []
+    for r in recs:
+        _a, _t, c = _decision(r, config)
+        right = r["group"] == "in" and r["complete"] and UTTERANCES[r["decoded"]] == r["expect"]
+        (good if right else bad).append(c)
+    return good, bad
+
+
+def _cv_rates(tuning: list[dict[str, Any]], offset: float, margin: float) -> dict[str, float]:
+    """Leave-one-speaker-out rates on the tuning part: each speaker judged by thresholds fitted on the others."""
+    from dressbot.hri.speech import RecognizerConfig
+
+    voices = sorted({r["voice"] for r in tuning})
+    acc, rej, wrong_motion = [], [], 0
+    for v in voices:
+        train = [r for r in tuning if r["voice"] != v]
+        test = [r for r in tuning if r["voice"] == v]
+        cfg = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(train).items()), gap_offset=offset,
+                               min_nbest_margin=margin)
+        r = rates(test, cfg)
+        acc.append(r["accepted_right"])
+        rej.append(r["rejected_near_out"])
+        wrong_motion += r["wrong_motion"]
+    return {"accepted_right": float(np.mean(acc)), "rejected_near_out": float(np.mean(rej)),
+            "wrong_motion": wrong_motion}
+
+
+def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict[str, Any]:
+    """Fit on the tuning part, report both parts (by SNR), ROC over a common threshold offset.
+
+    The word thresholds are the tuning maxima; a common offset guards against their over-fit (a maximum
+    over ~50 utterances per word is exceeded by new speakers). It is chosen by leave-one-speaker-out
+    cross-validation on the tuning part: the largest offset on a 0.1 grid whose cross-validated rejection
+    of near-miss and out-of-grammar sentences is >= 85 % (the 80 % target plus 5 points) with no wrong
+    motion command; the N-best margin at each offset is the smallest (0.01 grid) with no wrong motion
+    command on the whole tuning part.
+    """
+    from dressbot.hri.speech import RecognizerConfig
+
+    base = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()))
+    margins = np.round(np.arange(0.0, 0.2001, 0.01), 3)
+
+    def margin_at(offset: float) -> float:
+        ok = [float(m) for m in margins
+              if rates(tuning, replace(base, gap_offset=offset, min_nbest_margin=float(m)))["wrong_motion"] == 0]
+        return min(ok) if ok else float(margins[-1])
+
+    cv = []
+    for o in np.round(np.arange(0.0, 1.5001, 0.1), 3):
+        m = margin_at(float(o))
+        cv.append({"gap_offset": float(o), "min_nbest_margin": m, **_cv_rates(tuning, float(o), m)})
+    ok_cv = [c for c in cv if c["rejected_near_out"] >= 0.85 and c["wrong_motion"] == 0]
+    pick = max(ok_cv, key=lambda c: c["gap_offset"]) if ok_cv else cv[0]
+    cfg = replace(base, gap_offset=pick["gap_offset"], min_nbest_margin=pick["min_nbest_margin"])
+    _good_t, bad_t = _bad_confidences(tuning, cfg)
+    skip = next((float(c) for c in CONFIDENCE_GRID if not any(b >= c for b in bad_t)), 1.0)
+    out: dict[str, Any] = {
+        "word_max_gap": dict(cfg.word_max_gap), "gap_offset": cfg.gap_offset, "min_nbest_margin": cfg.min_nbest_margin,
+        "cross_validation": cv, "skip_confirmation_min_confidence": skip,
+        "max_bad_confidence_tuning": max(bad_t, default=0.0),
     }
+    for name, recs in (("tuning", tuning), ("heldout", heldout)):
+        snrs = sorted({r["snr_db"] for r in recs}, reverse=True)
+        part: dict[str, Any] = {"all": rates(recs, cfg)}
+        for snr in snrs:
+            part[f"snr_{snr:g}"] = rates([r for r in recs if r["snr_db"] == snr], cfg)
+        good, bad = _bad_confidences(recs, cfg)
+        part["skip_confirmation"] = {"correct_at_or_above": float(np.mean([g >= skip for g in good])) if good else 0.0,
+                                     "bad_at_or_above": int(sum(b >= skip for b in bad))}
+        part["confidence_roc"] = [{"min_confidence": float(c),
+                                   "correct_kept": float(np.mean([g >= c for g in good])) if good else 0.0,
+                                   "bad_above": int(sum(b >= c for b in bad))} for c in CONFIDENCE_GRID[::5]]
+        part["offset_roc"] = []
+        for o in GAP_OFFSETS:
+            r = rates(recs, replace(cfg, gap_offset=float(o)))
+            part["offset_roc"].append({"gap_offset": float(o), **{k: v for k, v in r.items() if k != "wrong_examples"}})
+        out[name] = part
+    return out
 
 
 def run(out: Path, workers: int = 2, records: Path | None = None) -> dict[str, Any]:
-    """Collect (or reuse ``records``), analyse, write ``out`` and ``out`` with ``.records.json``."""
+    """Collect both parts (or reuse ``records``, a JSON {split: [records]}), analyse, write ``out``."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     if records is not None:
         recs = json.loads(Path(records).read_text(encoding="utf-8"))
     else:
-        recs = collect(workers)
+        recs = {split: collect(split, workers) for split in SPLITS}
         out.with_suffix(".records.json").write_text(json.dumps(recs), encoding="utf-8")
-    res = analyse(recs)
+    res = analyse(recs["tuning"], recs["heldout"])
     out.write_text(json.dumps(res, indent=1), encoding="utf-8")
     return res

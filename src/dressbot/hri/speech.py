@@ -5,34 +5,41 @@ The paper used the Microsoft Speech Platform with an XML grammar of Table II; he
 on 16 kHz mono audio.
 
 A grammar decoder always returns the grammar sentence closest to whatever was said, so rejection is
-explicit and uses two tests:
+explicit and uses the recogniser's own evidence (issue 15; measured on the tuning part of the
+evaluation set, :mod:`dressbot.hri.rejection_roc`, docs/shoe.md):
 
 1. *complete sentence*: pocketsphinx returns the best partial path when no grammar sentence survives
-   the search (e.g. ``"take the blue"``); anything that is not a whole sentence of the grammar is
-   rejected;
-2. *competing phone loop*: the same audio is decoded with an unconstrained phone loop (pocketsphinx's
-   all-phone search with its en-us phonetic language model). Over the speech frames of the grammar
-   hypothesis, the phone loop's acoustic log-likelihood is never below the grammar path's; the gap per
-   frame [nats] is small when the words fit the audio and large when the grammar had to force words
-   onto other speech. The utterance is rejected when the gap exceeds
-   :attr:`RecognizerConfig.max_gap_nats_per_frame`;
-3. *competing near-miss grammar* (garbage model): the same audio is decoded with a second grammar of
-   sentences that share most words with a command but are not commands (``"take the purple shoe"``,
-   ``"move it"``, ``"start"``, ...; :data:`dressbot.hri.grammar.NEAR_MISS_JSGF`). The margin
-   (near-miss minus command acoustic log-likelihood per speech frame [nats/frame]) is positive when a
-   near-miss sentence explains the audio better; the utterance is rejected when the margin exceeds
-   :attr:`RecognizerConfig.max_near_margin_nats_per_frame`.
+   the search (e.g. ``"take the blue"``); anything that is not a whole sentence is rejected;
+2. *per-word phone-loop garbage test*: the same audio is decoded with an unconstrained phone loop
+   (pocketsphinx's all-phone search). For every segment of the grammar path (each word, and each
+   silence the grammar put between words) the phone loop's acoustic log-likelihood over the same frames
+   minus the segment's is its *gap* [nats/frame]; a word forced onto other speech ("blue" over
+   "violet", a silence over "is not" in "that is not ok") has a large gap. Each word has its own
+   threshold, :data:`WORD_MAX_GAP` (the largest gap of that word over the correctly decoded tuning
+   utterances); the utterance is rejected when any segment from the first to the last word exceeds
+   its word's threshold (leading and trailing silence is room noise, not evidence). The whole
+   utterance's average gap (the earlier test) dilutes one wrong word among right ones;
+3. *N-best margin* for the commands that move the arm or release the shoe
+   (:data:`dressbot.hri.grammar.MOTION_TAGS`): the grammar search's N-best list (40 paths) is read for
+   the best complete sentence with another tag; when its score is within
+   :attr:`RecognizerConfig.min_nbest_margin` of the best path (``"move back"`` heard as ``"move up"``
+   with ``"move back"`` a close second), the utterance is rejected.
 
-A "stop" is accepted up to 5.0 nats/frame (a false "stop" only halts the robot; a missed one is the
-costly error). The phone-loop threshold (4.0 nats/frame) was chosen on espeak-ng speech of five voices (en-us, en-us+f3,
-en-029, en-gb-scotland, en-gb-x-rp+m3) saying the 15 Table II sentences and 20 out-of-grammar phrases.
-The near-miss margin was chosen on a held-out selection set (voices and phrases that neither the tests
-nor the study use) from its ROC, ``dressbot.hri.rejection_roc``; docs/shoe.md has the ROC and the false
-accept / false reject rates before and after on a separate evaluation set.
+``confidence`` in [0, 1] summarises both tests: ``sigmoid(-excess / 0.5)`` with ``excess`` the largest
+segment gap minus its word's threshold [nats/frame], and for motion commands the smaller of that and
+``sigmoid((margin - min_nbest_margin) / 0.02)``; it is exactly 0.5 at either test's threshold, so an
+accepted command has confidence >= 0.5. :data:`SKIP_CONFIRMATION_MIN_CONFIDENCE` is the level above which
+no out-of-grammar, near-miss or misrecognised utterance of the tuning set scored.
+
+Measured and not used: a second "near-miss" grammar competing with the commands (the earlier test 3)
+gave no gain at the operating point and cost a third decode; a phone-loop filler inside the JSGF
+grammar (``take the <phones>+ shoe``, keyword spotting against a garbage loop) is exact but the FSG
+search over it took 190 s per utterance.
 """
 
 from __future__ import annotations
 
+import itertools
 import logging
 import math
 import os
@@ -46,7 +53,7 @@ import numpy as np
 
 from dressbot.core.errors import DressbotError
 from dressbot.hri.audio import RECOGNIZER_RATE_HZ, Audio, load_wav, resample, to_int16
-from dressbot.hri.grammar import NEAR_MISS_JSGF, NEAR_MISS_SENTENCES, NEAR_MISS_WORDS, UTTERANCES, WORDS, jsgf_grammar
+from dressbot.hri.grammar import MOTION_TAGS, UTTERANCES, WORDS, jsgf_grammar
 
 log = logging.getLogger(__name__)
 
@@ -59,21 +66,46 @@ EXTRA_PRONUNCIATIONS: dict[str, tuple[str, ...]] = {
 #: pocketsphinx frame rate (10 ms frames) [1/s]
 FRAMES_PER_S = 100.0
 
+#: per-word rejection thresholds: the largest phone-loop gap [nats/frame] of each grammar word (and of
+#: the silences, ``<sil>``) over the in-grammar utterances of the evaluation set's tuning part that
+#: were decoded to their own sentence (8 espeak-ng speakers x 2 SNRs; ``dressbot hri roc`` refits and
+#: prints them, rounded up to 0.01). Other fillers use the ``<sil>`` value.
+WORD_MAX_GAP: dict[str, float] = {
+    "begin": 4.26, "<sil>": 2.46, "calibrate": 4.43, "pointing": 2.79, "take": 5.0, "this": 4.79,
+    "shoe": 4.13, "the": 5.97, "blue": 4.24, "red": 3.86, "green": 2.17, "yellow": 4.17, "dress": 4.66,
+    "me": 3.56, "move": 2.71, "forward": 3.37, "back": 4.19, "up": 7.41, "down": 5.2, "stop": 6.55,
+    "that's": 6.69, "ok": 2.96, "abort": 4.0,
+}
+
+#: A per-user policy may skip the read-back confirmation of a motion command only when the recogniser's
+#: ``confidence`` is at least this. Chosen on the tuning part of the evaluation set (ROC in docs/shoe.md):
+#: the smallest level on a 0.01 grid at and above which no out-of-grammar or near-miss sentence and no
+#: in-grammar sentence with a wrong tag scored (the largest such confidence was 0.964). On the held-out
+#: part no such utterance reaches it either, but only ~1-3 % of correct commands do: skipping
+#: confirmation is rarely justified with this recogniser.
+SKIP_CONFIRMATION_MIN_CONFIDENCE = 0.97
+
+
+def skip_confirmation_allowed(confidence: float) -> bool:
+    """True if a recognition of ``confidence`` may skip confirmation (see :data:`SKIP_CONFIRMATION_MIN_CONFIDENCE`)."""
+    return bool(confidence >= SKIP_CONFIRMATION_MIN_CONFIDENCE)
+
 
 @dataclass(frozen=True)
 class RecognizerConfig:
     """Recogniser parameters.
 
     Attributes:
-        max_gap_nats_per_frame: reject when the phone loop beats the grammar path by more than this
-            acoustic log-likelihood per speech frame [nats/frame].
-        max_gap_by_tag: more lenient thresholds for commands whose false acceptance is harmless:
-            "stop" only halts the robot, and a missed "stop" is the costly error (chosen: 5.0).
-        near_miss: decode with the competing near-miss grammar (test 3).
-        max_near_margin_nats_per_frame: reject when the near-miss grammar beats the command grammar by
-            more than this acoustic log-likelihood per speech frame [nats/frame] (chosen on a held-out
-            ROC, docs/shoe.md).
-        near_margin_by_tag: per-tag margins overriding it.
+        word_max_gap: per-word segment-gap thresholds [nats/frame] (test 2), as ``(word, value)`` pairs;
+            the default is :data:`WORD_MAX_GAP`.
+        gap_offset: added to every word's threshold [nats/frame] (0: the tuned operating point; > 0
+            more lenient, < 0 stricter; the ROC in docs/shoe.md sweeps it).
+        min_nbest_margin: N-best score margin a motion command needs over the best sentence with
+            another tag (test 3; pocketsphinx's normalised path score, natural log; chosen: 0.07, the
+            smallest value on a 0.01 grid that gave no wrong motion tag on the tuning part).
+        nbest: N-best paths read for test 3.
+        gap_scale: scale of the confidence's logistic map of the gap excess [nats/frame] (our choice).
+        margin_scale: scale of the confidence's logistic map of the N-best margin (our choice).
         min_speech_frames: reject shorter speech (10 ms frames).
         dither_rms: RMS of the deterministic white noise added before decoding [int16 LSB]; the acoustic
             model needs a noise floor (digital silence, as from a synthesiser, breaks the search).
@@ -82,11 +114,12 @@ class RecognizerConfig:
         wbeam: pocketsphinx word-exit beam (default of pocketsphinx 5).
     """
 
-    max_gap_nats_per_frame: float = 4.0
-    max_gap_by_tag: tuple[tuple[str, float], ...] = (("stop", 5.0),)
-    near_miss: bool = True
-    max_near_margin_nats_per_frame: float = 1.35
-    near_margin_by_tag: tuple[tuple[str, float], ...] = ()
+    word_max_gap: tuple[tuple[str, float], ...] = tuple(WORD_MAX_GAP.items())
+    gap_offset: float = 0.0
+    min_nbest_margin: float = 0.07
+    nbest: int = 40
+    gap_scale: float = 0.5
+    margin_scale: float = 0.02
     min_speech_frames: int = 10
     dither_rms: float = 30.0
     dither_seed: int = 0
@@ -102,13 +135,18 @@ class Recognition:
         text: the decoded grammar sentence ("" if none).
         tag: its semantic tag when accepted, else None.
         accepted: True if the utterance is a command.
-        reason: ``"ok"``, ``"no_speech"``, ``"partial"``, ``"out_of_grammar"`` or ``"near_miss"``.
-        gap_nats_per_frame: phone-loop minus grammar acoustic score per speech frame [nats/frame]
-            (NaN when not computed).
-        near_margin_nats_per_frame: near-miss minus command grammar acoustic score per speech frame
-            [nats/frame] (NaN when not computed).
-        near_text: the near-miss grammar's best sentence ("" if not decoded).
+        reason: ``"ok"``, ``"no_speech"``, ``"partial"``, ``"out_of_grammar"`` (test 2) or
+            ``"ambiguous"`` (test 3).
+        gap_nats_per_frame: phone-loop minus grammar acoustic score per speech frame over the whole
+            utterance [nats/frame] (NaN when not computed; reported, not a test any more).
         duration_s: audio length [s].
+        confidence: see the module docstring (0 when no complete sentence was decoded).
+        worst_word: the segment with the largest gap over its threshold ("" if none).
+        gap_excess_nats_per_frame: that segment's gap minus its threshold [nats/frame] (NaN if none).
+        nbest_margin: score margin over the best sentence with another tag (inf when the N-best list has
+            none; NaN when not computed).
+        runner_up: that sentence ("" if none).
+        segment_gaps: (word, gap [nats/frame]) of the segments test 2 looked at.
     """
 
     text: str
@@ -117,14 +155,18 @@ class Recognition:
     reason: str
     gap_nats_per_frame: float
     duration_s: float
-    near_margin_nats_per_frame: float = float("nan")
-    near_text: str = ""
+    confidence: float = 0.0
+    worst_word: str = ""
+    gap_excess_nats_per_frame: float = float("nan")
+    nbest_margin: float = float("nan")
+    runner_up: str = ""
+    segment_gaps: tuple[tuple[str, float], ...] = ()
 
     def to_json(self) -> dict[str, Any]:
-        """JSON object ``{"text", "tag", "accepted", "reason", "gap_nats_per_frame", "duration_s"}``."""
+        """JSON object ``{"text", "tag", "accepted", "confidence", "reason", ...}`` (non-finite -> null)."""
         d = asdict(self)
-        for k in ("gap_nats_per_frame", "near_margin_nats_per_frame"):
-            if not math.isfinite(d[k]):
+        for k, v in d.items():
+            if isinstance(v, float) and not math.isfinite(v):
                 d[k] = None
         return d
 
@@ -132,6 +174,10 @@ class Recognition:
 def _ln(p: float) -> float:
     # pocketsphinx's Python API reports densities exp(log score); an underflow to 0 is a very poor fit
     return math.log(p) if p > 0.0 else -745.0
+
+
+def _sigmoid(x: float) -> float:
+    return 1.0 / (1.0 + math.exp(-max(-700.0, min(700.0, x))))
 
 
 def _pocketsphinx() -> Any:
@@ -142,6 +188,80 @@ def _pocketsphinx() -> Any:
             "speech recognition needs the Python package 'pocketsphinx'", hint="run scripts/setup.sh"
         ) from None
     return pocketsphinx
+
+
+Segment = tuple[str, int, int, float]
+
+
+def segment_gaps(grammar_segs: list[Segment], phone_segs: list[Segment]) -> list[tuple[str, int, float]]:
+    """(word, frames, gap [nats/frame]) of each grammar-path segment of >= 3 frames.
+
+    The gap is the phone loop's acoustic log-likelihood over the segment's frames (each phone's score
+    shared uniformly over its frames) minus the segment's own. Alternate pronunciations ``word(2)`` are
+    reported as ``word``.
+    """
+    out = []
+    for w, a0, b0, ll in grammar_segs:
+        n = b0 - a0 + 1
+        if w in ("<s>", "</s>") or n < 3:
+            continue
+        pl = 0.0
+        for pw, a, b, pll in phone_segs:
+            overlap = min(b, b0) - max(a, a0) + 1
+            if pw not in ("<s>", "</s>") and overlap > 0:
+                pl += pll * overlap / (b - a + 1)
+        out.append((w.split("(", 1)[0], n, (pl - ll) / n))
+    return out
+
+
+def _is_filler(word: str) -> bool:
+    return word in _FILLERS or word.startswith(("+", "["))
+
+
+SegmentGap = tuple[str, int, float]
+
+
+def tested_segments(gaps: list[SegmentGap] | tuple[SegmentGap, ...]) -> list[SegmentGap]:
+    """The segments test 2 looks at: the words and the silences/fillers *between* them.
+
+    Leading and trailing silence is room noise whatever was said (its gap follows the noise level, not
+    the words), so it is not evidence against the sentence.
+    """
+    idx = [i for i, (w, _n, _g) in enumerate(gaps) if not _is_filler(w)]
+    return list(gaps[idx[0]:idx[-1] + 1]) if idx else []
+
+
+def decide(text: str, gaps: list[tuple[str, int, float]] | tuple[tuple[str, int, float], ...], margin: float,
+           config: RecognizerConfig, gap_nats_per_frame: float = float("nan"), duration_s: float = 0.0,
+           runner_up: str = "") -> Recognition:
+    """Tests 2 and 3 and the confidence for a complete grammar sentence ``text`` (module docstring).
+
+    Args:
+        text: the decoded sentence (a key of :data:`dressbot.hri.grammar.UTTERANCES`).
+        gaps: :func:`segment_gaps` of its path.
+        margin: N-best margin over the best sentence with another tag (inf when there is none).
+        config: thresholds.
+    """
+    tag = UTTERANCES[text]
+    thresholds = dict(config.word_max_gap)
+    sil_max = thresholds.get("<sil>", 2.5)
+    worst, excess = "", -math.inf
+    gaps = tested_segments(gaps)
+    for w, _n, g in gaps:
+        e = g - (thresholds.get(w, sil_max) + config.gap_offset)
+        if e > excess:
+            worst, excess = w, e
+    conf = _sigmoid(-excess / config.gap_scale)
+    if tag in MOTION_TAGS and math.isfinite(margin):
+        conf = min(conf, _sigmoid((margin - config.min_nbest_margin) / config.margin_scale))
+    seg = tuple((w, round(g, 4)) for w, _n, g in gaps)
+    common: dict[str, Any] = dict(confidence=conf, worst_word=worst, gap_excess_nats_per_frame=excess,
+                                  nbest_margin=margin, runner_up=runner_up, segment_gaps=seg)
+    if excess > 0.0:
+        return Recognition(text, None, False, "out_of_grammar", gap_nats_per_frame, duration_s, **common)
+    if tag in MOTION_TAGS and margin < config.min_nbest_margin:
+        return Recognition(text, None, False, "ambiguous", gap_nats_per_frame, duration_s, **common)
+    return Recognition(text, tag, True, "ok", gap_nats_per_frame, duration_s, **common)
 
 
 class SpeechRecognizer:
@@ -174,12 +294,11 @@ class SpeechRecognizer:
             os.unlink(dict_path)
         self._decoder.add_jsgf_string("grammar", jsgf_grammar())
         self._decoder.add_allphone_file("phones", str(model / "en-us-phone.lm.bin"))
-        self._decoder.add_jsgf_string("near", NEAR_MISS_JSGF)
         self._lock = threading.Lock()
 
     @staticmethod
     def _grammar_dictionary(cmudict: Path) -> str:
-        wanted = set(WORDS) | set(NEAR_MISS_WORDS)
+        wanted = set(WORDS)
         lines = []
         with cmudict.open(encoding="utf-8") as fh:
             for line in fh:
@@ -196,7 +315,8 @@ class SpeechRecognizer:
             raise DressbotError(f"pronunciation dictionary {cmudict} lacks {sorted(missing)}")
         return "\n".join(lines) + "\n"
 
-    def _decode(self, pcm: bytes, search: str) -> tuple[str, list[tuple[str, int, int, float]]]:
+    def _decode(self, pcm: bytes, search: str, nbest: int = 0) -> tuple[str, list[Segment], list[tuple[str, float]]]:
+        """(hypothesis, segments, up to ``nbest`` distinct (sentence, ln score) paths) of one search."""
         dec = self._decoder
         dec.activate_search(search)
         dec.start_utt()
@@ -204,58 +324,61 @@ class SpeechRecognizer:
         dec.end_utt()
         hyp = dec.hyp()
         if hyp is None:
-            return "", []
+            return "", [], []
         segs = [(s.word, int(s.start_frame), int(s.end_frame), _ln(s.ascore)) for s in dec.seg()]
-        return str(hyp.hypstr), segs
+        paths: list[tuple[str, float]] = []
+        if nbest > 0:
+            seen = set()
+            for h in itertools.islice(dec.nbest(), nbest):
+                if h is None:
+                    break
+                if h.hypstr not in seen:
+                    seen.add(h.hypstr)
+                    paths.append((str(h.hypstr), _ln(h.score)))
+        return str(hyp.hypstr), segs, paths
 
-    def recognize(self, audio: Audio) -> Recognition:
-        """Recognise one utterance (any sample rate; resampled to 16 kHz)."""
+    def _pcm(self, audio: Audio) -> bytes:
         if audio.rate_hz != RECOGNIZER_RATE_HZ:
             audio = Audio(to_int16(resample(audio.samples.astype(float), audio.rate_hz, RECOGNIZER_RATE_HZ)),
                           RECOGNIZER_RATE_HZ)
-        dur = audio.duration_s
         x = audio.samples.astype(np.float64)
         if self.config.dither_rms > 0:
             x = x + np.random.default_rng(self.config.dither_seed).normal(0.0, self.config.dither_rms, x.shape)
-        pcm = to_int16(x).astype("<i2").tobytes()
+        return bytes(to_int16(x).astype("<i2").tobytes())
+
+    def recognize(self, audio: Audio) -> Recognition:
+        """Recognise one utterance (any sample rate; resampled to 16 kHz)."""
+        dur = audio.duration_s
+        pcm = self._pcm(audio)
+        cfg = self.config
         with self._lock:
-            text, segs = self._decode(pcm, "grammar")
+            text, segs, paths = self._decode(pcm, "grammar", nbest=cfg.nbest)
             words = [s for s in segs if s[0] not in _FILLERS and not s[0].startswith("+")]
             if not words:
                 return Recognition("", None, False, "no_speech", float("nan"), dur)
             f0, f1 = words[0][1], words[-1][2]
             n_frames = f1 - f0 + 1
-            if n_frames < self.config.min_speech_frames:
+            if n_frames < cfg.min_speech_frames:
                 return Recognition(text, None, False, "no_speech", float("nan"), dur)
             if text not in UTTERANCES:
                 return Recognition(text, None, False, "partial", float("nan"), dur)
-            _, phone_segs = self._decode(pcm, "phones")
-        grammar_ll = sum(s[3] for s in words)
-        phone_ll = 0.0
-        for w, a, b, ll in phone_segs:
-            if w in ("<s>", "</s>"):
-                continue
-            overlap = min(b, f1) - max(a, f0) + 1
-            if overlap > 0:  # share of the phone's score inside the speech span (uniform per frame)
-                phone_ll += ll * overlap / (b - a + 1)
-        gap = (phone_ll - grammar_ll) / n_frames
-        tag = UTTERANCES[text]
-        margin, near_text = float("nan"), ""
-        if self.config.near_miss:
-            with self._lock:
-                near_text, near_segs = self._decode(pcm, "near")
-            if near_segs and near_text in NEAR_MISS_SENTENCES:  # a partial path is no competitor
-                # both searches cover the whole utterance (words, silences and fillers): compare the
-                # total acoustic scores of the two best paths, per speech frame of the command
-                grammar_total = sum(sg[3] for sg in segs)
-                margin = (sum(sg[3] for sg in near_segs) - grammar_total) / n_frames
-        limit = dict(self.config.max_gap_by_tag).get(tag, self.config.max_gap_nats_per_frame)
-        if gap > limit:
-            return Recognition(text, None, False, "out_of_grammar", gap, dur, margin, near_text)
-        near_limit = dict(self.config.near_margin_by_tag).get(tag, self.config.max_near_margin_nats_per_frame)
-        if math.isfinite(margin) and margin > near_limit:
-            return Recognition(text, None, False, "near_miss", gap, dur, margin, near_text)
-        return Recognition(text, tag, True, "ok", gap, dur, margin, near_text)
+            _, phone_segs, _ = self._decode(pcm, "phones")
+        gaps = segment_gaps(segs, phone_segs)
+        phone_ll = sum(ll * max(0, min(b, f1) - max(a, f0) + 1) / (b - a + 1)
+                       for w, a, b, ll in phone_segs if w not in ("<s>", "</s>"))
+        gap = (phone_ll - sum(s[3] for s in words)) / n_frames
+        margin, runner_up = math.inf, ""
+        for sentence, score in paths[1:]:
+            if sentence in UTTERANCES and UTTERANCES[sentence] != UTTERANCES[text]:
+                margin, runner_up = paths[0][1] - score, sentence
+                break
+        return decide(text, gaps, margin, cfg, gap_nats_per_frame=gap, duration_s=dur, runner_up=runner_up)
+
+    def best_sentence(self, audio: Audio) -> str:
+        """The grammar search's best path alone, without any rejection test ("" if none)."""
+        pcm = self._pcm(audio)
+        with self._lock:
+            return self._decode(pcm, "grammar")[0]
 
     def recognize_file(self, path: str | Path) -> Recognition:
         """Recognise a WAV file (any rate and channel count)."""
