@@ -173,26 +173,23 @@ def bench_control() -> dict[str, float]:
 
 
 def bench_speech() -> dict[str, float]:
-    from dataclasses import replace
-
     from dressbot.hri.grammar import UTTERANCES
-    from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
+    from dressbot.hri.speech import SpeechRecognizer
     from dressbot.hri.tts import synthesize
 
     t = time.perf_counter()
     rec = SpeechRecognizer()
     t_init = time.perf_counter() - t
-    ref = SpeechRecognizer(replace(RecognizerConfig(), near_miss=False))  # phone loop only (reference)
     lat, rtf, lat_ref = [], [], []
     for u in UTTERANCES:
         a = synthesize(u)
         dt = _best(lambda a=a: rec.recognize(a), repeats=3)
         lat.append(dt)
         rtf.append(dt / a.duration_s)
-        lat_ref.append(_best(lambda a=a: ref.recognize(a), repeats=3))
+        lat_ref.append(_best(lambda a=a: rec.best_sentence(a), repeats=3))  # grammar search alone (reference)
     return {"recognizer_init_ms": 1e3 * t_init, "recognition_latency_ms_median": 1e3 * statistics.median(lat),
             "recognition_latency_ms_max": 1e3 * max(lat), "real_time_factor_median": statistics.median(rtf),
-            "near_miss_cost_ratio": statistics.median(lat) / statistics.median(lat_ref)}
+            "rejection_cost_ratio": statistics.median(lat) / statistics.median(lat_ref)}
 
 
 def bench_study(out: Path) -> dict[str, float]:

@@ -150,7 +150,8 @@ def test_move_back_in_a_scottish_voice_is_never_up(recognizer) -> None:  # type:
 def test_decide_tests_and_confidence() -> None:
     from dressbot.hri.speech import RecognizerConfig, decide
 
-    cfg = RecognizerConfig(word_max_gap=(("move", 2.0), ("up", 3.0), ("<sil>", 1.5), ("stop", 4.0)))
+    cfg = RecognizerConfig(word_max_gap=(("move", 2.0), ("up", 3.0), ("<sil>", 1.5), ("stop", 4.0)), gap_offset=0.0,
+                           min_nbest_margin=0.07)
     at_threshold = decide("move up", [("move", 30, 2.0), ("up", 20, 3.0)], 1.0, cfg)
     assert at_threshold.accepted and at_threshold.tag == "up"
     assert at_threshold.confidence == pytest.approx(0.5)  # exactly at the word threshold
@@ -160,13 +161,16 @@ def test_decide_tests_and_confidence() -> None:
     # a silence forced over speech counts like a word (unknown fillers use the <sil> threshold)
     sil = decide("move up", [("move", 30, 1.0), ("[NOISE]", 20, 1.6), ("up", 20, 1.0)], 1.0, cfg)
     assert not sil.accepted and sil.worst_word == "[NOISE]"
+    # ... but leading and trailing silence (room noise) is not tested
+    edges = decide("move up", [("<sil>", 20, 9.0), ("move", 30, 1.0), ("up", 20, 1.0), ("<sil>", 20, 9.0)], 1.0, cfg)
+    assert edges.accepted and [w for w, _g in edges.segment_gaps] == ["move", "up"]
     # a close runner-up with another tag rejects a motion command, but not "stop"
     amb = decide("move up", [("move", 30, 1.0), ("up", 20, 1.0)], 0.05, cfg)
     assert not amb.accepted and amb.reason == "ambiguous" and amb.confidence < 0.5
     stop = decide("stop", [("stop", 30, 1.0)], 0.01, cfg)
     assert stop.accepted and stop.tag == "stop" and stop.confidence > 0.5
     lenient = decide("move up", [("move", 30, 1.0), ("up", 20, 3.2)], 1.0,
-                     RecognizerConfig(word_max_gap=cfg.word_max_gap, gap_offset=0.5))
+                     RecognizerConfig(word_max_gap=cfg.word_max_gap, gap_offset=0.5, min_nbest_margin=0.07))
     assert lenient.accepted
 
 
@@ -216,7 +220,7 @@ def test_threshold_fit_and_rates_on_records() -> None:
               rec("move it", "reject", "near", "move up", [["move", 1.2], ["up", 2.5]])]
     thr = fit_word_thresholds(tuning)
     assert thr == {"move": 1.5, "up": 2.01}
-    r = rates(tuning, RecognizerConfig(word_max_gap=tuple(thr.items())))
+    r = rates(tuning, RecognizerConfig(word_max_gap=tuple(thr.items()), gap_offset=0.0))
     assert r["accepted_right"] == pytest.approx(2 / 3) and r["wrong_tag"] == 0 and r["rejected_near"] == 1.0
     lenient = rates(tuning, RecognizerConfig(word_max_gap=tuple(thr.items()), gap_offset=10.0))
     assert lenient["wrong_motion"] == 1 and lenient["accepted_as_motion_near_out"] == 1

@@ -220,9 +220,9 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     The word thresholds are the tuning maxima; a common offset guards against their over-fit (a maximum
     over ~50 utterances per word is exceeded by new speakers). It is chosen by leave-one-speaker-out
     cross-validation on the tuning part: the largest offset on a 0.1 grid whose cross-validated rejection
-    of near-miss and out-of-grammar sentences is >= 85 % (the 80 % target plus 5 points) with no wrong
-    motion command; the N-best margin at each offset is the smallest (0.01 grid) with no wrong motion
-    command on the whole tuning part.
+    of near-miss and out-of-grammar sentences is >= 85 % (the 80 % target plus 5 points) with no more
+    wrong motion commands than at offset 0; the N-best margin at each offset is the smallest (0.01
+    grid) that removes every wrong motion command of the whole tuning part that a margin can remove.
     """
     from dressbot.hri.speech import RecognizerConfig
 
@@ -230,15 +230,17 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     margins = np.round(np.arange(0.0, 0.2001, 0.01), 3)
 
     def margin_at(offset: float) -> float:
-        ok = [float(m) for m in margins
-              if rates(tuning, replace(base, gap_offset=offset, min_nbest_margin=float(m)))["wrong_motion"] == 0]
-        return min(ok) if ok else float(margins[-1])
+        # a wrong tag with no other-tag sentence in the N-best list cannot be removed by any margin: the
+        # smallest margin that removes every wrong motion command a margin can remove
+        wrong = [rates(tuning, replace(base, gap_offset=offset, min_nbest_margin=float(m)))["wrong_motion"]
+                 for m in margins]
+        return float(margins[wrong.index(min(wrong))])
 
     cv = []
     for o in np.round(np.arange(0.0, 1.5001, 0.1), 3):
         m = margin_at(float(o))
         cv.append({"gap_offset": float(o), "min_nbest_margin": m, **_cv_rates(tuning, float(o), m)})
-    ok_cv = [c for c in cv if c["rejected_near_out"] >= 0.85 and c["wrong_motion"] == 0]
+    ok_cv = [c for c in cv if c["rejected_near_out"] >= 0.85 and c["wrong_motion"] <= cv[0]["wrong_motion"]]
     pick = max(ok_cv, key=lambda c: c["gap_offset"]) if ok_cv else cv[0]
     cfg = replace(base, gap_offset=pick["gap_offset"], min_nbest_margin=pick["min_nbest_margin"])
     _good_t, bad_t = _bad_confidences(tuning, cfg)

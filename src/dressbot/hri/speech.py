@@ -66,24 +66,35 @@ EXTRA_PRONUNCIATIONS: dict[str, tuple[str, ...]] = {
 #: pocketsphinx frame rate (10 ms frames) [1/s]
 FRAMES_PER_S = 100.0
 
-#: per-word rejection thresholds: the largest phone-loop gap [nats/frame] of each grammar word (and of
-#: the silences, ``<sil>``) over the in-grammar utterances of the evaluation set's tuning part that
-#: were decoded to their own sentence (8 espeak-ng speakers x 2 SNRs; ``dressbot hri roc`` refits and
-#: prints them, rounded up to 0.01). Other fillers use the ``<sil>`` value.
+#: per-word rejection thresholds: the largest phone-loop gap [nats/frame] of each grammar word over the
+#: in-grammar utterances of the evaluation set's tuning part that were decoded to their own sentence
+#: (8 espeak-ng speakers x clean/30/15 dB; ``dressbot hri roc`` refits and prints them, rounded up to
+#: 0.01). A silence or filler *between* words uses :data:`FILLER_MAX_GAP`.
 WORD_MAX_GAP: dict[str, float] = {
-    "begin": 4.26, "<sil>": 2.46, "calibrate": 4.43, "pointing": 2.79, "take": 5.0, "this": 4.79,
-    "shoe": 4.13, "the": 5.97, "blue": 4.24, "red": 3.86, "green": 2.17, "yellow": 4.17, "dress": 4.66,
-    "me": 3.56, "move": 2.71, "forward": 3.37, "back": 4.19, "up": 7.41, "down": 5.2, "stop": 6.55,
-    "that's": 6.69, "ok": 2.96, "abort": 4.0,
+    "abort": 4.0, "back": 4.28, "begin": 4.6, "blue": 4.24, "calibrate": 4.99, "down": 5.2, "dress": 5.1,
+    "forward": 3.39, "green": 2.17, "me": 3.56, "move": 3.35, "ok": 2.96, "pointing": 2.79, "red": 3.86,
+    "shoe": 4.13, "stop": 6.55, "take": 5.91, "that's": 6.99, "the": 6.06, "this": 4.85, "up": 7.41,
+    "yellow": 4.17,
 }
+#: threshold of a silence/filler between two words [nats/frame]: no correctly decoded tuning utterance
+#: has one of >= 3 frames, so this is our choice (the leading/trailing silences of the tuning part, room
+#: noise, reach 2.4 nats/frame at most; a silence forced over speech, "that is not ok", scores 5-8)
+FILLER_MAX_GAP = 2.5
+#: offset added to every word threshold [nats/frame]: leave-one-speaker-out cross-validation on the
+#: tuning part (``rejection_roc.analyse``: the largest offset whose cross-validated rejection of near-miss
+#: and out-of-grammar sentences stays >= 85 %)
+GAP_OFFSET = 0.5
+#: N-best margin a motion command needs (``rejection_roc.analyse``: the smallest that removes every wrong
+#: motion tag of the tuning part that a margin can remove)
+MIN_NBEST_MARGIN = 0.15
 
 #: A per-user policy may skip the read-back confirmation of a motion command only when the recogniser's
-#: ``confidence`` is at least this. Chosen on the tuning part of the evaluation set (ROC in docs/shoe.md):
-#: the smallest level on a 0.01 grid at and above which no out-of-grammar or near-miss sentence and no
-#: in-grammar sentence with a wrong tag scored (the largest such confidence was 0.964). On the held-out
-#: part no such utterance reaches it either, but only ~1-3 % of correct commands do: skipping
-#: confirmation is rarely justified with this recogniser.
-SKIP_CONFIRMATION_MIN_CONFIDENCE = 0.97
+#: ``confidence`` is at least this. Rule (tuning part, ROC in docs/shoe.md): the smallest level on a 0.01
+#: grid at and above which no out-of-grammar or near-miss sentence and no in-grammar sentence with a
+#: wrong tag scored. Such utterances reached 0.996 on the tuning part, so the rule gives 1.0, which the
+#: confidence never reaches: with this recogniser the ROC justifies no skipping (at 0.95, 51 % of correct
+#: commands but also 36 wrong or out-of-grammar ones of 1128 on the tuning part would skip).
+SKIP_CONFIRMATION_MIN_CONFIDENCE = 1.0
 
 
 def skip_confirmation_allowed(confidence: float) -> bool:
@@ -98,11 +109,12 @@ class RecognizerConfig:
     Attributes:
         word_max_gap: per-word segment-gap thresholds [nats/frame] (test 2), as ``(word, value)`` pairs;
             the default is :data:`WORD_MAX_GAP`.
-        gap_offset: added to every word's threshold [nats/frame] (0: the tuned operating point; > 0
-            more lenient, < 0 stricter; the ROC in docs/shoe.md sweeps it).
+        gap_offset: added to every word's threshold [nats/frame] (default :data:`GAP_OFFSET`; larger is
+            more lenient; the ROC in docs/shoe.md sweeps it).
+        filler_max_gap: threshold of silences/fillers between words (:data:`FILLER_MAX_GAP`).
         min_nbest_margin: N-best score margin a motion command needs over the best sentence with
-            another tag (test 3; pocketsphinx's normalised path score, natural log; chosen: 0.07, the
-            smallest value on a 0.01 grid that gave no wrong motion tag on the tuning part).
+            another tag (test 3; natural log of pocketsphinx's N-best path score; default
+            :data:`MIN_NBEST_MARGIN`).
         nbest: N-best paths read for test 3.
         gap_scale: scale of the confidence's logistic map of the gap excess [nats/frame] (our choice).
         margin_scale: scale of the confidence's logistic map of the N-best margin (our choice).
@@ -115,8 +127,9 @@ class RecognizerConfig:
     """
 
     word_max_gap: tuple[tuple[str, float], ...] = tuple(WORD_MAX_GAP.items())
-    gap_offset: float = 0.0
-    min_nbest_margin: float = 0.07
+    gap_offset: float = GAP_OFFSET
+    min_nbest_margin: float = MIN_NBEST_MARGIN
+    filler_max_gap: float = FILLER_MAX_GAP
     nbest: int = 40
     gap_scale: float = 0.5
     margin_scale: float = 0.02
@@ -244,7 +257,7 @@ def decide(text: str, gaps: list[tuple[str, int, float]] | tuple[tuple[str, int,
     """
     tag = UTTERANCES[text]
     thresholds = dict(config.word_max_gap)
-    sil_max = thresholds.get("<sil>", 2.5)
+    sil_max = thresholds.get("<sil>", config.filler_max_gap)
     worst, excess = "", -math.inf
     gaps = tested_segments(gaps)
     for w, _n, g in gaps:
