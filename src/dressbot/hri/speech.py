@@ -332,6 +332,9 @@ class SpeechRecognizer:
         """(hypothesis, segments, up to ``nbest`` distinct (sentence, ln score) paths) of one search."""
         dec = self._decoder
         dec.activate_search(search)
+        # pocketsphinx carries its feature state (cepstral-mean estimate) from one utterance to the next:
+        # reset it, so that a result depends on its own audio only, not on what was decoded before
+        dec.reinit_feat()
         dec.start_utt()
         dec.process_raw(pcm, full_utt=True)
         dec.end_utt()
