@@ -71,10 +71,10 @@ FRAMES_PER_S = 100.0
 #: (8 espeak-ng speakers x clean/30/15 dB; ``dressbot hri roc`` refits and prints them, rounded up to
 #: 0.01). A silence or filler *between* words uses :data:`FILLER_MAX_GAP`.
 WORD_MAX_GAP: dict[str, float] = {
-    "abort": 4.0, "back": 4.28, "begin": 4.6, "blue": 4.24, "calibrate": 4.99, "down": 5.2, "dress": 5.1,
-    "forward": 3.39, "green": 2.17, "me": 3.56, "move": 3.35, "ok": 2.96, "pointing": 2.79, "red": 3.86,
-    "shoe": 4.13, "stop": 6.55, "take": 5.91, "that's": 6.99, "the": 6.06, "this": 4.85, "up": 7.41,
-    "yellow": 4.17,
+    "abort": 4.14, "back": 4.48, "begin": 4.6, "blue": 4.26, "calibrate": 5.19, "down": 5.1, "dress": 4.81,
+    "forward": 3.45, "green": 2.17, "me": 3.55, "move": 3.34, "ok": 2.97, "pointing": 2.79, "red": 3.8,
+    "shoe": 4.13, "stop": 6.52, "take": 5.92, "that's": 6.72, "the": 6.06, "this": 4.83, "up": 7.43,
+    "yellow": 4.14,
 }
 #: threshold of a silence/filler between two words [nats/frame]: no correctly decoded tuning utterance
 #: has one of >= 3 frames, so this is our choice (the leading/trailing silences of the tuning part, room
@@ -83,17 +83,18 @@ FILLER_MAX_GAP = 2.5
 #: offset added to every word threshold [nats/frame]: leave-one-speaker-out cross-validation on the
 #: tuning part (``rejection_roc.analyse``: the largest offset whose cross-validated rejection of near-miss
 #: and out-of-grammar sentences stays >= 85 %)
-GAP_OFFSET = 0.5
+GAP_OFFSET = 0.4
 #: N-best margin a motion command needs (``rejection_roc.analyse``: the smallest that removes every wrong
 #: motion tag of the tuning part that a margin can remove)
-MIN_NBEST_MARGIN = 0.15
+MIN_NBEST_MARGIN = 0.07
 
 #: A per-user policy may skip the read-back confirmation of a motion command only when the recogniser's
 #: ``confidence`` is at least this. Rule (tuning part, ROC in docs/shoe.md): the smallest level on a 0.01
 #: grid at and above which no out-of-grammar or near-miss sentence and no in-grammar sentence with a
 #: wrong tag scored. Such utterances reached 0.996 on the tuning part, so the rule gives 1.0, which the
-#: confidence never reaches: with this recogniser the ROC justifies no skipping (at 0.95, 51 % of correct
-#: commands but also 36 wrong or out-of-grammar ones of 1128 on the tuning part would skip).
+#: confidence never reaches: with this recogniser the ROC justifies no skipping (at 0.95, 48.5 % of
+#: correct commands but also 29 wrong, near-miss or out-of-grammar utterances of the tuning part's 1,128
+#: would skip; 42.8 % and 50 on the held-out part).
 SKIP_CONFIRMATION_MIN_CONFIDENCE = 1.0
 
 
