@@ -67,8 +67,9 @@ def _roc(args: argparse.Namespace) -> int:
     from dressbot.hri.rejection_roc import run
 
     res = run(Path(args.out), workers=args.workers, records=Path(args.records) if args.records else None)
-    print(json.dumps({k: res[k] for k in ("word_max_gap", "gap_offset", "min_nbest_margin", "skip_confirmation_min_confidence")}
-                     | {split: res[split]["all"] for split in ("tuning", "heldout")}, indent=1))
+    keys = ("word_max_gap", "gap_offset", "min_nbest_margin", "skip_confirmation_min_confidence")
+    print(json.dumps({k: res[k] for k in keys} | {split: res[split]["all"] for split in ("tuning", "heldout")},
+                     indent=1))
     return 0
 
 
