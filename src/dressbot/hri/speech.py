@@ -75,6 +75,9 @@ WORD_MAX_GAP: dict[str, float] = {
     "forward": 3.45, "green": 2.17, "me": 3.55, "move": 3.34, "ok": 2.97, "pointing": 2.79, "red": 3.8,
     "shoe": 4.13, "stop": 6.52, "take": 5.92, "that's": 6.72, "the": 6.06, "this": 4.83, "up": 7.43,
     "yellow": 4.14,
+    # the read-back answers (issue 15 item 1), fitted by the same rule on the same tuning speakers after
+    # they joined the grammar (2026-12-22); the other words' values predate them
+    "yes": 4.35, "no": 3.92,
 }
 #: threshold of a silence/filler between two words [nats/frame]: no correctly decoded tuning utterance
 #: has one of >= 3 frames, so this is our choice (the leading/trailing silences of the tuning part, room
