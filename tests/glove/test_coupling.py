@@ -115,23 +115,32 @@ def test_the_fabric_resettles_once_after_the_held_opening_is_moved_back_and_stop
         assert not np.allclose(c.model.state.free_offset_m[free], before[free])
 
 
-def test_the_palm_end_grasp_sets_the_fold_and_stretches_the_palm():
+def test_the_palm_end_grasp_drags_the_compliant_fold_and_stretches_the_palm():
     c = _coupling(2)
     a, _ = _rim(c)
     m = c.model
-    lateral = 0.01 * HAND.R[:, 0]
     p = m.palm_tip()
     c.advance(0.0, 0.0, {"l": G(a, True), "r": G(p, True)})
     assert c.mode == "angle"
     axis, wrist = HAND.root.axis, HAND.root.base_array
-    # sideways, and 1 cm beyond the palm's rest length towards the fingertips: the palm is stretched
+    assert float(np.linalg.norm(m.state.fold_m)) > 0.005
+    lateral = np.zeros(3)  # the gripper goes to the hand's axis (eq. (2)'s x, y -> 0)
+    # on the axis, and 1 cm beyond the palm's rest length towards the fingertips: the palm is stretched
     q = m.root_point(m.state.root_depth_m - float(m.palm_length_m[2]) - 0.01) + lateral
+    fold0 = m.state.fold_m.copy()
     f = c.advance(0.02, 0.02, {"l": G(a, True), "r": G(q, True)})
-    expected = (q - wrist) - float((q - wrist) @ axis) * axis
-    assert np.allclose(m.state.fold_m, expected, atol=1e-12)
+    x_g = (q - wrist) - float((q - wrist) @ axis) * axis
+    k_g, k_f = m.params.palm_axial_stiffness_n_per_m, m.params.fold_stiffness_n_per_m
+    tension = k_g * 0.01
+    fric = m.fold_friction_n(tension)
+    fold = m.state.fold_m
+    # the fold moved (it was not set to the grasp's offset) and stopped where the net force is the friction
+    assert 0.0 < float(np.linalg.norm(fold)) < float(np.linalg.norm(fold0))
+    assert float(np.linalg.norm(k_g * (x_g - fold) - k_f * fold)) == pytest.approx(fric, rel=1e-9)
     assert float(f["r"] @ axis) > 0.0 > float(f["l"] @ axis)  # the stretched palm pulls the grasps together
-    assert np.allclose(f["r"] + f["l"], 0.0)
-    assert float(f["r"] @ axis) == pytest.approx(m.params.palm_axial_stiffness_n_per_m * 0.01, rel=1e-6)
+    assert float((f["r"] + f["l"]) @ axis) == pytest.approx(0.0, abs=1e-12)
+    assert float(f["r"] @ axis) == pytest.approx(tension, rel=1e-6)
+    assert np.allclose(f["r"] - float(f["r"] @ axis) * axis, -k_g * (x_g - fold))
 
 
 def test_a_held_opening_that_passes_over_its_finger_is_placed_there_and_the_hold_goes_slack(monkeypatch):
@@ -166,8 +175,10 @@ def test_a_held_opening_that_passes_over_its_finger_is_placed_there_and_the_hold
     assert len(calls) == 3 and not any(v.any() for v in f.values())
 
 
-GARMENT_WRITES = [(GloveModel, "pull"), (GloveModel, "set_fold"), (GloveModel, "place_finger"),
-                  (GloveModel, "backtrack_relax"), (GloveModel, "slide_finger_off"), (FingerManipulation, "update")]
+GARMENT_WRITES = [(GloveModel, "pull"), (GloveModel, "set_fold"), (GloveModel, "drag_fold"),
+                  (GloveModel, "relax_fold"), (GloveModel, "place_finger"), (GloveModel, "backtrack_relax"),
+                  (GloveModel, "slide_finger_off"), (GloveModel, "move_free_opening"),
+                  (FingerManipulation, "update")]
 
 
 @pytest.mark.parametrize("method,params", [("baseline_2", {"scenario": "table1"}),

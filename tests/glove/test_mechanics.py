@@ -80,3 +80,71 @@ def test_place_finger_counts_at_most_one_new_misplacement_resolved_per_call():
     after = len(m.state.misplaced())
     assert m.state.contains[i] == (i,)
     assert after <= before - 1
+
+
+def test_a_fold_held_by_the_fingers_fit_stays_partly_folded_when_the_gripper_is_on_the_axis():
+    m = sample_table1(HAND, 3).model(HAND)  # fingers in their own glove fingers
+    x = HAND.R[:, 0]
+    m.state.fold_m = 0.03 * x
+    k_g, k_f = m.params.palm_axial_stiffness_n_per_m, m.params.fold_stiffness_n_per_m
+    for _ in range(50):  # the gripper sits on the axis and keeps dragging
+        f = m.drag_fold(np.zeros(3), palm_tension_n=2.0)
+    fold = float(m.state.fold_m @ x)
+    fric = m.fold_friction_n(2.0)
+    assert fric > 0.5
+    # quasi-static equilibrium: the held fabric's pull equals friction + stiffness, so the fold stays
+    assert fold == pytest.approx(fric / (k_g + k_f), rel=1e-9)
+    assert float(f @ x) == pytest.approx(k_g * fold, rel=1e-9)  # the fold pulls the gripper back sideways
+
+
+def test_a_fold_sticks_while_the_gripper_pulls_less_than_the_friction():
+    m = sample_table1(HAND, 3).model(HAND)
+    x = HAND.R[:, 0]
+    m.state.fold_m = 0.02 * x
+    fric = m.fold_friction_n(0.0)
+    k_g, k_f = m.params.palm_axial_stiffness_n_per_m, m.params.fold_stiffness_n_per_m
+    # a grasp offset whose pull just balances the stiffness, within the friction: nothing moves
+    g = (0.02 + (k_f * 0.02 - 0.5 * fric) / k_g) * x
+    m.drag_fold(g, 0.0)
+    assert np.allclose(m.state.fold_m, 0.02 * x, atol=1e-15)
+
+
+def test_a_released_fold_springs_back_only_as_far_as_the_friction_lets_it():
+    m = sample_table1(HAND, 3).model(HAND)
+    x = HAND.R[:, 0]
+    m.state.fold_m = 0.03 * x
+    fric = m.fold_friction_n(0.0)
+    m.relax_fold()
+    assert float(m.state.fold_m @ x) == pytest.approx(fric / m.params.fold_stiffness_n_per_m, rel=1e-9)
+    m2 = sample_table1(HAND, 3).model(HAND)
+    m2.state.fold_m = 0.5 * fric / m2.params.fold_stiffness_n_per_m * x
+    m2.relax_fold()
+    assert float(m2.state.fold_m @ x) == pytest.approx(0.5 * fric / m2.params.fold_stiffness_n_per_m, rel=1e-12)
+
+
+def test_resettling_brings_a_jammed_free_opening_back_to_the_finger_line_for_a_new_try():
+    from dressbot.core.rng import substream
+
+    m = sample_table1(HAND, 0).model(HAND)
+    free = [i for i, c in enumerate(m.state.contains) if not c]
+    assert free
+    i = free[0]
+    line = m.state.root_depth_m - m.palm_length_m
+    m.state.opening_root_m[i] = line[i] + 0.02  # dragged 20 mm ahead of the taut line
+    m.backtrack_relax(substream(0, "test"), 0.012)
+    assert m.state.opening_root_m[i] == pytest.approx(line[i], abs=1e-12)
+    m.params = m.params.__class__(**{**m.params.__dict__, "resettle_fraction": 0.0})
+    m.state.opening_root_m[i] = line[i] + 0.02
+    m.backtrack_relax(substream(0, "test"), 0.012)
+    assert m.state.opening_root_m[i] == pytest.approx(line[i] + 0.02, abs=1e-12)
+
+
+def test_a_jammed_fingertip_does_not_resist_pushing_the_opening_back():
+    m = sample_misplaced(HAND, 0, 1).model(HAND)
+    _pull(m, 400)
+    assert m.jam_n().sum() > 0.0 or m.resistance_n()[0] > 5.0
+    before = m.state.root_depth_m
+    ax, x = HAND.root.axis, HAND.R[:, 0]
+    g = m.wrist_opening() - 0.03 * ax  # the grippers moved 30 mm back
+    m.pull(np.stack([g + 0.03 * x, g - 0.03 * x]))
+    assert m.state.root_depth_m < before

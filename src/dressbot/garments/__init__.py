@@ -12,6 +12,7 @@ from dressbot.garments.tube import (
     capstan_factor,
     fit_normal_force,
     project_on_capsule,
+    ring_clears_capsule,
     ring_enters_tip,
     slide_opening,
 )
@@ -23,6 +24,7 @@ __all__ = [
     "capstan_factor",
     "fit_normal_force",
     "project_on_capsule",
+    "ring_clears_capsule",
     "ring_enters_tip",
     "slide_opening",
 ]

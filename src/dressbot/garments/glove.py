@@ -47,6 +47,7 @@ from dressbot.garments.tube import (
     capstan_factor,
     fit_normal_force,
     project_on_capsule,
+    ring_clears_capsule,
     ring_enters_tip,
     slide_opening,
 )
@@ -116,6 +117,25 @@ class GloveParams:
         glove_weight_n: weight of the hanging glove finger region (pulls free openings down) [N].
         fold_tolerance_m: lateral misfit of the glove's finger line the finger tubes absorb without
             shearing the web (about one finger radius) [m].
+        opening_compliance_m: radial stretch a glove finger's opening gives without resisting when it
+            meets a fingertip [m]: a rigid opening of radius r passes a finger of radius rho only with
+            its centre within ``r - rho`` of the axis; the knit rim yields by this much more. Value
+            (our choice, order of magnitude from the finger tube's own hoop stiffness): a rim band of
+            ``w = 10 mm`` with ``k_h = 3000 N/m^2`` stretches ``F / (2 pi k_h w)`` = 2.7 mm under
+            ``F = 0.5 N`` of fingertip push, about the push a hanging free glove finger can take before
+            it swings away; 3 mm. Issue 12's sensitivity table varies it (0, 3, 6 mm).
+        fold_stiffness_n_per_m: lateral stiffness of the fold at the palm's far end ``c_12`` towards the
+            glove's own layout (fold 0): the palm's in-plane shear with the fingers in the glove fingers
+            [N/m]; as a rotational stiffness about the wrist opening, ``k L_p^2`` (1.1 N m/rad for the
+            105 mm palm). Our choice: a 10 mm fold pushes back with 1 N, the web's carrying force.
+        fold_friction_scale: friction resisting a change of the fold, relative to
+            ``mu (glove weight + palm tension + the fit normal forces of the glove fingers on the hand
+            fingers they contain)`` (the palm and the glove fingers are dragged sideways over the hand)
+            [-]; 1 = that Coulomb estimate.
+        resettle_fraction: when the fabric resettles after a backtrack (the palm slack), the fraction of
+            a free glove finger opening's advance beyond the palm's taut finger line that springs back
+            [-]: a jammed fingertip stretches the finger-line fabric (``k_jam``), and with the palm slack
+            nothing holds the opening ahead of the line but friction-free hanging fabric; our choice 1.
     """
 
     cuff_rest_radius_m: float = 0.031
@@ -133,6 +153,10 @@ class GloveParams:
     web_carry_force_n: float = 1.0
     glove_weight_n: float = 0.3
     fold_tolerance_m: float = 0.01
+    opening_compliance_m: float = 0.003
+    fold_stiffness_n_per_m: float = 100.0
+    fold_friction_scale: float = 1.0
+    resettle_fraction: float = 1.0
 
     def validate(self) -> None:
         check_positive(self.cuff_rest_radius_m, "GloveParams.cuff_rest_radius_m")
@@ -140,6 +164,10 @@ class GloveParams:
         check_positive(self.size_ratio, "GloveParams.size_ratio")
         if len(self.finger_radius_ratio) != N_FINGERS:
             raise InputError(f"GloveParams.finger_radius_ratio: expected {N_FINGERS} values")
+        check_in_range(self.opening_compliance_m, "GloveParams.opening_compliance_m", 0.0, 0.05)
+        check_in_range(self.fold_stiffness_n_per_m, "GloveParams.fold_stiffness_n_per_m", 0.0, 1e5)
+        check_in_range(self.fold_friction_scale, "GloveParams.fold_friction_scale", 0.0, 100.0)
+        check_in_range(self.resettle_fraction, "GloveParams.resettle_fraction", 0.0, 1.0)
 
 
 @dataclass
@@ -197,9 +225,6 @@ class GloveModel:
         params: glove parameters (one trial's draw).
         state: initial topology and configuration.
     """
-
-    #: lateral spacing below which a free glove-finger opening passes over a fingertip [m]: the ring test
-    ENTRY_TILT_RAD = math.radians(35.0)
 
     def __init__(self, hand: GloveHand, params: GloveParams, state: GloveState) -> None:
         hand.validate()
@@ -350,12 +375,66 @@ class GloveModel:
         if fracs:
             misfit = max(0.0, float(np.linalg.norm(st.fold_m)) - self.params.fold_tolerance_m)
             per[2] += self.params.web_stiffness_n_per_m * misfit * float(np.mean(fracs))
+        per += self.jam_n()
+        return float(per.sum()), per
+
+    def jam_n(self) -> F64:
+        """(5,) resistance of the finger-line fabric to each hand finger in no glove finger that pushes it
+        past its fingertip (``k_jam`` times the penetration) [N]."""
+        st = self.state
+        line = self._line_min_m(st.root_depth_m)
+        out = np.zeros(N_FINGERS)
         for j in range(N_FINGERS):
             if st.host_of(j) is None:
-                pen = line[j] - self.tip_root_m[j]
-                if pen > 0:
-                    per[j] += self.params.jam_stiffness_n_per_m * pen
-        return float(per.sum()), per
+                out[j] = self.params.jam_stiffness_n_per_m * max(0.0, float(line[j] - self.tip_root_m[j]))
+        return out
+
+    def fold_friction_n(self, palm_tension_n: float) -> float:
+        """Coulomb friction resisting a change of the fold [N]: the palm pressed on the back of the hand by
+        its weight and ``palm_tension_n``, and the glove fingers dragged sideways over the hand fingers
+        they contain (their fit normal forces), times mu and ``fold_friction_scale``."""
+        st = self.state
+        normal = self.params.glove_weight_n + max(0.0, palm_tension_n)
+        for i, c in enumerate(st.contains):
+            if c:
+                normal += fit_normal_force(self.finger_tubes[i], self.hand.fingers[c[0]].radius_m,
+                                           float(st.finger_depth_m[i]))
+        return self.params.fold_friction_scale * self.params.friction_coefficient * normal
+
+    def drag_fold(self, grasp_lateral_m: F64, palm_tension_n: float) -> F64:
+        """A gripper holding the palm's far end at lateral offset ``grasp_lateral_m`` (3,) [m] from the hand
+        axis drags the fold (the compliant element of angle alignment); returns the lateral force (3,) [N]
+        the glove applies to that gripper.
+
+        The held fabric is a lateral spring ``k_a`` between the grasp and ``c_12``; the fold is pulled
+        back towards the glove's layout (fold 0) by ``fold_stiffness_n_per_m`` and held by
+        :meth:`fold_friction_n`. Quasi-static: the fold sticks while the net force on it is within the
+        friction, else it moves (along the net force) to where the net force equals the friction; so a
+        fold held by the fingers' fit stays partly folded when the gripper is on the axis.
+        """
+        a = self.hand.root.axis
+        x_g = grasp_lateral_m - float(grasp_lateral_m @ a) * a
+        f = self.state.fold_m - float(self.state.fold_m @ a) * a
+        k_g = self.params.palm_axial_stiffness_n_per_m
+        k_f = self.params.fold_stiffness_n_per_m
+        fric = self.fold_friction_n(palm_tension_n)
+        net = k_g * (x_g - f) - k_f * f
+        mag = float(np.linalg.norm(net))
+        if mag > fric:
+            f = f + (mag - fric) / (k_g + k_f) * (net / mag)
+        self.state.fold_m = f
+        return -k_g * (x_g - f)
+
+    def relax_fold(self) -> None:
+        """With nothing holding it (palm slack, no grasp), the fold springs back towards 0 by its stiffness
+        until the friction holds it (:meth:`drag_fold` without a gripper)."""
+        f = self.state.fold_m
+        n = float(np.linalg.norm(f))
+        k_f = self.params.fold_stiffness_n_per_m
+        if n <= 0.0 or k_f <= 0.0:
+            return
+        keep = min(n, self.fold_friction_n(0.0) / k_f)  # the spring moves it until friction balances it
+        self.state.fold_m = f * (keep / n)
 
     # ------------------------------------------------------------------ updates
     def pull(self, grasps: F64) -> PullStep:
@@ -368,12 +447,15 @@ class GloveModel:
         mu = self.params.friction_coefficient
         theta = self.fold_angle_rad
         r_fingers, _ = self.resistance_n()
+        g = grasps.mean(axis=0)
+        if project_on_capsule(g, self.hand.root).depth_m < st.root_depth_m:
+            # pushed back: a jammed fingertip does not resist the finger line moving back off it
+            r_fingers -= float(self.jam_n().sum())
         contact = max(0.0, min(st.root_depth_m, self.cuff.rest_length_m))
         f_cuff = mu * fit_normal_force(self.cuff, self.hand.root.radius_m, contact)
         amp = capstan_factor(mu, theta) / max(math.cos(theta), 0.2)
         # seed-000 model: total required = (F_cuff + R_fingers) e^{mu theta} / cos theta
         extra = r_fingers * amp + f_cuff * capstan_factor(mu, theta) * (1.0 / max(math.cos(theta), 0.2) - 1.0)
-        g = grasps.mean(axis=0)
         res = slide_opening(self.cuff, self.hand.root, st.root_depth_m, g, extra_resistance_n=extra,
                             fold_angle_rad=theta)
         old = st.root_depth_m
@@ -437,8 +519,9 @@ class GloveModel:
                 if not (before[i] <= self.tip_root_m[j] + 1e-4 and s_i >= self.tip_root_m[j] - 1e-4):
                     continue
                 centre = self.opening_centre(i)
-                on_axis = f.tip_array + (s_i - self.tip_root_m[j]) * f.axis
-                if np.linalg.norm(centre - on_axis) <= self.finger_tubes[i].rest_radius_m:
+                # carried by the palm, the opening moves along the hand (its plane across the finger)
+                if ring_clears_capsule(centre, f.axis, self.finger_tubes[i].rest_radius_m, f,
+                                       self.params.opening_compliance_m):
                     st.contains[i] = (j,)
                     st.finger_depth_m[i] = max(0.0, s_i - self.tip_root_m[j])
                     st.jammed[j] = False
@@ -448,15 +531,35 @@ class GloveModel:
         return new
 
     def backtrack_relax(self, rng: np.random.Generator, offset_sigma_m: float) -> None:
-        """After the grippers move the opening back, free glove fingers settle into a new random lateral
-        offset (the fabric relaxes; same distribution as the initial draw)."""
+        """After the grippers move the opening back (the palm slack), the fabric resettles: each free glove
+        finger's opening springs back towards the palm's taut finger line by ``resettle_fraction`` of its
+        advance beyond it (the jammed finger-line fabric unloads) and settles into a new random lateral
+        offset (same distribution as the initial draw); the fold relaxes against its friction
+        (:meth:`relax_fold`)."""
         st = self.state
+        line = self._line_min_m(st.root_depth_m)
+        eta = self.params.resettle_fraction
         for i in range(N_FINGERS):
             if not st.contains[i]:
+                ahead = max(0.0, float(st.opening_root_m[i] - line[i]))
+                st.opening_root_m[i] -= eta * ahead
                 st.free_offset_m[i] = self._lateral_sample(rng, offset_sigma_m)
+        for j in range(N_FINGERS):
+            st.jammed[j] = st.host_of(j) is None and line[j] > self.tip_root_m[j]
+        self.relax_fold()
 
     def _lateral_sample(self, rng: np.random.Generator, sigma_m: float) -> F64:
         return rng.normal(0.0, sigma_m) * self._lat_x + rng.normal(0.0, 0.3 * sigma_m) * self._lat_y
+
+    def move_free_opening(self, i: int, centre_m: F64) -> None:
+        """Free glove finger ``i``'s opening is now at ``centre_m`` (3,) [m] (held and moved by a grasp)."""
+        st = self.state
+        f = self.hand.fingers[i]
+        s = self.hand.root_coordinate(centre_m)
+        t, k = self.tip_root_m[i], self.knuckle_root_m[i]
+        layout = f.tip_array + (s - t) / max(k - t, 1e-9) * (f.base_array - f.tip_array)
+        st.opening_root_m[i] = s
+        st.free_offset_m[i] = np.asarray(centre_m, dtype=float) - layout
 
     def set_fold(self, fold_m: F64) -> None:
         """Set the lateral offset of ``c_12`` (the angle-alignment grasp moves it) [m]."""
@@ -555,6 +658,7 @@ class FingerManipulation:
         self.a_m = float(np.linalg.norm(grasp_right - self.xi))
         self.k = model.params.palm_axial_stiffness_n_per_m
         self.rim_m = model.finger_tubes[finger].rest_radius_m + self.RIM_MARGIN_M
+        self.ring_radius_m = model.finger_tubes[finger].rest_radius_m
         self._across = model.hand.R[:, 0]
         caps = model.hand.fingers
         self._tips = np.array([c.tip_array for c in caps])
@@ -625,6 +729,7 @@ class FingerManipulation:
                 xi = xi + alpha * (fl + fr + weight + fc)
             contact = self._contact(xi, None)
             self.xi = xi
+            m.move_free_opening(i, xi)  # the hanging glove finger goes where its opening is (the camera sees it)
             order = [i] + [j for j in range(N_FINGERS) if j != i]
             for j in order:
                 cap = m.hand.fingers[j]
@@ -638,7 +743,8 @@ class FingerManipulation:
                 depth_prev = project_on_capsule(prev, cap).depth_m
                 # the ring passes over the tip: it crosses the tip plane towards the base, centred on the axis
                 if (depth_prev < 0.0 <= depth <= 0.012
-                        and ring_enters_tip(xi, normal, self.rim_m, cap, self.model.ENTRY_TILT_RAD)):
+                        and ring_enters_tip(xi, normal, self.ring_radius_m, cap,
+                                            self.model.params.opening_compliance_m)):
                     entered = j
                     break
             if entered is not None and entered != i:

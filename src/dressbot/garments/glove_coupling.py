@@ -14,7 +14,8 @@ applies to each gripper. A task changes the glove only by moving and closing gri
   gripper hides the tip — and a gripper closing there still pinches that finger.)
 * **What the grasps do** (the seed 000 §III-D settings, mechanics of ``garments.glove``):
   two grippers on the cuff pull the wrist opening (:meth:`GloveModel.pull`); one on the cuff and one on
-  the palm's far end set the fold to that grasp's lateral offset and stretch the palm axially with
+  the palm's far end drag the compliant fold (:meth:`GloveModel.drag_fold`: the held fabric's ``k_a``
+  against the fold's stiffness and friction, so a fold can stay) and stretch the palm axially with
   ``k_a`` (angle alignment); one on the cuff and one on glove fingertip ``i`` hold glove finger ``i``
   between them (:class:`~dressbot.garments.glove.FingerManipulation`, base-to-tip) with a fabric slack
   drawn when that hold begins. Any other combination exerts no force.
@@ -239,10 +240,11 @@ class GloveCoupling:
         p = np.asarray(grippers[roles[1]].p_world_m, dtype=float)
         # the grasped far end sets the fold; the palm stretches along the axis
         lateral = (p - wrist) - float((p - wrist) @ axis) * axis
-        m.set_fold(lateral)
         stretch = (m.state.root_depth_m - m.hand.root_coordinate(p)) - float(m.palm_length_m[2])
         tension = m.params.palm_axial_stiffness_n_per_m * max(0.0, stretch)
-        forces[roles[1]] = tension * axis
+        # the grasp drags the compliant fold (stiffness + friction on the hand), it does not set it
+        lateral_force = m.drag_fold(lateral, tension)
+        forces[roles[1]] = tension * axis + lateral_force
         forces[roles[0]] = -tension * axis
 
     def _finger(self, t_s: float, grippers: Mapping[str, _Gripper], roles: tuple[str, str],

@@ -163,25 +163,72 @@ def slide_opening(
     return SlideResult(float(new_depth), force, float(theta), float(f_req), sliding, bool(slid_off))
 
 
+#: samples of the ring's projected ellipse in :func:`ring_clears_capsule` (distance error below
+#: ``a (pi / n)^2 / 2``: 1e-4 mm for a 10 mm ring)
+ELLIPSE_SAMPLES = 720
+
+
+def ring_clears_capsule(
+    ring_centre: ArrayLike,
+    ring_normal: ArrayLike,
+    ring_radius_m: float,
+    capsule: BodyCapsule,
+    compliance_m: float = 0.0,
+) -> bool:
+    """Whether a ring moved along ``capsule``'s axis passes over it without touching it (exact geometry).
+
+    The opening is a rigid circle of radius ``ring_radius_m + compliance_m`` (``compliance_m``: the
+    radial stretch the fabric opening gives without resisting, see ``GloveParams.opening_compliance_m``).
+    Projected onto the capsule's cross-section plane, a circle of radius R tilted by ``a`` from
+    perpendicular is an ellipse with semi-axes R and R cos a; it passes a capsule of radius rho iff the
+    capsule's cross-section (a disk of radius rho around the axis) lies inside that ellipse: the axis
+    inside it and at least rho from its boundary. Untilted, that is the centre within ``R - rho`` of
+    the axis (a rigid ring of radius r passes only within ``r - rho``, not ``r``).
+    """
+    c = np.asarray(ring_centre, dtype=float)
+    n = np.asarray(ring_normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    a = capsule.axis
+    big = float(ring_radius_m) + max(0.0, float(compliance_m))
+    rho = capsule.radius_m
+    if big <= rho:
+        return False
+    cos_tilt = abs(float(n @ a))
+    # ellipse axes in the cross-section plane: u (major, the ring's diameter perpendicular to the axis)
+    u = np.cross(n, a)
+    if float(np.linalg.norm(u)) < 1e-12:  # untilted: every in-plane direction is a major axis
+        u = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u = u / np.linalg.norm(u)
+    w = np.cross(a, u)
+    A, B = big, big * cos_tilt
+    if B <= rho:
+        return False
+    lat = project_on_capsule(c, capsule).lateral
+    # the axis relative to the ellipse centre, in its (u, w) frame
+    px, py = -float(lat @ u), -float(lat @ w)
+    if (px / A) ** 2 + (py / B) ** 2 >= 1.0:
+        return False
+    t = np.linspace(0.0, 2.0 * math.pi, ELLIPSE_SAMPLES, endpoint=False)
+    d2 = (A * np.cos(t) - px) ** 2 + (B * np.sin(t) - py) ** 2
+    return bool(float(d2.min()) >= rho * rho)
+
+
 def ring_enters_tip(
     ring_centre: ArrayLike,
     ring_normal: ArrayLike,
     ring_radius_m: float,
     capsule: BodyCapsule,
-    max_tilt_rad: float,
+    compliance_m: float = 0.0,
 ) -> bool:
     """True when a ring placed at the tip region can pass over the tip b_j2 (base-to-tip entry).
 
-    The ring's centre must lie within ``ring_radius_m - rho_j`` (at least 0) plus ``rho_j`` of the axis
-    (so the capsule's cross-section is inside the opening), its plane within ``max_tilt_rad`` of
-    perpendicular to the axis, and its depth within the first ring radius beyond the tip.
+    Its depth must lie within the first ring radius beyond the tip, and the ring, stretched by
+    ``compliance_m``, must clear the capsule (:func:`ring_clears_capsule`: centre within
+    ``r + compliance - rho`` of the axis when untilted; a tilt shrinks the projected opening to
+    ``(r + compliance) cos a`` across). Before issue 12 the rule accepted centres within ``r`` of the
+    axis and any tilt up to a fixed limit.
     """
-    c = np.asarray(ring_centre, dtype=float)
-    n = np.asarray(ring_normal, dtype=float)
-    n = n / np.linalg.norm(n)
-    proj = project_on_capsule(c, capsule)
+    proj = project_on_capsule(np.asarray(ring_centre, dtype=float), capsule)
     if proj.depth_m < -ring_radius_m or proj.depth_m > capsule.length_m:
         return False
-    tilt = math.acos(min(1.0, abs(float(n @ capsule.axis))))
-    clearance = max(ring_radius_m - capsule.radius_m, 0.0) + capsule.radius_m
-    return bool(np.linalg.norm(proj.lateral) <= clearance and tilt <= max_tilt_rad)
+    return ring_clears_capsule(ring_centre, ring_normal, ring_radius_m, capsule, compliance_m)
