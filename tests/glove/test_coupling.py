@@ -195,24 +195,59 @@ def test_task_code_never_writes_the_glove(monkeypatch, method, params):
             return _original(self, *args, **kwargs)
 
         monkeypatch.setattr(cls, name, spy)
+    advanced_by: set[str] = set()
+    original_advance = GloveCoupling.advance
+
+    def advance_spy(self, *args, **kwargs):
+        advanced_by.add(inspect.stack()[1].frame.f_globals["__name__"])
+        return original_advance(self, *args, **kwargs)
+
+    monkeypatch.setattr(GloveCoupling, "advance", advance_spy)
     cfg = {"perception": "ground_truth"}
     trial_fn(TrialSpec("t", method, 0, {**params, "robot": "kinematic", "config": cfg}))
-    assert callers == {"dressbot.garments.glove_coupling"}
+    # the coupling writes the glove (and the glove's own methods call each other); nothing else does
+    assert "dressbot.garments.glove_coupling" in callers
+    assert callers <= {"dressbot.garments.glove_coupling", "dressbot.garments.glove"}
+    # and the coupling is advanced by the world's step only
+    assert advanced_by and all(m.startswith("dressbot.sim.") for m in advanced_by), advanced_by
 
 
 def test_ground_truth_reads_are_counted_in_the_trial_record():
     r = trial_fn(TrialSpec("t", "ours", 0, {"scenario": "table1", "robot": "kinematic",
                                            "config": {"perception": "ground_truth"}}))
     reads = r.metrics["oracle_reads"]
-    assert reads["ground_truth_perception"] >= 1 and reads["occlusion_fallback"] == 0
-    assert set(reads) == {"ground_truth_perception", "occlusion_fallback", "true_radii", "opening_feature",
-                          "finger_entry"}
+    assert set(reads) == {"ground_truth_perception", "opening_feature"}
+    assert reads["ground_truth_perception"] >= 1
 
 
-def test_a_trial_with_image_perception_reads_no_true_skeleton_when_nothing_is_occluded():
-    cfg_kin = {"perception": "image"}
-    r = trial_fn(TrialSpec("t", "baseline_1", 0, {"scenario": "table1", "robot": "kinematic", "config": cfg_kin}))
-    assert r.metrics["oracle_reads"]["ground_truth_perception"] == 0
+@pytest.mark.slow
+@pytest.mark.parametrize("method,params", [("ours", {"scenario": "misplaced", "n": 2}),
+                                           ("baseline_2", {"scenario": "table1"})])
+def test_image_perception_reads_no_ground_truth_and_counts_its_fallbacks(monkeypatch, method, params):
+    """Outside the ground-truth ablation no perception, decision or control code reads the glove's truth:
+    the oracle's counters stay at zero and the model's read-outs are reached only from the world side
+    (the coupling, the camera's proxies) or from scoring."""
+    from dressbot.garments.glove import GloveModel
+
+    callers: set[str] = set()
+    for name in ("skeleton", "opening_centre", "finger_tip", "wrist_opening", "palm_tip"):
+        original = getattr(GloveModel, name)
+
+        def spy(self, *args, _original=original, **kwargs):
+            callers.add(inspect.stack()[1].frame.f_globals["__name__"])
+            return _original(self, *args, **kwargs)
+
+        monkeypatch.setattr(GloveModel, name, spy)
+    r = trial_fn(TrialSpec("t", method, 0, {**params, "robot": "kinematic", "config": {"perception": "image"}}))
+    assert r.metrics["oracle_reads"] == {"ground_truth_perception": 0, "opening_feature": 0}
+    assert set(r.metrics["perception_fallbacks"]) >= {"component_kept", "component_layout", "feature_from_grasps"}
+    # the glove's own mechanics and coupling, the world's painted proxies, and scoring
+    allowed = {"dressbot.garments.glove", "dressbot.garments.glove_coupling", "dressbot.tasks.glove.scene",
+               "dressbot.tasks.glove.scoring"}
+    assert callers <= allowed, callers - allowed
+    if method == "ours":
+        b2t = [s for s in r.metrics["sequence"] if s["primitive"] == "base_to_tip"]
+        assert b2t and all("true_ok" in s for s in b2t)
 
 
 def test_the_library_default_backend_is_the_clis():

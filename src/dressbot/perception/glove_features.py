@@ -175,6 +175,7 @@ def segment_components(
     stride: int = 1,
     near: Sequence[BodyCapsule] = (),
     near_margin_m: float = NEAR_MARGIN_M,
+    names: Sequence[str] | None = None,
 ) -> dict[str, ComponentEstimate]:
     """Skeletons of the painted components seen in one RGB-D frame.
 
@@ -190,12 +191,14 @@ def segment_components(
             3-D point lies within ``near_margin_m`` of one of them. The robot in view may carry a paint
             colour (Baxter's red links match the thumb's red); the glove is never far from the hand.
         near_margin_m: see ``near`` [m].
+        names: segment only these components (None: all painted ones); the root must be visible only if
+            it is asked for.
 
     Returns:
         Estimates for the components with enough pixels.
 
     Raises:
-        PerceptionError: the root component is not visible.
+        PerceptionError: the root component is asked for and not visible.
     """
     rgb = np.asarray(rgb)
     depth = check_array(depth_m, "depth_m", shape=(view.height, view.width))
@@ -204,7 +207,8 @@ def segment_components(
     cam = view.T_world_camera[:3, 3]
     raw: dict[str, tuple[F64, F64, int]] = {}
     hsv = to_hsv(rgb)
-    for name, paint in PAINT_RGB.items():
+    wanted = PAINT_RGB if names is None else {n: PAINT_RGB[n] for n in names}
+    for name, paint in wanted.items():
         m = paint_mask(rgb, paint, hsv) & (depth > 0)
         if stride > 1:
             sub = np.zeros_like(m)
@@ -221,7 +225,7 @@ def segment_components(
                 continue
         e0, e1 = _axis_fit(pts, radii_m.get(name, 0.0), cam)
         raw[name] = (e0, e1, int(len(pts)))
-    if "wrist" not in raw:
+    if "wrist" in wanted and "wrist" not in raw:
         raise PerceptionError("glove: the wrist/palm component is not visible in the image")
     ref = np.asarray(wrist_world_m, dtype=float)
     out = {}

@@ -54,6 +54,10 @@ class ControlConfig:
         k_orientation_per_s: gain of the rotational term holding each gripper's start orientation in
             eqs. (1)-(4) [1/s] (the paper's primitives keep the orientation constant).
         pinv_damping: largest damping of the pseudo-inverse ``J^+`` of eq. (3) near singularities.
+        feature_rate_hz: rate of the rendered frames eq. (4)'s visual feature is segmented from [Hz]
+            (the paper's RealSense runs at 30 Hz; our choice 5 Hz: one 240 x 180 RGB-D render plus the
+            segmentation of one paint costs ~25 ms here, and the glove trial must stay >= 10x real time;
+            at the 0.05 m/s speed cap the opening moves <= 10 mm between frames).
     """
 
     rate_hz: float = 50.0
@@ -72,6 +76,7 @@ class ControlConfig:
     primitive_timeout_s: float = 25.0
     k_orientation_per_s: float = 2.0
     pinv_damping: float = 0.02
+    feature_rate_hz: float = 5.0
 
     def validate(self) -> None:
         check_positive(self.rate_hz, "ControlConfig.rate_hz")

@@ -62,7 +62,8 @@ def _robots(records: list[dict[str, Any]]) -> str:
 
 def _clean_base_to_tip(record: dict[str, Any]) -> bool:
     b2t = [s for s in record["metrics"].get("sequence", []) if s.get("primitive") == "base_to_tip"]
-    return all(s.get("ok") and s.get("needed", True) for s in b2t)
+    # the true outcome (the world's fingertip entry), not the perceived one; older records have only "ok"
+    return all(s.get("true_ok", s.get("ok")) and s.get("needed", True) for s in b2t)
 
 
 def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:

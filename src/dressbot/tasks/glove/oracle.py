@@ -1,20 +1,21 @@
 """The glove task's one door to ground truth: :class:`GloveOracle`, which counts every read.
 
-Perception and control should learn about the glove only from images and forces. Where the task still
-reads the simulated glove (issue 12 removes these reads), it does so here, by kind, and the trial record
-carries the counts (``metrics["oracle_reads"]``):
+Perception and control learn about the glove only from images, forces and proprioception. Truth is read
+only by the named ablation ``perception="ground_truth"`` (Fig. 5's controller comparison uses it), here,
+by kind, and the trial record carries the counts (``metrics["oracle_reads"]``):
 
-* ``ground_truth_perception`` — the skeleton itself (the named ablation ``perception="ground_truth"``);
-* ``occlusion_fallback`` — an image-perceived skeleton whose glove finger was not segmented takes the
-  true value;
-* ``true_radii`` — the trial's true tube radii (segmentation, the "around" test, grasp points, the
-  planner's opening object);
+* ``ground_truth_perception`` — the skeleton itself;
 * ``opening_feature`` — eq. (4)'s visual feature: the true centre of the held opening (noise is added by
-  the primitive);
-* ``finger_entry`` — whether the held opening has passed over a fingertip (base-to-tip's end).
+  the primitive).
 
-Scoring and recording (success, Fig. 4's "needed", episode files) read the glove through
-:attr:`GloveOracle.for_evaluation`, which is not a perception read and is not counted.
+Before issue 12 image perception also read the true skeleton of an occluded glove finger, the trial's
+true tube radii (segmentation, the "around" test, grasp points, the planner's opening object), eq. (4)'s
+feature and base-to-tip's end (whether the opening had passed over a fingertip); those are now
+perceived (``tasks/glove/perception.py``), with nominal glove sizes.
+
+Scoring and recording (success, Fig. 4's "needed", the true outcome of a base-to-tip, episode files) read
+the glove through :attr:`GloveOracle.for_evaluation` and :meth:`GloveOracle.entries_for_evaluation`,
+which are not perception reads and are not counted; nothing the robot does depends on them.
 """
 
 from __future__ import annotations
@@ -24,12 +25,12 @@ from collections import Counter
 import numpy as np
 from numpy.typing import NDArray
 
-from dressbot.garments.glove import N_FINGERS, GloveModel
+from dressbot.garments.glove import GloveModel
 from dressbot.garments.glove_coupling import FingerEntry, GloveCoupling
 
 F64 = NDArray[np.float64]
 
-KINDS = ("ground_truth_perception", "occlusion_fallback", "true_radii", "opening_feature", "finger_entry")
+KINDS = ("ground_truth_perception", "opening_feature")
 
 
 class GloveOracle:
@@ -42,7 +43,6 @@ class GloveOracle:
     def __init__(self, coupling: GloveCoupling) -> None:
         self._coupling = coupling
         self.reads: Counter[str] = Counter()
-        self._entries_seen = 0
 
     def counts(self) -> dict[str, int]:
         """Reads so far, per kind (every kind listed, zeros included)."""
@@ -53,34 +53,14 @@ class GloveOracle:
         self.reads[kind] += 1
         return self._coupling.model.skeleton()
 
-    def cuff_radius_m(self) -> float:
-        """The true rest radius of the wrist opening [m]."""
-        self.reads["true_radii"] += 1
-        return self._coupling.model.cuff.rest_radius_m
-
-    def finger_radius_m(self, i: int) -> float:
-        """The true rest radius of glove finger ``i`` (0 = thumb) [m]."""
-        self.reads["true_radii"] += 1
-        return self._coupling.model.finger_tubes[i].rest_radius_m
-
-    def finger_radii_m(self) -> list[float]:
-        """The true rest radii of the five glove fingers [m]."""
-        self.reads["true_radii"] += 1
-        return [self._coupling.model.finger_tubes[i].rest_radius_m for i in range(N_FINGERS)]
-
     def opening_feature_m(self) -> F64 | None:
         """The true centre (3,) [m] of the opening held by a base-to-tip grasp (None: no such hold)."""
         self.reads["opening_feature"] += 1
         return self._coupling.opening_feature_m()
 
-    def new_finger_entry(self) -> FingerEntry | None:
-        """The fingertip entry of the held opening since the last call, if any."""
-        self.reads["finger_entry"] += 1
-        entries = self._coupling.entries
-        if len(entries) > self._entries_seen:
-            self._entries_seen = len(entries)
-            return entries[-1]
-        return None
+    def entries_for_evaluation(self) -> list[FingerEntry]:
+        """Every fingertip entry of a held opening so far (for scoring and the record only)."""
+        return list(self._coupling.entries)
 
     @property
     def peak_hand_contact_n(self) -> float:

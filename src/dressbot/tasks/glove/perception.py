@@ -2,14 +2,18 @@
 conditions (seed 000 §III-B, §III-C).
 
 :class:`GlovePerception` segments the painted glove in an RGB-D frame of the torso camera
-(``perception.glove_features``), keeps the last skeleton while the wrist seam is hidden, and places the
-held wrist opening by proprioception when the grippers hide it. Truth enters only through the trial's
-:class:`~dressbot.tasks.glove.oracle.GloveOracle` (the ground-truth ablation, the occlusion fallback, the
-true tube radii), which counts the reads.
+(``perception.glove_features``) with the glove's nominal sizes, keeps the last skeleton while the wrist
+seam is hidden, keeps an occluded glove finger's last estimate (with its age; never seen: the glove's
+layout on the perceived palm), places the held wrist opening by proprioception when the grippers hide
+it, and gives eq. (4)'s visual feature from a rendered frame. Every such fallback is counted
+(:attr:`GlovePerception.fallbacks`, in the trial record). Truth enters only in the named ablation
+``perception="ground_truth"``, through the trial's :class:`~dressbot.tasks.glove.oracle.GloveOracle`,
+which counts the reads.
 """
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable
 
 import numpy as np
@@ -31,6 +35,7 @@ from dressbot.sim.interfaces import CameraInterface
 from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.decision import Conditions, Observation, tree_components
 from dressbot.tasks.glove.oracle import GloveOracle
+from dressbot.tasks.glove.scenario import nominal_cuff_radius_m, nominal_finger_radius_m
 from dressbot.tasks.glove.scene import SEAM_GAP_M, SEAM_HEIGHT_M, SEAM_RADIUS_M, camera_view
 
 F64 = NDArray[np.float64]
@@ -38,6 +43,12 @@ NAMES = ("wrist", "thumb", "index", "middle", "ring", "little")
 #: the body continues past a component's base (finger -> palm, hand -> forearm): an opening at or just
 #: past the base is still around the component [m]
 BASE_EXTENSION_M = 0.025
+#: a segmented glove finger shorter than this fraction of its nominal length is partly hidden (eq. (4)
+#: feature: its end is not the opening); our choice
+MIN_VISIBLE_FRACTION = 0.7
+#: the perception fallbacks the trial record counts (``metrics["perception_fallbacks"]``)
+FALLBACKS = ("seam_hidden", "held_opening_by_proprioception", "component_kept", "component_layout",
+             "feature_from_grasps")
 
 
 def extended_past_base(cap: BodyCapsule) -> BodyCapsule:
@@ -63,13 +74,25 @@ class GlovePerception:
         hand: the (known) hand.
         config: task configuration (perception mode, image size, planner margin).
         camera: the torso camera (None: ground-truth perception only).
-        oracle: the trial's counted ground truth.
+        oracle: the trial's counted ground truth (the ``ground_truth`` ablation only).
         on_event: ``callable(name, detail)`` for perception events (e.g. an occluded seam).
+        clock: ``callable() -> t [s]``, the trial's clock (the age of a kept estimate).
     """
 
     def __init__(self, hand: GloveHand, config: GloveTaskConfig, camera: CameraInterface | None,
-                 oracle: GloveOracle, on_event: Callable[[str, str], None] | None = None) -> None:
+                 oracle: GloveOracle, on_event: Callable[[str, str], None] | None = None,
+                 clock: Callable[[], float] | None = None) -> None:
         self.hand, self.cfg, self.camera, self.oracle = hand, config, camera, oracle
+        self._clock = clock or (lambda: 0.0)
+        #: nominal (catalogue) sizes of the glove: the wrist opening and the five glove fingers [m]
+        self.cuff_radius_m = nominal_cuff_radius_m(hand)
+        self.finger_radii_m = tuple(nominal_finger_radius_m(hand, i) for i in range(len(hand.fingers)))
+        #: perception fallbacks so far, by kind (:data:`FALLBACKS`)
+        self.fallbacks: Counter[str] = Counter()
+        #: per component name, (c1, c2, time seen [s]) of its last segmentation
+        self._seen: dict[str, tuple[F64, F64, float]] = {}
+        #: age [s] of each component's estimate in the last skeleton (0: seen in that frame)
+        self.ages_s: dict[str, float] = {}
         #: the decision's view (full-size image geometry); segmentation runs on the rendered size
         self.view: PinholeView = camera_view(config.image_width, config.image_height)
         w, h = int(config.image_width * config.render_scale), int(config.image_height * config.render_scale)
@@ -95,7 +118,7 @@ class GlovePerception:
             raise PerceptionError("image perception needs the torso camera")
         rgb, depth = self.camera.rgbd()
         radii = {"wrist": SEAM_RADIUS_M}
-        for n, r in zip(NAMES[1:], self.oracle.finger_radii_m(), strict=True):
+        for n, r in zip(NAMES[1:], self.finger_radii_m, strict=True):
             radii[n] = r
         try:
             est = segment_components(rgb, depth, self.render_view, radii, self.hand.root.base_array,
@@ -108,17 +131,20 @@ class GlovePerception:
             last = self._last_skeleton
             # while the grippers hold the opening, the glove moved with them since the last frame
             shift = np.zeros(3) if held_opening_m is None else held_opening_m - last["c_1_1"]
+            self.fallbacks["seam_hidden"] += 1
             self._event("occluded", "wrist seam not visible: last skeleton moved with the grasp")
             return {k: v + shift for k, v in last.items()}
+        now = self._clock()
+        for n, e in est.items():
+            self._seen[n] = (e.c1.copy(), e.c2.copy(), now)
         out: dict[str, F64] = {}
-        truth: dict[str, F64] | None = None
+        missing = []
         for k, n in enumerate(NAMES):
             if n in est:
                 out[f"c_{k + 1}_1"], out[f"c_{k + 1}_2"] = est[n].c1, est[n].c2
-            else:  # occluded: keep the last known (here: the true) value, as a tracker would
-                if truth is None:
-                    truth = self.oracle.skeleton("occlusion_fallback")
-                out[f"c_{k + 1}_1"], out[f"c_{k + 1}_2"] = truth[f"c_{k + 1}_1"], truth[f"c_{k + 1}_2"]
+                self.ages_s[n] = 0.0
+            else:
+                missing.append(k)
         if "wrist" in est:
             # the seam runs along the back of the palm: back to the opening's centre line (known hand pose)
             e = est["wrist"]
@@ -128,9 +154,54 @@ class GlovePerception:
             out["c_1_2"] = e.c2 + SEAM_GAP_M * u - SEAM_HEIGHT_M * dorsal
         if held_opening_m is not None and self._hidden(held_opening_m + SEAM_HEIGHT_M * self.hand.R[:, 1], depth):
             # the grippers hide the opening they hold: proprioception places it
+            self.fallbacks["held_opening_by_proprioception"] += 1
             out["c_1_1"] = held_opening_m
+        for k in missing:  # an occluded glove finger: its last estimate with its age, or the glove's layout
+            n = NAMES[k]
+            if n in self._seen:
+                c1, c2, t_seen = self._seen[n]
+                self.fallbacks["component_kept"] += 1
+                self.ages_s[n] = now - t_seen
+                self._event("occluded", f"{n} glove finger not segmented: its estimate of {now - t_seen:.1f} s ago")
+            else:
+                c1, c2 = self._layout(k - 1, out["c_1_2"])
+                self.fallbacks["component_layout"] += 1
+                self.ages_s[n] = float("inf")
+                self._event("occluded", f"{n} glove finger never segmented: the glove's layout on the palm")
+            out[f"c_{k + 1}_1"], out[f"c_{k + 1}_2"] = c1.copy(), c2.copy()
         self._last_skeleton = dict(out)
         return out
+
+    def _layout(self, i: int, c12: F64) -> tuple[F64, F64]:
+        """Where the glove's layout puts glove finger ``i`` given the perceived palm end ``c12`` [m]: its
+        opening on hand finger ``i``'s axis at the palm end's depth along the hand (clamped to the finger),
+        its tip a finger length further along (nominal glove: the hand's finger length)."""
+        f = self.hand.fingers[i]
+        s = self.hand.root_coordinate(c12) - self.hand.root_coordinate(f.tip_array)
+        c1 = f.point_at_depth(float(np.clip(s, 0.0, f.length_m)))
+        return c1, c1 - f.length_m * f.axis
+
+    def opening_feature(self, finger: int) -> F64 | None:
+        """Eq. (4)'s visual feature: the centre (3,) [m] of glove finger ``finger``'s opening in a new
+        RGB-D frame (its painted proxy segmented with the nominal radius), None if it is not segmented or
+        its visible segment is shorter than :data:`MIN_VISIBLE_FRACTION` of the (nominal) finger length.
+        The ``ground_truth`` ablation reads the held opening's true centre from the oracle."""
+        if self.cfg.perception == "ground_truth":
+            return self.oracle.opening_feature_m()
+        if self.camera is None:
+            raise PerceptionError("image perception needs the torso camera")
+        rgb, depth = self.camera.rgbd()
+        name = NAMES[finger + 1]
+        est = segment_components(rgb, depth, self.render_view, {name: self.finger_radii_m[finger]},
+                                 self.hand.root.base_array, near=(self.hand.root, *self.hand.fingers),
+                                 names=(name,))
+        if name not in est:
+            return None
+        e = est[name]
+        # a segment cut short by the arms in front of it does not end at the opening
+        if float(np.linalg.norm(e.c2 - e.c1)) < MIN_VISIBLE_FRACTION * self.hand.fingers[finger].length_m:
+            return None
+        return e.c1.copy()
 
     def _hidden(self, p_world: F64, depth: NDArray[np.float32], margin_m: float = 0.02,
                 radius_m: float = 0.02) -> bool:
@@ -165,7 +236,7 @@ class GlovePerception:
         conds: dict[str, Conditions] = {}
         for comp in comps:
             k = comp.index
-            radius = self.oracle.cuff_radius_m() if k == 0 else self.oracle.finger_radius_m(k - 1)
+            radius = self.cuff_radius_m if k == 0 else self.finger_radii_m[k - 1]
             a, b = opening_segment(self.view, comp.c1, radius, across_direction(stadia[k]))
             around = segments_cross(a, b, stadia[k].p0, stadia[k].p1)
             misplaced = False
@@ -178,7 +249,7 @@ class GlovePerception:
     def opening_on(self, obs: Observation, k: int) -> int | None:
         """The hand finger whose projected axis the perceived opening of glove finger ``k - 1`` crosses."""
         comp = obs.components[k]
-        radius = self.oracle.finger_radius_m(k - 1)
+        radius = self.finger_radii_m[k - 1]
         for j in range(1, 6):
             st = project_capsule(self.view, extended_past_base(self.hand.fingers[j - 1]))
             a, b = opening_segment(self.view, comp.c1, radius, across_direction(st))

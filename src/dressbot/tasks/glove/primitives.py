@@ -14,7 +14,9 @@ is caught (the caught test reads the end-effector force estimate). Controllers (
 
 All of them map the task-space velocity to joints with eq. (3), ``qd = J^+ V``, holding the start
 orientation. The glove responds only to these motions (the world advances it,
-``garments.glove_coupling``); its truth reaches a primitive only through the counted oracle.
+``garments.glove_coupling``). Base-to-tip's feature and its end are perceived in rendered frames
+(``GlovePerception.opening_feature``); truth reaches a primitive only in the named ground-truth
+ablation, through the counted oracle.
 """
 
 from __future__ import annotations
@@ -27,15 +29,20 @@ from numpy.typing import NDArray
 
 from dressbot.control import HybridForcePosition, HybridForceVision
 from dressbot.core.errors import PlanningError
-from dressbot.garments.glove import N_FINGERS, GloveModel
 from dressbot.perception.glove_features import across_direction, project_capsule
 from dressbot.planning.image_planner import ImagePlannerConfig, OpeningObject, plan_opening_path
+from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.glove.backend import ARMS
 from dressbot.tasks.glove.perception import NAMES
 from dressbot.tasks.glove.world import DECISION_FORCE_SAMPLES, REACHED_M, GloveWorld
 
 F64 = NDArray[np.float64]
-FEATURE_NOISE_M = 0.002  # PBVS feature position noise (depth camera at ~0.6 m) [m]
+FEATURE_NOISE_M = 0.002  # PBVS feature noise of the ground-truth ablation only (depth camera at ~0.6 m) [m]
+#: base-to-tip ends when the perceived opening has passed this far over the target fingertip, within
+#: ENTRY_SEEN_LATERAL_M of its axis, in ENTRY_SEEN_FRAMES consecutive feature frames [m, m, frames]
+ENTRY_SEEN_M = 0.003
+ENTRY_SEEN_LATERAL_M = 0.01
+ENTRY_SEEN_FRAMES = 2
 OPENING_CLEARANCE_M = 0.005  # opening object half-width beyond the glove finger radius [m]
 PRE_GOAL_M = 0.015  # the planned path ends this far beyond the target fingertip, on its axis [m]
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
@@ -52,6 +59,9 @@ class PrimitiveOutcome:
     ok: bool
     reason: str
     duration_s: float
+    #: base-to-tip: what the world's glove did (scoring only; None for the other primitives)
+    true_ok: bool | None = None
+    true_reason: str = ""
 
 
 def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True,
@@ -178,7 +188,7 @@ def plan_base_to_tip(world: GloveWorld, finger: int, c1: F64, on_finger: int | N
     across = across_direction(st)
     mask = world.perception.obstacle_mask()
     px_per_m = view.pixels_per_m(target.tip_array)
-    radius = world.oracle.finger_radius_m(finger) + OPENING_CLEARANCE_M
+    radius = world.perception.finger_radii_m[finger] + OPENING_CLEARANCE_M
     offset = across * radius * px_per_m
     # plan to a point just beyond the fingertip on its axis; the last leg pushes the opening onto the tip
     pre_goal = target.tip_array - PRE_GOAL_M * target.axis
@@ -245,22 +255,42 @@ def _deproject_to_finger_plane(world: GloveWorld, finger: int, uv: F64) -> F64:
     return np.array(out)
 
 
+def opening_from_grasps(wrist_grasp_m: F64, tip_grasp_m: F64, glove_finger_length_m: float) -> F64:
+    """Proprioceptive estimate of a held glove finger's opening (3,) [m]: the finger taut between the
+    grasps (eq. (4) pulls them apart), so its opening lies ``glove_finger_length_m`` (the fabric from the
+    fingertip grasp to the opening, perceived when the grasps closed) from the fingertip grasp towards the
+    wrist grasp (at most at the wrist grasp)."""
+    d = wrist_grasp_m - tip_grasp_m
+    n = float(np.linalg.norm(d))
+    if n < 1e-9:
+        return tip_grasp_m.copy()
+    return tip_grasp_m + min(glove_finger_length_m, n) * d / n
+
+
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
     """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
     the bi-manual hybrid force-vision controller, eq. (4) (``vision_only``: K2 = 0).
 
-    ``c_i1`` (the perceived opening) is kept for the record; the world's glove decides what the grasps hold.
+    The visual feature ``xi`` is the held glove finger's opening segmented in a rendered frame at
+    ``feature_rate_hz`` (held between frames). The right arm, holding the glove fingertip above the
+    hand, often hides the opening from the torso camera; a frame that does not show it falls back
+    (counted) to the proprioceptive estimate :func:`opening_from_grasps` (the glove finger taut between
+    the two grasps under eq. (4)'s antagonistic tension, nominal length). The primitive ends when the
+    estimated opening has passed over the target fingertip (:data:`ENTRY_SEEN_M`) in
+    :data:`ENTRY_SEEN_FRAMES` feature frames, a gripper no longer holds fabric, or on the timeout. What truly happened (the world's fingertip entries) goes into
+    the outcome's ``true_ok`` / ``true_reason`` for scoring only.
     """
-    del c_i1
     c = world.cfg.control
     t0 = world.t
     world.release()
     held = world.grasp({"left": world.wrist_grasp_points(c11)["left"], "right": c_i2})
     world.mode = "finger"
+    name = NAMES[finger + 1]
     if not held:
         world.release()
-        return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], False, "grasp missed", world.t - t0)
+        return PrimitiveOutcome("base_to_tip", name, False, "grasp missed", world.t - t0)
+    entries_before = len(world.oracle.entries_for_evaluation())
     wps = plan.waypoints_world
     idx = 1 if len(wps) > 1 else 0
     f_d = {"right": np.array([0.0, 0.0, c.tension_force_n]), "left": np.array([0.0, 0.0, -c.tension_force_n])}
@@ -270,11 +300,37 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                             gain_orientation_per_s=c.k_orientation_per_s, max_speed_m_s=c.max_speed_m_s,
                             damping=c.pinv_damping)
     target = world.hand.fingers[finger]
+    perception = world.perception
+    period = max(1, int(round(c.rate_hz / c.feature_rate_hz)))
+    xi, from_image = np.asarray(c_i1, dtype=float).copy(), True
+    # the fabric between the fingertip grasp and the opening, as perceived when the grasps closed
+    length_m = float(np.linalg.norm(world.tip("right") - xi))
+    seen_over = 0
+    reason, ok = "timeout", False
+    k = 0
     while world.t - t0 < c.primitive_timeout_s:
-        xi_true = world.oracle.opening_feature_m()
-        if xi_true is None:  # the grasps no longer hold the glove finger between them
+        if not all(world.arms[a].grasp_status() is GraspStatus.HOLDING for a in ARMS):
+            reason = "a gripper lost the glove"
             break
-        xi = xi_true + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
+        if k % period == 0:
+            new = perception.opening_feature(finger)
+            from_image = new is not None
+            if new is None:
+                perception.fallbacks["feature_from_grasps"] += 1
+                xi = opening_from_grasps(world.tip("left"), world.tip("right"), length_m)
+            else:
+                if world.cfg.perception == "ground_truth":
+                    new = new + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
+                xi = new
+            over = float((xi - target.tip_array) @ target.axis)
+            lateral = float(np.linalg.norm((xi - target.tip_array) - over * target.axis))
+            seen_over = seen_over + 1 if (over >= ENTRY_SEEN_M and lateral <= ENTRY_SEEN_LATERAL_M) else 0
+            if seen_over >= ENTRY_SEEN_FRAMES:
+                reason, ok = "opening perceived over its fingertip", True
+                break
+        elif not from_image:  # between frames the proprioceptive estimate follows the grasps
+            xi = opening_from_grasps(world.tip("left"), world.tip("right"), length_m)
+        k += 1
         while idx < len(wps) - 1 and np.linalg.norm(wps[idx] - xi) < c.waypoint_tol_m:
             idx += 1
         goal = wps[idx]
@@ -285,32 +341,20 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
             pose = arm.tip_pose()
             world.command_joints(a, eq4.command(arm.jacobian(), pose.R, world.hand.R, xi, goal,
                                                 world.applied_force(a), f_d[a], world.R_hold[a]))
-        world.tick(float(np.linalg.norm(wps[-1] - xi_true)))
-        entry = world.oracle.new_finger_entry()
-        if entry is not None:
-            world.release()
-            if entry.finger != finger:
-                return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], False,
-                                        f"the grasp held the {NAMES[entry.finger + 1]} glove finger, which went over "
-                                        f"the {NAMES[entry.entered + 1]} finger", world.t - t0)
-            if entry.entered == finger:
-                return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], True,
-                                        f"opening around its fingertip (topology changed: {list(entry.changed)})",
-                                        world.t - t0)
-            return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], False,
-                                    f"opening went over the wrong finger ({NAMES[entry.entered + 1]})", world.t - t0)
+        world.tick(float(np.linalg.norm(wps[-1] - xi)))
     world.release()
-    return PrimitiveOutcome("base_to_tip", NAMES[finger + 1], False, "timeout", world.t - t0)
-
-
-def success(model: GloveModel, success_tol_m: float) -> tuple[bool, dict[str, float]]:
-    """Every skeleton point within ``success_tol_m`` of its target (openings at their bases, the palm's far
-    end at the knuckle line), and every glove finger on its own finger (scoring: the true glove)."""
-    m = model
-    errs = m.alignment_errors_m()
-    target_c12 = m.root_point(m.hand.root.length_m - float(m.palm_length_m[2]))
-    errs["c_1_2"] = float(np.linalg.norm(m.palm_tip() - target_c12))
-    ok = all(v <= success_tol_m for v in errs.values()) and all(
-        m.state.contains[i] == (i,) for i in range(N_FINGERS))
-    return ok, errs
-
+    out = PrimitiveOutcome("base_to_tip", name, ok, reason, world.t - t0)
+    # scoring only: what the world's glove did during this primitive
+    entries = world.oracle.entries_for_evaluation()[entries_before:]
+    if not entries:
+        out.true_ok, out.true_reason = False, "no fingertip entry"
+    else:
+        e = entries[-1]
+        if e.finger != finger:
+            out.true_ok, out.true_reason = False, (f"the grasp held the {NAMES[e.finger + 1]} glove finger, which "
+                                                   f"went over the {NAMES[e.entered + 1]} finger")
+        elif e.entered == finger:
+            out.true_ok, out.true_reason = True, f"opening around its fingertip (topology changed: {list(e.changed)})"
+        else:
+            out.true_ok, out.true_reason = False, f"opening went over the wrong finger ({NAMES[e.entered + 1]})"
+    return out

@@ -28,6 +28,7 @@ FREE_OFFSET_SIGMA_M = 0.012
 TILT_MAX_DEG = 25.0
 PIP_JITTER_M = 0.01  # the wrist opening is placed "approximately around the PIP joints": +-10 mm
 CUFF_RATIO_RANGE = (0.88, 1.0)  # cuff rest radius / palm girth-equivalent radius
+FINGER_RATIO_RANGE = (0.95, 1.15)  # glove finger rest radius / hand finger radius
 START_DEPTH_RANGE_M = (0.0, 0.015)
 
 
@@ -43,11 +44,22 @@ class Scenario:
         return GloveModel(hand, self.params, self.state.copy())
 
 
+def nominal_cuff_radius_m(hand: GloveHand) -> float:
+    """The glove's nominal (catalogue) wrist opening radius for this hand [m]: the middle of the sizing
+    range. Perception and control use it; a trial's true radius is drawn around it."""
+    return 0.5 * (CUFF_RATIO_RANGE[0] + CUFF_RATIO_RANGE[1]) * hand.root.radius_m
+
+
+def nominal_finger_radius_m(hand: GloveHand, i: int) -> float:
+    """Glove finger ``i``'s nominal rest radius for this hand [m] (the middle of its sizing range)."""
+    return 0.5 * (FINGER_RATIO_RANGE[0] + FINGER_RATIO_RANGE[1]) * hand.fingers[i].radius_m
+
+
 def sample_params(rng: np.random.Generator, hand: GloveHand) -> GloveParams:
     return GloveParams(
         cuff_rest_radius_m=float(rng.uniform(*CUFF_RATIO_RANGE) * hand.root.radius_m),
         friction_coefficient=float(rng.uniform(0.3, 0.6)),
-        finger_radius_ratio=tuple(float(x) for x in rng.uniform(0.95, 1.15, size=N_FINGERS)),
+        finger_radius_ratio=tuple(float(x) for x in rng.uniform(*FINGER_RATIO_RANGE, size=N_FINGERS)),
         size_ratio=float(rng.uniform(0.98, 1.06)),
     )
 

@@ -17,10 +17,11 @@ import numpy as np
 from dressbot.core.config import config_from_dict
 from dressbot.core.errors import InputError, PerceptionError, PlanningError, SafetyStop
 from dressbot.experiments.runner import TrialResult, TrialSpec
-from dressbot.garments.glove import N_FINGERS
+from dressbot.garments.glove import N_FINGERS, GloveParams, with_params
 from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.decision import Observation, Primitive, select_action
 from dressbot.tasks.glove.hand import make_hand
+from dressbot.tasks.glove.perception import FALLBACKS
 from dressbot.tasks.glove.primitives import (
     PlannedPath,
     angle_alignment,
@@ -28,9 +29,9 @@ from dressbot.tasks.glove.primitives import (
     base_to_tip,
     plan_base_to_tip,
     pulling,
-    success,
 )
 from dressbot.tasks.glove.scenario import Scenario, sample_fig5, sample_misplaced, sample_table1
+from dressbot.tasks.glove.scoring import success
 from dressbot.tasks.glove.world import GloveWorld
 
 log = logging.getLogger(__name__)
@@ -38,15 +39,28 @@ METHODS = ("ours", "baseline_1", "baseline_2")
 
 
 def make_scenario(params: dict[str, Any], seed: int) -> Scenario:
+    """The trial's initial condition; ``params["glove"]`` (optional) changes glove parameters for a
+    sensitivity study: any ``GloveParams`` field, or ``friction_scale`` multiplying the drawn mu."""
     hand = make_hand()
     kind = params.get("scenario", "table1")
     if kind == "table1":
-        return sample_table1(hand, seed)
-    if kind == "misplaced":
-        return sample_misplaced(hand, seed, int(params["n"]))
-    if kind == "fig5":
-        return sample_fig5(hand, seed)
-    raise InputError(f"scenario: {kind!r} is not one of 'table1', 'misplaced', 'fig5'")
+        scen = sample_table1(hand, seed)
+    elif kind == "misplaced":
+        scen = sample_misplaced(hand, seed, int(params["n"]))
+    elif kind == "fig5":
+        scen = sample_fig5(hand, seed)
+    else:
+        raise InputError(f"scenario: {kind!r} is not one of 'table1', 'misplaced', 'fig5'")
+    changes = dict(params.get("glove") or {})
+    if changes:
+        scale = float(changes.pop("friction_scale", 1.0))
+        fields = set(GloveParams.__dataclass_fields__)
+        bad = sorted(set(changes) - fields)
+        if bad:
+            raise InputError(f"params.glove: unknown field(s) {', '.join(bad)}")
+        changes["friction_coefficient"] = scen.params.friction_coefficient * scale
+        scen = replace(scen, params=with_params(scen.params, **changes))
+    return scen
 
 
 def _opening_on(world: GloveWorld, obs: Observation, k: int) -> int | None:
@@ -106,6 +120,8 @@ def run_ours(world: GloveWorld, vision_only: bool = False) -> dict[str, Any]:
             out = base_to_tip(world, i, sk["c_1_1"], sel.component.c1, sk[f"c_{sel.component.index + 1}_2"], plan,
                               vision_only=vision_only)
         entry.update(ok=out.ok, outcome=out.reason)
+        if out.true_ok is not None:  # scoring only: what the world's glove did
+            entry.update(true_ok=out.true_ok, true_outcome=out.true_reason)
         world.event("done", f"{out.primitive} on {out.component}: {out.reason}")
     return {"sequence": sequence, "terminated": terminated}
 
@@ -200,6 +216,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         "final_contains": [list(c) for c in model.state.contains],
         "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2),
         "oracle_reads": world.oracle.counts(),
+        "perception_fallbacks": _fallbacks(world),
         "garment_events": [[round(t, 3), n, d] for t, n, d in world.oracle.garment_events],
         "b2t_failed": sum(1 for s in seq if s.get("primitive") == "base_to_tip" and not s.get("ok")),
     }
@@ -210,6 +227,11 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         world.recorder.event(world.t, "result", "success" if ok else f"failure ({metrics['terminated']})")
         world.recorder.save(episode_path)
     return result, world
+
+
+def _fallbacks(world: GloveWorld) -> dict[str, int]:
+    """The trial's perception fallbacks by kind (every kind listed, zeros included)."""
+    return {k: int(world.perception.fallbacks[k]) for k in FALLBACKS}
 
 
 def _config_from_params(params: dict[str, Any]) -> GloveTaskConfig:
@@ -248,8 +270,8 @@ def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> Tr
     try:
         plan = plan_base_to_tip(world, 2, sk["c_4_1"], _opening_on(world, obs, 3))
         out = base_to_tip(world, 2, sk["c_1_1"], sk["c_4_1"], sk["c_4_2"], plan, vision_only=method == "vision_only")
-        ok = out.ok
-        info = {"outcome": out.reason, "path_px": round(plan.length_px, 1)}
+        ok = bool(out.true_ok)  # scored on what the world's glove did
+        info = {"outcome": out.reason, "true_outcome": out.true_reason, "path_px": round(plan.length_px, 1)}
     except SafetyStop as exc:
         info = {"outcome": f"safety stop: {exc}"}
     except PlanningError as exc:
@@ -258,7 +280,8 @@ def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> Tr
              "force_left_n": world.log.force_left_n[::5], "force_right_n": world.log.force_right_n[::5]}
     world.close()
     metrics = {**info, "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2), "trace": trace,
-               "final_contains": [list(c) for c in model.state.contains], "oracle_reads": world.oracle.counts()}
+               "final_contains": [list(c) for c in model.state.contains], "oracle_reads": world.oracle.counts(),
+               "perception_fallbacks": _fallbacks(world)}
     return TrialResult(success=bool(ok and model.state.contains[2] == (2,)), time_s=round(world.t, 3),
                        peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
                        events=list(world.log.events), metrics=metrics)

@@ -80,7 +80,7 @@ class GloveWorld:
         self.oracle = GloveOracle(self.rig.coupling)
         self.log = TrialLog()
         self.frames = FrameRecorder(self.rig.camera if record_frames else None, self.log)
-        self.perception = GlovePerception(hand, config, self.rig.camera, self.oracle, self.event)
+        self.perception = GlovePerception(hand, config, self.rig.camera, self.oracle, self.event, lambda: self.t)
         self.arms: dict[str, Arm] = {a: self.robot.arm(BAXTER_ARM[a]) for a in ARMS}
         self.R_hold = {a: self.arms[a].tip_pose().R.copy() for a in ARMS}
         #: seed 000 eq. (1) for held moves (pulling, backtracking, holding) and for free-space moves
@@ -240,9 +240,9 @@ class GloveWorld:
 
     # ------------------------------------------------------------ frames and geometry
     def wrist_grasp_points(self, c11: F64) -> dict[str, F64]:
-        """The two grasp points on the wrist opening's rim around its centre ``c11`` [m]."""
+        """The two grasp points on the wrist opening's rim around its centre ``c11`` [m] (nominal cuff radius)."""
         x = self.hand.R[:, 0]
-        r = self.oracle.cuff_radius_m()
+        r = self.perception.cuff_radius_m
         return {"left": c11 + r * x, "right": c11 - r * x}
 
     def hand_local(self, v_world: F64) -> F64:

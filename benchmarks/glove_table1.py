@@ -1,0 +1,99 @@
+"""Table I of seed 000 (three methods) on the development and held-out seeds, and its sensitivity to the
+glove's compliance and friction parameters: the measurement behind docs/glove.md, scripted so it can be
+re-run after a merge.
+
+    PYTHONPATH=src .venv/bin/python benchmarks/glove_table1.py table --robot sim --out out/glove_t1
+    PYTHONPATH=src .venv/bin/python benchmarks/glove_table1.py sensitivity --robot kinematic --trials 10 \
+        --out out/glove_sens
+
+``table``: ours, baseline 1 and baseline 2 on seeds ``--dev`` (default 0-29) and ``--held-out`` (default
+1000-1029; no parameter was chosen by looking at them). ``sensitivity``: ours (and ``--methods``) on the
+first ``--trials`` dev seeds with ``GloveParams.opening_compliance_m`` in {0, 3, 6} mm and the friction
+(mu and the fold's friction) scaled by {0.67, 1, 1.33}, one parameter at a time. Trials stream to
+``<out>/<label>.jsonl`` and are not re-run when found there. Prints markdown tables: successes, how the
+failures ended, and the perception fallbacks and oracle reads summed over the trials.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+from dressbot.experiments.runner import TrialSpec, run_trials
+from dressbot.tasks.glove.trial import METHODS, trial_fn
+
+
+def _seeds(text: str) -> list[int]:
+    a, _, b = text.partition("-")
+    return list(range(int(a), int(b or a) + 1))
+
+
+def run(label: str, methods: list[str], seeds: list[int], robot: str, out: Path, workers: int,
+        glove: dict[str, float] | None = None) -> list[dict[str, Any]]:
+    params: dict[str, Any] = {"scenario": "table1", "robot": robot}
+    if glove:
+        params["glove"] = glove
+    specs = [TrialSpec(f"{label}.{m}.{s}", m, s, params) for m in methods for s in seeds]
+    t0 = time.perf_counter()
+    recs = run_trials(trial_fn, specs, stream_path=out / f"{label}.jsonl", n_workers=workers, desc=label,
+                      progress=False)
+    print(f"<!-- {label}: {len(recs)} trials, {time.perf_counter() - t0:.0f} s wall (0 if streamed) -->", flush=True)
+    return recs
+
+
+def summary(recs: list[dict[str, Any]], method: str) -> str:
+    rs = [r for r in recs if r["method"] == method]
+    ok = sum(1 for r in rs if r["success"])
+    fails = Counter(str(r["metrics"].get("terminated", "")) for r in rs if not r["success"])
+    return f"{ok}/{len(rs)} ({', '.join(f'{n} {k}' for k, n in fails.most_common())})"
+
+
+def counts(recs: list[dict[str, Any]], key: str) -> str:
+    tot: Counter[str] = Counter()
+    for r in recs:
+        tot.update(r["metrics"].get(key, {}))
+    return ", ".join(f"{k} {v}" for k, v in tot.items() if v) or "0"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=["table", "sensitivity"])
+    ap.add_argument("--robot", default="sim", choices=["sim", "kinematic"])
+    ap.add_argument("--dev", default="0-29")
+    ap.add_argument("--held-out", default="1000-1029")
+    ap.add_argument("--trials", type=int, default=10, help="sensitivity: first N dev seeds")
+    ap.add_argument("--methods", default="ours", help="sensitivity: comma-separated methods")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=Path("out/glove_table1"))
+    a = ap.parse_args()
+    a.out.mkdir(parents=True, exist_ok=True)
+    if a.what == "table":
+        dev = run(f"dev_{a.robot}", list(METHODS), _seeds(a.dev), a.robot, a.out, a.workers)
+        held = run(f"heldout_{a.robot}", list(METHODS), _seeds(a.held_out), a.robot, a.out, a.workers)
+        print(f"\n| method | dev seeds {a.dev} | held-out seeds {a.held_out} |\n|---|---|---|")
+        for m in METHODS:
+            print(f"| {m} | {summary(dev, m)} | {summary(held, m)} |")
+        for name, recs in (("dev", dev), ("held-out", held)):
+            print(f"\n{name}: perception fallbacks: {counts(recs, 'perception_fallbacks')}; "
+                  f"oracle reads: {counts(recs, 'oracle_reads')}")
+        return
+    methods = a.methods.split(",")
+    seeds = _seeds(a.dev)[: a.trials]
+    rows = [("default (3 mm, x1)", {}),
+            ("compliance 0 mm", {"opening_compliance_m": 0.0}),
+            ("compliance 6 mm", {"opening_compliance_m": 0.006}),
+            ("friction x0.67", {"friction_scale": 0.67, "fold_friction_scale": 0.67}),
+            ("friction x1.33", {"friction_scale": 1.33, "fold_friction_scale": 1.33})]
+    print(f"\n| glove parameters ({a.robot}, dev seeds {seeds[0]}-{seeds[-1]}) | "
+          + " | ".join(methods) + " |\n|---|" + "---|" * len(methods))
+    for label, glove in rows:
+        tag = "sens_" + label.split(" (")[0].replace(" ", "_").replace(".", "")
+        recs = run(f"{tag}_{a.robot}", methods, seeds, a.robot, a.out, a.workers, glove)
+        print(f"| {label} | " + " | ".join(summary(recs, m) for m in methods) + " |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
