@@ -276,10 +276,11 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     ``feature_rate_hz`` (held between frames). The right arm, holding the glove fingertip above the
     hand, often hides the opening from the torso camera; a frame that does not show it falls back
     (counted) to the proprioceptive estimate :func:`opening_from_grasps` (the glove finger taut between
-    the two grasps under eq. (4)'s antagonistic tension, nominal length). The primitive ends when the
-    estimated opening has passed over the target fingertip (:data:`ENTRY_SEEN_M`) in
-    :data:`ENTRY_SEEN_FRAMES` feature frames, a gripper no longer holds fabric, or on the timeout. What truly happened (the world's fingertip entries) goes into
-    the outcome's ``true_ok`` / ``true_reason`` for scoring only.
+    the two grasps under eq. (4)'s antagonistic tension, the fabric length perceived when the grasps
+    closed). The primitive ends when the estimated opening has passed over the target fingertip
+    (:data:`ENTRY_SEEN_M`) in :data:`ENTRY_SEEN_FRAMES` feature frames, a gripper no longer holds
+    fabric, or on the timeout. What truly happened (the world's fingertip entries) goes into the
+    outcome's ``true_ok`` / ``true_reason`` for scoring only.
     """
     c = world.cfg.control
     t0 = world.t
