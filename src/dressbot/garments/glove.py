@@ -637,7 +637,9 @@ class FingerManipulation:
     tip grasp (fabric length ``a``); each side pulls with ``k_a`` times its stretch and goes slack under
     compression (pushing a fingertip does not push the opening). While the opening is on a hand finger it
     moves only along that finger, held by the fit friction; once off, it settles under the two sides, its
-    weight and the contact of its two rim points (``xi +- r * across``) with the hand's capsules.
+    weight and the contact of its rim (:attr:`RIM_POINTS` points on the circle of radius ``r`` plus the
+    opening's compliance, in the plane facing the fingertip grasp) with the hand's capsules: a rounded
+    fingertip pushed into the rim centres the opening, and an opening off the axis is stopped by it.
 
     Args:
         model: the glove on the hand (its state is updated in place).
@@ -648,7 +650,9 @@ class FingerManipulation:
 
     CONTACT_STIFFNESS_N_PER_M = 2000.0
     ITERATIONS = 6
-    RIM_MARGIN_M = 0.002
+    #: points on the rim for the contact (was 2, across the hand only, so an opening off the axis in the
+    #: dorsal direction passed into the finger)
+    RIM_POINTS = 8
 
     def __init__(self, model: GloveModel, finger: int, grasp_left: F64, grasp_right: F64, slack_ratio: float) -> None:
         self.model = model
@@ -657,9 +661,14 @@ class FingerManipulation:
         self.b_m = float(np.linalg.norm(grasp_left - self.xi)) * slack_ratio
         self.a_m = float(np.linalg.norm(grasp_right - self.xi))
         self.k = model.params.palm_axial_stiffness_n_per_m
-        self.rim_m = model.finger_tubes[finger].rest_radius_m + self.RIM_MARGIN_M
         self.ring_radius_m = model.finger_tubes[finger].rest_radius_m
+        #: the rim as the contact sees it: stretched by the opening's compliance
+        self.rim_m = self.ring_radius_m + model.params.opening_compliance_m
         self._across = model.hand.R[:, 0]
+        phi = np.linspace(0.0, 2.0 * math.pi, self.RIM_POINTS, endpoint=False)
+        self._cos, self._sin = np.cos(phi), np.sin(phi)
+        #: per hand finger: the opening has been in front of its tip during this hold
+        self._in_front = np.zeros(N_FINGERS, dtype=bool)
         caps = model.hand.fingers
         self._tips = np.array([c.tip_array for c in caps])
         self._axes = np.array([c.axis for c in caps])
@@ -675,10 +684,21 @@ class FingerManipulation:
             out.append(np.zeros(3) if n <= rest or n == 0 else self.k * (n - rest) * d / n)
         return out[0], out[1]
 
-    def _contact(self, xi: F64, skip: int | None) -> F64:
-        """Penalty force of the hand's finger capsules on the two rim points (vectorised) [N]."""
-        pts = np.stack([xi + self.rim_m * self._across, xi - self.rim_m * self._across])  # (2, 3)
-        rel = pts[:, None, :] - self._tips[None, :, :]  # (2, 5, 3)
+    def _rim(self, xi: F64, gr: F64) -> F64:
+        """(RIM_POINTS, 3) points of the rim around ``xi``, in the plane whose normal points at ``gr``."""
+        nrm = gr - xi
+        ln = float(np.linalg.norm(nrm))
+        nrm = self.model.hand.R[:, 2] if ln < 1e-9 else nrm / ln
+        u = self._across - float(self._across @ nrm) * nrm
+        lu = float(np.linalg.norm(u))
+        u = self.model.hand.R[:, 1] if lu < 1e-9 else u / lu
+        v = np.cross(nrm, u)
+        return xi + self.rim_m * (np.outer(self._cos, u) + np.outer(self._sin, v))
+
+    def _contact(self, xi: F64, gr: F64, skip: int | None) -> F64:
+        """Penalty force of the hand's finger capsules on the rim points (vectorised) [N]."""
+        pts = self._rim(xi, gr)
+        rel = pts[:, None, :] - self._tips[None, :, :]  # (P, 5, 3)
         s = np.clip(np.einsum("pfk,fk->pf", rel, self._axes), 0.0, self._lengths[None, :])
         d = rel - s[..., None] * self._axes[None, :, :]
         n = np.linalg.norm(d, axis=-1)
@@ -725,9 +745,9 @@ class FingerManipulation:
             weight = np.array([0.0, 0.0, -m.params.glove_weight_n])
             for _ in range(self.ITERATIONS):
                 fl, fr = self._side_forces(xi, gl, gr)
-                fc = self._contact(xi, None)
+                fc = self._contact(xi, gr, None)
                 xi = xi + alpha * (fl + fr + weight + fc)
-            contact = self._contact(xi, None)
+            contact = self._contact(xi, gr, None)
             self.xi = xi
             m.move_free_opening(i, xi)  # the hanging glove finger goes where its opening is (the camera sees it)
             order = [i] + [j for j in range(N_FINGERS) if j != i]
@@ -740,9 +760,12 @@ class FingerManipulation:
                 if float(np.linalg.norm(normal)) < 1e-9:
                     continue
                 depth = project_on_capsule(xi, cap).depth_m
-                depth_prev = project_on_capsule(prev, cap).depth_m
-                # the ring passes over the tip: it crosses the tip plane towards the base, centred on the axis
-                if (depth_prev < 0.0 <= depth <= 0.012
+                if project_on_capsule(prev, cap).depth_m < 0.0:
+                    self._in_front[j] = True
+                # the ring passes over the tip: having come from in front of the tip (this hold), it is
+                # within 12 mm beyond the tip plane and clears the finger (exact rigid ring + compliance);
+                # the rim's contact with the rounded tip centres it on the way
+                if (self._in_front[j] and 0.0 <= depth <= 0.012
                         and ring_enters_tip(xi, normal, self.ring_radius_m, cap,
                                             self.model.params.opening_compliance_m)):
                     entered = j

@@ -172,6 +172,10 @@ class GlovePerception:
         self._last_skeleton = dict(out)
         return out
 
+    def forget(self, name: str) -> None:
+        """Drop the kept estimate of component ``name`` (a grasp found nothing there: it is stale)."""
+        self._seen.pop(name, None)
+
     def _layout(self, i: int, c12: F64) -> tuple[F64, F64]:
         """Where the glove's layout puts glove finger ``i`` given the perceived palm end ``c12`` [m]: its
         opening on hand finger ``i``'s axis at the palm end's depth along the hand (clamped to the finger),
@@ -199,9 +203,11 @@ class GlovePerception:
             return None
         e = est[name]
         # a segment cut short by the arms in front of it does not end at the opening
-        if float(np.linalg.norm(e.c2 - e.c1)) < MIN_VISIBLE_FRACTION * self.hand.fingers[finger].length_m:
+        length = float(np.linalg.norm(e.c2 - e.c1))
+        if length < MIN_VISIBLE_FRACTION * self.hand.fingers[finger].length_m:
             return None
-        return e.c1.copy()
+        # the painted proxy is a capsule: its end cap reaches one radius beyond the opening's centre
+        return e.c1 + self.finger_radii_m[finger] * (e.c2 - e.c1) / length
 
     def _hidden(self, p_world: F64, depth: NDArray[np.float32], margin_m: float = 0.02,
                 radius_m: float = 0.02) -> bool:

@@ -43,6 +43,9 @@ FEATURE_NOISE_M = 0.002  # PBVS feature noise of the ground-truth ablation only 
 ENTRY_SEEN_M = 0.003
 ENTRY_SEEN_LATERAL_M = 0.01
 ENTRY_SEEN_FRAMES = 2
+#: an image feature farther than this from the proprioceptive prediction is rejected (validation gate;
+#: the prediction's error was 5-10 mm median on the first recorded trials) [m]
+FEATURE_GATE_M = 0.03
 OPENING_CLEARANCE_M = 0.005  # opening object half-width beyond the glove finger radius [m]
 PRE_GOAL_M = 0.015  # the planned path ends this far beyond the target fingertip, on its axis [m]
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
@@ -275,7 +278,8 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     The visual feature ``xi`` is the held glove finger's opening segmented in a rendered frame at
     ``feature_rate_hz`` (held between frames). The right arm, holding the glove fingertip above the
     hand, often hides the opening from the torso camera; a frame that does not show it falls back
-    (counted) to the proprioceptive estimate :func:`opening_from_grasps` (the glove finger taut between
+    (counted), and so does a segmentation farther than :data:`FEATURE_GATE_M` from it, to the
+    proprioceptive estimate :func:`opening_from_grasps` (the glove finger taut between
     the two grasps under eq. (4)'s antagonistic tension, the fabric length perceived when the grasps
     closed). The primitive ends when the estimated opening has passed over the target fingertip
     (:data:`ENTRY_SEEN_M`) in :data:`ENTRY_SEEN_FRAMES` feature frames, a gripper no longer holds
@@ -290,6 +294,8 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     name = NAMES[finger + 1]
     if not held:
         world.release()
+        # nothing where the glove fingertip was perceived: an estimate kept from an earlier frame is stale
+        world.perception.forget(name)
         return PrimitiveOutcome("base_to_tip", name, False, "grasp missed", world.t - t0)
     entries_before = len(world.oracle.entries_for_evaluation())
     wps = plan.waypoints_world
@@ -315,13 +321,16 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
             break
         if k % period == 0:
             new = perception.opening_feature(finger)
+            predicted = opening_from_grasps(world.tip("left"), world.tip("right"), length_m)
+            if new is not None and world.cfg.perception == "ground_truth":
+                new = new + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
+            elif new is not None and float(np.linalg.norm(new - predicted)) > FEATURE_GATE_M:
+                new = None  # not the held opening (the thumb's red paint matches Baxter's links)
             from_image = new is not None
             if new is None:
                 perception.fallbacks["feature_from_grasps"] += 1
-                xi = opening_from_grasps(world.tip("left"), world.tip("right"), length_m)
+                xi = predicted
             else:
-                if world.cfg.perception == "ground_truth":
-                    new = new + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
                 xi = new
             over = float((xi - target.tip_array) @ target.axis)
             lateral = float(np.linalg.norm((xi - target.tip_array) - over * target.axis))
