@@ -9,7 +9,9 @@ re-run after a merge.
 ``table``: ours, baseline 1 and baseline 2 on seeds ``--dev`` (default 0-29) and ``--held-out`` (default
 1000-1029; no parameter was chosen by looking at them). ``sensitivity``: ours (and ``--methods``) on the
 first ``--trials`` dev seeds with ``GloveParams.opening_compliance_m`` in {0, 3, 6} mm and the friction
-(mu and the fold's friction) scaled by {0.67, 1, 1.33}, one parameter at a time. Trials stream to
+(mu and the fold's friction) scaled by {0.67, 1, 1.33}, one parameter at a time; ``--rows
+"default,resettle 0"`` with ``--methods baseline_2`` compares the resettling after a backtrack with
+none (``resettle_fraction`` 0: free openings stay where the jam pushed them). Trials stream to
 ``<out>/<label>.jsonl`` and are not re-run when found there. Prints markdown tables: successes, how the
 failures ended, and the perception fallbacks and oracle reads summed over the trials.
 """
@@ -66,6 +68,8 @@ def main() -> None:
     ap.add_argument("--held-out", default="1000-1029")
     ap.add_argument("--trials", type=int, default=10, help="sensitivity: first N dev seeds")
     ap.add_argument("--methods", default="ours", help="sensitivity: comma-separated methods")
+    ap.add_argument("--rows", default="", help="sensitivity: comma-separated row labels (default: all but "
+                    "'resettle 0', e.g. 'default,resettle 0')")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, default=Path("out/glove_table1"))
     a = ap.parse_args()
@@ -86,7 +90,10 @@ def main() -> None:
             ("compliance 0 mm", {"opening_compliance_m": 0.0}),
             ("compliance 6 mm", {"opening_compliance_m": 0.006}),
             ("friction x0.67", {"friction_scale": 0.67, "fold_friction_scale": 0.67}),
-            ("friction x1.33", {"friction_scale": 1.33, "fold_friction_scale": 1.33})]
+            ("friction x1.33", {"friction_scale": 1.33, "fold_friction_scale": 1.33}),
+            ("resettle 0", {"resettle_fraction": 0.0})]
+    wanted = a.rows.split(",") if a.rows else [r[0].split(" (")[0] for r in rows[:-1]]
+    rows = [r for r in rows if r[0].split(" (")[0] in wanted]
     print(f"\n| glove parameters ({a.robot}, dev seeds {seeds[0]}-{seeds[-1]}) | "
           + " | ".join(methods) + " |\n|---|" + "---|" * len(methods))
     for label, glove in rows:
