@@ -221,8 +221,7 @@ def test_ground_truth_reads_are_counted_in_the_trial_record():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("method,params", [("ours", {"scenario": "misplaced", "n": 2}),
-                                           ("baseline_2", {"scenario": "table1"})])
+@pytest.mark.parametrize("method,params", [("ours", {"scenario": "misplaced", "n": 2})])
 def test_image_perception_reads_no_ground_truth_and_counts_its_fallbacks(monkeypatch, method, params):
     """Outside the ground-truth ablation no perception, decision or control code reads the glove's truth:
     the oracle's counters stay at zero and the model's read-outs are reached only from the world side

@@ -296,7 +296,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
         world.release()
         # nothing where the glove fingertip was perceived: an estimate kept from an earlier frame is stale
         world.perception.forget(name)
-        return PrimitiveOutcome("base_to_tip", name, False, "grasp missed", world.t - t0)
+        return PrimitiveOutcome("base_to_tip", name, False, "grasp missed", world.t - t0, False, "grasp missed")
     entries_before = len(world.oracle.entries_for_evaluation())
     wps = plan.waypoints_world
     idx = 1 if len(wps) > 1 else 0
