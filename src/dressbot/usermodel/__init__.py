@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from dressbot.usermodel.fj_gmm import FigueiredoJainGMM
-    from dressbot.usermodel.regions import Region, RegionChoice, choose_component, component_regions
+    from dressbot.usermodel.regions import Region, RegionChoice, choose_component, component_regions, region_volume_m3
 
 _WHERE = {
     "FigueiredoJainGMM": "dressbot.usermodel.fj_gmm",
@@ -24,9 +24,10 @@ _WHERE = {
     "RegionChoice": "dressbot.usermodel.regions",
     "choose_component": "dressbot.usermodel.regions",
     "component_regions": "dressbot.usermodel.regions",
+    "region_volume_m3": "dressbot.usermodel.regions",
 }
 
-__all__ = ["FigueiredoJainGMM", "Region", "RegionChoice", "choose_component", "component_regions"]
+__all__ = ["FigueiredoJainGMM", "Region", "RegionChoice", "choose_component", "component_regions", "region_volume_m3"]
 
 
 def __getattr__(name: str) -> Any:

@@ -19,7 +19,7 @@ from dressbot.core.errors import InputError
 
 F64 = NDArray[np.float64]
 
-__all__ = ["Region", "RegionChoice", "choose_component", "component_regions"]
+__all__ = ["Region", "RegionChoice", "choose_component", "component_regions", "region_volume_m3"]
 
 
 class Region(StrEnum):
@@ -100,3 +100,27 @@ def choose_component(
     score = w * d if weighted else d
     idx = min(cand, key=lambda k: (float(score[k]), k))
     return RegionChoice(idx, regions[idx], mu[idx].copy(), mu[idx] - p, float(d[idx]), fallback)
+
+
+def region_volume_m3(weights: ArrayLike, means: ArrayLike, covariances: ArrayLike,
+                     region: Region | None = None) -> float:
+    """Volume [m^3] of the one-sigma ellipsoid of a movement space (or of one of its regions).
+
+    The components of ``region`` (all if None), their weights renormalised, are moment-matched to one
+    Gaussian (law of total covariance: ``S = sum_k w_k (Sigma_k + (mu_k - m)(mu_k - m)^T)``); the volume
+    is ``4/3 pi sqrt(det S)``. 0 if the region has no component.
+
+    Args:
+        weights: (K,) pi_k; means: (K, 3) mu_k [m]; covariances: (K, 3, 3) Sigma_k [m^2].
+    """
+    w = check_array(weights, "weights", shape=(None,))
+    mu = check_array(means, "means", shape=(w.size, 3))
+    cov = check_array(covariances, "covariances", shape=(w.size, 3, 3))
+    keep = np.ones(w.size, bool) if region is None else np.array([r == region for r in component_regions(w)])
+    if not keep.any():
+        return 0.0
+    wk = w[keep] / w[keep].sum()
+    m = wk @ mu[keep]
+    d = mu[keep] - m
+    S = np.einsum("k,kij->ij", wk, cov[keep]) + np.einsum("k,ki,kj->ij", wk, d, d)
+    return float(4.0 / 3.0 * np.pi * np.sqrt(max(np.linalg.det(S), 0.0)))

@@ -19,13 +19,15 @@ from typing import Any
 
 import numpy as np
 
-from dressbot.core.errors import DressbotError, PerceptionError
+from dressbot.core.errors import DressbotError, InputError, PerceptionError
 from dressbot.core.io import write_atomic, write_json
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, success_summary, write_table
 from dressbot.perception.body_parts import UpperBodyPoseEstimator
 from dressbot.perception.part_labels import PARTS
 from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
+from dressbot.tasks.jacket.motions import MOTIONS
 from dressbot.tasks.jacket.plan import MODES
+from dressbot.tasks.jacket.studies import distribution, fmt, study_summary
 from dressbot.tasks.jacket.table2 import PROFILES, Table2Result, calibrate_head, movement_models, run_table2
 from dressbot.tasks.jacket.topview import DEFAULT_BODY_SIZE, TopViewCameraConfig
 
@@ -34,10 +36,13 @@ log = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class TrialProtocol:
-    """Jacket trials of one profile: limitation levels x modes x seeds; frames of the Motion A session.
+    """Jacket trials of one profile: studies x limitation levels x modes x seeds.
 
-    ``oracle_modes`` run again with the true part labels in place of the forest's (ablation, method
-    name ``<mode>+oracle``). ``held_out``: every trial also runs on a held-out seed.
+    A study is one draw of simulated users: one new user per limitation level (their own recorded
+    sessions of Motions A-D and start postures), each dressed once per mode and seed. ``user_frames``
+    frames per user are recorded, split evenly over ``motions``. ``oracle_modes`` run again with the true
+    part labels in place of the forest's (ablation, method name ``<mode>+oracle``). ``held_out``: the same
+    number of studies also runs on held-out study seeds (``HELD_OUT_STUDY_SEED`` and up).
     """
 
     limitations: tuple[float, ...]
@@ -47,61 +52,99 @@ class TrialProtocol:
     workers: int
     oracle_modes: tuple[str, ...] = ()
     held_out: bool = False
+    studies: int = 1
+    motions: tuple[str, ...] = MOTIONS
 
 
 TRIALS: dict[str, TrialProtocol] = {
-    "tiny": TrialProtocol((0.5,), ("personalised", "naive"), 1, 30, 1),
-    "quick": TrialProtocol((0.0, 0.5, 1.0), MODES, 2, 100, 2, ("personalised", "naive"), held_out=True),
-    "full": TrialProtocol((0.0, 0.25, 0.5, 0.75, 1.0), MODES, 10, 500, 2, MODES, held_out=True),
+    "tiny": TrialProtocol((0.5,), ("personalised", "naive"), 1, 40, 1),
+    "quick": TrialProtocol((0.0, 0.5, 1.0), ("personalised", "naive"), 1, 100, 2, held_out=True, studies=3),
+    "full": TrialProtocol((0.0, 0.25, 0.5, 0.75, 1.0), MODES, 1, 500, 2, ("personalised", "naive"), held_out=True,
+                          studies=10),
 }
 
-#: held-out trial seeds are the development seeds plus this (development seeds stay below it)
-HELD_OUT_SEED_OFFSET = 50_000
+#: held-out study seeds start here (convention: study seeds 1000+; development studies stay below it)
+HELD_OUT_STUDY_SEED = 1000
 
 
-def trial_seed(bench_seed: int, limitation_index: int, repeat: int, held_out: bool = False) -> int:
-    """Seed of one trial: ``bench_seed * 100000 + 1000 * limitation_index + repeat`` (+ the held-out offset)."""
-    return bench_seed * 100_000 + 1000 * limitation_index + repeat + (HELD_OUT_SEED_OFFSET if held_out else 0)
+def study_seeds(seed: int, studies: int, held_out: bool) -> list[int]:
+    """Seeds of ``studies`` studies of a bench run with seed ``seed``: ``seed + s`` (development) or
+    ``HELD_OUT_STUDY_SEED + seed + s`` (held out).
+
+    Raises:
+        InputError: fewer than one study, or development seeds reaching into the held-out range.
+    """
+    if studies < 1:
+        raise InputError(f"--studies: expected >= 1, got {studies}")
+    if seed < 0 or seed + studies > HELD_OUT_STUDY_SEED:
+        raise InputError(f"--seed/--studies: development study seeds {seed}..{seed + studies - 1} must stay "
+                         f"in 0..{HELD_OUT_STUDY_SEED - 1} (held-out studies start at {HELD_OUT_STUDY_SEED})")
+    return [(HELD_OUT_STUDY_SEED if held_out else 0) + seed + s for s in range(studies)]
 
 
-def user_name(limitation: float, oracle: bool = False) -> str:
-    """Profile name of the simulated user with a right-arm limitation level (``_oracle``: true labels)."""
-    return f"sim_user_lim{int(round(100 * limitation)):03d}" + ("_oracle" if oracle else "")
+def trial_seed(study_seed: int, limitation_index: int, repeat: int) -> int:
+    """Seed of one trial: ``study_seed * 100000 + 1000 * limitation_index + repeat``."""
+    return study_seed * 100_000 + 1000 * limitation_index + repeat
 
 
-def build_user_profiles(t2: Table2Result, protocol: TrialProtocol, store_path: Path, seed: int = 0,
-                        progress: bool = False) -> dict[str, Any]:
-    """Motion A session per simulated user -> estimated joints -> FJ models stored in the profile store."""
+def user_name(limitation: float, study: int = 0, oracle: bool = False) -> str:
+    """Profile name of the simulated user of ``study`` with a right-arm limitation level (``_oracle``:
+    models from the true part labels)."""
+    return f"sim_user_s{study}_lim{int(round(100 * limitation)):03d}" + ("_oracle" if oracle else "")
+
+
+def record_user(spec: TrialSpec) -> TrialResult:
+    """Runner job: one simulated user's recorded sessions -> estimated joints -> FJ models in the store.
+
+    The user performs each motion of ``params["motions"]`` (``params["frames"]`` frames in all, split
+    evenly), seen by the head camera; the forest estimates the joints of every frame (and, for the
+    oracle ablation, the true labels of the same frames do); :func:`~dressbot.usermodel.profiles.
+    update_profile` fits the models. The result's metrics describe the right hand's model.
+    """
+    from dressbot.perception.body_parts import extract_foreground, extract_joints
     from dressbot.usermodel.profiles import update_profile
+    from dressbot.usermodel.regions import Region, region_volume_m3
     from dressbot.usermodel.store import ProfileStore
 
+    p = spec.params
+    with open(p["forest_path"], "rb") as fh:
+        forest = pickle.load(fh)  # noqa: S301 - our own file, written by this bench
     cam = TopViewCameraConfig()
-    store = ProfileStore(store_path)
-    est = UpperBodyPoseEstimator(t2.forest, cam.K(), cam.T_robot_camera(), calibrate_head(cam, DEFAULT_BODY_SIZE))
-    from dressbot.perception.body_parts import extract_foreground, extract_joints
-
     K, T = cam.K(), cam.T_robot_camera()
-    out: dict[str, Any] = {}
-    for i, lim in enumerate(protocol.limitations):
-        J, J_oracle = [], []
-        data = DatasetConfig(n_frames=protocol.user_frames, motion="A", right_limitation=lim,
-                             body_sizes=(DEFAULT_BODY_SIZE,), seed=seed * 1000 + 500 + i, camera=cam)
+    est = UpperBodyPoseEstimator(forest, K, T, calibrate_head(cam, DEFAULT_BODY_SIZE))
+    lim, motions = float(p["limitation"]), tuple(p["motions"])
+    per_motion = max(1, int(p["frames"]) // len(motions))
+    J: list[np.ndarray] = []
+    J_oracle: list[np.ndarray] = []
+    for mi, motion in enumerate(motions):
+        data = DatasetConfig(n_frames=per_motion, motion=motion, right_limitation=lim,
+                             body_sizes=(DEFAULT_BODY_SIZE,), seed=spec.seed * 10 + mi, camera=cam)
         for f, _ in generate_frames(data):
             dep, fg = extract_foreground(f.depth_m, K, T, est.head)
-            J_oracle.append(extract_joints(np.where(fg, f.label, -1), dep, K, T).p_robot_m)
+            if p["oracle"]:
+                J_oracle.append(extract_joints(np.where(fg, f.label, -1), dep, K, T).p_robot_m)
             try:
                 J.append(est.estimate(f.depth_m).p_robot_m)
             except PerceptionError:  # empty foreground
                 continue
-        for oracle, JJ in ((False, J), (True, J_oracle)):
-            payload = update_profile(store, user_name(lim, oracle), np.array(JJ), seed=seed)
-            m = payload["models"]["r_hand"]
-            out[user_name(lim, oracle)] = {
-                "limitation": lim, "frames": len(JJ),
-                "r_hand_seen": int(np.sum(np.all(np.isfinite(np.array(JJ)[:, 7]), axis=1))) if JJ else 0,
-                "r_hand_components": None if m is None else len(m["weights"]),
-                "r_hand_weights": None if m is None else m["weights"]}
-    return out
+    store = ProfileStore(p["store_path"])
+    metrics: dict[str, Any] = {}
+    for oracle, JJ in ((False, J), (True, J_oracle)):
+        if oracle and not p["oracle"]:
+            continue
+        payload = update_profile(store, user_name(lim, int(p["study"]), oracle), np.array(JJ).reshape(-1, 8, 3),
+                                 seed=spec.seed)
+        m = payload["models"]["r_hand"]
+        key = "oracle_" if oracle else ""
+        metrics[f"{key}frames"] = len(JJ)
+        metrics[f"{key}r_hand_seen"] = int(np.sum(np.all(np.isfinite(np.array(JJ)[:, 7]), axis=1))) if JJ else 0
+        metrics[f"{key}r_hand_components"] = None if m is None else len(m["weights"])
+        metrics[f"{key}r_hand_weights"] = None if m is None else m["weights"]
+        if m is not None:
+            metrics[f"{key}r_hand_volume_m3"] = region_volume_m3(m["weights"], m["means"], m["covariances"])
+            metrics[f"{key}r_hand_easy_volume_m3"] = region_volume_m3(m["weights"], m["means"], m["covariances"],
+                                                                      Region.WITHOUT_DIFFICULTY)
+    return TrialResult(metrics.get("r_hand_components") is not None, 0.0, metrics=metrics)
 
 
 def jacket_trial(spec: TrialSpec) -> TrialResult:
@@ -197,16 +240,22 @@ def _group(rs: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progress: bool = False,
-              seed: int = 0, robot: str = "sim") -> dict[str, Any]:
-    """Run the whole seed-003 evaluation of ``profile`` on robot backend ``robot`` (``sim``/``kinematic``);
-    writes outputs and returns the JSON summary."""
-    from dressbot.core.errors import InputError
+              seed: int = 0, robot: str = "sim", studies: int | None = None) -> dict[str, Any]:
+    """Run the whole seed-003 evaluation of ``profile`` on robot backend ``robot`` (``sim``/``kinematic``)
+    over ``studies`` development studies (default: the profile's) and as many held-out ones; writes
+    outputs and returns the JSON summary. Recording the users and the trials both run on the
+    experiments trial runner (its process pool or Ray backend)."""
     from dressbot.tasks.jacket import ROBOT_BACKENDS
 
     if profile not in PROFILES:
         raise InputError(f"profile: {profile!r} is not one of {', '.join(PROFILES)}")
     if robot not in ROBOT_BACKENDS:
         raise InputError(f"robot: {robot!r} is not one of {', '.join(ROBOT_BACKENDS)}")
+    protocol = TRIALS[profile]
+    n_studies = protocol.studies if studies is None else studies
+    sets = {False: study_seeds(seed, n_studies, False)}
+    if protocol.held_out:
+        sets[True] = study_seeds(seed, n_studies, True)
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     cfg = PROFILES[profile]
@@ -219,36 +268,65 @@ def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progre
     forest_path = out_dir / "forest.pkl"
     with open(forest_path, "wb") as fh:
         pickle.dump(t2.forest, fh)
-    protocol = TRIALS[profile]
+    t_table2 = time.perf_counter() - t0
     store_path = out_dir / "profiles.sqlite3"
     for stale in (store_path, Path(f"{store_path}-wal"), Path(f"{store_path}-shm")):
         if stale.exists():
             stale.unlink()  # a fresh store per bench run: profiles would otherwise accumulate runs
-    users = build_user_profiles(t2, protocol, store_path, seed, progress)
-    methods = [*protocol.modes, *(f"{m}+oracle" for m in protocol.oracle_modes)]
-    seed_sets = [False, True] if protocol.held_out else [False]
-    specs = [TrialSpec("jacket.e2e", method, trial_seed(seed, i, s, held_out),
-                       {"limitation": lim, "user": user_name(lim, method.endswith("+oracle")),
-                        "forest_path": str(forest_path), "store_path": str(store_path), "robot": robot,
-                        "held_out": held_out})
-             for held_out in seed_sets for i, lim in enumerate(protocol.limitations) for method in methods
-             for s in range(protocol.seeds)]
+    common = {"forest_path": str(forest_path), "store_path": str(store_path)}
+    user_specs = [TrialSpec("jacket.user", "record", trial_seed(st, i, 0) // 1000,
+                            {"limitation": lim, "study": st, "motions": list(protocol.motions),
+                             "frames": protocol.user_frames, "oracle": bool(protocol.oracle_modes),
+                             "held_out": held_out, **common})
+                  for held_out, seeds in sets.items() for st in seeds for i, lim in enumerate(protocol.limitations)]
+    users_stream = out_dir / f"users_{profile}.jsonl"
     stream = out_dir / f"trials_{profile}.jsonl"
-    if stream.exists():
-        stream.unlink()  # the forest was retrained: old trials are not comparable
+    for old in (users_stream, stream):
+        if old.exists():
+            old.unlink()  # the forest was retrained: old users and trials are not comparable
+    t1 = time.perf_counter()
+    user_records = run_trials(record_user, user_specs, stream_path=users_stream, n_workers=protocol.workers,
+                              desc="jacket users", progress=progress)
+    t_users = time.perf_counter() - t1
+    methods = [*protocol.modes, *(f"{m}+oracle" for m in protocol.oracle_modes)]
+    specs = [TrialSpec("jacket.e2e", method, trial_seed(st, i, s),
+                       {"limitation": lim, "study": st, "user": user_name(lim, st, method.endswith("+oracle")),
+                        "robot": robot, "held_out": held_out, **common})
+             for held_out, seeds in sets.items() for st in seeds for i, lim in enumerate(protocol.limitations)
+             for method in methods for s in range(protocol.seeds)]
+    t1 = time.perf_counter()
     records = run_trials(jacket_trial, specs, stream_path=stream, n_workers=protocol.workers,
                          desc="jacket trials", progress=progress)
-    jacket = jacket_summary([r for r in records if not r["params"].get("held_out")])
-    jacket["users"] = users
-    jacket["robot"] = robot
-    held = [r for r in records if r["params"].get("held_out")]
-    summary = {"profile": profile, "robot": robot, "table2": table2, "jacket": jacket,
-               "jacket_held_out": jacket_summary(held) if held else None,
-               "timings_s": {**t2.timings_s, "total_s": time.perf_counter() - t0},
-               "outputs": ["table2.csv", "fig4_movement_spaces.png", f"trials_{profile}.jsonl", "comparison.md"]}
+    t_trials = time.perf_counter() - t1
+    summary: dict[str, Any] = {"profile": profile, "robot": robot, "table2": table2, "studies": n_studies,
+                               "study_seeds": {"development": sets[False], "held_out": sets.get(True)}}
+    for held_out, key in ((False, "jacket"), (True, "jacket_held_out")):
+        rs = [r for r in records if bool(r["params"].get("held_out")) == held_out]
+        us = [r for r in user_records if bool(r["params"].get("held_out")) == held_out]
+        if not rs:
+            summary[key] = None
+            continue
+        summary[key] = {**jacket_summary(rs), "robot": robot, "over_studies": study_summary(rs),
+                        "users": user_model_summary(us, protocol.limitations)}
+    summary["timings_s"] = {**t2.timings_s, "table2_s": t_table2, "users_s": t_users, "trials_s": t_trials,
+                            "total_s": time.perf_counter() - t0}
+    summary["outputs"] = ["table2.csv", "fig4_movement_spaces.png", f"users_{profile}.jsonl",
+                          f"trials_{profile}.jsonl", "comparison.md"]
     write_json(out_dir / "summary.json", summary)
     write_atomic(out_dir / "comparison.md", comparison_markdown(summary))
     return summary
+
+
+def user_model_summary(records: list[dict[str, Any]], limitations: tuple[float, ...]) -> dict[str, Any]:
+    """Per limitation level, over studies: the right hand's components, and the volumes [m^3] of its
+    movement space and of its reaching-without-difficulty region (forest and, if run, true labels)."""
+    out: dict[str, Any] = {}
+    for lim in limitations:
+        rs = [r["metrics"] for r in records if r["params"]["limitation"] == lim]
+        out[f"{lim:g}"] = {k: distribution([m[k] for m in rs if m.get(k) is not None])
+                           for k in ("r_hand_components", "r_hand_volume_m3", "r_hand_easy_volume_m3",
+                                     "oracle_r_hand_volume_m3", "oracle_r_hand_easy_volume_m3", "r_hand_seen")}
+    return out
 
 
 def comparison_markdown(summary: dict[str, Any]) -> str:
@@ -259,20 +337,41 @@ def comparison_markdown(summary: dict[str, Any]) -> str:
     for r in summary["table2"]:
         paper = f"{100 * r['paper_accuracy']:.2f} %" if r["paper_accuracy"] is not None else "-"
         lines.append(f"| {r['images']} | {r['depth']} | {100 * r['accuracy']:.2f} % | {paper} |")
-    j = summary["jacket"]
-    h = summary.get("jacket_held_out")
+    seeds = summary["study_seeds"]
     lines += ["", f"## End-to-end jacket trials (Baxter, robot backend `{summary.get('robot', 'sim')}`)", "",
-              "Development seeds" + (" and held-out seeds side by side (held-out: dev + "
-                                     f"{HELD_OUT_SEED_OFFSET})." if h else "."), "",
-              "| mode | success | held-out success | mean time [s] | mean step-2 offset [m] | min arm distance [m] "
-              "| failures | held-out failures |", "|---|---:|---:|---:|---:|---:|---|---|"]
-    for mode, g in j["by_mode"].items():
-        t = f"{g['mean_time_s']:.1f}" if g["mean_time_s"] is not None else "-"
-        off = f"{g['mean_offset_m']:.3f}" if g["mean_offset_m"] is not None else "-"
-        md = f"{g['min_arm_distance_m']:.3f}" if g["min_arm_distance_m"] is not None else "-"
-        hg = h["by_mode"].get(mode) if h else None
-        hs = f"{hg['successes']}/{hg['trials']}" if hg else "-"
-        lines.append(f"| {mode} | {g['successes']}/{g['trials']} | {hs} | {t} | {off} | {md} | {g['failures']} "
-                     f"| {hg['failures'] if hg else '-'} |")
-    lines += ["", "The paper reports two users dressed successfully (qualitative, Fig. 5); no success rate.", ""]
+              f"{summary['studies']} development studies (seeds {seeds['development']})"
+              + (f" and as many held-out studies (seeds {seeds['held_out']}), reported apart"
+                 if seeds.get("held_out") else "")
+              + ". Per study: success rate, and medians over the trials that reached step 2 of the user's "
+                "effort, joint-range margin and clearance margin of the step-2 reach; over studies: median "
+                "[95 % interval].", ""]
+    for key, title in (("jacket", "development studies"), ("jacket_held_out", "held-out studies")):
+        j = summary.get(key)
+        if j is None:
+            continue
+        o = j["over_studies"]
+        lines += [f"### {title}", "", "| mode | trials | success (pooled) | success rate over studies | effort | "
+                  "range margin [deg] | clearance margin [mm] | step-2 offset [m] | failures |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+        for mode, g in j["by_mode"].items():
+            d = o["by_mode"].get(mode, {})
+            lines.append(f"| {mode} | {g['trials']} | {g['successes']}/{g['trials']} | "
+                         f"{fmt(d.get('success_rate', {}))} | {fmt(d.get('effort', {}))} | "
+                         f"{fmt(d.get('reach_range_margin_deg', {}), digits=1)} | "
+                         f"{fmt(d.get('reach_clearance_margin_m', {}), 1000.0, 0)} | "
+                         f"{fmt(d.get('offset_m', {}))} | {g['failures']} |")
+        for name, e in o["effects"].items():
+            lines.append(f"| effect {name} | | | {fmt(e['success_rate'])} | {fmt(e['effort'])} | "
+                         f"{fmt(e['reach_range_margin_deg'], digits=1)} | "
+                         f"{fmt(e['reach_clearance_margin_m'], 1000.0, 0)} | {fmt(e['offset_m'])} | |")
+        lines += ["", "Right-hand movement model per limitation level (median [95 % interval] over studies): "
+                  "components, volume of the whole movement space and of its reaching-without-difficulty "
+                  "region [litres] (forest-estimated joints).", "",
+                  "| limitation | components | volume [l] | without-difficulty volume [l] |", "|---:|---:|---:|---:|"]
+        for lim, u in j["users"].items():
+            lines.append(f"| {lim} | {fmt(u['r_hand_components'], digits=1)} | {fmt(u['r_hand_volume_m3'], 1000.0, 3)} "
+                         f"| {fmt(u['r_hand_easy_volume_m3'], 1000.0, 3)} |")
+        lines.append("")
+    lines += ["The paper reports two users dressed successfully (qualitative, Fig. 5); no success rate, effort "
+              "or margin.", ""]
     return "\n".join(lines)

@@ -12,7 +12,8 @@ from dressbot.tasks.jacket import ROBOT_BACKENDS
 def _bench(args: argparse.Namespace) -> int:
     from dressbot.tasks.jacket.bench import run_bench
 
-    summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed, robot=args.robot)
+    summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed, robot=args.robot,
+                        studies=args.studies)
     if args.json:
         out = {"table2": [{k: r[k] for k in ("images", "depth", "accuracy")} for r in summary["table2"]],
                "jacket": summary["jacket"]}
@@ -36,11 +37,12 @@ def _run(args: argparse.Namespace) -> int:
     if not forest.exists() or not store.exists():
         raise InputError(f"{out}: no trained forest / user profiles yet",
                          hint="run 'dressbot jacket bench --profile tiny' (or quick) first")
-    check_limitation(args.limitation, args.mode, store)
+    check_limitation(args.limitation, args.mode, store, args.study)
     with open(forest, "rb") as fh:
         pickle.load(fh)  # noqa: S301 - validates the file before the trial
     spec = TrialSpec("jacket.run", args.mode, args.seed, {"limitation": args.limitation,
-                                                          "user": user_name(args.limitation),
+                                                          "user": user_name(args.limitation, args.study),
+                                                          "study": args.study,
                                                           "forest_path": str(forest), "store_path": str(store),
                                                           "robot": args.robot})
     res = jacket_trial(spec)
@@ -54,7 +56,7 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
-def check_limitation(limitation: float, mode: str, store_path: Path) -> None:
+def check_limitation(limitation: float, mode: str, store_path: Path, study: int = 0) -> None:
     """``--limitation`` must be a level with a user model in the bench's profile store (the personalised
     and rehabilitation modes plan with it; before issue 15 an unknown level silently ran the naive mode).
 
@@ -74,10 +76,10 @@ def check_limitation(limitation: float, mode: str, store_path: Path) -> None:
     if mode == "naive":
         return
     users = set(ProfileStore(store_path).users(NAMESPACE))
-    levels = sorted(lv for lv in (i / 100 for i in range(101)) if user_name(lv) in users)
-    if user_name(limitation) not in users:
+    levels = sorted(lv for lv in (i / 100 for i in range(101)) if user_name(lv, study) in users)
+    if user_name(limitation, study) not in users:
         raise InputError(
-            f"--limitation: no user model for level {limitation:g} in {store_path}; valid levels: "
+            f"--limitation: no user model for level {limitation:g} of study {study} in {store_path}; valid levels: "
             + (", ".join(f"{lv:g}" for lv in levels) or "none"),
             hint="use one of those levels, or --mode naive (which plans without a user model)",
         )
@@ -90,6 +92,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     b.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
     b.add_argument("--out", default="out/jacket", help="output directory (default out/jacket)")
     b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--studies", type=int, default=None,
+                   help="development studies (new simulated users each; as many held-out ones for quick/full); "
+                        "default: the profile's (tiny 1, quick 3, full 10)")
     b.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
                    help="robot backend of the trials: MuJoCo Baxter (default) or the kinematic ablation")
     b.add_argument("--json", action="store_true", help="print {table2, jacket[, jacket_held_out]} as JSON")
@@ -98,6 +103,7 @@ def register(parser: argparse.ArgumentParser) -> None:
     r.add_argument("--mode", choices=("personalised", "rehabilitation", "naive"), default="personalised")
     r.add_argument("--limitation", type=float, default=0.5, help="right-arm limitation level, one the bench used")
     r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--study", type=int, default=0, help="study seed of the bench run whose user to dress")
     r.add_argument("--out", default="out/jacket")
     r.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
                    help="robot backend: MuJoCo Baxter (default) or the kinematic ablation")

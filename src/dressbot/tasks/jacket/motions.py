@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import InputError
-from dressbot.humans import UpperBody
+from dressbot.humans import ARM_JOINTS, ArmRanges, UpperBody
 from dressbot.perception.part_labels import PARTS
 from dressbot.tasks.jacket.topview import TopViewCameraConfig
 
@@ -94,14 +94,64 @@ def motion_angles(motion: str, n: int, rng: np.random.Generator) -> F64:
     return arm
 
 
+def healthy_ranges(body: UpperBody) -> F64:
+    """(n_joints, 2) joint ranges [rad] of ``body`` without any arm limitation (AAOS ranges of
+    :class:`~dressbot.humans.arm.ArmRanges`, the body's own for non-arm joints)."""
+    out = body.joint_ranges()
+    healthy = ArmRanges()
+    for i, name in enumerate(body.joint_names):
+        side, _, joint = name.partition("_")
+        if side in ("left", "right") and joint in ARM_JOINTS:
+            out[i] = healthy.get(joint)
+    return out
+
+
+def range_use(body: UpperBody, q: ArrayLike) -> F64:
+    """Fraction of the range each joint uses (n, n_joints) or (n_joints,) [-]: ``q / upper`` for q >= 0
+    and ``q / lower`` for q < 0: 0 at the neutral pose (arm hanging, elbow straight), 1 at a limit
+    (inf on a side where the range does not extend past 0)."""
+    Q = np.asarray(q, dtype=float)
+    lo, hi = body.joint_ranges().T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(Q >= 0, np.where(hi > 0, Q / hi, np.inf), np.where(lo < 0, Q / lo, np.inf))
+    out: F64 = np.where(Q == 0, 0.0, u)
+    return out
+
+
+def iso_range_use(body: UpperBody, q_healthy: ArrayLike) -> F64:
+    """Joint vectors of a user with narrowed ranges who moves as a healthy person would, at the same
+    fraction of their own range (our model of a pretended or real limitation, docs/jacket.md).
+
+    Every joint excursion from the neutral pose (0: arm hanging, elbow straight) is scaled by the ratio
+    of the user's limit to the healthy limit on that side (``upper / upper_healthy`` for q > 0,
+    ``lower / lower_healthy`` for q < 0), so the user's range use (:func:`range_use`) equals the healthy
+    one's: a healthy motion that stays inside the healthy ranges stays inside the user's, as a smooth
+    waveform with its amplitude reduced (no clipping, so no samples piling up at a limit). A healthy
+    body (level 0) moves exactly as ``q_healthy``.
+
+    Args:
+        body: the user (possibly limited).
+        q_healthy: (n, n_joints) or (n_joints,) joint vectors of the healthy motion [rad].
+    """
+    Q = np.asarray(q_healthy, dtype=float)
+    lo, hi = body.joint_ranges().T
+    lo_h, hi_h = healthy_ranges(body).T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        up = np.where(hi_h > 0, np.clip(hi, 0.0, None) / hi_h, 1.0)
+        down = np.where(lo_h < 0, np.clip(lo, None, 0.0) / lo_h, 1.0)
+    out: F64 = np.where(Q >= 0, Q * up, Q * down)
+    return out
+
+
 def motion_poses(motion: str, n: int, body: UpperBody, rng: np.random.Generator,
                  jitter_deg: float = 2.0) -> F64:
     """Joint vectors (n, n_joints) of one test motion (:func:`motion_angles`, both arms alike).
 
-    The angles are mapped to the body's joints, every joint gets a small per-frame jitter
-    (``jitter_deg``, so the repetitions differ) and the result is clipped to the body's ranges (a
-    limited right arm stops at its limits).
+    The angles are mapped to the joints of a healthy arm, every joint gets a small per-frame jitter
+    (``jitter_deg``, so the repetitions differ), and a limited arm performs the motion at the same
+    fraction of its own range (:func:`iso_range_use`): the limitation changes every motion at every
+    level, and every frame lies inside the user's joint ranges (not clipped; tested).
     """
     arm = motion_angles(motion, n, rng)
     q = body.q_from_arm_angles(arm, arm) + rng.normal(0.0, math.radians(jitter_deg), (n, body.n_joints))
-    return body.clip_q(q)
+    return iso_range_use(body, q)

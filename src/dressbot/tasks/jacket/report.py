@@ -20,16 +20,23 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
                 if r["paper_accuracy"] is not None and r["accuracy"] > r["paper_accuracy"] else "")
         rows.append(ComparisonRow(f"Table II, {r['images']} images, depth {r['depth']}: accuracy", paper,
                                   f"{100 * r['accuracy']:.2f} %", r["accuracy"], note))
-    held = summary.get("jacket_held_out") or {"by_mode": {}}
-    for mode, g in summary["jacket"]["by_mode"].items():
-        rows.append(ComparisonRow(f"jacket trials, {mode}: success", "2/2 users (qualitative)",
-                                  f"{g['successes']}/{g['trials']}", g["success_rate"],
-                                  f"failures: {g['failures']}"))
-        h = held["by_mode"].get(mode)
-        if h is not None:
-            rows.append(ComparisonRow(f"jacket trials, {mode}: success, held-out seeds", "2/2 users (qualitative)",
-                                      f"{h['successes']}/{h['trials']}", h["success_rate"],
-                                      f"failures: {h['failures']}"))
+    from dressbot.tasks.jacket.studies import fmt
+
+    for key, label in (("jacket", ""), ("jacket_held_out", ", held-out studies")):
+        j = summary.get(key)
+        if j is None:
+            continue
+        over = j["over_studies"]["by_mode"]
+        for mode, g in j["by_mode"].items():
+            d = over.get(mode, {})
+            rows.append(ComparisonRow(f"jacket trials, {mode}: success{label}", "2/2 users (qualitative)",
+                                      f"{g['successes']}/{g['trials']}; per study {fmt(d.get('success_rate', {}))}",
+                                      g["success_rate"], f"failures: {g['failures']}"))
+            e = d.get("effort", {})
+            if e.get("median") is not None:
+                rows.append(ComparisonRow(f"jacket trials, {mode}: user's effort of the step-2 reach{label}", "-",
+                                          f"{fmt(e)}; range margin {fmt(d['reach_range_margin_deg'], digits=1)} deg",
+                                          e["median"], "median [95 % interval] over studies"))
     t2 = PROFILES[profile]
     tp = TRIALS[profile]
     return ReportSection(
@@ -42,8 +49,9 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
         parameters={"train_sizes": t2.train_sizes, "depths": t2.depths,
                     "test_frames_per_motion": t2.test_frames_per_motion, "features_per_node": t2.forest.n_features,
                     "thresholds_per_feature": t2.forest.n_thresholds, "limitations": tp.limitations,
-                    "modes": tp.modes, "seeds_per_cell": tp.seeds, "held_out_seeds": tp.held_out,
-                    "motion_A_frames": tp.user_frames, "robot": summary.get("robot", "sim")},
+                    "modes": tp.modes, "seeds_per_cell": tp.seeds, "held_out_studies": tp.held_out,
+                    "studies": summary["studies"], "user_frames_motions_A_D": tp.user_frames,
+                    "robot": summary.get("robot", "sim")},
         discussion=[
             "Per-pixel accuracy is higher than the paper's because the simulated user is a capsule body whose "
             "eight colours are labelled almost perfectly; real clothing, hair and sensor artefacts are absent.",

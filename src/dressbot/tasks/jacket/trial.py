@@ -35,6 +35,7 @@ from dressbot.garments.jacket import JacketGarment, JacketParams, armhole_centre
 from dressbot.sim.arm_geometry import ArmLinkDistance
 from dressbot.sim.interfaces import Robot
 from dressbot.tasks.jacket.arm_motion import plan_step_motion, step_goals, to_robot
+from dressbot.tasks.jacket.effort import arm_effort
 from dressbot.tasks.jacket.execute import MoveWatch, execute_schedule
 from dressbot.tasks.jacket.plan import JacketPlan, PlanConfig, plan_table1
 from dressbot.tasks.jacket.scene import build_scene, set_up_arms
@@ -47,7 +48,7 @@ from dressbot.tasks.jacket.topview import (
     topview_user,
 )
 from dressbot.tasks.jacket.trial_log import TrialLog
-from dressbot.tasks.jacket.user import SimulatedUser, relaxed_pose
+from dressbot.tasks.jacket.user import SimulatedUser, arm_chain, relaxed_pose
 
 F64 = NDArray[np.float64]
 
@@ -146,6 +147,20 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
         robot.close()
 
 
+def _record_effort(log: TrialLog, user: SimulatedUser, q_before: F64, residual_m: float,
+                   armhole_radius_m: float) -> None:
+    """The user's effort of holding the step-2 reach (and before it) and the reach margins
+    (:mod:`~dressbot.tasks.jacket.effort`): ``effort``, ``effort_range``, ``effort_gravity``,
+    ``effort_start``, ``reach_range_margin_deg`` (joint distance to a limit) and
+    ``reach_clearance_margin_m`` (the ring's clearance minus the remaining hand distance: > 0, the hand
+    is in with that much to spare)."""
+    after, before = arm_effort(user.body, user.q, "right"), arm_effort(user.body, q_before, "right")
+    hand_radius_m = arm_chain(user.body, user.q, "right")[0].radius_m
+    log.metrics.update(effort=after.effort, effort_range=after.range_proximity, effort_gravity=after.gravity_torque,
+                       effort_start=before.effort, reach_range_margin_deg=after.range_margin_deg,
+                       reach_clearance_margin_m=armhole_radius_m - hand_radius_m - residual_m)
+
+
 def _record_garment(log: TrialLog, garment: JacketGarment | None) -> None:
     """The garment's truth at the end (success criteria and records, not sensing)."""
     if garment is not None:
@@ -184,9 +199,11 @@ def _dress(robot: Robot, plan: JacketPlan, user: SimulatedUser, garment: JacketG
             ring = armhole_centre(to_robot(robot, robot.arm("right").tip_pose().p), garment.params)
             log.metrics["ring_placement_error_m"] = float(np.linalg.norm(ring - plan.armhole_target))
             # the user reaches into the right armhole within the real joint ranges
+            q_before = user.q.copy()
             reach = user.reach(garment.ring_centre("right"), "right")
             log.metrics.update(reach_residual_m=reach.residual_m, reach_joint_travel_rad=reach.joint_travel_rad,
                                reach_range_used=reach.range_used)
+            _record_effort(log, user, q_before, reach.residual_m, garment.params.armhole_radius_m)
             if not garment.armhole_on_arm("right"):  # the user tells the robot the hand is not in
                 log.event("armhole_out_of_reach", f"{reach.residual_m * 1000:.0f} mm")
                 break

@@ -22,6 +22,7 @@ from dressbot.core.geometry import BodyCapsule
 from dressbot.garments.jacket import ARMHOLE_POINT_ON_UPPER_ARM
 from dressbot.humans import UpperBody
 from dressbot.sim.interfaces import Pose
+from dressbot.tasks.jacket.motions import healthy_ranges, iso_range_use
 
 F64 = NDArray[np.float64]
 
@@ -32,10 +33,12 @@ RELAXED_ARM_ANGLES_DEG = (55.0, 40.0, 0.0, 25.0)
 
 def relaxed_pose(body: UpperBody, rng: np.random.Generator, jitter_deg: float) -> F64:
     """Start posture (n_joints,) [rad]: ``RELAXED_ARM_ANGLES_DEG`` on both arms plus normal jitter of
-    ``jitter_deg`` [deg] on every joint, clipped to the user's ranges."""
+    ``jitter_deg`` [deg] on every joint, within the healthy ranges, held by a limited arm at the same
+    fraction of its own range (:func:`~dressbot.tasks.jacket.motions.iso_range_use`, as in its motions)."""
     arm = np.radians(RELAXED_ARM_ANGLES_DEG)
     q = body.q_from_arm_angles(arm, arm) + rng.normal(0, math.radians(jitter_deg), body.n_joints)
-    return body.clip_q(q)
+    lo_hi = healthy_ranges(body)
+    return iso_range_use(body, np.clip(q, lo_hi[:, 0], lo_hi[:, 1]))
 
 
 def user_mjcf(body: UpperBody, p_world_robot_m: ArrayLike) -> str:
