@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from dressbot.perception.part_labels import PARTS
-from dressbot.tasks.jacket.motions import hands_in_view, motion_angles, motion_poses, random_poses
+from dressbot.tasks.jacket.motions import (
+    hands_in_view,
+    iso_range_use,
+    motion_angles,
+    motion_poses,
+    random_poses,
+    range_use,
+)
 from dressbot.tasks.jacket.topview import (
     topview_user,
 )
@@ -49,3 +56,48 @@ def test_random_poses_are_in_range_in_view_and_seeded(camera):
     # they spread over the joint ranges (uniform sampling, then the view filter)
     i = body.joint_names.index("left_elbow_flexion")
     assert q[:, i].min() < math.radians(20) and q[:, i].max() > math.radians(130)
+
+
+LEVELS = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+@pytest.mark.parametrize("motion", ["A", "B", "C", "D"])
+def test_every_motion_stays_in_range_and_changes_with_the_limitation(motion):
+    """Issue 16: Motions A and B were identical at limitation 0 and 1 (clipped, and their angles never
+    reached the limits). Now every motion is inside the user's ranges at every level without clipping,
+    the right arm moves less the more it is limited, and the left arm is the same."""
+    names = topview_user().joint_names
+    right = [i for i, n in enumerate(names) if n.startswith("right_shoulder_")]
+    left = [i for i, n in enumerate(names) if n.startswith("left_")]
+    flex = names.index("right_shoulder_flexion")
+    ref = motion_poses(motion, 300, topview_user(), np.random.default_rng(7))
+    peaks = []
+    for lv in LEVELS:
+        body = topview_user(right_limitation=lv)
+        q = motion_poses(motion, 300, body, np.random.default_rng(7))
+        assert np.all(body.within_ranges(q))
+        lo, hi = body.joint_ranges().T
+        # no frame sits on a limit (what clipping produced)
+        assert np.all(np.minimum(q - lo, hi - q)[:, right] > math.radians(1.0))
+        np.testing.assert_array_equal(q[:, left], ref[:, left])
+        peaks.append(q[:, flex].max())
+        if lv > 0:
+            assert np.max(np.abs(q[:, right] - ref[:, right])) > math.radians(5.0)
+    assert np.all(np.diff(peaks) < 0)
+    # the same fraction of the available range at every level (the model of docs/jacket.md)
+    frac = [motion_poses(motion, 300, topview_user(right_limitation=lv), np.random.default_rng(7))[:, flex].max()
+            / topview_user(right_limitation=lv).joint_ranges()[flex, 1] for lv in LEVELS]
+    np.testing.assert_allclose(frac, frac[0], rtol=1e-12)
+
+
+def test_iso_range_use_is_identity_for_a_healthy_body_and_scales_by_the_limit_ratio():
+    healthy, lim = topview_user(), topview_user(right_limitation=1.0)
+    q = np.zeros(healthy.n_joints)
+    i = healthy.joint_names.index("right_shoulder_flexion")
+    j = healthy.joint_names.index("right_shoulder_abduction")
+    q[[i, j]] = math.radians(90.0), math.radians(-20.0)
+    np.testing.assert_array_equal(iso_range_use(healthy, q), q)
+    out = iso_range_use(lim, q)
+    assert out[i] == pytest.approx(math.radians(90.0 * 70.0 / 180.0))  # flexion max 180 -> 70 deg
+    assert out[j] == pytest.approx(math.radians(-20.0))  # adduction side not limited
+    assert range_use(lim, out)[i] == pytest.approx(range_use(healthy, q)[i]) == pytest.approx(0.5)

@@ -28,7 +28,14 @@ from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
 from dressbot.tasks.jacket.motions import MOTIONS
 from dressbot.tasks.jacket.plan import MODES
 from dressbot.tasks.jacket.studies import distribution, fmt, study_summary
-from dressbot.tasks.jacket.table2 import PROFILES, Table2Result, calibrate_head, movement_models, run_table2
+from dressbot.tasks.jacket.table2 import (
+    PROFILES,
+    Table2Result,
+    calibrate_head,
+    default_cache_dir,
+    movement_models,
+    run_table2,
+)
 from dressbot.tasks.jacket.topview import DEFAULT_BODY_SIZE, TopViewCameraConfig
 
 log = logging.getLogger(__name__)
@@ -240,11 +247,13 @@ def _group(rs: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progress: bool = False,
-              seed: int = 0, robot: str = "sim", studies: int | None = None) -> dict[str, Any]:
+              seed: int = 0, robot: str = "sim", studies: int | None = None,
+              forest_cache: bool = True) -> dict[str, Any]:
     """Run the whole seed-003 evaluation of ``profile`` on robot backend ``robot`` (``sim``/``kinematic``)
     over ``studies`` development studies (default: the profile's) and as many held-out ones; writes
     outputs and returns the JSON summary. Recording the users and the trials both run on the
-    experiments trial runner (its process pool or Ray backend)."""
+    experiments trial runner (its process pool or Ray backend). ``forest_cache``: reuse forests trained
+    before on the same content (:func:`~dressbot.tasks.jacket.table2.default_cache_dir`)."""
     from dressbot.tasks.jacket import ROBOT_BACKENDS
 
     if profile not in PROFILES:
@@ -259,9 +268,10 @@ def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progre
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     cfg = PROFILES[profile]
-    t2 = run_table2(cfg, progress=progress)
+    t2 = run_table2(cfg, progress=progress, cache_dir=default_cache_dir() if forest_cache else None)
     table2 = [{"images": r["images"], "depth": r["depth"], "accuracy": r["accuracy"],
                "paper_accuracy": r["paper_accuracy"], "train_time_s": r["train_time_s"], "nodes": r["nodes"],
+               "forest_cached": r["cached"],
                "accuracy_per_motion": r["accuracy_per_motion"]} for r in t2.rows]
     write_table(table2, out_dir / "table2.csv")
     _fig4(t2, out_dir / "fig4_movement_spaces.png")

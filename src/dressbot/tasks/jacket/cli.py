@@ -13,7 +13,7 @@ def _bench(args: argparse.Namespace) -> int:
     from dressbot.tasks.jacket.bench import run_bench
 
     summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed, robot=args.robot,
-                        studies=args.studies)
+                        studies=args.studies, forest_cache=not args.no_forest_cache)
     if args.json:
         out = {"table2": [{k: r[k] for k in ("images", "depth", "accuracy")} for r in summary["table2"]],
                "jacket": summary["jacket"]}
@@ -95,6 +95,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     b.add_argument("--studies", type=int, default=None,
                    help="development studies (new simulated users each; as many held-out ones for quick/full); "
                         "default: the profile's (tiny 1, quick 3, full 10)")
+    b.add_argument("--no-forest-cache", action="store_true",
+                   help="train every forest (default: reuse one trained on the same content, "
+                        "$DRESSBOT_CACHE_DIR or ~/.cache/dressbot)")
     b.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
                    help="robot backend of the trials: MuJoCo Baxter (default) or the kinematic ablation")
     b.add_argument("--json", action="store_true", help="print {table2, jacket[, jacket_held_out]} as JSON")

@@ -8,10 +8,15 @@ of every test image; ground truth from the colour segmentation, as in the paper.
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import logging
+import os
+import pickle
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -113,8 +118,12 @@ def calibrate_head(camera: TopViewCameraConfig, body_size: str) -> HeadAxis:
 
 
 def build_training_set(n_images: int, cfg: Table2Config, camera: TopViewCameraConfig, head: HeadAxis,
-                       labeller: ColourLabeller, progress: bool = False) -> tuple[DepthStack, PixelSamples]:
-    """Random-movement training images -> filtered depth stack + 63 labelled pixels per part and image."""
+                       labeller: ColourLabeller, progress: bool = False,
+                       image_digests: list[str] | None = None) -> tuple[DepthStack, PixelSamples]:
+    """Random-movement training images -> filtered depth stack + 63 labelled pixels per part and image.
+
+    ``image_digests``, if given, receives the SHA-256 of each filtered depth image (the forest cache's key).
+    """
     K, T = camera.K(), camera.T_robot_camera()
     rng = np.random.default_rng(np.random.SeedSequence([cfg.seed, 11]))
     stack = DepthStack()
@@ -126,6 +135,8 @@ def build_training_set(n_images: int, cfg: Table2Config, camera: TopViewCameraCo
         dep, fg = extract_foreground(f.depth_m, K, T, head)
         labels = labeller.label(f.rgb, fg)
         k = stack.append(dep)
+        if image_digests is not None:
+            image_digests.append(hashlib.sha256(np.ascontiguousarray(dep, dtype=np.float32).tobytes()).hexdigest())
         r, c, y = sample_training_pixels(labels, cfg.pixels_per_part, rng)
         for lst, v in zip(cols, (np.full(r.size, k), r, c, dep[r, c], y), strict=True):
             lst.append(v)
@@ -135,10 +146,60 @@ def build_training_set(n_images: int, cfg: Table2Config, camera: TopViewCameraCo
     return stack, s
 
 
+def default_cache_dir() -> Path:
+    """Where trained forests are kept: ``$DRESSBOT_CACHE_DIR/forests``, else ``~/.cache/dressbot/forests``."""
+    env = os.environ.get("DRESSBOT_CACHE_DIR")
+    return (Path(env) if env else Path.home() / ".cache" / "dressbot") / "forests"
+
+
+def forest_key(image_digests: Sequence[str], samples: PixelSamples, config: ForestConfig, seed: Sequence[int],
+               n_classes: int) -> str:
+    """Content hash of one forest's training: its depth images, labelled pixels, parameters, seed and the
+    trainer's source code (``perception/forest.py``, ``perception/depth_features.py``)."""
+    h = hashlib.sha256()
+    for d in image_digests:
+        h.update(d.encode())
+    for a in (samples.img, samples.row, samples.col, samples.depth_m, samples.label):
+        h.update(np.ascontiguousarray(a).tobytes())
+    h.update(repr((config, tuple(seed), n_classes)).encode())
+    for obj in (RandomisedForest, DepthStack):
+        src = inspect.getsourcefile(obj)
+        if src is not None:
+            h.update(Path(src).read_bytes())
+    return h.hexdigest()[:32]
+
+
+def cached_fit(key: str, cache_dir: Path | None, fit: Callable[[], RandomisedForest]) -> tuple[RandomisedForest, bool]:
+    """The forest stored under ``key`` in ``cache_dir``, else ``fit()`` stored there (atomically).
+    Returns the forest and whether it came from the cache. ``cache_dir=None``: always fit."""
+    path = None if cache_dir is None else cache_dir / f"{key}.pkl"
+    if path is not None and path.exists():
+        try:
+            with open(path, "rb") as fh:
+                forest = pickle.load(fh)  # noqa: S301 - our own cache, keyed by content hash
+            if isinstance(forest, RandomisedForest):
+                return forest, True
+        except (OSError, pickle.UnpicklingError, EOFError, AttributeError):
+            log.warning("forest cache %s unreadable; training again", path)
+    forest = fit()
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".tmp{os.getpid()}")
+        with open(tmp, "wb") as fh:
+            pickle.dump(forest, fh)
+        os.replace(tmp, path)
+    return forest, False
+
+
 def run_table2(cfg: Table2Config, progress: bool = False,
                camera: TopViewCameraConfig | None = None,
-               on_row: Callable[[dict[str, Any]], None] | None = None) -> Table2Result:
-    """Train the forests of Table II, test them on Motions A-D and estimate the joints of every test frame."""
+               on_row: Callable[[dict[str, Any]], None] | None = None,
+               cache_dir: Path | None = None) -> Table2Result:
+    """Train the forests of Table II, test them on Motions A-D and estimate the joints of every test frame.
+
+    ``cache_dir``: keep each trained forest there under the content hash of its training
+    (:func:`forest_key`) and reuse it when the same training comes again (None: always train).
+    """
     cam = camera or TopViewCameraConfig()
     K, T = cam.K(), cam.T_robot_camera()
     labeller = ColourLabeller()
@@ -146,7 +207,8 @@ def run_table2(cfg: Table2Config, progress: bool = False,
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
     n_max = max(cfg.train_sizes)
-    stack, samples = build_training_set(n_max, cfg, cam, head, labeller, progress)
+    digests: list[str] = []
+    stack, samples = build_training_set(n_max, cfg, cam, head, labeller, progress, digests)
     timings["training_data_s"] = time.perf_counter() - t0
     forests: dict[tuple[int, int], RandomisedForest] = {}
     rows: list[dict[str, Any]] = []
@@ -155,11 +217,15 @@ def run_table2(cfg: Table2Config, progress: bool = False,
         sub = samples.subset(np.flatnonzero(samples.img < n))
         t1 = time.perf_counter()
         fc = replace(cfg.forest, max_depth=d)
-        forest = RandomisedForest(fc, random_state=np.random.default_rng([cfg.seed, 21, n, d])).fit(stack, sub,
-                                                                                                   N_PARTS)
+        seed = (cfg.seed, 21, n, d)
+        def fit(fc: ForestConfig = fc, sub: PixelSamples = sub, seed: tuple[int, ...] = seed,
+                st: DepthStack = stack) -> RandomisedForest:
+            return RandomisedForest(fc, random_state=np.random.default_rng(list(seed))).fit(st, sub, N_PARTS)
+
+        forest, cached = cached_fit(forest_key(digests[:n], sub, fc, seed, N_PARTS), cache_dir, fit)
         dt = time.perf_counter() - t1
         forests[(n, d)] = forest
-        rows.append({"images": n, "depth": d, "train_pixels": len(sub), "train_time_s": dt,
+        rows.append({"images": n, "depth": d, "train_pixels": len(sub), "train_time_s": dt, "cached": cached,
                      "nodes": forest.trees_[0].n_nodes, "tree_depth": forest.trees_[0].depth})
         log.info("forest %d images depth %d: %.1f s, %d nodes", n, d, dt, forest.trees_[0].n_nodes)
     del stack
