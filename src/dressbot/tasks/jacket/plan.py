@@ -123,7 +123,7 @@ def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_me
     else:
         if hand_weights is None or hand_means is None:
             raise PerceptionError("plan: the personalised modes need the right hand's movement model",
-                                  hint="record a Motion A session for the user (usermodel.profiles)")
+                                  hint="record Motions A-D for the user (usermodel.profiles)")
         region = Region.WITHOUT_DIFFICULTY if mode == "personalised" else Region.WITH_DIFFICULTY
         # seed 003, eqs. (3)-(4): the armhole goes to the chosen component's mean
         choice = choose_component(p_hand, hand_weights, hand_means, region=region, weighted=cfg.weighted_eq4)

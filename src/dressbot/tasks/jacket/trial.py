@@ -6,8 +6,8 @@
 1. Perception (:mod:`~dressbot.tasks.jacket.start_pose`): the head camera renders one depth frame; the
    forest estimates the eight joints (robot frame) once, before the arms occlude the camera.
 2. Plan (:mod:`~dressbot.tasks.jacket.plan`): the user's right-hand movement model (Figueiredo-Jain GMM
-   of a Motion A session, from the profile) and the mode choose the step-2 goal (eqs. (3)-(4)); Table I
-   gives all goals.
+   of the user's recorded Motions A-D, from the profile) and the mode choose the step-2 goal (eqs.
+   (3)-(4)); Table I gives all goals.
 3. Each step (:mod:`~dressbot.tasks.jacket.arm_motion`, :mod:`~dressbot.tasks.jacket.execute`): IK for
    both grippers, an order of moves that keeps the arms apart, then 3 s minimum-jerk joint moves over
    the robot protocol. The safety monitor's force limit (15 N on the estimated end-effector wrench) stops
