@@ -22,7 +22,6 @@ from dressbot.core.geometry import BodyCapsule
 from dressbot.garments.jacket import ARMHOLE_POINT_ON_UPPER_ARM
 from dressbot.humans import UpperBody
 from dressbot.sim.interfaces import Pose
-from dressbot.tasks.jacket.motions import healthy_ranges, iso_range_use
 
 F64 = NDArray[np.float64]
 
@@ -33,12 +32,17 @@ RELAXED_ARM_ANGLES_DEG = (55.0, 40.0, 0.0, 25.0)
 
 def relaxed_pose(body: UpperBody, rng: np.random.Generator, jitter_deg: float) -> F64:
     """Start posture (n_joints,) [rad]: ``RELAXED_ARM_ANGLES_DEG`` on both arms plus normal jitter of
-    ``jitter_deg`` [deg] on every joint, within the healthy ranges, held by a limited arm at the same
-    fraction of its own range (:func:`~dressbot.tasks.jacket.motions.iso_range_use`, as in its motions)."""
+    ``jitter_deg`` [deg] on every joint, clipped to the user's ranges.
+
+    This is the posture the user takes for the head camera, inside the limited ranges at every level
+    (right shoulder flexion ~48 deg, abduction ~32 deg, below the level-1 maxima of 70 / 60 deg), so it is
+    not scaled like the motions (:func:`~dressbot.tasks.jacket.motions.iso_range_use`): held at the same
+    fraction of a level-1 range, the right hand came so low that the forest's start-frame estimate of it
+    failed (median error 0.87 m; docs/jacket.md, 2026-12-22).
+    """
     arm = np.radians(RELAXED_ARM_ANGLES_DEG)
     q = body.q_from_arm_angles(arm, arm) + rng.normal(0, math.radians(jitter_deg), body.n_joints)
-    lo_hi = healthy_ranges(body)
-    return iso_range_use(body, np.clip(q, lo_hi[:, 0], lo_hi[:, 1]))
+    return body.clip_q(q)
 
 
 def user_mjcf(body: UpperBody, p_world_robot_m: ArrayLike) -> str:
