@@ -3,8 +3,9 @@
 Profiles: ``tiny`` (tests, seconds), ``quick`` (default, a few minutes on 2 cores), ``full`` (the paper's
 image counts: 30/300/1000/3000 training images x depth 10/20, 4 x 500 test images).
 
-Trials run on development seeds and, for ``quick`` and ``full``, on the same number of held-out seeds
-(``HELD_OUT_SEED_OFFSET`` above them; no design or parameter choice looks at them), side by side.
+Trials run in studies (a new simulated user per limitation level each): development studies and, for
+``quick`` and ``full``, as many held-out studies (seeds ``HELD_OUT_STUDY_SEED`` and up; no design or
+parameter choice looks at them), reported apart as medians with 95 % intervals over studies.
 """
 
 from __future__ import annotations
