@@ -94,22 +94,23 @@ def test_cli_rejects_unknown_garments_and_writes_the_parameter_file(tmp_path, ca
 
 
 def test_reduced_order_outcome_follows_the_rule_and_the_rim_geometry() -> None:
-    r = 0.00998  # 1.05 x the 9.5 mm finger
-    assert reduced_order_outcome(0.0, 0.0, r, FINGER, math.radians(35.0)) == "entered"
-    # tilted beyond the rule's limit: not entered, and centred, so the rim meets the tip
-    assert reduced_order_outcome(0.0, math.radians(40.0), r, FINGER, math.radians(35.0)) == "caught"
-    # beyond r + rho the rim misses the finger
-    assert reduced_order_outcome(r + FINGER.radius_m + 1e-4, 0.0, r, FINGER, math.radians(35.0)) == "slid_off"
+    r, c = 0.00998, 0.003  # 1.05 x the 9.5 mm finger; the glove's compliance
+    assert reduced_order_outcome(0.0, 0.0, r, FINGER, c) == "entered"
+    # within r + c - rho of the axis it enters, just beyond it the rim meets the tip
+    assert reduced_order_outcome(r + c - FINGER.radius_m - 1e-4, 0.0, r, FINGER, c) == "entered"
+    assert reduced_order_outcome(r + c - FINGER.radius_m + 1e-4, 0.0, r, FINGER, c) == "caught"
+    # tilted so far that the projected opening (r + c) cos a is narrower than the finger: caught, centred
+    assert reduced_order_outcome(0.0, math.radians(60.0), r, FINGER, c) == "caught"
+    # beyond r + c + rho the rim misses the finger
+    assert reduced_order_outcome(r + c + FINGER.radius_m + 1e-4, 0.0, r, FINGER, c) == "slid_off"
 
 
 def test_comparison_counts_every_sample_once() -> None:
-    cmp = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, max_tilt_rad=math.radians(35.0),
-                              tube=SMALL)
+    cmp = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, compliance_m=0.003, tube=SMALL)
     m = cmp.matrix()
     assert sum(sum(row.values()) for row in m.values()) == 3
     diag = sum(m[o][o] for o in m)
     assert cmp.agreement == pytest.approx(diag / 3)
     assert sum(int(d["n"]) for d in cmp.disagreements().values()) == 3 - diag
-    again = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0,
-                                max_tilt_rad=math.radians(35.0), tube=SMALL)
+    again = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, compliance_m=0.003, tube=SMALL)
     assert again.samples == cmp.samples  # deterministic by seed

@@ -121,7 +121,7 @@ def _compare_tshirt(args: argparse.Namespace) -> int:
 
 def _compare(args: argparse.Namespace) -> int:
     from dressbot.garments.flex.compare import compare_glove_entry
-    from dressbot.garments.glove import GloveModel
+    from dressbot.garments.glove import GloveParams
     from dressbot.tasks.glove.scenario import FREE_OFFSET_SIGMA_M, TILT_MAX_DEG
 
     _check_garment(args.garment, COMPARE_GARMENTS)
@@ -130,7 +130,7 @@ def _compare(args: argparse.Namespace) -> int:
     if args.n < 1:
         raise InputError(f"--n: expected >= 1, got {args.n}")
     # seed 000's initial-state distribution: free glove-finger offsets N(0, 12 mm), tilt U(0, 25 deg)
-    cmp = compare_glove_entry(args.n, args.seed, FREE_OFFSET_SIGMA_M, TILT_MAX_DEG, GloveModel.ENTRY_TILT_RAD,
+    cmp = compare_glove_entry(args.n, args.seed, FREE_OFFSET_SIGMA_M, TILT_MAX_DEG, GloveParams().opening_compliance_m,
                               progress=not args.json)
     result = {"garment": args.garment, "n": args.n, "seed": args.seed, "agreement": round(cmp.agreement, 4),
               "matrix_reduced_order_by_flex": cmp.matrix(), "disagreements": cmp.disagreements(),

@@ -4,7 +4,7 @@ Each sample is an opening pulled over a fingertip from a lateral offset and a ti
 prediction and the flex run each give one of *entered*, *caught*, *slid_off*, and the comparison is a
 confusion matrix. The reduced-order prediction is ``garments.tube.ring_enters_tip`` for *entered*; an
 opening that does not enter is *caught* when its rim meets the fingertip (a ring of radius ``r`` whose
-centre is within ``r + rho`` of the axis) and *slid_off* otherwise — the rigid-ring geometry the glove
+centre is within ``r + c + rho`` of the axis, ``c`` the rule's compliance) and *slid_off* otherwise — the rigid-ring geometry the glove
 model uses when an opening stays at a tip.
 
 The T-shirt comparison (:func:`compare_tshirt_sleeve`) pulls the flex sleeve
@@ -37,15 +37,16 @@ OUTCOMES: tuple[Outcome, ...] = ("entered", "caught", "slid_off", "diverged")
 
 
 def reduced_order_outcome(lateral_m: float, tilt_rad: float, ring_radius_m: float, finger: FingerSpec,
-                          max_tilt_rad: float) -> Outcome:
-    """The reduced-order rule's outcome for an opening of (inner) radius ``ring_radius_m`` centred
-    ``lateral_m`` off the finger axis at the tip, its plane tilted ``tilt_rad`` about the grasp line."""
+                          compliance_m: float) -> Outcome:
+    """The reduced-order rule's outcome for an opening of (inner) radius ``ring_radius_m`` and fabric
+    compliance ``compliance_m`` centred ``lateral_m`` off the finger axis at the tip, its plane tilted
+    ``tilt_rad`` about the grasp line."""
     cap = BodyCapsule("finger", (0.0, 0.0, -finger.length_m), (0.0, 0.0, 0.0), finger.radius_m)
     centre = np.array([0.0, lateral_m, 0.0])
     normal = np.array([0.0, -math.sin(tilt_rad), math.cos(tilt_rad)])
-    if ring_enters_tip(centre, normal, ring_radius_m, cap, max_tilt_rad):
+    if ring_enters_tip(centre, normal, ring_radius_m, cap, compliance_m):
         return "entered"
-    return "caught" if abs(lateral_m) < ring_radius_m + finger.radius_m else "slid_off"
+    return "caught" if abs(lateral_m) < ring_radius_m + compliance_m + finger.radius_m else "slid_off"
 
 
 @dataclass
@@ -81,7 +82,7 @@ class Comparison:
         return out
 
 
-def compare_glove_entry(n: int, seed: int, lateral_sigma_m: float, tilt_max_deg: float, max_tilt_rad: float,
+def compare_glove_entry(n: int, seed: int, lateral_sigma_m: float, tilt_max_deg: float, compliance_m: float,
                         tube: FlexTube | None = None, material: FlexMaterial | None = None,
                         finger: FingerSpec | None = None, progress: bool = False) -> Comparison:
     """Sample ``n`` entries (offset ``|N(0, lateral_sigma_m)|``, tilt ``U(0, tilt_max_deg)``; seed ``seed``)
@@ -95,7 +96,7 @@ def compare_glove_entry(n: int, seed: int, lateral_sigma_m: float, tilt_max_deg:
     for _ in tqdm(range(n), desc="flex entries", unit="run", disable=not progress):
         lateral = abs(float(rng.normal(0.0, lateral_sigma_m)))
         tilt = math.radians(float(rng.uniform(0.0, tilt_max_deg)))
-        ro = reduced_order_outcome(lateral, tilt, inner, finger, max_tilt_rad)
+        ro = reduced_order_outcome(lateral, tilt, inner, finger, compliance_m)
         run = pull_onto_tip(tube, material, finger, lateral_m=lateral, tilt_rad=tilt)
         out.samples.append({"lateral_m": round(lateral, 6), "tilt_deg": round(math.degrees(tilt), 2),
                             "reduced_order": ro, "flex": run.outcome, "flex_force_p95_n": round(run.force_p95_n, 4)})

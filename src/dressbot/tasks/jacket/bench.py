@@ -66,7 +66,9 @@ class TrialProtocol:
 
 TRIALS: dict[str, TrialProtocol] = {
     "tiny": TrialProtocol((0.5,), ("personalised", "naive"), 1, 40, 1),
-    "quick": TrialProtocol((0.0, 0.5, 1.0), ("personalised", "naive"), 1, 100, 2, held_out=True, studies=3),
+    # quick: one development and one held-out study (3 + 3 took 388 s of the main job's 5-minute budget,
+    # recording the users being most of it); the distribution over studies is `--studies 10` or full
+    "quick": TrialProtocol((0.0, 0.5, 1.0), ("personalised", "naive"), 1, 100, 2, held_out=True, studies=1),
     "full": TrialProtocol((0.0, 0.25, 0.5, 0.75, 1.0), MODES, 1, 500, 2, ("personalised", "naive"), held_out=True,
                           studies=10),
 }
