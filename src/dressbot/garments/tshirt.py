@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -68,6 +68,12 @@ class TShirtParams:
         hold_force_n: force at which the garment slips out of a Baxter parallel gripper's pinch [N].
         engagement_margin_m: a ring crossing the fingertip plane farther than ``r + rho_hand`` plus this
             from the hand axis passes beside the hand without touching it (stays in ``approach``) [m].
+        rim_stretch_stiffness_n_per_m: k_rim, how the opening's radius grows with the pull on a rim caught
+            on the fingertips, ``r_eff = r + F / k_rim`` (knit armhole band) [N/m].
+        body_rest_width_m: L_b, grasp-to-grasp length of the shirt between the two armholes (shoulder seams
+            and the neck opening pulled flat) below which the shirt body is slack [m].
+        body_stiffness_n_per_m: k_b, stretch stiffness of the shirt body between the grasped edges
+            (front/back panels and neckband in series) [N/m].
     """
 
     armhole_radius_m: float = 0.075
@@ -80,12 +86,16 @@ class TShirtParams:
     shoulder_stop_m: float = 0.04
     hold_force_n: float = 30.0
     engagement_margin_m: float = 0.05
+    rim_stretch_stiffness_n_per_m: float = 500.0
+    body_rest_width_m: float = 0.50
+    body_stiffness_n_per_m: float = 20.0
 
     def validate(self) -> None:
-        for name in ("armhole_radius_m", "axial_stiffness_n_per_m", "hold_force_n"):
+        for name in ("armhole_radius_m", "axial_stiffness_n_per_m", "hold_force_n", "rim_stretch_stiffness_n_per_m",
+                     "body_rest_width_m"):
             check_positive(getattr(self, name), f"TShirtParams.{name}")
         for name in ("hang_m", "mass_kg", "friction_coefficient", "lateral_stiffness_n_per_m",
-                     "entry_compliance_m", "shoulder_stop_m"):
+                     "entry_compliance_m", "shoulder_stop_m", "body_stiffness_n_per_m"):
             check_positive(getattr(self, name), f"TShirtParams.{name}", strict=False)
 
 
@@ -156,6 +166,7 @@ class ArmholeModel:
         self.chain = chain
         self.offsets_m = np.concatenate([[0.0], np.cumsum([c.length_m for c in chain])])
         self.state = Armhole()
+        self._pull = np.zeros(3)
         self._prev_clear = False  # the first sample only initialises the state
         self._tube = TubeParams(
             rest_radius_m=params.armhole_radius_m,
@@ -183,10 +194,26 @@ class ArmholeModel:
     def _weight_force(self) -> F64:
         return np.array([0.0, 0.0, -0.5 * self.params.mass_kg * GRAVITY_M_S2])
 
-    def update(self, t_s: float, grasp_point: ArrayLike, approach_axis: ArrayLike) -> ArmholeUpdate:
-        """Advance the armhole for the gripper at ``grasp_point`` (3,) [m] with ``approach_axis`` (3,)."""
+    def update(self, t_s: float, grasp_point: ArrayLike, approach_axis: ArrayLike,
+               body_pull_n: ArrayLike | None = None) -> ArmholeUpdate:
+        """Advance the armhole for the gripper at ``grasp_point`` (3,) [m] with ``approach_axis`` (3,).
+
+        ``body_pull_n`` (3,) [N] is the pull of the shirt body on this armhole's medial rim (the
+        :func:`body_tension` of the other grasp; zero for a lone armhole): it moves the ring centre in its
+        plane by ``pull / k_lat`` (the fabric between grasp and ring resists with the lateral stiffness), so
+        where the other arm is changes how this ring meets its limb. The pull itself reaches the gripper
+        through the ring; :class:`TShirtGarment` adds it to the gripper force.
+        """
         pr = self.params
         c, n = ring_frame(grasp_point, approach_axis, pr.hang_m)
+        self._pull = np.zeros(3) if body_pull_n is None else np.asarray(body_pull_n, dtype=float)
+        if body_pull_n is not None and pr.lateral_stiffness_n_per_m > 0:
+            pull = self._pull
+            shift = (pull - (pull @ n) * n) / pr.lateral_stiffness_n_per_m
+            ns = float(np.linalg.norm(shift))
+            if ns > pr.armhole_radius_m:  # the ring cannot leave the grasped edge
+                shift *= pr.armhole_radius_m / ns
+            c = c + shift
         st = self.state
         weight = self._weight_force()
         if st.state in ("missed", "dropped"):
@@ -226,8 +253,12 @@ class ArmholeModel:
                 return ArmholeUpdate(weight, 0.0, 0.0, False)
             self._event(t, "caught_fingers", "caught_on_fingers")
             st.stuck_since_s = t
-        # caught on the fingertips: released if the ring is brought within the clearance again
-        if d_lat <= clear + pr.entry_compliance_m and proj.depth_m >= 0.0:
+        # caught on the fingertips: the fabric between rim and grasp stretches (k_a) and its pull widens the
+        # knit opening (r_eff = r + F / k_rim); the rim slips over the rounded fingertips into the opening
+        # once the widened clearance reaches the offset (or the gripper brings the ring back within it)
+        stretch = max(0.0, proj.depth_m)
+        widen = pr.axial_stiffness_n_per_m * stretch / pr.rim_stretch_stiffness_n_per_m
+        if d_lat <= clear + widen * math.cos(beta) + pr.entry_compliance_m and proj.depth_m >= 0.0:
             self._event(t, "on_arm", "freed_from_fingers")
             self._prev_clear = False
             st.stuck_since_s = None
@@ -237,13 +268,13 @@ class ArmholeModel:
             self._prev_clear = True
             st.stuck_since_s = None
             return ArmholeUpdate(weight, 0.0, 0.0, False)
-        stretch = max(0.0, proj.depth_m)
         f = -pr.axial_stiffness_n_per_m * stretch * hand.axis + weight
         self._check_hold(t, f)
         return ArmholeUpdate(f, float("inf"), d_lat - clear, False)
 
     def _check_hold(self, t: float, f: F64) -> None:
-        if float(np.linalg.norm(f)) > self.params.hold_force_n:
+        # the pinch holds the armhole's pull and the shirt body's together
+        if float(np.linalg.norm(f + self._pull)) > self.params.hold_force_n:
             self._event(t, "dropped", "garment_slipped_from_gripper")
 
     def _update_on_arm(self, t: float, c: F64, n: F64, weight: F64) -> ArmholeUpdate:
@@ -288,6 +319,42 @@ class ArmholeModel:
         return ArmholeUpdate(f, res.required_force_n, excess, bool(res.sliding))
 
 
+class BodyTension(NamedTuple):
+    """The shirt body between the two grasped armhole edges at one instant.
+
+    Attributes:
+        tension_n: tension T of the body between the grasps [N] (0 when slack).
+        pull_on_left_n: (3,) force of the body on the left grasp / armhole, pointing to the right grasp [N].
+        neck_point_m: (3,) the neck opening's centre: on the grasp-to-grasp line when taut, hanging below its
+            middle by ``sqrt((L_b/2)^2 - (D/2)^2)`` when slack [m].
+    """
+
+    tension_n: float
+    pull_on_left_n: F64
+    neck_point_m: F64
+
+
+def body_tension(params: TShirtParams, grasp_left: ArrayLike, grasp_right: ArrayLike) -> BodyTension:
+    """Tension of the shirt body between the two grasped edges (through the neck opening).
+
+    The fabric between the armholes (shoulder seams, the neck opening pulled flat, the front and back panels)
+    is a tension-only element of rest length ``L_b`` and stiffness ``k_b`` between the grasp points, distance
+    ``D`` apart: ``T = k_b max(0, D - L_b)`` (a knit cannot push; below ``L_b`` it drapes). The pull on each
+    grasp points to the other; the right grasp's pull is ``-pull_on_left_n``.
+    """
+    gl = np.asarray(grasp_left, dtype=float)
+    gr = np.asarray(grasp_right, dtype=float)
+    d = gr - gl
+    dist = float(np.linalg.norm(d))
+    mid = 0.5 * (gl + gr)
+    L = params.body_rest_width_m
+    if dist <= L or dist < 1e-9:
+        sag = math.sqrt(max(0.0, 0.25 * L * L - 0.25 * dist * dist))
+        return BodyTension(0.0, np.zeros(3), mid + np.array([0.0, 0.0, -sag]))
+    T = params.body_stiffness_n_per_m * (dist - L)
+    return BodyTension(T, T * d / dist, mid)
+
+
 class TShirtGarment:
     """The sleeveless T-shirt as a world-stepped garment: one armhole per gripper.
 
@@ -318,10 +385,18 @@ class TShirtGarment:
         self._held = dict.fromkeys(self.armholes, False)
         #: the last update of each armhole (None before it was first held)
         self.last_update: dict[str, ArmholeUpdate | None] = dict.fromkeys(self.armholes, None)
+        #: the shirt body at the last advance (None unless both armholes were held)
+        self.body: BodyTension | None = None
 
     def advance(self, t_s: float, dt_s: float, grippers: Mapping[str, Any]) -> dict[str, F64]:
-        """Advance each held armhole to the gripper's state at ``t_s`` [s]; forces (3,) [N], world frame."""
+        """Advance each held armhole to the gripper's state at ``t_s`` [s]; forces (3,) [N], world frame.
+
+        With both armholes held (garment with a ``left`` and a ``right`` armhole), the shirt body between
+        them (:func:`body_tension`, from both grasp points) pulls each armhole towards the other grasp: it
+        shifts each ring (:meth:`ArmholeModel.update`) and adds to each gripper's force.
+        """
         out: dict[str, F64] = {}
+        poses: dict[str, tuple[F64, F64]] = {}
         for arm, model in self.armholes.items():
             g = grippers.get(arm)
             if g is None:
@@ -337,10 +412,20 @@ class TShirtGarment:
                 continue
             self._held[arm] = True
             R_g = np.asarray(g.R_world, dtype=float)
-            p = self._R.T @ (np.asarray(g.p_world_m, dtype=float) - self._p)
-            upd = model.update(t_s, p, self._R.T @ R_g[:, 2])
+            poses[arm] = (self._R.T @ (np.asarray(g.p_world_m, dtype=float) - self._p), self._R.T @ R_g[:, 2])
+        pulls: dict[str, F64] = {}
+        self.body = None
+        if "left" in poses and "right" in poses and all(
+                self.armholes[a].state.state != "dropped" for a in ("left", "right")):
+            self.body = body_tension(self.armholes["left"].params, poses["left"][0], poses["right"][0])
+            pulls = {"left": self.body.pull_on_left_n, "right": -self.body.pull_on_left_n}
+        for arm, (p, axis) in poses.items():
+            pull = pulls.get(arm)
+            upd = self.armholes[arm].update(t_s, p, axis, pull)
             self.last_update[arm] = upd
-            out[arm] = self._R @ upd.force_on_gripper_n
+            f = upd.force_on_gripper_n if pull is None or self.armholes[arm].state.state == "dropped" \
+                else upd.force_on_gripper_n + pull
+            out[arm] = self._R @ f
         return out
 
     def holds(self, arm: str) -> bool:

@@ -170,7 +170,10 @@ def oracle_garment_force(robot: Robot, arm: str) -> float:
 def perceive(setup: Setup, scenario: TShirtScenario, mannequin: Mannequin, rng: np.random.Generator) -> Landmarks:
     """Calibrate the Kinect to the robot and click both arms' wrist and shoulder in one depth image."""
     base = setup.robot.base_pose()
-    return perceive_landmarks(setup.camera, make_transform(base.R, base.p), mannequin, scenario.kinect, rng)
+    if setup.marker is None:
+        raise InputError("setup: the T-shirt scene has no calibration marker (build it with scene.open_setup)")
+    return perceive_landmarks(setup.camera, make_transform(base.R, base.p), mannequin, scenario.kinect, rng,
+                              setup.marker)
 
 
 @dataclass

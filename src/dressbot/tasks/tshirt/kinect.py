@@ -26,6 +26,7 @@ from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 
 if TYPE_CHECKING:
     from dressbot.sim.interfaces import CameraInterface
+    from dressbot.tasks.tshirt.scene import CalibrationMarker
 
 F64 = NDArray[np.float64]
 
@@ -70,30 +71,73 @@ class KinectParams:
         return make_transform(R, np.asarray(self.position_m, dtype=float))
 
 
-def calibrate(
-    cam: KinectParams,
-    rng: np.random.Generator,
-    K: F64 | None = None,
-    T_robot_camera: F64 | None = None,
-) -> Calibration:
-    """Kinect-to-Baxter calibration (seed 001 §3.2): the gripper holds a marker at scattered points in
-    front of the robot; the robot knows them from forward kinematics (with ``fk_noise_m``), the camera
-    picks the marker's pixel (click noise) and depth (depth noise); Horn's method aligns the two sets.
-
-    ``K`` and ``T_robot_camera`` default to ``cam``'s; the simulated world passes its camera's."""
-    Km = cam.K if K is None else K
-    T = cam.T_robot_camera() if T_robot_camera is None else T_robot_camera
+def calibration_points(cam: KinectParams, rng: np.random.Generator) -> F64:
+    """Where the gripper holds the marker for the calibration (n, 3), robot base frame [m]: scattered in
+    front of the robot, ``cam.n_calibration_points`` of them."""
     n = cam.n_calibration_points
-    p_robot = np.c_[rng.uniform(0.4, 0.9, n), rng.uniform(-0.35, 0.35, n), rng.uniform(-0.05, 0.35, n)]
-    p_cam_true = transform_points(invert_transform(T), p_robot)
-    uv, z = project(Km, p_cam_true)
-    p_cam = []
-    for i in range(n):
-        uv_click = click_pixel(uv[i], cam.click_noise_px, rng)
-        depth = z[i] + rng.normal(0.0, cam.depth_noise_m)
-        p_cam.append(deproject(Km, uv_click, depth)[0])
-    p_robot_meas = p_robot + rng.normal(0.0, cam.fk_noise_m, size=p_robot.shape)
-    return absolute_orientation(np.asarray(p_cam), p_robot_meas)
+    return np.c_[rng.uniform(0.4, 0.9, n), rng.uniform(-0.35, 0.35, n), rng.uniform(-0.05, 0.35, n)]
+
+
+#: fewest marker pixels that count as a detection (a 2 cm ball at 1.2 m covers ~90 px here)
+MIN_MARKER_PIXELS = 12
+#: pixels this close to the marker's centroid give its front depth [px]
+CENTRE_RADIUS_PX = 2.0
+
+
+def detect_marker(rgb: NDArray[np.uint8], depth: NDArray[np.floating], K: F64, paint: tuple[int, int, int],
+                  radius_m: float) -> F64 | None:
+    """The marker ball's centre (3,) in the camera frame [m] from one RGB-D frame, or None if not seen.
+
+    Pixels of the marker's hue (:func:`dressbot.perception.glove_features.paint_mask`, the shared HSV
+    test); the centroid pixel is deprojected at the median depth of the marker pixels within
+    :data:`CENTRE_RADIUS_PX` of it (the ball's front point) and pushed along the viewing ray by the ball's radius (the robot knows the marker's size). A marker
+    with fewer than :data:`MIN_MARKER_PIXELS` pixels with depth is not seen (occluded or out of view).
+    """
+    from dressbot.perception.glove_features import paint_mask
+
+    mask = paint_mask(rgb, paint) & (depth > 0)
+    v, u = np.nonzero(mask)
+    if u.size < MIN_MARKER_PIXELS:
+        return None
+    uv = np.array([[u.mean(), v.mean()]])
+    # the disc's centre pixels see the ball's front point (the nearest part of the cap)
+    centre = (u - uv[0, 0]) ** 2 + (v - uv[0, 1]) ** 2 <= CENTRE_RADIUS_PX ** 2
+    z = depth[v[centre], u[centre]] if np.any(centre) else depth[v, u]
+    p = deproject(K, uv, np.array([float(np.median(z))]))[0]
+    return p + radius_m * p / float(np.linalg.norm(p))
+
+
+def calibrate(camera: CameraInterface, marker: CalibrationMarker, cam: KinectParams,
+              rng: np.random.Generator) -> Calibration:
+    """Kinect-to-Baxter calibration (seed 001 §3.2), from rendered images.
+
+    The gripper holds the marker at :func:`calibration_points`; the robot knows each point from forward
+    kinematics (with ``fk_noise_m``); the camera renders the scene with the marker there and detects it
+    (:func:`detect_marker`, depth with ``depth_noise_m``); Horn's method aligns the points both saw. A point
+    the camera does not see is skipped; fewer than 3 is a :class:`~dressbot.core.errors.PerceptionError`.
+    The marker is hidden again afterwards.
+    """
+    p_robot = calibration_points(cam, rng)
+    K = np.asarray(camera.K, dtype=float)
+    seen_cam, seen_robot = [], []
+    try:
+        for p in p_robot:
+            marker.place(p)
+            rgb, depth = camera.rgbd()
+            d = np.asarray(depth, dtype=float)
+            hit = d > 0
+            if cam.depth_noise_m > 0:
+                d[hit] += rng.normal(0.0, cam.depth_noise_m, size=int(hit.sum()))
+            found = detect_marker(np.asarray(rgb), d, K, marker.rgb, marker.radius_m)
+            if found is not None:
+                seen_cam.append(found)
+                seen_robot.append(p + rng.normal(0.0, cam.fk_noise_m, size=3))
+    finally:
+        marker.hide()
+    if len(seen_cam) < 3:
+        raise PerceptionError(f"calibration: the camera saw the marker at {len(seen_cam)} of {len(p_robot)} points "
+                              "(need 3)", hint="is the marker's workspace in the camera's view?")
+    return absolute_orientation(np.asarray(seen_cam), np.asarray(seen_robot))
 
 
 def pick_landmark(
@@ -174,7 +218,7 @@ class Landmarks(NamedTuple):
 
 
 def perceive_landmarks(camera: CameraInterface, T_world_base: F64, mannequin: Mannequin, cam: KinectParams,
-                       rng: np.random.Generator) -> Landmarks:
+                       rng: np.random.Generator, marker: CalibrationMarker) -> Landmarks:
     """Calibrate ``camera`` to the robot and click both arms' wrist and shoulder in one depth image.
 
     Args:
@@ -183,14 +227,15 @@ def perceive_landmarks(camera: CameraInterface, T_world_base: F64, mannequin: Ma
         mannequin: the person in the robot base frame: where the simulated user aims (its joint centres).
         cam: the calibration and clicking protocol (noise levels, number of calibration points).
         rng: noise of the calibration and the clicks.
+        marker: the calibration marker in the scene (rendered and detected, :func:`calibrate`).
 
-    The calibration markers are projected with the camera's pose (seed 001's gripper-held marker, not
-    rendered); the depth image is rendered once.
+    The camera's true pose is used only to place the simulated user's aim (where the joint appears) and to
+    report the errors; the robot-frame points come from the calibration.
     """
     T_robot_cam = invert_transform(np.asarray(T_world_base, dtype=float)) @ np.asarray(camera.T_world_camera)
     K = np.asarray(camera.K, dtype=float)
-    cal = calibrate(cam, rng, K=K, T_robot_camera=T_robot_cam)
-    depth = camera.depth()  # float32 [m]; the only render of the trial
+    cal = calibrate(camera, marker, cam, rng)
+    depth = camera.depth()  # float32 [m]; the landmark image (the marker is hidden)
     true = {a: {k: np.asarray(getattr(mannequin.arms[a], k), dtype=float).copy() for k in ("wrist", "shoulder")}
             for a in ARMS}
     points = {a: {k: pick_landmark(depth, K, T_robot_cam, true[a][k], cal, cam, rng) for k in ("wrist", "shoulder")}

@@ -58,6 +58,13 @@ def default_tracking() -> WeightedResolvedRate:
                                 max_angular_speed_rad_s=0.5)
 
 
+def default_dmp() -> DMPParams:
+    """The T-shirt's DMPs: weights by locally weighted regression (seed 001 §3.1: the DMP "uses Locally
+    Weighted Regression (LWR) techniques"; eq. (8) "Optimization methods such as LWR"); the other
+    parameters are :class:`~dressbot.planning.dmp.DMPParams`' defaults."""
+    return DMPParams(regression="lwr")
+
+
 @dataclass(frozen=True)
 class TShirtScenario:
     """One testing-phase scenario.
@@ -77,6 +84,7 @@ class TShirtScenario:
         inclination_jitter_deg: sigma of the actual arm inclination around the set one [deg] (the arms
             are re-placed on the stand each trial; assumed 1 deg).
         tracking: the controller both grippers track their plans with (seed 000 eq. (1), weighted).
+        dmp: the DMPs' parameters (default :func:`default_dmp`: LWR, seed 001).
     """
 
     inclination_deg: float = 0.0
@@ -90,7 +98,7 @@ class TShirtScenario:
     back_off_s: float = 1.0
     rate_hz: float = 100.0
     inclination_jitter_deg: float = 1.0
-    dmp: DMPParams = field(default_factory=DMPParams)
+    dmp: DMPParams = field(default_factory=default_dmp)
     garment: TShirtParams = field(default_factory=TShirtParams)
     sensor: ForceSensorParams = field(default_factory=ForceSensorParams)
     kinect: KinectParams = field(default_factory=KinectParams)
@@ -190,7 +198,7 @@ def load_skill(path: str | Path) -> LearnedSkill:
 
 def learn(demo: Demonstration, params: DMPParams | None = None, with_orientation: bool = False) -> LearnedSkill:
     """Seed 001 "Learn Trajectory": three DMPs (x, y, z) per arm on the clothing part (six in all)."""
-    p = params if params is not None else DMPParams()
+    p = params if params is not None else default_dmp()
     t, P, Q = demo.clothing_part()
     dmps = {a: PositionDMP(p).fit(t, P[a]) for a in ARMS}
     qd = {a: QuaternionDMP(p).fit(t, P[a], Q[a]) for a in ARMS} if with_orientation else None
