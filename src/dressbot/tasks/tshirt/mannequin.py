@@ -37,13 +37,18 @@ ARMS = ("left", "right")
 
 @dataclass(frozen=True)
 class MannequinParams:
-    """Geometry of the soft mannequin (adult anthropometry; perimeter-equivalent radii).
+    """Geometry and placement of the soft mannequin.
+
+    The default (``source="humans"``, ``size="female_5th"``) is the shared :class:`dressbot.humans.Mannequin`
+    scaled to a 5th-percentile female; its lengths and radii come from ``dressbot.humans.body_size``. The
+    length and radius fields below belong to the local stand-in only (``source="standin"``: roughly
+    50th-percentile adult values, perimeter-equivalent radii) and are unused by default.
 
     Attributes:
         shoulder_x_m: distance of the shoulders in front of the robot base [m].
         shoulder_half_width_m: |y| of each shoulder joint [m].
         shoulder_z_m: shoulder height in the robot base frame [m].
-        upper_arm_length_m: shoulder to elbow [m] (adult ~0.29).
+        upper_arm_length_m: shoulder to elbow [m] (stand-in; adult ~0.29).
         forearm_length_m: elbow to wrist [m] (adult ~0.26).
         hand_length_m: wrist to fingertips [m] (adult ~0.19).
         upper_arm_radius_m: radius of a capsule with the upper arm's ~0.30 m girth [m].
