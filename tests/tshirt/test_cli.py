@@ -11,13 +11,27 @@ def test_teach_learn_run_round_trip(tmp_path, capsys):
     demo = tmp_path / "demo.csv"
     skill = tmp_path / "dmp.json"
     assert main(["tshirt", "teach", "--out", str(demo)]) == 0
+    capsys.readouterr()
     assert main(["tshirt", "learn", str(demo), "--out", str(skill)]) == 0
+    err = capsys.readouterr().err
+    assert "weights by LWR" in err and err.count(" mm") >= 6  # RMS, max, forcing RMSE per arm, with units
     data = json.loads(skill.read_text())
     assert set(data["dmps"]) == {"left", "right"}
-    capsys.readouterr()
+    assert {d["params"]["regression"] for d in data["dmps"].values()} == {"lwr"}  # seed 001's fit by default
+    lstsq = tmp_path / "lstsq.json"
+    assert main(["tshirt", "learn", str(demo), "--out", str(lstsq), "--fit", "lstsq"]) == 0
+    assert "weights by least squares" in capsys.readouterr().err
+    assert {d["params"]["regression"] for d in json.loads(lstsq.read_text())["dmps"].values()} == {"least_squares"}
     assert main(["tshirt", "run", "--skill", str(skill), "--inclination", "0", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["success"] is True
+    # one time base: seconds since the start of dressing, for the events, the clothing part and the peaks
+    assert out["time_base"].startswith("s since the start of dressing")
+    assert out["clothing_start_s"] == 3.0 and out["end_s"] > out["clothing_start_s"]
+    times = [t for t, _, _ in out["events"]] + list(out["peak_force_at_s"].values())
+    assert all(0.0 <= t <= out["end_s"] + 0.02 for t in times)
+    entered = [t for t, e, _ in out["events"] if e.endswith("_entered")]
+    assert entered and all(t >= out["clothing_start_s"] - 0.5 for t in entered)  # at the fingertips
 
 
 def test_bad_files_give_one_line_errors(tmp_path, capsys):

@@ -11,7 +11,7 @@ from dressbot.core.rng import substream
 from dressbot.core.transforms import rot_z
 from dressbot.garments.tshirt import GRAVITY_M_S2, ArmholeModel, TShirtGarment, TShirtParams, sample_tshirt_params
 from dressbot.sim import GraspStatus, GripperState
-from dressbot.tasks.tshirt.execution import hand_over_tshirt
+from dressbot.tasks.tshirt.execution import hand_over_tshirt, home_position
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 from dressbot.tasks.tshirt.scene import open_setup
 from dressbot.tasks.tshirt.system import TShirtScenario
@@ -35,11 +35,15 @@ def _R_with_z(z: np.ndarray) -> np.ndarray:
     return np.column_stack([x, np.cross(z, x), z])
 
 
-@pytest.mark.parametrize("offset_z", [0.0, 0.07])  # dressed / caught on the fingers and slipping
-def test_world_stepped_garment_runs_the_same_mechanics_as_a_direct_update(offset_z):
+@pytest.mark.parametrize(("offset_z", "hold_n", "expected", "first"), [
+    (0.0, 30.0, "on_arm", "entered"),  # dressed
+    (0.07, 30.0, "on_arm", "caught_on_fingers"),  # caught, then slips over the fingertips into the opening
+    (0.07, 4.0, "dropped", "caught_on_fingers"),  # caught, slips out of a weak pinch before the ~6 N release
+])
+def test_world_stepped_garment_runs_the_same_mechanics_as_a_direct_update(offset_z, hold_n, expected, first):
     """Gripper states in a world frame rotated and shifted from the chains' frame give the same armhole
     states and (rotated) forces as calling ArmholeModel.update with the chain-frame poses."""
-    p = TShirtParams()
+    p = TShirtParams(hold_force_n=hold_n)
     R_wf, p_wf = rot_z(0.4), np.array([0.3, -0.2, 0.93])
     garment = TShirtGarment(p, {"left": ARM.segments}, p_wf, R_wf)
     direct = ArmholeModel(p, ARM.segments)
@@ -51,7 +55,7 @@ def test_world_stepped_garment_runs_the_same_mechanics_as_a_direct_update(offset
         np.testing.assert_allclose(f, R_wf @ ref, atol=1e-12)
     assert garment.armholes["left"].state.events == direct.state.events
     assert garment.armholes["left"].state.depth_m == pytest.approx(direct.state.depth_m, abs=1e-12)
-    expected = "on_arm" if offset_z == 0.0 else "dropped"
+    assert garment.armholes["left"].state.events[0][1] == first
     assert garment.armholes["left"].state.state == expected
     assert garment.holds("left") == (expected != "dropped")
 
@@ -78,12 +82,15 @@ def test_armhole_is_held_only_by_a_closed_gripper_and_falls_when_it_opens():
 @pytest.mark.parametrize("backend", ["sim", "kinematic"])
 def test_registered_tshirt_pulls_the_grippers_and_the_wrench_estimate_sees_it(backend):
     """Handed over at home, both armholes hang from the closed grippers: grasp status HOLDING, the true
-    force is half the shirt's weight, downwards, and the estimate (environment on the gripper) reads F_z < 0."""
+    force is half the shirt's weight, downwards, plus the shirt body's pull towards the other gripper (the
+    grippers are 0.6 m apart, the body 0.5 m: taut), and the estimate (environment on the gripper) reads
+    F_z < 0."""
     sc = TShirtScenario()
     setup = open_setup(backend, sc, 0.0, 3)
     robot = setup.robot
     try:
         params = sample_tshirt_params(sc.garment, substream(3, "garment"))
+        assert 2 * abs(home_position(sc, "left")[1]) > params.body_rest_width_m  # the body is taut at home
         garment = hand_over_tshirt(robot, params, Mannequin(0.0, sc.mannequin))
         weight = 0.5 * params.mass_kg * GRAVITY_M_S2
         fz = {a: [] for a in ARMS}
@@ -93,9 +100,12 @@ def test_registered_tshirt_pulls_the_grippers_and_the_wrench_estimate_sees_it(ba
             robot.step()
             for a in ARMS:
                 fz[a].append(float(robot.arm(a).estimated_wrench()[2]))
+        assert garment.body is not None and garment.body.tension_n > 1.0
         for a in ARMS:
             assert robot.arm(a).grasp_status() == GraspStatus.HOLDING
-            np.testing.assert_allclose(robot.sim.true_external_force(a), [0.0, 0.0, -weight], atol=1e-12)
+            pull = garment.body.pull_on_left_n * (1.0 if a == "left" else -1.0)
+            R = np.asarray(robot.base_pose().R)
+            np.testing.assert_allclose(robot.sim.true_external_force(a), [0.0, 0.0, -weight] + R @ pull, atol=1e-12)
             assert np.median(fz[a][20:]) == pytest.approx(-weight, abs=0.3)  # joint-torque noise, median filter
             assert garment.armholes[a].state.state == "approach"
     finally:

@@ -7,7 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from dressbot.garments.tshirt import ArmholeModel, TShirtParams, ring_frame
+from dressbot.garments.tshirt import ArmholeModel, TShirtGarment, TShirtParams, body_tension, ring_frame
+from dressbot.sim import GripperState
 from dressbot.tasks.tshirt.mannequin import Mannequin
 
 ARM = Mannequin(0.0).arms["left"]
@@ -42,15 +43,32 @@ def test_centred_path_dresses_the_arm_with_small_force():
     assert np.max(np.linalg.norm(f, axis=1)) < 3.0
 
 
-def test_offset_between_clearance_and_rim_catches_on_the_fingers():
+def test_caught_rim_slips_into_the_opening_when_the_pull_has_widened_it():
+    """A rim caught 2 cm beyond the clearance: the fabric stretches while the robot moves on, its pull widens
+    the knit opening by F / k_rim, and the rim slips over the fingertips when the widening reaches 2 cm,
+    i.e. at F = k_rim * 0.02 (issue 12: the force peak comes from the mechanics, not the grip)."""
     p = TShirtParams()
     clear = p.armhole_radius_m - ARM.segments[0].radius_m + p.entry_compliance_m
     model, f = _run(p, clear + 0.02)
     kinds = [e for _, e in model.state.events]
-    assert kinds[0] == "caught_on_fingers"
+    assert kinds[:2] == ["caught_on_fingers", "freed_from_fingers"]
     norms = np.linalg.norm(f, axis=1)
-    assert norms.max() > p.hold_force_n * 0.9  # the garment stretches while the robot moves on
-    assert model.state.state == "dropped"
+    k_free = next(i for i, x in enumerate(norms) if x < norms.max() and i > int(np.argmax(norms)))
+    pull_at_release = p.rim_stretch_stiffness_n_per_m * 0.02
+    weight = 0.5 * p.mass_kg * 9.81
+    # the largest pull is the step before the release: within one step of travel (~1.1 mm * k_a) of it
+    step_n = p.axial_stiffness_n_per_m * np.linalg.norm(ARM.shoulder - TIP) / 800
+    assert np.hypot(pull_at_release, weight) - step_n - 0.05 <= norms.max() <= np.hypot(pull_at_release, weight) + 0.05
+    assert k_free > 0 and model.state.state != "dropped"
+
+
+def test_caught_rim_slips_out_of_the_gripper_only_above_the_hold_force():
+    """The same catch with a pinch that holds less than the release pull (10 N): the garment slips out."""
+    p = replace(TShirtParams(), hold_force_n=8.0)
+    clear = p.armhole_radius_m - ARM.segments[0].radius_m + p.entry_compliance_m
+    model, f = _run(p, clear + 0.02)
+    assert [e for _, e in model.state.events] == ["caught_on_fingers", "garment_slipped_from_gripper"]
+    assert np.linalg.norm(f, axis=1).max() <= 8.0 + 0.2
 
 
 def test_large_offset_misses_the_arm_with_no_force_signature():
@@ -103,3 +121,41 @@ def test_regression_first_update_beyond_the_fingertips_is_not_a_miss():
     model.update(0.01, TIP - 0.03 * A + lift, A)
     model.update(0.02, TIP + 0.02 * A + lift, A)
     assert model.state.state == "on_arm"
+
+
+def test_body_tension_is_zero_when_slack_and_k_times_stretch_when_taut():
+    p = TShirtParams()
+    slack = body_tension(p, [0.0, 0.2, 0.0], [0.0, -0.2, 0.0])
+    assert slack.tension_n == 0.0 and np.all(slack.pull_on_left_n == 0.0)
+    sag = np.sqrt(0.25 * p.body_rest_width_m**2 - 0.2**2)
+    np.testing.assert_allclose(slack.neck_point_m, [0.0, 0.0, -sag])
+    taut = body_tension(p, [0.0, 0.4, 0.0], [0.0, -0.4, 0.0])
+    T = p.body_stiffness_n_per_m * (0.8 - p.body_rest_width_m)
+    assert taut.tension_n == pytest.approx(T)
+    np.testing.assert_allclose(taut.pull_on_left_n, [0.0, -T, 0.0])
+    np.testing.assert_allclose(taut.neck_point_m, [0.0, 0.0, 0.0])
+
+
+def test_the_other_arm_decides_whether_an_armhole_enters():
+    """The left ring 7 cm off the hand axis (beyond the 5.8 cm clearance) on the outer side catches on the
+    fingers when the shirt body is slack; with the right grasp far away the taut body pulls the ring inwards
+    (pull / k_lat) and it enters: the two arms interact through the shirt."""
+    p = TShirtParams()
+    chains = {a: Mannequin(0.0).arms[a].segments for a in ("left", "right")}
+    outward = np.cross([0.0, 0.0, 1.0], A)  # in the ring plane, away from the right arm (+y side)
+    outward /= np.linalg.norm(outward)
+    lift = np.array([0.0, 0.0, p.hang_m])
+    R = np.column_stack([np.cross([0.0, 1.0, 0.0], A) / np.linalg.norm(np.cross([0.0, 1.0, 0.0], A)), np.zeros(3), A])
+    R[:, 1] = np.cross(R[:, 2], R[:, 0])
+    first = {}
+    for right_y in (0.05, -0.6):  # slack body / taut body
+        garment = TShirtGarment(p, chains)
+        for i, u in enumerate(np.linspace(0.0, 1.0, 200)):
+            left = TIP - 0.05 * A + u * 0.25 * A + lift + 0.07 * outward
+            right = np.array([0.3, right_y, left[2]]) if right_y < 0 else left + [0.0, -0.3, 0.0] - 0.2 * A
+            garment.advance(i * 0.01, 0.01, {"left": GripperState(left, R, np.zeros(3), True),
+                                             "right": GripperState(right, R, np.zeros(3), True)})
+        first[right_y] = garment.armholes["left"].state.events[0][1]
+        tension = garment.body.tension_n if garment.body is not None else 0.0
+        assert (tension > 2.0) == (right_y < 0)
+    assert first == {0.05: "caught_on_fingers", -0.6: "entered"}

@@ -9,6 +9,9 @@ from pathlib import Path
 
 from dressbot.core.io import dumps_json, write_json
 
+#: the time base of ``tshirt run``'s output (text and JSON)
+TIME_BASE = "s since the start of dressing (t = 0: the arms start the reach, T-shirt in the grippers)"
+
 
 def register(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="tshirt_command")
@@ -24,6 +27,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, default=Path("dmp.json"))
     p.add_argument("--n-basis", type=int, default=30, help="Gaussian basis functions per DMP")
     p.add_argument("--K", type=float, default=None, help="spring constant K (D = 2 sqrt(K))")
+    p.add_argument("--fit", choices=("lwr", "lstsq"), default="lwr",
+                   help="weights by locally weighted regression (seed 001, default) or least squares (eq. (8)'s "
+                        "global minimum)")
     p.set_defaults(func=_learn)
     p = sub.add_parser("run", help="one testing-phase trial at an inclination")
     p.add_argument("--skill", type=Path, default=None, help="dmp.json from 'learn' (default: teach + learn now)")
@@ -61,15 +67,21 @@ def _teach(args: argparse.Namespace) -> int:
 
 
 def _learn(args: argparse.Namespace) -> int:
-    from dressbot.planning.dmp import DMPParams
-    from dressbot.tasks.tshirt.system import learn
+    from dressbot.tasks.tshirt.system import default_dmp, learn, reproduction_error
     from dressbot.tasks.tshirt.trajectory import load_demonstration
 
-    params = DMPParams(n_basis=args.n_basis) if args.K is None else DMPParams(K=args.K, n_basis=args.n_basis)
-    skill = learn(load_demonstration(args.demo), params)
+    params = replace(default_dmp(), n_basis=args.n_basis, regression="lwr" if args.fit == "lwr" else "least_squares")
+    if args.K is not None:
+        params = replace(params, K=args.K)
+    demo = load_demonstration(args.demo)
+    skill = learn(demo, params)
     write_json(args.out, skill.to_dict())
-    rmse = {a: [round(float(v), 5) for v in d.fit_rmse_] for a, d in skill.dmps.items()}
-    print(f"wrote {args.out}: 6 DMPs, forcing-term fit RMSE per axis {rmse}", file=sys.stderr)
+    name = "LWR" if args.fit == "lwr" else "least squares"
+    print(f"wrote {args.out}: 6 DMPs ({params.n_basis} basis functions each, weights by {name})", file=sys.stderr)
+    for arm, e in reproduction_error(skill, demo).items():
+        f = ", ".join(f"{v * 1000:.2f}" for v in e.forcing_rmse_m)
+        print(f"  {arm} arm: DMP rollout vs the recorded demonstration: RMS {e.rms_m * 1000:.1f} mm, max "
+              f"{e.max_m * 1000:.1f} mm; forcing-term fit RMSE (x, y, z) {f} mm", file=sys.stderr)
     return 0
 
 
@@ -81,18 +93,34 @@ def _run(args: argparse.Namespace) -> int:
                  detector_threshold_n=args.detect)
     skill = load_skill(args.skill) if args.skill is not None else None
     o = run_trial(sc, args.seed, skill, args.robot)
+    # one time base for every time printed: seconds since the start of dressing (the arms start the reach
+    # with the T-shirt in the grippers); the trial's own profiles count from the clothing start
+    c0 = sc.reach_s
     peak = {a: float(v.max()) for a, v in o.force_norm_n.items()}
-    result = {"success": o.success, "outcome": o.outcome, "depth_m": o.depth_m, "peak_force_n": peak,
-              "failure_onset_s": o.failure_onset_s, "detected_s": o.detected_s,
+    peak_t = {a: c0 + float(o.t_s[int(v.argmax())]) for a, v in o.force_norm_n.items()}
+
+    def shift(t: float | None) -> float | None:
+        return None if t is None else c0 + t
+
+    result = {"time_base": TIME_BASE, "success": o.success, "outcome": o.outcome, "depth_m": o.depth_m,
+              "clothing_start_s": c0, "end_s": c0 + float(o.t_s[-1]),
+              "peak_force_n": peak, "peak_force_at_s": peak_t,
+              "failure_onset_s": shift(o.failure_onset_s), "detected_s": shift(o.detected_s),
               "landmark_error_m": o.landmark_error_m, "calibration_rms_m": o.calibration_rms_m,
-              "tracking_error_m": o.tracking_error_m, "robot": args.robot, "events": o.events}
+              "tracking_error_m": o.tracking_error_m, "robot": args.robot,
+              "events": [[t, e, d] for t, e, d in o.events]}
     if args.json:
         print(dumps_json(result))
     else:
-        print(f"{'success' if o.success else 'failure'}: {o.outcome}; peak force "
-              + ", ".join(f"{a} {v:.1f} N" for a, v in peak.items()))
+        print(f"{'success' if o.success else 'failure'}: {o.outcome}; peak force (median-filtered estimate) "
+              + ", ".join(f"{a} {v:.1f} N at {peak_t[a]:.2f} s" for a, v in peak.items()))
+        print(f"times: {TIME_BASE}; clothing part from {c0:.2f} s to {c0 + float(o.t_s[-1]):.2f} s")
+        if o.failure_onset_s is not None:
+            print(f"  failure onset (mechanics) at {c0 + o.failure_onset_s:.2f} s")
         for t, e, d in o.events:
-            print(f"  {t:6.2f} s  {e} {d}")
+            print(f"  {t:6.2f} s  {e} {d}".rstrip())
+        print(f"landmark error {o.landmark_error_m * 100:.1f} cm, calibration RMS {o.calibration_rms_m * 1000:.1f} mm, "
+              f"tracking error {o.tracking_error_m * 1000:.1f} mm")
     return 0
 
 

@@ -354,7 +354,6 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
                 k_back += 1
     finally:  # also on a safety stop, an unreachable pose or a perception failure (DressbotError)
         robot.close()
-    events.append((0.0, "max_tracking_error_m", f"{track_err:.4f}"))
     outcome: dict[str, str] = {}
     depth_m: dict[str, float] = {}
     ok_all = detected_at is None

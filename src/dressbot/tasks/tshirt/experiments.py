@@ -325,7 +325,7 @@ def fig5_plot(out_dir: Path, relative_deg: float = 10.0, robot: str = "sim") -> 
     from dressbot.tasks.tshirt.execution import perceive, skill_for, teaching_for
     from dressbot.tasks.tshirt.mannequin import Mannequin
     from dressbot.tasks.tshirt.scene import open_setup
-    from dressbot.tasks.tshirt.system import generalise_start_goal
+    from dressbot.tasks.tshirt.system import generalise_start_goal, learn, reproduction_error
 
     sc = TShirtScenario()
     demo = teaching_for(sc, robot).demo
@@ -357,8 +357,13 @@ def fig5_plot(out_dir: Path, relative_deg: float = 10.0, robot: str = "sim") -> 
     fig.savefig(path, dpi=120)
     plt.close(fig)
     err = np.linalg.norm(rep.x[:n] - P["left"][:n], axis=1)
+    lstsq = reproduction_error(learn(demo, replace(sc.dmp, regression="least_squares")), demo)["left"]
+    lwr = reproduction_error(learn(demo, replace(sc.dmp, regression="lwr")), demo)["left"]
     return path, {"reproduction_max_error_m": float(np.max(err)),
-                  "reproduction_rms_error_m": float(np.sqrt(np.mean(err**2)))}
+                  "reproduction_rms_error_m": float(np.sqrt(np.mean(err**2))),
+                  "regression": sc.dmp.regression,
+                  "lwr_rms_error_m": lwr.rms_m, "lwr_max_error_m": lwr.max_m,
+                  "least_squares_rms_error_m": lstsq.rms_m, "least_squares_max_error_m": lstsq.max_m}
 
 
 def _sweep_summary(records: list[dict[str, Any]], trials_per_angle: int) -> dict[str, Any]:
@@ -457,8 +462,11 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
     if "fig5" in summary:
         f5 = summary["fig5"]
         rows.insert(0, ("Fig. 5: DMP trajectory follows the noisy demonstration, smoother", "yes (qualitative)",
-                        f"RMS {f5['reproduction_rms_error_m'] * 1000:.1f} mm from the recording",
-                        f5["reproduction_rms_error_m"], "recording noise 2 mm per axis; left arm, taught start/goal"))
+                        f"RMS {f5['reproduction_rms_error_m'] * 1000:.1f} mm from the recording "
+                        f"({f5.get('regression', 'least_squares')})",
+                        f5["reproduction_rms_error_m"], "recording noise 2 mm per axis; left arm, taught start/goal"
+                        + (f"; LWR {f5['lwr_rms_error_m'] * 1000:.1f} mm, least squares "
+                           f"{f5['least_squares_rms_error_m'] * 1000:.1f} mm" if "lwr_rms_error_m" in f5 else "")))
     if "held_out" in summary:
         h6, hd = summary["held_out"]["fig6"], summary["held_out"]["detector"]
         hlo, hhi = h6["no_failure_range_deg"]

@@ -90,8 +90,9 @@ def detect_marker(rgb: NDArray[np.uint8], depth: NDArray[np.floating], K: F64, p
 
     Pixels of the marker's hue (:func:`dressbot.perception.glove_features.paint_mask`, the shared HSV
     test); the centroid pixel is deprojected at the median depth of the marker pixels within
-    :data:`CENTRE_RADIUS_PX` of it (the ball's front point) and pushed along the viewing ray by the ball's radius (the robot knows the marker's size). A marker
-    with fewer than :data:`MIN_MARKER_PIXELS` pixels with depth is not seen (occluded or out of view).
+    :data:`CENTRE_RADIUS_PX` of it (the ball's front point) and pushed along the viewing ray by the ball's
+    radius (the robot knows the marker's size). A marker with fewer than :data:`MIN_MARKER_PIXELS` pixels
+    with depth is not seen (occluded or out of view).
     """
     from dressbot.perception.glove_features import paint_mask
 

@@ -17,7 +17,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -203,6 +203,36 @@ def learn(demo: Demonstration, params: DMPParams | None = None, with_orientation
     dmps = {a: PositionDMP(p).fit(t, P[a]) for a in ARMS}
     qd = {a: QuaternionDMP(p).fit(t, P[a], Q[a]) for a in ARMS} if with_orientation else None
     return LearnedSkill(dmps, t, Q, demo.landmarks, qd)
+
+
+class ReproductionError(NamedTuple):
+    """How far one arm's DMP, rolled out with the taught start and goal, is from the recorded demonstration.
+
+    Attributes:
+        rms_m: RMS of the 3-D distance over the clothing part [m] (seed 001 Fig. 5's comparison).
+        max_m: largest 3-D distance [m].
+        forcing_rmse_m: RMSE of the fitted forcing term against eq. (6)'s target, per axis (3,) [m]
+            (f has the unit of position: eq. (6) is a sum of positions).
+    """
+
+    rms_m: float
+    max_m: float
+    forcing_rmse_m: F64
+
+
+def reproduction_error(skill: LearnedSkill, demo: Demonstration) -> dict[str, ReproductionError]:
+    """Per arm: the learned DMP's rollout (taught start and goal, the demonstration's rate) against the
+    recorded clothing part (noise included)."""
+    t, P, _ = demo.clothing_part()
+    dt = float(np.median(np.diff(t)))
+    out: dict[str, ReproductionError] = {}
+    for arm, d in skill.dmps.items():
+        x = d.rollout(dt_s=dt).x
+        n = min(len(x), len(t))
+        err = np.linalg.norm(x[:n] - P[arm][:n], axis=1)
+        out[arm] = ReproductionError(float(np.sqrt(np.mean(err**2))), float(np.max(err)),
+                                     np.asarray(d.fit_rmse_, dtype=float))
+    return out
 
 
 def generalise_start_goal(
