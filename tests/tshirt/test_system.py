@@ -62,12 +62,12 @@ def test_far_posture_fails(skill):
 
 
 def test_detection_stops_and_backs_off(skill):
-    # find a force-visible failure, then rerun it with the detector on
-    base = TShirtScenario(inclination_deg=15.0)
-    def peak(s: int) -> float:
-        return max(float(v.max()) for v in run_trial(base, s, skill).force_norm_n.values())
-
-    seed = next(s for s in range(20) if peak(s) > 20)
+    # a force-visible failure (issue 12 mechanics: at +30 deg armholes caught far off the hand axis pull
+    # past the pinch's hold force before the widened opening passes the fingertips), rerun with the detector
+    base = TShirtScenario(inclination_deg=30.0)
+    free = run_trial(base, 0, skill)
+    assert not free.success and max(float(v.max()) for v in free.force_norm_n.values()) > 20.0
+    seed = 0
     o = run_trial(replace(base, detector_threshold_n=10.0), seed, skill)
     assert o.detected_s is not None and not o.success
     assert any(e == "failure_detected" for _, e, _ in o.events)

@@ -91,10 +91,10 @@ def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
 
 @pytest.mark.slow
 def test_world_detector_stops_and_backs_off_on_the_wrench_estimate(sim_skill):
-    """A caught armhole at -15 deg: the arm's own wrench estimate crosses the threshold, the arms stop
+    """A caught armhole at -20 deg: the arm's own wrench estimate crosses the threshold, the arms stop
     and back off, and the garment force falls."""
-    sc = replace(TShirtScenario(), inclination_deg=-15.0)
-    seed = 84853  # a force-visible failure of the quick sweep (both armholes caught, then slipping)
+    sc = replace(TShirtScenario(), inclination_deg=-20.0)
+    seed = 79803  # a failure of the quick sweep (issue 12): right armhole missed, left caught until ~20 N
     free = run_trial_sim(sc, seed, sim_skill)
     assert not free.success and max(float(v.max()) for v in free.force_norm_n.values()) > 20.0
     o = run_trial_sim(replace(sc, detector_threshold_n=10.0), seed, sim_skill)
