@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from dressbot.core.rng import substream
+from dressbot.garments.tshirt import GRAVITY_M_S2, body_tension
 from dressbot.tasks.tshirt.execution import measure_workspace, run_trial, teaching_for
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 from dressbot.tasks.tshirt.system import TShirtScenario, learn
@@ -103,4 +104,9 @@ def test_world_detector_stops_and_backs_off_on_the_wrench_estimate(sim_skill):
     assert max(float(o.force_norm_n[a][k]) for a in ARMS) > 10.0  # the estimate, not the true force, tripped it
     peak_after = max(float(o.force_true_n[a][k:].max()) for a in ARMS)
     final = max(float(o.force_true_n[a][-1]) for a in ARMS)
-    assert final < 0.5 * peak_after
+    # backing off relieves the caught rim's stretch: what is left is the hanging shirt, i.e. the body's pull
+    # between the grippers where they stopped plus half the weight (+ 1 N of residual stretch)
+    p = TShirtScenario().garment
+    body = body_tension(p, o.p_tip["left"][-1], o.p_tip["right"][-1]).tension_n
+    hanging = float(np.hypot(body, 0.5 * p.mass_kg * GRAVITY_M_S2))
+    assert final <= hanging + 1.0 and peak_after > hanging + 3.0, (final, hanging, peak_after)
