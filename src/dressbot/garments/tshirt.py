@@ -15,8 +15,10 @@ Topology (explicit state, changed only by events):
   - *misses* the arm if ``d >= r cos(beta) + rho_hand`` (the hand passes outside the opening; Fig. 8
     "sleeve ... entirely missing"),
   - otherwise *catches on the fingers* (Fig. 8): the rim rests on the fingertips, the fabric between
-    rim and gripper stretches with ``k_a`` while the robot moves on; the catch frees itself only if the
-    gripper brings the ring back within the clearance.
+    rim and gripper stretches with ``k_a`` while the robot moves on, and its pull ``F`` widens the knit
+    opening, ``r_eff = r + F / k_rim``; the rim slips over the fingertips into the opening (``on_arm``)
+    once ``d <= r_eff cos(beta) - rho_hand + entry_compliance_m`` (or when the gripper brings the ring back
+    within the clearance), unless the pull first exceeds what the pinch holds.
 * ``on_arm``: the ring is around the chain at depth ``s`` from the fingertips. Where the gripper's ring
   centre is further from the limb axis than the clearance, the rim is pressed on the limb with
   ``N = k_lat * excess``; with the garment's weight draped on the arm (``N_w``), sliding needs
@@ -26,6 +28,10 @@ Topology (explicit state, changed only by events):
 * ``dropped``: the force exceeded what the gripper's pinch holds; the garment slipped out.
 
 The force on each gripper (world frame) is returned so a wrench estimate can see it.
+
+The shirt body between the two armholes (:func:`body_tension`, issue 12) is a tension-only element between
+the two grasped edges through the neck opening: it pulls each gripper towards the other and moves each
+ring in its plane by ``pull / k_lat``, so the two arms interact.
 
 :class:`TShirtGarment` is the whole shirt as the world steps it (the ``GarmentCoupling`` of
 :mod:`dressbot.sim.interfaces`): one :class:`ArmholeModel` per gripper, advanced after every world step
