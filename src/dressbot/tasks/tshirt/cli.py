@@ -114,7 +114,7 @@ def _run(args: argparse.Namespace) -> int:
     else:
         print(f"{'success' if o.success else 'failure'}: {o.outcome}; peak force (median-filtered estimate) "
               + ", ".join(f"{a} {v:.1f} N at {peak_t[a]:.2f} s" for a, v in peak.items()))
-        print(f"times: {TIME_BASE}; clothing part from {c0:.2f} s to {c0 + float(o.t_s[-1]):.2f} s")
+        print(f"times: {TIME_BASE}; clothing part from {c0:.2f} s, trial ends at {c0 + float(o.t_s[-1]):.2f} s")
         if o.failure_onset_s is not None:
             print(f"  failure onset (mechanics) at {c0 + o.failure_onset_s:.2f} s")
         for t, e, d in o.events:
