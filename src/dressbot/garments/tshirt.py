@@ -83,7 +83,7 @@ class TShirtParams:
     """
 
     armhole_radius_m: float = 0.075
-    hang_m: float = 0.07
+    hang_m: float = 0.10
     mass_kg: float = 0.12
     friction_coefficient: float = 0.45
     axial_stiffness_n_per_m: float = 150.0

@@ -53,7 +53,7 @@ class TeachParams:
     sway_hz: float = 0.25
     record_noise_m: float = 0.002
     record_noise_rad: float = 0.01
-    hang_m: float = 0.07
+    hang_m: float = 0.10
 
 
 #: the reach ends with a straight line of this length along the gripper's approach axis [m] (choice: the
