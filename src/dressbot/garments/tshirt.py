@@ -64,7 +64,8 @@ class TShirtParams:
 
     Attributes:
         armhole_radius_m: r, radius of the open armhole (~0.47 m armhole girth of an adult M shirt) [m].
-        hang_m: distance of the ring centre below the grasp point [m] (held at the top edge: ~r).
+        hang_m: distance of the ring centre below the grasp point [m] (the gripper holds the shoulder strap,
+            ~2.5 cm above the armhole's top edge: r + 2.5 cm; so that Baxter's wrist clears the forearm).
         mass_kg: garment mass (thin knit sleeveless shirt ~0.12 kg) [kg]; half hangs on each gripper.
         friction_coefficient: mu, knit fabric on the mannequin's soft skin [-] (sampled per trial).
         axial_stiffness_n_per_m: k_a, stretch between the grasped edge and the rim in contact [N/m].
