@@ -95,7 +95,9 @@ def test_friction_raises_the_force_of_a_pressed_ring():
 
 
 def test_tilted_ring_has_less_clearance():
-    p = TShirtParams()
+    # a ring held at its top edge (hang ~ r): with a longer hang the tilted ring's centre swings away from
+    # the hand before it reaches the fingertips and never meets them (another test's business)
+    p = TShirtParams(hang_m=0.07)
     off = p.armhole_radius_m - ARM.segments[0].radius_m + p.entry_compliance_m - 0.005
     ok, _ = _run(p, off)
     assert ok.state.events[0][1] == "entered"
