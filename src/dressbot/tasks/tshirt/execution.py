@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 from dressbot.control.ik import IKResult, solve_ik
 from dressbot.control.trajectory import minimum_jerk
 from dressbot.control.weighted_resolved_rate import PoseTarget, TipState, WeightedResolvedRate
-from dressbot.core.errors import InputError
+from dressbot.core.errors import InputError, SafetyStop
 from dressbot.core.rng import substream
 from dressbot.core.transforms import make_transform, matrix_from_quat, quat_from_matrix
 from dressbot.garments.tshirt import ArmholeModel, TShirtGarment, TShirtParams, sample_tshirt_params
@@ -291,6 +291,8 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
     setup = open_setup(backend, scenario, inclination, seed)
     robot = setup.robot
     dt = float(robot.control_period_s)
+    stopped: str | None = None
+    events: list[tuple[float, str, str]] = []
     try:
         lm = perceive(setup, scenario, m, substream(seed, "perception"))
         garment = hand_over_tshirt(robot, sample_tshirt_params(scenario.garment, substream(seed, "garment")), m)
@@ -312,10 +314,10 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
         true_f: dict[str, list[float]] = {a: [] for a in ARMS}
         tips: dict[str, list[F64]] = {a: [] for a in ARMS}
         track_err = 0.0
-        events: list[tuple[float, str, str]] = []
         detected_at: float | None = None
         back: dict[str, tuple[F64, F64]] = {}
         i = k_back = 0
+        t = 0.0
         while (detected_at is None and i < n) or (detected_at is not None and k_back < n_back):
             t = float(plans[ARMS[0]].t_s[i]) if detected_at is None else detected_at + k_back * dt
             for arm in ARMS:
@@ -352,11 +354,14 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
                 i += 1
             else:
                 k_back += 1
-    finally:  # also on a safety stop, an unreachable pose or a perception failure (DressbotError)
+    except SafetyStop as exc:  # the robot's one safety monitor stopped the arms: the trial ends, a failure
+        stopped = str(exc)
+        events.append((t, "safety_stop", stopped))
+    finally:  # also on an unreachable pose or a perception failure (DressbotError)
         robot.close()
     outcome: dict[str, str] = {}
     depth_m: dict[str, float] = {}
-    ok_all = detected_at is None
+    ok_all = detected_at is None and stopped is None
     for arm in ARMS:  # the outcome by the garment's final state (evaluation)
         st = garment.armholes[arm].state
         segs = m.arms[arm].segments
