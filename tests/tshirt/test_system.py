@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from dressbot.garments.tshirt import GRAVITY_M_S2, body_tension
 from dressbot.tasks.tshirt.execution import run_trial as _run_trial
 from dressbot.tasks.tshirt.execution import skill_for
 from dressbot.tasks.tshirt.system import TShirtScenario, generalise_start_goal
@@ -74,4 +75,9 @@ def test_detection_stops_and_backs_off(skill):
     k = int(np.searchsorted(o.t_s, o.detected_s))
     peak_after = max(float(o.force_true_n[a][k:].max()) for a in o.force_true_n)
     final = max(float(o.force_true_n[a][-1]) for a in o.force_true_n)
-    assert final < 0.5 * peak_after  # backing off releases the stretched garment
+    # backing off releases the stretched garment: what is left is at most the hanging shirt (the body's pull
+    # between where the grippers stopped plus half the weight, + 1 N of residual stretch)
+    p = base.garment
+    body = body_tension(p, o.p_tip["left"][-1], o.p_tip["right"][-1]).tension_n
+    hanging = float(np.hypot(body, 0.5 * p.mass_kg * GRAVITY_M_S2))
+    assert final <= hanging + 1.0 and peak_after > hanging + 3.0, (final, hanging, peak_after)
