@@ -63,7 +63,8 @@ class MannequinParams:
             Default: a 5th-percentile female ("soft mannequin") with SpineBase at (1.2, 0, 0.55) m, so that
             the clothing path (2 cm before the fingertips to 6 cm before the shoulder, grasp 7 cm above the
             arm axis — 10 cm since issue 12, not re-checked —, gripper pointing along the arm) is inside the
-            simulated Baxter's dexterous workspace for inclinations -30..+30 deg (IK position error <= 3 mm; docs/tshirt.md, "Placement").
+            simulated Baxter's dexterous workspace for inclinations -30..+30 deg (IK position error <= 3 mm;
+            docs/tshirt.md, "Placement").
         horizontal_angle_deg: each arm's splay away from straight ahead [deg] (``source="humans"`` only).
     """
 
