@@ -375,7 +375,11 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
         ok_all &= ok
     events.sort(key=lambda e: e[0])
     onset = failure_onset(garment.armholes, outcome) if not ok_all else None
-    t_rec = np.asarray(np.arange(len(filt[ARMS[0]])) * dt - c0, dtype=np.float64)
+    # a safety stop can interrupt a control period between the arms' samples: keep the complete periods
+    n_rec = min(min(len(filt[a]), len(true_f[a])) for a in ARMS)
+    filt = {a: filt[a][:n_rec] for a in ARMS}
+    true_f = {a: true_f[a][:n_rec] for a in ARMS}
+    t_rec = np.asarray(np.arange(n_rec) * dt - c0, dtype=np.float64)
     keep = t_rec >= -1e-9
     return TrialOutcome(
         success=bool(ok_all), outcome=outcome, depth_m=depth_m, t_s=t_rec[keep],
