@@ -228,7 +228,7 @@ def detector_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
         if len(set(fail[train])) < 2:
             continue
         thr = youden_threshold(scores[train], fail[train])
-        thresholds.append(thr)
+        thresholds.append(_finite(thr))  # inf (flag nothing: no threshold separates) is stored as null
         for i in np.flatnonzero(test):
             r = records[i]
             flagged = scores[i] > thr
