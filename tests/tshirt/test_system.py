@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from dressbot.garments.tshirt import GRAVITY_M_S2, body_tension
 from dressbot.tasks.tshirt.execution import run_trial as _run_trial
 from dressbot.tasks.tshirt.execution import skill_for
 from dressbot.tasks.tshirt.system import TShirtScenario, generalise_start_goal
@@ -62,16 +63,21 @@ def test_far_posture_fails(skill):
 
 
 def test_detection_stops_and_backs_off(skill):
-    # find a force-visible failure, then rerun it with the detector on
-    base = TShirtScenario(inclination_deg=15.0)
-    def peak(s: int) -> float:
-        return max(float(v.max()) for v in run_trial(base, s, skill).force_norm_n.values())
-
-    seed = next(s for s in range(20) if peak(s) > 20)
+    # a force-visible failure (issue 12 mechanics: at +30 deg armholes caught far off the hand axis pull
+    # past the pinch's hold force before the widened opening passes the fingertips), rerun with the detector
+    base = TShirtScenario(inclination_deg=30.0)
+    free = run_trial(base, 0, skill)
+    assert not free.success and max(float(v.max()) for v in free.force_norm_n.values()) > 20.0
+    seed = 0
     o = run_trial(replace(base, detector_threshold_n=10.0), seed, skill)
     assert o.detected_s is not None and not o.success
     assert any(e == "failure_detected" for _, e, _ in o.events)
     k = int(np.searchsorted(o.t_s, o.detected_s))
     peak_after = max(float(o.force_true_n[a][k:].max()) for a in o.force_true_n)
     final = max(float(o.force_true_n[a][-1]) for a in o.force_true_n)
-    assert final < 0.5 * peak_after  # backing off releases the stretched garment
+    # backing off releases the stretched garment: what is left is at most the hanging shirt (the body's pull
+    # between where the grippers stopped plus half the weight, + 1 N of residual stretch)
+    p = base.garment
+    body = body_tension(p, o.p_tip["left"][-1], o.p_tip["right"][-1]).tension_n
+    hanging = float(np.hypot(body, 0.5 * p.mass_kg * GRAVITY_M_S2))
+    assert final <= hanging + 1.0 and peak_after > hanging + 3.0, (final, hanging, peak_after)

@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 from dressbot.control.ik import IKResult, solve_ik
 from dressbot.control.trajectory import minimum_jerk
 from dressbot.control.weighted_resolved_rate import PoseTarget, TipState, WeightedResolvedRate
-from dressbot.core.errors import InputError
+from dressbot.core.errors import InputError, SafetyStop
 from dressbot.core.rng import substream
 from dressbot.core.transforms import make_transform, matrix_from_quat, quat_from_matrix
 from dressbot.garments.tshirt import ArmholeModel, TShirtGarment, TShirtParams, sample_tshirt_params
@@ -170,7 +170,10 @@ def oracle_garment_force(robot: Robot, arm: str) -> float:
 def perceive(setup: Setup, scenario: TShirtScenario, mannequin: Mannequin, rng: np.random.Generator) -> Landmarks:
     """Calibrate the Kinect to the robot and click both arms' wrist and shoulder in one depth image."""
     base = setup.robot.base_pose()
-    return perceive_landmarks(setup.camera, make_transform(base.R, base.p), mannequin, scenario.kinect, rng)
+    if setup.marker is None:
+        raise InputError("setup: the T-shirt scene has no calibration marker (build it with scene.open_setup)")
+    return perceive_landmarks(setup.camera, make_transform(base.R, base.p), mannequin, scenario.kinect, rng,
+                              setup.marker)
 
 
 @dataclass
@@ -288,6 +291,8 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
     setup = open_setup(backend, scenario, inclination, seed)
     robot = setup.robot
     dt = float(robot.control_period_s)
+    stopped: str | None = None
+    events: list[tuple[float, str, str]] = []
     try:
         lm = perceive(setup, scenario, m, substream(seed, "perception"))
         garment = hand_over_tshirt(robot, sample_tshirt_params(scenario.garment, substream(seed, "garment")), m)
@@ -309,10 +314,10 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
         true_f: dict[str, list[float]] = {a: [] for a in ARMS}
         tips: dict[str, list[F64]] = {a: [] for a in ARMS}
         track_err = 0.0
-        events: list[tuple[float, str, str]] = []
         detected_at: float | None = None
         back: dict[str, tuple[F64, F64]] = {}
         i = k_back = 0
+        t = 0.0
         while (detected_at is None and i < n) or (detected_at is not None and k_back < n_back):
             t = float(plans[ARMS[0]].t_s[i]) if detected_at is None else detected_at + k_back * dt
             for arm in ARMS:
@@ -349,12 +354,14 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
                 i += 1
             else:
                 k_back += 1
-    finally:  # also on a safety stop, an unreachable pose or a perception failure (DressbotError)
+    except SafetyStop as exc:  # the robot's one safety monitor stopped the arms: the trial ends, a failure
+        stopped = str(exc)
+        events.append((t, "safety_stop", stopped))
+    finally:  # also on an unreachable pose or a perception failure (DressbotError)
         robot.close()
-    events.append((0.0, "max_tracking_error_m", f"{track_err:.4f}"))
     outcome: dict[str, str] = {}
     depth_m: dict[str, float] = {}
-    ok_all = detected_at is None
+    ok_all = detected_at is None and stopped is None
     for arm in ARMS:  # the outcome by the garment's final state (evaluation)
         st = garment.armholes[arm].state
         segs = m.arms[arm].segments
@@ -368,7 +375,11 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
         ok_all &= ok
     events.sort(key=lambda e: e[0])
     onset = failure_onset(garment.armholes, outcome) if not ok_all else None
-    t_rec = np.asarray(np.arange(len(filt[ARMS[0]])) * dt - c0, dtype=np.float64)
+    # a safety stop can interrupt a control period between the arms' samples: keep the complete periods
+    n_rec = min(min(len(filt[a]), len(true_f[a])) for a in ARMS)
+    filt = {a: filt[a][:n_rec] for a in ARMS}
+    true_f = {a: true_f[a][:n_rec] for a in ARMS}
+    t_rec = np.asarray(np.arange(n_rec) * dt - c0, dtype=np.float64)
     keep = t_rec >= -1e-9
     return TrialOutcome(
         success=bool(ok_all), outcome=outcome, depth_m=depth_m, t_s=t_rec[keep],

@@ -17,7 +17,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +58,13 @@ def default_tracking() -> WeightedResolvedRate:
                                 max_angular_speed_rad_s=0.5)
 
 
+def default_dmp() -> DMPParams:
+    """The T-shirt's DMPs: weights by locally weighted regression (seed 001 §3.1: the DMP "uses Locally
+    Weighted Regression (LWR) techniques"; eq. (8) "Optimization methods such as LWR"); the other
+    parameters are :class:`~dressbot.planning.dmp.DMPParams`' defaults."""
+    return DMPParams(regression="lwr")
+
+
 @dataclass(frozen=True)
 class TShirtScenario:
     """One testing-phase scenario.
@@ -77,6 +84,7 @@ class TShirtScenario:
         inclination_jitter_deg: sigma of the actual arm inclination around the set one [deg] (the arms
             are re-placed on the stand each trial; assumed 1 deg).
         tracking: the controller both grippers track their plans with (seed 000 eq. (1), weighted).
+        dmp: the DMPs' parameters (default :func:`default_dmp`: LWR, seed 001).
     """
 
     inclination_deg: float = 0.0
@@ -90,7 +98,7 @@ class TShirtScenario:
     back_off_s: float = 1.0
     rate_hz: float = 100.0
     inclination_jitter_deg: float = 1.0
-    dmp: DMPParams = field(default_factory=DMPParams)
+    dmp: DMPParams = field(default_factory=default_dmp)
     garment: TShirtParams = field(default_factory=TShirtParams)
     sensor: ForceSensorParams = field(default_factory=ForceSensorParams)
     kinect: KinectParams = field(default_factory=KinectParams)
@@ -190,11 +198,41 @@ def load_skill(path: str | Path) -> LearnedSkill:
 
 def learn(demo: Demonstration, params: DMPParams | None = None, with_orientation: bool = False) -> LearnedSkill:
     """Seed 001 "Learn Trajectory": three DMPs (x, y, z) per arm on the clothing part (six in all)."""
-    p = params if params is not None else DMPParams()
+    p = params if params is not None else default_dmp()
     t, P, Q = demo.clothing_part()
     dmps = {a: PositionDMP(p).fit(t, P[a]) for a in ARMS}
     qd = {a: QuaternionDMP(p).fit(t, P[a], Q[a]) for a in ARMS} if with_orientation else None
     return LearnedSkill(dmps, t, Q, demo.landmarks, qd)
+
+
+class ReproductionError(NamedTuple):
+    """How far one arm's DMP, rolled out with the taught start and goal, is from the recorded demonstration.
+
+    Attributes:
+        rms_m: RMS of the 3-D distance over the clothing part [m] (seed 001 Fig. 5's comparison).
+        max_m: largest 3-D distance [m].
+        forcing_rmse_m: RMSE of the fitted forcing term against eq. (6)'s target, per axis (3,) [m]
+            (f has the unit of position: eq. (6) is a sum of positions).
+    """
+
+    rms_m: float
+    max_m: float
+    forcing_rmse_m: F64
+
+
+def reproduction_error(skill: LearnedSkill, demo: Demonstration) -> dict[str, ReproductionError]:
+    """Per arm: the learned DMP's rollout (taught start and goal, the demonstration's rate) against the
+    recorded clothing part (noise included)."""
+    t, P, _ = demo.clothing_part()
+    dt = float(np.median(np.diff(t)))
+    out: dict[str, ReproductionError] = {}
+    for arm, d in skill.dmps.items():
+        x = d.rollout(dt_s=dt).x
+        n = min(len(x), len(t))
+        err = np.linalg.norm(x[:n] - P[arm][:n], axis=1)
+        out[arm] = ReproductionError(float(np.sqrt(np.mean(err**2))), float(np.max(err)),
+                                     np.asarray(d.fit_rmse_, dtype=float))
+    return out
 
 
 def generalise_start_goal(
