@@ -87,7 +87,13 @@ def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
     assert len(rows) == 4
     for r in rows:
         assert r["ik_max_error_m"] < 0.005, r
-        assert r["track_max_error_m"] < 0.01 and r["track_max_tilt_deg"] < 2.0, r
+        if r["inclination_deg"] < 0:  # the whole path, tracked without meeting the mannequin
+            assert r["safety_stop"] == "" and r["tracked_fraction"] == 1.0, r
+        # with people colliding (issue 12) the empty arms meet the mannequin's forearms on the +20 deg path
+        # (a 40 N stop about a third of the way in, docs/tshirt.md); up to a stop the path is tracked, with
+        # up to 5 mm more error in the last periods where the contact pushes the arm before the stop trips
+        limit_m = 0.01 if r["safety_stop"] == "" else 0.015
+        assert r["track_max_error_m"] < limit_m and r["track_max_tilt_deg"] < 2.0, r
 
 
 @pytest.mark.slow

@@ -4,8 +4,8 @@ Each sample is an opening pulled over a fingertip from a lateral offset and a ti
 prediction and the flex run each give one of *entered*, *caught*, *slid_off*, and the comparison is a
 confusion matrix. The reduced-order prediction is ``garments.tube.ring_enters_tip`` for *entered*; an
 opening that does not enter is *caught* when its rim meets the fingertip (a ring of radius ``r`` whose
-centre is within ``r + c + rho`` of the axis, ``c`` the rule's compliance) and *slid_off* otherwise — the rigid-ring geometry the glove
-model uses when an opening stays at a tip.
+centre is within ``r + c + rho`` of the axis, ``c`` the rule's compliance) and *slid_off* otherwise —
+the rigid-ring geometry the glove model uses when an opening stays at a tip.
 
 The T-shirt comparison (:func:`compare_tshirt_sleeve`) pulls the flex sleeve
 (:func:`~dressbot.garments.flex.sleeve.pull_sleeve_over_arm`) and steps the reduced-order

@@ -421,7 +421,9 @@ def measure_workspace(scenario: TShirtScenario | None = None, inclinations_deg: 
     path from the IK solution at its start (placed there by a simulator teleport).
 
     Returns rows ``{"inclination_deg", "arm", "ik_max_error_m", "ik_converged_fraction",
-    "track_max_error_m", "track_max_tilt_deg"}``.
+    "track_max_error_m", "track_max_tilt_deg", "safety_stop", "tracked_fraction"}``: a safety stop (the
+    arms meeting the mannequin) ends the tracking, named in ``safety_stop`` ("" if none), with the part
+    of the path tracked until then.
     """
     sc = scenario if scenario is not None else TShirtScenario()
     p = sc.teacher
@@ -452,18 +454,24 @@ def measure_workspace(scenario: TShirtScenario | None = None, inclinations_deg: 
                     trk.place(arm, paths[arm][n_r], rots[arm])
                 worst = {a: [0.0, 0.0] for a in ARMS}
                 n = len(paths[ARMS[0]])
-                for i in range(n_r, n):
-                    j = min(i + 1, n - 1)
-                    for arm in ARMS:
-                        trk.command(arm, paths[arm][j], rots[arm], (paths[arm][j] - paths[arm][i]) * p.rate_hz)
-                    robot.step()
-                    for arm in ARMS:
-                        pt, R = trk.tip(arm)
-                        tilt = math.degrees(math.acos(float(np.clip(R[:, 2] @ rots[arm][:, 2], -1.0, 1.0))))
-                        worst[arm][0] = max(worst[arm][0], float(np.linalg.norm(pt - paths[arm][j])))
-                        worst[arm][1] = max(worst[arm][1], tilt)
+                stop, done = "", 0.0
+                try:
+                    for i in range(n_r, n):
+                        j = min(i + 1, n - 1)
+                        for arm in ARMS:
+                            trk.command(arm, paths[arm][j], rots[arm], (paths[arm][j] - paths[arm][i]) * p.rate_hz)
+                        robot.step()
+                        done = (i + 1 - n_r) / max(1, n - n_r)
+                        for arm in ARMS:
+                            pt, R = trk.tip(arm)
+                            tilt = math.degrees(math.acos(float(np.clip(R[:, 2] @ rots[arm][:, 2], -1.0, 1.0))))
+                            worst[arm][0] = max(worst[arm][0], float(np.linalg.norm(pt - paths[arm][j])))
+                            worst[arm][1] = max(worst[arm][1], tilt)
+                except SafetyStop as exc:  # the empty arms ran into the mannequin (contact, issue 12)
+                    stop = str(exc)
                 for row in rows[-2:]:
                     row["track_max_error_m"], row["track_max_tilt_deg"] = worst[row["arm"]]
+                    row["safety_stop"], row["tracked_fraction"] = stop, round(done, 3)
         finally:
             robot.close()
     return rows
