@@ -152,3 +152,30 @@ def estimate_pointing(
     th_c = wrap_angle(a * th_u + b_rad)  # seed 002, eq. (8)
     p_c = corrected_target(p_e, p_t, th_c, h_m)
     return PointingEstimate(p_t, p_c, th_u, th_c, closest_shoe(p_c, shoes))
+
+
+def elevation_angle(p_from: ArrayLike, p_to: ArrayLike) -> float:
+    """Elevation of the direction p_from -> p_to above the horizontal plane [rad] (negative: downwards).
+
+    Not in seed 002: the elevation analogue of the angles of eqs. (5)-(6), for the labelled extension of
+    Algorithm 1 that also corrects elevation (``tasks.shoe.personalization``).
+    """
+    a = check_vector(p_from, "p_from", 3)
+    b = check_vector(p_to, "p_to", 3)
+    d = b - a
+    return float(math.atan2(d[2], math.hypot(d[0], d[1])))
+
+
+def target_from_angles(p_e: ArrayLike, theta_rad: float, phi_rad: float, h_m: float) -> NDArray[np.float64]:
+    """Extension beyond seed 002: where the ray from the elbow with azimuth ``theta_rad`` and elevation
+    ``phi_rad`` meets the plane ``z = h`` (eq. (10)'s polar form with the distance from the elevation).
+
+    Raises:
+        PerceptionError: the ray does not go down towards the plane.
+    """
+    e = check_vector(p_e, "p_e", 3)
+    drop = e[2] - h_m
+    if drop <= 0 or phi_rad >= -1e-6:
+        raise PerceptionError("pointing: the corrected ray does not meet the shoe plane")
+    d = drop / math.tan(-phi_rad)
+    return np.array([e[0] + d * math.cos(theta_rad), e[1] + d * math.sin(theta_rad), h_m])

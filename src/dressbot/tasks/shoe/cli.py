@@ -107,6 +107,17 @@ def _voice_line() -> str:
 def _study(args: argparse.Namespace) -> int:
     from dressbot.tasks.shoe.study import comparison_markdown, run_study, summary_json
 
+    if args.studies is not None:  # issue 16 item 6: the study as a distribution over study seeds
+        import json
+
+        from dressbot.tasks.shoe.study import distribution_markdown, run_studies
+
+        res = run_studies(Path(args.out), args.studies, profile=args.profile, seed=args.seed,
+                          held_out=args.held_out, progress=not args.no_progress, n_workers=args.workers,
+                          robot=args.robot)
+        print(json.dumps(res, default=float) if args.json else distribution_markdown(res))
+        return 0
+
     summary = run_study(Path(args.out), profile=args.profile, seed=args.seed, progress=not args.no_progress,
                         n_workers=args.workers, robot=args.robot)
     if args.json:
@@ -196,6 +207,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
     _robot_flag(p, "WAM backend of the trials (default sim: IK, joint moves, grasp in the MuJoCo scene; "
                    "kinematic: the same moves without arm dynamics)")
+    p.add_argument("--studies", type=int, default=None,
+                   help="run N development study seeds (--seed, --seed+1, ...) plus held-out seeds 1000+ and "
+                        "report each effect as a median with 95 %% interval (writes distribution.md)")
+    p.add_argument("--held-out", type=int, default=None, help="with --studies: held-out study seeds (default N)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_study)

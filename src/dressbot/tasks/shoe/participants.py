@@ -44,6 +44,24 @@ TASK_UTTERANCES: tuple[str, ...] = (
 PERSONALIZATION_UTTERANCES: tuple[str, ...] = (
     "calibrate pointing", "move forward", "move back", "move up", "move down",
 )
+#: what a participant who half-remembers the grammar says instead of a command (issue 15 item 6; our
+#: choice of phrases: a filler word, a synonym, a plural, a politeness word; none is a Table II sentence)
+NEAR_MISS_OF: dict[str, str] = {
+    "begin": "let's begin",
+    "take the blue shoe": "take the blue one",
+    "take the green shoe": "give me the green shoe",
+    "take this shoe": "take that shoe",
+    "dress me": "dress me please",
+    "stop": "stop there",
+    "that's ok": "that's fine",
+    "calibrate pointing": "calibrate",
+    "move forward": "move it forward",
+    "move back": "move backward a bit",
+    "move up": "move higher",
+    "move down": "move it down",
+}
+#: out-of-grammar remarks (our choice): said before the intended command, which follows
+OUT_OF_GRAMMAR: tuple[str, ...] = ("is it ready", "what do I do now", "hold on")
 
 
 @dataclass(frozen=True)
@@ -51,26 +69,52 @@ class ParticipantModel:
     """Distributions the participants are drawn from (all chosen; see docs/shoe.md).
 
     Attributes:
-        pointing_bias_sd_deg: SD of the per-participant azimuth bias of the forearm ray [deg].
-        pointing_gain_range: range of the per-participant angular gain about the platform direction.
-        pointing_scatter_range_deg: range of the per-gesture azimuth/elevation scatter SD [deg].
+        male_fraction: probability that a participant is male (the paper's sample: 8 of 12).
+        stature_male_m, stature_female_m: stature mean and SD [m] (British adults 19-65, Pheasant &
+            Haslegrave, *Bodyspace*, 3rd ed., 2006: 1740 (70) and 1610 (62) mm); the body is the 50th
+            percentile male scaled to the stature (``BodySize.from_stature``).
+        right_eye_dominant: probability of a right dominant eye (~2/3; Bourassa, McManus & Bryden,
+            Laterality 1:5, 1996).
+        eye_weight_range: the pointing strategy, where the aiming line starts between the shoulder (0)
+            and the eye (1) (``tasks.shoe.gesture``); our choice: uniform over the whole range (no
+            published distribution for seated pointing at near targets).
+        reach_fraction_range: shoulder->fingertip distance as a fraction of the arm (our choice: a nearly
+            straight arm; seed 002 §III-A: the seated position restricts the gesture).
+        pointing_scatter_range_deg: range of the per-gesture azimuth/elevation motor scatter SD [deg]
+            (our choice, of the order of the ~3 deg pointing biases measured by Bangerter & Oppenheimer,
+            Gesture 6:85, 2006).
         rate_range_wpm: speaking rate range [words/min].
         snr_range_db: room signal-to-noise ratio range [dB].
         preferred_dxy_range_m, preferred_dz_range_m: preferred delivery offsets [m]; centred near the
             paper's default (0.4, 0.5), which "was empirically obtained from the test trials" (§II-C7),
             within the adjustment limits (d_z <= 0.5).
         comfort_tolerance_m: offset error a participant accepts when adjusting [m].
-        placement_sd_range_m: foot-placement error SD at the preferred position [m].
-        placement_growth_m: mismatch at which the placement SD doubles [m].
-        opening_tolerance_m: placement error that still gets the foot into the shoe [m].
+        placement_sd_range_m: foot-placement (motor) error SD per axis where the toe crosses the shoe's
+            rim, at the preferred position [m].
+        placement_growth_m: mismatch at which the placement SD doubles [m]; whether the foot goes in is
+            then geometry (``tasks.shoe.shoe_fit``).
         foot_speed_m_s: speed of the foot moving to the shoe [m/s].
         reaction_median_range_s: range of the per-participant median reaction time [s].
         reaction_log_sd: log-normal SD of single reaction times.
         stop_timing_sd_s: SD of the error in anticipating when to say "stop" while adjusting [s].
+        near_miss_rate: probability that a command is first said as its near-miss variant
+            (:data:`NEAR_MISS_OF`), then as the command (our choice; no published rate for this task).
+        out_of_grammar_rate: probability that a command is preceded by an out-of-grammar remark
+            (:data:`OUT_OF_GRAMMAR`) (our choice).
+        repetition_rate: probability that a command is said twice in a row, the second time without
+            waiting for the robot's answer (our choice).
+        reprompt_after: consecutive rejections of one command after which the experimenter re-prompts
+            the participant ("a little closer to the microphone and slower"), who then speaks at the
+            re-prompted effort level (our choice: 4, i.e. after both ordinary effort levels failed twice).
+        reprompt_s: time the experimenter's re-prompt takes [s] (our choice).
     """
 
-    pointing_bias_sd_deg: float = 8.0
-    pointing_gain_range: tuple[float, float] = (0.85, 1.15)
+    male_fraction: float = 8.0 / 12.0
+    stature_male_m: tuple[float, float] = (1.740, 0.070)
+    stature_female_m: tuple[float, float] = (1.610, 0.062)
+    right_eye_dominant: float = 2.0 / 3.0
+    eye_weight_range: tuple[float, float] = (0.0, 1.0)
+    reach_fraction_range: tuple[float, float] = (0.9, 0.98)
     pointing_scatter_range_deg: tuple[float, float] = (1.5, 4.0)
     rate_range_wpm: tuple[int, int] = (140, 180)
     snr_range_db: tuple[float, float] = (15.0, 30.0)
@@ -79,16 +123,25 @@ class ParticipantModel:
     comfort_tolerance_m: float = 0.03
     placement_sd_range_m: tuple[float, float] = (0.005, 0.015)
     placement_growth_m: float = 0.2
-    opening_tolerance_m: float = 0.04
     foot_speed_m_s: float = 0.1
     reaction_median_range_s: tuple[float, float] = (0.6, 1.2)
     reaction_log_sd: float = 0.25
     stop_timing_sd_s: float = 0.3
+    near_miss_rate: float = 0.10
+    out_of_grammar_rate: float = 0.05
+    repetition_rate: float = 0.05
+    reprompt_after: int = 4
+    reprompt_s: float = 3.0
 
 
 @dataclass(frozen=True)
 class Participant:
-    """One simulated participant (all angles [rad], lengths [m], times [s])."""
+    """One simulated participant (all angles [rad], lengths [m], times [s]).
+
+    ``bias_rad`` (a constant azimuth turn of the aim) and ``gain`` (unused, 1) are kept for hand-made
+    participants (``shoe assist``); the study draws none: the systematic pointing error comes from the
+    eye-fingertip mechanism (``stature_m``, ``dominant_eye``, ``eye_weight``, ``reach_fraction``).
+    """
 
     pid: int
     group: int
@@ -105,6 +158,10 @@ class Participant:
     placement_sd_m: float
     reaction_median_s: float
     seed: int
+    stature_m: float = 1.755
+    dominant_eye: str = "right"
+    eye_weight: float = 1.0
+    reach_fraction: float = 0.95
 
     @property
     def name(self) -> str:
@@ -137,16 +194,36 @@ def make_participants(seed: int, n: int = 12, model: ParticipantModel | None = N
             rate_wpm=int(rng.integers(m.rate_range_wpm[0], m.rate_range_wpm[1] + 1)),
             pitch=int(rng.integers(35, 66)),
             snr_db=float(rng.uniform(*m.snr_range_db)),
-            bias_rad=math.radians(float(rng.normal(0.0, m.pointing_bias_sd_deg))),
-            gain=float(rng.uniform(*m.pointing_gain_range)),
+            bias_rad=0.0,
+            gain=1.0,
             scatter_rad=math.radians(float(rng.uniform(*m.pointing_scatter_range_deg))),
             preferred_dxy_m=float(rng.uniform(*m.preferred_dxy_range_m)),
             preferred_dz_m=float(rng.uniform(*m.preferred_dz_range_m)),
             placement_sd_m=float(rng.uniform(*m.placement_sd_range_m)),
             reaction_median_s=float(rng.uniform(*m.reaction_median_range_s)),
             seed=int(seeds[i]),
+            **_anthropometry(substream(int(seeds[i]), "anthropometry"), m),
         ))
     return out
+
+
+def _intended_tag(text: str) -> str:
+    from dressbot.hri.grammar import UTTERANCES
+
+    return UTTERANCES[text]
+
+
+def _anthropometry(rng: np.random.Generator, m: ParticipantModel) -> dict[str, Any]:
+    """Stature, dominant eye and pointing strategy of one participant (own stream: adding these traits
+    leaves the other draws of ``make_participants`` unchanged)."""
+    male = bool(rng.random() < m.male_fraction)
+    mu, sd = m.stature_male_m if male else m.stature_female_m
+    return {
+        "stature_m": float(np.clip(rng.normal(mu, sd), mu - 3 * sd, mu + 3 * sd)),
+        "dominant_eye": "right" if rng.random() < m.right_eye_dominant else "left",
+        "eye_weight": float(rng.uniform(*m.eye_weight_range)),
+        "reach_fraction": float(rng.uniform(*m.reach_fraction_range)),
+    }
 
 
 #: a prepared rendition of an utterance: (recognised tag or None, audio duration [s])
@@ -155,8 +232,11 @@ Rendition = tuple[str | None, float]
 UtteranceBank = dict[str, list[list[Rendition]]]
 
 #: speaking effort after a rejection ("please repeat"): level -> (SNR increase [dB], rate factor); chosen:
-#: people repeat louder and slower (Lombard-like), one level per repeat
-EFFORT_LEVELS: tuple[tuple[float, float], ...] = ((0.0, 1.0), (6.0, 0.85))
+#: people repeat louder and slower (Lombard-like), one level per repeat; the last level is the speech
+#: after the experimenter's re-prompt (closer to the microphone, slower; our choice)
+EFFORT_LEVELS: tuple[tuple[float, float], ...] = ((0.0, 1.0), (6.0, 0.85), (12.0, 0.75))
+#: effort levels an ordinary repeat reaches (the last one needs the experimenter's re-prompt)
+ORDINARY_LEVELS = 2
 
 
 def build_bank(p: Participant, utterances: tuple[str, ...], renditions: int, recognizer: Any,
@@ -174,9 +254,11 @@ def build_bank(p: Participant, utterances: tuple[str, ...], renditions: int, rec
 
     bank: UtteranceBank = {}
     rng = substream(p.seed, "room_noise")
-    for text in utterances:
+    distractors = [NEAR_MISS_OF[t] for t in utterances if t in NEAR_MISS_OF] + list(OUT_OF_GRAMMAR)
+    for text in (*utterances, *distractors):
         levels: list[list[Rendition]] = []
-        for snr_up, rate_factor in EFFORT_LEVELS:
+        efforts = EFFORT_LEVELS if text in utterances else EFFORT_LEVELS[:1]  # distractors: said once
+        for snr_up, rate_factor in efforts:
             out: list[Rendition] = []
             for _ in range(renditions):
                 rate = int(round(p.rate_wpm * rate_factor * (1.0 + rate_jitter * float(rng.uniform(-1, 1)))))
@@ -191,12 +273,26 @@ def build_bank(p: Participant, utterances: tuple[str, ...], renditions: int, rec
 
 @dataclass
 class UserStats:
-    """Counters of one simulated session."""
+    """Counters of one simulated session.
+
+    ``false_accepts``: near-miss or out-of-grammar utterances the recogniser accepted as a command;
+    ``wrong_command_accepts``: commands accepted as a different command; ``false_accept_confirmations``:
+    of the false accepts, those the assistant answered with a confirmation question instead of acting
+    (read from ``session.log.confirmations_requested`` when the session counts confirmations; None when
+    it does not).
+    """
 
     utterances: int = 0
     corrections: int = 0
     delivered: int = 0
     dropped: int = 0
+    near_misses: int = 0
+    out_of_grammar: int = 0
+    repetitions: int = 0
+    false_accepts: int = 0
+    wrong_command_accepts: int = 0
+    reprompts: int = 0
+    false_accept_confirmations: int | None = None
 
 
 class SimulatedUser:
@@ -225,6 +321,7 @@ class SimulatedUser:
                  rng: np.random.Generator, model: ParticipantModel | None = None,
                  tracking: TrackingConfig | None = None, tracker_seed: int = 0) -> None:
         from dressbot.humans import SeatedUser, SeatedUserParams
+        from dressbot.humans.anthropometry import BodySize
 
         self.p = participant
         self.bank = bank
@@ -233,11 +330,13 @@ class SimulatedUser:
         self.model = model or ParticipantModel()
         sc = config.scene
         sx, sy = sc.user_seat_world_m
-        self.body = SeatedUser(SeatedUserParams(p_world_seat=(sx, sy, 0.0), yaw_rad=sc.user_yaw_rad))
+        self.body = SeatedUser(SeatedUserParams(size=BodySize.from_stature(participant.stature_m),
+                                                p_world_seat=(sx, sy, 0.0), yaw_rad=sc.user_yaw_rad))
         self.q_rest = self.body.rest_q()
         self.leg_amount = 0.0
         self.q = self.body.extend_leg(self.q_rest, "right", 0.0)  # seated with the leg withdrawn
         self.arm_q: F64 | None = None
+        self.gesture: Any = None  # tasks.shoe.gesture.Gesture while pointing
         self._T_robot_world = make_transform(np.eye(3), np.array([0.0, 0.0, -sc.robot_base_z_m]))
         pelvis = self.body.joint_positions(self.q_rest)["right_hip"]
         spec = kinect2_config(sc, np.asarray(pelvis)).to_spec()
@@ -248,16 +347,21 @@ class SimulatedUser:
         self.stats = UserStats()
         self._last_text = ""
         self._repeats = 0
-        p_platform = np.array([*sc.platform_center_xy_m, sc.platform_h_m])
-        e = self.body.joint_positions(self.q_rest)["right_elbow"]
-        e_r = e - np.array([0.0, 0.0, sc.robot_base_z_m])
-        self._theta_ref = math.atan2(p_platform[1] - e_r[1], p_platform[0] - e_r[0])
+        self._reprompted: str | None = None
+        self.outcomes: list[str] = []  # shoe_fit outcome of every insertion
 
     # ------------------------------------------------------------------ body and sensing
     def _skeleton(self) -> Any:
-        key = self.q.tobytes()
+        from dressbot.humans.skeleton import skeleton_from_points
+
+        key = self.q.tobytes() + (b"g" if self.gesture is not None else b"")
         if self._sk_cache is None or self._sk_cache[0] != key:
-            self._sk_cache = (key, self.body.skeleton(self.q).transformed(self._T_robot_world))
+            pts = self.body.points(self.q)
+            if self.gesture is not None:  # the pointing arm is where the gesture model put it
+                g = self.gesture
+                pts = {**pts, "right_elbow": g.elbow, "right_wrist": g.wrist, "right_hand": g.hand,
+                       "right_fingertip": g.fingertip, "right_thumb": g.hand}
+            self._sk_cache = (key, skeleton_from_points(pts).transformed(self._T_robot_world))
         return self._sk_cache[1]
 
     def pass_time(self, session: Any, dt_s: float, leg_to: float | None = None) -> None:
@@ -287,23 +391,27 @@ class SimulatedUser:
         self.q = q
 
     def point_at(self, p_robot: F64) -> None:
-        """Raise the right arm towards a robot-frame point with this participant's habit."""
-        target_w = np.asarray(p_robot, dtype=float) + np.array([0.0, 0.0, self.config.scene.robot_base_z_m])
-        e = self.body.joint_positions(self.q)["right_elbow"] - np.array([0.0, 0.0, self.config.scene.robot_base_z_m])
-        theta = math.atan2(p_robot[1] - e[1], p_robot[0] - e[0])
-        rel = math.atan2(math.sin(theta - self._theta_ref), math.cos(theta - self._theta_ref))
-        az = self.p.bias_rad + (self.p.gain - 1.0) * rel + self.p.scatter_rad * float(self.rng.standard_normal())
-        el = self.p.scatter_rad * float(self.rng.standard_normal())
-        pose = self.body.arm_pose_pointing_at(target_w, "right", q=self.q, azimuth_bias_rad=az,
-                                              elevation_bias_rad=el)
-        arm = np.full_like(self.q, np.nan)
-        idx = [i for i, n in enumerate(self.body.joint_names) if n.startswith("right_") and
-               any(k in n for k in ("shoulder", "elbow", "wrist"))]
-        arm[idx] = np.asarray(pose.q)[idx]
-        self.arm_q = arm
-        self._set_leg(self.leg_amount)
+        """Point at a robot-frame point as people do (``tasks.shoe.gesture``): the fingertip on the line
+        from this participant's aiming origin (between shoulder and dominant eye) to the target, the
+        arm at the participant's reach, plus per-gesture motor scatter."""
+        from dressbot.tasks.shoe.gesture import ArmGeometry, eye_position, point_gesture
+
+        sc = self.config.scene
+        target_w = np.asarray(p_robot, dtype=float) + np.array([0.0, 0.0, sc.robot_base_z_m])
+        pts = self.body.points(self.q)
+        size = self.body.size
+        forward = np.array([math.cos(sc.user_yaw_rad), math.sin(sc.user_yaw_rad), 0.0])
+        right = np.asarray(pts["right_shoulder"] - pts["left_shoulder"], dtype=float)
+        right[2] = 0.0
+        eye = eye_position(pts["head"], forward, right, size.head_radius_m, size.stature_m, self.p.dominant_eye)
+        arm = ArmGeometry(size.upper_arm_length_m, size.forearm_length_m, size.hand_length_m,
+                          self.p.reach_fraction, self.p.eye_weight)
+        d_az = self.p.bias_rad + self.p.scatter_rad * float(self.rng.standard_normal())
+        d_el = self.p.scatter_rad * float(self.rng.standard_normal())
+        self.gesture = point_gesture(eye, pts["right_shoulder"], target_w, arm, d_az, d_el)
 
     def lower_arm(self) -> None:
+        self.gesture = None
         self.arm_q = None
         self._set_leg(self.leg_amount)
 
@@ -312,22 +420,71 @@ class SimulatedUser:
 
     # ------------------------------------------------------------------ speech
     def say(self, session: Any, text: str, react: bool = True) -> Any:
-        """Speak ``text`` (one prepared rendition) after a reaction time; the session hears the result."""
+        """Say command ``text`` as this participant does: sometimes first a near-miss variant or an
+        out-of-grammar remark (then the command), sometimes the command twice (rates of
+        :class:`ParticipantModel`); after ``reprompt_after`` consecutive rejections of the command the
+        experimenter re-prompts. Returns the session's decision on the (last) command."""
+        m = self.model
+        u = float(self.rng.random())
+        if u < m.near_miss_rate and NEAR_MISS_OF.get(text) in self.bank:
+            self.stats.near_misses += 1
+            self._utter(session, NEAR_MISS_OF[text], react, intended=None)
+            react = True
+        elif u < m.near_miss_rate + m.out_of_grammar_rate and OUT_OF_GRAMMAR[0] in self.bank:
+            self.stats.out_of_grammar += 1
+            remark = OUT_OF_GRAMMAR[int(self.rng.integers(len(OUT_OF_GRAMMAR)))]
+            self._utter(session, remark, react, intended=None)
+            react = True
+        if text == self._last_text and self._repeats >= m.reprompt_after and self._reprompted != text:
+            self.stats.reprompts += 1  # the experimenter steps in, as in a real study
+            self._reprompted = text
+            self.pass_time(session, m.reprompt_s)
+            react = True
+        out = self._utter(session, text, react, intended=text)
+        if float(self.rng.random()) < m.repetition_rate:
+            self.stats.repetitions += 1
+            out = self._utter(session, text, False, intended=text, count_repeat=False)
+        return out
+
+    def _utter(self, session: Any, text: str, react: bool, intended: str | None,
+               count_repeat: bool = True) -> Any:
+        """One utterance: a prepared rendition of ``text`` heard by the session (``intended``: the
+        command meant, None for a near-miss or out-of-grammar phrase)."""
         if react:
             self.pass_time(session, self.reaction_s())
         levels = self.bank[text]
-        level = min(self._repeats, len(levels) - 1) if text == self._last_text else 0
+        if intended is None:
+            level = 0
+        elif text == self._last_text:
+            reachable = len(levels) if self._reprompted == text else min(ORDINARY_LEVELS, len(levels))
+            level = min(self._repeats, reachable - 1)
+        else:
+            level = 0
         reps = levels[level]
         tag, dur = reps[int(self.rng.integers(len(reps)))]
         self.stats.utterances += 1
         self.pass_time(session, dur + self.ENDPOINT_LATENCY_S)
         cmd = command_for_tag(tag) if tag is not None else None
         rejected_before = session.log.rejected_inputs
+        conf_before = getattr(session.log, "confirmations_requested", None)
         out = session.handle_command(cmd, heard=text)
+        if intended is None:
+            if cmd is not None:
+                self.stats.false_accepts += 1
+                conf_after = getattr(session.log, "confirmations_requested", None)
+                if isinstance(conf_before, int) and isinstance(conf_after, int):
+                    self.stats.false_accept_confirmations = (self.stats.false_accept_confirmations or 0) + \
+                        int(conf_after > conf_before)
+            return out
+        if cmd is not None and cmd.tag != _intended_tag(intended):
+            self.stats.wrong_command_accepts += 1
+        if not count_repeat:
+            return out
         if session.log.rejected_inputs > rejected_before:
             self._repeats = self._repeats + 1 if text == self._last_text else 1
         else:
             self._repeats = 0
+            self._reprompted = None
         self._last_text = text
         return out
 
@@ -348,16 +505,35 @@ class SimulatedUser:
             self.stats.corrections += 1
 
     def insert_foot(self, session: Any) -> bool:
-        """Move the foot to the hanging shoe and push it in; True if the foot went in."""
+        """Move the foot to the shoe hanging on its ribbon and push it in (``tasks.shoe.shoe_fit``); True
+        if the foot's geometry ends inside the shoe.
+
+        The toe's placement error where it crosses the rim grows with the distance between where the
+        shoe hangs and where this participant would like it (offset mismatch plus the gripper's real
+        distance from the eq. (7) target). The shoe hangs free in yaw on its ribbon (both ends on the rim:
+        a bifilar suspension with little restoring torque), so once the toe is through the opening it
+        turns with the foot: no yaw error remains (``shoe_fit.insert_foot`` keeps the case of a rigidly
+        held shoe).
+        """
+        from dressbot.tasks.shoe.shoe_fit import Shoe, hanging_shoe_rim_world
+        from dressbot.tasks.shoe.shoe_fit import insert_foot as fit
+
         off = session.delivery_offset
         mismatch = math.hypot(off.d_xy_m - self.p.preferred_dxy_m, off.d_z_m - self.p.preferred_dz_m)
         target = session.delivery_target()
         if target is not None:  # where the gripper really is (a simulated arm may lag or fall short)
             mismatch += float(np.linalg.norm(session.robot.tip_position() - target))
-        self.pass_time(session, self.reaction_s() + mismatch / self.model.foot_speed_m_s + self.PUSH_S)
+        cap = self.body.foot_capsule("right", self.q)
+        toe_r = np.asarray(cap.tip, dtype=float) - np.array([0.0, 0.0, self.config.scene.robot_base_z_m])
+        rim_r = hanging_shoe_rim_world(session.robot.tip_position())
+        travel = float(np.linalg.norm(rim_r - toe_r))
+        self.pass_time(session, self.reaction_s() + travel / self.model.foot_speed_m_s + self.PUSH_S)
         sd = self.p.placement_sd_m * (1.0 + mismatch / self.model.placement_growth_m)
-        err = float(np.hypot(*self.rng.normal(0.0, sd, 2)))
-        return err <= self.model.opening_tolerance_m
+        err = (float(self.rng.normal(0.0, sd)), float(self.rng.normal(0.0, sd)))
+        foot_len = float(np.linalg.norm(np.asarray(cap.tip) - np.asarray(cap.base)))
+        outcome = fit(Shoe.for_foot(foot_len, cap.radius_m), foot_len, cap.radius_m, err, 0.0)
+        self.outcomes.append(outcome.value)
+        return outcome.value == "on"
 
     def deliver(self, session: Any, shoe: str, modality: str, max_utterances: int = 40) -> bool:
         """One shoe from request to release (§IV-A steps 1-5), reacting to whatever the robot does."""
@@ -457,6 +633,6 @@ class SimulatedUser:
 
 
 __all__ = [
-    "PERSONALIZATION_UTTERANCES", "TASK_UTTERANCES", "VOICES", "Participant", "ParticipantModel",
-    "SimulatedUser", "UserStats", "build_bank", "make_participants",
+    "NEAR_MISS_OF", "OUT_OF_GRAMMAR", "PERSONALIZATION_UTTERANCES", "TASK_UTTERANCES", "VOICES", "Participant",
+    "ParticipantModel", "SimulatedUser", "UserStats", "build_bank", "make_participants",
 ]

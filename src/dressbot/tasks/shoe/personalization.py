@@ -23,7 +23,15 @@ import numpy as np
 
 from dressbot.core.errors import InputError
 from dressbot.hri.grammar import DIRECTIONS
-from dressbot.hri.pointing import wrap_angle
+from dressbot.hri.pointing import (
+    corrected_target,
+    elevation_angle,
+    pointing_target,
+    shoe_angle,
+    target_from_angles,
+    user_angle,
+    wrap_angle,
+)
 from dressbot.tasks.shoe.config import DeliveryConfig
 from dressbot.usermodel.store import LoadedProfile, ProfileStore
 
@@ -31,7 +39,8 @@ from dressbot.usermodel.store import LoadedProfile, ProfileStore
 NAMESPACE = "shoe"
 SCHEMA_VERSION = 1
 #: payload fields written by a calibration and by an adjustment
-CALIBRATION_FIELDS: tuple[str, ...] = ("A", "B_rad", "ref_rad", "calibrated")
+CALIBRATION_FIELDS: tuple[str, ...] = ("A", "B_rad", "ref_rad", "elev_A", "elev_B_rad", "use_elevation",
+                                       "calibrated")
 OFFSET_FIELDS: tuple[str, ...] = ("d_xy_m", "d_z_m", "adjusted")
 
 
@@ -49,11 +58,37 @@ class Calibration:
     a: float = 1.0
     b_rad: float = 0.0
     ref_rad: float = 0.0
+    elev_a: float = 1.0
+    elev_b_rad: float = 0.0
+    use_elevation: bool = False
 
     def correct(self, theta_u_rad: float) -> float:
         """Seed 002, Algorithm 1 line 14 / eq. (8): theta^c = A theta^u + B [rad], wrapped to (-pi, pi]."""
         u = self.ref_rad + wrap_angle(theta_u_rad - self.ref_rad)
         return wrap_angle(self.a * u + self.b_rad)
+
+    def correct_elevation(self, phi_u_rad: float) -> float:
+        """Extension beyond the paper: phi^c = C phi^u + D [rad] (``elev_a`` = C, ``elev_b_rad`` = D)."""
+        return self.elev_a * phi_u_rad + self.elev_b_rad
+
+    def target(self, p_e: Any, p_w: Any, h_m: float) -> tuple[float, float, np.ndarray]:
+        """(theta^u, theta^c, corrected target (3,)) of one gesture (robot frame [m]).
+
+        Paper (``use_elevation`` False): eq. (2) target, eq. (8) angle, eqs. (9)-(10) at the raw distance.
+        Extension (True): the azimuth of eq. (8) and the corrected elevation set the ray from the elbow,
+        which meets the shoe plane (``hri.pointing.target_from_angles``); the raw forearm ray need not
+        meet the plane at all.
+
+        Raises:
+            PerceptionError: the (raw or corrected) ray does not meet the shoe plane.
+        """
+        th_u = user_angle(p_e, p_w)
+        th_c = self.correct(th_u)  # seed 002, eq. (8)
+        if self.use_elevation:
+            phi_c = self.correct_elevation(elevation_angle(p_e, p_w))
+            return th_u, th_c, target_from_angles(p_e, th_c, phi_c, h_m)
+        p_t = pointing_target(p_e, p_w, h_m)  # eqs. (1)-(2)
+        return th_u, th_c, corrected_target(p_e, p_t, th_c, h_m)  # eqs. (9)-(10)
 
 
 def _unwrap_near(angles: np.ndarray, ref: float) -> np.ndarray:
@@ -86,6 +121,23 @@ def fit_calibration(theta_u_rad: Sequence[float], theta_c_rad: Sequence[float]) 
     return Calibration(float(a), float(b), float(ref))
 
 
+def fit_elevation(phi_u_rad: Sequence[float], phi_c_rad: Sequence[float]) -> tuple[float, float]:
+    """Extension beyond seed 002: least-squares line phi^c = C phi^u + D through the elevation pairs, the
+    same form as eq. (8) (elevations stay far from +-pi/2, no unwrapping). Returns (C, D [rad]).
+
+    Raises:
+        InputError: fewer than two pairs, or all user elevations equal.
+    """
+    u = np.asarray(phi_u_rad, dtype=float)
+    c = np.asarray(phi_c_rad, dtype=float)
+    if u.shape != c.shape or u.ndim != 1 or len(u) < 2:
+        raise InputError(f"elevation calibration: need >= 2 pairs of equal length, got {u.shape} and {c.shape}")
+    if float(np.ptp(u)) < 1e-6:
+        raise InputError("elevation calibration: all elevations are equal, cannot fit a line")
+    a, b = np.polyfit(u, c, 1)
+    return float(a), float(b)
+
+
 class CalibrationRoutine:
     """Algorithm 1 as a step-by-step routine: the shoes in order, one pointing sample each."""
 
@@ -93,6 +145,8 @@ class CalibrationRoutine:
         self.order = tuple(order)
         self.user_angles: list[float] = []
         self.corrected_angles: list[float] = []
+        self.user_elevations: list[float] = []
+        self.corrected_elevations: list[float] = []
 
     @property
     def next_shoe(self) -> str | None:
@@ -100,20 +154,34 @@ class CalibrationRoutine:
         i = len(self.user_angles)
         return self.order[i] if i < len(self.order) else None
 
-    def add(self, theta_u_rad: float, theta_c_rad: float) -> None:
-        """Record the pair of the current shoe (Algorithm 1 lines 7-10)."""
+    def add(self, theta_u_rad: float, theta_c_rad: float, phi_u_rad: float | None = None,
+            phi_c_rad: float | None = None) -> None:
+        """Record the pair of the current shoe (Algorithm 1 lines 7-10), and for the elevation extension
+        the elevations of the elbow->wrist ray and of the elbow->shoe line."""
         if self.next_shoe is None:
             raise InputError("calibration: all shoes are already recorded")
         self.user_angles.append(float(theta_u_rad))
         self.corrected_angles.append(float(theta_c_rad))
+        if phi_u_rad is not None and phi_c_rad is not None:
+            self.user_elevations.append(float(phi_u_rad))
+            self.corrected_elevations.append(float(phi_c_rad))
+
+    def add_gesture(self, p_e: Any, p_w: Any, p_s: Any) -> None:
+        """:meth:`add` from the elbow, wrist and shoe positions (robot frame [m])."""
+        self.add(user_angle(p_e, p_w), shoe_angle(p_e, p_s), elevation_angle(p_e, p_w), elevation_angle(p_e, p_s))
 
     @property
     def done(self) -> bool:
         return self.next_shoe is None
 
     def result(self) -> Calibration:
-        """Algorithm 1 line 12."""
-        return fit_calibration(self.user_angles, self.corrected_angles)
+        """Algorithm 1 line 12; plus the elevation line of the extension when its pairs were recorded
+        (stored, applied only with ``use_elevation``)."""
+        cal = fit_calibration(self.user_angles, self.corrected_angles)
+        if len(self.user_elevations) == len(self.user_angles):
+            ea, eb = fit_elevation(self.user_elevations, self.corrected_elevations)
+            cal = replace(cal, elev_a=ea, elev_b_rad=eb)
+        return cal
 
 
 #: unit steps (d_xy, d_z) of each direction: "forward" moves the shoe towards the user (smaller d_xy)
@@ -226,6 +294,9 @@ class ShoeProfile:
             "A": self.calibration.a,
             "B_rad": self.calibration.b_rad,
             "ref_rad": self.calibration.ref_rad,
+            "elev_A": self.calibration.elev_a,
+            "elev_B_rad": self.calibration.elev_b_rad,
+            "use_elevation": self.calibration.use_elevation,
             "d_xy_m": self.offset.d_xy_m,
             "d_z_m": self.offset.d_z_m,
             "calibrated": self.calibrated,
@@ -248,7 +319,14 @@ class ShoeProfile:
         if not (lo <= dxy <= hi and zlo <= dz <= zhi):
             raise InputError(f"shoe profile: offsets d_xy={dxy}, d_z={dz} outside the safety limits")
         ref = float(payload.get("ref_rad", 0.0))
-        return cls(Calibration(a, b, ref), DeliveryOffset(dxy, dz), bool(payload.get("calibrated", False)),
+        try:
+            ea, eb = float(payload.get("elev_A", 1.0)), float(payload.get("elev_B_rad", 0.0))
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"shoe profile: non-numeric elevation calibration ({exc})") from None
+        if not (math.isfinite(ea) and math.isfinite(eb)):
+            raise InputError("shoe profile: non-finite elevation calibration")
+        cal = Calibration(a, b, ref, ea, eb, bool(payload.get("use_elevation", False)))
+        return cls(cal, DeliveryOffset(dxy, dz), bool(payload.get("calibrated", False)),
                    bool(payload.get("adjusted", False)))
 
     def _stamped(self, fields: tuple[str, ...]) -> dict[str, float]:

@@ -27,10 +27,7 @@ from dressbot.hri.grammar import Command
 from dressbot.hri.pointing import (
     PointingEstimate,
     closest_shoe,
-    corrected_target,
     pointing_target,
-    shoe_angle,
-    user_angle,
 )
 from dressbot.hri.posture import PostureConfig, PostureRecognizer
 from dressbot.hri.tts import Speaker
@@ -256,11 +253,15 @@ class AssistantSession:
         try:
             p_t = pointing_target(p_e, p_w, h)  # eqs. (1)-(2)
         except PerceptionError as exc:
+            p_t = np.full(3, np.nan)  # the raw ray misses the plane; only the elevation extension recovers
+            if not self.profile.calibration.use_elevation:
+                self._note("pointing_failed", str(exc))
+                return None
+        try:  # eq. (8) and eqs. (9)-(10) (or the labelled elevation extension, personalization.py)
+            th_u, th_c, p_c = self.profile.calibration.target(p_e, p_w, h)
+        except PerceptionError as exc:
             self._note("pointing_failed", str(exc))
             return None
-        th_u = user_angle(p_e, p_w)
-        th_c = self.profile.calibration.correct(th_u)  # eq. (8)
-        p_c = corrected_target(p_e, p_t, th_c, h)  # eqs. (9)-(10)
         return PointingEstimate(p_t, p_c, th_u, th_c, closest_shoe(p_c, shoes))  # eq. (3)
 
     # ------------------------------------------------------------------ decisions -> actions
@@ -341,7 +342,7 @@ class AssistantSession:
             self.fsm.calibration_index = max(0, self.fsm.calibration_index - 1)
             self._speak("no_pointing")
             return
-        routine.add(user_angle(*joints), shoe_angle(joints[0], p_s))  # Algorithm 1, lines 7-10
+        routine.add_gesture(joints[0], joints[1], p_s)  # Algorithm 1, lines 7-10 (+ elevations)
 
     def _pick(self, color: str) -> float:
         p = self._shoes().get(color)

@@ -40,6 +40,7 @@ from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, writ
 from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.participants import (
+    ORDINARY_LEVELS,
     PERSONALIZATION_UTTERANCES,
     TASK_UTTERANCES,
     Participant,
@@ -99,10 +100,15 @@ def _prepare(spec: TrialSpec) -> TrialResult:
 
     bank = build_bank(p, utts, int(spec.params["renditions"]), shared_recognizer())
     metrics: dict[str, Any] = {"bank": bank}
-    first = [tag == _tag_of(text) for text, levels in bank.items() for tag, _ in levels[0]]
+    first = [tag == _tag_of(text) for text in utts for tag, _ in bank[text][0]]
     metrics["recognition_accuracy"] = float(np.mean(first))
     metrics["recognition_accuracy_repeat"] = float(np.mean(
-        [tag == _tag_of(text) for text, levels in bank.items() for tag, _ in levels[-1]]))
+        [tag == _tag_of(text) for text in utts for tag, _ in bank[text][ORDINARY_LEVELS - 1]]))
+    metrics["recognition_accuracy_reprompted"] = float(np.mean(
+        [tag == _tag_of(text) for text in utts for tag, _ in bank[text][-1]]))
+    distract = [t for t in bank if t not in utts]
+    metrics["distractor_accept_rate"] = float(np.mean(
+        [tag is not None for t in distract for tag, _ in bank[t][0]])) if distract else float("nan")
     if p.group == 2:
         cfg = AssistConfig()
         store = ProfileStore(spec.params["store"])
@@ -132,7 +138,8 @@ def _prepare(spec: TrialSpec) -> TrialResult:
             user.say(session, "that's ok")
         prof = session.profile
         metrics.update(calibrated=calibrated, adjusted=prof.adjusted, A=prof.calibration.a,
-                       B_rad=prof.calibration.b_rad, d_xy_m=prof.offset.d_xy_m, d_z_m=prof.offset.d_z_m,
+                       B_rad=prof.calibration.b_rad, elev_A=prof.calibration.elev_a,
+                       elev_B_rad=prof.calibration.elev_b_rad, d_xy_m=prof.offset.d_xy_m, d_z_m=prof.offset.d_z_m,
                        personalisation_time_s=session.clock_s)
     return TrialResult(success=True, time_s=0.0, metrics=metrics)
 
@@ -194,6 +201,11 @@ def _session_backend(spec: TrialSpec, cfg: AssistConfig) -> tuple[Any, Any]:
     return study_backend(spec.params.get("robot", "sim"), cfg), _shoes(spec)
 
 
+def _cell(group: int, calibration: str) -> str:
+    """Group label of a trial: "1", "2" (Algorithm 1) or "2e" (group 2 with the elevation extension)."""
+    return "2e" if group == 2 and calibration == "elevation" else str(group)
+
+
 def _tag_of(text: str) -> str:
     from dressbot.hri.grammar import UTTERANCES
 
@@ -214,6 +226,12 @@ def _trial(spec: TrialSpec) -> TrialResult:
     motion = backend.motion
     session = AssistantSession(cfg, robot=motion, shoes=shoes, store=store,
                                user=p.name if store is not None else None)
+    calibration = str(spec.params.get("calibration", "paper"))
+    if calibration == "elevation":  # the labelled extension beyond the paper: same samples, elevation on
+        from dataclasses import replace
+
+        session.profile = replace(session.profile, calibration=replace(session.profile.calibration,
+                                                                       use_elevation=True))
     rng = substream(spec.seed, "participant_behaviour")
     user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
     delivered = 0
@@ -232,6 +250,13 @@ def _trial(spec: TrialSpec) -> TrialResult:
         events=session.log.events[-200:],
         metrics={
             "S_i": s_i, "delivered": delivered, "dropped": user.stats.dropped,
+            "calibration_mode": calibration, "cell": _cell(p.group, calibration),
+            "fit_outcomes": list(user.outcomes),
+            "near_misses": user.stats.near_misses, "out_of_grammar": user.stats.out_of_grammar,
+            "repetitions": user.stats.repetitions, "false_accepts": user.stats.false_accepts,
+            "wrong_command_accepts": user.stats.wrong_command_accepts, "reprompts": user.stats.reprompts,
+            "false_accept_confirmations": user.stats.false_accept_confirmations,
+            "pointing_failed": sum(1 for _, k, _ in session.log.events if k == "pointing_failed"),
             "corrections": user.stats.corrections, "utterances": user.stats.utterances,
             "rejected": session.log.rejected_inputs, "inconsistent": session.log.inconsistent_inputs,
             "group": p.group, "participant": p.name, "modality": modality,
@@ -245,6 +270,58 @@ def _trial(spec: TrialSpec) -> TrialResult:
     )
 
 
+def _profile(profile: str, robot: str | None) -> StudyProfile:
+    from dataclasses import replace
+
+    from dressbot.tasks.shoe.backends import robot_choice
+
+    prof = PROFILES[profile]
+    return replace(prof, robot=robot_choice(robot)) if robot is not None else prof
+
+
+def _run_seeds(out: Path, prof: StudyProfile, seeds: Sequence[int], shoes: dict[str, list[float]],
+               n_workers: int | None, progress: bool,
+               ) -> dict[int, tuple[list[dict[str, Any]], list[Participant], dict[int, dict[str, Any]]]]:
+    """Every study seed's preparation jobs in one parallel run, then every trial in one run.
+
+    Each study seed is a new set of participants with its own profile store. Group 2's pointing trials
+    run twice with the same trial seeds: with Algorithm 1 as written, and with the labelled elevation
+    extension (cell "2e"), on the same calibration samples.
+
+    Returns:
+        seed -> (trial records, participants, preparation metrics by participant id)
+    """
+    people = {sd: make_participants(sd, prof.participants) for sd in seeds}
+    stores = {sd: str(out / (f"profiles-{sd}.sqlite3" if len(seeds) > 1 else "profiles.sqlite3")) for sd in seeds}
+    prep_specs = [TrialSpec("shoe.prepare", "bank", p.seed,
+                            {"participant": p.to_dict(), "renditions": prof.renditions, "store": stores[sd],
+                             "shoes": shoes, "robot": prof.robot, "study_seed": sd})
+                  for sd in seeds for p in people[sd]]
+    prep = run_trials(_prepare, prep_specs, stream_path=out / "prepare.jsonl", n_workers=n_workers,
+                      desc="shoe: voices+profiles", progress=progress)
+    banks: dict[int, dict[int, dict[str, Any]]] = {sd: {} for sd in seeds}
+    for r in prep:
+        banks[int(r["params"]["study_seed"])][int(r["params"]["participant"]["pid"])] = r["metrics"]
+    specs = []
+    for sd in seeds:
+        for p in people[sd]:
+            for mod in p.order:
+                modes = ("paper", "elevation") if p.group == 2 and mod == "pointing" else ("paper",)
+                for k in range(prof.trials):
+                    for mode in modes:
+                        specs.append(TrialSpec(
+                            "shoe.study", mod, int(substream(p.seed, f"{mod}{k}").integers(2**31)),
+                            {"participant": p.to_dict(), "bank": banks[sd][p.pid]["bank"], "store": stores[sd],
+                             "trial": k, "shoes": shoes, "robot": prof.robot, "calibration": mode,
+                             "study_seed": sd}))
+    recs = run_trials(_trial, specs, stream_path=out / "trials.jsonl", n_workers=n_workers, desc="shoe: trials",
+                      progress=progress)
+    by_seed: dict[int, list[dict[str, Any]]] = {sd: [] for sd in seeds}
+    for r in recs:
+        by_seed[int(r["params"]["study_seed"])].append(r)
+    return {sd: (by_seed[sd], people[sd], banks[sd]) for sd in seeds}
+
+
 def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress: bool = True,
               n_workers: int | None = None, robot: str | None = None) -> dict[str, Any]:
     """Run the study and write ``trials.jsonl``, ``trials.csv``, ``summary.json``, plots and ``comparison.md``.
@@ -255,37 +332,13 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     Returns:
         the summary (the ``dressbot shoe study --json`` object).
     """
-    from dataclasses import replace
-
-    from dressbot.tasks.shoe.backends import robot_choice
-
-    prof = PROFILES[profile]
-    if robot is not None:
-        prof = replace(prof, robot=robot_choice(robot))
+    prof = _profile(profile, robot)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    store_path = out / "profiles.sqlite3"
-    participants = make_participants(seed, prof.participants)
     # one rendered Kinect 1 frame per run: a worker forked from a process that rendered cannot render
     # (EGL), and world.reset() puts the shoes back where that frame saw them before every trial
     shoes, shoe_source = locate_shoes()
-    prep_specs = [TrialSpec("shoe.prepare", "bank", p.seed,
-                            {"participant": p.to_dict(), "renditions": prof.renditions, "store": str(store_path),
-                             "shoes": shoes, "robot": prof.robot})
-                  for p in participants]
-    prep = run_trials(_prepare, prep_specs, stream_path=out / "prepare.jsonl", n_workers=n_workers,
-                      desc="shoe: voices+profiles", progress=progress)
-    banks = {r["params"]["participant"]["pid"]: r["metrics"] for r in prep}
-    specs = []
-    for p in participants:
-        for mod in p.order:
-            for k in range(prof.trials):
-                specs.append(TrialSpec("shoe.study", mod, int(substream(p.seed, f"{mod}{k}").integers(2**31)),
-                                       {"participant": p.to_dict(), "bank": banks[p.pid]["bank"],
-                                        "store": str(store_path), "trial": k, "shoes": shoes,
-                                        "robot": prof.robot}))
-    recs = run_trials(_trial, specs, stream_path=out / "trials.jsonl", n_workers=n_workers, desc="shoe: trials",
-                      progress=progress)
+    recs, participants, banks = _run_seeds(out, prof, [seed], shoes, n_workers, progress)[seed]
     flat = [{k: v for k, v in r.items() if k not in ("params", "events")} for r in recs]
     write_table(flat, out / "trials.csv")
     summary = _finite(summarize(recs, participants, banks))
@@ -300,6 +353,144 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
         log.warning("shoe study plots failed: %s", exc)
     (out / "comparison.md").write_text(comparison_markdown(summary), encoding="utf-8")
     return summary
+
+
+#: first held-out study seed (convention: study seeds 1000+ are held out)
+HELD_OUT_STUDY_SEED = 1000
+
+
+def effect_values(s: dict[str, Any]) -> dict[str, float | None]:
+    """The effects of one study summary that :func:`run_studies` reports as distributions."""
+    an = s.get("anova", {})
+
+    def anova(dv: str, factor: str, key: str, which: str = "anova") -> float | None:
+        a = s.get(which, {}).get(dv, {}) if which != "anova" else an.get(dv, {})
+        r = a.get(factor) if isinstance(a, dict) else None
+        return r.get(key) if isinstance(r, dict) else None
+
+    g = s.get("groups", {})
+    out: dict[str, float | None] = {
+        "success_rate": s.get("success_rate"),
+        "corrections_reduction": s.get("corrections_reduction"),
+        "corrections_reduction_elevation": s.get("corrections_reduction_elevation"),
+        "pointing_time_reduction": s.get("pointing_time_reduction"),
+        "pointing_time_reduction_elevation": s.get("pointing_time_reduction_elevation"),
+        "group1_pointing_slower": s.get("group1_pointing_slower"),
+        "false_accepts_per_trial": s.get("false_accepts_per_trial"),
+    }
+    for cell in ("1", "2", "2e"):
+        for mod in ("speech", "pointing"):
+            v = g.get(cell, {}).get(mod, {})
+            out[f"corrections_{cell}_{mod}"] = v.get("corrections")
+            out[f"time_completed_s_{cell}_{mod}"] = v.get("time_s")
+            out[f"success_{cell}_{mod}"] = v.get("success_rate")
+    for dv in ("corrections", "time_s"):
+        for factor in ("group", "modality", "interaction"):
+            out[f"anova_{dv}_{factor}_F"] = anova(dv, factor, "F")
+            out[f"anova_{dv}_{factor}_p"] = anova(dv, factor, "p")
+            out[f"anova_elevation_{dv}_{factor}_F"] = anova(dv, factor, "F", "anova_elevation")
+            out[f"anova_elevation_{dv}_{factor}_p"] = anova(dv, factor, "p", "anova_elevation")
+    return out
+
+
+def distribution(values: Sequence[float | None]) -> dict[str, Any]:
+    """Median and central 95 % interval (2.5th and 97.5th percentiles) of the defined values."""
+    v = np.array([x for x in values if x is not None and math.isfinite(x)], dtype=float)
+    if len(v) == 0:
+        return {"median": None, "lo95": None, "hi95": None, "n": 0}
+    return {"median": float(np.median(v)), "lo95": float(np.percentile(v, 2.5)),
+            "hi95": float(np.percentile(v, 97.5)), "n": int(len(v))}
+
+
+def run_studies(out_dir: Path, n_studies: int, profile: str = "quick", seed: int = 2019,
+                held_out: int | None = None, progress: bool = True, n_workers: int | None = None,
+                robot: str | None = None) -> dict[str, Any]:
+    """Issue 16 item 6: the study as a distribution over study seeds (each a new set of participants).
+
+    Development study seeds ``seed .. seed + n_studies - 1``; held-out study seeds ``1000 ..`` (``held_out``
+    of them, default ``n_studies``), reported apart. All studies' jobs run in one parallel run over the
+    trial backend. Writes ``studies.jsonl`` (one summary per study), ``distribution.json`` and
+    ``distribution.md``.
+    """
+    if n_studies < 1:
+        from dressbot.core.errors import InputError
+
+        raise InputError(f"--studies: expected >= 1, got {n_studies}")
+    prof = _profile(profile, robot)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    dev = [seed + i for i in range(n_studies)]
+    n_held = n_studies if held_out is None else held_out
+    held = [HELD_OUT_STUDY_SEED + i for i in range(n_held) if HELD_OUT_STUDY_SEED + i not in dev]
+    shoes, shoe_source = locate_shoes()
+    runs = _run_seeds(out, prof, dev + held, shoes, n_workers, progress)
+    per: dict[int, dict[str, Any]] = {}
+    with (out / "studies.jsonl").open("w", encoding="utf-8") as fh:
+        for sd, (recs, people, banks) in runs.items():
+            summ = _finite(summarize(recs, people, banks))
+            short = {k: v for k, v in summ.items() if k not in ("participants", "personalisation")}
+            per[sd] = summ
+            fh.write(json.dumps({"seed": sd, "held_out": sd in held, **short}, default=float) + "\n")
+    res: dict[str, Any] = {"profile": profile, "robot": prof.robot, "dev_seeds": dev, "held_out_seeds": held,
+                           "shoe_positions": {"source": shoe_source}, "paper": PAPER}
+    for name, sds in (("dev", dev), ("held_out", held)):
+        effects = [effect_values(per[sd]) for sd in sds]
+        keys = effects[0].keys() if effects else ()
+        res[name] = {k: distribution([e[k] for e in effects]) for k in keys}
+    write_json(out / "distribution.json", _finite(res))
+    (out / "distribution.md").write_text(distribution_markdown(res), encoding="utf-8")
+    return res
+
+
+def distribution_markdown(res: dict[str, Any]) -> str:
+    """Table: each effect's median [95 % interval] over the dev and the held-out study seeds, beside the paper."""
+
+    def cell(d: dict[str, Any] | None, pct: bool) -> str:
+        if not d or d.get("median") is None:
+            return "n/a"
+        f = (lambda x: f"{100 * x:.1f} %") if pct else (lambda x: f"{x:.3g}")
+        return f"{f(d['median'])} [{f(d['lo95'])}, {f(d['hi95'])}] (n={d['n']})"
+
+    rows = [
+        ("task success", "success_rate", True, "97.5 %"),
+        ("corrections reduced, group 2 (Algorithm 1) vs 1", "corrections_reduction", True, "79.2 %"),
+        ("corrections reduced, group 2e (elevation ext.) vs 1", "corrections_reduction_elevation", True, "—"),
+        ("pointing time reduced, group 2 vs 1", "pointing_time_reduction", True, "23.3 %"),
+        ("pointing time reduced, group 2e vs 1", "pointing_time_reduction_elevation", True, "—"),
+        ("group 1: pointing slower than speech", "group1_pointing_slower", True, "24.2 %"),
+        ("ANOVA corrections, modality: F", "anova_corrections_modality_F", False, "5.022"),
+        ("ANOVA corrections, modality: p", "anova_corrections_modality_p", False, "0.049"),
+        ("ANOVA corrections, group: F", "anova_corrections_group_F", False, "10.011"),
+        ("ANOVA corrections, group: p", "anova_corrections_group_p", False, "0.01"),
+        ("ANOVA corrections, interaction: p", "anova_corrections_interaction_p", False, "—"),
+        ("ANOVA time, group: F", "anova_time_s_group_F", False, "4.945"),
+        ("ANOVA time, group: p", "anova_time_s_group_p", False, "0.05"),
+        ("ANOVA time, modality: p", "anova_time_s_modality_p", False, "—"),
+        ("ANOVA corrections, group (1 vs 2e): F", "anova_elevation_corrections_group_F", False, "—"),
+        ("ANOVA corrections, group (1 vs 2e): p", "anova_elevation_corrections_group_p", False, "—"),
+        ("false accepts per trial", "false_accepts_per_trial", False, "—"),
+    ]
+    for c in ("1", "2", "2e"):
+        for mod in ("speech", "pointing"):
+            rows.append((f"corrections per trial, {c} {mod}", f"corrections_{c}_{mod}", False, "(Fig. 9)"))
+    for c in ("1", "2", "2e"):
+        for mod in ("speech", "pointing"):
+            rows.append((f"time of completed trials [s], {c} {mod}", f"time_completed_s_{c}_{mod}", False,
+                         "(Fig. 10)"))
+    lines = [
+        "# Seed 002 study as a distribution over study seeds",
+        "",
+        f"Profile `{res['profile']}`, {res['robot']} WAM; dev study seeds {res['dev_seeds']}, held-out "
+        f"{res['held_out_seeds']}. Median [2.5th, 97.5th percentile] over studies (each 12 new participants);"
+        " the paper is one study.",
+        "",
+        "| effect | paper | dev seeds | held-out seeds |",
+        "|---|---|---|---|",
+    ]
+    for label, key, pct, paper in rows:
+        lines.append(f"| {label} | {paper} | {cell(res.get('dev', {}).get(key), pct)} | "
+                     f"{cell(res.get('held_out', {}).get(key), pct)} |")
+    return "\n".join(lines) + "\n"
 
 
 def _finite(obj: Any) -> Any:
@@ -319,46 +510,87 @@ def _mean(xs: Sequence[float]) -> float:
 
 def summarize(recs: Sequence[dict[str, Any]], participants: Sequence[Participant],
               banks: dict[int, dict[str, Any]]) -> dict[str, Any]:
-    """Success, per-group/modality means, reductions and the mixed ANOVAs."""
-    rows = [r["metrics"] | {"time_s": r["time_s"]} for r in recs]
+    """Success, per-cell means, reductions and the mixed ANOVAs.
+
+    Cells: "1" (no personalisation), "2" (Algorithm 1 as written), "2e" (group 2's pointing trials with
+    the labelled elevation extension; its speech trials are group 2's). Completion time is the mean over
+    *completed* trials (both shoes on; issue 15 item 6), beside the mean over all trials. The paper's
+    comparisons and ANOVAs use cells 1 and 2 (group 2's trials with Algorithm 1); the extension's
+    ANOVA uses group 1 vs group 2 with 2e's pointing trials.
+    """
+    rows = [r["metrics"] | {"time_s": r["time_s"], "success": bool(r["success"])} for r in recs]
+    for r in rows:
+        r.setdefault("cell", str(r["group"]))
+    paper_rows = [r for r in rows if r["cell"] != "2e"]
+    ext_rows = [r for r in rows if r["cell"] == "1" or (r["cell"] == "2" and r["modality"] == "speech")
+                or r["cell"] == "2e"]
+
+    def cell_rows(cell: str, mod: str) -> list[dict[str, Any]]:
+        src = [r for r in rows if r["cell"] == "2"] if cell == "2e" and mod == "speech" else rows
+        want = "2" if cell == "2e" and mod == "speech" else cell
+        return [r for r in src if r["cell"] == want and r["modality"] == mod]
+
     groups: dict[str, Any] = {}
-    for g in (1, 2):
-        groups[str(g)] = {}
+    for cell in ("1", "2", "2e"):
+        groups[cell] = {}
         for mod in ("speech", "pointing"):
-            sel = [r for r in rows if r["group"] == g and r["modality"] == mod]
-            groups[str(g)][mod] = {
+            sel = cell_rows(cell, mod)
+            done = [r for r in sel if r["success"]]
+            groups[cell][mod] = {
                 "corrections": _mean([r["corrections"] for r in sel]),
-                "time_s": _mean([r["time_s"] for r in sel]),
+                "time_s": _mean([r["time_s"] for r in done]),
+                "time_all_s": _mean([r["time_s"] for r in sel]),
+                "completed": len(done),
                 "success_rate": _mean([r["S_i"] for r in sel]),
                 "rejected_utterances": _mean([r["rejected"] for r in sel]),
+                "false_accepts": _mean([r.get("false_accepts", 0) for r in sel]),
                 "trials": len(sel),
             }
-    success = _mean([r["S_i"] for r in rows])
+    success = _mean([r["S_i"] for r in paper_rows])
 
     def red(a: float, b: float) -> float:
         return (a - b) / a if a and math.isfinite(a) and a > 0 else float("nan")
 
-    g1, g2 = groups["1"], groups["2"]
-    c1 = _mean([r["corrections"] for r in rows if r["group"] == 1])
-    c2 = _mean([r["corrections"] for r in rows if r["group"] == 2])
+    g1, g2, g2e = groups["1"], groups["2"], groups["2e"]
+    c1 = _mean([r["corrections"] for r in paper_rows if r["group"] == 1])
+    c2 = _mean([r["corrections"] for r in paper_rows if r["group"] == 2])
+    c2e = _mean([r["corrections"] for r in ext_rows if r["group"] == 2])
+    fits = [o for r in paper_rows for o in r.get("fit_outcomes", [])]
+    confirm = [r.get("false_accept_confirmations") for r in paper_rows]
     summary: dict[str, Any] = {
         "success_rate": success,
-        "trials": len(rows),
+        "trials": len(paper_rows),
+        "trials_elevation": sum(1 for r in rows if r["cell"] == "2e"),
         "groups": groups,
         "corrections_reduction": red(c1, c2),
         "corrections_reduction_pointing": red(g1["pointing"]["corrections"], g2["pointing"]["corrections"]),
+        "corrections_reduction_elevation": red(c1, c2e),
         "pointing_time_reduction": red(g1["pointing"]["time_s"], g2["pointing"]["time_s"]),
+        "pointing_time_reduction_elevation": red(g1["pointing"]["time_s"], g2e["pointing"]["time_s"]),
         "group1_pointing_slower": (g1["pointing"]["time_s"] - g1["speech"]["time_s"]) / g1["speech"]["time_s"]
         if g1["speech"]["time_s"] else float("nan"),
+        "completed_trials": sum(1 for r in paper_rows if r["success"]),
+        "fit_outcomes": {k: fits.count(k) for k in ("on", "dropped", "not_on")},
+        "utterances": {k: int(sum(r.get(k, 0) for r in paper_rows))
+                       for k in ("utterances", "near_misses", "out_of_grammar", "repetitions", "false_accepts",
+                                 "wrong_command_accepts", "reprompts", "pointing_failed")},
+        "false_accepts_per_trial": _mean([r.get("false_accepts", 0) for r in paper_rows]),
+        "false_accept_confirmations": (int(sum(c for c in confirm if c is not None))
+                                       if any(c is not None for c in confirm) else None),
         "recognition_accuracy": _mean([m["recognition_accuracy"] for m in banks.values()]),
         "recognition_accuracy_repeat": _mean([m["recognition_accuracy_repeat"] for m in banks.values()]),
+        "recognition_accuracy_reprompted": _mean([m.get("recognition_accuracy_reprompted", float("nan"))
+                                                  for m in banks.values()]),
+        "distractor_accept_rate": _mean([m.get("distractor_accept_rate", float("nan")) for m in banks.values()]),
         "personalisation": {
-            f"P{pid:02d}": {k: m[k] for k in ("A", "B_rad", "d_xy_m", "d_z_m", "calibrated", "adjusted") if k in m}
+            f"P{pid:02d}": {k: m[k] for k in ("A", "B_rad", "elev_A", "elev_B_rad", "d_xy_m", "d_z_m",
+                                              "calibrated", "adjusted") if k in m}
             for pid, m in banks.items() if "A" in m
         },
         "participants": [p.to_dict() for p in participants],
     }
-    summary["anova"] = mixed_anovas(rows)
+    summary["anova"] = mixed_anovas(paper_rows)
+    summary["anova_elevation"] = mixed_anovas(ext_rows)
     return summary
 
 
@@ -403,7 +635,8 @@ def plot_study(recs: Sequence[dict[str, Any]], out: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = [r["metrics"] | {"time_s": r["time_s"]} for r in recs]
+    rows = [r["metrics"] | {"time_s": r["time_s"]} for r in recs
+            if r["metrics"].get("cell") != "2e"]
     paths = []
     for key, ylabel, fname in (("corrections", "corrections per trial", "fig9_corrections.png"),
                                ("time_s", "task completion time [s]", "fig10_time.png")):
@@ -462,14 +695,37 @@ def comparison_markdown(s: dict[str, Any]) -> str:
         f"| ANOVA corrections, group | F(1, 10) = 10.011, p = 0.01 | "
         f"{_fmt_anova(an.get('corrections', {}).get('group'))} |",
         f"| ANOVA time, group | F(1, 10) = 4.945, p = 0.05 | {_fmt_anova(an.get('time_s', {}).get('group'))} |",
+        "| *extension (not in the paper)*: corrections reduced, group 2e (elevation) vs 1 | — | "
+        f"{pct(s.get('corrections_reduction_elevation'))} |",
+        "| *extension*: pointing time reduced, group 2e vs 1 | — | "
+        f"{pct(s.get('pointing_time_reduction_elevation'))} |",
+        "| *extension*: ANOVA corrections, group (1 vs 2e) | — | "
+        f"{_fmt_anova(s.get('anova_elevation', {}).get('corrections', {}).get('group'))} |",
         "",
-        "| group | modality | corrections | time [s] | success | rejected utterances |",
-        "|---|---|---|---|---|---|",
+        "| group | modality | corrections | time, completed trials [s] | completed | time, all [s] | success | "
+        "rejected utterances | false accepts |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for g, mods in s["groups"].items():
         for mod, v in mods.items():
             lines.append(f"| {g} | {mod} | {_fmt(v['corrections'], '.2f')} | {_fmt(v['time_s'], '.1f')} | "
-                         f"{pct(v['success_rate'])} | {_fmt(v['rejected_utterances'], '.2f')} |")
+                         f"{v.get('completed', 'n/a')}/{v['trials']} | {_fmt(v.get('time_all_s'), '.1f')} | "
+                         f"{pct(v['success_rate'])} | {_fmt(v['rejected_utterances'], '.2f')} | "
+                         f"{_fmt(v.get('false_accepts'), '.2f')} |")
+    lines.append("")
+    lines.append("Group 2e = group 2's participants with the elevation extension (same calibration samples, same "
+                 "trial seeds); its speech trials are group 2's.")
+    u = s.get("utterances", {})
+    fo = s.get("fit_outcomes", {})
+    conf = s.get("false_accept_confirmations")
+    lines.append(f"Utterances (cells 1 and 2): {u.get('utterances')} in all; {u.get('near_misses')} near-miss and "
+                 f"{u.get('out_of_grammar')} out-of-grammar phrases, {u.get('repetitions')} repetitions; "
+                 f"{u.get('false_accepts')} false accepts ("
+                 f"{'confirmations not counted: the session asks none' if conf is None else f'{conf} confirmed'}"
+                 f"), {u.get('wrong_command_accepts')} commands taken as another command, "
+                 f"{u.get('reprompts')} experimenter re-prompts, {u.get('pointing_failed')} pointing rays that "
+                 f"missed the shoe plane. Feet: {fo.get('on')} shoes on, {fo.get('dropped')} dropped (foot met the "
+                 f"shoe off its opening), {fo.get('not_on')} through the opening but not on.")
     lines.append("")
     lines.append(f"Recogniser: {pct(s['recognition_accuracy'])} of the participants' first-attempt renditions "
                  f"(and {pct(s['recognition_accuracy_repeat'])} of their louder, slower repeats) were recognised as "
@@ -481,5 +737,7 @@ def summary_json(s: dict[str, Any]) -> str:
     """The ``--json`` object: success_rate, groups, anova (plus the reductions)."""
     keep = {k: s[k] for k in ("success_rate", "groups", "anova", "corrections_reduction",
                               "corrections_reduction_pointing", "pointing_time_reduction", "group1_pointing_slower",
-                              "recognition_accuracy", "trials") if k in s}
+                              "recognition_accuracy", "trials", "anova_elevation", "corrections_reduction_elevation",
+                              "pointing_time_reduction_elevation", "utterances", "fit_outcomes",
+                              "false_accepts_per_trial", "false_accept_confirmations") if k in s}
     return json.dumps(keep, default=float)
