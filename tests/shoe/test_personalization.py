@@ -129,3 +129,43 @@ def test_profile_round_trip_and_invalid_profile(tmp_path: Path) -> None:
     store.write("bob", "shoe", {**mine.to_payload(), "d_xy_m": 0.9}, schema_version=1)  # beyond the limits
     got, msg = load_profile(store, "bob")
     assert got.offset == DeliveryOffset(0.4, 0.5) and msg and "safety limits" in msg
+
+
+def test_elevation_extension_fit_and_target_by_hand() -> None:
+    """The labelled extension beyond Algorithm 1: phi^c = C phi^u + D, and the corrected ray's target."""
+    import math
+
+    import numpy as np
+
+    from dressbot.tasks.shoe.personalization import Calibration, CalibrationRoutine, fit_elevation
+
+    c, d = fit_elevation([-0.2, -0.3, -0.4], [-0.3, -0.45, -0.6])  # exactly phi^c = 1.5 phi^u
+    assert c == pytest.approx(1.5) and d == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(InputError):
+        fit_elevation([-0.2, -0.2], [-0.3, -0.4])
+    # elbow at (1, 0, 0.5), forearm level in azimuth pi (towards -x) and 10 deg down; with C = 1,
+    # D = -10 deg the corrected ray goes 20 deg down and meets z = 0 at 0.5 / tan(20 deg) from the elbow
+    e = np.array([1.0, 0.0, 0.5])
+    w = e + np.array([-math.cos(math.radians(10)), 0.0, -math.sin(math.radians(10))]) * 0.3
+    cal = Calibration(ref_rad=math.pi, elev_b_rad=math.radians(-10.0), use_elevation=True)
+    th_u, th_c, p_c = cal.target(e, w, 0.0)
+    assert th_c == pytest.approx(math.pi)
+    np.testing.assert_allclose(p_c, [1.0 - 0.5 / math.tan(math.radians(20.0)), 0.0, 0.0], atol=1e-9)
+    # without use_elevation the paper's eq. (2) target at 0.5 / tan(10 deg)
+    _, _, p_paper = Calibration(ref_rad=math.pi, elev_b_rad=math.radians(-10.0)).target(e, w, 0.0)
+    assert p_paper[0] == pytest.approx(1.0 - 0.5 / math.tan(math.radians(10.0)))
+    # the routine records both pairs from the gesture and fits the elevation line with the azimuth one
+    r = CalibrationRoutine(("blue", "red", "green", "yellow"))
+    for y in (-0.3, -0.1, 0.1, 0.3):
+        shoe = np.array([0.0, y, 0.0])
+        wrist = e + 0.3 * (shoe + np.array([0.0, 0.0, 0.25]) - e) / np.linalg.norm(shoe - e)  # aims high
+        r.add_gesture(e, wrist, shoe)
+    cal2 = r.result()
+    assert cal2.elev_a != 1.0 or cal2.elev_b_rad != 0.0
+    for y in (-0.3, 0.3):
+        shoe = np.array([0.0, y, 0.0])
+        wrist = e + 0.3 * (shoe + np.array([0.0, 0.0, 0.25]) - e) / np.linalg.norm(shoe - e)
+        from dataclasses import replace
+
+        _, _, got = replace(cal2, use_elevation=True).target(e, wrist, 0.0)
+        assert np.linalg.norm(got - shoe) < 0.03  # the aim-high error is largely removed

@@ -140,7 +140,8 @@ class Participant:
 
     ``bias_rad`` (a constant azimuth turn of the aim) and ``gain`` (unused, 1) are kept for hand-made
     participants (``shoe assist``); the study draws none: the systematic pointing error comes from the
-    eye-fingertip mechanism (``stature_m``, ``dominant_eye``, ``eye_weight``, ``reach_fraction``).
+    eye-fingertip mechanism (``stature_m``, ``dominant_eye``, ``eye_weight``, ``reach_fraction``). The
+    defaults (a straight arm aimed from the shoulder) make a pointer whose forearm ray hits the target.
     """
 
     pid: int
@@ -160,8 +161,8 @@ class Participant:
     seed: int
     stature_m: float = 1.755
     dominant_eye: str = "right"
-    eye_weight: float = 1.0
-    reach_fraction: float = 0.95
+    eye_weight: float = 0.0
+    reach_fraction: float = 1.0
 
     @property
     def name(self) -> str:
@@ -239,35 +240,45 @@ EFFORT_LEVELS: tuple[tuple[float, float], ...] = ((0.0, 1.0), (6.0, 0.85), (12.0
 ORDINARY_LEVELS = 2
 
 
-def build_bank(p: Participant, utterances: tuple[str, ...], renditions: int, recognizer: Any,
-               rate_jitter: float = 0.1, pitch_jitter: int = 5) -> UtteranceBank:
-    """Prepare spoken versions of each utterance at each effort level and recognise them once.
+def render(p: Participant, text: str, level: int, n: int, rng: np.random.Generator, recognizer: Any,
+           rate_jitter: float = 0.1, pitch_jitter: int = 5) -> list[Rendition]:
+    """``n`` spoken versions of ``text`` at effort ``level``, each recognised once.
 
     Each rendition is synthesised in the participant's voice with the rate varied by up to
     ``rate_jitter`` (relative) and the pitch by up to ``pitch_jitter`` (nobody repeats a phrase
     identically), scaled by the effort level (:data:`EFFORT_LEVELS`), mixed with white room noise at the
-    participant's SNR (plus the level's increase), and run through the real recogniser. The study
-    replays these results (cached per run, not per trial).
+    participant's SNR (plus the level's increase), and run through the real recogniser.
     """
     from dressbot.hri.audio import add_noise
     from dressbot.hri.tts import synthesize
 
+    snr_up, rate_factor = EFFORT_LEVELS[level]
+    out: list[Rendition] = []
+    for _ in range(n):
+        rate = int(round(p.rate_wpm * rate_factor * (1.0 + rate_jitter * float(rng.uniform(-1, 1)))))
+        pitch = int(np.clip(p.pitch + int(rng.integers(-pitch_jitter, pitch_jitter + 1)), 0, 99))
+        clean = synthesize(text, voice=p.voice, rate_wpm=rate, pitch=pitch)
+        rec = recognizer.recognize(add_noise(clean, p.snr_db + snr_up, rng))
+        out.append((rec.tag if rec.accepted else None, clean.duration_s))
+    return out
+
+
+def build_bank(p: Participant, utterances: tuple[str, ...], renditions: int, recognizer: Any) -> UtteranceBank:
+    """Prepare spoken versions of the utterances and recognise them once (:func:`render`).
+
+    Commands: ``renditions`` at each ordinary effort level (:data:`ORDINARY_LEVELS`); their near-miss
+    variants and the out-of-grammar remarks: ``max(1, renditions // 2)`` at the first level (said once,
+    never repeated). The re-prompted level is rendered on demand by :class:`SimulatedUser` (rare: only
+    a command rejected ``reprompt_after`` times in a row needs it). The study replays these results
+    (cached per run, not per trial).
+    """
     bank: UtteranceBank = {}
     rng = substream(p.seed, "room_noise")
+    for text in utterances:
+        bank[text] = [render(p, text, lv, renditions, rng, recognizer) for lv in range(ORDINARY_LEVELS)]
     distractors = [NEAR_MISS_OF[t] for t in utterances if t in NEAR_MISS_OF] + list(OUT_OF_GRAMMAR)
-    for text in (*utterances, *distractors):
-        levels: list[list[Rendition]] = []
-        efforts = EFFORT_LEVELS if text in utterances else EFFORT_LEVELS[:1]  # distractors: said once
-        for snr_up, rate_factor in efforts:
-            out: list[Rendition] = []
-            for _ in range(renditions):
-                rate = int(round(p.rate_wpm * rate_factor * (1.0 + rate_jitter * float(rng.uniform(-1, 1)))))
-                pitch = int(np.clip(p.pitch + int(rng.integers(-pitch_jitter, pitch_jitter + 1)), 0, 99))
-                clean = synthesize(text, voice=p.voice, rate_wpm=rate, pitch=pitch)
-                rec = recognizer.recognize(add_noise(clean, p.snr_db + snr_up, rng))
-                out.append((rec.tag if rec.accepted else None, clean.duration_s))
-            levels.append(out)
-        bank[text] = levels
+    for text in distractors:
+        bank[text] = [render(p, text, 0, max(1, renditions // 2), rng, recognizer)]
     return bank
 
 
@@ -453,13 +464,16 @@ class SimulatedUser:
         if react:
             self.pass_time(session, self.reaction_s())
         levels = self.bank[text]
-        if intended is None:
-            level = 0
-        elif text == self._last_text:
-            reachable = len(levels) if self._reprompted == text else min(ORDINARY_LEVELS, len(levels))
+        level = 0
+        if intended is not None and text == self._last_text:
+            reachable = len(EFFORT_LEVELS) if self._reprompted == text else ORDINARY_LEVELS
             level = min(self._repeats, reachable - 1)
-        else:
-            level = 0
+        if level >= len(levels):  # the re-prompted effort: rendered now, deterministically per utterance
+            from dressbot.hri.speech import shared_recognizer
+
+            n = max(1, len(levels[0]))
+            levels.append(render(self.p, text, level, n, substream(self.p.seed, f"reprompt/{text}"),
+                                 shared_recognizer()))
         reps = levels[level]
         tag, dur = reps[int(self.rng.integers(len(reps)))]
         self.stats.utterances += 1

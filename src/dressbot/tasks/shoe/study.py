@@ -104,8 +104,6 @@ def _prepare(spec: TrialSpec) -> TrialResult:
     metrics["recognition_accuracy"] = float(np.mean(first))
     metrics["recognition_accuracy_repeat"] = float(np.mean(
         [tag == _tag_of(text) for text in utts for tag, _ in bank[text][ORDINARY_LEVELS - 1]]))
-    metrics["recognition_accuracy_reprompted"] = float(np.mean(
-        [tag == _tag_of(text) for text in utts for tag, _ in bank[text][-1]]))
     distract = [t for t in bank if t not in utts]
     metrics["distractor_accept_rate"] = float(np.mean(
         [tag is not None for t in distract for tag, _ in bank[t][0]])) if distract else float("nan")
@@ -579,8 +577,6 @@ def summarize(recs: Sequence[dict[str, Any]], participants: Sequence[Participant
                                        if any(c is not None for c in confirm) else None),
         "recognition_accuracy": _mean([m["recognition_accuracy"] for m in banks.values()]),
         "recognition_accuracy_repeat": _mean([m["recognition_accuracy_repeat"] for m in banks.values()]),
-        "recognition_accuracy_reprompted": _mean([m.get("recognition_accuracy_reprompted", float("nan"))
-                                                  for m in banks.values()]),
         "distractor_accept_rate": _mean([m.get("distractor_accept_rate", float("nan")) for m in banks.values()]),
         "personalisation": {
             f"P{pid:02d}": {k: m[k] for k in ("A", "B_rad", "elev_A", "elev_B_rad", "d_xy_m", "d_z_m",
