@@ -201,7 +201,8 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the final state, profile and events as JSON")
     p.set_defaults(func=_assist)
     p = sub.add_parser("study", help="simulated 12-participant user study of §IV (mixed ANOVA, plots)")
-    p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick")
+    p.add_argument("--profile", choices=("tiny", "quick", "full", "dist"), default="quick",
+                   help="dist: 1 rendition per utterance, kinematic WAM (the per-study size for --studies)")
     p.add_argument("--out", default="out/shoe", help="output directory (default out/shoe)")
     p.add_argument("--seed", type=int, default=2019)
     p.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")

@@ -365,11 +365,11 @@ class SimulatedUser:
     def _skeleton(self) -> Any:
         from dressbot.humans.skeleton import skeleton_from_points
 
-        key = self.q.tobytes() + (b"g" if self.gesture is not None else b"")
+        g = self.gesture
+        key = self.q.tobytes() + (g.elbow.tobytes() + g.wrist.tobytes() + g.fingertip.tobytes() if g is not None else b"")
         if self._sk_cache is None or self._sk_cache[0] != key:
             pts = self.body.points(self.q)
-            if self.gesture is not None:  # the pointing arm is where the gesture model put it
-                g = self.gesture
+            if g is not None:  # the pointing arm is where the gesture model put it
                 pts = {**pts, "right_elbow": g.elbow, "right_wrist": g.wrist, "right_hand": g.hand,
                        "right_fingertip": g.fingertip, "right_thumb": g.hand}
             self._sk_cache = (key, skeleton_from_points(pts).transformed(self._T_robot_world))

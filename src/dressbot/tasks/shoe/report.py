@@ -31,14 +31,22 @@ def comparison_rows(s: dict[str, Any]) -> list[ComparisonRow]:
     """Rows of the paper-vs-ours table; every ``ours_value`` is a number of ``s`` (None when undefined)."""
     rows = [
         ComparisonRow("task success, all trials (§V)", "97.5 %", _pct(s["success_rate"]), _num(s["success_rate"]),
-                      "failures are dropped shoes (foot placement) and utterances never recognised"),
+                      "failures: shoes dropped when the foot met the shoe off its opening (foot-shoe geometry), "
+                      "utterances never recognised"),
         ComparisonRow("corrections reduced by personalisation, group 2 vs 1 (Fig. 9)", "79.2 %",
                       _pct(s["corrections_reduction"]), _num(s["corrections_reduction"]),
                       "corrections come from wrong shoes picked after pointing or misrecognised colours"),
         ComparisonRow("pointing-trial time reduced by personalisation (Fig. 10)", "23.3 %",
                       _pct(s["pointing_time_reduction"]), _num(s["pointing_time_reduction"]), ""),
         ComparisonRow("group 1: pointing slower than speech (Fig. 10)", "24.2 %",
-                      _pct(s["group1_pointing_slower"]), _num(s["group1_pointing_slower"]), ""),
+                      _pct(s["group1_pointing_slower"]), _num(s["group1_pointing_slower"]),
+                      "times over completed trials only"),
+        ComparisonRow("extension, not in the paper: corrections reduced, elevation calibration (2e) vs 1", "—",
+                      _pct(s.get("corrections_reduction_elevation")), _num(s.get("corrections_reduction_elevation")),
+                      "group 2's participants, Algorithm 1 plus an elevation line, same samples and trial seeds"),
+        ComparisonRow("false accepts per trial (near-miss / out-of-grammar phrases accepted)", "—",
+                      _fmt(s.get("false_accepts_per_trial")), _num(s.get("false_accepts_per_trial")),
+                      "participants say near misses 10 %, remarks 5 %, repeats 5 % of commands (our choice)"),
     ]
     for dv, factor, paper in (("corrections", "modality", "F(1, 10) = 5.022, p = 0.049"),
                               ("corrections", "group", "F(1, 10) = 10.011, p = 0.01"),
@@ -73,7 +81,9 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
         + "; every command "
         "is espeak-ng speech in the participant's voice, with room noise, through the real pocketsphinx "
         "recogniser with out-of-grammar rejection; pointing goes through the simulated Kinect 2 skeleton, "
-        "eqs. (1)-(3) and the participant's calibration.",
+        "eqs. (1)-(3) and the participant's calibration. People point as people do: the fingertip on the "
+        "line from an aiming origin between shoulder and dominant eye to the shoe, the robot reading the "
+        "elbow-wrist ray; the shoe hangs on its ribbon and is on when the foot capsule ends inside it.",
         f"Corrections per trial: group 1 {_fmt(g['1']['speech']['corrections'])} (speech) / "
         f"{_fmt(g['1']['pointing']['corrections'])} (pointing), group 2 {_fmt(g['2']['speech']['corrections'])} / "
         f"{_fmt(g['2']['pointing']['corrections'])}.",

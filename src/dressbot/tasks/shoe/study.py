@@ -83,7 +83,11 @@ class StudyProfile:
 
 PROFILES: dict[str, StudyProfile] = {
     "tiny": StudyProfile(participants=2, trials=1, renditions=1),
-    "quick": StudyProfile(participants=12, trials=5, renditions=3),
+    # quick: 2 renditions (3 before issue 16) so that the added near-miss phrases and the 2e trials keep
+    # the quick profile's cost (docs/shoe.md)
+    "quick": StudyProfile(participants=12, trials=5, renditions=2),
+    # dist: one study of many for `--studies N` (one rendition per utterance and effort level, kinematic WAM)
+    "dist": StudyProfile(participants=12, trials=5, renditions=1, robot="kinematic"),
     "full": StudyProfile(participants=12, trials=5, renditions=6),
 }
 
