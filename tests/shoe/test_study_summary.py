@@ -16,8 +16,8 @@ def _rec(pid: str, group: int, modality: str, time_s: float, ok: bool, correctio
     return {"success": ok, "time_s": time_s,
             "metrics": {"participant": pid, "group": group, "modality": modality, "cell": cell,
                         "calibration_mode": calibration, "corrections": corrections, "S_i": 1.0 if ok else 0.5,
-                        "rejected": 0, "false_accepts": false_accepts, "fit_outcomes": ["on", "on" if ok else "dropped"],
-                        "utterances": 10}}
+                        "rejected": 0, "false_accepts": false_accepts,
+                        "fit_outcomes": ["on", "on" if ok else "dropped"], "utterances": 10}}
 
 
 def _records() -> list[dict[str, Any]]:

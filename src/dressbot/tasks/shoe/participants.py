@@ -366,7 +366,7 @@ class SimulatedUser:
         from dressbot.humans.skeleton import skeleton_from_points
 
         g = self.gesture
-        key = self.q.tobytes() + (g.elbow.tobytes() + g.wrist.tobytes() + g.fingertip.tobytes() if g is not None else b"")
+        key = self.q.tobytes() + (np.r_[g.elbow, g.wrist, g.fingertip].tobytes() if g is not None else b"")
         if self._sk_cache is None or self._sk_cache[0] != key:
             pts = self.body.points(self.q)
             if g is not None:  # the pointing arm is where the gesture model put it
