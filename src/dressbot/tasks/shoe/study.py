@@ -425,18 +425,44 @@ def run_studies(out_dir: Path, n_studies: int, profile: str = "quick", seed: int
     n_held = n_studies if held_out is None else held_out
     held = [HELD_OUT_STUDY_SEED + i for i in range(n_held) if HELD_OUT_STUDY_SEED + i not in dev]
     shoes, shoe_source = locate_shoes()
-    runs = _run_seeds(out, prof, dev + held, shoes, n_workers, progress)
     per: dict[int, dict[str, Any]] = {}
-    with (out / "studies.jsonl").open("w", encoding="utf-8") as fh:
-        for sd, (recs, people, banks) in runs.items():
-            summ = _finite(summarize(recs, people, banks))
-            short = {k: v for k, v in summ.items() if k not in ("participants", "personalisation")}
-            per[sd] = summ
-            fh.write(json.dumps({"seed": sd, "held_out": sd in held, **short}, default=float) + "\n")
-    res: dict[str, Any] = {"profile": profile, "robot": prof.robot, "dev_seeds": dev, "held_out_seeds": held,
+    done_path = out / "studies.jsonl"
+    if done_path.exists():  # resume: studies summarised by an earlier, interrupted run of this command
+        for line in done_path.read_text(encoding="utf-8").splitlines():
+            rec = json.loads(line)
+            if int(rec["seed"]) in dev + held:
+                per[int(rec["seed"])] = rec
+    # dev and held-out seeds interleaved, so an interrupted run has some of each
+    order = sorted(dev + held, key=lambda sd: ((dev.index(sd) + 0.5) / len(dev)) if sd in dev
+                   else ((held.index(sd) + 0.5) / len(held)))
+    todo = [sd for sd in order if sd not in per]
+    # a few studies at a time (each batch parallel over the trial backend): an interrupted run keeps the
+    # studies already finished, and the distribution is written after every batch
+    for i in range(0, len(todo), STUDIES_PER_BATCH):
+        batch = todo[i:i + STUDIES_PER_BATCH]
+        runs = _run_seeds(out, prof, batch, shoes, n_workers, progress)
+        with done_path.open("a", encoding="utf-8") as fh:
+            for sd, (recs, people, banks) in runs.items():
+                summ = _finite(summarize(recs, people, banks))
+                short = {k: v for k, v in summ.items() if k not in ("participants", "personalisation")}
+                per[sd] = {"seed": sd, "held_out": sd in held, **short}
+                fh.write(json.dumps(per[sd], default=float) + "\n")
+        _write_distribution(out, profile, prof, dev, held, per, shoe_source)
+    return _write_distribution(out, profile, prof, dev, held, per, shoe_source)
+
+
+#: study seeds run together by :func:`run_studies`
+STUDIES_PER_BATCH = 2
+
+
+def _write_distribution(out: Path, profile: str, prof: StudyProfile, dev: list[int], held: list[int],
+                        per: dict[int, dict[str, Any]], shoe_source: str) -> dict[str, Any]:
+    res: dict[str, Any] = {"profile": profile, "robot": prof.robot, "dev_seeds": [sd for sd in dev if sd in per],
+                           "held_out_seeds": [sd for sd in held if sd in per],
+                           "seeds_asked": {"dev": dev, "held_out": held},
                            "shoe_positions": {"source": shoe_source}, "paper": PAPER}
     for name, sds in (("dev", dev), ("held_out", held)):
-        effects = [effect_values(per[sd]) for sd in sds]
+        effects = [effect_values(per[sd]) for sd in sds if sd in per]
         keys = effects[0].keys() if effects else ()
         res[name] = {k: distribution([e[k] for e in effects]) for k in keys}
     write_json(out / "distribution.json", _finite(res))

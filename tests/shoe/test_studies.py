@@ -1,0 +1,49 @@
+"""``run_studies``: batches of study seeds, dev and held-out apart, resume (the trials are stubbed)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from dressbot.tasks.shoe import study
+from dressbot.tasks.shoe.participants import make_participants
+
+from test_study_summary import _records
+
+
+def _fake_run_seeds(calls: list[list[int]]):  # type: ignore[no-untyped-def]
+    def run(out: Path, prof: Any, seeds: list[int], shoes: Any, n_workers: Any, progress: bool) -> dict[int, Any]:
+        calls.append(list(seeds))
+        res = {}
+        for sd in seeds:
+            recs = _records()
+            for r in recs:  # study seed s: group 1's pointing trials take s seconds longer
+                if r["metrics"]["group"] == 1 and r["metrics"]["modality"] == "pointing":
+                    r["time_s"] += sd % 100
+            res[sd] = (recs, make_participants(sd, 4), {})
+        return res
+    return run
+
+
+def test_run_studies_batches_dev_and_held_out(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[list[int]] = []
+    monkeypatch.setattr(study, "_run_seeds", _fake_run_seeds(calls))
+    monkeypatch.setattr(study, "locate_shoes", lambda: ({}, "config"))
+    res = study.run_studies(tmp_path, 3, profile="tiny", seed=10, held_out=2)
+    assert res["dev_seeds"] == [10, 11, 12] and res["held_out_seeds"] == [1000, 1001]
+    assert sorted(s for c in calls for s in c) == [10, 11, 12, 1000, 1001]
+    assert all(len(c) <= study.STUDIES_PER_BATCH for c in calls)
+    # group 1 pointing, completed trials: (100 + 101) / 2 + seed offset -> median over dev seeds 10, 11, 12
+    d = res["dev"]["time_completed_s_1_pointing"]
+    assert d["n"] == 3 and d["median"] == pytest.approx(100.5 + 11)
+    assert res["held_out"]["time_completed_s_1_pointing"]["median"] == pytest.approx(100.5 + 0.5)
+    lines = [json.loads(x) for x in (tmp_path / "studies.jsonl").read_text().splitlines()]
+    assert {x["seed"]: x["held_out"] for x in lines} == {10: False, 11: False, 12: False, 1000: True, 1001: True}
+    assert "| task success |" in (tmp_path / "distribution.md").read_text()
+    # resume: nothing is run again
+    calls.clear()
+    again = study.run_studies(tmp_path, 3, profile="tiny", seed=10, held_out=2)
+    assert calls == [] and again["dev"] == res["dev"]
