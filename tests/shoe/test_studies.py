@@ -7,11 +7,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from test_study_summary import _records
 
 from dressbot.tasks.shoe import study
 from dressbot.tasks.shoe.participants import make_participants
-
-from test_study_summary import _records
 
 
 def _fake_run_seeds(calls: list[list[int]]):  # type: ignore[no-untyped-def]
