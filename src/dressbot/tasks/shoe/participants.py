@@ -195,8 +195,10 @@ def make_participants(seed: int, n: int = 12, model: ParticipantModel | None = N
             rate_wpm=int(rng.integers(m.rate_range_wpm[0], m.rate_range_wpm[1] + 1)),
             pitch=int(rng.integers(35, 66)),
             snr_db=float(rng.uniform(*m.snr_range_db)),
-            bias_rad=0.0,
-            gain=1.0,
+            # the former azimuth bias N(0, 8 deg) and gain U(0.85, 1.15) are still drawn and discarded, so the
+            # other traits of each participant (rate, SNR, preferences, ...) stay those of earlier runs
+            bias_rad=0.0 * float(rng.normal(0.0, 8.0)),
+            gain=1.0 + 0.0 * float(rng.uniform(0.85, 1.15)),
             scatter_rad=math.radians(float(rng.uniform(*m.pointing_scatter_range_deg))),
             preferred_dxy_m=float(rng.uniform(*m.preferred_dxy_range_m)),
             preferred_dz_m=float(rng.uniform(*m.preferred_dz_range_m)),
