@@ -61,6 +61,9 @@ def test_robot_flag_and_its_aliases(flags: list[str], robot: str) -> None:
         if cmd == "study" and "--sim" in flags:
             continue
         args = parser.parse_args([cmd, *flags])
+        if cmd == "study" and not flags:  # the study's default is the profile's robot (quick: kinematic)
+            assert args.robot is None
+            continue
         assert args.robot == robot and robot_choice(args.robot) in ("sim", "kinematic")
     assert robot_choice("mujoco") == "sim"
     with pytest.raises(InputError, match="robot"):

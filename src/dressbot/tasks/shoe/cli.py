@@ -175,8 +175,8 @@ def _tlx(args: argparse.Namespace) -> int:
     return 0
 
 
-def _robot_flag(p: argparse.ArgumentParser, help_text: str) -> None:
-    p.add_argument("--robot", choices=("sim", "kinematic", "mujoco"), default="sim",
+def _robot_flag(p: argparse.ArgumentParser, help_text: str, default: str | None = "sim") -> None:
+    p.add_argument("--robot", choices=("sim", "kinematic", "mujoco"), default=default,
                    help=help_text + " ('mujoco' is an alias of 'sim')")
 
 
@@ -201,13 +201,14 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the final state, profile and events as JSON")
     p.set_defaults(func=_assist)
     p = sub.add_parser("study", help="simulated 12-participant user study of §IV (mixed ANOVA, plots)")
-    p.add_argument("--profile", choices=("tiny", "quick", "full", "dist"), default="quick",
-                   help="dist: 1 rendition per utterance, kinematic WAM (the per-study size for --studies)")
+    p.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick",
+                   help="quick: 1 rendition per utterance, kinematic WAM (also each study of --studies); "
+                        "full: 6 renditions, MuJoCo WAM")
     p.add_argument("--out", default="out/shoe", help="output directory (default out/shoe)")
     p.add_argument("--seed", type=int, default=2019)
     p.add_argument("--workers", type=int, default=None, help="processes (default: CPU count)")
-    _robot_flag(p, "WAM backend of the trials (default sim: IK, joint moves, grasp in the MuJoCo scene; "
-                   "kinematic: the same moves without arm dynamics)")
+    _robot_flag(p, "WAM backend of the trials (default: the profile's; sim: IK, joint moves, grasp in the MuJoCo "
+                   "scene; kinematic: the same moves without arm dynamics)", default=None)
     p.add_argument("--studies", type=int, default=None,
                    help="run N development study seeds (--seed, --seed+1, ...) plus held-out seeds 1000+ and "
                         "report each effect as a median with 95 %% interval (writes distribution.md)")

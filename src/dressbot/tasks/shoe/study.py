@@ -83,11 +83,11 @@ class StudyProfile:
 
 PROFILES: dict[str, StudyProfile] = {
     "tiny": StudyProfile(participants=2, trials=1, renditions=1),
-    # quick: 2 renditions (3 before issue 16) so that the added near-miss phrases and the 2e trials keep
-    # the quick profile's cost (docs/shoe.md)
-    "quick": StudyProfile(participants=12, trials=5, renditions=2),
-    # dist: one study of many for `--studies N` (one rendition per utterance and effort level, kinematic WAM)
-    "dist": StudyProfile(participants=12, trials=5, renditions=1, robot="kinematic"),
+    # quick: 1 rendition per utterance and effort level (3 before issue 16) and the kinematic WAM (sim
+    # before), to keep the quick profile's cost: the near-miss phrases, the 2e trials and the wrong picks
+    # of eye-fingertip pointers would have made the MuJoCo quick study ~1.6x slower (docs/shoe.md). It is
+    # also the size of each study of `--studies N`. `--robot sim` or the full profile run the MuJoCo WAM.
+    "quick": StudyProfile(participants=12, trials=5, renditions=1, robot="kinematic"),
     "full": StudyProfile(participants=12, trials=5, renditions=6),
 }
 
