@@ -1,11 +1,12 @@
 """Simulated participants of the seed 002 user study (§IV-B) and the user that acts them out.
 
-Each participant has a stated, seeded set of personal traits (:class:`Participant`): a pointing habit
-(angular bias, gain and scatter of the elbow->wrist ray), a speaking style (espeak-ng voice, rate, pitch
-and the room's signal-to-noise ratio, so every command goes through the real recogniser), a preferred
-delivery offset and foot-placement precision, and reaction times. None of these values comes from the
-paper (it reports none); the distributions are documented in docs/shoe.md and were fixed before the
-study was run.
+Each participant has a stated, seeded set of personal traits (:class:`Participant`): a body (stature,
+dominant eye) and a pointing strategy (aiming origin between shoulder and eye, reach, motor scatter;
+``tasks.shoe.gesture``), a speaking style (espeak-ng voice, rate, pitch and the room's signal-to-noise
+ratio, so every command goes through the real recogniser) with near misses, remarks and repetitions, a
+preferred delivery offset and foot-placement precision (``tasks.shoe.shoe_fit``), and reaction times.
+The paper reports none of these values; the distributions, their sources and the dates they were fixed
+are in docs/shoe.md, all fixed before the study was run.
 
 :class:`SimulatedUser` drives an :class:`~dressbot.tasks.shoe.session.AssistantSession`: it poses the
 seated body model (``dressbot.humans.SeatedUser``), streams its Kinect 2 skeleton through the simulated
