@@ -2,7 +2,7 @@
 
 An episode is one Table I trial (the same initial condition as ``dressbot glove run --seed S``): Baxter
 holds nothing, the glove lies on the hand, both arms start at their park poses. Actions drive Baxter's two
-arms; the episode succeeds by the trial's own criterion (``tasks.glove.primitives.success``: every glove
+arms; the episode succeeds by the trial's own criterion (``tasks.glove.scoring.success``: every glove
 finger on its own finger and every skeleton point within the success tolerance of its target), read
 through the trial's evaluation oracle. The task's own controller is seed 000's Algorithm 1 with its
 primitives (``method="ours"``) or either baseline.
@@ -18,7 +18,7 @@ from dressbot.sim.interfaces import CameraInterface, Robot
 from dressbot.tasks.glove.backend import ARMS, BAXTER_ARM
 from dressbot.tasks.glove.config import GloveTaskConfig
 from dressbot.tasks.glove.hand import make_hand
-from dressbot.tasks.glove.primitives import success
+from dressbot.tasks.glove.scoring import success
 from dressbot.tasks.glove.trial import METHODS, make_scenario, run_baseline_1, run_baseline_2, run_ours
 from dressbot.tasks.glove.world import GloveWorld
 
@@ -39,7 +39,7 @@ class GloveEpisode:
         self.camera: CameraInterface | None = self.world.rig.camera
 
     def evaluate(self, with_error: bool) -> tuple[bool, float, str]:
-        """Success by ``tasks.glove.primitives.success``; the error is the sum of the skeleton points'
+        """Success by ``tasks.glove.scoring.success``; the error is the sum of the skeleton points'
         distances from their targets [m]. Without ``with_error``, a glove whose fingers are not all on their
         own fingers is not a success and the distances are not computed (they cost more than a step)."""
         model = self.world.oracle.for_evaluation
