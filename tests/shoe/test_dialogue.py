@@ -30,9 +30,21 @@ from dressbot.usermodel.store import ProfileStore
     (0.8, float("nan"), False),
     (0.9995, 0.999, False),
 ])
-def test_policy_skips_only_above_its_confidence(threshold: float | None, confidence: float | None,
-                                                skips: bool) -> None:
+def test_policy_skips_only_above_its_confidence(monkeypatch: pytest.MonkeyPatch, threshold: float | None,
+                                                confidence: float | None, skips: bool) -> None:
+    from dressbot.hri import speech
+
+    # the policy's own threshold, with no recogniser floor (the floor is tested below)
+    monkeypatch.setattr(speech, "SKIP_CONFIRMATION_MIN_CONFIDENCE", None, raising=False)
     assert ConfirmationPolicy(threshold).skips(confidence) is skips
+
+
+def test_the_shipped_recogniser_floor_allows_no_skipping() -> None:
+    from dressbot.hri import speech
+
+    # docs/shoe.md: the ROC justifies skipping at no confidence level, so the floor is 1.0
+    assert speech.SKIP_CONFIRMATION_MIN_CONFIDENCE == 1.0
+    assert not ConfirmationPolicy(0.5).skips(0.999)
 
 
 @pytest.mark.parametrize("floor", [None, 0.97])

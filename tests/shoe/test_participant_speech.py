@@ -16,7 +16,7 @@ from dressbot.tasks.shoe.participants import NEAR_MISS_OF, Participant, Particip
 class _Log:
     rejected_inputs: int = 0
     events: list[Any] = field(default_factory=list)
-    confirmations_requested: int = 0
+    confirmations_asked: int = 0
 
 
 class _Session:
@@ -39,7 +39,7 @@ class _Session:
         if cmd is None:
             self.log.rejected_inputs += 1
         elif self.confirm:
-            self.log.confirmations_requested += 1
+            self.log.confirmations_asked += 1
 
 
 def _user(bank: dict[str, Any], **rates: float) -> SimulatedUser:

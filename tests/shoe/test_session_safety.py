@@ -268,13 +268,18 @@ def test_typed_and_low_confidence_commands_are_read_back() -> None:
     assert s.fsm.pending is not None and s.robot.grasps == [] and s.log.confirmations_asked == 2
 
 
-def test_a_users_policy_skips_the_read_back_above_its_confidence(tmp_path: Path) -> None:
+def test_a_users_policy_skips_the_read_back_above_its_confidence(tmp_path: Path,
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    from dressbot.hri import speech
+
+    # the session's use of a policy, with no recogniser floor (the shipped floor, 1.0, allows no skipping)
+    monkeypatch.setattr(speech, "SKIP_CONFIRMATION_MIN_CONFIDENCE", None, raising=False)
     store = ProfileStore(tmp_path / "p.db")
     save_policy(store, "ana", ConfirmationPolicy(0.8))
     s, backend, _ = make(store=store, user="ana")
     assert s.policy == ConfirmationPolicy(0.8)
     say(s, "begin")
-    s.handle_command(cmd("take the red shoe"), confidence=0.999)  # above ana's 0.8 and any recogniser floor
+    s.handle_command(cmd("take the red shoe"), confidence=0.999)  # above ana's 0.8
     assert s.fsm.pending is None and s.fsm.holding == "red" and s.log.confirmations_skipped == 1
     s.handle_command(cmd("dress me"), confidence=0.5)
     assert s.fsm.pending is not None and s.state is State.PICK

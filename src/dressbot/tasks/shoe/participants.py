@@ -292,7 +292,7 @@ class UserStats:
     ``false_accepts``: near-miss or out-of-grammar utterances the recogniser accepted as a command;
     ``wrong_command_accepts``: commands accepted as a different command; ``false_accept_confirmations``:
     of the false accepts, those the assistant answered with a confirmation question instead of acting
-    (read from ``session.log.confirmations_requested`` when the session counts confirmations; None when
+    (read from ``session.log.confirmations_asked`` when the session counts confirmations; None when
     it does not).
     """
 
@@ -483,12 +483,12 @@ class SimulatedUser:
         self.pass_time(session, dur + self.ENDPOINT_LATENCY_S)
         cmd = command_for_tag(tag) if tag is not None else None
         rejected_before = session.log.rejected_inputs
-        conf_before = getattr(session.log, "confirmations_requested", None)
+        conf_before = getattr(session.log, "confirmations_asked", None)
         out = session.handle_command(cmd, heard=text)
         if intended is None:
             if cmd is not None:
                 self.stats.false_accepts += 1
-                conf_after = getattr(session.log, "confirmations_requested", None)
+                conf_after = getattr(session.log, "confirmations_asked", None)
                 if isinstance(conf_before, int) and isinstance(conf_after, int):
                     self.stats.false_accept_confirmations = (self.stats.false_accept_confirmations or 0) + \
                         int(conf_after > conf_before)
