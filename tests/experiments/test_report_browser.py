@@ -28,7 +28,7 @@ def _scene(ending: str):
 
     def run(rec):
         b = SceneBuilder()
-        b.add_robot("baxter")
+        b.add_robot("baxter", pos=(0.0, 0.0, 0.93))  # on its pedestal: on the floor the arm hits it
         robot = MujocoRobot(b.build(), "baxter", control_period_s=0.02)
         for _ in range(60):
             robot.arm("left").command_joint_velocities(np.array([0.3, 0.0, 0.0, 0.4, 0.0, 0.0, 0.0]))

@@ -42,8 +42,10 @@ def test_sleeve_geometry_follows_the_tshirt_parameters() -> None:
     p = TShirtParams()
     s = FlexSleeve.from_tshirt(p.armhole_radius_m, p.hang_m)
     assert s.length_m == pytest.approx(2 * p.hang_m) and s.armhole_radius_m == p.armhole_radius_m
-    # the grasp points are where the rim is hang_m above the centre: acos(0.07 / 0.075) = 21 deg
-    assert s.grasp_angle == pytest.approx(math.degrees(math.acos(p.hang_m / p.armhole_radius_m)))
+    # the grasp points are where the rim is hang_m above the centre (acos(0.07 / 0.075) = 21 deg), or, for a
+    # hang of a radius or more (the shoulder strap, 0.10 m), the vertices beside the top (30 deg at 12)
+    assert p.hang_m >= p.armhole_radius_m and s.grasp_angle == pytest.approx(360.0 / s.n_around)
+    assert FlexSleeve.from_tshirt(0.075, 0.07).grasp_angle == pytest.approx(math.degrees(math.acos(0.07 / 0.075)))
     # 12 around (30 deg apart): the vertices at 60 and 120 deg, either side of the top (90 deg)
     assert list(s.grasp_vertices()) == [2, 4]
     with pytest.raises(InputError, match="one vertex"):

@@ -4,7 +4,7 @@ motion, and no garment writes from task code."""
 
 from __future__ import annotations
 
-import inspect
+import sys
 from typing import NamedTuple
 
 import numpy as np
@@ -191,7 +191,7 @@ def test_task_code_never_writes_the_glove(monkeypatch, method, params):
         original = getattr(cls, name)
 
         def spy(self, *args, _original=original, **kwargs):
-            callers.add(inspect.stack()[1].frame.f_globals["__name__"])
+            callers.add(sys._getframe(1).f_globals["__name__"])
             return _original(self, *args, **kwargs)
 
         monkeypatch.setattr(cls, name, spy)
@@ -199,7 +199,7 @@ def test_task_code_never_writes_the_glove(monkeypatch, method, params):
     original_advance = GloveCoupling.advance
 
     def advance_spy(self, *args, **kwargs):
-        advanced_by.add(inspect.stack()[1].frame.f_globals["__name__"])
+        advanced_by.add(sys._getframe(1).f_globals["__name__"])
         return original_advance(self, *args, **kwargs)
 
     monkeypatch.setattr(GloveCoupling, "advance", advance_spy)
@@ -233,7 +233,7 @@ def test_image_perception_reads_no_ground_truth_and_counts_its_fallbacks(monkeyp
         original = getattr(GloveModel, name)
 
         def spy(self, *args, _original=original, **kwargs):
-            callers.add(inspect.stack()[1].frame.f_globals["__name__"])
+            callers.add(sys._getframe(1).f_globals["__name__"])
             return _original(self, *args, **kwargs)
 
         monkeypatch.setattr(GloveModel, name, spy)

@@ -81,7 +81,11 @@ class FlexSleeve:
         """The grasp points' angle from the top of the rim [deg] (see ``grasp_angle_deg``)."""
         if self.grasp_angle_deg is not None:
             return self.grasp_angle_deg
-        return math.degrees(math.acos(min(1.0, self.hang_m / self.armhole_radius_m)))
+        # where the rim is hang_m above the centre; a hang of a radius or more (the T-shirt's shoulder strap,
+        # 0.10 m over a 0.075 m armhole) puts the grasp above the rim: the two vertices beside the top
+        if self.hang_m >= self.armhole_radius_m:
+            return 360.0 / self.n_around
+        return math.degrees(math.acos(self.hang_m / self.armhole_radius_m))
 
     @classmethod
     def from_tshirt(cls, armhole_radius_m: float, hang_m: float, **resolution: int) -> FlexSleeve:

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from dressbot.core.errors import SafetyStop
 from dressbot.core.io import write_json
 from dressbot.core.rng import substream
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, write_table
@@ -238,8 +239,13 @@ def _trial(spec: TrialSpec) -> TrialResult:
     user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
     delivered = 0
     not_held = 0
+    safety_stop = ""
     for shoe in ("blue", "green"):
-        ok = user.deliver(session, shoe, modality)
+        try:
+            ok = user.deliver(session, shoe, modality)
+        except SafetyStop as exc:  # the robot's monitor stopped the arm (e.g. contact): the trial ends here
+            safety_stop = str(exc)
+            break
         held = bool(motion.releases) and motion.releases[-1] is GraspStatus.HOLDING  # the gripper's report
         if ok and (not held or motion.released_bodies[-1] != shoe):  # released_bodies: the oracle's truth
             ok = False  # the gripper did not carry this shoe to the foot
@@ -268,6 +274,7 @@ def _trial(spec: TrialSpec) -> TrialResult:
             "tracking_error_max_m": float(max(motion.tracking_errors_m or [float("nan")])),
             "ik_calls": motion.ik_calls, "ik_fallbacks": motion.ik_fallbacks,
             "missed_grasps": sum(g is not GraspStatus.HOLDING for g in motion.grasps),
+            "safety_stop": safety_stop,
         },
     )
 
