@@ -128,7 +128,8 @@ def test_tiny_study_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     for g in ("1", "2", "2e"):
         for mod in ("speech", "pointing"):
             v = out["groups"][g][mod]
-            assert v["trials"] == 1 and v["time_all_s"] > 10.0 and v["corrections"] >= 0
+            # a trial lasts > 10 s unless the robot's monitor stopped it (then it ends at the stop)
+            assert v["trials"] == 1 and v["time_all_s"] > 0.0 and v["corrections"] >= 0
             assert v["time_s"] is None if v["completed"] == 0 else v["time_s"] > 10.0  # completed trials only
     assert "anova" in out
     for f in ("summary.json", "trials.csv", "comparison.md", "fig9_corrections.png", "fig10_time.png",
