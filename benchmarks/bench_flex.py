@@ -7,29 +7,17 @@ Run on demand: ``.venv/bin/python benchmarks/bench_flex.py``. Target (issue 13):
 
 from __future__ import annotations
 
-import time
-
-import numpy as np
-
+from bench_glove import reference_step_s  # benchmarks/ is the script's directory
 from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, pull_onto_tip
-from dressbot.tasks.glove.hand import make_hand
-from dressbot.tasks.glove.scenario import sample_table1
 
 MESHES = ((12, 4), (16, 8), (24, 12), (32, 16))
 CONTROL_PERIOD_S = 0.02  # the glove task's 50 Hz
 
 
-def reduced_order_rtf(n: int = 2000) -> float:
-    """Real-time factor of the reduced-order glove's pulling update at the glove's control rate."""
-    hand = make_hand()
-    m = sample_table1(hand, 0).model(hand)
-    ax, x = hand.root.axis, hand.R[:, 0]
-    g0 = m.wrist_opening()
-    t = time.perf_counter()
-    for k in range(n):
-        p = g0 + 1e-5 * k * ax
-        m.pull(np.stack([p + 0.03 * x, p - 0.03 * x]))
-    return n * CONTROL_PERIOD_S / (time.perf_counter() - t)
+def reduced_order_rtf() -> float:
+    """Real-time factor of the reduced-order glove's pulling update at the glove's control rate (the
+    reference of ``bench_glove.py``: one pure pulling update of the glove mechanics)."""
+    return CONTROL_PERIOD_S / reference_step_s()
 
 
 def main() -> None:
