@@ -2,7 +2,8 @@
 
 Registered ids (``import dressbot.envs`` registers them; ``gymnasium.make(id, **kwargs)``):
 
-* ``dressbot/GloveDressing-v0`` — seed 000, :mod:`dressbot.envs.glove`.
+* ``dressbot/GloveDressing-v0`` — seed 000, :mod:`dressbot.envs.glove`;
+* ``dressbot/TShirtDressing-v0`` — seed 001, :mod:`dressbot.envs.tshirt`.
 
 Every env is a :class:`~dressbot.envs.base.DressingEnv` over one task's world and robot; a task's own
 controller runs as a policy with :class:`~dressbot.envs.lockstep.ControllerPolicy`.
@@ -15,7 +16,7 @@ import gymnasium as gym
 from dressbot.envs.base import DressingEnv, EnvTask, TaskSpec, make_env_factory
 from dressbot.envs.lockstep import ControllerPolicy
 
-ENV_IDS = ("dressbot/GloveDressing-v0",)
+ENV_IDS = ("dressbot/GloveDressing-v0", "dressbot/TShirtDressing-v0")
 
 
 def make_glove_env(**kwargs: object) -> DressingEnv:
@@ -24,11 +25,23 @@ def make_glove_env(**kwargs: object) -> DressingEnv:
     return make_env_factory(make_glove_spec)(**kwargs)
 
 
+def make_tshirt_env(**kwargs: object) -> DressingEnv:
+    from dressbot.envs.tshirt import make_tshirt_spec
+
+    return make_env_factory(make_tshirt_spec)(**kwargs)
+
+
+_ENTRY_POINTS = {"dressbot/GloveDressing-v0": "dressbot.envs:make_glove_env",
+                 "dressbot/TShirtDressing-v0": "dressbot.envs:make_tshirt_env"}
+
+
 def _register() -> None:
-    if "dressbot/GloveDressing-v0" not in gym.registry:
-        gym.register("dressbot/GloveDressing-v0", entry_point="dressbot.envs:make_glove_env")
+    for env_id in ENV_IDS:
+        if env_id not in gym.registry:
+            gym.register(env_id, entry_point=_ENTRY_POINTS[env_id])
 
 
 _register()
 
-__all__ = ["ENV_IDS", "ControllerPolicy", "DressingEnv", "EnvTask", "TaskSpec", "make_env_factory", "make_glove_env"]
+__all__ = ["ENV_IDS", "ControllerPolicy", "DressingEnv", "EnvTask", "TaskSpec", "make_env_factory", "make_glove_env",
+           "make_tshirt_env"]

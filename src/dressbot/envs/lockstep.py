@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.core.errors import DressbotError
 from dressbot.sim.interfaces import Arm, JointState, MoveResult, Pose, Robot
 from dressbot.sim.motion import move_joints
+from dressbot.sim.render import release_thread_context
 
 F64 = NDArray[np.float64]
 #: how long one side waits for the other before declaring the hand-off broken [s] (a stuck program)
@@ -48,6 +49,7 @@ class _Handoff:
         self.cancelled = False
 
     def controller_waits(self) -> None:
+        release_thread_context()  # a camera the controller rendered with can render in the env's thread
         self.to_env.release()
         if not self.to_controller.acquire(timeout=HANDOFF_TIMEOUT_S) or self.cancelled:
             raise ControllerCancelled()
@@ -190,12 +192,15 @@ class ControllerPolicy:
             return
         except BaseException as exc:  # re-raised in the env's thread
             self._error = exc
+        finally:
+            release_thread_context()
         self.finished = True
         self._handoff.to_env.release()
 
     def __call__(self, observation: Any = None) -> F64 | None:
         if self.finished:
             return None
+        release_thread_context()  # the env's camera image leaves its context free for the controller
         if self._thread is None:
             self._thread = threading.Thread(target=self._run, name="dressbot-controller-policy", daemon=True)
             self._thread.start()

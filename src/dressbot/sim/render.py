@@ -52,6 +52,23 @@ def make_camera_renderer(model: Any, height: int, width: int) -> CameraRenderer:
     return CameraRenderer(model, height, width)
 
 
+def release_thread_context() -> None:
+    """Leave no GL context current in the calling thread, so that another thread can make it current.
+
+    An EGL context is current in one thread at a time and stays current in a thread that rendered last
+    (even one that has ended). Code that renders from one thread and then hands the scene to another (the
+    lock-step controller policy of ``dressbot.envs``) calls this at each hand-off. Only EGL needs it;
+    without a loaded EGL display it does nothing.
+    """
+    import sys
+
+    egl = sys.modules.get("mujoco.egl")
+    if egl is None or getattr(egl, "EGL_DISPLAY", None) is None:
+        return
+    lib = egl.EGL
+    lib.eglMakeCurrent(egl.EGL_DISPLAY, lib.EGL_NO_SURFACE, lib.EGL_NO_SURFACE, lib.EGL_NO_CONTEXT)
+
+
 class RGBDFrame(NamedTuple):
     """An RGB image (H, W, 3) uint8 and its depth image (H, W) float32 [m] of the same instant and view."""
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -276,26 +276,76 @@ def skill_for(scenario: TShirtScenario, backend: str = "sim") -> LearnedSkill:
     return _SKILLS[k]
 
 
-def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None,
-              backend: str = "sim") -> TrialOutcome:
-    """One testing-phase trial on ``backend`` (``"sim"`` or ``"kinematic"``; deterministic by ``seed``).
+@dataclass
+class TrialSetup:
+    """The scene of one testing-phase trial (:func:`set_up_trial`): the robot holds the T-shirt by both
+    armholes in front of the mannequin at the trial's inclination.
 
-    ``skill`` defaults to the one learned from the demonstration recorded on the same backend
-    (:func:`skill_for`).
+    Attributes:
+        scenario: the trial's scenario.
+        seed: the trial seed.
+        skill: the learned skill the controller generalises.
+        backend: ``"sim"`` or ``"kinematic"``.
+        mannequin: the mannequin's geometry (robot base frame) at the trial's inclination.
+        setup: the robot, the Kinect and the calibration marker.
+        garment: the T-shirt registered with the world (read for evaluation only).
     """
+
+    scenario: TShirtScenario
+    seed: int
+    skill: LearnedSkill
+    backend: str
+    mannequin: Mannequin
+    setup: Setup
+    garment: TShirtGarment
+
+
+@dataclass
+class ControllerRun:
+    """What seed 001's controller did in one trial (:func:`run_controller`): its perception, its records and
+    how it ended."""
+
+    landmarks: Landmarks | None = None
+    clothing_start_s: float = 0.0
+    force_norm_n: dict[str, list[float]] = field(default_factory=lambda: {a: [] for a in ARMS})
+    force_true_n: dict[str, list[float]] = field(default_factory=lambda: {a: [] for a in ARMS})
+    p_tip: dict[str, list[F64]] = field(default_factory=lambda: {a: [] for a in ARMS})
+    tracking_error_m: float = 0.0
+    detected_at_s: float | None = None
+    stopped: str | None = None
+    events: list[tuple[float, str, str]] = field(default_factory=list)
+
+
+def set_up_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None,
+                 backend: str = "sim") -> TrialSetup:
+    """The scene of one testing-phase trial (deterministic by ``seed``): the mannequin's posture, the robot
+    and camera, the T-shirt handed over. ``skill`` defaults to :func:`skill_for` on ``backend``. Close with
+    ``trial.setup.robot.close()``."""
     scenario.validate()
     sk = skill if skill is not None else skill_for(scenario, backend)
     jitter = float(substream(seed, "posture").normal(0.0, scenario.inclination_jitter_deg))
     inclination = scenario.inclination_deg + jitter
     m = Mannequin(inclination, scenario.mannequin)  # the same geometry, robot frame, for the mechanics
     setup = open_setup(backend, scenario, inclination, seed)
-    robot = setup.robot
-    dt = float(robot.control_period_s)
-    stopped: str | None = None
-    events: list[tuple[float, str, str]] = []
     try:
-        lm = perceive(setup, scenario, m, substream(seed, "perception"))
-        garment = hand_over_tshirt(robot, sample_tshirt_params(scenario.garment, substream(seed, "garment")), m)
+        garment = hand_over_tshirt(setup.robot, sample_tshirt_params(scenario.garment, substream(seed, "garment")), m)
+    except BaseException:
+        setup.robot.close()
+        raise
+    return TrialSetup(scenario, seed, sk, backend, m, setup, garment)
+
+
+def run_controller(trial: TrialSetup, robot: Robot) -> ControllerRun:
+    """Seed 001's testing phase on ``robot`` (the trial's robot, or a proxy of it): perceive the landmarks,
+    generalise the skill to them, follow the plan with both arms and, when the failure detector's filtered
+    force passes its threshold, stop and back off. A safety stop ends the run (``run.stopped``)."""
+    scenario, sk, m, setup, seed = trial.scenario, trial.skill, trial.mannequin, trial.setup, trial.seed
+    dt = float(robot.control_period_s)
+    run = ControllerRun()
+    filt, true_f, tips, events = run.force_norm_n, run.force_true_n, run.p_tip, run.events
+    t = 0.0
+    try:
+        run.landmarks = lm = perceive(setup, scenario, m, substream(seed, "perception"))
         trk = Tracker(robot, scenario.tracking)
         plans: dict[str, Plan] = {}
         R_plan: dict[str, F64] = {}
@@ -307,24 +357,19 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
             R_plan[arm] = np.stack([matrix_from_quat(qi) for qi in q])
             reach[arm] = trk.plan_reach(arm, pl.p, R_plan[arm][n_r], n_r)
         n = min(len(plans[a].t_s) for a in ARMS)
-        c0 = plans[ARMS[0]].clothing_start_s
+        run.clothing_start_s = c0 = plans[ARMS[0]].clothing_start_s
         thr = scenario.detector_threshold_n
         n_back = int(round(scenario.back_off_s * scenario.rate_hz))
-        filt: dict[str, list[float]] = {a: [] for a in ARMS}
-        true_f: dict[str, list[float]] = {a: [] for a in ARMS}
-        tips: dict[str, list[F64]] = {a: [] for a in ARMS}
-        track_err = 0.0
         detected_at: float | None = None
         back: dict[str, tuple[F64, F64]] = {}
         i = k_back = 0
-        t = 0.0
         while (detected_at is None and i < n) or (detected_at is not None and k_back < n_back):
             t = float(plans[ARMS[0]].t_s[i]) if detected_at is None else detected_at + k_back * dt
             for arm in ARMS:
                 pl = plans[arm]
                 p_tip, _ = trk.tip(arm)
                 if detected_at is None and i >= n_r:
-                    track_err = max(track_err, float(np.linalg.norm(p_tip - pl.p[i])))
+                    run.tracking_error_m = max(run.tracking_error_m, float(np.linalg.norm(p_tip - pl.p[i])))
                 filt[arm].append(float(np.linalg.norm(robot.arm(arm).estimated_wrench()[:3])))
                 true_f[arm].append(oracle_garment_force(robot, arm))
                 if t >= c0:
@@ -342,7 +387,7 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
                                 -scenario.back_off_m * (s1 - s0) / dt * d)
             if (detected_at is None and thr is not None and t >= c0
                     and any(filt[a][-1] > thr for a in ARMS)):
-                detected_at = t
+                run.detected_at_s = detected_at = t
                 events.append((t, "failure_detected", "force threshold exceeded: stop and back off"))
                 for arm in ARMS:
                     pl = plans[arm]
@@ -355,42 +400,80 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
             else:
                 k_back += 1
     except SafetyStop as exc:  # the robot's one safety monitor stopped the arms: the trial ends, a failure
-        stopped = str(exc)
-        events.append((t, "safety_stop", stopped))
-    finally:  # also on an unreachable pose or a perception failure (DressbotError)
-        robot.close()
+        run.stopped = str(exc)
+        events.append((t, "safety_stop", run.stopped))
+    return run
+
+
+def required_depth_m(trial: TrialSetup, arm: str) -> float:
+    """The armhole depth along ``arm`` from the fingertips that counts as dressed [m]: hand, forearm and
+    ``scenario.success_fraction`` of the upper arm."""
+    segs = trial.mannequin.arms[arm].segments
+    return float(segs[0].length_m + segs[1].length_m + trial.scenario.success_fraction * segs[2].length_m)
+
+
+def armhole_outcomes(trial: TrialSetup) -> tuple[dict[str, str], dict[str, float]]:
+    """Seed 001's success criterion per arm, by the garment's state now (evaluation): ``"success"`` when
+    the armhole is on the arm at least ``scenario.success_fraction`` of the way up the upper arm, else the
+    failure (``stuck_on_hand`` / ``stuck_on_arm`` / the armhole's state); and the depths [m]."""
     outcome: dict[str, str] = {}
     depth_m: dict[str, float] = {}
-    ok_all = detected_at is None and stopped is None
-    for arm in ARMS:  # the outcome by the garment's final state (evaluation)
-        st = garment.armholes[arm].state
-        segs = m.arms[arm].segments
-        need = segs[0].length_m + segs[1].length_m + scenario.success_fraction * segs[2].length_m
+    for arm in ARMS:
+        st = trial.garment.armholes[arm].state
+        segs = trial.mannequin.arms[arm].segments
         depth_m[arm] = st.depth_m
-        events += [(te, f"{arm}_{what}", "") for te, what in st.events]
-        ok = st.state == "on_arm" and st.depth_m >= need
+        ok = st.state == "on_arm" and st.depth_m >= required_depth_m(trial, arm)
         outcome[arm] = "success" if ok else (
             ("stuck_on_arm" if st.depth_m > segs[0].length_m else "stuck_on_hand") if st.state == "on_arm"
             else st.state)
-        ok_all &= ok
+    return outcome, depth_m
+
+
+def evaluate_trial(trial: TrialSetup, run: ControllerRun) -> TrialOutcome:
+    """The trial's outcome: a success when both arms meet the criterion (:func:`armhole_outcomes`) and the
+    controller neither detected a failure nor was stopped; with the records of the run."""
+    outcome, depth_m = armhole_outcomes(trial)
+    ok_all = run.detected_at_s is None and run.stopped is None and all(o == "success" for o in outcome.values())
+    events = list(run.events)
+    for arm in ARMS:
+        events += [(te, f"{arm}_{what}", "") for te, what in trial.garment.armholes[arm].state.events]
     events.sort(key=lambda e: e[0])
-    onset = failure_onset(garment.armholes, outcome) if not ok_all else None
+    onset = failure_onset(trial.garment.armholes, outcome) if not ok_all else None
     # a safety stop can interrupt a control period between the arms' samples: keep the complete periods
+    filt, true_f = run.force_norm_n, run.force_true_n
     n_rec = min(min(len(filt[a]), len(true_f[a])) for a in ARMS)
-    filt = {a: filt[a][:n_rec] for a in ARMS}
-    true_f = {a: true_f[a][:n_rec] for a in ARMS}
-    t_rec = np.asarray(np.arange(n_rec) * dt - c0, dtype=np.float64)
+    c0 = run.clothing_start_s
+    t_rec = np.asarray(np.arange(n_rec) * trial.setup.robot.control_period_s - c0, dtype=np.float64)
     keep = t_rec >= -1e-9
+    lm = run.landmarks
+    if lm is None:
+        raise InputError("run: the controller ended before perceiving the landmarks")
     return TrialOutcome(
         success=bool(ok_all), outcome=outcome, depth_m=depth_m, t_s=t_rec[keep],
-        force_norm_n={a: np.asarray(filt[a])[keep] for a in ARMS},
-        force_true_n={a: np.asarray(true_f[a])[keep] for a in ARMS},
+        force_norm_n={a: np.asarray(filt[a][:n_rec])[keep] for a in ARMS},
+        force_true_n={a: np.asarray(true_f[a][:n_rec])[keep] for a in ARMS},
         failure_onset_s=None if onset is None else onset - c0,
-        detected_s=None if detected_at is None else detected_at - c0,
+        detected_s=None if run.detected_at_s is None else run.detected_at_s - c0,
         events=events, landmark_error_m=lm.error_m(), calibration_rms_m=lm.calibration.rms_m,
-        p_tip={a: np.asarray(tips[a]) for a in ARMS},
-        tracking_error_m=track_err, robot=backend,
+        p_tip={a: np.asarray(run.p_tip[a]) for a in ARMS},
+        tracking_error_m=run.tracking_error_m, robot=trial.backend,
     )
+
+
+def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None,
+              backend: str = "sim") -> TrialOutcome:
+    """One testing-phase trial on ``backend`` (``"sim"`` or ``"kinematic"``; deterministic by ``seed``):
+    :func:`set_up_trial`, :func:`run_controller`, :func:`evaluate_trial`.
+
+    ``skill`` defaults to the one learned from the demonstration recorded on the same backend
+    (:func:`skill_for`).
+    """
+    trial = set_up_trial(scenario, seed, skill, backend)
+    try:  # also on an unreachable pose or a perception failure (DressbotError)
+        run = run_controller(trial, trial.setup.robot)
+    finally:
+        trial.setup.robot.close()
+    return evaluate_trial(trial, run)
 
 
 def failure_onset(armholes: Mapping[str, ArmholeModel], outcome: Mapping[str, str]) -> float | None:
