@@ -3,7 +3,8 @@
 Registered ids (``import dressbot.envs`` registers them; ``gymnasium.make(id, **kwargs)``):
 
 * ``dressbot/GloveDressing-v0`` — seed 000, :mod:`dressbot.envs.glove`;
-* ``dressbot/TShirtDressing-v0`` — seed 001, :mod:`dressbot.envs.tshirt`.
+* ``dressbot/TShirtDressing-v0`` — seed 001, :mod:`dressbot.envs.tshirt`;
+* ``dressbot/JacketDressing-v0`` — seed 003, :mod:`dressbot.envs.jacket`.
 
 Every env is a :class:`~dressbot.envs.base.DressingEnv` over one task's world and robot; a task's own
 controller runs as a policy with :class:`~dressbot.envs.lockstep.ControllerPolicy`.
@@ -16,7 +17,7 @@ import gymnasium as gym
 from dressbot.envs.base import DressingEnv, EnvTask, TaskSpec, make_env_factory
 from dressbot.envs.lockstep import ControllerPolicy
 
-ENV_IDS = ("dressbot/GloveDressing-v0", "dressbot/TShirtDressing-v0")
+ENV_IDS = ("dressbot/GloveDressing-v0", "dressbot/TShirtDressing-v0", "dressbot/JacketDressing-v0")
 
 
 def make_glove_env(**kwargs: object) -> DressingEnv:
@@ -31,8 +32,15 @@ def make_tshirt_env(**kwargs: object) -> DressingEnv:
     return make_env_factory(make_tshirt_spec)(**kwargs)
 
 
+def make_jacket_env(**kwargs: object) -> DressingEnv:
+    from dressbot.envs.jacket import make_jacket_spec
+
+    return make_env_factory(make_jacket_spec)(**kwargs)
+
+
 _ENTRY_POINTS = {"dressbot/GloveDressing-v0": "dressbot.envs:make_glove_env",
-                 "dressbot/TShirtDressing-v0": "dressbot.envs:make_tshirt_env"}
+                 "dressbot/TShirtDressing-v0": "dressbot.envs:make_tshirt_env",
+                 "dressbot/JacketDressing-v0": "dressbot.envs:make_jacket_env"}
 
 
 def _register() -> None:
@@ -44,4 +52,4 @@ def _register() -> None:
 _register()
 
 __all__ = ["ENV_IDS", "ControllerPolicy", "DressingEnv", "EnvTask", "TaskSpec", "make_env_factory", "make_glove_env",
-           "make_tshirt_env"]
+           "make_jacket_env", "make_tshirt_env"]

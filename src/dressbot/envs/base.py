@@ -7,7 +7,9 @@ seed. The env knows nothing about garments or people:
 * **actions** are joint velocities [rad/s] of the task's arms, concatenated in :attr:`EnvTask.arm_names`
   order (``action_type="joint_velocity"``), or grasp-point twists [m/s; rad/s] of those arms in the world
   frame, mapped to joint velocities with seed 000 eq. (3) (``"tip_velocity"``); either way every command
-  goes through the robot's one safety monitor, and a trip of the monitor ends the episode;
+  goes through the robot's one safety monitor, and a trip of the monitor ends the episode; a task whose
+  person acts when told (the jacket's user reaching into an armhole) adds one element in [0, 1] per cue
+  (:attr:`TaskSpec` ``cues``) after the arms' velocities: a value above 0.5 gives that cue before the step;
 * **observations** are what the robot senses: per arm ``<arm>/q`` [rad], ``<arm>/qd`` [rad/s],
   ``<arm>/tip_pose`` (position [m] and quaternion w, x, y, z, world frame), ``<arm>/wrench`` (the robot's
   own wrench estimate on the end effector [N, N m], world frame — the signal the papers' controllers use,
@@ -72,7 +74,11 @@ class EnvTask(Protocol):
 
 
 class TaskSpec(Protocol):
-    """What the env needs before the first episode: the robot, the arms, the camera image size."""
+    """What the env needs before the first episode: the robot, the arms, the camera image size.
+
+    A spec may also have ``cues: tuple[str, ...]``, the names of the cues a policy can give the person
+    (then its episodes have ``cue(name)``, which makes the person act on it at once).
+    """
 
     robot_name: str
     arm_names: tuple[str, ...]
@@ -124,6 +130,7 @@ class DressingEnv(gym.Env[dict[str, NDArray[Any]], F64]):
         self.render_mode = render_mode
         self.max_episode_s = float(max_episode_s)
         self.metadata = {**self.metadata, "render_fps": int(round(1.0 / spec.control_period_s))}
+        self.cues: tuple[str, ...] = tuple(getattr(spec, "cues", ()))
         desc = get_robot(spec.robot_name)
         self._n_joints = {a: len(desc.arms[a].joints) for a in spec.arm_names}
         obs: dict[str, spaces.Space[Any]] = {}
@@ -144,6 +151,8 @@ class DressingEnv(gym.Env[dict[str, NDArray[Any]], F64]):
                 high = [MAX_TIP_SPEED_M_S] * 3 + [MAX_TIP_RATE_RAD_S] * 3
                 low_act += [-x for x in high]
                 high_act += high
+        low_act += [0.0] * len(self.cues)
+        high_act += [1.0] * len(self.cues)
         obs["time"] = spaces.Box(0.0, np.inf, (1,), np.float64)
         if camera:
             h, w = spec.image_size  # type: ignore[misc]
@@ -184,8 +193,12 @@ class DressingEnv(gym.Env[dict[str, NDArray[Any]], F64]):
         if a.shape != self.action_space.shape:
             raise InputError(f"action: expected shape {self.action_space.shape}, got {a.shape}")
         info: dict[str, Any] = {}
+        n_cue = len(self.cues)
+        for name, value in zip(self.cues, a[len(a) - n_cue:], strict=True):
+            if value > 0.5:
+                task.cue(name)  # type: ignore[attr-defined]
         try:
-            for name, qd in self._joint_velocities(a).items():
+            for name, qd in self._joint_velocities(a[:len(a) - n_cue]).items():
                 task.robot.arm(name).command_joint_velocities(qd)
         except SafetyStop as exc:
             for name in task.arm_names:
@@ -220,11 +233,13 @@ class DressingEnv(gym.Env[dict[str, NDArray[Any]], F64]):
         return out
 
     def action_from_commands(self, commands: Mapping[str, F64]) -> F64:
-        """The joint-velocity action that sends ``commands`` (arm -> (n,) [rad/s]); the controller policy's
-        output (``action_type="joint_velocity"`` only)."""
+        """The joint-velocity action that sends ``commands`` (arm -> (n,) [rad/s]) and gives no cue (the
+        task's own controller cues the person itself, at the same instant); the controller policy's output
+        (``action_type="joint_velocity"`` only)."""
         if self.action_type != "joint_velocity":
             raise InputError("the task's own controller commands joint velocities: use action_type='joint_velocity'")
-        return np.concatenate([np.asarray(commands[a], dtype=float) for a in self._task().arm_names])
+        return np.concatenate([np.asarray(commands[a], dtype=float) for a in self._task().arm_names]
+                              + [np.zeros(len(self.cues))])
 
     def _observation(self) -> dict[str, NDArray[Any]]:
         task = self._task()

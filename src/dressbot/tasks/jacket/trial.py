@@ -90,9 +90,119 @@ class TrialConfig:
     jacket: JacketParams = field(default_factory=JacketParams)
 
 
+@dataclass
+class TrialSetup:
+    """The scene of one trial (:func:`set_up_trial`): the draws, the robot, the user and, after
+    :meth:`hand_over`, the jacket held by both grippers.
+
+    Attributes:
+        seed: the trial seed.
+        cfg: the trial parameters.
+        body: the user's body (size, limitation).
+        q_user: the user's start posture [rad].
+        mu: the trial's fabric friction coefficient.
+        camera: the head camera's configuration.
+        scene: the robot and the camera.
+        log: the trial's events and metrics.
+        user: the simulated user (after :meth:`hand_over`).
+        garment: the jacket (after :meth:`hand_over`; read for evaluation only).
+    """
+
+    seed: int
+    cfg: TrialConfig
+    body: Any
+    q_user: F64
+    mu: float
+    camera: TopViewCameraConfig
+    scene: Any
+    log: TrialLog
+    user: SimulatedUser | None = None
+    garment: JacketGarment | None = None
+
+    @property
+    def robot(self) -> Robot:
+        robot: Robot = self.scene.robot
+        return robot
+
+    def hand_over(self) -> None:
+        """Both arms at the start pose with the grippers closed on the jacket; the user sits in the scene;
+        the jacket is registered with the world."""
+        set_up_arms(self.robot)
+        self.user = SimulatedUser(self.body, self.q_user, self.robot.base_pose(), self.robot.sim)
+        self.garment = JacketGarment(dataclasses.replace(self.cfg.jacket, friction_coefficient=self.mu), self.user)
+        self.robot.sim.add_garment(self.garment)
+
+
+def set_up_trial(seed: int, cfg: TrialConfig) -> TrialSetup:
+    """The draws of ``seed`` (start posture, friction) and the scene; then :meth:`TrialSetup.hand_over`.
+    Close with ``trial.robot.close()``."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 31]))
+    body = topview_user(cfg.body_size, cfg.right_limitation)
+    q_user = relaxed_pose(body, rng, cfg.start_jitter_deg)
+    mu = float(rng.uniform(*cfg.friction_range))
+    camera = TopViewCameraConfig()
+    scene = build_scene(cfg.robot, body, camera, seed, cfg.control_period_s, cfg.force_limit_n)
+    log = TrialLog(scene.robot, {"mode": cfg.mode, "right_limitation": cfg.right_limitation, "mu": mu,
+                                 "robot": cfg.robot})
+    return TrialSetup(seed, cfg, body, q_user, mu, camera, scene, log)
+
+
+def run_controller(trial: TrialSetup, robot: Robot, estimator_forest: Any, hand_weights: F64 | None,
+                   hand_means: F64 | None) -> bool:
+    """Seed 003's system on ``robot`` (the trial's robot or a proxy of it): the one pose estimate, Table I's
+    plan in the trial's mode and the six steps with the user's reaches. Returns whether the left arm is in
+    its armhole; a safety stop or an error ends it with the exception."""
+    cfg, log, body, q_user = trial.cfg, trial.log, trial.body, trial.q_user
+    assert trial.user is not None and trial.garment is not None, "hand_over() first"
+    # 1. the one pose estimate (oracle ablation: the renderer's true labels of the start frame)
+    true_labels = (TopViewRenderer(trial.camera).render(body_geometry(body, q_user[None]), noise=False).label
+                   if cfg.oracle_labels else None)
+    joints = estimate_start_joints(trial.scene.camera, robot.base_pose(), estimator_forest, trial.camera,
+                                   cfg.body_size, true_labels)
+    log.pose_errors(joints, body.part_centres(q_user[None])[0])
+    # 2. Table I
+    mode = cfg.mode
+    if mode != "naive" and (hand_weights is None or hand_means is None):
+        # no movement model in the profile (the hand was seen too rarely): place at the hand
+        log.event("no_user_model", "naive placement instead")
+        log.metrics["fallback_naive"] = True
+        mode = "naive"
+    plan = plan_table1(joints, hand_weights, hand_means, mode, cfg.plan)
+    log.plan(plan, body.part_centres(q_user[None])[0])
+    # 3.-4. the six steps
+    return _dress(robot, plan, trial.user, trial.garment, cfg, log)
+
+
+def evaluate_trial(trial: TrialSetup, left_ok: bool) -> TrialResult:
+    """The result of a trial whose controller ended: a success when the right armhole reached the shoulder
+    and the left arm is in its armhole."""
+    assert trial.garment is not None
+    _record_garment(trial.log, trial.garment)
+    return trial.log.result(bool(trial.garment.right.done and left_ok), left_ok)
+
+
+def failed_trial(trial: TrialSetup, exc: DressbotError) -> TrialResult:
+    """The result of a trial a safety stop or an error ended."""
+    log = trial.log
+    if isinstance(exc, SafetyStop):
+        log.metrics.update(failure=exc.reason)
+        _record_garment(log, trial.garment)
+        return log.failure("safety_stop", str(exc))
+    log.metrics.update(failure=type(exc).__name__)
+    _record_garment(log, trial.garment)
+    return log.failure("error", str(exc))
+
+
+def dressed(garment: JacketGarment) -> bool:
+    """Seed 003's success criterion on the garment's state now: the right armhole at the shoulder end of
+    the upper arm and the left arm in its armhole."""
+    return bool(garment.right.done and garment.armhole_on_arm("left"))
+
+
 def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: F64 | None,
               hand_means: F64 | None) -> TrialResult:
-    """Run one trial; the result's metrics hold what the bench aggregates.
+    """Run one trial (:func:`set_up_trial`, :func:`run_controller`, :func:`evaluate_trial`); the result's
+    metrics hold what the bench aggregates.
 
     Args:
         seed: trial seed (start posture, friction, sensor noise).
@@ -100,51 +210,15 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
         estimator_forest: trained body-part forest.
         hand_weights, hand_means: right-hand movement model (robot frame) from the user's profile.
     """
-    rng = np.random.default_rng(np.random.SeedSequence([seed, 31]))
-    body = topview_user(cfg.body_size, cfg.right_limitation)
-    q_user = relaxed_pose(body, rng, cfg.start_jitter_deg)
-    mu = float(rng.uniform(*cfg.friction_range))
-    jacket = dataclasses.replace(cfg.jacket, friction_coefficient=mu)
-    camera = TopViewCameraConfig()
-    scene = build_scene(cfg.robot, body, camera, seed, cfg.control_period_s, cfg.force_limit_n)
-    robot = scene.robot
-    log = TrialLog(robot, {"mode": cfg.mode, "right_limitation": cfg.right_limitation, "mu": mu,
-                           "robot": cfg.robot})
-    garment: JacketGarment | None = None
+    trial = set_up_trial(seed, cfg)
     try:
-        set_up_arms(robot)
-        user = SimulatedUser(body, q_user, robot.base_pose(), robot.sim)
-        garment = JacketGarment(jacket, user)
-        robot.sim.add_garment(garment)
-        # 1. the one pose estimate (oracle ablation: the renderer's true labels of the start frame)
-        true_labels = (TopViewRenderer(camera).render(body_geometry(body, q_user[None]), noise=False).label
-                       if cfg.oracle_labels else None)
-        joints = estimate_start_joints(scene.camera, robot.base_pose(), estimator_forest, camera, cfg.body_size,
-                                       true_labels)
-        log.pose_errors(joints, body.part_centres(q_user[None])[0])
-        # 2. Table I
-        mode = cfg.mode
-        if mode != "naive" and (hand_weights is None or hand_means is None):
-            # no movement model in the profile (the hand was seen too rarely): place at the hand
-            log.event("no_user_model", "naive placement instead")
-            log.metrics["fallback_naive"] = True
-            mode = "naive"
-        plan = plan_table1(joints, hand_weights, hand_means, mode, cfg.plan)
-        log.plan(plan, body.part_centres(q_user[None])[0])
-        # 3.-4. the six steps
-        left_ok = _dress(robot, plan, user, garment, cfg, log)
-        _record_garment(log, garment)
-        return log.result(bool(garment.right.done and left_ok), left_ok)
-    except SafetyStop as exc:
-        log.metrics.update(failure=exc.reason)
-        _record_garment(log, garment)
-        return log.failure("safety_stop", str(exc))
-    except DressbotError as exc:
-        log.metrics.update(failure=type(exc).__name__)
-        _record_garment(log, garment)
-        return log.failure("error", str(exc))
+        trial.hand_over()
+        left_ok = run_controller(trial, trial.robot, estimator_forest, hand_weights, hand_means)
+        return evaluate_trial(trial, left_ok)
+    except DressbotError as exc:  # SafetyStop is one
+        return failed_trial(trial, exc)
     finally:
-        robot.close()
+        trial.robot.close()
 
 
 def _record_effort(log: TrialLog, user: SimulatedUser, q_before: F64, residual_m: float,
@@ -198,22 +272,36 @@ def _dress(robot: Robot, plan: JacketPlan, user: SimulatedUser, garment: JacketG
             # the robot's own estimate of where it holds the armhole (its tip pose and the nominal drop)
             ring = armhole_centre(to_robot(robot, robot.arm("right").tip_pose().p), garment.params)
             log.metrics["ring_placement_error_m"] = float(np.linalg.norm(ring - plan.armhole_target))
-            # the user reaches into the right armhole within the real joint ranges
-            q_before = user.q.copy()
-            reach = user.reach(garment.ring_centre("right"), "right")
-            log.metrics.update(reach_residual_m=reach.residual_m, reach_joint_travel_rad=reach.joint_travel_rad,
-                               reach_range_used=reach.range_used)
-            _record_effort(log, user, q_before, reach.residual_m, garment.params.armhole_radius_m)
-            if not garment.armhole_on_arm("right"):  # the user tells the robot the hand is not in
-                log.event("armhole_out_of_reach", f"{reach.residual_m * 1000:.0f} mm")
+            if not user_reaches_right(user, garment, log):  # the user tells the robot the hand is not in
                 break
-            log.event("hand_in_armhole", f"{reach.residual_m * 1000:.0f} mm")
         if step.step == 6:
-            ring_l = garment.ring_centre("left")
-            reach_l = user.reach(ring_l, "left", with_part="upper_arm")
-            log.metrics["left_reach_residual_m"] = reach_l.residual_m
-            shoulder = user.body.joint_positions(user.q)["left_shoulder"]
-            log.metrics["left_ring_from_shoulder_m"] = (user.to_robot(ring_l) - shoulder).round(3).tolist()
-            left_ok = garment.armhole_on_arm("left")
-            log.event("left_arm_in" if left_ok else "left_arm_missed", f"{reach_l.residual_m * 1000:.0f} mm")
+            left_ok = user_reaches_left(user, garment, log)
+    return left_ok
+
+
+def user_reaches_right(user: SimulatedUser, garment: JacketGarment, log: TrialLog) -> bool:
+    """After step 2: the user reaches into the right armhole within the real joint ranges (recorded in
+    ``log``); returns whether the hand is in."""
+    q_before = user.q.copy()
+    reach = user.reach(garment.ring_centre("right"), "right")
+    log.metrics.update(reach_residual_m=reach.residual_m, reach_joint_travel_rad=reach.joint_travel_rad,
+                       reach_range_used=reach.range_used)
+    _record_effort(log, user, q_before, reach.residual_m, garment.params.armhole_radius_m)
+    if not garment.armhole_on_arm("right"):
+        log.event("armhole_out_of_reach", f"{reach.residual_m * 1000:.0f} mm")
+        return False
+    log.event("hand_in_armhole", f"{reach.residual_m * 1000:.0f} mm")
+    return True
+
+
+def user_reaches_left(user: SimulatedUser, garment: JacketGarment, log: TrialLog) -> bool:
+    """After step 6: the user pulls the left arm back into the left armhole (recorded in ``log``); returns
+    whether it is in."""
+    ring_l = garment.ring_centre("left")
+    reach_l = user.reach(ring_l, "left", with_part="upper_arm")
+    log.metrics["left_reach_residual_m"] = reach_l.residual_m
+    shoulder = user.body.joint_positions(user.q)["left_shoulder"]
+    log.metrics["left_ring_from_shoulder_m"] = (user.to_robot(ring_l) - shoulder).round(3).tolist()
+    left_ok = garment.armhole_on_arm("left")
+    log.event("left_arm_in" if left_ok else "left_arm_missed", f"{reach_l.residual_m * 1000:.0f} mm")
     return left_ok

@@ -1,0 +1,108 @@
+"""The jacket task as a Gymnasium env: the checker, determinism, the user's cues, and seed 003's system as a
+policy, against the CLI trial."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import dressbot.envs  # noqa: F401  (registers the ids)
+from dressbot.core.errors import InputError
+from dressbot.envs import ControllerPolicy
+from dressbot.tasks.jacket.trial import TrialConfig, run_trial
+
+#: the fast configuration: kinematic Baxter, the start pose from the true part labels (no forest)
+KW: dict[str, Any] = {"robot": "kinematic", "mode": "naive"}
+
+
+def make(**kw: Any) -> gym.Env:
+    return gym.make("dressbot/JacketDressing-v0", **{**KW, **kw})
+
+
+@pytest.mark.filterwarnings("ignore:.*(normalized|infinity).*:UserWarning")
+def test_env_checker_passes() -> None:
+    env = make(max_episode_s=0.5)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_reset_is_deterministic_by_seed_and_the_action_ends_with_the_cues() -> None:
+    env = make(max_episode_s=1.0)
+    assert env.action_space.shape == (14 + 2,)
+    np.testing.assert_array_equal(env.action_space.low[-2:], [0.0, 0.0])
+    a, ia = env.reset(seed=2)
+    b, ib = env.reset(seed=2)
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k])
+    assert ia == ib
+    mu2 = env.unwrapped.task.trial.mu
+    env.reset(seed=3)
+    assert env.unwrapped.task.trial.mu != mu2  # the friction draw depends on the seed
+    env.close()
+
+
+def test_a_reach_cue_moves_the_user_and_a_zero_action_does_not() -> None:
+    env = make(reward="dense")
+    _, info = env.reset(seed=1)
+    user = env.unwrapped.task.trial.user
+    q0 = user.q.copy()
+    act = np.zeros(env.action_space.shape)
+    env.step(act)
+    np.testing.assert_array_equal(user.q, q0)
+    act[-2] = 1.0  # reach_right: the arms are still at the start pose, far from the armhole
+    _, r, term, _, info2 = env.step(act)
+    assert not np.array_equal(user.q, q0)
+    assert not term and info2["success"] is False
+    # the hand does not get into an armhole held at the start pose: the whole arm is still to go
+    assert info2["error_m"] == pytest.approx(info["error_m"], abs=1e-9)
+    env.close()
+
+
+def test_bad_arguments_are_clear_errors() -> None:
+    with pytest.raises(InputError, match="mode"):
+        gym.make("dressbot/JacketDressing-v0", mode="magic")
+    with pytest.raises(InputError, match="forest"):
+        gym.make("dressbot/JacketDressing-v0", oracle_labels=False)
+
+
+def _run_policy(seed: int, limitation: float) -> tuple[dict[str, Any], float, Any]:
+    env = make(max_episode_s=60.0, limitation=limitation)
+    obs, _ = env.reset(seed=seed)
+    policy = ControllerPolicy(env)
+    info: dict[str, Any] = {"success": False}
+    t_end_s = 0.0
+    try:
+        while (action := policy(obs)) is not None:
+            obs, _, term, trunc, info = env.step(action)
+            if term or trunc:
+                break
+        t_end_s = float(obs["time"][0])
+        if policy.finished:  # the controller cued the user after its last step: one hold step reads the end
+            obs, _, _, _, info = env.step(np.zeros(env.action_space.shape))
+    finally:
+        policy.close()
+        result = env.unwrapped.task.result
+        env.close()
+    return info, t_end_s, result
+
+
+# seed 1 (limitation 0.5): dressed at 20.0 s; seed 3: the armhole is caught and the monitor's force limit
+# stops the robot in step 4 (the CLI trial before the split, kinematic, naive placement)
+@pytest.mark.parametrize(("seed", "success"), [(1, True), (3, False)])
+def test_seed_003_system_as_a_policy_gives_the_cli_trial_outcome(seed: int, success: bool) -> None:
+    cfg = TrialConfig(mode="naive", right_limitation=0.5, oracle_labels=True, robot="kinematic")
+    cli = run_trial(seed, cfg, None, None, None)
+    assert cli.success is success
+    info, t_end_s, result = _run_policy(seed, 0.5)
+    assert info["success"] is cli.success
+    # the controller's own record of the episode is the CLI trial's, event for event
+    assert result.success is cli.success and result.events == cli.events
+    assert t_end_s == pytest.approx(cli.metrics["simulated_time_s"], abs=1e-9)
+    if success:
+        assert info["ending"] == "success"
+    else:
+        assert cli.metrics["failure"] == "force_limit" and info["ending"] == "safety_stop"
