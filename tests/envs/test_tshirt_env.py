@@ -119,3 +119,24 @@ def test_seed_001_controller_as_a_policy_gives_the_cli_trial_outcome(
         assert run.detected_at_s - run.clothing_start_s == pytest.approx(cli.detected_s, abs=1e-9)
         assert run.clothing_start_s == sc.reach_s
         assert t_end_s == pytest.approx(cli_end_s, abs=1e-6)
+
+
+def test_the_controller_renders_in_its_thread_and_the_env_in_its_own() -> None:
+    """The controller's perception renders the Kinect in the policy's thread, the camera observation in
+    the env's: the GL context is handed over at every step (an EGL context is current in one thread)."""
+    env = make(camera=True, max_episode_s=0.3)
+    obs, _ = env.reset(seed=0)
+    policy = ControllerPolicy(env)
+    try:
+        for _ in range(40):  # truncated after 30 steps (0.3 s at 100 Hz)
+            action = policy(obs)
+            assert action is not None
+            obs, _, term, trunc, _ = env.step(action)
+            assert not term
+            if trunc:
+                break
+        assert trunc and obs["camera"].std() > 5.0
+        assert env.unwrapped.task.trial.setup.robot.arm("left").qd().any()  # the controller moved the arm
+    finally:
+        policy.close()
+        env.close()
