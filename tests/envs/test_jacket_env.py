@@ -92,6 +92,7 @@ def _run_policy(seed: int, limitation: float) -> tuple[dict[str, Any], float, An
 
 # seed 1 (limitation 0.5): dressed at 20.0 s; seed 3: the armhole is caught and the monitor's force limit
 # stops the robot in step 4 (the CLI trial before the split, kinematic, naive placement)
+@pytest.mark.slow
 @pytest.mark.parametrize(("seed", "success"), [(1, True), (3, False)])
 def test_seed_003_system_as_a_policy_gives_the_cli_trial_outcome(seed: int, success: bool) -> None:
     cfg = TrialConfig(mode="naive", right_limitation=0.5, oracle_labels=True, robot="kinematic")

@@ -97,6 +97,7 @@ def _run_policy(seed: int, **kw: Any) -> tuple[dict[str, Any], float, Controller
 
 # 0 deg seed 1: both arms dressed; -20 deg seed 1: both armholes catch on the fingers, the detector fires
 # at 2.56 s of the clothing part and the arms back off (the CLI trial on main before the split, kinematic)
+@pytest.mark.slow
 @pytest.mark.parametrize(("inclination", "seed", "success", "detected_s"),
                          [(0.0, 1, True, None), (-20.0, 1, False, 2.56)])
 def test_seed_001_controller_as_a_policy_gives_the_cli_trial_outcome(
