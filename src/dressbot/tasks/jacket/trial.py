@@ -32,13 +32,14 @@ from dressbot.control.ik import IKConfig
 from dressbot.core.errors import DressbotError, SafetyStop
 from dressbot.experiments.runner import TrialResult
 from dressbot.garments.jacket import JacketGarment, JacketParams, armhole_centre
+from dressbot.humans import UpperBody
 from dressbot.sim.arm_geometry import ArmLinkDistance
 from dressbot.sim.interfaces import Robot
 from dressbot.tasks.jacket.arm_motion import plan_step_motion, step_goals, to_robot
 from dressbot.tasks.jacket.effort import arm_effort
 from dressbot.tasks.jacket.execute import MoveWatch, execute_schedule
 from dressbot.tasks.jacket.plan import JacketPlan, PlanConfig, plan_table1
-from dressbot.tasks.jacket.scene import build_scene, set_up_arms
+from dressbot.tasks.jacket.scene import JacketScene, build_scene, set_up_arms
 from dressbot.tasks.jacket.start_pose import estimate_start_joints
 from dressbot.tasks.jacket.topview import (
     DEFAULT_BODY_SIZE,
@@ -110,19 +111,18 @@ class TrialSetup:
 
     seed: int
     cfg: TrialConfig
-    body: Any
+    body: UpperBody
     q_user: F64
     mu: float
     camera: TopViewCameraConfig
-    scene: Any
+    scene: JacketScene
     log: TrialLog
     user: SimulatedUser | None = None
     garment: JacketGarment | None = None
 
     @property
     def robot(self) -> Robot:
-        robot: Robot = self.scene.robot
-        return robot
+        return self.scene.robot
 
     def hand_over(self) -> None:
         """Both arms at the start pose with the grippers closed on the jacket; the user sits in the scene;
@@ -134,8 +134,8 @@ class TrialSetup:
 
 
 def set_up_trial(seed: int, cfg: TrialConfig) -> TrialSetup:
-    """The draws of ``seed`` (start posture, friction) and the scene; then :meth:`TrialSetup.hand_over`.
-    Close with ``trial.robot.close()``."""
+    """The draws of ``seed`` (start posture, friction) and the scene; the caller then puts the jacket in
+    the grippers (:meth:`TrialSetup.hand_over`) and closes the robot at the end (``trial.robot.close()``)."""
     rng = np.random.default_rng(np.random.SeedSequence([seed, 31]))
     body = topview_user(cfg.body_size, cfg.right_limitation)
     q_user = relaxed_pose(body, rng, cfg.start_jitter_deg)
