@@ -10,6 +10,7 @@ import pytest
 
 from dressbot.cli.main import main
 from dressbot.core.errors import InputError
+from dressbot.garments.fitted import load_glove_fit
 from dressbot.garments.flex.calibrate import calibrate_glove, entry_threshold, friction_ratios
 from dressbot.garments.flex.compare import compare_glove_entry, reduced_order_outcome
 from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, drag_along_finger, pull_onto_tip
@@ -80,37 +81,51 @@ def test_calibration_subtracts_the_rigid_clearance() -> None:
     inner = SMALL.radius_m - 0.5 * CLOTH.thickness_m
     assert cal.opening_compliance_m == pytest.approx(s["threshold_m"] - (inner - FINGER.radius_m), abs=1e-6)
     assert cal.version == 1 and cal.diverged == 0
+    # the catching band: where the rim stops catching less where it stops entering (never negative)
+    assert cal.opening_catch_band_m == pytest.approx(max(0.0, s["catch_threshold_m"] - s["threshold_m"]), abs=1e-6)
+    outcome = {off: o for off, o, _ in s["runs"]}
+    assert all(o != "slid_off" for off, o in outcome.items() if off < s["catch_threshold_m"] - s["catch_residual_m"])
     assert cal.friction_coefficient == pytest.approx(cal.friction_runs[0]["ratio"], abs=1e-4)
 
 
 def test_cli_rejects_unknown_garments_and_writes_the_parameter_file(tmp_path, capsys) -> None:
     assert main(["garments", "calibrate", "--garment", "sock"]) != 0
     assert "not one of glove" in capsys.readouterr().err
-    out = tmp_path / "p.json"
+    out = tmp_path / "p.toml"
     assert main(["garments", "calibrate", "--tilts", "0", "--iterations", "1", "--out", str(out), "--json"]) == 0
     printed = json.loads(capsys.readouterr().out)
-    assert json.loads(out.read_text()) == printed
     assert printed["version"] == 1 and len(printed["searches"]) == 1
+    # the file is the versioned parameter file the reduced-order glove loads (GloveParams' defaults)
+    fit = load_glove_fit(out)
+    assert fit.opening_compliance_m.value == printed["opening_compliance_m"]
+    assert fit.opening_catch_band_m.value == printed["opening_catch_band_m"]
+    assert fit.friction_coefficient.value == printed["friction_coefficient"]
+    assert fit.opening_compliance_m.hand_set == 0.003 and fit.friction_coefficient.hand_set == 0.45
+    assert fit.provenance.command == "dressbot garments calibrate --garment glove --tilts 0 --iterations 1"
+    assert fit.provenance.mesh == "16 x 8 (128 vertices)"
 
 
 def test_reduced_order_outcome_follows_the_rule_and_the_rim_geometry() -> None:
-    r, c = 0.00998, 0.003  # 1.05 x the 9.5 mm finger; the glove's compliance
-    assert reduced_order_outcome(0.0, 0.0, r, FINGER, c) == "entered"
-    # within r + c - rho of the axis it enters, just beyond it the rim meets the tip
-    assert reduced_order_outcome(r + c - FINGER.radius_m - 1e-4, 0.0, r, FINGER, c) == "entered"
-    assert reduced_order_outcome(r + c - FINGER.radius_m + 1e-4, 0.0, r, FINGER, c) == "caught"
-    # tilted so far that the projected opening (r + c) cos a is narrower than the finger: caught, centred
-    assert reduced_order_outcome(0.0, math.radians(60.0), r, FINGER, c) == "caught"
-    # beyond r + c + rho the rim misses the finger
-    assert reduced_order_outcome(r + c + FINGER.radius_m + 1e-4, 0.0, r, FINGER, c) == "slid_off"
+    r, c, b = 0.00998, 0.0049, 0.0016  # 1.05 x the 9.5 mm finger; the fitted compliance and catching band
+    assert reduced_order_outcome(0.0, 0.0, r, FINGER, c, b) == "entered"
+    # within r + c - rho of the axis it enters, just beyond it the rim catches on the tip
+    assert reduced_order_outcome(r + c - FINGER.radius_m - 1e-4, 0.0, r, FINGER, c, b) == "entered"
+    assert reduced_order_outcome(r + c - FINGER.radius_m + 1e-4, 0.0, r, FINGER, c, b) == "caught"
+    # tilted so far that the projected opening (r + c) cos a is narrower than the finger: it does not enter
+    assert reduced_order_outcome(0.0, math.radians(52.0), r, FINGER, c, b) == "caught"
+    # beyond the catching band the tip pushes the rim aside: slid off, long before r + c + rho
+    assert reduced_order_outcome(r + c + b - FINGER.radius_m + 1e-4, 0.0, r, FINGER, c, b) == "slid_off"
+    assert reduced_order_outcome(r + c + FINGER.radius_m + 1e-4, 0.0, r, FINGER, c, b) == "slid_off"
 
 
 def test_comparison_counts_every_sample_once() -> None:
-    cmp = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, compliance_m=0.003, tube=SMALL)
+    cmp = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, compliance_m=0.0049,
+                              catch_band_m=0.0016, tube=SMALL)
     m = cmp.matrix()
     assert sum(sum(row.values()) for row in m.values()) == 3
     diag = sum(m[o][o] for o in m)
     assert cmp.agreement == pytest.approx(diag / 3)
     assert sum(int(d["n"]) for d in cmp.disagreements().values()) == 3 - diag
-    again = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, compliance_m=0.003, tube=SMALL)
+    again = compare_glove_entry(3, seed=4, lateral_sigma_m=0.012, tilt_max_deg=25.0, compliance_m=0.0049,
+                              catch_band_m=0.0016, tube=SMALL)
     assert again.samples == cmp.samples  # deterministic by seed

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from dressbot.core.geometry import BodyCapsule
-from dressbot.garments.tube import ring_clears_capsule, ring_enters_tip
+from dressbot.garments.tube import opening_at_tip, ring_clears_capsule, ring_enters_tip
 
 # a finger-sized capsule along -x (tip at the origin, base 60 mm away), radius 9.5 mm
 CAP = BodyCapsule("finger", (0.06, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0095)
@@ -96,3 +96,19 @@ def test_entry_needs_the_ring_near_the_tip():
     assert ring_enters_tip(c, n, 0.011, CAP)
     far = c + 0.03 * (-CAP.axis)  # 30 mm beyond the tip, outside the first ring radius
     assert not ring_enters_tip(far, n, 0.011, CAP)
+
+
+def test_an_opening_that_misses_catches_only_within_the_band_then_slides_past():
+    r, c, b = 0.01, 0.005, 0.0016
+    entry, catch = r + c - CAP.radius_m, r + c + b - CAP.radius_m  # untilted: 5.5 and 7.1 mm off the axis
+    for off, want in ((0.0, "entered"), (entry - 1e-5, "entered"), (entry + 1e-5, "caught"),
+                      (catch - 1e-5, "caught"), (catch + 1e-5, "slid_off"), (r + c + CAP.radius_m - 1e-4, "slid_off")):
+        cen, n = _ring([0.0, off, 0.0], 0.0, [0, 1, 0])
+        assert opening_at_tip(cen, n, r, CAP, c, b) == want, off
+    # no band: a ring that does not pass slides past (the rim never holds on the tip)
+    cen, n = _ring([0.0, entry + 1e-4, 0.0], 0.0, [0, 1, 0])
+    assert opening_at_tip(cen, n, r, CAP, c, 0.0) == "slid_off"
+    # a tilt about the offset's normal shrinks the projected opening across: the catch limit moves in
+    off = catch - 5e-4
+    assert opening_at_tip(*_ring([0.0, off, 0.0], 0.0, [0, 1, 0]), r, CAP, c, b) == "caught"
+    assert opening_at_tip(*_ring([0.0, off, 0.0], math.radians(25.0), [0, 1, 0]), r, CAP, c, b) == "slid_off"

@@ -148,3 +148,44 @@ def test_a_jammed_fingertip_does_not_resist_pushing_the_opening_back():
     g = m.wrist_opening() - 0.03 * ax  # the grippers moved 30 mm back
     m.pull(np.stack([g + 0.03 * x, g - 0.03 * x]))
     assert m.state.root_depth_m < before
+
+
+def _held_opening_onto_tip(lateral_m: float, catch_band_m: float, i: int = 2):
+    """A free glove finger opening held 4 mm in front of hand finger ``i``'s tip, ``lateral_m`` across the
+    hand, moved 30 mm along the finger by its two grasps (base-to-tip); returns the opening's final depth
+    along the finger and distance from its axis [m] and the peak rim contact force on the hand [N]."""
+    from dataclasses import replace
+
+    from dressbot.garments.glove import FingerManipulation
+    from dressbot.garments.tube import project_on_capsule
+
+    sc = sample_table1(HAND, 0)
+    st = sc.state.copy()
+    st.contains = [()] * 5
+    m = GloveModel(HAND, replace(sc.params, opening_catch_band_m=catch_band_m, finger_radius_ratio=(1.05,) * 5), st)
+    f = HAND.fingers[i]
+    xi0 = f.tip_array - 0.004 * f.axis + lateral_m * HAND.R[:, 0]
+    m.move_free_opening(i, xi0)
+    gl, gr = xi0 + 0.03 * f.axis, xi0 - 0.03 * f.axis
+    fm = FingerManipulation(m, i, gl, gr, 1.0)
+    peak = 0.0
+    for k in range(100):
+        step = fm.update(gl + 0.0003 * k * f.axis, gr + 0.0003 * k * f.axis)
+        peak = max(peak, step.hand_contact_n)
+    pr = project_on_capsule(fm.xi, f)
+    return pr.depth_m, float(np.linalg.norm(pr.lateral)), peak
+
+
+def test_a_rim_far_off_the_axis_slides_past_the_tip_and_one_within_the_catching_band_is_held():
+    band = 0.0014  # about the fitted band (docs/cloth.md)
+    # 9 and 12 mm off the axis (beyond r + c + b - rho ~ 6.8 mm): the tip pushes the rim aside, it passes
+    # beside the finger untouched; a rim that caught until r + c + rho (the rigid ring) is held by the tip
+    for off in (0.009, 0.012):
+        depth, lateral, peak = _held_opening_onto_tip(off, band)
+        assert depth > 0.0 and peak == 0.0 and lateral > off - 1e-3, off
+        _, lateral_rigid, peak_rigid = _held_opening_onto_tip(off, 0.05)
+        assert peak_rigid > 0.1 and lateral_rigid < lateral - 0.004, off
+    # 6 mm off (inside the band): the rounded tip holds the rim and centres it, as the rigid ring did
+    _, lateral, peak = _held_opening_onto_tip(0.006, band)
+    assert peak > 0.1 and lateral < 0.0065
+    assert _held_opening_onto_tip(0.006, 0.05) == pytest.approx(_held_opening_onto_tip(0.006, band))

@@ -7,10 +7,11 @@ import argparse
 import math
 import time
 from dataclasses import asdict
+from datetime import UTC, datetime
 from pathlib import Path
 
 from dressbot.core.errors import InputError
-from dressbot.core.io import dumps_json, write_json
+from dressbot.core.io import dumps_json
 
 #: garments with a flex reference model, and the ones still to come
 FLEX_GARMENTS = ("glove",)
@@ -21,13 +22,15 @@ PLANNED = ("tshirt", "jacket")
 
 def register(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="action", required=True)
-    c = sub.add_parser("calibrate", help="fit the opening compliance of the reduced-order glove to flex cloth")
+    c = sub.add_parser("calibrate", help="fit the opening compliance, catching band and friction of the "
+                                             "reduced-order glove to flex cloth")
     c.add_argument("--garment", default="glove", help=f"one of {', '.join(FLEX_GARMENTS)}")
     c.add_argument("--tilts", default="0,15,30", help="opening tilts to search at [deg], comma-separated")
     c.add_argument("--iterations", type=int, default=5, help="bisection steps per tilt (bracket halves each step)")
-    c.add_argument("--out", type=Path, default=Path("out/garments/glove_flex_parameters.json"),
-                   help="versioned parameter file to write")
-    c.add_argument("--json", action="store_true", help="print the result as JSON")
+    c.add_argument("--out", type=Path, default=Path("out/garments/glove_fitted_v1.toml"),
+                   help="versioned parameter file to write (the format of the shipped "
+                        "src/dressbot/garments/data/glove_fitted_v1.toml, which GloveParams loads)")
+    c.add_argument("--json", action="store_true", help="print the result, with every flex run, as JSON")
     c.set_defaults(func=_calibrate)
     k = sub.add_parser("compare", help="reduced-order vs flex outcomes: openings over a fingertip (glove), "
                                        "a sleeve over the mannequin arm at Fig. 6 inclinations (tshirt)")
@@ -130,9 +133,12 @@ def _compare(args: argparse.Namespace) -> int:
     if args.n < 1:
         raise InputError(f"--n: expected >= 1, got {args.n}")
     # seed 000's initial-state distribution: free glove-finger offsets N(0, 12 mm), tilt U(0, 25 deg)
-    cmp = compare_glove_entry(args.n, args.seed, FREE_OFFSET_SIGMA_M, TILT_MAX_DEG, GloveParams().opening_compliance_m,
-                              progress=not args.json)
-    result = {"garment": args.garment, "n": args.n, "seed": args.seed, "agreement": round(cmp.agreement, 4),
+    params = GloveParams()  # its defaults: the shipped parameter file (garments/data/glove_fitted_v1.toml)
+    cmp = compare_glove_entry(args.n, args.seed, FREE_OFFSET_SIGMA_M, TILT_MAX_DEG, params.opening_compliance_m,
+                              params.opening_catch_band_m, progress=not args.json)
+    result = {"garment": args.garment, "n": args.n, "seed": args.seed,
+              "opening_compliance_m": params.opening_compliance_m, "opening_catch_band_m": params.opening_catch_band_m,
+              "agreement": round(cmp.agreement, 4),
               "matrix_reduced_order_by_flex": cmp.matrix(), "disagreements": cmp.disagreements(),
               "samples": cmp.samples}
     if args.json:
@@ -149,7 +155,8 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from dressbot.garments.flex.calibrate import calibrate_glove
+    from dressbot.garments.fitted import write_glove_fit
+    from dressbot.garments.flex.calibrate import calibrate_glove, glove_fit
 
     _check_garment(args.garment)
     try:
@@ -158,17 +165,25 @@ def _calibrate(args: argparse.Namespace) -> int:
         raise InputError(f"--tilts: expected comma-separated angles in degrees, got {args.tilts!r}") from None
     if not 1 <= args.iterations <= 12:
         raise InputError(f"--iterations: expected 1-12, got {args.iterations}")
-    result = asdict(calibrate_glove(tilts_deg=tilts, iterations=args.iterations))
-    write_json(args.out, result)
+    cal = calibrate_glove(tilts_deg=tilts, iterations=args.iterations)
+    command = (f"dressbot garments calibrate --garment {args.garment} --tilts {args.tilts} "
+               f"--iterations {args.iterations}")
+    fit = glove_fit(cal, command, datetime.now(UTC).date().isoformat())
+    write_glove_fit(args.out, fit, "Reduced-order glove constants fitted to MuJoCo flex cloth (docs/cloth.md);\n"
+                                   "written by `dressbot garments calibrate`. Units: SI (m, -).")
+    result = asdict(cal)
     if args.json:
         print(dumps_json(result))
     else:
-        print(f"glove finger opening compliance c = {1000 * result['opening_compliance_m']:.2f} mm "
-              f"(fit residual {1000 * result['residual_m']:.2f} mm; flex runs that diverged: {result['diverged']})")
-        print(f"fabric-on-finger friction mu = {result['friction_coefficient']:.3f} "
-              f"(spread over the loads {result['friction_residual']:.3f})")
+        print(f"glove finger opening compliance c = {1000 * cal.opening_compliance_m:.2f} mm "
+              f"(fit residual {1000 * cal.residual_m:.2f} mm; flex runs that diverged: {cal.diverged})")
+        print(f"catching band b = {1000 * cal.opening_catch_band_m:.2f} mm "
+              f"(fit residual {1000 * cal.catch_band_residual_m:.2f} mm)")
+        print(f"fabric-on-finger friction mu = {cal.friction_coefficient:.3f} "
+              f"(spread over the loads {cal.friction_residual:.3f})")
         for s in result["searches"]:
             print(f"  tilt {s['tilt_deg']:4.1f} deg: entry stops at {1000 * s['threshold_m']:.2f} "
-                  f"+- {1000 * s['residual_m']:.2f} mm off axis")
+                  f"+- {1000 * s['residual_m']:.2f} mm off axis, catching at {1000 * s['catch_threshold_m']:.2f} "
+                  f"+- {1000 * s['catch_residual_m']:.2f} mm")
         print(f"wrote {args.out}")
     return 0

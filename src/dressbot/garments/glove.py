@@ -41,11 +41,13 @@ from numpy.typing import NDArray
 
 from dressbot.core.checks import check_in_range, check_positive
 from dressbot.core.errors import InputError
+from dressbot.garments.fitted import load_glove_fit
 from dressbot.garments.tube import (
     BodyCapsule,
     TubeParams,
     capstan_factor,
     fit_normal_force,
+    opening_at_tip,
     project_on_capsule,
     ring_clears_capsule,
     ring_enters_tip,
@@ -53,6 +55,9 @@ from dressbot.garments.tube import (
 )
 
 F64 = NDArray[np.float64]
+
+#: the glove finger's constants fitted to flex cloth (``docs/cloth.md``), the defaults of :class:`GloveParams`
+_FIT = load_glove_fit()
 
 FINGER_NAMES: tuple[str, ...] = ("thumb", "index", "middle", "ring", "little")
 N_FINGERS = len(FINGER_NAMES)
@@ -106,7 +111,9 @@ class GloveParams:
         cuff_width_m: width of the elastic cuff band, the contact length of the fit [m].
         max_fold_deg: largest fold angle the glove palm can take [deg].
         palm_axial_stiffness_n_per_m: stretch stiffness between the opening and a grasp [N/m].
-        friction_coefficient: fabric-on-plastic Coulomb mu [-].
+        friction_coefficient: fabric-on-plastic Coulomb mu [-]. Default: fitted to flex cloth (0.413,
+            ``garments/data/glove_fitted_v1.toml``; hand-set before: 0.45). Trials draw their own (Table I:
+            U(0.3, 0.6), ``tasks/glove/scenario.py``).
         finger_radius_ratio: (5,) rest radius of each glove finger / radius of its hand finger [-].
         finger_hoop_stiffness_n_per_m2: k_h of the finger tubes [N/m^2].
         size_ratio: glove palm and finger lengths / the hand's [-] (1 = exact fit).
@@ -119,11 +126,16 @@ class GloveParams:
             shearing the web (about one finger radius) [m].
         opening_compliance_m: radial stretch a glove finger's opening gives without resisting when it
             meets a fingertip [m]: a rigid opening of radius r passes a finger of radius rho only with
-            its centre within ``r - rho`` of the axis; the knit rim yields by this much more. Value
-            (our choice, order of magnitude from the finger tube's own hoop stiffness): a rim band of
-            ``w = 10 mm`` with ``k_h = 3000 N/m^2`` stretches ``F / (2 pi k_h w)`` = 2.7 mm under
-            ``F = 0.5 N`` of fingertip push, about the push a hanging free glove finger can take before
-            it swings away; 3 mm. Issue 12's sensitivity table varies it (0, 3, 6 mm).
+            its centre within ``r - rho`` of the axis; the knit rim yields by this much more. Default:
+            fitted to flex cloth (``dressbot garments calibrate``: the offset where a flex opening stops
+            entering, less ``r - rho``; 4.91 +- 0.32 mm, ``garments/data/glove_fitted_v1.toml``). Hand-set
+            before (issue 12): 3 mm, from the finger tube's hoop stiffness (a rim band of ``w = 10 mm``
+            with ``k_h = 3000 N/m^2`` stretches ``F / (2 pi k_h w)`` = 2.7 mm under ``F = 0.5 N``).
+        opening_catch_band_m: how much further off axis than the entry limit a glove finger's rim still
+            catches on a fingertip [m] (:func:`~dressbot.garments.tube.opening_at_tip`); beyond it the
+            rounded tip pushes the rim aside and the fabric slides past beside the finger. Default: fitted
+            to flex cloth (``garments/data/glove_fitted_v1.toml``). Before: none (a rigid ring caught
+            until its centre was ``r + c + rho`` off the axis).
         fold_stiffness_n_per_m: lateral stiffness of the fold at the palm's far end ``c_12`` towards the
             glove's own layout (fold 0): the palm's in-plane shear with the fingers in the glove fingers
             [N/m]; as a rotational stiffness about the wrist opening, ``k L_p^2`` (1.1 N m/rad for the
@@ -143,7 +155,7 @@ class GloveParams:
     cuff_width_m: float = 0.04
     max_fold_deg: float = 60.0
     palm_axial_stiffness_n_per_m: float = 600.0
-    friction_coefficient: float = 0.45
+    friction_coefficient: float = _FIT.friction_coefficient.value
     finger_radius_ratio: tuple[float, ...] = (1.05, 1.05, 1.05, 1.05, 1.05)
     finger_hoop_stiffness_n_per_m2: float = 3000.0
     size_ratio: float = 1.0
@@ -153,7 +165,8 @@ class GloveParams:
     web_carry_force_n: float = 1.0
     glove_weight_n: float = 0.3
     fold_tolerance_m: float = 0.01
-    opening_compliance_m: float = 0.003
+    opening_compliance_m: float = _FIT.opening_compliance_m.value
+    opening_catch_band_m: float = _FIT.opening_catch_band_m.value
     fold_stiffness_n_per_m: float = 100.0
     fold_friction_scale: float = 1.0
     resettle_fraction: float = 1.0
@@ -165,6 +178,7 @@ class GloveParams:
         if len(self.finger_radius_ratio) != N_FINGERS:
             raise InputError(f"GloveParams.finger_radius_ratio: expected {N_FINGERS} values")
         check_in_range(self.opening_compliance_m, "GloveParams.opening_compliance_m", 0.0, 0.05)
+        check_in_range(self.opening_catch_band_m, "GloveParams.opening_catch_band_m", 0.0, 0.05)
         check_in_range(self.fold_stiffness_n_per_m, "GloveParams.fold_stiffness_n_per_m", 0.0, 1e5)
         check_in_range(self.fold_friction_scale, "GloveParams.fold_friction_scale", 0.0, 100.0)
         check_in_range(self.resettle_fraction, "GloveParams.resettle_fraction", 0.0, 1.0)
@@ -695,8 +709,20 @@ class FingerManipulation:
         v = np.cross(nrm, u)
         return xi + self.rim_m * (np.outer(self._cos, u) + np.outer(self._sin, v))
 
-    def _contact(self, xi: F64, gr: F64, skip: int | None) -> F64:
-        """Penalty force of the hand's finger capsules on the rim points (vectorised) [N]."""
+    def _slides_past(self, xi: F64, gr: F64) -> NDArray[np.bool_]:
+        """(5,) per hand finger: the rim, centred at ``xi`` and facing ``gr``, is too far off that finger's
+        axis to catch on its tip (:func:`~dressbot.garments.tube.opening_at_tip`): the rounded tip pushes it
+        aside and the fabric passes beside the finger, so that finger's contact does not hold the rim."""
+        normal = gr - xi
+        if float(np.linalg.norm(normal)) < 1e-9:
+            return np.zeros(N_FINGERS, dtype=bool)
+        p = self.model.params
+        return np.array([opening_at_tip(xi, normal, self.ring_radius_m, f, p.opening_compliance_m,
+                                        p.opening_catch_band_m) == "slid_off" for f in self.model.hand.fingers])
+
+    def _contact(self, xi: F64, gr: F64, skip: NDArray[np.bool_] | None) -> F64:
+        """Penalty force of the hand's finger capsules on the rim points (vectorised), leaving out the
+        fingers ``skip`` (5,) [N]."""
         pts = self._rim(xi, gr)
         rel = pts[:, None, :] - self._tips[None, :, :]  # (P, 5, 3)
         s = np.clip(np.einsum("pfk,fk->pf", rel, self._axes), 0.0, self._lengths[None, :])
@@ -743,11 +769,12 @@ class FingerManipulation:
             xi = self.xi.copy()
             alpha = 1.0 / (2.0 * self.k + self.CONTACT_STIFFNESS_N_PER_M)
             weight = np.array([0.0, 0.0, -m.params.glove_weight_n])
+            past = self._slides_past(xi, gr)
             for _ in range(self.ITERATIONS):
                 fl, fr = self._side_forces(xi, gl, gr)
-                fc = self._contact(xi, gr, None)
+                fc = self._contact(xi, gr, past)
                 xi = xi + alpha * (fl + fr + weight + fc)
-            contact = self._contact(xi, gr, None)
+            contact = self._contact(xi, gr, past)
             self.xi = xi
             m.move_free_opening(i, xi)  # the hanging glove finger goes where its opening is (the camera sees it)
             order = [i] + [j for j in range(N_FINGERS) if j != i]

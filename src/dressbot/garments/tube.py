@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -232,3 +232,39 @@ def ring_enters_tip(
     if proj.depth_m < -ring_radius_m or proj.depth_m > capsule.length_m:
         return False
     return ring_clears_capsule(ring_centre, ring_normal, ring_radius_m, capsule, compliance_m)
+
+
+#: what an opening pulled onto a fingertip does (:func:`opening_at_tip`)
+TipOutcome = Literal["entered", "caught", "slid_off"]
+
+
+def opening_at_tip(
+    ring_centre: ArrayLike,
+    ring_normal: ArrayLike,
+    ring_radius_m: float,
+    capsule: BodyCapsule,
+    compliance_m: float = 0.0,
+    catch_band_m: float = 0.0,
+) -> TipOutcome:
+    """What an opening pulled onto ``capsule``'s tip does: passes over it, catches its rim on it, or is
+    pushed aside by it and slides past beside the finger.
+
+    * ``"entered"``: the ring, stretched by ``compliance_m``, clears the capsule (:func:`ring_clears_capsule`);
+    * ``"caught"``: it does not, but would clear with ``catch_band_m`` more: the rounded tip meets the rim
+      on its flank, pushing it outwards, and the tension of the free rim (pulled back towards the grasp
+      line) holds it there -- the rim sits on the tip;
+    * ``"slid_off"``: farther off axis the tip meets the rim near its apex; the rim's tension pulls it off
+      the tip's far side and the fabric slides past beside the finger (a rigid ring would catch there
+      until its centre is ``r + rho`` off the axis; the flex cloth of ``docs/cloth.md`` never does).
+
+    Untilted, the bands are the centre within ``r + c - rho`` (entered), within ``r + c + b - rho``
+    (caught) and beyond (slid off); a tilt narrows both through the projected ellipse. ``catch_band_m``
+    is ``GloveParams.opening_catch_band_m``, fitted to flex runs (``dressbot garments calibrate``).
+    """
+    if ring_clears_capsule(ring_centre, ring_normal, ring_radius_m, capsule, compliance_m):
+        return "entered"
+    band = max(0.0, float(catch_band_m))
+    if band > 0.0 and ring_clears_capsule(ring_centre, ring_normal, ring_radius_m, capsule,
+                                          max(0.0, float(compliance_m)) + band):
+        return "caught"
+    return "slid_off"

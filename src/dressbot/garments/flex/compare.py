@@ -2,10 +2,10 @@
 
 Each sample is an opening pulled over a fingertip from a lateral offset and a tilt; the reduced-order
 prediction and the flex run each give one of *entered*, *caught*, *slid_off*, and the comparison is a
-confusion matrix. The reduced-order prediction is ``garments.tube.ring_enters_tip`` for *entered*; an
-opening that does not enter is *caught* when its rim meets the fingertip (a ring of radius ``r`` whose
-centre is within ``r + c + rho`` of the axis, ``c`` the rule's compliance) and *slid_off* otherwise —
-the rigid-ring geometry the glove model uses when an opening stays at a tip.
+confusion matrix. The reduced-order prediction is ``garments.tube.opening_at_tip``, the rule the glove
+model uses: *entered* when the ring stretched by the compliance ``c`` clears the finger, *caught* when it
+would clear with the catching band ``b`` more, *slid_off* otherwise (before the catching band, a ring that
+did not enter was *caught* whenever its rim met the tip, up to ``r + c + rho`` off the axis).
 
 The T-shirt comparison (:func:`compare_tshirt_sleeve`) pulls the flex sleeve
 (:func:`~dressbot.garments.flex.sleeve.pull_sleeve_over_arm`) and steps the reduced-order
@@ -31,22 +31,21 @@ from dressbot.core.rng import substream
 from dressbot.garments.flex.sleeve import JERSEY, FlexSleeve, depth_class, path_side, pull_sleeve_over_arm
 from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, Outcome, pull_onto_tip
 from dressbot.garments.tshirt import ArmholeModel, TShirtParams
-from dressbot.garments.tube import ring_enters_tip
+from dressbot.garments.tube import opening_at_tip
 
 OUTCOMES: tuple[Outcome, ...] = ("entered", "caught", "slid_off", "diverged")
 
 
 def reduced_order_outcome(lateral_m: float, tilt_rad: float, ring_radius_m: float, finger: FingerSpec,
-                          compliance_m: float) -> Outcome:
-    """The reduced-order rule's outcome for an opening of (inner) radius ``ring_radius_m`` and fabric
-    compliance ``compliance_m`` centred ``lateral_m`` off the finger axis at the tip, its plane tilted
-    ``tilt_rad`` about the grasp line."""
+                          compliance_m: float, catch_band_m: float) -> Outcome:
+    """The reduced-order rule's outcome (:func:`~dressbot.garments.tube.opening_at_tip`) for an opening of
+    (inner) radius ``ring_radius_m``, fabric compliance ``compliance_m`` and catching band ``catch_band_m``
+    centred ``lateral_m`` off the finger axis at the tip, its plane tilted ``tilt_rad`` about the grasp
+    line."""
     cap = BodyCapsule("finger", (0.0, 0.0, -finger.length_m), (0.0, 0.0, 0.0), finger.radius_m)
     centre = np.array([0.0, lateral_m, 0.0])
     normal = np.array([0.0, -math.sin(tilt_rad), math.cos(tilt_rad)])
-    if ring_enters_tip(centre, normal, ring_radius_m, cap, compliance_m):
-        return "entered"
-    return "caught" if abs(lateral_m) < ring_radius_m + compliance_m + finger.radius_m else "slid_off"
+    return opening_at_tip(centre, normal, ring_radius_m, cap, compliance_m, catch_band_m)
 
 
 @dataclass
@@ -83,10 +82,11 @@ class Comparison:
 
 
 def compare_glove_entry(n: int, seed: int, lateral_sigma_m: float, tilt_max_deg: float, compliance_m: float,
-                        tube: FlexTube | None = None, material: FlexMaterial | None = None,
+                        catch_band_m: float, tube: FlexTube | None = None, material: FlexMaterial | None = None,
                         finger: FingerSpec | None = None, progress: bool = False) -> Comparison:
     """Sample ``n`` entries (offset ``|N(0, lateral_sigma_m)|``, tilt ``U(0, tilt_max_deg)``; seed ``seed``)
-    and classify each with both models. The flex tube's inner radius is the reduced-order ring radius."""
+    and classify each with both models (the reduced-order rule with ``compliance_m`` and ``catch_band_m``).
+    The flex tube's inner radius is the reduced-order ring radius."""
     material = material or FlexMaterial()
     finger = finger or FingerSpec()
     tube = tube or FlexTube(radius_m=1.05 * finger.radius_m + 0.5 * material.thickness_m)
@@ -96,7 +96,7 @@ def compare_glove_entry(n: int, seed: int, lateral_sigma_m: float, tilt_max_deg:
     for _ in tqdm(range(n), desc="flex entries", unit="run", disable=not progress):
         lateral = abs(float(rng.normal(0.0, lateral_sigma_m)))
         tilt = math.radians(float(rng.uniform(0.0, tilt_max_deg)))
-        ro = reduced_order_outcome(lateral, tilt, inner, finger, compliance_m)
+        ro = reduced_order_outcome(lateral, tilt, inner, finger, compliance_m, catch_band_m)
         run = pull_onto_tip(tube, material, finger, lateral_m=lateral, tilt_rad=tilt)
         out.samples.append({"lateral_m": round(lateral, 6), "tilt_deg": round(math.degrees(tilt), 2),
                             "reduced_order": ro, "flex": run.outcome, "flex_force_p95_n": round(run.force_p95_n, 4)})
