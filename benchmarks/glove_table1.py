@@ -8,7 +8,8 @@ re-run after a merge.
 
 ``table``: ours, baseline 1 and baseline 2 on seeds ``--dev`` (default 0-29) and ``--held-out`` (default
 1000-1029; no parameter was chosen by looking at them). ``sensitivity``: ours (and ``--methods``) on the
-first ``--trials`` dev seeds with ``GloveParams.opening_compliance_m`` in {0, 3, 6} mm and the friction
+first ``--trials`` dev seeds with ``GloveParams.opening_compliance_m`` in {0, fitted 4.91, 6} mm, issue 12's
+hand-set glove (3 mm, no catching band) and the friction
 (mu and the fold's friction) scaled by {0.67, 1, 1.33}, one parameter at a time; ``--rows
 "default,resettle 0"`` with ``--methods baseline_2`` compares the resettling after a backtrack with
 none (``resettle_fraction`` 0: free openings stay where the jam pushed them). Trials stream to
@@ -86,7 +87,10 @@ def main() -> None:
         return
     methods = a.methods.split(",")
     seeds = _seeds(a.dev)[: a.trials]
-    rows = [("default (3 mm, x1)", {}),
+    # the default is the flex-fitted glove (compliance 4.91 mm, catching band 1.37 mm; docs/cloth.md);
+    # "hand-set" is issue 12's: 3 mm and a rim caught by any tip it touches (a band wider than r + rho)
+    rows = [("default (fitted 4.9 mm, band 1.4 mm, x1)", {}),
+            ("hand-set (3 mm, rigid ring)", {"opening_compliance_m": 0.003, "opening_catch_band_m": 0.05}),
             ("compliance 0 mm", {"opening_compliance_m": 0.0}),
             ("compliance 6 mm", {"opening_compliance_m": 0.006}),
             ("friction x0.67", {"friction_scale": 0.67, "fold_friction_scale": 0.67}),
