@@ -11,8 +11,17 @@ import pytest
 from dressbot.cli.main import main
 from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
-from dressbot.garments.flex.compare import compare_tshirt_sleeve, run_reduced_order_sleeve
-from dressbot.garments.flex.sleeve import JERSEY, FlexSleeve, chain_depth, depth_class, pull_sleeve_over_arm
+from dressbot.garments.flex.compare import compare_jacket_armhole, compare_tshirt_sleeve, run_reduced_order_sleeve
+from dressbot.garments.flex.sleeve import (
+    JERSEY,
+    FlexSleeve,
+    chain_depth,
+    chain_path,
+    chain_point,
+    depth_class,
+    pull_sleeve_over_arm,
+)
+from dressbot.garments.jacket import JacketParams
 from dressbot.garments.tshirt import TShirtParams
 
 #: a straight horizontal arm along +x, fingertips at the origin (the seed 001 mannequin's radii and lengths,
@@ -108,9 +117,42 @@ def test_comparison_counts_every_angle_once_and_is_deterministic() -> None:
 
 
 def test_cli_checks_the_tshirt_arguments(capsys) -> None:
-    assert main(["garments", "compare", "--garment", "jacket"]) != 0
-    assert "not one of glove, tshirt" in capsys.readouterr().err
+    assert main(["garments", "compare", "--garment", "sock"]) != 0
+    assert "not one of glove, tshirt, jacket" in capsys.readouterr().err
+    assert main(["garments", "compare", "--garment", "jacket", "--speed", "0"]) != 0
+    assert "--speed" in capsys.readouterr().err
     assert main(["garments", "compare", "--garment", "tshirt", "--angles", "10:0:5"]) != 0
     assert "--angles" in capsys.readouterr().err
     assert main(["garments", "compare", "--garment", "tshirt", "--angles", "0", "--offsets-mm", "x"]) != 0
     assert "--offsets-mm" in capsys.readouterr().err
+
+
+#: the arm bent 30 deg at the elbow (the upper arm turned up about the elbow; the jacket user's is ~25 deg)
+BENT = (ARM[0], ARM[1], BodyCapsule("upper_arm", (ELBOW_M + 0.28 * math.cos(math.radians(30.0)), 0.0,
+                                                  0.28 * math.sin(math.radians(30.0))), (ELBOW_M, 0.0, 0.0), 0.043))
+
+
+def test_the_chain_path_follows_a_bent_arm() -> None:
+    moves = chain_path(BENT, -0.02, 0.60)
+    assert [round(m, 6) for _, m in moves] == [0.18, 0.22, 0.22]  # 2 cm before the tips to 22 cm up the upper arm
+    np.testing.assert_allclose(moves[2][0], BENT[2].axis)
+    np.testing.assert_allclose(chain_point(BENT, 0.60), BENT[2].point_at_depth(0.22), atol=1e-12)
+    np.testing.assert_allclose(chain_point(BENT, -0.02), [-0.02, 0.0, 0.0], atol=1e-12)
+    assert chain_depth(chain_point(BENT, 0.50), BENT)[0] == pytest.approx(0.50)
+
+
+def test_jacket_armhole_from_the_hand_to_the_shoulder_in_both_models() -> None:
+    p = JacketParams()
+    # the armhole around the hand (as after the user reached in), moved along the bent arm to 5 cm before the
+    # shoulder; a coarse 12 x 3 tube of the jacket's armhole radius and band
+    sleeve = FlexSleeve(armhole_radius_m=p.armhole_radius_m, length_m=p.armhole_band_m, hang_m=p.armhole_drop_m,
+                        n_along=3)
+    cmp = compare_jacket_armhole(BENT, p, 0.08, 0.05, (0.0,), speed_m_s=0.3, sleeve=sleeve)
+    (row,) = cmp.rows
+    assert row["flex_detail"] == ""
+    # on the arm's axis the loose armhole (75 mm over limbs of 27-43 mm) reaches the shoulder in cloth too
+    assert (row["flex"], row["flex_depth"]) == ("on_arm", "at_shoulder")
+    assert (row["reduced_order"], row["reduced_order_depth"]) == ("on_arm", "at_shoulder") and row["agree"]
+    # the reduced-order force is at least the jacket's weight drag (1 N); the flex tube alone weighs ~0.1 N
+    assert row["reduced_order_force_p95_n"] >= p.weight_drag_n
+    assert row["flex_grasp_force_p95_n"] < 0.5 * p.weight_drag_n

@@ -16,8 +16,10 @@ from dressbot.core.io import dumps_json
 #: garments with a flex reference model, and the ones still to come
 FLEX_GARMENTS = ("glove",)
 #: garments ``compare`` supports (the T-shirt sleeve has no calibration yet)
-COMPARE_GARMENTS = ("glove", "tshirt")
+COMPARE_GARMENTS = ("glove", "tshirt", "jacket")
 PLANNED = ("tshirt", "jacket")
+#: jacket: the armhole's path ends this far before the shoulder (the flex scene has no torso to stop it)
+JACKET_END_BEFORE_SHOULDER_M = 0.05
 
 
 def register(parser: argparse.ArgumentParser) -> None:
@@ -33,17 +35,18 @@ def register(parser: argparse.ArgumentParser) -> None:
     c.add_argument("--json", action="store_true", help="print the result, with every flex run, as JSON")
     c.set_defaults(func=_calibrate)
     k = sub.add_parser("compare", help="reduced-order vs flex outcomes: openings over a fingertip (glove), "
-                                       "a sleeve over the mannequin arm at Fig. 6 inclinations (tshirt)")
+                                       "a sleeve over the mannequin arm at Fig. 6 inclinations (tshirt), "
+                                       "the right armhole from the seed 003 user's hand to the shoulder (jacket)")
     k.add_argument("--garment", default="glove", help=f"one of {', '.join(COMPARE_GARMENTS)}")
     k.add_argument("--n", type=int, default=200, help="sampled configurations (glove)")
     k.add_argument("--seed", type=int, default=0, help="sampling seed (glove)")
     k.add_argument("--angles", default="-45:45:15",
                    help="tshirt: inclinations [deg], 'first:last:step' or comma-separated (Fig. 6 range: +-45 deg)")
-    k.add_argument("--speed", type=float, default=0.1, help="tshirt: gripper speed along the arm [m/s]")
+    k.add_argument("--speed", type=float, default=0.1, help="tshirt, jacket: gripper speed along the arm [m/s]")
     k.add_argument("--orientation", choices=("demo", "aligned"), default="demo",
                    help="tshirt: gripper approach axis as taught on the 0 deg arm (seed 001) or along each arm")
     k.add_argument("--offsets-mm", default="0",
-                   help="tshirt: sideways errors of the gripper path from the arm axis [mm], comma-separated")
+                   help="tshirt, jacket: sideways errors of the gripper path from the arm axis [mm], comma-separated")
     k.add_argument("--json", action="store_true", help="print the result as JSON")
     k.set_defaults(func=_compare)
 
@@ -73,14 +76,8 @@ def _angles(text: str) -> list[float]:
     return out
 
 
-def _compare_tshirt(args: argparse.Namespace) -> int:
-    from dressbot.garments.flex.compare import compare_tshirt_sleeve
-    from dressbot.garments.tshirt import TShirtParams
-    from dressbot.tasks.tshirt.mannequin import Mannequin
-    from dressbot.tasks.tshirt.system import TShirtScenario
-    from dressbot.tasks.tshirt.teach import TeachParams
-
-    angles = _angles(args.angles)
+def _offsets_and_speed(args: argparse.Namespace) -> tuple[float, ...]:
+    """``--offsets-mm`` as metres, after checking them and ``--speed``."""
     try:
         offsets = tuple(float(v) / 1000.0 for v in args.offsets_mm.split(","))
     except ValueError:
@@ -89,6 +86,54 @@ def _compare_tshirt(args: argparse.Namespace) -> int:
         raise InputError(f"--offsets-mm: expected finite offsets within +-300 mm, got {args.offsets_mm!r}")
     if not (math.isfinite(args.speed) and 0.0 < args.speed <= 1.0):
         raise InputError(f"--speed: expected 0 < speed <= 1 m/s, got {args.speed}")
+    return offsets
+
+
+def _compare_jacket(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from dressbot.garments.flex.compare import compare_jacket_armhole
+    from dressbot.tasks.jacket.topview import topview_user
+    from dressbot.tasks.jacket.trial import TrialConfig
+    from dressbot.tasks.jacket.user import arm_chain, relaxed_pose
+
+    offsets = _offsets_and_speed(args)
+    cfg = TrialConfig()
+    # seed 003's user (the trials' body size and right-arm limitation) in the start posture without jitter;
+    # the armhole starts around the right hand at half its length, where the user's reach puts it
+    body = topview_user(cfg.body_size, cfg.right_limitation)
+    chain = tuple(arm_chain(body, relaxed_pose(body, np.random.default_rng(0), 0.0), "right"))
+    t0 = time.perf_counter()
+    cmp = compare_jacket_armhole(chain, cfg.jacket, 0.5 * chain[0].length_m, JACKET_END_BEFORE_SHOULDER_M,
+                                 offsets, speed_m_s=args.speed, progress=not args.json)
+    wall = time.perf_counter() - t0
+    result = {"garment": "jacket", "speed_m_s": args.speed, "offsets_m": list(offsets),
+              "agreement": round(cmp.agreement, 4), "outcome_agreement": round(cmp.outcome_agreement, 4),
+              "flex_wall_s": round(cmp.wall_s, 2), "flex_sim_s": round(cmp.sim_s, 2),
+              "flex_real_time_factor": round(cmp.real_time_factor, 3), "wall_s": round(wall, 2), "rows": cmp.rows}
+    if args.json:
+        print(dumps_json(result))
+        return 0
+    print(f"right armhole from the hand to the shoulder, {len(cmp.rows)} runs at {args.speed} m/s: agreement "
+          f"{100 * cmp.agreement:.0f} % (outcome only {100 * cmp.outcome_agreement:.0f} %)")
+    for r in cmp.rows:
+        print(f"  {1000 * r['lateral_m']:5.0f} mm  flex {r['flex']:>14} {r['flex_depth']:<11}  reduced-order "
+              f"{r['reduced_order']:>14} {r['reduced_order_depth']:<11}  force p95 {r['flex_grasp_force_p95_n']:.2f} / "
+              f"{r['reduced_order_force_p95_n']:.2f} N (rms diff {r['force_rms_diff_n']:.2f} N)")
+    print(f"flex: {cmp.sim_s:.1f} s simulated in {cmp.wall_s:.1f} s ({cmp.real_time_factor:.2f}x real time); "
+          f"total {wall:.1f} s")
+    return 0
+
+
+def _compare_tshirt(args: argparse.Namespace) -> int:
+    from dressbot.garments.flex.compare import compare_tshirt_sleeve
+    from dressbot.garments.tshirt import TShirtParams
+    from dressbot.tasks.tshirt.mannequin import Mannequin
+    from dressbot.tasks.tshirt.system import TShirtScenario
+    from dressbot.tasks.tshirt.teach import TeachParams
+
+    angles = _angles(args.angles)
+    offsets = _offsets_and_speed(args)
     # seed 001's mannequin arm at each inclination (the robot's left arm dresses it), fingertips first
     chains = {a: Mannequin(a).arms["left"].segments for a in angles}
     # seed 001 keeps the taught orientation: the approach axis of the demonstration (the hand axis at the
@@ -130,6 +175,8 @@ def _compare(args: argparse.Namespace) -> int:
     _check_garment(args.garment, COMPARE_GARMENTS)
     if args.garment == "tshirt":
         return _compare_tshirt(args)
+    if args.garment == "jacket":
+        return _compare_jacket(args)
     if args.n < 1:
         raise InputError(f"--n: expected >= 1, got {args.n}")
     # seed 000's initial-state distribution: free glove-finger offsets N(0, 12 mm), tilt U(0, 25 deg)

@@ -28,8 +28,16 @@ from tqdm import tqdm
 
 from dressbot.core.geometry import BodyCapsule
 from dressbot.core.rng import substream
-from dressbot.garments.flex.sleeve import JERSEY, FlexSleeve, depth_class, path_side, pull_sleeve_over_arm
+from dressbot.garments.flex.sleeve import (
+    JERSEY,
+    FlexSleeve,
+    chain_point,
+    depth_class,
+    path_side,
+    pull_sleeve_over_arm,
+)
 from dressbot.garments.flex.tube import FingerSpec, FlexMaterial, FlexTube, Outcome, pull_onto_tip
+from dressbot.garments.jacket import ArmholeState, JacketParams, advance_armhole
 from dressbot.garments.tshirt import ArmholeModel, TShirtParams
 from dressbot.garments.tube import opening_at_tip
 
@@ -222,5 +230,96 @@ def compare_tshirt_sleeve(chains: Mapping[float, tuple[BodyCapsule, ...]], param
     return out
 
 
-__all__ = ["Comparison", "OUTCOMES", "SleeveComparison", "compare_glove_entry", "compare_tshirt_sleeve",
-           "reduced_order_outcome", "reduced_order_sleeve_outcome", "run_reduced_order_sleeve"]
+#: the sleeveless jacket's shell (seed 003): a woven jacket/vest shell fabric is 0.15-0.30 kg/m^2 as sold; 0.2
+#: kg/m^2 and 1 mm thickness are our choice; stretch and contact time constants as the glove's; friction is
+#: ``JacketParams.friction_coefficient`` (set by :func:`compare_jacket_armhole`)
+JACKET_SHELL = FlexMaterial(mass_per_area_kg_m2=0.2, thickness_m=0.001)
+
+
+def reduced_order_jacket_outcome(state: ArmholeState, chain: tuple[BodyCapsule, ...], gripper_depth_m: float,
+                                 stuck_lag_m: float) -> tuple[str, str, float]:
+    """Outcome, depth class and chain depth [m] of the reduced-order jacket armhole at the end of a pull, by
+    the flex sleeve's rules: caught (the gripper force passed ``caught_force_n``) -> ``stuck_on_hand`` /
+    ``stuck_on_elbow`` by where the ring is; slid off over the hand -> ``slid_off``; at the shoulder (done)
+    -> ``on_arm`` / ``at_shoulder``; else ``on_arm`` by depth, or stuck when it lags the grippers by more
+    than ``stuck_lag_m``."""
+    if state.done:
+        total = sum(c.length_m for c in chain)
+        return "on_arm", "at_shoulder", total
+    if state.slid_off or state.segment < 0:
+        return "slid_off", "", float("nan")
+    depth = sum(c.length_m for c in chain[: state.segment]) + state.depth_m
+    if state.caught or gripper_depth_m - depth > stuck_lag_m:
+        return ("stuck_on_hand" if depth < chain[0].length_m else "stuck_on_elbow"), "", depth
+    return "on_arm", depth_class(depth, chain), depth
+
+
+def run_reduced_order_jacket(params: JacketParams, chain: tuple[BodyCapsule, ...], start_depth_m: float,
+                             end_depth_m: float, speed_m_s: float, hold_s: float, dt_s: float, stuck_lag_m: float,
+                             lateral_m: float = 0.0) -> dict[str, Any]:
+    """Step the reduced-order jacket armhole (:func:`~dressbot.garments.jacket.advance_armhole`, around the
+    hand at ``start_depth_m`` as after the user reached in) every ``dt_s`` with its ring centre following
+    the chain's axis (:func:`~dressbot.garments.flex.sleeve.chain_point`) at ``speed_m_s`` to
+    ``end_depth_m``, displaced ``lateral_m`` sideways; its outcome, depth class, final depth [m] and the
+    gripper-force magnitudes [N] per step."""
+    st = ArmholeState(segment=0, depth_m=start_depth_m)
+    side = lateral_m * path_side(chain[0].axis)
+    pull_s = (end_depth_m - start_depth_m) / speed_m_s
+    n = int(round((pull_s + hold_s) / dt_s)) + 1
+    t = np.arange(n) * dt_s
+    force = []
+    caps = list(chain)
+    for ti in t:
+        ring = chain_point(chain, start_depth_m + speed_m_s * min(float(ti), pull_s)) + side
+        res = advance_armhole(st, caps, ring, params)
+        force.append(0.0 if res is None else float(np.linalg.norm(res.force_on_gripper_n)))
+    outcome, depth, depth_m = reduced_order_jacket_outcome(st, chain, end_depth_m, stuck_lag_m)
+    return {"outcome": outcome, "depth": depth, "depth_m": depth_m, "t_s": t, "force_n": np.asarray(force)}
+
+
+def compare_jacket_armhole(chain: tuple[BodyCapsule, ...], params: JacketParams, start_depth_m: float,
+                           end_before_shoulder_m: float, lateral_offsets_m: tuple[float, ...] = (0.0,),
+                           speed_m_s: float = 0.1, sleeve: FlexSleeve | None = None,
+                           material: FlexMaterial | None = None, stuck_lag_m: float = 0.1, hold_s: float = 0.2,
+                           timestep_s: float = 0.002, sample_every: int = 10, progress: bool = False
+                           ) -> SleeveComparison:
+    """Seed 003's right armhole from the user's hand to the shoulder: the flex armhole (a tube of the
+    jacket's armhole radius and band width, hanging ``armhole_drop_m`` below the grippers, around the hand at
+    ``start_depth_m``; :func:`~dressbot.garments.flex.sleeve.pull_sleeve_over_arm` with ``follow_chain``)
+    and the reduced-order armhole (:func:`run_reduced_order_jacket`) moved along the arm chain's axis to
+    ``end_before_shoulder_m`` before the shoulder, at each sideways path error of ``lateral_offsets_m``;
+    rows as :func:`compare_tshirt_sleeve`'s."""
+    sleeve = sleeve or FlexSleeve(armhole_radius_m=params.armhole_radius_m, length_m=params.armhole_band_m,
+                                  hang_m=params.armhole_drop_m, n_around=12, n_along=4)
+    material = material or replace(JACKET_SHELL, friction=params.friction_coefficient)
+    end = sum(c.length_m for c in chain) - end_before_shoulder_m
+    out = SleeveComparison()
+    for off in tqdm(lateral_offsets_m, desc="flex armholes", unit="run", disable=not progress):
+        t0 = time.perf_counter()
+        run = pull_sleeve_over_arm(chain, start_depth_m, end, sleeve, material, params.friction_coefficient,
+                                   speed_m_s=speed_m_s, hold_s=hold_s, timestep_s=timestep_s,
+                                   sample_every=sample_every, stuck_lag_m=stuck_lag_m, lateral_m=off,
+                                   follow_chain=True)
+        out.wall_s += time.perf_counter() - t0
+        out.sim_s += run.sim_s
+        ro = run_reduced_order_jacket(params, chain, start_depth_m, end, speed_m_s, hold_s,
+                                      sample_every * timestep_s, stuck_lag_m, off)
+        flex_f = np.linalg.norm(np.asarray(run.grasp_force_n).reshape(-1, 3), axis=1)
+        ro_f = np.interp(np.asarray(run.t_s), ro["t_s"], ro["force_n"]) if len(run.t_s) else np.zeros(0)
+        rms = float(np.sqrt(np.mean((flex_f - ro_f) ** 2))) if flex_f.size else float("nan")
+        out.rows.append({
+            "lateral_m": float(off), "flex": run.outcome, "flex_depth": run.depth,
+            "flex_rim_depth_m": round(run.rim_depth_m, 4), "reduced_order": ro["outcome"],
+            "reduced_order_depth": ro["depth"], "reduced_order_depth_m": round(ro["depth_m"], 4),
+            "agree": run.outcome == ro["outcome"] and run.depth == ro["depth"],
+            "flex_grasp_force_p95_n": round(run.grasp_force_p95_n, 4),
+            "reduced_order_force_p95_n": round(float(np.percentile(ro["force_n"], 95)), 4),
+            "force_rms_diff_n": round(rms, 4), "flex_detail": run.detail,
+            "flex_real_time_factor": round(run.real_time_factor, 3),
+        })
+    return out
+
+
+__all__ = ["JACKET_SHELL", "Comparison", "OUTCOMES", "SleeveComparison", "compare_glove_entry",
+           "compare_jacket_armhole", "compare_tshirt_sleeve", "reduced_order_jacket_outcome", "reduced_order_outcome",
+           "reduced_order_sleeve_outcome", "run_reduced_order_jacket", "run_reduced_order_sleeve"]

@@ -162,6 +162,30 @@ def depth_class(depth_m: float, chain: tuple[BodyCapsule, ...]) -> Depth:
     return "past_hand" if depth_m >= hand else "on_hand"
 
 
+def chain_path(chain: tuple[BodyCapsule, ...], start_depth_m: float, end_depth_m: float) -> list[tuple[F64, float]]:
+    """The chain's axis from ``start_depth_m`` to ``end_depth_m`` (depths from the fingertips, a negative start
+    before them) as straight moves: (unit direction (3,), length [m]) per capsule it crosses."""
+    out: list[tuple[F64, float]] = []
+    offset = 0.0
+    for k, c in enumerate(chain):
+        lo = -math.inf if k == 0 else offset
+        hi = offset + c.length_m if k < len(chain) - 1 else math.inf
+        seg = min(end_depth_m, hi) - max(start_depth_m, lo)
+        if seg > 1e-9:
+            out.append((c.axis, seg))
+        offset += c.length_m
+    return out
+
+
+def chain_point(chain: tuple[BodyCapsule, ...], depth_m: float) -> F64:
+    """The point (3,) of the chain's axis at ``depth_m`` from the fingertips (the hand's axis extended before
+    them, the last capsule's beyond its base), following the same moves as :func:`chain_path`."""
+    p = chain[0].tip_array + min(depth_m, 0.0) * chain[0].axis
+    for direction, length in chain_path(chain, 0.0, depth_m):
+        p = p + length * direction
+    return p
+
+
 def path_side(axis: F64) -> F64:
     """Horizontal unit vector (3,) normal to ``axis``: the direction of a sideways path error."""
     side = np.cross(np.array([0.0, 0.0, 1.0]), axis)
@@ -187,8 +211,8 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
                          sleeve: FlexSleeve | None = None, material: FlexMaterial = JERSEY, skin_friction: float = 0.45,
                          speed_m_s: float = 0.1, settle_s: float = 0.3, hold_s: float = 0.2,
                          timestep_s: float = 0.002, sample_every: int = 10, stuck_lag_m: float = 0.1,
-                         gravity: bool = True, approach_axis: F64 | None = None, lateral_m: float = 0.0
-                         ) -> SleeveRun:
+                         gravity: bool = True, approach_axis: F64 | None = None, lateral_m: float = 0.0,
+                         follow_chain: bool = False) -> SleeveRun:
     """Pull the sleeve's armhole along ``chain`` (hand, forearm, upper arm) from ``start_depth_m`` (negative:
     beyond the fingertips) to ``end_depth_m`` along the hand axis, in a straight line at ``speed_m_s``.
     The armhole plane is normal to the grippers' ``approach_axis`` (3,) (default: the hand axis; seed 001
@@ -202,6 +226,10 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
     armhole centre by more than ``stuck_lag_m`` along the chain, ``"stuck_on_hand"`` (rim on the hand) or
     ``"stuck_on_elbow"`` (rim beyond the wrist); else ``"on_arm"`` if the rim winds around the arm at its
     depth, with :func:`depth_class`; else ``"slid_off"``.
+
+    ``follow_chain``: the armhole centre follows the chain's axis instead of the hand axis (one straight
+    move per capsule, at ``speed_m_s``; :func:`chain_path`): a bent arm (the jacket user's elbow) is
+    followed to the shoulder. The grippers keep their orientation.
     """
     if len(chain) != 3:
         raise InputError(f"pull_sleeve_over_arm: chain must be (hand, forearm, upper arm), got {len(chain)} capsules")
@@ -233,16 +261,25 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
     times: list[float] = []
     wall = 0.0
     settle_sim = ex.data.time
-    if not detail:
+    moves = (chain_path(chain, start_depth_m, end_depth_m) if follow_chain
+             else [(a, end_depth_m - start_depth_m)])
+    pull_sim = 0.0
+    for k, (direction, length) in enumerate(moves):
+        if detail:
+            break
         ex.p0 = ex.data.mocap_pos[0].copy()
-        ex.data.time = 0.0  # the pull's clock (the mocap path is a function of data.time)
-        _, times, detail, wall = ex.run(speed_m_s * a, pull_s, hold_s, sample_every,
-                                        on_sample=lambda d: rim_trace.append(rim_depth(d)))
-        forces = [(float(f[0]), float(f[1]), float(f[2])) for f in ex.grasp_n]
-    sim_s = settle_sim + ex.data.time
+        ex.data.time = 0.0  # this move's clock (the mocap path is a function of data.time)
+        hold = hold_s if k == len(moves) - 1 else 0.0
+        _, t_k, detail, w_k = ex.run(speed_m_s * direction, length / speed_m_s, hold, sample_every,
+                                     on_sample=lambda d: rim_trace.append(rim_depth(d)))
+        times += [pull_sim + t for t in t_k]
+        forces += [(float(f[0]), float(f[1]), float(f[2])) for f in ex.grasp_n]
+        wall += w_k
+        pull_sim += ex.data.time
+    sim_s = settle_sim + pull_sim
     steps = int(round(sim_s / timestep_s))
     p95 = float(np.percentile([np.linalg.norm(f) for f in forces], 95)) if forces else 0.0
-    grip_depth = start_depth_m + speed_m_s * min(ex.data.time, pull_s)
+    grip_depth = start_depth_m + speed_m_s * min(pull_sim, pull_s)
     if detail:
         return SleeveRun("diverged", "", float("nan"), grip_depth, p95, steps, wall0 + wall, sim_s, detail,
                          times, forces, rim_trace)
@@ -265,4 +302,5 @@ def pull_sleeve_over_arm(chain: tuple[BodyCapsule, ...], start_depth_m: float, e
                      rim_trace)
 
 
-__all__ = ["JERSEY", "FlexSleeve", "SleeveRun", "chain_depth", "depth_class", "path_side", "pull_sleeve_over_arm"]
+__all__ = ["JERSEY", "FlexSleeve", "SleeveRun", "chain_depth", "chain_path", "chain_point", "depth_class", "path_side",
+           "pull_sleeve_over_arm"]
