@@ -7,40 +7,46 @@ import argparse
 import math
 import time
 from dataclasses import asdict
+from datetime import UTC, datetime
 from pathlib import Path
 
 from dressbot.core.errors import InputError
-from dressbot.core.io import dumps_json, write_json
+from dressbot.core.io import dumps_json
 
 #: garments with a flex reference model, and the ones still to come
 FLEX_GARMENTS = ("glove",)
 #: garments ``compare`` supports (the T-shirt sleeve has no calibration yet)
-COMPARE_GARMENTS = ("glove", "tshirt")
+COMPARE_GARMENTS = ("glove", "tshirt", "jacket")
 PLANNED = ("tshirt", "jacket")
+#: jacket: the armhole's path ends this far before the shoulder (the flex scene has no torso to stop it)
+JACKET_END_BEFORE_SHOULDER_M = 0.05
 
 
 def register(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="action", required=True)
-    c = sub.add_parser("calibrate", help="fit the opening compliance of the reduced-order glove to flex cloth")
+    c = sub.add_parser("calibrate", help="fit the opening compliance, catching band and friction of the "
+                                             "reduced-order glove to flex cloth")
     c.add_argument("--garment", default="glove", help=f"one of {', '.join(FLEX_GARMENTS)}")
     c.add_argument("--tilts", default="0,15,30", help="opening tilts to search at [deg], comma-separated")
     c.add_argument("--iterations", type=int, default=5, help="bisection steps per tilt (bracket halves each step)")
-    c.add_argument("--out", type=Path, default=Path("out/garments/glove_flex_parameters.json"),
-                   help="versioned parameter file to write")
-    c.add_argument("--json", action="store_true", help="print the result as JSON")
+    c.add_argument("--out", type=Path, default=Path("out/garments/glove_fitted_v1.toml"),
+                   help="versioned parameter file to write (the format of the shipped "
+                        "src/dressbot/garments/data/glove_fitted_v1.toml, which GloveParams loads)")
+    c.add_argument("--json", action="store_true", help="print the result, with every flex run, as JSON")
     c.set_defaults(func=_calibrate)
     k = sub.add_parser("compare", help="reduced-order vs flex outcomes: openings over a fingertip (glove), "
-                                       "a sleeve over the mannequin arm at Fig. 6 inclinations (tshirt)")
+                                       "a sleeve over the mannequin arm at Fig. 6 inclinations (tshirt), "
+                                       "the right armhole from the seed 003 user's hand to the shoulder (jacket)")
     k.add_argument("--garment", default="glove", help=f"one of {', '.join(COMPARE_GARMENTS)}")
     k.add_argument("--n", type=int, default=200, help="sampled configurations (glove)")
     k.add_argument("--seed", type=int, default=0, help="sampling seed (glove)")
     k.add_argument("--angles", default="-45:45:15",
                    help="tshirt: inclinations [deg], 'first:last:step' or comma-separated (Fig. 6 range: +-45 deg)")
-    k.add_argument("--speed", type=float, default=0.1, help="tshirt: gripper speed along the arm [m/s]")
+    k.add_argument("--speed", type=float, default=0.1, help="tshirt, jacket: gripper speed along the arm [m/s]")
     k.add_argument("--orientation", choices=("demo", "aligned"), default="demo",
                    help="tshirt: gripper approach axis as taught on the 0 deg arm (seed 001) or along each arm")
     k.add_argument("--offsets-mm", default="0",
-                   help="tshirt: sideways errors of the gripper path from the arm axis [mm], comma-separated")
+                   help="tshirt, jacket: sideways errors of the gripper path from the arm axis [mm], comma-separated")
     k.add_argument("--json", action="store_true", help="print the result as JSON")
     k.set_defaults(func=_compare)
 
@@ -70,14 +76,8 @@ def _angles(text: str) -> list[float]:
     return out
 
 
-def _compare_tshirt(args: argparse.Namespace) -> int:
-    from dressbot.garments.flex.compare import compare_tshirt_sleeve
-    from dressbot.garments.tshirt import TShirtParams
-    from dressbot.tasks.tshirt.mannequin import Mannequin
-    from dressbot.tasks.tshirt.system import TShirtScenario
-    from dressbot.tasks.tshirt.teach import TeachParams
-
-    angles = _angles(args.angles)
+def _offsets_and_speed(args: argparse.Namespace) -> tuple[float, ...]:
+    """``--offsets-mm`` as metres, after checking them and ``--speed``."""
     try:
         offsets = tuple(float(v) / 1000.0 for v in args.offsets_mm.split(","))
     except ValueError:
@@ -86,6 +86,54 @@ def _compare_tshirt(args: argparse.Namespace) -> int:
         raise InputError(f"--offsets-mm: expected finite offsets within +-300 mm, got {args.offsets_mm!r}")
     if not (math.isfinite(args.speed) and 0.0 < args.speed <= 1.0):
         raise InputError(f"--speed: expected 0 < speed <= 1 m/s, got {args.speed}")
+    return offsets
+
+
+def _compare_jacket(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from dressbot.garments.flex.compare import compare_jacket_armhole
+    from dressbot.tasks.jacket.topview import topview_user
+    from dressbot.tasks.jacket.trial import TrialConfig
+    from dressbot.tasks.jacket.user import arm_chain, relaxed_pose
+
+    offsets = _offsets_and_speed(args)
+    cfg = TrialConfig()
+    # seed 003's user (the trials' body size and right-arm limitation) in the start posture without jitter;
+    # the armhole starts around the right hand at half its length, where the user's reach puts it
+    body = topview_user(cfg.body_size, cfg.right_limitation)
+    chain = tuple(arm_chain(body, relaxed_pose(body, np.random.default_rng(0), 0.0), "right"))
+    t0 = time.perf_counter()
+    cmp = compare_jacket_armhole(chain, cfg.jacket, 0.5 * chain[0].length_m, JACKET_END_BEFORE_SHOULDER_M,
+                                 offsets, speed_m_s=args.speed, progress=not args.json)
+    wall = time.perf_counter() - t0
+    result = {"garment": "jacket", "speed_m_s": args.speed, "offsets_m": list(offsets),
+              "agreement": round(cmp.agreement, 4), "outcome_agreement": round(cmp.outcome_agreement, 4),
+              "flex_wall_s": round(cmp.wall_s, 2), "flex_sim_s": round(cmp.sim_s, 2),
+              "flex_real_time_factor": round(cmp.real_time_factor, 3), "wall_s": round(wall, 2), "rows": cmp.rows}
+    if args.json:
+        print(dumps_json(result))
+        return 0
+    print(f"right armhole from the hand to the shoulder, {len(cmp.rows)} runs at {args.speed} m/s: agreement "
+          f"{100 * cmp.agreement:.0f} % (outcome only {100 * cmp.outcome_agreement:.0f} %)")
+    for r in cmp.rows:
+        print(f"  {1000 * r['lateral_m']:5.0f} mm  flex {r['flex']:>14} {r['flex_depth']:<11}  reduced-order "
+              f"{r['reduced_order']:>14} {r['reduced_order_depth']:<11}  force p95 {r['flex_grasp_force_p95_n']:.2f} / "
+              f"{r['reduced_order_force_p95_n']:.2f} N (rms diff {r['force_rms_diff_n']:.2f} N)")
+    print(f"flex: {cmp.sim_s:.1f} s simulated in {cmp.wall_s:.1f} s ({cmp.real_time_factor:.2f}x real time); "
+          f"total {wall:.1f} s")
+    return 0
+
+
+def _compare_tshirt(args: argparse.Namespace) -> int:
+    from dressbot.garments.flex.compare import compare_tshirt_sleeve
+    from dressbot.garments.tshirt import TShirtParams
+    from dressbot.tasks.tshirt.mannequin import Mannequin
+    from dressbot.tasks.tshirt.system import TShirtScenario
+    from dressbot.tasks.tshirt.teach import TeachParams
+
+    angles = _angles(args.angles)
+    offsets = _offsets_and_speed(args)
     # seed 001's mannequin arm at each inclination (the robot's left arm dresses it), fingertips first
     chains = {a: Mannequin(a).arms["left"].segments for a in angles}
     # seed 001 keeps the taught orientation: the approach axis of the demonstration (the hand axis at the
@@ -127,12 +175,17 @@ def _compare(args: argparse.Namespace) -> int:
     _check_garment(args.garment, COMPARE_GARMENTS)
     if args.garment == "tshirt":
         return _compare_tshirt(args)
+    if args.garment == "jacket":
+        return _compare_jacket(args)
     if args.n < 1:
         raise InputError(f"--n: expected >= 1, got {args.n}")
     # seed 000's initial-state distribution: free glove-finger offsets N(0, 12 mm), tilt U(0, 25 deg)
-    cmp = compare_glove_entry(args.n, args.seed, FREE_OFFSET_SIGMA_M, TILT_MAX_DEG, GloveParams().opening_compliance_m,
-                              progress=not args.json)
-    result = {"garment": args.garment, "n": args.n, "seed": args.seed, "agreement": round(cmp.agreement, 4),
+    params = GloveParams()  # its defaults: the shipped parameter file (garments/data/glove_fitted_v1.toml)
+    cmp = compare_glove_entry(args.n, args.seed, FREE_OFFSET_SIGMA_M, TILT_MAX_DEG, params.opening_compliance_m,
+                              params.opening_catch_band_m, progress=not args.json)
+    result = {"garment": args.garment, "n": args.n, "seed": args.seed,
+              "opening_compliance_m": params.opening_compliance_m, "opening_catch_band_m": params.opening_catch_band_m,
+              "agreement": round(cmp.agreement, 4),
               "matrix_reduced_order_by_flex": cmp.matrix(), "disagreements": cmp.disagreements(),
               "samples": cmp.samples}
     if args.json:
@@ -149,7 +202,8 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from dressbot.garments.flex.calibrate import calibrate_glove
+    from dressbot.garments.fitted import write_glove_fit
+    from dressbot.garments.flex.calibrate import calibrate_glove, glove_fit
 
     _check_garment(args.garment)
     try:
@@ -158,17 +212,25 @@ def _calibrate(args: argparse.Namespace) -> int:
         raise InputError(f"--tilts: expected comma-separated angles in degrees, got {args.tilts!r}") from None
     if not 1 <= args.iterations <= 12:
         raise InputError(f"--iterations: expected 1-12, got {args.iterations}")
-    result = asdict(calibrate_glove(tilts_deg=tilts, iterations=args.iterations))
-    write_json(args.out, result)
+    cal = calibrate_glove(tilts_deg=tilts, iterations=args.iterations)
+    command = (f"dressbot garments calibrate --garment {args.garment} --tilts {args.tilts} "
+               f"--iterations {args.iterations}")
+    fit = glove_fit(cal, command, datetime.now(UTC).date().isoformat())
+    write_glove_fit(args.out, fit, "Reduced-order glove constants fitted to MuJoCo flex cloth (docs/cloth.md);\n"
+                                   "written by `dressbot garments calibrate`. Units: SI (m, -).")
+    result = asdict(cal)
     if args.json:
         print(dumps_json(result))
     else:
-        print(f"glove finger opening compliance c = {1000 * result['opening_compliance_m']:.2f} mm "
-              f"(fit residual {1000 * result['residual_m']:.2f} mm; flex runs that diverged: {result['diverged']})")
-        print(f"fabric-on-finger friction mu = {result['friction_coefficient']:.3f} "
-              f"(spread over the loads {result['friction_residual']:.3f})")
+        print(f"glove finger opening compliance c = {1000 * cal.opening_compliance_m:.2f} mm "
+              f"(fit residual {1000 * cal.residual_m:.2f} mm; flex runs that diverged: {cal.diverged})")
+        print(f"catching band b = {1000 * cal.opening_catch_band_m:.2f} mm "
+              f"(fit residual {1000 * cal.catch_band_residual_m:.2f} mm)")
+        print(f"fabric-on-finger friction mu = {cal.friction_coefficient:.3f} "
+              f"(spread over the loads {cal.friction_residual:.3f})")
         for s in result["searches"]:
             print(f"  tilt {s['tilt_deg']:4.1f} deg: entry stops at {1000 * s['threshold_m']:.2f} "
-                  f"+- {1000 * s['residual_m']:.2f} mm off axis")
+                  f"+- {1000 * s['residual_m']:.2f} mm off axis, catching at {1000 * s['catch_threshold_m']:.2f} "
+                  f"+- {1000 * s['catch_residual_m']:.2f} mm")
         print(f"wrote {args.out}")
     return 0
