@@ -122,22 +122,47 @@ def test_labels_and_spacing() -> None:
         FilmstripConfig(CFG.view, interval_s=0.0)
 
 
-def test_episode_of_the_samples_replays_their_state(tmp_path) -> None:
+def test_episode_is_an_even_grid_of_the_state_trace_with_mocap_forces_and_small_images(tmp_path) -> None:
     from dressbot.experiments.episode import load_episode
     from dressbot.experiments.filmstrip import write_episode
 
+    b = SceneBuilder(floor=True)
+    b.add_robot("baxter")
+    R = look_at((2.0, 0.0, 1.2), (0.5, 0.0, 1.0))
+    b.add_camera(CameraSpec("front", (2.0, 0.0, 1.2), rotation_tuple(R), 50.0, width=80, height=40))
+    b.add_body_xml('<body name="person" mocap="true" pos="1 0 1"><geom type="sphere" size="0.1"/></body>')
     with record_scenes(CFG) as rec:
-        robot = MujocoRobot(_world(), "baxter", control_period_s=PERIOD_S)
+        world = b.build(seed=0)
+        robot = MujocoRobot(world, "baxter", control_period_s=PERIOD_S)
         robot.sim.world.arm("left").set_external_force(np.array([0.0, 2.0, 0.0]))
-        _drive(robot, 1.1)
-    rec.samples[1].shapes = [(np.zeros(3), np.ones(3), 0.02, (1.0, 0.0, 0.0, 1.0))]
+        for k in range(55):  # 1.1 s; the mocap "person" walks along +y at 0.5 m/s
+            world.data.mocap_pos[0] = (1.0, 0.5 * PERIOD_S * (k + 1), 1.0)
+            robot.arm("left").command_joint_velocities(np.array([0.2, -0.1, 0.0, 0.3, 0.0, 0.1, 0.0]))
+            robot.step()
+    rec.trace[3].shapes = [(np.zeros(3), np.ones(3), 0.02, (1.0, 0.0, 0.0, 1.0))]
     frames = rec.render()
     path = write_episode(rec, frames, tmp_path / "a.episode.npz", [(0.5, "select", "x")], {"task": "test"})
     ep = load_episode(path)
-    assert len(ep) == len(rec.samples) == 4  # 0.02, 0.52, 1.02 and the end, 1.1
-    assert ep.camera_names == ["external", "front"] and ep.segment_names == ["garment_0"]
-    f = ep.frame(1)
-    np.testing.assert_allclose(f.qpos, rec.samples[1].qpos, atol=1e-6)  # stored as float32
+    # the trace: every 0.1 s from 0.02 s, and the end (1.1 s); the grid: 0.02 ... 1.12 s in 0.1 s steps
+    np.testing.assert_allclose(np.diff(ep.time_s), 0.1, atol=1e-9)
+    assert len(ep) == 12 and ep.time_s[0] == pytest.approx(0.02) and ep.time_s[-1] >= 1.1
+    np.testing.assert_allclose(ep.qpos[-1], rec.trace[-1].qpos, atol=1e-6)  # the last step: the ending
+    np.testing.assert_allclose(ep.qpos[5], rec.trace[5].qpos, atol=1e-6)  # stored as float32
+    # the mocap body is followed: 0.5 m/s along y, at 0.52 s it is at y = 0.26 m
+    assert ep.mocap_pos is not None and ep.frame(5).mocap_pos[0, 1] == pytest.approx(0.26, abs=1e-6)
+    f = ep.frame(5)
     np.testing.assert_allclose(f.forces_n["left"], [0.0, 2.0, 0.0])
-    assert "garment_0" not in ep.frame(0).segments and "garment_0" in f.segments  # drawn at sample 1 only
+    np.testing.assert_allclose(f.force_at_m["left"], rec.trace[5].force_at_m["left"], atol=1e-6)
+    assert "garment_0" not in ep.frame(0).segments and "garment_0" in ep.frame(3).segments
+    # the world's camera only (the 3-D view is the external view), at the first grid step after each sample
+    assert ep.camera_names == ["front"] and list(ep.image_steps("front")) == [0, 5, 10, 11]
     assert ep.image("front", 2).shape == (48, 96, 3) and ep.events == [(0.5, "select", "x")]
+    assert ep.view == {"lookat": [0.6, 0.0, 1.0], "distance_m": 2.0, "azimuth_deg": 150.0, "elevation_deg": -20.0}
+
+
+def test_even_grid_holds_the_state_over_a_gap() -> None:
+    from dressbot.experiments.filmstrip import even_grid
+
+    grid, idx = even_grid([0.0, 0.1, 0.2, 0.72, 0.8], 0.1)  # a 0.52 s gap after 0.2 s
+    np.testing.assert_allclose(grid, np.arange(9) * 0.1, atol=1e-12)
+    assert list(idx) == [0, 1, 2, 2, 2, 2, 2, 2, 4]  # 0.7 s still shows 0.2 s; 0.8 s shows 0.8 s

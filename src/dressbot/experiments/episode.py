@@ -14,8 +14,10 @@ member                      dtype, shape     meaning
                                              ``segment_names``, ``segment_kinds`` (``"garment"``/``"body"``),
                                              ``segment_rgba``, ``force_names``, ``camera_names``,
                                              ``labels`` (state/primitive strings), ``events``
-                                             (``[time_s, name, detail]``), ``has_mjcf``, ``nq``,
-                                             ``mujoco_version``
+                                             (``[time_s, name, detail]``), ``has_mjcf``, ``nq``, ``nmocap``,
+                                             ``mujoco_version``; optional ``meta.view``: the camera that frames
+                                             the scene (``lookat``, ``distance_m``, ``azimuth_deg``,
+                                             ``elevation_deg``: MuJoCo's free-camera conventions)
 ``mjcf``                    uint8 (m,)       UTF-8 MJCF of the scene (optional: robot, people, props), so the
                                              viewer can rebuild the MuJoCo geoms and pose them from ``qpos``
 ``mjb``                     uint8 (m,)       the scene as a MuJoCo binary model instead (optional; readable
@@ -90,6 +92,9 @@ class Frame:
         forces_n: ``{name: (3,) force [N]}``.
         state: task/FSM state label ("" if none).
         primitive: current primitive label ("" if none).
+        mocap_pos: (M, 3) MuJoCo mocap body positions [m], or None (not recorded).
+        mocap_quat: (M, 4) their orientations (w, x, y, z), or None.
+        force_at_m: ``{name: (3,) point where the force acts [m]}`` for the forces that have one.
     """
 
     index: int
@@ -100,6 +105,9 @@ class Frame:
     forces_n: dict[str, NDArray[np.float64]]
     state: str
     primitive: str
+    mocap_pos: NDArray[np.float64] | None = None
+    mocap_quat: NDArray[np.float64] | None = None
+    force_at_m: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
 
 class EpisodeRecorder:
@@ -168,6 +176,9 @@ class EpisodeRecorder:
         self._qd: list[NDArray[np.float32]] = []
         self._seg: list[NDArray[np.float32]] = []  # (S, 7): a, b, r
         self._force: list[NDArray[np.float32]] = []
+        self._force_at: list[NDArray[np.float32]] = []
+        self._mocap: list[NDArray[np.float32]] = []  # (M, 7): pos, quat
+        self._nmocap: int | None = None
         self._state: list[int] = []
         self._prim: list[int] = []
         self._labels: dict[str, int] = {}
@@ -200,6 +211,9 @@ class EpisodeRecorder:
         state: str | None = None,
         primitive: str | None = None,
         images: Mapping[str, NDArray[np.uint8]] | None = None,
+        mocap_pos: ArrayLike | None = None,
+        mocap_quat: ArrayLike | None = None,
+        force_at_m: Mapping[str, ArrayLike] | None = None,
     ) -> None:
         """Record one control step.
 
@@ -213,10 +227,14 @@ class EpisodeRecorder:
             state: task/FSM state label.
             primitive: current primitive label.
             images: ``{camera: (H, W, 3) uint8 RGB}`` for declared cameras.
+            mocap_pos: (M, 3) MuJoCo ``data.mocap_pos`` (with a scene; give it at every step or never).
+            mocap_quat: (M, 4) ``data.mocap_quat`` (with ``mocap_pos``).
+            force_at_m: ``{name: (3,) point where that force acts [m]}`` for declared forces.
         """
         t = float(time_s)
         if self._time and not t > self._time[-1]:
             raise InputError(f"time_s: must increase, got {t} after {self._time[-1]}")
+        mocap = self._mocap_row(mocap_pos, mocap_quat)  # checked first: a bad step records nothing
         self._q.append(self._named(q_rad, "q_rad"))
         self._qd.append(self._named(qd_rad_s, "qd_rad_s"))
         if self._has_scene:
@@ -242,6 +260,12 @@ class EpisodeRecorder:
                 f, f"forces_n[{name!r}]", (3,)
             )
         self._force.append(force)
+        at = np.full((len(self.force_names), 3), np.nan, dtype=np.float32)
+        for name, p in (force_at_m or {}).items():
+            at[self._index(self.force_names, name, "force_at_m")] = check_array(p, f"force_at_m[{name!r}]", (3,))
+        self._force_at.append(at)
+        if mocap is not None:
+            self._mocap.append(mocap)
         self._state.append(self._label(state))
         self._prim.append(self._label(primitive))
         step = len(self._time)
@@ -252,6 +276,22 @@ class EpisodeRecorder:
                 self._images[k][1].append(_encode_jpeg(img, f"images[{cam!r}]", self.jpeg_quality))
             self._image_count[k] += 1
         self._time.append(t)
+
+    def _mocap_row(self, mocap_pos: ArrayLike | None, mocap_quat: ArrayLike | None) -> NDArray[np.float32] | None:
+        if (mocap_pos is None) != (mocap_quat is None):
+            raise InputError("mocap_pos, mocap_quat: give both or neither")
+        if mocap_pos is None:
+            if self._nmocap:
+                raise InputError("mocap_pos: given at step 0, so required at every step")
+            return None
+        mp = check_array(mocap_pos, "mocap_pos", shape=(None, 3))
+        mq = check_array(mocap_quat, "mocap_quat", shape=(mp.shape[0], 4))
+        if self._nmocap is None and not self._time:
+            self._nmocap = mp.shape[0]
+        if self._nmocap != mp.shape[0]:
+            raise InputError(f"mocap_pos: expected {self._nmocap or 0} mocap bodies at every step (as at step 0), "
+                             f"got {mp.shape[0]}")
+        return np.hstack([mp, mq]).astype(np.float32)
 
     def record_mujoco(self, model: Any, data: Any, **channels: Any) -> None:
         """Record a step from a MuJoCo ``(model, data)``: time, ``qpos`` and the named joints.
@@ -266,6 +306,9 @@ class EpisodeRecorder:
             if jid < 0:
                 raise InputError(f"joint_names: {name!r} is not a joint of the model")
             q[name] = float(data.qpos[model.jnt_qposadr[jid]])
+        if self._has_scene and model.nmocap:
+            channels.setdefault("mocap_pos", np.array(data.mocap_pos))
+            channels.setdefault("mocap_quat", np.array(data.mocap_quat))
         self.record(
             float(data.time), q_rad=q, qpos=np.array(data.qpos) if self._has_scene else None, **channels
         )
@@ -315,6 +358,7 @@ class EpisodeRecorder:
             "events": self._events,
             "has_mjcf": self.mjcf is not None,
             "nq": self._nq or 0,
+            "nmocap": self._nmocap or 0,
             "mujoco_version": _mujoco_version(),
         }
         arrays: dict[str, NDArray[Any]] = {
@@ -326,6 +370,7 @@ class EpisodeRecorder:
             "segment_b_m": seg[:, :, 3:6],
             "segment_radius_m": seg[:, :, 6],
             "force_n": np.stack(self._force).reshape(T, len(self.force_names), 3),
+            "force_at_m": np.stack(self._force_at).reshape(T, len(self.force_names), 3),
             "state_idx": np.asarray(self._state, dtype=np.int32),
             "primitive_idx": np.asarray(self._prim, dtype=np.int32),
         }
@@ -335,6 +380,9 @@ class EpisodeRecorder:
             arrays["mjb"] = np.frombuffer(self._mjb, dtype=np.uint8)
         if self._has_scene:
             arrays["qpos"] = np.stack(self._qpos)
+        if self._nmocap and len(self._mocap) == T:
+            mocap = np.stack(self._mocap)
+            arrays["mocap_pos"], arrays["mocap_quat"] = mocap[:, :, :3], mocap[:, :, 3:]
         for k, (steps, blobs) in self._images.items():
             arrays[f"cam_{k}_step"] = np.asarray(steps, dtype=np.int32)
             arrays[f"cam_{k}_jpeg"] = np.frombuffer(b"".join(blobs), dtype=np.uint8)
@@ -343,6 +391,9 @@ class EpisodeRecorder:
         try:  # a temporary file and rename: an interrupted save never leaves a partial episode
             with os.fdopen(fd, "wb") as fh:
                 np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)  # as an ordinary file (mkstemp makes it private)
             os.replace(tmp, p)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
@@ -390,6 +441,9 @@ class Episode:
     mjcf: str | None = None
     qpos: NDArray[np.float32] | None = None
     mjb: bytes | None = None
+    force_at_m: NDArray[np.float32] | None = None
+    mocap_pos: NDArray[np.float32] | None = None
+    mocap_quat: NDArray[np.float32] | None = None
     _images: dict[str, tuple[NDArray[np.int32], NDArray[np.uint8], NDArray[np.int64]]] = field(
         default_factory=dict, repr=False
     )
@@ -420,6 +474,12 @@ class Episode:
     @property
     def events(self) -> list[tuple[float, str, str]]:
         return [(float(t), str(n), str(d)) for t, n, d in self.header["events"]]
+
+    @property
+    def view(self) -> dict[str, Any] | None:
+        """The recorded framing camera (``meta.view``: lookat, distance_m, azimuth_deg, elevation_deg), or None."""
+        v = self.header.get("meta", {}).get("view")
+        return dict(v) if isinstance(v, dict) else None
 
     def load_model(self) -> Any:
         """The scene as a ``mujoco.MjModel`` (from ``mjcf``, else ``mjb``), or None if not recorded.
@@ -470,6 +530,10 @@ class Episode:
             for k, name in enumerate(self.force_names)
             if np.all(np.isfinite(self.force_n[i, k]))
         }
+        at = {}
+        if self.force_at_m is not None:
+            at = {name: self.force_at_m[i, k].astype(np.float64) for k, name in enumerate(self.force_names)
+                  if np.all(np.isfinite(self.force_at_m[i, k]))}
         return Frame(
             index=i,
             time_s=float(self.time_s[i]),
@@ -479,6 +543,9 @@ class Episode:
             forces_n=forces,
             state=self.label(int(self.state_idx[i])),
             primitive=self.label(int(self.primitive_idx[i])),
+            mocap_pos=None if self.mocap_pos is None else self.mocap_pos[i].astype(np.float64),
+            mocap_quat=None if self.mocap_quat is None else self.mocap_quat[i].astype(np.float64),
+            force_at_m=at,
         )
 
     def image(self, camera: str, step: int) -> NDArray[np.uint8] | None:
@@ -592,6 +659,14 @@ def load_episode(path: str | Path) -> Episode:
         if isinstance(nq, bool) or not isinstance(nq, int) or nq < 0:
             raise InputError(f"episode: {name}: header field 'nq' must be an integer >= 0, got {nq!r:.40}")
         qpos = _member(arrays, "qpos", name, "f", (T, nq), steps_note)
+    force_at = _member(arrays, "force_at_m", name, "f", (T, F, 3), steps_note) if "force_at_m" in arrays else None
+    mocap_pos = mocap_quat = None
+    if "mocap_pos" in arrays:
+        nm = header.get("nmocap", 0)
+        if isinstance(nm, bool) or not isinstance(nm, int) or nm < 0:
+            raise InputError(f"episode: {name}: header field 'nmocap' must be an integer >= 0, got {nm!r:.40}")
+        mocap_pos = _member(arrays, "mocap_pos", name, "f", (T, nm, 3), steps_note)
+        mocap_quat = _member(arrays, "mocap_quat", name, "f", (T, nm, 4), steps_note)
     mjcf = None
     if "mjcf" in arrays:
         try:
@@ -621,6 +696,9 @@ def load_episode(path: str | Path) -> Episode:
         mjcf=mjcf,
         qpos=qpos,
         mjb=_member(arrays, "mjb", name, "u", (None,)).tobytes() if "mjb" in arrays else None,
+        force_at_m=force_at,
+        mocap_pos=mocap_pos,
+        mocap_quat=mocap_quat,
         _images=images,
     )
 

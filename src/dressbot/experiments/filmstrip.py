@@ -84,6 +84,11 @@ class FilmstripConfig:
         max_samples: samples kept at most (the interval doubles, dropping every other sample, when a long
             trial would exceed it).
         columns: frames per row of the filmstrip.
+        episode_interval_s: simulated time between the steps of the episode file [s] (the state is
+            copied this often; the file's steps are resampled onto an even grid of this spacing).
+        episode_image_px: height of the camera images stored in the episode file [px] (downscaled from
+            the rendered ones; images dominate the file size).
+        max_episode_steps: steps kept at most in the episode trace (the spacing doubles beyond).
     """
 
     view: ExternalView
@@ -93,12 +98,17 @@ class FilmstripConfig:
     cameras: tuple[str, ...] | None = None
     max_samples: int = 120
     columns: int = 2
+    episode_interval_s: float = 0.1
+    episode_image_px: int = 96
+    max_episode_steps: int = 3000
 
     def __post_init__(self) -> None:
         if not self.interval_s > 0:
             raise InputError(f"FilmstripConfig.interval_s: expected > 0 s, got {self.interval_s!r}")
         if self.height_px < 16 or self.external_width_px < 16:
             raise InputError("FilmstripConfig: images must be at least 16 px high and wide")
+        if not self.episode_interval_s > 0 or self.max_episode_steps < 2:
+            raise InputError("FilmstripConfig: episode_interval_s must be > 0 s and max_episode_steps >= 2")
         if self.max_samples < 2:
             raise InputError(f"FilmstripConfig.max_samples: expected >= 2, got {self.max_samples!r}")
 
@@ -111,6 +121,9 @@ class _Sample:
     mocap_quat: F64
     shapes: list[Shape]
     label: str
+    #: the true external force on each arm's grasp point (3,) [N, world] and that point (3,) [m, world]
+    forces_n: dict[str, F64] = field(default_factory=dict)
+    force_at_m: dict[str, F64] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -261,6 +274,10 @@ class SceneRecorder:
         self._interval_s = config.interval_s
         self.forces = ForceTrace()
         self._prev_t: float | None = None
+        #: the state every ``config.episode_interval_s`` (for the episode file; nothing rendered)
+        self.trace: list[_Sample] = []
+        self._next_trace_s = 0.0
+        self._trace_interval_s = config.episode_interval_s
 
     def attach(self, world: Any) -> None:
         """Follow ``world`` from now on (samples of a previously followed world are dropped)."""
@@ -271,6 +288,9 @@ class SceneRecorder:
         self._next_s = world.time_s
         self.forces = ForceTrace()
         self._prev_t = None
+        self.trace = []
+        self._next_trace_s = world.time_s
+        self._trace_interval_s = self.config.episode_interval_s
         world.add_step_callback(self._on_step)
 
     def _on_step(self, world: Any) -> None:
@@ -281,15 +301,32 @@ class SceneRecorder:
         self._prev_t = world.time_s
         self.forces.hold_true(world.arms)
         self._stepped = True
-        if world.time_s + 1e-9 >= self._next_s:  # the state is copied only when it becomes a sample
-            self._keep(self._state(world))
+        now = world.time_s + 1e-9
+        if now < self._next_s and now < self._next_trace_s:
+            return  # the state is copied only when it becomes a sample
+        st = self._state(world)
+        if now >= self._next_s:
+            self._keep(st)
             self._next_s = world.time_s + self._interval_s
+        if now >= self._next_trace_s:
+            self._keep_trace(st)
+            self._next_trace_s = world.time_s + self._trace_interval_s
 
     def _state(self, world: Any) -> _Sample:
         d = world.data
+        forces, at = {}, {}
+        for name, arm in world.arms.items():
+            forces[name] = np.array(arm.external_force, dtype=float)
+            at[name] = np.array(arm.tip_pose().p, dtype=float)
         return _Sample(world.time_s if self._clock is None else float(self._clock()), d.qpos.copy(),
                        d.mocap_pos.copy(), d.mocap_quat.copy(), garment_shapes(world),
-                       self._label() if self._label is not None else "")
+                       self._label() if self._label is not None else "", forces, at)
+
+    def _keep_trace(self, s: _Sample) -> None:
+        self.trace.append(s)
+        if len(self.trace) >= self.config.max_episode_steps:
+            self.trace = self.trace[::2]
+            self._trace_interval_s *= 2.0
 
     def _keep(self, s: _Sample) -> None:
         self.samples.append(s)
@@ -300,7 +337,9 @@ class SceneRecorder:
     def capture(self) -> None:
         """Take a sample now (e.g. after a person moved kinematically, which steps no world)."""
         if self.world is not None:
-            self._keep(self._state(self.world))
+            st = self._state(self.world)
+            self._keep(st)
+            self._keep_trace(st)
 
     def finish(self) -> None:
         """Make the world's state now a sample (the trial's ending: after the last step, a person may
@@ -310,14 +349,15 @@ class SceneRecorder:
         s = self._state(self.world)
         if not s.label and self.samples:  # no live label: the last one still holds
             s.label = self.samples[-1].label
-        if self.samples and abs(self.samples[-1].time_s - s.time_s) < 1e-9:
-            self.samples[-1] = s
-        else:
-            self.samples.append(s)
+        for kept in (self.samples, self.trace):
+            if kept and abs(kept[-1].time_s - s.time_s) < 1e-9:
+                kept[-1] = s
+            else:
+                kept.append(s)
 
     def relabel(self, label_at: Callable[[float], str]) -> None:
         """Set each sample's label to ``label_at(time_s)`` (e.g. from the trial's event list)."""
-        for s in self.samples:
+        for s in (*self.samples, *self.trace):
             s.label = label_at(s.time_s)
 
     def render(self, indices: Sequence[int] | None = None) -> list[SceneFrame]:
@@ -528,46 +568,89 @@ def write_animation(frames: Sequence[SceneFrame], path: str | Path, sim_seconds_
     return out
 
 
-def write_episode(rec: SceneRecorder, frames: Sequence[SceneFrame], path: str | Path,
-                  events: Sequence[tuple[float, str, str]] = (), meta: Mapping[str, Any] | None = None) -> Path:
-    """The recorder's samples as a ``dressbot.episode`` file for ``dressbot view``.
+def even_grid(times_s: Sequence[float], interval_s: float) -> tuple[F64, NDArray[np.int64]]:
+    """An even time grid over ``times_s`` (increasing) and, for each grid time, the index of the last
+    time at or before it (the state then still holds): ``(grid (n,) [s], index (n,))``. The grid starts
+    at the first time, steps ``interval_s`` and ends at the first grid time at or after the last time."""
+    t = np.asarray(times_s, dtype=float)
+    n = int(np.ceil((t[-1] - t[0]) / interval_s - 1e-9)) + 1
+    grid = t[0] + interval_s * np.arange(n)
+    idx = np.searchsorted(t, grid + 1e-9, side="right") - 1
+    return grid, np.clip(idx, 0, len(t) - 1)
 
-    Each sample is one step: the scene's ``qpos`` (the model stored with the glove's mocap paint proxies
-    hidden), the garments' drawn capsules as ``garment_<k>`` segments (NaN where a sample has fewer), the
-    force of the garment on each gripper (the true force, world frame [N]; the arm's name), the sample's
-    label as the state, and the rendered ``frames`` (one per sample, e.g. from :meth:`SceneRecorder.render`)
-    as camera images. A sample whose time does not increase (a clock that stood still) is left out.
+
+def _downscale(img: U8, height_px: int) -> U8:
+    import cv2
+
+    if img.shape[0] <= height_px:
+        return img
+    w = max(1, int(round(img.shape[1] * height_px / img.shape[0])))
+    return np.ascontiguousarray(cv2.resize(img, (w, height_px), interpolation=cv2.INTER_AREA))
+
+
+def write_episode(rec: SceneRecorder, frames: Sequence[SceneFrame], path: str | Path,
+                  events: Sequence[tuple[float, str, str]] = (), meta: Mapping[str, Any] | None = None,
+                  label_kind: str = "state") -> Path:
+    """The recorder's state trace as a ``dressbot.episode`` file for ``dressbot view``.
+
+    The trace (a state every ``config.episode_interval_s``, plus the captured and final states) is
+    resampled onto an even grid of that spacing (:func:`even_grid`; a grid step shows the last state at
+    or before its time, so a clock that jumped, e.g. a shoe session's speech, holds the scene instead of
+    jumping). Each step stores the scene's ``qpos`` and mocap poses (the model stored with the glove's
+    mocap paint proxies hidden), the garments' drawn capsules as ``garment_<k>`` segments (NaN where a
+    state has fewer), the true external force on each arm's grasp point (world frame [N]; the arm's
+    name) and that point, the label as the state (``label_kind="state"``) or the primitive
+    (``"primitive"``). The world cameras' rendered images of ``frames`` (one per sample, e.g. from
+    :meth:`SceneRecorder.render`; the external view only when the world has no camera) are stored
+    downscaled to ``config.episode_image_px`` high at the first grid step at or after their time.
+    ``meta`` gets the framing camera (``view``) and the clock.
     """
+    from dataclasses import asdict
+
     from dressbot.experiments.episode import EpisodeRecorder
     from dressbot.sim.proxies import model_with_proxies_hidden
 
-    if rec.world is None or not rec.samples:
+    if label_kind not in ("state", "primitive"):
+        raise InputError(f"label_kind: expected 'state' or 'primitive', got {label_kind!r}")
+    states = rec.trace or rec.samples
+    if rec.world is None or not states:
         raise InputError(f"{path}: no scene was recorded")
     if len(frames) != len(rec.samples):
         raise InputError(f"{path}: {len(frames)} frames for {len(rec.samples)} samples")
-    n_shapes = max(len(s.shapes) for s in rec.samples)
+    kept: list[_Sample] = []
+    for st in states:  # a clock that stood still: keep the latest state of that instant
+        if kept and not st.time_s > kept[-1].time_s:
+            kept[-1] = st
+        else:
+            kept.append(st)
+    n_shapes = max(len(st.shapes) for st in kept)
     rgba = [(0.6, 0.6, 0.6, 1.0)] * n_shapes
-    for s in reversed(rec.samples):
-        for k, (_, _, _, c) in enumerate(s.shapes):
+    for st in reversed(kept):
+        for k, (_, _, _, c) in enumerate(st.shapes):
             rgba[k] = tuple(float(v) for v in c)  # type: ignore[assignment]
     arms = list(rec.world.arms)
-    cams = list(frames[0].images)
+    views = list(frames[0].images) if frames else []
+    cams = [v for v in views if v != "external"] or views
+    cfg = rec.config
+    meta_out = {"view": asdict(cfg.view), "clock": "simulated" if rec._clock is None else "session",
+                **dict(meta or {})}
     er = EpisodeRecorder(segments={f"garment_{k}": ("garment", rgba[k]) for k in range(n_shapes)},
                          force_names=arms, camera_names=cams, model=model_with_proxies_hidden(rec.world),
-                         meta=dict(meta or {}), jpeg_quality=80)
-    trace_t = np.asarray(rec.forces.t_s)
-    last = -np.inf
-    for s, f in zip(rec.samples, frames, strict=True):
-        if not s.time_s > last:
-            continue
-        last = s.time_s
-        forces = {}
-        if len(trace_t):
-            i = int(np.argmin(np.abs(trace_t - s.time_s)))
-            forces = {a: rec.forces.true_n[a][i] for a in arms if a in rec.forces.true_n}
-        er.record(s.time_s, qpos=s.qpos,
-                  segments={f"garment_{k}": (a, b, r) for k, (a, b, r, _) in enumerate(s.shapes)},
-                  forces_n=forces, state=s.label or None, images=f.images)
+                         meta=meta_out, jpeg_quality=75)
+    times = [st.time_s for st in kept]
+    interval = max(cfg.episode_interval_s, (times[-1] - times[0]) / (cfg.max_episode_steps - 1))
+    grid, idx = even_grid(times, interval)
+    image_at: dict[int, dict[str, U8]] = {}
+    for f in frames:
+        k = int(np.clip(np.ceil((f.time_s - grid[0]) / interval - 1e-9), 0, len(grid) - 1))
+        image_at[k] = {c: _downscale(f.images[c], cfg.episode_image_px) for c in cams}
+    for k, (t, i) in enumerate(zip(grid, idx, strict=True)):
+        st = kept[int(i)]
+        er.record(float(t), qpos=st.qpos, mocap_pos=st.mocap_pos, mocap_quat=st.mocap_quat,
+                  segments={f"garment_{j}": (a, b, r) for j, (a, b, r, _) in enumerate(st.shapes)},
+                  forces_n={a: st.forces_n[a] for a in arms if a in st.forces_n},
+                  force_at_m={a: st.force_at_m[a] for a in arms if a in st.force_at_m},
+                  images=image_at.get(k), **{label_kind: st.label or None})
     for t, name, detail in events:
         er.event(float(t), str(name), str(detail))
     return er.save(path)
@@ -585,12 +668,13 @@ class TrialPictures:
 
 def write_trial_pictures(rec: SceneRecorder, out_dir: str | Path, stem: str, title: str = "",
                          ending: str = "", strip_frames: int = 6,
-                         events: Sequence[tuple[float, str, str]] | None = None) -> TrialPictures:
+                         events: Sequence[tuple[float, str, str]] | None = None,
+                         label_kind: str = "state") -> TrialPictures:
     """Render a recorder's samples: ``{stem}_filmstrip.png`` (``strip_frames`` evenly spaced samples, the
     first and the last included), ``{stem}.gif`` and, when ``events`` is given (the trial's events, same
     clock as the samples), ``{stem}.episode.npz`` for ``dressbot view`` (every sample, with its rendered
     views as camera images) in ``out_dir``; ``ending`` (e.g. "success", "failure: safety stop") is added to
-    the last frame's label."""
+    the last frame's label; ``label_kind`` says whether the labels name states or primitives (episode)."""
     out = Path(out_dir)
     frames = rec.render()
     if not frames:
@@ -604,7 +688,7 @@ def write_trial_pictures(rec: SceneRecorder, out_dir: str | Path, stem: str, tit
                          write_animation(frames, out / f"{stem}.gif"), len(frames))
     if events is not None:
         ep = write_episode(rec, frames, out / f"{stem}.episode.npz", [*events, (frames[-1].time_s, "end", ending)],
-                           {"task": title, "stem": stem})
+                           {"task": title, "stem": stem}, label_kind)
         pics.extra["episode"] = ep
     return pics
 

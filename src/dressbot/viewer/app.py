@@ -20,6 +20,32 @@ log = logging.getLogger(__name__)
 
 #: how often the page re-reads the abort target's state [s]
 STATE_POLL_S = 0.25
+#: length of a drawn force arrow per newton [m/N] (10 N: 0.2 m)
+ARROW_M_PER_N = 0.02
+#: forces below this are not drawn as arrows [N]
+ARROW_MIN_N = 0.05
+#: series colours of the force plot and the arrows
+PALETTE = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e")
+#: colours of the timeline's state/primitive spans
+SPAN_COLOURS = ("#4e79a7", "#f28e2b", "#59a14f", "#b07aa1", "#76b7b2", "#edc948", "#e15759", "#9c755f")
+#: label of the ABORT button once pressed (the stop is latched in the safety monitor)
+ABORT_LATCHED = "ABORTED (latched)"
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """What the timeline under the controls shows.
+
+    Attributes:
+        t0_s, t1_s: its time span [s].
+        spans: ``(start_s, end_s, label)`` of the recorded state/primitive, in time order.
+        events: ``(time_s, name, detail)`` of the recorded events.
+    """
+
+    t0_s: float
+    t1_s: float
+    spans: tuple[tuple[float, float, str], ...] = ()
+    events: tuple[tuple[float, str, str], ...] = ()
 
 
 @runtime_checkable
@@ -45,12 +71,15 @@ class ViewerConfig:
         port: TCP port (0: any free port).
         force_window_s: time span of the force plot [s].
         title: page heading.
+        view: the initial camera in MuJoCo's free-camera conventions (``lookat`` (3,) [m], ``distance_m``,
+            ``azimuth_deg``, ``elevation_deg``), e.g. an episode's ``meta.view``; None: framed on the scene.
     """
 
     host: str = "127.0.0.1"
     port: int = 8080
     force_window_s: float = 10.0
     title: str = "dressbot"
+    view: Mapping[str, Any] | None = None
 
 
 def _import_viser() -> Any:
@@ -98,25 +127,29 @@ class ViewerApp:
             srv.scene.add_grid("/grid", width=4.0, height=4.0, cell_size=0.25, plane="xy")
         self.segments = SegmentLayer(srv, list(segment_names), list(segment_rgba))
         self._segment_names = list(segment_names)
+        self.arrows: dict[str, Any] = {}
+        for k, name in enumerate(self.force_names):
+            col = tuple(int(PALETTE[k % len(PALETTE)][i : i + 2], 16) for i in (1, 3, 5))
+            self.arrows[name] = srv.scene.add_arrows(
+                f"/forces/{name}", np.zeros((1, 2, 3), np.float32), col, shaft_radius=0.006, head_radius=0.015,
+                head_length=0.03, visible=False)
         self._aim_camera()
         srv.gui.configure_theme(control_width="large")
         srv.gui.add_markdown(f"### {config.title}")
         self.status = srv.gui.add_markdown("waiting for the first frame ...")
         self.controls = srv.gui.add_folder("Controls")
+        self.timeline: Timeline | None = None
+        self.timeline_html: Any = None
+        self.events_md: Any = None
         self.force_plot = None
         if self.force_names:
             x = np.zeros(1)
-            palette = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e"]
-            series: list[dict[str, Any]] = [{"label": "t [s]"}]
-            series += [
-                {"label": f"|F| {n} [N]", "stroke": palette[i % len(palette)], "width": 2}
-                for i, n in enumerate(self.force_names)
-            ]
             self.force_plot = srv.gui.add_uplot(
                 data=tuple([x] + [np.zeros(1) for _ in self.force_names]),
-                series=tuple(series),
-                title="forces",
+                series=self._force_series(None),
+                title="forces |F| [N] over t [s]",
                 scales={"x": {"time": False}},
+                legend={"live": False},  # the labels carry the values now; no hover needed
                 aspect=1.8,
             )
         self.images: dict[str, Any] = {}
@@ -128,18 +161,56 @@ class ViewerApp:
         self._closing = threading.Event()
         self._watcher: threading.Thread | None = None
 
+    def _force_series(self, frame: Frame | None) -> tuple[dict[str, Any], ...]:
+        """uPlot series whose labels show the forces at ``frame`` (the legend reads without hovering)."""
+        series: list[dict[str, Any]] = [{"label": "t [s]" if frame is None else f"t = {frame.time_s:.2f} s"}]
+        for i, n in enumerate(self.force_names):
+            f = None if frame is None else frame.forces_n.get(n)
+            value = "--" if f is None else f"{float(np.linalg.norm(f)):.1f} N"
+            series.append({"label": f"|F| {n}: {value}", "stroke": PALETTE[i % len(PALETTE)], "width": 2})
+        return tuple(series)
+
     @property
     def url(self) -> str:
         """Address of the page."""
         return f"http://{self.config.host}:{self.server.get_port()}"
 
     def _aim_camera(self) -> None:
-        lo, hi = self.scene.bounds() if self.scene is not None else (np.zeros(3), np.ones(3))
-        centre = 0.5 * (lo + hi)
-        span = max(float(np.max(hi - lo)), 0.5)
         cam = self.server.initial_camera
-        cam.look_at = tuple(float(v) for v in centre)
-        cam.position = tuple(float(v) for v in centre + np.array([1.1, -0.8, 0.6]) * span)
+        if self.scene is not None:  # the same vertical field of view as MuJoCo's free camera
+            cam.fov = float(np.deg2rad(self.scene.model.vis.global_.fovy))
+        if self.config.view is not None:
+            look, pos = free_camera_pose(self.config.view)
+        else:
+            lo, hi = self.scene.bounds() if self.scene is not None else (np.zeros(3), np.ones(3))
+            look = 0.5 * (lo + hi)
+            pos = look + np.array([1.1, -0.8, 0.6]) * max(float(np.max(hi - lo)), 0.5)
+        cam.look_at = tuple(float(v) for v in look)
+        cam.position = tuple(float(v) for v in pos)
+
+    def frame_on(self, points_m: NDArray[np.float64]) -> None:
+        """Aim the initial camera at the bounding box of ``points_m`` (n, 3) [m] (e.g. the person and the
+        garment at the first step), from the front-right and above, far enough to see all of it."""
+        pts = np.asarray(points_m, float).reshape(-1, 3)
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if not len(pts):
+            return
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        radius = max(0.5 * float(np.linalg.norm(hi - lo)), 0.15)
+        fovy = float(np.deg2rad(self.scene.model.vis.global_.fovy)) if self.scene is not None else np.deg2rad(45.0)
+        view = {"lookat": tuple(0.5 * (lo + hi)), "distance_m": 1.2 * radius / np.tan(0.5 * fovy),
+                "azimuth_deg": 150.0, "elevation_deg": -25.0}
+        look, pos = free_camera_pose(view)
+        cam = self.server.initial_camera
+        cam.look_at = tuple(float(v) for v in look)
+        cam.position = tuple(float(v) for v in pos)
+
+    def set_timeline(self, timeline: Timeline) -> None:
+        """Show ``timeline`` (state/primitive spans and events as labels) under the controls."""
+        self.timeline = timeline
+        with self.controls:
+            self.timeline_html = self.server.gui.add_html(timeline_html(timeline, timeline.t0_s))
+            self.events_md = self.server.gui.add_markdown("")
 
     def add_abort(self, target: AbortTarget) -> None:
         """Show an abort button that calls ``target.request_abort()``."""
@@ -148,7 +219,7 @@ class ViewerApp:
         self.abort_target = target
         with self.controls:
             self.abort_button = self.server.gui.add_button(
-                "ABORT", color="red", icon=None, hint="safety stop of the running session"
+                "ABORT", color="red", icon=None, hint="safety stop of the running session (latches)"
             )
 
         @self.abort_button.on_click
@@ -173,6 +244,10 @@ class ViewerApp:
             raise InputError("press_abort: the viewer has no abort target (add_abort first)")
         log.warning("viewer: abort requested from the browser")
         self.abort_target.request_abort()
+        if self.abort_button is not None:  # the stop latches: the button says so and cannot be pressed again
+            self.abort_button.label = ABORT_LATCHED
+            self.abort_button.color = "gray"
+            self.abort_button.disabled = True
         with self._lock:
             self._refresh_status()
 
@@ -195,7 +270,8 @@ class ViewerApp:
         with self._lock, self.server.atomic():
             self.last_frame = frame
             if self.scene is not None and frame.qpos is not None:
-                self.scene.set_qpos(frame.qpos)
+                self.scene.set_qpos(frame.qpos, frame.mocap_pos, frame.mocap_quat)
+            self._show_arrows(frame)
             for name in self._segment_names:
                 seg = frame.segments.get(name)
                 if seg is None:
@@ -214,7 +290,21 @@ class ViewerApp:
                 if t.size:
                     norms = np.linalg.norm(np.nan_to_num(np.asarray(f, float)), axis=-1)
                     self.force_plot.data = tuple([np.asarray(t, float)] + [norms[:, k] for k in range(norms.shape[1])])
+            if self.force_plot is not None:
+                self.force_plot.series = self._force_series(frame)
+            if self.timeline is not None and self.timeline_html is not None:
+                self.timeline_html.content = timeline_html(self.timeline, frame.time_s)
+                self.events_md.content = recent_events_markdown(self.timeline.events, frame.time_s)
             self._refresh_status()
+
+    def _show_arrows(self, frame: Frame) -> None:
+        for name, arrow in self.arrows.items():
+            f, at = frame.forces_n.get(name), frame.force_at_m.get(name)
+            if f is None or at is None or float(np.linalg.norm(f)) < ARROW_MIN_N:
+                arrow.visible = False
+                continue
+            arrow.points = np.array([[at, at + ARROW_M_PER_N * np.asarray(f, float)]], np.float32)
+            arrow.visible = True
 
     def _refresh_status(self) -> None:
         f = self.last_frame
@@ -225,7 +315,8 @@ class ViewerApp:
             if f.forces_n:
                 lines.append(" · ".join(f"|F| {k} = {np.linalg.norm(v):.1f} N" for k, v in f.forces_n.items()))
         if self.abort_target is not None:
-            lines.append(f"**session:** `{self.abort_target.state}`")
+            latched = self.abort_button is not None and self.abort_button.label == ABORT_LATCHED
+            lines.append(f"**session:** `{self.abort_target.state}`" + (" · **abort latched**" if latched else ""))
         self.status.content = "\n\n".join(lines) or "no data"
 
     def close(self) -> None:
@@ -234,3 +325,92 @@ class ViewerApp:
         if self._watcher is not None:
             self._watcher.join(timeout=2.0)
         self.server.stop()
+
+
+def free_camera_pose(view: Mapping[str, Any]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(look-at point (3,), camera position (3,)) [m] of a MuJoCo free camera (``lookat``, ``distance_m``,
+    ``azimuth_deg``, ``elevation_deg``): the camera sits ``distance_m`` behind the look-at point along
+    its forward direction ``(cos e cos a, cos e sin a, sin e)`` (``mjv_updateCamera``)."""
+    try:
+        look = np.asarray(view["lookat"], dtype=float).reshape(3)
+        d, az, el = (float(view[k]) for k in ("distance_m", "azimuth_deg", "elevation_deg"))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"view: expected lookat (3), distance_m, azimuth_deg, elevation_deg ({exc})") from None
+    a, e = np.deg2rad(az), np.deg2rad(el)
+    forward = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    return look, look - d * forward
+
+
+def label_spans(times_s: NDArray[np.float64], labels: Sequence[str]) -> tuple[tuple[float, float, str], ...]:
+    """Runs of equal, non-empty ``labels`` (one per time) as ``(start_s, end_s, label)``; a run ends where
+    the next one starts (or at the last time)."""
+    out: list[tuple[float, float, str]] = []
+    n = len(labels)
+    k = 0
+    while k < n:
+        j = k
+        while j + 1 < n and labels[j + 1] == labels[k]:
+            j += 1
+        end = float(times_s[j + 1]) if j + 1 < n else float(times_s[j])
+        if labels[k]:
+            out.append((float(times_s[k]), end, str(labels[k])))
+        k = j + 1
+    return tuple(out)
+
+
+def _esc(text: str) -> str:
+    import html
+
+    return html.escape(text, quote=True)
+
+
+#: at most this many event ticks drawn (a long trial's events are thinned evenly)
+MAX_EVENT_TICKS = 200
+
+
+def timeline_html(tl: Timeline, now_s: float) -> str:
+    """The timeline as HTML: a bar of coloured state/primitive spans (label inside when there is room,
+    full text on hover), event ticks with short labels in two rows under it, and a cursor at ``now_s``."""
+    span = max(tl.t1_s - tl.t0_s, 1e-9)
+
+    def x(t: float) -> float:
+        return 100.0 * min(max((t - tl.t0_s) / span, 0.0), 1.0)
+
+    colours: dict[str, str] = {}
+    parts = ['<div style="font:11px sans-serif;margin:4px 0">',
+             '<div style="position:relative;height:20px;background:#eee;border-radius:3px;overflow:hidden">']
+    for a, b, label in tl.spans:
+        c = colours.setdefault(label, SPAN_COLOURS[len(colours) % len(SPAN_COLOURS)])
+        w = max(x(b) - x(a), 0.3)
+        text = _esc(label) if w > 7 else ""
+        parts.append(f'<div title="{_esc(label)}: {a:.2f}-{b:.2f} s" style="position:absolute;left:{x(a):.2f}%;'
+                     f'width:{w:.2f}%;top:0;bottom:0;background:{c};color:#fff;white-space:nowrap;overflow:hidden;'
+                     f'padding-left:2px;box-sizing:border-box;border-right:1px solid #fff">{text}</div>')
+    parts.append(f'<div data-cursor="1" style="position:absolute;left:{x(now_s):.2f}%;top:0;bottom:0;width:2px;'
+                 f'background:#000"></div></div>')
+    parts.append('<div style="position:relative;height:30px">')
+    events = list(tl.events)
+    if len(events) > MAX_EVENT_TICKS:
+        events = [events[i] for i in np.linspace(0, len(events) - 1, MAX_EVENT_TICKS).astype(int)]
+    last_label_x = [-100.0, -100.0]
+    for k, (t, name, detail) in enumerate(events):
+        row = k % 2
+        xe = x(t)
+        parts.append(f'<div title="{t:.2f} s {_esc(name)}: {_esc(detail)}" style="position:absolute;left:{xe:.2f}%;'
+                     f'top:0;width:1px;height:{8 + 11 * row}px;background:#444"></div>')
+        if xe - last_label_x[row] > 9.0:
+            last_label_x[row] = xe
+            parts.append(f'<div style="position:absolute;left:{xe:.2f}%;top:{8 + 11 * row}px;font-size:9px;'
+                         f'white-space:nowrap;color:#333">{_esc(name[:12])}</div>')
+    parts.append("</div>")
+    legend = " ".join(f'<span style="color:{c}">&#9632;</span>&nbsp;{_esc(n)}' for n, c in colours.items())
+    parts.append(f'<div style="color:#555">{tl.t0_s:.1f} s - {tl.t1_s:.1f} s &nbsp; {legend}</div></div>')
+    return "".join(parts)
+
+
+def recent_events_markdown(events: Sequence[tuple[float, str, str]], now_s: float, n: int = 3) -> str:
+    """The last ``n`` events at or before ``now_s`` (newest last), one line each."""
+    past = [e for e in events if e[0] <= now_s + 1e-9][-n:]
+    if not past:
+        return "*events:* none yet"
+    return "\n\n".join(f"`{t:7.2f} s` **{name}** {detail}"[:160] for t, name, detail in past)

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from dressbot.experiments.episode import Episode
-from dressbot.viewer.app import ViewerApp, ViewerConfig
+from dressbot.viewer.app import Timeline, ViewerApp, ViewerConfig, label_spans
 
 SPEEDS: tuple[str, ...] = ("0.25", "0.5", "1", "2", "4")
 
@@ -19,6 +19,11 @@ class EpisodePlayer:
 
     The playback clock is simulated time: :meth:`tick` advances it by ``dt_s`` of wall time times the
     speed and shows the last step at or before it. :meth:`start` runs ticks in a background thread.
+    The slider is in seconds (an even grid of the episode's median step), so dragging it moves evenly
+    through time even where the recording has gaps (the last step before a gap holds). The page's title
+    is the episode's ``meta.task`` (e.g. "glove trial seed 2 (ours): success"), its initial camera the
+    episode's ``meta.view`` (else framed on the garment and body segments at the first step), and the
+    timeline under the controls shows the recorded states (else primitives) and events.
 
     Args:
         episode: the recording.
@@ -41,8 +46,14 @@ class EpisodePlayer:
                 port=config.port,
                 force_window_s=config.force_window_s,
                 title=f"{config.title}: {episode.meta.get('task', 'episode')}",
+                view=config.view if config.view is not None else episode.view,
             ),
         )
+        if self.app.config.view is None and episode.segment_names:  # frame on the segments at the start
+            f0 = episode.frame(0)
+            pts = [p for a, b, _ in f0.segments.values() for p in (a, b)]
+            if pts:
+                self.app.frame_on(np.asarray(pts))
         self.loop = loop
         self.index = 0
         self.playing = False
@@ -51,11 +62,17 @@ class EpisodePlayer:
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         gui = self.app.server.gui
+        t = episode.time_s
+        self.t0_s, self.t1_s = float(t[0]), float(t[-1])
+        #: the slider's resolution [s]: the median recorded step (an even grid over the episode)
+        self.slider_step_s = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
         with self.app.controls:
             self.play_button = gui.add_button("Play / Pause", icon=None)
             row = gui.add_button_group("Step", options=("-10", "-1", "+1", "+10"))
-            self.slider = gui.add_slider("step", min=0, max=max(len(episode) - 1, 1), step=1, initial_value=0)
+            self.slider = gui.add_slider("t [s]", min=self.t0_s, max=max(self.t1_s, self.t0_s + self.slider_step_s),
+                                         step=self.slider_step_s, initial_value=self.t0_s)
             self.speed_dropdown = gui.add_dropdown("speed", options=SPEEDS, initial_value="1")
+        self.app.set_timeline(self._timeline())
         self._syncing = False
 
         @self.play_button.on_click
@@ -70,13 +87,30 @@ class EpisodePlayer:
         @self.slider.on_update
         def _(_e: Any) -> None:
             if not self._syncing:
-                self.seek(int(self.slider.value))
+                self.seek_time(float(self.slider.value))
 
         @self.speed_dropdown.on_update
         def _(_e: Any) -> None:
             self.speed = float(self.speed_dropdown.value)
 
         self.seek(0)
+
+    def _timeline(self) -> Timeline:
+        ep = self.episode
+        states = [ep.label(int(k)) for k in ep.state_idx]
+        if not any(states):
+            states = [ep.label(int(k)) for k in ep.primitive_idx]
+        return Timeline(self.t0_s, self.t1_s, label_spans(ep.time_s, states), tuple(ep.events))
+
+    def index_at(self, time_s: float) -> int:
+        """The last recorded step at or before ``time_s`` (the first step before the start)."""
+        i = int(np.searchsorted(self.episode.time_s, float(time_s) + 1e-9, side="right")) - 1
+        return int(np.clip(i, 0, len(self.episode) - 1))
+
+    def seek_time(self, time_s: float) -> None:
+        """Show the scene at ``time_s`` [s] (the last step at or before it)."""
+        self.seek(self.index_at(time_s))
+        self._clock_s = float(np.clip(time_s, self.t0_s, self.t1_s))
 
     # -- control ----------------------------------------------------------------------------------
     def play(self) -> None:
@@ -114,7 +148,7 @@ class EpisodePlayer:
         self.app.show(frame, images=images, image_keys=keys, force_history=history)
         self._syncing = True
         try:
-            self.slider.value = i
+            self.slider.value = float(ep.time_s[i])
         finally:
             self._syncing = False
 

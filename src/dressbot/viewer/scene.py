@@ -72,9 +72,14 @@ class MujocoScene:
     def n_drawn_bodies(self) -> int:
         return len(self._frames)
 
-    def set_qpos(self, qpos: NDArray[np.float64]) -> None:
-        """Pose the scene from generalised positions ``qpos`` (nq,)."""
+    def set_qpos(self, qpos: NDArray[np.float64], mocap_pos: NDArray[np.float64] | None = None,
+                 mocap_quat: NDArray[np.float64] | None = None) -> None:
+        """Pose the scene from generalised positions ``qpos`` (nq,) and, when given, the mocap bodies'
+        poses ``mocap_pos`` (M, 3) [m] and ``mocap_quat`` (M, 4) (w, x, y, z)."""
         self.data.qpos[:] = qpos
+        if mocap_pos is not None and mocap_quat is not None and self.model.nmocap:
+            self.data.mocap_pos[:] = mocap_pos
+            self.data.mocap_quat[:] = mocap_quat
         mujoco.mj_kinematics(self.model, self.data)
         ids = self._ids
         pose = np.hstack([self.data.xpos[ids], self.data.xquat[ids]])
@@ -84,6 +89,12 @@ class MujocoScene:
             frame.position = tuple(float(v) for v in pose[k, :3])
             frame.wxyz = tuple(float(v) for v in pose[k, 3:])
         self._sent[moved] = pose[moved]
+
+    def set_bodies_visible(self, body_ids: Sequence[int], visible: bool) -> None:
+        """Show or hide the drawn geoms of these bodies (e.g. to find the robot's pixels in a screenshot)."""
+        for b in body_ids:
+            if int(b) in self._frames:
+                self._frames[int(b)].visible = bool(visible)
 
     def bounds(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Axis-aligned bounds (lower (3,), upper (3,)) of the drawn bodies' origins at the current pose [m]."""

@@ -69,7 +69,7 @@ def _run(args: argparse.Namespace) -> int:
         ending = "success" if result.success else f"failure ({result.metrics['terminated']})"
         film = write_trial_pictures(rec, args.out, stem,
                                     f"glove trial seed {args.seed} ({args.method}): {ending}", ending,
-                                    events=world.log.events)
+                                    events=world.log.events, label_kind="primitive")
         frames = primitive_frames(rec, world.log.events)
     sheet = contact_sheet(frames, args.out / f"{stem}_contact_sheet.png", result.metrics["initial"],
                           result.metrics["final_contains"])

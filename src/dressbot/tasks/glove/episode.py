@@ -49,7 +49,8 @@ class GloveEpisode:
         self._sim = sim_world
         self.recorder = EpisodeRecorder(segments=segments, force_names=list(ARMS), model=model,
                                         meta={"task": f"glove trial seed {meta.get('seed', '?')} "
-                                                      f"({meta.get('method', '?')}; paper: seed 000)", **meta})
+                                                      f"({meta.get('method', '?')}; method of seed paper 000)",
+                                              **meta})
         hand = world.hand
         self._hand = {f"hand_{c.name}": (c.base_array, c.tip_array, c.radius_m) for c in (hand.root, *hand.fingers)}
 
