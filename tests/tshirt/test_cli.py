@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import sys
+from pathlib import Path
 
 from dressbot.cli.main import main
 
@@ -30,6 +32,14 @@ def test_teach_learn_run_round_trip(tmp_path, capsys):
     names = sorted(p.rsplit("_", 1)[-1] for p in out["pictures"])
     assert names == ["+0deg.episode.npz", "+0deg.gif", "filmstrip.png", "forces.png", "trajectories.png"]
     assert all((pics / p.rsplit("/", 1)[-1]).stat().st_size > 1000 for p in out["pictures"])
+    # the episode replays in the viewer (as each system's, tests/viewer/test_viewer_systems.py)
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "viewer"))
+    from _replay import replays
+
+    from dressbot.experiments.episode import load_episode
+
+    replays(load_episode(pics / "run_0_+0deg.episode.npz"), "T-shirt trial seed 0",
+            {"reach the fingers (position control)", "DMP clothing trajectory"})
     # one time base: seconds since the start of dressing, for the events, the clothing part and the peaks
     assert out["time_base"].startswith("s since the start of dressing")
     assert out["clothing_start_s"] == 3.0 and out["end_s"] > out["clothing_start_s"]

@@ -56,7 +56,7 @@ def test_playback_seek_step_and_tick(demo_episode: Path) -> None:
     try:
         assert player.app.last_frame is not None and player.app.last_frame.index == 0
         player.step(10)
-        assert player.index == 10 and player.slider.value == 10
+        assert player.index == 10 and player.slider.value == pytest.approx(ep.time_s[10])  # the slider is in s
         assert player.app.last_frame.state == ep.frame(10).state
         player.step(-50)
         assert player.index == 0

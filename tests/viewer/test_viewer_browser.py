@@ -1,4 +1,6 @@
-"""The viewer in a real browser: headless chromium shows the scene, and a click on ABORT stops the session."""
+"""The viewer in a real browser (headless chromium): a replayed episode shows the robot and the person where
+MuJoCo renders them from the same camera, the scrubber moves the scene, and a click on ABORT stops the live
+session and stays latched."""
 
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from _cdp import Browser, find_chromium
+from _reference import bodies_under, iou, mujoco_masks, object_mask, settled
 
 pytestmark = [
     pytest.mark.browser,
@@ -114,9 +117,139 @@ def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path, browse
             text = browser.evaluate("document.body.innerText")
         assert "safety_stop" in text, "the page does not show the stopped state"
         assert float(np.abs(session.arm.q() - q_stopped).max()) < 0.02  # the arm holds [rad]
+        # latched: the button says so, is disabled, and a second click changes nothing
+        button = browser.evaluate(
+            "(() => { const b = [...document.querySelectorAll('button')].find(e => e.innerText.includes('ABORTED'));"
+            " return b ? [b.innerText.trim(), b.disabled] : null; })()")
+        assert button == ["ABORTED (latched)", True], f"ABORT button after the click: {button}"
+        assert "abort latched" in browser.evaluate("document.body.innerText")
+        browser.click(*rect)
+        time.sleep(1.0)
+        assert session.state == "safety_stop" and len(session.monitor.events) == 2
     finally:
         stop.set()
         loop.join(timeout=5)
         browser.navigate("about:blank")
         viewer.close()
         session.close()
+
+
+# -- replay -------------------------------------------------------------------------------------------------
+#: IoU of the robot's (and the person's) pixels in the page and in MuJoCo's render of the same camera pose.
+#: Both draw the same geoms from the same pose with the same vertical field of view; they differ in
+#: tessellation (viser meshes of 24-32 segments), antialiasing at the edges and the page's grid/floor, which
+#: cost a few pixels along each outline (measured 0.7-0.9 here). A framing error does not pass: the default
+#: 75 deg field of view instead of MuJoCo's 45 deg shrinks the objects 1.8x (IoU <= 1/1.8^2 = 0.31), and a
+#: shift by a third of an object's width leaves IoU <= 0.5.
+MIN_IOU = 0.6
+
+
+def _tshirt_episode(path: Path) -> Path:
+    """A short episode in the T-shirt trial's world (Baxter and the mannequin): the left arm moves for 1 s
+    (state "reach", then "dress" from 0.5 s), recorded every 0.05 s, framed as the T-shirt filmstrip."""
+    from dataclasses import asdict
+
+    import dressbot.sim  # noqa: F401  (GL backend before mujoco renders)
+    from dressbot.experiments.episode import EpisodeRecorder
+    from dressbot.tasks.tshirt.report import FILMSTRIP
+    from dressbot.tasks.tshirt.scene import TIMESTEP_S, build_world
+    from dressbot.tasks.tshirt.system import TShirtScenario
+
+    world = build_world(TShirtScenario(), 0.0, seed=0)
+    rec = EpisodeRecorder(force_names=["left"], model=world.model,
+                          meta={"task": "viewer test: T-shirt world, left arm moving", "view": asdict(FILMSTRIP.view)})
+    arm = world.arm("left")
+    arm.set_external_force((0.0, 0.0, -5.0))
+    for k in range(20):
+        arm.command_joint_velocities(np.array([0.8, -0.6, 0.0, 0.9, 0.0, 0.5, 0.0]))
+        world.step(int(round(0.05 / TIMESTEP_S)))
+        rec.record_mujoco(world.model, world.data, state="reach" if k < 10 else "dress",
+                          forces_n={"left": arm.external_force}, force_at_m={"left": arm.tip_pose().p})
+    rec.event(0.5, "contact", "sleeve at the hand")
+    world.close()
+    return rec.save(path)
+
+
+def _rgb(browser: Browser) -> np.ndarray:
+    return _decode(browser.screenshot_png())
+
+
+def _drawn(browser: Browser, area: np.ndarray) -> np.ndarray:
+    """Poll until the 3-D area holds a dark robot (Baxter's links), then until the page stops changing."""
+    deadline = time.monotonic() + WEBGL_TIMEOUT_S
+    while time.monotonic() < deadline:
+        rgb = _rgb(browser)
+        if int(((rgb.max(axis=-1) < 90) & area).sum()) > 2000:
+            break
+        time.sleep(1.0)
+    return settled(lambda: _rgb(browser))
+
+
+def test_replay_shows_robot_and_person_where_mujoco_renders_them_and_the_scrubber_moves_them(
+        tmp_path: Path, browser: Browser) -> None:
+    from dressbot.experiments.episode import load_episode
+    from dressbot.viewer.app import ViewerConfig
+    from dressbot.viewer.playback import EpisodePlayer
+
+    ep = load_episode(_tshirt_episode(tmp_path / "tshirt.episode.npz"))
+    player = EpisodePlayer(ep, config=ViewerConfig(port=0))
+    try:
+        scene = player.app.scene
+        assert scene is not None
+        robot = bodies_under(scene.model, ["base"])
+        person = bodies_under(scene.model, ["mq_torso"])
+        assert robot and person
+        browser.navigate(player.app.url)
+        panel_x = None
+        deadline = time.monotonic() + WEBGL_TIMEOUT_S
+        while panel_x is None and time.monotonic() < deadline:  # the page's controls have arrived
+            time.sleep(0.5)
+            panel_x = browser.evaluate(
+                "(() => { const b = [...document.querySelectorAll('button')].find(e => e.innerText.includes('Play'));"
+                " return b ? b.getBoundingClientRect().left : null; })()")
+        assert panel_x is not None, "no Play button on the page"
+        h, w = _rgb(browser).shape[:2]
+        area = np.zeros((h, w), bool)
+        area[:, : int(panel_x) - 30] = True  # left of the control panel
+        area[: int(0.3 * h), : int(0.3 * w)] = False  # viser's notification box
+        full = _drawn(browser, area)
+        _save(full, tmp_path / "replay.png")
+        masks = []
+        for group in (robot, person):  # an object's pixels: what changes when it is hidden
+            scene.set_bodies_visible(group, False)
+            without = settled(lambda: _rgb(browser))
+            scene.set_bodies_visible(group, True)
+            masks.append(object_mask(full, without) & area)
+        f0 = ep.frame(0)
+        ref_rgb, ref_masks = mujoco_masks(scene.model, f0.qpos, f0.mocap_pos, f0.mocap_quat, ep.view, h, w,
+                                          [robot, person])
+        _save(ref_rgb, tmp_path / "mujoco_reference.png")
+        for name, page, ref in zip(("robot", "person"), masks, ref_masks, strict=True):
+            ref = ref & area
+            assert ref.sum() > 0.01 * area.sum(), f"{name}: MuJoCo's reference frame hardly shows it"
+            score = iou(page, ref)
+            assert score > MIN_IOU, f"{name}: page and MuJoCo masks overlap by IoU {score:.2f} <= {MIN_IOU}"
+        text0 = browser.evaluate("document.body.innerText")
+        assert "viewer test: T-shirt world" in text0 and "reach" in text0
+
+        # the scrubber: a real click at 90 % of the slider's track jumps there; the arm moves, the label changes
+        track = browser.evaluate(
+            "(() => { const t = document.querySelector('.mantine-Slider-root');"
+            " if (!t) return null; const r = t.getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; })()")
+        assert track is not None, "no slider on the page"
+        browser.click(track[0] + 0.9 * track[2], track[1] + 0.5 * track[3])
+        deadline = time.monotonic() + 10.0
+        while player.index < len(ep) // 2 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert player.index >= len(ep) // 2, f"the slider click did not move playback (step {player.index})"
+        moved = settled(lambda: _rgb(browser))
+        _save(moved, tmp_path / "replay_scrubbed.png")
+        changed = int((object_mask(full, moved) & area).sum())
+        assert changed > 0.1 * int(masks[0].sum()), f"the scene hardly changed after scrubbing ({changed} px)"
+        deadline = time.monotonic() + 10.0
+        while "dress" not in (text := browser.evaluate("document.body.innerText")) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert "`dress`" not in text and "dress" in text and "contact" in text
+    finally:
+        browser.navigate("about:blank")
+        player.close()

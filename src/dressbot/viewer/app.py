@@ -122,6 +122,9 @@ class ViewerApp:
         self.last_frame: Frame | None = None
         srv = self.server
         srv.scene.set_up_direction("+z")
+        # the default lights only: viser's default environment map washes the models' dark materials out
+        # to a pale grey (Baxter's links, the skin colour), so the page would not look like MuJoCo's render
+        srv.scene.configure_environment_map(hdri=None)
         self.scene = MujocoScene(srv, model) if model is not None else None
         if self.scene is None or not self.scene.has_plane:
             srv.scene.add_grid("/grid", width=4.0, height=4.0, cell_size=0.25, plane="xy")
