@@ -137,3 +137,28 @@ def test_recorder_checks_its_inputs() -> None:
         EpisodeRecorder(mjcf="<mujoco/>").record(0.0)
     with pytest.raises(InputError, match="nothing recorded"):
         EpisodeRecorder().save("/tmp/never.episode.npz")
+
+
+def test_mocap_poses_and_force_points_round_trip_and_are_checked(tmp_path: Path) -> None:
+    xml = "<mujoco><worldbody><body name='m' mocap='true'><geom size='0.1'/></body></worldbody></mujoco>"
+    rec = EpisodeRecorder(force_names=["left"], mjcf=xml)
+    with pytest.raises(InputError, match="both or neither"):
+        rec.record(0.0, qpos=[], mocap_pos=[[0.0, 0.0, 0.0]])
+    assert len(rec) == 0  # a rejected step records nothing
+    rec.record(0.0, qpos=[], mocap_pos=[[0.0, 0.0, 1.0]], mocap_quat=[[1.0, 0.0, 0.0, 0.0]],
+               forces_n={"left": [1.0, 0.0, 0.0]}, force_at_m={"left": [0.1, 0.2, 0.3]})
+    with pytest.raises(InputError, match="required at every step"):
+        rec.record(0.1, qpos=[])
+    with pytest.raises(InputError, match="expected 1 mocap"):
+        rec.record(0.1, qpos=[], mocap_pos=np.zeros((2, 3)), mocap_quat=np.zeros((2, 4)))
+    rec.record(0.1, qpos=[], mocap_pos=[[0.0, 0.5, 1.0]], mocap_quat=[[1.0, 0.0, 0.0, 0.0]])
+    ep = load_episode(rec.save(tmp_path / "m.episode.npz"))
+    assert ep.header["nmocap"] == 1
+    np.testing.assert_allclose(ep.frame(1).mocap_pos, [[0.0, 0.5, 1.0]])
+    np.testing.assert_allclose(ep.frame(0).force_at_m["left"], [0.1, 0.2, 0.3], atol=1e-7)
+    assert ep.frame(1).force_at_m == {}  # not given: NaN, shown as absent
+    import os
+
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (tmp_path / "m.episode.npz").stat().st_mode & 0o777 == 0o666 & ~umask  # as an ordinary file

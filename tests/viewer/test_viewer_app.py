@@ -162,3 +162,85 @@ def test_abort_button_drives_the_shoe_assistant_session() -> None:
         assert "**session:** `abort`" in app.status.content  # the page follows the session's state
     finally:
         app.close()
+
+
+def test_free_camera_pose_is_mujocos() -> None:
+    """The page's initial camera sits where MuJoCo's free camera of the same view does."""
+    from dressbot.viewer.app import free_camera_pose
+
+    model = mujoco.MjModel.from_xml_string("<mujoco><worldbody><geom size='0.1'/></worldbody></mujoco>")
+    data = mujoco.MjData(model)
+    view = {"lookat": (0.7, -0.1, 0.9), "distance_m": 1.8, "azimuth_deg": 210.0, "elevation_deg": -35.0}
+    cam = mujoco.MjvCamera()
+    cam.lookat[:] = view["lookat"]
+    cam.distance, cam.azimuth, cam.elevation = view["distance_m"], view["azimuth_deg"], view["elevation_deg"]
+    scn = mujoco.MjvScene(model, maxgeom=10)
+    mujoco.mjv_updateScene(model, data, mujoco.MjvOption(), None, cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
+    look, pos = free_camera_pose(view)
+    np.testing.assert_allclose(look, view["lookat"])
+    np.testing.assert_allclose(pos, 0.5 * (scn.camera[0].pos + scn.camera[1].pos), atol=1e-5)
+    with pytest.raises(InputError):
+        free_camera_pose({"lookat": (0, 0, 0)})
+
+
+def test_timeline_spans_events_and_cursor() -> None:
+    from dressbot.viewer.app import Timeline, label_spans, recent_events_markdown, timeline_html
+
+    t = np.arange(6) * 0.5
+    spans = label_spans(t, ["", "reach", "reach", "dress", "dress", "dress"])
+    assert spans == ((0.5, 1.5, "reach"), (1.5, 2.5, "dress"))  # a span ends where the next starts
+    tl = Timeline(0.0, 2.5, spans, ((1.0, "contact", "sleeve <at> hand"), (2.0, "end", "success")))
+    html = timeline_html(tl, 1.25)
+    assert 'left:50.00%' in html and "reach" in html and "dress" in html  # the cursor at 1.25 of 2.5 s
+    assert "sleeve &lt;at&gt; hand" in html and "<at>" not in html  # escaped
+    assert recent_events_markdown(tl.events, 0.5) == "*events:* none yet"
+    assert "contact" in recent_events_markdown(tl.events, 1.5) and "end" not in recent_events_markdown(tl.events, 1.5)
+
+
+def test_replay_frames_the_view_follows_mocap_and_draws_arrows(tmp_path: Path) -> None:
+    """An episode's recorded view is the page's camera; mocap bodies move; force arrows start at the grasp."""
+    xml = ("<mujoco><worldbody><body name='person' mocap='true'><geom type='sphere' size='0.1'/></body>"
+           "<body name='arm'><joint name='j' type='hinge'/><geom type='capsule' fromto='0 0 0 0.3 0 0' size='0.02'/>"
+           "</body></worldbody></mujoco>")
+    view = {"lookat": [0.5, 0.0, 1.0], "distance_m": 2.0, "azimuth_deg": 150.0, "elevation_deg": -25.0}
+    rec = EpisodeRecorder(force_names=["left"], mjcf=xml, meta={"task": "glove trial seed 2 (ours)", "view": view})
+    for k in range(5):
+        rec.record(0.1 * k, qpos=[0.1 * k], mocap_pos=[[0.0, 0.2 * k, 1.0]], mocap_quat=[[1.0, 0, 0, 0]],
+                   forces_n={"left": [0.0, 0.0, -5.0 * k]}, force_at_m={"left": [0.3, 0.0, 0.0]},
+                   primitive="pulling on wrist")
+    player = EpisodePlayer(load_episode(rec.save(tmp_path / "m.episode.npz")), config=CFG)
+    try:
+        app = player.app
+        assert app.config.title == "dressbot: glove trial seed 2 (ours)"
+        np.testing.assert_allclose(app.server.initial_camera.look_at, view["lookat"])
+        assert app.server.initial_camera.fov == pytest.approx(np.deg2rad(45.0))  # MuJoCo's free camera
+        assert app.timeline.spans == ((0.0, 0.4, "pulling on wrist"),)  # primitives when no state is recorded
+        assert not app.arrows["left"].visible  # 0 N at the first step
+        player.seek_time(0.31)  # between steps: the step at 0.3 s holds
+        assert player.index == 3
+        bid = mujoco.mj_name2id(app.scene.model, mujoco.mjtObj.mjOBJ_BODY, "person")
+        np.testing.assert_allclose(app.scene._frames[bid].position, [0.0, 0.6, 1.0], atol=1e-6)
+        arrow = app.arrows["left"]
+        assert arrow.visible
+        np.testing.assert_allclose(arrow.points[0], [[0.3, 0, 0], [0.3, 0, -15.0 * 0.02]], atol=1e-6)
+        labels = [s["label"] for s in app.force_plot.series]
+        assert labels == ["t = 0.30 s", "|F| left: 15.0 N"]  # the legend reads without hovering
+    finally:
+        player.close()
+
+
+def test_press_abort_latches_the_button() -> None:
+    from dressbot.viewer.app import ABORT_LATCHED
+
+    session = DemoSession()
+    viewer = LiveViewer(session.model, force_names=["left"], abort_target=session, config=CFG)
+    try:
+        viewer.app.press_abort()
+        button = viewer.app.abort_button
+        assert button.label == ABORT_LATCHED and button.disabled
+        assert "abort latched" in viewer.app.status.content
+        viewer.update(**session.step(), force=True)
+        assert session.state == "safety_stop"
+    finally:
+        viewer.close()
+        session.close()

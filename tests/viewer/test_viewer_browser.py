@@ -39,15 +39,17 @@ def _scene_pixels(rgb: np.ndarray) -> tuple[int, int]:
     """(orange garment pixels, red robot pixels) in the 3-D area.
 
     The area excludes the control panel (right third) and viser's notification box (top left, which has
-    an orange stripe). Baxter's links are red and black in its MJCF materials; red is counted.
+    an orange stripe). Baxter's links are red and black in its MJCF materials; red is counted (the page
+    lights them as MuJoCo does, without viser's washed-out environment map; the shaded sleeve is a darker
+    orange on its far side).
     """
     h, w = rgb.shape[:2]
     view = rgb.astype(int)
     r, g, b = view[..., 0], view[..., 1], view[..., 2]
     area = np.ones((h, w), bool)
-    area[:, int(w * 0.66) :] = False
+    area[:, int(w * 0.68) :] = False  # the panel starts at 0.69 w in a 1280 px wide window
     area[: int(h * 0.3), : int(w * 0.3)] = False
-    orange = (r > 170) & (g > 60) & (g < 170) & (b < 80) & area
+    orange = (r > 150) & (g > 70) & (g < 170) & (b < 80) & (r > g + 50) & area
     robot = (r > 120) & (g < 60) & (b < 60) & area
     return int(orange.sum()), int(robot.sum())
 
@@ -235,7 +237,8 @@ def test_replay_shows_robot_and_person_where_mujoco_renders_them_and_the_scrubbe
         # the scrubber: a real click at 90 % of the slider's track jumps there; the arm moves, the label changes
         track = browser.evaluate(
             "(() => { const t = document.querySelector('.mantine-Slider-root');"
-            " if (!t) return null; const r = t.getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; })()")
+            " if (!t) return null; const r = t.getBoundingClientRect();"
+            " return [r.left, r.top, r.width, r.height]; })()")
         assert track is not None, "no slider on the page"
         browser.click(track[0] + 0.9 * track[2], track[1] + 0.5 * track[3])
         deadline = time.monotonic() + 10.0

@@ -278,9 +278,9 @@ class EpisodeRecorder:
         self._time.append(t)
 
     def _mocap_row(self, mocap_pos: ArrayLike | None, mocap_quat: ArrayLike | None) -> NDArray[np.float32] | None:
-        if (mocap_pos is None) != (mocap_quat is None):
-            raise InputError("mocap_pos, mocap_quat: give both or neither")
-        if mocap_pos is None:
+        if mocap_pos is None or mocap_quat is None:
+            if (mocap_pos is None) != (mocap_quat is None):
+                raise InputError("mocap_pos, mocap_quat: give both or neither")
             if self._nmocap:
                 raise InputError("mocap_pos: given at step 0, so required at every step")
             return None

@@ -144,20 +144,26 @@ class ViewerApp:
         self.timeline: Timeline | None = None
         self.timeline_html: Any = None
         self.events_md: Any = None
+        # camera images and the force plot share one tab group under the controls (cameras first), so the
+        # images sit beside the 3-D view without scrolling on a 1080p screen
         self.force_plot = None
-        if self.force_names:
-            x = np.zeros(1)
-            self.force_plot = srv.gui.add_uplot(
-                data=tuple([x] + [np.zeros(1) for _ in self.force_names]),
-                series=self._force_series(None),
-                title="forces |F| [N] over t [s]",
-                scales={"x": {"time": False}},
-                legend={"live": False},  # the labels carry the values now; no hover needed
-                aspect=1.8,
-            )
         self.images: dict[str, Any] = {}
-        for name in self.camera_names:
-            self.images[name] = srv.gui.add_image(np.zeros((48, 64, 3), np.uint8), label=name)
+        tabs = srv.gui.add_tab_group() if (self.force_names or self.camera_names) else None
+        if self.camera_names and tabs is not None:
+            with tabs.add_tab("cameras"):
+                for name in self.camera_names:
+                    self.images[name] = srv.gui.add_image(np.zeros((48, 64, 3), np.uint8), label=name)
+        if self.force_names and tabs is not None:
+            with tabs.add_tab("forces"):
+                x = np.zeros(1)
+                self.force_plot = srv.gui.add_uplot(
+                    data=tuple([x] + [np.zeros(1) for _ in self.force_names]),
+                    series=self._force_series(None),
+                    title="forces |F| [N] over t [s]",
+                    scales={"x": {"time": False}},
+                    legend={"live": False},  # the labels carry the values now; no hover needed
+                    aspect=1.8,
+                )
         self._shown_image: dict[str, int] = {}
         self.abort_button: Any = None
         self.abort_target: AbortTarget | None = None
