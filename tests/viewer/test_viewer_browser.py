@@ -230,6 +230,7 @@ def test_replay_shows_robot_and_person_where_mujoco_renders_them_and_the_scrubbe
             ref = ref & area
             assert ref.sum() > 0.01 * area.sum(), f"{name}: MuJoCo's reference frame hardly shows it"
             score = iou(page, ref)
+            print(f"{name}: page {int(page.sum())} px, MuJoCo {int(ref.sum())} px, IoU {score:.2f}")
             assert score > MIN_IOU, f"{name}: page and MuJoCo masks overlap by IoU {score:.2f} <= {MIN_IOU}"
         text0 = browser.evaluate("document.body.innerText")
         assert "viewer test: T-shirt world" in text0 and "reach" in text0
