@@ -223,8 +223,7 @@ def test_replay_frames_the_view_follows_mocap_and_draws_arrows(tmp_path: Path) -
         arrow = app.arrows["left"]
         assert arrow.visible
         np.testing.assert_allclose(arrow.points[0], [[0.3, 0, 0], [0.3, 0, -15.0 * 0.02]], atol=1e-6)
-        labels = [s["label"] for s in app.force_plot.series]
-        assert labels == ["t = 0.30 s", "|F| left: 15.0 N"]  # the legend reads without hovering
+        assert "|F| left: <b>15.0 N</b> at t = 0.30 s" in app.force_legend.content  # no hover needed
     finally:
         player.close()
 

@@ -700,13 +700,15 @@ REPORT_INTERVAL_S = 1.0
 
 
 def report_config(config: FilmstripConfig) -> FilmstripConfig:
-    """``config`` at the report's size and interval (same views)."""
+    """``config`` at the report's size and interval (same views; the episode trace at the same interval)."""
     from dataclasses import replace
 
     scale = REPORT_HEIGHT_PX / config.height_px
     width = max(16, round(config.external_width_px * scale))
-    return replace(config, height_px=REPORT_HEIGHT_PX, external_width_px=width,
-                   interval_s=max(config.interval_s, REPORT_INTERVAL_S), max_samples=40)
+    interval = max(config.interval_s, REPORT_INTERVAL_S)
+    # no episode is written for the report: its trace coincides with the samples (no extra state copies)
+    return replace(config, height_px=REPORT_HEIGHT_PX, external_width_px=width, interval_s=interval,
+                   max_samples=40, episode_interval_s=interval)
 
 
 def pick_success_failure(records: Sequence[Mapping[str, Any]], keep: Callable[[Mapping[str, Any]], bool]

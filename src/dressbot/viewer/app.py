@@ -153,15 +153,17 @@ class ViewerApp:
             with tabs.add_tab("cameras"):
                 for name in self.camera_names:
                     self.images[name] = srv.gui.add_image(np.zeros((48, 64, 3), np.uint8), label=name)
+        self.force_legend: Any = None
         if self.force_names and tabs is not None:
             with tabs.add_tab("forces"):
+                self.force_legend = srv.gui.add_html(self.force_legend_html(None))
                 x = np.zeros(1)
                 self.force_plot = srv.gui.add_uplot(
                     data=tuple([x] + [np.zeros(1) for _ in self.force_names]),
-                    series=self._force_series(None),
+                    series=self._force_series(),
                     title="forces |F| [N] over t [s]",
                     scales={"x": {"time": False}},
-                    legend={"live": False},  # the labels carry the values now; no hover needed
+                    legend={"show": False},  # the legend above carries the current values
                     aspect=1.8,
                 )
         self._shown_image: dict[str, int] = {}
@@ -170,14 +172,24 @@ class ViewerApp:
         self._closing = threading.Event()
         self._watcher: threading.Thread | None = None
 
-    def _force_series(self, frame: Frame | None) -> tuple[dict[str, Any], ...]:
-        """uPlot series whose labels show the forces at ``frame`` (the legend reads without hovering)."""
-        series: list[dict[str, Any]] = [{"label": "t [s]" if frame is None else f"t = {frame.time_s:.2f} s"}]
+    def _force_series(self) -> tuple[dict[str, Any], ...]:
+        series: list[dict[str, Any]] = [{"label": "t [s]"}]
+        for i, n in enumerate(self.force_names):
+            series.append({"label": f"|F| {n} [N]", "stroke": PALETTE[i % len(PALETTE)], "width": 2})
+        return tuple(series)
+
+    def force_legend_html(self, frame: Frame | None) -> str:
+        """The force plot's legend: each force's colour, name and value at ``frame`` (no hover needed;
+        uPlot's own legend shows values only under the cursor, and re-sending its series every frame
+        would rebuild the chart)."""
+        items = []
         for i, n in enumerate(self.force_names):
             f = None if frame is None else frame.forces_n.get(n)
             value = "--" if f is None else f"{float(np.linalg.norm(f)):.1f} N"
-            series.append({"label": f"|F| {n}: {value}", "stroke": PALETTE[i % len(PALETTE)], "width": 2})
-        return tuple(series)
+            items.append(f'<span style="color:{PALETTE[i % len(PALETTE)]}">&#9632;</span>&nbsp;|F| {_esc(n)}: '
+                         f"<b>{value}</b>")
+        t = "" if frame is None else f" at t = {frame.time_s:.2f} s"
+        return f'<div style="font:12px sans-serif">{" &nbsp; ".join(items)}{t}</div>'
 
     @property
     def url(self) -> str:
@@ -299,8 +311,8 @@ class ViewerApp:
                 if t.size:
                     norms = np.linalg.norm(np.nan_to_num(np.asarray(f, float)), axis=-1)
                     self.force_plot.data = tuple([np.asarray(t, float)] + [norms[:, k] for k in range(norms.shape[1])])
-            if self.force_plot is not None:
-                self.force_plot.series = self._force_series(frame)
+            if self.force_legend is not None:
+                self.force_legend.content = self.force_legend_html(frame)
             if self.timeline is not None and self.timeline_html is not None:
                 self.timeline_html.content = timeline_html(self.timeline, frame.time_s)
                 self.events_md.content = recent_events_markdown(self.timeline.events, frame.time_s)
