@@ -139,10 +139,10 @@ def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path, browse
 # -- replay -------------------------------------------------------------------------------------------------
 #: IoU of the robot's (and the person's) pixels in the page and in MuJoCo's render of the same camera pose.
 #: Both draw the same geoms from the same pose with the same vertical field of view; they differ in
-#: tessellation (viser meshes of 24-32 segments), antialiasing at the edges and the page's grid/floor, which
-#: cost a few pixels along each outline (measured 0.7-0.9 here). A framing error does not pass: the default
-#: 75 deg field of view instead of MuJoCo's 45 deg shrinks the objects 1.8x (IoU <= 1/1.8^2 = 0.31), and a
-#: shift by a third of an object's width leaves IoU <= 0.5.
+#: tessellation (viser meshes of 24-32 segments), antialiasing at the edges and the page's floor and shadows,
+#: which cost pixels along each outline: measured robot 0.88, person 0.81. Framing errors measured with MuJoCo
+#: alone (its masks against themselves, this scene): viser's default 75 deg field of view instead of 45 deg
+#: gives 0.15, the camera turned by 8 deg of azimuth 0.59 (robot) / 0.67 (person).
 MIN_IOU = 0.6
 
 
