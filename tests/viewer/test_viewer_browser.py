@@ -234,6 +234,7 @@ def test_replay_shows_robot_and_person_where_mujoco_renders_them_and_the_scrubbe
             assert score > MIN_IOU, f"{name}: page and MuJoCo masks overlap by IoU {score:.2f} <= {MIN_IOU}"
         text0 = browser.evaluate("document.body.innerText")
         assert "viewer test: T-shirt world" in text0 and "reach" in text0
+        assert "|F| left: 5.0 N" in text0, "the force legend shows no value without hovering"
 
         # the scrubber: a real click at 90 % of the slider's track jumps there; the arm moves, the label changes
         track = browser.evaluate(
