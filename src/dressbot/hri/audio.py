@@ -118,3 +118,90 @@ def add_noise(audio: Audio, snr_db: float, rng: np.random.Generator) -> Audio:
     p_signal = float(np.mean(active**2)) if active.size else 0.0
     sigma = np.sqrt(p_signal / (10.0 ** (snr_db / 10.0))) if p_signal > 0 else 0.0
     return Audio(to_int16(x + rng.normal(0.0, sigma, x.shape)), audio.rate_hz)
+
+
+class MicrophoneStream:
+    """16 kHz mono int16 blocks from the default microphone, through sox's ``rec`` writing raw PCM.
+
+    Args:
+        block_s: length of one block [s] (the listener takes any size; 20 ms keeps the added latency small).
+        rate_hz: capture rate [Hz].
+
+    Raises:
+        DressbotError: sox is not installed.
+    """
+
+    def __init__(self, block_s: float = 0.020, rate_hz: int = RECOGNIZER_RATE_HZ) -> None:
+        import shutil
+        import subprocess
+
+        from dressbot.core.errors import DressbotError
+
+        exe = shutil.which("rec") or shutil.which("sox")
+        if exe is None:
+            raise DressbotError("microphone capture needs sox's 'rec'", hint="apt-get install sox")
+        fmt = ["-q", "-t", "raw", "-e", "signed-integer", "-b", "16", "-c", "1", "-r", str(rate_hz)]
+        cmd = [exe, *fmt, "-"] if Path(exe).name == "rec" else [exe, "-q", "-d", *fmt[1:], "-"]
+        self.rate_hz = int(rate_hz)
+        self._n_bytes = 2 * max(1, round(block_s * rate_hz))
+        self._proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+    def read_block(self) -> NDArray[np.int16] | None:
+        """The next block (blocking until it was captured); None when capture ended."""
+        out = self._proc.stdout
+        data = out.read(self._n_bytes) if out is not None else b""
+        if not data:
+            return None
+        data = data[:len(data) - len(data) % 2]
+        return np.frombuffer(data, dtype="<i2").astype(np.int16)
+
+    def error(self) -> str:
+        """What sox reported on stderr once capture ended ("" while it runs)."""
+        if self._proc.poll() is None or self._proc.stderr is None:
+            return ""
+        return self._proc.stderr.read().decode(errors="replace").strip()
+
+    def close(self) -> None:
+        """Stop capturing."""
+        if self._proc.poll() is None:
+            self._proc.terminate()
+            self._proc.wait(timeout=5)
+
+
+class RealTimeBlocks:
+    """Blocks of a recorded stream delivered at the pace they were recorded, as a microphone would.
+
+    ``read_block`` sleeps until the wall-clock time at which the block's last sample would have been
+    captured (the first call starts the clock). Used to measure the listener's wall-clock latency with
+    known word end times (``benchmarks/bench_speech.py``).
+
+    Args:
+        samples: the stream (int16-scaled).
+        rate_hz: its rate [Hz].
+        block_s: block length [s].
+    """
+
+    def __init__(self, samples: NDArray[np.generic], rate_hz: int = RECOGNIZER_RATE_HZ, block_s: float = 0.020) -> None:
+        import time
+
+        self._x = np.asarray(samples, dtype=np.float64).reshape(-1)
+        self.rate_hz = int(rate_hz)
+        self._n = max(1, round(block_s * rate_hz))
+        self._i = 0
+        self._clock = time.perf_counter
+        self._sleep = time.sleep
+        #: wall-clock time (``time.perf_counter``) of the stream's first sample; None before the first read
+        self.t0_wall_s: float | None = None
+
+    def read_block(self) -> NDArray[np.float64] | None:
+        """The next block once it is due; None at the end of the stream."""
+        if self._i >= len(self._x):
+            return None
+        if self.t0_wall_s is None:
+            self.t0_wall_s = self._clock()
+        j = min(len(self._x), self._i + self._n)
+        wait = self.t0_wall_s + j / self.rate_hz - self._clock()
+        if wait > 0:
+            self._sleep(wait)
+        block, self._i = self._x[self._i:j], j
+        return block

@@ -115,6 +115,11 @@ class ScriptRunner:
         if self.backend is not None:
             self.backend.pose_user(self.user.body.qpos_dict(self.user.q))
 
+    def pass_time(self, dt_s: float) -> None:
+        """The user waits ``dt_s`` (skeleton frames keep coming; the session hears its command source)."""
+        self.user.pass_time(self.session, dt_s)
+        self._pose_world()
+
     def recognizer(self) -> Any:
         if self._recognizer is None:
             from dressbot.hri.speech import SpeechRecognizer

@@ -6,6 +6,7 @@ Examples::
     dressbot shoe assist --robot kinematic --text        # the kinematic WAM (no MuJoCo world)
     dressbot shoe assist --script session.txt --json     # reproducible scripted demo (see docs/shoe.md)
     dressbot shoe assist --voice --user ana              # speak into the microphone (needs sox 'rec')
+    dressbot shoe assist --voice --audio talk.wav --robot kinematic   # a recorded stream, simulated time
     dressbot shoe study --profile quick --json           # the simulated 12-participant study
     dressbot shoe tlx                                    # raw NASA-TLX questionnaire for a real study
 """
@@ -14,14 +15,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
-import subprocess
 import sys
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from dressbot.core.errors import DressbotError, InputError
+from dressbot.core.errors import InputError
 
 if TYPE_CHECKING:
     from dressbot.tasks.shoe.session import AssistantSession
@@ -40,6 +38,8 @@ def _assist(args: argparse.Namespace) -> int:
     from dressbot.tasks.shoe.assist import make_session
     from dressbot.tasks.shoe.report import FILMSTRIP
 
+    if args.audio and not args.voice:
+        raise InputError("--audio: needs --voice (it replaces the microphone)")
     quiet = args.json
     echo = None if quiet else (lambda text: print(f"robot: {text}"))
     live: list[Any] = []  # the session, once made (labels and clock of the pictures)
@@ -79,10 +79,12 @@ def _assist_session(args: argparse.Namespace, make_session: Any, quiet: bool, ec
             print(HELP_LINES)
     if args.script:
         runner.run_script(args.script, on_line=show)
+    elif args.voice:
+        _listen(args, session, runner, quiet)
     else:
         while True:
             try:
-                line = _voice_line() if args.voice else input("> ")
+                line = input("> ")
             except EOFError:
                 break
             if line.strip().lower() in ("q", "quit", "exit"):
@@ -109,6 +111,8 @@ def _assist_session(args: argparse.Namespace, make_session: Any, quiet: bool, ec
             "holding": session.fsm.holding,
             "awaiting_confirmation": session.fsm.pending is not None,
             "stop_latencies_s": [round(t, 4) for t in session.log.stop_latencies_s],
+            "speech_to_halt_s": [round(t, 4) for t in session.log.speech_to_halt_s],
+            "heard": heard_json(session),
             "profile": {"A": p.calibration.a, "B_rad": p.calibration.b_rad, "d_xy_m": p.offset.d_xy_m,
                         "d_z_m": p.offset.d_z_m, "calibrated": p.calibrated, "adjusted": p.adjusted},
             "events": session.log.events, "pictures": [str(p) for p in written],
@@ -158,21 +162,61 @@ def _fraction(text: str) -> float:
         raise InputError(f"--skip-confirmation-above: expected a number from 0 to 1 or 'never', got {text!r}") from None
 
 
-def _voice_line() -> str:
-    """Record one utterance from the microphone with sox (Enter to start, 3 s), as a ``wav`` line."""
-    rec = shutil.which("rec") or shutil.which("sox")
-    if rec is None:
-        raise DressbotError("--voice needs sox's 'rec' for microphone capture", hint="apt-get install sox")
-    input("press Enter and speak (3 s) > ")
-    path = Path(tempfile.mkstemp(prefix="dressbot-mic-", suffix=".wav")[1])
-    cmd = [rec, "-q", "-c", "1", "-r", "16000", "-b", "16", str(path), "trim", "0", "3"]
-    if Path(rec).name == "sox":
-        cmd = [rec, "-q", "-d", "-c", "1", "-r", "16000", "-b", "16", str(path), "trim", "0", "3"]
-    res = subprocess.run(cmd, capture_output=True, check=False)
-    if res.returncode != 0:
-        raise DressbotError(f"microphone capture failed: {res.stderr.decode(errors='replace').strip()}",
-                            hint="use --text or 'wav FILE.wav' lines instead")
-    return f"wav {path}"
+#: simulated time per step of the voice loop [s] (the skeleton tracker's period)
+LISTEN_STEP_S = 0.1
+
+
+def _listen(args: argparse.Namespace, session: AssistantSession, runner: Any, quiet: bool) -> None:
+    """``--voice``: continuous listening (issue 15). The session polls the listener's command source at
+    every step of this loop and once per control period of every motion, so "stop" halts a move.
+
+    With ``--audio FILE.wav`` the file is the stream, played on the session clock (simulated time) until
+    it ends; else the microphone, in real time (the session clock is paced to the wall clock), until
+    Ctrl-C."""
+    from dressbot.hri.audio import MicrophoneStream, load_wav
+    from dressbot.hri.listener import Listener
+    from dressbot.tasks.shoe.assist import status_text
+    from dressbot.tasks.shoe.dialogue import LiveCommands, StreamCommands
+
+    listener = Listener(runner.recognizer())
+    mic = None
+    source: StreamCommands | LiveCommands
+    if args.audio:
+        source = StreamCommands(listener, load_wav(args.audio).samples, start_s=session.clock_s)
+    else:
+        mic = MicrophoneStream()
+        source = LiveCommands(listener, mic.read_block)
+        if not quiet:
+            print("listening (Ctrl-C to end)")
+    session.commands = source
+    shown = 0
+    try:
+        while not source.finished:
+            runner.pass_time(LISTEN_STEP_S)
+            for hc in source.heard[shown:]:
+                if not quiet:
+                    verdict = hc.command.tag if hc.command is not None else "rejected"
+                    conf = f", confidence {hc.confidence:.2f}" if hc.confidence is not None else ""
+                    print(f"[{hc.time_s:7.1f} s] heard \"{hc.heard}\" ({verdict}{conf}) -> {status_text(session.fsm)}")
+            shown = len(source.heard)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if isinstance(source, LiveCommands):
+            source.close()
+        if mic is not None:
+            err = mic.error()
+            mic.close()
+            if err:
+                print(f"microphone: {err}", file=sys.stderr)
+
+
+def heard_json(session: AssistantSession) -> list[dict[str, Any]]:
+    """What a ``--voice`` session's listener heard (empty otherwise): time, text, tag, confidence."""
+    heard = getattr(session.commands, "heard", [])
+    return [{"time_s": round(h.time_s, 3), "text": h.heard, "tag": h.command.tag if h.command is not None else None,
+             "confidence": None if h.confidence is None else round(h.confidence, 4),
+             "speech_end_s": None if h.speech_end_s != h.speech_end_s else round(h.speech_end_s, 3)} for h in heard]
 
 
 def _study(args: argparse.Namespace) -> int:
@@ -257,7 +301,12 @@ def register(parser: argparse.ArgumentParser) -> None:
     p = sub.add_parser("assist", help="run the assistant against the simulated scene (text, voice or script)")
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--text", action="store_true", help="typed commands (default)")
-    mode.add_argument("--voice", action="store_true", help="microphone commands (sox 'rec', 3 s per utterance)")
+    mode.add_argument("--voice", action="store_true",
+                      help="continuous listening: spoken commands from the microphone (sox 'rec'), heard also "
+                           "while the robot moves; Ctrl-C ends")
+    p.add_argument("--audio", metavar="FILE.wav",
+                   help="with --voice: listen to this recording instead of the microphone, played on the "
+                        "session clock (simulated time) until it ends")
     p.add_argument("--user", help="user name: load and store the personal profile")
     p.add_argument("--store", help="profile database (default $DRESSBOT_PROFILES, $DRESSBOT_HOME or ~/.local/share)")
     p.add_argument("--script", help="run the lines of a session script (reproducible demo)")

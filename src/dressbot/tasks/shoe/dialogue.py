@@ -10,20 +10,32 @@ when the recogniser states one; the default policy never skips. "stop" and "abor
 *Commands during a motion.* A :class:`CommandSource` is polled by the session once per control period
 while the robot moves (and whenever the session is called): :class:`ScriptedCommands` replays commands at
 stated times of the session's simulated clock (tests, ``after SECONDS TEXT`` lines of an assist script),
-:class:`QueuedCommands` takes commands from any thread (a continuous listener, the viewer).
+:class:`QueuedCommands` takes commands from any thread (the viewer). Continuous listening (``dressbot shoe
+assist --voice``): :class:`StreamCommands` runs a :class:`dressbot.hri.listener.Listener` on a recorded
+stream that plays on the session clock (simulated time: tests, ``--voice --audio FILE.wav``);
+:class:`LiveCommands` runs it in a thread on a live stream (the microphone) and paces the session's
+simulated clock to the wall clock, so that the person talks to a robot that moves in real time.
 """
 
 from __future__ import annotations
 
 import math
 import queue
-from collections.abc import Iterable
+import threading
+import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
 
 from dressbot.core.errors import InputError
-from dressbot.hri.grammar import Command
+from dressbot.hri.grammar import Command, parse_text
 from dressbot.usermodel.store import ProfileStore
+
+if TYPE_CHECKING:
+    from dressbot.hri.listener import Listener, ListenEvent
 
 #: profile namespace of the policy (its own, so the shoe profile's schema does not change)
 NAMESPACE = "shoe_dialogue"
@@ -95,13 +107,15 @@ def save_policy(store: ProfileStore, user: str, policy: ConfirmationPolicy) -> N
 
 @dataclass(frozen=True)
 class HeardCommand:
-    """A recognised utterance: when it ended on the session clock [s], the command (None: rejected), what
-    was heard, and the recogniser's confidence (None: unknown, e.g. typed)."""
+    """A recognised utterance: when it was heard on the session clock [s] (the recognition's time), the
+    command (None: rejected), what was heard, the recogniser's confidence (None: unknown, e.g. typed) and
+    when the speech ended on the session clock [s] (NaN: unknown; a listener's events know it)."""
 
     time_s: float
     command: Command | None
     heard: str = ""
     confidence: float | None = None
+    speech_end_s: float = float("nan")
 
 
 class CommandSource(Protocol):
@@ -152,3 +166,145 @@ class QueuedCommands:
             except queue.Empty:
                 return out
             out.append(HeardCommand(now_s, c.command, c.heard, c.confidence))
+
+
+def heard_from_event(ev: ListenEvent, time_s: float, speech_end_s: float) -> HeardCommand | None:
+    """The session's view of a listener event (None for a VAD trigger without speech, e.g. a knock: the
+    recogniser's ``no_speech``; a rejected utterance is a ``None`` command, answered "please repeat")."""
+    rec = ev.recognition
+    if rec.reason == "no_speech":
+        return None
+    return HeardCommand(time_s, parse_text(rec.text) if rec.accepted else None, rec.text, rec.confidence,
+                        speech_end_s)
+
+
+class StreamCommands:
+    """What a continuous listener hears in a recorded stream that plays on the session clock.
+
+    Stream time 0 is session time ``start_s``. At every ``poll(now_s)`` the listener is fed the stream up
+    to ``now_s`` (once per control period during a motion), so an utterance is recognised at the session
+    time its end-pointing closes it (the end of speech plus the VAD's hangover), in simulated time: the
+    recogniser's computing time is wall-clock time and is not added (``benchmarks/bench_speech.py``
+    measures it). Everything heard is kept in :attr:`heard`.
+
+    Args:
+        listener: the listener (VAD + recogniser).
+        samples: the stream at the listener's rate (int16-scaled).
+        start_s: session time of the stream's first sample [s].
+    """
+
+    def __init__(self, listener: Listener, samples: NDArray[np.generic], start_s: float = 0.0) -> None:
+        self.listener = listener
+        self._x = np.asarray(samples, dtype=np.float64).reshape(-1)
+        self.start_s = float(start_s)
+        self._fed = 0
+        self._flushed = False
+        self.heard: list[HeardCommand] = []
+        self.events: list[ListenEvent] = []
+
+    @property
+    def end_s(self) -> float:
+        """Session time of the stream's end [s]."""
+        return self.start_s + len(self._x) / self.listener.rate_hz
+
+    @property
+    def finished(self) -> bool:
+        """True once the whole stream was heard."""
+        return self._flushed
+
+    def poll(self, now_s: float) -> list[HeardCommand]:
+        k = int(math.floor((now_s - self.start_s) * self.listener.rate_hz + 1e-6))
+        k = min(len(self._x), max(self._fed, k))
+        events = self.listener.feed(self._x[self._fed:k]) if k > self._fed else []
+        self._fed = k
+        if k == len(self._x) and not self._flushed:
+            events += self.listener.flush()
+            self._flushed = True
+        self.listener.poll()  # the events are returned here; do not let the listener's queue grow
+        out = []
+        for ev in events:
+            self.events.append(ev)
+            hc = heard_from_event(ev, self.start_s + ev.detected_s, self.start_s + ev.end_s)
+            if hc is not None:
+                out.append(hc)
+        self.heard += out
+        return out
+
+
+class LiveCommands:
+    """What a listener thread hears on a live stream (the microphone), for a session in real time.
+
+    A daemon thread reads blocks with ``read_block`` (None: the stream ended) and runs the listener on
+    them (:func:`dressbot.hri.listener.listen_in_thread`). ``poll(now_s)`` first waits until the wall
+    clock has caught up with the session clock (with ``pace``; the simulated robot runs faster than real
+    time, and a person must be able to say "stop" while it moves), then returns the utterances recognised
+    since the last poll, stamped ``now_s``. Their ``speech_end_s`` is the session time of the end of
+    speech: ``now_s`` minus the wall-clock time since then, where the stream's wall-clock origin is the
+    earliest ``read time - samples read / rate`` over the blocks read (a block cannot arrive before it
+    was captured; buffering inside the capture device is not seen).
+
+    Args:
+        listener: the listener (VAD + recogniser); used from the thread only.
+        read_block: blocking reader of the next block, e.g. :meth:`dressbot.hri.audio.MicrophoneStream.read_block`.
+        pace: pace the session clock to the wall clock.
+    """
+
+    def __init__(self, listener: Listener, read_block: Callable[[], NDArray[np.generic] | None],
+                 pace: bool = True) -> None:
+        from dressbot.hri.listener import listen_in_thread
+
+        self.listener = listener
+        self.pace = pace
+        self._clock = time.perf_counter
+        self._q: queue.SimpleQueue[ListenEvent] = queue.SimpleQueue()
+        self._stop = threading.Event()
+        self._samples = 0
+        self.stream_t0_wall_s = math.inf
+        self._origin: tuple[float, float] | None = None  # (session time, wall time) of the first poll
+        self.heard: list[HeardCommand] = []
+
+        def read() -> NDArray[np.generic] | None:
+            block = read_block()
+            if block is not None:
+                self._samples += len(block)
+                self.stream_t0_wall_s = min(self.stream_t0_wall_s,
+                                            self._clock() - self._samples / self.listener.rate_hz)
+            return block
+
+        self._thread = listen_in_thread(listener, read, self._q.put, self._stop)
+
+    @property
+    def finished(self) -> bool:
+        """True once the stream ended and everything heard was returned."""
+        return not self._thread.is_alive() and self._q.empty()
+
+    def session_time(self, wall_s: float) -> float:
+        """The session time of a wall-clock time (after the first poll; NaN before)."""
+        if self._origin is None:
+            return float("nan")
+        return self._origin[0] + (wall_s - self._origin[1])
+
+    def poll(self, now_s: float) -> list[HeardCommand]:
+        if self._origin is None:
+            self._origin = (now_s, self._clock())
+        elif self.pace:
+            wait = self._origin[1] + (now_s - self._origin[0]) - self._clock()
+            if wait > 0.0:
+                time.sleep(wait)
+        out = []
+        while True:
+            try:
+                ev = self._q.get_nowait()
+            except queue.Empty:
+                break
+            since_end_s = self._clock() - (self.stream_t0_wall_s + ev.end_s)
+            hc = heard_from_event(ev, now_s, now_s - since_end_s)
+            if hc is not None:
+                out.append(hc)
+        self.heard += out
+        return out
+
+    def close(self, timeout_s: float = 1.0) -> None:
+        """Stop listening (the thread ends after its current block)."""
+        self._stop.set()
+        self._thread.join(timeout_s)

@@ -22,6 +22,7 @@ decision module from the robot's grasp status, so the task state always matches 
 from __future__ import annotations
 
 import logging
+import math
 import queue
 import threading
 from collections.abc import Callable, Mapping
@@ -82,6 +83,9 @@ class SessionLog:
     confirmations_skipped: int = 0
     #: session time from a heard "stop"/"abort" to the arm's halt, per interrupt of a motion [s]
     stop_latencies_s: list[float] = field(default_factory=list)
+    #: session time from the end of the spoken "stop"/"abort" to the arm's halt, when the command source
+    #: knows when the speech ended (a continuous listener) [s]
+    speech_to_halt_s: list[float] = field(default_factory=list)
 
 
 class AssistantSession:
@@ -156,6 +160,7 @@ class AssistantSession:
         #: commands heard during a motion, handled after it; times of heard stops not yet halted
         self._deferred: list[HeardCommand] = []
         self._stop_heard_s: list[float] = []
+        self._stop_spoken_s: list[float] = []
         self._polling = False
         self.robot.should_stop = self._should_stop  # a stop/abort request halts a move in progress
 
@@ -188,6 +193,8 @@ class AssistantSession:
                 if hc.command is not None and hc.command.tag in IMMEDIATE_EVENTS:
                     self._note("heard_moving", hc.command.tag)
                     self._stop_heard_s.append(hc.time_s)
+                    if math.isfinite(hc.speech_end_s):
+                        self._stop_spoken_s.append(hc.speech_end_s)
                     self._requests.put(hc.command.tag)
                     self._interrupt.set()
                 else:
@@ -197,7 +204,8 @@ class AssistantSession:
             # the caller halts the arm now (before the next control period)
             t = self.now_s()
             self.log.stop_latencies_s += [t - h for h in self._stop_heard_s]
-            self._stop_heard_s = []
+            self.log.speech_to_halt_s += [t - h for h in self._stop_spoken_s]
+            self._stop_heard_s, self._stop_spoken_s = [], []
         return stop
 
     def poll(self) -> list[Decision]:
@@ -223,7 +231,7 @@ class AssistantSession:
                 with self._lock:
                     if self._requests.empty():
                         self._interrupt.clear()
-                    self._stop_heard_s = []
+                    self._stop_heard_s, self._stop_spoken_s = [], []
                     self._note("request", ev)
                     out.append(self._dispatch(ev, None))
         finally:
