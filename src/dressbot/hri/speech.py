@@ -20,13 +20,14 @@ evaluation set, :mod:`dressbot.hri.rejection_roc`, docs/shoe.md):
    its word's threshold (leading and trailing silence is room noise, not evidence). The whole
    utterance's average gap (the earlier test) dilutes one wrong word among right ones;
 3. *N-best margin* for the commands that move the arm or release the shoe
-   (:data:`dressbot.hri.grammar.MOTION_TAGS`): the grammar search's N-best list (40 paths) is read for
+   (:data:`dressbot.hri.grammar.MOTION_TAGS`) and the read-back answers "yes" (which starts a motion)
+   and "no" (:data:`MARGIN_TAGS`): the grammar search's N-best list (40 paths) is read for
    the best complete sentence with another tag; when its score is within
    :attr:`RecognizerConfig.min_nbest_margin` of the best path (``"move back"`` heard as ``"move up"``
    with ``"move back"`` a close second), the utterance is rejected.
 
 ``confidence`` in [0, 1] summarises both tests: ``sigmoid(-excess / 0.5)`` with ``excess`` the largest
-segment gap minus its word's threshold [nats/frame], and for motion commands the smaller of that and
+segment gap minus its word's threshold [nats/frame], and for the tags of test 3 the smaller of that and
 ``sigmoid((margin - min_nbest_margin) / 0.02)``; it is exactly 0.5 at either test's threshold, so an
 accepted command has confidence >= 0.5. :data:`SKIP_CONFIRMATION_MIN_CONFIDENCE` is the level above which
 no out-of-grammar, near-miss or misrecognised utterance of the tuning set scored.
@@ -87,6 +88,11 @@ FILLER_MAX_GAP = 2.5
 #: tuning part (``rejection_roc.analyse``: the largest offset whose cross-validated rejection of near-miss
 #: and out-of-grammar sentences stays >= 85 %)
 GAP_OFFSET = 0.4
+#: tags that must clear the N-best margin (test 3): the motion commands, and the answers to a read-back
+#: ("yes" starts the motion read back; "no" cancels it, and a "stop" or "abort" heard as "no" during a
+#: motion would not halt the arm). Adding "yes" and "no" was chosen on the tuning part: it removed both
+#: of its "stop"/"abort" -> "no" errors for 0.5 points of in-grammar acceptance (docs/shoe.md)
+MARGIN_TAGS: frozenset[str] = MOTION_TAGS | {"yes", "no"}
 #: N-best margin a motion command needs (``rejection_roc.analyse``: the smallest that removes every wrong
 #: motion tag of the tuning part that a margin can remove)
 MIN_NBEST_MARGIN = 0.07
@@ -128,6 +134,12 @@ class RecognizerConfig:
         dither_seed: seed of that noise (fixed, so recognition is deterministic).
         beam: pocketsphinx HMM beam (default of pocketsphinx 5).
         wbeam: pocketsphinx word-exit beam (default of pocketsphinx 5).
+        phone_pad_frames: the phone loop decodes only the grammar path's words plus this many 10 ms
+            frames on either side (None: the whole utterance). Test 2 reads the phone loop only over the
+            words, so the leading and trailing silence was decoded for nothing (issue 15: recognition
+            latency); 10 frames (our choice) cut the phone loop's computing time by about a third on
+            listener-sized utterances and change segment gaps by at most 0.005 nats/frame
+            (docs/shoe.md: same decisions on the evaluation set).
     """
 
     word_max_gap: tuple[tuple[str, float], ...] = tuple(WORD_MAX_GAP.items())
@@ -142,6 +154,7 @@ class RecognizerConfig:
     dither_seed: int = 0
     beam: float = 1e-48
     wbeam: float = 7e-29
+    phone_pad_frames: int | None = 10
 
 
 @dataclass(frozen=True)
@@ -269,14 +282,14 @@ def decide(text: str, gaps: list[tuple[str, int, float]] | tuple[tuple[str, int,
         if e > excess:
             worst, excess = w, e
     conf = _sigmoid(-excess / config.gap_scale)
-    if tag in MOTION_TAGS and math.isfinite(margin):
+    if tag in MARGIN_TAGS and math.isfinite(margin):
         conf = min(conf, _sigmoid((margin - config.min_nbest_margin) / config.margin_scale))
     seg = tuple((w, round(g, 4)) for w, _n, g in gaps)
     common: dict[str, Any] = dict(confidence=conf, worst_word=worst, gap_excess_nats_per_frame=excess,
                                   nbest_margin=margin, runner_up=runner_up, segment_gaps=seg)
     if excess > 0.0:
         return Recognition(text, None, False, "out_of_grammar", gap_nats_per_frame, duration_s, **common)
-    if tag in MOTION_TAGS and margin < config.min_nbest_margin:
+    if tag in MARGIN_TAGS and margin < config.min_nbest_margin:
         return Recognition(text, None, False, "ambiguous", gap_nats_per_frame, duration_s, **common)
     return Recognition(text, tag, True, "ok", gap_nats_per_frame, duration_s, **common)
 
@@ -382,7 +395,15 @@ class SpeechRecognizer:
                 return Recognition(text, None, False, "no_speech", float("nan"), dur)
             if text not in UTTERANCES:
                 return Recognition(text, None, False, "partial", float("nan"), dur)
-            _, phone_segs, _ = self._decode(pcm, "phones")
+            a = 0
+            if cfg.phone_pad_frames is not None:  # only the words (+ pad): the frames test 2 reads
+                a = max(0, f0 - cfg.phone_pad_frames)
+                b = f1 + cfg.phone_pad_frames + 1
+                n_per_frame = 2 * round(RECOGNIZER_RATE_HZ / FRAMES_PER_S)  # int16 bytes per 10 ms frame
+                _, phone_segs, _ = self._decode(pcm[a * n_per_frame:b * n_per_frame], "phones")
+            else:
+                _, phone_segs, _ = self._decode(pcm, "phones")
+            phone_segs = [(w, s0 + a, s1 + a, ll) for w, s0, s1, ll in phone_segs]
         gaps = segment_gaps(segs, phone_segs)
         phone_ll = sum(ll * max(0, min(b, f1) - max(a, f0) + 1) / (b - a + 1)
                        for w, a, b, ll in phone_segs if w not in ("<s>", "</s>"))
