@@ -70,15 +70,13 @@ FRAMES_PER_S = 100.0
 #: per-word rejection thresholds: the largest phone-loop gap [nats/frame] of each grammar word over the
 #: in-grammar utterances of the evaluation set's tuning part that were decoded to their own sentence
 #: (8 espeak-ng speakers x clean/30/15 dB; ``dressbot hri roc`` refits and prints them, rounded up to
-#: 0.01). A silence or filler *between* words uses :data:`FILLER_MAX_GAP`.
+#: 0.01). A silence or filler *between* words uses :data:`FILLER_MAX_GAP`. Refitted 2026-12-22 by the
+#: full re-run with "yes"/"no" in the grammar and the phone loop over the words only (docs/shoe.md).
 WORD_MAX_GAP: dict[str, float] = {
-    "abort": 4.14, "back": 4.48, "begin": 4.6, "blue": 4.26, "calibrate": 5.19, "down": 5.1, "dress": 4.81,
-    "forward": 3.45, "green": 2.17, "me": 3.55, "move": 3.34, "ok": 2.97, "pointing": 2.79, "red": 3.8,
-    "shoe": 4.13, "stop": 6.52, "take": 5.92, "that's": 6.72, "the": 6.06, "this": 4.83, "up": 7.43,
-    "yellow": 4.14,
-    # the read-back answers (issue 15 item 1), fitted by the same rule on the same tuning speakers after
-    # they joined the grammar (2026-12-22); the other words' values predate them
-    "yes": 4.35, "no": 3.92,
+    "abort": 4.15, "back": 4.49, "begin": 4.8, "blue": 4.26, "calibrate": 5.25, "down": 5.1, "dress": 5.01,
+    "forward": 3.45, "green": 2.17, "me": 3.55, "move": 3.36, "no": 3.92, "ok": 2.97, "pointing": 2.79,
+    "red": 3.8, "shoe": 4.12, "stop": 6.57, "take": 5.92, "that's": 6.75, "the": 6.07, "this": 4.83,
+    "up": 7.47, "yellow": 4.14, "yes": 4.35,
 }
 #: threshold of a silence/filler between two words [nats/frame]: no correctly decoded tuning utterance
 #: has one of >= 3 frames, so this is our choice (the leading/trailing silences of the tuning part, room
@@ -86,8 +84,8 @@ WORD_MAX_GAP: dict[str, float] = {
 FILLER_MAX_GAP = 2.5
 #: offset added to every word threshold [nats/frame]: leave-one-speaker-out cross-validation on the
 #: tuning part (``rejection_roc.analyse``: the largest offset whose cross-validated rejection of near-miss
-#: and out-of-grammar sentences stays >= 85 %)
-GAP_OFFSET = 0.4
+#: and out-of-grammar sentences stays >= 85 %; 0.4 before the re-run with "yes"/"no")
+GAP_OFFSET = 0.3
 #: tags that must clear the N-best margin (test 3): the motion commands, and the answers to a read-back
 #: ("yes" starts the motion read back; "no" cancels it, and a "stop" or "abort" heard as "no" during a
 #: motion would not halt the arm). Adding "yes" and "no" was chosen on the tuning part: it removed both
@@ -101,9 +99,9 @@ MIN_NBEST_MARGIN = 0.07
 #: ``confidence`` is at least this. Rule (tuning part, ROC in docs/shoe.md): the smallest level on a 0.01
 #: grid at and above which no out-of-grammar or near-miss sentence and no in-grammar sentence with a
 #: wrong tag scored. Such utterances reached 0.996 on the tuning part, so the rule gives 1.0, which the
-#: confidence never reaches: with this recogniser the ROC justifies no skipping (at 0.95, 48.5 % of
-#: correct commands but also 29 wrong, near-miss or out-of-grammar utterances of the tuning part's 1,128
-#: would skip; 42.8 % and 50 on the held-out part).
+#: confidence never reaches: with this recogniser the ROC justifies no skipping (re-run 2026-12-22: at
+#: 0.95, 47.3 % of correct commands but also 30 wrong, near-miss or out-of-grammar utterances of the
+#: tuning part's 936 would skip; 40.6 % and 38 of the held-out part's 1,176).
 SKIP_CONFIRMATION_MIN_CONFIDENCE = 1.0
 
 
