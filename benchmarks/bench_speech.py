@@ -11,13 +11,16 @@ end of word -> event latency, and end of a spoken "stop" -> zero commanded veloc
    recorded "stop" in room noise is delivered in 20 ms blocks at the pace of its recording
    (``hri.audio.RealTimeBlocks``, in place of the microphone) to the listener thread of
    ``tasks.shoe.dialogue.LiveCommands``; the session (kinematic WAM, 100 Hz control, paced to the wall
-   clock) runs a pick started by "yes", and "stop" starts 0.6-1.4 s into the stream. Latency = wall-clock
-   time of ``Arm.halt`` (the command set to zero) minus the wall-clock time of the end of the word (last
-   sample above 1 % of its peak; the stream's clock starts at its first block). The microphone's own
-   buffering is not included.
+   clock) runs a pick started by "yes"; the stream starts with the pick's first control period, and
+   "stop" starts 0.3-0.9 s into it (during the ~2 s approach to the shoe). Latency = wall-clock time of
+   the ``Arm.halt`` that the heard stop caused (the command set to zero) minus the wall-clock time of
+   the end of the word (last sample above 1 % of its peak; the stream's clock starts at its first
+   block). The microphone's own buffering is not included.
 
-Reference (same process, same utterances): one decode of the grammar search alone, the least any
-grammar recogniser must do; ``*_vs_grammar_decode`` are ratios of medians. The machine's 1-minute load
+References (same process, same utterances): one decode of the grammar search alone, the least any
+grammar recogniser must do (``*_vs_grammar_decode``: ratios of medians), and the recogniser before the
+phone loop was restricted to the words (``RecognizerConfig(phone_pad_frames=None)``;
+``recognizer_vs_before``, and how many of its accept/tag decisions the current one repeats). The machine's 1-minute load
 average is printed before and after (2 cores shared).
 
 Run: ``PYTHONPATH=src python benchmarks/bench_speech.py [--json] [--stop-runs N]``.
@@ -29,6 +32,7 @@ import argparse
 import json
 import os
 import statistics
+import threading
 import time
 
 import numpy as np
@@ -39,42 +43,64 @@ VOICES = ("en-us", "en-gb", "en-us+f3")
 BLOCK = 320  # 20 ms at 16 kHz
 
 
+class _Recorded:
+    """The recogniser, keeping each utterance the listener handed over (for the references)."""
+
+    def __init__(self, rec) -> None:  # type: ignore[no-untyped-def]
+        self.rec = rec
+        self.audio: list[Audio] = []
+
+    def recognize(self, audio: Audio):  # type: ignore[no-untyped-def]
+        self.audio.append(audio)
+        return self.rec.recognize(audio)
+
+
 def bench_listener() -> dict[str, float]:
     from dressbot.hri.grammar import UTTERANCES
     from dressbot.hri.listener import Listener
-    from dressbot.hri.speech import SpeechRecognizer
+    from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
     from dressbot.hri.tts import synthesize
 
     rec = SpeechRecognizer()
-    lat, compute, ref, hits, n = [], [], [], 0, 0
+    full = SpeechRecognizer(RecognizerConfig(phone_pad_frames=None))  # before: phone loop on the whole utterance
+    lat, compute, ref, before, hits, n, same = [], [], [], [], 0, 0, 0
     rng = np.random.default_rng(0)
     for voice in VOICES:
         for text, tag in UTTERANCES.items():
             x = synthesize(text, voice=voice).samples.astype(np.float64)
             y = np.concatenate([rng.normal(0, 30, 8000), x + rng.normal(0, 30, len(x)), rng.normal(0, 30, 8000)])
-            lis = Listener(rec)
+            recorded = _Recorded(rec)
+            lis = Listener(recorded)  # type: ignore[arg-type]
             events = []
             for i in range(0, len(y), BLOCK):
                 events += lis.feed(y[i:i + BLOCK])
             events += lis.flush()
             n += 1
-            for ev in events:
+            for ev, audio in zip(events, recorded.audio, strict=True):
                 lat.append(ev.detected_s - ev.end_s + ev.compute_s + BLOCK / 16000.0)
                 compute.append(ev.compute_s)
+                t = time.perf_counter()
+                rec.best_sentence(audio)  # reference: the grammar search alone, no rejection
+                ref.append(time.perf_counter() - t)
+                t = time.perf_counter()
+                r_full = full.recognize(audio)
+                before.append(time.perf_counter() - t)
+                r = ev.recognition
+                same += (r.accepted, r.tag) == (r_full.accepted, r_full.tag)
             hits += any(ev.tag == tag for ev in events)
-            audio = Audio(to_int16(y), 16000)
-            t = time.perf_counter()
-            rec.best_sentence(audio)  # reference: the grammar search alone, no rejection
-            ref.append(time.perf_counter() - t)
     return {
         "recognizer_compute_ms_median": 1e3 * statistics.median(compute),
         "recognizer_compute_ms_max": 1e3 * max(compute),
         "recognizer_vs_300ms_target": statistics.median(compute) / 0.300,
+        "recognizer_vs_grammar_decode": statistics.median(compute) / statistics.median(ref),
+        "recognizer_before_ms_median": 1e3 * statistics.median(before),
+        "recognizer_vs_before": statistics.median(compute) / statistics.median(before),
+        "same_decision_as_before": same,
         "listener_latency_ms_median": 1e3 * statistics.median(lat),
         "listener_latency_ms_max": 1e3 * max(lat),
         "grammar_decode_ms_median": 1e3 * statistics.median(ref),
         "latency_vs_grammar_decode": statistics.median(lat) / statistics.median(ref),
-        "utterances": n, "recognised_with_own_tag": hits,
+        "utterances": n, "events": len(compute), "recognised_with_own_tag": hits,
     }
 
 
@@ -94,11 +120,11 @@ def bench_stop(runs: int) -> dict[str, float]:
     cfg = AssistConfig()
     rng = np.random.default_rng(1)
     words = {v: synthesize("stop", voice=v).samples.astype(np.float64) for v in VOICES}
-    e2e, heard_to_halt, ref, missed = [], [], [], 0
+    e2e, heard_to_halt, ref, missed, at_rest = [], [], [], 0, 0
     for k in range(runs):
         voice = VOICES[k % len(VOICES)]
         x = words[voice]
-        onset_s = 0.6 + 0.8 * k / max(1, runs - 1)
+        onset_s = 0.3 + 0.6 * k / max(1, runs - 1)
         y = rng.normal(0, 30, int((onset_s + 2.5) * 16000))
         i0 = int(onset_s * 16000)
         y[i0:i0 + len(x)] += x
@@ -109,22 +135,38 @@ def bench_stop(runs: int) -> dict[str, float]:
         for text in ("begin", "take the red shoe"):
             session.handle_command(parse_text(text), heard=text)
         arm = backend.robot.arm("arm")
-        halts: list[float] = []
+        halts: list[float] = []  # wall-clock times of the halts a heard stop caused
         orig_halt = arm.halt
 
-        def halt(orig=orig_halt, halts=halts) -> None:  # type: ignore[no-untyped-def]
+        def halt(orig=orig_halt, halts=halts, session=session) -> None:  # type: ignore[no-untyped-def]
             orig()
-            halts.append(time.perf_counter())
+            if session.interrupt_requested():  # not the gripper's own hold before it closes
+                halts.append(time.perf_counter())
 
         arm.halt = halt  # type: ignore[method-assign]
         stream = RealTimeBlocks(y, 16000, block_s=BLOCK / 16000.0)
-        session.commands = src = LiveCommands(Listener(rec), stream.read_block)
+        moving = threading.Event()  # the stream starts with the pick's first control period
+        orig_step = backend.robot.step
+
+        def step(orig=orig_step, moving=moving) -> None:  # type: ignore[no-untyped-def]
+            moving.set()
+            orig()
+
+        def read(stream=stream, moving=moving):  # type: ignore[no-untyped-def]
+            moving.wait()
+            return stream.read_block()
+
+        backend.robot.step = step  # type: ignore[method-assign]
+        session.commands = src = LiveCommands(Listener(rec), read)
         session.handle_command(parse_text("yes"), heard="yes")  # the pick, paced to the wall clock
         src.close()
         t_word_end = (stream.t0_wall_s or 0.0) + word_end_s
         after = [t for t in halts if t > t_word_end]
-        if not session.log.stop_latencies_s or not after:
-            missed += 1
+        if not session.log.stop_latencies_s:
+            missed += 1  # not recognised, or heard only after the approach
+            continue
+        if not after:  # heard between two moves (the arm at rest, its command already zero)
+            at_rest += 1
             continue
         e2e.append(after[0] - t_word_end)
         heard_to_halt.append(session.log.stop_latencies_s[0])
@@ -134,14 +176,14 @@ def bench_stop(runs: int) -> dict[str, float]:
         rec.best_sentence(Audio(to_int16(utt), 16000))
         ref.append(time.perf_counter() - t)
     if not e2e:
-        return {"stop_runs": runs, "stop_missed": missed}
+        return {"stop_runs": runs, "stop_missed": missed, "stop_heard_at_rest": at_rest}
     return {
         "stop_to_zero_velocity_ms_median": 1e3 * statistics.median(e2e),
         "stop_to_zero_velocity_ms_max": 1e3 * max(e2e),
         "stop_vs_400ms_target": statistics.median(e2e) / 0.400,
         "stop_vs_grammar_decode": statistics.median(e2e) / statistics.median(ref),
         "stop_heard_to_halt_ms_median": 1e3 * statistics.median(heard_to_halt),
-        "stop_runs": runs, "stop_missed": missed,
+        "stop_runs": runs, "stop_missed": missed, "stop_heard_at_rest": at_rest,
     }
 
 
@@ -149,9 +191,12 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--stop-runs", type=int, default=15, help="real-time stop runs (about 3 s each)")
+    ap.add_argument("--stop-only", action="store_true", help="only the real-time stop runs")
     args = ap.parse_args()
-    res: dict[str, object] = {"cpus": os.cpu_count(), "load_1min_before": os.getloadavg()[0], **bench_listener(),
-                              **bench_stop(args.stop_runs), "load_1min_after": os.getloadavg()[0]}
+    res: dict[str, object] = {"cpus": os.cpu_count(), "load_1min_before": os.getloadavg()[0]}
+    if not args.stop_only:
+        res |= bench_listener()
+    res |= {**bench_stop(args.stop_runs), "load_1min_after": os.getloadavg()[0]}
     if args.json:
         print(json.dumps(res, indent=1))
     else:
