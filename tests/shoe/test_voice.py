@@ -133,3 +133,22 @@ def test_assist_voice_from_a_recording(recognizer, tmp_path: Path, capsys: pytes
 def test_audio_needs_voice(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["shoe", "assist", "--audio", "x.wav", "--json"]) == 1
     assert "--audio: needs --voice" in capsys.readouterr().err
+
+
+def test_microphone_stream_reads_raw_blocks_from_sox(tmp_path: Path) -> None:
+    """The capture path with a WAV file as sox's input in place of the microphone device."""
+    import shutil
+
+    from dressbot.hri.audio import MicrophoneStream
+
+    if shutil.which("sox") is None:
+        pytest.skip("sox is not installed")
+    x = to_int16(np.random.default_rng(2).normal(0.0, 3000.0, 16000 + 77))  # not a whole number of blocks
+    wav = write_wav(tmp_path / "in.wav", Audio(x, RATE))
+    mic = MicrophoneStream(block_s=0.02, source=[str(wav)])
+    blocks = []
+    while (b := mic.read_block()) is not None:
+        blocks.append(b)
+    mic.close()
+    assert all(len(b) == 320 for b in blocks[:-1]) and len(blocks[-1]) == 77
+    np.testing.assert_array_equal(np.concatenate(blocks), x)

@@ -126,22 +126,31 @@ class MicrophoneStream:
     Args:
         block_s: length of one block [s] (the listener takes any size; 20 ms keeps the added latency small).
         rate_hz: capture rate [Hz].
+        source: sox input instead of the default device (e.g. a WAV file, or ``-t alsa hw:1``), as sox
+            arguments; None: the default microphone.
 
     Raises:
         DressbotError: sox is not installed.
     """
 
-    def __init__(self, block_s: float = 0.020, rate_hz: int = RECOGNIZER_RATE_HZ) -> None:
+    def __init__(self, block_s: float = 0.020, rate_hz: int = RECOGNIZER_RATE_HZ,
+                 source: list[str] | None = None) -> None:
         import shutil
         import subprocess
 
         from dressbot.core.errors import DressbotError
 
-        exe = shutil.which("rec") or shutil.which("sox")
+        exe = shutil.which("rec") if source is None else None
+        exe = exe or shutil.which("sox")
         if exe is None:
             raise DressbotError("microphone capture needs sox's 'rec'", hint="apt-get install sox")
-        fmt = ["-q", "-t", "raw", "-e", "signed-integer", "-b", "16", "-c", "1", "-r", str(rate_hz)]
-        cmd = [exe, *fmt, "-"] if Path(exe).name == "rec" else [exe, "-q", "-d", *fmt[1:], "-"]
+        fmt = ["-t", "raw", "-e", "signed-integer", "-b", "16", "-c", "1", "-r", str(rate_hz)]
+        if source is not None:
+            cmd = [exe, "-q", *source, *fmt, "-"]
+        elif Path(exe).name == "rec":
+            cmd = [exe, "-q", *fmt, "-"]
+        else:
+            cmd = [exe, "-q", "-d", *fmt, "-"]
         self.rate_hz = int(rate_hz)
         self._n_bytes = 2 * max(1, round(block_s * rate_hz))
         self._proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
