@@ -32,6 +32,7 @@ import argparse
 import json
 import os
 import statistics
+import sys
 import threading
 import time
 
@@ -120,7 +121,7 @@ def bench_stop(runs: int) -> dict[str, float]:
     cfg = AssistConfig()
     rng = np.random.default_rng(1)
     words = {v: synthesize("stop", voice=v).samples.astype(np.float64) for v in VOICES}
-    e2e, heard_to_halt, ref, missed, at_rest = [], [], [], 0, 0
+    e2e, heard_to_halt, ref, missed, at_rest, not_heard = [], [], [], 0, 0, 0
     for k in range(runs):
         voice = VOICES[k % len(VOICES)]
         x = words[voice]
@@ -162,8 +163,12 @@ def bench_stop(runs: int) -> dict[str, float]:
         src.close()
         t_word_end = (stream.t0_wall_s or 0.0) + word_end_s
         after = [t for t in halts if t > t_word_end]
+        if not any(h.command is not None and h.command.tag == "stop" for h in src.heard):
+            not_heard += 1  # rejected or misrecognised
+            print(f"stop run {k} ({voice}): heard {[(h.heard, h.command) for h in src.heard]}", file=sys.stderr)
+            continue
         if not session.log.stop_latencies_s:
-            missed += 1  # not recognised, or heard only after the approach
+            missed += 1  # heard only after the pick ended
             continue
         if not after:  # heard between two moves (the arm at rest, its command already zero)
             at_rest += 1
@@ -176,7 +181,8 @@ def bench_stop(runs: int) -> dict[str, float]:
         rec.best_sentence(Audio(to_int16(utt), 16000))
         ref.append(time.perf_counter() - t)
     if not e2e:
-        return {"stop_runs": runs, "stop_missed": missed, "stop_heard_at_rest": at_rest}
+        return {"stop_runs": runs, "stop_missed": missed, "stop_heard_at_rest": at_rest,
+                "stop_not_recognised": not_heard}
     return {
         "stop_to_zero_velocity_ms_median": 1e3 * statistics.median(e2e),
         "stop_to_zero_velocity_ms_max": 1e3 * max(e2e),
@@ -184,6 +190,7 @@ def bench_stop(runs: int) -> dict[str, float]:
         "stop_vs_grammar_decode": statistics.median(e2e) / statistics.median(ref),
         "stop_heard_to_halt_ms_median": 1e3 * statistics.median(heard_to_halt),
         "stop_runs": runs, "stop_missed": missed, "stop_heard_at_rest": at_rest,
+        "stop_not_recognised": not_heard,
     }
 
 
