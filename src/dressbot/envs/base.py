@@ -14,7 +14,9 @@ seed. The env knows nothing about garments or people:
   ``<arm>/tip_pose`` (position [m] and quaternion w, x, y, z, world frame), ``<arm>/wrench`` (the robot's
   own wrench estimate on the end effector [N, N m], world frame — the signal the papers' controllers use,
   not the true force), ``time`` [s] since the start of the episode, and with ``camera=True`` the task
-  camera's RGB image;
+  camera's RGB image; a task may add its own fields (``task/...``: e.g. the shoe the participant asks
+  for), declared by its spec's ``task_observation_space`` and read by its episode's
+  ``task_observation()``;
 * **rewards** come from the task's success criterion: ``+1`` when an episode ends in success, plus (with
   ``reward="dense"``) the decrease of the task's error [m] since the last step (potential-based shaping,
   so it does not change which policies are optimal);
@@ -77,7 +79,9 @@ class TaskSpec(Protocol):
     """What the env needs before the first episode: the robot, the arms, the camera image size.
 
     A spec may also have ``cues: tuple[str, ...]``, the names of the cues a policy can give the person
-    (then its episodes have ``cue(name)``, which makes the person act on it at once).
+    (then its episodes have ``cue(name)``, which makes the person act on it at once), and
+    ``task_observation_space: dict[str, gymnasium.spaces.Box]``, task fields of the observation (then its
+    episodes have ``task_observation() -> dict[str, array]`` with those keys).
     """
 
     robot_name: str
@@ -154,6 +158,9 @@ class DressingEnv(gym.Env[dict[str, NDArray[Any]], F64]):
         low_act += [0.0] * len(self.cues)
         high_act += [1.0] * len(self.cues)
         obs["time"] = spaces.Box(0.0, np.inf, (1,), np.float64)
+        task_fields: Mapping[str, spaces.Space[Any]] = getattr(spec, "task_observation_space", {})
+        self._task_fields = tuple(task_fields)
+        obs.update(task_fields)
         if camera:
             h, w = spec.image_size  # type: ignore[misc]
             obs["camera"] = spaces.Box(0, 255, (h, w, 3), np.uint8)
@@ -253,6 +260,8 @@ class DressingEnv(gym.Env[dict[str, NDArray[Any]], F64]):
             obs[f"{name}/tip_pose"] = np.concatenate([pose.p, quat_from_matrix(pose.R)]).astype(np.float64)
             obs[f"{name}/wrench"] = np.asarray(arm.estimated_wrench(), dtype=np.float64)
         obs["time"] = np.array([max(0.0, task.robot.now() - self._t0)], dtype=np.float64)
+        if self._task_fields:
+            obs.update(task.task_observation())  # type: ignore[attr-defined]
         if self.use_camera:
             obs["camera"] = self._image()
         return obs

@@ -532,8 +532,7 @@ class SimulatedUser:
         turns with the foot: no yaw error remains (``shoe_fit.insert_foot`` keeps the case of a rigidly
         held shoe).
         """
-        from dressbot.tasks.shoe.shoe_fit import Shoe, hanging_shoe_rim_world
-        from dressbot.tasks.shoe.shoe_fit import insert_foot as fit
+        from dressbot.tasks.shoe.shoe_fit import hanging_shoe_rim_world
 
         off = session.delivery_offset
         mismatch = math.hypot(off.d_xy_m - self.p.preferred_dxy_m, off.d_z_m - self.p.preferred_dz_m)
@@ -545,7 +544,17 @@ class SimulatedUser:
         rim_r = hanging_shoe_rim_world(session.robot.tip_position())
         travel = float(np.linalg.norm(rim_r - toe_r))
         self.pass_time(session, self.reaction_s() + travel / self.model.foot_speed_m_s + self.PUSH_S)
-        sd = self.p.placement_sd_m * (1.0 + mismatch / self.model.placement_growth_m)
+        return self.push_foot_in(mismatch, cap)
+
+    def push_foot_in(self, mismatch_m: float, cap: Any = None) -> bool:
+        """The push of :meth:`insert_foot`: the toe's placement error grows with ``mismatch_m`` (the
+        distance [m] between where the shoe hangs and where this participant would like it); True if the
+        foot capsule ``cap`` (default: the right foot now) ends inside the shoe (``tasks.shoe.shoe_fit``)."""
+        from dressbot.tasks.shoe.shoe_fit import Shoe
+        from dressbot.tasks.shoe.shoe_fit import insert_foot as fit
+
+        cap = cap if cap is not None else self.body.foot_capsule("right", self.q)
+        sd = self.p.placement_sd_m * (1.0 + mismatch_m / self.model.placement_growth_m)
         err = (float(self.rng.normal(0.0, sd)), float(self.rng.normal(0.0, sd)))
         foot_len = float(np.linalg.norm(np.asarray(cap.tip) - np.asarray(cap.base)))
         outcome = fit(Shoe.for_foot(foot_len, cap.radius_m), foot_len, cap.radius_m, err, 0.0)

@@ -215,8 +215,39 @@ def _tag_of(text: str) -> str:
     return UTTERANCES[text]
 
 
-def _trial(spec: TrialSpec) -> TrialResult:
-    """Job 2: one trial (two shoes) of one participant in one modality."""
+#: the shoes every trial requests, in order (§IV-B)
+REQUESTED_SHOES = ("blue", "green")
+
+
+@dataclass
+class ShoeTrial:
+    """One study trial, set up (:func:`set_up_trial`): the participant, the WAM backend (reset), the
+    assistant session and the scripted participant."""
+
+    participant: Participant
+    modality: str
+    calibration: str
+    backend: Any
+    motion: Any
+    session: Any
+    user: SimulatedUser
+
+
+@dataclass
+class ShoeRun:
+    """What the controller (:func:`run_controller`) did so far: shoes delivered, deliveries the gripper
+    did not carry, the safety stop (empty: none), the shoe being requested now, and whether it ended."""
+
+    delivered: int = 0
+    not_held: int = 0
+    safety_stop: str = ""
+    requested: str | None = None
+    finished: bool = False
+
+
+def set_up_trial(spec: TrialSpec, backend: Any = None) -> ShoeTrial:
+    """Set-up of one study trial: the participant, their bank, the profile (group 2), the WAM (the
+    process's backend, or ``backend``; reset), the session and the scripted participant."""
     from dressbot.tasks.shoe.session import AssistantSession
     from dressbot.usermodel.store import ProfileStore
 
@@ -225,7 +256,11 @@ def _trial(spec: TrialSpec) -> TrialResult:
     modality = spec.method
     cfg = AssistConfig(confirm_motion=False)  # the paper's protocol: no read-back (issue 15)
     store = ProfileStore(spec.params["store"]) if p.group == 2 else None
-    backend, shoes = _session_backend(spec, cfg)
+    if backend is None:
+        backend, shoes = _session_backend(spec, cfg)
+    else:
+        backend.reset()
+        shoes = _shoes(spec)
     motion = backend.motion
     session = AssistantSession(cfg, robot=motion, shoes=shoes, store=store,
                                user=p.name if store is not None else None)
@@ -237,20 +272,37 @@ def _trial(spec: TrialSpec) -> TrialResult:
                                                                        use_elevation=True))
     rng = substream(spec.seed, "participant_behaviour")
     user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
-    delivered = 0
-    not_held = 0
-    safety_stop = ""
-    for shoe in ("blue", "green"):
+    return ShoeTrial(p, modality, calibration, backend, motion, session, user)
+
+
+def run_controller(trial: ShoeTrial, run: ShoeRun | None = None) -> ShoeRun:
+    """The trial's dialogue: the scripted participant asks for each shoe of :data:`REQUESTED_SHOES` and
+    the assistant's state machine serves it (the WAM moves inside the session); ``run`` is updated as
+    it goes (the env reads it)."""
+    run = run if run is not None else ShoeRun()
+    session, user, motion, modality = trial.session, trial.user, trial.motion, trial.modality
+    for shoe in REQUESTED_SHOES:
+        run.requested = shoe
         try:
             ok = user.deliver(session, shoe, modality)
         except SafetyStop as exc:  # the robot's monitor stopped the arm (e.g. contact): the trial ends here
-            safety_stop = str(exc)
+            run.safety_stop = str(exc)
             break
         held = bool(motion.releases) and motion.releases[-1] is GraspStatus.HOLDING  # the gripper's report
         if ok and (not held or motion.released_bodies[-1] != shoe):  # released_bodies: the oracle's truth
             ok = False  # the gripper did not carry this shoe to the foot
-            not_held += 1
-        delivered += int(ok)
+            run.not_held += 1
+        run.delivered += int(ok)
+    run.requested = None
+    run.finished = True
+    return run
+
+
+def evaluate_trial(trial: ShoeTrial, run: ShoeRun) -> TrialResult:
+    """The trial's result: success (both shoes on), S_i (eq. (11)), time and the study's counters."""
+    p, session, user, motion, backend = trial.participant, trial.session, trial.user, trial.motion, trial.backend
+    calibration, modality = trial.calibration, trial.modality
+    delivered, not_held, safety_stop = run.delivered, run.not_held, run.safety_stop
     s_i = delivered / 2.0  # seed 002, eq. (11)
     return TrialResult(
         success=delivered == 2,
@@ -277,6 +329,12 @@ def _trial(spec: TrialSpec) -> TrialResult:
             "safety_stop": safety_stop,
         },
     )
+
+
+def _trial(spec: TrialSpec) -> TrialResult:
+    """Job 2: one trial (two shoes) of one participant in one modality."""
+    trial = set_up_trial(spec)
+    return evaluate_trial(trial, run_controller(trial))
 
 
 #: one study trial from its spec (the runner's entry point; the report re-runs trials with it)
