@@ -65,8 +65,15 @@ class ShoeEpisode:
 
     def __init__(self, spec: ShoeEnvSpec, seed: int) -> None:
         self.spec = spec
-        self.trial: ShoeTrial = set_up_trial(spec.trial_spec(seed), backend=spec.backend())
-        self.backend = self.trial.backend
+        # a new WAM backend per episode (as a new study worker's first trial): the robot's noise streams
+        # (joint tracking, wrench estimate) start from their seeds, so reset(seed) is deterministic
+        self.backend = make_backend(spec.robot, spec.config, timestep_s=SIM_TIMESTEP_S,
+                                    control_period_s=SIM_CONTROL_PERIOD_S)
+        try:
+            self.trial: ShoeTrial = set_up_trial(spec.trial_spec(seed), backend=self.backend)
+        except BaseException:
+            self.backend.close()
+            raise
         self.robot: Robot = self.backend.robot
         self.camera: CameraInterface | None = (self.robot.sim.world.camera("kinect1")
                                                if self.backend.name == "sim" else None)
@@ -163,7 +170,7 @@ class ShoeEpisode:
         return self.result
 
     def close(self) -> None:
-        """The backend belongs to the spec (reset before every episode, as the study's)."""
+        self.backend.close()
 
 
 @dataclass
@@ -197,7 +204,6 @@ class ShoeEnvSpec:
             self.participant = next(p for p in make_participants(DEFAULT_STUDY_SEED) if p.group == 1)
         if self.participant.group == 2 and self.store is None:
             raise InputError("store: a group-2 participant needs their profile store (the study's profiles.sqlite3)")
-        self._backend: Any = None
 
     @property
     def colors(self) -> tuple[str, ...]:
@@ -221,13 +227,6 @@ class ShoeEnvSpec:
 
         cam = kinect1_config(self.config.scene)
         return cam.height, cam.width
-
-    def backend(self) -> Any:
-        """The spec's WAM backend, built once (the study's timestep and control period)."""
-        if self._backend is None:
-            self._backend = make_backend(self.robot, self.config, timestep_s=SIM_TIMESTEP_S,
-                                         control_period_s=SIM_CONTROL_PERIOD_S)
-        return self._backend
 
     def utterance_bank(self) -> dict[str, Any]:
         if self.bank is None:
