@@ -3,7 +3,7 @@ directly in the same process (the reference), for every registered env; and the 
 against the task's own run.
 
 Run on demand: ``.venv/bin/python benchmarks/bench_envs.py [--robot sim|kinematic] [--steps N]
-[--env glove tshirt jacket]``. Prints absolute numbers and ratios to the reference measured in the same
+[--env glove tshirt shoe jacket]``. Prints absolute numbers and ratios to the reference measured in the same
 run, so results compare across machines.
 """
 
@@ -30,13 +30,13 @@ def env_kwargs(name: str, robot: str) -> dict[str, Any]:
     """``gymnasium.make`` arguments of each env on ``robot`` (the fast configurations of the tests)."""
     if name == "glove":
         return {"config": replace(GloveTaskConfig(), robot_backend=robot, perception="ground_truth")}
-    if name == "tshirt":
+    if name in ("tshirt", "shoe"):  # shoe: the default participant (their bank is built before the timing)
         return {"robot": robot}
     return {"robot": robot, "mode": "naive"}
 
 
 ENV_IDS = {"glove": "dressbot/GloveDressing-v0", "tshirt": "dressbot/TShirtDressing-v0",
-           "jacket": "dressbot/JacketDressing-v0"}
+           "shoe": "dressbot/ShoeFitting-v0", "jacket": "dressbot/JacketDressing-v0"}
 
 
 def bench_random(name: str, robot: str, steps: int, seed: int) -> None:
@@ -61,7 +61,7 @@ def bench_random(name: str, robot: str, steps: int, seed: int) -> None:
     while n < steps:
         a = SCALE * env.action_space.sample()
         if n_cue:
-            a[-n_cue:] = 0.0  # no cue: the user holds still (a cue is one reach, not a per-step action)
+            a[-n_cue:] = 0.0  # no cue: the user holds still, the gripper stays (a cue is one event)
         _, _, term, trunc, _ = env.step(a)
         n += 1
         if term or trunc:

@@ -142,3 +142,14 @@ def test_seed_002_assistant_as_a_policy_gives_the_study_trial_outcome(modality: 
     assert result.success is cli.success and result.events == cli.events
     assert result.metrics == cli.metrics
     assert result.time_s == pytest.approx(cli.time_s, abs=1e-9)
+
+
+def test_the_mujoco_scene_gives_kinect_1_as_the_camera_and_the_kinematic_wam_none() -> None:
+    env = make(robot="sim", camera=True, render_mode="rgb_array", max_episode_s=1.0)
+    obs, _ = env.reset(seed=1)
+    assert obs["camera"].shape == (480, 640, 3) and obs["camera"].dtype == np.uint8
+    assert obs["camera"].std() > 10.0  # a rendered scene (platform, shoes, arm), not a blank frame
+    np.testing.assert_array_equal(env.render(), obs["camera"])
+    env.close()
+    with pytest.raises(InputError, match="camera"):
+        make(robot="kinematic", camera=True)

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from dressbot.core.errors import InputError
 from dressbot.experiments.runner import TrialResult, TrialSpec
 from dressbot.sim.interfaces import CameraInterface, GraspStatus, Robot
-from dressbot.tasks.shoe.backends import ROBOTS, make_backend, robot_choice
+from dressbot.tasks.shoe.backends import ROBOTS, SimShoeBackend, make_backend, robot_choice
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.motion import delivery_position
 from dressbot.tasks.shoe.participants import Participant, make_participants
@@ -75,8 +75,9 @@ class ShoeEpisode:
             self.backend.close()
             raise
         self.robot: Robot = self.backend.robot
-        self.camera: CameraInterface | None = (self.robot.sim.world.camera("kinect1")
-                                               if self.backend.name == "sim" else None)
+        #: Kinect 1 over the platform (the MuJoCo scene's camera the shoes are located with)
+        self.camera: CameraInterface | None = (self.backend.scene.world.camera("kinect1")
+                                               if isinstance(self.backend, SimShoeBackend) else None)
         #: the controller's progress (its deliveries, the shoe it serves now)
         self.run = ShoeRun()
         self.controlled = False
