@@ -80,7 +80,9 @@ class SimShoeBackend:
         return str(body).removeprefix("shoe_") if body else None
 
     def reset(self) -> None:
-        """Shoes back on the platform, gripper open, arm at the assistant's home, logs cleared."""
+        """Shoes back on the platform, gripper open, arm at the assistant's home, logs cleared, and a
+        safety stop of the last trial cleared (the experimenter's reset between trials)."""
+        self.robot.safety.reset()
         self.robot.sim.world.reset()
         self.robot.sim.teleport("arm", self.motion.q_home)
         self.robot.step()  # the shoes settle on the platform (one control period)
@@ -125,7 +127,9 @@ class KinematicShoeBackend:
         return self.shoes.held("arm")
 
     def reset(self) -> None:
-        """Shoes back on the platform, gripper open, arm at the assistant's home, logs cleared."""
+        """Shoes back on the platform, gripper open, arm at the assistant's home, logs cleared, and a
+        safety stop of the last trial cleared (the experimenter's reset between trials)."""
+        self.robot.safety.reset()
         self.robot.arm("arm").open_gripper()
         self.robot.sim.teleport("arm", self.motion.q_home)
         self.robot.step()  # the shoes model sees the open gripper and lets go
