@@ -325,3 +325,26 @@ def test_stop_heard_during_a_pick_on_the_mujoco_wam() -> None:
     # within the joint moves' own reach tolerance (2 mrad; measured 0.3 mrad over 0.2 s after the halt)
     assert float(np.max(np.abs(arm.q() - q))) < REACHED_TOLERANCE_RAD
     backend.close()
+
+
+@pytest.mark.parametrize("heard", [None, "no"])
+def test_unclear_speech_or_no_while_moving_halts_like_stop(heard: str | None) -> None:
+    """A "stop" misheard as "no", or rejected, must still stop a moving arm (it enters the stop state)."""
+    s, backend, src = make(0.02)
+    say(s, "begin", "take the red shoe")
+    steps = record_steps(s, backend)
+    t_heard = s.now_s() + 0.5
+    src.add(HeardCommand(t_heard, cmd(heard) if heard else None, heard or "stob"))
+    say(s, "yes")
+    moving = [t for t, c in steps if np.any(c != 0.0)]
+    assert moving and moving[0] < t_heard <= moving[-1] + 1e-9 < t_heard + 0.02
+    assert s.state is State.STOP and s.robot.grasps == [] and s.fsm.holding is None
+    consistent(s, backend)
+
+
+def test_unclear_speech_between_motions_is_asked_again_not_a_stop() -> None:
+    s, backend, src = make(0.02)
+    say(s, "begin")
+    state = s.state
+    s.handle_command(None, heard="stob")
+    assert s.state is state and s.speaker.history[-1].key == "repeat"

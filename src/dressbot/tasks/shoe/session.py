@@ -45,6 +45,11 @@ from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.dialogue import CommandSource, ConfirmationPolicy, HeardCommand, load_policy
 from dressbot.tasks.shoe.fsm import IMMEDIATE_EVENTS, Action, Decision, DecisionModule, State
+
+#: what a moving arm takes as "stop" besides "stop" and "abort": speech the recogniser rejected (None) and
+#: "no". Measured (issue 15, benchmarks/bench_speech.py): one held-out voice's "stop" was heard as "no"
+#: and rejected in 4 of 15 runs, which would have let the arm move on.
+UNCLEAR_WHILE_MOVING: tuple[str | None, ...] = (None, "no")
 from dressbot.tasks.shoe.motion import ShoeMotion, approach_waypoints, delivery_position
 from dressbot.tasks.shoe.personalization import (
     Adjustment,
@@ -190,12 +195,16 @@ class AssistantSession:
         """Polled once per control period while the robot moves: a heard or requested stop/abort."""
         if self.commands is not None:
             for hc in self.commands.poll(self.now_s()):
-                if hc.command is not None and hc.command.tag in IMMEDIATE_EVENTS:
-                    self._note("heard_moving", hc.command.tag)
+                tag = hc.command.tag if hc.command is not None else None
+                if tag in IMMEDIATE_EVENTS or tag in UNCLEAR_WHILE_MOVING:
+                    # an utterance the recogniser rejected, or a "no", while the arm moves is taken as a
+                    # "stop": a stop misheard as something else must still halt the arm (issue 15)
+                    event = tag if tag in IMMEDIATE_EVENTS else "stop"
+                    self._note("heard_moving", tag if tag is not None else f"unclear: {hc.heard!r}")
                     self._stop_heard_s.append(hc.time_s)
                     if math.isfinite(hc.speech_end_s):
                         self._stop_spoken_s.append(hc.speech_end_s)
-                    self._requests.put(hc.command.tag)
+                    self._requests.put(event)
                     self._interrupt.set()
                 else:
                     self._deferred.append(hc)
