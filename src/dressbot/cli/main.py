@@ -68,6 +68,13 @@ def join_negative_values(args: Sequence[str]) -> list[str]:
     return out
 
 
+def _ros_connector(request: object, master_uri: str) -> object:
+    """``--robot ros`` of the task commands (tasks do not import ``dressbot.ros``, which sits above them)."""
+    from dressbot.ros.tasks import connect_task
+
+    return connect_task(request, master_uri)  # type: ignore[arg-type]
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``dressbot`` command; returns the process exit code."""
     args_in = join_negative_values(list(sys.argv[1:] if argv is None else argv))
@@ -105,6 +112,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if func is None:
         sub_parser.print_help()
         return 2
+    if getattr(args, "robot", None) == "ros":  # --robot ros of a task command: the ROS transport
+        from dressbot.tasks.remote import install_connector
+
+        install_connector(_ros_connector)
     try:
         return int(func(args) or 0)
     except DressbotError as exc:

@@ -20,12 +20,11 @@ the WAM an e-stop, after which ``wam_node`` would exit: nothing is published any
 
 from __future__ import annotations
 
-import importlib
 import logging
 import signal
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -33,6 +32,7 @@ from numpy.typing import NDArray
 
 from dressbot.control.safety import SafetyConfig
 from dressbot.core.errors import ConfigError, DressbotError
+from dressbot.core.io import dumps_json
 from dressbot.core.rng import substream
 from dressbot.core.transforms import quat_from_matrix
 from dressbot.ros.messages import ensure_messages
@@ -45,6 +45,8 @@ F64 = NDArray[np.float64]
 SCENARIOS = {"glove": "baxter", "tshirt": "baxter", "jacket": "baxter", "shoe": "wam"}
 #: longest lag behind the wall clock made up by running faster [s]; beyond it the pacing restarts
 MAX_CATCH_UP_S = 0.05
+#: period of the served scenario's evaluation state [s] (Baxter's joint-state period)
+EVALUATION_PERIOD_S = 0.01
 
 
 @dataclass(frozen=True)
@@ -74,12 +76,14 @@ class ServeConfig:
 
 
 def scene_builder(config: ServeConfig) -> Any:
-    """The public scene builder of ``config.scenario`` (None for the empty scene):
-    ``dressbot.sim.scenes.<scenario>.build_world(robot: str, seed: int) -> World``.
+    """The scene request of ``config.scenario`` (None for the empty scene): the task's default scene of
+    ``config.seed``, built by its ``served_scene`` (:func:`dressbot.tasks.remote.served_scene`).
 
     Raises:
-        ConfigError: unknown robot or scenario, a scenario of another robot, or no public scene builder.
+        ConfigError: unknown robot or scenario, a scenario of another robot, or one without a served scene.
     """
+    from dressbot.tasks.remote import SERVED_SCENES, SceneRequest
+
     if config.robot not in ("baxter", "wam"):
         raise ConfigError(f"robot: expected 'baxter' or 'wam', got {config.robot!r}")
     if config.scenario is None:
@@ -89,27 +93,17 @@ def scene_builder(config: ServeConfig) -> Any:
     if SCENARIOS[config.scenario] != config.robot:
         raise ConfigError(f"scenario {config.scenario!r} runs on the {SCENARIOS[config.scenario]}, "
                           f"not on the {config.robot}")
-    module_name = f"dressbot.sim.scenes.{config.scenario}"
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError:
-        module = None
-    builder = getattr(module, "build_world", None)
-    if builder is None:
-        raise ConfigError(f"scenario {config.scenario!r}: no public scene builder yet "
-                          f"(expected {module_name}.build_world(robot, seed) -> World)",
+    if config.scenario not in SERVED_SCENES:
+        raise ConfigError(f"scenario {config.scenario!r}: no served scene yet (served: {', '.join(SERVED_SCENES)})",
                           hint="serve the empty scene: leave out --scenario")
-    return builder
+    return SceneRequest(config.scenario, config.robot, config.seed)
 
 
 def build_served_world(config: ServeConfig) -> Any:
-    """The world to serve: the task scene of ``config.scenario`` (:func:`scene_builder`), or an empty
-    scene (no floor) with the robot at the origin and one world-fixed camera looking at it."""
+    """The empty scene (no floor) with the robot at the origin and one world-fixed camera looking at it
+    (a task scene is a :class:`~dressbot.tasks.remote.ServedScene`, see :class:`ScenarioHost`)."""
     from dressbot.sim import CameraSpec, SceneBuilder, look_at, rotation_tuple
 
-    builder = scene_builder(config)
-    if builder is not None:
-        return builder(config.robot, config.seed)
     b = SceneBuilder(floor=False)  # the robots' home poses reach below their base plane
     b.add_robot(config.robot)
     b.safety = SafetyConfig(force_limit_n=None)  # the robot's own limits; the client runs dressbot's monitor
@@ -156,13 +150,21 @@ class RosServer:
         world: a prebuilt world (default: :func:`build_served_world`).
     """
 
-    def __init__(self, config: ServeConfig, world: Any = None) -> None:
+    def __init__(self, config: ServeConfig, world: Any = None, scene: Any = None) -> None:
         from dressbot.sim import MujocoRobot
 
         ensure_messages()
         self.config = config
-        self.world = world if world is not None else build_served_world(config)
-        self.robot = MujocoRobot(self.world, config.robot)
+        #: a task's served scene (:class:`dressbot.tasks.remote.ServedScene`), or None
+        self.scene = scene
+        if scene is not None:
+            self.world = scene.world
+            self.robot = scene.robot
+            for monitor in self.world.safety_monitors.values():  # the robot's own limits only: dressbot's
+                monitor.config = replace(monitor.config, force_limit_n=None)  # are the client's
+        else:
+            self.world = world if world is not None else build_served_world(config)
+            self.robot = MujocoRobot(self.world, config.robot)
         self.lock = threading.RLock()
         self.tick_s = float(self.world.timestep_s)
         self.ticks = 0
@@ -183,6 +185,7 @@ class RosServer:
             from dressbot.ros.serve_wam import WamEndpoints
 
             self.endpoints = WamEndpoints(self)
+        self._evaluation_every = max(1, int(round(EVALUATION_PERIOD_S / self.tick_s)))
         self._camera_every = 0
         if config.camera_rate_hz > 0 and self.world.cameras:
             self._camera_every = max(1, int(round(1.0 / (config.camera_rate_hz * self.tick_s))))
@@ -220,6 +223,11 @@ class RosServer:
         from tf2_msgs.msg import TFMessage
 
         self._clock_pub = self.publisher("/clock", Clock, queue_size=1)
+        self._evaluation_pub = None
+        if self.scene is not None and self.scene.evaluation is not None:
+            from std_msgs.msg import String
+
+            self._evaluation_pub = self.publisher("/dressbot/sim/evaluation", String, queue_size=2)
         self._clock_msg = Clock()
         self._tf_pub = self.publisher("/tf", TFMessage, queue_size=10)
         self._tf_static_pub = self.publisher("/tf_static", TFMessage, queue_size=1, latch=True)
@@ -270,10 +278,24 @@ class RosServer:
             self.ticks += 1
             stamp = ros_time(self.world.time_s + self.config.clock_offset_s)
             self.endpoints.after_step(stamp, publish_joint_states=not self._paused_joint_states)
+            if self._evaluation_pub is not None and self.ticks % self._evaluation_every == 0:
+                self._publish_evaluation()
             if self._camera_every and self.ticks % self._camera_every == 0 and self.endpoints.publishing:
+                if self.scene is not None and self.scene.before_render is not None:
+                    self.scene.before_render()
                 self._publish_cameras(stamp)
             self._clock_msg.clock = stamp  # the simulator's clock runs on whatever the robot does
             self._clock_pub.publish(self._clock_msg)
+
+    def _publish_evaluation(self) -> None:
+        """The scenario's evaluation state (JSON) at the simulated time of this tick, with the true
+        external force on every arm: for scoring and the task's counted oracle, never a robot topic."""
+        from std_msgs.msg import String
+
+        state = dict(self.scene.evaluation())
+        state["t_s"] = self.world.time_s + self.config.clock_offset_s
+        state["true_force_n"] = {a: [float(v) for v in self.robot.sim.true_external_force(a)] for a in self.robot.arms}
+        self._evaluation_pub.publish(String(data=dumps_json(state, indent=None)))
 
     def _publish_cameras(self, stamp: Any) -> None:
         from sensor_msgs.msg import CameraInfo, Image
@@ -349,6 +371,120 @@ class RosServer:
         self._subs.clear()
 
 
+class ScenarioHost:
+    """``dressbot ros serve``'s main loop: serves one scene after another on the same topics.
+
+    First the ``--scenario`` scene (or the empty one); then, for each request a task client sends on
+    ``/dressbot/sim/setup`` (JSON of a :class:`~dressbot.tasks.remote.SceneRequest`), the scene that task
+    builds for it with its own code (:func:`~dressbot.tasks.remote.served_scene`), acknowledged on the
+    latched ``/dressbot/sim/scene`` once its topics are up. A ``"reset"`` request sets the current scene up
+    again in place. Each new world's clock goes on from the previous one's (time never goes back).
+    """
+
+    def __init__(self, config: ServeConfig) -> None:
+        import rospy
+        from std_msgs.msg import String
+
+        from dressbot.ros.tasks import SCENE_TOPIC, SETUP_TOPIC
+
+        self.config = config
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._pending: dict[str, Any] | None = None
+        self._handled: set[str] = set()
+        self.server: RosServer | None = None
+        self.scenes_served = 0
+        self._scene_pub = rospy.Publisher(SCENE_TOPIC, String, queue_size=1, latch=True)
+        self._setup_sub = rospy.Subscriber(SETUP_TOPIC, String, self._on_setup, queue_size=10)
+
+    def _ack(self, req: dict[str, Any] | None, ok: bool, error: str = "", info: dict[str, Any] | None = None) -> None:
+        from std_msgs.msg import String
+
+        msg = {"id": None if req is None else req.get("id"), "ok": ok, "error": error, "robot": self.config.robot,
+               "task": None if req is None else req.get("task"), "seed": None if req is None else req.get("seed"),
+               **(info or {})}
+        self._scene_pub.publish(String(data=dumps_json(msg, indent=None)))
+
+    def _on_setup(self, msg: Any) -> None:
+        import json
+
+        try:
+            req = json.loads(msg.data)
+            rid = str(req["id"])
+        except (ValueError, KeyError, TypeError):
+            log.warning("ignored a malformed scene request: %.80s", msg.data)
+            return
+        with self._lock:
+            if rid in self._handled:
+                return
+            self._handled.add(rid)
+        if req.get("robot") != self.config.robot:
+            self._ack(req, False, f"the served robot is the {self.config.robot}, the {req.get('task')} task needs "
+                                  f"the {req.get('robot')}")
+            return
+        server = self.server
+        if req.get("kind") == "reset":
+            if server is None or server.scene is None or server.scene.reset is None:
+                self._ack(req, False, "the served scene has no reset")
+                return
+            with server.lock:
+                server.scene.reset()
+            self._ack(req, True, info=server.scene.info)
+            return
+        with self._lock:
+            self._pending = req
+        if server is not None:
+            server.request_stop()
+
+    def request_stop(self) -> None:
+        self._stop.set()
+        if self.server is not None:
+            self.server.request_stop()
+
+    def _build(self, req: dict[str, Any] | None) -> Any:
+        from dressbot.tasks.remote import request_from_json, served_scene
+
+        if req is None:
+            initial = scene_builder(self.config)
+            return None if initial is None else served_scene(initial)
+        return served_scene(request_from_json(req))
+
+    def run(self) -> None:
+        """Serve until :meth:`request_stop`."""
+        req: dict[str, Any] | None = None
+        offset = self.config.clock_offset_s
+        while not self._stop.is_set():
+            try:
+                scene = self._build(req)
+            except DressbotError as exc:
+                self._ack(req, False, str(exc))
+                req = None
+                scene = self._build(None)
+            cfg = replace(self.config, clock_offset_s=offset)
+            self.server = RosServer(cfg, scene=scene) if scene is not None else RosServer(cfg)
+            self.scenes_served += 1
+            self._ack(req, True, info=scene.info if scene is not None else {})
+            log.info("serving %s", "the empty scene" if req is None and scene is None else
+                     f"the {(req or {}).get('task', self.config.scenario)} scene, seed "
+                     f"{(req or {}).get('seed', self.config.seed)}")
+            with self._lock:
+                if self._pending is not None:  # a request that came while building: serve it next
+                    self.server.request_stop()
+            try:
+                self.server.run()
+            finally:
+                offset = self.server.world.time_s + offset + 1.0
+                self.server.stop()
+            with self._lock:
+                req, self._pending = self._pending, None
+            if req is None:
+                break
+
+    def stop(self) -> None:
+        self._setup_sub.unregister()
+        self._scene_pub.unregister()
+
+
 def serve(config: ServeConfig, master_uri: str | None = None, start_master: bool = False) -> int:
     """Run ``dressbot ros serve`` in this process until interrupted (the CLI's body)."""
     import os
@@ -377,17 +513,17 @@ def serve(config: ServeConfig, master_uri: str | None = None, start_master: bool
 
         rosgraph.Master("/dressbot_sim").setParam("/use_sim_time", True)
         rospy.init_node("dressbot_sim", disable_signals=True)
-        server = RosServer(config)
+        host = ScenarioHost(config)
         for sig in (signal.SIGTERM, signal.SIGINT):  # also when started with SIGINT ignored (a background job)
-            signal.signal(sig, lambda *_: server.request_stop())
-        log.info("serving the %s on %s (%s scene, seed %d); simulated time on /clock", config.robot, master_uri,
-                 config.scenario or "empty", config.seed)
+            signal.signal(sig, lambda *_: host.request_stop())
+        log.info("serving the %s on %s (%s scene, seed %d); simulated time on /clock; task scenes on request",
+                 config.robot, master_uri, config.scenario or "empty", config.seed)
         try:
-            server.run()
+            host.run()
         except KeyboardInterrupt:
             pass
         finally:
-            server.stop()
+            host.stop()
             rospy.signal_shutdown("dressbot ros serve stopped")
     finally:
         if master is not None:

@@ -68,6 +68,13 @@ class GloveRig:
     coupling: GloveCoupling
     scene: World | None
 
+    #: the trial can be scored (the world's glove is readable)
+    scored = True
+
+    def true_force(self, arm: str) -> F64:
+        """The simulator's true external force on Baxter arm ``arm`` [N] (for the record only)."""
+        return np.asarray(self.robot.sim.true_external_force(arm), dtype=float)
+
     def close(self) -> None:
         self.robot.close()
 
@@ -102,7 +109,7 @@ def _scene(hand: GloveHand, view: PinholeView | None, config: GloveTaskConfig, s
 _START_Q: dict[tuple[str, str, tuple[float, ...], tuple[float, ...]], F64] = {}
 
 
-def _start_q(robot: Robot, arm: str, p_world_m: F64) -> F64:
+def start_q(robot: Robot, arm: str, p_world_m: F64) -> F64:
     """Gripper down at ``p_world_m``, with the yaw whose IK solution stays farthest from the joint limits
     (a joint at its limit leaves eq. (3) a 6-DOF task on 6 joints, which stalls). IK is deterministic
     from the robot's home configuration, so solutions are kept per process."""
@@ -134,6 +141,10 @@ def build_rig(hand: GloveHand, model: GloveModel, config: GloveTaskConfig, seed:
         start: {"left": (3,), "right": (3,)} start grasp-point positions of the glove's grasps [m].
         view: the camera to render from (None: no images in this trial).
     """
+    if config.robot_backend == "ros":  # a robot the task does not own (tasks/remote.py)
+        from dressbot.tasks.glove.remote import remote_rig
+
+        return remote_rig(hand, model, config, seed, start, view)  # type: ignore[return-value]
     period = 1.0 / config.control.rate_hz
     scene: World | None = None
     robot: Any
@@ -148,7 +159,7 @@ def build_rig(hand: GloveHand, model: GloveModel, config: GloveTaskConfig, seed:
                                wrench=WrenchEstimatorConfig(deadband_n=config.robot.deadband_n),
                                tracking=kinematic_tracking(config.robot), seed=seed, scene=scene)
     for a in ARMS:
-        robot.sim.teleport(BAXTER_ARM[a], _start_q(robot, BAXTER_ARM[a], np.asarray(start[a], dtype=float)))
+        robot.sim.teleport(BAXTER_ARM[a], start_q(robot, BAXTER_ARM[a], np.asarray(start[a], dtype=float)))
     coupling = GloveCoupling(model, substream(seed, "glove.fabric"), FREE_OFFSET_SIGMA_M)
     robot.sim.add_garment(coupling)
     camera: CameraInterface | None = None

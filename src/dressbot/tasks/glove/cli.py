@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from dressbot.core.io import dumps_json
+from dressbot.tasks.remote import ROS, add_ros_master_argument, check_ros_arguments
 
 
 def register(parser: argparse.ArgumentParser) -> None:
@@ -16,8 +17,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--method", default="ours", choices=["ours", "baseline_1", "baseline_2"])
     run.add_argument("--perception", default="image", choices=["image", "ground_truth"])
-    run.add_argument("--robot", default="sim", choices=["sim", "kinematic"],
-                     help="sim: Baxter in MuJoCo (default); kinematic: the kinematic dual arm")
+    run.add_argument("--robot", default="sim", choices=["sim", "kinematic", ROS],
+                     help="sim: Baxter in MuJoCo (default); kinematic: the kinematic dual arm; ros: a Baxter over "
+                          "ROS (real, or `dressbot ros serve`; docs/ros.md)")
+    add_ros_master_argument(run)
     run.add_argument("--out", type=Path, default=Path("out/glove"))
     run.add_argument("--json", action="store_true", help="print the trial record as JSON")
     run.add_argument("--episode", type=Path, default=None,
@@ -31,8 +34,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     bench.add_argument("--profile", default="full", choices=["tiny", "quick", "full"])
     bench.add_argument("--seed", type=int, default=0)
     bench.add_argument("--workers", type=int, default=None)
-    bench.add_argument("--robot", default=None, choices=["sim", "kinematic"],
-                       help="robot backend of every experiment (default: the profile's choice)")
+    bench.add_argument("--robot", default=None, choices=["sim", "kinematic", ROS],
+                       help="robot backend of every experiment (default: the profile's choice; ros: one trial "
+                            "after the other on a Baxter over ROS)")
+    add_ros_master_argument(bench)
     bench.add_argument("--out", type=Path, default=Path("out/glove"))
     bench.add_argument("--json", action="store_true")
     bench.add_argument("--fresh", action="store_true", help="ignore finished trials in the stream")
@@ -54,6 +59,7 @@ def _run(args: argparse.Namespace) -> int:
     )
     from dressbot.tasks.glove.trial import make_scenario, run_trial
 
+    check_ros_arguments(args)
     cfg = replace(GloveTaskConfig(), perception=args.perception, robot_backend=args.robot)
     pictures = not args.no_pictures and args.robot == "sim"
     with record_scenes(FILMSTRIP) as rec:
@@ -104,6 +110,9 @@ def _bench(args: argparse.Namespace) -> int:
 
     from dressbot.tasks.glove.experiments import PROFILES, BenchPlan, run_bench
 
+    check_ros_arguments(args)
+    if args.robot == ROS:
+        args.workers = 1  # one robot, one trial at a time
     plan = PROFILES[args.profile]
     if args.trials is not None:
         t = max(1, args.trials)

@@ -9,7 +9,7 @@ from dressbot.core.checks import check_positive
 from dressbot.planning.image_planner import PlannerName
 
 Perception = Literal["image", "ground_truth"]
-RobotBackend = Literal["kinematic", "sim"]
+RobotBackend = Literal["kinematic", "sim", "ros"]
 
 
 @dataclass(frozen=True)

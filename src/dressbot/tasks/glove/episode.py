@@ -62,7 +62,7 @@ class GloveEpisode:
                                 for k, n in enumerate(self._names)}
         segs.update(self._hand)
         # the force each grasp applies to the glove: minus the glove's (true) force on the gripper
-        forces = {a: -world.robot.sim.true_external_force(BAXTER_ARM[a]) for a in ARMS}
+        forces = {a: -world.rig.true_force(BAXTER_ARM[a]) for a in ARMS}
         qpos = joint_positions(self._sim) if self._sim is not None else None
         self.recorder.record(world.t, qpos=qpos, segments=segs, forces_n=forces,
                              primitive=MODE_PRIMITIVE.get(world.mode, world.mode))

@@ -33,6 +33,7 @@ from dressbot.tasks.glove.primitives import (
 from dressbot.tasks.glove.scenario import Scenario, sample_fig5, sample_misplaced, sample_table1
 from dressbot.tasks.glove.scoring import success
 from dressbot.tasks.glove.world import GloveWorld
+from dressbot.tasks.remote import NOT_SCORED
 
 log = logging.getLogger(__name__)
 METHODS = ("ours", "baseline_1", "baseline_2")
@@ -202,7 +203,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         world.event("perception_failed", str(exc))
     world.snapshot("final")
     ok, errs = success(model, cfg.success_tol_m)
-    if stopped:
+    if stopped or not world.rig.scored:  # a real robot's glove is read by nobody (tasks/remote.py)
         ok = False
     seq = info.get("sequence", [])
     counts = {p.value: sum(1 for s in seq if s.get("primitive") == p.value) for p in Primitive}
@@ -219,6 +220,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         "perception_fallbacks": _fallbacks(world),
         "garment_events": [[round(t, 3), n, d] for t, n, d in world.oracle.garment_events],
         "b2t_failed": sum(1 for s in seq if s.get("primitive") == "base_to_tip" and not s.get("ok")),
+        **({} if world.rig.scored else {"scored": NOT_SCORED}),
     }
     result = TrialResult(success=bool(ok), time_s=round(world.t, 3),
                          peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
@@ -239,8 +241,8 @@ def _config_from_params(params: dict[str, Any]) -> GloveTaskConfig:
     cfg = config_from_dict(GloveTaskConfig, cfg_over) if cfg_over else GloveTaskConfig()
     robot = params.get("robot")
     if robot is not None:
-        if robot not in ("sim", "kinematic"):
-            raise InputError(f"robot: {robot!r} is not one of 'sim', 'kinematic'")
+        if robot not in ("sim", "kinematic", "ros"):
+            raise InputError(f"robot: {robot!r} is not one of 'sim', 'kinematic', 'ros'")
         cfg = replace(cfg, robot_backend=robot)
     return cfg
 

@@ -49,6 +49,13 @@ FREE_GAIN_FACTOR = 4.0
 FREE_SPEED_FACTOR = 2.0
 
 
+def park_points(hand: GloveHand) -> dict[str, F64]:
+    """Where the grippers start and go after releasing [m]: out of the camera's view of the glove."""
+    R = hand.R
+    return {"left": hand.root.base_array + 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2],
+            "right": hand.root.base_array - 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2]}
+
+
 class GloveWorld:
     """One trial's robot, glove, camera, perception, log and clock.
 
@@ -69,10 +76,8 @@ class GloveWorld:
         c = config.control
         self.dt = 1.0 / c.rate_hz
         self.rng_feature = substream(seed, "glove.feature_noise")
-        R = hand.R
         #: where the grippers start and go after releasing: out of the camera's view of the glove
-        self.park = {"left": hand.root.base_array + 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2],
-                     "right": hand.root.base_array - 0.15 * R[:, 0] + 0.1 * R[:, 1] + 0.2 * R[:, 2]}
+        self.park = park_points(hand)
         rendering = render or record_frames or config.perception == "image"
         w, h = int(config.image_width * config.render_scale), int(config.image_height * config.render_scale)
         self.rig = build_rig(hand, model, config, seed, self.park, camera_view(w, h) if rendering else None)
@@ -114,9 +119,8 @@ class GloveWorld:
         self.robot.step()
         for a in ARMS:
             self._forces[a].append(self.applied_force(a))
-        sim = self.robot.sim
-        fl = float(np.linalg.norm(sim.true_external_force(BAXTER_ARM["left"])))
-        fr = float(np.linalg.norm(sim.true_external_force(BAXTER_ARM["right"])))
+        fl = float(np.linalg.norm(self.rig.true_force(BAXTER_ARM["left"])))
+        fr = float(np.linalg.norm(self.rig.true_force(BAXTER_ARM["right"])))
         self.log.sample(self.t, fl, fr, visual_error_m)
         if self.recorder is not None:
             self.recorder.step(self)
