@@ -428,7 +428,12 @@ class ScenarioHost:
                 self._ack(req, False, "the served scene has no reset")
                 return
             with server.lock:
+                t_before = server.world.time_s + server.config.clock_offset_s
                 server.scene.reset()
+                behind = t_before - (server.world.time_s + server.config.clock_offset_s)
+                if behind > -server.tick_s:  # a world reset restarts its time: the served clock goes on
+                    server.config = replace(server.config,
+                                            clock_offset_s=server.config.clock_offset_s + behind + server.tick_s)
             self._ack(req, True, info=server.scene.info)
             return
         with self._lock:

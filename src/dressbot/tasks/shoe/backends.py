@@ -28,8 +28,8 @@ if TYPE_CHECKING:
     from dressbot.tasks.shoe.rigid_shoes import RigidShoes
     from dressbot.tasks.shoe.scene import ShoeScene
 
-#: robot backends of every ``dressbot shoe`` command
-ROBOTS = ("sim", "kinematic")
+#: robot backends of every ``dressbot shoe`` command (``ros``: :class:`~dressbot.tasks.shoe.remote.RosShoeBackend`)
+ROBOTS = ("sim", "kinematic", "ros")
 #: earlier names that still work (``--robot mujoco`` of the study)
 ROBOT_ALIASES = {"mujoco": "sim"}
 #: the shoes settle on the platform for this long after a (re)build [s]
@@ -145,6 +145,11 @@ ShoeBackend = SimShoeBackend | KinematicShoeBackend
 def make_backend(robot: str, config: AssistConfig, timestep_s: float = 0.002,
                  control_period_s: float = 0.01) -> ShoeBackend:
     """The ``robot`` backend (``"sim"``/``"kinematic"`` or an alias) for ``config``."""
-    if robot_choice(robot) == "sim":
+    kind = robot_choice(robot)
+    if kind == "sim":
         return SimShoeBackend(config, timestep_s, control_period_s)
+    if kind == "ros":
+        from dressbot.tasks.shoe.remote import RosShoeBackend
+
+        return RosShoeBackend(config, timestep_s, control_period_s)  # type: ignore[return-value]
     return KinematicShoeBackend(config, control_period_s)

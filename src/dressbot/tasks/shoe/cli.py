@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from dressbot.core.errors import DressbotError, InputError
+from dressbot.tasks.remote import ROS, add_ros_master_argument, check_ros_arguments
 
 if TYPE_CHECKING:
     from dressbot.tasks.shoe.session import AssistantSession
@@ -40,6 +41,7 @@ def _assist(args: argparse.Namespace) -> int:
     from dressbot.tasks.shoe.assist import make_session
     from dressbot.tasks.shoe.report import FILMSTRIP
 
+    check_ros_arguments(args)
     quiet = args.json
     echo = None if quiet else (lambda text: print(f"robot: {text}"))
     live: list[Any] = []  # the session, once made (labels and clock of the pictures)
@@ -95,7 +97,7 @@ def _assist_session(args: argparse.Namespace, make_session: Any, quiet: bool, ec
             if r is not None:
                 show(r)
     written = _pictures(args, session, rec)
-    world = backend.robot.sim.world
+    world = backend.robot.sim.world if backend.robot.sim is not None else None  # None: --robot ros
     if args.frame and world is not None:
         from PIL import Image
 
@@ -178,6 +180,10 @@ def _voice_line() -> str:
 def _study(args: argparse.Namespace) -> int:
     from dressbot.tasks.shoe.study import comparison_markdown, run_study, summary_json
 
+    check_ros_arguments(args)
+    if args.robot == ROS:
+        args.workers = 1  # one robot, one trial at a time
+
     if args.studies is not None:  # issue 16 item 6: the study as a distribution over study seeds
         import json
 
@@ -247,8 +253,10 @@ def _tlx(args: argparse.Namespace) -> int:
 
 
 def _robot_flag(p: argparse.ArgumentParser, help_text: str, default: str | None = "sim") -> None:
-    p.add_argument("--robot", choices=("sim", "kinematic", "mujoco"), default=default,
-                   help=help_text + " ('mujoco' is an alias of 'sim')")
+    p.add_argument("--robot", choices=("sim", "kinematic", "mujoco", ROS), default=default,
+                   help=help_text + " ('mujoco' is an alias of 'sim'; ros: a WAM over ROS, real or `dressbot ros "
+                                    "serve --robot wam`, docs/ros.md)")
+    add_ros_master_argument(p)
 
 
 def register(parser: argparse.ArgumentParser) -> None:
