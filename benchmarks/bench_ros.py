@@ -13,7 +13,12 @@ to an in-process :class:`~dressbot.sim.robot.MujocoRobot` of the same scene as t
   allows (steps per wall second, and as a multiple of real time); over ROS it runs against the robot's
   100 Hz clock: the rate reached, the ticks missed, and the CPU time of one step's work without the wait.
 
-Run: ``.venv/bin/python benchmarks/bench_ros.py [--robot baxter|wam] [--seconds 5]``
+* **A task's loop** (``--task glove``): the glove trial of ``--glove-seed`` (ground-truth perception,
+  Algorithm 1) in process on the MuJoCo Baxter and over ROS against ``dressbot ros serve --scenario
+  glove`` (``--robot ros``): simulated trial time, wall time, control steps per wall second, missed ticks,
+  and whether the two trials took the same primitives to the same outcome.
+
+Run: ``.venv/bin/python benchmarks/bench_ros.py [--robot baxter|wam] [--seconds 5] [--task glove]``
 """
 
 from __future__ import annotations
@@ -37,15 +42,63 @@ from dressbot.control import ResolvedRateController  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _serve(robot: str, uri: str, log_dir: str) -> subprocess.Popen[bytes]:
+def _serve(robot: str, uri: str, log_dir: str, scenario: str | None = None) -> subprocess.Popen[bytes]:
     from dressbot.ros.master import loopback_env
 
     env = loopback_env()
     env.update(ROS_MASTER_URI=uri, ROS_LOG_DIR=log_dir,
                PYTHONPATH=os.pathsep.join([str(ROOT / "src"), env.get("PYTHONPATH", "")]))
+    extra = [] if scenario is None else ["--scenario", scenario]
     return subprocess.Popen([sys.executable, "-m", "dressbot.cli.main", "ros", "serve", "--robot", robot,
-                             "--camera-rate", "0", "--ros-master", uri], env=env,
+                             "--camera-rate", "0", "--ros-master", uri, *extra], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def glove_task(seed: int) -> int:
+    """The glove trial in process and over ROS (see the module docstring)."""
+    from dataclasses import replace
+
+    from dressbot.ros.connect import init_node
+    from dressbot.ros.master import MasterProcess
+    from dressbot.ros.tasks import connect_task
+    from dressbot.tasks.glove.config import GloveTaskConfig
+    from dressbot.tasks.glove.trial import make_scenario, run_trial
+    from dressbot.tasks.remote import install_connector
+
+    cfg = replace(GloveTaskConfig(), perception="ground_truth")
+    scen = make_scenario({"scenario": "table1"}, seed)
+    out = {}
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    w0 = time.perf_counter()
+    res, world = run_trial("ours", scen, seed, replace(cfg, robot_backend="sim"))
+    world.close()
+    out["in process"] = (res, time.perf_counter() - w0, 0)
+    log_dir = tempfile.mkdtemp(prefix="bench-ros-")
+    os.environ["ROS_LOG_DIR"] = log_dir
+    with MasterProcess(log_dir=log_dir) as master:
+        server = _serve("baxter", master.uri, log_dir, scenario="glove")
+        try:
+            _wait_publisher(master.uri, "/dressbot/sim/scene")
+            init_node(master.uri)
+            install_connector(connect_task)
+            w0 = time.perf_counter()
+            res, world = run_trial("ours", scen, seed, replace(cfg, robot_backend="ros"))
+            overruns = world.robot.overruns
+            world.close()
+            out["over ROS"] = (res, time.perf_counter() - w0, overruns)
+        finally:
+            server.send_signal(signal.SIGINT)
+            server.wait(timeout=10)
+    print(f"\nglove trial seed {seed} (ours, ground-truth perception, {cfg.control.rate_hz:.0f} Hz control)")
+    seqs = {}
+    for name, (r, wall, over) in out.items():
+        steps = round(r.time_s * cfg.control.rate_hz)
+        seqs[name] = [(s["primitive"], s.get("outcome")) for s in r.metrics["sequence"]]
+        print(f"  {name:<10}  {'success' if r.success else 'failure'}, {len(seqs[name])} primitives, "
+              f"{r.time_s:6.2f} s simulated in {wall:6.1f} s wall (set-up included): "
+              f"{steps / wall:6.1f} control steps per wall s, {over} missed ticks")
+    print(f"  same primitive sequence and outcome: {seqs['in process'] == seqs['over ROS']}")
+    return 0
 
 
 def _wait_publisher(uri: str, topic: str) -> None:
@@ -124,7 +177,11 @@ def main() -> int:
     parser.add_argument("--robot", choices=("baxter", "wam"), default="baxter")
     parser.add_argument("--seconds", type=float, default=5.0, help="robot time of each control loop [s]")
     parser.add_argument("--repeats", type=int, default=5, help="round-trip measurements")
+    parser.add_argument("--task", choices=("glove",), default=None, help="measure a task's loop instead")
+    parser.add_argument("--glove-seed", type=int, default=3)
     args = parser.parse_args()
+    if args.task == "glove":
+        return glove_task(args.glove_seed)
 
     from dressbot.ros.connect import connect
     from dressbot.ros.master import MasterProcess

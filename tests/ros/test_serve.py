@@ -37,13 +37,25 @@ class Served:
     """``dressbot ros serve`` in a child process on this test process's master (its clock offset past
     every earlier served world's, so time never goes back)."""
 
-    def __init__(self, robot, tmp_path, camera_rate=0.0):
+    def __init__(self, robot, tmp_path, camera_rate=0.0, scenario=None):
         offset = _ROS_SESSION.get("clock_offset_s", 0.0) + 1000.0
         _ROS_SESSION["clock_offset_s"] = offset
+        extra = [] if scenario is None else ["--scenario", scenario]
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "dressbot.cli.main", "ros", "serve", "--robot", robot, "--camera-rate",
-             str(camera_rate), "--clock-offset", str(offset), "--ros-master", ros_session()],
+             str(camera_rate), "--clock-offset", str(offset), "--ros-master", ros_session(), *extra],
             env=_env(tmp_path), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+    def wait_for_scene(self, timeout_s=180.0):
+        """Until the server offers task scenes (its ``/dressbot/sim/scene``; building a task scene and
+        importing MuJoCo take a while on a loaded machine)."""
+        from dressbot.ros.tasks import served
+
+        deadline = time.monotonic() + timeout_s
+        while not served(ros_session()):
+            assert self.proc.poll() is None, self.proc.stderr.read()
+            assert time.monotonic() < deadline, "dressbot ros serve never offered its scene"
+            time.sleep(0.2)
 
     def stop(self):
         self.proc.send_signal(signal.SIGINT)
@@ -188,14 +200,14 @@ def test_serve_refuses_a_scenario_of_the_other_robot(tmp_path):
         scene_builder(ServeConfig("wam", "glove"))
 
 
-def test_scenario_without_a_public_scene_builder_is_a_clear_error():
+def test_scenarios_are_the_tasks_served_scenes():
+    """glove and shoe are served by the tasks' own scene code; tshirt and jacket are refused, in one line."""
     from dressbot.core.errors import ConfigError
     from dressbot.ros.serve import ServeConfig, scene_builder
+    from dressbot.tasks.remote import SceneRequest
 
-    for name, robot in (("glove", "baxter"), ("tshirt", "baxter"), ("jacket", "baxter"), ("shoe", "wam")):
-        try:
-            builder = scene_builder(ServeConfig(robot, name))
-        except ConfigError as exc:
-            assert f"dressbot.sim.scenes.{name}.build_world" in str(exc)
-        else:  # once a task's scene module exists, its builder is what serve uses
-            assert callable(builder)
+    assert scene_builder(ServeConfig("baxter", "glove", seed=3)) == SceneRequest("glove", "baxter", 3)
+    assert scene_builder(ServeConfig("wam", "shoe")) == SceneRequest("shoe", "wam", 0)
+    for name in ("tshirt", "jacket"):
+        with pytest.raises(ConfigError, match=f"scenario '{name}': no served scene yet"):
+            scene_builder(ServeConfig("baxter", name))

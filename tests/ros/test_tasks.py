@@ -1,0 +1,127 @@
+"""Tasks on ROS (``--robot ros``): a glove trial and a shoe session against ``dressbot ros serve``.
+
+The server is a child process on this test process's master (``Served``); the task runs in this process
+through the same connector the command line installs (``dressbot.ros.tasks.connect_task``).
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ros.test_serve import Served
+from sim.robot_backends import ros_available, ros_session
+
+ros = pytest.mark.skipif(not ros_available(), reason="ROS 1 is not installed (scripts/setup.sh installs it)")
+
+#: the glove trial: the cheapest Table I seed that runs Algorithm 1 to its end (a pulling with the caught
+#: test, then "no valid action"); 8.7 s simulated
+GLOVE_SEED = 3
+SHOE_SCRIPT = """begin
+take the blue shoe
+yes
+dress me
+yes
+extend
+stop
+that's ok
+yes
+"""
+
+
+def _record(result):
+    m = result.metrics
+    return {"success": result.success, "terminated": m["terminated"], "final_contains": m["final_contains"],
+            "sequence": [(s["primitive"], s["component"], s.get("outcome")) for s in m["sequence"]]}
+
+
+@ros
+@pytest.mark.slow
+def test_a_glove_trial_over_ros_ends_as_in_process(tmp_path):
+    """Same outcome, same primitive sequence (primitive, component, outcome), same final glove topology;
+    the alignment errors within 2 mm and the trial time within 0.5 s. Tolerances: over ROS a command
+    reaches the arm up to one joint-state period (10 ms) plus transport later than in process, at most
+    0.5 mm of travel at the primitives' 0.05 m/s speed cap per period; 2 mm allows four such periods at
+    the end of the pull, 0.5 s 25 control periods of decisions shifted by them."""
+    from dataclasses import replace
+
+    from dressbot.ros.tasks import connect_task
+    from dressbot.tasks.glove.config import GloveTaskConfig
+    from dressbot.tasks.glove.trial import make_scenario, run_trial
+    from dressbot.tasks.remote import install_connector
+
+    cfg = replace(GloveTaskConfig(), perception="ground_truth")
+    scen = make_scenario({"scenario": "table1"}, GLOVE_SEED)
+    ref, w = run_trial("ours", scen, GLOVE_SEED, replace(cfg, robot_backend="sim"))
+    w.close()
+
+    ros_session()
+    served = Served("baxter", tmp_path, scenario="glove")
+    try:
+        served.wait_for_scene()
+        install_connector(connect_task)
+        res, world = run_trial("ours", scen, GLOVE_SEED, replace(cfg, robot_backend="ros"))
+        world.close()
+    finally:
+        served.stop()
+    assert _record(res) == _record(ref)
+    assert len(ref.metrics["sequence"]) >= 1
+    for k, e in ref.metrics["errors_m"].items():
+        assert res.metrics["errors_m"][k] == pytest.approx(e, abs=0.002), k
+    assert res.time_s == pytest.approx(ref.time_s, abs=0.5)
+    # the oracle read the served glove (counted), and the true forces came from the served world
+    assert res.metrics["oracle_reads"]["ground_truth_perception"] == ref.metrics["oracle_reads"]["ground_truth_perception"]
+    assert res.peak_force_n["left"] == pytest.approx(ref.peak_force_n["left"], abs=1.0)
+
+
+@ros
+@pytest.mark.slow
+def test_a_scripted_shoe_session_runs_over_ros(tmp_path, capsys):
+    """``dressbot shoe assist --robot ros --script``: the served WAM takes the blue shoe (the served
+    world's gripper holds it), brings it, and releases it on "that's ok"."""
+    from dressbot.cli.main import main
+
+    script = tmp_path / "session.txt"
+    script.write_text(SHOE_SCRIPT, encoding="utf-8")
+    ros_session()
+    served = Served("wam", tmp_path, scenario="shoe")
+    try:
+        served.wait_for_scene()
+        code = main(["shoe", "assist", "--robot", "ros", "--ros-master", ros_session(), "--script", str(script),
+                     "--store", str(tmp_path / "profiles.sqlite3"), "--json", "--no-pictures"])
+    finally:
+        served.stop()
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    rec = json.loads(out.strip().splitlines()[-1])
+    assert rec["state"] == "finish", (rec["events"], err[-2000:])
+    assert rec["delivered"] == ["blue"]
+    events = [(n, d) for _, n, d in rec["events"]]
+    assert ("gripper", "pick blue holding") in events
+    assert ("released", "blue") in events
+    assert events.index(("gripper", "pick blue holding")) < events.index(("released", "blue"))
+
+
+def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
+    from dressbot.cli.main import main
+
+    monkeypatch.delenv("ROS_MASTER_URI", raising=False)
+    assert main(["glove", "run", "--robot", "ros", "--seed", "3"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0] == "dressbot glove: error: --robot ros: no ROS master given"
+    assert err[1].startswith("hint: pass --ros-master http://HOST:PORT or set ROS_MASTER_URI")
+    assert main(["shoe", "assist", "--robot", "ros", "--script", "x.txt"]) == 1
+    assert "no ROS master given" in capsys.readouterr().err
+
+
+@ros
+def test_robot_ros_with_an_unreachable_master_is_a_one_line_error(capsys):
+    from dressbot.cli.main import main
+    from dressbot.ros.master import free_port
+
+    uri = f"http://127.0.0.1:{free_port()}"
+    assert main(["glove", "run", "--robot", "ros", "--ros-master", uri, "--seed", "3", "--no-pictures"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) <= 2
+    assert uri in err[0]
