@@ -70,9 +70,11 @@ def test_a_glove_trial_over_ros_ends_as_in_process(tmp_path):
     for k, e in ref.metrics["errors_m"].items():
         assert res.metrics["errors_m"][k] == pytest.approx(e, abs=0.002), k
     assert res.time_s == pytest.approx(ref.time_s, abs=0.5)
-    # the oracle read the served glove (counted), and the true forces came from the served world
-    assert res.metrics["oracle_reads"]["ground_truth_perception"] == ref.metrics["oracle_reads"]["ground_truth_perception"]
-    assert res.peak_force_n["left"] == pytest.approx(ref.peak_force_n["left"], abs=1.0)
+    # the oracle read the served glove (counted), and the true forces came from the served world: 2 mm of
+    # grasp position against the palm's 600 N/m stretch stiffness is 1.2 N
+    assert res.metrics["oracle_reads"] == ref.metrics["oracle_reads"]
+    for arm, f in ref.peak_force_n.items():
+        assert res.peak_force_n[arm] == pytest.approx(f, abs=1.2), arm
 
 
 @ros

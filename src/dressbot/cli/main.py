@@ -14,6 +14,7 @@ import logging
 import re
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from dressbot import __version__
 from dressbot.core.errors import DressbotError
@@ -68,11 +69,11 @@ def join_negative_values(args: Sequence[str]) -> list[str]:
     return out
 
 
-def _ros_connector(request: object, master_uri: str) -> object:
+def _ros_connector(request: Any, master_uri: str) -> Any:
     """``--robot ros`` of the task commands (tasks do not import ``dressbot.ros``, which sits above them)."""
     from dressbot.ros.tasks import connect_task
 
-    return connect_task(request, master_uri)  # type: ignore[arg-type]
+    return connect_task(request, master_uri)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -295,6 +295,7 @@ class RosServer:
         state = dict(self.scene.evaluation())
         state["t_s"] = self.world.time_s + self.config.clock_offset_s
         state["true_force_n"] = {a: [float(v) for v in self.robot.sim.true_external_force(a)] for a in self.robot.arms}
+        assert self._evaluation_pub is not None
         self._evaluation_pub.publish(String(data=dumps_json(state, indent=None)))
 
     def _publish_cameras(self, stamp: Any) -> None:

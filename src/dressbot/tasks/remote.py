@@ -195,12 +195,14 @@ def served_scene(request: SceneRequest) -> ServedScene:
 
     if request.task not in SERVED_SCENES:
         raise InputError(f"task {request.task!r}: no served scene (served: {', '.join(SERVED_SCENES)})")
-    return importlib.import_module(SERVED_SCENES[request.task]).served_scene(request)  # type: ignore[no-any-return]
+    scene: ServedScene = importlib.import_module(SERVED_SCENES[request.task]).served_scene(request)
+    return scene
 
 
 def request_from_json(d: dict[str, Any]) -> SceneRequest:
     """A :class:`SceneRequest` from its JSON form (the served simulator's side; limits are the client's)."""
-    fields_ = {k: d[k] for k in ("task", "robot", "seed", "scene", "base_yaw_rad", "control_period_s") if k in d}
+    fields_: dict[str, Any] = {k: d[k] for k in ("task", "robot", "seed", "scene", "base_yaw_rad",
+                                                  "control_period_s") if k in d}
     if "base_pos" in d:
         fields_["base_pos"] = tuple(float(v) for v in d["base_pos"])
     if "cameras" in d:

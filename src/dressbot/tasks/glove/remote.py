@@ -61,10 +61,14 @@ def coupling_json(coupling: GloveCoupling) -> dict[str, Any]:
 
 
 class MirroredCoupling:
-    """The served world's glove, as the task's oracle reads a :class:`GloveCoupling` (same attributes)."""
+    """The served world's glove, as the task's oracle reads a :class:`GloveCoupling` (same attributes).
+
+    Nothing here changes a glove: each sync makes a new :class:`GloveModel` of the served state (the
+    task's own model of the initial condition is left as it was; scoring reads ``oracle.for_evaluation``).
+    """
 
     def __init__(self, model: GloveModel, rig: RemoteRig) -> None:
-        self.model = model
+        self._model = model
         self._rig = rig
         self.entries: list[FingerEntry] = []
         self.events: list[tuple[float, str, str]] = []
@@ -78,7 +82,7 @@ class MirroredCoupling:
         assert ev is not None  # a mirror exists only on the served simulator
         if ev["t_s"] != self.t_s:
             self.t_s = ev["t_s"]
-            self.model.state = state_from_json(ev["state"])
+            self._model = GloveModel(self._model.hand, self._model.params, state_from_json(ev["state"]))
             self.entries = [FingerEntry(int(f), int(e), tuple(int(c) for c in ch), float(t))
                             for f, e, ch, t in ev["entries"]]
             self.events = [(float(t), str(n), str(d)) for t, n, d in ev["events"]]
@@ -86,6 +90,11 @@ class MirroredCoupling:
             xi = ev["opening_feature_m"]
             self._feature = None if xi is None else np.asarray(xi, dtype=float)
         return ev
+
+    @property
+    def model(self) -> GloveModel:
+        """The served glove at the last sync."""
+        return self._model
 
     def opening_feature_m(self) -> F64 | None:
         return None if self._feature is None else self._feature.copy()
@@ -117,10 +126,15 @@ class _Unread:
     """A real robot's glove: nobody reads it (image perception only; not scored)."""
 
     def __init__(self, model: GloveModel) -> None:
-        self.model = model
+        self._model = model
         self.entries: list[FingerEntry] = []
         self.events: list[tuple[float, str, str]] = []
         self.peak_hand_contact_n = float("nan")
+
+    @property
+    def model(self) -> GloveModel:
+        """The task's initial condition (nobody knows the real glove's state)."""
+        return self._model
 
     def opening_feature_m(self) -> None:
         raise InputError("the glove's true state is unknown on a real robot", hint="use --perception image")

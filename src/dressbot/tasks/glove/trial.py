@@ -202,7 +202,8 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         info = {"sequence": world.log.sequence, "terminated": "perception"}
         world.event("perception_failed", str(exc))
     world.snapshot("final")
-    ok, errs = success(model, cfg.success_tol_m)
+    final = world.oracle.for_evaluation  # the world's glove (in process: ``model`` itself)
+    ok, errs = success(final, cfg.success_tol_m)
     if stopped or not world.rig.scored:  # a real robot's glove is read by nobody (tasks/remote.py)
         ok = False
     seq = info.get("sequence", [])
@@ -214,7 +215,7 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         "terminated": info.get("terminated", ""),
         "backtracks": info.get("backtracks", 0),
         "errors_m": {k: round(v, 4) for k, v in errs.items()},
-        "final_contains": [list(c) for c in model.state.contains],
+        "final_contains": [list(c) for c in final.state.contains],
         "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2),
         "oracle_reads": world.oracle.counts(),
         "perception_fallbacks": _fallbacks(world),
@@ -281,10 +282,11 @@ def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> Tr
     trace = {"t_s": world.log.t_s[::5], "visual_error_m": world.log.visual_error_m[::5],
              "force_left_n": world.log.force_left_n[::5], "force_right_n": world.log.force_right_n[::5]}
     world.close()
+    final = world.oracle.for_evaluation  # the world's glove (in process: ``model`` itself)
     metrics = {**info, "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2), "trace": trace,
-               "final_contains": [list(c) for c in model.state.contains], "oracle_reads": world.oracle.counts(),
+               "final_contains": [list(c) for c in final.state.contains], "oracle_reads": world.oracle.counts(),
                "perception_fallbacks": _fallbacks(world)}
-    return TrialResult(success=bool(ok and model.state.contains[2] == (2,)), time_s=round(world.t, 3),
+    return TrialResult(success=bool(ok and final.state.contains[2] == (2,)), time_s=round(world.t, 3),
                        peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
                        events=list(world.log.events), metrics=metrics)
 
