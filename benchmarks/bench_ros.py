@@ -63,16 +63,28 @@ def glove_task(seed: int) -> int:
     from dressbot.ros.tasks import connect_task
     from dressbot.tasks.glove.config import GloveTaskConfig
     from dressbot.tasks.glove.trial import make_scenario, run_trial
+    from dressbot.tasks.glove.world import GloveWorld
     from dressbot.tasks.remote import install_connector
 
     cfg = replace(GloveTaskConfig(), perception="ground_truth")
     scen = make_scenario({"scenario": "table1"}, seed)
     out = {}
+    ticks: list[float] = []  # wall clock at the end of every control step of the running trial
+    tick = GloveWorld.tick
+
+    def timed_tick(self: GloveWorld, *a: object, **k: object) -> None:
+        tick(self, *a, **k)  # type: ignore[arg-type]
+        ticks.append(time.perf_counter())
+
+    GloveWorld.tick = timed_tick  # type: ignore[method-assign]
+    loops = {}
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     w0 = time.perf_counter()
     res, world = run_trial("ours", scen, seed, replace(cfg, robot_backend="sim"))
     world.close()
     out["in process"] = (res, time.perf_counter() - w0, 0)
+    loops["in process"] = (ticks[0] - w0, (len(ticks) - 1) / (ticks[-1] - ticks[0]))
+    ticks.clear()
     log_dir = tempfile.mkdtemp(prefix="bench-ros-")
     os.environ["ROS_LOG_DIR"] = log_dir
     with MasterProcess(log_dir=log_dir) as master:
@@ -86,6 +98,7 @@ def glove_task(seed: int) -> int:
             overruns = world.robot.overruns
             world.close()
             out["over ROS"] = (res, time.perf_counter() - w0, overruns)
+            loops["over ROS"] = (ticks[0] - w0, (len(ticks) - 1) / (ticks[-1] - ticks[0]))
         finally:
             server.send_signal(signal.SIGINT)
             server.wait(timeout=10)
@@ -94,9 +107,11 @@ def glove_task(seed: int) -> int:
     for name, (r, wall, over) in out.items():
         steps = round(r.time_s * cfg.control.rate_hz)
         seqs[name] = [(s["primitive"], s.get("outcome")) for s in r.metrics["sequence"]]
+        setup_s, rate = loops[name]
         print(f"  {name:<10}  {'success' if r.success else 'failure'}, {len(seqs[name])} primitives, "
-              f"{r.time_s:6.2f} s simulated in {wall:6.1f} s wall (set-up included): "
-              f"{steps / wall:6.1f} control steps per wall s, {over} missed ticks")
+              f"{r.time_s:6.2f} s simulated ({steps} steps) in {wall:6.1f} s wall, {setup_s:5.1f} s of it set-up; "
+              f"trial loop {rate:6.1f} control steps per wall s ({rate / cfg.control.rate_hz:.2f}x the "
+              f"{cfg.control.rate_hz:.0f} Hz of real time), {over} missed ticks")
     print(f"  same primitive sequence and outcome: {seqs['in process'] == seqs['over ROS']}")
     return 0
 
