@@ -469,7 +469,8 @@ class ScenarioHost:
             cfg = replace(self.config, clock_offset_s=offset)
             self.server = RosServer(cfg, scene=scene) if scene is not None else RosServer(cfg)
             self.scenes_served += 1
-            self._ack(req, True, info=scene.info if scene is not None else {})
+            # the clients wait for their clock to reach the new world's before connecting
+            self._ack(req, True, info={**(scene.info if scene is not None else {}), "t_s": offset})
             log.info("serving %s", "the empty scene" if req is None and scene is None else
                      f"the {(req or {}).get('task', self.config.scenario)} scene, seed "
                      f"{(req or {}).get('seed', self.config.seed)}")
@@ -479,7 +480,7 @@ class ScenarioHost:
             try:
                 self.server.run()
             finally:
-                offset = self.server.world.time_s + offset + 1.0
+                offset = self.server.world.time_s + offset + self.server.tick_s
                 self.server.stop()
             with self._lock:
                 req, self._pending = self._pending, None

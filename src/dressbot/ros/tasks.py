@@ -78,6 +78,7 @@ class RosTaskRig:
             self._subs.append(rospy.Subscriber(EVALUATION_TOPIC, String, self._on_evaluation, queue_size=2,
                                                tcp_nodelay=True))
             self.scene_info = self._ask(request_json(request))
+            self._wait_for_clock(float(self.scene_info.get("t_s", 0.0)))
         self._request = request
         self.robot = self._connect()
 
@@ -114,6 +115,18 @@ class RosTaskRig:
         if not scene.get("ok"):
             raise DressbotError(f"dressbot ros serve refused the {req['task']} scene: {scene.get('error')}")
         return scene
+
+    def _wait_for_clock(self, t_s: float) -> None:
+        """Until this node's ROS time reaches the new world's start (its ``/clock`` subscription follows
+        the rebuilt server's publisher with a delay of its own)."""
+        import rospy
+
+        deadline = time.monotonic() + SETUP_TIMEOUT_S
+        while rospy.get_time() < t_s:
+            if time.monotonic() > deadline:
+                raise RobotConnectionError(f"the served clock never reached the new scene's start ({t_s:.3f} s)",
+                                           hint="is the server still running?")
+            time.sleep(0.01)
 
     def evaluation(self) -> dict[str, Any] | None:
         if not self.served:
