@@ -397,6 +397,14 @@ class ScenarioHost:
         self.scenes_served = 0
         self._scene_pub = rospy.Publisher(SCENE_TOPIC, String, queue_size=1, latch=True)
         self._setup_sub = rospy.Subscriber(SETUP_TOPIC, String, self._on_setup, queue_size=10)
+        # held across rebuilds (rospy counts a topic's publishers in a process): /clock and the evaluation
+        # stay registered, so the clients' subscriptions to them survive a new scene
+        from rosgraph_msgs.msg import Clock
+
+        from dressbot.ros.tasks import EVALUATION_TOPIC
+
+        self._kept = [rospy.Publisher("/clock", Clock, queue_size=1, tcp_nodelay=True),
+                      rospy.Publisher(EVALUATION_TOPIC, String, queue_size=2, tcp_nodelay=True)]
 
     def _ack(self, req: dict[str, Any] | None, ok: bool, error: str = "", info: dict[str, Any] | None = None) -> None:
         from std_msgs.msg import String
@@ -490,6 +498,8 @@ class ScenarioHost:
     def stop(self) -> None:
         self._setup_sub.unregister()
         self._scene_pub.unregister()
+        for pub in self._kept:
+            pub.unregister()
 
 
 def serve(config: ServeConfig, master_uri: str | None = None, start_master: bool = False) -> int:

@@ -33,6 +33,8 @@ EVALUATION_TOPIC = "/dressbot/sim/evaluation"
 SETUP_TIMEOUT_S = 120.0
 #: longest wait for the evaluation state of the latest joint state [s of wall clock]
 EVALUATION_WAIT_S = 0.5
+#: longest wait for the first evaluation state after connecting (a new subscription) [s of wall clock]
+FIRST_EVALUATION_WAIT_S = 10.0
 
 
 def request_json(request: SceneRequest, kind: str = "setup") -> dict[str, Any]:
@@ -75,10 +77,10 @@ class RosTaskRig:
         if self.served:
             self._setup_pub = rospy.Publisher(SETUP_TOPIC, String, queue_size=2, latch=True)
             self._subs.append(rospy.Subscriber(SCENE_TOPIC, String, self._on_scene, queue_size=2))
-            self._subs.append(rospy.Subscriber(EVALUATION_TOPIC, String, self._on_evaluation, queue_size=2,
-                                               tcp_nodelay=True))
             self.scene_info = self._ask(request_json(request))
             self._wait_for_clock(float(self.scene_info.get("t_s", 0.0)))
+            self._subs.append(rospy.Subscriber(EVALUATION_TOPIC, String, self._on_evaluation, queue_size=2,
+                                               tcp_nodelay=True))
         self._request = request
         self.robot = self._connect()
 
@@ -132,7 +134,7 @@ class RosTaskRig:
         if not self.served:
             return None
         stamp = min(a.joint_state().stamp_s for a in self.robot.arms.values())
-        deadline = time.monotonic() + EVALUATION_WAIT_S
+        deadline = time.monotonic() + (EVALUATION_WAIT_S if self._evaluation is not None else FIRST_EVALUATION_WAIT_S)
         with self._cond:
             while self._evaluation is None or self._evaluation["t_s"] < stamp - 1e-6:
                 left = deadline - time.monotonic()
