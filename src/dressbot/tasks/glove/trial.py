@@ -33,6 +33,7 @@ from dressbot.tasks.glove.primitives import (
 from dressbot.tasks.glove.scenario import Scenario, sample_fig5, sample_misplaced, sample_table1
 from dressbot.tasks.glove.scoring import success
 from dressbot.tasks.glove.world import GloveWorld
+from dressbot.tasks.remote import NOT_SCORED
 
 log = logging.getLogger(__name__)
 METHODS = ("ours", "baseline_1", "baseline_2")
@@ -201,8 +202,9 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         info = {"sequence": world.log.sequence, "terminated": "perception"}
         world.event("perception_failed", str(exc))
     world.snapshot("final")
-    ok, errs = success(model, cfg.success_tol_m)
-    if stopped:
+    final = world.oracle.for_evaluation  # the world's glove (in process: ``model`` itself)
+    ok, errs = success(final, cfg.success_tol_m)
+    if stopped or not world.rig.scored:  # a real robot's glove is read by nobody (tasks/remote.py)
         ok = False
     seq = info.get("sequence", [])
     counts = {p.value: sum(1 for s in seq if s.get("primitive") == p.value) for p in Primitive}
@@ -213,12 +215,13 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         "terminated": info.get("terminated", ""),
         "backtracks": info.get("backtracks", 0),
         "errors_m": {k: round(v, 4) for k, v in errs.items()},
-        "final_contains": [list(c) for c in model.state.contains],
+        "final_contains": [list(c) for c in final.state.contains],
         "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2),
         "oracle_reads": world.oracle.counts(),
         "perception_fallbacks": _fallbacks(world),
         "garment_events": [[round(t, 3), n, d] for t, n, d in world.oracle.garment_events],
         "b2t_failed": sum(1 for s in seq if s.get("primitive") == "base_to_tip" and not s.get("ok")),
+        **({} if world.rig.scored else {"scored": NOT_SCORED}),
     }
     result = TrialResult(success=bool(ok), time_s=round(world.t, 3),
                          peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
@@ -239,8 +242,8 @@ def _config_from_params(params: dict[str, Any]) -> GloveTaskConfig:
     cfg = config_from_dict(GloveTaskConfig, cfg_over) if cfg_over else GloveTaskConfig()
     robot = params.get("robot")
     if robot is not None:
-        if robot not in ("sim", "kinematic"):
-            raise InputError(f"robot: {robot!r} is not one of 'sim', 'kinematic'")
+        if robot not in ("sim", "kinematic", "ros"):
+            raise InputError(f"robot: {robot!r} is not one of 'sim', 'kinematic', 'ros'")
         cfg = replace(cfg, robot_backend=robot)
     return cfg
 
@@ -279,10 +282,11 @@ def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> Tr
     trace = {"t_s": world.log.t_s[::5], "visual_error_m": world.log.visual_error_m[::5],
              "force_left_n": world.log.force_left_n[::5], "force_right_n": world.log.force_right_n[::5]}
     world.close()
+    final = world.oracle.for_evaluation  # the world's glove (in process: ``model`` itself)
     metrics = {**info, "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2), "trace": trace,
-               "final_contains": [list(c) for c in model.state.contains], "oracle_reads": world.oracle.counts(),
+               "final_contains": [list(c) for c in final.state.contains], "oracle_reads": world.oracle.counts(),
                "perception_fallbacks": _fallbacks(world)}
-    return TrialResult(success=bool(ok and model.state.contains[2] == (2,)), time_s=round(world.t, 3),
+    return TrialResult(success=bool(ok and final.state.contains[2] == (2,)), time_s=round(world.t, 3),
                        peak_force_n={k: round(v, 2) for k, v in world.log.peak_true_n.items()},
                        events=list(world.log.events), metrics=metrics)
 
