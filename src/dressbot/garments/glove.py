@@ -67,11 +67,17 @@ class GloveHand:
         fingers: capsules thumb..little; ``base`` = knuckle (MCP; thumb: CMC), ``tip`` = fingertip.
         R_world_hand: (3, 3) hand frame of Fig. 3(b) as columns x (lateral), y (palm normal, towards the
             back of the hand), z (along the hand, wrist -> fingertips).
+        section_m: the hand's cross-section along the root axis as rows ``(root depth s, extent towards
+            -x, extent towards +x)`` [m] (depth from the fingertip line, increasing towards the wrist;
+            extents from the root axis, both positive), sorted by depth: how far the hand's geometry
+            reaches sideways at each depth (the flat, spread hand is ~2 x 40-80 mm wide where the root
+            capsule's girth-equivalent radius is 31 mm). Empty: the root capsule's circle.
     """
 
     root: BodyCapsule
     fingers: tuple[BodyCapsule, ...]
     R_world_hand: tuple[tuple[float, float, float], ...]
+    section_m: tuple[tuple[float, float, float], ...] = ()
 
     def validate(self) -> None:
         if len(self.fingers) != N_FINGERS:
@@ -80,6 +86,15 @@ class GloveHand:
     @property
     def R(self) -> F64:
         return np.asarray(self.R_world_hand, dtype=float)
+
+    def section_extents_m(self, depth_m: float) -> tuple[float, float]:
+        """How far the hand reaches from the root axis towards -x and +x at root depth ``depth_m`` [m]
+        (linear between the rows of ``section_m``, held beyond them; the root radius without rows)."""
+        if not self.section_m:
+            r = self.root.radius_m
+            return r, r
+        tab = np.asarray(self.section_m, dtype=float)
+        return (float(np.interp(depth_m, tab[:, 0], tab[:, 1])), float(np.interp(depth_m, tab[:, 0], tab[:, 2])))
 
     def root_coordinate(self, point: F64) -> float:
         """Depth of ``point`` along the root axis from the fingertip line [m]."""
@@ -132,6 +147,10 @@ class GloveParams:
             ``mu (glove weight + palm tension + the fit normal forces of the glove fingers on the hand
             fingers they contain)`` (the palm and the glove fingers are dragged sideways over the hand)
             [-]; 1 = that Coulomb estimate.
+        cuff_slack_m: how far the relaxed cuff's sides stand off the hand's sides [m]: the wrist opening
+            follows the hand's flat cross-section (``GloveHand.section_m``), its two lateral edges at the
+            hand's extent plus this slack (fabric thickness ~1 mm and a little air). Our choice (issue 12,
+            2026-12-22): 3 mm.
         resettle_fraction: when the fabric resettles after a backtrack (the palm slack), the fraction of
             a free glove finger opening's advance beyond the palm's taut finger line that springs back
             [-]: a jammed fingertip stretches the finger-line fabric (``k_jam``), and with the palm slack
@@ -157,6 +176,7 @@ class GloveParams:
     fold_stiffness_n_per_m: float = 100.0
     fold_friction_scale: float = 1.0
     resettle_fraction: float = 1.0
+    cuff_slack_m: float = 0.003
 
     def validate(self) -> None:
         check_positive(self.cuff_rest_radius_m, "GloveParams.cuff_rest_radius_m")
@@ -168,6 +188,7 @@ class GloveParams:
         check_in_range(self.fold_stiffness_n_per_m, "GloveParams.fold_stiffness_n_per_m", 0.0, 1e5)
         check_in_range(self.fold_friction_scale, "GloveParams.fold_friction_scale", 0.0, 100.0)
         check_in_range(self.resettle_fraction, "GloveParams.resettle_fraction", 0.0, 1.0)
+        check_in_range(self.cuff_slack_m, "GloveParams.cuff_slack_m", 0.0, 0.05)
 
 
 @dataclass
@@ -301,6 +322,20 @@ class GloveModel:
     def wrist_opening(self) -> F64:
         """c_11 [m]."""
         return self.root_point(self.state.root_depth_m)
+
+    def rim_half_widths_m(self, depth_m: float) -> tuple[float, float]:
+        """Reach of the wrist opening's two lateral edges from the root axis towards -x and +x [m] when
+        the opening sits at root depth ``depth_m``: the hand's section there plus ``cuff_slack_m``."""
+        neg, pos = self.hand.section_extents_m(depth_m)
+        slack = self.params.cuff_slack_m
+        return neg + slack, pos + slack
+
+    def rim_edges(self) -> F64:
+        """(2, 3) the wrist opening's two lateral edges [m], rows -x then +x of the hand frame: where two
+        grippers hold it from opposite sides (seed 000 §III-C, pulling)."""
+        neg, pos = self.rim_half_widths_m(self.state.root_depth_m)
+        c, x = self.wrist_opening(), self._lat_x
+        return np.stack([c - neg * x, c + pos * x])
 
     def palm_tip(self) -> F64:
         """c_12: far end of the glove palm, the centre of its finger line (where the index..little
@@ -448,6 +483,9 @@ class GloveModel:
         theta = self.fold_angle_rad
         r_fingers, _ = self.resistance_n()
         g = grasps.mean(axis=0)
+        # the opening is the hand's flat section, centred between its edges, not on the root axis
+        neg_g, pos_g = self.rim_half_widths_m(project_on_capsule(g, self.hand.root).depth_m)
+        g = g - 0.5 * (pos_g - neg_g) * self._lat_x
         if project_on_capsule(g, self.hand.root).depth_m < st.root_depth_m:
             # pushed back: a jammed fingertip does not resist the finger line moving back off it
             r_fingers -= float(self.jam_n().sum())
@@ -476,11 +514,14 @@ class GloveModel:
         axial = k_a * e if e > 0 else max(k_a * e, -res.required_force_n)
         forces = np.zeros((2, 3))
         for a in range(2):
-            lat = project_on_capsule(grasps[a], self.hand.root).lateral
-            # each gripper holds one side of the opening: lateral offset beyond the cuff radius stretches it
+            proj = project_on_capsule(grasps[a], self.hand.root)
+            lat = proj.lateral
+            # each gripper holds one side of the opening: lateral offset beyond that side's edge stretches it
             rad = float(np.linalg.norm(lat))
+            neg, pos = self.rim_half_widths_m(proj.depth_m)
+            edge = pos if float(lat @ self._lat_x) >= 0.0 else neg
             lat_f = np.zeros(3) if rad < 1e-9 else -self.cuff.lateral_stiffness_n_per_m * max(
-                0.0, rad - self.hand.root.radius_m) * lat / rad
+                0.0, rad - edge) * lat / rad
             forces[a] = -0.5 * axial * axis + lat_f
         return PullStep(forces, res.required_force_n, new > old + 1e-9, theta)
 

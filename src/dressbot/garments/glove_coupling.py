@@ -5,7 +5,7 @@ with each gripper's pose, velocity and whether it is closed; the coupling return
 applies to each gripper. A task changes the glove only by moving and closing grippers:
 
 * **Grasping.** When a gripper closes, it takes hold of the nearest graspable glove feature within
-  :attr:`GloveCoupling.GRASP_RADIUS_M` of its grasp point: the rim of the wrist opening (the cuff), the
+  :attr:`GloveCoupling.GRASP_RADIUS_M` of its grasp point: one of the two lateral edges of the wrist opening (the cuff; :meth:`GloveModel.rim_edges`), the
   glove palm's far end ``c_12``, or a glove finger's fabric, the distal half of the segment from its
   opening ``c_i1`` to its tip ``c_i2`` (the proximal half is the palm's edge at the finger line); nothing
   in reach is a closed, empty gripper; where two glove fingers' fabric overlaps there (within
@@ -62,11 +62,15 @@ class _Gripper(Protocol):
 class GloveGrasp(NamedTuple):
     """A glove feature held by a gripper: ``feature`` is ``"cuff"``, ``"palm_end"`` or ``"fingertip"``;
     ``finger`` is the glove finger of a fingertip grasp (else -1); ``distance_m`` how far from the grasp
-    point the feature was when the gripper closed [m]."""
+    point the feature was when the gripper closed [m]; ``above_m`` how far the grasp point was above the
+    feature along the hand's dorsal axis then [m]: a gripper that takes the glove's palm end or a glove
+    fingertip from above holds the fabric on the back of the hand (palm end) or on top of the finger,
+    above the skeleton point that stands for it, and moves that point as if it were ``above_m`` lower."""
 
     feature: str
     finger: int
     distance_m: float
+    above_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -175,19 +179,18 @@ class GloveCoupling:
     # ------------------------------------------------------------------ grasps and modes
     def _classify(self, p: F64) -> GloveGrasp | None:
         m = self.model
-        c11 = m.wrist_opening()
-        axis = m.hand.root.axis
-        rel = p - c11
-        along = float(rel @ axis)
-        radial = float(np.linalg.norm(rel - along * axis))
-        cands = [GloveGrasp(CUFF, -1, float(np.hypot(along, radial - m.cuff.rest_radius_m))),
-                 GloveGrasp(PALM_END, -1, float(np.linalg.norm(p - m.palm_tip())))]
+        # the cuff is held at one of its two lateral edges (the opening follows the hand's flat section)
+        cuff_d = float(np.min(np.linalg.norm(m.rim_edges() - p, axis=1)))
+        up = m.hand.R[:, 1]
+        c12 = m.palm_tip()
+        cands = [GloveGrasp(CUFF, -1, cuff_d),
+                 GloveGrasp(PALM_END, -1, float(np.linalg.norm(p - c12)), max(0.0, float((p - c12) @ up)))]
         tips = [m.finger_tip(i) for i in range(N_FINGERS)]
         seg = [_point_segment_distance(p, 0.5 * (m.opening_centre(i) + tips[i]), tips[i]) for i in range(N_FINGERS)]
         # glove fingers whose fabric overlaps within the gripper's reach: the one whose tip it closed at
         near = [i for i in range(N_FINGERS) if seg[i] <= min(seg) + self.OVERLAP_M]
         i = min(near, key=lambda k: float(np.linalg.norm(p - tips[k])))
-        cands.append(GloveGrasp(FINGERTIP, i, seg[i]))
+        cands.append(GloveGrasp(FINGERTIP, i, seg[i], max(0.0, float((p - tips[i]) @ up))))
         best = min(cands, key=lambda g: g.distance_m)
         return best if best.distance_m <= self.GRASP_RADIUS_M else None
 
@@ -237,7 +240,9 @@ class GloveCoupling:
         m = self.model
         axis = m.hand.root.axis
         wrist = m.hand.root.base_array
-        p = np.asarray(grippers[roles[1]].p_world_m, dtype=float)
+        held = self._grasp[roles[1]]
+        assert held is not None
+        p = np.asarray(grippers[roles[1]].p_world_m, dtype=float) - held.above_m * m.hand.R[:, 1]
         # the grasped far end sets the fold; the palm stretches along the axis
         lateral = (p - wrist) - float((p - wrist) @ axis) * axis
         stretch = (m.state.root_depth_m - m.hand.root_coordinate(p)) - float(m.palm_length_m[2])
@@ -255,6 +260,7 @@ class GloveCoupling:
         base, tip = (np.asarray(grippers[a].p_world_m, dtype=float) for a in roles)
         grasp = self._grasp[roles[1]]
         assert grasp is not None
+        tip = tip - grasp.above_m * m.hand.R[:, 1]
         i = grasp.finger
         if self.manipulation is None:
             slack = float(self._rng.uniform(*self.slack_range))

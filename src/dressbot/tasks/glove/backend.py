@@ -51,8 +51,11 @@ BASE_POS_M = (0.0, 0.0, 0.93)
 CAMERA_NAME = "glove_torso"
 #: gripper pointing down (tip z axis along world -z) at the start
 R_WORLD_GRIPPER_DOWN = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
-#: yaw candidates of the start orientation about the vertical [deg]
-START_YAWS_DEG = (0.0, 90.0, 180.0, -90.0)
+#: yaw candidates of the start orientation about the vertical [deg]: +-90 deg turns the jaw axis (the
+#: gripper's y, world -y at yaw 0) along the hand (world x), so the open jaws (+-46 mm) stay beside the
+#: hand at a wrist grasp and above a finger at a fingertip grasp; across the hand they reached over the
+#: outer fingers (issue 12)
+START_YAWS_DEG = (90.0, -90.0)
 
 
 @dataclass
@@ -82,11 +85,9 @@ def kinematic_tracking(config: RobotModelConfig) -> KinematicTracking:
 def _scene(hand: GloveHand, view: PinholeView | None, config: GloveTaskConfig, seed: int) -> World:
     b = SceneBuilder(timestep_s=0.002, floor=False)
     b.add_robot("baxter", pos=BASE_POS_M)
-    # the hand does not collide yet: the reduced-order cuff is a circle (radius ~31 mm) while the hand is
-    # flat (~42 mm half-breadth), so the wrist grasp points lie over the outer fingers and every approach
-    # presses the grippers' fingers into the hand's (13.5-20 N, > the 15 N stop, seeds 0-4, all methods);
-    # the cuff must follow the hand's cross-section and the approach come from above first (docs/glove.md)
-    b.add_body_xml(shared_hand(hand.root.base_array, hand.R).mjcf(collisions=False))
+    # the hand collides (issue 12): the wrist grasps sit beside the hand's flat section and every grasp
+    # comes down from above (tasks/glove/world.py); hand_collisions=False is the visual-only ablation
+    b.add_body_xml(shared_hand(hand.root.base_array, hand.R).mjcf(collisions=config.hand_collisions))
     b.add_body_xml(capsule_proxies_xml(proxy_rgba()))
     b.safety = SafetyConfig(force_limit_n=config.robot.safety_force_n)
     b.wrench = WrenchEstimatorConfig(deadband_n=config.robot.deadband_n)

@@ -153,3 +153,6 @@ class GloveTaskConfig:
     image_height: int = 360
     render_scale: float = 0.5
     baseline2_check_hz: float = 2.0
+    #: the hand's geoms collide with the robot (gripper-hand contact enters the joint torques, the wrench
+    #: estimate and the safety monitor); False: visual only (the ablation before issue 12)
+    hand_collisions: bool = True

@@ -48,6 +48,12 @@ ENTRY_SEEN_FRAMES = 2
 FEATURE_GATE_M = 0.03
 OPENING_CLEARANCE_M = 0.005  # opening object half-width beyond the glove finger radius [m]
 PRE_GOAL_M = 0.015  # the planned path ends this far beyond the target fingertip, on its axis [m]
+#: grasps on top of the hand come down to this height above the skeleton point they take (hand frame y)
+#: [m]: the glove's palm end onto the glove's back (palm box half-thickness 15 mm + 5 mm), a glove
+#: fingertip onto the top of the finger (finger radius <= 10 mm + 5 mm); the open jaws span +-51 mm along
+#: the hand there, so at the axis height they pressed into the fingers (issue 12; our choice)
+PALM_END_GRASP_HEIGHT_M = 0.02
+FINGERTIP_GRASP_HEIGHT_M = 0.015
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
 BACKTRACK_SETTLE_S = 1.0
 
@@ -86,16 +92,15 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         world.release()
         world.grasp(world.wrist_grasp_points(c11_perceived))
         world.mode = "pull"
-    start = {a: world.tip(a) for a in ARMS}
-    goal = world.wrist_grasp_points(world.hand.root.base_array)
-    dist = max(float(np.linalg.norm(goal[a] - start[a])) for a in ARMS)
-    T = dist / c.pull_speed_m_s
+    path = _HeldOpeningPath(world, float(world.hand.root.length_m))
+    goal = path(1.0)
+    T = path.distance_m / c.pull_speed_m_s
     t_start = world.t
     k = 0
     recent: list[float] = []
     while True:
         tau = min(1.0, (world.t - t_start) / max(T, 1e-6))
-        _move_held_opening(world, {a: start[a] + tau * (goal[a] - start[a]) for a in ARMS})
+        _move_held_opening(world, path(tau))
         k += 1
         if tau >= 1.0 and all(np.linalg.norm(goal[a] - world.tip(a)) < REACHED_M for a in ARMS):
             return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
@@ -110,6 +115,36 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
             return PrimitiveOutcome("pulling", "wrist", False, "timeout", world.t - t0)
 
 
+class _HeldOpeningPath:
+    """Where the two grasps holding the wrist opening go as the opening moves along the hand.
+
+    The opening's centre moves along the root axis at constant speed (seed 000 §III-C: linear, constant
+    velocity); sideways each grasp follows the hand's outline (:meth:`GloveWorld.wrist_grasp_points` at
+    the centre's depth), so its jaws stay beside the hand where the hand is wider or narrower than at
+    the start (a straight line from the knuckles to the wrist cut through the little finger). The grasps'
+    offset from those points at the start fades out along the way. Our choice (issue 12).
+    """
+
+    def __init__(self, world: GloveWorld, goal_depth_m: float) -> None:
+        self.world = world
+        root = world.hand.root
+        self.start = {a: world.tip(a) for a in ARMS}
+        self.s0 = float(world.hand.root_coordinate(0.5 * (self.start["left"] + self.start["right"])))
+        self.s1 = goal_depth_m
+        on_axis = world.wrist_grasp_points(root.point_at_depth(self.s0))
+        self.offset = {a: self.start[a] - on_axis[a] for a in ARMS}
+        self.distance_m = abs(self.s1 - self.s0)
+
+    def __call__(self, tau: float) -> dict[str, F64]:
+        c = self.world.hand.root.point_at_depth(self.s0 + tau * (self.s1 - self.s0))
+        pts = self.world.wrist_grasp_points(c)
+        return {a: pts[a] + (1.0 - tau) * self.offset[a] for a in ARMS}
+
+
+def _held_opening_path(world: GloveWorld, goal_depth_m: float) -> _HeldOpeningPath:
+    return _HeldOpeningPath(world, goal_depth_m)
+
+
 def _move_held_opening(world: GloveWorld, p_desired: dict[str, F64]) -> None:
     """One control step of both arms holding the wrist opening towards ``p_desired`` [m], eq. (1)."""
     for a in ARMS:
@@ -121,13 +156,13 @@ def backtrack(world: GloveWorld, distance_m: float) -> None:
     """Move both grasps back (towards the fingertips) by ``distance_m`` with eq. (1), then hold them still
     while the fabric settles (the world's glove resettles its free fingers after the backward move)."""
     c = world.cfg.control
-    axis = world.hand.root.axis
-    start = {a: world.tip(a) for a in ARMS}
+    s_now = float(world.hand.root_coordinate(0.5 * (world.tip("left") + world.tip("right"))))
+    path = _HeldOpeningPath(world, s_now - distance_m)
     T = distance_m / c.pull_speed_m_s
     t0 = world.t
     while world.t - t0 < T + BACKTRACK_SETTLE_S:
         tau = min(1.0, (world.t - t0) / T)
-        _move_held_opening(world, {a: start[a] - tau * distance_m * axis for a in ARMS})
+        _move_held_opening(world, path(tau))
 
 
 def angle_alignment(world: GloveWorld, c11: F64, c12: F64) -> PrimitiveOutcome:
@@ -140,8 +175,11 @@ def angle_alignment(world: GloveWorld, c11: F64, c12: F64) -> PrimitiveOutcome:
     else:
         world.open_gripper("right")
     world.mode = "angle"
-    world.grasp({"right": c12})
-    wrist = world.hand.root.base_array
+    # from above, onto the glove's back (the palm end lies on the hand axis, between the fingers)
+    world.grasp({"right": c12 + PALM_END_GRASP_HEIGHT_M * world.hand.R[:, 1]})
+    # eq. (2)'s local frame: the hand frame with its origin raised to the grasp height, so that
+    # p_x,d = p_y,d = 0 keeps the gripper over the hand axis on the glove's back, not in the hand
+    wrist = world.hand.root.base_array + PALM_END_GRASP_HEIGHT_M * world.hand.R[:, 1]
     left_hold = world.tip("left")
     # seed 000, eq. (2): V_local = K [p_x,d - p_x, p_y,d - p_y, f_z,d - f_z] with p_x,d = p_y,d = 0 (hand frame)
     eq2 = HybridForcePosition(gain_position_per_s=c.k_angle_position_per_s,
@@ -289,7 +327,8 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     c = world.cfg.control
     t0 = world.t
     world.release()
-    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"], "right": c_i2})
+    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"],
+                        "right": c_i2 + FINGERTIP_GRASP_HEIGHT_M * world.hand.R[:, 1]})
     world.mode = "finger"
     name = NAMES[finger + 1]
     if not held:
@@ -311,7 +350,8 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     period = max(1, int(round(c.rate_hz / c.feature_rate_hz)))
     xi, from_image = np.asarray(c_i1, dtype=float).copy(), True
     # the fabric between the fingertip grasp and the opening, as perceived when the grasps closed
-    length_m = float(np.linalg.norm(world.tip("right") - xi))
+    down = FINGERTIP_GRASP_HEIGHT_M * world.hand.R[:, 1]  # the held fabric lies this far below the grasp point
+    length_m = float(np.linalg.norm(world.tip("right") - down - xi))
     seen_over = 0
     reason, ok = "timeout", False
     k = 0
@@ -321,7 +361,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
             break
         if k % period == 0:
             new = perception.opening_feature(finger)
-            predicted = opening_from_grasps(world.tip("left"), world.tip("right"), length_m)
+            predicted = opening_from_grasps(world.tip("left"), world.tip("right") - down, length_m)
             if new is not None and world.cfg.perception == "ground_truth":
                 new = new + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
             elif new is not None and float(np.linalg.norm(new - predicted)) > FEATURE_GATE_M:
@@ -339,7 +379,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 reason, ok = "opening perceived over its fingertip", True
                 break
         elif not from_image:  # between frames the proprioceptive estimate follows the grasps
-            xi = opening_from_grasps(world.tip("left"), world.tip("right"), length_m)
+            xi = opening_from_grasps(world.tip("left"), world.tip("right") - down, length_m)
         k += 1
         while idx < len(wps) - 1 and np.linalg.norm(wps[idx] - xi) < c.waypoint_tol_m:
             idx += 1

@@ -47,6 +47,16 @@ REACHED_M = 0.004
 #: eq. (1) gain and speed cap of free-space moves, relative to the pulling gain and the approach speed
 FREE_GAIN_FACTOR = 4.0
 FREE_SPEED_FACTOR = 2.0
+#: Baxter's open jaws reach this far from the grasp point along the jaw axis, which the start orientation
+#: puts along the hand (robots/baxter.py: 40 mm travel + 6 mm offset + 5 mm half-thickness) [m]
+JAW_REACH_ALONG_M = 0.051
+#: a wrist grasp point lies this far beside the hand: a jaw's half-width across the jaw axis (8 mm,
+#: robots/baxter.py) and 4 mm of clearance (our choice, issue 12) [m]
+GRASP_STANDOFF_M = 0.012
+#: grasps approach from this far above their grasp point (the hand's dorsal direction), then descend
+#: straight down onto it, so the jaws come down beside the hand, not across it (seed 000 Fig. 3; our
+#: choice of height: the hand's thickness, ~30 mm, and a margin) [m]
+APPROACH_HEIGHT_M = 0.06
 
 
 class GloveWorld:
@@ -211,8 +221,11 @@ class GloveWorld:
     def grasp(self, targets: dict[str, F64], timeout_s: float = 8.0) -> bool:
         """Approach the given grasp points [m] (eq. (1)), close the grippers, wait the closing time.
 
-        Returns whether every gripper holds fabric (``GraspStatus.HOLDING``); a miss is logged.
+        Returns whether every gripper holds fabric (``GraspStatus.HOLDING``); a miss is logged. The
+        grippers first go to :data:`APPROACH_HEIGHT_M` above their targets, then descend onto them.
         """
+        up = APPROACH_HEIGHT_M * self.hand.R[:, 1]
+        self.move_free({a: p + up for a, p in targets.items()}, timeout_s)
         self.move_free(targets, timeout_s)
         for a in targets:
             self.arms[a].close_gripper()
@@ -240,10 +253,18 @@ class GloveWorld:
 
     # ------------------------------------------------------------ frames and geometry
     def wrist_grasp_points(self, c11: F64) -> dict[str, F64]:
-        """The two grasp points on the wrist opening's rim around its centre ``c11`` [m] (nominal cuff radius)."""
-        x = self.hand.R[:, 0]
-        r = self.perception.cuff_radius_m
-        return {"left": c11 + r * x, "right": c11 - r * x}
+        """The two grasp points on the wrist opening's lateral edges, the opening centred at ``c11`` [m].
+
+        The opening follows the hand's flat section, so each edge lies beside the hand: the grasp point is
+        the hand's reach on that side (``GloveHand.section_m``; the largest over the depths the open
+        jaws span, :data:`JAW_REACH_ALONG_M` either way along the hand) plus :data:`GRASP_STANDOFF_M`.
+        """
+        hand = self.hand
+        x = hand.R[:, 0]
+        s = hand.root_coordinate(c11)
+        depths = s + np.linspace(-JAW_REACH_ALONG_M, JAW_REACH_ALONG_M, 21)
+        reach = np.array([hand.section_extents_m(float(d)) for d in depths]).max(axis=0)
+        return {"left": c11 + (reach[1] + GRASP_STANDOFF_M) * x, "right": c11 - (reach[0] + GRASP_STANDOFF_M) * x}
 
     def hand_local(self, v_world: F64) -> F64:
         return self.hand.R.T @ v_world
