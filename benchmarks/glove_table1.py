@@ -60,6 +60,16 @@ def counts(recs: list[dict[str, Any]], key: str) -> str:
     return ", ".join(f"{k} {v}" for k, v in tot.items() if v) or "0"
 
 
+def contacts(recs: list[dict[str, Any]], method: str) -> str:
+    """The trials' peak robot-hand contact forces (MuJoCo contacts; issue 12): max / median, and how many
+    trials reached the caught threshold (5 N) and the safety stop (15 N)."""
+    peaks = sorted(float(r["metrics"].get("peak_robot_hand_contact_n", 0.0)) for r in recs if r["method"] == method)
+    if not peaks:
+        return "-"
+    med = peaks[len(peaks) // 2] if len(peaks) % 2 else 0.5 * (peaks[len(peaks) // 2 - 1] + peaks[len(peaks) // 2])
+    return (f"{peaks[-1]:.1f} / {med:.1f}, {sum(p > 5.0 for p in peaks)} / {sum(p > 15.0 for p in peaks)}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("what", choices=["table", "sensitivity"])
@@ -80,6 +90,10 @@ def main() -> None:
         print(f"\n| method | dev seeds {a.dev} | held-out seeds {a.held_out} |\n|---|---|---|")
         for m in METHODS:
             print(f"| {m} | {summary(dev, m)} | {summary(held, m)} |")
+        print(f"\n| method | robot-hand contact, dev: peak max / median [N], trials > 5 N / > 15 N | held-out |"
+              "\n|---|---|---|")
+        for m in METHODS:
+            print(f"| {m} | {contacts(dev, m)} | {contacts(held, m)} |")
         for name, recs in (("dev", dev), ("held-out", held)):
             print(f"\n{name}: perception fallbacks: {counts(recs, 'perception_fallbacks')}; "
                   f"oracle reads: {counts(recs, 'oracle_reads')}")

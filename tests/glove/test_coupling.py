@@ -32,9 +32,8 @@ def _coupling(seed: int = 0, scen=sample_table1) -> GloveCoupling:
 
 
 def _rim(c: GloveCoupling) -> tuple[np.ndarray, np.ndarray]:
-    m = c.model
-    x = HAND.R[:, 0] * m.cuff.rest_radius_m
-    return m.wrist_opening() + x, m.wrist_opening() - x
+    neg, pos = c.model.rim_edges()  # the wrist opening's two lateral edges (-x, +x)
+    return pos, neg
 
 
 def test_a_closing_gripper_holds_the_nearest_glove_feature_in_reach():

@@ -201,6 +201,10 @@ class KinematicSimulatorAccess:
     def true_external_force(self, arm: str) -> F64:
         return self._robot.arm(arm).external_force
 
+    def person_contact_force_n(self, arm: str) -> float:
+        """0: the kinematic arms pass through people (no contact model)."""
+        return 0.0
+
     def set_joint_positions(self, positions: Mapping[str, float]) -> None:
         if self.world is None:
             raise InputError("this kinematic robot has no scene to pose")

@@ -55,6 +55,10 @@ class SimulatorAccess:
         """The true external force (3,) [N] on ``arm``'s grasp point (oracle; not on a real robot)."""
         return self._robot.arm(arm).external_force
 
+    def person_contact_force_n(self, arm: str) -> float:
+        """Contact force [N] between ``arm`` and the people in the world now (oracle; MuJoCo contacts)."""
+        return self._robot.arm(arm).person_contact_force_n()
+
     def set_joint_positions(self, positions: Mapping[str, float]) -> None:
         """Pose scene joints kinematically (people, mannequins) [rad or m]."""
         self.world.set_joint_positions(positions)

@@ -717,6 +717,25 @@ class SimArm:
         c = self.estimator.config
         return tau + c.model_error_nm(self.jacobian(), d.qvel[i], d.qfrc_gravcomp[i])
 
+    def person_contact_force_n(self) -> float:
+        """Sum of the contact force magnitudes [N] between this arm (links, gripper) and the people now
+        (MuJoCo's contact forces of the last step; truth for evaluation, not a sensor)."""
+        d = self.world.data
+        n = int(d.ncon)
+        if n == 0 or not self.world._person_geoms:
+            return 0.0
+        g = d.contact.geom[:n]
+        b = self.world.model.geom_bodyid[g]
+        mine = np.isin(b, self._bodies)
+        regions = self.world._geom_region
+        f6 = np.zeros(6)
+        total = 0.0
+        for k, s in zip(*np.nonzero(mine), strict=True):
+            if int(g[k, 1 - s]) in regions:
+                mujoco.mj_contactForce(self.world.model, d, int(k), f6)
+                total += float(np.linalg.norm(f6[:3]))
+        return total
+
     def person_contact_regions(self) -> tuple[str, ...]:
         """ISO/TS 15066 body regions of the people this arm (any of its links or its gripper) touches now."""
         d = self.world.data

@@ -215,6 +215,8 @@ def run_trial(method: str, scenario: Scenario, seed: int, config: GloveTaskConfi
         "errors_m": {k: round(v, 4) for k, v in errs.items()},
         "final_contains": [list(c) for c in model.state.contains],
         "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2),
+        "peak_robot_hand_contact_n": round(world.peak_robot_hand_contact_n, 2),
+        "peak_robot_hand_contact_t_s": round(world.peak_robot_hand_contact_t_s, 2),
         "oracle_reads": world.oracle.counts(),
         "perception_fallbacks": _fallbacks(world),
         "garment_events": [[round(t, 3), n, d] for t, n, d in world.oracle.garment_events],
@@ -279,7 +281,8 @@ def run_fig5(method: str, scen: Scenario, seed: int, cfg: GloveTaskConfig) -> Tr
     trace = {"t_s": world.log.t_s[::5], "visual_error_m": world.log.visual_error_m[::5],
              "force_left_n": world.log.force_left_n[::5], "force_right_n": world.log.force_right_n[::5]}
     world.close()
-    metrics = {**info, "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2), "trace": trace,
+    metrics = {**info, "peak_hand_contact_n": round(world.oracle.peak_hand_contact_n, 2),
+               "peak_robot_hand_contact_n": round(world.peak_robot_hand_contact_n, 2), "trace": trace,
                "final_contains": [list(c) for c in model.state.contains], "oracle_reads": world.oracle.counts(),
                "perception_fallbacks": _fallbacks(world)}
     return TrialResult(success=bool(ok and model.state.contains[2] == (2,)), time_s=round(world.t, 3),

@@ -105,6 +105,10 @@ class GloveWorld:
         self._forces: dict[str, deque[F64]] = {a: deque(maxlen=DECISION_FORCE_SAMPLES) for a in ARMS}
         #: what the task is doing with the glove ("free", "pull", "angle", "finger"): its own intent
         self.mode = "free"
+        #: largest robot-hand contact force so far (MuJoCo's contacts, simulator truth for the record) [N]
+        #: and when [s]
+        self.peak_robot_hand_contact_n = 0.0
+        self.peak_robot_hand_contact_t_s = 0.0
         #: optional episode recorder (``tasks.glove.episode.GloveEpisode``): step(world) after every tick
         self.recorder: Any = None
 
@@ -128,6 +132,9 @@ class GloveWorld:
         fl = float(np.linalg.norm(sim.true_external_force(BAXTER_ARM["left"])))
         fr = float(np.linalg.norm(sim.true_external_force(BAXTER_ARM["right"])))
         self.log.sample(self.t, fl, fr, visual_error_m)
+        contact = max(sim.person_contact_force_n(BAXTER_ARM[a]) for a in ARMS)
+        if contact > self.peak_robot_hand_contact_n:
+            self.peak_robot_hand_contact_n, self.peak_robot_hand_contact_t_s = contact, self.t
         if self.recorder is not None:
             self.recorder.step(self)
 
