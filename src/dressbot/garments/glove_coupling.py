@@ -111,6 +111,9 @@ class GloveCoupling:
     #: glove fingers' fabric within this distance of the nearest one overlaps at the grasp point; the
     #: gripper then holds the one whose tip is nearest (it closed at a tip) [m]
     OVERLAP_M = 0.005
+    #: a gripper closing above the glove's palm end or a glove fingertip takes the fabric lying on the back
+    #: of the hand or the finger up to this far below its grasp point: the palm's thickness (2 x 15 mm) [m]
+    ABOVE_M = 0.03
     #: the opening held at the cuff must have moved back this far before the fabric resettles [m]
     RELAX_BACKTRACK_M = 0.02
 
@@ -182,15 +185,20 @@ class GloveCoupling:
         # the cuff is held at one of its two lateral edges (the opening follows the hand's flat section)
         cuff_d = float(np.min(np.linalg.norm(m.rim_edges() - p, axis=1)))
         up = m.hand.R[:, 1]
-        c12 = m.palm_tip()
-        cands = [GloveGrasp(CUFF, -1, cuff_d),
-                 GloveGrasp(PALM_END, -1, float(np.linalg.norm(p - c12)), max(0.0, float((p - c12) @ up)))]
+
+        def from_above(point: F64) -> tuple[float, float]:
+            """Distance to ``point`` after the fabric over it (up to ``ABOVE_M`` above) and that height."""
+            above = float(np.clip((p - point) @ up, 0.0, self.ABOVE_M))
+            return float(np.linalg.norm(p - point - above * up)), above
+
+        cands = [GloveGrasp(CUFF, -1, cuff_d), GloveGrasp(PALM_END, -1, *from_above(m.palm_tip()))]
         tips = [m.finger_tip(i) for i in range(N_FINGERS)]
         seg = [_point_segment_distance(p, 0.5 * (m.opening_centre(i) + tips[i]), tips[i]) for i in range(N_FINGERS)]
         # glove fingers whose fabric overlaps within the gripper's reach: the one whose tip it closed at
         near = [i for i in range(N_FINGERS) if seg[i] <= min(seg) + self.OVERLAP_M]
         i = min(near, key=lambda k: float(np.linalg.norm(p - tips[k])))
-        cands.append(GloveGrasp(FINGERTIP, i, seg[i], max(0.0, float((p - tips[i]) @ up))))
+        d_tip, above_tip = from_above(tips[i])
+        cands.append(GloveGrasp(FINGERTIP, i, min(seg[i], d_tip), above_tip))
         best = min(cands, key=lambda g: g.distance_m)
         return best if best.distance_m <= self.GRASP_RADIUS_M else None
 

@@ -176,7 +176,7 @@ def angle_alignment(world: GloveWorld, c11: F64, c12: F64) -> PrimitiveOutcome:
         world.open_gripper("right")
     world.mode = "angle"
     # from above, onto the glove's back (the palm end lies on the hand axis, between the fingers)
-    world.grasp({"right": c12 + PALM_END_GRASP_HEIGHT_M * world.hand.R[:, 1]})
+    world.grasp({"right": world.above_hand(c12, PALM_END_GRASP_HEIGHT_M)})
     # eq. (2)'s local frame: the hand frame with its origin raised to the grasp height, so that
     # p_x,d = p_y,d = 0 keeps the gripper over the hand axis on the glove's back, not in the hand
     wrist = world.hand.root.base_array + PALM_END_GRASP_HEIGHT_M * world.hand.R[:, 1]
@@ -328,7 +328,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     t0 = world.t
     world.release()
     held = world.grasp({"left": world.wrist_grasp_points(c11)["left"],
-                        "right": c_i2 + FINGERTIP_GRASP_HEIGHT_M * world.hand.R[:, 1]})
+                        "right": world.above_hand(c_i2, FINGERTIP_GRASP_HEIGHT_M)})
     world.mode = "finger"
     name = NAMES[finger + 1]
     if not held:

@@ -273,6 +273,13 @@ class GloveWorld:
         reach = np.array([hand.section_extents_m(float(d)) for d in depths]).max(axis=0)
         return {"left": c11 + (reach[1] + GRASP_STANDOFF_M) * x, "right": c11 - (reach[0] + GRASP_STANDOFF_M) * x}
 
+    def above_hand(self, p_world_m: F64, height_m: float) -> F64:
+        """``p_world_m`` (3,) [m] moved along the hand's dorsal axis to ``height_m`` above the hand's
+        plane (the root axis's; the open hand is flat): a grasp from above on the hand sets its height
+        from the hand, not from a perceived point's height (perception errs in height too)."""
+        y = self.hand.R[:, 1]
+        return p_world_m + (height_m - float((p_world_m - self.hand.root.base_array) @ y)) * y
+
     def hand_local(self, v_world: F64) -> F64:
         return self.hand.R.T @ v_world
 

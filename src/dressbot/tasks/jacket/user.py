@@ -52,7 +52,7 @@ def user_mjcf(body: UpperBody, p_world_robot_m: ArrayLike) -> str:
     # the seated user does not collide yet: on main after issue 16's jacket changes every trial's first arm
     # move presses the left gripper into the user (75 N at 1.76 s on seeds 0-5, naive, level 0; before them
     # seeds 3 and 4 stopped), so the arm motions must first keep clear of the user's body (issue 12)
-    return f'<body name="jacket_user" pos="{p[0]} {p[1]} {p[2]}">' + body.mjcf(collisions=False) + "</body>"
+    return f'<body name="jacket_user" pos="{p[0]} {p[1]} {p[2]}">' + body.mjcf(collisions=True) + "</body>"
 
 
 def arm_chain(body: UpperBody, q: F64, side: str = "right") -> list[BodyCapsule]:
