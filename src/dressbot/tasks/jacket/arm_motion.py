@@ -18,6 +18,9 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.control.ik import IKConfig, IKResult, solve_ik_for_robot
 from dressbot.control.trajectory import minimum_jerk
 from dressbot.core.errors import SafetyStop, UnreachableError
+from dressbot.humans import UpperBody
+from dressbot.robots.baxter import JOINTS as BAXTER_JOINTS
+from dressbot.sim.arm_geometry import ArmLinkDistance
 from dressbot.sim.interfaces import Robot
 from dressbot.tasks.jacket.plan import JacketPlan, PlanStep
 
@@ -32,6 +35,81 @@ LEFT_ADJUST_TRIES = 3
 Schedule = list[tuple[str, ...]]
 #: distance [m] between the arms' links at joint vectors (q_left, q_right)
 ArmDistance = Callable[[F64, F64], float]
+
+
+#: Baxter's link capsule radii s0 .. w2 (robots/baxter.py, 75 .. 40 mm): a link's centre line closer than
+#: its radius to the user touches them [m]
+ROBOT_LINK_RADII_M = tuple(j.radius_m for j in BAXTER_JOINTS)
+#: the gripper on the hand -> tip segment (robots/baxter.py): its box (half-diagonal 65 mm) on the first
+#: 25 mm, then the closed fingers (half-extent ~15 mm) [m, m, m]
+GRIPPER_BOX_RADIUS_M, GRIPPER_BOX_LENGTH_M, GRIPPER_FINGER_RADIUS_M = 0.065, 0.025, 0.015
+#: clearance the planned arm paths keep from the user's skin beyond the link radius [m] (our choice,
+#: issue 12: the joint path is checked on PATH_SAMPLES poses, between which a link moves up to ~5 cm)
+USER_CLEARANCE_M = 0.03
+#: a goal whose gripper comes closer than this to the user's skin is raised until it does not [m]: the
+#: "shoulder area" goals hold the jacket just above the shoulder (plan.PlanConfig), i.e. at the skin
+#: within the pose estimate's error, and a gripper pressed on the shoulder stops the robot (our choice,
+#: issue 12: the fabric's thickness and 5 mm)
+GOAL_SKIN_GAP_M = 0.01
+#: heights above a goal tried as the via point of a move that passes too close to the user [m]
+VIA_HEIGHTS_M = (0.15, 0.25, 0.35)
+#: a leg that leaves or reaches a pose closer to the user than USER_CLEARANCE_M may come this much closer
+#: than that pose on the way [m]
+VIA_TOLERANCE_M = 0.005
+#: robot link centre lines are sampled this densely for the clearance check [m]
+LINK_SAMPLE_M = 0.01
+
+
+class UserClearance:
+    """Distance between one arm's links and the user's body, planned against the user's collision
+    geometry (``UpperBody.posed_geoms``: the geoms that collide in the scene, robot frame).
+
+    Args:
+        links: the robot's link polylines (``ArmLinkDistance(robot, first_link=0)``).
+        body: the user; ``q``: their joint vector now (n_joints,) [rad].
+    """
+
+    def __init__(self, links: ArmLinkDistance, body: UpperBody, q: ArrayLike) -> None:
+        self.links = links
+        g = body.posed_geoms(np.asarray(q, dtype=float)[None])
+        kinds = np.array(g.kinds)
+        rnd = (kinds == "capsule") | (kinds == "sphere") | (kinds == "cylinder")
+        self._a, self._b, self._r = g.a_m[0, rnd], g.b_m[0, rnd], g.size_m[rnd, 0]
+        box = kinds == "box"
+        self._box_p, self._box_R, self._box_h = g.p_m[0, box], g.R[0, box], g.size_m[box]
+
+    def skin_distance(self, points_m: F64) -> F64:
+        """Distance (n,) [m] of points (n, 3) (robot frame) from the user's surface (< 0 inside)."""
+        P = np.asarray(points_m, dtype=float)
+        ab = self._b - self._a
+        t = np.clip(np.einsum("ngk,gk->ng", P[:, None] - self._a[None], ab) / np.maximum(
+            np.einsum("gk,gk->g", ab, ab), 1e-12)[None], 0.0, 1.0)
+        d_round = np.linalg.norm(P[:, None] - (self._a[None] + t[..., None] * ab[None]), axis=2) - self._r[None]
+        local = np.einsum("gkj,ngk->ngj", self._box_R, P[:, None] - self._box_p[None])
+        q = np.abs(local) - self._box_h[None]
+        outside = np.linalg.norm(np.maximum(q, 0.0), axis=2)
+        d_box = outside + np.minimum(q.max(axis=2), 0.0)
+        return np.concatenate([d_round, d_box], axis=1).min(axis=1)
+
+    def arm_distance(self, arm: str, q_rad: F64) -> float:
+        """Smallest gap [m] between ``arm``'s links at ``q_rad`` and the user's skin (< 0: overlap): the
+        link centre lines' distance minus their radii (:data:`ROBOT_LINK_RADII_M`; the gripper segment: its box, then
+        its fingers)."""
+        V = self.links.link_points({arm: q_rad})[arm]
+        pts, radii = [], []
+        for k, (a, b) in enumerate(zip(V[:-1], V[1:], strict=True)):
+            length = float(np.linalg.norm(b - a))
+            t = np.linspace(0.0, 1.0, max(2, int(length / LINK_SAMPLE_M) + 1))
+            pts.append(a + t[:, None] * (b - a))
+            if k == len(V) - 2:  # hand -> tip
+                radii.append(np.where(t * length <= GRIPPER_BOX_LENGTH_M, GRIPPER_BOX_RADIUS_M, GRIPPER_FINGER_RADIUS_M))
+            else:
+                radii.append(np.full(len(t), ROBOT_LINK_RADII_M[min(k, len(ROBOT_LINK_RADII_M) - 1)]))
+        return float((self.skin_distance(np.concatenate(pts)) - np.concatenate(radii)).min())
+
+    def path_distance(self, arm: str, q0: F64, q1: F64, samples: int = PATH_SAMPLES) -> float:
+        """Smallest link-skin distance [m] on the min-jerk joint path of ``arm`` from ``q0`` to ``q1``."""
+        return min(self.arm_distance(arm, q0 + minimum_jerk(s) * (q1 - q0)) for s in np.linspace(0.0, 1.0, samples))
 
 
 def gripper_down() -> F64:
@@ -127,10 +205,82 @@ class StepMotion(NamedTuple):
     schedule: Schedule
     path_min_distance_m: float
     rejected_m: tuple[float, ...]
+    #: joint via points (n,) [rad] the named arms go to first (together, one waypoint after the other),
+    #: above their start and goal, so that their paths keep USER_CLEARANCE_M from the user (empty:
+    #: straight to the goals)
+    via: tuple[dict[str, F64], ...] = ()
+    #: smallest planned link-skin gap per moving arm [m] (inf without a clearance check)
+    user_gap_m: float = float("inf")
+
+
+def lift_off_skin(robot: Robot, arm: str, q_goal: F64, clearance: UserClearance, config: IKConfig) -> F64:
+    """``q_goal``, or the goal's tip raised (gripper down, up to 3 tries) until the arm keeps
+    :data:`GOAL_SKIN_GAP_M` from the user's skin."""
+    q = q_goal
+    R_down = robot.base_pose().R @ gripper_down()
+    for _ in range(3):
+        gap = clearance.arm_distance(arm, q)
+        if gap >= GOAL_SKIN_GAP_M:
+            break
+        tip = clearance.links.link_points({arm: q})[arm][-1]
+        p = to_world(robot, tip + np.array([0.0, 0.0, GOAL_SKIN_GAP_M - gap + 0.002]))
+        ik = solve_ik_for_robot(robot, arm, p, R_down, config=config)
+        if not ik.converged:  # as step_goals: position only if pointing down is out of reach
+            ik = solve_ik_for_robot(robot, arm, p, None, config=config)
+        if not ik.converged:
+            break
+        q = np.asarray(ik.q_rad, dtype=float)
+    return q
+
+
+def plan_via(robot: Robot, arm: str, q_cur: F64, q_goal: F64, clearance: UserClearance,
+             config: IKConfig) -> tuple[list[F64], float]:
+    """Via points for ``arm`` if its direct joint path comes within :data:`USER_CLEARANCE_M` of the user.
+
+    For each height ``h`` of :data:`VIA_HEIGHTS_M` (gripper down, else position-only IK) tries one via
+    (the goal's tip raised by ``h``, or the current tip's), then two (the current tip raised by ``h``,
+    then the goal's): lift, cross, descend
+    (crossing the user's back from one shoulder to the other goes over the head). Taken when every leg
+    keeps the clearance, except that the first and the last may come as close to the user as the pose
+    they leave or reach (a shoulder-area pose holds the jacket on the user's shoulder). Returns (the vias, empty if the direct path is
+    clear; if nothing keeps the clearance, the candidate with the largest gap; that smallest gap [m]).
+    """
+    at_start, at_goal = clearance.arm_distance(arm, q_cur), clearance.arm_distance(arm, q_goal)
+    # a leg may come as close to the user as the pose it leaves or reaches, not closer
+    need_first = min(USER_CLEARANCE_M, at_start) - VIA_TOLERANCE_M
+    need_last = min(USER_CLEARANCE_M, at_goal) - VIA_TOLERANCE_M
+    direct = clearance.path_distance(arm, q_cur, q_goal)
+    if direct >= min(need_first, need_last):
+        return [], direct
+    tips = clearance.links.link_points({arm: q_cur})[arm][-1], clearance.links.link_points({arm: q_goal})[arm][-1]
+    R_down = robot.base_pose().R @ gripper_down()
+
+    def raised(p: F64, h: float) -> F64 | None:
+        target = to_world(robot, p + np.array([0.0, 0.0, h]))
+        ik = solve_ik_for_robot(robot, arm, target, R_down, config=config)
+        if not ik.converged:  # as step_goals: position only if pointing down is out of reach
+            ik = solve_ik_for_robot(robot, arm, target, None, config=config)
+        return np.asarray(ik.q_rad, dtype=float) if ik.converged else None
+
+    best: tuple[list[F64], float] = ([], direct)
+    for h in VIA_HEIGHTS_M:
+        over_goal, over_start = raised(tips[1], h), raised(tips[0], h)
+        for vias in ([over_goal], [over_start], [over_start, over_goal]):
+            if any(v is None for v in vias):
+                continue
+            path = [q_cur, *vias, q_goal]
+            legs = [clearance.path_distance(arm, a, b) for a, b in zip(path[:-1], path[1:], strict=True)]
+            gap = min(legs)
+            middle = legs[1:-1] or [USER_CLEARANCE_M]
+            if legs[0] >= need_first and min(middle) >= USER_CLEARANCE_M and legs[-1] >= need_last:
+                return [v for v in vias if v is not None], gap
+            if gap > best[1]:
+                best = ([v for v in vias if v is not None], gap)
+    return best
 
 
 def plan_step_motion(robot: Robot, plan: JacketPlan, step: PlanStep, goals: StepGoals, distance: ArmDistance,
-                     margin_m: float, config: IKConfig) -> StepMotion:
+                     margin_m: float, config: IKConfig, clearance: UserClearance | None = None) -> StepMotion:
     """Order the moves of ``step`` so that the arms keep ``margin_m``; move the left goal away if needed.
 
     If no order keeps the margin, the left goal goes ``0.3 k`` of the way towards the step-1 left goal
@@ -157,4 +307,18 @@ def plan_step_motion(robot: Robot, plan: JacketPlan, step: PlanStep, goals: Step
     if schedule is None:
         raise SafetyStop(f"step {step.step}: no arm motion keeps {margin_m} m between the arms "
                          f"(best {d_path:.3f} m)", reason="min_arm_distance")
-    return StepMotion({"left": ql, "right": qr}, schedule, d_path, tuple(rejected))
+    final = {"left": ql, "right": qr}
+    vias: dict[str, list[F64]] = {}
+    gap = float("inf")
+    if clearance is not None:
+        for name in ("left", "right"):
+            if np.allclose(final[name], q_cur[name]):
+                continue
+            final[name] = lift_off_skin(robot, name, final[name], clearance, config)
+            arm_vias, g = plan_via(robot, name, q_cur[name], final[name], clearance, config)
+            gap = min(gap, g)
+            if arm_vias:
+                vias[name] = arm_vias
+    n = max((len(v) for v in vias.values()), default=0)
+    waypoints = tuple({a: v[min(k, len(v) - 1)] for a, v in vias.items()} for k in range(n))
+    return StepMotion(final, schedule, d_path, tuple(rejected), waypoints, gap)

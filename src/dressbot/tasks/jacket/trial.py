@@ -34,7 +34,7 @@ from dressbot.experiments.runner import TrialResult
 from dressbot.garments.jacket import JacketGarment, JacketParams, armhole_centre
 from dressbot.sim.arm_geometry import ArmLinkDistance
 from dressbot.sim.interfaces import Robot
-from dressbot.tasks.jacket.arm_motion import plan_step_motion, step_goals, to_robot
+from dressbot.tasks.jacket.arm_motion import UserClearance, plan_step_motion, step_goals, to_robot
 from dressbot.tasks.jacket.effort import arm_effort
 from dressbot.tasks.jacket.execute import MoveWatch, execute_schedule
 from dressbot.tasks.jacket.plan import JacketPlan, PlanConfig, plan_table1
@@ -174,6 +174,7 @@ def _dress(robot: Robot, plan: JacketPlan, user: SimulatedUser, garment: JacketG
     """Execute the six steps of ``plan``; the user acts after steps 2 and 6. Returns whether the left arm
     is in its armhole (False if the trial ended early)."""
     links = ArmLinkDistance("baxter", first_link=ARM_DISTANCE_FIRST_LINK)
+    user_links = ArmLinkDistance("baxter")  # every link, for the clearance from the user
     watch = MoveWatch(robot, links)
     log.watch = watch
     ik_cfg = IKConfig()
@@ -187,11 +188,19 @@ def _dress(robot: Robot, plan: JacketPlan, user: SimulatedUser, garment: JacketG
         goals = step_goals(robot, step, ik_cfg)
         for name in goals.position_only:
             log.event("ik_position_only", f"step {step.step} {name}")
-        motion = plan_step_motion(robot, plan, step, goals, distance, cfg.plan.min_arm_distance_m, ik_cfg)
+        clearance = UserClearance(user_links, user.body, user.q)
+        motion = plan_step_motion(robot, plan, step, goals, distance, cfg.plan.min_arm_distance_m, ik_cfg, clearance)
         for d in motion.rejected_m:
             log.event("min_distance_adjust", f"step {step.step}: {d:.3f} m")
         log.metrics["planned_min_arm_distance_m"] = min(log.metrics.get("planned_min_arm_distance_m", math.inf),
                                                         motion.path_min_distance_m)
+        if motion.via:  # first above the goal, clear of the user (issue 12)
+            log.event("via_above_goal", f"step {step.step}: {', '.join(motion.via[0])} via {len(motion.via)} "
+                                        f"point(s); planned gap {motion.user_gap_m * 1000:.0f} mm")
+            for via in motion.via:
+                execute_schedule(robot, via, [tuple(via)], cfg.plan.move_time_s, watch)
+        log.metrics["planned_min_user_gap_m"] = min(log.metrics.get("planned_min_user_gap_m", math.inf),
+                                                    motion.user_gap_m)
         execute_schedule(robot, motion.goals, motion.schedule, cfg.plan.move_time_s, watch)
         log.gripper_goal_errors(step)
         if step.step == 2:
