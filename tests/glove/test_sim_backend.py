@@ -154,3 +154,45 @@ def test_a_trial_records_an_episode_the_viewer_can_replay(tmp_path):
     proxies = [g for g, name in enumerate(body_names) if name.startswith("p_")]
     assert proxies and all(model.geom_rgba[g, 3] == 0.0 for g in proxies)
     assert world.rig.scene is not None and model.nq == world.rig.scene.model.nq
+
+
+def test_the_hand_collides_by_default():
+    """Issue 12: the mannequin hand is in the person collision class (humans: contype 4) unless the
+    visual-only ablation asks otherwise."""
+    import re
+
+    from dressbot.tasks.glove.backend import _scene
+
+    hand = make_hand()
+    assert GloveTaskConfig().hand_collisions
+    for on in (True, False):
+        xml = _scene(hand, None, replace(SIM_GT, hand_collisions=on), 0).mjcf()
+        hand_geoms = re.findall(r'<geom[^>]*name="hand_[^"]*"[^>]*>', xml)
+        assert len(hand_geoms) > 15  # palm, wrist, forearm and the phalanges
+        assert all(('contype="4"' in g) == on for g in hand_geoms)
+
+
+def test_the_grasps_of_a_trial_seed_come_down_beside_and_above_the_hand_without_pressing_on_it():
+    """Seed 0 (dev): both grippers take the cuff's lateral edges and pull it 3 cm along the hand, then the
+    right one takes the glove's palm end from above. Before issue 12 the first approach pressed the
+    grippers' jaws into the outer fingers at 13.5-20 N (the 15 N stop); now the hand contact stays below
+    the 5 N caught threshold, so contact does not decide what Algorithm 1 sees."""
+    from dressbot.tasks.glove.primitives import PALM_END_GRASP_HEIGHT_M
+
+    hand = make_hand()
+    world = GloveWorld(hand, sample_table1(hand, 0).model(hand), SIM_GT, 0)
+    try:
+        m = world.oracle.for_evaluation
+        assert world.grasp(world.wrist_grasp_points(m.wrist_opening()))
+        assert world.rig.coupling.mode == "pull"
+        start = {a: world.tip(a) for a in ("left", "right")}
+        for k in range(75):
+            for a in ("left", "right"):
+                world.command_position(a, start[a] + min(1.0, k / 50) * 0.03 * hand.root.axis)
+            world.tick()
+        world.open_gripper("right")
+        assert world.grasp({"right": world.above_hand(m.palm_tip(), PALM_END_GRASP_HEIGHT_M)})
+        assert world.rig.coupling.mode == "angle"
+        assert world.peak_robot_hand_contact_n < 5.0
+    finally:
+        world.close()

@@ -147,10 +147,15 @@ class GloveParams:
             ``mu (glove weight + palm tension + the fit normal forces of the glove fingers on the hand
             fingers they contain)`` (the palm and the glove fingers are dragged sideways over the hand)
             [-]; 1 = that Coulomb estimate.
-        cuff_slack_m: how far the relaxed cuff's sides stand off the hand's sides [m]: the wrist opening
-            follows the hand's flat cross-section (``GloveHand.section_m``), its two lateral edges at the
-            hand's extent plus this slack (fabric thickness ~1 mm and a little air). Our choice (issue 12,
-            2026-12-22): 3 mm.
+        cuff_slack_m: how far the cuff's two sides stand off the hand's sides without stretching the band
+            sideways [m]: the wrist opening follows the hand's flat cross-section (``GloveHand.section_m``),
+            its lateral edges at the hand's reach plus this; holding an edge farther out pulls the gripper
+            back in (``TubeParams.lateral_stiffness_n_per_m``). Our choice (issue 12, 2026-12-22, dev
+            seeds only): 10 mm, the grasp standoff beside the hand (a Baxter jaw's half-width and 2 mm),
+            so the held cuff exerts no sideways force at the nominal hold. With 3 mm (fabric and a
+            little air) every held pull carried 0.7-1.5 N sideways per gripper, which pushed the
+            ~4.3 N pull over the 5 N caught test on every try (dev seeds 0-9: ours 1/10, 15 budget-
+            exhausted pull loops; docs/glove.md).
         resettle_fraction: when the fabric resettles after a backtrack (the palm slack), the fraction of
             a free glove finger opening's advance beyond the palm's taut finger line that springs back
             [-]: a jammed fingertip stretches the finger-line fabric (``k_jam``), and with the palm slack
@@ -176,7 +181,7 @@ class GloveParams:
     fold_stiffness_n_per_m: float = 100.0
     fold_friction_scale: float = 1.0
     resettle_fraction: float = 1.0
-    cuff_slack_m: float = 0.003
+    cuff_slack_m: float = 0.010
 
     def validate(self) -> None:
         check_positive(self.cuff_rest_radius_m, "GloveParams.cuff_rest_radius_m")

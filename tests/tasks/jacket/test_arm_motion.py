@@ -39,3 +39,81 @@ def test_schedule_prefers_moving_together_and_reports_the_best_failure():
     # path distance is returned (|1 - 2 s| is 0 at the sample s = minimum_jerk(0.5) = 0.5)
     sched, d = safe_schedule(_fake_distance, q, np.array([-1.0]), np.array([0.0]), 0.2)
     assert sched is None and d == pytest.approx(0.0, abs=1e-12)
+
+
+# ---------------------------------------------------------------- clearance from the user (issue 12)
+def _user(seed: int = 0):
+    from dressbot.tasks.jacket.topview import topview_user
+    from dressbot.tasks.jacket.trial import TrialConfig
+    from dressbot.tasks.jacket.user import relaxed_pose
+
+    cfg = TrialConfig(mode="naive")
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 31]))  # as run_trial draws the start posture
+    body = topview_user(cfg.body_size, 0.0)
+    return body, relaxed_pose(body, rng, cfg.start_jitter_deg)
+
+
+def test_the_user_collides_by_default():
+    import re
+
+    from dressbot.tasks.jacket.user import user_mjcf
+
+    body, _ = _user()
+    xml = user_mjcf(body, (0.0, 0.0, 0.93))
+    # every geom of the user is in the person collision class (humans: contype 4), none visual only
+    assert xml.count("<geom") == len(re.findall(r'contype="4"', xml)) == 12
+
+
+def test_skin_distance_is_the_exact_distance_to_the_user_geoms():
+    from dressbot.sim.arm_geometry import ArmLinkDistance
+    from dressbot.tasks.jacket.arm_motion import UserClearance
+
+    body, q = _user()
+    uc = UserClearance(ArmLinkDistance("baxter"), body, q)
+    g = body.posed_geoms(q[None])
+    head = g.names.index("head")
+    top = g.p_m[0, head] + np.array([0.0, 0.0, g.size_m[head, 0]])
+    torso = g.names.index("torso")
+    behind = g.p_m[0, torso] - (g.size_m[torso, 0] + 0.2) * g.R[0, torso][:, 0]  # 20 cm off the back's face
+    d = uc.skin_distance(np.array([top + [0.0, 0.0, 0.1], top - [0.0, 0.0, 0.02], behind]))
+    assert d[0] == pytest.approx(0.1, abs=1e-9)  # 10 cm above the top of the head
+    assert d[1] == pytest.approx(-0.02, abs=1e-9)  # 2 cm inside it
+    assert d[2] == pytest.approx(0.2, abs=1e-9)
+
+
+def test_the_first_move_of_trial_seed_0_goes_around_the_user():
+    """Main before issue 12: step 1's direct joint path from the start pose to the left shoulder area
+    sweeps the left gripper through the user's raised left arm (75 N at 1.76 s with the user colliding).
+    The planned motion goes over a via point instead, and every leg keeps the clearance (the last one as
+    close as the shoulder-area goal itself)."""
+    from dressbot.control.ik import IKConfig
+    from dressbot.sim import KinematicRobot
+    from dressbot.sim.arm_geometry import ArmLinkDistance
+    from dressbot.tasks.jacket.arm_motion import (
+        USER_CLEARANCE_M,
+        VIA_TOLERANCE_M,
+        UserClearance,
+        plan_step_motion,
+        step_goals,
+    )
+    from dressbot.tasks.jacket.plan import plan_table1
+    from dressbot.tasks.jacket.scene import START_Q
+
+    body, q = _user(0)
+    robot = KinematicRobot("baxter")
+    for name, qq in START_Q.items():
+        robot.sim.teleport(name, np.asarray(qq))
+    plan = plan_table1(body.part_centres(q[None])[0], None, None, "naive")
+    step = plan.steps[0]
+    uc = UserClearance(ArmLinkDistance("baxter"), body, q)
+    goals = step_goals(robot, step, IKConfig())
+    q0 = np.asarray(START_Q["left"])
+    assert uc.path_distance("left", q0, goals.q_rad["left"], samples=41) < 0.0  # the direct path: into the user
+    links = ArmLinkDistance("baxter", first_link=2)
+    motion = plan_step_motion(robot, plan, step, goals, lambda a, b: links.distance({"left": a, "right": b}),
+                              0.12, IKConfig(), uc)
+    assert motion.via and "left" in motion.via[0]
+    path = [q0, *[v["left"] for v in motion.via if "left" in v], motion.goals["left"]]
+    legs = [uc.path_distance("left", a, b, samples=41) for a, b in zip(path[:-1], path[1:], strict=True)]
+    assert min(legs[:-1]) >= USER_CLEARANCE_M - 0.01  # 11 samples planned, 41 checked
+    assert legs[-1] >= min(USER_CLEARANCE_M, uc.arm_distance("left", motion.goals["left"])) - VIA_TOLERANCE_M - 0.01

@@ -131,13 +131,13 @@ class _HeldOpeningPath:
         self.start = {a: world.tip(a) for a in ARMS}
         self.s0 = float(world.hand.root_coordinate(0.5 * (self.start["left"] + self.start["right"])))
         self.s1 = goal_depth_m
-        on_axis = world.wrist_grasp_points(root.point_at_depth(self.s0))
+        on_axis = world.wrist_grasp_points(root.point_at_depth(self.s0), jaws_open=False)
         self.offset = {a: self.start[a] - on_axis[a] for a in ARMS}
         self.distance_m = abs(self.s1 - self.s0)
 
     def __call__(self, tau: float) -> dict[str, F64]:
         c = self.world.hand.root.point_at_depth(self.s0 + tau * (self.s1 - self.s0))
-        pts = self.world.wrist_grasp_points(c)
+        pts = self.world.wrist_grasp_points(c, jaws_open=False)  # the jaws are closed on the cuff
         return {a: pts[a] + (1.0 - tau) * self.offset[a] for a in ARMS}
 
 

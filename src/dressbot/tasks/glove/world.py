@@ -50,9 +50,11 @@ FREE_SPEED_FACTOR = 2.0
 #: Baxter's open jaws reach this far from the grasp point along the jaw axis, which the start orientation
 #: puts along the hand (robots/baxter.py: 40 mm travel + 6 mm offset + 5 mm half-thickness) [m]
 JAW_REACH_ALONG_M = 0.051
+#: closed, they reach 11 mm (6 mm offset + 5 mm half-thickness) [m]
+CLOSED_JAW_REACH_ALONG_M = 0.011
 #: a wrist grasp point lies this far beside the hand: a jaw's half-width across the jaw axis (8 mm,
-#: robots/baxter.py) and 4 mm of clearance (our choice, issue 12) [m]
-GRASP_STANDOFF_M = 0.012
+#: robots/baxter.py) and 2 mm of clearance (our choice, issue 12) [m]
+GRASP_STANDOFF_M = 0.010
 #: grasps approach from this far above their grasp point (the hand's dorsal direction), then descend
 #: straight down onto it, so the jaws come down beside the hand, not across it (seed 000 Fig. 3; our
 #: choice of height: the hand's thickness, ~30 mm, and a margin) [m]
@@ -259,17 +261,19 @@ class GloveWorld:
         self.arms[a].open_gripper()
 
     # ------------------------------------------------------------ frames and geometry
-    def wrist_grasp_points(self, c11: F64) -> dict[str, F64]:
+    def wrist_grasp_points(self, c11: F64, jaws_open: bool = True) -> dict[str, F64]:
         """The two grasp points on the wrist opening's lateral edges, the opening centred at ``c11`` [m].
 
         The opening follows the hand's flat section, so each edge lies beside the hand: the grasp point is
-        the hand's reach on that side (``GloveHand.section_m``; the largest over the depths the open
-        jaws span, :data:`JAW_REACH_ALONG_M` either way along the hand) plus :data:`GRASP_STANDOFF_M`.
+        the hand's reach on that side (``GloveHand.section_m``; the largest over the depths the jaws
+        span, :data:`JAW_REACH_ALONG_M` either way along the hand when open (approach), else
+        :data:`CLOSED_JAW_REACH_ALONG_M` (holding)) plus :data:`GRASP_STANDOFF_M`.
         """
         hand = self.hand
         x = hand.R[:, 0]
         s = hand.root_coordinate(c11)
-        depths = s + np.linspace(-JAW_REACH_ALONG_M, JAW_REACH_ALONG_M, 21)
+        reach_along = JAW_REACH_ALONG_M if jaws_open else CLOSED_JAW_REACH_ALONG_M
+        depths = s + np.linspace(-reach_along, reach_along, 21)
         reach = np.array([hand.section_extents_m(float(d)) for d in depths]).max(axis=0)
         return {"left": c11 + (reach[1] + GRASP_STANDOFF_M) * x, "right": c11 - (reach[0] + GRASP_STANDOFF_M) * x}
 

@@ -43,6 +43,8 @@ class MoveWatch:
         self.every = every
         self.min_distance_m = math.inf
         self.peak_force_n = {name: 0.0 for name in robot.arms}
+        #: largest robot-user contact force [N] (simulator truth, MuJoCo's contacts; 0 without a simulator)
+        self.peak_user_contact_n = 0.0
         self._calls = 0
 
     def __call__(self) -> bool:
@@ -50,6 +52,8 @@ class MoveWatch:
         for name, arm in self.robot.arms.items():
             f = arm.estimated_wrench()[:3]
             self.peak_force_n[name] = max(self.peak_force_n[name], float(np.sqrt(f @ f)))
+            if self.robot.sim is not None:
+                self.peak_user_contact_n = max(self.peak_user_contact_n, self.robot.sim.person_contact_force_n(name))
         if self._calls % self.every == 0:
             d = self.links.distance({n: self.robot.arm(n).q() for n in self.links.arm_names})
             self.min_distance_m = min(self.min_distance_m, d)

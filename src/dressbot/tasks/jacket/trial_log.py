@@ -67,6 +67,8 @@ class TrialLog:
                 self.metrics["max_gripper_goal_error_m"] = max(self.metrics.get("max_gripper_goal_error_m", 0.0), err)
 
     def _peaks(self) -> dict[str, float]:
+        if self.watch is not None:
+            self.metrics["peak_user_contact_n"] = round(self.watch.peak_user_contact_n, 2)
         return dict(self.watch.peak_force_n) if self.watch is not None else {}
 
     def result(self, success: bool, left_done: bool) -> TrialResult:
