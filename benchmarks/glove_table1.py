@@ -90,7 +90,7 @@ def main() -> None:
         print(f"\n| method | dev seeds {a.dev} | held-out seeds {a.held_out} |\n|---|---|---|")
         for m in METHODS:
             print(f"| {m} | {summary(dev, m)} | {summary(held, m)} |")
-        print(f"\n| method | robot-hand contact, dev: peak max / median [N], trials > 5 N / > 15 N | held-out |"
+        print("\n| method | robot-hand contact, dev: peak max / median [N], trials > 5 N / > 15 N | held-out |"
               "\n|---|---|---|")
         for m in METHODS:
             print(f"| {m} | {contacts(dev, m)} | {contacts(held, m)} |")

@@ -5,7 +5,8 @@ with each gripper's pose, velocity and whether it is closed; the coupling return
 applies to each gripper. A task changes the glove only by moving and closing grippers:
 
 * **Grasping.** When a gripper closes, it takes hold of the nearest graspable glove feature within
-  :attr:`GloveCoupling.GRASP_RADIUS_M` of its grasp point: one of the two lateral edges of the wrist opening (the cuff; :meth:`GloveModel.rim_edges`), the
+  :attr:`GloveCoupling.GRASP_RADIUS_M` of its grasp point: one of the two lateral edges of the wrist
+  opening (the cuff; :meth:`GloveModel.rim_edges`), the
   glove palm's far end ``c_12``, or a glove finger's fabric, the distal half of the segment from its
   opening ``c_i1`` to its tip ``c_i2`` (the proximal half is the palm's edge at the finger line); nothing
   in reach is a closed, empty gripper; where two glove fingers' fabric overlaps there (within

@@ -81,7 +81,8 @@ def _section(h: Any, root_length_m: float) -> tuple[tuple[float, float, float], 
         inb = (np.abs(c[2] - (root_length_m - depths)) <= hs[2]) & (c[1] + hs[1] >= SECTION_FLOOR_M)
         lo = np.where(inb, np.maximum(lo, hs[0] - c[0]), lo)
         hi = np.where(inb, np.maximum(hi, c[0] + hs[0]), hi)
-    rows = [(round(float(d), 6), round(float(a), 6), round(float(b), 6)) for d, a, b in zip(depths, lo, hi, strict=True)]
+    rows = [(round(float(d), 6), round(float(a), 6), round(float(b), 6))
+            for d, a, b in zip(depths, lo, hi, strict=True)]
     return tuple(rows)
 
 

@@ -102,7 +102,8 @@ class UserClearance:
             t = np.linspace(0.0, 1.0, max(2, int(length / LINK_SAMPLE_M) + 1))
             pts.append(a + t[:, None] * (b - a))
             if k == len(V) - 2:  # hand -> tip
-                radii.append(np.where(t * length <= GRIPPER_BOX_LENGTH_M, GRIPPER_BOX_RADIUS_M, GRIPPER_FINGER_RADIUS_M))
+                radii.append(np.where(t * length <= GRIPPER_BOX_LENGTH_M, GRIPPER_BOX_RADIUS_M,
+                                      GRIPPER_FINGER_RADIUS_M))
             else:
                 radii.append(np.full(len(t), ROBOT_LINK_RADII_M[min(k, len(ROBOT_LINK_RADII_M) - 1)]))
         return float((self.skin_distance(np.concatenate(pts)) - np.concatenate(radii)).min())
@@ -242,8 +243,9 @@ def plan_via(robot: Robot, arm: str, q_cur: F64, q_goal: F64, clearance: UserCle
     then the goal's): lift, cross, descend
     (crossing the user's back from one shoulder to the other goes over the head). Taken when every leg
     keeps the clearance, except that the first and the last may come as close to the user as the pose
-    they leave or reach (a shoulder-area pose holds the jacket on the user's shoulder). Returns (the vias, empty if the direct path is
-    clear; if nothing keeps the clearance, the candidate with the largest gap; that smallest gap [m]).
+    they leave or reach (a shoulder-area pose holds the jacket on the user's shoulder). Returns (the vias,
+    empty if the direct path is clear; if nothing keeps the clearance, the candidate with the largest
+    gap; that smallest gap [m]).
     """
     at_start, at_goal = clearance.arm_distance(arm, q_cur), clearance.arm_distance(arm, q_goal)
     # a leg may come as close to the user as the pose it leaves or reaches, not closer
@@ -265,17 +267,18 @@ def plan_via(robot: Robot, arm: str, q_cur: F64, q_goal: F64, clearance: UserCle
     best: tuple[list[F64], float] = ([], direct)
     for h in VIA_HEIGHTS_M:
         over_goal, over_start = raised(tips[1], h), raised(tips[0], h)
-        for vias in ([over_goal], [over_start], [over_start, over_goal]):
-            if any(v is None for v in vias):
+        for cand in ([over_goal], [over_start], [over_start, over_goal]):
+            vias = [v for v in cand if v is not None]
+            if len(vias) < len(cand):
                 continue
             path = [q_cur, *vias, q_goal]
             legs = [clearance.path_distance(arm, a, b) for a, b in zip(path[:-1], path[1:], strict=True)]
             gap = min(legs)
             middle = legs[1:-1] or [USER_CLEARANCE_M]
             if legs[0] >= need_first and min(middle) >= USER_CLEARANCE_M and legs[-1] >= need_last:
-                return [v for v in vias if v is not None], gap
+                return vias, gap
             if gap > best[1]:
-                best = ([v for v in vias if v is not None], gap)
+                best = (vias, gap)
     return best
 
 
