@@ -84,7 +84,8 @@ class RemoteRig(Protocol):
 
     def evaluation(self) -> dict[str, Any] | None:
         """The served scenario's evaluation state at the robot's latest joint state (garment state, true
-        external forces ``"true_force_n": {arm: [fx, fy, fz]}``), or None on a real robot. For scoring
+        external forces ``"true_force_n": {arm: [fx, fy, fz]}``, the robot-person contact force
+        ``"person_contact_n": {arm: N}``), or None on a real robot. For scoring
         and the task's counted oracle only."""
         ...
 
@@ -158,6 +159,14 @@ def true_force(rig: RemoteRig, arm: str) -> F64:
     if ev is None:
         return np.full(3, np.nan)
     return np.asarray(ev["true_force_n"][arm], dtype=float)
+
+
+def person_contact_force(rig: RemoteRig, arm: str) -> float:
+    """The served world's robot-person contact force on ``arm`` [N] (NaN on a real robot; for the record)."""
+    ev = rig.evaluation()
+    if ev is None or "person_contact_n" not in ev:
+        return float("nan")
+    return float(ev["person_contact_n"][arm])
 
 
 @dataclass

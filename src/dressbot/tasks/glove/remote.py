@@ -29,7 +29,7 @@ from dressbot.garments.glove_coupling import FingerEntry, GloveCoupling
 from dressbot.perception.glove_features import PinholeView
 from dressbot.sim.proxies import CapsuleProxies
 from dressbot.tasks.glove.config import GloveTaskConfig
-from dressbot.tasks.remote import RemoteRig, SceneRequest, ServedScene, connect_remote, true_force
+from dressbot.tasks.remote import RemoteRig, SceneRequest, ServedScene, connect_remote, person_contact_force, true_force
 
 F64 = NDArray[np.float64]
 
@@ -117,6 +117,10 @@ class RemoteGloveRig:
         if isinstance(self.coupling, MirroredCoupling):
             self.coupling.sync()
         return true_force(self.remote, arm)
+
+    def person_contact_force(self, arm: str) -> float:
+        """The served world's robot-hand contact force on Baxter arm ``arm`` [N] (NaN on a real robot)."""
+        return person_contact_force(self.remote, arm)
 
     def close(self) -> None:
         self.remote.close()

@@ -47,6 +47,18 @@ REACHED_M = 0.004
 #: eq. (1) gain and speed cap of free-space moves, relative to the pulling gain and the approach speed
 FREE_GAIN_FACTOR = 4.0
 FREE_SPEED_FACTOR = 2.0
+#: Baxter's open jaws reach this far from the grasp point along the jaw axis, which the start orientation
+#: puts along the hand (robots/baxter.py: 40 mm travel + 6 mm offset + 5 mm half-thickness) [m]
+JAW_REACH_ALONG_M = 0.051
+#: closed, they reach 11 mm (6 mm offset + 5 mm half-thickness) [m]
+CLOSED_JAW_REACH_ALONG_M = 0.011
+#: a wrist grasp point lies this far beside the hand: a jaw's half-width across the jaw axis (8 mm,
+#: robots/baxter.py) and 2 mm of clearance (our choice, issue 12) [m]
+GRASP_STANDOFF_M = 0.010
+#: grasps approach from this far above their grasp point (the hand's dorsal direction), then descend
+#: straight down onto it, so the jaws come down beside the hand, not across it (seed 000 Fig. 3; our
+#: choice of height: the hand's thickness, ~30 mm, and a margin) [m]
+APPROACH_HEIGHT_M = 0.06
 
 
 def park_points(hand: GloveHand) -> dict[str, F64]:
@@ -100,6 +112,10 @@ class GloveWorld:
         self._forces: dict[str, deque[F64]] = {a: deque(maxlen=DECISION_FORCE_SAMPLES) for a in ARMS}
         #: what the task is doing with the glove ("free", "pull", "angle", "finger"): its own intent
         self.mode = "free"
+        #: largest robot-hand contact force so far (MuJoCo's contacts, simulator truth for the record) [N]
+        #: and when [s]
+        self.peak_robot_hand_contact_n = 0.0
+        self.peak_robot_hand_contact_t_s = 0.0
         #: optional episode recorder (``tasks.glove.episode.GloveEpisode``): step(world) after every tick
         self.recorder: Any = None
 
@@ -122,6 +138,9 @@ class GloveWorld:
         fl = float(np.linalg.norm(self.rig.true_force(BAXTER_ARM["left"])))
         fr = float(np.linalg.norm(self.rig.true_force(BAXTER_ARM["right"])))
         self.log.sample(self.t, fl, fr, visual_error_m)
+        contact = max(self.rig.person_contact_force(BAXTER_ARM[a]) for a in ARMS)
+        if contact > self.peak_robot_hand_contact_n:  # NaN (a real robot) never is
+            self.peak_robot_hand_contact_n, self.peak_robot_hand_contact_t_s = contact, self.t
         if self.recorder is not None:
             self.recorder.step(self)
 
@@ -215,8 +234,11 @@ class GloveWorld:
     def grasp(self, targets: dict[str, F64], timeout_s: float = 8.0) -> bool:
         """Approach the given grasp points [m] (eq. (1)), close the grippers, wait the closing time.
 
-        Returns whether every gripper holds fabric (``GraspStatus.HOLDING``); a miss is logged.
+        Returns whether every gripper holds fabric (``GraspStatus.HOLDING``); a miss is logged. The
+        grippers first go to :data:`APPROACH_HEIGHT_M` above their targets, then descend onto them.
         """
+        up = APPROACH_HEIGHT_M * self.hand.R[:, 1]
+        self.move_free({a: p + up for a, p in targets.items()}, timeout_s)
         self.move_free(targets, timeout_s)
         for a in targets:
             self.arms[a].close_gripper()
@@ -243,11 +265,28 @@ class GloveWorld:
         self.arms[a].open_gripper()
 
     # ------------------------------------------------------------ frames and geometry
-    def wrist_grasp_points(self, c11: F64) -> dict[str, F64]:
-        """The two grasp points on the wrist opening's rim around its centre ``c11`` [m] (nominal cuff radius)."""
-        x = self.hand.R[:, 0]
-        r = self.perception.cuff_radius_m
-        return {"left": c11 + r * x, "right": c11 - r * x}
+    def wrist_grasp_points(self, c11: F64, jaws_open: bool = True) -> dict[str, F64]:
+        """The two grasp points on the wrist opening's lateral edges, the opening centred at ``c11`` [m].
+
+        The opening follows the hand's flat section, so each edge lies beside the hand: the grasp point is
+        the hand's reach on that side (``GloveHand.section_m``; the largest over the depths the jaws
+        span, :data:`JAW_REACH_ALONG_M` either way along the hand when open (approach), else
+        :data:`CLOSED_JAW_REACH_ALONG_M` (holding)) plus :data:`GRASP_STANDOFF_M`.
+        """
+        hand = self.hand
+        x = hand.R[:, 0]
+        s = hand.root_coordinate(c11)
+        reach_along = JAW_REACH_ALONG_M if jaws_open else CLOSED_JAW_REACH_ALONG_M
+        depths = s + np.linspace(-reach_along, reach_along, 21)
+        reach = np.array([hand.section_extents_m(float(d)) for d in depths]).max(axis=0)
+        return {"left": c11 + (reach[1] + GRASP_STANDOFF_M) * x, "right": c11 - (reach[0] + GRASP_STANDOFF_M) * x}
+
+    def above_hand(self, p_world_m: F64, height_m: float) -> F64:
+        """``p_world_m`` (3,) [m] moved along the hand's dorsal axis to ``height_m`` above the hand's
+        plane (the root axis's; the open hand is flat): a grasp from above on the hand sets its height
+        from the hand, not from a perceived point's height (perception errs in height too)."""
+        y = self.hand.R[:, 1]
+        return p_world_m + (height_m - float((p_world_m - self.hand.root.base_array) @ y)) * y
 
     def hand_local(self, v_world: F64) -> F64:
         return self.hand.R.T @ v_world

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from dressbot.core.errors import DressbotError, InputError
+from dressbot.core.errors import InputError
 from dressbot.tasks.remote import ROS, add_ros_master_argument, check_ros_arguments
 
 if TYPE_CHECKING:

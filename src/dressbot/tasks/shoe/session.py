@@ -45,11 +45,6 @@ from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.dialogue import CommandSource, ConfirmationPolicy, HeardCommand, load_policy
 from dressbot.tasks.shoe.fsm import IMMEDIATE_EVENTS, Action, Decision, DecisionModule, State
-
-#: what a moving arm takes as "stop" besides "stop" and "abort": speech the recogniser rejected (None) and
-#: "no". Measured (issue 15, benchmarks/bench_speech.py): one held-out voice's "stop" was heard as "no"
-#: and rejected in 4 of 15 runs, which would have let the arm move on.
-UNCLEAR_WHILE_MOVING: tuple[str | None, ...] = (None, "no")
 from dressbot.tasks.shoe.motion import ShoeMotion, approach_waypoints, delivery_position
 from dressbot.tasks.shoe.personalization import (
     Adjustment,
@@ -63,6 +58,11 @@ from dressbot.tasks.shoe.personalization import (
 from dressbot.usermodel.store import ProfileStore
 
 log = logging.getLogger(__name__)
+
+#: what a moving arm takes as "stop" besides "stop" and "abort": speech the recogniser rejected (None) and
+#: "no". Measured (issue 15, benchmarks/bench_speech.py): one held-out voice's "stop" was heard as "no"
+#: and rejected in 4 of 15 runs, which would have let the arm move on.
+UNCLEAR_WHILE_MOVING: tuple[str | None, ...] = (None, "no")
 F64 = NDArray[np.float64]
 
 #: gripper must move when the followed target moves more than this [m] (chosen deadband)
