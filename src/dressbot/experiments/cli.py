@@ -37,6 +37,12 @@ def register(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="Ray cluster address to join (default with --backend ray: start a local Ray runtime)",
     )
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=0,
+        help="sections run at the same time, each in its own process (default 0: all; 1: one after the other)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.add_argument("--json", action="store_true", help="print summary.json to stdout")
     parser.set_defaults(func=run)
@@ -57,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         backend=args.backend,
         address=args.address,
+        jobs=args.jobs or None,
     )
     summary = json.loads(paths["json"].read_text(encoding="utf-8"))
     table_out = sys.stderr if args.json else sys.stdout

@@ -72,6 +72,57 @@ def run_section(key: str, module_name: str, profile: Profile, out_dir: Path, pro
     return SectionOutcome(key, "ok", section=section, elapsed_s=elapsed)
 
 
+def _section_job(key: str, module_name: str, profile: Profile, out_dir: Path, progress: bool) -> SectionOutcome:
+    """One section in a process of its own (:func:`_run_sections_parallel`), its trial pool kept for it."""
+    with runner.use_backend("local"), runner.keep_pools():
+        return run_section(key, module_name, profile, out_dir, progress)
+
+
+def _run_sections_parallel(keys: Sequence[str], mods: Mapping[str, str], profile: Profile, out: Path,
+                           progress: bool, n_jobs: int, outcomes: list[SectionOutcome]) -> None:
+    """Run the sections in ``n_jobs`` processes at once; ``outcomes`` gets them in the order of ``keys``.
+
+    On a 2-core machine the sections' serial parts (forest training, figures, the report's re-run trials,
+    a sweep step waiting for its slowest trial) then overlap with the other sections' trials. On Ctrl-C
+    the finished sections are kept, the others are marked interrupted, and KeyboardInterrupt is raised.
+    """
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    done: dict[str, SectionOutcome] = {}
+    bar = tqdm(total=len(keys), desc="reproduce", unit="paper", disable=not progress)
+    pool = ProcessPoolExecutor(max_workers=n_jobs, mp_context=multiprocessing.get_context("forkserver"))
+    interrupted = False
+    try:
+        futs = {pool.submit(_section_job, k, mods[k], profile, out, progress): k for k in keys}
+        pending = set(futs)
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                key = futs[fut]
+                try:
+                    done[key] = fut.result()
+                except KeyboardInterrupt:
+                    interrupted = True
+                except Exception as exc:  # the section process itself died
+                    done[key] = SectionOutcome(key, "failed", reason=f"{type(exc).__name__}: {exc}")
+                bar.update(1)
+                bar.set_postfix_str(key)
+            if interrupted:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+        pool.shutdown(wait=not interrupted, cancel_futures=True)
+    if interrupted:
+        for k in keys:
+            done.setdefault(k, SectionOutcome(k, "failed", reason="interrupted (Ctrl-C); run again to resume"))
+        outcomes[:] = [done[k] for k in keys]
+        raise KeyboardInterrupt
+    outcomes[:] = [done[k] for k in keys]
+
+
 def _git_commit() -> str:
     try:
         res = subprocess.run(
@@ -94,6 +145,7 @@ def reproduce(
     backend: runner.Backend = "local",
     address: str | None = None,
     modules: Mapping[str, str] | None = None,
+    jobs: int | None = 1,
 ) -> tuple[list[SectionOutcome], dict[str, Path]]:
     """Run the systems' report sections and write ``index.html`` + ``summary.json`` in ``out_dir``.
 
@@ -105,6 +157,10 @@ def reproduce(
         backend: trial backend every system's ``run_trials`` uses by default.
         address: Ray cluster address for ``backend="ray"`` (default: a local Ray runtime).
         modules: override of :data:`SECTION_MODULES` (key -> module name).
+        jobs: sections run at the same time, each in a process of its own with its own trial pool
+            (``None``: all of them; 1: one after the other in this process). The local backend only (with
+            Ray the sections run one after the other). Every section's numbers are the same either way:
+            trials depend only on their specs, and each section writes only in its own directory.
 
     Returns:
         outcomes: one per system run, in report order.
@@ -121,13 +177,17 @@ def reproduce(
     outcomes: list[SectionOutcome] = []
     ray_started = _start_ray(address) if backend == "ray" else False
     interrupted = False
+    n_jobs = 1 if backend == "ray" else max(1, min(jobs or len(keys), len(keys)))
     try:
-        with runner.use_backend(backend, address):
-            bar = tqdm(keys, desc="reproduce", unit="paper", disable=not progress)
-            for key in bar:
-                bar.set_postfix_str(key)
-                outcomes.append(run_section(key, mods[key], profile, out, progress))
-            bar.close()
+        if n_jobs > 1:
+            _run_sections_parallel(keys, mods, profile, out, progress, n_jobs, outcomes)
+        else:
+            with runner.use_backend(backend, address), runner.keep_pools():
+                bar = tqdm(keys, desc="reproduce", unit="paper", disable=not progress)
+                for key in bar:
+                    bar.set_postfix_str(key)
+                    outcomes.append(run_section(key, mods[key], profile, out, progress))
+                bar.close()
     except KeyboardInterrupt:
         # write what finished; the interrupted system resumes from its trial streams on the next run
         interrupted = True

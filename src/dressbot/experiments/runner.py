@@ -24,6 +24,7 @@ import logging
 import math
 import multiprocessing
 import os
+import threading
 from collections import deque
 from collections.abc import Callable, Generator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -299,7 +300,8 @@ def _execute(
     queue: deque[TrialSpec] = deque(todo)
     suspects: list[TrialSpec] = []
     while queue:
-        pool = _new_pool(min(workers, len(queue)))
+        shared = _SHARED.acquire(workers)
+        pool = shared if shared is not None else _new_pool(min(workers, len(queue)))
         pending: dict[Future[dict[str, Any]], TrialSpec] = {}
         try:
             while queue or pending:
@@ -323,16 +325,97 @@ def _execute(
                     pending.clear()
                     log.warning("a worker process died; re-running %d trial(s) in flight one at a time",
                                 len(suspects))
+                    if shared is not None:
+                        _SHARED.discard(pool)
                     break
         finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+            if shared is None:
+                pool.shutdown(wait=True, cancel_futures=True)
+            else:  # a generator closed early (an exception, Ctrl-C): drop what this call still has queued
+                for fut in pending:
+                    fut.cancel()
         for spec in suspects:
             yield _run_isolated(trial_fn, spec)
         suspects.clear()
 
 
+#: environment of the worker processes: one BLAS/OpenMP thread each (the pool is the parallelism; OpenBLAS's
+#: spinning threads in every worker of a 2-core machine cost CPU time and give nothing)
+WORKER_THREADS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
 def _new_pool(workers: int) -> ProcessPoolExecutor:
-    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("forkserver"))
+    from multiprocessing import forkserver
+
+    ctx = multiprocessing.get_context("forkserver")
+    # the forkserver starts once per process with the environment of that moment; its workers inherit it
+    saved = {k: os.environ.get(k) for k in WORKER_THREADS_ENV}
+    os.environ.update({k: os.environ.get(k) or v for k, v in WORKER_THREADS_ENV.items()})
+    try:
+        forkserver.ensure_running()
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+
+
+class _SharedPools:
+    """Worker pools kept alive across :func:`run_trials` calls inside :func:`keep_pools` (one per size)."""
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.pools: dict[int, ProcessPoolExecutor] = {}
+        self.lock = threading.Lock()
+
+    def acquire(self, workers: int) -> ProcessPoolExecutor | None:
+        """The shared pool of ``workers`` processes (started on first use), or None outside keep_pools."""
+        with self.lock:
+            if self.depth == 0:
+                return None
+            pool = self.pools.get(workers)
+            if pool is None or getattr(pool, "_broken", False):
+                if pool is not None:
+                    pool.shutdown(wait=False, cancel_futures=True)
+                pool = self.pools[workers] = _new_pool(workers)
+            return pool
+
+    def discard(self, pool: ProcessPoolExecutor) -> None:
+        """Forget a pool that broke (a worker died); the next acquire starts a fresh one."""
+        with self.lock:
+            for k, v in list(self.pools.items()):
+                if v is pool:
+                    del self.pools[k]
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+_SHARED = _SharedPools()
+
+
+@contextmanager
+def keep_pools() -> Generator[None, None, None]:
+    """Keep the local backend's worker processes alive across the :func:`run_trials` calls in the block.
+
+    A sweep that calls :func:`run_trials` once per step (the T-shirt's Fig. 6 sweep: one call per angle)
+    then starts its workers once: what a worker caches per process (a T-shirt teaching run and its learned
+    DMPs, imported modules, compiled kernels) is computed once per worker instead of once per call. Trials
+    depend only on their spec (the runner's contract), so the results are those of fresh workers. Calls
+    from several threads may share the pools. Nested blocks reuse the outer block's pools.
+    """
+    with _SHARED.lock:
+        _SHARED.depth += 1
+    try:
+        yield
+    finally:
+        with _SHARED.lock:
+            _SHARED.depth -= 1
+            pools = list(_SHARED.pools.values()) if _SHARED.depth == 0 else []
+            if _SHARED.depth == 0:
+                _SHARED.pools.clear()
+        for pool in pools:
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_isolated(trial_fn: Callable[[TrialSpec], TrialResult], spec: TrialSpec, attempts: int = 2) -> dict[str, Any]:

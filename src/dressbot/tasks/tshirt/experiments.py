@@ -22,7 +22,14 @@ from typing import Any
 import numpy as np
 
 from dressbot.core.io import write_json
-from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, success_summary, write_table
+from dressbot.experiments.runner import (
+    TrialResult,
+    TrialSpec,
+    keep_pools,
+    run_trials,
+    success_summary,
+    write_table,
+)
 from dressbot.tasks.tshirt.detector import roc_curve, youden_threshold
 from dressbot.tasks.tshirt.execution import run_trial
 from dressbot.tasks.tshirt.system import OrientationMode, TShirtScenario
@@ -383,11 +390,41 @@ def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progre
     ``robot``: ``"sim"`` (MuJoCo Baxter, default) or ``"kinematic"``. With ``"sim"`` the quick and full
     profiles also run the position-DMP sweep on the kinematic robot (``summary["fig6_kinematic"]``, ...), and
     both run the held-out seeds (``summary["held_out"]``, ``summary["held_out_kinematic"]``)."""
+    with keep_pools():
+        return _run_bench(profile, Path(out_dir), progress, robot)
+
+
+def _sweeps(cfg_all: dict[str, Any], cfg: SweepConfig, robot: str) -> dict[str, SweepConfig]:
+    """The profile's sweeps by summary role (``"dev"`` first)."""
+    held = cfg_all.get("held_out", False)
+    kin = robot == "sim" and cfg_all.get("kinematic_ablation", False)
+    kcfg = replace(cfg, robot="kinematic")
+    sweeps = {"dev": cfg, "held_out": replace(cfg, seed=HELD_OUT_SEED) if held else None,
+              "quaternion": replace(cfg, orientation="quaternion_dmp") if cfg_all["orientation_comparison"] else None,
+              "kinematic": kcfg if kin else None,
+              "kinematic_held_out": replace(kcfg, seed=HELD_OUT_SEED) if kin and held else None}
+    return {k: v for k, v in sweeps.items() if v is not None}
+
+
+def _run_bench(profile: str, out: Path, progress: bool, robot: str) -> dict[str, Any]:
+    from concurrent.futures import ThreadPoolExecutor
+
     cfg_all = PROFILES[profile]
-    out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     cfg: SweepConfig = replace(cfg_all["sweep"], robot=robot)
-    recs = run_sweep(cfg, out, progress)
+    # the sweeps are independent (own seeds, own trial streams): they run at the same time on the one pool,
+    # so a sweep step waiting for its slowest trial leaves the workers to the other sweeps
+    # and Fig. 5 is drawn here meanwhile (all one after the other when the trials run in this process)
+    sweeps = _sweeps(cfg_all, cfg, robot)
+    in_process = cfg.n_workers <= 1
+    with ThreadPoolExecutor(max_workers=1 if in_process else len(sweeps)) as threads:
+        futs = {k: threads.submit(run_sweep, c, out, progress) for k, c in sweeps.items()}
+        if not in_process:
+            f5_path, fig5 = fig5_plot(out, robot=robot)
+        swept = {k: f.result() for k, f in futs.items()}
+    if in_process:
+        f5_path, fig5 = fig5_plot(out, robot=robot)
+    recs = swept["dev"]
     summary: dict[str, Any] = {
         "profile": profile,
         "robot": robot,
@@ -396,25 +433,23 @@ def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progre
         "detector": detector_summary(recs),
     }
     write_table([_flat(r) for r in recs], out / "trials.csv")
-    if cfg_all.get("held_out", False):
-        hrecs = run_sweep(replace(cfg, seed=HELD_OUT_SEED), out, progress)
+    if "held_out" in swept:
+        hrecs = swept["held_out"]
         summary["held_out"] = _sweep_summary(hrecs, cfg.trials_per_angle)
         write_table([_flat(r) for r in hrecs], out / "trials_heldout.csv")
-    if cfg_all["orientation_comparison"]:
-        qcfg = replace(cfg, orientation="quaternion_dmp")
-        qrecs = run_sweep(qcfg, out, progress)
-        summary["fig6_quaternion"] = fig6_summary(qrecs, qcfg.trials_per_angle)
+    if "quaternion" in swept:
+        qrecs = swept["quaternion"]
+        summary["fig6_quaternion"] = fig6_summary(qrecs, cfg.trials_per_angle)
         write_table([_flat(r) for r in qrecs], out / "trials_quaternion.csv")
-    if robot == "sim" and cfg_all.get("kinematic_ablation", False):
-        kcfg = replace(cfg, robot="kinematic")
-        krecs = run_sweep(kcfg, out, progress)
-        k = _sweep_summary(krecs, kcfg.trials_per_angle)
+    if "kinematic" in swept:
+        krecs = swept["kinematic"]
+        k = _sweep_summary(krecs, cfg.trials_per_angle)
         summary["fig6_kinematic"], summary["fig7_kinematic"], summary["detector_kinematic"] = (
             k["fig6"], k["fig7"], k["detector"])
         write_table([_flat(r) for r in krecs], out / "trials_kinematic.csv")
-        if cfg_all.get("held_out", False):
-            khrecs = run_sweep(replace(kcfg, seed=HELD_OUT_SEED), out, progress)
-            summary["held_out_kinematic"] = _sweep_summary(khrecs, kcfg.trials_per_angle)
+        if "kinematic_held_out" in swept:
+            khrecs = swept["kinematic_held_out"]
+            summary["held_out_kinematic"] = _sweep_summary(khrecs, cfg.trials_per_angle)
             write_table([_flat(r) for r in khrecs], out / "trials_kinematic_heldout.csv")
     summary["perception"] = {
         "median_landmark_error_m": float(np.median([r["metrics"]["landmark_error_m"] for r in recs])),
@@ -423,7 +458,7 @@ def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progre
         "max_tracking_error_m": float(np.max([r["metrics"].get("tracking_error_m", 0.0) for r in recs])),
     }
     figs = [str(p) for p, _ in plot_outputs(summary, out)]
-    f5_path, summary["fig5"] = fig5_plot(out, robot=robot)
+    summary["fig5"] = fig5
     summary["figures"] = [*figs, str(f5_path)]
     write_json(out / "summary.json", summary)
     (out / "comparison.md").write_text(comparison_markdown(summary), encoding="utf-8")
