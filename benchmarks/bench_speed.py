@@ -63,9 +63,11 @@ def bench_dmp() -> dict[str, float]:
     from movement_primitives.dmp import DMP
 
     from dressbot.planning.dmp import DMPParams, PositionDMP
-    from dressbot.tasks.tshirt.teach import teach
+    from dressbot.tasks.tshirt.execution import teaching_for
+    from dressbot.tasks.tshirt.system import TShirtScenario
 
-    t, P, _ = teach(0).clothing_part()
+    # the T-shirt demonstration as recorded from the (kinematic) Baxter's arms: the T-shirt's own input
+    t, P, _ = teaching_for(TShirtScenario(), "kinematic").demo.clothing_part()
     params = DMPParams()
 
     def ours() -> None:

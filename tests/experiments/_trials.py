@@ -33,3 +33,10 @@ def slow_trial(spec: TrialSpec) -> TrialResult:
 
     time.sleep(float(spec.params.get("sleep_s", 0.05)))
     return counting_trial(spec)
+
+
+def env_trial(spec: TrialSpec) -> TrialResult:
+    """``counting_trial`` that also reports the worker's BLAS thread setting (``metrics["openblas"]``)."""
+    res = counting_trial(spec)
+    res.metrics["openblas"] = os.environ.get("OPENBLAS_NUM_THREADS", "")
+    return res

@@ -120,3 +120,15 @@ def test_json_flag_prints_the_summary_on_stdout_only(tmp_path: Path, stand_ins: 
     assert code == 0
     assert json.loads(out.out) == json.loads((tmp_path / "summary.json").read_text())
     assert "Table X, ours: success rate" in out.err
+
+
+def test_sections_in_parallel_give_the_serial_report(tmp_path: Path) -> None:
+    mods = {"glove": OK, "tshirt": OK, "shoe": FAILS, "jacket": MISSING}
+    serial, _ = rep.reproduce("tiny", tmp_path / "serial", progress=False, modules=mods, jobs=1)
+    parallel, paths = rep.reproduce("tiny", tmp_path / "parallel", progress=False, modules=mods, jobs=None)
+    assert [o.key for o in parallel] == list(rep.SYSTEMS)  # report order, whichever finished first
+    assert [o.status for o in parallel] == [o.status for o in serial] == ["ok", "ok", "failed", "missing"]
+    assert [o.section.summary if o.section else o.reason for o in parallel] == [
+        o.section.summary if o.section else o.reason for o in serial]
+    assert "RuntimeError" in (tmp_path / "parallel" / "shoe" / "error.txt").read_text()
+    assert json.loads(paths["json"].read_text())["sections"]["tshirt"]["status"] == "ok"

@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
-from _trials import counting_trial, wrong_type_trial
+from _trials import counting_trial, env_trial, wrong_type_trial
 
 from dressbot.core.errors import InputError
 from dressbot.experiments.runner import (
     TrialSpec,
     demo_trial,
+    keep_pools,
     load_records,
     run_trials,
     success_summary,
@@ -37,6 +39,25 @@ def test_same_seed_same_record_in_process_and_pool(tmp_path: Path) -> None:
     # the seed decides the result: method "a" and "b" share seeds, hence draws
     assert [r["success"] for r in serial[:6]] == [r["success"] for r in serial[6:]]
     assert len({r["time_s"] for r in serial[:6]}) == 6
+
+
+def _pids(log: Path) -> list[int]:
+    return [int(ln.split("\t")[1]) for ln in log.read_text().splitlines()]
+
+
+def test_keep_pools_reuses_workers_across_calls_with_the_same_records(tmp_path: Path) -> None:
+    log_fresh, log_kept = tmp_path / "fresh.log", tmp_path / "kept.log"
+    fresh = [run_trials(env_trial, _specs(4, log_fresh, step=k), n_workers=2, progress=False) for k in range(2)]
+    with keep_pools():
+        kept = [run_trials(env_trial, _specs(4, log_kept, step=k), n_workers=2, progress=False) for k in range(3)]
+        with keep_pools():  # nested: the outer block's workers
+            kept.append(run_trials(env_trial, _specs(4, log_kept, step=3), n_workers=2, progress=False))
+    strip = [[{k: v for k, v in r.items() if k not in ("trial_id", "params")} for r in recs] for recs in fresh]
+    assert [[{k: v for k, v in r.items() if k not in ("trial_id", "params")} for r in recs]
+            for recs in kept[:2]] == strip  # the same results as fresh workers (the log path aside)
+    assert len(set(_pids(log_fresh))) > 2  # a new pool per call
+    assert len(set(_pids(log_kept))) <= 2  # the same two workers for all four calls
+    assert {r["metrics"]["openblas"] for recs in kept for r in recs} == {os.environ.get("OPENBLAS_NUM_THREADS") or "1"}
 
 
 def test_stream_has_one_json_record_per_trial(tmp_path: Path) -> None:

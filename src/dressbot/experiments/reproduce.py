@@ -86,16 +86,17 @@ def _run_sections_parallel(keys: Sequence[str], mods: Mapping[str, str], profile
     a sweep step waiting for its slowest trial) then overlap with the other sections' trials. On Ctrl-C
     the finished sections are kept, the others are marked interrupted, and KeyboardInterrupt is raised.
     """
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures import FIRST_COMPLETED, wait
 
     done: dict[str, SectionOutcome] = {}
     bar = tqdm(total=len(keys), desc="reproduce", unit="paper", disable=not progress)
-    pool = ProcessPoolExecutor(max_workers=n_jobs, mp_context=multiprocessing.get_context("forkserver"))
+    pool = runner.new_pool(n_jobs)  # forkserver processes, one BLAS thread each (as the trial workers)
     interrupted = False
     try:
-        futs = {pool.submit(_section_job, k, mods[k], profile, out, progress): k for k in keys}
+        # the sections' own progress bars would write over each other: one bar, of the sections
+        futs = {pool.submit(_section_job, k, mods[k], profile, out, False): k for k in keys}
         pending = set(futs)
+        bar.set_postfix_str("running: " + ", ".join(keys))
         while pending:
             finished, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
@@ -107,7 +108,7 @@ def _run_sections_parallel(keys: Sequence[str], mods: Mapping[str, str], profile
                 except Exception as exc:  # the section process itself died
                     done[key] = SectionOutcome(key, "failed", reason=f"{type(exc).__name__}: {exc}")
                 bar.update(1)
-                bar.set_postfix_str(key)
+            bar.set_postfix_str("running: " + ", ".join(futs[f] for f in pending) if pending else "")
             if interrupted:
                 break
     except KeyboardInterrupt:

@@ -301,7 +301,7 @@ def _execute(
     suspects: list[TrialSpec] = []
     while queue:
         shared = _SHARED.acquire(workers)
-        pool = shared if shared is not None else _new_pool(min(workers, len(queue)))
+        pool = shared if shared is not None else new_pool(min(workers, len(queue)))
         pending: dict[Future[dict[str, Any]], TrialSpec] = {}
         try:
             while queue or pending:
@@ -344,7 +344,9 @@ def _execute(
 WORKER_THREADS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-def _new_pool(workers: int) -> ProcessPoolExecutor:
+def new_pool(workers: int) -> ProcessPoolExecutor:
+    """A process pool of ``workers`` forkserver processes with :data:`WORKER_THREADS_ENV` (unless the
+    user's environment sets those variables)."""
     from multiprocessing import forkserver
 
     ctx = multiprocessing.get_context("forkserver")
@@ -379,7 +381,7 @@ class _SharedPools:
             if pool is None or getattr(pool, "_broken", False):
                 if pool is not None:
                     pool.shutdown(wait=False, cancel_futures=True)
-                pool = self.pools[workers] = _new_pool(workers)
+                pool = self.pools[workers] = new_pool(workers)
             return pool
 
     def discard(self, pool: ProcessPoolExecutor) -> None:
@@ -421,7 +423,7 @@ def keep_pools() -> Generator[None, None, None]:
 def _run_isolated(trial_fn: Callable[[TrialSpec], TrialResult], spec: TrialSpec, attempts: int = 2) -> dict[str, Any]:
     """Run one trial alone in a fresh worker; a trial whose worker dies every time is recorded as failed."""
     for attempt in range(attempts):
-        pool = _new_pool(1)
+        pool = new_pool(1)
         try:
             return _result_or_note(pool.submit(_run_one, trial_fn, spec), spec)
         except BrokenProcessPool:
