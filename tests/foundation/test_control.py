@@ -210,3 +210,15 @@ def test_median_filter_equals_the_median_of_the_last_window_samples():
     for i, x in enumerate(xs):
         np.testing.assert_allclose(f.update(x), np.median(xs[max(0, i - 4) : i + 1], axis=0))
     np.testing.assert_allclose(deadband([0.5, -2.0, 1.0], 1.0), [0.0, -1.0, 0.0])
+
+
+def test_median_filter_equals_numpy_median_of_the_window() -> None:
+    from dressbot.control.filters import MedianFilter
+
+    rng = np.random.default_rng(3)
+    for window in (1, 2, 3, 4, 15, 16):  # odd and even windows, and the filling phase (even counts)
+        f, seen = MedianFilter(window), []
+        for _ in range(60):
+            x = rng.normal(size=6) * 10.0 ** rng.integers(-3, 3)
+            seen.append(x)
+            assert np.array_equal(f.update(x), np.median(np.array(seen[-window:]), axis=0))

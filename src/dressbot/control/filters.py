@@ -55,7 +55,13 @@ class MedianFilter:
         self._count = min(self._count + 1, self.window)
         if self._count == 1:
             return a.copy()
-        return np.asarray(np.median(self._ring[: self._count], axis=0), dtype=float)
+        # np.median's value (the middle sample, or the mean of the two middle ones) from one sort: the
+        # same numbers at a fraction of np.median's per-call overhead (this runs every control period)
+        s = np.sort(self._ring[: self._count], axis=0)
+        m = self._count // 2
+        if self._count % 2:
+            return s[m].copy()
+        return (s[m - 1] + s[m]) / 2.0
 
 
 class LowPass:
