@@ -87,11 +87,11 @@ def bench_dmp() -> dict[str, float]:
 
 
 def _forest(path: Path | None) -> Any:
-    from dressbot.perception.topview_data import N_PARTS, TopViewCameraConfig
-
     from dressbot.perception.body_parts import ColourLabeller
     from dressbot.perception.forest import ForestConfig, RandomisedForest
+    from dressbot.perception.part_labels import N_PARTS
     from dressbot.tasks.jacket.table2 import Table2Config, build_training_set, calibrate_head
+    from dressbot.tasks.jacket.topview import TopViewCameraConfig
 
     cache = Path("out/bench/forest_300_d20.pkl")
     src = path or cache
@@ -110,18 +110,12 @@ def _forest(path: Path | None) -> Any:
 def bench_pose(forest_path: Path | None) -> dict[str, float]:
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
-    from dressbot.perception.topview_data import (
-        DatasetConfig,
-        TopViewCameraConfig,
-        body_geometry,
-        generate_frames,
-        geometry_mjcf,
-        motion_poses,
-        topview_user,
-    )
 
     from dressbot.perception.body_parts import UpperBodyPoseEstimator
+    from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
+    from dressbot.tasks.jacket.motions import motion_poses
     from dressbot.tasks.jacket.table2 import calibrate_head
+    from dressbot.tasks.jacket.topview import TopViewCameraConfig, body_geometry, geometry_mjcf, topview_user
 
     cam = TopViewCameraConfig()
     forest = _forest(forest_path)

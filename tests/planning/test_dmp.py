@@ -284,3 +284,24 @@ def test_planning_package_import_is_light():
             "print(int('movement_primitives' in sys.modules), int('scipy.integrate' in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["0", "0"]  # the library and scipy load on first use
+
+
+@pytest.mark.parametrize("n, window_s", [(801, 0.5), (120, 0.25), (9, 0.5)])
+def test_smoothing_equals_scipys_savgol_filter_in_interp_mode(n: int, window_s: float) -> None:
+    """The cached operators give what ``savgol_filter(..., mode="interp")`` gives, to rounding: the
+    interior is the same convolution, the edges the same least-squares polynomial (a pseudo-inverse of
+    a window-sized Vandermonde matrix instead of lstsq per call: ~1e-15 relative on O(1) data)."""
+    from scipy.signal import savgol_filter
+
+    from dressbot.planning.dmp import _smooth
+
+    g = np.random.default_rng(3)
+    t = np.linspace(0.0, 8.0, n)
+    x = np.column_stack([np.sin(t), np.cos(2 * t), t / 8]) + g.normal(0, 0.01, (n, 3))
+    win = int(round(window_s / float(np.median(np.diff(t))))) | 1
+    y = _smooth(t, x, window_s)
+    if 5 <= win <= n:
+        np.testing.assert_allclose(y, savgol_filter(x, win, 3, axis=0, mode="interp"), rtol=0, atol=1e-12)
+        assert not np.array_equal(y, x)
+    else:
+        np.testing.assert_array_equal(y, x)

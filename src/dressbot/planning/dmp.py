@@ -44,6 +44,7 @@ The orientation DMP (:class:`QuaternionDMP`) wraps :class:`movement_primitives.d
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal, NamedTuple
@@ -184,17 +185,41 @@ def _basis(s: F64, centers: F64, widths: F64) -> F64:
     return psi / psi.sum(axis=0, keepdims=True)
 
 
+@functools.lru_cache(maxsize=16)
+def _savgol_operators(window: int, order: int) -> tuple[F64, F64, F64]:
+    """The linear operators of a Savitzky-Golay filter with scipy's ``mode="interp"``: the interior
+    coefficients (``scipy.signal.savgol_coeffs``) and, for the first and the last ``window // 2``
+    samples, the matrices that fit a polynomial of ``order`` to the first / last ``window`` samples and
+    evaluate it there (what ``savgol_filter`` does with a least-squares fit per call). Cached per window."""
+    from scipy.signal import savgol_coeffs
+
+    half = window // 2
+    i = np.arange(window, dtype=float)
+    V = np.vander(i, order + 1)  # (window, order + 1)
+    fit = np.linalg.pinv(V)  # polynomial coefficients from the window's samples
+    left = V[:half] @ fit  # (half, window)
+    right = V[window - half:] @ fit
+    return np.asarray(savgol_coeffs(window, order), dtype=float), left, right
+
+
 def _smooth(t_s: F64, x: F64, window_s: float) -> F64:
-    """Cubic Savitzky-Golay smoothing of (n, d) samples over ``window_s`` [s] (uniform sampling assumed)."""
+    """Cubic Savitzky-Golay smoothing of (n, d) samples over ``window_s`` [s] (uniform sampling assumed):
+    ``scipy.signal.savgol_filter(x, window, 3, axis=0, mode="interp")`` with its operators cached
+    (equal to it to rounding, ``tests/planning/test_dmp.py``)."""
     if window_s <= 0:
         return x
-    from scipy.signal import savgol_filter
+    from scipy.ndimage import convolve1d
 
     dt = float(np.median(np.diff(t_s)))
     win = int(round(window_s / dt)) | 1  # odd
     if win < 5 or win > x.shape[0]:
         return x
-    return np.asarray(savgol_filter(x, win, 3, axis=0, mode="interp"), dtype=float)
+    coeffs, left, right = _savgol_operators(win, 3)
+    y = np.asarray(convolve1d(x, coeffs, axis=0, mode="constant"), dtype=float)
+    half = win // 2
+    y[:half] = left @ x[:win]
+    y[x.shape[0] - half:] = right @ x[x.shape[0] - win:]
+    return y
 
 
 def _derivatives(t_s: F64, x: F64) -> tuple[F64, F64]:
