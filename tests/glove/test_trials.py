@@ -135,3 +135,23 @@ def test_fig4_counts_only_trials_without_detection_or_controller_failures():
                rec(3, False, [(True, True)])]  # the trial failed
     fig4 = summarise(records)["fig4"]["2"]
     assert fig4["trials"] == 4 and fig4["valid_trials"] == 1 and fig4["base_to_tip_counts"] == [2]
+
+
+def test_a_pull_stopped_as_caught_is_caught_to_the_decision_after_it():
+    """Seed 000 decides on the state a pull was caught in (§III-B: "caught while pulling due to
+    friction"): the decision after a caught pull reads the same caught test on the same samples. Before,
+    it re-read the estimate after the arms had stopped (0.3 N under the held glove's tension, the
+    deadband; the moving arms had read 0.8-1.0 N over it, joint friction) and the pull took the larger
+    arm's sample per step before averaging; the decision saw "not caught" and pulled again (dev seeds 0
+    and 1: 19 of 20 pulls)."""
+    from dressbot.tasks.glove.primitives import pulling
+
+    hand = make_hand()
+    world = GloveWorld(hand, sample_table1(hand, 0).model(hand), GT, 0)
+    obs, sk = world.observe()
+    assert obs.ee_force_n < GT.conditions.caught_force_n  # nothing held yet
+    out = pulling(world, sk["c_1_1"])
+    assert out.reason.startswith("caught")
+    obs, _ = world.observe()
+    assert obs.ee_force_n > GT.conditions.caught_force_n
+    assert world.held_opening() is not None  # still holding: angle alignment may use the grasp

@@ -104,9 +104,12 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         k += 1
         if tau >= 1.0 and all(np.linalg.norm(goal[a] - world.tip(a)) < REACHED_M for a in ARMS):
             return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
-        recent.append(world.ee_force_n())
+        # the caught test of the decisions (GloveWorld.ee_force_n: the larger arm's 0.2 s average), on the
+        # pull's own samples; was: the 0.2 s average of the larger arm's sample at each step, which reads
+        # higher with two noisy arms, so a pull stopped as caught was not caught to the decision after it
+        recent.append(world.ee_force_n(DECISION_FORCE_SAMPLES))
         if (stop_when_caught and len(recent) >= DECISION_FORCE_SAMPLES
-                and float(np.mean(recent[-DECISION_FORCE_SAMPLES:])) > cfg.conditions.caught_force_n):
+                and recent[-1] > cfg.conditions.caught_force_n):
             return PrimitiveOutcome("pulling", "wrist", False, "caught (force > threshold)", world.t - t0)
         if (backtrack_check is not None and k % max(1, int(c.rate_hz / cfg.baseline2_check_hz)) == 0
                 and backtrack_check(world)):

@@ -188,14 +188,27 @@ class GloveWorld:
     def observe(self, settle: bool = True) -> tuple[Observation, dict[str, F64]]:
         """Perception's observation (tree, conditions, caught force) and the skeleton used.
 
+        The caught test of a decision taken while both grasps still hold the wrist opening (after a
+        pull) reads the pull's last :data:`DECISION_FORCE_SAMPLES` estimates, the reading the pull
+        stopped on: seed 000 §III-B's caught state is the garment "caught while pulling due to
+        friction", and Algorithm 1 decides on it. Read again after the arms stopped, the same held glove
+        read 0.3 N below its true tension (the deadband's shrink), while the moving arms had read
+        0.8-1.0 N above it (unmodelled joint friction), so a pull stopped as caught was seen as not caught
+        and pulled again (docs/glove.md, "Caught"). Every other decision (nothing held) reads the
+        estimates at rest.
+
         Args:
-            settle: hold the arms still for :data:`DECISION_FORCE_SAMPLES` control steps first, so that the
-                caught test averages estimates taken at rest (decisions between primitives); False reads
-                the estimates of the last steps as they are (checks during a motion, baseline 2).
+            settle: hold the arms still for :data:`DECISION_FORCE_SAMPLES` control steps first (decisions
+                between primitives); False reads the estimates of the last steps as they are (checks
+                during a motion, baseline 2).
         """
+        force_n = self.ee_force_n(DECISION_FORCE_SAMPLES)
+        held = self.held_opening() is not None
         if settle:
             self.hold(DECISION_FORCE_SAMPLES * self.dt)
-        return self.perception.observe(self.ee_force_n(DECISION_FORCE_SAMPLES), self.held_opening())
+            if not held:
+                force_n = self.ee_force_n(DECISION_FORCE_SAMPLES)
+        return self.perception.observe(force_n, self.held_opening())
 
     # ------------------------------------------------------------ commands
     def command_position(self, a: str, p_des_m: F64, free: bool = False) -> None:
