@@ -445,6 +445,18 @@ class ScenarioHost:
                                             clock_offset_s=server.config.clock_offset_s + behind + server.tick_s)
             self._ack(req, True, info=server.scene.info)
             return
+        if req.get("kind") == "act":  # the served person acts now, between two ticks
+            if server is None or server.scene is None or server.scene.action is None:
+                self._ack(req, False, "the served scene has no actions")
+                return
+            try:
+                with server.lock:
+                    answer = server.scene.action(str(req.get("action")))
+            except DressbotError as exc:
+                self._ack(req, False, str(exc))
+                return
+            self._ack(req, True, info={"answer": answer})
+            return
         with self._lock:
             self._pending = req
         if server is not None:

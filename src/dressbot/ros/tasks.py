@@ -113,7 +113,8 @@ class RosTaskRig:
                                                f"{SETUP_TIMEOUT_S:.0f} s", hint="is the server still running?")
                 self._cond.wait(min(left, 0.5))
             scene = dict(self._scene)
-            self._evaluation = None
+            if req.get("kind") != "act":  # a new or reset scene: its evaluation state starts anew
+                self._evaluation = None
         if not scene.get("ok"):
             raise DressbotError(f"dressbot ros serve refused the {req['task']} scene: {scene.get('error')}")
         return scene
@@ -156,6 +157,14 @@ class RosTaskRig:
         the robot stays connected. Real robot: nothing (the operator's)."""
         if self.served:
             self.scene_info = self._ask(request_json(request, kind="reset"))
+
+    def act(self, name: str) -> dict[str, Any]:
+        """Served: the server runs the scene's action ``name`` and answers when it is done (on the scene
+        topic, like a set-up). Real robot: a DressbotError (nothing simulates the person)."""
+        if not self.served:
+            raise DressbotError(f"--robot ros: {name!r} needs the served simulator (a real robot simulates no person)")
+        answer = self._ask({**request_json(self._request, kind="act"), "action": name})
+        return dict(answer["answer"])
 
     def close(self) -> None:
         if self.robot is not None:

@@ -96,6 +96,11 @@ class RemoteRig(Protocol):
         """Set the scene up again (served: rebuilt by the server; real robot: nothing)."""
         ...
 
+    def act(self, name: str) -> dict[str, Any]:
+        """Served: cue the served scene's action ``name`` (the simulated person's behaviour, e.g. the
+        jacket user's reach) and return its answer once done. Real robot: not available."""
+        ...
+
     def close(self) -> None:
         """Hold the arms, disconnect."""
         ...
@@ -170,6 +175,8 @@ class ServedScene:
         evaluation: the scenario's evaluation state now (JSON-able; the garment's state), or None.
         before_render: called before the served cameras render (placing garment proxies), or None.
         reset: sets the scene up again in place (garment back, arm home), or None (a new scene is built).
+        action: ``action(name) -> answer`` (JSON-able): the simulated person acts when the task's
+            controller cues them (between two physics ticks), or None.
         info: what the client is told about the scene (base pose, ...).
     """
 
@@ -178,11 +185,13 @@ class ServedScene:
     evaluation: Callable[[], dict[str, Any]] | None = None
     before_render: Callable[[], None] | None = None
     reset: Callable[[], None] | None = None
+    action: Callable[[str], dict[str, Any]] | None = None
     info: dict[str, Any] = field(default_factory=dict)
 
 
 #: task -> module whose ``served_scene(request: SceneRequest) -> ServedScene`` builds its served world
-SERVED_SCENES = {"glove": "dressbot.tasks.glove.remote", "shoe": "dressbot.tasks.shoe.remote"}
+SERVED_SCENES = {"glove": "dressbot.tasks.glove.remote", "shoe": "dressbot.tasks.shoe.remote",
+                 "jacket": "dressbot.tasks.jacket.remote"}
 
 
 def served_scene(request: SceneRequest) -> ServedScene:

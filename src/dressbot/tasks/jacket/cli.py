@@ -8,6 +8,7 @@ from typing import Any
 
 from dressbot.core.io import dumps_json
 from dressbot.tasks.jacket import ROBOT_BACKENDS
+from dressbot.tasks.remote import ROS, add_ros_master_argument, check_ros_arguments
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -35,6 +36,7 @@ def _run(args: argparse.Namespace) -> int:
     from dressbot.tasks.jacket.bench import jacket_trial, user_name
     from dressbot.tasks.jacket.report import FILMSTRIP, ending, force_plot, garment_label
 
+    check_ros_arguments(args)
     out = Path(args.out)
     forest, store = out / "forest.pkl", out / "profiles.sqlite3"
     if not forest.exists() or not store.exists():
@@ -128,8 +130,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--study", type=int, default=0, help="study seed of the bench run whose user to dress")
     r.add_argument("--out", default="out/jacket")
-    r.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
-                   help="robot backend: MuJoCo Baxter (default) or the kinematic ablation")
+    r.add_argument("--robot", choices=(*ROBOT_BACKENDS, ROS), default="sim",
+                   help="robot backend: MuJoCo Baxter (default), the kinematic ablation, or a Baxter over ROS "
+                        "(`dressbot ros serve --robot baxter`, which runs the user and the jacket; docs/ros.md)")
+    add_ros_master_argument(r)
     r.add_argument("--json", action="store_true")
     r.add_argument("--no-pictures", action="store_true", help="write no filmstrip PNG / GIF (default: into --out)")
     r.set_defaults(func=_run)

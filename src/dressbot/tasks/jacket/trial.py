@@ -16,6 +16,10 @@
    their real joint ranges; the garment decides whether the hand is in and then slides the armhole along
    hand, forearm and upper arm with the right gripper (steps 3-5), its force acting on the gripper; after
    step 6 the user pulls the left arm back into the left armhole.
+
+``--robot ros`` (:mod:`~dressbot.tasks.jacket.remote`): the served simulator runs steps 0 and 4 (the scene
+and the simulated user, cued by the controller after steps 2 and 6) and the garment; this process runs
+1-3 over the robot protocol, the head camera's topics and the served evaluation state.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -50,6 +54,7 @@ from dressbot.tasks.jacket.topview import (
 )
 from dressbot.tasks.jacket.trial_log import TrialLog
 from dressbot.tasks.jacket.user import SimulatedUser, arm_chain, relaxed_pose
+from dressbot.tasks.remote import ROS
 
 F64 = NDArray[np.float64]
 
@@ -119,18 +124,53 @@ class TrialSetup:
     log: TrialLog
     user: SimulatedUser | None = None
     garment: JacketGarment | None = None
+    #: ``--robot ros``: the remote robot (:class:`~dressbot.tasks.remote.RemoteRig`); the served simulator
+    #: owns the user and the jacket, ``user`` and ``garment`` stay None
+    rig: Any = None
 
     @property
     def robot(self) -> Robot:
         return self.scene.robot
 
+    @property
+    def jacket_params(self) -> JacketParams:
+        """The jacket's mechanics in this trial (the friction draw)."""
+        return dataclasses.replace(self.cfg.jacket, friction_coefficient=self.mu)
+
     def hand_over(self) -> None:
         """Both arms at the start pose with the grippers closed on the jacket; the user sits in the scene;
-        the jacket is registered with the world."""
+        the jacket is registered with the world (``--robot ros``: the server did it)."""
+        if self.rig is not None:
+            return
         set_up_arms(self.robot)
         self.user = SimulatedUser(self.body, self.q_user, self.robot.base_pose(), self.robot.sim)
-        self.garment = JacketGarment(dataclasses.replace(self.cfg.jacket, friction_coefficient=self.mu), self.user)
+        self.garment = JacketGarment(self.jacket_params, self.user)
         self.robot.sim.add_garment(self.garment)
+
+    def person(self) -> UserCues:
+        """The user's two reactions: the simulated user here, or the served one (``--robot ros``)."""
+        if self.rig is not None:
+            from dressbot.tasks.jacket.remote import ServedUser
+
+            return ServedUser(self.rig, self.log)
+        assert self.user is not None and self.garment is not None, "hand_over() first"
+        return LocalUser(self.user, self.garment, self.log)
+
+    def garment_state(self) -> dict[str, Any]:
+        """The jacket's truth now (:func:`garment_record`; ``--robot ros``: the served evaluation state, {}
+        on a real robot): scoring and records, not sensing."""
+        if self.rig is not None:
+            from dressbot.tasks.jacket.remote import served_garment_record
+
+            return served_garment_record(self.rig)
+        return garment_record(self.garment)
+
+    def close(self) -> None:
+        """Hold the arms, disconnect (``--robot ros``) or close the robot."""
+        if self.rig is not None:
+            self.rig.close()
+        else:
+            self.robot.close()
 
 
 def set_up_trial(seed: int, cfg: TrialConfig) -> TrialSetup:
@@ -141,10 +181,16 @@ def set_up_trial(seed: int, cfg: TrialConfig) -> TrialSetup:
     q_user = relaxed_pose(body, rng, cfg.start_jitter_deg)
     mu = float(rng.uniform(*cfg.friction_range))
     camera = TopViewCameraConfig()
-    scene = build_scene(cfg.robot, body, camera, seed, cfg.control_period_s, cfg.force_limit_n)
+    rig = None
+    if cfg.robot == ROS:  # the served simulator builds the scene with set_up_trial and hand_over
+        from dressbot.tasks.jacket.remote import connect_jacket
+
+        rig, scene = connect_jacket(seed, cfg)
+    else:
+        scene = build_scene(cfg.robot, body, camera, seed, cfg.control_period_s, cfg.force_limit_n)
     log = TrialLog(scene.robot, {"mode": cfg.mode, "right_limitation": cfg.right_limitation, "mu": mu,
                                  "robot": cfg.robot})
-    return TrialSetup(seed, cfg, body, q_user, mu, camera, scene, log)
+    return TrialSetup(seed, cfg, body, q_user, mu, camera, scene, log, rig=rig)
 
 
 def run_controller(trial: TrialSetup, robot: Robot, estimator_forest: Any, hand_weights: F64 | None,
@@ -153,7 +199,7 @@ def run_controller(trial: TrialSetup, robot: Robot, estimator_forest: Any, hand_
     plan in the trial's mode and the six steps with the user's reaches. Returns whether the left arm is in
     its armhole; a safety stop or an error ends it with the exception."""
     cfg, log, body, q_user = trial.cfg, trial.log, trial.body, trial.q_user
-    assert trial.user is not None and trial.garment is not None, "hand_over() first"
+    person = trial.person()
     # 1. the one pose estimate (oracle ablation: the renderer's true labels of the start frame)
     true_labels = (TopViewRenderer(trial.camera).render(body_geometry(body, q_user[None]), noise=False).label
                    if cfg.oracle_labels else None)
@@ -170,15 +216,15 @@ def run_controller(trial: TrialSetup, robot: Robot, estimator_forest: Any, hand_
     plan = plan_table1(joints, hand_weights, hand_means, mode, cfg.plan)
     log.plan(plan, body.part_centres(q_user[None])[0])
     # 3.-4. the six steps
-    return _dress(robot, plan, trial.user, trial.garment, cfg, log)
+    return _dress(robot, plan, person, trial.jacket_params, cfg, log)
 
 
 def evaluate_trial(trial: TrialSetup, left_ok: bool) -> TrialResult:
     """The result of a trial whose controller ended: a success when the right armhole reached the shoulder
     and the left arm is in its armhole."""
-    assert trial.garment is not None
-    _record_garment(trial.log, trial.garment)
-    return trial.log.result(bool(trial.garment.right.done and left_ok), left_ok)
+    state = trial.garment_state()
+    trial.log.metrics.update(state)
+    return trial.log.result(bool(state.get("right_done", False) and left_ok), left_ok)
 
 
 def failed_trial(trial: TrialSetup, exc: DressbotError) -> TrialResult:
@@ -186,10 +232,10 @@ def failed_trial(trial: TrialSetup, exc: DressbotError) -> TrialResult:
     log = trial.log
     if isinstance(exc, SafetyStop):
         log.metrics.update(failure=exc.reason)
-        _record_garment(log, trial.garment)
+        log.metrics.update(trial.garment_state())
         return log.failure("safety_stop", str(exc))
     log.metrics.update(failure=type(exc).__name__)
-    _record_garment(log, trial.garment)
+    log.metrics.update(trial.garment_state())
     return log.failure("error", str(exc))
 
 
@@ -218,7 +264,7 @@ def run_trial(seed: int, cfg: TrialConfig, estimator_forest: Any, hand_weights: 
     except DressbotError as exc:  # SafetyStop is one
         return failed_trial(trial, exc)
     finally:
-        trial.robot.close()
+        trial.close()
 
 
 def _record_effort(log: TrialLog, user: SimulatedUser, q_before: F64, residual_m: float,
@@ -235,15 +281,41 @@ def _record_effort(log: TrialLog, user: SimulatedUser, q_before: F64, residual_m
                        reach_clearance_margin_m=armhole_radius_m - hand_radius_m - residual_m)
 
 
-def _record_garment(log: TrialLog, garment: JacketGarment | None) -> None:
-    """The garment's truth at the end (success criteria and records, not sensing)."""
-    if garment is not None:
-        st = garment.right
-        log.metrics.update(right_done=st.done, right_segment=st.segment, slid_off=st.slid_off,
-                           garment_caught=st.caught, true_peak_force_n=st.peak_force_n)
+def garment_record(garment: JacketGarment | None) -> dict[str, Any]:
+    """The garment's truth now (success criteria and records, not sensing); {} without a garment."""
+    if garment is None:
+        return {}
+    st = garment.right
+    return {"right_done": bool(st.done), "right_segment": st.segment, "slid_off": bool(st.slid_off),
+            "garment_caught": bool(st.caught), "true_peak_force_n": float(st.peak_force_n)}
 
 
-def _dress(robot: Robot, plan: JacketPlan, user: SimulatedUser, garment: JacketGarment, cfg: TrialConfig,
+class UserCues(Protocol):
+    """The user's two reactions in seed 003's protocol, cued by the controller (recorded in the log)."""
+
+    def reaches_right(self) -> bool:
+        """After step 2: reach into the right armhole; whether the hand is in."""
+        ...
+
+    def reaches_left(self) -> bool:
+        """After step 6: pull the left arm back into the left armhole; whether it is in."""
+        ...
+
+
+class LocalUser:
+    """The simulated user of this process (:func:`user_reaches_right`, :func:`user_reaches_left`)."""
+
+    def __init__(self, user: SimulatedUser, garment: JacketGarment, log: TrialLog) -> None:
+        self.user, self.garment, self.log = user, garment, log
+
+    def reaches_right(self) -> bool:
+        return user_reaches_right(self.user, self.garment, self.log)
+
+    def reaches_left(self) -> bool:
+        return user_reaches_left(self.user, self.garment, self.log)
+
+
+def _dress(robot: Robot, plan: JacketPlan, person: UserCues, jacket: JacketParams, cfg: TrialConfig,
            log: TrialLog) -> bool:
     """Execute the six steps of ``plan``; the user acts after steps 2 and 6. Returns whether the left arm
     is in its armhole (False if the trial ended early)."""
@@ -270,12 +342,12 @@ def _dress(robot: Robot, plan: JacketPlan, user: SimulatedUser, garment: JacketG
         log.gripper_goal_errors(step)
         if step.step == 2:
             # the robot's own estimate of where it holds the armhole (its tip pose and the nominal drop)
-            ring = armhole_centre(to_robot(robot, robot.arm("right").tip_pose().p), garment.params)
+            ring = armhole_centre(to_robot(robot, robot.arm("right").tip_pose().p), jacket)
             log.metrics["ring_placement_error_m"] = float(np.linalg.norm(ring - plan.armhole_target))
-            if not user_reaches_right(user, garment, log):  # the user tells the robot the hand is not in
+            if not person.reaches_right():  # the user tells the robot the hand is not in
                 break
         if step.step == 6:
-            left_ok = user_reaches_left(user, garment, log)
+            left_ok = person.reaches_left()
     return left_ok
 
 
