@@ -201,13 +201,13 @@ def test_serve_refuses_a_scenario_of_the_other_robot(tmp_path):
 
 
 def test_scenarios_are_the_tasks_served_scenes():
-    """glove and shoe are served by the tasks' own scene code; tshirt and jacket are refused, in one line."""
+    """glove, shoe and jacket are served by the tasks' own scene code; tshirt is refused, in one line."""
     from dressbot.core.errors import ConfigError
     from dressbot.ros.serve import ServeConfig, scene_builder
     from dressbot.tasks.remote import SceneRequest
 
     assert scene_builder(ServeConfig("baxter", "glove", seed=3)) == SceneRequest("glove", "baxter", 3)
     assert scene_builder(ServeConfig("wam", "shoe")) == SceneRequest("shoe", "wam", 0)
-    for name in ("tshirt", "jacket"):
-        with pytest.raises(ConfigError, match=f"scenario '{name}': no served scene yet"):
-            scene_builder(ServeConfig("baxter", name))
+    assert scene_builder(ServeConfig("baxter", "jacket", seed=1)) == SceneRequest("jacket", "baxter", 1)
+    with pytest.raises(ConfigError, match="scenario 'tshirt': no served scene yet"):
+        scene_builder(ServeConfig("baxter", "tshirt"))

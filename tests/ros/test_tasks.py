@@ -7,6 +7,7 @@ through the same connector the command line installs (``dressbot.ros.tasks.conne
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
@@ -69,7 +70,11 @@ def test_a_glove_trial_over_ros_ends_as_in_process(tmp_path):
     assert len(ref.metrics["sequence"]) >= 1
     for k, e in ref.metrics["errors_m"].items():
         assert res.metrics["errors_m"][k] == pytest.approx(e, abs=0.002), k
-    assert res.time_s == pytest.approx(ref.time_s, abs=0.5)
+    # the times between the events (step 2's IK, the two reaches; 12 s and 4 moves apart)
+    t_ref = [t for t, _, _ in ref.events]
+    t_res = [t for t, _, _ in res.events]
+    for i in range(1, len(t_ref)):
+        assert t_res[i] - t_res[0] == pytest.approx(t_ref[i] - t_ref[0], abs=0.25), res.events
     # the oracle read the served glove (counted), and the true forces came from the served world: 2 mm of
     # grasp position against the palm's 600 N/m stretch stiffness is 1.2 N
     assert res.metrics["oracle_reads"] == ref.metrics["oracle_reads"]
@@ -103,6 +108,62 @@ def test_a_scripted_shoe_session_runs_over_ros(tmp_path, capsys):
     assert ("gripper", "pick blue holding") in events
     assert ("released", "blue") in events
     assert events.index(("gripper", "pick blue holding")) < events.index(("released", "blue"))
+
+
+#: the jacket trial: naive placement, limitation 0.5, seed 1, start pose from the true part labels of the
+#: served head camera's frame (no forest): dressed, 18.7 s simulated on MuJoCo (the env equivalence seed)
+JACKET_SEED = 1
+#: the served head camera's rate [Hz]: the trial reads one frame at its start
+JACKET_CAMERA_RATE_HZ = 2.0
+
+
+def _jacket_record(result):
+    return {"success": result.success, "events": [n for _, n, _ in result.events],
+            **{k: result.metrics.get(k) for k in ("right_done", "right_segment", "slid_off", "garment_caught",
+                                                  "left_done", "last_step")}}
+
+
+@ros
+@pytest.mark.slow
+def test_a_jacket_trial_over_ros_ends_as_in_process(tmp_path):
+    """The served simulator runs the scene, the jacket and the simulated user (cued by the controller after
+    steps 2 and 6); the controller runs here. Same outcome, same events in the same order, same final
+    garment state (right armhole segment, caught, slid off), the user's reaches within 5 mm, the times
+    between the events within 0.25 s.
+
+    Tolerances: the served head-camera frame is a later render of the same static scene (other depth-noise
+    draws), so the estimated hand and the step-2 goal move by a few mm (the start-pose estimate's error
+    is 36 mm on this seed; its noise part a few mm); a command reaches the arm up to one joint-state period
+    (10 ms) later than in process, on 3 s moves of ~0.3 m at most 1 mm. 5 mm covers both for the reach
+    residuals. Time: the served robot's clock runs while this process computes (a real robot's does too),
+    so the trial's absolute time is later by the start-pose estimate and the first plan (0.67-0.72 s
+    here; in process they take no simulated time) and is not compared; between two events a move ends
+    up to one control period (20 ms) later, plus the planning of each step on the running clock (measured:
+    16 ms over one step, 38 ms over four); 0.25 s allows four steps of 60 ms on a loaded machine."""
+    from dressbot.ros.tasks import connect_task
+    from dressbot.tasks.jacket.trial import TrialConfig, run_trial
+    from dressbot.tasks.remote import install_connector
+
+    cfg = TrialConfig(mode="naive", right_limitation=0.5, oracle_labels=True, robot="sim")
+    ref = run_trial(JACKET_SEED, cfg, None, None, None)
+
+    ros_session()
+    served = Served("baxter", tmp_path, camera_rate=JACKET_CAMERA_RATE_HZ)
+    try:
+        served.wait_for_scene()
+        install_connector(connect_task)
+        res = run_trial(JACKET_SEED, replace(cfg, robot="ros"), None, None, None)
+    finally:
+        served.stop()
+    assert ref.success, ref.events
+    assert _jacket_record(res) == _jacket_record(ref), (res.events, res.metrics)
+    for k in ("reach_residual_m", "left_reach_residual_m"):
+        assert res.metrics[k] == pytest.approx(ref.metrics[k], abs=0.005), k
+    # the times between the events (step 2's IK, the two reaches; 12 s and 4 moves apart)
+    t_ref = [t for t, _, _ in ref.events]
+    t_res = [t for t, _, _ in res.events]
+    for i in range(1, len(t_ref)):
+        assert t_res[i] - t_res[0] == pytest.approx(t_ref[i] - t_ref[0], abs=0.25), res.events
 
 
 def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):

@@ -42,7 +42,9 @@ def jacket_request(seed: int, cfg: TrialConfig) -> SceneRequest:
     """What the served simulator needs to build the trial's scene as in process (seed + configuration)."""
     from dressbot.tasks.jacket.scene import BASE_HEIGHT_M
 
-    return SceneRequest("jacket", "baxter", seed, {"config": config_to_dict(replace(cfg, robot="sim"))},
+    config = config_to_dict(replace(cfg, robot="sim"))
+    config["jacket"].pop("tube", None)  # derived from the other fields (init=False)
+    return SceneRequest("jacket", "baxter", seed, {"config": config},
                         base_pos=(0.0, 0.0, BASE_HEIGHT_M), control_period_s=cfg.control_period_s,
                         safety=SafetyConfig(force_limit_n=cfg.force_limit_n),
                         cameras=(BAXTER_HEAD_TOPVIEW.name,))
