@@ -176,6 +176,10 @@ def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
     assert err[1].startswith("hint: pass --ros-master http://HOST:PORT or set ROS_MASTER_URI")
     assert main(["shoe", "assist", "--robot", "ros", "--script", "x.txt"]) == 1
     assert "no ROS master given" in capsys.readouterr().err
+    for cmd in (["run", "--mode", "naive"], ["bench", "--profile", "tiny"]):
+        assert main(["jacket", *cmd, "--robot", "ros"]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert err[0] == "dressbot jacket: error: --robot ros: no ROS master given", err
 
 
 @ros

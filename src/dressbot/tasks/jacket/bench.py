@@ -258,11 +258,12 @@ def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progre
     experiments trial runner (its process pool or Ray backend). ``forest_cache``: reuse forests trained
     before on the same content (:func:`~dressbot.tasks.jacket.table2.default_cache_dir`)."""
     from dressbot.tasks.jacket import ROBOT_BACKENDS
+    from dressbot.tasks.remote import ROS
 
     if profile not in PROFILES:
         raise InputError(f"profile: {profile!r} is not one of {', '.join(PROFILES)}")
-    if robot not in ROBOT_BACKENDS:
-        raise InputError(f"robot: {robot!r} is not one of {', '.join(ROBOT_BACKENDS)}")
+    if robot not in (*ROBOT_BACKENDS, ROS):
+        raise InputError(f"robot: {robot!r} is not one of {', '.join((*ROBOT_BACKENDS, ROS))}")
     protocol = TRIALS[profile]
     n_studies = protocol.studies if studies is None else studies
     sets = {False: study_seeds(seed, n_studies, False)}
@@ -308,7 +309,8 @@ def run_bench(profile: str = "quick", out_dir: Path = Path("out/jacket"), progre
              for held_out, seeds in sets.items() for st in seeds for i, lim in enumerate(protocol.limitations)
              for method in methods for s in range(protocol.seeds)]
     t1 = time.perf_counter()
-    records = run_trials(jacket_trial, specs, stream_path=stream, n_workers=protocol.workers,
+    # over ROS one served Baxter: one trial after the other (each a new served scene)
+    records = run_trials(jacket_trial, specs, stream_path=stream, n_workers=1 if robot == ROS else protocol.workers,
                          desc="jacket trials", progress=progress)
     t_trials = time.perf_counter() - t1
     summary: dict[str, Any] = {"profile": profile, "robot": robot, "table2": table2, "studies": n_studies,

@@ -14,6 +14,7 @@ from dressbot.tasks.remote import ROS, add_ros_master_argument, check_ros_argume
 def _bench(args: argparse.Namespace) -> int:
     from dressbot.tasks.jacket.bench import run_bench
 
+    check_ros_arguments(args)
     summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed, robot=args.robot,
                         studies=args.studies, forest_cache=not args.no_forest_cache)
     if args.json:
@@ -120,8 +121,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     b.add_argument("--no-forest-cache", action="store_true",
                    help="train every forest (default: reuse one trained on the same content, "
                         "$DRESSBOT_CACHE_DIR or ~/.cache/dressbot)")
-    b.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
-                   help="robot backend of the trials: MuJoCo Baxter (default) or the kinematic ablation")
+    b.add_argument("--robot", choices=(*ROBOT_BACKENDS, ROS), default="sim",
+                   help="robot backend of the trials: MuJoCo Baxter (default), the kinematic ablation, or a "
+                        "Baxter over ROS (one trial after the other; docs/ros.md)")
+    add_ros_master_argument(b)
     b.add_argument("--json", action="store_true", help="print {table2, jacket[, jacket_held_out]} as JSON")
     b.set_defaults(func=_bench)
     r = sub.add_parser("run", help="one end-to-end trial (needs a bench run's forest and profiles)")
