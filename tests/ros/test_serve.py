@@ -201,7 +201,7 @@ def test_serve_refuses_a_scenario_of_the_other_robot(tmp_path):
 
 
 def test_scenarios_are_the_tasks_served_scenes():
-    """glove, shoe and jacket are served by the tasks' own scene code; tshirt is refused, in one line."""
+    """Every task's scenario is served by the task's own scene code; another robot's is refused."""
     from dressbot.core.errors import ConfigError
     from dressbot.ros.serve import ServeConfig, scene_builder
     from dressbot.tasks.remote import SceneRequest
@@ -209,5 +209,6 @@ def test_scenarios_are_the_tasks_served_scenes():
     assert scene_builder(ServeConfig("baxter", "glove", seed=3)) == SceneRequest("glove", "baxter", 3)
     assert scene_builder(ServeConfig("wam", "shoe")) == SceneRequest("shoe", "wam", 0)
     assert scene_builder(ServeConfig("baxter", "jacket", seed=1)) == SceneRequest("jacket", "baxter", 1)
-    with pytest.raises(ConfigError, match="scenario 'tshirt': no served scene yet"):
-        scene_builder(ServeConfig("baxter", "tshirt"))
+    assert scene_builder(ServeConfig("baxter", "tshirt", seed=1)) == SceneRequest("tshirt", "baxter", 1)
+    with pytest.raises(ConfigError, match="scenario 'shoe' runs on the wam"):
+        scene_builder(ServeConfig("baxter", "shoe"))

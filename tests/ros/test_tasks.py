@@ -166,6 +166,60 @@ def test_a_jacket_trial_over_ros_ends_as_in_process(tmp_path):
         assert t_res[i] - t_res[0] == pytest.approx(t_ref[i] - t_ref[0], abs=0.25), res.events
 
 
+#: the T-shirt trial: 0 deg, seed 1, detector at 20 N: both armholes dressed, no detection (8 s of
+#: clothing after the 3 s reach on MuJoCo; the env equivalence seed)
+TSHIRT_SEED = 1
+#: the served Kinect's rate [Hz]: each calibration-marker move waits two frames
+TSHIRT_CAMERA_RATE_HZ = 10.0
+
+
+@ros
+@pytest.mark.slow
+def test_a_tshirt_trial_over_ros_ends_as_in_process(tmp_path):
+    """The served simulator runs the scene, the T-shirt and the calibration marker; the controller
+    (calibration, landmarks, DMP plan, 100 Hz tracking, detector) runs here. Same outcome per arm, no
+    detection in either, the same armhole events; depths within 5 mm, landmark error within 5 mm,
+    calibration RMS within 1 mm, event times within 0.1 s, peak true force within 1 N.
+
+    Tolerances: the served Kinect frames are later renders of the same still scene (other depth-noise draws),
+    so calibration and landmarks differ by the noise's effect (calibration RMS 1.8 mm in process; the
+    landmark error 47 mm is mostly the Kinect model's bias, the noise part a few mm); a command reaches the
+    arm up to one joint-state period (10 ms) later, 1 mm at the clothing speed of ~0.1 m/s, and the DMP
+    plan shifts with the landmarks: 5 mm of depth and 0.1 s (10 control periods) of entry time; the true
+    force against the armhole's stiffness changes by < 1 N over those millimetres."""
+    from dressbot.ros.tasks import connect_task
+    from dressbot.tasks.remote import install_connector
+    from dressbot.tasks.tshirt.execution import run_trial, skill_for
+    from dressbot.tasks.tshirt.system import TShirtScenario
+
+    sc = replace(TShirtScenario(), inclination_deg=0.0, detector_threshold_n=20.0)
+    skill = skill_for(sc, "sim")
+    ref = run_trial(sc, TSHIRT_SEED, skill, "sim")
+
+    ros_session()
+    served = Served("baxter", tmp_path, camera_rate=TSHIRT_CAMERA_RATE_HZ)
+    try:
+        served.wait_for_scene()
+        install_connector(connect_task)
+        res = run_trial(sc, TSHIRT_SEED, skill, "ros")
+    finally:
+        served.stop()
+    print("REF", ref.success, ref.outcome, ref.depth_m, ref.events, ref.landmark_error_m, ref.calibration_rms_m,
+          {a: float(v.max()) for a, v in ref.force_true_n.items()})
+    print("ROS", res.success, res.outcome, res.depth_m, res.events, res.landmark_error_m, res.calibration_rms_m,
+          {a: float(v.max()) for a, v in res.force_true_n.items()})
+    assert ref.success and ref.detected_s is None
+    assert res.success is ref.success and res.outcome == ref.outcome and res.detected_s is None
+    assert [e for _, e, _ in res.events] == [e for _, e, _ in ref.events]
+    for (t, _, _), (t_ref, _, _) in zip(res.events, ref.events, strict=True):
+        assert t == pytest.approx(t_ref, abs=0.1)
+    for arm, d in ref.depth_m.items():
+        assert res.depth_m[arm] == pytest.approx(d, abs=0.005), arm
+        assert float(res.force_true_n[arm].max()) == pytest.approx(float(ref.force_true_n[arm].max()), abs=1.0), arm
+    assert res.landmark_error_m == pytest.approx(ref.landmark_error_m, abs=0.005)
+    assert res.calibration_rms_m == pytest.approx(ref.calibration_rms_m, abs=0.001)
+
+
 def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
     from dressbot.cli.main import main
 

@@ -451,11 +451,13 @@ class ScenarioHost:
                 return
             try:
                 with server.lock:
-                    answer = server.scene.action(str(req.get("action")))
+                    answer = server.scene.action(str(req.get("action")), dict(req.get("args") or {}))
+                    t_s = server.world.time_s + server.config.clock_offset_s
             except DressbotError as exc:
                 self._ack(req, False, str(exc))
                 return
-            self._ack(req, True, info={"answer": answer})
+            period = server.tick_s * server._camera_every if server._camera_every else None
+            self._ack(req, True, info={"answer": answer, "t_s": t_s, "camera_period_s": period})
             return
         with self._lock:
             self._pending = req

@@ -158,13 +158,13 @@ class RosTaskRig:
         if self.served:
             self.scene_info = self._ask(request_json(request, kind="reset"))
 
-    def act(self, name: str) -> dict[str, Any]:
+    def act(self, name: str, args: dict[str, Any] | None = None) -> dict[str, Any]:
         """Served: the server runs the scene's action ``name`` and answers when it is done (on the scene
         topic, like a set-up). Real robot: a DressbotError (nothing simulates the person)."""
         if not self.served:
             raise DressbotError(f"--robot ros: {name!r} needs the served simulator (a real robot simulates no person)")
-        answer = self._ask({**request_json(self._request, kind="act"), "action": name})
-        return dict(answer["answer"])
+        answer = self._ask({**request_json(self._request, kind="act"), "action": name, "args": args or {}})
+        return {**answer["answer"], "t_s": answer["t_s"], "camera_period_s": answer["camera_period_s"]}
 
     def close(self) -> None:
         if self.robot is not None:

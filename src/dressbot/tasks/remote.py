@@ -81,6 +81,8 @@ class RemoteRig(Protocol):
     robot: Robot
     #: True against ``dressbot ros serve`` (the scene was set up, :meth:`evaluation` answers)
     served: bool
+    #: the served scene's acknowledgement (``"t_s"``: the served world's time 0 on the robot's clock), {}
+    scene_info: dict[str, Any]
 
     def evaluation(self) -> dict[str, Any] | None:
         """The served scenario's evaluation state at the robot's latest joint state (garment state, true
@@ -96,9 +98,11 @@ class RemoteRig(Protocol):
         """Set the scene up again (served: rebuilt by the server; real robot: nothing)."""
         ...
 
-    def act(self, name: str) -> dict[str, Any]:
-        """Served: cue the served scene's action ``name`` (the simulated person's behaviour, e.g. the
-        jacket user's reach) and return its answer once done. Real robot: not available."""
+    def act(self, name: str, args: dict[str, Any] | None = None) -> dict[str, Any]:
+        """Served: run the served scene's action ``name`` with ``args`` (the simulated person's behaviour,
+        e.g. the jacket user's reach; a scene prop, e.g. the T-shirt's calibration marker) and return its
+        answer once done, with ``"t_s"`` (the served time it was done at) and ``"camera_period_s"`` (of the
+        served images, None without). Real robot: not available."""
         ...
 
     def close(self) -> None:
@@ -175,8 +179,8 @@ class ServedScene:
         evaluation: the scenario's evaluation state now (JSON-able; the garment's state), or None.
         before_render: called before the served cameras render (placing garment proxies), or None.
         reset: sets the scene up again in place (garment back, arm home), or None (a new scene is built).
-        action: ``action(name) -> answer`` (JSON-able): the simulated person acts when the task's
-            controller cues them (between two physics ticks), or None.
+        action: ``action(name, args) -> answer`` (JSON-able): the simulated person acts when the task's
+            controller cues them, or a scene prop moves (between two physics ticks), or None.
         info: what the client is told about the scene (base pose, ...).
     """
 
@@ -185,13 +189,13 @@ class ServedScene:
     evaluation: Callable[[], dict[str, Any]] | None = None
     before_render: Callable[[], None] | None = None
     reset: Callable[[], None] | None = None
-    action: Callable[[str], dict[str, Any]] | None = None
+    action: Callable[[str, dict[str, Any]], dict[str, Any]] | None = None
     info: dict[str, Any] = field(default_factory=dict)
 
 
 #: task -> module whose ``served_scene(request: SceneRequest) -> ServedScene`` builds its served world
 SERVED_SCENES = {"glove": "dressbot.tasks.glove.remote", "shoe": "dressbot.tasks.shoe.remote",
-                 "jacket": "dressbot.tasks.jacket.remote"}
+                 "jacket": "dressbot.tasks.jacket.remote", "tshirt": "dressbot.tasks.tshirt.remote"}
 
 
 def served_scene(request: SceneRequest) -> ServedScene:

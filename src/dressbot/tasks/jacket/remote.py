@@ -110,7 +110,7 @@ def served_scene(request: SceneRequest) -> ServedScene:
     log = trial.log
     reactions = {"reach_right": person.reaches_right, "reach_left": person.reaches_left}
 
-    def action(name: str) -> dict[str, Any]:
+    def action(name: str, args: dict[str, Any]) -> dict[str, Any]:
         if name not in reactions:
             raise InputError(f"jacket scene: no action {name!r} (actions: {', '.join(CUES)})")
         n_events, before = len(log.events), dict(log.metrics)

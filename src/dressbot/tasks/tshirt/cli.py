@@ -8,6 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from dressbot.core.io import dumps_json, write_json
+from dressbot.tasks.remote import ROS, add_ros_master_argument, check_ros_arguments
 
 #: the time base of ``tshirt run``'s output (text and JSON)
 TIME_BASE = "s since the start of dressing (t = 0: the arms start the reach, T-shirt in the grippers)"
@@ -38,8 +39,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--orientation", choices=("demo", "quaternion_dmp"), default="demo")
     p.add_argument("--detect", type=float, default=None, metavar="N",
                    help="stop and back off when the filtered force exceeds N newtons")
-    p.add_argument("--robot", choices=("sim", "kinematic"), default="sim",
-                   help="the MuJoCo Baxter (default) or the kinematic Baxter (ablation, see docs/tshirt.md)")
+    p.add_argument("--robot", choices=("sim", "kinematic", ROS), default="sim",
+                   help="the MuJoCo Baxter (default), the kinematic Baxter (ablation, see docs/tshirt.md), or a "
+                        "Baxter over ROS (`dressbot ros serve --robot baxter --camera-rate 5`; docs/ros.md)")
+    add_ros_master_argument(p)
     p.add_argument("--json", action="store_true", help="machine-readable output on stdout")
     p.add_argument("--out", type=Path, default=Path("out/tshirt"),
                    help="directory of the pictures: filmstrip PNG, animated GIF, 3-D trajectories, force profile")
@@ -102,6 +105,8 @@ def _run(args: argparse.Namespace) -> int:
     from dressbot.tasks.tshirt.system import TShirtScenario, load_skill
     from dressbot.tasks.tshirt.trajectory import load_demonstration
 
+    check_ros_arguments(args)
+    learned_on = "sim" if args.robot == ROS else args.robot  # over ROS: the in-process demonstration
     sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
                  detector_threshold_n=args.detect)
     skill = load_skill(args.skill) if args.skill is not None else None
@@ -113,12 +118,12 @@ def _run(args: argparse.Namespace) -> int:
         stem = f"run_{args.seed}_{args.inclination:+g}deg"
         verdict = "success" if o.success else "failure: " + ", ".join(f"{a} {v}" for a, v in o.outcome.items())
         title = f"T-shirt trial seed {args.seed}, inclination {args.inclination:+g} deg ({args.robot}): {verdict}"
-        demo = teaching_for(sc, args.robot).demo if skill is None else (
+        demo = teaching_for(sc, learned_on).demo if skill is None else (
             load_demonstration(args.demo) if args.demo is not None else None)
-        written += [trajectory_plot(skill or skill_for(sc, args.robot), o, args.out / f"{stem}_trajectories.png",
+        written += [trajectory_plot(skill or skill_for(sc, learned_on), o, args.out / f"{stem}_trajectories.png",
                                     demo, title),
                     force_profile_plot(o, args.out / f"{stem}_forces.png", args.detect, title)]
-        if rec.samples:
+        if rec.samples and args.robot != ROS:  # over ROS the recorder saw the demonstration's world only
             rec.relabel(phase_labeller(sc.reach_s, o.events, o.detected_s))
             film = write_trial_pictures(rec, args.out, stem, title, verdict, events=o.events)
             written += [film.filmstrip, film.animation, film.extra["episode"]]

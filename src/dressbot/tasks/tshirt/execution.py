@@ -42,6 +42,7 @@ from dressbot.core.errors import InputError, SafetyStop
 from dressbot.core.rng import substream
 from dressbot.core.transforms import make_transform, matrix_from_quat, quat_from_matrix
 from dressbot.garments.tshirt import ArmholeModel, TShirtGarment, TShirtParams, sample_tshirt_params
+from dressbot.tasks.remote import ROS
 from dressbot.tasks.tshirt.kinect import Landmarks, perceive_landmarks
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 from dressbot.tasks.tshirt.scene import Setup, open_setup
@@ -288,7 +289,9 @@ class TrialSetup:
         backend: ``"sim"`` or ``"kinematic"``.
         mannequin: the mannequin's geometry (robot base frame) at the trial's inclination.
         setup: the robot, the Kinect and the calibration marker.
-        garment: the T-shirt registered with the world (read for evaluation only).
+        garment: the T-shirt registered with the world (read for evaluation only); ``--robot ros``: the
+            served one (:class:`~dressbot.tasks.tshirt.remote.ServedTShirt`).
+        rig: ``--robot ros``: the remote robot (:class:`~dressbot.tasks.remote.RemoteRig`), else None.
     """
 
     scenario: TShirtScenario
@@ -298,6 +301,21 @@ class TrialSetup:
     mannequin: Mannequin
     setup: Setup
     garment: TShirtGarment
+    rig: Any = None
+
+    def true_force_n(self, robot: Robot, arm: str) -> float:
+        """Oracle (for the record, never the controller's input): |true external force| on ``arm`` [N]."""
+        if self.rig is not None:
+            return float(self.garment.force_n(robot, arm))  # type: ignore[attr-defined]
+        return oracle_garment_force(robot, arm)
+
+    def close(self) -> None:
+        """Close the robot (``--robot ros``: keep the served T-shirt's final state, then disconnect)."""
+        if self.rig is not None:
+            self.garment.freeze()  # type: ignore[attr-defined]
+            self.rig.close()
+        else:
+            self.setup.robot.close()
 
 
 @dataclass
@@ -322,17 +340,33 @@ def set_up_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None
     and camera, the T-shirt handed over. ``skill`` defaults to :func:`skill_for` on ``backend``. Close with
     ``trial.setup.robot.close()``."""
     scenario.validate()
-    sk = skill if skill is not None else skill_for(scenario, backend)
+    sk = skill if skill is not None else skill_for(scenario, "sim" if backend == ROS else backend)
+    if backend == ROS:  # the served simulator builds the scene with set_up_scene
+        from dressbot.tasks.tshirt.remote import connect_tshirt
+
+        rig, setup, served = connect_tshirt(scenario, seed)
+        return TrialSetup(scenario, seed, sk, backend, trial_mannequin(scenario, seed), setup,
+                          served, rig)  # type: ignore[arg-type]
+    m, setup, garment = set_up_scene(scenario, seed, backend)
+    return TrialSetup(scenario, seed, sk, backend, m, setup, garment)
+
+
+def trial_mannequin(scenario: TShirtScenario, seed: int) -> Mannequin:
+    """The mannequin's geometry (robot frame) at the seed's jittered inclination."""
     jitter = float(substream(seed, "posture").normal(0.0, scenario.inclination_jitter_deg))
-    inclination = scenario.inclination_deg + jitter
-    m = Mannequin(inclination, scenario.mannequin)  # the same geometry, robot frame, for the mechanics
-    setup = open_setup(backend, scenario, inclination, seed)
+    return Mannequin(scenario.inclination_deg + jitter, scenario.mannequin)
+
+
+def set_up_scene(scenario: TShirtScenario, seed: int, backend: str) -> tuple[Mannequin, Setup, TShirtGarment]:
+    """The scene part of :func:`set_up_trial`: the mannequin, the robot and camera, the T-shirt handed over."""
+    m = trial_mannequin(scenario, seed)  # the same geometry, robot frame, for the mechanics
+    setup = open_setup(backend, scenario, m.inclination_deg, seed)
     try:
         garment = hand_over_tshirt(setup.robot, sample_tshirt_params(scenario.garment, substream(seed, "garment")), m)
     except BaseException:
         setup.robot.close()
         raise
-    return TrialSetup(scenario, seed, sk, backend, m, setup, garment)
+    return m, setup, garment
 
 
 def run_controller(trial: TrialSetup, robot: Robot) -> ControllerRun:
@@ -371,7 +405,7 @@ def run_controller(trial: TrialSetup, robot: Robot) -> ControllerRun:
                 if detected_at is None and i >= n_r:
                     run.tracking_error_m = max(run.tracking_error_m, float(np.linalg.norm(p_tip - pl.p[i])))
                 filt[arm].append(float(np.linalg.norm(robot.arm(arm).estimated_wrench()[:3])))
-                true_f[arm].append(oracle_garment_force(robot, arm))
+                true_f[arm].append(trial.true_force_n(robot, arm))
                 if t >= c0:
                     tips[arm].append(p_tip)
                 if detected_at is None and i < n_r:
@@ -472,7 +506,7 @@ def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = 
     try:  # also on an unreachable pose or a perception failure (DressbotError)
         run = run_controller(trial, trial.setup.robot)
     finally:
-        trial.setup.robot.close()
+        trial.close()
     return evaluate_trial(trial, run)
 
 
