@@ -178,15 +178,16 @@ TSHIRT_CAMERA_RATE_HZ = 10.0
 def test_a_tshirt_trial_over_ros_ends_as_in_process(tmp_path):
     """The served simulator runs the scene, the T-shirt and the calibration marker; the controller
     (calibration, landmarks, DMP plan, 100 Hz tracking, detector) runs here. Same outcome per arm, no
-    detection in either, the same armhole events; depths within 5 mm, landmark error within 5 mm,
-    calibration RMS within 1 mm, event times within 0.1 s, peak true force within 1 N.
+    detection in either, the same armhole events; depths within 5 mm, landmark error within 1 mm,
+    calibration RMS within 0.2 mm, event times within 0.1 s, peak true force within 1 N.
 
-    Tolerances: the served Kinect frames are later renders of the same still scene (other depth-noise draws),
-    so calibration and landmarks differ by the noise's effect (calibration RMS 1.8 mm in process; the
-    landmark error 47 mm is mostly the Kinect model's bias, the noise part a few mm); a command reaches the
-    arm up to one joint-state period (10 ms) later, 1 mm at the clothing speed of ~0.1 m/s, and the DMP
-    plan shifts with the landmarks: 5 mm of depth and 0.1 s (10 control periods) of entry time; the true
-    force against the armhole's stiffness changes by < 1 N over those millimetres."""
+    Tolerances: the Kinect's noise model is the controller's (drawn from the seed's perception stream
+    here), and the served frames render the same still scene with the marker at the same points, so
+    calibration and landmarks agree up to the arms' hold drift before the first command (far below a
+    pixel; measured: equal); over ROS a command reaches the arm up to one joint-state period (10 ms)
+    later, 1 mm at the clothing speed of ~0.1 m/s: 5 mm of depth and 0.1 s (10 control periods) of entry
+    time cover five such periods; the true force against the armhole's stiffness changes by < 1 N over
+    those millimetres (measured: depths within 0.05 mm, entries 4-10 ms earlier, peak forces 0.02 N)."""
     from dressbot.ros.tasks import connect_task
     from dressbot.tasks.remote import install_connector
     from dressbot.tasks.tshirt.execution import run_trial, skill_for
@@ -204,10 +205,6 @@ def test_a_tshirt_trial_over_ros_ends_as_in_process(tmp_path):
         res = run_trial(sc, TSHIRT_SEED, skill, "ros")
     finally:
         served.stop()
-    print("REF", ref.success, ref.outcome, ref.depth_m, ref.events, ref.landmark_error_m, ref.calibration_rms_m,
-          {a: float(v.max()) for a, v in ref.force_true_n.items()})
-    print("ROS", res.success, res.outcome, res.depth_m, res.events, res.landmark_error_m, res.calibration_rms_m,
-          {a: float(v.max()) for a, v in res.force_true_n.items()})
     assert ref.success and ref.detected_s is None
     assert res.success is ref.success and res.outcome == ref.outcome and res.detected_s is None
     assert [e for _, e, _ in res.events] == [e for _, e, _ in ref.events]
@@ -216,8 +213,8 @@ def test_a_tshirt_trial_over_ros_ends_as_in_process(tmp_path):
     for arm, d in ref.depth_m.items():
         assert res.depth_m[arm] == pytest.approx(d, abs=0.005), arm
         assert float(res.force_true_n[arm].max()) == pytest.approx(float(ref.force_true_n[arm].max()), abs=1.0), arm
-    assert res.landmark_error_m == pytest.approx(ref.landmark_error_m, abs=0.005)
-    assert res.calibration_rms_m == pytest.approx(ref.calibration_rms_m, abs=0.001)
+    assert res.landmark_error_m == pytest.approx(ref.landmark_error_m, abs=0.001)
+    assert res.calibration_rms_m == pytest.approx(ref.calibration_rms_m, abs=0.0002)
 
 
 def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
