@@ -231,6 +231,8 @@ def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
         assert main(["jacket", *cmd, "--robot", "ros"]) == 1
         err = capsys.readouterr().err.strip().splitlines()
         assert err[0] == "dressbot jacket: error: --robot ros: no ROS master given", err
+    assert main(["tshirt", "run", "--robot", "ros", "--no-pictures"]) == 1
+    assert capsys.readouterr().err.splitlines()[0] == "dressbot tshirt: error: --robot ros: no ROS master given"
 
 
 @ros
