@@ -162,7 +162,7 @@ def connect_tshirt(scenario: TShirtScenario, seed: int) -> tuple[RemoteRig, Setu
         if not rig.served:
             raise InputError("tshirt --robot ros: only against the served simulator (`dressbot ros serve`)",
                              hint="the Kinect calibration needs the marker held in view (docs/ros.md)")
-        info = getattr(rig, "scene_info", {})
+        info = rig.scene_info
         setup = Setup(rig.robot, rig.camera(CAMERA), ServedMarker(rig, rig.robot))  # type: ignore[arg-type]
         return rig, setup, ServedTShirt(rig, float(info.get("t_s", 0.0)))
     except BaseException:
@@ -179,9 +179,10 @@ def armhole_json(a: Armhole) -> dict[str, Any]:
 def served_scene(request: SceneRequest) -> ServedScene:
     """The served world of a T-shirt trial request (the server's side)."""
     from dressbot.tasks.tshirt.execution import set_up_scene
+    from dressbot.tasks.tshirt.system import TShirtScenario
 
     s = request.scene
-    scenario = scenario_from_json(s["scenario"]) if s.get("scenario") else scenario_json_default()
+    scenario = scenario_from_json(s["scenario"]) if s.get("scenario") else TShirtScenario()
     _, setup, garment = set_up_scene(scenario, request.seed, "sim")
     marker = setup.marker
     assert marker is not None
@@ -201,12 +202,6 @@ def served_scene(request: SceneRequest) -> ServedScene:
 
     info = {"base_pos": [float(v) for v in setup.robot.base_pose().p], "cameras": [CAMERA]}
     return ServedScene(setup.robot.sim.world, setup.robot, evaluation=evaluation, action=action, info=info)
-
-
-def scenario_json_default() -> TShirtScenario:
-    from dressbot.tasks.tshirt.system import TShirtScenario
-
-    return TShirtScenario()
 
 
 __all__ = ["ServedMarker", "ServedTShirt", "connect_tshirt", "served_scene", "tshirt_request"]
