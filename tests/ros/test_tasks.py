@@ -7,6 +7,7 @@ through the same connector the command line installs (``dressbot.ros.tasks.conne
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
@@ -69,7 +70,11 @@ def test_a_glove_trial_over_ros_ends_as_in_process(tmp_path):
     assert len(ref.metrics["sequence"]) >= 1
     for k, e in ref.metrics["errors_m"].items():
         assert res.metrics["errors_m"][k] == pytest.approx(e, abs=0.002), k
-    assert res.time_s == pytest.approx(ref.time_s, abs=0.5)
+    # the times between the events (step 2's IK, the two reaches; 12 s and 4 moves apart)
+    t_ref = [t for t, _, _ in ref.events]
+    t_res = [t for t, _, _ in res.events]
+    for i in range(1, len(t_ref)):
+        assert t_res[i] - t_res[0] == pytest.approx(t_ref[i] - t_ref[0], abs=0.25), res.events
     # the oracle read the served glove (counted), and the true forces came from the served world: 2 mm of
     # grasp position against the palm's 600 N/m stretch stiffness is 1.2 N
     assert res.metrics["oracle_reads"] == ref.metrics["oracle_reads"]
@@ -105,6 +110,113 @@ def test_a_scripted_shoe_session_runs_over_ros(tmp_path, capsys):
     assert events.index(("gripper", "pick blue holding")) < events.index(("released", "blue"))
 
 
+#: the jacket trial: naive placement, limitation 0.5, seed 1, start pose from the true part labels of the
+#: served head camera's frame (no forest): dressed, 18.7 s simulated on MuJoCo (the env equivalence seed)
+JACKET_SEED = 1
+#: the served head camera's rate [Hz]: the trial reads one frame at its start
+JACKET_CAMERA_RATE_HZ = 2.0
+
+
+def _jacket_record(result):
+    return {"success": result.success, "events": [n for _, n, _ in result.events],
+            **{k: result.metrics.get(k) for k in ("right_done", "right_segment", "slid_off", "garment_caught",
+                                                  "left_done", "last_step")}}
+
+
+@ros
+@pytest.mark.slow
+def test_a_jacket_trial_over_ros_ends_as_in_process(tmp_path):
+    """The served simulator runs the scene, the jacket and the simulated user (cued by the controller after
+    steps 2 and 6); the controller runs here. Same outcome, same events in the same order, same final
+    garment state (right armhole segment, caught, slid off), the user's reaches within 5 mm, the times
+    between the events within 0.25 s.
+
+    Tolerances: the served head-camera frame is a later render of the same static scene (other depth-noise
+    draws), so the estimated hand and the step-2 goal move by a few mm (the start-pose estimate's error
+    is 36 mm on this seed; its noise part a few mm); a command reaches the arm up to one joint-state period
+    (10 ms) later than in process, on 3 s moves of ~0.3 m at most 1 mm. 5 mm covers both for the reach
+    residuals. Time: the served robot's clock runs while this process computes (a real robot's does too),
+    so the trial's absolute time is later by the start-pose estimate and the first plan (0.67-0.72 s
+    here; in process they take no simulated time) and is not compared; between two events a move ends
+    up to one control period (20 ms) later, plus the planning of each step on the running clock (measured:
+    16 ms over one step, 38 ms over four); 0.25 s allows four steps of 60 ms on a loaded machine."""
+    from dressbot.ros.tasks import connect_task
+    from dressbot.tasks.jacket.trial import TrialConfig, run_trial
+    from dressbot.tasks.remote import install_connector
+
+    cfg = TrialConfig(mode="naive", right_limitation=0.5, oracle_labels=True, robot="sim")
+    ref = run_trial(JACKET_SEED, cfg, None, None, None)
+
+    ros_session()
+    served = Served("baxter", tmp_path, camera_rate=JACKET_CAMERA_RATE_HZ)
+    try:
+        served.wait_for_scene()
+        install_connector(connect_task)
+        res = run_trial(JACKET_SEED, replace(cfg, robot="ros"), None, None, None)
+    finally:
+        served.stop()
+    assert ref.success, ref.events
+    assert _jacket_record(res) == _jacket_record(ref), (res.events, res.metrics)
+    for k in ("reach_residual_m", "left_reach_residual_m"):
+        assert res.metrics[k] == pytest.approx(ref.metrics[k], abs=0.005), k
+    # the times between the events (step 2's IK, the two reaches; 12 s and 4 moves apart)
+    t_ref = [t for t, _, _ in ref.events]
+    t_res = [t for t, _, _ in res.events]
+    for i in range(1, len(t_ref)):
+        assert t_res[i] - t_res[0] == pytest.approx(t_ref[i] - t_ref[0], abs=0.25), res.events
+
+
+#: the T-shirt trial: 0 deg, seed 1, detector at 20 N: both armholes dressed, no detection (8 s of
+#: clothing after the 3 s reach on MuJoCo; the env equivalence seed)
+TSHIRT_SEED = 1
+#: the served Kinect's rate [Hz]: each calibration-marker move waits two frames
+TSHIRT_CAMERA_RATE_HZ = 10.0
+
+
+@ros
+@pytest.mark.slow
+def test_a_tshirt_trial_over_ros_ends_as_in_process(tmp_path):
+    """The served simulator runs the scene, the T-shirt and the calibration marker; the controller
+    (calibration, landmarks, DMP plan, 100 Hz tracking, detector) runs here. Same outcome per arm, no
+    detection in either, the same armhole events; depths within 5 mm, landmark error within 1 mm,
+    calibration RMS within 0.2 mm, event times within 0.1 s, peak true force within 1 N.
+
+    Tolerances: the Kinect's noise model is the controller's (drawn from the seed's perception stream
+    here), and the served frames render the same still scene with the marker at the same points, so
+    calibration and landmarks agree up to the arms' hold drift before the first command (far below a
+    pixel; measured: equal); over ROS a command reaches the arm up to one joint-state period (10 ms)
+    later, 1 mm at the clothing speed of ~0.1 m/s: 5 mm of depth and 0.1 s (10 control periods) of entry
+    time cover five such periods; the true force against the armhole's stiffness changes by < 1 N over
+    those millimetres (measured: depths within 0.05 mm, entries 4-10 ms earlier, peak forces 0.02 N)."""
+    from dressbot.ros.tasks import connect_task
+    from dressbot.tasks.remote import install_connector
+    from dressbot.tasks.tshirt.execution import run_trial, skill_for
+    from dressbot.tasks.tshirt.system import TShirtScenario
+
+    sc = replace(TShirtScenario(), inclination_deg=0.0, detector_threshold_n=20.0)
+    skill = skill_for(sc, "sim")
+    ref = run_trial(sc, TSHIRT_SEED, skill, "sim")
+
+    ros_session()
+    served = Served("baxter", tmp_path, camera_rate=TSHIRT_CAMERA_RATE_HZ)
+    try:
+        served.wait_for_scene()
+        install_connector(connect_task)
+        res = run_trial(sc, TSHIRT_SEED, skill, "ros")
+    finally:
+        served.stop()
+    assert ref.success and ref.detected_s is None
+    assert res.success is ref.success and res.outcome == ref.outcome and res.detected_s is None
+    assert [e for _, e, _ in res.events] == [e for _, e, _ in ref.events]
+    for (t, _, _), (t_ref, _, _) in zip(res.events, ref.events, strict=True):
+        assert t == pytest.approx(t_ref, abs=0.1)
+    for arm, d in ref.depth_m.items():
+        assert res.depth_m[arm] == pytest.approx(d, abs=0.005), arm
+        assert float(res.force_true_n[arm].max()) == pytest.approx(float(ref.force_true_n[arm].max()), abs=1.0), arm
+    assert res.landmark_error_m == pytest.approx(ref.landmark_error_m, abs=0.001)
+    assert res.calibration_rms_m == pytest.approx(ref.calibration_rms_m, abs=0.0002)
+
+
 def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
     from dressbot.cli.main import main
 
@@ -115,6 +227,12 @@ def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
     assert err[1].startswith("hint: pass --ros-master http://HOST:PORT or set ROS_MASTER_URI")
     assert main(["shoe", "assist", "--robot", "ros", "--script", "x.txt"]) == 1
     assert "no ROS master given" in capsys.readouterr().err
+    for cmd in (["run", "--mode", "naive"], ["bench", "--profile", "tiny"]):
+        assert main(["jacket", *cmd, "--robot", "ros"]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert err[0] == "dressbot jacket: error: --robot ros: no ROS master given", err
+    assert main(["tshirt", "run", "--robot", "ros", "--no-pictures"]) == 1
+    assert capsys.readouterr().err.splitlines()[0] == "dressbot tshirt: error: --robot ros: no ROS master given"
 
 
 @ros

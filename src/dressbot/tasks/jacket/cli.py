@@ -8,11 +8,13 @@ from typing import Any
 
 from dressbot.core.io import dumps_json
 from dressbot.tasks.jacket import ROBOT_BACKENDS
+from dressbot.tasks.remote import ROS, add_ros_master_argument, check_ros_arguments
 
 
 def _bench(args: argparse.Namespace) -> int:
     from dressbot.tasks.jacket.bench import run_bench
 
+    check_ros_arguments(args)
     summary = run_bench(args.profile, Path(args.out), progress=not args.json, seed=args.seed, robot=args.robot,
                         studies=args.studies, forest_cache=not args.no_forest_cache)
     if args.json:
@@ -35,6 +37,7 @@ def _run(args: argparse.Namespace) -> int:
     from dressbot.tasks.jacket.bench import jacket_trial, user_name
     from dressbot.tasks.jacket.report import FILMSTRIP, ending, force_plot, garment_label
 
+    check_ros_arguments(args)
     out = Path(args.out)
     forest, store = out / "forest.pkl", out / "profiles.sqlite3"
     if not forest.exists() or not store.exists():
@@ -118,8 +121,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     b.add_argument("--no-forest-cache", action="store_true",
                    help="train every forest (default: reuse one trained on the same content, "
                         "$DRESSBOT_CACHE_DIR or ~/.cache/dressbot)")
-    b.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
-                   help="robot backend of the trials: MuJoCo Baxter (default) or the kinematic ablation")
+    b.add_argument("--robot", choices=(*ROBOT_BACKENDS, ROS), default="sim",
+                   help="robot backend of the trials: MuJoCo Baxter (default), the kinematic ablation, or a "
+                        "Baxter over ROS (one trial after the other; docs/ros.md)")
+    add_ros_master_argument(b)
     b.add_argument("--json", action="store_true", help="print {table2, jacket[, jacket_held_out]} as JSON")
     b.set_defaults(func=_bench)
     r = sub.add_parser("run", help="one end-to-end trial (needs a bench run's forest and profiles)")
@@ -128,8 +133,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--study", type=int, default=0, help="study seed of the bench run whose user to dress")
     r.add_argument("--out", default="out/jacket")
-    r.add_argument("--robot", choices=ROBOT_BACKENDS, default="sim",
-                   help="robot backend: MuJoCo Baxter (default) or the kinematic ablation")
+    r.add_argument("--robot", choices=(*ROBOT_BACKENDS, ROS), default="sim",
+                   help="robot backend: MuJoCo Baxter (default), the kinematic ablation, or a Baxter over ROS "
+                        "(`dressbot ros serve --robot baxter`, which runs the user and the jacket; docs/ros.md)")
+    add_ros_master_argument(r)
     r.add_argument("--json", action="store_true")
     r.add_argument("--no-pictures", action="store_true", help="write no filmstrip PNG / GIF (default: into --out)")
     r.set_defaults(func=_run)
