@@ -23,6 +23,9 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from dressbot.control.safety import SafetyConfig
 from dressbot.core.config import config_from_dict, config_to_dict
 from dressbot.core.errors import InputError
@@ -33,6 +36,8 @@ if TYPE_CHECKING:
     from dressbot.tasks.jacket.scene import JacketScene
     from dressbot.tasks.jacket.trial import TrialConfig
     from dressbot.tasks.jacket.trial_log import TrialLog
+
+F64 = NDArray[np.float64]
 
 #: the user's reactions the controller cues (the served scene's actions)
 CUES = ("reach_right", "reach_left")
@@ -96,6 +101,13 @@ class ServedUser:
     def reaches_left(self) -> bool:
         return self._cue("reach_left")
 
+    def joint_positions(self) -> F64:
+        """The served user's joint vector now (the evaluation state's ``user_q``) [rad]."""
+        ev = self.rig.evaluation()
+        if ev is None or "user_q" not in ev:
+            raise InputError("jacket --robot ros: the served scene does not publish the user's pose (user_q)")
+        return np.asarray(ev["user_q"], dtype=float)
+
 
 def served_scene(request: SceneRequest) -> ServedScene:
     """The served world of a jacket trial request (the server's side): the trial's scene on MuJoCo, handed
@@ -119,7 +131,8 @@ def served_scene(request: SceneRequest) -> ServedScene:
         return {"ok": bool(ok), "metrics": metrics, "events": [[n, d] for _, n, d in log.events[n_events:]]}
 
     def evaluation() -> dict[str, Any]:
-        return {"garment": garment_record(trial.garment)}
+        assert trial.user is not None
+        return {"garment": garment_record(trial.garment), "user_q": [float(v) for v in trial.user.q]}
 
     info = {"base_pos": [float(v) for v in trial.robot.base_pose().p], "cameras": [BAXTER_HEAD_TOPVIEW.name]}
     return ServedScene(trial.robot.sim.world, trial.robot, evaluation=evaluation, action=action, info=info)

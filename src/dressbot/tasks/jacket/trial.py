@@ -216,7 +216,7 @@ def run_controller(trial: TrialSetup, robot: Robot, estimator_forest: Any, hand_
     plan = plan_table1(joints, hand_weights, hand_means, mode, cfg.plan)
     log.plan(plan, body.part_centres(q_user[None])[0])
     # 3.-4. the six steps
-    return _dress(robot, plan, person, trial.jacket_params, cfg, log)
+    return _dress(robot, plan, person, body, trial.jacket_params, cfg, log)
 
 
 def evaluate_trial(trial: TrialSetup, left_ok: bool) -> TrialResult:
@@ -301,6 +301,12 @@ class UserCues(Protocol):
         """After step 6: pull the left arm back into the left armhole; whether it is in."""
         ...
 
+    def joint_positions(self) -> F64:
+        """The user's joint vector now (n_joints,) [rad]: simulator truth, read only to keep the arm
+        motions clear of the user's body (``arm_motion.UserClearance``; a stated limitation, issue 12:
+        a real system would plan against the pose estimate)."""
+        ...
+
 
 class LocalUser:
     """The simulated user of this process (:func:`user_reaches_right`, :func:`user_reaches_left`)."""
@@ -314,9 +320,12 @@ class LocalUser:
     def reaches_left(self) -> bool:
         return user_reaches_left(self.user, self.garment, self.log)
 
+    def joint_positions(self) -> F64:
+        return np.asarray(self.user.q, dtype=float)
 
-def _dress(robot: Robot, plan: JacketPlan, person: UserCues, jacket: JacketParams, cfg: TrialConfig,
-           log: TrialLog) -> bool:
+
+def _dress(robot: Robot, plan: JacketPlan, person: UserCues, body: UpperBody, jacket: JacketParams,
+           cfg: TrialConfig, log: TrialLog) -> bool:
     """Execute the six steps of ``plan``; the user acts after steps 2 and 6. Returns whether the left arm
     is in its armhole (False if the trial ended early)."""
     links = ArmLinkDistance("baxter", first_link=ARM_DISTANCE_FIRST_LINK)
@@ -334,7 +343,7 @@ def _dress(robot: Robot, plan: JacketPlan, person: UserCues, jacket: JacketParam
         goals = step_goals(robot, step, ik_cfg)
         for name in goals.position_only:
             log.event("ik_position_only", f"step {step.step} {name}")
-        clearance = UserClearance(user_links, user.body, user.q)
+        clearance = UserClearance(user_links, body, person.joint_positions())
         motion = plan_step_motion(robot, plan, step, goals, distance, cfg.plan.min_arm_distance_m, ik_cfg, clearance)
         for d in motion.rejected_m:
             log.event("min_distance_adjust", f"step {step.step}: {d:.3f} m")
