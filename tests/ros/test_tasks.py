@@ -7,6 +7,7 @@ through the same connector the command line installs (``dressbot.ros.tasks.conne
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import replace
 
 import pytest
@@ -128,8 +129,8 @@ def _jacket_record(result):
 def test_a_jacket_trial_over_ros_ends_as_in_process(tmp_path):
     """The served simulator runs the scene, the jacket and the simulated user (cued by the controller after
     steps 2 and 6); the controller runs here. Same outcome, same events in the same order, same final
-    garment state (right armhole segment, caught, slid off), the user's reaches within 5 mm, the times
-    between the events within 0.25 s.
+    garment state (right armhole segment, caught, slid off), the user's reaches within 5 mm, the events
+    never earlier than in process and later only by this process's planning time (below).
 
     Tolerances: the served head-camera frame is a later render of the same static scene (other depth-noise
     draws), so the estimated hand and the step-2 goal move by a few mm (the start-pose estimate's error
@@ -138,8 +139,8 @@ def test_a_jacket_trial_over_ros_ends_as_in_process(tmp_path):
     residuals. Time: the served robot's clock runs while this process computes (a real robot's does too),
     so the trial's absolute time is later by the start-pose estimate and the first plan (0.67-0.72 s
     here; in process they take no simulated time) and is not compared; between two events a move ends
-    up to one control period (20 ms) later, plus the planning of each step on the running clock (measured:
-    16 ms over one step, 38 ms over four); 0.25 s allows four steps of 60 ms on a loaded machine."""
+    up to one control period (20 ms) later, plus the planning of each step on the running clock (before
+    the user-clearance via points: 16 ms over one step, 38 ms over four; now see below)."""
     from dressbot.ros.tasks import connect_task
     from dressbot.tasks.jacket.trial import TrialConfig, run_trial
     from dressbot.tasks.remote import install_connector
@@ -159,11 +160,21 @@ def test_a_jacket_trial_over_ros_ends_as_in_process(tmp_path):
     assert _jacket_record(res) == _jacket_record(ref), (res.events, res.metrics)
     for k in ("reach_residual_m", "left_reach_residual_m"):
         assert res.metrics[k] == pytest.approx(ref.metrics[k], abs=0.005), k
-    # the times between the events (step 2's IK, the two reaches; 12 s and 4 moves apart)
+    # the times between the events (the steps' via points, step 2's IK, the two reaches). Each step plans
+    # its motion here while the served clock runs, now with issue 12's user-clearance search for via
+    # points, so how much later an event comes over ROS is this machine's planning time (step 2's via
+    # search alone: 1.5 s of wall time at load 2): no tight tolerance fits it. What cannot change: no
+    # event comes earlier than in process (each move takes its planned time; 2 control periods of slack
+    # for a command's arrival); the upper bound, 3 s per step, only catches a stalled transport.
     t_ref = [t for t, _, _ in ref.events]
     t_res = [t for t, _, _ in res.events]
+    step: list[int] = []  # the plan step each event belongs to (an event without one: the step before)
+    for _, _, d in ref.events:
+        m = re.search(r"step (\d+)", d)
+        step.append(int(m.group(1)) if m else (step[-1] if step else 1))
     for i in range(1, len(t_ref)):
-        assert t_res[i] - t_res[0] == pytest.approx(t_ref[i] - t_ref[0], abs=0.25), res.events
+        lag_s = (t_res[i] - t_res[0]) - (t_ref[i] - t_ref[0])
+        assert -0.04 <= lag_s <= 0.25 + 3.0 * (step[i] - step[0]), (i, lag_s, res.events)
 
 
 #: the T-shirt trial: 0 deg, seed 1, detector at 20 N: both armholes dressed, no detection (8 s of
