@@ -17,6 +17,7 @@ from dressbot.tasks.shoe.shoe_fit import (
     FitOutcome,
     Shoe,
     capsule_inside,
+    centre_over_opening,
     hanging_shoe_rim_world,
     insert_foot,
     through_opening,
@@ -55,16 +56,33 @@ def test_centred_insertion_puts_the_shoe_on() -> None:
     assert insert_foot(shoe(), FOOT_L, FOOT_R, (0.0, 0.0), 0.0) is FitOutcome.ON
 
 
-def test_missing_the_opening_drops_the_shoe() -> None:
+def test_missing_the_opening_of_a_rigidly_held_shoe_drops_it() -> None:
     s = shoe()
     lateral = s.width_m / 2 - FOOT_R + COMPLIANCE_M  # 0.015 m
-    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, lateral - 1e-4), 0.0) is FitOutcome.ON
-    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, lateral + 1e-3), 0.0) is FitOutcome.DROPPED
+    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, lateral - 1e-4), 0.0, hanging=False) is FitOutcome.ON
+    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, lateral + 1e-3), 0.0, hanging=False) is FitOutcome.DROPPED
     # along the shoe: the toe must cross between r and opening - r (+ slack) of the rim
     along = s.opening_length_m / 2 - FOOT_R + COMPLIANCE_M
-    assert insert_foot(s, FOOT_L, FOOT_R, (along - 1e-4, 0.0), 0.0) is FitOutcome.ON
-    assert insert_foot(s, FOOT_L, FOOT_R, (along + 1e-3, 0.0), 0.0) is FitOutcome.DROPPED
+    assert insert_foot(s, FOOT_L, FOOT_R, (along - 1e-4, 0.0), 0.0, hanging=False) is FitOutcome.ON
+    assert insert_foot(s, FOOT_L, FOOT_R, (along + 1e-3, 0.0), 0.0, hanging=False) is FitOutcome.DROPPED
     assert not through_opening(-0.01, 0.0, FOOT_R, s)
+
+
+def test_a_hanging_shoe_is_pushed_aside_while_the_toe_centre_is_over_the_opening() -> None:
+    s = shoe()
+    # interior width 0.10 m: the toe's centre may cross up to 0.05 m off the centre line (the rim gives),
+    # where a rigidly held shoe allows 0.015 m
+    half = s.width_m / 2
+    assert half == pytest.approx(0.05)
+    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, 0.03), 0.0) is FitOutcome.ON
+    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, 0.03), 0.0, hanging=False) is FitOutcome.DROPPED
+    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, -(half - 1e-4)), 0.0) is FitOutcome.ON
+    assert insert_foot(s, FOOT_L, FOOT_R, (0.0, half + 1e-3), 0.0) is FitOutcome.DROPPED  # lands on the wall
+    # along the shoe: the centre between the heel wall (x = 0) and the vamp (x = opening length)
+    assert insert_foot(s, FOOT_L, FOOT_R, (s.opening_length_m / 2 - 1e-4, 0.0), 0.0) is FitOutcome.ON
+    assert insert_foot(s, FOOT_L, FOOT_R, (s.opening_length_m / 2 + 1e-3, 0.0), 0.0) is FitOutcome.DROPPED
+    assert insert_foot(s, FOOT_L, FOOT_R, (-s.opening_length_m / 2 - 1e-3, 0.0), 0.0) is FitOutcome.DROPPED
+    assert centre_over_opening(0.0, 0.0, s) and not centre_over_opening(-1e-3, 0.0, s)
 
 
 def test_a_skew_foot_goes_through_the_opening_but_does_not_fit() -> None:

@@ -19,8 +19,13 @@ heel end on the insole centre line): the participant aims the toe at the opening
 through the opening, then slides the foot forward until the toe meets the toe box, the sole on the insole.
 The toe crosses the rim plane at the aimed point plus the placement error ``(e_x, e_y)``.
 
-- *dropped*: the toe's sphere does not fit through the opening where it crosses (the foot meets the
-  shoe off its opening and knocks it from the ribbon);
+- *dropped*: the toe misses the opening. For the shoe hanging on its ribbon (the study's case) that is
+  the toe's *centre* crossing outside the opening, over a wall or beyond the heel or the vamp: while the
+  centre is over the opening, the toe's sphere meeting the rim pushes the rim outward (the contact normal
+  points from the rim to the sphere's centre) and the shoe, a pendulum with a lateral stiffness of only
+  m g / l (~35 N/m for a 0.3 kg clog on 8.5 cm of ribbon: 0.35 N per cm), swings aside until the opening
+  is centred under the foot. For a rigidly held shoe (``hanging=False``) the rim does not give and the
+  toe's whole sphere must fit through the opening where it crosses;
 - *on*: after sliding in, the whole capsule is inside the interior (both end spheres within the walls,
   plus the foam's ``COMPLIANCE_M``), with the foot's yaw relative to the shoe (0 for a freely
   hanging shoe; a rigidly held one keeps it);
@@ -103,12 +108,29 @@ def through_opening(toe_x_m: float, toe_y_m: float, radius_m: float, shoe: Shoe,
             and abs(toe_y_m) <= shoe.width_m / 2 - radius_m + slack_m)
 
 
+def centre_over_opening(toe_x_m: float, toe_y_m: float, shoe: Shoe) -> bool:
+    """The toe's centre crosses the rim plane at (x, y) (shoe frame) over the opening: the condition for a
+    shoe hanging on its ribbon, which the rim's contact pushes aside (module docstring)."""
+    return 0.0 <= toe_x_m <= shoe.opening_length_m and abs(toe_y_m) <= shoe.width_m / 2
+
+
 def insert_foot(shoe: Shoe, foot_length_m: float, foot_radius_m: float, error_xy_m: tuple[float, float],
-                yaw_error_rad: float) -> FitOutcome:
+                yaw_error_rad: float, hanging: bool = True) -> FitOutcome:
     """One insertion (module docstring): aimed at the opening's centre, off by ``error_xy_m`` where the toe
-    crosses the rim, the foot turned by ``yaw_error_rad`` relative to the shoe's heading."""
+    crosses the rim, the foot turned by ``yaw_error_rad`` relative to the shoe's heading.
+
+    ``hanging`` (the study): the shoe hangs on its ribbon and is pushed aside by the toe while the toe's
+    centre is over the opening, ending with the toe as far off the centre line as the interior allows;
+    False: a rigidly held shoe, the toe's sphere must fit through the opening where it crosses.
+    """
     ex, ey = error_xy_m
-    if not through_opening(shoe.opening_length_m / 2 + ex, ey, foot_radius_m, shoe):
+    x_cross = shoe.opening_length_m / 2 + ex
+    if hanging:
+        if not centre_over_opening(x_cross, ey, shoe):
+            return FitOutcome.DROPPED
+        room = max(0.0, shoe.width_m / 2 - foot_radius_m)
+        ey = float(np.clip(ey, -room, room))  # the shoe swung aside until its wall met the toe
+    elif not through_opening(x_cross, ey, foot_radius_m, shoe):
         return FitOutcome.DROPPED
     # slide forward until the toe sphere meets the toe box, sole on the insole; the toe keeps its lateral place
     toe = np.array([shoe.length_m - foot_radius_m, ey, foot_radius_m])
@@ -116,4 +138,5 @@ def insert_foot(shoe: Shoe, foot_length_m: float, foot_radius_m: float, error_xy
     return FitOutcome.ON if capsule_inside(heel, toe, foot_radius_m, shoe) else FitOutcome.NOT_ON
 
 
-__all__ = ["FitOutcome", "Shoe", "capsule_inside", "hanging_shoe_rim_world", "insert_foot", "through_opening"]
+__all__ = ["FitOutcome", "Shoe", "capsule_inside", "centre_over_opening", "hanging_shoe_rim_world", "insert_foot",
+           "through_opening"]
