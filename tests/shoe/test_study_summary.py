@@ -7,7 +7,7 @@ from typing import Any
 import pytest
 
 from dressbot.tasks.shoe.participants import make_participants
-from dressbot.tasks.shoe.study import distribution, effect_values, summarize
+from dressbot.tasks.shoe.study import effect_values, summarize
 
 
 def _rec(pid: str, group: int, modality: str, time_s: float, ok: bool, corrections: int,
@@ -50,11 +50,3 @@ def test_cells_and_completed_time() -> None:
     assert s["fit_outcomes"] == {"on": 12 + 8, "dropped": 4, "not_on": 0}
     ev = effect_values(s)
     assert ev["corrections_2e_pointing"] == 0.0 and ev["success_rate"] == s["success_rate"]
-
-
-def test_distribution_median_and_interval() -> None:
-    d = distribution([3.0, 1.0, None, 2.0, float("nan"), 4.0, 5.0])
-    assert d["n"] == 5 and d["median"] == 3.0
-    # numpy's linear percentile of [1..5]: 2.5 % -> 1 + 0.025 * 4, 97.5 % -> 1 + 0.975 * 4
-    assert d["lo95"] == pytest.approx(1.1) and d["hi95"] == pytest.approx(4.9)
-    assert distribution([None])["median"] is None

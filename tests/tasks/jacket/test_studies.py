@@ -1,13 +1,11 @@
 """Studies as distributions: seeds of development and held-out studies, per-study values, intervals."""
 
-import math
-
 import numpy as np
 import pytest
 
 from dressbot.core.errors import InputError
 from dressbot.tasks.jacket.bench import HELD_OUT_STUDY_SEED, study_seeds, trial_seed, user_name
-from dressbot.tasks.jacket.studies import distribution, study_summary
+from dressbot.tasks.jacket.studies import study_summary
 
 
 def test_study_seeds_keep_development_below_the_held_out_range():
@@ -21,13 +19,6 @@ def test_study_seeds_keep_development_below_the_held_out_range():
     seeds = {trial_seed(s, i, r) for s in (0, 1, 1000) for i in range(5) for r in range(3)}
     assert len(seeds) == 3 * 5 * 3
     assert user_name(0.5, 3) != user_name(0.5, 4) != user_name(0.5, 4, oracle=True)
-
-
-def test_distribution_is_median_and_central_95_percent():
-    d = distribution([float(x) for x in range(11)] + [math.nan])
-    assert d["median"] == 5.0 and d["studies"] == 11
-    assert d["ci95"] == pytest.approx([0.25, 9.75])  # linear interpolation of the 2.5 / 97.5 percentiles
-    assert distribution([])["median"] is None
 
 
 def _rec(study, mode, success, effort):

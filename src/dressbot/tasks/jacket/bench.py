@@ -22,13 +22,14 @@ import numpy as np
 
 from dressbot.core.errors import DressbotError, InputError, PerceptionError
 from dressbot.core.io import write_atomic, write_json
+from dressbot.experiments.over_studies import distribution, fmt
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, success_summary, write_table
 from dressbot.perception.body_parts import UpperBodyPoseEstimator
 from dressbot.perception.part_labels import PARTS
 from dressbot.tasks.jacket.dataset import DatasetConfig, generate_frames
 from dressbot.tasks.jacket.motions import MOTIONS
 from dressbot.tasks.jacket.plan import MODES
-from dressbot.tasks.jacket.studies import distribution, fmt, study_summary
+from dressbot.tasks.jacket.studies import study_summary
 from dressbot.tasks.jacket.table2 import (
     PROFILES,
     Table2Result,

@@ -125,7 +125,7 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
                 if r["paper_accuracy"] is not None and r["accuracy"] > r["paper_accuracy"] else "")
         rows.append(ComparisonRow(f"Table II, {r['images']} images, depth {r['depth']}: accuracy", paper,
                                   f"{100 * r['accuracy']:.2f} %", r["accuracy"], note))
-    from dressbot.tasks.jacket.studies import fmt
+    from dressbot.experiments.over_studies import fmt
 
     for key, label in (("jacket", ""), ("jacket_held_out", ", held-out studies")):
         j = summary.get(key)

@@ -37,6 +37,7 @@ import numpy as np
 from dressbot.core.errors import SafetyStop
 from dressbot.core.io import write_json
 from dressbot.core.rng import substream
+from dressbot.experiments.over_studies import distributions, fmt
 from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, write_table
 from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.shoe.config import AssistConfig
@@ -406,15 +407,6 @@ def effect_values(s: dict[str, Any]) -> dict[str, float | None]:
     return out
 
 
-def distribution(values: Sequence[float | None]) -> dict[str, Any]:
-    """Median and central 95 % interval (2.5th and 97.5th percentiles) of the defined values."""
-    v = np.array([x for x in values if x is not None and math.isfinite(x)], dtype=float)
-    if len(v) == 0:
-        return {"median": None, "lo95": None, "hi95": None, "n": 0}
-    return {"median": float(np.median(v)), "lo95": float(np.percentile(v, 2.5)),
-            "hi95": float(np.percentile(v, 97.5)), "n": int(len(v))}
-
-
 def run_studies(out_dir: Path, n_studies: int, profile: str = "quick", seed: int = 2019,
                 held_out: int | None = None, progress: bool = True, n_workers: int | None = None,
                 robot: str | None = None) -> dict[str, Any]:
@@ -473,9 +465,7 @@ def _write_distribution(out: Path, profile: str, prof: StudyProfile, dev: list[i
                            "seeds_asked": {"dev": dev, "held_out": held},
                            "shoe_positions": {"source": shoe_source}, "paper": PAPER}
     for name, sds in (("dev", dev), ("held_out", held)):
-        effects = [effect_values(per[sd]) for sd in sds if sd in per]
-        keys = effects[0].keys() if effects else ()
-        res[name] = {k: distribution([e[k] for e in effects]) for k in keys}
+        res[name] = distributions([effect_values(per[sd]) for sd in sds if sd in per])
     write_json(out / "distribution.json", _finite(res))
     (out / "distribution.md").write_text(distribution_markdown(res), encoding="utf-8")
     return res
@@ -484,11 +474,10 @@ def _write_distribution(out: Path, profile: str, prof: StudyProfile, dev: list[i
 def distribution_markdown(res: dict[str, Any]) -> str:
     """Table: each effect's median [95 % interval] over the dev and the held-out study seeds, beside the paper."""
 
-    def cell(d: dict[str, Any] | None, pct: bool) -> str:
+    def cell(d: dict[str, Any] | None, pct: bool, p_value: bool = False) -> str:
         if not d or d.get("median") is None:
             return "n/a"
-        f = (lambda x: f"{100 * x:.1f} %") if pct else (lambda x: f"{x:.3g}")
-        return f"{f(d['median'])} [{f(d['lo95'])}, {f(d['hi95'])}] (n={d['n']})"
+        return fmt(d, 100.0, 1, " %", show_n=True) if pct else fmt(d, 1.0, 4 if p_value else 2, show_n=True)
 
     rows = [
         ("task success", "success_rate", True, "97.5 %"),
@@ -527,8 +516,9 @@ def distribution_markdown(res: dict[str, Any]) -> str:
         "|---|---|---|---|",
     ]
     for label, key, pct, paper in rows:
-        lines.append(f"| {label} | {paper} | {cell(res.get('dev', {}).get(key), pct)} | "
-                     f"{cell(res.get('held_out', {}).get(key), pct)} |")
+        pv = key.endswith("_p")
+        lines.append(f"| {label} | {paper} | {cell(res.get('dev', {}).get(key), pct, pv)} | "
+                     f"{cell(res.get('held_out', {}).get(key), pct, pv)} |")
     return "\n".join(lines) + "\n"
 
 
