@@ -48,3 +48,17 @@ def test_unseen_hand_and_bad_mode_rejected():
         plan_table1(J, W, MU)
     with pytest.raises(InputError, match="mode"):
         plan_table1(JOINTS, W, MU, "fast")
+
+
+def test_docs_state_the_plan_values_that_run():
+    """docs/jacket.md ("Plan details") and PlanConfig agree (issue 16: the page once stated other values)."""
+    import pathlib
+
+    from dressbot.tasks.jacket.plan import PlanConfig
+
+    text = (pathlib.Path(__file__).resolve().parents[3] / "docs" / "jacket.md").read_text(encoding="utf-8")
+    cfg = PlanConfig()
+    x, y, z = cfg.shoulder_area_offset_m
+    assert f"(0, +-{y:.2f} outwards, +{z:.2f}) m" in text and x == 0.0
+    assert " / ".join(f"{100 * f:.0f}" for f in cfg.towards_fractions) + " % of the way in steps 3 / 4 / 5" in text
+    assert f"armhole hangs {cfg.armhole_drop_m:.2f} m below the gripper" in text
