@@ -169,3 +169,41 @@ def test_elevation_extension_fit_and_target_by_hand() -> None:
 
         _, _, got = replace(cal2, use_elevation=True).target(e, wrist, 0.0)
         assert np.linalg.norm(got - shoe) < 0.03  # the aim-high error is largely removed
+
+
+def test_algorithm1_on_eye_fingertip_pointing_fixes_the_azimuth_but_keeps_the_overshoot() -> None:
+    """Why Algorithm 1 as written does not help our pointers (docs/shoe.md, issue 16 follow-up): fitted on
+    noise-free gestures of a person who aims from between shoulder and eye, eq. (8) maps the forearm's
+    azimuth onto the elbow->shoe azimuth, but eqs. (9)-(10) keep the raw distance, which overshoots."""
+    from dataclasses import replace
+
+    from dressbot.hri.pointing import pointing_target, user_angle, wrap_angle
+    from dressbot.tasks.shoe.config import AssistConfig
+    from dressbot.tasks.shoe.participants import SimulatedUser, make_participants
+    from dressbot.tasks.shoe.personalization import CalibrationRoutine
+
+    cfg = AssistConfig()
+    shoes = {c: np.asarray(p, dtype=float) for c, p in cfg.scene.shoe_positions().items()}
+    h = float(np.mean([p[2] for p in shoes.values()]))
+    base = np.array([0.0, 0.0, cfg.scene.robot_base_z_m])
+    person = replace(make_participants(2019, 12)[0], scatter_rad=0.0, eye_weight=0.6, reach_fraction=0.95)
+    user = SimulatedUser(person, {}, cfg, np.random.default_rng(0))
+    arms = {}
+    routine = CalibrationRoutine(cfg.scene.colors)
+    for c in cfg.scene.colors:
+        user.point_at(shoes[c])
+        arms[c] = (user.gesture.elbow - base, user.gesture.wrist - base)
+        routine.add_gesture(*arms[c], shoes[c])
+    cal = routine.result()
+    for c, (e, w) in arms.items():
+        raw_err = wrap_angle(user_angle(e, w) - shoe_angle(e, shoes[c]))
+        assert math.degrees(abs(raw_err)) > 1.0  # the eye-shoulder parallax turns the forearm
+        # the azimuth error is nearly linear in the azimuth over the row, so the 4-point line leaves
+        # < 0.1 deg (measured: < 0.02 deg for this person; raw errors 4.8-5.3 deg)
+        assert abs(wrap_angle(cal.correct(user_angle(e, w)) - shoe_angle(e, shoes[c]))) < math.radians(0.1)
+        th_u, th_c, p_c = cal.target(e, w, h)
+        p_t = pointing_target(e, w, h)
+        d_true = math.hypot(*(shoes[c] - e)[:2])
+        d_c = math.hypot(*(p_c - e)[:2])
+        assert d_c == pytest.approx(math.hypot(*(p_t - e)[:2]))  # eq. (9): the raw distance is kept
+        assert d_c > 1.3 * d_true  # and it overshoots the shoe (measured: 1.7-2.4 x)
