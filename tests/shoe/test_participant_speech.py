@@ -75,6 +75,19 @@ def test_no_reprompt_without_four_rejections_in_a_row() -> None:
     assert user.stats.reprompts == 0
 
 
+def test_a_command_taken_for_another_one_counts_as_not_understood() -> None:
+    # en-gb-scotland in the studies: "that's ok" rejected in the ordinary voice and taken for "stop" when
+    # said louder and slower; the participant keeps escalating and gets the re-prompt (before: the wrong
+    # accept reset the escalation, and the trial cycled between the two levels until its budget)
+    bank = {"that's ok": [[(None, 0.5)], [("stop", 0.6)], [("ok", 0.7)]]}
+    user = _user(bank)
+    s = _Session()
+    for _ in range(5):
+        user.say(s, "that's ok")
+    assert [t for _, t in s.heard] == [None, "stop", "stop", "stop", "ok"]
+    assert user.stats.reprompts == 1 and user.stats.wrong_command_accepts == 3
+
+
 def test_near_miss_false_accept_is_counted_and_the_command_follows() -> None:
     nm = NEAR_MISS_OF["dress me"]
     bank = {"dress me": [[("dress", 0.5)], [("dress", 0.5)]], nm: [[("dress", 0.6)]]}

@@ -493,11 +493,16 @@ class SimulatedUser:
                     self.stats.false_accept_confirmations = (self.stats.false_accept_confirmations or 0) + \
                         int(conf_after > conf_before)
             return out
-        if cmd is not None and cmd.tag != _intended_tag(intended):
+        misheard = cmd is not None and cmd.tag != _intended_tag(intended)
+        if misheard:
             self.stats.wrong_command_accepts += 1
         if not count_repeat:
             return out
-        if session.log.rejected_inputs > rejected_before:
+        # not understood as meant, rejected or taken for another command (the robot's answer shows it):
+        # the next attempt is louder and slower, and repeated failures bring the experimenter's re-prompt
+        # (before 2026-12-22 only rejections counted, so a command whose louder rendition was taken for
+        # another one, e.g. "that's ok" heard as "stop", went back to the ordinary voice forever)
+        if session.log.rejected_inputs > rejected_before or misheard:
             self._repeats = self._repeats + 1 if text == self._last_text else 1
         else:
             self._repeats = 0
