@@ -110,10 +110,11 @@ def test_bad_arguments_are_clear_errors() -> None:
 
 
 # the study's trial (kinematic WAM, the recognised-as-meant bank): speech seed 1 delivers both shoes;
-# pointing seed 3 succeeds after one correction (a wrong shoe picked); pointing seed 6 drops the green shoe
+# pointing seed 3 succeeds after one correction (a wrong shoe picked); pointing seed 1 drops the green shoe
+# (since the hanging shoe's drop test, shoe_fit.py: seed 6, which dropped it before, now succeeds)
 @pytest.mark.slow
 @pytest.mark.parametrize(("modality", "seed", "success"), [("speech", 1, True), ("pointing", 3, True),
-                                                          ("pointing", 6, False)])
+                                                          ("pointing", 1, False)])
 def test_seed_002_assistant_as_a_policy_gives_the_study_trial_outcome(modality: str, seed: int, success: bool,
                                                                       monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(study, "_BACKENDS", {})  # the trial on a new backend, as a study worker's first

@@ -7,6 +7,7 @@ through the same connector the command line installs (``dressbot.ros.tasks.conne
 from __future__ import annotations
 
 import json
+import os
 import re
 from dataclasses import replace
 
@@ -247,11 +248,14 @@ def test_robot_ros_without_a_master_is_a_one_line_error(monkeypatch, capsys):
 
 
 @ros
-def test_robot_ros_with_an_unreachable_master_is_a_one_line_error(capsys):
+def test_robot_ros_with_an_unreachable_master_is_a_one_line_error(capsys, monkeypatch):
     from dressbot.cli.main import main
     from dressbot.ros.master import free_port
 
     uri = f"http://127.0.0.1:{free_port()}"
+    # the command sets $ROS_MASTER_URI for its process; restore it, or this process's later ROS clients
+    # (the conformance suite) would look for their node on the unreachable master
+    monkeypatch.setenv("ROS_MASTER_URI", os.environ.get("ROS_MASTER_URI", uri))
     assert main(["glove", "run", "--robot", "ros", "--ros-master", uri, "--seed", "3", "--no-pictures"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) <= 2
