@@ -98,16 +98,30 @@ def test_page_shows_the_scene_and_abort_stops_the_session(tmp_path: Path, browse
         assert orange > 30, f"garment proxy not visible in the screenshot ({orange} px)"
         assert session.state in DemoSession.STATES
 
-        rect = browser.evaluate(
+        find_abort = (
             "(() => { const b = [...document.querySelectorAll('button')].find(e => e.innerText.trim() === 'ABORT');"
             " if (!b) return null; const r = b.getBoundingClientRect();"
             " return [r.left + r.width / 2, r.top + r.height / 2]; })()"
         )
-        assert rect is not None, "no ABORT button on the page"
-        browser.click(*rect)
-        deadline = time.monotonic() + 10.0
-        while session.state != "safety_stop" and time.monotonic() < deadline:
-            time.sleep(0.1)
+        # the panel re-lays out while the timeline and plots fill in: click where the button is once its
+        # place has held still for 0.5 s, and click again (at most twice more) only while the page still
+        # shows an unpressed ABORT (a click that landed during a re-layout; CI saw one)
+        rect = None
+        for _ in range(3):
+            prev, rect = None, browser.evaluate(find_abort)
+            settle = time.monotonic() + 5.0
+            while rect is not None and rect != prev and time.monotonic() < settle:
+                time.sleep(0.5)
+                prev, rect = rect, browser.evaluate(find_abort)
+            if rect is None:
+                break
+            browser.click(*rect)
+            deadline = time.monotonic() + 5.0
+            while session.state != "safety_stop" and time.monotonic() < deadline:
+                time.sleep(0.1)
+            if session.state == "safety_stop":
+                break
+        assert rect is not None, "no ABORT button on the page (or it latched and the session did not stop)"
         assert session.state == "safety_stop"
         assert session.stop_event is not None and session.stop_event.reason == "user_abort"
         assert {(e.arm, e.reason) for e in session.monitor.events} == {("left", "user_abort"), ("right", "user_abort")}
