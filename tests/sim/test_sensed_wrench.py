@@ -26,6 +26,7 @@ def _pairs(name: str, wrench: WrenchEstimatorConfig, seed: int = 0, steps: int =
     arm = robot.arm("left")
     sim_arm = robot.world.arm("left")
     d = robot.world.data
+    wrench = wrench.for_robot(robot.description)  # the robot's own friction where the test left it open
     rows = []
     for _ in press(robot, steps, rate_m=0.002):
         est = arm.estimated_wrench()[:3]
@@ -67,7 +68,7 @@ def test_a_stated_model_error_is_what_the_estimate_reads(name):
 def test_friction_and_garment_force_on_the_kinematic_backend():
     from dressbot.sim import KinematicRobot
 
-    robot = KinematicRobot("baxter", seed=0, wrench=WrenchEstimatorConfig(torque_noise_nm=0.0))
+    robot = KinematicRobot("baxter", seed=0, wrench=WrenchEstimatorConfig(torque_noise_nm=0.0, friction_nm=0.2))
     robot.sim.teleport("left", BENT)  # well away from singularities: the pseudo-inverse is undamped
     arm = robot.arm("left")
     robot.step()
@@ -98,3 +99,14 @@ def test_model_error_terms():
         WrenchEstimatorConfig(friction_nm=-1.0)
     with pytest.raises(ConfigError, match="median_window"):
         WrenchEstimatorConfig(median_window=0)
+
+
+def test_unmodelled_friction_is_the_robots_own_unless_chosen():
+    from dressbot.robots.description import get_robot
+
+    open_cfg = WrenchEstimatorConfig()
+    assert open_cfg.for_robot(get_robot("baxter")).friction_nm == 0.0  # series elastic: sensed after the gearbox
+    assert open_cfg.for_robot(get_robot("wam")).friction_nm == 0.2  # cable drives inside the sensed torque
+    assert WrenchEstimatorConfig(friction_nm=0.5).for_robot(get_robot("baxter")).friction_nm == 0.5
+    with pytest.raises(ConfigError, match="for_robot"):
+        open_cfg.model_error_nm(np.zeros((6, 7)), np.zeros(7))

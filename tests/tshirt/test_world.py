@@ -91,9 +91,10 @@ def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
             assert r["safety_stop"] == "" and r["tracked_fraction"] == 1.0, r
         # with people colliding (issue 12) the empty arms meet the mannequin's forearms on the +20 deg path
         # (a 40 N stop about a third of the way in, docs/tshirt.md); up to a stop the path is tracked, with
-        # up to 5 mm more error in the last periods where the contact pushes the arm before the stop trips
-        limit_m = 0.01 if r["safety_stop"] == "" else 0.015
-        assert r["track_max_error_m"] < limit_m and r["track_max_tilt_deg"] < 2.0, r
+        # up to 5 mm more error and 1 deg more tilt in the last periods where the contact pushes the arm
+        # before the stop trips (Baxter's estimate reads no joint friction, so it trips ~1 N later)
+        limit_m, limit_deg = (0.01, 2.0) if r["safety_stop"] == "" else (0.015, 3.0)
+        assert r["track_max_error_m"] < limit_m and r["track_max_tilt_deg"] < limit_deg, r
 
 
 @pytest.mark.slow

@@ -17,7 +17,8 @@ median filter. Parameters and their sources: docs/foundation.md, "Wrench estimat
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.linalg import _umath_linalg
@@ -25,6 +26,9 @@ from numpy.typing import NDArray
 
 from dressbot.control.filters import MedianFilter, deadband
 from dressbot.core.errors import ConfigError
+
+if TYPE_CHECKING:
+    from dressbot.robots.description import RobotDescription
 
 F64 = NDArray[np.float64]
 
@@ -46,8 +50,9 @@ class WrenchEstimatorConfig:
         rate_hz: update rate of the estimate [Hz] (Baxter publishes endpoint state at 100 Hz).
         friction_nm: unmodelled Coulomb joint friction [N m]: the actuators overcome it, the model does not
             know it, so a moving arm reads ``-friction * tanh(qd / friction_velocity)`` of spurious external
-            torque. Default 0.2 N m: our choice (Baxter senses torque at the series elastic element, on the
-            output side of the gearbox, so only the output bearings' friction is unmodelled).
+            torque. Default ``None``: the robot's own value,
+            :attr:`dressbot.robots.description.RobotDescription.unmodelled_joint_friction_nm` (Baxter 0, the
+            WAM 0.2 N m), filled in by :meth:`for_robot` where a world builds the robot's estimator.
         friction_velocity_rad_s: velocity scale of the friction's smooth sign [rad/s].
         gravity_error_fraction: relative error of the robot's gravity model [-]: the estimate reads
             ``fraction * g(q)`` of the arm's own gravity torques as external. Default 0: we have no source
@@ -66,19 +71,27 @@ class WrenchEstimatorConfig:
     damping: float = 0.05
     damping_sigma: float = 0.15
     rate_hz: float = 100.0
-    friction_nm: float = 0.2
+    friction_nm: float | None = None
     friction_velocity_rad_s: float = 0.05
     gravity_error_fraction: float = 0.0
     payload_error_kg: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("torque_noise_nm", "deadband_n", "friction_nm", "damping"):
+            if name == "friction_nm" and self.friction_nm is None:
+                continue
             if not getattr(self, name) >= 0:
                 raise ConfigError(f"WrenchEstimatorConfig.{name}: expected >= 0, got {getattr(self, name)}")
         if not self.friction_velocity_rad_s > 0 or not self.rate_hz > 0:
             raise ConfigError("WrenchEstimatorConfig.friction_velocity_rad_s, rate_hz: expected > 0")
         if self.median_window < 1:
             raise ConfigError(f"WrenchEstimatorConfig.median_window: expected >= 1, got {self.median_window}")
+
+    def for_robot(self, robot: RobotDescription) -> WrenchEstimatorConfig:
+        """This sensor model with the robot's own unmodelled joint friction where none was chosen."""
+        if self.friction_nm is not None:
+            return self
+        return replace(self, friction_nm=robot.unmodelled_joint_friction_nm)
 
     def model_error_nm(self, jacobian: F64, qd_rad_s: F64, gravity_nm: F64 | None = None) -> F64:
         """Joint torques (n,) [N m] the robot's model does not explain, read as external.
@@ -89,6 +102,8 @@ class WrenchEstimatorConfig:
             gravity_nm: (n,) the arm's gravity torques [N m] (what gravity compensation supplies), or None
                 where the backend has no dynamics (the gravity-model error is then left out).
         """
+        if self.friction_nm is None:
+            raise ConfigError("WrenchEstimatorConfig.friction_nm is unset: resolve it with for_robot(description)")
         tau = np.zeros(jacobian.shape[1])
         if gravity_nm is not None and self.gravity_error_fraction != 0:
             tau += self.gravity_error_fraction * np.asarray(gravity_nm, dtype=float)

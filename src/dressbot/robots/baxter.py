@@ -184,4 +184,13 @@ def _arm(arm: str) -> ArmDescription:
     )
 
 
-BAXTER = RobotDescription(name="baxter", base_body="base", arms={a: _arm(a) for a in ARM_MOUNTS}, mjcf=mjcf)
+#: Baxter senses joint torque by the deflection of the spring of each series elastic actuator, between the
+#: gearbox and the link (Rethink SDK wiki, "Arms" and "Gravity Compensation": ``actual_effort`` comes from
+#: the spring deflection sensors; the model subtracted is gravity plus the spring compensation, seed 000
+#: §III-D). Motor and gearbox friction act before the spring and never reach the sensed torque; the output
+#: bearings' friction does, and no value for it is published: 0, with 0.2 N m as a studied sensitivity
+#: (docs/foundation.md, "Wrench estimate").
+BAXTER_UNMODELLED_JOINT_FRICTION_NM = 0.0
+
+BAXTER = RobotDescription(name="baxter", base_body="base", arms={a: _arm(a) for a in ARM_MOUNTS}, mjcf=mjcf,
+                          unmodelled_joint_friction_nm=BAXTER_UNMODELLED_JOINT_FRICTION_NM)

@@ -55,12 +55,19 @@ class ArmDescription:
 
 @dataclass(frozen=True)
 class RobotDescription:
-    """A robot: its arms, base body and a function producing its MJCF document."""
+    """A robot: its arms, base body and a function producing its MJCF document.
+
+    Attributes:
+        unmodelled_joint_friction_nm: Coulomb joint friction [N m] that acts where the robot senses its
+            joint torques but that its dynamics model does not subtract: the default of the simulated
+            wrench estimate's model error (``control.wrench.WrenchEstimatorConfig.friction_nm``).
+    """
 
     name: str
     base_body: str
     arms: dict[str, ArmDescription]
     mjcf: Callable[[], str]
+    unmodelled_joint_friction_nm: float = 0.0
 
     def arm(self, name: str | None = None) -> ArmDescription:
         """The arm called ``name`` (the only arm if ``None`` and the robot has one)."""

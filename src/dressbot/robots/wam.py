@@ -186,4 +186,8 @@ WAM = RobotDescription(
         )
     },
     mjcf=mjcf,
+    # The WAM's joint torques come from its motor currents through the cable drives, so the drives' friction
+    # sits inside the sensed torque and the model does not know it: 0.2 N m is our choice (no published
+    # value for the cable transmissions' Coulomb friction at the joints); docs/foundation.md.
+    unmodelled_joint_friction_nm=0.2,
 )

@@ -266,7 +266,7 @@ class KinematicRobot(RobotBase["KinematicArm"]):
         self._identify(robot, control_period_s)
         self.seed = seed
         self.tracking = tracking or KinematicTracking()
-        self.wrench_config = wrench or WrenchEstimatorConfig()
+        self.wrench_config = (wrench or WrenchEstimatorConfig()).for_robot(self.description)
         self._base = Pose(check_array(base_pos, "base_pos", shape=(3,)).copy(), rot_z(float(base_yaw_rad)))
         arms = self.description.arms
         self.safety = SafetyMonitor.for_arms(safety or SafetyConfig(), arms)

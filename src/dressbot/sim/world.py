@@ -256,7 +256,7 @@ class World:
             for name, a in arms.items():
                 if name in self.arms:
                     raise ConfigError(f"two arms named {name!r} in one scene")
-                est = WrenchEstimator(builder.wrench, substream(seed, f"wrench/{name}"))
+                est = WrenchEstimator(builder.wrench.for_robot(desc), substream(seed, f"wrench/{name}"))
                 self.arms[name] = SimArm(self, a, monitor, est)
         self.cameras = {c.name: SimCamera(self, c, substream(seed, f"camera/{c.name}")) for c in builder._cameras}
         self.reset()

@@ -99,22 +99,17 @@ class RobotModelConfig:
             the Baxter-style joint-torque estimate of ``control.wrench`` on both backends.
         safety_force_n: force at which the safety monitor stops the robot (baseline 1's criterion, 15 N).
         joint_friction_nm: joint friction the wrench estimate does not model [N m]
-            (``WrenchEstimatorConfig.friction_nm``). Default 0: Baxter senses joint torque by the deflection
-            of the spring of each series elastic actuator, which sits between the gearbox and the link
-            (Rethink SDK wiki, "Arms": the spring between the motor/gearing and the output "to measure
-            torque output"; "Gravity Compensation": ``actual_effort`` comes from the spring deflection
-            sensors, the model subtracted is gravity plus the spring (hysteresis) compensation, seed 000
-            §III-D). Motor and gearbox friction act before the spring, so they never reach the sensed
-            torque; what is left, the friction of the output bearings, has no published value for Baxter
-            and is a sensitivity, not a default (0.2 N m, the former value, reads 1.0-1.7 N at the grasp
-            while the arm moves; docs/glove.md).
+            (``WrenchEstimatorConfig.friction_nm``); ``None`` (default): Baxter's own value, 0
+            (``robots.baxter.BAXTER_UNMODELLED_JOINT_FRICTION_NM``, where the reason is written down); 0.2 N m,
+            the former value, reads 1.0-1.7 N at the grasp while the arm moves and is a sensitivity
+            (docs/glove.md).
     """
 
     velocity_gain_sigma: float = 0.08
     velocity_noise_rad_s: float = 0.0029
     deadband_n: float = 0.5
     safety_force_n: float = 15.0
-    joint_friction_nm: float = 0.0
+    joint_friction_nm: float | None = None
 
     def wrench(self) -> WrenchEstimatorConfig:
         """The wrench estimate's sensor model on either backend (and a served robot)."""
