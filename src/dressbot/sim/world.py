@@ -700,7 +700,14 @@ class SimArm:
                 and float(d.time) - self._cmd_time_s >= self.command_timeout_s - 1e-9:
             self.hold()  # no command within the timeout: the arm holds, as Baxter and the WAM do
         q_next = self._q_target + self._qd_cmd * horizon_s
-        np.clip(q_next, self.lower_rad, self.upper_rad, out=q_next)
+        # the servo target stays inside the safety monitor's soft range (its position margin, the one
+        # definition): the monitor stops motion on the measured q at that margin, but the target leads the
+        # measured q by the servo lag (30 mrad at 0.5 rad/s), so a target clipped only at the hard range
+        # drove the joint onto its hard stop, whose constraint torque the wrench estimate reads as external
+        # (Baxter's e1 at -0.052 rad: 3.2 N m, 23 N at the grasp); a real arm held at its soft limit never
+        # loads its hard stop
+        margin = self.safety.config.position_margin_rad
+        np.clip(q_next, self.lower_rad + margin, self.upper_rad - margin, out=q_next)
         self._q_target = q_next
         d.ctrl[self._act] = q_next
         if self._f_ext.any():
