@@ -21,54 +21,24 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections import Counter
 from pathlib import Path
 from typing import Any
 
-from dressbot.experiments.runner import TrialSpec, run_trials
+from dressbot.experiments.runner import run_trials
+from dressbot.tasks.glove.experiments import seed_range, summarise, table1_cell, table1_markdown, table1_specs
 from dressbot.tasks.glove.trial import METHODS, trial_fn
 
 
-def _seeds(text: str) -> list[int]:
-    a, _, b = text.partition("-")
-    return list(range(int(a), int(b or a) + 1))
-
-
 def run(label: str, methods: list[str], seeds: list[int], robot: str, out: Path, workers: int,
-        glove: dict[str, float] | None = None) -> list[dict[str, Any]]:
-    params: dict[str, Any] = {"scenario": "table1", "robot": robot}
-    if glove:
-        params["glove"] = glove
-    specs = [TrialSpec(f"{label}.{m}.{s}", m, s, params) for m in methods for s in seeds]
-    t0 = time.perf_counter()
+        held_out: bool = False, glove: dict[str, float] | None = None) -> list[dict[str, Any]]:
+    """Table I trials (the specs of ``dressbot glove bench``), streamed to ``<out>/<label>.jsonl``."""
+    specs = table1_specs(seeds, robot, methods, held_out=held_out, params={"glove": glove} if glove else None)
+    t0, c0 = time.perf_counter(), time.process_time()
     recs = run_trials(trial_fn, specs, stream_path=out / f"{label}.jsonl", n_workers=workers, desc=label,
                       progress=False)
-    print(f"<!-- {label}: {len(recs)} trials, {time.perf_counter() - t0:.0f} s wall (0 if streamed) -->", flush=True)
+    print(f"<!-- {label}: {len(recs)} trials, {time.perf_counter() - t0:.0f} s wall, "
+          f"{time.process_time() - c0:.0f} s CPU in this process (0 if streamed) -->", flush=True)
     return recs
-
-
-def summary(recs: list[dict[str, Any]], method: str) -> str:
-    rs = [r for r in recs if r["method"] == method]
-    ok = sum(1 for r in rs if r["success"])
-    fails = Counter(str(r["metrics"].get("terminated", "")) for r in rs if not r["success"])
-    return f"{ok}/{len(rs)} ({', '.join(f'{n} {k}' for k, n in fails.most_common())})"
-
-
-def counts(recs: list[dict[str, Any]], key: str) -> str:
-    tot: Counter[str] = Counter()
-    for r in recs:
-        tot.update(r["metrics"].get(key, {}))
-    return ", ".join(f"{k} {v}" for k, v in tot.items() if v) or "0"
-
-
-def contacts(recs: list[dict[str, Any]], method: str) -> str:
-    """The trials' peak robot-hand contact forces (MuJoCo contacts; issue 12): max / median, and how many
-    trials reached the caught threshold (5 N) and the safety stop (15 N)."""
-    peaks = sorted(float(r["metrics"].get("peak_robot_hand_contact_n", 0.0)) for r in recs if r["method"] == method)
-    if not peaks:
-        return "-"
-    med = peaks[len(peaks) // 2] if len(peaks) % 2 else 0.5 * (peaks[len(peaks) // 2 - 1] + peaks[len(peaks) // 2])
-    return (f"{peaks[-1]:.1f} / {med:.1f}, {sum(p > 5.0 for p in peaks)} / {sum(p > 15.0 for p in peaks)}")
 
 
 def main() -> None:
@@ -86,21 +56,13 @@ def main() -> None:
     a = ap.parse_args()
     a.out.mkdir(parents=True, exist_ok=True)
     if a.what == "table":
-        dev = run(f"dev_{a.robot}", list(METHODS), _seeds(a.dev), a.robot, a.out, a.workers)
-        held = run(f"heldout_{a.robot}", list(METHODS), _seeds(a.held_out), a.robot, a.out, a.workers)
-        print(f"\n| method | dev seeds {a.dev} | held-out seeds {a.held_out} |\n|---|---|---|")
-        for m in METHODS:
-            print(f"| {m} | {summary(dev, m)} | {summary(held, m)} |")
-        print("\n| method | robot-hand contact, dev: peak max / median [N], trials > 5 N / > 15 N | held-out |"
-              "\n|---|---|---|")
-        for m in METHODS:
-            print(f"| {m} | {contacts(dev, m)} | {contacts(held, m)} |")
-        for name, recs in (("dev", dev), ("held-out", held)):
-            print(f"\n{name}: perception fallbacks: {counts(recs, 'perception_fallbacks')}; "
-                  f"oracle reads: {counts(recs, 'oracle_reads')}")
+        dev = run(f"dev_{a.robot}", list(METHODS), seed_range(a.dev), a.robot, a.out, a.workers)
+        held = run(f"heldout_{a.robot}", list(METHODS), seed_range(a.held_out), a.robot, a.out, a.workers,
+                   held_out=True)
+        print("\n" + table1_markdown(summarise(dev + held)))
         return
     methods = a.methods.split(",")
-    seeds = _seeds(a.dev)[: a.trials]
+    seeds = seed_range(a.dev)[: a.trials]
     # the default is the flex-fitted glove (compliance 4.91 mm, catching band 1.37 mm; docs/cloth.md);
     # "hand-set" is issue 12's: 3 mm and a rim caught by any tip it touches (a band wider than r + rho)
     rows = [("default (fitted 4.9 mm, band 1.4 mm, x1)", {}),
@@ -116,8 +78,9 @@ def main() -> None:
           + " | ".join(methods) + " |\n|---|" + "---|" * len(methods))
     for label, glove in rows:
         tag = "sens_" + label.split(" (")[0].replace(" ", "_").replace(".", "")
-        recs = run(f"{tag}_{a.robot}", methods, seeds, a.robot, a.out, a.workers, glove)
-        print(f"| {label} | " + " | ".join(summary(recs, m) for m in methods) + " |", flush=True)
+        recs = run(f"{tag}_{a.robot}", methods, seeds, a.robot, a.out, a.workers, glove=glove)
+        s = summarise(recs)
+        print(f"| {label} | " + " | ".join(table1_cell(s, m) for m in methods) + " |", flush=True)
 
 
 if __name__ == "__main__":

@@ -34,7 +34,10 @@ def register(parser: argparse.ArgumentParser) -> None:
     bench.add_argument("--trials", type=int, default=None, help="trials per Table I method (paper: 30); "
                        "Fig. 4 uses trials/3 per count and Fig. 5 4*trials/3 per controller")
     bench.add_argument("--profile", default="full", choices=["tiny", "quick", "full"])
-    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--seed", type=int, default=0, help="first development seed")
+    bench.add_argument("--held-out", default=None, metavar="SEED|none",
+                       help="first held-out seed, run with the same trial counts beside the development seeds "
+                            "(default: 1000 for the quick and full profiles, none for tiny; 'none': no held-out)")
     bench.add_argument("--workers", type=int, default=None)
     bench.add_argument("--robot", default=None, choices=["sim", "kinematic", ROS],
                        help="robot backend of every experiment (default: the profile's choice; ros: one trial "
@@ -118,7 +121,7 @@ def _run(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
-    from dressbot.tasks.glove.experiments import PROFILES, BenchPlan, run_bench
+    from dressbot.tasks.glove.experiments import PROFILES, held_out_seed, run_bench
 
     check_ros_arguments(args)
     if args.robot == ROS:
@@ -126,8 +129,11 @@ def _bench(args: argparse.Namespace) -> int:
     plan = PROFILES[args.profile]
     if args.trials is not None:
         t = max(1, args.trials)
-        plan = BenchPlan(t, max(1, round(t / 3)), max(1, round(4 * t / 3)))
+        plan = replace(plan, table1_trials=t, fig4_trials=max(1, round(t / 3)), fig5_trials=max(1, round(4 * t / 3)))
     plan = replace(plan, seed=args.seed, garment=args.garment)
+    if args.held_out is not None:
+        plan = replace(plan, held_out_seed=None if args.held_out.strip().lower() == "none"
+                       else held_out_seed(args.held_out))
     if args.robot is not None:
         plan = replace(plan, table1_robot=args.robot, fig4_robot=args.robot, fig5_robot=args.robot)
     summary, _, figs = run_bench(plan, args.out, progress=True, n_workers=args.workers, resume=not args.fresh)

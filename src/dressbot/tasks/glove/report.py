@@ -209,11 +209,13 @@ def scene_figures(records: list[dict[str, Any]], out_dir: Path) -> list[tuple[Pa
 
 def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSection:
     """Run the glove experiments at ``profile`` and return the report section."""
-    from dataclasses import asdict
+    from dataclasses import asdict, replace
 
     from dressbot.tasks.glove.experiments import PROFILES, comparison_rows, run_bench
 
-    plan = PROFILES[profile]
+    # the report's glove section runs the development seeds only (its cost in ``dressbot reproduce`` is
+    # unchanged); ``dressbot glove bench`` reports the held-out seeds beside them
+    plan = replace(PROFILES[profile], held_out_seed=None)
     summary, records, figs = run_bench(plan, Path(out_dir), progress=progress)
     scenes = scene_figures(records, Path(out_dir))
     figs = [*figs, *scenes]
