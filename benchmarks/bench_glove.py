@@ -70,10 +70,11 @@ def control_step_s(robot: str, n: int = 2000) -> tuple[float, float]:
     return command, float(np.median(periods)) / 2
 
 
-def one_trial(method: str, seed: int, params: dict) -> tuple[float, float]:
-    t = time.perf_counter()
+def one_trial(method: str, seed: int, params: dict) -> tuple[float, float, float]:
+    """(wall [s], CPU time of this process [s], simulated time [s]) of one trial."""
+    t, c = time.perf_counter(), time.process_time()
     r = trial_fn(TrialSpec("bench", method, seed, params))
-    return time.perf_counter() - t, r.time_s
+    return time.perf_counter() - t, time.process_time() - c, r.time_s
 
 
 def table1(ref: float, robot: str) -> None:
@@ -94,6 +95,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--table1", action="store_true", help="also time the 90-trial Table I on 2 workers")
     ap.add_argument("--robot", default="sim", choices=["sim", "kinematic"], help="robot backend")
+    ap.add_argument("--methods", default="", help="comma-separated methods of the per-trial cases (default: all)")
     args = ap.parse_args()
     ref = reference_step_s()
     print(f"reference: one mechanics pulling step = {ref * 1e6:.0f} us")
@@ -107,16 +109,20 @@ def main() -> None:
     cases = [("ours", {"scenario": "table1"}), ("baseline_1", {"scenario": "table1"}),
              ("baseline_2", {"scenario": "table1"}), ("ours", {"scenario": "misplaced", "n": 3}),
              ("hybrid", {"scenario": "fig5"}), ("vision_only", {"scenario": "fig5"})]
-    print(f"{'method':<12} {'scenario':<12} {'wall [s]':>9} {'sim [s]':>8} {'x real time':>11} {'wall/ref':>10}")
+    if args.methods:
+        cases = [c for c in cases if c[0] in args.methods.split(",")]
+    print(f"{'method':<12} {'scenario':<12} {'wall [s]':>9} {'CPU [s]':>8} {'sim [s]':>8} {'x real time':>11} "
+          f"{'x rt (CPU)':>10} {'wall/ref':>10}")
     for method, params in cases:
-        wall = sim = 0.0
+        wall = cpu = sim = 0.0
         for seed in range(args.seeds):
-            w, s = one_trial(method, seed, {**params, "robot": args.robot})
+            w, c, s = one_trial(method, seed, {**params, "robot": args.robot})
             wall += w
+            cpu += c
             sim += s
         label = params["scenario"] + (str(params.get("n", "")) or "")
-        print(f"{method:<12} {label:<12} {wall / args.seeds:9.2f} {sim / args.seeds:8.1f} {sim / wall:11.1f} "
-              f"{wall / args.seeds / ref:10.0f}")
+        print(f"{method:<12} {label:<12} {wall / args.seeds:9.2f} {cpu / args.seeds:8.2f} {sim / args.seeds:8.1f} "
+              f"{sim / wall:11.1f} {sim / cpu:10.1f} {wall / args.seeds / ref:10.0f}")
 
 
 if __name__ == "__main__":

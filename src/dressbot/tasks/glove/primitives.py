@@ -54,6 +54,10 @@ PRE_GOAL_M = 0.015  # the planned path ends this far beyond the target fingertip
 #: the hand there, so at the axis height they pressed into the fingers (issue 12; our choice)
 PALM_END_GRASP_HEIGHT_M = 0.02
 FINGERTIP_GRASP_HEIGHT_M = 0.015
+#: a perceived glove fingertip farther than this below the hand's plane does not lie on a finger in the
+#: plane (the finger radius, <= 10 mm): it lies on the thumb (24-47 mm palmar of the plane) or hangs free,
+#: and its grasp comes down to FINGERTIP_GRASP_HEIGHT_M above the perceived tip itself [m]
+BELOW_PLANE_M = 0.01
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
 BACKTRACK_SETTLE_S = 1.0
 
@@ -311,6 +315,21 @@ def opening_from_grasps(wrist_grasp_m: F64, tip_grasp_m: F64, glove_finger_lengt
     return tip_grasp_m + min(glove_finger_length_m, n) * d / n
 
 
+def fingertip_grasp_point(world: GloveWorld, c_i2: F64) -> F64:
+    """Where base-to-tip's right gripper closes on the glove fingertip perceived at ``c_i2`` (3,) [m].
+
+    A fingertip lying on a finger in the hand's plane is taken :data:`FINGERTIP_GRASP_HEIGHT_M` above the
+    plane (the height from the hand, whose pose is known; perception errs in height by a few mm, and the
+    open jaws' proximal finger must clear the finger). A fingertip perceived more than
+    :data:`BELOW_PLANE_M` below the plane is taken that height above the perceived tip: from the plane the
+    coupling's 30 mm reach (``GloveCoupling.ABOVE_M``) missed the glove thumb lying on the thumb or hanging
+    below it (dev seeds 2 and 5: perceived 73 mm, truly 84 mm below the plane; 9-13 misses per trial)."""
+    y = world.hand.R[:, 1]
+    below = -float((c_i2 - world.hand.root.base_array) @ y)
+    p = world.above_hand(c_i2, FINGERTIP_GRASP_HEIGHT_M)
+    return p - below * y if below > BELOW_PLANE_M else p
+
+
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
     """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
@@ -330,8 +349,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     c = world.cfg.control
     t0 = world.t
     world.release()
-    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"],
-                        "right": world.above_hand(c_i2, FINGERTIP_GRASP_HEIGHT_M)})
+    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"], "right": fingertip_grasp_point(world, c_i2)})
     world.mode = "finger"
     name = NAMES[finger + 1]
     if not held:
