@@ -179,3 +179,31 @@ def test_a_pull_stopped_as_caught_is_caught_to_the_decision_after_it():
     obs, _ = world.observe()
     assert obs.ee_force_n > GT.conditions.caught_force_n
     assert world.held_opening() is not None  # still holding: angle alignment may use the grasp
+
+
+def test_a_glove_thumb_below_the_hands_plane_is_grasped_where_it_is_perceived():
+    """The glove thumb's tip lies 65-84 mm palmar of the hand's plane (the thumb points down from the
+    palm); a grasp 15 mm above the plane is out of the coupling's reach (dev seeds 2 and 5: every thumb
+    base-to-tip closed on nothing). Perceived below the plane, the tip is grasped 15 mm above itself."""
+    from dressbot.garments.glove_coupling import FINGERTIP
+    from dressbot.tasks.glove.primitives import FINGERTIP_GRASP_HEIGHT_M, fingertip_grasp_point
+
+    hand = make_hand()
+    world = GloveWorld(hand, sample_table1(hand, 5).model(hand), GT, 5)
+    model = world.oracle.for_evaluation
+    coupling = world.oracle._coupling
+    y, base = hand.R[:, 1], hand.root.base_array
+    thumb_tip = model.finger_tip(0)
+    assert float((thumb_tip - base) @ y) < -0.06  # seed 5: the free glove thumb hangs 84 mm below
+    p = fingertip_grasp_point(world, thumb_tip)
+    np.testing.assert_allclose(p, thumb_tip + FINGERTIP_GRASP_HEIGHT_M * y, atol=1e-12)
+    g = coupling._classify(p)
+    assert g is not None and (g.feature, g.finger) == (FINGERTIP, 0)
+    old = world.above_hand(thumb_tip, FINGERTIP_GRASP_HEIGHT_M)  # the rule before: from the hand's plane
+    g_old = coupling._classify(old)
+    assert g_old is None or (g_old.feature, g_old.finger) != (FINGERTIP, 0)
+    # a glove fingertip lying on a finger in the plane is still taken from the plane's height
+    index_tip = model.finger_tip(1)
+    np.testing.assert_allclose(fingertip_grasp_point(world, index_tip),
+                               world.above_hand(index_tip, FINGERTIP_GRASP_HEIGHT_M), atol=1e-12)
+    world.close()
