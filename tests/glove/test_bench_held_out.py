@@ -78,3 +78,35 @@ def test_summary_and_tables_put_held_out_beside_dev():
     assert "dev seeds 0-1" in t and "held-out seeds 1000-1002" in t
     assert "held-out 0/3 (seeds 1000-1002)" in markdown(s)
     assert "held_out" not in summarise([r for r in recs if r["experiment"] == "glove.table1"])
+
+
+@pytest.mark.parametrize(("argv", "seed", "held"), [
+    (["--profile", "quick"], 0, 1000),
+    (["--profile", "full", "--seed", "5", "--held-out", "2000"], 5, 2000),
+    (["--profile", "quick", "--held-out", "none"], 0, None),
+    (["--profile", "tiny"], 0, None),
+    (["--profile", "quick", "--trials", "6"], 0, 1000),
+])
+def test_cli_passes_the_held_out_seed_to_the_bench(monkeypatch, tmp_path, argv, seed, held):
+    import argparse
+
+    import dressbot.tasks.glove.experiments as ex
+    from dressbot.tasks.glove.cli import register
+
+    seen = {}
+
+    def fake_run_bench(plan, out_dir, **kw):
+        seen["plan"] = plan
+        (out_dir / "comparison.md").parent.mkdir(parents=True, exist_ok=True)
+        (out_dir / "comparison.md").write_text("x", encoding="utf-8")
+        return {}, [], []
+
+    monkeypatch.setattr(ex, "run_bench", fake_run_bench)
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers(dest="cmd").add_parser("glove"))
+    args = parser.parse_args(["glove", "bench", *argv, "--out", str(tmp_path)])
+    assert args.func(args) == 0
+    plan = seen["plan"]
+    assert (plan.seed, plan.held_out_seed) == (seed, held)
+    if "--trials" in argv:
+        assert (plan.table1_trials, plan.fig4_trials, plan.fig5_trials) == (6, 2, 8)
