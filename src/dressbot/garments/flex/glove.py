@@ -21,7 +21,7 @@ glove only by moving and closing grippers:
   four rays from the wrist to the index..little knuckles (radius :attr:`FlexGloveSpec.palm_ray_radius_m`;
   our choice: the flat palm is ~25 mm thick). The world's grippers do not collide with the cloth; they
   act on it only by pinching.
-* **Grasping** (pinched vertices): when a gripper closes, every cloth vertex within
+* **Grasping** (pinched vertices, ``coupling.PinchedCloth``): when a gripper closes, every cloth vertex within
   :attr:`FlexGloveSpec.pinch_radius_m` of its grasp point is held to that gripper's mocap body at its
   current offset by a stiff point constraint (dragged, never teleported: ``tube.py``); nothing within
   reach is a closed, empty gripper. Opening it lets go. The force on the gripper is minus the sum of its
@@ -32,41 +32,33 @@ glove only by moving and closing grippers:
   fold, which hand fingers each glove finger's rim winds around (``contains``) and at what depth, and a
   free opening's place. Each glove finger's outcome (:func:`finger_outcome`: entered / caught / folded /
   slid off) is classified from the same geometry.
-* **Divergence** (issue 13 item 6): every :data:`CHECK_EVERY` physics steps the cloth is checked for
+* **Divergence** (issue 13 item 6): every ``coupling.CHECK_EVERY`` physics steps the cloth is checked for
   non-finite positions and for an edge stretched beyond ``tube.MAX_EDGE_STRETCH`` of its rest length; the
   coupling then freezes and raises :class:`~dressbot.core.errors.SimulationDiverged`, which the trial
   ends as ``diverged``.
+
+The stepping, pinching and divergence checks are :class:`~dressbot.garments.flex.coupling.PinchedCloth`'s
+(shared with the flex T-shirt, ``garments.flex.shirt``); this module builds the glove and reads it.
 """
 
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Literal, NamedTuple, Protocol
+from typing import Literal, NamedTuple
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from dressbot.core.errors import InputError, SimulationDiverged
+from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
-from dressbot.garments.flex.tube import (
-    GRASP_TIMECONST_S,
-    FlexMaterial,
-    FlexTube,
-    _winds_around_axis,
-    body_contacts,
-    divergence,
-)
+from dressbot.garments.flex.coupling import PinchedCloth, mesh_edges, pinch_mjcf
+from dressbot.garments.flex.tube import FlexMaterial, FlexTube, _winds_around_axis, body_contacts
 from dressbot.garments.glove import N_FINGERS, GloveModel
 from dressbot.garments.glove_coupling import FingerEntry
 
 F64 = NDArray[np.float64]
 FingerOutcome = Literal["entered", "caught", "folded", "slid_off", "on_other"]
-#: physics steps between divergence checks
-CHECK_EVERY = 10
 #: a rim counts as around a hand finger only this far (or more) below its tip [m] (our choice: the
 #: entered depth of ``tube.pull_onto_tip`` is 10 mm; a shallow 5 mm keeps the Table I start states, whose
 #: contained fingers sit 0-15 mm deep, mostly readable)
@@ -77,16 +69,6 @@ FOLDED_FRACTION = 0.5
 SEAM_TIMECONST_S = 0.02
 #: the glove's fabric (``FlexMaterial``'s knit-glove defaults; the trial's friction replaces its friction)
 GLOVE_KNIT = FlexMaterial(edge_timeconst_s=0.004)
-
-
-class _Gripper(Protocol):
-    """What the coupling reads of a gripper (``dressbot.sim.interfaces.GripperState``)."""
-
-    @property
-    def p_world_m(self) -> F64: ...
-
-    @property
-    def closed(self) -> bool: ...
 
 
 @dataclass(frozen=True)
@@ -253,7 +235,7 @@ def finger_outcome(rim_m: F64, far_m: F64, rest_length_m: float, own: BodyCapsul
 DEFAULT_SPEC = FlexGloveSpec()
 
 
-class FlexGloveCoupling:
+class FlexGloveCoupling(PinchedCloth):
     """The glove as flex cloth, advanced by the world from the grippers' states (see the module docstring).
 
     Args:
@@ -271,31 +253,11 @@ class FlexGloveCoupling:
         self.material = material or replace(GLOVE_KNIT, friction=model.params.friction_coefficient)
         self.arms = tuple(arms)
         xml, self.parts = self._mjcf()
-        self.xml = xml
-        self.mj_model = mujoco.MjModel.from_xml_string(xml)
-        self.mj_data = mujoco.MjData(self.mj_model)
-        mujoco.mj_forward(self.mj_model, self.mj_data)
-        self.rest = self.mj_data.flexvert_xpos.copy()
-        self.edges = np.concatenate([p.edges for p in self.parts])
+        super().__init__(xml, self.arms, np.concatenate([p.edges for p in self.parts]), "flex glove")
         m = self.mj_model
-        self._pinch_eq = {a: np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, f"pinch_{a}_{k}")
-                                       for k in range(len(self.rest))]) for a in self.arms}
-        self._mocap = {a: int(m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"grip_{a}")])
-                       for a in self.arms}
-        self._vert_body = np.array([int(m.flex_vertbodyid[k]) for k in range(len(self.rest))])
         self.hand_geoms = frozenset(int(g) for g in range(m.ngeom) if (m.geom(g).name or "").startswith("hand_"))
-        self._closed: dict[str, bool] = {}
-        self._pinched: dict[str, NDArray[np.int64]] = {a: np.zeros(0, dtype=np.int64) for a in self.arms}
-        self._prev_p: dict[str, F64] = {}
-        self._steps = 0
-        #: divergence detail ("" while the cloth is sound)
-        self.diverged = ""
         self.entries: list[FingerEntry] = []
-        self.events: list[tuple[float, str, str]] = []
         self.peak_hand_contact_n = 0.0
-        #: wall time spent stepping the cloth [s] and the simulated time it covered [s]
-        self.wall_s = 0.0
-        self.sim_s = 0.0
         self.outcomes: dict[int, FingerOutcome] = {}
         self.read_state()
 
@@ -321,8 +283,7 @@ class FlexGloveCoupling:
             v = tube_vertices(np.asarray(start, dtype=float), np.asarray(end, dtype=float), lat, hw, hh, na, nl, cap,
                               normal)
             tri = tube_triangles(na, nl, cap)
-            edges = np.unique(np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [0, 2]]]), axis=1),
-                              axis=0)
+            edges = mesh_edges(tri)
             area = 0.5 * float(np.sum(np.linalg.norm(np.cross(v[tri[:, 1]] - v[tri[:, 0]], v[tri[:, 2]] - v[tri[:, 0]]),
                                                      axis=1)))
             parts.append(_Part(name, finger, na, nl, v0, len(v), float(np.linalg.norm(end - start)), edges + v0))
@@ -342,7 +303,7 @@ class FlexGloveCoupling:
             f'size="{c.radius_m:.6g}" contype="1" conaffinity="2" friction="{mat.friction:.6g} 0.005 0.0001" '
             f'rgba="0.85 0.65 0.55 1"/>'
             for c in glove_hand_capsules(m, spec.palm_ray_radius_m))
-        grips = "\n".join(f'    <body name="grip_{a}" mocap="true" pos="0 0 0"/>' for a in self.arms)
+        grips, pinches = pinch_mjcf(self.arms, [f"{p.name}_{k}" for p in parts for k in range(p.n_vert)])
         eq: list[str] = []
         palm = parts[0]
         palm_v = allv[palm.vert0:palm.vert0 + palm.n_vert]
@@ -351,11 +312,7 @@ class FlexGloveCoupling:
                 j = int(np.argmin(np.linalg.norm(palm_v - allv[k], axis=1)))
                 eq.append(f'    <connect body1="{part.name}_{k - part.vert0}" body2="palm_{j}" anchor="0 0 0" '
                           f'solref="{SEAM_TIMECONST_S} 1"/>')
-        for a in self.arms:
-            for part in parts:
-                eq.extend(f'    <connect name="pinch_{a}_{part.vert0 + k}" body1="{part.name}_{k}" body2="grip_{a}" '
-                          f'anchor="0 0 0" active="false" solref="{GRASP_TIMECONST_S} 1"/>'
-                          for k in range(part.n_vert))
+        eq.append(pinches)
         xml = f"""<mujoco model="flex_glove">
   <compiler angle="radian"/>
   <option timestep="{spec.timestep_s}" integrator="implicitfast" gravity="0 0 0" cone="elliptic"
@@ -371,64 +328,23 @@ class FlexGloveCoupling:
 </mujoco>"""
         return xml, parts
 
-    @property
-    def n_vertices(self) -> int:
-        return int(len(self.rest))
+    # ------------------------------------------------------------------ PinchedCloth
+    def pinch_candidates(self, arm: str, p_grip_m: F64) -> NDArray[np.int64]:
+        """Every cloth vertex within ``FlexGloveSpec.pinch_radius_m`` of the grasp point."""
+        dist = np.linalg.norm(self.mj_data.flexvert_xpos - p_grip_m, axis=1)
+        return np.nonzero(dist <= self.spec.pinch_radius_m)[0].astype(np.int64)
 
-    def vertices_world(self) -> F64:
-        """(n, 3) the cloth's vertices now [m], world frame (tube after tube, as :attr:`parts`)."""
-        return self.mj_data.flexvert_xpos.copy()
+    def describe_pinch(self, vertices: NDArray[np.int64]) -> str:
+        parts = sorted({self._part_of(int(k)).name for k in vertices})
+        return f"{len(vertices)} vertices of {', '.join(parts)}" if len(vertices) else "nothing in reach"
 
-    # ------------------------------------------------------------------ GarmentCoupling
-    def holds(self, arm: str) -> bool:
-        return bool(self._pinched.get(arm, np.zeros(0)).size)
-
-    def advance(self, t_s: float, dt_s: float, grippers: Mapping[str, _Gripper]) -> dict[str, F64]:
-        m, d = self.mj_model, self.mj_data
-        forces = {a: np.zeros(3) for a in grippers}
-        if self.diverged:
-            raise SimulationDiverged(f"flex glove: {self.diverged}")
-        p_now = {a: np.asarray(g.p_world_m, dtype=float) for a, g in grippers.items() if a in self._mocap}
-        for a, p in p_now.items():
-            self._prev_p.setdefault(a, p.copy())
-        n = int(round(dt_s / m.opt.timestep))
-        t0 = time.perf_counter()
-        for k in range(n):
-            f = (k + 1) / n
-            for a, p in p_now.items():
-                d.mocap_pos[self._mocap[a]] = self._prev_p[a] + f * (p - self._prev_p[a])
-            mujoco.mj_step(m, d)
-            self._steps += 1
-            if self._steps % CHECK_EVERY == 0 or k == n - 1:
-                detail = divergence(d.flexvert_xpos, self.rest, self.edges)
-                if detail:
-                    detail += f" in {self._worst_part()}"
-                    self.diverged = f"t={t_s:.3f} s: {detail}"
-                    self.events.append((t_s, "garment_diverged", self.diverged))
-                    raise SimulationDiverged(f"flex glove: {self.diverged}")
-        if n == 0:
-            for a, p in p_now.items():
-                d.mocap_pos[self._mocap[a]] = p
-            mujoco.mj_forward(m, d)
-        self.wall_s += time.perf_counter() - t0
-        self.sim_s += n * m.opt.timestep
-        self._prev_p = {a: p.copy() for a, p in p_now.items()}
-        for a, g in grippers.items():
-            if a not in self._mocap:
-                continue
-            was = self._closed.get(a, False)
-            if g.closed and not was:
-                self._pinch(a, t_s)
-            elif not g.closed and was:
-                self._release(a)
-            self._closed[a] = bool(g.closed)
-        for a in self.arms:
-            if a in forces and self._pinched[a].size:
-                forces[a] = self._grip_force(a)
-        _, normal = body_contacts(m, d, self.hand_geoms)
+    def after_advance(self, t_s: float) -> None:
+        _, normal = body_contacts(self.mj_model, self.mj_data, self.hand_geoms)
         self.peak_hand_contact_n = max(self.peak_hand_contact_n, normal)
         self.read_state(t_s)
-        return forces
+
+    def divergence_where(self) -> str:
+        return self._worst_part()
 
     def _worst_part(self) -> str:
         """The tube (or seam) of the most stretched edge, for a divergence's detail."""
@@ -439,42 +355,8 @@ class FlexGloveCoupling:
         k = int(np.nanargmax(np.where(np.isfinite(ratio), ratio, np.inf)))
         return f"the {self._part_of(int(e[k, 0])).name} tube (vertices {int(e[k, 0])}-{int(e[k, 1])})"
 
-    def _pinch(self, arm: str, t_s: float) -> None:
-        m, d = self.mj_model, self.mj_data
-        p = d.mocap_pos[self._mocap[arm]].copy()
-        pos = d.flexvert_xpos
-        near = np.nonzero(np.linalg.norm(pos - p, axis=1) <= self.spec.pinch_radius_m)[0]
-        taken = np.concatenate([self._pinched[a] for a in self.arms if a != arm] or [np.zeros(0, dtype=np.int64)])
-        near = np.setdiff1d(near, taken)
-        for k in near:
-            e = self._pinch_eq[arm][k]
-            m.eq_data[e, 0:3] = 0.0
-            m.eq_data[e, 3:6] = pos[k] - p  # the mocap body keeps the world orientation
-            d.eq_active[e] = 1
-        self._pinched[arm] = near.astype(np.int64)
-        parts = sorted({self._part_of(int(k)).name for k in near})
-        what = f"{len(near)} vertices of {', '.join(parts)}" if near.size else "nothing in reach"
-        self.events.append((t_s, "garment_grasp", f"{arm}: {what}"))
-
-    def _release(self, arm: str) -> None:
-        for k in self._pinched[arm]:
-            self.mj_data.eq_active[self._pinch_eq[arm][k]] = 0
-        self._pinched[arm] = np.zeros(0, dtype=np.int64)
-
     def _part_of(self, k: int) -> _Part:
         return next(p for p in self.parts if p.vert0 <= k < p.vert0 + p.n_vert)
-
-    def _grip_force(self, arm: str) -> F64:
-        """Force (3,) [N] the cloth pulls gripper ``arm`` with: minus the sum of its pinches' forces on the
-        vertices (``tube.grasp_force``'s convention)."""
-        d, m = self.mj_data, self.mj_model
-        nefc = d.nefc
-        eq_rows = d.efc_type[:nefc] == int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        ids = set(int(e) for e in self._pinch_eq[arm][self._pinched[arm]])
-        rows = np.array([bool(eq_rows[r]) and int(d.efc_id[r]) in ids for r in range(nefc)], dtype=bool)
-        f = d.efc_force[:nefc][rows]
-        del m
-        return -f.reshape(-1, 3).sum(axis=0) if f.size else np.zeros(3)
 
     # ------------------------------------------------------------------ read-out
     def finger_states(self) -> dict[int, FingerState]:
@@ -572,11 +454,6 @@ class FlexGloveCoupling:
             for k in range(len(c) - 1):
                 out[f"cloth_{p.name}_{k}"] = (c[k].copy(), c[k + 1].copy(), 0.5 * (rad[k] + rad[k + 1]))
         return out
-
-    @property
-    def real_time_factor(self) -> float:
-        """Simulated over wall time of the cloth's stepping so far."""
-        return self.sim_s / self.wall_s if self.wall_s > 0 else float("inf")
 
 
 __all__ = ["FingerState", "FlexGloveCoupling", "FlexGloveSpec", "finger_outcome", "glove_hand_capsules",
