@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 from dressbot.control.ik import IKResult, solve_ik
 from dressbot.control.trajectory import minimum_jerk
 from dressbot.control.weighted_resolved_rate import PoseTarget, TipState, WeightedResolvedRate
-from dressbot.core.errors import InputError, SafetyStop
+from dressbot.core.errors import InputError, SafetyStop, SimulationDiverged
 from dressbot.core.geometry import vector_norm
 from dressbot.core.rng import substream
 from dressbot.core.transforms import make_transform, matrices_from_quats, quat_from_matrix
@@ -47,7 +47,15 @@ from dressbot.tasks.remote import ROS
 from dressbot.tasks.tshirt.kinect import Landmarks, perceive_landmarks
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 from dressbot.tasks.tshirt.scene import Setup, open_setup
-from dressbot.tasks.tshirt.system import LearnedSkill, Plan, TrialOutcome, TShirtScenario, learn, plan_arm
+from dressbot.tasks.tshirt.system import (
+    GarmentModel,
+    LearnedSkill,
+    Plan,
+    TrialOutcome,
+    TShirtScenario,
+    learn,
+    plan_arm,
+)
 from dressbot.tasks.tshirt.teach import REACH_FIRST_FRACTION, add_recording_noise, gripper_rotation, teacher_path
 from dressbot.tasks.tshirt.trajectory import Demonstration
 
@@ -150,14 +158,24 @@ class Tracker:
         self.command(arm, reach.p_plan[i + 1], reach.R, (reach.p_plan[i + 1] - reach.p_plan[i]) / self.dt_s)
 
 
-def hand_over_tshirt(robot: Robot, params: TShirtParams, mannequin: Mannequin) -> TShirtGarment:
+def hand_over_tshirt(robot: Robot, params: TShirtParams, mannequin: Mannequin,
+                     model: GarmentModel = "reduced") -> TShirtGarment:
     """Scene set-up: put the T-shirt's armholes between the fingers, close both grippers on them and register
     the garment with the world (``robot.sim.add_garment``). Each robot arm dresses the mannequin arm in
-    front of it (``mannequin.arms[arm]``, robot base frame)."""
+    front of it (``mannequin.arms[arm]``, robot base frame). ``model``: the reduced-order shirt or the
+    flex sleeves (:class:`~dressbot.garments.flex.shirt.FlexTShirtCoupling`, read the same way: its
+    ``armholes[arm].state``)."""
     if robot.sim is None:
         raise InputError("robot: the T-shirt model needs a simulator (robot.sim is None on a real robot)")
     base = robot.base_pose()
-    garment = TShirtGarment(params, {a: mannequin.arms[a].segments for a in ARMS}, base.p, base.R)
+    chains = {a: mannequin.arms[a].segments for a in ARMS}
+    garment: Any
+    if model == "flex":
+        from dressbot.garments.flex.shirt import FlexTShirtCoupling
+
+        garment = FlexTShirtCoupling(params, chains, base.p, base.R)
+    else:
+        garment = TShirtGarment(params, chains, base.p, base.R)
     for a in ARMS:
         robot.arm(a).close_gripper()
     robot.sim.add_garment(garment)
@@ -384,6 +402,8 @@ class ControllerRun:
     tracking_error_m: float = 0.0
     detected_at_s: float | None = None
     stopped: str | None = None
+    #: a flex garment's divergence (the trial's ``diverged`` ending), else None
+    diverged: str | None = None
     events: list[tuple[float, str, str]] = field(default_factory=list)
 
 
@@ -415,7 +435,8 @@ def set_up_scene(scenario: TShirtScenario, seed: int, backend: str) -> tuple[Man
     m = trial_mannequin(scenario, seed)  # the same geometry, robot frame, for the mechanics
     setup = open_setup(backend, scenario, m.inclination_deg, seed)
     try:
-        garment = hand_over_tshirt(setup.robot, sample_tshirt_params(scenario.garment, substream(seed, "garment")), m)
+        garment = hand_over_tshirt(setup.robot, sample_tshirt_params(scenario.garment, substream(seed, "garment")), m,
+                                   scenario.garment_model)
     except BaseException:
         setup.robot.close()
         raise
@@ -489,6 +510,9 @@ def run_controller(trial: TrialSetup, robot: Robot) -> ControllerRun:
     except SafetyStop as exc:  # the robot's one safety monitor stopped the arms: the trial ends, a failure
         run.stopped = str(exc)
         events.append((t, "safety_stop", run.stopped))
+    except SimulationDiverged as exc:  # a flex T-shirt blew up (docs/cloth.md, "Stability"): not scored
+        run.stopped = run.diverged = str(exc)
+        events.append((t, "diverged", run.diverged))
     return run
 
 
@@ -520,6 +544,8 @@ def evaluate_trial(trial: TrialSetup, run: ControllerRun) -> TrialOutcome:
     """The trial's outcome: a success when both arms meet the criterion (:func:`armhole_outcomes`) and the
     controller neither detected a failure nor was stopped; with the records of the run."""
     outcome, depth_m = armhole_outcomes(trial)
+    if run.diverged is not None:
+        outcome = dict.fromkeys(outcome, "diverged")
     ok_all = run.detected_at_s is None and run.stopped is None and all(o == "success" for o in outcome.values())
     events = list(run.events)
     for arm in ARMS:

@@ -35,6 +35,9 @@ from dressbot.tasks.tshirt.trajectory import Demonstration
 F64 = NDArray[np.float64]
 
 OrientationMode = Literal["demo", "quaternion_dmp"]
+#: the world's T-shirt model (``TShirtScenario.garment_model``, ``tshirt run|bench --garment``)
+GarmentModel = Literal["reduced", "flex"]
+GARMENT_MODELS = ("reduced", "flex")
 
 
 @dataclass(frozen=True)
@@ -85,6 +88,9 @@ class TShirtScenario:
             are re-placed on the stand each trial; assumed 1 deg).
         tracking: the controller both grippers track their plans with (seed 000 eq. (1), weighted).
         dmp: the DMPs' parameters (default :func:`default_dmp`: LWR, seed 001).
+        garment_model: the world's T-shirt in the testing-phase trials: ``"reduced"`` (the reduced-order
+            ``TShirtGarment``, default) or ``"flex"`` (MuJoCo flex sleeves, ``garments.flex.shirt``;
+            docs/cloth.md). The demonstration is taught with the reduced-order shirt either way.
     """
 
     inclination_deg: float = 0.0
@@ -105,9 +111,11 @@ class TShirtScenario:
     mannequin: MannequinParams = field(default_factory=MannequinParams)
     teacher: TeachParams = field(default_factory=TeachParams)
     tracking: WeightedResolvedRate = field(default_factory=default_tracking)
+    garment_model: GarmentModel = "reduced"
 
     def validate(self) -> None:
         check_choice(self.orientation, "orientation", ("demo", "quaternion_dmp"))
+        check_choice(self.garment_model, "garment_model", GARMENT_MODELS)
         self.dmp.validate()
         self.garment.validate()
 
