@@ -19,7 +19,8 @@ glove is) is built at the world's first step, where the grippers then are:
   holds; ``docs/cloth.md``), held at their offsets in the gripper's frame (the grippers' mocap bodies turn
   with the grippers). The pinch slips (``dropped``, ``garment_slipped_from_gripper``) when the median of the
   grasp force over the last :data:`SLIP_WINDOW` world steps exceeds ``TShirtParams.hold_force_n`` (a
-  sustained pull, not the one-step solver spikes of a rigid hold); opening the gripper lets go.
+  sustained pull, not the one-step solver spikes of a rigid hold), checked, as ``ArmholeModel`` checks it,
+  only once the armhole meets the arm (caught on the fingers or on the arm); opening the gripper lets go.
 * **Shirt body**: not cloth. The reduced-order tension element between the two grasps
   (``garments.tshirt.body_tension``) pulls each gripper towards the other, and the body's weight (half the
   shirt's ``mass_kg`` per armhole, less the sleeve's own) hangs on each gripper: both are added to the
@@ -237,7 +238,7 @@ class FlexTShirtCoupling:
         cloth = self.cloth
         forces = cloth.advance(t_s, dt_s, mine)
         body = self._body_forces(cloth, mine)
-        total = {a: forces[a] + self._R @ body[a] for a in body}
+        total = {a: forces[a] + self._R @ body[a] if a in body else forces[a] for a in mine}
         for a, g in mine.items():
             self._read(cloth, a, t_s, g, total)
         out = {a: np.zeros(3) for a in grippers}
@@ -276,7 +277,9 @@ class FlexTShirtCoupling:
             self._held[arm] = True
             hist = self._force_hist[arm]
             hist.append(float(np.linalg.norm(forces[arm])))
-            if len(hist) == SLIP_WINDOW and float(np.median(hist)) > pr.hold_force_n:
+            # as ArmholeModel: the hold is checked once the armhole meets the arm (caught on it or on it)
+            meets = st.state in ("caught_fingers", "on_arm")
+            if meets and len(hist) == SLIP_WINDOW and float(np.median(hist)) > pr.hold_force_n:
                 cloth.release(arm)
                 hole.event(t_s, "dropped", "garment_slipped_from_gripper")
                 return

@@ -50,6 +50,9 @@ def register(parser: argparse.ArgumentParser) -> None:
     p.add_argument("--out", type=Path, default=Path("out/tshirt"),
                    help="directory of the pictures: filmstrip PNG, animated GIF, 3-D trajectories, force profile")
     p.add_argument("--no-pictures", action="store_true", help="write no pictures")
+    p.add_argument("--garment", choices=("reduced", "flex"), default="reduced",
+                   help="the world's T-shirt: the reduced-order model (default) or MuJoCo flex sleeves "
+                        "(docs/cloth.md; ~5x slower)")
     p.add_argument("--demo", type=Path, default=None,
                    help="with --skill: the demonstration CSV it was learned from, drawn in the 3-D plot")
     p.set_defaults(func=_run)
@@ -61,6 +64,9 @@ def register(parser: argparse.ArgumentParser) -> None:
                         "or every part over ROS against `dressbot ros serve` (one trial after the other; docs/ros.md)")
     add_ros_master_argument(p)
     p.add_argument("--json", action="store_true", help="print the summary JSON on stdout")
+    p.add_argument("--garment", choices=("reduced", "flex"), default="reduced",
+                   help="the world's T-shirt of every trial (flex: cloth sleeves, ~5x slower, no kinematic "
+                        "ablation; use a separate --out)")
     p.set_defaults(func=_bench)
 
 
@@ -114,16 +120,22 @@ def _run(args: argparse.Namespace) -> int:
     check_ros_arguments(args)
     learned_on = args.robot  # over ROS: a demonstration taught over ROS first (tshirt teach --robot ros)
     sc = replace(TShirtScenario(), inclination_deg=args.inclination, orientation=args.orientation,
-                 detector_threshold_n=args.detect)
+                 detector_threshold_n=args.detect, garment_model=args.garment)
+    if args.garment == "flex" and args.robot == ROS:
+        from dressbot.core.errors import InputError
+
+        raise InputError("--garment flex: a served T-shirt scene has the reduced-order shirt only")
     skill = load_skill(args.skill) if args.skill is not None else None
     pictures = not args.no_pictures
     with record_scenes(FILMSTRIP) as rec:
         o = run_trial(sc, args.seed, skill, args.robot)
     written: list[Path] = []
     if pictures:
-        stem = f"run_{args.seed}_{args.inclination:+g}deg"
+        stem = f"run_{args.seed}_{args.inclination:+g}deg" + ("_flex" if args.garment == "flex" else "")
         verdict = "success" if o.success else "failure: " + ", ".join(f"{a} {v}" for a, v in o.outcome.items())
-        title = f"T-shirt trial seed {args.seed}, inclination {args.inclination:+g} deg ({args.robot}): {verdict}"
+        cloth = ", flex T-shirt" if args.garment == "flex" else ""
+        title = (f"T-shirt trial seed {args.seed}, inclination {args.inclination:+g} deg ({args.robot}{cloth}): "
+                 f"{verdict}")
         demo = teaching_for(sc, learned_on).demo if skill is None else (
             load_demonstration(args.demo) if args.demo is not None else None)
         written += [trajectory_plot(skill or skill_for(sc, learned_on), o, args.out / f"{stem}_trajectories.png",
@@ -148,7 +160,8 @@ def _run(args: argparse.Namespace) -> int:
               "failure_onset_s": shift(o.failure_onset_s), "detected_s": shift(o.detected_s),
               "landmark_error_m": o.landmark_error_m, "calibration_rms_m": o.calibration_rms_m,
               "tracking_error_m": o.tracking_error_m, "robot": args.robot,
-              "events": [[t, e, d] for t, e, d in o.events], "pictures": [str(p) for p in written]}
+              "events": [[t, e, d] for t, e, d in o.events], "pictures": [str(p) for p in written],
+              "garment": args.garment, **({"flex": o.flex} if o.flex else {})}
     if args.json:
         print(dumps_json(result))
     else:
@@ -161,6 +174,10 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  {t:6.2f} s  {e} {d}".rstrip())
         print(f"landmark error {o.landmark_error_m * 100:.1f} cm, calibration RMS {o.calibration_rms_m * 1000:.1f} mm, "
               f"tracking error {o.tracking_error_m * 1000:.1f} mm")
+        if o.flex:
+            fl = o.flex
+            print(f"flex T-shirt ({fl['vertices']} vertices): cloth stepped at {fl['cloth_real_time_factor']}x real "
+                  f"time{'; diverged: ' + fl['diverged'] if fl['diverged'] else ''}")
         for p in written:
             print(f"wrote {p}")
     return 0
@@ -170,7 +187,11 @@ def _bench(args: argparse.Namespace) -> int:
     from dressbot.tasks.tshirt.experiments import comparison_markdown, run_bench
 
     check_ros_arguments(args)
-    summary = run_bench(args.profile, args.out, progress=True, robot=args.robot)
+    if args.garment == "flex" and args.robot == ROS:
+        from dressbot.core.errors import InputError
+
+        raise InputError("--garment flex: a served T-shirt scene has the reduced-order shirt only")
+    summary = run_bench(args.profile, args.out, progress=True, robot=args.robot, garment=args.garment)
     if args.json:
         f6, f7, det = summary["fig6"], summary["fig7"], summary["detector"]
         out = {"fig6": {"angles_deg": f6["angles_deg"], "success_rate": f6["success_rate"],

@@ -569,8 +569,18 @@ def evaluate_trial(trial: TrialSetup, run: ControllerRun) -> TrialOutcome:
         detected_s=None if run.detected_at_s is None else run.detected_at_s - c0,
         events=events, landmark_error_m=lm.error_m(), calibration_rms_m=lm.calibration.rms_m,
         p_tip={a: np.asarray(run.p_tip[a]) for a in ARMS},
-        tracking_error_m=run.tracking_error_m, robot=trial.backend,
+        tracking_error_m=run.tracking_error_m, robot=trial.backend, flex=_flex_record(trial.garment),
     )
+
+
+def _flex_record(garment: Any) -> dict[str, Any]:
+    """A flex T-shirt's vertex count, cloth stepping speed and divergence; {} for the reduced-order one."""
+    from dressbot.garments.flex.shirt import FlexTShirtCoupling
+
+    if not isinstance(garment, FlexTShirtCoupling):
+        return {}
+    return {"vertices": garment.n_vertices, "cloth_real_time_factor": round(garment.real_time_factor, 3),
+            "diverged": garment.diverged}
 
 
 def run_trial(scenario: TShirtScenario, seed: int, skill: LearnedSkill | None = None,

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from dressbot.core.checks import check_choice
 from dressbot.core.io import write_json
 from dressbot.experiments.runner import (
     TrialResult,
@@ -33,7 +34,7 @@ from dressbot.experiments.runner import (
 from dressbot.tasks.remote import ROS
 from dressbot.tasks.tshirt.detector import roc_curve, youden_threshold
 from dressbot.tasks.tshirt.execution import run_trial
-from dressbot.tasks.tshirt.system import OrientationMode, TShirtScenario
+from dressbot.tasks.tshirt.system import GARMENT_MODELS, OrientationMode, TShirtScenario
 
 log = logging.getLogger(__name__)
 
@@ -59,6 +60,7 @@ class SweepConfig:
             serve``; one worker).
         seed: master seed (:data:`DEV_SEED` for development, :data:`HELD_OUT_SEED` for the held-out trials).
         n_workers: processes.
+        garment: the world's T-shirt, ``"reduced"`` or ``"flex"`` (``TShirtScenario.garment_model``).
     """
 
     step_deg: float = 5.0
@@ -69,6 +71,7 @@ class SweepConfig:
     robot: str = "sim"
     seed: int = DEV_SEED
     n_workers: int = 2
+    garment: str = "reduced"
 
 
 #: "tiny": trials at 0 and +-10 deg, 2 each, development seeds only (tests); "quick": the paper's protocol
@@ -85,10 +88,12 @@ PROFILES: dict[str, dict[str, Any]] = {
 
 
 def trial_fn(spec: TrialSpec) -> TrialResult:
-    """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation", "robot"}."""
+    """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation", "robot"} and, for a flex
+    T-shirt, ``"garment": "flex"``."""
     rel = float(spec.params["relative_deg"])
     base = TShirtScenario()
-    sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"])
+    sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"],
+                 garment_model=spec.params.get("garment", "reduced"))
     o = run_trial(sc, spec.seed, backend=spec.params["robot"])
     k = PROFILE_DECIMATION
     peak = {a: float(np.max(o.force_norm_n[a])) for a in o.force_norm_n}
@@ -108,6 +113,7 @@ def trial_fn(spec: TrialSpec) -> TrialResult:
             "profile_dt_s": float(o.t_s[1] - o.t_s[0]) * k,
             "force_left_n": np.round(o.force_norm_n["left"][::k], 3).tolist(),
             "force_right_n": np.round(o.force_norm_n["right"][::k], 3).tolist(),
+            **({"flex": o.flex} if o.flex else {}),
         },
     )
 
@@ -117,7 +123,8 @@ def _specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
     for a in angles:
         for j in range(cfg.trials_per_angle):
             seed = cfg.seed * 100003 + int(round(a * 10)) * 101 + j
-            params = {"relative_deg": a, "orientation": cfg.orientation, "robot": cfg.robot}
+            params = {"relative_deg": a, "orientation": cfg.orientation, "robot": cfg.robot,
+                      **({"garment": cfg.garment} if cfg.garment != "reduced" else {})}
             out.append(TrialSpec(EXPERIMENT, cfg.orientation, seed, params))
     return out
 
@@ -125,6 +132,7 @@ def _specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
 def run_sweep(cfg: SweepConfig, out_dir: Path, progress: bool = True) -> list[dict[str, Any]]:
     """Fig. 6 sweep outwards from the demonstrated posture in both directions until success ~0."""
     tag = "" if cfg.seed == DEV_SEED else ("_heldout" if cfg.seed == HELD_OUT_SEED else f"_seed{cfg.seed}")
+    tag += "" if cfg.garment == "reduced" else f"_{cfg.garment}"
     stream = out_dir / (f"trials_{cfg.orientation}{tag}.jsonl" if cfg.robot == "sim"
                         else f"trials_{cfg.robot}_{cfg.orientation}{tag}.jsonl")
     records: list[dict[str, Any]] = []
@@ -393,22 +401,26 @@ def _sweep_summary(records: list[dict[str, Any]], trials_per_angle: int) -> dict
 
 
 def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progress: bool = True,
-              robot: str = "sim") -> dict[str, Any]:
+              robot: str = "sim", garment: str = "reduced") -> dict[str, Any]:
     """All experiments of the profile; writes JSON, trial tables, PNGs and comparison.md; returns the summary.
 
     ``robot``: ``"sim"`` (MuJoCo Baxter, default), ``"kinematic"`` or ``"ros"`` (every part against
     ``dressbot ros serve``: the demonstration taught over ROS, Fig. 5's perception in a served scene, the
     trials one after the other; no kinematic ablation). With ``"sim"`` the quick and full
     profiles also run the position-DMP sweep on the kinematic robot (``summary["fig6_kinematic"]``, ...), and
-    both run the held-out seeds (``summary["held_out"]``, ``summary["held_out_kinematic"]``)."""
+    both run the held-out seeds (``summary["held_out"]``, ``summary["held_out_kinematic"]``).
+
+    ``garment``: the world's T-shirt of every trial (``"flex"``: MuJoCo flex sleeves, docs/cloth.md; no
+    kinematic ablation then)."""
+    check_choice(garment, "garment", GARMENT_MODELS)
     with keep_pools():
-        return _run_bench(profile, Path(out_dir), progress, robot)
+        return _run_bench(profile, Path(out_dir), progress, robot, garment)
 
 
 def _sweeps(cfg_all: dict[str, Any], cfg: SweepConfig, robot: str) -> dict[str, SweepConfig]:
     """The profile's sweeps by summary role (``"dev"`` first)."""
     held = cfg_all.get("held_out", False)
-    kin = robot == "sim" and cfg_all.get("kinematic_ablation", False)
+    kin = robot == "sim" and cfg.garment == "reduced" and cfg_all.get("kinematic_ablation", False)
     kcfg = replace(cfg, robot="kinematic")
     sweeps = {"dev": cfg, "held_out": replace(cfg, seed=HELD_OUT_SEED) if held else None,
               "quaternion": replace(cfg, orientation="quaternion_dmp") if cfg_all["orientation_comparison"] else None,
@@ -417,12 +429,12 @@ def _sweeps(cfg_all: dict[str, Any], cfg: SweepConfig, robot: str) -> dict[str, 
     return {k: v for k, v in sweeps.items() if v is not None}
 
 
-def _run_bench(profile: str, out: Path, progress: bool, robot: str) -> dict[str, Any]:
+def _run_bench(profile: str, out: Path, progress: bool, robot: str, garment: str = "reduced") -> dict[str, Any]:
     from concurrent.futures import ThreadPoolExecutor
 
     cfg_all = PROFILES[profile]
     out.mkdir(parents=True, exist_ok=True)
-    cfg: SweepConfig = replace(cfg_all["sweep"], robot=robot)
+    cfg: SweepConfig = replace(cfg_all["sweep"], robot=robot, garment=garment)
     if robot == ROS:  # one ROS node per process, one served scene at a time: the trials one after the other
         cfg = replace(cfg, n_workers=1)
     # the sweeps are independent (own seeds, own trial streams): they run at the same time on the one pool,
@@ -441,6 +453,7 @@ def _run_bench(profile: str, out: Path, progress: bool, robot: str) -> dict[str,
     summary: dict[str, Any] = {
         "profile": profile,
         "robot": robot,
+        **({"garment": garment} if garment != "reduced" else {}),
         "fig6": fig6_summary(recs, cfg.trials_per_angle),
         "fig7": fig7_summary(recs),
         "detector": detector_summary(recs),

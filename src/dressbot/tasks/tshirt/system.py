@@ -336,3 +336,5 @@ class TrialOutcome:
     p_tip: dict[str, F64]  # arm -> (n, 3) executed tip positions during the clothing part [m]
     tracking_error_m: float = 0.0  # largest commanded-vs-actual tip distance during the clothing part [m]
     robot: str = "sim"  # the backend that ran the trial
+    #: a flex T-shirt's record (``{"vertices", "cloth_real_time_factor", "diverged"}``); {} for the reduced one
+    flex: dict[str, Any] = field(default_factory=dict)
