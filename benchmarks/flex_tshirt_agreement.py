@@ -37,6 +37,11 @@ def one(angle: float, seed: int, garment: str) -> tuple[dict, float]:
         time.process_time() - t0
 
 
+def _rtf(rows: list[dict], garment: str) -> float:
+    """Simulated over process CPU time of the rows' trials with ``garment``."""
+    return round(sum(r[f"sim_{garment}_s"] for r in rows) / sum(r[f"cpu_{garment}_s"] for r in rows), 2)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--angles", default="-30,-15,0,15,30", help="relative inclinations [deg]")
@@ -79,8 +84,7 @@ def main() -> None:
                           "success_flex": sum(r["flex"]["success"] for r in rs),
                           "agree_success": sum(r["agree_success"] for r in rs),
                           "agree_outcome": sum(r["agree_outcome"] for r in rs),
-                          "cpu_rtf_reduced": round(sum(r["sim_reduced_s"] for r in rs) / sum(r["cpu_reduced_s"] for r in rs), 2),
-                          "cpu_rtf_flex": round(sum(r["sim_flex_s"] for r in rs) / sum(r["cpu_flex_s"] for r in rs), 2),
+                          "cpu_rtf_reduced": _rtf(rs, "reduced"), "cpu_rtf_flex": _rtf(rs, "flex"),
                           "diverged": sum(bool(r["flex"]["flex"].get("diverged")) for r in rs)}))
 
 

@@ -118,6 +118,12 @@ def trial_fn(spec: TrialSpec) -> TrialResult:
     )
 
 
+def sweep_specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
+    """The sweep's trials at ``angles`` (relative [deg]): ``cfg.trials_per_angle`` seeds each (what
+    :func:`run_sweep` runs there; ``dressbot reproduce --profile full``'s flex subset reruns them)."""
+    return _specs(angles, cfg)
+
+
 def _specs(angles: list[float], cfg: SweepConfig) -> list[TrialSpec]:
     out = []
     for a in angles:
