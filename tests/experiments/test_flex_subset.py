@@ -39,9 +39,13 @@ def test_add_flex_subset_appends_rows_beside_the_section(monkeypatch, tmp_path: 
 
 
 def test_only_the_full_profile_of_a_real_section_runs_the_flex_subset(monkeypatch, tmp_path: Path) -> None:
+    import _fake_section_ok as fake_module
+
+    monkeypatch.setitem(fake_module.N_TRIALS, "full", 12)  # the stand-in's trials, few at every profile
+    monkeypatch.setitem(fake_module.N_TRIALS, "quick", 12)
     calls = []
     monkeypatch.setitem(fs.SUBSETS, "glove", lambda d, p: calls.append(d) or ([], [], {}))
-    fake = "tests.experiments._fake_section_ok"
+    fake = "_fake_section_ok"
     for profile in ("tiny", "full"):  # a stand-in section module: never
         assert run_section("glove", fake, profile, tmp_path, False).status == "ok"
     assert calls == []

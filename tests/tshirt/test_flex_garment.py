@@ -78,3 +78,23 @@ def test_a_flex_tshirt_trial_runs_end_to_end_at_low_resolution(monkeypatch) -> N
     assert all(o in ("success", "stuck_on_arm", "stuck_on_hand", "approach", "caught_fingers", "missed", "dropped")
                for o in r.metrics["outcome"].values())
     assert r.success == all(o == "success" for o in r.metrics["outcome"].values())
+
+
+def test_pictures_draw_the_flex_sleeves_cloth() -> None:
+    from dressbot.experiments.filmstrip import CLOTH_EDGE_M, garment_shapes
+
+    sc = TShirtScenario()
+    setup = open_setup("sim", sc, 0.0, 3)
+    try:
+        m = Mannequin(0.0, sc.mannequin)
+        g = hand_over_tshirt(setup.robot, sample_tshirt_params(sc.garment, substream(3, "garment")), m, "flex")
+        world = setup.robot.world  # type: ignore[attr-defined]
+        shapes = garment_shapes(world)
+        n, rings = g.spec.n_around, g.spec.n_along
+        assert len(shapes) == 2 * (n * rings + n * (rings - 1)) and all(r == CLOTH_EDGE_M for _, _, r, _ in shapes)
+        # the lines are the cloth's edges where the cloth is (world frame): every end is a cloth vertex
+        verts = g.cloth.vertices_world()
+        ends = np.array([a for a, _, _, _ in shapes])
+        assert np.min(np.linalg.norm(ends[:, None] - verts[None], axis=2), axis=1).max() < 1e-9
+    finally:
+        setup.robot.close()

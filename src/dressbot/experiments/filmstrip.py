@@ -14,7 +14,8 @@ How it works:
   images) at a small size.
 * Reduced-order garments have no MuJoCo body; they are drawn as capsules in the rendered scene
   (:func:`garment_shapes`: the glove's six tubes in their paint colours, the T-shirt's and the jacket's
-  armhole rings where the garment models put them, and the jacket's back between its grippers). The
+  armhole rings where the garment models put them, and the jacket's back between its grippers); flex
+  garments as their cloth (the T-shirt's sleeve meshes as lines, the glove's tubes ring to ring). The
   glove's mocap paint proxies, which the task's camera poses only when it takes an image, are hidden in
   these pictures so the glove is drawn once.
 * :func:`write_filmstrip` lays out a few evenly spaced samples, each labelled with its simulated time
@@ -51,6 +52,10 @@ RING_TUBE_M = 0.008
 #: radius of the line drawn between two held armholes (the garment's back between the grippers) [m]
 BACK_RADIUS_M = 0.012
 TSHIRT_RGBA = (0.15, 0.55, 0.85, 1.0)
+#: radius of a drawn edge of a flex garment's cloth mesh [m]
+CLOTH_EDGE_M = 0.003
+#: colour of a flex glove's cloth tubes
+FLEX_GLOVE_RGBA = (0.9, 0.85, 0.3, 1.0)
 JACKET_RGBA = (0.85, 0.35, 0.15, 1.0)
 
 
@@ -202,8 +207,20 @@ def _jacket_shapes(garment: Any) -> list[Shape]:
     return out + _back(tops, JACKET_RGBA)
 
 
+def _flex_shapes(garment: Any) -> list[Shape]:
+    """A flex garment's cloth: the T-shirt's sleeves as their mesh's rings and lines along them, the glove's
+    tubes ring to ring (``cloth_segments``)."""
+    from dressbot.garments.flex.shirt import FlexTShirtCoupling
+
+    if isinstance(garment, FlexTShirtCoupling):
+        return [(a.copy(), b.copy(), CLOTH_EDGE_M, TSHIRT_RGBA) for a, b in garment.cloth_lines()]
+    return [(a, b, r, FLEX_GLOVE_RGBA) for a, b, r in garment.cloth_segments().values()]
+
+
 def garment_shapes(world: Any) -> list[Shape]:
     """The world's registered garments as capsules to draw (simulator truth, for pictures only)."""
+    from dressbot.garments.flex.glove import FlexGloveCoupling
+    from dressbot.garments.flex.shirt import FlexTShirtCoupling
     from dressbot.garments.glove_coupling import GloveCoupling
     from dressbot.garments.jacket import JacketGarment
     from dressbot.garments.tshirt import TShirtGarment
@@ -216,6 +233,8 @@ def garment_shapes(world: Any) -> list[Shape]:
             out += _tshirt_shapes(g, world)
         elif isinstance(g, JacketGarment):
             out += _jacket_shapes(g)
+        elif isinstance(g, FlexGloveCoupling | FlexTShirtCoupling):
+            out += _flex_shapes(g)
     return out
 
 

@@ -336,6 +336,24 @@ class FlexTShirtCoupling:
     def events(self) -> list[tuple[float, str, str]]:
         return self.cloth.events if self.cloth is not None else []
 
+    def cloth_lines(self) -> list[tuple[F64, F64]]:
+        """The sleeves' mesh drawn as lines, world frame [m]: each ring's edges and the edges along the sleeve
+        between rings (the quads' diagonals left out); [] before the first step."""
+        if self.cloth is None:
+            return []
+        pos = self.cloth.vertices_world()
+        n, rings = self.spec.n_around, self.spec.n_along
+        out: list[tuple[F64, F64]] = []
+        for a in self.chains:
+            v0 = self.cloth.vert0[a]
+            for j in range(rings):
+                for i in range(n):
+                    k = v0 + j * n + i
+                    out.append((pos[k], pos[v0 + j * n + (i + 1) % n]))
+                    if j + 1 < rings:
+                        out.append((pos[k], pos[k + n]))
+        return out
+
     def cloth_segments(self) -> dict[str, tuple[F64, F64, float]]:
         """The sleeves as capsules for an episode file (``cloth_<arm>_<k>``), world frame; {} before the
         first step."""
