@@ -40,3 +40,24 @@ def env_trial(spec: TrialSpec) -> TrialResult:
     res = counting_trial(spec)
     res.metrics["openblas"] = os.environ.get("OPENBLAS_NUM_THREADS", "")
     return res
+
+
+def interval_trial(spec: TrialSpec) -> TrialResult:
+    """``demo_trial`` that takes ``spec.params["sleep_s"]`` of wall time and appends its pid and its
+    start and end (``time.monotonic``, one clock for all processes) to ``spec.params["log"]``."""
+    import time
+
+    t0 = time.monotonic()
+    time.sleep(float(spec.params["sleep_s"]))
+    t1 = time.monotonic()
+    with Path(spec.params["log"]).open("a", encoding="utf-8") as fh:
+        fh.write(f"{os.getpid()}\t{t0}\t{t1}\n")
+    return demo_trial(spec)
+
+
+def interval_sweep(log: str, n: int, sleep_s: float) -> list[dict]:
+    """A sweep of ``n`` :func:`interval_trial` on two workers (run in a process of its own, as a section)."""
+    from dressbot.experiments.runner import run_trials
+
+    specs = [TrialSpec("test.slots", "m", s, {"log": log, "sleep_s": sleep_s}) for s in range(n)]
+    return run_trials(interval_trial, specs, n_workers=2, progress=False)

@@ -234,3 +234,43 @@ def test_records_of_another_code_version_are_run_again(tmp_path: Path) -> None:
     log.unlink()
     run_trials(counting_trial, specs, stream_path=stream, n_workers=1, progress=False)
     assert _executions(log) == []
+
+
+def _intervals(log: Path) -> list[tuple[float, float]]:
+    return sorted((float(a), float(b)) for _, a, b in (ln.split("\t") for ln in log.read_text().splitlines()))
+
+
+def _most_at_once(intervals: list[tuple[float, float]]) -> int:
+    events = sorted([(a, 1) for a, _ in intervals] + [(b, -1) for _, b in intervals])
+    now = most = 0
+    for _, d in events:
+        now += d
+        most = max(most, now)
+    return most
+
+
+def test_trial_slots_limit_trials_across_processes_and_keep_the_records(tmp_path: Path) -> None:
+    """Two 'sections' (processes of their own, as reproduce runs them), each sweeping on two workers:
+    with one slot no two trials overlap, in any of the four workers; the records are those without slots."""
+    from _trials import interval_sweep
+
+    from dressbot.experiments.runner import new_pool, trial_slots
+
+    def run(name: str, slots: int | None) -> list[list[dict]]:
+        with trial_slots(slots):
+            pool = new_pool(2)
+        try:
+            futs = [pool.submit(interval_sweep, str(tmp_path / f"{name}{k}.log"), 3, 0.15) for k in range(2)]
+            return [f.result() for f in futs]
+        finally:
+            pool.shutdown(wait=True)
+
+    limited, free = run("limited", 1), run("free", None)
+    strip = [[{k: v for k, v in r.items() if k not in ("trial_id", "params")} for r in recs] for recs in limited]
+    assert strip == [[{k: v for k, v in r.items() if k not in ("trial_id", "params")} for r in recs] for recs in free]
+    spans = _intervals(tmp_path / "limited0.log") + _intervals(tmp_path / "limited1.log")
+    assert len(spans) == 6 and _most_at_once(spans) == 1
+    pids = {ln.split("\t")[0] for k in range(2) for ln in (tmp_path / f"limited{k}.log").read_text().splitlines()}
+    assert len(pids) >= 3  # the trials ran in the sections' workers, not in one process
+    # without a limit the sections' workers overlap (so the assertion above can fail)
+    assert _most_at_once(_intervals(tmp_path / "free0.log") + _intervals(tmp_path / "free1.log")) >= 2

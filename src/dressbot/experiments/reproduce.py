@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import logging
+import os
 import subprocess
 import time
 import traceback
@@ -78,6 +79,21 @@ def _section_job(key: str, module_name: str, profile: Profile, out_dir: Path, pr
         return run_section(key, module_name, profile, out_dir, progress)
 
 
+def trial_slot_count() -> int:
+    """Trials that run at once across the parallel sections (:func:`runner.trial_slots`): one per CPU, or
+    ``$DRESSBOT_TRIAL_SLOTS`` (0: no limit, each section's pool runs as many as it has workers)."""
+    env = os.environ.get("DRESSBOT_TRIAL_SLOTS", "").strip()
+    if env:
+        try:
+            n = int(env)
+        except ValueError:
+            raise InputError(f"DRESSBOT_TRIAL_SLOTS={env!r} is not a whole number (0: no limit)") from None
+        if n < 0:
+            raise InputError(f"DRESSBOT_TRIAL_SLOTS={env!r} must be >= 0 (0: no limit)")
+        return n
+    return os.cpu_count() or 1
+
+
 def _run_sections_parallel(keys: Sequence[str], mods: Mapping[str, str], profile: Profile, out: Path,
                            progress: bool, n_jobs: int, outcomes: list[SectionOutcome]) -> None:
     """Run the sections in ``n_jobs`` processes at once; ``outcomes`` gets them in the order of ``keys``.
@@ -90,7 +106,9 @@ def _run_sections_parallel(keys: Sequence[str], mods: Mapping[str, str], profile
 
     done: dict[str, SectionOutcome] = {}
     bar = tqdm(total=len(keys), desc="reproduce", unit="paper", disable=not progress)
-    pool = runner.new_pool(n_jobs)  # forkserver processes, one BLAS thread each (as the trial workers)
+    # forkserver processes, one BLAS thread each (as the trial workers); their trials share the slots
+    with runner.trial_slots(trial_slot_count()):
+        pool = runner.new_pool(n_jobs)
     interrupted = False
     try:
         # the sections' own progress bars would write over each other: one bar, of the sections

@@ -131,9 +131,58 @@ def _record(spec: TrialSpec, result: TrialResult) -> dict[str, Any]:
     return rec
 
 
+#: the cross-process limit of trials running at once (:func:`trial_slots`), or None: no limit
+_TRIAL_SLOTS: Any = None
+_HOLDING = threading.local()
+
+
+def _set_trial_slots(slots: Any) -> None:
+    """Pool initializer: the worker takes its trials' slots from ``slots`` (a multiprocessing semaphore)."""
+    global _TRIAL_SLOTS
+    _TRIAL_SLOTS = slots
+
+
+@contextmanager
+def trial_slots(n: int | None) -> Generator[None, None, None]:
+    """At most ``n`` trials run at once in this process, in the worker pools it starts inside the block,
+    and in the pools those workers' processes start (``None`` or 0: no limit).
+
+    ``reproduce`` runs its sections in processes of their own, each with a trial pool as large as the
+    machine: four sections on two cores had ~8 trials runnable at once, each switched out every few
+    milliseconds with its caches taken over by another process. With one slot per core the same trials
+    run two at a time (a worker waits for a slot before its trial starts); the cores stay busy as long
+    as two trials are pending anywhere, and a section's serial work (figures, forest training, teaching
+    runs) runs beside them. Trials depend only on their specs, so the records are the same.
+    """
+    global _TRIAL_SLOTS
+    saved = _TRIAL_SLOTS
+    _TRIAL_SLOTS = multiprocessing.get_context("forkserver").BoundedSemaphore(n) if n else None
+    try:
+        yield
+    finally:
+        _TRIAL_SLOTS = saved
+
+
+@contextmanager
+def _trial_slot() -> Generator[None, None, None]:
+    """Hold one of the :func:`trial_slots` for the time of a trial (re-entrant within a thread)."""
+    slots = _TRIAL_SLOTS
+    if slots is None or getattr(_HOLDING, "held", False):
+        yield
+        return
+    slots.acquire()
+    _HOLDING.held = True
+    try:
+        yield
+    finally:
+        _HOLDING.held = False
+        slots.release()
+
+
 def _run_one(trial_fn: Callable[[TrialSpec], TrialResult], spec: TrialSpec) -> dict[str, Any]:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    result = trial_fn(spec)
+    with _trial_slot():
+        result = trial_fn(spec)
     if not isinstance(result, TrialResult):
         raise TypeError(f"trial function returned {type(result).__name__}, expected TrialResult")
     return json.loads(dumps_json(_record(spec, result), indent=None))
@@ -346,7 +395,7 @@ WORKER_THREADS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_
 
 def new_pool(workers: int) -> ProcessPoolExecutor:
     """A process pool of ``workers`` forkserver processes with :data:`WORKER_THREADS_ENV` (unless the
-    user's environment sets those variables)."""
+    user's environment sets those variables), sharing this process's :func:`trial_slots`."""
     from multiprocessing import forkserver
 
     ctx = multiprocessing.get_context("forkserver")
@@ -361,7 +410,12 @@ def new_pool(workers: int) -> ProcessPoolExecutor:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
-    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    if _TRIAL_SLOTS is None or getattr(_HOLDING, "held", False):
+        # (a trial that starts a sweep of its own holds a slot: its workers must not wait for one)
+        return ProcessPoolExecutor(max_workers=workers, mp_context=ctx)
+    # the workers (and the pools they start) share this process's trial slots
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_set_trial_slots,
+                               initargs=(_TRIAL_SLOTS,))
 
 
 class _SharedPools:
