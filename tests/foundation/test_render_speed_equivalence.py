@@ -192,29 +192,3 @@ def test_bad_camera_id_is_an_input_error(world):
     with pytest.raises(InputError, match="camera"):
         r.update_scene(world.data, world.model.ncam)
     r.close()
-
-
-def test_frustum_culling_leaves_the_images_unchanged(world):
-    """Views that leave parts of Baxter outside the image: the culled draw gives the same pixels (RGB and
-    depth bit for bit) as the full one, and something was culled (else the test would prove nothing)."""
-    full = CameraRenderer(world.model, H, W, cull=False)
-    cut = CameraRenderer(world.model, H, W)
-    rng = np.random.default_rng(11)
-    culled = 0
-    try:
-        for _ in range(6):
-            _random_pose(world, rng)
-            fc = mujoco.MjvCamera()
-            fc.lookat[:] = rng.uniform([0.3, -0.6, 0.8], [0.9, 0.6, 1.3])
-            fc.distance = rng.uniform(0.4, 1.2)  # close: much of the robot is outside the view
-            fc.azimuth = rng.uniform(0, 360)
-            fc.elevation = rng.uniform(-60, -5)
-            a, b = full.rgbd(world.data, fc), cut.rgbd(world.data, fc)
-            assert full.culled == 0
-            culled += cut.culled
-            np.testing.assert_array_equal(b.rgb, a.rgb)
-            np.testing.assert_array_equal(b.depth_m, a.depth_m)
-        assert culled > 0
-    finally:
-        full.close()
-        cut.close()

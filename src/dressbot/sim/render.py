@@ -12,9 +12,7 @@ float32 rounding) at less cost on a software GL stack (Mesa llvmpipe):
   switches multisampling off, so a multisample buffer only adds samples to clear and resolve;
 * the depth buffer is read into a preallocated float32 array and linearised in float32 (one pass,
   no float64 temporaries);
-* one scene update serves both images of :meth:`CameraRenderer.rgbd`;
-* geoms wholly outside the view frustum are left out of the draw (:func:`cull_outside_frustum`): llvmpipe
-  transforms and clips every triangle it is given, also those no pixel sees.
+* one scene update serves both images of :meth:`CameraRenderer.rgbd`.
 """
 
 from __future__ import annotations
@@ -76,94 +74,6 @@ class RGBDFrame(NamedTuple):
 
     rgb: NDArray[np.uint8]
     depth_m: NDArray[np.float32]
-
-
-#: margin of the frustum test: a geom is left out only if its bounding sphere, grown by this factor and
-#: distance [m], lies wholly outside one plane of the view frustum (so no fragment of it can be drawn)
-CULL_RADIUS_FACTOR = 1.02
-CULL_MARGIN_M = 0.01
-
-
-def cull_outside_frustum(scene: Any, width: int, height: int) -> int:
-    """Mark the scene's geoms that lie wholly outside the view frustum as not drawn; return how many.
-
-    A software GL stack (llvmpipe) transforms and clips every triangle of every geom of the scene, also of
-    those no pixel sees: in the glove's and the T-shirt's camera images 20-40 % of the geoms (Baxter's far
-    links, the room) are outside the view. Their type is set to ``mjGEOM_NONE`` for this frame (the next
-    :func:`mujoco.mjv_updateScene` writes it again), so :func:`mujoco.mjr_render` skips them. The images are
-    the same pixels: a geom is culled only when a sphere around it that contains it (the sum of its size
-    parameters, larger than its circumscribed radius for every primitive type; a mesh's model bounding
-    radius), grown by :data:`CULL_RADIUS_FACTOR` and :data:`CULL_MARGIN_M`, is outside the near or far plane
-    or one side plane of the frustum ``mjr_render`` draws with (``glFrustum`` of the mono camera, its
-    half-width matched to the ``width x height`` viewport). Planes, height fields, decor lines and other
-    types are always drawn; so is everything of a stereo or orthographic view.
-    """
-    mj = _mujoco()
-    if scene.stereo != mj.mjtStereo.mjSTEREO_NONE.value or scene.enabletransform:
-        return 0
-    cam = mj.mjv_averageCamera(scene.camera[0], scene.camera[1])
-    if cam.orthographic:
-        return 0
-    n, f = float(cam.frustum_near), float(cam.frustum_far)
-    if not (0.0 < n < f):
-        return 0
-    fwd = np.asarray(cam.forward, dtype=float)
-    fwd = fwd / np.sqrt(fwd @ fwd)
-    side = np.cross(fwd, np.asarray(cam.up, dtype=float))
-    side = side / np.sqrt(side @ side)
-    up = np.cross(side, fwd)  # as mjr_lookAt forms the view matrix
-    half_w = 0.5 * width / height * (float(cam.frustum_top) - float(cam.frustum_bottom))
-    left, right = float(cam.frustum_center) - half_w, float(cam.frustum_center) + half_w
-    bottom, top = float(cam.frustum_bottom), float(cam.frustum_top)
-    # outward unit normals of the four side planes (through the eye) in (side, up, forward) coordinates
-    normals = np.array([[1.0, 0.0, -right / n], [-1.0, 0.0, left / n], [0.0, 1.0, -top / n], [0.0, -1.0, bottom / n]])
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    primitives, mesh = _geom_types()
-    geoms = scene.geoms
-    idx, centres, radii = [], [], []
-    for i in range(scene.ngeom):
-        g = geoms[i]
-        t = int(g.type)
-        if t in primitives:
-            r = float(np.abs(g.size).sum())
-        elif t == mesh and g.modelrbound > 0:
-            r = float(g.modelrbound)
-        else:
-            continue
-        idx.append(i)
-        centres.append(g.pos)
-        radii.append(r)
-    if not idx:
-        return 0
-    rel = np.asarray(centres, dtype=float) - np.asarray(cam.pos, dtype=float)
-    pc = np.stack([rel @ side, rel @ up, rel @ fwd], axis=1)
-    grown = CULL_RADIUS_FACTOR * np.asarray(radii) + CULL_MARGIN_M
-    outside = (pc[:, 2] < n - grown) | (pc[:, 2] > f + grown) | np.any(pc @ normals.T > grown[:, None], axis=1)
-    none = mj.mjtGeom.mjGEOM_NONE.value
-    culled = 0
-    for i, out in zip(idx, outside, strict=True):
-        if out:
-            geoms[i].type = none
-            culled += 1
-    return culled
-
-
-@functools.cache
-def _mujoco() -> Any:
-    import mujoco
-
-    return mujoco
-
-
-@functools.cache
-def _geom_types() -> tuple[frozenset[int], int]:
-    """The primitive geom types (bounded by the sum of their size parameters) and the mesh type."""
-    mj = _mujoco()
-    g = mj.mjtGeom
-    prim = frozenset(int(t.value) for t in (g.mjGEOM_SPHERE, g.mjGEOM_CAPSULE, g.mjGEOM_ELLIPSOID,
-                                            g.mjGEOM_CYLINDER, g.mjGEOM_BOX))
-    return prim, int(g.mjGEOM_MESH.value)
-
 
 
 @functools.lru_cache(maxsize=4)
@@ -229,11 +139,9 @@ class CameraRenderer:
         model: the ``mujoco.MjModel``.
         height, width: image size [px].
         max_geom: capacity of the scene (geoms).
-        cull: leave geoms wholly outside the view out of the draw (:func:`cull_outside_frustum`; the same
-            images, less work for a software rasteriser).
     """
 
-    def __init__(self, model: Any, height: int, width: int, max_geom: int = 10000, cull: bool = True) -> None:
+    def __init__(self, model: Any, height: int, width: int, max_geom: int = 10000) -> None:
         import mujoco
 
         self._mj = mujoco
@@ -241,7 +149,6 @@ class CameraRenderer:
         self.height = int(height)
         self.width = int(width)
         self.scene = mujoco.MjvScene(model, maxgeom=max_geom)
-        self.cull = bool(cull)
         self._option = mujoco.MjvOption()
         self._fixed = mujoco.MjvCamera()
         self._fixed.type = mujoco.mjtCamera.mjCAMERA_FIXED
@@ -252,8 +159,6 @@ class CameraRenderer:
         self._rgb_gl = np.zeros((self.height, self.width, 3), dtype=np.uint8)
         self._z_gl = np.zeros((self.height, self.width), dtype=np.float32)
         self._closed = False
-        #: geoms of the last scene update left out of the draw (wholly outside the view frustum)
-        self.culled = 0
 
     # -- scene ---------------------------------------------------------------------------------------
     def update_scene(self, data: Any, camera: int | Any, scene_option: Any = None) -> None:
@@ -269,7 +174,6 @@ class CameraRenderer:
             cam = self._fixed
         mj.mjv_updateScene(self.model, data, scene_option if scene_option is not None else self._option, None,
                            cam, mj.mjtCatBit.mjCAT_ALL.value, self.scene)
-        self.culled = cull_outside_frustum(self.scene, self.width, self.height) if self.cull else 0
 
     # -- images of the current scene -------------------------------------------------------------------
     def render_rgb(self) -> NDArray[np.uint8]:
