@@ -22,6 +22,7 @@ from dressbot.core.transforms import (
     matrix_from_quat,
     matrix_from_rpy,
     quat_from_matrix,
+    quat_from_orthonormal_matrix,
     quat_multiply,
     rot_x,
     rot_y,
@@ -165,6 +166,31 @@ def test_matrices_from_quats_equals_matrix_from_quat_row_for_row_bit_for_bit():
         matrices_from_quats([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]])
     with pytest.raises(InputError, match=r"\(n, 4\)"):
         matrices_from_quats([1.0, 0.0, 0.0, 0.0])
+
+
+def test_quat_from_orthonormal_matrix_equals_quat_from_matrix_bit_for_bit():
+    """Random rotations (every branch of the conversion: trace > 0 and each largest diagonal entry) and the
+    capsule proxies' frames (columns from normalised cross products)."""
+    from dressbot.sim.proxies import _quat_z_to
+
+    rng = np.random.default_rng(8)
+    mats = list(Rotation.random(400, random_state=9).as_matrix())
+    mats += [rot_x(math.pi), rot_y(math.pi), rot_z(math.pi), np.eye(3), rot_x(math.pi) @ rot_z(0.5 * math.pi)]
+    branches = set()
+    for M in mats:
+        M = np.ascontiguousarray(M, dtype=np.float64)
+        got, want = quat_from_orthonormal_matrix(M), quat_from_matrix(M)
+        assert got.tobytes() == want.tobytes()
+        d = np.diag(M)
+        branches.add(-1 if np.trace(M) > 0 else int(np.argmax(d)))
+    assert branches == {-1, 0, 1, 2}
+    from dressbot.core.geometry import cross3, vector_norm
+
+    for d in rng.normal(size=(300, 3)) * rng.uniform(1e-3, 1.0, size=(300, 1)):
+        z = d / max(vector_norm(d), 1e-12)
+        x = cross3((1.0, 0.0, 0.0) if abs(z[0]) < 0.9 else (0.0, 1.0, 0.0), z)
+        x /= vector_norm(x)
+        assert _quat_z_to(d).tobytes() == quat_from_matrix(np.column_stack([x, cross3(z, x), z])).tobytes()
 
 
 def test_bad_rotations_and_quaternions_name_the_argument():

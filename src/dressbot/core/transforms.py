@@ -118,6 +118,30 @@ def quat_from_matrix(R: ArrayLike) -> F64:
     return _canonical(q)
 
 
+def quat_from_orthonormal_matrix(M: F64) -> F64:
+    """:func:`quat_from_matrix` of a float (3, 3) matrix that is a rotation by construction, without the check.
+
+    The same number bit for bit: pytransform3d's ``quaternion_from_matrix`` branches and float operations
+    in the same order (IEEE doubles in Python floats, the trace from ``np.trace``), then :func:`_canonical`. The check costs ~0.4 ms, ten times the conversion: the capsule proxies of a camera
+    image (``sim.proxies``, one frame of each axis per capsule and image) skip it.
+    """
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = M.tolist()
+    trace = float(np.trace(M))  # numpy's summation order (the first diagonal entry + the sum of the others)
+    if trace > 0.0:
+        s = math.sqrt(1.0 + trace)
+        q = (0.5 * s, 0.5 / s * (r21 - r12), 0.5 / s * (r02 - r20), 0.5 / s * (r10 - r01))
+    elif r00 > r11 and r00 > r22:
+        s = math.sqrt(1.0 + r00 - r11 - r22)
+        q = (0.5 / s * (r21 - r12), 0.5 * s, 0.5 / s * (r10 + r01), 0.5 / s * (r02 + r20))
+    elif r11 > r22:
+        s = math.sqrt(1.0 + r11 - r00 - r22)
+        q = (0.5 / s * (r02 - r20), 0.5 / s * (r10 + r01), 0.5 * s, 0.5 / s * (r21 + r12))
+    else:
+        s = math.sqrt(1.0 + r22 - r00 - r11)
+        q = (0.5 / s * (r10 - r01), 0.5 / s * (r02 + r20), 0.5 / s * (r21 + r12), 0.5 * s)
+    return _canonical(np.array(q, dtype=np.float64))
+
+
 def _quat(q_wxyz: ArrayLike, name: str) -> F64:
     q = np.asarray(q_wxyz, dtype=float)
     if q.shape[-1:] != (4,) or not np.all(np.isfinite(q)):

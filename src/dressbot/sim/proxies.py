@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import InputError
 from dressbot.core.geometry import cross3, vector_norm
-from dressbot.core.transforms import quat_from_matrix
+from dressbot.core.transforms import quat_from_orthonormal_matrix
 
 if TYPE_CHECKING:
     from dressbot.sim.world import World
@@ -59,7 +59,7 @@ def _quat_z_to(d: F64) -> F64:
     x = cross3(a, z)
     x /= vector_norm(x)
     y = cross3(z, x)
-    return quat_from_matrix(np.column_stack([x, y, z]))
+    return quat_from_orthonormal_matrix(np.column_stack([x, y, z]))  # orthonormal: unit z, x and y = z x x
 
 
 class CapsuleProxies:
