@@ -50,6 +50,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_positive
+from dressbot.core.errors import InputError
 from dressbot.core.geometry import vector_norm
 from dressbot.garments.tube import BodyCapsule, TubeParams, capstan_factor, project_on_capsule, slide_opening
 
@@ -68,7 +69,11 @@ class TShirtParams:
         hang_m: distance of the ring centre below the grasp point [m] (the gripper holds the shoulder strap,
             ~2.5 cm above the armhole's top edge: r + 2.5 cm; so that Baxter's wrist clears the forearm).
         mass_kg: garment mass (thin knit sleeveless shirt ~0.12 kg) [kg]; half hangs on each gripper.
-        friction_coefficient: mu, knit fabric on the mannequin's soft skin [-] (sampled per trial).
+        friction_coefficient: mu, knit fabric on the mannequin's soft skin [-] (a trial's garment samples it
+            from ``[friction_min, friction_max]``, :func:`sample_tshirt_params`).
+        friction_min: lower end of the per-trial mu distribution [-] (GARMENTS.md: 0.3).
+        friction_max: upper end of the per-trial mu distribution [-] (GARMENTS.md: 0.6); equal to
+            ``friction_min`` fixes mu (the friction rows of the sensitivity table, docs/tshirt.md).
         axial_stiffness_n_per_m: k_a, stretch between the grasped edge and the rim in contact [N/m].
         lateral_stiffness_n_per_m: k_lat, resistance of the rim pressed across a limb [N/m].
         entry_compliance_m: how far the rounded fingertips can deflect the rim into the opening [m].
@@ -97,6 +102,8 @@ class TShirtParams:
     rim_stretch_stiffness_n_per_m: float = 500.0
     body_rest_width_m: float = 0.50
     body_stiffness_n_per_m: float = 20.0
+    friction_min: float = 0.3
+    friction_max: float = 0.6
 
     def validate(self) -> None:
         for name in ("armhole_radius_m", "axial_stiffness_n_per_m", "hold_force_n", "rim_stretch_stiffness_n_per_m",
@@ -105,6 +112,9 @@ class TShirtParams:
         for name in ("hang_m", "mass_kg", "friction_coefficient", "lateral_stiffness_n_per_m",
                      "entry_compliance_m", "shoulder_stop_m", "body_stiffness_n_per_m"):
             check_positive(getattr(self, name), f"TShirtParams.{name}", strict=False)
+        check_positive(self.friction_min, "TShirtParams.friction_min", strict=False)
+        if self.friction_max < self.friction_min:
+            raise InputError(f"TShirtParams.friction_max {self.friction_max} < friction_min {self.friction_min}")
 
 
 @dataclass
@@ -445,14 +455,16 @@ class TShirtGarment:
 
 
 def sample_tshirt_params(base: TShirtParams, rng: np.random.Generator) -> TShirtParams:
-    """One trial's garment: mu ~ U(0.3, 0.6); armhole radius and hang vary with how it was put in the grippers.
+    """One trial's garment: mu ~ U(friction_min, friction_max) (default 0.3-0.6); armhole radius and hang vary
+    with how it was put in the grippers.
 
-    Distributions (docs/tshirt.md): mu uniform on [0.3, 0.6] (knit fabric on skin/soft PVC, GARMENTS.md);
+    Distributions (docs/tshirt.md): mu uniform on [base.friction_min, base.friction_max] (default [0.3, 0.6]:
+    knit fabric on skin/soft PVC, GARMENTS.md);
     armhole radius ~ N(r, 4 mm) (drape of the opening); hang ~ N(hang, 8 mm) (where the edge was grasped).
     """
     return replace(
         base,
-        friction_coefficient=float(rng.uniform(0.3, 0.6)),
+        friction_coefficient=float(rng.uniform(base.friction_min, base.friction_max)),
         armhole_radius_m=float(max(0.04, base.armhole_radius_m + rng.normal(0.0, 0.004))),
         hang_m=float(max(0.02, base.hang_m + rng.normal(0.0, 0.008))),
     )

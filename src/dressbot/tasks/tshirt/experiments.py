@@ -85,10 +85,14 @@ PROFILES: dict[str, dict[str, Any]] = {
 
 
 def trial_fn(spec: TrialSpec) -> TrialResult:
-    """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation", "robot"}."""
+    """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation", "robot"} and optionally
+    "garment", a mapping of :class:`~dressbot.garments.tshirt.TShirtParams` fields to values that replace the
+    defaults (the sensitivity sweeps of ``benchmarks/tshirt_sensitivity.py``; the teaching is re-run with them)."""
     rel = float(spec.params["relative_deg"])
     base = TShirtScenario()
-    sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"])
+    garment = replace(base.garment, **spec.params.get("garment", {}))
+    sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"],
+                 garment=garment)
     o = run_trial(sc, spec.seed, backend=spec.params["robot"])
     k = PROFILE_DECIMATION
     peak = {a: float(np.max(o.force_norm_n[a])) for a in o.force_norm_n}
