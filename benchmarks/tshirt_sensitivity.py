@@ -42,6 +42,8 @@ ROWS: dict[str, tuple[dict[str, float], str]] = {
     "compliance_2cm": ({"entry_compliance_m": 0.02}, "fingertip entry compliance 2 cm"),
     "k_lat_75": ({"lateral_stiffness_n_per_m": 75.0}, "k_lat 75 N/m (a softer rim across the limb)"),
     "k_lat_300": ({"lateral_stiffness_n_per_m": 300.0}, "k_lat 300 N/m (a stiffer rim across the limb)"),
+    # not a compliance: where the strap is grasped sets how far above the limb Baxter's wrist links pass
+    "hang_0.13": ({"hang_m": 0.13}, "hang 13 cm (grasp 3 cm higher on the strap; not a compliance)"),
 }
 SEED_SETS = {"dev": DEV_SEED, "held_out": HELD_OUT_SEED}
 
