@@ -50,3 +50,8 @@ def test_cells_and_completed_time() -> None:
     assert s["fit_outcomes"] == {"on": 12 + 8, "dropped": 4, "not_on": 0}
     ev = effect_values(s)
     assert ev["corrections_2e_pointing"] == 0.0 and ev["success_rate"] == s["success_rate"]
+    assert ev["shoes_dropped_per_trial"] == pytest.approx(4 / 12)  # cells 1 and 2 only (2e's fits are not)
+    assert ev["wrong_command_accepts_per_trial"] == 0.0
+    assert ev["false_accept_confirmations_per_trial"] is None  # no session asked: not counted, not 0
+    s["false_accept_confirmations"] = 3
+    assert effect_values(s)["false_accept_confirmations_per_trial"] == pytest.approx(3 / 12)

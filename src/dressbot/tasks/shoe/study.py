@@ -451,6 +451,16 @@ def effect_values(s: dict[str, Any]) -> dict[str, float | None]:
         "group1_pointing_slower": s.get("group1_pointing_slower"),
         "false_accepts_per_trial": s.get("false_accepts_per_trial"),
     }
+    # the speech side and the shoe's fit, per trial of cells 1 and 2 (issue 16 brief: false accepts *and*
+    # the confirmations they triggered; None where the study's session asks no confirmation)
+    n = s.get("trials") or 0
+    utt = s.get("utterances", {})
+    conf = s.get("false_accept_confirmations")
+    out["false_accept_confirmations_per_trial"] = conf / n if n and conf is not None else None
+    for key in ("wrong_command_accepts", "reprompts"):
+        out[f"{key}_per_trial"] = utt[key] / n if n and key in utt else None
+    fits = s.get("fit_outcomes", {})
+    out["shoes_dropped_per_trial"] = fits["dropped"] / n if n and "dropped" in fits else None
     for cell in ("1", "2", "2e"):
         for mod in ("speech", "pointing"):
             v = g.get(cell, {}).get(mod, {})
@@ -556,7 +566,14 @@ def distribution_markdown(res: dict[str, Any]) -> str:
         ("ANOVA corrections, group (1 vs 2e): F", "anova_elevation_corrections_group_F", False, "—"),
         ("ANOVA corrections, group (1 vs 2e): p", "anova_elevation_corrections_group_p", False, "—"),
         ("false accepts per trial", "false_accepts_per_trial", False, "—"),
+        ("confirmations after a false accept, per trial", "false_accept_confirmations_per_trial", False, "—"),
+        ("commands taken for another command, per trial", "wrong_command_accepts_per_trial", False, "—"),
+        ("experimenter re-prompts per trial", "reprompts_per_trial", False, "—"),
+        ("shoes dropped per trial (of 2)", "shoes_dropped_per_trial", False, "0.025 (3 of 120 trials)"),
     ]
+    for c in ("1", "2", "2e"):
+        for mod in ("speech", "pointing"):
+            rows.append((f"success, {c} {mod}", f"success_{c}_{mod}", True, "—"))
     for c in ("1", "2", "2e"):
         for mod in ("speech", "pointing"):
             rows.append((f"corrections per trial, {c} {mod}", f"corrections_{c}_{mod}", False, "(Fig. 9)"))
