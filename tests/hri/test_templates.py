@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -20,8 +21,10 @@ def test_dtw_is_zero_on_itself_finite_on_a_stretch_and_inf_when_unreachable() ->
     k = np.zeros((3, 60, 3))
     k[0, :20], k[1, :39], k[2, :60] = q, stretched, too_long
     d = dtw_distances(q, k, np.array([20, 39, 60]))
-    assert d[0] == pytest.approx(0.0, abs=1e-6)
-    assert d[1] == pytest.approx(0.0, abs=1e-6)  # every other template frame skipped: the same frames
+    # float32 costs by |q|^2 + |t|^2 - 2 q.t: a zero distance comes out as the square root of the
+    # rounding error, sqrt(6e-8 x 2 |q|^2) ~ 6e-4 per frame at |q|^2 ~ 3
+    assert d[0] == pytest.approx(0.0, abs=1e-3)
+    assert d[1] == pytest.approx(0.0, abs=1e-3)  # every other template frame skipped: the same frames
     assert math.isinf(d[2])
     other = dtw_distances(rng.normal(size=(20, 3)), k[:1], np.array([20]))
     assert other[0] > 0.5
@@ -45,7 +48,7 @@ def _match(**d: float) -> TemplateMatch:
 
 
 CFG = RecognizerConfig(template_veto_margin=0.1, template_min_margin=0.2, template_max_excess=0.0,
-                       template_switch_margin=0.3)
+                       template_switch_margin=0.3, motion_guard=False)  # test 4 alone; test 5 below
 
 
 def _rec(text: str, accepted: bool, reason: str, excess: float = -1.0, conf: float = 0.9) -> Recognition:
@@ -97,3 +100,32 @@ def test_combine_switches_to_the_template_sentence_only_if_its_forced_path_passe
     # a command the decoder accepted is never switched to another one
     acc = combine(_rec("stop", True, "ok"), _match(stop=1.0, move_back=0.95), CFG, align=align(True))
     assert acc.accepted and acc.tag == "stop"
+
+
+def test_no_motion_swap_guard_rejects_a_motion_command_another_one_competes_with() -> None:
+    guard = replace(CFG, motion_guard=True, motion_nbest_margin=0.07, motion_template_margin=0.1)
+
+    def align(sentence: str) -> Recognition:
+        return _rec(sentence, True, "ok", excess=-0.3)
+
+    # the held-out case of the third session: the decoder's path "move back" (ambiguous), the templates
+    # prefer "move down" by 0.3: test 4 alone switches to "down"; test 5 asks again
+    first = _rec("move back", False, "ambiguous", excess=-0.5, conf=0.2)
+    m = _match(move_down=1.0, move_back=1.3)
+    assert combine(first, m, CFG, align=align).tag == "down"
+    r = combine(first, m, guard, align=align)
+    assert not r.accepted and r.reason == "motion_conflict" and r.confidence < 0.5
+    # a partial path naming another direction also competes; one naming none does not
+    blue = _match(take_the_blue_shoe=1.0)
+    assert combine(_rec("take the red", False, "partial"), blue, guard, align=align).reason == "motion_conflict"
+    assert combine(_rec("take the", False, "partial"), blue, guard, align=align).tag == "blue"
+    # an accepted command whose N-best list has another motion command within the margin
+    up = replace(_rec("move up", True, "ok"), nbest=(("move up", -10.0), ("move down", -10.05)))
+    assert combine(up, _match(move_up=1.0), guard).reason == "motion_conflict"
+    far = replace(up, nbest=(("move up", -10.0), ("move down", -10.2)))
+    assert combine(far, _match(move_up=1.0), guard).tag == "up"
+    # ... or a template sentence of another motion command within the template margin
+    assert combine(_rec("move up", True, "ok"), _match(move_up=1.0, move_back=1.05), guard).reason == "motion_conflict"
+    # "stop" is not a motion: never held back by the guard
+    st = replace(_rec("stop", True, "ok"), nbest=(("stop", -10.0), ("move up", -10.01)))
+    assert combine(st, _match(stop=1.0, move_up=1.01), guard).tag == "stop"

@@ -147,7 +147,9 @@ def _speaker_records(args: tuple[str, int]) -> list[dict[str, Any]]:
                         "split": split, "voice": voice, "rate_wpm": rate, "pitch": pitch, "snr_db": snr,
                         "text": text, "expect": expect, "group": group, "decoded": r.text, "reason": r.reason,
                         "complete": r.text in UTTERANCES, "segment_gaps": [list(x) for x in r.segment_gaps],
-                        "nbest_margin": r.nbest_margin, "confidence": r.confidence, "tag": r.tag})
+                        "nbest_margin": r.nbest_margin, "runner_up": r.runner_up, "nbest": [list(x) for x in r.nbest],
+                        "confidence": r.confidence,
+                        "tag": r.tag})
     return out
 
 
@@ -170,6 +172,7 @@ def _decision(r: dict[str, Any], config: Any) -> tuple[bool, str | None, float]:
     else:
         margin = r["nbest_margin"] if r["nbest_margin"] is not None else math.inf
         first = decide(r["decoded"], [(w, 3, g) for w, g in r["segment_gaps"]], margin, config)
+        first = replace(first, nbest=tuple((str(s), float(x)) for s, x in r.get("nbest", ())))
     if not config.templates or "template_distances" not in r:
         return first.accepted, first.tag, first.confidence
     match = TemplateMatch(tuple((str(s), float(d)) for s, d in r["template_distances"]))

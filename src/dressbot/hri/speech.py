@@ -60,7 +60,7 @@ import os
 import tempfile
 import threading
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -68,7 +68,7 @@ import numpy as np
 
 from dressbot.core.errors import DressbotError
 from dressbot.hri.audio import RECOGNIZER_RATE_HZ, Audio, load_wav, resample, to_int16
-from dressbot.hri.grammar import MOTION_TAGS, UTTERANCES, WORDS, jsgf_grammar
+from dressbot.hri.grammar import COLORS, DIRECTIONS, MOTION_TAGS, TAG_TO_TEXT, UTTERANCES, WORDS, jsgf_grammar
 
 log = logging.getLogger(__name__)
 
@@ -134,6 +134,54 @@ TEMPLATE_MAX_EXCESS = 0.0
 TEMPLATE_SWITCH_MARGIN = 0.2
 
 
+#: Test 5, no motion swap (structural; issue 15: no utterance accepted as a *different* motion command).
+#: A motion command (:data:`dressbot.hri.grammar.MOTION_TAGS`) that tests 1-4 accepted is rejected
+#: (``"motion_conflict"``) when the evidence also supports another motion command: the decoder's own path
+#: (a complete sentence, or a colour/direction word of a partial path) names another one, or a sentence
+#: with another motion tag is within ``MOTION_NBEST_MARGIN`` (ln score) of the decoder's best path in its
+#: N-best list, or within ``MOTION_TEMPLATE_MARGIN`` (template distance) of the accepted sentence in the
+#: template match. The user is asked again; the recogniser never turns one motion into another.
+#: Margins chosen on the tuning part (docs/shoe.md, fourth session)
+MOTION_NBEST_MARGIN = 0.07
+MOTION_TEMPLATE_MARGIN = 0.1
+
+
+def _motion_words(text: str) -> set[str]:
+    """Motion tags named by a (possibly partial) path: its sentence's, or its colour/direction words."""
+    if text in UTTERANCES:
+        return {UTTERANCES[text]} & MOTION_TAGS
+    return {w for w in text.split() if w in COLORS or w in DIRECTIONS}
+
+
+def motion_conflict(tag: str, first: Recognition, match: Any, config: RecognizerConfig,
+                    sentence: str) -> str:
+    """Test 5: another motion command the evidence supports besides ``tag`` ("" if none; module docstring).
+
+    Args:
+        tag: the tag tests 1-4 accepted.
+        first: the decoder's decision (its path ``text`` and ``nbest`` list).
+        match: the template match of the same audio.
+        config: margins.
+        sentence: the accepted sentence.
+    """
+    if tag not in MOTION_TAGS:
+        return ""
+    for other in sorted(_motion_words(first.text) - {tag}):
+        return other
+    if first.nbest:
+        top = first.nbest[0][1]
+        for s, score in first.nbest:
+            t = UTTERANCES[s]
+            if t in MOTION_TAGS and t != tag and top - score < config.motion_nbest_margin:
+                return t
+    d0 = match.distance(sentence)
+    for s, d in match.distances:
+        t = UTTERANCES[s]
+        if t in MOTION_TAGS and t != tag and d - d0 < config.motion_template_margin:
+            return t
+    return ""
+
+
 def skip_confirmation_allowed(confidence: float) -> bool:
     """True if a recognition of ``confidence`` may skip confirmation (see :data:`SKIP_CONFIRMATION_MIN_CONFIDENCE`)."""
     return bool(confidence >= SKIP_CONFIRMATION_MIN_CONFIDENCE)
@@ -188,6 +236,9 @@ class RecognizerConfig:
     template_max_excess: float = TEMPLATE_MAX_EXCESS
     template_switch_margin: float = TEMPLATE_SWITCH_MARGIN
     template_scale: float = 0.05
+    motion_guard: bool = True
+    motion_nbest_margin: float = MOTION_NBEST_MARGIN
+    motion_template_margin: float = MOTION_TEMPLATE_MARGIN
 
 
 @dataclass(frozen=True)
@@ -210,6 +261,11 @@ class Recognition:
             none; NaN when not computed).
         runner_up: that sentence ("" if none).
         segment_gaps: (word, gap [nats/frame]) of the segments test 2 looked at.
+        template_sentence: the template matcher's closest sentence (test 4; "" when not run).
+        template_margin: test 4's margin of the sentence finally judged (NaN when not computed).
+        decoder_reason: ``reason`` of tests 1-3 before test 4 revised it.
+        nbest: the grammar search's complete sentences of its N-best list with their ln scores, best
+            first (each sentence once; empty when not decoded).
     """
 
     text: str
@@ -227,6 +283,7 @@ class Recognition:
     template_sentence: str = ""
     template_margin: float = float("nan")
     decoder_reason: str = ""
+    nbest: tuple[tuple[str, float], ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         """JSON object ``{"text", "tag", "accepted", "confidence", "reason", ...}`` (non-finite -> null)."""
@@ -332,6 +389,18 @@ def decide(text: str, gaps: list[tuple[str, int, float]] | tuple[tuple[str, int,
 
 def combine(first: Recognition, match: Any, config: RecognizerConfig,
             align: Callable[[str], Recognition] | None = None) -> Recognition:
+    """Tests 4 and 5: :func:`template_revision`, then the no-motion-swap guard (:func:`motion_conflict`)."""
+    r = template_revision(first, match, config, align)
+    if r.accepted and config.motion_guard and r.tag is not None:
+        other = motion_conflict(r.tag, first, match, config, r.text)
+        if other:
+            return replace(r, tag=None, accepted=False, reason="motion_conflict", runner_up=TAG_TO_TEXT[other],
+                           confidence=min(r.confidence, 0.49))
+    return r
+
+
+def template_revision(first: Recognition, match: Any, config: RecognizerConfig,
+                      align: Callable[[str], Recognition] | None = None) -> Recognition:
     """Test 4: the decoder's decision ``first`` revised by the template match (module docstring).
 
     Args:
@@ -528,7 +597,9 @@ class SpeechRecognizer:
             if sentence in UTTERANCES and UTTERANCES[sentence] != UTTERANCES[text]:
                 margin, runner_up = paths[0][1] - score, sentence
                 break
-        return decide(text, gaps, margin, cfg, gap_nats_per_frame=gap, duration_s=dur, runner_up=runner_up)
+        nbest = tuple((sentence, round(score, 4)) for sentence, score in paths if sentence in UTTERANCES)
+        r = decide(text, gaps, margin, cfg, gap_nats_per_frame=gap, duration_s=dur, runner_up=runner_up)
+        return replace(r, nbest=nbest)
 
     def best_sentence(self, audio: Audio) -> str:
         """The grammar search's best path alone, without any rejection test ("" if none)."""

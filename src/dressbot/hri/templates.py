@@ -13,7 +13,8 @@ FFT, 26 mel bands 100-7000 Hz, cepstra c1-c12 and their deltas (+-2 frames), nor
 Speech is the span of frames whose log energy is above ``floor + 0.35 (peak - floor)`` (floor: 10th
 percentile, peak: 99th), padded by 3 frames. DTW: steps (1,0), (1,1), (1,2) of the utterance/template
 (a template frame may be skipped, never repeated more than the utterance allows), local cost the
-Euclidean distance, normalised by the utterance length; vectorised over all templates at once.
+Euclidean distance, normalised by the utterance length (= the path length: every step advances the
+utterance by one frame); vectorised over all templates at once, in float32.
 
 Templates are built on first use with espeak-ng (about 20 s) and cached under ``out/cache/speech`` by a
 hash of the voice list, the sentences, the feature parameters and the espeak-ng version; nothing is
@@ -113,23 +114,26 @@ def dtw_distances(query: NDArray[np.float64], templates: NDArray[np.float64],
     at both first frames and ends at both last frames; cost = summed Euclidean distance / query frames.
     A template that cannot be reached (more than twice as long as the utterance) gets ``inf``.
     """
-    k, m, _ = templates.shape
+    k, m, dim = templates.shape
     n = query.shape[0]
-    # local costs (k, n, m) by the expansion |q|^2 + |t|^2 - 2 q.t
-    q2 = (query**2).sum(axis=1)
-    t2 = (templates**2).sum(axis=2)
-    cross = (query @ templates.reshape(k * m, -1).T).reshape(n, k, m)
-    cost = np.sqrt(np.maximum(q2[:, None, None] + t2[None, :, :] - 2.0 * cross, 0.0))
-    inf = np.inf
-    acc = np.full((k, m), inf)
-    acc[:, 0] = cost[0, :, 0]
+    # float32 (distances agree with float64 to ~1e-5 relative; half the memory traffic) and
+    # preallocated buffers: the recursion over utterance frames is bound by numpy's per-call overhead
+    q = query.astype(np.float32)
+    t = templates.astype(np.float32)
+    # local costs (n, k, m) by the expansion |q|^2 + |t|^2 - 2 q.t
+    cost = (q * q).sum(axis=1)[:, None, None] + (t * t).sum(axis=2)[None] - 2.0 * (
+        q @ t.reshape(k * m, dim).T).reshape(n, k, m)
+    np.maximum(cost, 0.0, out=cost)
+    np.sqrt(cost, out=cost)
+    # acc[:, j + 2] = best cost of a path ending at template frame j; two inf columns for the steps
+    acc = np.full((k, m + 2), np.inf, dtype=np.float32)
+    acc[:, 2] = cost[0, :, 0]
+    best = np.empty((k, m), dtype=np.float32)
     for i in range(1, n):
-        prev = acc
-        best = prev.copy()
-        best[:, 1:] = np.minimum(best[:, 1:], prev[:, :-1])
-        best[:, 2:] = np.minimum(best[:, 2:], prev[:, :-2])
-        acc = best + cost[i]
-    out = acc[np.arange(k), lengths - 1] / n
+        np.minimum(acc[:, 2:], acc[:, 1:-1], out=best)
+        np.minimum(best, acc[:, :-2], out=best)
+        np.add(best, cost[i], out=acc[:, 2:])
+    out = acc[np.arange(k), lengths + 1].astype(np.float64) / n
     return np.asarray(out)
 
 
