@@ -4,7 +4,9 @@ end of word -> event latency, and end of a spoken "stop" -> zero commanded veloc
 
 1. *Recogniser* and *listener*: each grammar sentence is spoken in three voices inside room noise and
    streamed through ``hri.listener.Listener`` in 20 ms blocks. Recognition latency = the recogniser's
-   computing time per utterance (wall clock); listener latency = end of the spoken word -> event: the
+   computing time per utterance: CPU time of the recognising thread (``recognizer_cpu_*``, what the
+   < 300 ms target is read against on a shared machine) and wall clock (``recognizer_compute_*``,
+   which grows with the machine's load); listener latency = end of the spoken word -> event: the
    VAD's hangover (stream time; the audio after the word must have arrived before the utterance can
    close) plus the recogniser's computing time plus at most one fed block (20 ms).
 2. *Stop*: the whole live path in real time, as ``shoe assist --voice`` runs it on a microphone: a
@@ -50,10 +52,14 @@ class _Recorded:
     def __init__(self, rec) -> None:  # type: ignore[no-untyped-def]
         self.rec = rec
         self.audio: list[Audio] = []
+        self.cpu_s: list[float] = []
 
     def recognize(self, audio: Audio):  # type: ignore[no-untyped-def]
         self.audio.append(audio)
-        return self.rec.recognize(audio)
+        t = time.thread_time()
+        r = self.rec.recognize(audio)
+        self.cpu_s.append(time.thread_time() - t)
+        return r
 
 
 def bench_listener() -> dict[str, float]:
@@ -65,6 +71,7 @@ def bench_listener() -> dict[str, float]:
     rec = SpeechRecognizer()
     full = SpeechRecognizer(RecognizerConfig(templates=False))  # before: the decoder's tests 1-3 alone
     lat, compute, ref, before, hits, n, same = [], [], [], [], 0, 0, 0
+    cpu, ref_cpu, before_cpu = [], [], []
     rng = np.random.default_rng(0)
     for voice in VOICES:
         for text, tag in UTTERANCES.items():
@@ -77,19 +84,29 @@ def bench_listener() -> dict[str, float]:
                 events += lis.feed(y[i:i + BLOCK])
             events += lis.flush()
             n += 1
+            cpu += recorded.cpu_s
             for ev, audio in zip(events, recorded.audio, strict=True):
                 lat.append(ev.detected_s - ev.end_s + ev.compute_s + BLOCK / 16000.0)
                 compute.append(ev.compute_s)
-                t = time.perf_counter()
+                t, c = time.perf_counter(), time.thread_time()
                 rec.best_sentence(audio)  # reference: the grammar search alone, no rejection
                 ref.append(time.perf_counter() - t)
-                t = time.perf_counter()
+                ref_cpu.append(time.thread_time() - c)
+                t, c = time.perf_counter(), time.thread_time()
                 r_full = full.recognize(audio)
                 before.append(time.perf_counter() - t)
+                before_cpu.append(time.thread_time() - c)
                 r = ev.recognition
                 same += (r.accepted, r.tag) == (r_full.accepted, r_full.tag)
             hits += any(ev.tag == tag for ev in events)
     return {
+        "recognizer_cpu_ms_median": 1e3 * statistics.median(cpu),
+        "recognizer_cpu_ms_max": 1e3 * max(cpu),
+        "recognizer_cpu_vs_300ms_target": statistics.median(cpu) / 0.300,
+        "grammar_decode_cpu_ms_median": 1e3 * statistics.median(ref_cpu),
+        "recognizer_cpu_vs_grammar_decode": statistics.median(cpu) / statistics.median(ref_cpu),
+        "recognizer_before_cpu_ms_median": 1e3 * statistics.median(before_cpu),
+        "recognizer_cpu_vs_before": statistics.median(cpu) / statistics.median(before_cpu),
         "recognizer_compute_ms_median": 1e3 * statistics.median(compute),
         "recognizer_compute_ms_max": 1e3 * max(compute),
         "recognizer_vs_300ms_target": statistics.median(compute) / 0.300,

@@ -99,7 +99,8 @@ def test_every_table_ii_utterance_is_recognised(recognizer, utterance: str) -> N
 def test_out_of_grammar_speech_is_rejected(recognizer, utterance: str) -> None:  # type: ignore[no-untyped-def]
     rec = recognizer.recognize(synthesize(utterance))
     assert not rec.accepted and rec.tag is None, rec
-    assert rec.reason in ("no_speech", "partial", "out_of_grammar", "ambiguous")
+    assert rec.reason in ("no_speech", "partial", "out_of_grammar", "ambiguous", "template_disagrees",
+                          "motion_conflict")
 
 
 def test_silence_is_rejected(recognizer) -> None:  # type: ignore[no-untyped-def]

@@ -53,6 +53,10 @@ CONFIDENCE_GRID = np.round(np.arange(0.5, 1.0001, 0.01), 3)
 TEMPLATE_GRID: tuple[tuple[float, float, float, float], ...] = tuple(
     (v, m, e, s) for v in (math.inf, 0.3, 0.2, 0.1, 0.0) for m in (0.0, 0.1, 0.2, 0.4) for e in (0.0, 0.5)
     for s in (0.2, 0.3, 0.4, 0.6, math.inf))
+#: test 5's margins searched with each of test 4's configurations: (N-best ln-score margin, template
+#: distance margin) of another motion command; None: test 5 off
+GUARD_GRID: tuple[tuple[float, float] | None, ...] = (None, *(
+    (n, t) for n in (0.0, 0.07, 0.15, 0.3) for t in (0.0, 0.05, 0.1, 0.2)))
 
 
 @dataclass(frozen=True)
@@ -167,15 +171,25 @@ def _decision(r: dict[str, Any], config: Any) -> tuple[bool, str | None, float]:
 
     if r.get("reason") == "no_speech":
         return False, None, 0.0
-    if not r["complete"]:
-        first = Recognition(r["decoded"], None, False, "partial", math.nan, 0.0)
-    else:
-        margin = r["nbest_margin"] if r["nbest_margin"] is not None else math.inf
-        first = decide(r["decoded"], [(w, 3, g) for w, g in r["segment_gaps"]], margin, config)
-        first = replace(first, nbest=tuple((str(s), float(x)) for s, x in r.get("nbest", ())))
+    # the decoder's decision and the template match are memoised in the record (a grid search replays
+    # one record under thousands of configurations; tests 1-3 depend on these fields of it only)
+    memo = r.setdefault("_memo", {})
+    key = (config.word_max_gap, config.gap_offset, config.filler_max_gap, config.min_nbest_margin,
+           config.gap_scale, config.margin_scale)
+    first = memo.get(key)
+    if first is None:
+        if not r["complete"]:
+            first = Recognition(r["decoded"], None, False, "partial", math.nan, 0.0)
+        else:
+            margin = r["nbest_margin"] if r["nbest_margin"] is not None else math.inf
+            first = decide(r["decoded"], [(w, 3, g) for w, g in r["segment_gaps"]], margin, config)
+            first = replace(first, nbest=tuple((str(s), float(x)) for s, x in r.get("nbest", ())))
+        memo[key] = first
     if not config.templates or "template_distances" not in r:
         return first.accepted, first.tag, first.confidence
-    match = TemplateMatch(tuple((str(s), float(d)) for s, d in r["template_distances"]))
+    match = memo.get("match")
+    if match is None:
+        match = memo["match"] = TemplateMatch(tuple((str(s), float(d)) for s, d in r["template_distances"]))
 
     def align(sentence: str) -> Recognition:
         if r["aligned_gaps"] is None:
@@ -215,6 +229,7 @@ def rates(recs: list[dict[str, Any]], config: Any) -> dict[str, Any]:
         "rejected_near_out": frac([not a for r, a, _t, _c in dec if r["group"] != "in"]),
         "wrong_tag": len(wrong),
         "wrong_motion": sum(1 for *_x, t in wrong if t in MOTION_TAGS),
+        "stop_abort_accepted": frac([a and t == r["expect"] for r, a, t in ins if r["expect"] in ("stop", "abort")]),
         "accepted_as_motion_near_out": sum(1 for r, a, t, _c in dec if r["group"] != "in" and a and t in MOTION_TAGS),
         "wrong_examples": wrong[:10],
     }
@@ -289,17 +304,24 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     dec_rates = rates(tuning, dec_cfg)
     grid = []
     for veto, mu, excess, switch in TEMPLATE_GRID:
-        c = replace(dec_cfg, templates=True, template_veto_margin=veto, template_min_margin=mu,
-                    template_max_excess=excess, template_switch_margin=switch)
-        q = rates(tuning, c)
-        grid.append({"veto": veto, "min_margin": mu, "max_excess": excess, "switch": switch,
-                     **{k: v for k, v in q.items() if k != "wrong_examples"}})
+        for guard in GUARD_GRID:
+            c = replace(dec_cfg, templates=True, template_veto_margin=veto, template_min_margin=mu,
+                        template_max_excess=excess, template_switch_margin=switch, motion_guard=guard is not None,
+                        motion_nbest_margin=guard[0] if guard else 0.0,
+                        motion_template_margin=guard[1] if guard else 0.0)
+            q = rates(tuning, c)
+            grid.append({"veto": veto, "min_margin": mu, "max_excess": excess, "switch": switch, "guard": guard,
+                         **{k: v for k, v in q.items() if k != "wrong_examples"}})
     ok_t = [g for g in grid if g["rejected_near_out"] >= 0.85 and g["wrong_motion"] == 0
             and g["wrong_tag"] <= dec_rates["wrong_tag"]]
-    best = max(ok_t, key=lambda g: (g["accepted_right"], g["rejected_near_out"])) if ok_t else None
+    # ties: the higher rejection, then the wider guard (the safer of equals)
+    best = max(ok_t, key=lambda g: (g["accepted_right"], g["rejected_near_out"],
+                                    g["guard"] is not None, g["guard"] or (0.0, 0.0))) if ok_t else None
     cfg = dec_cfg if best is None else replace(
         dec_cfg, templates=True, template_veto_margin=best["veto"], template_min_margin=best["min_margin"],
-        template_max_excess=best["max_excess"], template_switch_margin=best["switch"])
+        template_max_excess=best["max_excess"], template_switch_margin=best["switch"],
+        motion_guard=best["guard"] is not None, motion_nbest_margin=best["guard"][0] if best["guard"] else 0.0,
+        motion_template_margin=best["guard"][1] if best["guard"] else 0.0)
     _good_t, bad_t = _bad_confidences(tuning, cfg)
     skip = next((float(c) for c in CONFIDENCE_GRID if not any(b >= c for b in bad_t)), 1.0)
     out: dict[str, Any] = {
@@ -308,6 +330,8 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
         "templates": cfg.templates, "template_veto_margin": cfg.template_veto_margin,
         "template_min_margin": cfg.template_min_margin, "template_max_excess": cfg.template_max_excess,
         "template_switch_margin": cfg.template_switch_margin, "template_grid": grid,
+        "motion_guard": cfg.motion_guard, "motion_nbest_margin": cfg.motion_nbest_margin,
+        "motion_template_margin": cfg.motion_template_margin,
         "max_bad_confidence_tuning": max(bad_t, default=0.0),
     }
     for name, recs in (("tuning", tuning), ("heldout", heldout)):

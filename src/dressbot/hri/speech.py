@@ -37,12 +37,21 @@ evaluation set, :mod:`dressbot.hri.rejection_roc`, docs/shoe.md):
    one-sentence grammar) and accepted if it passes test 2 (with the same excess allowance). A command
    the decoder accepted is never replaced by another one.
 
+5. *no motion swap* (structural, :func:`motion_conflict`; fourth session): a motion command that tests
+   1-4 accepted is rejected (``"motion_conflict"``: ask again) when the evidence also supports another
+   motion command -- the decoder's own path names one (its complete sentence, or a colour/direction
+   word of a partial path), or its N-best list has one within :data:`MOTION_NBEST_MARGIN` of the best
+   path, or the templates have one within :data:`MOTION_TEMPLATE_MARGIN` of the accepted sentence. So
+   test 4 can complete a partial path or rescue a rejected one, but never turns the decoder's "move
+   back" into "move down". "stop" and "abort" are not motion commands and are never held back by it.
+
 ``confidence`` in [0, 1] summarises tests 2 and 3 (test 4 takes the smaller of that and
 ``sigmoid(template margin term / 0.05)``, again 0.5 at its threshold): ``sigmoid(-excess / 0.5)`` with
 ``excess`` the largest segment gap minus its word's threshold [nats/frame], and for the tags of test 3
 the smaller of that and
 ``sigmoid((margin - min_nbest_margin) / 0.02)``; it is exactly 0.5 at either test's threshold, so an
-accepted command has confidence >= 0.5. :data:`SKIP_CONFIRMATION_MIN_CONFIDENCE` is the level above which
+accepted command has confidence >= 0.5 (a test 5 rejection reports at most 0.49).
+:data:`SKIP_CONFIRMATION_MIN_CONFIDENCE` is the level above which
 no out-of-grammar, near-miss or misrecognised utterance of the tuning set scored.
 
 Measured and not used: a second "near-miss" grammar competing with the commands (the earlier test 3)
@@ -249,8 +258,8 @@ class Recognition:
         text: the decoded grammar sentence ("" if none).
         tag: its semantic tag when accepted, else None.
         accepted: True if the utterance is a command.
-        reason: ``"ok"``, ``"no_speech"``, ``"partial"``, ``"out_of_grammar"`` (test 2) or
-            ``"ambiguous"`` (test 3).
+        reason: ``"ok"``, ``"no_speech"``, ``"partial"``, ``"out_of_grammar"`` (test 2),
+            ``"ambiguous"`` (test 3), ``"template_disagrees"`` (test 4) or ``"motion_conflict"`` (test 5).
         gap_nats_per_frame: phone-loop minus grammar acoustic score per speech frame over the whole
             utterance [nats/frame] (NaN when not computed; reported, not a test any more).
         duration_s: audio length [s].

@@ -9,7 +9,9 @@ normalised-cepstral distance per aligned frame]; :mod:`dressbot.hri.speech` comb
 decoder's own tests.
 
 Features (our choice, textbook values): 25 ms Hamming frames every 10 ms, pre-emphasis 0.97, 512-point
-FFT, 26 mel bands 100-7000 Hz, cepstra c1-c12 and their deltas (+-2 frames), normalised per utterance.
+FFT, 26 mel bands 100-7000 Hz, a white noise floor :data:`NOISE_FLOOR_DB` below the utterance's speech
+power added to the mel energies (noise robustness: a noisy utterance and a clean template look alike
+under a common floor), cepstra c1-c12 and their deltas (+-2 frames), normalised per utterance.
 Speech is the span of frames whose log energy is above ``floor + 0.35 (peak - floor)`` (floor: 10th
 percentile, peak: 99th), padded by 3 frames. DTW: steps (1,0), (1,1), (1,2) of the utterance/template
 (a template frame may be skipped, never repeated more than the utterance allows), local cost the
@@ -28,6 +30,7 @@ import json
 import math
 import threading
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -60,6 +63,12 @@ N_CEPS = 12
 DITHER_RMS = 30.0
 #: frames averaged into one DTW frame (20 ms; our choice, for speed: the DTW cost goes with its square)
 DECIMATE = 2
+#: level of the white noise floor added to every utterance's mel energies below its speech power [dB]
+#: (None: none). Chosen on the tuning part (fourth session, docs/shoe.md): the templates' closest
+#: sentence over the in-grammar utterances, clean / 15 dB SNR: none 99.3 / 88.2 %; 15 dB 99.3 / 92.6 %;
+#: 12 dB 99.3 / 92.6 %; 9 dB 99.3 / 93.4 % (chosen: the best at 15 dB SNR); 6 dB 100.0 / 92.6 %; spectral
+#: subtraction of the quietest 10 % of frames before the floor did not help (12 dB: 91.9 %, 18 dB 89.7 %)
+NOISE_FLOOR_DB: float | None = 9.0
 
 
 def _mel_filterbank() -> NDArray[np.float64]:
@@ -79,6 +88,9 @@ def _mel_filterbank() -> NDArray[np.float64]:
 _FB = _mel_filterbank()
 _DCT = np.cos(np.pi / N_MELS * (np.arange(N_MELS)[None, :] + 0.5) * np.arange(1, N_CEPS + 1)[:, None])
 _WINDOW = np.hamming(FRAME_LEN)
+#: share of a white noise's power (after pre-emphasis) in each mel band, per unit of total power
+_PRE_EMPHASIS_GAIN = np.abs(1.0 - 0.97 * np.exp(-1j * np.pi * np.arange(N_FFT // 2 + 1) / (N_FFT // 2))) ** 2
+_FLOOR_SHAPE = _FB @ _PRE_EMPHASIS_GAIN / _PRE_EMPHASIS_GAIN.sum()
 
 
 def features(audio: Audio) -> NDArray[np.float64]:
@@ -97,7 +109,14 @@ def features(audio: Audio) -> NDArray[np.float64]:
     floor, peak = np.percentile(loge, 10), np.percentile(loge, 99)
     on = np.flatnonzero(loge > floor + 0.35 * (peak - floor))
     a, b = (max(0, on[0] - 3), min(n, on[-1] + 4)) if on.size else (0, n)
-    c = np.log(spec[a:b] @ _FB.T + 1e-10) @ _DCT.T
+    mel = spec[a:b] @ _FB.T
+    if NOISE_FLOOR_DB is not None:
+        # the same white-noise floor under every utterance, NOISE_FLOOR_DB below its own speech power
+        # (mean power of the frames above the speech threshold), shaped by the pre-emphasis: noise
+        # weaker than the floor (a 15 dB SNR) mostly disappears under it, in templates and queries alike
+        p_speech = float(spec[on].sum(axis=1).mean()) if on.size else float(spec.sum(axis=1).mean())
+        mel = mel + p_speech * 10.0 ** (-NOISE_FLOOR_DB / 10.0) * _FLOOR_SHAPE
+    c = np.log(mel + 1e-10) @ _DCT.T
     pad = np.pad(c, ((2, 2), (0, 0)), mode="edge")
     d = (pad[3:-1] - pad[1:-3] + 2.0 * (pad[4:] - pad[:-4])) / 10.0
     f = np.hstack([c, d])
@@ -143,9 +162,13 @@ class TemplateMatch:
 
     distances: tuple[tuple[str, float], ...]
 
+    @cached_property
+    def _by_sentence(self) -> dict[str, float]:
+        return dict(self.distances)
+
     def distance(self, sentence: str) -> float:
         """Distance of ``sentence`` (inf if it has no template)."""
-        return dict(self.distances).get(sentence, math.inf)
+        return self._by_sentence.get(sentence, math.inf)
 
     def margin(self, sentence: str) -> float:
         """Distance of the closest sentence with another tag minus ``sentence``'s (> 0: ``sentence`` wins)."""
@@ -174,8 +197,8 @@ class TemplateSet:
 
         cache = Path(cache_dir) if cache_dir is not None else CACHE_DIR
         sentences = sorted(UTTERANCES)
-        key = hashlib.sha256(json.dumps([voices, sentences, FRAME_LEN, HOP, N_MELS, N_CEPS, DITHER_RMS, DECIMATE, "v1",
-                                         _espeak_version()]).encode()).hexdigest()[:20]
+        key = hashlib.sha256(json.dumps([voices, sentences, FRAME_LEN, HOP, N_MELS, N_CEPS, DITHER_RMS, DECIMATE,
+                                         NOISE_FLOOR_DB, "v2", _espeak_version()]).encode()).hexdigest()[:20]
         path = cache / f"templates-{key}.npz"
         if path.exists():
             z = np.load(path)
