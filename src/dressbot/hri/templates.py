@@ -9,11 +9,14 @@ normalised-cepstral distance per aligned frame]; :mod:`dressbot.hri.speech` comb
 decoder's own tests.
 
 Features (our choice, textbook values): 25 ms Hamming frames every 10 ms, pre-emphasis 0.97, 512-point
-FFT, 26 mel bands 100-7000 Hz, cepstra c1-c12 and their deltas (+-2 frames), normalised per utterance.
+FFT, 26 mel bands 100-7000 Hz, a white noise floor :data:`NOISE_FLOOR_DB` below the utterance's speech
+power added to the mel energies (noise robustness: a noisy utterance and a clean template look alike
+under a common floor), cepstra c1-c12 and their deltas (+-2 frames), normalised per utterance.
 Speech is the span of frames whose log energy is above ``floor + 0.35 (peak - floor)`` (floor: 10th
 percentile, peak: 99th), padded by 3 frames. DTW: steps (1,0), (1,1), (1,2) of the utterance/template
 (a template frame may be skipped, never repeated more than the utterance allows), local cost the
-Euclidean distance, normalised by the utterance length; vectorised over all templates at once.
+Euclidean distance, normalised by the utterance length (= the path length: every step advances the
+utterance by one frame); vectorised over all templates at once, in float32.
 
 Templates are built on first use with espeak-ng (about 20 s) and cached under ``out/cache/speech`` by a
 hash of the voice list, the sentences, the feature parameters and the espeak-ng version; nothing is
@@ -27,6 +30,7 @@ import json
 import math
 import threading
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +63,12 @@ N_CEPS = 12
 DITHER_RMS = 30.0
 #: frames averaged into one DTW frame (20 ms; our choice, for speed: the DTW cost goes with its square)
 DECIMATE = 2
+#: level of the white noise floor added to every utterance's mel energies below its speech power [dB]
+#: (None: none). Chosen on the tuning part (fourth session, docs/shoe.md): the templates' closest
+#: sentence over the in-grammar utterances, clean / 15 dB SNR: none 99.3 / 88.2 %; 15 dB 99.3 / 92.6 %;
+#: 12 dB 99.3 / 92.6 %; 9 dB 99.3 / 93.4 % (chosen: the best at 15 dB SNR); 6 dB 100.0 / 92.6 %; spectral
+#: subtraction of the quietest 10 % of frames before the floor did not help (12 dB: 91.9 %, 18 dB 89.7 %)
+NOISE_FLOOR_DB: float | None = 9.0
 
 
 def _mel_filterbank() -> NDArray[np.float64]:
@@ -78,6 +88,9 @@ def _mel_filterbank() -> NDArray[np.float64]:
 _FB = _mel_filterbank()
 _DCT = np.cos(np.pi / N_MELS * (np.arange(N_MELS)[None, :] + 0.5) * np.arange(1, N_CEPS + 1)[:, None])
 _WINDOW = np.hamming(FRAME_LEN)
+#: share of a white noise's power (after pre-emphasis) in each mel band, per unit of total power
+_PRE_EMPHASIS_GAIN = np.abs(1.0 - 0.97 * np.exp(-1j * np.pi * np.arange(N_FFT // 2 + 1) / (N_FFT // 2))) ** 2
+_FLOOR_SHAPE = _FB @ _PRE_EMPHASIS_GAIN / _PRE_EMPHASIS_GAIN.sum()
 
 
 def features(audio: Audio) -> NDArray[np.float64]:
@@ -96,7 +109,14 @@ def features(audio: Audio) -> NDArray[np.float64]:
     floor, peak = np.percentile(loge, 10), np.percentile(loge, 99)
     on = np.flatnonzero(loge > floor + 0.35 * (peak - floor))
     a, b = (max(0, on[0] - 3), min(n, on[-1] + 4)) if on.size else (0, n)
-    c = np.log(spec[a:b] @ _FB.T + 1e-10) @ _DCT.T
+    mel = spec[a:b] @ _FB.T
+    if NOISE_FLOOR_DB is not None:
+        # the same white-noise floor under every utterance, NOISE_FLOOR_DB below its own speech power
+        # (mean power of the frames above the speech threshold), shaped by the pre-emphasis: noise
+        # weaker than the floor (a 15 dB SNR) mostly disappears under it, in templates and queries alike
+        p_speech = float(spec[on].sum(axis=1).mean()) if on.size else float(spec.sum(axis=1).mean())
+        mel = mel + p_speech * 10.0 ** (-NOISE_FLOOR_DB / 10.0) * _FLOOR_SHAPE
+    c = np.log(mel + 1e-10) @ _DCT.T
     pad = np.pad(c, ((2, 2), (0, 0)), mode="edge")
     d = (pad[3:-1] - pad[1:-3] + 2.0 * (pad[4:] - pad[:-4])) / 10.0
     f = np.hstack([c, d])
@@ -113,23 +133,26 @@ def dtw_distances(query: NDArray[np.float64], templates: NDArray[np.float64],
     at both first frames and ends at both last frames; cost = summed Euclidean distance / query frames.
     A template that cannot be reached (more than twice as long as the utterance) gets ``inf``.
     """
-    k, m, _ = templates.shape
+    k, m, dim = templates.shape
     n = query.shape[0]
-    # local costs (k, n, m) by the expansion |q|^2 + |t|^2 - 2 q.t
-    q2 = (query**2).sum(axis=1)
-    t2 = (templates**2).sum(axis=2)
-    cross = (query @ templates.reshape(k * m, -1).T).reshape(n, k, m)
-    cost = np.sqrt(np.maximum(q2[:, None, None] + t2[None, :, :] - 2.0 * cross, 0.0))
-    inf = np.inf
-    acc = np.full((k, m), inf)
-    acc[:, 0] = cost[0, :, 0]
+    # float32 (distances agree with float64 to ~1e-5 relative; half the memory traffic) and
+    # preallocated buffers: the recursion over utterance frames is bound by numpy's per-call overhead
+    q = query.astype(np.float32)
+    t = templates.astype(np.float32)
+    # local costs (n, k, m) by the expansion |q|^2 + |t|^2 - 2 q.t
+    cost = (q * q).sum(axis=1)[:, None, None] + (t * t).sum(axis=2)[None] - 2.0 * (
+        q @ t.reshape(k * m, dim).T).reshape(n, k, m)
+    np.maximum(cost, 0.0, out=cost)
+    np.sqrt(cost, out=cost)
+    # acc[:, j + 2] = best cost of a path ending at template frame j; two inf columns for the steps
+    acc = np.full((k, m + 2), np.inf, dtype=np.float32)
+    acc[:, 2] = cost[0, :, 0]
+    best = np.empty((k, m), dtype=np.float32)
     for i in range(1, n):
-        prev = acc
-        best = prev.copy()
-        best[:, 1:] = np.minimum(best[:, 1:], prev[:, :-1])
-        best[:, 2:] = np.minimum(best[:, 2:], prev[:, :-2])
-        acc = best + cost[i]
-    out = acc[np.arange(k), lengths - 1] / n
+        np.minimum(acc[:, 2:], acc[:, 1:-1], out=best)
+        np.minimum(best, acc[:, :-2], out=best)
+        np.add(best, cost[i], out=acc[:, 2:])
+    out = acc[np.arange(k), lengths + 1].astype(np.float64) / n
     return np.asarray(out)
 
 
@@ -139,9 +162,13 @@ class TemplateMatch:
 
     distances: tuple[tuple[str, float], ...]
 
+    @cached_property
+    def _by_sentence(self) -> dict[str, float]:
+        return dict(self.distances)
+
     def distance(self, sentence: str) -> float:
         """Distance of ``sentence`` (inf if it has no template)."""
-        return dict(self.distances).get(sentence, math.inf)
+        return self._by_sentence.get(sentence, math.inf)
 
     def margin(self, sentence: str) -> float:
         """Distance of the closest sentence with another tag minus ``sentence``'s (> 0: ``sentence`` wins)."""
@@ -170,8 +197,8 @@ class TemplateSet:
 
         cache = Path(cache_dir) if cache_dir is not None else CACHE_DIR
         sentences = sorted(UTTERANCES)
-        key = hashlib.sha256(json.dumps([voices, sentences, FRAME_LEN, HOP, N_MELS, N_CEPS, DITHER_RMS, DECIMATE, "v1",
-                                         _espeak_version()]).encode()).hexdigest()[:20]
+        key = hashlib.sha256(json.dumps([voices, sentences, FRAME_LEN, HOP, N_MELS, N_CEPS, DITHER_RMS, DECIMATE,
+                                         NOISE_FLOOR_DB, "v2", _espeak_version()]).encode()).hexdigest()[:20]
         path = cache / f"templates-{key}.npz"
         if path.exists():
             z = np.load(path)
