@@ -33,7 +33,7 @@ PY=${PYTHON:-python3}
 .venv/bin/python -m pip install -q -c constraints.txt -e ".[dev,fast,viewer,ray,stats,envs]" 2>&1 | grep -v "is ignored" || true
 .venv/bin/python -c "import dressbot, mujoco; print('setup: dressbot', dressbot.__version__, 'with mujoco', mujoco.__version__)"
 # compile the numba kernels once (kept next to the sources), so the first `dressbot reproduce` does not
-.venv/bin/python -m dressbot.experiments.warm
+.venv/bin/python -m dressbot.tasks.warm
 if [ "${DRESSBOT_ROS:-1}" = "1" ]; then
   # only the ROS modules (and Python packages the venv lacks) are linked, appended after the venv's own
   .venv/bin/python -m dressbot.ros.env --venv .venv

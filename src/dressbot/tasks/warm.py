@@ -1,4 +1,4 @@
-"""Compile the numba kernels of ``dressbot reproduce`` once, at setup (``python -m dressbot.experiments.warm``).
+"""Compile the numba kernels of ``dressbot reproduce`` once, at setup (``python -m dressbot.tasks.warm``).
 
 numba compiles a kernel on its first call and keeps the machine code next to the sources
 (``cache=True``: ``__pycache__/*.nbi|nbc``, or ``$NUMBA_CACHE_DIR``); later processes load it. On a fresh
