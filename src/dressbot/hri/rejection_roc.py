@@ -52,11 +52,12 @@ CONFIDENCE_GRID = np.round(np.arange(0.5, 1.0001, 0.01), 3)
 #: switch margin); inf switches a rule off
 TEMPLATE_GRID: tuple[tuple[float, float, float, float], ...] = tuple(
     (v, m, e, s) for v in (math.inf, 0.3, 0.2, 0.1, 0.0) for m in (0.0, 0.1, 0.2, 0.4) for e in (0.0, 0.5)
-    for s in (0.2, 0.3, 0.4, 0.6, math.inf))
+    for s in (0.1, 0.15, 0.2, 0.3, 0.4, 0.6, math.inf))
 #: test 5's margins searched with each of test 4's configurations: (N-best ln-score margin, template
-#: distance margin) of another motion command; None: test 5 off
-GUARD_GRID: tuple[tuple[float, float] | None, ...] = (None, *(
-    (n, t) for n in (0.0, 0.07, 0.15, 0.3) for t in (0.0, 0.05, 0.1, 0.2)))
+#: distance margin) of another motion command. Test 5 itself is always on (a structural guarantee, not a
+#: tuned option): at (0, 0) it still rejects a motion command when the decoder's own path names another
+#: one or the templates prefer another one (None: off, reported for comparison only, never chosen)
+GUARD_GRID: tuple[tuple[float, float], ...] = tuple((n, t) for n in (0.0, 0.07) for t in (0.0, 0.05, 0.1))
 
 
 @dataclass(frozen=True)
@@ -304,7 +305,7 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     dec_rates = rates(tuning, dec_cfg)
     grid = []
     for veto, mu, excess, switch in TEMPLATE_GRID:
-        for guard in GUARD_GRID:
+        for guard in (None, *GUARD_GRID):
             c = replace(dec_cfg, templates=True, template_veto_margin=veto, template_min_margin=mu,
                         template_max_excess=excess, template_switch_margin=switch, motion_guard=guard is not None,
                         motion_nbest_margin=guard[0] if guard else 0.0,
@@ -313,10 +314,9 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
             grid.append({"veto": veto, "min_margin": mu, "max_excess": excess, "switch": switch, "guard": guard,
                          **{k: v for k, v in q.items() if k != "wrong_examples"}})
     ok_t = [g for g in grid if g["rejected_near_out"] >= 0.85 and g["wrong_motion"] == 0
-            and g["wrong_tag"] <= dec_rates["wrong_tag"]]
+            and g["wrong_tag"] <= dec_rates["wrong_tag"] and g["guard"] is not None]
     # ties: the higher rejection, then the wider guard (the safer of equals)
-    best = max(ok_t, key=lambda g: (g["accepted_right"], g["rejected_near_out"],
-                                    g["guard"] is not None, g["guard"] or (0.0, 0.0))) if ok_t else None
+    best = max(ok_t, key=lambda g: (g["accepted_right"], g["rejected_near_out"], g["guard"])) if ok_t else None
     cfg = dec_cfg if best is None else replace(
         dec_cfg, templates=True, template_veto_margin=best["veto"], template_min_margin=best["min_margin"],
         template_max_excess=best["max_excess"], template_switch_margin=best["switch"],

@@ -128,19 +128,20 @@ MIN_NBEST_MARGIN = 0.07
 SKIP_CONFIRMATION_MIN_CONFIDENCE = 1.0
 
 #: Test 4, template matching (:mod:`dressbot.hri.templates`; fitted on the tuning part by the rule in
-#: ``rejection_roc.analyse``, 2026-12-22: tuning 92.9 % accepted right, 86.2 % near+out rejected, 0 wrong
-#: motion commands; docs/shoe.md). The template margin of a sentence is the DTW distance of the closest
-#: template sentence with another tag minus that sentence's [normalised cepstral distance per frame].
-#: A command the decoder accepted is vetoed when its margin is below ``-TEMPLATE_VETO_MARGIN``:
-TEMPLATE_VETO_MARGIN = 0.1
+#: ``rejection_roc.analyse`` together with test 5's margins, fourth session 2026-12-22, with the noise-floor
+#: features: tuning 93.1 % accepted right, 86.0 % near+out rejected, 0 wrong motion commands; docs/shoe.md;
+#: third session: veto 0.1, rescue 0.1, switch 0.2). The template margin of a sentence is the DTW distance
+#: of the closest template sentence with another tag minus that sentence's [normalised cepstral distance
+#: per frame]. A command the decoder accepted is vetoed when its margin is below ``-TEMPLATE_VETO_MARGIN``:
+TEMPLATE_VETO_MARGIN = 0.3
 #: a complete sentence the decoder rejected as ambiguous, or as out of grammar by at most
 #: ``TEMPLATE_MAX_EXCESS`` [nats/frame] over its word threshold, is accepted when its margin is at least
-TEMPLATE_MIN_MARGIN = 0.1
+TEMPLATE_MIN_MARGIN = 0.0
 TEMPLATE_MAX_EXCESS = 0.0
 #: when the decoder rejected its path (partial, or a complete sentence that failed) and the closest
 #: template sentence is another one with at least this margin, that sentence is forced onto the audio
 #: (a one-sentence grammar) and accepted if it passes the per-word gap test
-TEMPLATE_SWITCH_MARGIN = 0.2
+TEMPLATE_SWITCH_MARGIN = 0.15
 
 
 #: Test 5, no motion swap (structural; issue 15: no utterance accepted as a *different* motion command).
@@ -150,9 +151,12 @@ TEMPLATE_SWITCH_MARGIN = 0.2
 #: with another motion tag is within ``MOTION_NBEST_MARGIN`` (ln score) of the decoder's best path in its
 #: N-best list, or within ``MOTION_TEMPLATE_MARGIN`` (template distance) of the accepted sentence in the
 #: template match. The user is asked again; the recogniser never turns one motion into another.
-#: Margins chosen on the tuning part (docs/shoe.md, fourth session)
-MOTION_NBEST_MARGIN = 0.07
-MOTION_TEMPLATE_MARGIN = 0.1
+#: Margins chosen on the tuning part with test 4's thresholds (``rejection_roc.GUARD_GRID``; docs/shoe.md,
+#: fourth session): the rule took the narrowest, 0 and 0, so the N-best part never fires (test 3's margin
+#: to any other tag, 0.07, already covers it) and the template part fires when the templates prefer another
+#: motion command at all; the decoder-path part does not depend on a margin
+MOTION_NBEST_MARGIN = 0.0
+MOTION_TEMPLATE_MARGIN = 0.0
 
 
 def _motion_words(text: str) -> set[str]:
