@@ -124,7 +124,8 @@ MIN_NBEST_MARGIN = 0.07
 #: wrong tag scored. Such utterances reached 0.996 on the tuning part, so the rule gives 1.0, which the
 #: confidence never reaches: with this recogniser the ROC justifies no skipping (with test 4, 2026-12-22:
 #: at 0.95, 46.2 % of correct commands but also 18 wrong, near-miss or out-of-grammar utterances of the
-#: tuning part's 936 would skip; 39.1 % and 15 of the held-out part's 1,176).
+#: tuning part's 936 would skip; 39.1 % and 15 of the held-out part's 1,176; fourth session, with the
+#: noise floor and test 5: still 1.0, at 0.95 48.5 % / 23 tuning, 40.8 % / 34 held-out).
 SKIP_CONFIRMATION_MIN_CONFIDENCE = 1.0
 
 #: Test 4, template matching (:mod:`dressbot.hri.templates`; fitted on the tuning part by the rule in
