@@ -11,6 +11,7 @@ import pytest
 from dressbot.hri.audio import Audio
 from dressbot.hri.speech import Recognition, RecognizerConfig, combine
 from dressbot.hri.templates import TemplateMatch, dtw_distances, features
+from dressbot.hri.tts import espeak_available
 
 
 def test_dtw_is_zero_on_itself_finite_on_a_stretch_and_inf_when_unreachable() -> None:
@@ -129,3 +130,25 @@ def test_no_motion_swap_guard_rejects_a_motion_command_another_one_competes_with
     # "stop" is not a motion: never held back by the guard
     st = replace(_rec("stop", True, "ok"), nbest=(("stop", -10.0), ("move up", -10.01)))
     assert combine(st, _match(stop=1.0, move_up=1.01), guard).tag == "stop"
+
+
+@pytest.mark.skipif(not espeak_available(), reason="espeak-ng is not installed")
+@pytest.mark.parametrize("sentence", ["take the red shoe", "move back", "stop"])
+def test_noise_floor_brings_a_noisy_utterance_closer_to_its_clean_self(
+        sentence: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    import dressbot.hri.templates as tm
+    from dressbot.hri.audio import add_noise
+    from dressbot.hri.tts import synthesize
+
+    clean = synthesize(sentence)
+    noisy = add_noise(clean, 15.0, np.random.default_rng(2))
+
+    def dist(floor_db: float | None) -> float:
+        monkeypatch.setattr(tm, "NOISE_FLOOR_DB", floor_db)
+        c, n = features(clean), features(noisy)
+        k = np.zeros((1, max(c.shape[0], n.shape[0]), c.shape[1]))
+        k[0, :c.shape[0]] = c
+        return float(dtw_distances(n, k, np.array([c.shape[0]]))[0])
+
+    # measured (espeak-ng 1.51, en-us): 0.58, 0.82, 0.77 of the distance without the floor
+    assert dist(9.0) < 0.9 * dist(None)

@@ -13,8 +13,9 @@ Fit (tuning part only, rule fixed before the held-out part was decoded):
 - a common offset added to all word thresholds, by leave-one-speaker-out cross-validation on the
   tuning part (:func:`analyse`), and the N-best margin of motion commands: the smallest on a 0.01 grid
   with no wrong motion tag accepted;
-- test 4's thresholds (template veto, rescue and switch margins, rescue excess): over
-  :data:`TEMPLATE_GRID` with the decoder's thresholds above (:func:`analyse`);
+- test 4's thresholds (template veto, rescue and switch margins, rescue excess) and test 5's margins
+  (always on): over :data:`TEMPLATE_GRID` x :data:`GUARD_GRID` with the decoder's thresholds above
+  (:func:`analyse`);
 - :data:`dressbot.hri.speech.SKIP_CONFIRMATION_MIN_CONFIDENCE`: the smallest confidence on a 0.01 grid at
   and above which no out-of-grammar, near-miss or wrong-tag utterance scored.
 
