@@ -282,7 +282,9 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     in-grammar commands with the right tag among those with >= 85 % of near-miss and out-of-grammar
     sentences rejected, no wrong motion command and no more wrong tags than the decoder alone (ties: the
     higher rejection). The templates' voices are none of the tuning speakers, so no cross-validation is
-    needed for them to be unseen.
+    needed for them to be unseen. Test 5 is searched with them (:data:`GUARD_GRID`) and is always on
+    (configurations without it are kept in ``template_grid`` for comparison, never chosen); ties then go
+    to the wider test 5 margins.
     """
     from dressbot.hri.speech import RecognizerConfig
 
