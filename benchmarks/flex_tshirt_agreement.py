@@ -55,11 +55,19 @@ def main() -> None:
     from dressbot.tasks.tshirt.system import TShirtScenario
 
     skill_for(TShirtScenario())  # the teaching run (cached per process) outside the timed trials
+    done: dict[tuple[str, float, int], dict] = {}
+    if args.out.exists():  # resume: pairs already measured are kept
+        for line in args.out.read_text(encoding="utf-8").splitlines():
+            r = json.loads(line)
+            done[(r["split"], float(r["relative_deg"]), int(r["seed"]))] = r
     rows = []
     with args.out.open("a", encoding="utf-8") as f:
         for split, master, n in (("dev", DEV_SEED, args.dev), ("held_out", HELD_OUT_SEED, args.held_out)):
             for a in angles:
                 for s in seeds(master, a, n):
+                    if (split, a, s) in done:
+                        rows.append(done[(split, a, s)])
+                        continue
                     red, cpu_r = one(a, s, "reduced")
                     flex, cpu_f = one(a, s, "flex")
                     # time_s counts from the clothing start; the reach before it (3 s) is simulated too

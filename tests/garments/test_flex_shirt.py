@@ -119,3 +119,16 @@ def test_an_armhole_carried_beside_the_hand_misses_the_arm() -> None:
         shirt.advance(k * DT_S, DT_S if k else 0.0, {"left": Grip(np.array([x, 0.15, hang]), R_APPROACH, True)})
     st = shirt.armholes["left"].state
     assert st.state == "missed" and [e for _, e in st.events] == ["missed_arm"]
+
+
+def test_a_sampled_hang_just_below_the_radius_still_grasps_two_vertices() -> None:
+    from dressbot.garments.flex.shirt import trial_sleeve
+
+    spec = FlexShirtSpec()
+    # acos(0.074 / 0.076) = 13 deg: nearer the top than half the 30-deg vertex spacing
+    s = trial_sleeve(replace(TShirtParams(), armhole_radius_m=0.076, hang_m=0.074), spec)
+    assert list(s.grasp_vertices()) == [2, 4]
+    # further below the top, the grasp follows the rim where it is hang above the centre (acos(0.04/0.075) = 58)
+    s = trial_sleeve(replace(TShirtParams(), hang_m=0.04), spec)
+    assert list(s.grasp_vertices()) == [1, 5]
+    assert trial_sleeve(TShirtParams(), spec).grasp_angle == 30.0  # the shirt's strap: beside the top

@@ -105,6 +105,20 @@ class ClothArmhole:
         self.state.events.append((t_s, detail))
 
 
+def trial_sleeve(params: TShirtParams, spec: FlexShirtSpec) -> FlexSleeve:
+    """The sleeve of a trial's sampled shirt (``FlexSleeve.from_tshirt``'s geometry). Its grasp points sit
+    where the rim is ``hang`` above the armhole centre, as ``FlexSleeve`` puts them; where that is closer to
+    the top than half a vertex spacing (a sampled hang just below the radius: both points would fall on the
+    top vertex), they are the two vertices beside the top, as for a hang of a radius or more."""
+    r, hang = params.armhole_radius_m, params.hang_m
+    step = 360.0 / spec.n_around
+    angle = math.degrees(math.acos(min(1.0, hang / r)))
+    if round((90.0 - angle) / step) == round((90.0 + angle) / step):
+        angle = step
+    return FlexSleeve(armhole_radius_m=r, length_m=2.0 * max(hang, 1e-3), hang_m=hang, n_around=spec.n_around,
+                      n_along=spec.n_along, grasp_angle_deg=angle)
+
+
 def _fmt(values: ArrayLike) -> str:
     return " ".join(f"{v:.6g}" for v in np.asarray(values).ravel())
 
@@ -126,8 +140,7 @@ class ShirtCloth(PinchedCloth):
                  grasp_m: Mapping[str, tuple[F64, F64]], spec: FlexShirtSpec, material: FlexMaterial,
                  p_world_frame: F64, R_world_frame: F64) -> None:
         self.params = params
-        self.sleeve = FlexSleeve.from_tshirt(params.armhole_radius_m, params.hang_m, n_around=spec.n_around,
-                                             n_along=spec.n_along)
+        self.sleeve = trial_sleeve(params, spec)
         self.material = material
         arms = tuple(chains)
         tube = self.sleeve.tube()
@@ -366,4 +379,4 @@ class FlexTShirtCoupling:
         return [f"cloth_{a}_{k}" for a in self.chains for k in range(self.spec.n_along - 1)]
 
 
-__all__ = ["DEFAULT_SHIRT_SPEC", "ClothArmhole", "FlexShirtSpec", "FlexTShirtCoupling", "ShirtCloth"]
+__all__ = ["DEFAULT_SHIRT_SPEC", "ClothArmhole", "FlexShirtSpec", "FlexTShirtCoupling", "ShirtCloth", "trial_sleeve"]
