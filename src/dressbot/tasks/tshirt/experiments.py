@@ -464,6 +464,9 @@ def _run_bench(profile: str, out: Path, progress: bool, robot: str, garment: str
         "fig7": fig7_summary(recs),
         "detector": detector_summary(recs),
     }
+    if garment != "reduced":  # flex cloth: trials whose cloth diverged (docs/cloth.md, "Stability")
+        summary["diverged"] = {k: sum(1 for r in rs if r["metrics"].get("flex", {}).get("diverged"))
+                               for k, rs in swept.items()}
     write_table([_flat(r) for r in recs], out / "trials.csv")
     if "held_out" in swept:
         hrecs = swept["held_out"]
