@@ -20,9 +20,9 @@ def _rec(seed: int, success: bool, flex: bool, diverged: bool = False) -> dict:
 def test_flex_records_pair_with_the_reduced_order_records_of_the_same_trial() -> None:
     flex = [_rec(1, True, True), _rec(2, False, True, diverged=True), _rec(3, False, True)]
     reduced = [_rec(2, True, False), _rec(1, True, False), _rec(4, True, False)]  # seed 3 not run reduced-order
-    pairs = fs._pairs(flex, reduced)
+    pairs = fs.flex_pairs(flex, reduced)
     assert [(f["seed"], r["seed"]) for f, r in pairs] == [(1, 1), (2, 2)]
-    row = fs._rows("Fig. 6 at +0 deg", pairs)
+    row = fs.flex_row("Fig. 6 at +0 deg", pairs)
     assert row.ours == "1/2 (2/2)" and row.ours_value == 0.5
     assert row.note == "outcome agreement 1/2; diverged 1"
 
@@ -56,3 +56,28 @@ def test_only_the_full_profile_of_a_real_section_runs_the_flex_subset(monkeypatc
     for profile in ("tiny", "quick", "full"):
         assert run_section("glove", fake, profile, tmp_path / profile, False).status == "ok"
     assert calls == [tmp_path / "full" / "glove"]
+
+
+def _as_records(specs: list) -> list[dict]:
+    return [{"experiment": s.experiment, "method": s.method, "seed": s.seed, "params": s.params, "success": True,
+             "metrics": {}} for s in specs]
+
+
+def test_the_task_subsets_pair_with_the_trials_their_sections_run() -> None:
+    from dataclasses import replace
+
+    from dressbot.tasks.glove.experiments import PROFILES as GLOVE
+    from dressbot.tasks.glove.experiments import BenchPlan, specs
+    from dressbot.tasks.glove.flex_subset import TABLE1_TRIALS  # noqa: F401
+    from dressbot.tasks.tshirt.experiments import PROFILES as TSHIRT
+    from dressbot.tasks.tshirt.experiments import sweep_specs
+    from dressbot.tasks.tshirt.flex_subset import ANGLES_DEG  # noqa: F401
+
+    # the glove: the full profile's Table I trials (seeds 0-29) include the subset's 10 per method
+    flex = _as_records(specs(BenchPlan(TABLE1_TRIALS, 0, 0, garment="flex")))
+    assert len(fs.flex_pairs(flex, _as_records(specs(GLOVE["full"])))) == len(flex) == 3 * TABLE1_TRIALS
+    # the T-shirt: the full sweep's trials at the subset's angles (the same seeds per angle)
+    cfg = TSHIRT["full"]["sweep"]
+    flex = _as_records(sweep_specs(list(ANGLES_DEG), replace(cfg, garment="flex")))
+    section = _as_records(sweep_specs([float(a) for a in range(-60, 61, 5)], cfg))
+    assert len(fs.flex_pairs(flex, section)) == len(flex) == len(ANGLES_DEG) * cfg.trials_per_angle
