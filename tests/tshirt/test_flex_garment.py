@@ -15,7 +15,7 @@ from dressbot.garments.flex.shirt import FlexShirtSpec, FlexTShirtCoupling
 from dressbot.garments.tshirt import TShirtGarment, sample_tshirt_params
 from dressbot.tasks.tshirt.cli import register
 from dressbot.tasks.tshirt.execution import hand_over_tshirt
-from dressbot.tasks.tshirt.experiments import SweepConfig, _specs, trial_fn
+from dressbot.tasks.tshirt.experiments import SweepConfig, sweep_specs, trial_fn
 from dressbot.tasks.tshirt.mannequin import ARMS, Mannequin
 from dressbot.tasks.tshirt.scene import open_setup
 from dressbot.tasks.tshirt.system import TShirtScenario
@@ -32,9 +32,9 @@ def test_the_cli_and_the_scenario_default_to_the_reduced_order_shirt() -> None:
 
 
 def test_bench_specs_carry_the_garment_only_for_flex() -> None:
-    flex = _specs([0.0], SweepConfig(trials_per_angle=2, garment="flex"))
+    flex = sweep_specs([0.0], SweepConfig(trials_per_angle=2, garment="flex"))
     assert [s.params["garment"] for s in flex] == ["flex", "flex"]
-    reduced = _specs([0.0], SweepConfig(trials_per_angle=2))
+    reduced = sweep_specs([0.0], SweepConfig(trials_per_angle=2))
     assert all("garment" not in s.params for s in reduced)
     assert [s.seed for s in flex] == [s.seed for s in reduced]  # the same trials, another garment
 

@@ -200,9 +200,9 @@ class PinchedCloth:
         m, d = self.mj_model, self.mj_data
         i = self._mocap[arm]
         p = d.mocap_pos[i].copy()
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, d.mocap_quat[i])
-        R = R.reshape(3, 3)
+        r9 = np.zeros(9)
+        mujoco.mju_quat2Mat(r9, d.mocap_quat[i])
+        R = r9.reshape(3, 3)
         pos = d.flexvert_xpos
         near = np.asarray(self.pinch_candidates(arm, p), dtype=np.int64)
         taken = np.concatenate([self._pinched[a] for a in self.arms if a != arm] or [np.zeros(0, dtype=np.int64)])
