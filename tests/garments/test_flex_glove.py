@@ -129,3 +129,14 @@ def test_the_opening_feature_is_the_rim_of_the_pinched_glove_finger() -> None:
     assert g.holds("left")
     rim = g.vertices_world()[g.parts[1].rim].mean(axis=0)
     np.testing.assert_allclose(g.opening_feature_m(), rim)
+
+
+def test_pictures_draw_the_flex_glove_from_its_cloth() -> None:
+    from dressbot.experiments.filmstrip import FLEX_GLOVE_RGBA, _flex_shapes
+
+    g = FlexGloveCoupling(_model(), ("left", "right"), SMALL)
+    shapes = _flex_shapes(g)
+    segs = g.cloth_segments()
+    assert len(shapes) == len(segs) == len(g.cloth_segment_names())
+    for (a, b, r, rgba), (a2, b2, r2) in zip(shapes, segs.values(), strict=True):
+        assert rgba == FLEX_GLOVE_RGBA and r == r2 and np.array_equal(a, a2) and np.array_equal(b, b2)
