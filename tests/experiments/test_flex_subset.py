@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import dressbot.tasks.flex_subset as fs
+import dressbot.experiments.flex_subset as fs
 from dressbot.experiments.report_types import ComparisonRow, ReportSection
 from dressbot.experiments.reproduce import run_section
 

@@ -2,7 +2,7 @@
 
 Each system ``key`` provides ``dressbot.tasks.<key>.report.build_section(profile, out_dir, progress)``.
 At the full profile, the glove and T-shirt sections also get their flex-cloth subset
-(:mod:`dressbot.tasks.flex_subset`, loaded by name as the sections are).
+(:mod:`dressbot.experiments.flex_subset`, which loads each system's ``tasks.<key>.flex_subset`` by name).
 They are imported lazily, one at a time: a system whose report module is not in this build is shown as
 "not available" (and does not fail the run); a present one that raises is shown as failed with its
 error, its traceback is kept in ``<out>/<key>/error.txt``, and the run's exit status is non-zero.
@@ -38,8 +38,6 @@ PROFILES: tuple[str, ...] = ("tiny", "quick", "full")
 
 #: system key -> module providing ``build_section`` (tests point these at stand-ins)
 SECTION_MODULES: dict[str, str] = {key: f"dressbot.tasks.{key}.report" for key in SYSTEMS}
-#: the full profile's flex-cloth subset (issue 13), a task-level module loaded by name like the sections
-FLEX_SUBSET_MODULE = "dressbot.tasks.flex_subset"
 
 
 def _module_present(name: str) -> bool:
@@ -65,8 +63,9 @@ def run_section(key: str, module_name: str, profile: Profile, out_dir: Path, pro
         if not isinstance(section, ReportSection):
             raise InputError(f"{module_name}.build_section returned {type(section).__name__}, not ReportSection")
         if profile == "full" and module_name == SECTION_MODULES.get(key):  # not for a test's stand-in
-            flex = importlib.import_module(FLEX_SUBSET_MODULE)
-            section = flex.add_flex_subset(section, section_dir, progress)
+            from dressbot.experiments.flex_subset import add_flex_subset
+
+            section = add_flex_subset(section, section_dir, progress)
     except Exception as exc:  # a failing section must not take the others down
         elapsed = time.perf_counter() - t0
         (section_dir / "error.txt").write_text(traceback.format_exc(), encoding="utf-8")
