@@ -45,3 +45,20 @@ def test_trial_fn_applies_the_garment_overrides(monkeypatch: pytest.MonkeyPatch)
     assert default.garment == TShirtParams() == plain.garment and default == plain
     assert changed.garment == TShirtParams(rim_stretch_stiffness_n_per_m=1000.0, friction_max=0.3)
     assert changed.inclination_deg == default.inclination_deg == 10.0 and (seed, backend) == (5, "kinematic")
+
+
+def _rec(success: bool, profile: list[float], seed: int = 0) -> dict:
+    return {"success": success, "seed": seed, "peak_force_n": {"left": max(profile), "right": max(profile)},
+            "metrics": {"profile_dt_s": 0.02, "force_left_n": profile, "force_right_n": [2 * f for f in profile]}}
+
+
+def test_fig7_means_keep_the_trials_still_running_after_an_early_stop() -> None:
+    # a failure stopped after 2 samples (a safety stop) no longer cuts every profile to its length
+    recs = [_rec(True, [1.0, 1.0, 1.0, 1.0]), _rec(True, [3.0, 3.0, 3.0, 3.0]),
+            _rec(False, [5.0, 45.0]), _rec(False, [5.0, 7.0, 29.0])]
+    f7 = experiments.fig7_summary(recs)
+    assert f7["t_s"] == [0.0, 0.02, 0.04, 0.06]
+    assert f7["success_mean_left_n"] == [2.0, 2.0, 2.0, 2.0] and f7["success_mean_right_n"] == [4.0] * 4
+    assert f7["failure_mean_left_n"] == [5.0, 26.0, 29.0]  # the stopped trial leaves the mean when it ends
+    assert f7["running_failure"] == [2, 2, 1] and f7["running_success"] == [4 // 2] * 4
+    assert (f7["mean_peak_success_n"], f7["mean_peak_failure_n"]) == (2.0, 37.0)

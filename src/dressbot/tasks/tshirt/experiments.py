@@ -190,16 +190,25 @@ def fig6_summary(records: list[dict[str, Any]], trials_per_angle: int) -> dict[s
 
 
 def fig7_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """Mean filtered force-norm profiles (both robot arms) of successes and failures on a common time base."""
+    """Mean filtered force-norm profiles (both robot arms) of successes and failures on a common time base.
+
+    A trial ended early (a safety stop) leaves the mean when it ends: at each time the mean is over the trials
+    of that label still running (``running_{label}``), and a label's profile ends with its longest trial
+    (``t_s`` is the longest trial's time base). Before, every profile was cut to the shortest trial."""
     out: dict[str, Any] = {}
     dt = float(records[0]["metrics"]["profile_dt_s"]) if records else 0.02
-    for arm in ("left", "right"):
-        key = f"force_{arm}_n"
-        n = min(len(r["metrics"][key]) for r in records) if records else 0
-        for label, ok in (("success", True), ("failure", False)):
-            prof = [np.asarray(r["metrics"][key][:n]) for r in records if r["success"] == ok]
-            out[f"{label}_mean_{arm}_n"] = np.mean(prof, axis=0).round(3).tolist() if prof else []
-        out["t_s"] = (np.arange(n) * dt).round(3).tolist()
+    n = max(len(r["metrics"]["force_left_n"]) for r in records) if records else 0
+    for label, ok in (("success", True), ("failure", False)):
+        lengths = np.array([len(r["metrics"]["force_left_n"]) for r in records if r["success"] == ok], dtype=int)
+        running = (lengths[None, :] > np.arange(lengths.max() if lengths.size else 0)[:, None]).sum(axis=1)
+        out[f"running_{label}"] = running.tolist()
+        for arm in ("left", "right"):
+            prof = np.full((lengths.size, running.size), np.nan)
+            for i, r in enumerate(x for x in records if x["success"] == ok):
+                v = r["metrics"][f"force_{arm}_n"]
+                prof[i, :len(v)] = v
+            out[f"{label}_mean_{arm}_n"] = np.nanmean(prof, axis=0).round(3).tolist() if lengths.size else []
+    out["t_s"] = (np.arange(n) * dt).round(3).tolist()
     out["n_success"] = sum(1 for r in records if r["success"])
     out["n_failure"] = sum(1 for r in records if not r["success"])
     peaks = {lab: [max(r["peak_force_n"].values()) for r in records if r["success"] == ok]
@@ -297,10 +306,10 @@ def plot_outputs(summary: dict[str, Any], out_dir: Path) -> list[tuple[Path, str
     fig, ax = plt.subplots(figsize=(5, 3.2))
     t = np.asarray(f7["t_s"])
     # seed 001 plots the mannequin's left arm; facing the robot, that is the robot's right arm
-    if f7["success_mean_right_n"]:
-        ax.plot(t, f7["success_mean_right_n"], label=f"success (n={f7['n_success']})")
-    if f7["failure_mean_right_n"]:
-        ax.plot(t, f7["failure_mean_right_n"], label=f"failure (n={f7['n_failure']})")
+    if f7["success_mean_right_n"]:  # a label's mean ends with its longest trial
+        ax.plot(t[:len(f7["success_mean_right_n"])], f7["success_mean_right_n"], label=f"success (n={f7['n_success']})")
+    if f7["failure_mean_right_n"]:  # a label's mean ends with its longest trial
+        ax.plot(t[:len(f7["failure_mean_right_n"])], f7["failure_mean_right_n"], label=f"failure (n={f7['n_failure']})")
     ax.set_xlabel("time from the start of the clothing part [s]")
     ax.set_ylabel("median-filtered |F|, robot right arm [N]")
     ax.set_title("Fig. 7: mean force-norm profiles")
