@@ -1,7 +1,7 @@
 """Sensitivity of seed 001's Fig. 6 to the T-shirt's compliance and friction parameters (issue 12).
 
     PYTHONPATH=src .venv/bin/python benchmarks/tshirt_sensitivity.py [--robot sim|kinematic] [--trials 3]
-        [--angles -20 -15 ... 20] [--rows default k_rim_250 ...] [--out out/tshirt_sensitivity] [--workers 1]
+        [--angles -20 -15 -10 0 5] [--rows default k_rim_250 ...] [--out out/tshirt_sensitivity] [--workers 1]
 
 One parameter of :class:`dressbot.garments.tshirt.TShirtParams` is changed at a time (rows :data:`ROWS`); each row
 runs the Fig. 6 trials of :mod:`dressbot.tasks.tshirt.experiments` (its ``trial_fn``, its trial seeds: trial ``j``
@@ -92,7 +92,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--robot", choices=("sim", "kinematic"), default="sim")
     ap.add_argument("--trials", type=int, default=3, help="trials per angle and seed set")
-    ap.add_argument("--angles", type=float, nargs="+", default=[-20.0, -15.0, -10.0, 0.0, 10.0, 15.0, 20.0])
+    ap.add_argument("--angles", type=float, nargs="+", default=[-20.0, -15.0, -10.0, 0.0, 5.0],
+                    help="relative inclinations [deg] (default: the edges of the development bench, docs/tshirt.md)")
     ap.add_argument("--rows", nargs="+", choices=list(ROWS), default=list(ROWS))
     ap.add_argument("--sets", nargs="+", choices=list(SEED_SETS), default=list(SEED_SETS))
     ap.add_argument("--out", type=Path, default=Path("out/tshirt_sensitivity"))
