@@ -261,11 +261,12 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
     rows = []
     notes = {
         "baseline_1": "pulls through catches until 15 N; fails on every jam, fold or misplacement in our model",
-        "baseline_2": "backtracking only helps when a free glove finger resettles onto its finger; folds, "
-                      "misplacements and tight gloves repeat the same failure until 10 backtracks",
-        "ours": "failures: a hand finger outside every glove finger (or two in one) while the glove fingers' "
-                "openings look 'around' in the image, so the glove is caught, not folded and no primitive "
-                "applies; and a thumb glove finger left short of the thumb's base when the wrist is reached",
+        "baseline_2": "a retry differs when the fold relaxed after the backtrack; misplacements and folds that "
+                      "do not relax repeat until 10 backtracks",
+        "ours": "failures (docs/glove.md, fourth session): base-to-tip perceived done without an entry (the "
+                "right arm hides the opening, eq. (4)'s feature then comes from the grasps), a pull reaching "
+                "the wrist with the thumb's opening short of its base while it looks aligned, and robot-hand "
+                "contact stops of the grippers in base-to-tip",
     }
     held = summary.get("held_out")
 
@@ -288,8 +289,9 @@ def comparison_rows(summary: dict[str, Any]) -> list[tuple[str, str, str, float 
     n5 = {"hybrid": "the 4 N antagonistic tension keeps both fabric sides taut, so the opening follows "
                     "pushes as well as pulls",
           "vision_only": "with slack on the wrist side the final push onto the fingertip does not move the "
-                         "opening (our fabric model has no bending stiffness), so failed trials time out; the "
-                         "paper's large forces on the hand do not appear (no glove-gripper-hand contact is modelled)"}
+                         "opening (our fabric model has no bending stiffness), so failed trials time out or end "
+                         "perceived over the fingertip without an entry; the paper's large forces on the hand do "
+                         "not appear"}
     for m, (k, n) in PAPER["fig5"].items():
         s = summary["fig5"][m]
         peak = s.get("mean_peak_force_n")
