@@ -85,7 +85,10 @@ def test_report_section_tiny(tmp_path):
 
     sec = build_section("tiny", tmp_path, progress=False)
     assert isinstance(sec, ReportSection) and sec.key == "glove"
-    assert set(sec.summary) == {"table1", "fig4", "fig5"}
+    # the report's section runs the development seeds only (no "held_out"); Table I's fallback and oracle
+    # counts are summed beside the experiments
+    assert set(sec.summary) == {"table1", "fig4", "fig5", "perception_fallbacks", "oracle_reads"}
+    assert sec.summary["oracle_reads"] == {}  # image perception reads no truth
     for m in ("baseline_1", "baseline_2", "ours"):
         s = sec.summary["table1"][m]
         assert s["trials"] == 1 and 0 <= s["successes"] <= 1
