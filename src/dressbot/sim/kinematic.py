@@ -187,7 +187,9 @@ class KinematicArm:
         qd = self.velocity_gain * self._cmd
         if r.tracking.velocity_noise_rad_s > 0 and self._cmd.any():
             qd = qd + self._rng.normal(0.0, r.tracking.velocity_noise_rad_s, size=qd.shape)
-        q = np.clip(self._q + dt_s * qd, self.limits.lower_rad, self.limits.upper_rad)
+        # inside the safety monitor's soft range, as the MuJoCo arm's servo target (sim.world.SimArm._apply)
+        margin = r.safety.config.position_margin_rad
+        q = np.clip(self._q + dt_s * qd, self.limits.lower_rad + margin, self.limits.upper_rad - margin)
         self._qd = (q - self._q) / dt_s
         self._q = q
 
