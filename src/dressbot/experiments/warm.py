@@ -7,8 +7,9 @@ top-view ray caster (``sim/raycast.py``) inside its Table II: ~12 s of CPU measu
 vs. warm cache, same process, ``time.process_time``), which is installation work, not an experiment.
 ``scripts/setup.sh`` runs this module after installing the package. It runs the ``tiny`` Table II (the
 production code path, so the kernels compile for the argument types the quick and full profiles use;
-checked: a quick run after it adds no cache entry), keeps nothing but the compiled code, and changes
-no result (a kernel's code does not depend on when it was compiled).
+checked: a fresh quick run compiled exactly the signatures the warm-up does, numba's cache indices
+compared), keeps nothing but the compiled code, and changes no result (a kernel's machine code does
+not depend on when it was compiled).
 
 Without numba (the optional ``fast`` extra) there is nothing to compile and this returns at once.
 """
