@@ -119,14 +119,15 @@ def quat_from_matrix(R: ArrayLike) -> F64:
 
 
 def quat_from_orthonormal_matrix(M: F64) -> F64:
-    """:func:`quat_from_matrix` of a float (3, 3) matrix that is a rotation by construction, without the check.
+    """:func:`quat_from_matrix` of a float (3, 3) matrix that is a rotation by construction, unchecked.
 
     The same number bit for bit: pytransform3d's ``quaternion_from_matrix`` branches and float operations
-    in the same order (IEEE doubles in Python floats, the trace from ``np.trace``), then :func:`_canonical`. The check costs ~0.4 ms, ten times the conversion: the capsule proxies of a camera
-    image (``sim.proxies``, one frame of each axis per capsule and image) skip it.
+    in the same order (IEEE doubles in Python floats, the trace from ``np.trace``), then :func:`_canonical`.
+    13 us a call against :func:`quat_from_matrix`'s 101 us (its check and pytransform3d's); the capsule
+    proxies of a camera image (``sim.proxies``, one frame per capsule and image) use it.
     """
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = M.tolist()
-    trace = float(np.trace(M))  # numpy's summation order (the first diagonal entry + the sum of the others)
+    trace = float(np.trace(M))  # as pytransform3d forms it (numpy's summation order)
     if trace > 0.0:
         s = math.sqrt(1.0 + trace)
         q = (0.5 * s, 0.5 / s * (r21 - r12), 0.5 / s * (r02 - r20), 0.5 / s * (r10 - r01))

@@ -34,7 +34,7 @@ def warm() -> float:
 
 def main() -> int:
     cpu_s = warm()
-    print(f"setup: numba kernels compiled/loaded in {cpu_s:.1f} s CPU", file=sys.stderr)
+    print(f"setup: numba kernels compiled/loaded in {cpu_s:.1f} s CPU", file=sys.stderr)  # noqa: T201
     return 0
 
 
