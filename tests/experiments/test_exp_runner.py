@@ -259,11 +259,11 @@ def test_trial_slots_limit_trials_across_processes_and_keep_the_records(tmp_path
     def run(name: str, slots: int | None) -> list[list[dict]]:
         with trial_slots(slots):
             pool = new_pool(2)
-        try:
-            futs = [pool.submit(interval_sweep, str(tmp_path / f"{name}{k}.log"), 3, 0.15) for k in range(2)]
-            return [f.result() for f in futs]
-        finally:
-            pool.shutdown(wait=True)
+            try:
+                futs = [pool.submit(interval_sweep, str(tmp_path / f"{name}{k}.log"), 3, 0.15) for k in range(2)]
+                return [f.result() for f in futs]
+            finally:
+                pool.shutdown(wait=True)
 
     limited, free = run("limited", 1), run("free", None)
     strip = [[{k: v for k, v in r.items() if k not in ("trial_id", "params")} for r in recs] for recs in limited]
@@ -274,3 +274,27 @@ def test_trial_slots_limit_trials_across_processes_and_keep_the_records(tmp_path
     assert len(pids) >= 3  # the trials ran in the sections' workers, not in one process
     # without a limit the sections' workers overlap (so the assertion above can fail)
     assert _most_at_once(_intervals(tmp_path / "free0.log") + _intervals(tmp_path / "free1.log")) >= 2
+
+
+def test_a_trial_slot_held_by_a_dead_process_is_free_again(tmp_path: Path) -> None:
+    """A worker that dies inside a trial (the runner survives native crashes) must not keep its slot."""
+    import fcntl
+    import subprocess
+    import sys
+
+    from dressbot.experiments.runner import TrialSlots
+
+    code = ("import sys, time; from dressbot.experiments.runner import TrialSlots; "
+            f"TrialSlots({str(tmp_path)!r}, 1).acquire(); print('held', flush=True); time.sleep(120)")
+    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True,
+                              env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "held"
+        fd = os.open(tmp_path / "slot0", os.O_RDWR)
+        with pytest.raises(BlockingIOError):  # taken while its holder lives
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        os.close(fd)
+    finally:
+        holder.kill()
+        holder.wait()
+    TrialSlots.release(TrialSlots(tmp_path, 1).acquire())  # free again: returns at once

@@ -102,13 +102,18 @@ def _run_sections_parallel(keys: Sequence[str], mods: Mapping[str, str], profile
     a sweep step waiting for its slowest trial) then overlap with the other sections' trials. On Ctrl-C
     the finished sections are kept, the others are marked interrupted, and KeyboardInterrupt is raised.
     """
-    from concurrent.futures import FIRST_COMPLETED, wait
-
-    done: dict[str, SectionOutcome] = {}
     bar = tqdm(total=len(keys), desc="reproduce", unit="paper", disable=not progress)
     # forkserver processes, one BLAS thread each (as the trial workers); their trials share the slots
     with runner.trial_slots(trial_slot_count()):
-        pool = runner.new_pool(n_jobs)
+        _collect_sections(runner.new_pool(n_jobs), keys, mods, profile, out, bar, outcomes)
+
+
+def _collect_sections(pool: Any, keys: Sequence[str], mods: Mapping[str, str], profile: Profile, out: Path,
+                      bar: Any, outcomes: list[SectionOutcome]) -> None:
+    """Submit the sections to ``pool`` and collect their outcomes (:func:`_run_sections_parallel`)."""
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    done: dict[str, SectionOutcome] = {}
     interrupted = False
     try:
         # the sections' own progress bars would write over each other: one bar, of the sections

@@ -131,13 +131,50 @@ def _record(spec: TrialSpec, result: TrialResult) -> dict[str, Any]:
     return rec
 
 
+class TrialSlots:
+    """``n`` slots shared by processes through ``fcntl`` locks on files ``slot<i>`` in ``directory``.
+
+    A slot is held as an exclusive lock on its file; the kernel drops the lock when the holder's process
+    ends, so a worker that dies inside a trial (a native crash, which the runner survives by re-running
+    the trials in flight) frees its slot (a semaphore would lose it for good). Picklable: the pools'
+    workers get it through their initializer. Waiting polls every :attr:`POLL_S` (trials take seconds).
+    """
+
+    POLL_S = 0.02
+
+    def __init__(self, directory: str | Path, n: int) -> None:
+        self.directory, self.n = str(directory), int(n)
+
+    def acquire(self) -> int:
+        """Block until a slot is free; returns the file descriptor that holds it."""
+        import fcntl
+        import time
+
+        while True:
+            for i in range(self.n):
+                fd = os.open(os.path.join(self.directory, f"slot{i}"), os.O_RDWR | os.O_CREAT, 0o600)
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                    return fd
+                except BlockingIOError:
+                    os.close(fd)
+            time.sleep(self.POLL_S)
+
+    @staticmethod
+    def release(fd: int) -> None:
+        import fcntl
+
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+
+
 #: the cross-process limit of trials running at once (:func:`trial_slots`), or None: no limit
-_TRIAL_SLOTS: Any = None
+_TRIAL_SLOTS: TrialSlots | None = None
 _HOLDING = threading.local()
 
 
-def _set_trial_slots(slots: Any) -> None:
-    """Pool initializer: the worker takes its trials' slots from ``slots`` (a multiprocessing semaphore)."""
+def _set_trial_slots(slots: TrialSlots | None) -> None:
+    """Pool initializer: the worker takes its trials' slots from ``slots``."""
     global _TRIAL_SLOTS
     _TRIAL_SLOTS = slots
 
@@ -145,7 +182,8 @@ def _set_trial_slots(slots: Any) -> None:
 @contextmanager
 def trial_slots(n: int | None) -> Generator[None, None, None]:
     """At most ``n`` trials run at once in this process, in the worker pools it starts inside the block,
-    and in the pools those workers' processes start (``None`` or 0: no limit).
+    and in the pools those workers' processes start (``None`` or 0: no limit). Run those pools' trials
+    inside the block: its end removes the slots' lock files.
 
     ``reproduce`` runs its sections in processes of their own, each with a trial pool as large as the
     machine: four sections on two cores had ~8 trials runnable at once, each switched out every few
@@ -154,13 +192,19 @@ def trial_slots(n: int | None) -> Generator[None, None, None]:
     as two trials are pending anywhere, and a section's serial work (figures, forest training, teaching
     runs) runs beside them. Trials depend only on their specs, so the records are the same.
     """
+    import shutil
+    import tempfile
+
     global _TRIAL_SLOTS
     saved = _TRIAL_SLOTS
-    _TRIAL_SLOTS = multiprocessing.get_context("forkserver").BoundedSemaphore(n) if n else None
+    directory = tempfile.mkdtemp(prefix="dressbot-slots-") if n else None
+    _TRIAL_SLOTS = TrialSlots(directory, n) if directory and n else None
     try:
         yield
     finally:
         _TRIAL_SLOTS = saved
+        if directory is not None:
+            shutil.rmtree(directory, ignore_errors=True)
 
 
 @contextmanager
@@ -170,13 +214,13 @@ def _trial_slot() -> Generator[None, None, None]:
     if slots is None or getattr(_HOLDING, "held", False):
         yield
         return
-    slots.acquire()
+    fd = slots.acquire()
     _HOLDING.held = True
     try:
         yield
     finally:
         _HOLDING.held = False
-        slots.release()
+        slots.release(fd)
 
 
 def _run_one(trial_fn: Callable[[TrialSpec], TrialResult], spec: TrialSpec) -> dict[str, Any]:
