@@ -80,18 +80,20 @@ def _section_job(key: str, module_name: str, profile: Profile, out_dir: Path, pr
 
 
 def trial_slot_count() -> int:
-    """Trials that run at once across the parallel sections (:func:`runner.trial_slots`): one per CPU, or
-    ``$DRESSBOT_TRIAL_SLOTS`` (0: no limit, each section's pool runs as many as it has workers)."""
+    """Trials that run at once across the parallel sections (:func:`runner.trial_slots`):
+    ``$DRESSBOT_TRIAL_SLOTS`` (e.g. 2: one per core), unset or 0: no limit (each section's pool runs as many
+    trials as it has workers). Off by default: on this 2-core machine the shoe + jacket sections took
+    266 s of CPU with two slots and 256 s without (same code, one run each), so no gain was shown."""
     env = os.environ.get("DRESSBOT_TRIAL_SLOTS", "").strip()
-    if env:
-        try:
-            n = int(env)
-        except ValueError:
-            raise InputError(f"DRESSBOT_TRIAL_SLOTS={env!r} is not a whole number (0: no limit)") from None
-        if n < 0:
-            raise InputError(f"DRESSBOT_TRIAL_SLOTS={env!r} must be >= 0 (0: no limit)")
-        return n
-    return os.cpu_count() or 1
+    if not env:
+        return 0
+    try:
+        n = int(env)
+    except ValueError:
+        raise InputError(f"DRESSBOT_TRIAL_SLOTS={env!r} is not a whole number (0: no limit)") from None
+    if n < 0:
+        raise InputError(f"DRESSBOT_TRIAL_SLOTS={env!r} must be >= 0 (0: no limit)")
+    return n
 
 
 def _run_sections_parallel(keys: Sequence[str], mods: Mapping[str, str], profile: Profile, out: Path,
