@@ -46,3 +46,35 @@ def test_run_studies_batches_dev_and_held_out(tmp_path: Path, monkeypatch: pytes
     calls.clear()
     again = study.run_studies(tmp_path, 3, profile="tiny", seed=10, held_out=2)
     assert calls == [] and again["dev"] == res["dev"]
+
+
+def test_a_participants_trials_run_in_order_one_round_at_a_time(tmp_path: Path,
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    """A group-2 trial loads what the participant's earlier trials saved: no two trials of one participant and
+    calibration may run at once, and they run in the participant's order; cell 2e adjusts its own store."""
+    calls: list[list[Any]] = []
+
+    def fake_run_trials(fn: Any, specs: list[Any], **kw: Any) -> list[dict[str, Any]]:
+        calls.append(list(specs))
+        if fn is study._prepare:
+            return [{"params": s.params, "metrics": {"bank": {}}} for s in specs]
+        return [{"trial_id": s.trial_id, "params": s.params} for s in specs]
+
+    monkeypatch.setattr(study, "run_trials", fake_run_trials)
+    prof = study.StudyProfile(participants=4, trials=2, renditions=1, robot="kinematic")
+    recs, people, _ = study._run_seeds(tmp_path, prof, [3], {}, 1, False)[3]
+    rounds = calls[1:]
+    assert len(rounds) == 4  # 2 modalities x 2 trials
+    for specs in rounds:
+        cells = [(s.params["participant"]["pid"], s.params["calibration"]) for s in specs]
+        assert len(cells) == len(set(cells))
+    for p in people:
+        seen = [(s.method, s.params["trial"]) for specs in rounds for s in specs
+                if s.params["participant"]["pid"] == p.pid and s.params["calibration"] == "paper"]
+        assert seen == [(m, k) for m in p.order for k in range(2)]
+    stores = {s.params["calibration"]: s.params["store"] for specs in rounds for s in specs}
+    assert set(stores) == {"paper", "elevation"} and stores["paper"] != stores["elevation"]
+    assert Path(stores["elevation"]).exists()
+    # the records come back participant by participant, as before the rounds
+    pids = [r["params"]["participant"]["pid"] for r in recs]
+    assert pids == sorted(pids, key=[p.pid for p in people].index)

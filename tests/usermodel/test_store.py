@@ -395,3 +395,15 @@ def test_kill_9_during_writes_loses_no_committed_profile(tmp_path: Path) -> None
     assert prof.payload["count"] == res["count"] and prof.revision == res["count"] + 1
     with sqlite3.connect(path) as con:
         assert con.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+
+
+def test_copy_is_consistent_and_independent(tmp_path: Path) -> None:
+    store = ProfileStore(tmp_path / "p.sqlite3")
+    store.write("ana", "shoe", {"A": 1.0}, schema_version=1)
+    store.write("ana", "shoe", {"A": 2.0}, schema_version=1)  # committed in the WAL, not yet checkpointed
+    (tmp_path / "c.sqlite3").write_text("stale")  # replaced, not appended to
+    copy = store.copy_to(tmp_path / "c.sqlite3")
+    got = copy.read("ana", "shoe")
+    assert got.payload == {"A": 2.0} and got.revision == 2
+    copy.write("ana", "shoe", {"A": 3.0}, schema_version=1)  # the two stores no longer share anything
+    assert store.read("ana", "shoe").payload == {"A": 2.0} and copy.read("ana", "shoe").payload == {"A": 3.0}

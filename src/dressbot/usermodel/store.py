@@ -595,6 +595,25 @@ class ProfileStore:
                 log.debug("merge %s/%s: every field was changed later by another session", user, namespace)
             return self._store(con, user, namespace, schema_version, payload, revision + 1, won, set())
 
+    def copy_to(self, path: str | Path) -> ProfileStore:
+        """A consistent copy of the whole database at ``path`` (SQLite's online backup, so the WAL's
+        committed pages are included), replacing any file there; returns the copy's store."""
+        dest = Path(path).expanduser()
+        con = self._connect()
+        try:
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            dest.unlink(missing_ok=True)
+            out = sqlite3.connect(str(dest))
+            try:
+                con.backup(out)
+            finally:
+                out.close()
+        except (OSError, sqlite3.Error) as exc:
+            raise ProfileError(f"profile store {self.path}: cannot copy to {dest} ({exc})") from None
+        finally:
+            con.close()
+        return ProfileStore(dest, self.timeout_s)
+
     def delete(self, user: str, namespace: str) -> bool:
         """Delete one profile; returns whether it existed."""
         check_user(user)

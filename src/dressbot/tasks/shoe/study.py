@@ -38,7 +38,7 @@ from dressbot.core.errors import SafetyStop
 from dressbot.core.io import write_json
 from dressbot.core.rng import substream
 from dressbot.experiments.over_studies import distributions, fmt
-from dressbot.experiments.runner import TrialResult, TrialSpec, run_trials, write_table
+from dressbot.experiments.runner import TrialResult, TrialSpec, keep_pools, run_trials, write_table
 from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.participants import (
@@ -375,20 +375,44 @@ def _run_seeds(out: Path, prof: StudyProfile, seeds: Sequence[int], shoes: dict[
     banks: dict[int, dict[int, dict[str, Any]]] = {sd: {} for sd in seeds}
     for r in prep:
         banks[int(r["params"]["study_seed"])][int(r["params"]["participant"]["pid"])] = r["metrics"]
-    specs = []
+    # the elevation extension's trials (cell "2e") adjust their own copy of the calibrated profiles, so the
+    # two calibrations of group 2 never see each other's saved adjustments
+    from dressbot.usermodel.store import ProfileStore
+
+    stores_e = {sd: str(Path(stores[sd]).with_suffix(".elevation.sqlite3")) for sd in seeds}
+    if not (out / "trials.jsonl").exists():  # a resumed run keeps the copies its earlier trials adjusted
+        for sd in seeds:
+            ProfileStore(stores[sd]).copy_to(stores_e[sd])
+    rounds: list[list[TrialSpec]] = []  # rounds[j]: the j-th trial of every participant's sequence
+    order: list[str] = []  # trial ids participant by participant (the records' order)
     for sd in seeds:
         for p in people[sd]:
+            j = 0
             for mod in p.order:
                 modes = ("paper", "elevation") if p.group == 2 and mod == "pointing" else ("paper",)
                 for k in range(prof.trials):
+                    while len(rounds) <= j:
+                        rounds.append([])
                     for mode in modes:
-                        specs.append(TrialSpec(
+                        rounds[j].append(TrialSpec(
                             "shoe.study", mod, int(substream(p.seed, f"{mod}{k}").integers(2**31)),
-                            {"participant": p.to_dict(), "bank": banks[sd][p.pid]["bank"], "store": stores[sd],
+                            {"participant": p.to_dict(), "bank": banks[sd][p.pid]["bank"],
+                             "store": stores_e[sd] if mode == "elevation" else stores[sd],
                              "trial": k, "shoes": shoes, "robot": prof.robot, "calibration": mode,
                              "study_seed": sd}))
-    recs = run_trials(_trial, specs, stream_path=out / "trials.jsonl", n_workers=n_workers, desc="shoe: trials",
-                      progress=progress)
+                        order.append(rounds[j][-1].trial_id)
+                    j += 1
+    # A participant's trials run in their order, one round at a time: a group-2 trial loads the profile
+    # that the participant's earlier trials saved (adjustments carry over, as in the study), so running two
+    # of one participant's trials at once made a record depend on which finished first. Rounds are
+    # parallel over participants; the stream is shared, so a killed run resumes where it stopped.
+    done: dict[str, dict[str, Any]] = {}
+    with keep_pools():  # one set of workers (and their robots) for all rounds
+        for j, round_specs in enumerate(rounds):
+            for r in run_trials(_trial, round_specs, stream_path=out / "trials.jsonl", n_workers=n_workers,
+                                desc=f"shoe: trials {j + 1}/{len(rounds)}", progress=progress):
+                done[r["trial_id"]] = r
+    recs = [done[t] for t in order]
     by_seed: dict[int, list[dict[str, Any]]] = {sd: [] for sd in seeds}
     for r in recs:
         by_seed[int(r["params"]["study_seed"])].append(r)
