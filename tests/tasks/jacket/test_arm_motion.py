@@ -134,3 +134,39 @@ def test_path_distance_is_the_smallest_gap_over_its_poses():
             q0, q1 = rng.uniform(-1.5, 1.5, 7), rng.uniform(-1.5, 1.5, 7)
             per_pose = [uc.arm_distance(arm, q0 + minimum_jerk(s) * (q1 - q0)) for s in np.linspace(0.0, 1.0, 11)]
             assert uc.path_distance(arm, q0, q1) == min(per_pose)
+
+
+# ---------------------------------------------------------------- an arm without a goal holds (fourth session)
+class _Arm:
+    def __init__(self, q):
+        self._q = np.asarray(q, dtype=float)
+        self.limits = type("L", (), {"lower_rad": np.array([-1.5708, -1.0]), "upper_rad": np.array([2.094, 1.0])})()
+
+    def q(self):
+        return self._q.copy()
+
+
+class _Robot:
+    def __init__(self, left, right):
+        self._arms = {"left": _Arm(left), "right": _Arm(right)}
+
+    def arm(self, name):
+        return self._arms[name]
+
+
+def test_an_arm_without_a_goal_holds_inside_its_limits():
+    """MuJoCo's soft limits let an arm rest just beyond one (right_w1 at -1.57087 against -1.5708 after a
+    trial's step 5); step 6 has no right goal, and commanding the read joints back was refused by
+    move_joints (InputError). The hold target is the read joints clipped into the limits."""
+    from dressbot.tasks.jacket.arm_motion import StepGoals, hold_pose, plan_step_motion
+    from dressbot.tasks.jacket.plan import PlanStep
+
+    robot = _Robot([0.0, 0.5], [-1.57087, 0.2])
+    np.testing.assert_array_equal(hold_pose(robot, "right"), [-1.5708, 0.2])
+    np.testing.assert_array_equal(hold_pose(robot, "left"), [0.0, 0.5])  # inside: unchanged
+    goals = StepGoals({"left": np.array([0.3, 0.4])}, ())
+    motion = plan_step_motion(robot, None, PlanStep(6, np.zeros(3), None), goals, lambda ql, qr: 1.0, 0.12, None)
+    lim = robot.arm("right").limits
+    assert np.all(motion.goals["right"] >= lim.lower_rad) and np.all(motion.goals["right"] <= lim.upper_rad)
+    np.testing.assert_allclose(motion.goals["right"], [-1.5708, 0.2], atol=0)
+    np.testing.assert_array_equal(motion.goals["left"], [0.3, 0.4])

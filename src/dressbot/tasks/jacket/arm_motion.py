@@ -311,6 +311,18 @@ def plan_via(robot: Robot, arm: str, q_cur: F64, q_goal: F64, clearance: UserCle
     return best
 
 
+def hold_pose(robot: Robot, arm: str) -> F64:
+    """Joint target (n,) [rad] that holds ``arm`` where it is: its joints, clipped into its limits.
+
+    MuJoCo's joint limits are soft: an arm brought to a limit (IK goals may sit on one) or pulled by the
+    jacket rests up to ~1e-4 rad beyond it (measured: right_w1 at -1.57087 against -1.5708 after step 5),
+    and :meth:`Robot.move_joints` refuses a target outside the limits, so commanding the read joints back
+    ended 10 of 60 quick-bench trials in step 6 with an ``InputError`` (2026-12-22, fourth session).
+    """
+    a = robot.arm(arm)
+    return np.clip(a.q(), a.limits.lower_rad, a.limits.upper_rad)
+
+
 def plan_step_motion(robot: Robot, plan: JacketPlan, step: PlanStep, goals: StepGoals, distance: ArmDistance,
                      margin_m: float, config: IKConfig, clearance: UserClearance | None = None) -> StepMotion:
     """Order the moves of ``step`` so that the arms keep ``margin_m``; move the left goal away if needed.
@@ -323,8 +335,8 @@ def plan_step_motion(robot: Robot, plan: JacketPlan, step: PlanStep, goals: Step
         SafetyStop: no motion keeps the margin (reason ``min_arm_distance``).
     """
     q_cur = {n: robot.arm(n).q() for n in ("left", "right")}
-    ql = goals.q_rad.get("left", q_cur["left"])
-    qr = goals.q_rad.get("right", q_cur["right"])
+    ql = goals.q_rad.get("left", hold_pose(robot, "left"))
+    qr = goals.q_rad.get("right", hold_pose(robot, "right"))
     schedule, d_path = safe_schedule(distance, q_cur, ql, qr, margin_m)
     rejected: list[float] = []
     while schedule is None and step.left is not None and len(rejected) < LEFT_ADJUST_TRIES:
@@ -344,8 +356,8 @@ def plan_step_motion(robot: Robot, plan: JacketPlan, step: PlanStep, goals: Step
     gap = float("inf")
     if clearance is not None:
         for name in ("left", "right"):
-            if np.allclose(final[name], q_cur[name]):
-                continue
+            if name not in goals.q_rad or np.allclose(final[name], q_cur[name]):
+                continue  # an arm without a goal in this step holds where it is
             final[name] = lift_off_skin(robot, name, final[name], clearance, config)
             arm_vias, g = plan_via(robot, name, q_cur[name], final[name], clearance, config)
             gap = min(gap, g)
