@@ -57,6 +57,25 @@ def pinch_mjcf(arms: Sequence[str], vertex_bodies: Sequence[str]) -> tuple[str, 
     return grips, eq
 
 
+def cloth_scene_mjcf(model: str, timestep_s: float, gravity_z_m_s2: float, impratio: float,
+                     bodies: Sequence[str], equalities: Sequence[str]) -> str:
+    """The MJCF document of a cloth scene: ``bodies`` (geoms, grippers, flexes) in the worldbody and
+    ``equalities`` (seams, pinches), stepped with the implicit-fast integrator and elliptic friction cones."""
+    body = "\n".join(bodies)
+    eq = "\n".join(equalities)
+    return f"""<mujoco model="{model}">
+  <compiler angle="radian"/>
+  <option timestep="{timestep_s}" integrator="implicitfast" gravity="0 0 {gravity_z_m_s2}" cone="elliptic"
+          impratio="{impratio}"/>
+  <worldbody>
+{body}
+  </worldbody>
+  <equality>
+{eq}
+  </equality>
+</mujoco>"""
+
+
 def mesh_edges(triangles: I64) -> I64:
     """(m, 2) the unique edges (sorted vertex pairs) of a triangle mesh (n, 3)."""
     tri = np.asarray(triangles, dtype=np.int64)
@@ -243,4 +262,4 @@ class PinchedCloth:
         return self.sim_s / self.wall_s if self.wall_s > 0 else float("inf")
 
 
-__all__ = ["CHECK_EVERY", "Gripper", "PinchedCloth", "mesh_edges", "pinch_mjcf"]
+__all__ = ["CHECK_EVERY", "Gripper", "PinchedCloth", "cloth_scene_mjcf", "mesh_edges", "pinch_mjcf"]

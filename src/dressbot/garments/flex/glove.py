@@ -52,7 +52,7 @@ from numpy.typing import NDArray
 
 from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
-from dressbot.garments.flex.coupling import PinchedCloth, mesh_edges, pinch_mjcf
+from dressbot.garments.flex.coupling import PinchedCloth, cloth_scene_mjcf, mesh_edges, pinch_mjcf
 from dressbot.garments.flex.tube import FlexMaterial, FlexTube, _winds_around_axis, body_contacts
 from dressbot.garments.glove import N_FINGERS, GloveModel
 from dressbot.garments.glove_coupling import FingerEntry
@@ -313,19 +313,7 @@ class FlexGloveCoupling(PinchedCloth):
                 eq.append(f'    <connect body1="{part.name}_{k - part.vert0}" body2="palm_{j}" anchor="0 0 0" '
                           f'solref="{SEAM_TIMECONST_S} 1"/>')
         eq.append(pinches)
-        xml = f"""<mujoco model="flex_glove">
-  <compiler angle="radian"/>
-  <option timestep="{spec.timestep_s}" integrator="implicitfast" gravity="0 0 0" cone="elliptic"
-          impratio="{mat.impratio}"/>
-  <worldbody>
-{geoms}
-{grips}
-{chr(10).join(flexes)}
-  </worldbody>
-  <equality>
-{chr(10).join(eq)}
-  </equality>
-</mujoco>"""
+        xml = cloth_scene_mjcf("flex_glove", spec.timestep_s, 0.0, mat.impratio, [geoms, grips, *flexes], eq)
         return xml, parts
 
     # ------------------------------------------------------------------ PinchedCloth

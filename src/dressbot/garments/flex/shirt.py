@@ -52,7 +52,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule
-from dressbot.garments.flex.coupling import Gripper, PinchedCloth, mesh_edges, pinch_mjcf
+from dressbot.garments.flex.coupling import Gripper, PinchedCloth, cloth_scene_mjcf, mesh_edges, pinch_mjcf
 from dressbot.garments.flex.sleeve import GRAVITY_M_S2, JERSEY, FlexSleeve, _frame, chain_depth
 from dressbot.garments.flex.tube import FlexMaterial, _winds_around_axis
 from dressbot.garments.tshirt import Armhole, ArmholeState, TShirtParams, body_tension, ring_frame
@@ -167,19 +167,8 @@ class ShirtCloth(PinchedCloth):
             f'size="{c.radius_m:.6g}" friction="{material.friction:.6g} 0.005 0.0001" rgba="0.85 0.65 0.55 1"/>'
             for a in arms for c in chains[a])
         grips, pinches = pinch_mjcf(arms, [f"sleeve_{a}_{k}" for a in arms for k in range(n_v)])
-        xml = f"""<mujoco model="flex_tshirt">
-  <compiler angle="radian"/>
-  <option timestep="{spec.timestep_s}" integrator="implicitfast" gravity="0 0 {-GRAVITY_M_S2}" cone="elliptic"
-          impratio="{material.impratio}"/>
-  <worldbody>
-{geoms}
-{grips}
-{chr(10).join(flexes)}
-  </worldbody>
-  <equality>
-{pinches}
-  </equality>
-</mujoco>"""
+        xml = cloth_scene_mjcf("flex_tshirt", spec.timestep_s, -GRAVITY_M_S2, material.impratio,
+                               [geoms, grips, *flexes], [pinches])
         edges = np.concatenate([mesh_edges(tri) + self.vert0[a] for a in arms])
         super().__init__(xml, arms, edges, "flex T-shirt", p_world_frame, R_world_frame)
 
