@@ -3,14 +3,14 @@ end of word -> event latency, and end of a spoken "stop" -> zero commanded veloc
 (target <= 400 ms).
 
 1. *Recogniser* and *listener*: each grammar sentence is spoken in three voices inside room noise and
-   streamed through ``hri.listener.Listener`` in 20 ms blocks. Recognition latency = the recogniser's
+   streamed through ``hri.listener.Listener`` in 10 ms blocks. Recognition latency = the recogniser's
    computing time per utterance: CPU time of the recognising thread (``recognizer_cpu_*``, what the
    < 300 ms target is read against on a shared machine) and wall clock (``recognizer_compute_*``,
    which grows with the machine's load); listener latency = end of the spoken word -> event: the
    VAD's hangover (stream time; the audio after the word must have arrived before the utterance can
-   close) plus the recogniser's computing time plus at most one fed block (20 ms).
+   close) plus the recogniser's computing time plus at most one fed block (10 ms).
 2. *Stop*: the whole live path in real time, as ``shoe assist --voice`` runs it on a microphone: a
-   recorded "stop" in room noise is delivered in 20 ms blocks at the pace of its recording
+   recorded "stop" in room noise is delivered in 10 ms blocks at the pace of its recording
    (``hri.audio.RealTimeBlocks``, in place of the microphone) to the listener thread of
    ``tasks.shoe.dialogue.LiveCommands``; the session (kinematic WAM, 100 Hz control, paced to the wall
    clock) runs a pick started by "yes"; the stream starts with the pick's first control period, and
@@ -43,7 +43,7 @@ import numpy as np
 from dressbot.hri.audio import Audio, to_int16
 
 VOICES = ("en-us", "en-gb", "en-us+f3")
-BLOCK = 320  # 20 ms at 16 kHz
+BLOCK = 160  # 10 ms at 16 kHz: one VAD frame (hri.audio.MicrophoneStream's block; 20 ms before the fifth session)
 
 
 class _Recorded:
@@ -53,12 +53,20 @@ class _Recorded:
         self.rec = rec
         self.audio: list[Audio] = []
         self.cpu_s: list[float] = []
+        self.wall_s: list[float] = []
+        self.results: list[object] = []
+        self.listener = None  # set: the stream time at which the VAD closed each utterance is kept
+        self.closed_s: list[float] = []
 
     def recognize(self, audio: Audio):  # type: ignore[no-untyped-def]
         self.audio.append(audio)
-        t = time.thread_time()
+        if self.listener is not None:
+            self.closed_s.append(self.listener.time_s)
+        t, w = time.thread_time(), time.perf_counter()
         r = self.rec.recognize(audio)
         self.cpu_s.append(time.thread_time() - t)
+        self.wall_s.append(time.perf_counter() - w)
+        self.results.append(r)
         return r
 
 
@@ -122,11 +130,15 @@ def bench_listener() -> dict[str, float]:
     }
 
 
-def bench_stop(runs: int) -> dict[str, float]:
-    """End of a spoken "stop" -> zero commanded velocity, live path in real time (module docstring)."""
+def bench_stop(runs: int, vad=None, block: int = BLOCK, prefix: str = "stop") -> dict[str, float]:  # type: ignore[no-untyped-def]
+    """End of a spoken "stop" -> zero commanded velocity, live path in real time (module docstring).
+
+    ``vad`` (a ``VadConfig``; None: the default) and ``block`` [samples] select the chain (``--before``:
+    the fourth session's 150 ms hangover and 20 ms blocks); result keys start with ``prefix``.
+    """
     from dressbot.hri.audio import RealTimeBlocks
     from dressbot.hri.grammar import parse_text
-    from dressbot.hri.listener import Listener
+    from dressbot.hri.listener import Listener, VadConfig
     from dressbot.hri.speech import SpeechRecognizer
     from dressbot.hri.tts import synthesize
     from dressbot.tasks.shoe.backends import KinematicShoeBackend
@@ -134,11 +146,13 @@ def bench_stop(runs: int) -> dict[str, float]:
     from dressbot.tasks.shoe.dialogue import LiveCommands
     from dressbot.tasks.shoe.session import AssistantSession
 
+    vad = vad or VadConfig()
     rec = SpeechRecognizer()
     cfg = AssistConfig()
     rng = np.random.default_rng(1)
     words = {v: synthesize("stop", voice=v).samples.astype(np.float64) for v in VOICES}
     e2e, heard_to_halt, ref, missed, at_rest, not_heard = [], [], [], 0, 0, 0
+    close_s, stop_cpu_s, stop_wall_s = [], [], []  # the chain's parts, per measured run
     for k in range(runs):
         voice = VOICES[k % len(VOICES)]
         x = words[voice]
@@ -162,7 +176,7 @@ def bench_stop(runs: int) -> dict[str, float]:
                 halts.append(time.perf_counter())
 
         arm.halt = halt  # type: ignore[method-assign]
-        stream = RealTimeBlocks(y, 16000, block_s=BLOCK / 16000.0)
+        stream = RealTimeBlocks(y, 16000, block_s=block / 16000.0)
         moving = threading.Event()  # the stream starts with the pick's first control period
         orig_step = backend.robot.step
 
@@ -175,7 +189,10 @@ def bench_stop(runs: int) -> dict[str, float]:
             return stream.read_block()
 
         backend.robot.step = step  # type: ignore[method-assign]
-        session.commands = src = LiveCommands(Listener(rec), read)
+        recorded = _Recorded(rec)
+        lis = Listener(recorded, config=vad)  # type: ignore[arg-type]
+        recorded.listener = lis  # type: ignore[assignment]
+        session.commands = src = LiveCommands(lis, read)
         session.handle_command(parse_text("yes"), heard="yes")  # the pick, paced to the wall clock
         src.close()
         t_word_end = (stream.t0_wall_s or 0.0) + word_end_s
@@ -192,22 +209,32 @@ def bench_stop(runs: int) -> dict[str, float]:
             continue
         e2e.append(after[0] - t_word_end)
         heard_to_halt.append(session.log.stop_latencies_s[0])
+        i_stop = next(i for i, r in enumerate(recorded.results)
+                      if r.accepted and r.tag == "stop")  # type: ignore[attr-defined]
+        close_s.append(recorded.closed_s[i_stop] - word_end_s)
+        stop_cpu_s.append(recorded.cpu_s[i_stop])
+        stop_wall_s.append(recorded.wall_s[i_stop])
         # reference: the grammar search alone on what the listener handed over (pre-roll, word, hangover)
-        utt = y[max(0, i0 - 3200):int(word_end_s * 16000) + 2400]
+        utt = y[max(0, i0 - 3200):int((word_end_s + vad.hangover_s) * 16000)]
         t = time.perf_counter()
         rec.best_sentence(Audio(to_int16(utt), 16000))
         ref.append(time.perf_counter() - t)
     if not e2e:
-        return {"stop_runs": runs, "stop_missed": missed, "stop_heard_at_rest": at_rest,
-                "stop_not_recognised": not_heard}
+        return {f"{prefix}_runs": runs, f"{prefix}_missed": missed, f"{prefix}_heard_at_rest": at_rest,
+                f"{prefix}_not_recognised": not_heard}
     return {
-        "stop_to_zero_velocity_ms_median": 1e3 * statistics.median(e2e),
-        "stop_to_zero_velocity_ms_max": 1e3 * max(e2e),
-        "stop_vs_400ms_target": statistics.median(e2e) / 0.400,
-        "stop_vs_grammar_decode": statistics.median(e2e) / statistics.median(ref),
-        "stop_heard_to_halt_ms_median": 1e3 * statistics.median(heard_to_halt),
-        "stop_runs": runs, "stop_missed": missed, "stop_heard_at_rest": at_rest,
-        "stop_not_recognised": not_heard,
+        f"{prefix}_to_zero_velocity_ms_median": 1e3 * statistics.median(e2e),
+        f"{prefix}_to_zero_velocity_ms_max": 1e3 * max(e2e),
+        f"{prefix}_vs_400ms_target": statistics.median(e2e) / 0.400,
+        f"{prefix}_vs_grammar_decode": statistics.median(e2e) / statistics.median(ref),
+        f"{prefix}_heard_to_halt_ms_median": 1e3 * statistics.median(heard_to_halt),
+        # the chain: end of the word -> the VAD closes the utterance (stream time: its end-of-speech
+        # frame + the hangover), then the recognition (CPU of the listening thread, and wall clock)
+        f"{prefix}_word_end_to_vad_close_ms_median": 1e3 * statistics.median(close_s),
+        f"{prefix}_recognizer_cpu_ms_median": 1e3 * statistics.median(stop_cpu_s),
+        f"{prefix}_recognizer_wall_ms_median": 1e3 * statistics.median(stop_wall_s),
+        f"{prefix}_runs": runs, f"{prefix}_missed": missed, f"{prefix}_heard_at_rest": at_rest,
+        f"{prefix}_not_recognised": not_heard,
     }
 
 
@@ -216,11 +243,18 @@ def main() -> int:
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--stop-runs", type=int, default=15, help="real-time stop runs (about 3 s each)")
     ap.add_argument("--stop-only", action="store_true", help="only the real-time stop runs")
+    ap.add_argument("--before", action="store_true",
+                    help="also the stop runs with the fourth session's chain (150 ms hangover, 20 ms blocks)")
     args = ap.parse_args()
     res: dict[str, object] = {"cpus": os.cpu_count(), "load_1min_before": os.getloadavg()[0]}
     if not args.stop_only:
         res |= bench_listener()
     res |= {**bench_stop(args.stop_runs), "load_1min_after": os.getloadavg()[0]}
+    if args.before:
+        from dressbot.hri.listener import VadConfig
+
+        res |= {**bench_stop(args.stop_runs, VadConfig(hangover_s=0.150), 320, prefix="before_stop"),
+                "load_1min_after_before": os.getloadavg()[0]}
     if args.json:
         print(json.dumps(res, indent=1))
     else:

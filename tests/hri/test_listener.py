@@ -115,3 +115,45 @@ def test_listening_thread_delivers_events(recognizer) -> None:  # type: ignore[n
     th.join(timeout=30)
     assert not th.is_alive()
     assert [e.tag for e in got] == ["abort"]
+
+
+class _CountingRecognizer:
+    """Stands in for the recogniser: counts the utterances the VAD closed (no decoding)."""
+
+    def __init__(self) -> None:
+        self.durations_s: list[float] = []
+
+    def recognize(self, audio):  # type: ignore[no-untyped-def]
+        from dressbot.hri.speech import Recognition
+
+        self.durations_s.append(audio.duration_s)
+        return Recognition("", None, False, "no_speech", float("nan"), audio.duration_s)
+
+
+@needs_espeak
+@pytest.mark.parametrize("text", ["calibrate pointing", "take the yellow shoe", "abort", "yes", "move forward"])
+def test_hangover_keeps_a_slow_sentence_in_one_utterance(text: str) -> None:
+    # the slowest tuning speaker (en-us+f2, 140 words/min) has the longest pauses inside a sentence (up
+    # to 70-80 ms, listener docstring); the default hangover must not cut any of these sentences in two
+    x = synthesize(text, voice="en-us+f2", rate_wpm=140, pitch=60).samples.astype(np.float64)
+    rng = np.random.default_rng(3)
+    y = np.concatenate([rng.normal(0, 30, 8000), x + rng.normal(0, 30, len(x)), rng.normal(0, 30, 8000)])
+    counting = _CountingRecognizer()
+    _feed_blocks(Listener(counting), y, 160)  # type: ignore[arg-type]
+    assert len(counting.durations_s) == 1
+
+
+@needs_espeak
+def test_a_hangover_shorter_than_the_pause_cuts_the_sentence() -> None:
+    # the counter-check of the test above: the VAD does see the pause before the final "t" of "abort" as
+    # non-speech, so a 50 ms hangover closes the utterance there (the "t" alone is too short to start
+    # another one) and the audio handed over ends earlier than with the default hangover
+    x = synthesize("abort", voice="en-us+f2", rate_wpm=140, pitch=60).samples.astype(np.float64)
+    rng = np.random.default_rng(3)
+    y = np.concatenate([rng.normal(0, 30, 8000), x + rng.normal(0, 30, len(x)), rng.normal(0, 30, 8000)])
+    spans = []
+    for hangover_s in (VadConfig().hangover_s, 0.050):
+        counting = _CountingRecognizer()
+        _feed_blocks(Listener(counting, config=VadConfig(hangover_s=hangover_s)), y, 160)  # type: ignore[arg-type]
+        spans.append(counting.durations_s[0] - hangover_s)  # pre-roll + speech up to its last speech frame
+    assert spans[1] < spans[0] - 0.05

@@ -15,6 +15,10 @@ from dressbot.core.errors import InputError
 
 #: sample rate of the recogniser's acoustic model [Hz]
 RECOGNIZER_RATE_HZ = 16000
+#: WAV sample rates accepted [Hz] (our choice: below 1 kHz is no speech recording, and a header rate far
+#: outside audio rates is a corrupt file; resampling from it could also need unbounded memory)
+MIN_WAV_RATE_HZ = 1000
+MAX_WAV_RATE_HZ = 384000
 
 
 @dataclass(frozen=True)
@@ -41,9 +45,12 @@ def _decode_wav(data: bytes, name: str) -> tuple[NDArray[np.float64], int]:
             n_ch, width, rate = w.getnchannels(), w.getsampwidth(), w.getframerate()
             raw = w.readframes(w.getnframes())
     except (wave.Error, EOFError) as exc:
-        raise InputError(f"{name}: not a PCM WAV file ({exc})", hint="convert it: sox in.ext -b 16 out.wav") from None
-    if n_ch < 1 or rate <= 0:
-        raise InputError(f"{name}: invalid WAV header ({n_ch} channels, {rate} Hz)")
+        why = str(exc) or "file ends inside the header"
+        raise InputError(f"{name}: not a PCM WAV file ({why})", hint="convert it: sox in.ext -b 16 out.wav") from None
+    if n_ch < 1:
+        raise InputError(f"{name}: invalid WAV header: channels = {n_ch} (must be >= 1)")
+    if not MIN_WAV_RATE_HZ <= rate <= MAX_WAV_RATE_HZ:
+        raise InputError(f"{name}: invalid WAV header: rate = {rate} Hz (valid {MIN_WAV_RATE_HZ}-{MAX_WAV_RATE_HZ} Hz)")
     # espeak-ng --stdout writes a streaming header whose frame count may be wrong: trust the bytes
     usable = len(raw) - len(raw) % (n_ch * width)
     raw = raw[:usable]
@@ -60,6 +67,8 @@ def _decode_wav(data: bytes, name: str) -> tuple[NDArray[np.float64], int]:
         x = np.frombuffer(raw, dtype="<i4").astype(np.float64) / 65536.0
     else:
         raise InputError(f"{name}: unsupported sample width {width} bytes")
+    if x.size == 0:
+        raise InputError(f"{name}: WAV file has no samples (data chunk of {len(raw)} bytes)")
     x = x.reshape(-1, n_ch).mean(axis=1)
     return x, rate
 
@@ -124,7 +133,9 @@ class MicrophoneStream:
     """16 kHz mono int16 blocks from the default microphone, through sox's ``rec`` writing raw PCM.
 
     Args:
-        block_s: length of one block [s] (the listener takes any size; 20 ms keeps the added latency small).
+        block_s: length of one block [s] (the listener takes any size; 10 ms, one VAD frame: a frame is
+            analysed once its block has arrived, so a longer block delays every frame but its last, and
+            the end of speech, by up to a block minus a frame; 20 ms before the fifth session).
         rate_hz: capture rate [Hz].
         source: sox input instead of the default device (e.g. a WAV file, or ``-t alsa hw:1``), as sox
             arguments; None: the default microphone.
@@ -133,7 +144,7 @@ class MicrophoneStream:
         DressbotError: sox is not installed.
     """
 
-    def __init__(self, block_s: float = 0.020, rate_hz: int = RECOGNIZER_RATE_HZ,
+    def __init__(self, block_s: float = 0.010, rate_hz: int = RECOGNIZER_RATE_HZ,
                  source: list[str] | None = None) -> None:
         import shutil
         import subprocess
@@ -190,7 +201,7 @@ class RealTimeBlocks:
         block_s: block length [s].
     """
 
-    def __init__(self, samples: NDArray[np.generic], rate_hz: int = RECOGNIZER_RATE_HZ, block_s: float = 0.020) -> None:
+    def __init__(self, samples: NDArray[np.generic], rate_hz: int = RECOGNIZER_RATE_HZ, block_s: float = 0.010) -> None:
         import time
 
         self._x = np.asarray(samples, dtype=np.float64).reshape(-1)

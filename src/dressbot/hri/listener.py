@@ -17,13 +17,18 @@ VAD (our choice; classical energy + zero-crossing-rate detector, e.g. Rabiner & 
 - a frame is *speech* when ``E > N + 9 dB`` (voiced sounds), or when ``E > N + 4 dB`` and its
   zero-crossing rate is above 0.25 crossings/sample (unvoiced fricatives such as the "s" of "stop",
   whose energy is low but whose ZCR is high); frames below -65 dBFS are never speech;
-- an utterance starts after 3 consecutive speech frames (30 ms) and ends after 150 ms without speech
-  (the hangover: espeak-ng's pauses between the words of a command are shorter); its audio is sent to
-  the recogniser with 200 ms of the stream before the onset and the hangover after the last speech
-  frame, so the recogniser sees silence on both sides. An utterance longer than 6 s is cut there.
+- an utterance starts after 3 consecutive speech frames (30 ms) and ends after 120 ms without speech
+  (the hangover). End-pointing needs one: the closure of a stop consonant and the pause between two
+  words are non-speech frames inside a sentence, and an utterance closed there is cut in two. Measured
+  on the evaluation set's tuning part (8 espeak-ng speakers x 39 sentences x clean/30/15 dB, each in
+  room noise of 4 seeds, 3,744 streams through this VAD; fifth session, docs/shoe.md): the longest
+  non-speech run inside a sentence is 80 ms ("yes", en-us+f2 at 140 words/min; 70 ms in "abort");
+  120 ms is that plus half of it as margin (was 150 ms, which every "stop" waits for). Its audio is
+  sent to the recogniser with 200 ms of the stream before the onset and the hangover after the last
+  speech frame, so the recogniser sees silence on both sides. An utterance longer than 6 s is cut there.
 
 The *end time* of an event is the end of its last speech frame (the end of the word, up to one frame);
-the event becomes available 150 ms later (the hangover) plus the recogniser's computing time.
+the event becomes available 120 ms later (the hangover) plus the recogniser's computing time.
 """
 
 from __future__ import annotations
@@ -68,7 +73,7 @@ class VadConfig:
     initial_floor_dbfs: float = -60.0
     floor_rise_tau_s: float = 0.5
     onset_frames: int = 3
-    hangover_s: float = 0.150
+    hangover_s: float = 0.120
     preroll_s: float = 0.200
     max_utterance_s: float = 6.0
 
