@@ -225,3 +225,30 @@ def test_threshold_fit_and_rates_on_records() -> None:
     assert r["accepted_right"] == pytest.approx(2 / 3) and r["wrong_tag"] == 0 and r["rejected_near"] == 1.0
     lenient = rates(tuning, RecognizerConfig(word_max_gap=tuple(thr.items()), gap_offset=10.0))
     assert lenient["wrong_motion"] == 1 and lenient["accepted_as_motion_near_out"] == 1
+
+
+def test_cross_validation_refits_the_word_thresholds_without_the_left_out_speakers() -> None:
+    from dressbot.hri.rejection_roc import accent, cross_validated_rates, fit_word_thresholds, rates
+    from dressbot.hri.speech import RecognizerConfig
+
+    assert accent("en-gb-scotland+m4") == "en-gb-scotland" and accent("en-us") == "en-us"
+
+    def rec(voice: str, gap_up: float, group: str = "in"):  # type: ignore[no-untyped-def]
+        text, expect = ("move up", "up") if group == "in" else ("move it", "reject")
+        return {"text": text, "expect": expect, "group": group, "decoded": "move up", "complete": True,
+                "segment_gaps": [["move", 1.0], ["up", gap_up]], "nbest_margin": 1.0, "snr_db": 30.0,
+                "voice": voice}
+
+    # the accent en-gb's "up" scores a larger gap than en-us's: fitted on everyone it is accepted, but
+    # with its accent left out the thresholds come from en-us alone and reject it
+    tuning = [rec("en-us", 1.0), rec("en-us+f2", 1.2), rec("en-gb+m1", 3.0), rec("en-gb+f4", 3.1),
+              rec("en-us", 9.0, "near")]
+    cfg = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()), gap_offset=0.0, templates=False)
+    assert rates(tuning, cfg)["accepted_right"] == 1.0
+    by_accent = cross_validated_rates(tuning, cfg, "accent")
+    assert by_accent["accepted_right"] == pytest.approx(2 / 4)  # both en-gb speakers rejected
+    assert by_accent["rejected_near_out"] == 1.0
+    # leaving one speaker out, the other en-gb speaker's gap still sets the threshold: only en-gb+f4 (3.1)
+    # is rejected, by en-gb+m1's 3.0; the en-us speakers and en-gb+m1 are under 3.1
+    by_voice = cross_validated_rates(tuning, cfg, "voice")
+    assert by_voice["accepted_right"] == pytest.approx(3 / 4)

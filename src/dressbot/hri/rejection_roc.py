@@ -16,6 +16,9 @@ Fit (tuning part only, rule fixed before the held-out part was decoded):
 - test 4's thresholds (template veto, rescue and switch margins, rescue excess) and test 5's margins
   (always on): over :data:`TEMPLATE_GRID` x :data:`GUARD_GRID` with the decoder's thresholds above
   (:func:`analyse`);
+- fifth session: the common offset and test 4's thresholds re-chosen over :data:`CV_GAP_OFFSETS` x
+  :data:`TEMPLATE_GRID` by leave-one-accent-out and leave-one-speaker-out cross-validation inside the
+  tuning part (:func:`cross_validated_choice`; rejection no lower than the choice above);
 - :data:`dressbot.hri.speech.SKIP_CONFIRMATION_MIN_CONFIDENCE`: the smallest confidence on a 0.01 grid at
   and above which no out-of-grammar, near-miss or wrong-tag utterance scored.
 
@@ -23,7 +26,8 @@ Scores are kept per utterance (segment gaps, N-best margin, the template distanc
 the gaps of the templates' sentence forced onto the audio when it is not the decoder's path), so the
 decision is re-applied offline with :func:`dressbot.hri.speech.decide` and
 :func:`dressbot.hri.speech.combine` for any thresholds (the ROC sweeps a common offset of all word
-thresholds). Run: ``dressbot hri roc --out out/shoe/rejection_roc.json`` (a few minutes on 2 cores).
+thresholds). Run: ``dressbot hri roc --out out/shoe/rejection_roc.json`` (collection ~10 min, analysis
+~5-10 min on 2 cores).
 """
 
 from __future__ import annotations
@@ -59,6 +63,9 @@ TEMPLATE_GRID: tuple[tuple[float, float, float, float], ...] = tuple(
 #: tuned option): at (0, 0) it still rejects a motion command when the decoder's own path names another
 #: one or the templates prefer another one (None: off, reported for comparison only, never chosen)
 GUARD_GRID: tuple[tuple[float, float], ...] = tuple((n, t) for n in (0.0, 0.07) for t in (0.0, 0.05, 0.1))
+#: common word-threshold offsets [nats/frame] searched with :data:`TEMPLATE_GRID` in the fifth session's
+#: cross-validated stage (:func:`cross_validated_choice`)
+CV_GAP_OFFSETS: tuple[float, ...] = (0.3, 0.5, 0.7)
 
 
 @dataclass(frozen=True)
@@ -267,6 +274,83 @@ def _cv_rates(tuning: list[dict[str, Any]], offset: float, margin: float) -> dic
             "wrong_motion": wrong_motion}
 
 
+def accent(voice: str) -> str:
+    """The espeak-ng language/accent of a speaker's voice (``"en-gb-scotland+m4"`` -> ``"en-gb-scotland"``)."""
+    return voice.split("+", 1)[0]
+
+
+def cross_validated_rates(tuning: list[dict[str, Any]], config: Any, by: str) -> dict[str, Any]:
+    """Rates of ``config`` on the tuning part with each group of speakers left out in turn.
+
+    ``by`` is ``"accent"`` (leave one accent out: 5 folds; the held-out part's speakers have accents the
+    tuning part does not) or ``"voice"`` (leave one speaker out: 8 folds). The word thresholds are refitted
+    on the other folds (:func:`fit_word_thresholds`), every other threshold is ``config``'s; the left-out
+    folds' counts are summed.
+    """
+    key = accent if by == "accent" else (lambda v: v)
+    groups = sorted({key(r["voice"]) for r in tuning})
+    n_in = n_right = n_no = n_rej = wrong = wrong_motion = 0
+    for g in groups:
+        train = [r for r in tuning if key(r["voice"]) != g]
+        test = [r for r in tuning if key(r["voice"]) == g]
+        q = rates(test, replace(config, word_max_gap=tuple(fit_word_thresholds(train).items())))
+        k_in = q["n_in"]
+        k_no = len(test) - k_in
+        n_in += k_in
+        n_no += k_no
+        n_right += round(q["accepted_right"] * k_in) if k_in else 0
+        n_rej += round(q["rejected_near_out"] * k_no) if k_no else 0
+        wrong += q["wrong_tag"]
+        wrong_motion += q["wrong_motion"]
+    return {"accepted_right": n_right / n_in, "rejected_near_out": n_rej / n_no, "wrong_tag": wrong,
+            "wrong_motion": wrong_motion}
+
+
+def cross_validated_choice(tuning: list[dict[str, Any]], reference: Any) -> tuple[Any, list[dict[str, Any]]]:
+    """Fifth session: the word-threshold offset and test 4's thresholds chosen by cross-validation.
+
+    The fourth session's rule chose on the whole tuning part, whose accents the template voices and the
+    word thresholds were fitted to (tuning 93.1 % accepted right, held-out 80.1 %). Here every
+    configuration of :data:`CV_GAP_OFFSETS` x :data:`TEMPLATE_GRID` (test 5's margins as ``reference``'s)
+    is judged on the whole tuning part, leaving one accent out and leaving one speaker out
+    (:func:`cross_validated_rates`). Admissible: no wrong motion command in any of the three, and a
+    rejection of near-miss and out-of-grammar sentences in each at least ``reference``'s (the
+    configuration of the fourth session's rule: rejection is not traded for acceptance). Chosen: the
+    highest leave-one-accent-out acceptance with the right tag; ties: the higher leave-one-accent-out
+    rejection, then the fewer near-miss/out-of-grammar utterances accepted as a motion command on the
+    whole tuning part, then the smaller change from ``reference``. Returns (config, table).
+    """
+    def judge(c: Any) -> dict[str, Any]:
+        full = rates(tuning, c)
+        return {"full": {k: v for k, v in full.items() if k != "wrong_examples"},
+                "accent_out": cross_validated_rates(tuning, c, "accent"),
+                "voice_out": cross_validated_rates(tuning, c, "voice")}
+
+    ref = judge(reference)
+    table = []
+    for offset in CV_GAP_OFFSETS:
+        for veto, mu, excess, switch in TEMPLATE_GRID:
+            c = replace(reference, gap_offset=offset, template_veto_margin=veto, template_min_margin=mu,
+                        template_max_excess=excess, template_switch_margin=switch)
+            j = judge(c)
+            ok = all(j[p]["wrong_motion"] == 0 and j[p]["rejected_near_out"] >= ref[p]["rejected_near_out"] - 1e-12
+                     for p in ("full", "accent_out", "voice_out"))
+            change = sum(a != b for a, b in ((offset, reference.gap_offset), (veto, reference.template_veto_margin),
+                                             (mu, reference.template_min_margin),
+                                             (excess, reference.template_max_excess),
+                                             (switch, reference.template_switch_margin)))
+            table.append({"gap_offset": offset, "veto": veto, "min_margin": mu, "max_excess": excess,
+                          "switch": switch, "admissible": ok, "changed": change, **j})
+    ok_rows = [t for t in table if t["admissible"]]
+    if not ok_rows:
+        return reference, table
+    best = max(ok_rows, key=lambda t: (t["accent_out"]["accepted_right"], t["accent_out"]["rejected_near_out"],
+                                       -t["full"]["accepted_as_motion_near_out"], -t["changed"]))
+    return replace(reference, gap_offset=best["gap_offset"], template_veto_margin=best["veto"],
+                   template_min_margin=best["min_margin"], template_max_excess=best["max_excess"],
+                   template_switch_margin=best["switch"]), table
+
+
 def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict[str, Any]:
     """Fit on the tuning part, report both parts (by SNR), ROC over a common threshold offset.
 
@@ -285,6 +369,9 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     needed for them to be unseen. Test 5 is searched with them (:data:`GUARD_GRID`) and is always on
     (configurations without it are kept in ``template_grid`` for comparison, never chosen); ties then go
     to the wider test 5 margins.
+
+    Fifth session: that choice is the reference of :func:`cross_validated_choice`, which re-chooses the
+    common offset and test 4's thresholds by leaving accents and speakers out of the tuning part.
     """
     from dressbot.hri.speech import RecognizerConfig
 
@@ -325,6 +412,12 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
         template_max_excess=best["max_excess"], template_switch_margin=best["switch"],
         motion_guard=best["guard"] is not None, motion_nbest_margin=best["guard"][0] if best["guard"] else 0.0,
         motion_template_margin=best["guard"][1] if best["guard"] else 0.0)
+    # fifth session: the offset and test 4 re-chosen by cross-validation, rejection no lower than cfg4's
+    cfg4 = cfg
+    cfg, cv_table = cross_validated_choice(tuning, cfg4)
+    cv_rank = sorted((t for t in cv_table if t["admissible"]), reverse=True,
+                     key=lambda t: (t["accent_out"]["accepted_right"], t["accent_out"]["rejected_near_out"],
+                                    -t["full"]["accepted_as_motion_near_out"], -t["changed"]))
     _good_t, bad_t = _bad_confidences(tuning, cfg)
     skip = next((float(c) for c in CONFIDENCE_GRID if not any(b >= c for b in bad_t)), 1.0)
     out: dict[str, Any] = {
@@ -336,10 +429,18 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
         "motion_guard": cfg.motion_guard, "motion_nbest_margin": cfg.motion_nbest_margin,
         "motion_template_margin": cfg.motion_template_margin,
         "max_bad_confidence_tuning": max(bad_t, default=0.0),
+        "fourth_session_rule": {"gap_offset": cfg4.gap_offset, "template_veto_margin": cfg4.template_veto_margin,
+                                "template_min_margin": cfg4.template_min_margin,
+                                "template_max_excess": cfg4.template_max_excess,
+                                "template_switch_margin": cfg4.template_switch_margin,
+                                "cross_validated": {by: cross_validated_rates(tuning, cfg4, by)
+                                                    for by in ("accent", "voice")}},
+        "cross_validated_choice": {"admissible": len(cv_rank), "of": len(cv_table), "best": cv_rank[:20]},
     }
     for name, recs in (("tuning", tuning), ("heldout", heldout)):
         snrs = sorted({r["snr_db"] for r in recs}, reverse=True)
-        part: dict[str, Any] = {"all": rates(recs, cfg), "decoder_only": rates(recs, dec_cfg)}
+        part: dict[str, Any] = {"all": rates(recs, cfg), "decoder_only": rates(recs, dec_cfg),
+                                "fourth_session_rule": rates(recs, cfg4)}
         for snr in snrs:
             part[f"snr_{snr:g}"] = rates([r for r in recs if r["snr_db"] == snr], cfg)
         good, bad = _bad_confidences(recs, cfg)

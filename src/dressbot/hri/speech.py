@@ -107,7 +107,8 @@ WORD_MAX_GAP: dict[str, float] = {
 FILLER_MAX_GAP = 2.5
 #: offset added to every word threshold [nats/frame]: leave-one-speaker-out cross-validation on the
 #: tuning part (``rejection_roc.analyse``: the largest offset whose cross-validated rejection of near-miss
-#: and out-of-grammar sentences stays >= 85 %; 0.4 before the re-run with "yes"/"no")
+#: and out-of-grammar sentences stays >= 85 %; 0.4 before the re-run with "yes"/"no"); the fifth session's
+#: cross-validated choice with test 4 (0.3 / 0.5 / 0.7 searched) kept it
 GAP_OFFSET = 0.3
 #: tags that must clear the N-best margin (test 3): the motion commands, and the answers to a read-back
 #: ("yes" starts the motion read back; "no" cancels it, and a "stop" or "abort" heard as "no" during a
@@ -128,21 +129,26 @@ MIN_NBEST_MARGIN = 0.07
 #: noise floor and test 5: still 1.0, at 0.95 48.5 % / 23 tuning, 40.8 % / 34 held-out).
 SKIP_CONFIRMATION_MIN_CONFIDENCE = 1.0
 
-#: Test 4, template matching (:mod:`dressbot.hri.templates`; fitted on the tuning part by the rule in
-#: ``rejection_roc.analyse`` together with test 5's margins, fourth session 2026-12-22, with the noise-floor
-#: features: tuning 93.1 % accepted right, 86.0 % near+out rejected, 0 wrong motion commands; docs/shoe.md;
-#: third session: veto 0.1, rescue 0.1, switch 0.2). The template margin of a sentence is the DTW distance
-#: of the closest template sentence with another tag minus that sentence's [normalised cepstral distance
-#: per frame]. A command the decoder accepted is vetoed when its margin is below ``-TEMPLATE_VETO_MARGIN``:
-TEMPLATE_VETO_MARGIN = 0.3
+#: Test 4, template matching (:mod:`dressbot.hri.templates`). Fifth session (2026-12-22, docs/shoe.md):
+#: chosen with the common offset :data:`GAP_OFFSET` by cross-validation inside the tuning part
+#: (``rejection_roc.cross_validated_choice``: leave one accent out / one speaker out, word thresholds
+#: refitted on the rest; the highest leave-one-accent-out acceptance whose rejection is no lower than the
+#: fourth session's choice in all three evaluations, no wrong motion command): tuning 92.6 % accepted
+#: right, 86.7 % near+out rejected, 0 wrong motion commands; leave-one-accent-out 91.9 / 87.1 % (the fourth
+#: session's thresholds: 93.1 / 86.0 % on the tuning part, 89.0 / 86.7 % leaving an accent out). Fourth
+#: session: veto 0.3, rescue 0.0, excess 0.0, switch 0.15; third: veto 0.1, rescue 0.1, switch 0.2. The
+#: template margin of a sentence is the DTW distance of the closest template sentence with another tag
+#: minus that sentence's [normalised cepstral distance per frame]. A command the decoder accepted is
+#: vetoed when its margin is below ``-TEMPLATE_VETO_MARGIN``:
+TEMPLATE_VETO_MARGIN = 0.1
 #: a complete sentence the decoder rejected as ambiguous, or as out of grammar by at most
 #: ``TEMPLATE_MAX_EXCESS`` [nats/frame] over its word threshold, is accepted when its margin is at least
 TEMPLATE_MIN_MARGIN = 0.0
-TEMPLATE_MAX_EXCESS = 0.0
+TEMPLATE_MAX_EXCESS = 0.5
 #: when the decoder rejected its path (partial, or a complete sentence that failed) and the closest
 #: template sentence is another one with at least this margin, that sentence is forced onto the audio
 #: (a one-sentence grammar) and accepted if it passes the per-word gap test
-TEMPLATE_SWITCH_MARGIN = 0.15
+TEMPLATE_SWITCH_MARGIN = 0.4
 
 
 #: Test 5, no motion swap (structural; issue 15: no utterance accepted as a *different* motion command).
