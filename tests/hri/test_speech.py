@@ -252,3 +252,29 @@ def test_cross_validation_refits_the_word_thresholds_without_the_left_out_speake
     # is rejected, by en-gb+m1's 3.0; the en-us speakers and en-gb+m1 are under 3.1
     by_voice = cross_validated_rates(tuning, cfg, "voice")
     assert by_voice["accepted_right"] == pytest.approx(3 / 4)
+
+
+def test_cross_validated_choice_never_trades_rejection_for_acceptance() -> None:
+    from dataclasses import replace
+
+    from dressbot.hri.rejection_roc import cross_validated_choice, fit_word_thresholds
+    from dressbot.hri.speech import RecognizerConfig
+
+    def rec(voice: str, gap_up: float, group: str = "in"):  # type: ignore[no-untyped-def]
+        text, expect = ("move up", "up") if group == "in" else ("move it", "reject")
+        return {"text": text, "expect": expect, "group": group, "decoded": "move up", "complete": True,
+                "segment_gaps": [["move", 1.0], ["up", gap_up]], "nbest_margin": 1.0, "snr_db": 30.0,
+                "voice": voice}
+
+    # "up" gaps: en-us 1.0 / 1.0, en-gb 1.4 / 1.45 (so leaving en-gb out its speakers need an offset of
+    # ~0.45 over en-us's 1.0); a near-miss at 2.0 is accepted from an offset of 0.55 over 1.45 on
+    tuning = [rec("en-us", 1.0), rec("en-us+f2", 1.0), rec("en-gb+m1", 1.4), rec("en-gb+f4", 1.45),
+              rec("en-us", 2.0, "near")]
+    ref = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()), gap_offset=0.3, templates=False)
+    cfg, table = cross_validated_choice(tuning, ref)
+    # 0.3 loses en-gb when its accent is left out, 0.7 also accepts the near-miss (rejection below the
+    # reference's): 0.5 is the one admissible gain; test 4's thresholds play no part without templates, so
+    # the fewest changes keep them as they were
+    assert cfg.gap_offset == 0.5
+    assert cfg == replace(ref, gap_offset=0.5)
+    assert not any(t["admissible"] for t in table if t["gap_offset"] == 0.7)
