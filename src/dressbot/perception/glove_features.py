@@ -2,8 +2,11 @@
 
 The paper paints the glove and segments it by colour (§IV-A). Each component has its own paint
 (:data:`PAINT_RGB`); :func:`segment_components` thresholds hue/saturation, deprojects the pixels with the
-depth image, and fits each component's skeleton: its principal axis, with the end points at the 3rd and
-97th percentiles along it, moved from the visible surface to the axis by the component's radius.
+depth image, and fits each component's skeleton: its principal axis, with the end points at the
+:data:`END_PERCENTILE` and ``100 - END_PERCENTILE`` percentiles along it, moved in along the axis by
+the component's radius (a painted capsule's hemispherical end cap reaches one radius beyond the end
+point it is drawn from: the opening's centre, the fingertip) and from the visible surface to the axis
+by the radius.
 
 The image-space tests of §III-C are analytic on the projected hand (known pose, estimated once before
 the task in the paper): a body component projects to a 2-D stadium (its axis segment with the projected
@@ -43,6 +46,10 @@ MIN_VALUE = 0.12
 MIN_PIXELS = 6
 #: painted pixels farther than this from the hand's surface are not the glove (``segment_components``) [m]
 NEAR_MARGIN_M = 0.06
+#: the visible extent of a component along its axis is taken between these percentiles of its points
+#: (robust to a few stray pixels at the silhouette); was 3, which trimmed 2-3 mm of a 6-9 cm glove
+#: finger at each end [%]
+END_PERCENTILE = 1.0
 
 
 @dataclass(frozen=True)
@@ -156,7 +163,14 @@ def _axis_fit(points: F64, radius_m: float, camera_pos: F64) -> tuple[F64, F64]:
     _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
     axis = vt[0]
     t = (points - centre) @ axis
-    lo, hi = np.percentile(t, [3.0, 97.0])
+    lo, hi = np.percentile(t, [END_PERCENTILE, 100.0 - END_PERCENTILE])
+    # the end caps: the extreme visible points lie one radius beyond the capsule's end points (the
+    # opening's centre and the tip); taking them as the ends put every opening ~one radius towards the
+    # wrist, minus the trim (-6 mm median on the dev seeds' first frames; now within +-1 mm)
+    if hi - lo > 2.0 * radius_m:
+        lo, hi = lo + radius_m, hi - radius_m
+    else:  # a short visible stub: its middle
+        lo = hi = 0.5 * (lo + hi)
     e0, e1 = centre + lo * axis, centre + hi * axis
     # surface -> axis: move away from the camera by the radius
     out = []

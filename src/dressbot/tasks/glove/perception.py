@@ -206,8 +206,7 @@ class GlovePerception:
         length = float(np.linalg.norm(e.c2 - e.c1))
         if length < MIN_VISIBLE_FRACTION * self.hand.fingers[finger].length_m:
             return None
-        # the painted proxy is a capsule: its end cap reaches one radius beyond the opening's centre
-        return e.c1 + self.finger_radii_m[finger] * (e.c2 - e.c1) / length
+        return e.c1  # the opening's centre (segment_components takes the capsule's end cap off)
 
     def _hidden(self, p_world: F64, depth: NDArray[np.float32], margin_m: float = 0.02,
                 radius_m: float = 0.02) -> bool:
