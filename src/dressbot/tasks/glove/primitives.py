@@ -38,10 +38,14 @@ from dressbot.tasks.glove.world import DECISION_FORCE_SAMPLES, REACHED_M, GloveW
 
 F64 = NDArray[np.float64]
 FEATURE_NOISE_M = 0.002  # PBVS feature noise of the ground-truth ablation only (depth camera at ~0.6 m) [m]
-#: base-to-tip ends when the perceived opening has passed this far over the target fingertip, within
-#: ENTRY_SEEN_LATERAL_M of its axis, in ENTRY_SEEN_FRAMES consecutive feature frames [m, m, frames]
+#: base-to-tip ends when the opening, seen in the image, has passed this far over the target fingertip,
+#: within ENTRY_SEEN_LATERAL_M of its axis, in ENTRY_SEEN_FRAMES consecutive feature frames [m, m, frames].
+#: The lateral bound is the arithmetic of the tip: a glove finger's opening passes a tip of radius rho only
+#: within r + compliance - rho of its axis (5.3-5.5 mm with the nominal glove sizes and the fitted 4.9 mm
+#: compliance), so an opening seen farther off the axis at the tip slid past beside it (was 10 mm, which
+#: accepted dev seed 2's middle opening arriving 6.5 mm off the axis)
 ENTRY_SEEN_M = 0.003
-ENTRY_SEEN_LATERAL_M = 0.01
+ENTRY_SEEN_LATERAL_M = 0.005
 ENTRY_SEEN_FRAMES = 2
 #: an image feature farther than this from the proprioceptive prediction is rejected (validation gate;
 #: the prediction's error was 5-10 mm median on the first recorded trials) [m]
@@ -330,6 +334,28 @@ def fingertip_grasp_point(world: GloveWorld, c_i2: F64) -> F64:
     return p - below * y if below > BELOW_PLANE_M else p
 
 
+def _over_tip(target: Any, xi: F64) -> tuple[float, float]:
+    """How far the opening centre ``xi`` (3,) [m] is past the target fingertip onto the finger, and how far
+    off its axis [m, m]."""
+    over = float((xi - target.tip_array) @ target.axis)
+    return over, float(np.linalg.norm((xi - target.tip_array) - over * target.axis))
+
+
+def _look_at_opening(world: GloveWorld, finger: int, target: Any) -> bool:
+    """The reckoned opening is over the tip but no frame has shown it: the right gripper (which hides it
+    from the torso camera while it holds the glove fingertip) lets go and parks, the left keeps the glove's
+    base, and a new frame is taken. Whether the image shows the opening over the tip
+    (:data:`ENTRY_SEEN_M`, :data:`ENTRY_SEEN_LATERAL_M`); a frame without it is not an entry."""
+    world.open_gripper("right")
+    world.hold(world.cfg.control.grasp_time_s)
+    world.move_free({"right": world.park["right"]})
+    xi = world.perception.opening_feature(finger)
+    if xi is None:
+        return False
+    over, lateral = _over_tip(target, xi)
+    return over >= ENTRY_SEEN_M and lateral <= ENTRY_SEEN_LATERAL_M
+
+
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
     """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
@@ -338,13 +364,16 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     The visual feature ``xi`` is the held glove finger's opening segmented in a rendered frame at
     ``feature_rate_hz`` (held between frames). The right arm, holding the glove fingertip above the
     hand, often hides the opening from the torso camera; a frame that does not show it falls back
-    (counted), and so does a segmentation farther than :data:`FEATURE_GATE_M` from it, to the
-    proprioceptive estimate :func:`opening_from_grasps` (the glove finger taut between
-    the two grasps under eq. (4)'s antagonistic tension, the fabric length perceived when the grasps
-    closed). The primitive ends when the estimated opening has passed over the target fingertip
-    (:data:`ENTRY_SEEN_M`) in :data:`ENTRY_SEEN_FRAMES` feature frames, a gripper no longer holds
-    fabric, or on the timeout. What truly happened (the world's fingertip entries) goes into the
-    outcome's ``true_ok`` / ``true_reason`` for scoring only.
+    (counted), and so does a segmentation farther than :data:`FEATURE_GATE_M` from it, to dead
+    reckoning: the last image estimate moved by the change of the proprioceptive estimate
+    :func:`opening_from_grasps` since that frame (the glove finger taut between the two grasps under
+    eq. (4)'s antagonistic tension, the fabric length perceived when the grasps closed). The primitive
+    ends when the opening *seen in the image* has passed over the target fingertip (:data:`ENTRY_SEEN_M`,
+    within :data:`ENTRY_SEEN_LATERAL_M` of its axis) in :data:`ENTRY_SEEN_FRAMES` feature frames; when
+    only the reckoned estimate says so, the right arm lets go and moves out of the camera's view and a
+    new frame decides (:func:`_look_at_opening`); or when a gripper no longer holds fabric, or on the
+    timeout. What truly happened (the world's fingertip entries) goes into the outcome's ``true_ok`` /
+    ``true_reason`` for scoring only.
     """
     c = world.cfg.control
     t0 = world.t
@@ -369,11 +398,20 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     target = world.hand.fingers[finger]
     perception = world.perception
     period = max(1, int(round(c.rate_hz / c.feature_rate_hz)))
-    xi, from_image = np.asarray(c_i1, dtype=float).copy(), True
     # the fabric between the fingertip grasp and the opening, as perceived when the grasps closed
     down = FINGERTIP_GRASP_HEIGHT_M * world.hand.R[:, 1]  # the held fabric lies this far below the grasp point
-    length_m = float(np.linalg.norm(world.tip("right") - down - xi))
-    seen_over = 0
+    xi_seen = np.asarray(c_i1, dtype=float).copy()  # the last image estimate (the decision's frame)
+    length_m = float(np.linalg.norm(world.tip("right") - down - xi_seen))
+
+    def from_grasps() -> F64:
+        return opening_from_grasps(world.tip("left"), world.tip("right") - down, length_m)
+
+    # dead reckoning while the opening is hidden: the last image estimate moved with the grasps since it
+    # was taken (it keeps the offset from the grasp line the image showed; the grasp line alone put the
+    # opening where eq. (4) steered it, onto the finger axis)
+    pred_at_seen = from_grasps()
+    xi, from_image = xi_seen.copy(), True
+    seen_over = reckoned_over = 0
     reason, ok = "timeout", False
     k = 0
     while world.t - t0 < c.primitive_timeout_s:
@@ -382,25 +420,34 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
             break
         if k % period == 0:
             new = perception.opening_feature(finger)
-            predicted = opening_from_grasps(world.tip("left"), world.tip("right") - down, length_m)
+            predicted = from_grasps()
+            reckoned = xi_seen + (predicted - pred_at_seen)
             if new is not None and world.cfg.perception == "ground_truth":
                 new = new + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
-            elif new is not None and float(np.linalg.norm(new - predicted)) > FEATURE_GATE_M:
+            elif new is not None and float(np.linalg.norm(new - reckoned)) > FEATURE_GATE_M:
                 new = None  # not the held opening (the thumb's red paint matches Baxter's links)
             from_image = new is not None
             if new is None:
                 perception.fallbacks["feature_from_grasps"] += 1
-                xi = predicted
+                xi = reckoned
             else:
-                xi = new
-            over = float((xi - target.tip_array) @ target.axis)
-            lateral = float(np.linalg.norm((xi - target.tip_array) - over * target.axis))
-            seen_over = seen_over + 1 if (over >= ENTRY_SEEN_M and lateral <= ENTRY_SEEN_LATERAL_M) else 0
+                xi = xi_seen = new
+                pred_at_seen = predicted
+            over, lateral = _over_tip(target, xi)
+            entered = over >= ENTRY_SEEN_M and lateral <= ENTRY_SEEN_LATERAL_M
+            # only the image says that the opening is over the tip; the reckoned estimate only asks to look
+            seen_over = seen_over + 1 if (entered and from_image) else 0
+            reckoned_over = reckoned_over + 1 if (entered and not from_image) else 0
             if seen_over >= ENTRY_SEEN_FRAMES:
                 reason, ok = "opening perceived over its fingertip", True
                 break
-        elif not from_image:  # between frames the proprioceptive estimate follows the grasps
-            xi = opening_from_grasps(world.tip("left"), world.tip("right") - down, length_m)
+            if reckoned_over >= ENTRY_SEEN_FRAMES:
+                ok = _look_at_opening(world, finger, target)
+                reason = ("opening seen over its fingertip (right arm moved out of view)" if ok
+                          else "opening not seen over its fingertip (right arm moved out of view)")
+                break
+        elif not from_image:  # between frames the reckoned estimate follows the grasps
+            xi = xi_seen + (from_grasps() - pred_at_seen)
         k += 1
         while idx < len(wps) - 1 and np.linalg.norm(wps[idx] - xi) < c.waypoint_tol_m:
             idx += 1
