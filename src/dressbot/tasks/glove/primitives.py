@@ -62,6 +62,10 @@ FINGERTIP_GRASP_HEIGHT_M = 0.015
 #: plane (the finger radius, <= 10 mm): it lies on the thumb (24-47 mm palmar of the plane) or hangs free,
 #: and its grasp comes down to FINGERTIP_GRASP_HEIGHT_M above the perceived tip itself [m]
 BELOW_PLANE_M = 0.01
+#: a side-approached fingertip grasp keeps this far from the hand's capsules (the closed jaws' half
+#: width and a margin; our choice), moving out along its approach by at most MAX_CLEARING_SHIFT_M [m]
+HAND_CLEARANCE_M = 0.015
+MAX_CLEARING_SHIFT_M = 0.025
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
 BACKTRACK_SETTLE_S = 1.0
 
@@ -348,12 +352,42 @@ def _look_at_opening(world: GloveWorld, finger: int, target: Any) -> bool:
     (:data:`ENTRY_SEEN_M`, :data:`ENTRY_SEEN_LATERAL_M`); a frame without it is not an entry."""
     world.open_gripper("right")
     world.hold(world.cfg.control.grasp_time_s)
-    world.move_free({"right": world.park["right"]})
+    world.leave(["right"])
     xi = world.perception.opening_feature(finger)
     if xi is None:
         return False
     over, lateral = _over_tip(target, xi)
     return over >= ENTRY_SEEN_M and lateral <= ENTRY_SEEN_LATERAL_M
+
+
+def fingertip_approach(world: GloveWorld, c_i1: F64, c_i2: F64) -> F64 | None:
+    """The side from which base-to-tip's right gripper comes in to a glove fingertip perceived at ``c_i2``
+    (3,) [m] (``GloveWorld.grasp``'s ``from_side``): None (from above) for a tip on a finger in the hand's
+    plane; for a tip perceived more than :data:`BELOW_PLANE_M` below the plane (the glove thumb under the
+    thumb, or hanging below the hand), the direction the glove finger points (opening -> tip) in the
+    hand's plane. Straight down onto such a tip the gripper passed through the thumb or a finger above it
+    (fourth session: dev seed 14 and held-out 1000/1001 stopped at 16-20 N of robot-hand contact)."""
+    y = world.hand.R[:, 1]
+    if -float((c_i2 - world.hand.root.base_array) @ y) <= BELOW_PLANE_M:
+        return None
+    u = c_i2 - c_i1
+    u = u - float(u @ y) * y
+    n = float(np.linalg.norm(u))
+    return u / n if n > 1e-6 else None
+
+
+def clear_of_hand(world: GloveWorld, p_world_m: F64, side: F64) -> F64:
+    """A side-approached grasp point ``p_world_m`` (3,) [m] moved out along ``side`` (unit, away from the
+    hand) until it is :data:`HAND_CLEARANCE_M` from every capsule of the (known) hand, by at most
+    :data:`MAX_CLEARING_SHIFT_M` (the gripper still closes on the glove fingertip's fabric: the coupling's
+    reach is 30 mm). A perceived glove thumb tip lying under a fingertip put the grasp inside the finger
+    (dev seed 14: the index tip, 15 N)."""
+    caps = (world.hand.root, *world.hand.fingers)
+    for shift in np.arange(0.0, MAX_CLEARING_SHIFT_M + 1e-9, 0.0025):
+        q = p_world_m + shift * side
+        if min(float(c.surface_distance_m(q[None, :])[0]) for c in caps) >= HAND_CLEARANCE_M:
+            return q
+    return p_world_m + MAX_CLEARING_SHIFT_M * side
 
 
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
@@ -378,7 +412,12 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     c = world.cfg.control
     t0 = world.t
     world.release()
-    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"], "right": fingertip_grasp_point(world, c_i2)})
+    side = fingertip_approach(world, c_i1, c_i2)
+    tip_grasp = fingertip_grasp_point(world, c_i2)
+    if side is not None:
+        tip_grasp = clear_of_hand(world, tip_grasp, side)
+    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"], "right": tip_grasp},
+                       from_side=None if side is None else {"right": side})
     world.mode = "finger"
     name = NAMES[finger + 1]
     if not held:

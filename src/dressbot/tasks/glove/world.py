@@ -60,6 +60,12 @@ GRASP_STANDOFF_M = 0.010
 #: straight down onto it, so the jaws come down beside the hand, not across it (seed 000 Fig. 3; our
 #: choice of height: the hand's thickness, ~30 mm, and a margin) [m]
 APPROACH_HEIGHT_M = 0.06
+#: a closed gripper over the hand lower than this above the hand's plane is lifted before it opens
+#: (the palm's back lies 15 mm above the plane; the palm-end grasp at 20 mm opens as before) [m]
+OPEN_ABOVE_M = 0.018
+#: a gripper approaching from the side starts this far beyond its target (:meth:`GloveWorld.grasp`): the
+#: thumb's radius plus the open jaws' clearance, as APPROACH_HEIGHT_M is from above (our choice) [m]
+SIDE_APPROACH_M = 0.06
 
 
 def park_points(hand: GloveHand) -> dict[str, F64]:
@@ -117,6 +123,8 @@ class GloveWorld:
         #: and when [s]
         self.peak_robot_hand_contact_n = 0.0
         self.peak_robot_hand_contact_t_s = 0.0
+        #: per arm, the points an open gripper passes on its way out before parking (:meth:`leave`)
+        self._leave: dict[str, list[F64]] = {}
         #: optional episode recorder (``tasks.glove.episode.GloveEpisode``): step(world) after every tick
         self.recorder: Any = None
 
@@ -245,15 +253,31 @@ class GloveWorld:
             if done or self.t - t0 > timeout_s:
                 break
 
-    def grasp(self, targets: dict[str, F64], timeout_s: float = 8.0) -> bool:
+    def grasp(self, targets: dict[str, F64], timeout_s: float = 8.0,
+              from_side: dict[str, F64] | None = None) -> bool:
         """Approach the given grasp points [m] (eq. (1)), close the grippers, wait the closing time.
 
         Returns whether every gripper holds fabric (``GraspStatus.HOLDING``); a miss is logged. The
-        grippers first go to :data:`APPROACH_HEIGHT_M` above their targets, then descend onto them.
+        grippers first go to :data:`APPROACH_HEIGHT_M` above their targets, then descend onto them. A
+        gripper in ``from_side`` (a unit direction (3,) in the hand's plane, pointing away from the hand)
+        comes in from that side instead: to :data:`SIDE_APPROACH_M` beyond its target at
+        :data:`APPROACH_HEIGHT_M` above the hand's plane, down to the target's height there, then in
+        along the direction (a target below the hand, e.g. the glove thumb under the thumb, is not reached
+        through the hand); it leaves the same way when it releases (:meth:`release`).
         """
         up = APPROACH_HEIGHT_M * self.hand.R[:, 1]
-        self.move_free({a: p + up for a, p in targets.items()}, timeout_s)
-        self.move_free(targets, timeout_s)
+        first, second = {a: p + up for a, p in targets.items()}, dict(targets)
+        for a in targets:
+            self._leave.pop(a, None)
+        for a, u in (from_side or {}).items():
+            pre = targets[a] + SIDE_APPROACH_M * u
+            high = self.above_hand(pre, APPROACH_HEIGHT_M)
+            first[a], second[a] = high, pre
+            self._leave[a] = [pre, high]
+        self.move_free(first, timeout_s)
+        self.move_free(second, timeout_s)
+        if from_side:
+            self.move_free(dict(targets), timeout_s)
         for a in targets:
             self.arms[a].close_gripper()
         self.hold(self.cfg.control.grasp_time_s)
@@ -270,14 +294,45 @@ class GloveWorld:
         A lift straight up along the hand's dorsal axis before parking (tried in this session's contact
         branch against dev seed 9's 26.6 N stop, where the open jaws were dragged through the wrist) drove
         Fig. 5's wrist gripper into the hand instead (131-196 N, quick Fig. 5 hybrid 8/10 -> 0/10) and did
-        not change seed 9's outcome; it was taken out again (docs/glove.md)."""
+        not change seed 9's outcome; it was taken out again (docs/glove.md).
+
+        A closed gripper that eq. (4) has moved over the hand, lower than :data:`OPEN_ABOVE_M` (inside
+        the hand's lateral section at its depth; the known hand), opens only after it has been lifted,
+        still closed, to :data:`APPROACH_HEIGHT_M` above the hand's plane: its jaws open +-51 mm along the
+        hand, and opened there they struck the fingers and the palm (fourth session: 13 of Fig. 4's 16
+        trials, 16-51 N). The other gripper opens first, so the lifted one holds the cuff alone and the
+        glove takes no force from the lift (``GloveCoupling``: one cuff grasp is no setting)."""
         holding = any(self.closed(a) for a in ARMS)
+        low = [a for a in ARMS if self.closed(a) and self._over_hand(self.tip(a))]
         for a in ARMS:
-            self.arms[a].open_gripper()
+            if a not in low:
+                self.arms[a].open_gripper()
         self.mode = "free"
+        if low:
+            self.hold(self.cfg.control.grasp_time_s)
+            self.move_free({a: self.above_hand(self.tip(a), APPROACH_HEIGHT_M) for a in low})
+            for a in low:
+                self.arms[a].open_gripper()
         if holding:
             self.hold(self.cfg.control.grasp_time_s)
-            self.move_free(self.park)
+            self.leave(ARMS)
+
+    def _over_hand(self, p_world_m: F64) -> bool:
+        """Whether ``p_world_m`` (3,) [m] lies over the hand (within its lateral section at that root depth,
+        between the wrist and the fingertips) lower than :data:`OPEN_ABOVE_M` above its plane."""
+        h = self.hand
+        local = h.R.T @ (p_world_m - h.root.base_array)
+        if not (0.0 <= local[2] <= h.root.length_m) or local[1] >= OPEN_ABOVE_M:
+            return False
+        neg, pos = h.section_extents_m(h.root_coordinate(p_world_m))
+        return bool(-neg <= local[0] <= pos)
+
+    def leave(self, arms: tuple[str, ...] | list[str]) -> None:
+        """Move the given (open) grippers to their park poses; one that came in from the side
+        (:meth:`grasp`) first goes back out the way it came."""
+        while any(self._leave.get(a) for a in arms):
+            self.move_free({a: self._leave[a].pop(0) for a in arms if self._leave.get(a)})
+        self.move_free({a: self.park[a] for a in arms})
 
     def open_gripper(self, a: str) -> None:
         """Open one gripper (no wait)."""
