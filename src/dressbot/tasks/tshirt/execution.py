@@ -56,7 +56,13 @@ from dressbot.tasks.tshirt.system import (
     learn,
     plan_arm,
 )
-from dressbot.tasks.tshirt.teach import REACH_FIRST_FRACTION, add_recording_noise, gripper_rotation, teacher_path
+from dressbot.tasks.tshirt.teach import (
+    REACH_FIRST_FRACTION,
+    add_recording_noise,
+    gripper_rotation,
+    taught_approach,
+    teacher_path,
+)
 from dressbot.tasks.tshirt.trajectory import Demonstration
 
 if TYPE_CHECKING:
@@ -473,15 +479,18 @@ def run_controller(trial: TrialSetup, robot: Robot) -> ControllerRun:
         i = k_back = 0
         while (detected_at is None and i < n) or (detected_at is not None and k_back < n_back):
             t = float(plans[ARMS[0]].t_s[i]) if detected_at is None else detected_at + k_back * dt
+            # every arm's readings of this period come before any command: a safety stop raised by one
+            # arm's command keeps the period's readings (the force that tripped the monitor among them)
             for arm in ARMS:
-                pl = plans[arm]
                 p_tip, _ = trk.tip(arm)
                 if detected_at is None and i >= n_r:
-                    run.tracking_error_m = max(run.tracking_error_m, vector_norm(p_tip - pl.p[i]))
+                    run.tracking_error_m = max(run.tracking_error_m, vector_norm(p_tip - plans[arm].p[i]))
                 filt[arm].append(vector_norm(robot.arm(arm).estimated_wrench()[:3]))
                 true_f[arm].append(trial.true_force_n(robot, arm))
                 if t >= c0:
                     tips[arm].append(p_tip)
+            for arm in ARMS:
+                pl = plans[arm]
                 if detected_at is None and i < n_r:
                     trk.command_reach(arm, reach[arm], i)
                 elif detected_at is None:
@@ -552,8 +561,7 @@ def evaluate_trial(trial: TrialSetup, run: ControllerRun) -> TrialOutcome:
         events += [(te, f"{arm}_{what}", "") for te, what in trial.garment.armholes[arm].state.events]
     events.sort(key=lambda e: e[0])
     onset = failure_onset(trial.garment.armholes, outcome) if not ok_all else None
-    # a safety stop can interrupt a control period between the arms' samples: keep the complete periods
-    filt, true_f = run.force_norm_n, run.force_true_n
+    filt, true_f = run.force_norm_n, run.force_true_n  # complete periods (run_controller samples both arms first)
     n_rec = min(min(len(filt[a]), len(true_f[a])) for a in ARMS)
     c0 = run.clothing_start_s
     t_rec = np.asarray(np.arange(n_rec) * trial.setup.robot.control_period_s - c0, dtype=np.float64)
@@ -646,7 +654,7 @@ def measure_workspace(scenario: TShirtScenario | None = None, inclinations_deg: 
             rots: dict[str, F64] = {}
             for arm in ARMS:
                 _, paths[arm], _ = teacher_path(m.arms[arm], p, home_position(sc, arm), substream(0, "teacher_path"))
-                rots[arm] = gripper_rotation(taught.arms[arm].segments[0].axis)
+                rots[arm] = gripper_rotation(taught_approach(taught.arms[arm].segments[0].axis, p.approach_pitch_deg))
                 errs, conv = [], 0
                 q_init = {n: a.q() for n, a in robot.arms.items()}
                 for k in np.linspace(n_r, len(paths[arm]) - 1, n_points).round().astype(int):
