@@ -91,12 +91,15 @@ def trial_fn(spec: TrialSpec) -> TrialResult:
     """Top-level picklable trial: ``spec.params`` = {"relative_deg", "orientation", "robot"}, for a flex
     T-shirt ``"garment": "flex"``, and optionally ``"garment_params"``, a mapping of
     :class:`~dressbot.garments.tshirt.TShirtParams` fields to values that replace the defaults (the
-    sensitivity sweeps of ``benchmarks/tshirt_sensitivity.py``; the teaching is re-run with them)."""
+    sensitivity sweeps of ``benchmarks/tshirt_sensitivity.py``; the teaching is re-run with them), and
+    ``"teacher_params"``, the same for :class:`~dressbot.tasks.tshirt.teach.TeachParams` (how the teacher
+    demonstrated, e.g. ``approach_pitch_deg``)."""
     rel = float(spec.params["relative_deg"])
     base = TShirtScenario()
     garment = replace(base.garment, **spec.params.get("garment_params", {}))
+    teacher = replace(base.teacher, **spec.params.get("teacher_params", {}))
     sc = replace(base, inclination_deg=base.demo_inclination_deg + rel, orientation=spec.params["orientation"],
-                 garment=garment, garment_model=spec.params.get("garment", "reduced"))
+                 garment=garment, teacher=teacher, garment_model=spec.params.get("garment", "reduced"))
     o = run_trial(sc, spec.seed, backend=spec.params["robot"])
     k = PROFILE_DECIMATION
     peak = {a: float(np.max(o.force_norm_n[a])) for a in o.force_norm_n}
@@ -240,20 +243,30 @@ def _f2(x: float | None) -> str:
     return "n/a" if x is None else f"{x:.2f}"
 
 
+#: arm outcomes that put no force on the gripper beyond the garment's own pull: the ring passed the hand
+#: ("missed", seed 001 §5: "entirely missing") or never reached it ("approach")
+NO_CONTACT_OUTCOMES = ("missed", "approach")
+
+
+def no_force_signature(record: dict[str, Any]) -> bool:
+    """A failed trial that a force detector cannot see: every failed arm "missed" the arm or is still in
+    "approach", and no safety stop ended it (a stop means a force, robot-person contact, tripped the monitor)."""
+    if record["success"] or any(e[1] == "safety_stop" for e in record["events"]):
+        return False
+    return all(o in (*NO_CONTACT_OUTCOMES, "success") for o in record["metrics"]["outcome"].values())
+
+
 def detector_summary(records: list[dict[str, Any]]) -> dict[str, Any]:
     """ROC/AUC of the peak filtered force, 2-fold CV threshold, detection delays."""
     scores = np.array([max(r["peak_force_n"].values()) for r in records])
     fail = np.array([not r["success"] for r in records])
     roc = roc_curve(scores, fail)
-    # a failure whose failed arms all "missed" the arm leaves no force signature (seed 001 §5)
-    only_missed = np.array([not r["success"] and all(o in ("missed", "success")
-                                                     for o in r["metrics"]["outcome"].values())
-                            for r in records])
-    force_visible = ~only_missed
+    force_visible = ~np.array([no_force_signature(r) for r in records])
     roc_vis = roc_curve(scores[force_visible], fail[force_visible]) if force_visible.any() else roc
     result: dict[str, Any] = {"auc": _finite(roc.auc), "auc_excluding_missed": _finite(roc_vis.auc),
                               "roc": {"fpr": roc.fpr.tolist(), "tpr": roc.tpr.tolist()},
-                              "n_trials": int(len(records)), "n_failures": int(fail.sum())}
+                              "n_trials": int(len(records)), "n_failures": int(fail.sum()),
+                              "n_without_force_signature": int((~force_visible).sum())}
     parity = np.array([r["seed"] % 2 for r in records])
     delays: list[float] = []
     tp = fp = fn = tn = 0
