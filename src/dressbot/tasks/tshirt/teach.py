@@ -41,6 +41,8 @@ class TeachParams:
         record_noise_m: sigma of the recorded position noise [m].
         record_noise_rad: sigma of the recorded orientation noise [rad].
         hang_m: ring centre below the grasp point (the garment's hang) [m].
+        approach_pitch_deg: the teacher holds the gripper's approach axis pitched down from the arm axis by
+            this angle, in the vertical plane through the arm axis [deg] (see :func:`taught_approach`).
     """
 
     rate_hz: float = 100.0
@@ -54,6 +56,7 @@ class TeachParams:
     record_noise_m: float = 0.002
     record_noise_rad: float = 0.01
     hang_m: float = 0.10
+    approach_pitch_deg: float = 0.0
 
 
 #: the reach ends with a straight line of this length along the gripper's approach axis [m] (choice: the
@@ -87,8 +90,26 @@ def gripper_rotation(approach: F64) -> F64:
     return np.column_stack([x, y, z])
 
 
+def taught_approach(arm_axis: F64, pitch_deg: float) -> F64:
+    """The taught gripper approach axis (3,): the arm axis (fingertips -> shoulder) pitched down by
+    ``pitch_deg`` in the vertical plane through it. Baxter's hand, wrist and forearm extend behind the
+    gripper along the reverse of this axis, so a pitch of phi lifts them ``L sin(phi)`` above the limb's line
+    at a distance ``L`` behind the grasp (the hands the gripper has passed are there)."""
+    a = np.asarray(arm_axis, dtype=float)
+    a = a / np.linalg.norm(a)
+    h = np.array([a[0], a[1], 0.0])
+    nh = float(np.linalg.norm(h))
+    if nh < 1e-9:
+        raise ValueError("arm_axis: a vertical arm has no pitch plane")
+    h /= nh
+    elev = float(np.arctan2(a[2], nh)) - np.radians(pitch_deg)
+    return np.cos(elev) * h + np.array([0.0, 0.0, np.sin(elev)])
+
+
 def teacher_path(arm: ArmGeometry, p: TeachParams, home: F64, rng: np.random.Generator) -> tuple[F64, F64, F64]:
-    """Noise-free taught grasp-point path of one arm: times (n,), positions (n, 3), approach axis (3,)."""
+    """Noise-free taught grasp-point path of one arm: times (n,), positions (n, 3), the gripper's approach
+    axis (3,) (:func:`taught_approach`: the arm axis pitched down by ``p.approach_pitch_deg``). The reach ends
+    along the approach axis; the clothing part runs along the arm axis."""
     dt = 1.0 / p.rate_hz
     n_r = int(round(p.reach_s * p.rate_hz))
     n_c = int(round(p.clothing_s * p.rate_hz)) + 1
@@ -99,7 +120,8 @@ def teacher_path(arm: ArmGeometry, p: TeachParams, home: F64, rng: np.random.Gen
     total = arm.length_m - p.goal_before_shoulder_m
     goal = tip + total * a + lift
     t_r = np.arange(n_r) * dt
-    reach = reach_path(home, pre, a, n_r)
+    approach = taught_approach(a, p.approach_pitch_deg)
+    reach = reach_path(home, pre, approach, n_r)
     t_c = np.arange(n_c) * dt
     u = minimum_jerk(t_c / p.clothing_s)
     cloth = pre + u[:, None] * (goal - pre)
@@ -109,7 +131,7 @@ def teacher_path(arm: ArmGeometry, p: TeachParams, home: F64, rng: np.random.Gen
     sway -= (sway @ a)[:, None] * a  # lateral only
     cloth = cloth + sway
     t = np.r_[t_r, p.reach_s + t_c]
-    return t, np.vstack([reach, cloth]), a
+    return t, np.vstack([reach, cloth]), approach
 
 
 def add_recording_noise(p_m: F64, q_wxyz: F64, params: TeachParams, rng: np.random.Generator) -> tuple[F64, F64]:
@@ -126,4 +148,4 @@ def add_recording_noise(p_m: F64, q_wxyz: F64, params: TeachParams, rng: np.rand
 
 
 __all__ = ["REACH_APPROACH_M", "REACH_FIRST_FRACTION", "TeachParams", "add_recording_noise", "gripper_rotation",
-           "reach_path", "teacher_path"]
+           "reach_path", "taught_approach", "teacher_path"]
