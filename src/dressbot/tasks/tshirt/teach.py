@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from dressbot.control.trajectory import minimum_jerk
+from dressbot.core.errors import InputError
 from dressbot.core.transforms import unit_quat_product
 from dressbot.tasks.tshirt.mannequin import ArmGeometry
 
@@ -42,7 +43,10 @@ class TeachParams:
         record_noise_rad: sigma of the recorded orientation noise [rad].
         hang_m: ring centre below the grasp point (the garment's hang) [m].
         approach_pitch_deg: the teacher holds the gripper's approach axis pitched down from the arm axis by
-            this angle, in the vertical plane through the arm axis [deg] (see :func:`taught_approach`).
+            this angle, in the vertical plane through the arm axis [deg] (see :func:`taught_approach`). 5 deg
+            (chosen on the development seeds, docs/tshirt.md "Results, fifth session"): a teacher guiding
+            Baxter's arm over the mannequin's hands keeps its wrist and forearm, which extend behind the
+            gripper, above the hands it has passed; level (0 deg), a raised arm (+5 deg) rises into them.
     """
 
     rate_hz: float = 100.0
@@ -56,7 +60,7 @@ class TeachParams:
     record_noise_m: float = 0.002
     record_noise_rad: float = 0.01
     hang_m: float = 0.10
-    approach_pitch_deg: float = 0.0
+    approach_pitch_deg: float = 5.0
 
 
 #: the reach ends with a straight line of this length along the gripper's approach axis [m] (choice: the
@@ -100,7 +104,7 @@ def taught_approach(arm_axis: F64, pitch_deg: float) -> F64:
     h = np.array([a[0], a[1], 0.0])
     nh = float(np.linalg.norm(h))
     if nh < 1e-9:
-        raise ValueError("arm_axis: a vertical arm has no pitch plane")
+        raise InputError("arm_axis: a vertical arm has no pitch plane")
     h /= nh
     elev = float(np.arctan2(a[2], nh)) - np.radians(pitch_deg)
     return np.cos(elev) * h + np.array([0.0, 0.0, np.sin(elev)])
