@@ -3,7 +3,8 @@
     PYTHONPATH=src .venv/bin/python benchmarks/tshirt_sensitivity.py [--robot sim|kinematic] [--trials 3]
         [--angles -20 -15 -10 0 5] [--rows default k_rim_250 ...] [--out out/tshirt_sensitivity] [--workers 1]
 
-One parameter of :class:`dressbot.garments.tshirt.TShirtParams` is changed at a time (rows :data:`ROWS`); each row
+One parameter of :class:`dressbot.garments.tshirt.TShirtParams` (or of the teacher,
+:class:`dressbot.tasks.tshirt.teach.TeachParams`) is changed at a time (rows :data:`ROWS`); each row
 runs the Fig. 6 trials of :mod:`dressbot.tasks.tshirt.experiments` (its ``trial_fn``, its trial seeds: trial ``j``
 at angle ``a`` has the seed the bench gives it, so the default row repeats the bench's first ``--trials`` trials
 per angle) at every angle of ``--angles``, on the development seeds (master seed 1) and the held-out seeds
@@ -31,29 +32,39 @@ from dressbot.tasks.tshirt.experiments import (
     trial_fn,
 )
 
-#: row name -> (TShirtParams overrides, what the row means). The defaults are in docs/tshirt.md's parameter table.
-ROWS: dict[str, tuple[dict[str, float], str]] = {
-    "default": ({}, "default (k_rim 500 N/m, entry compliance 1 cm, k_lat 150 N/m, mu ~ U(0.3, 0.6))"),
-    "k_rim_250": ({"rim_stretch_stiffness_n_per_m": 250.0}, "k_rim 250 N/m (a looser armhole band)"),
-    "k_rim_1000": ({"rim_stretch_stiffness_n_per_m": 1000.0}, "k_rim 1000 N/m (a stiffer armhole band)"),
-    "mu_0.3": ({"friction_min": 0.3, "friction_max": 0.3}, "mu fixed at 0.3 (low end)"),
-    "mu_0.6": ({"friction_min": 0.6, "friction_max": 0.6}, "mu fixed at 0.6 (high end)"),
-    "compliance_0": ({"entry_compliance_m": 0.0}, "fingertip entry compliance 0"),
-    "compliance_2cm": ({"entry_compliance_m": 0.02}, "fingertip entry compliance 2 cm"),
-    "k_lat_75": ({"lateral_stiffness_n_per_m": 75.0}, "k_lat 75 N/m (a softer rim across the limb)"),
-    "k_lat_300": ({"lateral_stiffness_n_per_m": 300.0}, "k_lat 300 N/m (a stiffer rim across the limb)"),
-    # not a compliance: where the strap is grasped sets how far above the limb Baxter's wrist links pass
-    "hang_0.13": ({"hang_m": 0.13}, "hang 13 cm (grasp 3 cm higher on the strap; not a compliance)"),
+#: row name -> (TShirtParams overrides, TeachParams overrides, what the row means). The defaults are in
+#: docs/tshirt.md's parameter table.
+ROWS: dict[str, tuple[dict[str, float], dict[str, float], str]] = {
+    "default": ({}, {}, "default (k_rim 500 N/m, entry compliance 1 cm, k_lat 150 N/m, mu ~ U(0.3, 0.6), "
+                "gripper pitched 5 deg)"),
+    "k_rim_250": ({"rim_stretch_stiffness_n_per_m": 250.0}, {}, "k_rim 250 N/m (a looser armhole band)"),
+    "k_rim_1000": ({"rim_stretch_stiffness_n_per_m": 1000.0}, {}, "k_rim 1000 N/m (a stiffer armhole band)"),
+    "mu_0.3": ({"friction_min": 0.3, "friction_max": 0.3}, {}, "mu fixed at 0.3 (low end)"),
+    "mu_0.6": ({"friction_min": 0.6, "friction_max": 0.6}, {}, "mu fixed at 0.6 (high end)"),
+    "compliance_0": ({"entry_compliance_m": 0.0}, {}, "fingertip entry compliance 0"),
+    "compliance_2cm": ({"entry_compliance_m": 0.02}, {}, "fingertip entry compliance 2 cm"),
+    "k_lat_75": ({"lateral_stiffness_n_per_m": 75.0}, {}, "k_lat 75 N/m (a softer rim across the limb)"),
+    "k_lat_300": ({"lateral_stiffness_n_per_m": 300.0}, {}, "k_lat 300 N/m (a stiffer rim across the limb)"),
+    # not a compliance: where the strap is grasped sets how far above the limb Baxter's wrist links pass; the
+    # teacher holds the same strap, so its grasp rides as far above the ring centre (before the fifth session
+    # this row moved the garment's hang only, which put the taught ring 3 cm below the limb axis)
+    "hang_0.13": ({"hang_m": 0.13}, {"hang_m": 0.13}, "hang 13 cm (grasp 3 cm higher on the strap, garment "
+                  "and teacher; not a compliance)"),
+    # not a compliance: the taught gripper orientation (TeachParams.approach_pitch_deg)
+    "pitch_0": ({}, {"approach_pitch_deg": 0.0}, "gripper level with the arm axis (pitch 0, before the fifth "
+                "session)"),
+    "pitch_10": ({}, {"approach_pitch_deg": 10.0}, "gripper pitched 10 deg down"),
 }
 SEED_SETS = {"dev": DEV_SEED, "held_out": HELD_OUT_SEED}
 
 
 def row_specs(row: str, angles: list[float], trials: int, master_seed: int, robot: str) -> list[TrialSpec]:
-    """The bench's trial specs at ``angles`` (first ``trials`` per angle) with the row's garment overrides."""
-    overrides, _ = ROWS[row]
+    """The bench's trial specs at ``angles`` (first ``trials`` per angle) with the row's garment and teacher
+    overrides."""
+    garment, teacher, _ = ROWS[row]
     cfg = SweepConfig(trials_per_angle=trials, robot=robot, seed=master_seed)
-    return [replace(s, method=f"sensitivity_{row}", params={**s.params, "garment_params": overrides})
-            for s in _specs(angles, cfg)]
+    extra = {"garment_params": garment, **({"teacher_params": teacher} if teacher else {})}
+    return [replace(s, method=f"sensitivity_{row}", params={**s.params, **extra}) for s in _specs(angles, cfg)]
 
 
 def row_summary(records: list[dict[str, Any]], trials: int) -> dict[str, Any]:
@@ -83,7 +94,7 @@ def markdown(result: dict[str, Any]) -> str:
             outs = ", ".join(f"{k} {v}" for k, v in sorted(s["arm_outcomes"].items()))
             peaks = " / ".join("-" if p is None else f"{p:.1f}" for p in (s["mean_peak_success_n"],
                                                                          s["mean_peak_failure_n"]))
-            lines.append(f"| {ROWS[row][1]} | {set_name} | " + " | ".join(cells)
+            lines.append(f"| {ROWS[row][2]} | {set_name} | " + " | ".join(cells)
                          + f" | {lo:+g}..{hi:+g} | {outs} | {s['safety_stops']} | {peaks} |")
     return "\n".join(lines) + "\n"
 

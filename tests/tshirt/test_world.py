@@ -82,15 +82,18 @@ def test_world_trial_is_deterministic_by_seed(sim_skill):
 
 
 def test_default_placement_keeps_the_taught_path_in_baxters_workspace():
-    """docs/tshirt.md "Placement": the clothing path is reachable and trackable within the sweep."""
-    rows = measure_workspace(TShirtScenario(), (-15.0, 20.0))
+    """docs/tshirt.md "Placement": the clothing path is reachable and trackable within the sweep. (+15 deg, was
+    +20 deg until the gripper was taught pitched 5 deg down (fifth session): on the +20 deg path the right arm
+    then flips its wrist (75 cm, 107 deg off) before the left arm's contact stop at 42 % of the path; the
+    MuJoCo sweep ends at +10 deg, docs/tshirt.md.)"""
+    rows = measure_workspace(TShirtScenario(), (-15.0, 15.0))
     assert len(rows) == 4
     for r in rows:
         assert r["ik_max_error_m"] < 0.005, r
         if r["inclination_deg"] < 0:  # the whole path, tracked without meeting the mannequin
             assert r["safety_stop"] == "" and r["tracked_fraction"] == 1.0, r
-        # with people colliding (issue 12) the empty arms meet the mannequin's forearms on the +20 deg path
-        # (a 40 N stop about a third of the way in, docs/tshirt.md); up to a stop the path is tracked, with
+        # with people colliding (issue 12) the empty arms meet the mannequin's forearms on the +15 deg path
+        # (a 43 N stop about half way in, docs/tshirt.md); up to a stop the path is tracked, with
         # up to 5 mm more error and 1 deg more tilt in the last periods where the contact pushes the arm
         # before the stop trips (Baxter's estimate reads no joint friction, so it trips ~1 N later)
         limit_m, limit_deg = (0.01, 2.0) if r["safety_stop"] == "" else (0.015, 3.0)
