@@ -95,13 +95,13 @@ def _run_policy(seed: int, **kw: Any) -> tuple[dict[str, Any], float, Controller
     return info, float(obs["time"][0]), run
 
 
-# 0 deg seed 1: both arms dressed; -20 deg seed 1: both armholes catch on the fingers, the detector fires
-# at 2.64 s of the clothing part and the arms back off (the CLI trial on main before the split, kinematic;
-# 2.56 s until Baxter's estimate lost its 0.2 N m of unmodelled joint friction, 2026-12-22: the moving arm's
-# friction no longer adds ~1 N to the filtered force, so 20 N is reached 80 ms = 8 periods later)
+# 0 deg seed 1: both arms dressed; +25 deg seed 1: both armholes catch on the fingers, the detector fires at
+# 2.56 s of the clothing part and the arms back off (kinematic). Until the fifth session (2026-12-22) the failing
+# case was -20 deg seed 1 (caught, detected at 2.64 s); with the gripper taught pitched 5 deg down both rings now
+# miss the lowered hands there (no force to detect), so the catch case moved to the raised side.
 @pytest.mark.slow
 @pytest.mark.parametrize(("inclination", "seed", "success", "detected_s"),
-                         [(0.0, 1, True, None), (-20.0, 1, False, 2.64)])
+                         [(0.0, 1, True, None), (25.0, 1, False, 2.56)])
 def test_seed_001_controller_as_a_policy_gives_the_cli_trial_outcome(
         inclination: float, seed: int, success: bool, detected_s: float | None) -> None:
     sc = TShirtScenario(inclination_deg=inclination, detector_threshold_n=20.0)
