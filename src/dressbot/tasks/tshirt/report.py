@@ -191,9 +191,12 @@ def build_section(profile: Profile, out_dir: Path, progress: bool) -> ReportSect
     discussion = [
         f"The position DMPs never failed from {lo:+g} to {hi:+g} deg around the demonstrated posture; the "
         "paper reports a 20 deg range. Failures arise from the translation-only generalisation: the start "
-        "and goal follow the perceived wrist and shoulder, but the shape (and, in the paper's variant, the "
-        "orientation) of the taught path is not rotated with the arm, so the armhole meets the fingertips "
-        "off-axis (caught on the fingers or missing the arm) once the arm is tilted far enough.",
+        "and goal follow the perceived wrist and shoulder, but the shape and the orientation (seed 001 keeps "
+        "the taught one; the teacher held the gripper pitched 5 deg down from the level arm) of the taught "
+        "path are not rotated with the arm. On lowered arms the armhole meets the fingertips off-axis and "
+        "tilted (missing the arm, or caught on the fingers); on raised arms the path starts low against the "
+        "raised hand and Baxter's gripper and wrist touch the mannequin, which the safety monitor stops (the "
+        "mannequin collides; contact force enters the sensed wrench).",
         "Trials run on the MuJoCo Baxter through the robot protocol: the demonstration is recorded from the "
         "arms (the scripted teacher guides the grippers while the armholes push back), the wrist and shoulder "
         "are clicked in the rendered Kinect v2-like depth image and mapped by Horn's calibration, both arms "
