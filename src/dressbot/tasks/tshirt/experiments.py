@@ -428,7 +428,8 @@ def _sweep_summary(records: list[dict[str, Any]], trials_per_angle: int) -> dict
     return {"fig6": fig6_summary(records, trials_per_angle),
             "fig7": {k: v for k, v in f7.items() if k.startswith(("n_", "mean_peak"))},
             "detector": {k: det[k] for k in ("auc", "auc_excluding_missed", "median_delay_s", "tpr", "fpr",
-                                             "thresholds_n", "n_trials", "n_failures")}}
+                                             "thresholds_n", "n_trials", "n_failures",
+                                             "n_without_force_signature")}}
 
 
 def run_bench(profile: str = "quick", out_dir: str | Path = "out/tshirt", progress: bool = True,
