@@ -34,3 +34,6 @@ def test_the_pitch_is_relative_to_an_inclined_arm() -> None:
     assert math.degrees(math.asin(float(a[2]))) == pytest.approx(10.0 - 5.0)
     with pytest.raises(InputError):
         taught_approach(np.array([0.0, 0.0, 1.0]), 5.0)
+    for bad in (90.0, float("nan")):
+        with pytest.raises(InputError, match="approach_pitch_deg"):
+            taught_approach(arm, bad)

@@ -13,6 +13,7 @@ itself — the robot's arms guided along the path while they hold the T-shirt, r
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,6 +100,8 @@ def taught_approach(arm_axis: F64, pitch_deg: float) -> F64:
     ``pitch_deg`` in the vertical plane through it. Baxter's hand, wrist and forearm extend behind the
     gripper along the reverse of this axis, so a pitch of phi lifts them ``L sin(phi)`` above the limb's line
     at a distance ``L`` behind the grasp (the hands the gripper has passed are there)."""
+    if not (math.isfinite(pitch_deg) and abs(pitch_deg) < 90.0):
+        raise InputError(f"approach_pitch_deg: expected a finite angle within (-90, 90) deg, got {pitch_deg}")
     a = np.asarray(arm_axis, dtype=float)
     a = a / np.linalg.norm(a)
     h = np.array([a[0], a[1], 0.0])
