@@ -285,10 +285,14 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     perr = rerr = float("inf")
     it = 0
     last_check = float("inf")
+    qp = _JointLimitQP(configuration, limits, constraints) if len(limits) == 1 else None
     for it in range(1, config.max_iterations + 1):  # noqa: B007
         try:
-            vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=1e-3,
-                                limits=limits, constraints=constraints)
+            if qp is not None:
+                vel = qp.solve(configuration, [task, posture], config.dt_s, IK_DAMPING)
+            else:
+                vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=IK_DAMPING,
+                                    limits=limits, constraints=constraints)
         except mink.NoSolutionFound:  # infeasible QP (e.g. limits pinned): a failed attempt, try a restart
             break
         configuration.integrate_inplace(vel, config.dt_s)
@@ -305,6 +309,80 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     q = np.array([configuration.q[model.jnt_qposadr[model.joint(j).id]] for j in arm_desc.joint_names])
     ok = perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad
     return IKResult(q, ok, perr, rerr, it)
+
+
+#: Levenberg-Marquardt damping of the differential IK's QP (mink's ``damping``)
+IK_DAMPING = 1e-3
+
+
+class _JointLimitQP:
+    """``mink.solve_ik`` with the DAQP backend for one :class:`mink.ConfigurationLimit` and constant
+    equality constraints (``mink.DofFreezingTask``), the same numbers at less cost per iteration.
+
+    ``mink.solve_ik`` rebuilds, at every iteration, what does not change between iterations: the limit's
+    inequality matrix ``G`` (its projection rows, stacked), the frozen joints' equality rows ``A`` and
+    ``b`` (constant by construction), DAQP's stacked constraint matrix, bounds and senses; it also checks
+    the joint limits only to log at debug level (``safety_break=False``) and goes through qpsolvers'
+    ``Problem`` checks. Here those are built once (from mink's own functions, at the first iteration)
+    and each iteration forms only what depends on the configuration: the objective (mink's
+    ``_compute_qp_objective``, unchanged) and the limit's bounds ``h``, from the same
+    ``mj_differentiatePos`` calls and products as ``ConfigurationLimit.compute_qp_inequalities``.
+    DAQP then gets the arrays qpsolvers' ``daqp_solve_problem`` would pass it, element for element, so
+    the velocity is bit for bit mink's (tested, ``tests/control/test_ik_qp.py``).
+    """
+
+    def __init__(self, configuration: Any, limits: list[Any], constraints: list[Any]) -> None:
+        import importlib
+
+        import mink
+
+        mink_solve = importlib.import_module("mink.solve_ik")  # the module (``mink.solve_ik`` is the function)
+        (limit,) = limits
+        if not isinstance(limit, mink.ConfigurationLimit) or len(limit._ball_qposadr) > 0 \
+                or limit.projection_matrix is None:
+            raise InputError("_JointLimitQP: one ConfigurationLimit of hinge/slide joints only")
+        self._objective = mink_solve._compute_qp_objective
+        self._limit = limit
+        ineq = limit.compute_qp_inequalities(configuration, 1.0)
+        G = np.asarray(ineq.G, dtype=float)
+        A, b = mink_solve._compute_qp_equalities(configuration, constraints)
+        self._n_ineq = G.shape[0]
+        n_eq = 0 if A is None else A.shape[0]
+        # daqp_solve_problem's stacking: inequality rows first, then the equality rows (sense 5)
+        self._A_tot = np.empty((self._n_ineq + n_eq, G.shape[1]))
+        self._A_tot[: self._n_ineq] = G
+        if A is not None:
+            self._A_tot[self._n_ineq:] = A
+        self._b = b
+        self._blower = np.full(self._n_ineq + n_eq, -1e30)
+        self._sense = np.zeros(self._n_ineq + n_eq, dtype=np.intc)
+        self._sense[self._n_ineq:] = 5
+        nv = configuration.model.nv
+        self._dq_max = np.empty(nv)
+        self._dq_min = np.empty(nv)
+
+    def solve(self, configuration: Any, tasks: list[Any], dt_s: float, damping: float) -> F64:
+        """The tangent-space velocity (nv,) mink's ``solve_ik(configuration, tasks, dt_s, "daqp",
+        damping=damping, limits=[limit], constraints=...)`` returns; raises ``mink.NoSolutionFound``."""
+        import daqp
+        import mink
+
+        H, c = self._objective(configuration, tasks, damping)
+        lim = self._limit
+        q = configuration.q
+        mujoco.mj_differentiatePos(m=lim.model, qvel=self._dq_max, dt=1.0, qpos1=q, qpos2=lim.upper)
+        mujoco.mj_differentiatePos(m=lim.model, qvel=self._dq_min, dt=1.0, qpos1=lim.lower, qpos2=q)
+        n = self._n_ineq // 2
+        bupper = np.empty(self._A_tot.shape[0])
+        bupper[:n] = lim.gain * self._dq_max[lim.indices]
+        bupper[n: 2 * n] = lim.gain * self._dq_min[lim.indices]
+        if self._b is not None:
+            bupper[2 * n:] = self._b
+        x, _, exitflag, _ = daqp.solve(H, c, self._A_tot, bupper, self._blower, self._sense, primal_start=None)
+        if not exitflag > 0:
+            raise mink.NoSolutionFound("daqp")
+        v: F64 = x / dt_s
+        return v
 
 
 def solve_ik_for_robot(robot: Robot, arm: str, p_world_des: ArrayLike, R_world_des: ArrayLike | None = None,
