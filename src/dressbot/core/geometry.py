@@ -19,6 +19,11 @@ def vector_norm(v: ArrayLike) -> float:
     """Euclidean norm of a vector [its unit]: the same number as ``float(np.linalg.norm(v))`` (the square
     root of ``v . v``, as numpy forms it), without numpy's wrapper, which costs more than the arithmetic
     for the 3-vectors of the per-step garment and controller code."""
+    if type(v) is np.ndarray and v.shape == (3,) and v.dtype == np.float64:
+        # a 3-vector in Python floats: ``a.dot(a)`` sums the squares in order (x^2 + y^2) + z^2, and so does
+        # this, for a quarter of the cost (equal on 700,000 random vectors over 60 decades, 2026-12-22)
+        x, y, z = v.tolist()
+        return math.sqrt(x * x + y * y + z * z)
     a = np.asarray(v, dtype=np.float64).ravel(order="K")
     return math.sqrt(a.dot(a))
 

@@ -27,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_in_range, check_positive
 from dressbot.core.errors import InputError
-from dressbot.core.geometry import BodyCapsule
+from dressbot.core.geometry import BodyCapsule, vector_norm
 from dressbot.garments.tube import SlideResult, TubeParams, slide_opening
 
 if TYPE_CHECKING:
@@ -134,7 +134,7 @@ def advance_armhole(state: ArmholeState, chain: list[BodyCapsule], p_grip: Array
     cap = chain[state.segment]
     res = slide_opening(params.tube, cap, state.depth_m, p_grip, extra_resistance_n=params.weight_drag_n,
                         grasp_offset_m=0.0)
-    force = float(np.linalg.norm(res.force_on_gripper_n))
+    force = vector_norm(res.force_on_gripper_n)
     state.peak_force_n = max(state.peak_force_n, force)
     if force > params.caught_force_n:
         state.caught = True
@@ -259,9 +259,9 @@ class JacketGarment:
                 if st.segment >= 0 or st.done or st.slid_off:
                     continue
                 hand_centre = 0.5 * (hand.base_array + hand.tip_array)
-                if float(np.linalg.norm(hand_centre - ring)) <= p.armhole_radius_m - hand.radius_m:
+                if vector_norm(hand_centre - ring) <= p.armhole_radius_m - hand.radius_m:
                     st.segment, st.depth_m = 0, 0.5 * hand.length_m
             else:
                 a = upper.base_array
                 point = a + ARMHOLE_POINT_ON_UPPER_ARM * (upper.tip_array - a)
-                self.left_on = float(np.linalg.norm(point - ring)) <= p.armhole_radius_m
+                self.left_on = vector_norm(point - ring) <= p.armhole_radius_m

@@ -18,6 +18,7 @@ robot moves on, which is what the papers' force thresholds detect.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal, NamedTuple
@@ -168,6 +169,16 @@ def slide_opening(
 ELLIPSE_SAMPLES = 720
 
 
+@functools.lru_cache(maxsize=1)
+def _ellipse_angles() -> tuple[F64, F64]:
+    """cos and sin (read-only) of the :data:`ELLIPSE_SAMPLES` angles at which
+    :func:`ring_clears_capsule` samples the ellipse, computed once (the same arrays every call)."""
+    t = np.linspace(0.0, 2.0 * math.pi, ELLIPSE_SAMPLES, endpoint=False)
+    cos_t, sin_t = np.cos(t), np.sin(t)
+    cos_t.flags.writeable = sin_t.flags.writeable = False
+    return cos_t, sin_t
+
+
 def ring_clears_capsule(
     ring_centre: ArrayLike,
     ring_normal: ArrayLike,
@@ -187,7 +198,7 @@ def ring_clears_capsule(
     """
     c = np.asarray(ring_centre, dtype=float)
     n = np.asarray(ring_normal, dtype=float)
-    n = n / np.linalg.norm(n)
+    n = n / vector_norm(n)
     a = capsule.axis
     big = float(ring_radius_m) + max(0.0, float(compliance_m))
     rho = capsule.radius_m
@@ -198,7 +209,7 @@ def ring_clears_capsule(
     u = cross3(n, a)
     if vector_norm(u) < 1e-12:  # untilted: every in-plane direction is a major axis
         u = cross3(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
-    u = u / np.linalg.norm(u)
+    u = u / vector_norm(u)
     w = cross3(a, u)
     A, B = big, big * cos_tilt
     if B <= rho:
@@ -208,8 +219,8 @@ def ring_clears_capsule(
     px, py = -float(lat @ u), -float(lat @ w)
     if (px / A) ** 2 + (py / B) ** 2 >= 1.0:
         return False
-    t = np.linspace(0.0, 2.0 * math.pi, ELLIPSE_SAMPLES, endpoint=False)
-    d2 = (A * np.cos(t) - px) ** 2 + (B * np.sin(t) - py) ** 2
+    cos_t, sin_t = _ellipse_angles()
+    d2 = (A * cos_t - px) ** 2 + (B * sin_t - py) ** 2
     return bool(float(d2.min()) >= rho * rho)
 
 

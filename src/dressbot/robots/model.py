@@ -40,12 +40,16 @@ class RobotKinematics:
         self.model = robot_model(self.name)
         self._data = mujoco.MjData(self.model)
         m = self.model
-        self._qadr: dict[str, NDArray[np.int64]] = {}
-        self._dadr: dict[str, NDArray[np.int64]] = {}
+        # an arm's qpos and dof addresses: slices where consecutive (they are for every robot here), so the
+        # per-step reads and writes are views, not fancy-indexed copies (the same elements)
+        self._qadr: dict[str, slice | NDArray[np.int64]] = {}
+        self._dadr: dict[str, slice | NDArray[np.int64]] = {}
+        self._n: dict[str, int] = {}
         self._site: dict[str, int] = {}
         for name, arm in self.description.arms.items():
-            self._qadr[name] = np.array([m.jnt_qposadr[m.joint(j).id] for j in arm.joint_names])
-            self._dadr[name] = np.array([m.jnt_dofadr[m.joint(j).id] for j in arm.joint_names])
+            self._qadr[name] = address_index([int(m.jnt_qposadr[m.joint(j).id]) for j in arm.joint_names])
+            self._dadr[name] = address_index([int(m.jnt_dofadr[m.joint(j).id]) for j in arm.joint_names])
+            self._n[name] = len(arm.joint_names)
             self._site[name] = int(m.site(arm.tip_site).id)
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
@@ -53,7 +57,7 @@ class RobotKinematics:
     def _pose(self, arm: str, q_rad: ArrayLike) -> None:
         if arm not in self._qadr:
             raise KeyError(f"{self.name} has no arm {arm!r}; arms: {', '.join(self._qadr)}")
-        q = check_array(q_rad, "q_rad", shape=(len(self._qadr[arm]),))
+        q = check_array(q_rad, "q_rad", shape=(self._n[arm],))
         self._data.qpos[self._qadr[arm]] = q
         mujoco.mj_kinematics(self.model, self._data)
         mujoco.mj_comPos(self.model, self._data)
@@ -70,7 +74,15 @@ class RobotKinematics:
         s = self._site[arm]
         mujoco.mj_jacSite(self.model, self._data, self._jacp, self._jacr, s)
         d = self._dadr[arm]
-        J = np.empty((6, len(d)))
+        J = np.empty((6, self._n[arm]))
         J[:3] = self._jacp[:, d]
         J[3:] = self._jacr[:, d]
         return Pose(self._data.site_xpos[s].copy(), self._data.site_xmat[s].reshape(3, 3).copy()), J
+
+
+def address_index(addresses: list[int]) -> slice | NDArray[np.int64]:
+    """qpos or dof addresses as a slice when they are consecutive (they are for every robot arm here), else
+    as an index array: the same elements, read as views instead of copies in the per-step code."""
+    if addresses == list(range(addresses[0], addresses[0] + len(addresses))):
+        return slice(addresses[0], addresses[0] + len(addresses))
+    return np.array(addresses, dtype=np.int64)

@@ -37,6 +37,7 @@ from dressbot.sim.interfaces import (
     Pose,
 )
 from dressbot.sim.robot_base import CONTROL_PERIOD_S, RobotBase
+from dressbot.sim.world import _clip, garment_force, soft_range
 
 if TYPE_CHECKING:
     from dressbot.sim.world import World
@@ -182,14 +183,15 @@ class KinematicArm:
     # -- called by KinematicRobot.step
     def _integrate(self, dt_s: float) -> None:
         r = self._robot
-        if self._cmd.any() and r.now() - self._cmd_time_s >= r.command_timeout_s - 1e-9:
+        # any(tolist()): ndarray.any()'s truth without numpy's reduction set-up (as SimArm._apply)
+        if any(self._cmd.tolist()) and r.now() - self._cmd_time_s >= r.command_timeout_s - 1e-9:
             self.halt()
         qd = self.velocity_gain * self._cmd
-        if r.tracking.velocity_noise_rad_s > 0 and self._cmd.any():
+        if r.tracking.velocity_noise_rad_s > 0 and any(self._cmd.tolist()):
             qd = qd + self._rng.normal(0.0, r.tracking.velocity_noise_rad_s, size=qd.shape)
         # inside the safety monitor's soft range, as the MuJoCo arm's servo target (sim.world.SimArm._apply)
-        margin = r.safety.config.position_margin_rad
-        q = np.clip(self._q + dt_s * qd, self.limits.lower_rad + margin, self.limits.upper_rad - margin)
+        lo, hi = soft_range(self, self.limits.lower_rad, self.limits.upper_rad, r.safety.config.position_margin_rad)
+        q = _clip(self._q + dt_s * qd, lo, hi)
         self._qd = (q - self._q) / dt_s
         self._q = q
 
@@ -306,15 +308,15 @@ class KinematicRobot(RobotBase["KinematicArm"]):
         total = {n: np.zeros(3) for n in self.arms}
         for g in self._garments:
             for n, f in g.advance(self.now(), dt_s, states).items():
-                total[n] = total[n] + check_array(f, f"garment force on {n}", shape=(3,))
+                total[n] = total[n] + garment_force(f, n)
         for n, arm in self.arms.items():
             arm._f_ext = total[n]
 
     def _mirror(self) -> None:
         if self.scene is None:
             return
-        self.scene.set_joint_positions({j: float(v) for a in self.arms.values()
-                                        for j, v in zip(a.joint_names, a._q, strict=True)})
+        self.scene.set_joint_positions({j: v for a in self.arms.values()
+                                        for j, v in zip(a.joint_names, a._q.tolist(), strict=True)})
 
 
 

@@ -19,6 +19,7 @@ person the arm touches.
 from __future__ import annotations
 
 import logging
+import math
 import warnings
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
@@ -34,16 +35,20 @@ from dressbot.control.wrench import WrenchEstimator, WrenchEstimatorConfig
 from dressbot.core.checks import check_array
 from dressbot.core.collision import PERSON_CONTYPE
 from dressbot.core.errors import ConfigError, InputError
+from dressbot.core.geometry import vector_norm
 from dressbot.core.rng import substream
 from dressbot.core.transforms import matrix_from_quat, quat_from_matrix, rot_z
 from dressbot.humans.body_regions import region_of_part
 from dressbot.robots import get_robot
 from dressbot.robots.description import ArmDescription, RobotDescription
+from dressbot.robots.model import address_index
 from dressbot.sim.camera import R_MJCAM_OPTICAL, CameraSpec, SimCamera
 from dressbot.sim.interfaces import GarmentCoupling, GraspStatus, GripperState, JointLimits, JointState, Pose
 from dressbot.sim.render import configure_gl, make_renderer
 
 log = logging.getLogger(__name__)
+#: np.clip's ufunc, called directly (np.clip reaches it for float arrays through two Python wrappers)
+_clip: Any = np._core.umath.clip  # type: ignore[attr-defined]
 F64 = NDArray[np.float64]
 #: functions called with every new World (see :func:`observe_worlds`)
 _WORLD_OBSERVERS: list[Callable[[World], None]] = []
@@ -236,6 +241,9 @@ class World:
         self._grasp_sites = dict(builder._grasp_sites)
         self._kinematic: dict[int, float] = {}  # qpos address -> value held by set_joint_positions
         self._kinematic_dofs: list[int] = []  # their dof addresses (held at zero velocity)
+        self._kinematic_dof_set: set[int] = set()
+        self._kinematic_dof_index = np.zeros(0, dtype=np.int64)  # the same, as an index array
+        self._kinematic_held: tuple[NDArray[np.int64], F64] | None = None  # (qpos addresses, values)
         self._joint_adr: dict[str, tuple[int, int]] = {}  # joint name -> (qpos, dof) address
         #: geom id -> ISO/TS 15066 body region, for every person geom (collision bit PERSON_CONTYPE)
         self._geom_region: dict[int, str] = {}
@@ -327,20 +335,25 @@ class World:
         total = {name: np.zeros(3) for name in self.arms}
         for g in self._garments:
             for name, f in g.advance(self.time_s, dt_s, states).items():
-                total[name] = total[name] + check_array(f, f"garment force on {name}", shape=(3,))
+                total[name] = total[name] + garment_force(f, name)
         for name, arm in self.arms.items():
             arm._flush_samples()  # samples already due saw the previous force
             arm._f_ext = total[name]
 
     def set_joint_positions(self, positions: Mapping[str, float]) -> None:
         """Pose joints kinematically (people, mannequins): held there while the world steps [rad or m]."""
+        qpos, qvel = self.data.qpos, self.data.qvel
         for name, value in positions.items():
             adr, dof = self._joint_addresses(name)
-            self._kinematic[adr] = float(value)
-            self.data.qpos[adr] = float(value)
-            self.data.qvel[dof] = 0.0
-            if dof not in self._kinematic_dofs:
+            v = float(value)
+            self._kinematic[adr] = v
+            self._kinematic_held = None
+            qpos[adr] = v
+            qvel[dof] = 0.0
+            if dof not in self._kinematic_dof_set:
+                self._kinematic_dof_set.add(dof)
                 self._kinematic_dofs.append(dof)
+                self._kinematic_dof_index = np.array(self._kinematic_dofs, dtype=np.int64)
         self._update_kinematics()
 
     def _joint_addresses(self, name: str) -> tuple[int, int]:
@@ -383,9 +396,12 @@ class World:
             arm._apply(horizon)
         mujoco.mj_step(self.model, d, nstep=n)
         if self._kinematic:
-            for adr, val in self._kinematic.items():
-                d.qpos[adr] = val
-            d.qvel[self._kinematic_dofs] = 0.0  # a posed person is held: contact does not set it moving
+            if self._kinematic_held is None:  # the posed values as index and value arrays, after a change
+                self._kinematic_held = (np.fromiter(self._kinematic.keys(), dtype=np.int64, count=len(self._kinematic)),
+                                        np.fromiter(self._kinematic.values(), dtype=np.float64,
+                                                    count=len(self._kinematic)))
+            d.qpos[self._kinematic_held[0]] = self._kinematic_held[1]
+            d.qvel[self._kinematic_dof_index] = 0.0  # a posed person is held: contact does not set it moving
         self._update_kinematics()
         for arm in self.arms.values():
             arm._sense()
@@ -450,8 +466,8 @@ class SimArm:
         self.safety = monitor
         self.estimator = estimator
         jids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in desc.joint_names]
-        self._qadr = _index([int(m.jnt_qposadr[j]) for j in jids])
-        self._dadr = _index([int(m.jnt_dofadr[j]) for j in jids])
+        self._qadr = address_index([int(m.jnt_qposadr[j]) for j in jids])
+        self._dadr = address_index([int(m.jnt_dofadr[j]) for j in jids])
         self._act = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, j) for j in desc.joint_names])
         self._grip_act = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, desc.gripper_actuator)
         self._tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, desc.tip_site)
@@ -696,7 +712,8 @@ class SimArm:
     # -- called by World.step ------------------------------------------------------------------------
     def _apply(self, horizon_s: float) -> None:
         d = self.world.data
-        if self.command_timeout_s is not None and self._qd_cmd.any() \
+        # any(tolist()): ndarray.any()'s truth (a non-zero or NaN entry) without numpy's reduction set-up
+        if self.command_timeout_s is not None and any(self._qd_cmd.tolist()) \
                 and float(d.time) - self._cmd_time_s >= self.command_timeout_s - 1e-9:
             self.hold()  # no command within the timeout: the arm holds, as Baxter and the WAM do
         q_next = self._q_target + self._qd_cmd * horizon_s
@@ -706,11 +723,11 @@ class SimArm:
         # drove the joint onto its hard stop, whose constraint torque the wrench estimate reads as external
         # (Baxter's e1 at -0.052 rad: 3.2 N m, 23 N at the grasp); a real arm held at its soft limit never
         # loads its hard stop
-        margin = self.safety.config.position_margin_rad
-        np.clip(q_next, self.lower_rad + margin, self.upper_rad - margin, out=q_next)
+        lo, hi = soft_range(self, self.lower_rad, self.upper_rad, self.safety.config.position_margin_rad)
+        _clip(q_next, lo, hi, out=q_next)
         self._q_target = q_next
         d.ctrl[self._act] = q_next
-        if self._f_ext.any():
+        if any(self._f_ext.tolist()):
             J = self.jacobian()
             d.qfrc_applied[self._dadr] += J[:3].T @ self._f_ext
 
@@ -758,7 +775,7 @@ class SimArm:
         total = 0.0
         for k, _ in contacts:
             mujoco.mj_contactForce(self.world.model, d, k, f6)
-            total += float(np.linalg.norm(f6[:3]))
+            total += vector_norm(f6[:3])
         return total
 
     def _person_contacts(self) -> tuple[tuple[int, str], ...]:
@@ -787,14 +804,6 @@ class SimArm:
         contacts = self._person_contacts()
         return tuple(sorted({region for _, region in contacts})) if contacts else ()
 
-def _index(addresses: list[int]) -> slice | NDArray[np.int64]:
-    """An arm's qpos or dof addresses as a slice when they are consecutive (they are for every robot
-    here): the same elements as the index array, read as views instead of copies in the per-step code."""
-    if addresses == list(range(addresses[0], addresses[0] + len(addresses))):
-        return slice(addresses[0], addresses[0] + len(addresses))
-    return np.array(addresses, dtype=np.int64)
-
-
 def look_at(eye: ArrayLike, target: ArrayLike, up: ArrayLike = (0.0, 0.0, 1.0)) -> F64:
     """Rotation (3, 3) of an optical frame (z forward, x right, y down) at ``eye`` looking at ``target``."""
     e = np.asarray(eye, dtype=float)
@@ -815,3 +824,29 @@ def rotation_tuple(R: ArrayLike) -> tuple[tuple[float, float, float], ...]:
     return tuple((float(r[0]), float(r[1]), float(r[2])) for r in M)
 
 
+
+
+
+
+def soft_range(owner: Any, lower_rad: F64, upper_rad: F64, margin_rad: float) -> tuple[F64, F64]:
+    """``(lower_rad + margin_rad, upper_rad - margin_rad)``: an arm's soft joint range inside the safety
+    monitor's position margin, formed once per margin value and kept on ``owner`` (the arm; read-only
+    arrays; the limits of an arm do not change)."""
+    cached = owner.__dict__.get("_soft_range")
+    if cached is not None and cached[0] == margin_rad:
+        return cached[1], cached[2]
+    lo = lower_rad + margin_rad
+    hi = upper_rad - margin_rad
+    lo.flags.writeable = hi.flags.writeable = False
+    owner.__dict__["_soft_range"] = (margin_rad, lo, hi)
+    return lo, hi
+
+
+def garment_force(f: Any, arm: str) -> F64:
+    """A garment model's force on gripper ``arm`` as a finite float64 (3,) [N]: ``check_array(f, ...,
+    shape=(3,))``, with its checks done in Python for the usual float64 (3,) array (the per-step case)."""
+    if type(f) is np.ndarray and f.dtype == np.float64 and f.shape == (3,):
+        x, y, z = f.tolist()
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):
+            return f
+    return check_array(f, f"garment force on {arm}", shape=(3,))
