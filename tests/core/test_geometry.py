@@ -111,6 +111,13 @@ def test_vector_norm_is_numpys_norm_bit_for_bit():
         assert vector_norm(M[:, 1]) == float(np.linalg.norm(M[:, 1]))
     assert vector_norm([3, 4]) == 5.0
     assert math.isnan(vector_norm([1.0, float("nan")]))
+    # the 3-vectors' Python path: the same sum order, over 60 decades, with subnormals and infinities
+    V = rng.normal(size=(20000, 3)) * 10.0 ** rng.uniform(-30, 30, size=(20000, 1))
+    V[::11, 2] = 5e-324
+    for v in V:
+        assert vector_norm(v) == float(np.linalg.norm(v))
+    assert vector_norm(np.array([np.inf, 0.0, 1.0])) == math.inf
+    assert math.isnan(vector_norm(np.array([np.nan, 0.0, 1.0])))
 
 
 def test_cross3_is_numpys_cross_bit_for_bit():

@@ -110,3 +110,20 @@ def test_unmodelled_friction_is_the_robots_own_unless_chosen():
     assert WrenchEstimatorConfig(friction_nm=0.5).for_robot(get_robot("baxter")).friction_nm == 0.5
     with pytest.raises(ConfigError, match="for_robot"):
         open_cfg.model_error_nm(np.zeros((6, 7)), np.zeros(7))
+
+
+def test_a_garment_force_is_checked_as_before() -> None:
+    """The per-step check of a garment model's force (sim.world.garment_force): the array itself when it
+    is a finite float64 (3,), otherwise check_array's conversion or its InputError."""
+    import numpy as np
+    import pytest
+
+    from dressbot.core.errors import InputError
+    from dressbot.sim.world import garment_force
+
+    f = np.array([1.0, -2.0, 0.5])
+    assert garment_force(f, "left") is f
+    assert garment_force([1, 2, 3], "left").dtype == np.float64
+    for bad in (np.array([1.0, np.nan, 0.0]), np.array([np.inf, 0.0, 0.0]), np.zeros(2), np.zeros((3, 1))):
+        with pytest.raises(InputError, match="garment force on left"):
+            garment_force(bad, "left")
