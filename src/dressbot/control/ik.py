@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError, UnreachableError
+from dressbot.core.geometry import vector_norm
 from dressbot.core.transforms import rotation_error
 from dressbot.robots import get_robot
 from dressbot.robots.model import RobotKinematics, robot_model
@@ -230,13 +231,13 @@ def _dls_iterate(kin: RobotKinematics, arm: str, q0: F64, lo: F64, hi: F64, p_de
     for it in range(config.max_iterations + 1):  # noqa: B007
         pose, J6 = kin.tip_pose_and_jacobian(arm, q)
         e_p = p_des - pose.p
-        perr = float(np.linalg.norm(e_p))
+        perr = vector_norm(e_p)
         if R_des is None:
             rerr = 0.0
             J, e = J6[:3], e_p
         else:
             e_r = rotation_error(R_des, pose.R)
-            rerr = float(np.linalg.norm(e_r))
+            rerr = vector_norm(e_r)
             J = np.vstack([J6[:3], w * J6[3:]])
             e = np.concatenate([e_p, w * e_r])
         if perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad:
@@ -297,8 +298,8 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
             break
         configuration.integrate_inplace(vel, config.dt_s)
         site = configuration.data.site(arm_desc.tip_site)
-        perr = float(np.linalg.norm(site.xpos - p_des))
-        rerr = 0.0 if R_des is None else float(np.linalg.norm(rotation_error(R_des, site.xmat.reshape(3, 3))))
+        perr = vector_norm(site.xpos - p_des)
+        rerr = 0.0 if R_des is None else vector_norm(rotation_error(R_des, site.xmat.reshape(3, 3)))
         if perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad:
             break
         if it % 40 == 0:  # stagnation in a local minimum: give the next restart a chance

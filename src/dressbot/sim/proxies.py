@@ -97,7 +97,7 @@ class CapsuleProxies:
             mid = self._mocap[name]
             d.mocap_pos[mid] = 0.5 * (a + b)
             d.mocap_quat[mid] = _quat_z_to(b - a)
-            m.geom_size[self._geom[name]] = (float(radius), max(0.5 * float(np.linalg.norm(b - a)),
+            m.geom_size[self._geom[name]] = (float(radius), max(0.5 * vector_norm(b - a),
                                                                  self.MIN_HALF_LENGTH_M), 0.0)
         # mocap poses enter body positions (and so the rendered scene) through the kinematics
         mujoco.mj_kinematics(m, d)
