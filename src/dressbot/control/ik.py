@@ -13,6 +13,7 @@ two orders of magnitude faster than the QP for one arm, for loops that solve man
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -262,9 +263,43 @@ def _dls_iterate(kin: RobotKinematics, arm: str, q0: F64, lo: F64, hi: F64, p_de
     return IKResult(q, ok, perr, rerr, it)
 
 
+def _ik_constraints(mink: Any, model: mujoco.MjModel, arm_desc: Any, config: IKConfig) -> tuple[list[Any], list[Any]]:
+    """The IK's equality constraints (the other joints frozen) and its configuration limit."""
+    arm_dofs = {int(model.jnt_dofadr[model.joint(j).id]) for j in arm_desc.joint_names}
+    frozen = [d for d in range(model.nv) if d not in arm_dofs]
+    constraints: list[Any] = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
+    limits: list[Any] = [mink.ConfigurationLimit(model, min_distance_from_limits=config.limit_margin_rad)]
+    return constraints, limits
+
+
+#: per thread: the IK's objects that do not depend on the target or the start (see :func:`_ik_parts`)
+_IK_PARTS = threading.local()
+
+
+def _ik_parts(mink: Any, model: mujoco.MjModel, robot: str, arm_desc: Any,
+              config: IKConfig) -> tuple[Any, Any, list[Any], list[Any], _JointLimitQP]:
+    """(configuration, posture task, constraints, limits, QP step) of one arm's IK without the arm-distance
+    limit, built once per thread, robot, arm, limit margin and posture cost and reused by every attempt.
+
+    Building them took ~1 ms an attempt (``mink.Configuration``'s MjData 0.6 ms, ``ConfigurationLimit``
+    0.26 ms, ``PostureTask`` 0.08 ms), as long as a converging solve's iterations. None holds state that
+    an attempt leaves behind: the caller resets the configuration's MjData (``mj_resetData``, the state a
+    new MjData starts in) and sets the posture target; the limit, the frozen-joint task and the QP step's
+    constants depend on the model only (equal results: ``tests/control/test_ik_qp.py``)."""
+    cache: dict[tuple[Any, ...], Any] = _IK_PARTS.__dict__.setdefault("cache", {})
+    key = (id(model), robot, arm_desc.name, float(config.limit_margin_rad), float(config.posture_cost))
+    parts = cache.get(key)
+    if parts is None or parts[0].model is not model:
+        configuration = mink.Configuration(model)
+        posture = mink.PostureTask(model, cost=config.posture_cost)
+        constraints, limits = _ik_constraints(mink, model, arm_desc, config)
+        parts = cache[key] = (configuration, posture, constraints, limits,
+                              _JointLimitQP(configuration, limits, constraints))
+    return parts
+
+
 def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64, p_des: F64,
              R_des: F64 | None, config: IKConfig) -> IKResult:
-    configuration = mink.Configuration(model, q0)
     ori_cost = config.orientation_cost if R_des is not None else 0.0
     task = mink.FrameTask(arm_desc.tip_site, "site", position_cost=1.0, orientation_cost=ori_cost)
     T = np.eye(4)
@@ -272,21 +307,24 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     if R_des is not None:
         T[:3, :3] = R_des
     task.set_target(mink.SE3.from_matrix(T))
-    posture = mink.PostureTask(model, cost=config.posture_cost)
-    posture.set_target(q0)
-    arm_dofs = {int(model.jnt_dofadr[model.joint(j).id]) for j in arm_desc.joint_names}
-    frozen = [d for d in range(model.nv) if d not in arm_dofs]
-    constraints: list[Any] = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
-    limits: list[Any] = [mink.ConfigurationLimit(model, min_distance_from_limits=config.limit_margin_rad)]
+    qp: _JointLimitQP | None = None
     if config.min_arm_distance_m is not None and len(desc.arms) == 2:
+        configuration = mink.Configuration(model, q0)
+        posture = mink.PostureTask(model, cost=config.posture_cost)
+        constraints, limits = _ik_constraints(mink, model, arm_desc, config)
         arm_a, arm_b = list(desc.arms)
         limits.append(mink.CollisionAvoidanceLimit(
             model, geom_pairs=[(_arm_geoms(model, arm_a), _arm_geoms(model, arm_b))],
             minimum_distance_from_collisions=config.min_arm_distance_m, collision_detection_distance=0.3))
+    else:
+        configuration, posture, constraints, limits, qp = _ik_parts(mink, model, desc.name, arm_desc, config)
+        # a fresh MjData's state (mj_makeData resets it so), then mink's update: as mink.Configuration(model, q0)
+        mujoco.mj_resetData(model, configuration.data)
+        configuration.update(q0)
+    posture.set_target(q0)
     perr = rerr = float("inf")
     it = 0
     last_check = float("inf")
-    qp = _JointLimitQP(configuration, limits, constraints) if len(limits) == 1 else None
     for it in range(1, config.max_iterations + 1):  # noqa: B007
         try:
             if qp is not None:
