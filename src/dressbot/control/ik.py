@@ -13,6 +13,7 @@ two orders of magnitude faster than the QP for one arm, for loops that solve man
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -24,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.core.checks import check_array
 from dressbot.core.errors import InputError, UnreachableError
+from dressbot.core.geometry import vector_norm
 from dressbot.core.transforms import rotation_error
 from dressbot.robots import get_robot
 from dressbot.robots.model import RobotKinematics, robot_model
@@ -230,13 +232,13 @@ def _dls_iterate(kin: RobotKinematics, arm: str, q0: F64, lo: F64, hi: F64, p_de
     for it in range(config.max_iterations + 1):  # noqa: B007
         pose, J6 = kin.tip_pose_and_jacobian(arm, q)
         e_p = p_des - pose.p
-        perr = float(np.linalg.norm(e_p))
+        perr = vector_norm(e_p)
         if R_des is None:
             rerr = 0.0
             J, e = J6[:3], e_p
         else:
             e_r = rotation_error(R_des, pose.R)
-            rerr = float(np.linalg.norm(e_r))
+            rerr = vector_norm(e_r)
             J = np.vstack([J6[:3], w * J6[3:]])
             e = np.concatenate([e_p, w * e_r])
         if perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad:
@@ -261,9 +263,43 @@ def _dls_iterate(kin: RobotKinematics, arm: str, q0: F64, lo: F64, hi: F64, p_de
     return IKResult(q, ok, perr, rerr, it)
 
 
+def _ik_constraints(mink: Any, model: mujoco.MjModel, arm_desc: Any, config: IKConfig) -> tuple[list[Any], list[Any]]:
+    """The IK's equality constraints (the other joints frozen) and its configuration limit."""
+    arm_dofs = {int(model.jnt_dofadr[model.joint(j).id]) for j in arm_desc.joint_names}
+    frozen = [d for d in range(model.nv) if d not in arm_dofs]
+    constraints: list[Any] = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
+    limits: list[Any] = [mink.ConfigurationLimit(model, min_distance_from_limits=config.limit_margin_rad)]
+    return constraints, limits
+
+
+#: per thread: the IK's objects that do not depend on the target or the start (see :func:`_ik_parts`)
+_IK_PARTS = threading.local()
+
+
+def _ik_parts(mink: Any, model: mujoco.MjModel, robot: str, arm_desc: Any,
+              config: IKConfig) -> tuple[Any, Any, list[Any], list[Any], _JointLimitQP]:
+    """(configuration, posture task, constraints, limits, QP step) of one arm's IK without the arm-distance
+    limit, built once per thread, robot, arm, limit margin and posture cost and reused by every attempt.
+
+    Building them took ~1 ms an attempt (``mink.Configuration``'s MjData 0.6 ms, ``ConfigurationLimit``
+    0.26 ms, ``PostureTask`` 0.08 ms), as long as a converging solve's iterations. None holds state that
+    an attempt leaves behind: the caller resets the configuration's MjData (``mj_resetData``, the state a
+    new MjData starts in) and sets the posture target; the limit, the frozen-joint task and the QP step's
+    constants depend on the model only (equal results: ``tests/control/test_ik_qp.py``)."""
+    cache: dict[tuple[Any, ...], Any] = _IK_PARTS.__dict__.setdefault("cache", {})
+    key = (id(model), robot, arm_desc.name, float(config.limit_margin_rad), float(config.posture_cost))
+    parts = cache.get(key)
+    if parts is None or parts[0].model is not model:
+        configuration = mink.Configuration(model)
+        posture = mink.PostureTask(model, cost=config.posture_cost)
+        constraints, limits = _ik_constraints(mink, model, arm_desc, config)
+        parts = cache[key] = (configuration, posture, constraints, limits,
+                              _JointLimitQP(configuration, limits, constraints))
+    return parts
+
+
 def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64, p_des: F64,
              R_des: F64 | None, config: IKConfig) -> IKResult:
-    configuration = mink.Configuration(model, q0)
     ori_cost = config.orientation_cost if R_des is not None else 0.0
     task = mink.FrameTask(arm_desc.tip_site, "site", position_cost=1.0, orientation_cost=ori_cost)
     T = np.eye(4)
@@ -271,30 +307,37 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     if R_des is not None:
         T[:3, :3] = R_des
     task.set_target(mink.SE3.from_matrix(T))
-    posture = mink.PostureTask(model, cost=config.posture_cost)
-    posture.set_target(q0)
-    arm_dofs = {int(model.jnt_dofadr[model.joint(j).id]) for j in arm_desc.joint_names}
-    frozen = [d for d in range(model.nv) if d not in arm_dofs]
-    constraints: list[Any] = [mink.DofFreezingTask(model, dof_indices=frozen)] if frozen else []
-    limits: list[Any] = [mink.ConfigurationLimit(model, min_distance_from_limits=config.limit_margin_rad)]
+    qp: _JointLimitQP | None = None
     if config.min_arm_distance_m is not None and len(desc.arms) == 2:
+        configuration = mink.Configuration(model, q0)
+        posture = mink.PostureTask(model, cost=config.posture_cost)
+        constraints, limits = _ik_constraints(mink, model, arm_desc, config)
         arm_a, arm_b = list(desc.arms)
         limits.append(mink.CollisionAvoidanceLimit(
             model, geom_pairs=[(_arm_geoms(model, arm_a), _arm_geoms(model, arm_b))],
             minimum_distance_from_collisions=config.min_arm_distance_m, collision_detection_distance=0.3))
+    else:
+        configuration, posture, constraints, limits, qp = _ik_parts(mink, model, desc.name, arm_desc, config)
+        # a fresh MjData's state (mj_makeData resets it so), then mink's update: as mink.Configuration(model, q0)
+        mujoco.mj_resetData(model, configuration.data)
+        configuration.update(q0)
+    posture.set_target(q0)
     perr = rerr = float("inf")
     it = 0
     last_check = float("inf")
     for it in range(1, config.max_iterations + 1):  # noqa: B007
         try:
-            vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=1e-3,
-                                limits=limits, constraints=constraints)
+            if qp is not None:
+                vel = qp.solve(configuration, [task, posture], config.dt_s, IK_DAMPING)
+            else:
+                vel = mink.solve_ik(configuration, [task, posture], config.dt_s, "daqp", damping=IK_DAMPING,
+                                    limits=limits, constraints=constraints)
         except mink.NoSolutionFound:  # infeasible QP (e.g. limits pinned): a failed attempt, try a restart
             break
         configuration.integrate_inplace(vel, config.dt_s)
         site = configuration.data.site(arm_desc.tip_site)
-        perr = float(np.linalg.norm(site.xpos - p_des))
-        rerr = 0.0 if R_des is None else float(np.linalg.norm(rotation_error(R_des, site.xmat.reshape(3, 3))))
+        perr = vector_norm(site.xpos - p_des)
+        rerr = 0.0 if R_des is None else vector_norm(rotation_error(R_des, site.xmat.reshape(3, 3)))
         if perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad:
             break
         if it % 40 == 0:  # stagnation in a local minimum: give the next restart a chance
@@ -305,6 +348,80 @@ def _iterate(mink: Any, model: mujoco.MjModel, desc: Any, arm_desc: Any, q0: F64
     q = np.array([configuration.q[model.jnt_qposadr[model.joint(j).id]] for j in arm_desc.joint_names])
     ok = perr <= config.position_tolerance_m and rerr <= config.rotation_tolerance_rad
     return IKResult(q, ok, perr, rerr, it)
+
+
+#: Levenberg-Marquardt damping of the differential IK's QP (mink's ``damping``)
+IK_DAMPING = 1e-3
+
+
+class _JointLimitQP:
+    """``mink.solve_ik`` with the DAQP backend for one :class:`mink.ConfigurationLimit` and constant
+    equality constraints (``mink.DofFreezingTask``), the same numbers at less cost per iteration.
+
+    ``mink.solve_ik`` rebuilds, at every iteration, what does not change between iterations: the limit's
+    inequality matrix ``G`` (its projection rows, stacked), the frozen joints' equality rows ``A`` and
+    ``b`` (constant by construction), DAQP's stacked constraint matrix, bounds and senses; it also checks
+    the joint limits only to log at debug level (``safety_break=False``) and goes through qpsolvers'
+    ``Problem`` checks. Here those are built once (from mink's own functions, at the first iteration)
+    and each iteration forms only what depends on the configuration: the objective (mink's
+    ``_compute_qp_objective``, unchanged) and the limit's bounds ``h``, from the same
+    ``mj_differentiatePos`` calls and products as ``ConfigurationLimit.compute_qp_inequalities``.
+    DAQP then gets the arrays qpsolvers' ``daqp_solve_problem`` would pass it, element for element, so
+    the velocity is bit for bit mink's (tested, ``tests/control/test_ik_qp.py``).
+    """
+
+    def __init__(self, configuration: Any, limits: list[Any], constraints: list[Any]) -> None:
+        import importlib
+
+        import mink
+
+        mink_solve = importlib.import_module("mink.solve_ik")  # the module (``mink.solve_ik`` is the function)
+        (limit,) = limits
+        if not isinstance(limit, mink.ConfigurationLimit) or len(limit._ball_qposadr) > 0 \
+                or limit.projection_matrix is None:
+            raise InputError("_JointLimitQP: one ConfigurationLimit of hinge/slide joints only")
+        self._objective = mink_solve._compute_qp_objective
+        self._limit = limit
+        ineq = limit.compute_qp_inequalities(configuration, 1.0)
+        G = np.asarray(ineq.G, dtype=float)
+        A, b = mink_solve._compute_qp_equalities(configuration, constraints)
+        self._n_ineq = G.shape[0]
+        n_eq = 0 if A is None else A.shape[0]
+        # daqp_solve_problem's stacking: inequality rows first, then the equality rows (sense 5)
+        self._A_tot = np.empty((self._n_ineq + n_eq, G.shape[1]))
+        self._A_tot[: self._n_ineq] = G
+        if A is not None:
+            self._A_tot[self._n_ineq:] = A
+        self._b = b
+        self._blower = np.full(self._n_ineq + n_eq, -1e30)
+        self._sense = np.zeros(self._n_ineq + n_eq, dtype=np.intc)
+        self._sense[self._n_ineq:] = 5
+        nv = configuration.model.nv
+        self._dq_max = np.empty(nv)
+        self._dq_min = np.empty(nv)
+
+    def solve(self, configuration: Any, tasks: list[Any], dt_s: float, damping: float) -> F64:
+        """The tangent-space velocity (nv,) mink's ``solve_ik(configuration, tasks, dt_s, "daqp",
+        damping=damping, limits=[limit], constraints=...)`` returns; raises ``mink.NoSolutionFound``."""
+        import daqp
+        import mink
+
+        H, c = self._objective(configuration, tasks, damping)
+        lim = self._limit
+        q = configuration.q
+        mujoco.mj_differentiatePos(m=lim.model, qvel=self._dq_max, dt=1.0, qpos1=q, qpos2=lim.upper)
+        mujoco.mj_differentiatePos(m=lim.model, qvel=self._dq_min, dt=1.0, qpos1=lim.lower, qpos2=q)
+        n = self._n_ineq // 2
+        bupper = np.empty(self._A_tot.shape[0])
+        bupper[:n] = lim.gain * self._dq_max[lim.indices]
+        bupper[n: 2 * n] = lim.gain * self._dq_min[lim.indices]
+        if self._b is not None:
+            bupper[2 * n:] = self._b
+        x, _, exitflag, _ = daqp.solve(H, c, self._A_tot, bupper, self._blower, self._sense, primal_start=None)
+        if not exitflag > 0:
+            raise mink.NoSolutionFound("daqp")
+        v: F64 = x / dt_s
+        return v
 
 
 def solve_ik_for_robot(robot: Robot, arm: str, p_world_des: ArrayLike, R_world_des: ArrayLike | None = None,
