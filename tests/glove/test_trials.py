@@ -91,7 +91,9 @@ def test_report_section_tiny(tmp_path):
     assert sec.summary["oracle_reads"] == {}  # image perception reads no truth
     for m in ("baseline_1", "baseline_2", "ours"):
         s = sec.summary["table1"][m]
-        assert s["trials"] == 1 and 0 <= s["successes"] <= 1
+        assert s["trials"] == 1 and s["successes"] in (0, 1)
+    # the smoke profile's Fig. 4 runs the ends of the range only (one trial each)
+    assert {n: v["trials"] for n, v in sec.summary["fig4"].items()} == {"1": 1, "4": 1}
     assert all(p.exists() for p, _ in sec.figures)
     assert (tmp_path / "comparison.md").exists() and (tmp_path / "summary.json").exists()
 

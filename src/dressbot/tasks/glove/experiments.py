@@ -41,15 +41,19 @@ class BenchPlan:
     garment: str = "reduced"
     #: first held-out seed (the same trial counts as on the development seeds), None: no held-out trials
     held_out_seed: int | None = None
+    #: Fig. 4's numbers of misplaced glove fingers (seed 000: 1 to 4)
+    fig4_counts: tuple[int, ...] = (1, 2, 3, 4)
 
 
 #: the first held-out seed: no design or parameter decision of the glove looked at seeds 1000 and above
 HELD_OUT_SEED = 1000
 
 PROFILES = {
-    # tiny (tests, <= 20 s): one trial each; Fig. 4's misplaced-finger trials simulate up to ~5 min each,
-    # so the smoke profile runs them on the kinematic arm (the rows name each experiment's backend)
-    "tiny": BenchPlan(1, 1, 1, fig4_robot="kinematic"),
+    # tiny (tests): one trial each; Fig. 4's misplaced-finger trials simulate 3-5 min each (base-to-tip
+    # runs to its budget while the opening is not seen over the tip), so the smoke profile runs them on
+    # the kinematic arm and only for the ends of the range, 1 and 4 misplaced fingers (the rows name each
+    # experiment's backend and the plot its counts)
+    "tiny": BenchPlan(1, 1, 1, fig4_robot="kinematic", fig4_counts=(1, 4)),
     "quick": BenchPlan(10, 3, 10, held_out_seed=HELD_OUT_SEED),
     "full": BenchPlan(30, 10, 40, held_out_seed=HELD_OUT_SEED),
 }
@@ -111,7 +115,7 @@ def _specs(plan: BenchPlan) -> list[TrialSpec]:
 
 def _seed_set(plan: BenchPlan, first: int, held_out: bool) -> list[TrialSpec]:
     out = table1_specs([first + k for k in range(plan.table1_trials)], plan.table1_robot, held_out=held_out)
-    for n in (1, 2, 3, 4):
+    for n in plan.fig4_counts:
         for k in range(plan.fig4_trials):
             out.append(TrialSpec(experiment_name("fig4", held_out), "ours", first + k,
                                  {"scenario": "misplaced", "n": n, "robot": plan.fig4_robot}))
