@@ -119,6 +119,37 @@ def test_the_first_move_of_trial_seed_0_goes_around_the_user():
     assert legs[-1] >= min(USER_CLEARANCE_M, uc.arm_distance("left", motion.goals["left"])) - VIA_TOLERANCE_M - 0.01
 
 
+def test_an_arm_pulling_the_armhole_along_the_arm_takes_no_via_point():
+    """Steps 3-5 (fifth session): the right gripper pulls the armhole along the user's arm, so a via point
+    above the user would lift the armhole off the arm; an arm named in ``along_arm`` goes straight to its
+    goal even where another arm would take a via point (here step 1's left arm, which otherwise does)."""
+    from dressbot.control.ik import IKConfig
+    from dressbot.sim import KinematicRobot
+    from dressbot.sim.arm_geometry import ArmLinkDistance
+    from dressbot.tasks.jacket.arm_motion import UserClearance, plan_step_motion, step_goals
+    from dressbot.tasks.jacket.plan import ALONG_ARM_STEPS, plan_table1
+    from dressbot.tasks.jacket.scene import START_Q
+
+    assert ALONG_ARM_STEPS == (3, 4, 5)  # Table I: forearm, upper arm, shoulder
+    body, q = _user(0)
+    robot = KinematicRobot("baxter")
+    for name, qq in START_Q.items():
+        robot.sim.teleport(name, np.asarray(qq))
+    plan = plan_table1(body.part_centres(q[None])[0], None, None, "naive")
+    step = plan.steps[0]
+    uc = UserClearance(ArmLinkDistance("baxter"), body, q)
+    goals = step_goals(robot, step, IKConfig())
+    links = ArmLinkDistance("baxter", first_link=2)
+    dist = lambda a, b: links.distance({"left": a, "right": b})  # noqa: E731
+    with_via = plan_step_motion(robot, plan, step, goals, dist, 0.12, IKConfig(), uc)
+    straight = plan_step_motion(robot, plan, step, goals, dist, 0.12, IKConfig(), uc, along_arm=("left",))
+    assert with_via.via and "left" in with_via.via[0]
+    assert all("left" not in v for v in straight.via)
+    np.testing.assert_allclose(straight.goals["left"], with_via.goals["left"])  # the same (skin-lifted) goal
+    q0 = np.asarray(START_Q["left"])
+    assert straight.user_gap_m <= uc.path_distance("left", q0, straight.goals["left"]) + 1e-12
+
+
 def test_path_distance_is_the_smallest_gap_over_its_poses():
     """The vectorised clearance of a path (all poses' link samples in one distance test) is exactly the
     smallest per-pose gap of the min-jerk path's poses."""

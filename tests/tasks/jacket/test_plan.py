@@ -15,7 +15,7 @@ MU = JOINTS[PARTS.index("r_hand")] + np.array([[0.05, 0.0, 0.0], [0.0, -0.2, 0.0
 
 
 def test_six_steps_follow_table1():
-    cfg = PlanConfig()
+    cfg = PlanConfig(follow_reach=False)  # Table I on the start estimates (seed 003's own rule)
     p = plan_table1(JOINTS, W, MU, "personalised", cfg)
     assert [s.step for s in p.steps] == [1, 2, 3, 4, 5, 6]
     assert p.steps[5].right is None  # step 6: right gripper does not move
@@ -28,6 +28,31 @@ def test_six_steps_follow_table1():
     # the left gripper moves monotonically towards the left shoulder area in steps 3-5
     y = [s.left[1] for s in p.steps[1:]]
     assert all(a < b for a, b in zip(y, y[1:], strict=False))
+
+
+def test_steps_3_4_follow_the_hands_step_2_move():
+    """follow_reach (fifth session): forearm and upper-arm goals move with the hand's step-2 move, each in
+    proportion to its distance from the shoulder (a straight arm swinging about it); naive: no move."""
+    from dressbot.tasks.jacket.plan import follow_hand_move
+
+    cfg = PlanConfig()
+    drop = np.array([0, 0, cfg.armhole_drop_m])
+    naive = plan_table1(JOINTS, W, MU, "naive", cfg)
+    for k, part in ((2, "r_forearm"), (3, "r_upper_arm")):
+        np.testing.assert_allclose(naive.steps[k].right, JOINTS[PARTS.index(part)] + drop)
+    pers = plan_table1(JOINTS, W, MU, "personalised", cfg)
+    move = pers.armhole_target - pers.p_hand
+    assert np.linalg.norm(move) > 0.01
+    shifts = [pers.steps[k].right - drop - JOINTS[PARTS.index(part)]
+              for k, part in ((2, "r_forearm"), (3, "r_upper_arm"))]
+    w = [float(np.linalg.norm(d) / np.linalg.norm(move)) for d in shifts]
+    for d in shifts:  # along the hand's move
+        np.testing.assert_allclose(np.cross(d, move), 0.0, atol=1e-12)
+    assert 0.0 < w[1] < w[0] < 1.0  # the upper arm (nearer the shoulder) moves less than the forearm
+    # the rule by hand: a point halfway from the pivot to the hand moves half the hand's move
+    c, h = np.zeros(3), np.array([0.4, 0.0, 0.0])
+    np.testing.assert_allclose(follow_hand_move([0.2, 0.0, 0.0], c, h, h + [0.0, 0.1, 0.0]), [0.2, 0.05, 0.0])
+    np.testing.assert_allclose(follow_hand_move([0.2, 0.0, 0.0], c, h, h), [0.2, 0.0, 0.0])
 
 
 def test_modes_choose_regions():

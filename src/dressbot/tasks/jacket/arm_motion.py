@@ -324,8 +324,16 @@ def hold_pose(robot: Robot, arm: str) -> F64:
 
 
 def plan_step_motion(robot: Robot, plan: JacketPlan, step: PlanStep, goals: StepGoals, distance: ArmDistance,
-                     margin_m: float, config: IKConfig, clearance: UserClearance | None = None) -> StepMotion:
+                     margin_m: float, config: IKConfig, clearance: UserClearance | None = None,
+                     along_arm: tuple[str, ...] = ()) -> StepMotion:
     """Order the moves of ``step`` so that the arms keep ``margin_m``; move the left goal away if needed.
+
+    ``along_arm``: arms whose gripper pulls the armhole along the user's arm in this step
+    (:data:`~dressbot.tasks.jacket.plan.ALONG_ARM_STEPS`): they take their direct path, no via point
+    above the user. A via point 0.15-0.35 m above the goal lifts the armhole that far off the arm it is
+    around: the draped jacket's lateral stiffness and the capstan friction of the misaligned ring then
+    pass the 15 N limit (traced 2026-12-22, fifth session: true garment forces 15-36 N at the stops in
+    steps 5-6). Their goals are still raised off the skin (:func:`lift_off_skin`).
 
     If no order keeps the margin, the left goal goes ``0.3 k`` of the way towards the step-1 left goal
     (the left shoulder area) and ``0.03 k`` m higher on try ``k`` = 1..``LEFT_ADJUST_TRIES``
@@ -359,6 +367,9 @@ def plan_step_motion(robot: Robot, plan: JacketPlan, step: PlanStep, goals: Step
             if name not in goals.q_rad or np.allclose(final[name], q_cur[name]):
                 continue  # an arm without a goal in this step holds where it is
             final[name] = lift_off_skin(robot, name, final[name], clearance, config)
+            if name in along_arm:  # the armhole follows the gripper: lifting it would pull it off the arm
+                gap = min(gap, clearance.path_distance(name, q_cur[name], final[name]))
+                continue
             arm_vias, g = plan_via(robot, name, q_cur[name], final[name], clearance, config)
             gap = min(gap, g)
             if arm_vias:

@@ -39,6 +39,11 @@ F64 = NDArray[np.float64]
 Mode = Literal["personalised", "rehabilitation", "naive"]
 MODES: tuple[str, ...] = ("personalised", "rehabilitation", "naive")
 
+#: steps of Table I in which the right gripper pulls the armhole along the user's arm (the hand is in it
+#: after step 2; step 3 forearm, 4 upper arm, 5 shoulder: seed 003 §IV-B "pull the jacket along with the
+#: right forearm")
+ALONG_ARM_STEPS: tuple[int, ...] = (3, 4, 5)
+
 
 @dataclass(frozen=True)
 class PlanConfig:
@@ -57,6 +62,16 @@ class PlanConfig:
         move_time_s: duration of each move (§IV-B: 3 s).
         min_arm_distance_m: the arms may never come closer than this (link axis to link axis) [m].
         weighted_eq4: minimise pi_k d_k as printed in eq. (4) (True) or the plain distance d_k.
+        follow_reach: steps 3-4 plan on the start estimates of forearm and upper arm moved with the
+            hand's step-2 move (True), or on the start estimates themselves (False, seed 003 §III-C's
+            assumption that the arm barely moves). Seed 003 assumes "the changes between the new
+            positions of right upper arm and forearm after step 2 and their starting positions are very
+            small"; a personalised step-2 goal moves the hand 0.15-0.26 m (median 0.21, fourth session),
+            so the assumption fails and steps 3-4 pull the armhole off the arm. The robot knows where
+            the hand went (into the armhole it placed at the step-2 goal) and that the shoulder stays
+            (§III-A: the torso does not move), so each arm point is moved by the hand's move times its
+            distance from the shoulder over the hand's (the arm swinging about the shoulder as one
+            straight link; our model, 2026-12-22, fifth session). The naive mode's hand does not move.
     """
 
     shoulder_area_offset_m: tuple[float, float, float] = (0.0, 0.08, 0.06)
@@ -65,6 +80,7 @@ class PlanConfig:
     move_time_s: float = 3.0
     min_arm_distance_m: float = 0.12
     weighted_eq4: bool = True
+    follow_reach: bool = True
 
 
 class PlanStep(NamedTuple):
@@ -132,12 +148,29 @@ def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_me
     drop = cfg.armhole_drop_m * up
     fr = cfg.towards_fractions
     towards = [r_sh + f * (l_sh - r_sh) for f in fr]
+    forearm, upper_arm = _part(J, "r_forearm"), _part(J, "r_upper_arm")
+    if cfg.follow_reach:
+        # the arm swings about the shoulder joint (the shoulder centroid moved outwards, as for the area)
+        pivot = _part(J, "r_shoulder") + off * mirror * np.array([0.0, 1.0, 0.0])
+        forearm, upper_arm = (follow_hand_move(p, pivot, p_hand, target) for p in (forearm, upper_arm))
     steps = [
         PlanStep(1, l_sh, r_sh),
         PlanStep(2, r_sh, target + drop),
-        PlanStep(3, towards[0], _part(J, "r_forearm") + drop),
-        PlanStep(4, towards[1], _part(J, "r_upper_arm") + drop),
+        PlanStep(3, towards[0], forearm + drop),
+        PlanStep(4, towards[1], upper_arm + drop),
         PlanStep(5, towards[2], _part(J, "r_shoulder") + drop),
         PlanStep(6, l_sh, None),
     ]
     return JacketPlan(steps, target, choice, p_hand)
+
+
+def follow_hand_move(point_m: ArrayLike, pivot_m: ArrayLike, hand_m: ArrayLike, hand_new_m: ArrayLike) -> F64:
+    """``point_m`` (3,) [m] of the arm moved with the hand from ``hand_m`` to ``hand_new_m``: by the hand's
+    move times the point's distance from ``pivot_m`` (the shoulder) over the hand's (a straight arm
+    swinging about the shoulder moves each point in proportion to its radius); all robot frame."""
+    p, c, h, h1 = (np.asarray(v, dtype=float) for v in (point_m, pivot_m, hand_m, hand_new_m))
+    r_hand = float(np.linalg.norm(h - c))
+    w = 0.0 if r_hand < 1e-9 else min(1.0, float(np.linalg.norm(p - c)) / r_hand)
+    out: F64 = p + w * (h1 - h)
+    return out
+

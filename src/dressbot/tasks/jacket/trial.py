@@ -42,7 +42,7 @@ from dressbot.sim.interfaces import Robot
 from dressbot.tasks.jacket.arm_motion import UserClearance, plan_step_motion, step_goals, to_robot
 from dressbot.tasks.jacket.effort import arm_effort
 from dressbot.tasks.jacket.execute import MoveWatch, execute_schedule
-from dressbot.tasks.jacket.plan import JacketPlan, PlanConfig, plan_table1
+from dressbot.tasks.jacket.plan import ALONG_ARM_STEPS, JacketPlan, PlanConfig, plan_table1
 from dressbot.tasks.jacket.scene import JacketScene, build_scene, set_up_arms
 from dressbot.tasks.jacket.start_pose import estimate_start_joints
 from dressbot.tasks.jacket.topview import (
@@ -348,7 +348,9 @@ def _dress(robot: Robot, plan: JacketPlan, person: UserCues, body: UpperBody, ja
             log.event("ik_position_only", f"step {step.step} {name}")
         log.oracle_read("user_pose_for_clearance")  # the true pose, not the start estimate (docs/jacket.md)
         clearance = UserClearance(user_links, body, person.joint_positions())
-        motion = plan_step_motion(robot, plan, step, goals, distance, cfg.plan.min_arm_distance_m, ik_cfg, clearance)
+        along = ("right",) if step.step in ALONG_ARM_STEPS else ()  # it pulls the armhole along the arm
+        motion = plan_step_motion(robot, plan, step, goals, distance, cfg.plan.min_arm_distance_m, ik_cfg, clearance,
+                                  along)
         for d in motion.rejected_m:
             log.event("min_distance_adjust", f"step {step.step}: {d:.3f} m")
         log.metrics["planned_min_arm_distance_m"] = min(log.metrics.get("planned_min_arm_distance_m", math.inf),
@@ -377,9 +379,15 @@ def user_reaches_right(user: SimulatedUser, garment: JacketGarment, log: TrialLo
     """After step 2: the user reaches into the right armhole within the real joint ranges (recorded in
     ``log``); returns whether the hand is in."""
     q_before = user.q.copy()
+    before = user.body.joint_positions(q_before)
     reach = user.reach(garment.ring_centre("right"), "right")
+    after = user.body.joint_positions(user.q)
+    # how far the reach moved the arm (records, not sensing): seed 003 plans steps 3-5 on the start pose
+    moved = {k: float(np.linalg.norm(after[f"right_{k}"] - before[f"right_{k}"])) for k in ("elbow", "wrist")}
     log.metrics.update(reach_residual_m=reach.residual_m, reach_joint_travel_rad=reach.joint_travel_rad,
-                       reach_range_used=reach.range_used)
+                       reach_range_used=reach.range_used, reach_elbow_move_m=moved["elbow"],
+                       reach_wrist_move_m=moved["wrist"],
+                       reach_elbow_drop_m=float(before["right_elbow"][2] - after["right_elbow"][2]))
     _record_effort(log, user, q_before, reach.residual_m, garment.params.armhole_radius_m)
     if not garment.armhole_on_arm("right"):
         log.event("armhole_out_of_reach", f"{reach.residual_m * 1000:.0f} mm")
