@@ -8,19 +8,25 @@ renderer's true labels of the same frame) -> joints in the robot frame (seed 003
 from __future__ import annotations
 
 import logging
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from dressbot.perception.body_parts import UpperBodyPoseEstimator, extract_foreground, extract_joints
+from dressbot.perception.part_labels import PARTS
 from dressbot.sim.interfaces import CameraInterface, Pose
 from dressbot.tasks.jacket.table2 import calibrate_head
-from dressbot.tasks.jacket.topview import TopViewCameraConfig
+from dressbot.tasks.jacket.topview import TopViewCameraConfig, topview_user
 
 log = logging.getLogger(__name__)
 
 F64 = NDArray[np.float64]
+
+#: a right-hand estimate farther than the forearm-to-hand centroid distance plus this from the forearm
+#: estimate is not the right hand [m]: our choice, above the 5-15 cm errors of the part centroids
+#: (docs/jacket.md); measured 0.66-0.79 m on the mislabelled start frames of dev study 8 (fifth session)
+HAND_CONSISTENCY_TOL_M = 0.15
 
 
 def camera_in_robot_frame(camera: CameraInterface, base: Pose) -> F64:
@@ -57,3 +63,41 @@ def estimate_start_joints(camera: CameraInterface, base: Pose, forest: Any, trai
     dep, fg = extract_foreground(depth, K, T_rc, est.head)
     out: F64 = extract_joints(np.where(fg, true_labels, -1), dep, K, T_rc).p_robot_m
     return out
+
+
+class HandCheck(NamedTuple):
+    """:func:`check_right_hand`'s outcome: the joints (8, 3) [m] (robot frame), whether the right hand was
+    replaced, and the estimated hand's distance from the forearm estimate [m]."""
+
+    joints: F64
+    replaced: bool
+    hand_forearm_m: float
+
+
+def check_right_hand(joints_robot: F64, body_size: str, tol_m: float = HAND_CONSISTENCY_TOL_M) -> HandCheck:
+    """Keep the right-hand estimate only if it can be the hand of the estimated forearm.
+
+    The hand's centroid lies about half a forearm plus half a hand from the forearm's (the body size's
+    segment lengths, ``humans.anthropometry``). A start frame whose right hand is hidden (hanging below
+    the forearm, out of the top view) lets the forest's few ``r_hand`` pixels on the other hand win the
+    centroid: dev study 8 estimated the right hand at y = +0.45 m, on the user's left (truth -0.41 m), and
+    the step-2 goal there is out of the right arm's reach (``UnreachableError``, fifth session). An
+    estimate farther than that distance plus ``tol_m`` from the forearm is replaced by the hand continued
+    along the upper arm -> forearm line (centroid spacing from the same lengths); a missing upper arm or
+    forearm leaves the joints as they are.
+    """
+    J = np.array(joints_robot, dtype=float, copy=True)
+    hand, fore, upper = (J[PARTS.index(n)] for n in ("r_hand", "r_forearm", "r_upper_arm"))
+    if not (np.all(np.isfinite(hand)) and np.all(np.isfinite(fore))):
+        return HandCheck(J, False, float("nan"))
+    size = topview_user(body_size).size
+    fore_to_hand = 0.5 * (size.forearm_length_m + size.hand_length_m)
+    gap = float(np.linalg.norm(hand - fore))
+    if gap <= fore_to_hand + tol_m or not np.all(np.isfinite(upper)):
+        return HandCheck(J, False, gap)
+    v = fore - upper
+    n = float(np.linalg.norm(v))
+    if n < 1e-9:
+        return HandCheck(J, False, gap)
+    J[PARTS.index("r_hand")] = fore + fore_to_hand * v / n
+    return HandCheck(J, True, gap)

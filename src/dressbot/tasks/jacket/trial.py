@@ -44,7 +44,7 @@ from dressbot.tasks.jacket.effort import arm_effort
 from dressbot.tasks.jacket.execute import MoveWatch, execute_schedule
 from dressbot.tasks.jacket.plan import ALONG_ARM_STEPS, JacketPlan, PlanConfig, plan_table1
 from dressbot.tasks.jacket.scene import JacketScene, build_scene, set_up_arms
-from dressbot.tasks.jacket.start_pose import estimate_start_joints
+from dressbot.tasks.jacket.start_pose import check_right_hand, estimate_start_joints
 from dressbot.tasks.jacket.topview import (
     DEFAULT_BODY_SIZE,
     TopViewCameraConfig,
@@ -207,6 +207,11 @@ def run_controller(trial: TrialSetup, robot: Robot, estimator_forest: Any, hand_
         log.oracle_read("true_part_labels")
     joints = estimate_start_joints(trial.scene.camera, robot.base_pose(), estimator_forest, trial.camera,
                                    cfg.body_size, true_labels)
+    checked = check_right_hand(joints, cfg.body_size)
+    if checked.replaced:  # not this user's right hand: continued from the arm instead (start_pose)
+        log.event("hand_estimate_replaced", f"{checked.hand_forearm_m:.2f} m from the forearm")
+        joints = checked.joints
+    log.metrics["hand_estimate_replaced"] = checked.replaced
     log.pose_errors(joints, body.part_centres(q_user[None])[0])
     # 2. Table I
     mode = cfg.mode
