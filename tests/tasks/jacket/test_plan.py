@@ -35,7 +35,8 @@ def test_steps_3_4_follow_the_hands_step_2_move():
     proportion to its distance from the shoulder (a straight arm swinging about it); naive: no move."""
     from dressbot.tasks.jacket.plan import follow_hand_move
 
-    cfg = PlanConfig()
+    assert not PlanConfig().follow_reach  # tried on dev studies 0-5 and not adopted (docs/jacket.md)
+    cfg = PlanConfig(follow_reach=True)
     drop = np.array([0, 0, cfg.armhole_drop_m])
     naive = plan_table1(JOINTS, W, MU, "naive", cfg)
     for k, part in ((2, "r_forearm"), (3, "r_upper_arm")):

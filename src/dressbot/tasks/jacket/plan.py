@@ -72,6 +72,8 @@ class PlanConfig:
             (§III-A: the torso does not move), so each arm point is moved by the hand's move times its
             distance from the shoulder over the hand's (the arm swinging about the shoulder as one
             straight link; our model, 2026-12-22, fifth session). The naive mode's hand does not move.
+            Off by default: on dev studies 0-5 it dressed 2 of 18 personalised users against 4 of 18
+            without it (the reach folds the arm, elbow down, rather than swinging it; docs/jacket.md).
     """
 
     shoulder_area_offset_m: tuple[float, float, float] = (0.0, 0.08, 0.06)
@@ -80,7 +82,7 @@ class PlanConfig:
     move_time_s: float = 3.0
     min_arm_distance_m: float = 0.12
     weighted_eq4: bool = True
-    follow_reach: bool = True
+    follow_reach: bool = False
 
 
 class PlanStep(NamedTuple):
