@@ -15,7 +15,7 @@ MU = JOINTS[PARTS.index("r_hand")] + np.array([[0.05, 0.0, 0.0], [0.0, -0.2, 0.0
 
 
 def test_six_steps_follow_table1():
-    cfg = PlanConfig(follow_reach=False)  # Table I on the start estimates (seed 003's own rule)
+    cfg = PlanConfig(refold_beyond_m=None)  # Table I on the start estimates (seed 003's own rule)
     p = plan_table1(JOINTS, W, MU, "personalised", cfg)
     assert [s.step for s in p.steps] == [1, 2, 3, 4, 5, 6]
     assert p.steps[5].right is None  # step 6: right gripper does not move
@@ -30,30 +30,42 @@ def test_six_steps_follow_table1():
     assert all(a < b for a, b in zip(y, y[1:], strict=False))
 
 
-def test_steps_3_4_follow_the_hands_step_2_move():
-    """follow_reach (fifth session): forearm and upper-arm goals move with the hand's step-2 move, each in
-    proportion to its distance from the shoulder (a straight arm swinging about it); naive: no move."""
-    from dressbot.tasks.jacket.plan import follow_hand_move
+def test_hanging_elbow_is_the_lowest_point_the_segments_allow():
+    from dressbot.tasks.jacket.plan import hanging_elbow
 
-    assert not PlanConfig().follow_reach  # tried on dev studies 0-5 and not adopted (docs/jacket.md)
-    cfg = PlanConfig(follow_reach=True)
+    S, H = np.array([0.0, 0.0, 0.0]), np.array([0.3, 0.0, 0.0])
+    E = hanging_elbow(S, H, 0.25, 0.2)
+    assert np.linalg.norm(E - S) == pytest.approx(0.25) and np.linalg.norm(E - H) == pytest.approx(0.2)
+    # by hand: the circle's centre at a = (0.25^2 - 0.2^2 + 0.3^2) / 0.6 = 0.1875 along S -> H, radius
+    # sqrt(0.25^2 - a^2) = 0.1654, straight down from it
+    np.testing.assert_allclose(E, [0.1875, 0.0, -np.sqrt(0.25**2 - 0.1875**2)], atol=1e-12)
+    np.testing.assert_allclose(hanging_elbow(S, [1.0, 0.0, 0.0], 0.25, 0.2), [0.25, 0.0, 0.0])  # out of reach
+    # the traced trial (dev study 0, level 0.5, personalised): 3 cm from the simulated user's elbow
+    E = hanging_elbow([0.479, -0.182, 0.113], [0.862, -0.256, -0.099], 0.186 * 1.755, 0.2 * 1.755)
+    assert np.linalg.norm(E - [0.539, -0.209, -0.204]) < 0.04
+
+
+def test_refolded_plan_only_when_the_hand_moves():
+    """refold_beyond_m (fifth session): steps 3-5 on the hanging-elbow arm when the step-2 goal moves the
+    hand farther than the threshold; the naive goal (no move) keeps Table I's start estimates."""
+    from dressbot.tasks.jacket.plan import hanging_elbow
+
+    cfg = PlanConfig()
+    assert cfg.refold_beyond_m == pytest.approx(0.10)
     drop = np.array([0, 0, cfg.armhole_drop_m])
     naive = plan_table1(JOINTS, W, MU, "naive", cfg)
-    for k, part in ((2, "r_forearm"), (3, "r_upper_arm")):
+    for k, part in ((2, "r_forearm"), (3, "r_upper_arm"), (4, "r_shoulder")):
         np.testing.assert_allclose(naive.steps[k].right, JOINTS[PARTS.index(part)] + drop)
-    pers = plan_table1(JOINTS, W, MU, "personalised", cfg)
-    move = pers.armhole_target - pers.p_hand
-    assert np.linalg.norm(move) > 0.01
-    shifts = [pers.steps[k].right - drop - JOINTS[PARTS.index(part)]
-              for k, part in ((2, "r_forearm"), (3, "r_upper_arm"))]
-    w = [float(np.linalg.norm(d) / np.linalg.norm(move)) for d in shifts]
-    for d in shifts:  # along the hand's move
-        np.testing.assert_allclose(np.cross(d, move), 0.0, atol=1e-12)
-    assert 0.0 < w[1] < w[0] < 1.0  # the upper arm (nearer the shoulder) moves less than the forearm
-    # the rule by hand: a point halfway from the pivot to the hand moves half the hand's move
-    c, h = np.zeros(3), np.array([0.4, 0.0, 0.0])
-    np.testing.assert_allclose(follow_hand_move([0.2, 0.0, 0.0], c, h, h + [0.0, 0.1, 0.0]), [0.2, 0.05, 0.0])
-    np.testing.assert_allclose(follow_hand_move([0.2, 0.0, 0.0], c, h, h), [0.2, 0.0, 0.0])
+    mu = JOINTS[PARTS.index("r_hand")] + np.array([[0.0, 0.2, 0.0]] * 3)  # every component 0.2 m inwards
+    pers = plan_table1(JOINTS, W, mu, "personalised", cfg)
+    joint = JOINTS[PARTS.index("r_shoulder")] + [0.0, -cfg.shoulder_area_offset_m[1], 0.0]
+    E = hanging_elbow(joint, pers.armhole_target, cfg.upper_arm_m, cfg.forearm_to_hand_centre_m)
+    ring3, ring4, ring5 = (pers.steps[k].right - drop for k in (2, 3, 4))
+    side = ring3 - E
+    assert side[2] == pytest.approx(0.0) and np.linalg.norm(side) == pytest.approx(cfg.beside_upper_arm_m)
+    assert (E - pers.armhole_target)[:2] @ side[:2] > 0  # past the elbow, on the forearm's line
+    np.testing.assert_allclose(ring4, 0.5 * (E + joint) + side)
+    np.testing.assert_allclose(ring5 - side - joint, cfg.shoulder_overshoot_m * (joint - E) / np.linalg.norm(joint - E))
 
 
 def test_modes_choose_regions():

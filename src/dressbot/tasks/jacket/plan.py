@@ -23,6 +23,7 @@ components) and ``"naive"`` (the current hand position, no user model).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
@@ -62,18 +63,31 @@ class PlanConfig:
         move_time_s: duration of each move (§IV-B: 3 s).
         min_arm_distance_m: the arms may never come closer than this (link axis to link axis) [m].
         weighted_eq4: minimise pi_k d_k as printed in eq. (4) (True) or the plain distance d_k.
-        follow_reach: steps 3-4 plan on the start estimates of forearm and upper arm moved with the
-            hand's step-2 move (True), or on the start estimates themselves (False, seed 003 §III-C's
-            assumption that the arm barely moves). Seed 003 assumes "the changes between the new
-            positions of right upper arm and forearm after step 2 and their starting positions are very
-            small"; a personalised step-2 goal moves the hand 0.15-0.26 m (median 0.21, fourth session),
-            so the assumption fails and steps 3-4 pull the armhole off the arm. The robot knows where
-            the hand went (into the armhole it placed at the step-2 goal) and that the shoulder stays
-            (§III-A: the torso does not move), so each arm point is moved by the hand's move times its
-            distance from the shoulder over the hand's (the arm swinging about the shoulder as one
-            straight link; our model, 2026-12-22, fifth session). The naive mode's hand does not move.
-            Off by default: on dev studies 0-5 it dressed 2 of 18 personalised users against 4 of 18
-            without it (the reach folds the arm, elbow down, rather than swinging it; docs/jacket.md).
+        refold_beyond_m: when the step-2 goal moves the hand farther than this from its start estimate
+            [m], steps 3-5 follow a model of the arm after the reach (:func:`refolded_arm_goals`) instead
+            of the start estimates; None: always the start estimates (seed 003's rule). Seed 003
+            (§III-C) plans steps 3-5 on the start pose, assuming "the changes between the new positions
+            of right upper arm and forearm after step 2 and their starting positions are very small". A
+            personalised goal moves the hand 0.10-0.44 m (median ~0.21, dev) and the user's reach folds
+            the arm, elbow down, so the start estimates of forearm and upper arm are 0.1-0.3 m off the
+            arm (fifth session); the naive goal does not move the hand (0 m), so 0.10 m (half the median
+            move; our choice) keeps the naive mode on seed 003's rule. The robot knows where the hand is
+            (in the armhole it put at the step-2 goal; the user says so) and that the shoulder stays
+            (the torso does not move, §III-A); the elbow is the lowest point the two segment lengths
+            allow (the arm hangs; :func:`hanging_elbow`), 3 cm from the simulated user's elbow in the
+            traced trial. Chosen on dev studies 0-9 (2026-12-22, fifth session: 12 of 30 personalised
+            trials dressed against 5 of 30 with the start estimates; docs/jacket.md).
+        upper_arm_m, forearm_to_hand_centre_m: the user's upper arm (shoulder -> elbow) and elbow ->
+            hand centre (forearm + half the hand) [m]: ``humans.anthropometry`` of the trials'
+            ``male_50th`` (0.186 H and (0.146 + 0.054) H, H = 1.755 m; Winter 2009).
+        beside_upper_arm_m: horizontal distance of the armhole from the hanging upper arm's axis in
+            steps 3-5 of the refolded plan, on the forearm's line continued past the elbow [m]: 0.075, the
+            armhole radius (its rim clear of the elbow). The gripper box still meets the upper arm in
+            step 3 of 14 of 30 dev trials; 0.125 (upper-arm radius 0.05 + gripper box 0.065 + 0.01) put
+            the gripper into the torso instead (dev 0-5: 3 of 18 dressed, 12 contact stops in steps 3-4).
+        shoulder_overshoot_m: step 5 of the refolded plan puts the armhole this far past the shoulder
+            joint along the upper arm [m], so that it reaches the shoulder end against its sliding lag
+            (1 N weight drag / 300 N/m = 3 mm), with at most 300 N/m x 0.02 m = 6 N of band stretch.
     """
 
     shoulder_area_offset_m: tuple[float, float, float] = (0.0, 0.08, 0.06)
@@ -82,7 +96,11 @@ class PlanConfig:
     move_time_s: float = 3.0
     min_arm_distance_m: float = 0.12
     weighted_eq4: bool = True
-    follow_reach: bool = False
+    refold_beyond_m: float | None = 0.10
+    upper_arm_m: float = 0.186 * 1.755
+    forearm_to_hand_centre_m: float = (0.146 + 0.054) * 1.755
+    beside_upper_arm_m: float = 0.075
+    shoulder_overshoot_m: float = 0.02
 
 
 class PlanStep(NamedTuple):
@@ -150,29 +168,53 @@ def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_me
     drop = cfg.armhole_drop_m * up
     fr = cfg.towards_fractions
     towards = [r_sh + f * (l_sh - r_sh) for f in fr]
-    forearm, upper_arm = _part(J, "r_forearm"), _part(J, "r_upper_arm")
-    if cfg.follow_reach:
-        # the arm swings about the shoulder joint (the shoulder centroid moved outwards, as for the area)
-        pivot = _part(J, "r_shoulder") + off * mirror * np.array([0.0, 1.0, 0.0])
-        forearm, upper_arm = (follow_hand_move(p, pivot, p_hand, target) for p in (forearm, upper_arm))
+    forearm, upper_arm, shoulder = _part(J, "r_forearm"), _part(J, "r_upper_arm"), _part(J, "r_shoulder")
+    if cfg.refold_beyond_m is not None and float(np.linalg.norm(target - p_hand)) > cfg.refold_beyond_m:
+        # the shoulder joint: the shoulder part's centroid moved outwards, as for the shoulder area
+        joint = shoulder + off * mirror * np.array([0.0, 1.0, 0.0])
+        forearm, upper_arm, shoulder = refolded_arm_goals(joint, target, cfg)
     steps = [
         PlanStep(1, l_sh, r_sh),
         PlanStep(2, r_sh, target + drop),
         PlanStep(3, towards[0], forearm + drop),
         PlanStep(4, towards[1], upper_arm + drop),
-        PlanStep(5, towards[2], _part(J, "r_shoulder") + drop),
+        PlanStep(5, towards[2], shoulder + drop),
         PlanStep(6, l_sh, None),
     ]
     return JacketPlan(steps, target, choice, p_hand)
 
 
-def follow_hand_move(point_m: ArrayLike, pivot_m: ArrayLike, hand_m: ArrayLike, hand_new_m: ArrayLike) -> F64:
-    """``point_m`` (3,) [m] of the arm moved with the hand from ``hand_m`` to ``hand_new_m``: by the hand's
-    move times the point's distance from ``pivot_m`` (the shoulder) over the hand's (a straight arm
-    swinging about the shoulder moves each point in proportion to its radius); all robot frame."""
-    p, c, h, h1 = (np.asarray(v, dtype=float) for v in (point_m, pivot_m, hand_m, hand_new_m))
-    r_hand = float(np.linalg.norm(h - c))
-    w = 0.0 if r_hand < 1e-9 else min(1.0, float(np.linalg.norm(p - c)) / r_hand)
-    out: F64 = p + w * (h1 - h)
+def hanging_elbow(shoulder_m: ArrayLike, hand_m: ArrayLike, upper_m: float, lower_m: float) -> F64:
+    """The lowest elbow (3,) [m] of an arm with its shoulder joint at ``shoulder_m`` and its hand centre at
+    ``hand_m`` (robot frame, z up): the point of the circle at ``upper_m`` from the shoulder and
+    ``lower_m`` from the hand that is lowest (a relaxed arm hangs); on the shoulder -> hand line when
+    the hand is out of (or at the limit of) that reach."""
+    S, H = np.asarray(shoulder_m, dtype=float), np.asarray(hand_m, dtype=float)
+    d = float(np.linalg.norm(H - S))
+    n = (H - S) / max(d, 1e-9)
+    if d >= upper_m + lower_m or d <= abs(upper_m - lower_m):
+        out: F64 = S + upper_m * n
+        return out
+    a = (upper_m**2 - lower_m**2 + d**2) / (2.0 * d)  # the circle's centre, along shoulder -> hand
+    r = math.sqrt(max(upper_m**2 - a**2, 0.0))
+    down = np.array([0.0, 0.0, -1.0])
+    v = down - float(down @ n) * n
+    nv = float(np.linalg.norm(v))
+    out = S + a * n + (r / nv) * v if nv > 1e-9 else S + a * n
     return out
 
+
+def refolded_arm_goals(shoulder_joint_m: F64, hand_m: F64, cfg: PlanConfig) -> tuple[F64, F64, F64]:
+    """Armhole goals (3,) [m] of steps 3, 4, 5 on the arm after the step-2 reach
+    (:attr:`PlanConfig.refold_beyond_m`): at the hanging elbow, halfway up the upper arm, and
+    ``shoulder_overshoot_m`` past the shoulder joint, each ``beside_upper_arm_m`` from the upper arm's
+    axis, on the forearm's horizontal direction continued past the elbow (the armhole passes the elbow
+    along the forearm, then slides up the upper arm)."""
+    E = hanging_elbow(shoulder_joint_m, hand_m, cfg.upper_arm_m, cfg.forearm_to_hand_centre_m)
+    u = E - np.asarray(hand_m, dtype=float)
+    u[2] = 0.0
+    nu = float(np.linalg.norm(u))
+    side = cfg.beside_upper_arm_m * u / nu if nu > 1e-9 else np.zeros(3)
+    up_arm = shoulder_joint_m - E
+    along = up_arm / max(float(np.linalg.norm(up_arm)), 1e-9)
+    return E + side, E + 0.5 * up_arm + side, shoulder_joint_m + side + cfg.shoulder_overshoot_m * along
