@@ -18,6 +18,7 @@ from dressbot.garments.jacket import (
     advance_armhole,
     armhole_centre,
 )
+from dressbot.garments.tube import slide_opening
 from dressbot.sim import GarmentCoupling, GraspStatus, GripperState, KinematicRobot
 
 HAND_RADIUS_M = 0.04
@@ -158,3 +159,24 @@ def test_force_reaches_the_wrench_estimate_and_the_force_limit_stops_the_robot()
     assert stop.value.reason == "force_limit"
     assert np.linalg.norm(arm.estimated_wrench()[:3]) > 15.0
     assert g.right.peak_force_n > 12.0
+
+
+def test_the_armhole_carries_on_past_a_joint_in_one_update():
+    """A gripper that passes the elbow within one update takes the ring onto the upper arm with it: the
+    force is the upper arm's resistance at zero contact (the jacket's weight drag), not the stretch of a
+    ring held at the forearm's base (300 N/m x 5 cm = 15 N, which stopped dressed trials)."""
+    p = JacketParams()
+    chain = StraightArms().arm_chain("right")
+    forearm, upper = chain[1], chain[2]
+    st = ArmholeState(segment=1, depth_m=forearm.length_m - 0.001)
+    grip = np.array([0.25, -0.2, 0.0])  # on the upper arm's axis, 5 cm past the elbow (x = 0.3)
+    held_at_joint = slide_opening(p.tube, forearm, st.depth_m, grip, extra_resistance_n=p.weight_drag_n)
+    assert np.linalg.norm(held_at_joint.force_on_gripper_n) == pytest.approx(p.axial_stiffness_n_per_m * 0.05,
+                                                                              rel=1e-9)
+    res = advance_armhole(st, chain, grip, p)
+    assert st.segment == 2 and not st.done and not st.caught
+    # on the upper arm at zero contact the fit presses nothing: only the weight drag resists
+    assert st.depth_m == pytest.approx(0.05 - p.weight_drag_n / p.axial_stiffness_n_per_m, abs=1e-12)
+    assert np.linalg.norm(res.force_on_gripper_n) == pytest.approx(p.weight_drag_n, rel=1e-9)
+    assert upper.length_m > st.depth_m > 0.0
+

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from dressbot.core.checks import check_in_range, check_positive
 from dressbot.core.errors import InputError
 from dressbot.core.geometry import BodyCapsule, vector_norm
-from dressbot.garments.tube import SlideResult, TubeParams, slide_opening
+from dressbot.garments.tube import SlideResult, TubeParams, project_on_capsule, slide_opening
 
 if TYPE_CHECKING:
     from dressbot.sim.interfaces import GripperState
@@ -131,27 +131,35 @@ def advance_armhole(state: ArmholeState, chain: list[BodyCapsule], p_grip: Array
     """
     if state.segment < 0 or state.done or state.slid_off:
         return None
-    cap = chain[state.segment]
-    res = slide_opening(params.tube, cap, state.depth_m, p_grip, extra_resistance_n=params.weight_drag_n,
-                        grasp_offset_m=0.0)
+    while True:
+        cap = chain[state.segment]
+        res = slide_opening(params.tube, cap, state.depth_m, p_grip, extra_resistance_n=params.weight_drag_n,
+                            grasp_offset_m=0.0)
+        state.depth_m = res.depth_m
+        if res.slid_off:
+            if state.segment == 0:
+                state.slid_off = True
+                state.segment = -1
+            else:  # back onto the previous (more distal) capsule
+                state.segment -= 1
+                state.depth_m = chain[state.segment].length_m
+        elif res.depth_m >= cap.length_m - 1e-9:
+            if state.segment == len(chain) - 1:
+                state.done = True
+            else:
+                state.segment += 1
+                state.depth_m = 0.0
+                # a capsule's base is a joint, not a stop: when the gripper is already past it (its
+                # projection lies on the next capsule), the ring carries on in the same update instead of
+                # being held at the joint while the gripper pulls on (that held stretch read as a one-update
+                # 15-36 N force on the gripper each time the armhole passed the wrist or the elbow)
+                if project_on_capsule(p_grip, chain[state.segment]).depth_m > 0.0:
+                    continue
+        break
     force = vector_norm(res.force_on_gripper_n)
     state.peak_force_n = max(state.peak_force_n, force)
     if force > params.caught_force_n:
         state.caught = True
-    state.depth_m = res.depth_m
-    if res.slid_off:
-        if state.segment == 0:
-            state.slid_off = True
-            state.segment = -1
-        else:  # back onto the previous (more distal) capsule
-            state.segment -= 1
-            state.depth_m = chain[state.segment].length_m
-    elif res.depth_m >= cap.length_m - 1e-9:
-        if state.segment == len(chain) - 1:
-            state.done = True
-        else:
-            state.segment += 1
-            state.depth_m = 0.0
     return res
 
 
