@@ -26,7 +26,7 @@ from dressbot.tasks.shoe.motion import ShoeMotion
 
 if TYPE_CHECKING:
     from dressbot.tasks.shoe.rigid_shoes import RigidShoes
-    from dressbot.tasks.shoe.scene import ShoeScene
+    from dressbot.tasks.shoe.scene import HangingShoes, ShoeScene
 
 #: robot backends of every ``dressbot shoe`` command (``ros``: :class:`~dressbot.tasks.shoe.remote.RosShoeBackend`)
 ROBOTS = ("sim", "kinematic", "ros")
@@ -47,12 +47,13 @@ def _settle(robot: Any, duration_s: float) -> None:
 
 
 def settled_scene(config: AssistConfig, timestep_s: float = 0.002, control_period_s: float = 0.01,
-                  with_user: bool = True) -> tuple[ShoeScene, Any]:
-    """The seed 002 scene and its MuJoCo WAM (at the WAM's home) after the shoes settled."""
+                  with_user: bool = True, hanging: HangingShoes | None = None) -> tuple[ShoeScene, Any]:
+    """The seed 002 scene and its MuJoCo WAM (at the WAM's home) after the shoes settled (``hanging``:
+    the shoes on their ribbons, :func:`~dressbot.tasks.shoe.scene.build_scene`)."""
     from dressbot.sim import MujocoRobot
     from dressbot.tasks.shoe.scene import build_scene
 
-    scene = build_scene(config.scene, with_user=with_user, timestep_s=timestep_s)
+    scene = build_scene(config.scene, with_user=with_user, timestep_s=timestep_s, hanging=hanging)
     robot = MujocoRobot(scene.world, "wam", control_period_s=control_period_s)
     _settle(robot, SETTLE_S)
     return scene, robot
@@ -68,11 +69,47 @@ class SimShoeBackend:
 
     name = "sim"
 
-    def __init__(self, config: AssistConfig, timestep_s: float = 0.002, control_period_s: float = 0.01) -> None:
+    def __init__(self, config: AssistConfig, timestep_s: float = 0.002, control_period_s: float = 0.01,
+                 hanging: HangingShoes | None = None) -> None:
         self.config = config
-        self.scene, self.robot = settled_scene(config, timestep_s, control_period_s)
-        self.motion = ShoeMotion(self.robot, config.motion, carried_oracle=self.carried_shoe)
+        self._steps = (timestep_s, control_period_s)
+        self.hanging = hanging
+        self._build()
+
+    def _build(self) -> None:
+        self.scene, self.robot = settled_scene(self.config, *self._steps, hanging=self.hanging)
+        self.motion = ShoeMotion(self.robot, self.config.motion, carried_oracle=self.carried_shoe)
         self.robot.sim.teleport("arm", self.motion.q_home)
+
+    def fit_hanging_shoes(self, hanging: HangingShoes, config: AssistConfig | None = None) -> None:
+        """Hang the shoes on their ribbons in MuJoCo, sized for this foot (``tasks.shoe.hanging_shoe``), in
+        the scene of ``config`` (default: the backend's); rebuilds the world when either differs from the
+        current one (set-up before a trial: the experimenter brings the participant's shoes). Get
+        :attr:`motion` again afterwards."""
+        config = config or self.config
+        if hanging != self.hanging or config != self.config:
+            self.robot.close()
+            self.hanging = hanging
+            self.config = config
+            self._build()
+
+    def push_foot_in(self, error_xy_m: tuple[float, float], wait_s: float) -> str:
+        """The participant's foot pushed into the shoe the gripper carries by its ribbon, in MuJoCo
+        (``hanging_shoe.push_foot_in``); returns the outcome (``"on"``, ``"dropped"``, ``"not_on"``).
+
+        Raises:
+            InputError: the shoes do not hang in this world, or the gripper carries none.
+        """
+        from dressbot.core.errors import InputError
+        from dressbot.tasks.shoe.hanging_shoe import push_foot_in
+
+        if self.hanging is None:
+            raise InputError("push_foot_in: the shoes do not hang on ribbons in this world (fit_hanging_shoes)")
+        color = self.carried_shoe()
+        if color is None:
+            raise InputError("push_foot_in: the gripper carries no shoe")
+        h = self.hanging
+        return push_foot_in(self.robot, color, h.shoe, h.foot_length_m, h.foot_radius_m, error_xy_m, wait_s).value
 
     def carried_shoe(self) -> str | None:
         """Oracle (simulator truth, for scoring): the colour of the shoe welded to the gripper."""

@@ -235,12 +235,12 @@ def _study(args: argparse.Namespace) -> int:
 
         res = run_studies(Path(args.out), args.studies, profile=args.profile, seed=args.seed,
                           held_out=args.held_out, progress=not args.no_progress, n_workers=args.workers,
-                          robot=args.robot)
+                          robot=args.robot, shoe=args.shoe)
         print(json.dumps(res, default=float) if args.json else distribution_markdown(res))
         return 0
 
     summary = run_study(Path(args.out), profile=args.profile, seed=args.seed, progress=not args.no_progress,
-                        n_workers=args.workers, robot=args.robot)
+                        n_workers=args.workers, robot=args.robot, shoe=args.shoe)
     if args.json:
         print(summary_json(summary))
     else:
@@ -346,6 +346,10 @@ def register(parser: argparse.ArgumentParser) -> None:
                    help="run N development study seeds (--seed, --seed+1, ...) plus held-out seeds 1000+ and "
                         "report each effect as a median with 95 %% interval (writes distribution.md)")
     p.add_argument("--held-out", type=int, default=None, help="with --studies: held-out study seeds (default N)")
+    p.add_argument("--shoe", choices=("geometric", "mujoco"), default=None,
+                   help="how the foot goes into the shoe (default geometric: tasks.shoe.shoe_fit; mujoco, with "
+                        "--robot sim: the shoe hangs from the gripper by its ribbon in MuJoCo, the foot is "
+                        "pushed in there)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=_study)

@@ -16,6 +16,7 @@ tracker at 10 Hz, speaks prepared renditions of its utterances and reacts to the
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -383,6 +384,10 @@ class SimulatedUser:
         self._repeats = 0
         self._reprompted: str | None = None
         self.outcomes: list[str] = []  # shoe_fit outcome of every insertion
+        #: the MuJoCo shoe model (``tasks.shoe.hanging_shoe``, set by ``study.hang_for_participant``): called
+        #: with the toe's placement error (x, y) [m] and the wait before the push [s], returns the outcome;
+        #: None: the geometric model of ``tasks.shoe.shoe_fit``
+        self.foot_in_world: Callable[[tuple[float, float], float], str] | None = None
 
     # ------------------------------------------------------------------ body and sensing
     def _skeleton(self) -> Any:
@@ -564,23 +569,28 @@ class SimulatedUser:
         toe_r = np.asarray(cap.tip, dtype=float) - np.array([0.0, 0.0, self.config.scene.robot_base_z_m])
         rim_r = hanging_shoe_rim_world(session.robot.tip_position())
         travel = float(np.linalg.norm(rim_r - toe_r))
-        self.pass_time(session, self.reaction_s() + travel / self.model.foot_speed_m_s + self.PUSH_S)
-        return self.push_foot_in(mismatch, cap)
+        wait = self.reaction_s() + travel / self.model.foot_speed_m_s
+        self.pass_time(session, wait + self.PUSH_S)
+        return self.push_foot_in(mismatch, cap, wait_s=wait)
 
-    def push_foot_in(self, mismatch_m: float, cap: Any = None) -> bool:
+    def push_foot_in(self, mismatch_m: float, cap: Any = None, wait_s: float = 0.0) -> bool:
         """The push of :meth:`insert_foot`: the toe's placement error grows with ``mismatch_m`` (the
         distance [m] between where the shoe hangs and where this participant would like it); True if the
-        foot capsule ``cap`` (default: the right foot now) ends inside the shoe (``tasks.shoe.shoe_fit``)."""
+        foot capsule ``cap`` (default: the right foot now) ends inside the shoe (``tasks.shoe.shoe_fit``, or
+        in MuJoCo with :attr:`foot_in_world` after waiting ``wait_s`` [s])."""
         from dressbot.tasks.shoe.shoe_fit import Shoe
         from dressbot.tasks.shoe.shoe_fit import insert_foot as fit
 
         cap = cap if cap is not None else self.body.foot_capsule("right", self.q)
         sd = self.p.placement_sd_m * (1.0 + mismatch_m / self.model.placement_growth_m)
         err = (float(self.rng.normal(0.0, sd)), float(self.rng.normal(0.0, sd)))
-        foot_len = float(np.linalg.norm(np.asarray(cap.tip) - np.asarray(cap.base)))
-        outcome = fit(Shoe.for_foot(foot_len, cap.radius_m), foot_len, cap.radius_m, err, 0.0)
-        self.outcomes.append(outcome.value)
-        return outcome.value == "on"
+        if self.foot_in_world is not None:
+            value = self.foot_in_world(err, wait_s)
+        else:
+            foot_len = float(np.linalg.norm(np.asarray(cap.tip) - np.asarray(cap.base)))
+            value = fit(Shoe.for_foot(foot_len, cap.radius_m), foot_len, cap.radius_m, err, 0.0).value
+        self.outcomes.append(value)
+        return value == "on"
 
     def deliver(self, session: Any, shoe: str, modality: str, max_utterances: int = 40) -> bool:
         """One shoe from request to release (§IV-A steps 1-5), reacting to whatever the robot does."""

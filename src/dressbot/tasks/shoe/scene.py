@@ -23,6 +23,7 @@ from dressbot.core.transforms import make_transform
 from dressbot.sim.scenario import KINECT1_SEED002, CameraConfig
 from dressbot.sim.world import SceneBuilder, World
 from dressbot.tasks.shoe.config import SceneConfig
+from dressbot.tasks.shoe.shoe_fit import Shoe
 
 F64 = NDArray[np.float64]
 
@@ -104,6 +105,16 @@ def kinect2_config(scene: SceneConfig, p_world_user: F64) -> CameraConfig:
                         look_at=(float(u[0]), float(u[1]), float(u[2])), fovy_deg=60.0, width=512, height=424)
 
 
+@dataclass(frozen=True)
+class HangingShoes:
+    """The shoes of :func:`build_scene` hanging on their ribbons in MuJoCo: the clogs' interior and the
+    participant's foot capsule (segment length and radius [m])."""
+
+    shoe: Shoe
+    foot_length_m: float
+    foot_radius_m: float
+
+
 @dataclass
 class ShoeScene:
     """A built scene and the handles the assistant needs.
@@ -131,14 +142,23 @@ class ShoeScene:
 
 
 def build_scene(scene: SceneConfig | None = None, seed: int = 0, with_user: bool = True,
-                timestep_s: float = 0.002) -> ShoeScene:
-    """Compose and compile the seed 002 world."""
+                timestep_s: float = 0.002, hanging: HangingShoes | None = None) -> ShoeScene:
+    """Compose and compile the seed 002 world.
+
+    ``hanging``: the shoes as clogs on their ribbons (``tasks.shoe.hanging_shoe``) sized for that foot,
+    with the participant's mocap foot; None: the rigid shoe boxes (the default).
+    """
     from dressbot.humans import SeatedUser, SeatedUserParams
 
     cfg = scene or SceneConfig()
     b = SceneBuilder(timestep_s=timestep_s)
     b.add_robot("wam", pos=(0.0, 0.0, cfg.robot_base_z_m))
-    b.add_body_xml(shoes_xml(cfg))
+    if hanging is None:
+        b.add_body_xml(shoes_xml(cfg))
+    else:
+        from dressbot.tasks.shoe.hanging_shoe import hanging_shoes_mjcf
+
+        b.add_body_xml(hanging_shoes_mjcf(cfg, hanging.shoe, hanging.foot_length_m, hanging.foot_radius_m))
     sx, sy = cfg.user_seat_world_m
     user = SeatedUser(SeatedUserParams(p_world_seat=(sx, sy, 0.0), yaw_rad=cfg.user_yaw_rad))
     if with_user:

@@ -75,12 +75,17 @@ class StudyProfile:
         robot: ``"sim"`` (the WAM in the MuJoCo scene: IK per directional point, joint-space moves,
             welded grasp) or ``"kinematic"`` (the same moves on the kinematic WAM, ideal joint tracking,
             the shoes as rigid grasp points); shoe positions from one rendered Kinect 1 frame per run.
+        shoe: how the foot goes into the shoe: ``"geometric"`` (``tasks.shoe.shoe_fit``, the default: the
+            shoe hangs at rest on its ribbon, the insertion is geometry) or ``"mujoco"`` (with ``robot``
+            ``"sim"`` only: the shoe hangs from the gripper by its ribbon in MuJoCo and the foot is pushed
+            in there, ``tasks.shoe.hanging_shoe``).
     """
 
     participants: int = 12
     trials: int = 5
     renditions: int = 4
     robot: str = "sim"
+    shoe: str = "geometric"
 
 
 PROFILES: dict[str, StudyProfile] = {
@@ -114,12 +119,14 @@ def _prepare(spec: TrialSpec) -> TrialResult:
     metrics["distractor_accept_rate"] = float(np.mean(
         [tag is not None for t in distract for tag, _ in bank[t][0]])) if distract else float("nan")
     if p.group == 2:
-        cfg = AssistConfig(confirm_motion=False)  # the paper's protocol: no read-back (issue 15)
+        cfg = trial_config(spec.params)
         store = ProfileStore(spec.params["store"])
         store.delete(p.name, "shoe")
         backend, shoes = _session_backend(spec, cfg)
-        session = AssistantSession(cfg, robot=backend.motion, shoes=shoes, store=store, user=p.name)
         user = SimulatedUser(p, bank, cfg, substream(p.seed, "personalisation"), tracker_seed=p.seed)
+        if spec.params.get("shoe", "geometric") == "mujoco":
+            hang_for_participant(backend, user, spec.seed)
+        session = AssistantSession(cfg, robot=backend.motion, shoes=shoes, store=store, user=p.name)
         calibrated = user.calibrate(session)
         # one delivery of the blue shoe, adjusting the position before "that's ok"
         user.stats.utterances = 0
@@ -146,6 +153,18 @@ def _prepare(spec: TrialSpec) -> TrialResult:
                        elev_B_rad=prof.calibration.elev_b_rad, d_xy_m=prof.offset.d_xy_m, d_z_m=prof.offset.d_z_m,
                        personalisation_time_s=session.clock_s)
     return TrialResult(success=True, time_s=0.0, metrics=metrics)
+
+
+def trial_config(params: dict[str, Any] | None = None) -> AssistConfig:
+    """The assistant's configuration in a study trial: the paper's protocol (no read-back, issue 15); with
+    the MuJoCo shoe model (``params["shoe"] == "mujoco"``) the markers stand on the hanging clogs' loops
+    (``hanging_shoe.hanging_config``)."""
+    cfg = AssistConfig(confirm_motion=False)
+    if (params or {}).get("shoe", "geometric") == "mujoco":
+        from dressbot.tasks.shoe.hanging_shoe import hanging_config
+
+        cfg = hanging_config(cfg)
+    return cfg
 
 
 def _shoes(spec: TrialSpec) -> dict[str, np.ndarray] | None:
@@ -256,13 +275,17 @@ def set_up_trial(spec: TrialSpec, backend: Any = None) -> ShoeTrial:
     p = Participant.from_dict(spec.params["participant"])
     bank = {k: [[(t, float(d)) for t, d in lv] for lv in v] for k, v in spec.params["bank"].items()}
     modality = spec.method
-    cfg = AssistConfig(confirm_motion=False)  # the paper's protocol: no read-back (issue 15)
+    cfg = trial_config(spec.params)
     store = ProfileStore(spec.params["store"]) if p.group == 2 else None
     if backend is None:
         backend, shoes = _session_backend(spec, cfg)
     else:
         backend.reset(spec.seed)
         shoes = _shoes(spec)
+    rng = substream(spec.seed, "participant_behaviour")
+    user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
+    if spec.params.get("shoe", "geometric") == "mujoco":
+        hang_for_participant(backend, user, spec.seed)
     motion = backend.motion
     session = AssistantSession(cfg, robot=motion, shoes=shoes, store=store,
                                user=p.name if store is not None else None)
@@ -272,9 +295,28 @@ def set_up_trial(spec: TrialSpec, backend: Any = None) -> ShoeTrial:
 
         session.profile = replace(session.profile, calibration=replace(session.profile.calibration,
                                                                        use_elevation=True))
-    rng = substream(spec.seed, "participant_behaviour")
-    user = SimulatedUser(p, bank, cfg, rng, tracker_seed=spec.seed)
     return ShoeTrial(p, modality, calibration, backend, motion, session, user)
+
+
+def hang_for_participant(backend: Any, user: SimulatedUser, seed: int | None = None) -> None:
+    """The MuJoCo shoe model for this participant: the backend's shoes hang on their ribbons, sized for the
+    participant's foot, with that foot as the scene's mocap foot; the participant then pushes the foot in
+    there (``SimulatedUser.foot_in_world``). The backend is reset with ``seed`` afterwards.
+
+    Raises:
+        InputError: the backend has no MuJoCo world (``--shoe mujoco`` needs ``--robot sim``).
+    """
+    from dressbot.core.errors import InputError
+    from dressbot.tasks.shoe.scene import HangingShoes
+    from dressbot.tasks.shoe.shoe_fit import Shoe
+
+    if not hasattr(backend, "fit_hanging_shoes"):
+        raise InputError(f"the MuJoCo shoe model needs the MuJoCo WAM (--robot sim), not {backend.name}")
+    cap = user.body.foot_capsule("right", user.q)
+    length = float(np.linalg.norm(np.asarray(cap.tip) - np.asarray(cap.base)))
+    backend.fit_hanging_shoes(HangingShoes(Shoe.for_foot(length, cap.radius_m), length, cap.radius_m), user.config)
+    backend.reset(seed)
+    user.foot_in_world = backend.push_foot_in
 
 
 def run_controller(trial: ShoeTrial, run: ShoeRun | None = None) -> ShoeRun:
@@ -343,13 +385,30 @@ def _trial(spec: TrialSpec) -> TrialResult:
 trial_fn = _trial
 
 
-def _profile(profile: str, robot: str | None) -> StudyProfile:
+#: how the foot goes into the shoe (:attr:`StudyProfile.shoe`)
+SHOE_MODELS = ("geometric", "mujoco")
+
+
+def _profile(profile: str, robot: str | None, shoe: str | None = None) -> StudyProfile:
     from dataclasses import replace
 
+    from dressbot.core.checks import check_choice
+    from dressbot.core.errors import InputError
     from dressbot.tasks.shoe.backends import robot_choice
 
     prof = PROFILES[profile]
-    return replace(prof, robot=robot_choice(robot)) if robot is not None else prof
+    if robot is not None:
+        prof = replace(prof, robot=robot_choice(robot))
+    if shoe is not None:
+        prof = replace(prof, shoe=check_choice(shoe, "shoe", SHOE_MODELS))
+    if prof.shoe == "mujoco" and prof.robot != "sim":
+        raise InputError(f"--shoe mujoco hangs the shoe in the MuJoCo world: it needs --robot sim, not {prof.robot}")
+    return prof
+
+
+def _shoe_param(prof: StudyProfile) -> dict[str, str]:
+    """The trial parameter of a non-default shoe model (none for the default, so its records do not change)."""
+    return {} if prof.shoe == "geometric" else {"shoe": prof.shoe}
 
 
 def _run_seeds(out: Path, prof: StudyProfile, seeds: Sequence[int], shoes: dict[str, list[float]],
@@ -368,7 +427,7 @@ def _run_seeds(out: Path, prof: StudyProfile, seeds: Sequence[int], shoes: dict[
     stores = {sd: str(out / (f"profiles-{sd}.sqlite3" if len(seeds) > 1 else "profiles.sqlite3")) for sd in seeds}
     prep_specs = [TrialSpec("shoe.prepare", "bank", p.seed,
                             {"participant": p.to_dict(), "renditions": prof.renditions, "store": stores[sd],
-                             "shoes": shoes, "robot": prof.robot, "study_seed": sd})
+                             "shoes": shoes, "robot": prof.robot, "study_seed": sd, **_shoe_param(prof)})
                   for sd in seeds for p in people[sd]]
     prep = run_trials(_prepare, prep_specs, stream_path=out / "prepare.jsonl", n_workers=n_workers,
                       desc="shoe: voices+profiles", progress=progress)
@@ -399,7 +458,7 @@ def _run_seeds(out: Path, prof: StudyProfile, seeds: Sequence[int], shoes: dict[
                             {"participant": p.to_dict(), "bank": banks[sd][p.pid]["bank"],
                              "store": stores_e[sd] if mode == "elevation" else stores[sd],
                              "trial": k, "shoes": shoes, "robot": prof.robot, "calibration": mode,
-                             "study_seed": sd}))
+                             "study_seed": sd, **_shoe_param(prof)}))
                         order.append(rounds[j][-1].trial_id)
                     j += 1
     # A participant's trials run in their order, one round at a time: a group-2 trial loads the profile
@@ -420,21 +479,22 @@ def _run_seeds(out: Path, prof: StudyProfile, seeds: Sequence[int], shoes: dict[
 
 
 def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress: bool = True,
-              n_workers: int | None = None, robot: str | None = None) -> dict[str, Any]:
+              n_workers: int | None = None, robot: str | None = None, shoe: str | None = None) -> dict[str, Any]:
     """Run the study and write ``trials.jsonl``, ``trials.csv``, ``summary.json``, plots and ``comparison.md``.
 
     Args:
         robot: ``"sim"`` or ``"kinematic"`` (``"mujoco"``: ``"sim"``; None: the profile's, ``"sim"``).
+        shoe: ``"geometric"`` or ``"mujoco"`` (:attr:`StudyProfile.shoe`; None: the profile's).
 
     Returns:
         the summary (the ``dressbot shoe study --json`` object).
     """
-    prof = _profile(profile, robot)
+    prof = _profile(profile, robot, shoe)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     # one rendered Kinect 1 frame per run: a worker forked from a process that rendered cannot render
     # (EGL), and world.reset() puts the shoes back where that frame saw them before every trial
-    shoes, shoe_source = locate_shoes()
+    shoes, shoe_source = locate_shoes(trial_config(_shoe_param(prof)))
     recs, participants, banks = _run_seeds(out, prof, [seed], shoes, n_workers, progress)[seed]
     flat = [{k: v for k, v in r.items() if k not in ("params", "events")} for r in recs]
     write_table(flat, out / "trials.csv")
@@ -442,6 +502,7 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     summary["profile"] = profile
     summary["seed"] = seed
     summary["robot"] = prof.robot
+    summary["shoe"] = prof.shoe
     summary["shoe_positions"] = {"source": shoe_source, "robot_frame_m": shoes}
     write_json(out / "summary.json", summary)
     try:
@@ -502,7 +563,7 @@ def effect_values(s: dict[str, Any]) -> dict[str, float | None]:
 
 def run_studies(out_dir: Path, n_studies: int, profile: str = "quick", seed: int = 2019,
                 held_out: int | None = None, progress: bool = True, n_workers: int | None = None,
-                robot: str | None = None) -> dict[str, Any]:
+                robot: str | None = None, shoe: str | None = None) -> dict[str, Any]:
     """Issue 16 item 6: the study as a distribution over study seeds (each a new set of participants).
 
     Development study seeds ``seed .. seed + n_studies - 1``; held-out study seeds ``1000 ..`` (``held_out``
@@ -514,13 +575,13 @@ def run_studies(out_dir: Path, n_studies: int, profile: str = "quick", seed: int
         from dressbot.core.errors import InputError
 
         raise InputError(f"--studies: expected >= 1, got {n_studies}")
-    prof = _profile(profile, robot)
+    prof = _profile(profile, robot, shoe)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     dev = [seed + i for i in range(n_studies)]
     n_held = n_studies if held_out is None else held_out
     held = [HELD_OUT_STUDY_SEED + i for i in range(n_held) if HELD_OUT_STUDY_SEED + i not in dev]
-    shoes, shoe_source = locate_shoes()
+    shoes, shoe_source = locate_shoes(trial_config(_shoe_param(prof)))
     per: dict[int, dict[str, Any]] = {}
     done_path = out / "studies.jsonl"
     if done_path.exists():  # resume: studies summarised by an earlier, interrupted run of this command
