@@ -75,9 +75,11 @@ RIBBON_DAMPING_N_S_M = 0.5
 CLOG_MASS_KG = 0.3
 WALL_M = 0.006
 SOLE_M = 0.015
-#: damping of the clog's and the ribbon segment's free motion [N s/m, N m s/rad] (our choice: air and the
-#: ribbon's own stiffness; the swing of a 7 cm pendulum decays over several seconds)
-FREE_DAMPING = 0.01
+#: damping of the clog's and the ribbon loop's free motion [N s/m, N m s/rad] (our choice: the ribbon's
+#: internal friction and the air). A bifilar suspension has almost no restoring torque in yaw: with 0.01
+#: and 0.05 a shoe put back landed twisted by up to 6 and 12 deg and up to 5 cm off its place, and a
+#: later one landed on it (a 47 N stop); with 0.2 eight put-backs in a row land within 2.5 cm and 3 deg
+FREE_DAMPING = 0.2
 #: mass of the ribbon's grasped segment with its marker [kg] (our choice)
 RIBBON_SEGMENT_KG = 0.006
 #: the grasped middle of the ribbon stands as a loop at least this high above the toe cap [m] (our
