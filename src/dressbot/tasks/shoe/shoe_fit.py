@@ -30,6 +30,10 @@ The toe crosses the rim plane at the aimed point plus the placement error ``(e_x
   plus the foam's ``COMPLIANCE_M``), with the foot's yaw relative to the shoe (0 for a freely
   hanging shoe; a rigidly held one keeps it);
 - otherwise *not on* (through the opening but the foot does not fit, e.g. too skew).
+
+This geometric model is the default. ``tasks.shoe.hanging_shoe`` (``--shoe mujoco``, MuJoCo WAM only)
+hangs the shoe from the gripper by its ribbon in MuJoCo, where the swing and the foot-shoe contact come
+from the simulator; it scores the final poses with :func:`capsule_inside`.
 """
 
 from __future__ import annotations
