@@ -143,6 +143,27 @@ def test_the_foot_goes_in_through_the_opening_only(carried: object, error_xy_m: 
     assert got == outcome
 
 
+def test_the_participant_pushes_into_the_mujoco_shoe(carried: object) -> None:
+    """With ``foot_in_world`` set (``study.hang_for_participant``), the participant's push goes to MuJoCo
+    with the placement error drawn from its own stream, and the outcome is recorded."""
+    from dressbot.tasks.shoe.assist import neutral_participant
+    from dressbot.tasks.shoe.participants import SimulatedUser
+
+    b = carried
+    user = SimulatedUser(neutral_participant(), {}, b.config, 7)
+    calls: list[tuple[tuple[float, float], float]] = []
+
+    def push(err: tuple[float, float], wait_s: float) -> str:
+        calls.append((err, wait_s))
+        return b.push_foot_in(err, wait_s)
+
+    user.foot_in_world = push
+    ok = user.push_foot_in(0.0, wait_s=0.4)
+    assert len(calls) == 1 and calls[0][1] == 0.4
+    assert max(abs(e) for e in calls[0][0]) < 0.06  # a placement error of the participant's few cm
+    assert ok and user.outcomes == ["on"]  # aimed at the opening's centre, off by a few cm: on
+
+
 def test_study_refuses_the_mujoco_shoe_without_the_mujoco_wam() -> None:
     from dressbot.tasks.shoe.study import _profile
 
