@@ -406,6 +406,14 @@ def _profile(profile: str, robot: str | None, shoe: str | None = None) -> StudyP
     return prof
 
 
+def _locate_shoes(prof: StudyProfile) -> tuple[dict[str, list[float]], str]:
+    """:func:`locate_shoes` in the scene of the profile's shoe model (the hanging clogs' markers stand
+    higher, ``hanging_shoe.hanging_config``)."""
+    if prof.shoe == "geometric":
+        return locate_shoes()
+    return locate_shoes(trial_config(_shoe_param(prof)))
+
+
 def _shoe_param(prof: StudyProfile) -> dict[str, str]:
     """The trial parameter of a non-default shoe model (none for the default, so its records do not change)."""
     return {} if prof.shoe == "geometric" else {"shoe": prof.shoe}
@@ -494,7 +502,7 @@ def run_study(out_dir: Path, profile: str = "quick", seed: int = 2019, progress:
     out.mkdir(parents=True, exist_ok=True)
     # one rendered Kinect 1 frame per run: a worker forked from a process that rendered cannot render
     # (EGL), and world.reset() puts the shoes back where that frame saw them before every trial
-    shoes, shoe_source = locate_shoes(trial_config(_shoe_param(prof)))
+    shoes, shoe_source = _locate_shoes(prof)
     recs, participants, banks = _run_seeds(out, prof, [seed], shoes, n_workers, progress)[seed]
     flat = [{k: v for k, v in r.items() if k not in ("params", "events")} for r in recs]
     write_table(flat, out / "trials.csv")
@@ -581,7 +589,7 @@ def run_studies(out_dir: Path, n_studies: int, profile: str = "quick", seed: int
     dev = [seed + i for i in range(n_studies)]
     n_held = n_studies if held_out is None else held_out
     held = [HELD_OUT_STUDY_SEED + i for i in range(n_held) if HELD_OUT_STUDY_SEED + i not in dev]
-    shoes, shoe_source = locate_shoes(trial_config(_shoe_param(prof)))
+    shoes, shoe_source = _locate_shoes(prof)
     per: dict[int, dict[str, Any]] = {}
     done_path = out / "studies.jsonl"
     if done_path.exists():  # resume: studies summarised by an earlier, interrupted run of this command
