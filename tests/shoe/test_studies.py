@@ -78,3 +78,36 @@ def test_a_participants_trials_run_in_order_one_round_at_a_time(tmp_path: Path,
     # the records come back participant by participant, as before the rounds
     pids = [r["params"]["participant"]["pid"] for r in recs]
     assert pids == sorted(pids, key=[p.pid for p in people].index)
+
+
+def test_every_batch_copies_its_calibrated_profiles_for_cell_2e(tmp_path: Path,
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """`run_studies` runs batches of study seeds into one directory, so the trial stream already exists
+    when the second batch starts: its cell 2e must still get a copy of the profiles its preparation
+    calibrated (before, only the first batch did; later ones ran 2e on an empty store, uncalibrated)."""
+    from dressbot.tasks.shoe.personalization import Calibration, ShoeProfile, load_profile, save_profile
+    from dressbot.usermodel.store import ProfileStore
+
+    elevation_stores: dict[int, set[str]] = {}
+
+    def fake_run_trials(fn: Any, specs: list[Any], **kw: Any) -> list[dict[str, Any]]:
+        if fn is study._prepare:  # "calibrate" every participant into its study's store
+            for s in specs:
+                name = study.Participant.from_dict(s.params["participant"]).name
+                save_profile(ProfileStore(s.params["store"]), name, ShoeProfile().with_calibration(Calibration(0.5)))
+            return [{"params": s.params, "metrics": {"bank": {}}} for s in specs]
+        for s in specs:
+            if s.params["calibration"] == "elevation":
+                elevation_stores.setdefault(s.params["study_seed"], set()).add(s.params["store"])
+        (tmp_path / "trials.jsonl").write_text("{}\n")  # the shared stream exists after the first round
+        return [{"trial_id": s.trial_id, "params": s.params} for s in specs]
+
+    monkeypatch.setattr(study, "run_trials", fake_run_trials)
+    prof = study.StudyProfile(participants=2, trials=1, renditions=1, robot="kinematic")
+    for batch in ([3, 4], [5, 6]):
+        study._run_seeds(tmp_path, prof, batch, {}, 1, False)
+    assert set(elevation_stores) == {3, 4, 5, 6}
+    for sd, paths in elevation_stores.items():
+        (path,) = paths
+        names = [p.name for p in make_participants(sd, 2) if p.group == 2]
+        assert names and all(load_profile(ProfileStore(path), n)[0].calibration.a == 0.5 for n in names), sd

@@ -447,8 +447,11 @@ def _run_seeds(out: Path, prof: StudyProfile, seeds: Sequence[int], shoes: dict[
     from dressbot.usermodel.store import ProfileStore
 
     stores_e = {sd: str(Path(stores[sd]).with_suffix(".elevation.sqlite3")) for sd in seeds}
-    if not (out / "trials.jsonl").exists():  # a resumed run keeps the copies its earlier trials adjusted
-        for sd in seeds:
+    for sd in seeds:
+        # a resumed study keeps the copy its earlier trials adjusted. The test is per study seed: with
+        # "the stream exists" (before), every batch of `run_studies` after the first found trials.jsonl
+        # and made no copy, so its 2e trials ran on an empty store, uncalibrated, at the default offsets
+        if not Path(stores_e[sd]).exists():
             ProfileStore(stores[sd]).copy_to(stores_e[sd])
     rounds: list[list[TrialSpec]] = []  # rounds[j]: the j-th trial of every participant's sequence
     order: list[str] = []  # trial ids participant by participant (the records' order)
