@@ -17,3 +17,6 @@ def test_algorithm_1_helps_at_the_true_distance_and_the_ray_overshoots() -> None
     # eq. (9) keeps, is what picks the wrong shoe, with or without the correction
     assert r["distance_ratio"] > 1.5
     assert r["raw"] > 3 * r["raw_az_true_d"] and r["alg1"] > 3 * r["alg1_true_d"]
+    # the labelled extension, which corrects the elevation (hence the distance), picks the right shoe more
+    # often than either
+    assert r["elevation"] < min(r["raw"], r["alg1"])

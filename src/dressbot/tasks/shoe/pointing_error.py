@@ -16,18 +16,20 @@ from __future__ import annotations
 
 import math
 import sys
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from dressbot.core.errors import PerceptionError
 from dressbot.core.rng import substream
-from dressbot.hri.pointing import closest_shoe, pointing_target, shoe_angle, user_angle
+from dressbot.hri.pointing import closest_shoe, elevation_angle, pointing_target, shoe_angle, user_angle
 from dressbot.tasks.shoe.config import AssistConfig
-from dressbot.tasks.shoe.personalization import fit_calibration
+from dressbot.tasks.shoe.personalization import fit_calibration, fit_elevation
 
-#: the four cells: (azimuth, distance)
-CELLS = ("raw", "alg1", "raw_az_true_d", "alg1_true_d")
+#: the four cells (azimuth, distance), and the labelled elevation extension (``Calibration.use_elevation``:
+#: the azimuth of eq. (8) with the corrected elevation, beyond the paper)
+CELLS = ("raw", "alg1", "raw_az_true_d", "alg1_true_d", "elevation")
 #: the shoes the study's participants ask for (``study.REQUESTED_SHOES``)
 TEST_SHOES = ("blue", "green")
 
@@ -62,12 +64,16 @@ def wrong_shoe_cells(study_seed: int, participants: int = 12, gestures: int = 40
     further: list[bool] = []
     for p in make_participants(study_seed, participants):
         user = SimulatedUser(p, {}, cfg, substream(p.seed, "pointing_error"))
-        tu, tc = [], []
+        tu, tc, pu, pc = [], [], [], []
         for c in order:  # Algorithm 1: one gesture per shoe in the calibration order
             e, w = _gesture(user, shoes[c], sc.robot_base_z_m)
             tu.append(user_angle(e, w))
             tc.append(shoe_angle(e, shoes[c]))
+            pu.append(elevation_angle(e, w))
+            pc.append(elevation_angle(e, shoes[c]))
         cal = fit_calibration(tu, tc)
+        ea, eb = fit_elevation(pu, pc)
+        cal_e = replace(cal, elev_a=ea, elev_b_rad=eb, use_elevation=True)
         for c in TEST_SHOES:
             for _ in range(gestures):
                 e, w = _gesture(user, shoes[c], sc.robot_base_z_m)
@@ -90,6 +96,10 @@ def wrong_shoe_cells(study_seed: int, participants: int = 12, gestures: int = 40
                         wrong[cell] += 1
                         if cell in ("raw", "alg1"):
                             further.append(order.index(got) > order.index(c))
+                try:
+                    wrong["elevation"] += closest_shoe(cal_e.target(e, w, h)[2], shoes) != c
+                except PerceptionError:
+                    wrong["elevation"] += 1
                 true_az = shoe_angle(e, shoes[c])
                 err = math.degrees(math.remainder(th_u - true_az, 2 * math.pi))
                 signed.append(err)
