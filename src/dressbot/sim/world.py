@@ -376,6 +376,28 @@ class World:
         b = self.data.body(name)
         return Pose(b.xpos.copy(), b.xmat.reshape(3, 3).copy())
 
+    def _mocap_id(self, body: str) -> int:
+        bid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, body)
+        mid = int(self.model.body_mocapid[bid]) if bid >= 0 else -1
+        if mid < 0:
+            raise InputError(f"no mocap body {body!r} in this world (a kinematically driven body, e.g. a "
+                             "person's foot, is declared with mocap=\"true\")")
+        return mid
+
+    def mocap_pose(self, body: str) -> Pose:
+        """The commanded world pose of the mocap (kinematically driven) body ``body``."""
+        mid = self._mocap_id(body)
+        return Pose(self.data.mocap_pos[mid].copy(), matrix_from_quat(self.data.mocap_quat[mid]))
+
+    def set_mocap_pose(self, body: str, position_m: ArrayLike, rotation: ArrayLike | None = None) -> None:
+        """Drive the mocap body ``body`` (e.g. a person's foot) to a world pose: position (3,) [m] and
+        rotation matrix (3, 3) (None: keep its orientation). It moves there at the next step, pushing
+        whatever it meets (MuJoCo mocap bodies are not moved by contact forces)."""
+        mid = self._mocap_id(body)
+        self.data.mocap_pos[mid] = check_array(position_m, "mocap position", shape=(3,))
+        if rotation is not None:
+            self.data.mocap_quat[mid] = quat_from_matrix(check_array(rotation, "mocap rotation", shape=(3, 3)))
+
     def _update_kinematics(self) -> None:
         """Positions of bodies, sites, centres of mass and cameras/lights from ``qpos`` (after a step or a
         kinematic posing); invalidates cached Jacobians. Cameras on moving bodies need ``mj_camlight``."""

@@ -50,7 +50,6 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -103,6 +102,8 @@ ENTRY_CLEARANCE_M = 0.05
 ANCHOR_FORWARD_M = 0.04
 #: mocap foot parked here (world [m]) when not in use
 FOOT_PARK_M = (0.0, 0.0, -5.0)
+#: the mocap body of the participant's foot in the scene
+FOOT_BODY = "participant_foot"
 #: durations of the push's three stages [s]: down through the opening, forward to the toe box, heel down
 #: (together the 1.5 s push of the participant model)
 PUSH_STAGES_S = (0.5, 0.7, 0.3)
@@ -240,7 +241,7 @@ def hanging_shoes_mjcf(scene: SceneConfig, shoe: Shoe, foot_length_m: float, foo
                 f'rgba="0.92 0.92 0.9 1"><site site="shoe_{color}_ribbon_mid"/><site site="shoe_{color}_anchor_{n}"/>'
                 f'</spatial>')
     bodies.append(
-        f'<body name="participant_foot" mocap="true" pos="{_f(FOOT_PARK_M)}">'
+        f'<body name="{FOOT_BODY}" mocap="true" pos="{_f(FOOT_PARK_M)}">'
         f'<geom name="participant_foot" type="capsule" fromto="0 0 0 {foot_length_m:.5f} 0 0" '
         f'size="{foot_radius_m:.5f}" rgba="0.85 0.7 0.6 1" {seg_bits}/></body>')
     return ('<mujoco model="hanging_shoes"><compiler angle="radian" autolimits="true"/>'
@@ -248,10 +249,11 @@ def hanging_shoes_mjcf(scene: SceneConfig, shoe: Shoe, foot_length_m: float, foo
 
 
 def _body_pose(world: Any, name: str) -> tuple[F64, F64]:
-    bid = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, name)
-    if bid < 0:
-        raise InputError(f"hanging shoe: no body {name!r} in the scene")
-    return world.data.xpos[bid].copy(), world.data.xmat[bid].reshape(3, 3).copy()
+    try:
+        pose = world.body_pose(name)
+    except KeyError:
+        raise InputError(f"hanging shoe: no body {name!r} in the scene") from None
+    return pose.p, pose.R
 
 
 def clog_pose(world: Any, color: str) -> tuple[F64, F64]:
@@ -301,10 +303,10 @@ def push_foot_in(robot: Any, color: str, shoe: Shoe, foot_length_m: float, foot_
     the simulator's poses (truth for scoring), read through the same geometric test as ``shoe_fit``.
     """
     world = robot.sim.world
-    m, d = world.model, world.data
-    foot_id = m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "participant_foot")]
-    if foot_id < 0:
-        raise InputError("hanging shoe: the scene has no participant foot")
+    try:
+        world.mocap_pose(FOOT_BODY)
+    except InputError:
+        raise InputError("hanging shoe: the scene has no participant foot") from None
     dt = robot.control_period_s
     for _ in range(int(round(max(0.0, wait_s) / dt))):
         robot.step()
@@ -321,17 +323,16 @@ def push_foot_in(robot: Any, color: str, shoe: Shoe, foot_length_m: float, foot_
             toe = (1 - s) * k0[0] + s * k1[0]
             pitch = (1 - s) * k0[1] + s * k1[1]
             heel_w, R_foot = _foot_pose(origin, R, toe, pitch, foot_length_m)
-            d.mocap_pos[foot_id] = heel_w
-            d.mocap_quat[foot_id] = quat_from_matrix(R_foot)
+            world.set_mocap_pose(FOOT_BODY, heel_w, R_foot)
             robot.step()
         if stage == 0:  # the toe is at the insole's height: did it go through the opening?
             o_now, R_now = clog_pose(world, color)
-            toe_now = R_now.T @ (_foot_toe(d, foot_id, foot_length_m) - o_now)
+            toe_now = R_now.T @ (_foot_toe(world, foot_length_m) - o_now)
             through = bool(0.0 <= toe_now[0] <= shoe.opening_length_m and abs(toe_now[1]) <= shoe.width_m / 2
                            and toe_now[2] < shoe.height_m)
     o_end, R_end = clog_pose(world, color)
-    toe_w = _foot_toe(d, foot_id, foot_length_m)
-    heel_w = d.mocap_pos[foot_id].copy()
+    toe_w = _foot_toe(world, foot_length_m)
+    heel_w = world.mocap_pose(FOOT_BODY).p
     heel, toe = R_end.T @ (heel_w - o_end), R_end.T @ (toe_w - o_end)
     park_foot(world)  # scored; the foot leaves the scene so the next delivery's moves do not meet it
     if not through:
@@ -341,18 +342,15 @@ def push_foot_in(robot: Any, color: str, shoe: Shoe, foot_length_m: float, foot_
 
 def park_foot(world: Any) -> None:
     """The participant's foot back below the floor (after a push; a world reset also parks it)."""
-    m = world.model
-    fid = m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "participant_foot")]
-    if fid >= 0:
-        world.data.mocap_pos[fid] = FOOT_PARK_M
-        world.data.mocap_quat[fid] = (1.0, 0.0, 0.0, 0.0)
+    try:
+        world.set_mocap_pose(FOOT_BODY, FOOT_PARK_M, np.eye(3))
+    except InputError:
+        return  # a scene without the participant's foot: nothing to park
 
 
-def _foot_toe(d: Any, foot_id: int, foot_length_m: float) -> F64:
-    q = d.mocap_quat[foot_id]
-    Rf = np.zeros(9)
-    mujoco.mju_quat2Mat(Rf, q)
-    return d.mocap_pos[foot_id] + Rf.reshape(3, 3)[:, 0] * foot_length_m
+def _foot_toe(world: Any, foot_length_m: float) -> F64:
+    foot = world.mocap_pose(FOOT_BODY)
+    return foot.p + foot.R[:, 0] * foot_length_m
 
 
 def _heading_frame(R: F64) -> F64:
