@@ -180,3 +180,20 @@ def test_the_armhole_carries_on_past_a_joint_in_one_update():
     assert np.linalg.norm(res.force_on_gripper_n) == pytest.approx(p.weight_drag_n, rel=1e-9)
     assert upper.length_m > st.depth_m > 0.0
 
+
+
+def test_the_armhole_leaves_the_chain_over_the_shoulder_with_the_friction_it_slid_against():
+    """The update in which the ring reaches the shoulder: the gripper feels the sliding friction, not the
+    stretch to a projection 8 cm beyond the shoulder (300 N/m x 8 cm = 24 N, once, then nothing)."""
+    p = JacketParams()
+    chain = StraightArms().arm_chain("right")
+    upper = chain[2]
+    st = ArmholeState(segment=2, depth_m=upper.length_m - 0.01)
+    grip = np.array([-0.08, -0.2, 0.0])  # on the upper arm's axis, 8 cm beyond the shoulder (x = 0)
+    plain = slide_opening(p.tube, upper, st.depth_m, grip, extra_resistance_n=p.weight_drag_n)
+    assert np.linalg.norm(plain.force_on_gripper_n) > 20.0
+    res = advance_armhole(st, chain, grip, p)
+    assert st.done and not st.caught
+    np.testing.assert_allclose(res.force_on_gripper_n, -plain.required_force_n * upper.axis, atol=1e-12)
+    assert plain.required_force_n < p.caught_force_n
+    assert advance_armhole(st, chain, grip, p) is None  # off the chain from then on

@@ -146,6 +146,7 @@ def advance_armhole(state: ArmholeState, chain: list[BodyCapsule], p_grip: Array
         elif res.depth_m >= cap.length_m - 1e-9:
             if state.segment == len(chain) - 1:
                 state.done = True
+                res = _over_the_shoulder(res, cap)
             else:
                 state.segment += 1
                 state.depth_m = 0.0
@@ -161,6 +162,22 @@ def advance_armhole(state: ArmholeState, chain: list[BodyCapsule], p_grip: Array
     if force > params.caught_force_n:
         state.caught = True
     return res
+
+
+def _over_the_shoulder(res: SlideResult, upper_arm: BodyCapsule) -> SlideResult:
+    """The update in which the armhole reaches the shoulder (the chain's base) and leaves the arm chain.
+
+    Beyond the shoulder the chain resists nothing (the armhole goes on over the shoulder, which the chain
+    does not model), so the gripper feels at most the friction the ring slid against up to there
+    (``required_force_n``), not a stretch from the shoulder to wherever the gripper's projection lies
+    beyond it; the lateral drape is unchanged. (Without this the done update returned k_a x the
+    overshoot, 25-33 N on the quick bench, once, and then nothing: a stop of a dressed arm.)
+    """
+    a = upper_arm.axis
+    f = res.force_on_gripper_n
+    along = float(f @ a)  # the axial part: -(axial force) along the axis (slide_opening's sign)
+    pull = min(-along, res.required_force_n)
+    return res._replace(force_on_gripper_n=f - along * a - pull * a)
 
 
 class ArmChainSource(Protocol):
