@@ -227,22 +227,24 @@ def test_threshold_fit_and_rates_on_records() -> None:
     assert lenient["wrong_motion"] == 1 and lenient["accepted_as_motion_near_out"] == 1
 
 
+def _gap_record(voice: str, gap_up: float, group: str = "in") -> dict:
+    """A decoder record of "move up" (in-grammar) or "move it" (a near-miss) whose "up" scores ``gap_up``."""
+    text, expect = ("move up", "up") if group == "in" else ("move it", "reject")
+    return {"text": text, "expect": expect, "group": group, "decoded": "move up", "complete": True,
+            "segment_gaps": [["move", 1.0], ["up", gap_up]], "nbest_margin": 1.0, "snr_db": 30.0,
+            "voice": voice}
+
+
 def test_cross_validation_refits_the_word_thresholds_without_the_left_out_speakers() -> None:
     from dressbot.hri.rejection_roc import accent, cross_validated_rates, fit_word_thresholds, rates
     from dressbot.hri.speech import RecognizerConfig
 
     assert accent("en-gb-scotland+m4") == "en-gb-scotland" and accent("en-us") == "en-us"
 
-    def rec(voice: str, gap_up: float, group: str = "in"):  # type: ignore[no-untyped-def]
-        text, expect = ("move up", "up") if group == "in" else ("move it", "reject")
-        return {"text": text, "expect": expect, "group": group, "decoded": "move up", "complete": True,
-                "segment_gaps": [["move", 1.0], ["up", gap_up]], "nbest_margin": 1.0, "snr_db": 30.0,
-                "voice": voice}
-
     # the accent en-gb's "up" scores a larger gap than en-us's: fitted on everyone it is accepted, but
     # with its accent left out the thresholds come from en-us alone and reject it
-    tuning = [rec("en-us", 1.0), rec("en-us+f2", 1.2), rec("en-gb+m1", 3.0), rec("en-gb+f4", 3.1),
-              rec("en-us", 9.0, "near")]
+    tuning = [_gap_record("en-us", 1.0), _gap_record("en-us+f2", 1.2), _gap_record("en-gb+m1", 3.0),
+              _gap_record("en-gb+f4", 3.1), _gap_record("en-us", 9.0, "near")]
     cfg = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()), gap_offset=0.0, templates=False)
     assert rates(tuning, cfg)["accepted_right"] == 1.0
     by_accent = cross_validated_rates(tuning, cfg, "accent")
@@ -260,16 +262,10 @@ def test_cross_validated_choice_never_trades_rejection_for_acceptance() -> None:
     from dressbot.hri.rejection_roc import cross_validated_choice, fit_word_thresholds
     from dressbot.hri.speech import RecognizerConfig
 
-    def rec(voice: str, gap_up: float, group: str = "in"):  # type: ignore[no-untyped-def]
-        text, expect = ("move up", "up") if group == "in" else ("move it", "reject")
-        return {"text": text, "expect": expect, "group": group, "decoded": "move up", "complete": True,
-                "segment_gaps": [["move", 1.0], ["up", gap_up]], "nbest_margin": 1.0, "snr_db": 30.0,
-                "voice": voice}
-
     # "up" gaps: en-us 1.0 / 1.0, en-gb 1.4 / 1.45 (so leaving en-gb out its speakers need an offset of
     # ~0.45 over en-us's 1.0); a near-miss at 2.0 is accepted from an offset of 0.55 over 1.45 on
-    tuning = [rec("en-us", 1.0), rec("en-us+f2", 1.0), rec("en-gb+m1", 1.4), rec("en-gb+f4", 1.45),
-              rec("en-us", 2.0, "near")]
+    tuning = [_gap_record("en-us", 1.0), _gap_record("en-us+f2", 1.0), _gap_record("en-gb+m1", 1.4),
+              _gap_record("en-gb+f4", 1.45), _gap_record("en-us", 2.0, "near")]
     ref = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()), gap_offset=0.3, templates=False)
     cfg, table = cross_validated_choice(tuning, ref)
     # 0.3 loses en-gb when its accent is left out, 0.7 also accepts the near-miss (rejection below the

@@ -81,21 +81,12 @@ def test_skin_distance_is_the_exact_distance_to_the_user_geoms():
     assert d[2] == pytest.approx(0.2, abs=1e-9)
 
 
-def test_the_first_move_of_trial_seed_0_goes_around_the_user():
-    """Main before issue 12: step 1's direct joint path from the start pose to the left shoulder area
-    sweeps the left gripper through the user's raised left arm (75 N at 1.76 s with the user colliding).
-    The planned motion goes over a via point instead, and every leg keeps the clearance (the last one as
-    close as the shoulder-area goal itself)."""
+def _naive_step_1():  # type: ignore[no-untyped-def]
+    """Baxter at the jacket's start pose, user 0's naive plan, its step 1 and the step's IK goals."""
     from dressbot.control.ik import IKConfig
     from dressbot.sim import KinematicRobot
     from dressbot.sim.arm_geometry import ArmLinkDistance
-    from dressbot.tasks.jacket.arm_motion import (
-        USER_CLEARANCE_M,
-        VIA_TOLERANCE_M,
-        UserClearance,
-        plan_step_motion,
-        step_goals,
-    )
+    from dressbot.tasks.jacket.arm_motion import UserClearance, step_goals
     from dressbot.tasks.jacket.plan import plan_table1
     from dressbot.tasks.jacket.scene import START_Q
 
@@ -105,8 +96,24 @@ def test_the_first_move_of_trial_seed_0_goes_around_the_user():
         robot.sim.teleport(name, np.asarray(qq))
     plan = plan_table1(body.part_centres(q[None])[0], None, None, "naive")
     step = plan.steps[0]
-    uc = UserClearance(ArmLinkDistance("baxter"), body, q)
-    goals = step_goals(robot, step, IKConfig())
+    return robot, plan, step, UserClearance(ArmLinkDistance("baxter"), body, q), step_goals(robot, step, IKConfig())
+
+
+def test_the_first_move_of_trial_seed_0_goes_around_the_user():
+    """Main before issue 12: step 1's direct joint path from the start pose to the left shoulder area
+    sweeps the left gripper through the user's raised left arm (75 N at 1.76 s with the user colliding).
+    The planned motion goes over a via point instead, and every leg keeps the clearance (the last one as
+    close as the shoulder-area goal itself)."""
+    from dressbot.control.ik import IKConfig
+    from dressbot.sim.arm_geometry import ArmLinkDistance
+    from dressbot.tasks.jacket.arm_motion import (
+        USER_CLEARANCE_M,
+        VIA_TOLERANCE_M,
+        plan_step_motion,
+    )
+    from dressbot.tasks.jacket.scene import START_Q
+
+    robot, plan, step, uc, goals = _naive_step_1()
     q0 = np.asarray(START_Q["left"])
     assert uc.path_distance("left", q0, goals.q_rad["left"], samples=41) < 0.0  # the direct path: into the user
     links = ArmLinkDistance("baxter", first_link=2)
@@ -124,21 +131,13 @@ def test_an_arm_pulling_the_armhole_along_the_arm_takes_no_via_point():
     above the user would lift the armhole off the arm; an arm named in ``along_arm`` goes straight to its
     goal even where another arm would take a via point (here step 1's left arm, which otherwise does)."""
     from dressbot.control.ik import IKConfig
-    from dressbot.sim import KinematicRobot
     from dressbot.sim.arm_geometry import ArmLinkDistance
-    from dressbot.tasks.jacket.arm_motion import UserClearance, plan_step_motion, step_goals
-    from dressbot.tasks.jacket.plan import ALONG_ARM_STEPS, plan_table1
+    from dressbot.tasks.jacket.arm_motion import plan_step_motion
+    from dressbot.tasks.jacket.plan import ALONG_ARM_STEPS
     from dressbot.tasks.jacket.scene import START_Q
 
     assert ALONG_ARM_STEPS == (3, 4, 5)  # Table I: forearm, upper arm, shoulder
-    body, q = _user(0)
-    robot = KinematicRobot("baxter")
-    for name, qq in START_Q.items():
-        robot.sim.teleport(name, np.asarray(qq))
-    plan = plan_table1(body.part_centres(q[None])[0], None, None, "naive")
-    step = plan.steps[0]
-    uc = UserClearance(ArmLinkDistance("baxter"), body, q)
-    goals = step_goals(robot, step, IKConfig())
+    robot, plan, step, uc, goals = _naive_step_1()
     links = ArmLinkDistance("baxter", first_link=2)
     dist = lambda a, b: links.distance({"left": a, "right": b})  # noqa: E731
     with_via = plan_step_motion(robot, plan, step, goals, dist, 0.12, IKConfig(), uc)
