@@ -407,3 +407,32 @@ def test_copy_is_consistent_and_independent(tmp_path: Path) -> None:
     assert got.payload == {"A": 2.0} and got.revision == 2
     copy.write("ana", "shoe", {"A": 3.0}, schema_version=1)  # the two stores no longer share anything
     assert store.read("ana", "shoe").payload == {"A": 2.0} and copy.read("ana", "shoe").payload == {"A": 3.0}
+
+
+def test_a_lock_while_opening_is_waited_for_not_reported_as_corruption(tmp_path: Path, monkeypatch) -> None:
+    """SQLite can return "database is locked" without waiting (e.g. while another process switches a new
+    store to WAL, seen once in CI in the concurrent-writers test): the store opens again until its timeout
+    and then says the file is locked, never that it is damaged."""
+    import dressbot.usermodel.store as store_mod
+
+    real = store_mod.ProfileStore._initialise
+    calls = {"n": 0}
+
+    def locked_twice(self, con):  # type: ignore[no-untyped-def]
+        calls["n"] += 1
+        if calls["n"] <= 2:
+            raise sqlite3.OperationalError("database is locked")
+        return real(self, con)
+
+    monkeypatch.setattr(store_mod.ProfileStore, "_initialise", locked_twice)
+    store = ProfileStore(tmp_path / "p.sqlite3")
+    store.update("ana", "shoe", lambda old: {"count": 1}, 1)
+    assert calls["n"] == 3 and store.read("ana", "shoe").payload == {"count": 1}
+
+    def always_locked(self, con):  # type: ignore[no-untyped-def]
+        raise sqlite3.OperationalError("database is locked")
+
+    monkeypatch.setattr(store_mod.ProfileStore, "_initialise", always_locked)
+    with pytest.raises(store_mod.ProfileError, match="locked by another process") as info:
+        ProfileStore(tmp_path / "q.sqlite3", timeout_s=0.05).read("ana", "shoe")
+    assert not isinstance(info.value, store_mod.CorruptProfileError)

@@ -187,6 +187,12 @@ def _encode_payload(payload: dict[str, Any]) -> str:
         raise InputError(f"payload: not JSON-serialisable without NaN/inf ({exc})") from None
 
 
+
+def _is_lock_error(exc: sqlite3.OperationalError) -> bool:
+    """SQLite's "database is locked" / "busy" (a retryable wait for another connection), not damage."""
+    text = str(exc).lower()
+    return "locked" in text or "busy" in text
+
 class ProfileStore:
     """Per-user, per-namespace JSON profiles in one SQLite file.
 
@@ -210,22 +216,39 @@ class ProfileStore:
             self.path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ProfileError(f"profile store {self.path}: cannot create its directory ({exc})") from None
-        try:
-            con = sqlite3.connect(str(self.path), timeout=self.timeout_s, isolation_level=None)
-        except sqlite3.Error as exc:
-            raise ProfileError(f"profile store {self.path}: cannot open ({exc})") from None
-        try:
-            con.execute(f"PRAGMA busy_timeout = {int(self.timeout_s * 1000)}")
-            if not self._initialised:
-                self._initialise(con)
-            con.execute("PRAGMA synchronous = FULL")
-        except sqlite3.DatabaseError as exc:
-            con.close()
-            raise CorruptProfileError(
-                f"profile store {self.path}: not a readable SQLite database ({exc})",
-                hint="move the file away (profiles fall back to defaults) or set $DRESSBOT_PROFILES",
-            ) from None
-        return con
+        deadline = time.monotonic() + self.timeout_s
+        attempt = 0
+        while True:
+            try:
+                con = sqlite3.connect(str(self.path), timeout=self.timeout_s, isolation_level=None)
+            except sqlite3.Error as exc:
+                raise ProfileError(f"profile store {self.path}: cannot open ({exc})") from None
+            try:
+                con.execute(f"PRAGMA busy_timeout = {int(self.timeout_s * 1000)}")
+                if not self._initialised:
+                    self._initialise(con)
+                con.execute("PRAGMA synchronous = FULL")
+                return con
+            except sqlite3.OperationalError as exc:
+                con.close()
+                if not _is_lock_error(exc):
+                    raise self._unreadable(exc) from None
+                # another process holds the lock in a way SQLite does not wait for (e.g. while it switches
+                # a new store to WAL): the file is fine, so wait and open again, up to the store's timeout
+                if time.monotonic() >= deadline:
+                    raise ProfileError(f"profile store {self.path}: locked by another process for more than "
+                                       f"{self.timeout_s:g} s ({exc})") from None
+                attempt += 1
+                time.sleep(min(0.01 * attempt, 0.1))
+            except sqlite3.DatabaseError as exc:
+                con.close()
+                raise self._unreadable(exc) from None
+
+    def _unreadable(self, exc: sqlite3.DatabaseError) -> CorruptProfileError:
+        return CorruptProfileError(
+            f"profile store {self.path}: not a readable SQLite database ({exc})",
+            hint="move the file away (profiles fall back to defaults) or set $DRESSBOT_PROFILES",
+        )
 
     def _initialise(self, con: sqlite3.Connection) -> None:
         version = int(con.execute("PRAGMA user_version").fetchone()[0])
@@ -243,7 +266,7 @@ class ProfileStore:
                 con.execute("BEGIN IMMEDIATE")
                 break
             except sqlite3.OperationalError as exc:  # another process is initialising
-                if "locked" not in str(exc) and "busy" not in str(exc):
+                if not _is_lock_error(exc):
                     raise
                 time.sleep(0.02 * (attempt + 1))
         else:
