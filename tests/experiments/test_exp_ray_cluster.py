@@ -99,5 +99,5 @@ def test_sweep_survives_a_lost_worker_node_and_runs_every_trial_once(cluster: Lo
     ids = [r["trial_id"] for r in load_records(stream)]
     assert sorted(ids) == sorted(s.trial_id for s in specs)  # every trial exactly once in the results
     assert [r["trial_id"] for r in records] == [s.trial_id for s in specs]
-    local = run_trials(slow_trial, specs, n_workers=1, progress=False)
+    local = run_trials(slow_trial, specs, n_workers=4, progress=False)  # 4 sleeping workers: 2.5 s, not 10 s
     assert records == local  # trials re-run after the loss gave the same records (deterministic by seed)

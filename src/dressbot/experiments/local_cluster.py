@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import secrets
+import select
 import shutil
 import signal
 import socket
@@ -21,6 +22,15 @@ import time
 from pathlib import Path
 
 RAY = Path(sys.executable).with_name("ray")
+
+#: the node watcher: one driver connected for the cluster's life, printing the live node count per input line
+#: (a fresh ``ray.init`` per query costs 2-5 s of wall and ~1.5 s of CPU: Ray's import and driver start-up)
+_WATCHER = """
+import sys, ray
+ray.init(address=sys.argv[1], log_to_driver=False)
+for _ in sys.stdin:
+    print(sum(1 for n in ray.nodes() if n["Alive"]), flush=True)
+"""
 
 
 def _free_port() -> int:
@@ -38,8 +48,11 @@ class LocalRayCluster:
         self.cpus_per_node = cpus_per_node
         self.port = _free_port()
         self.address = f"127.0.0.1:{self.port}"
+        # RAY_health_check_period_ms: the control store checks each node every 0.5 s instead of 3 s, so a
+        # killed node (whose checks fail at once: connection refused) is marked dead after 5 failures in
+        # ~2.5 s instead of ~15 s; a live but slow node still needs 5 checks of 10 s each to time out
         self.env = {**os.environ, "RAY_USAGE_STATS_ENABLED": "0", "RAY_AUTH_MODE": "token",
-                    "RAY_AUTH_TOKEN": secrets.token_hex(32),
+                    "RAY_AUTH_TOKEN": secrets.token_hex(32), "RAY_health_check_period_ms": "500",
                     "PYTHONPATH": os.pathsep.join([*map(str, extra_paths), os.environ.get("PYTHONPATH", "")]
                                                   ).rstrip(os.pathsep)}
         # a temp dir of its own keeps the cluster out of /tmp/ray (where ray.init() would find it) and keeps
@@ -47,6 +60,7 @@ class LocalRayCluster:
         self.temp_dir = tempfile.mkdtemp(prefix="dressbot-ray-")
         self.nodes: list[subprocess.Popen[bytes]] = []  # the live nodes' processes, head first
         self._started = 0
+        self._watcher: subprocess.Popen[str] | None = None
 
     def _start(self, args: list[str], name: str) -> subprocess.Popen[bytes]:
         log = (self.tmp / f"{name}.log").open("wb")
@@ -68,22 +82,42 @@ class LocalRayCluster:
         self.wait_nodes(len(self.nodes))
         return proc
 
-    def alive_nodes(self) -> int:
-        out = subprocess.run([sys.executable, "-c", (
-            f"import ray; ray.init(address={self.address!r}, log_to_driver=False); "
-            "print(sum(1 for n in ray.nodes() if n['Alive']))")],
-            env=self.env, capture_output=True, text=True, timeout=120)
+    def alive_nodes(self, timeout_s: float = 120.0) -> int:
+        """How many nodes Ray's control store lists as alive (0 while the head is not reachable)."""
+        w = self._watcher
+        if w is None or w.poll() is not None:
+            w = self._watcher = subprocess.Popen(
+                [sys.executable, "-c", _WATCHER, self.address], env=self.env, text=True, bufsize=1,
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=(self.tmp / "watcher.log").open("ab"))
+        assert w.stdin is not None and w.stdout is not None
         try:
-            return int(out.stdout.strip().splitlines()[-1])
-        except (ValueError, IndexError):
+            w.stdin.write("\n")
+            w.stdin.flush()
+        except BrokenPipeError:  # the watcher failed to connect (head not up yet): a new one next time
             return 0
+        ready, _, _ = select.select([w.stdout], [], [], timeout_s)
+        line = w.stdout.readline() if ready else ""
+        try:
+            return int(line)
+        except ValueError:
+            self._stop_watcher()
+            return 0
+
+    def _stop_watcher(self) -> None:
+        w, self._watcher = self._watcher, None
+        if w is not None:
+            w.kill()
+            w.wait(timeout=30)
+            for f in (w.stdin, w.stdout):
+                if f is not None:
+                    f.close()
 
     def wait_nodes(self, n: int, timeout_s: float = 120.0) -> None:
         t0 = time.monotonic()
         while time.monotonic() - t0 < timeout_s:
             if self.alive_nodes() == n:  # a killed node counts until Ray has marked it dead
                 return
-            time.sleep(1.0)
+            time.sleep(0.2)
         raise TimeoutError(f"Ray cluster did not have {n} live nodes in {timeout_s} s (logs in {self.tmp})")
 
     def kill(self, proc: subprocess.Popen[bytes]) -> None:
@@ -97,6 +131,7 @@ class LocalRayCluster:
             self.nodes.remove(proc)
 
     def stop(self) -> None:
+        self._stop_watcher()
         for proc in list(reversed(self.nodes)):  # not `ray stop`: it would stop every Ray runtime on the machine
             self.kill(proc)
         shutil.rmtree(self.temp_dir, ignore_errors=True)
