@@ -236,7 +236,12 @@ def test_image_perception_reads_no_ground_truth_and_counts_its_fallbacks(monkeyp
             return _original(self, *args, **kwargs)
 
         monkeypatch.setattr(GloveModel, name, spy)
-    r = trial_fn(TrialSpec("t", method, 0, {**params, "robot": "kinematic", "config": {"perception": "image"}}))
+    # six primitives (was the 20 of the default budget, 293 s simulated): seed 0 has base-to-tip (its timeout
+    # and "opening not seen" ends), a pulling stopped as caught and an angle alignment by then (92 s); the
+    # other 14 repeat that cycle (same code paths, same reads)
+    r = trial_fn(TrialSpec("t", method, 0, {**params, "robot": "kinematic",
+                                           "config": {"perception": "image", "max_primitives": 6}}))
+    assert {s["primitive"] for s in r.metrics["sequence"]} == {"base_to_tip", "pulling", "angle_alignment"}
     assert r.metrics["oracle_reads"] == {"ground_truth_perception": 0, "opening_feature": 0}
     assert set(r.metrics["perception_fallbacks"]) >= {"component_kept", "component_layout", "feature_from_grasps"}
     # the glove's own mechanics and coupling, the world's painted proxies, and scoring

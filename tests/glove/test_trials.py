@@ -70,9 +70,17 @@ def test_misplaced_fingers_resolved_with_at_most_n_ideal_base_to_tip_actions(n):
 @pytest.mark.slow
 def test_a_whole_trial_is_deterministic_by_seed():
     # seed 5: pulling, angle alignment, pulling, base-to-tip, then a safety stop (every primitive) in 22.7 s of
-    # simulated time; seed 2 had the same sequence with one more pull and alignment, in 33 s
+    # simulated time; seed 2 had the same sequence with one more pull and alignment, in 33 s. One run in a
+    # fresh worker process of the trial runner's pool (one BLAS thread), the other here at the same time (a
+    # process that has run other trials; BLAS threads as set here): the two cores halve the test's wall
+    # time. Two runs in one process: tests/glove/test_sim_backend.py::test_a_sim_trial_is_deterministic_by_seed.
+    from dressbot.experiments.runner import new_pool
+
     spec = TrialSpec("glove.table1", "ours", 5, {"scenario": "table1"})
-    a, b = trial_fn(spec), trial_fn(spec)
+    with new_pool(1) as pool:
+        fresh = pool.submit(trial_fn, spec)
+        b = trial_fn(spec)
+        a = fresh.result(timeout=600)
     assert a.success == b.success and a.time_s == b.time_s
     assert a.metrics["sequence"] == b.metrics["sequence"]
     assert np.isclose(a.peak_force_n["left"], b.peak_force_n["left"])
