@@ -57,12 +57,11 @@ def test_a_glove_trial_over_ros_ends_as_in_process(tmp_path):
 
     cfg = replace(GloveTaskConfig(), perception="ground_truth")
     scen = make_scenario({"scenario": "table1"}, GLOVE_SEED)
-    ref, w = run_trial("ours", scen, GLOVE_SEED, replace(cfg, robot_backend="sim"))
-    w.close()
-
     ros_session()
-    served = Served("baxter", tmp_path, scenario="glove")
+    served = Served("baxter", tmp_path, scenario="glove")  # starts up in its process while the reference runs
     try:
+        ref, w = run_trial("ours", scen, GLOVE_SEED, replace(cfg, robot_backend="sim"))
+        w.close()
         served.wait_for_scene()
         install_connector(connect_task)
         res, world = run_trial("ours", scen, GLOVE_SEED, replace(cfg, robot_backend="ros"))
@@ -155,11 +154,10 @@ def test_a_jacket_trial_over_ros_ends_as_in_process(tmp_path):
 
     cfg = TrialConfig(mode="naive", right_limitation=0.5, oracle_labels=True, robot="sim",
                       plan=PlanConfig(move_time_s=JACKET_MOVE_TIME_S))
-    ref = run_trial(JACKET_SEED, cfg, None, None, None)
-
     ros_session()
-    served = Served("baxter", tmp_path, camera_rate=JACKET_CAMERA_RATE_HZ)
+    served = Served("baxter", tmp_path, camera_rate=JACKET_CAMERA_RATE_HZ)  # starts up while the reference runs
     try:
+        ref = run_trial(JACKET_SEED, cfg, None, None, None)
         served.wait_for_scene()
         install_connector(connect_task)
         res = run_trial(JACKET_SEED, replace(cfg, robot="ros"), None, None, None)
