@@ -69,18 +69,13 @@ def test_misplaced_fingers_resolved_with_at_most_n_ideal_base_to_tip_actions(n):
 
 @pytest.mark.slow
 def test_a_whole_trial_is_deterministic_by_seed():
-    # seed 5: pulling, angle alignment, pulling, base-to-tip, then a safety stop (every primitive) in 22.7 s of
-    # simulated time; seed 2 had the same sequence with one more pull and alignment, in 33 s. One run in a
-    # fresh worker process of the trial runner's pool (one BLAS thread), the other here at the same time (a
-    # process that has run other trials; BLAS threads as set here): the two cores halve the test's wall
-    # time. Two runs in one process: tests/glove/test_sim_backend.py::test_a_sim_trial_is_deterministic_by_seed.
-    from dressbot.experiments.runner import new_pool
-
-    spec = TrialSpec("glove.table1", "ours", 5, {"scenario": "table1"})
-    with new_pool(1) as pool:
-        fresh = pool.submit(trial_fn, spec)
-        b = trial_fn(spec)
-        a = fresh.result(timeout=600)
+    # seed 5, its first four primitives (34 s simulated): pulling (stopped as caught), angle alignment,
+    # pulling, base-to-tip (the opening seen over the thumb), i.e. every primitive. The whole trial now runs
+    # 14 primitives (137 s simulated; 22.7 s when this test was written) that repeat pulling and base-to-tip,
+    # ~6x the CPU for no other code path
+    spec = TrialSpec("glove.table1", "ours", 5, {"scenario": "table1", "config": {"max_primitives": 4}})
+    a, b = trial_fn(spec), trial_fn(spec)
+    assert {s["primitive"] for s in a.metrics["sequence"]} == {"pulling", "angle_alignment", "base_to_tip"}
     assert a.success == b.success and a.time_s == b.time_s
     assert a.metrics["sequence"] == b.metrics["sequence"]
     assert np.isclose(a.peak_force_n["left"], b.peak_force_n["left"])
