@@ -119,11 +119,27 @@ def test_tlx_scoring(capsys: pytest.CaptureFixture[str]) -> None:
     assert json.loads(capsys.readouterr().out)["workload"] == pytest.approx(50.0)
 
 
+@pytest.fixture(scope="module")
+def tiny_study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
+    """``dressbot shoe study --profile tiny --json`` run once: its directory and its printed summary. The
+    report-section test builds its section from the same directory, where the study resumes from the
+    streamed trials (same seed, profile, workers and stores: the same trial ids) instead of running the
+    same tiny study a second time."""
+    import contextlib
+    import io
+
+    out_dir = tmp_path_factory.mktemp("shoe_tiny")
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        code = main(["shoe", "study", "--profile", "tiny", "--out", str(out_dir), "--json", "--no-progress",
+                     "--workers", "2"])
+    assert code == 0
+    return out_dir, json.loads(printed.getvalue())
+
+
 @pytest.mark.slow
-def test_tiny_study_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["shoe", "study", "--profile", "tiny", "--out", str(tmp_path), "--json", "--no-progress",
-                 "--workers", "2"]) == 0
-    out = json.loads(capsys.readouterr().out)
+def test_tiny_study_json(tiny_study: tuple[Path, dict]) -> None:
+    tmp_path, out = tiny_study
     assert 0.0 <= out["success_rate"] <= 1.0
     for g in ("1", "2", "2e"):
         for mod in ("speech", "pointing"):
@@ -141,9 +157,13 @@ def test_tiny_study_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
 
 
 @pytest.mark.slow
-def test_report_section_tiny(tmp_path: Path) -> None:
+def test_report_section_tiny(tiny_study: tuple[Path, dict]) -> None:
+    from dressbot.experiments.runner import load_records
     from dressbot.tasks.shoe.report import build_section
 
-    sec = build_section("tiny", tmp_path, progress=False)
+    study_dir, _ = tiny_study
+    n_trials = len(load_records(study_dir / "trials.jsonl"))
+    sec = build_section("tiny", study_dir, progress=False)
+    assert len(load_records(study_dir / "trials.jsonl")) == n_trials  # the study's trials, not re-run
     assert sec.key == "shoe" and len(sec.rows) >= 4
     assert sec.rows[0].ours_value == sec.summary["success_rate"]
