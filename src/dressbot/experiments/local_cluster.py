@@ -84,16 +84,20 @@ class LocalRayCluster:
 
     def alive_nodes(self, timeout_s: float = 120.0) -> int:
         """How many nodes Ray's control store lists as alive (0 while the head is not reachable)."""
+        if self._watcher is not None and self._watcher.poll() is not None:  # it exited (head not up yet)
+            self._stop_watcher()
         w = self._watcher
-        if w is None or w.poll() is not None:
-            w = self._watcher = subprocess.Popen(
-                [sys.executable, "-c", _WATCHER, self.address], env=self.env, text=True, bufsize=1,
-                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=(self.tmp / "watcher.log").open("ab"))
+        if w is None:
+            with (self.tmp / "watcher.log").open("ab") as err:  # the child keeps its own descriptor
+                w = self._watcher = subprocess.Popen(
+                    [sys.executable, "-c", _WATCHER, self.address], env=self.env, text=True, bufsize=1,
+                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=err)
         assert w.stdin is not None and w.stdout is not None
         try:
             w.stdin.write("\n")
             w.stdin.flush()
         except BrokenPipeError:  # the watcher failed to connect (head not up yet): a new one next time
+            self._stop_watcher()
             return 0
         ready, _, _ = select.select([w.stdout], [], [], timeout_s)
         line = w.stdout.readline() if ready else ""
