@@ -66,6 +66,9 @@ BELOW_PLANE_M = 0.01
 #: width and a margin; our choice), moving out along its approach by at most MAX_CLEARING_SHIFT_M [m]
 HAND_CLEARANCE_M = 0.015
 MAX_CLEARING_SHIFT_M = 0.025
+#: an opening perceived within ENTRY_SEEN_LATERAL_M plus this of a hand finger's axis is around that finger
+#: and held by it (base-to-tip's dead reckoning; the perceived opening's lateral error, a few mm) [m]
+HELD_ON_FINGER_MARGIN_M = 0.005
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
 BACKTRACK_SETTLE_S = 1.0
 
@@ -390,6 +393,51 @@ def clear_of_hand(world: GloveWorld, p_world_m: F64, side: F64) -> F64:
     return p_world_m + MAX_CLEARING_SHIFT_M * side
 
 
+def holding_finger(world: GloveWorld, c1_world_m: F64) -> int | None:
+    """The hand finger around which the opening perceived at ``c1_world_m`` (3,) [m] sits, holding it off
+    the line between base-to-tip's grasps: the finger whose axis passes within :data:`ENTRY_SEEN_LATERAL_M`
+    (an opening around a finger lies within ``r + compliance - rho`` of its axis) plus
+    :data:`HELD_ON_FINGER_MARGIN_M` of it (the nearest), or None (it lies beside the fingers, on the palm
+    or hangs free)."""
+    r = ENTRY_SEEN_LATERAL_M + HELD_ON_FINGER_MARGIN_M
+    best, best_d = None, r
+    for k, cap in enumerate(world.hand.fingers):
+        d = float(cap.surface_distance_m(c1_world_m[None, :])[0]) + cap.radius_m  # distance to the axis
+        if d <= best_d:
+            best, best_d = k, d
+    return best
+
+
+def in_front_of_tip(world: GloveWorld, finger: int, p_world_m: F64) -> bool:
+    """Whether ``p_world_m`` (3,) [m] lies beyond hand finger ``finger``'s tip (off the finger, ahead of it)."""
+    cap = world.hand.fingers[finger]
+    return float((p_world_m - cap.tip_array) @ cap.axis) < 0.0
+
+
+def wrist_grasp_edge(world: GloveWorld, finger: int, c_i1: F64) -> str:
+    """Which lateral edge of the cuff base-to-tip's wrist gripper holds (the key of
+    :meth:`GloveWorld.wrist_grasp_points`: "left" the hand's +x (thumb) side, "right" its -x side): the edge
+    on the side of the hand where hand finger ``finger``'s tip lies; for a tip within its radius of the
+    hand's axis (the middle finger), the side towards which the opening perceived at ``c_i1`` (3,) [m]
+    must move (+x on a tie).
+
+    Eq. (4) gives both arms the same visual term, so the wrist gripper moves sideways with the opening.
+    Held at the +x edge while the opening had to go towards the ring or little finger, it was driven into
+    the palm's side at the thumb's base and stayed there, pressed with 3.3-5.8 N of MuJoCo contact for the
+    whole primitive (dev seeds 7 and 14, traced): the contact supplied eq. (4)'s F_d = 4 N towards the
+    wrist instead of the fabric. And an opening off its finger settles on the line between the two grasps
+    (``garments.glove.FingerManipulation``): from the far edge that line crossed the hand, and the fabric
+    pulled the opening 30-70 mm across, beside the target (dev 2, 7, 14). From the target's side the line
+    runs along the target finger and the visual term moves the gripper away from the hand (our choice;
+    seed 000 does not say which side of the cuff its wrist gripper takes)."""
+    x = world.hand.R[:, 0]
+    tip = world.hand.fingers[finger]
+    lateral = float((tip.tip_array - world.hand.root.base_array) @ x)
+    if abs(lateral) <= tip.radius_m:
+        lateral = float((tip.tip_array - c_i1) @ x)
+    return "left" if lateral >= 0.0 else "right"
+
+
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
     """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
@@ -416,7 +464,8 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     tip_grasp = fingertip_grasp_point(world, c_i2)
     if side is not None:
         tip_grasp = clear_of_hand(world, tip_grasp, side)
-    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"], "right": tip_grasp},
+    wrist_grasp = world.wrist_grasp_points(c11)[wrist_grasp_edge(world, finger, c_i1)]
+    held = world.grasp({"left": wrist_grasp, "right": tip_grasp},
                        from_side=None if side is None else {"right": side})
     world.mode = "finger"
     name = NAMES[finger + 1]
@@ -446,9 +495,25 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
         return opening_from_grasps(world.tip("left"), world.tip("right") - down, length_m)
 
     # dead reckoning while the opening is hidden: the last image estimate moved with the grasps since it
-    # was taken (it keeps the offset from the grasp line the image showed; the grasp line alone put the
-    # opening where eq. (4) steered it, onto the finger axis)
+    # was taken, keeping the offset from the grasp line the image showed (the grasp line alone put the
+    # opening where eq. (4) steered it, onto the finger axis), as long as something holds it there: a
+    # hand finger it is around, until the reckoned opening has come off in front of that finger's tip, or
+    # the tensioned fabric itself when the frame was taken during the primitive. Otherwise (the
+    # decision's frame, taken before the grasps, of an opening around no finger; or one that came off)
+    # the fabric straightens between the grasps and the reckoning is the grasp line itself (traced on dev
+    # seeds 2, 7, 14: the opening settled on that line within 1 s, 30-70 mm from the kept offset)
     pred_at_seen = from_grasps()
+    holder = holding_finger(world, xi_seen)
+
+    def reckon(predicted: F64) -> F64:
+        nonlocal holder
+        r = xi_seen + (predicted - pred_at_seen)
+        if holder is not None and in_front_of_tip(world, holder, r):
+            world.event("feature", f"reckoned opening off the {NAMES[holder + 1]} finger's tip: on the grasp line")
+            holder = None
+        return r if holder is not None or offset_free else predicted
+
+    offset_free = False  # the decision's frame: an offset only while a finger holds it
     xi, from_image = xi_seen.copy(), True
     seen_over = reckoned_over = 0
     reason, ok = "timeout", False
@@ -460,7 +525,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
         if k % period == 0:
             new = perception.opening_feature(finger)
             predicted = from_grasps()
-            reckoned = xi_seen + (predicted - pred_at_seen)
+            reckoned = reckon(predicted)
             if new is not None and world.cfg.perception == "ground_truth":
                 new = new + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
             elif new is not None and float(np.linalg.norm(new - reckoned)) > FEATURE_GATE_M:
@@ -472,6 +537,8 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
             else:
                 xi = xi_seen = new
                 pred_at_seen = predicted
+                holder = holding_finger(world, new)
+                offset_free = holder is None  # seen under tension: the image's offset is the fabric's
             over, lateral = _over_tip(target, xi)
             entered = over >= ENTRY_SEEN_M and lateral <= ENTRY_SEEN_LATERAL_M
             # only the image says that the opening is over the tip; the reckoned estimate only asks to look
@@ -486,7 +553,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                           else "opening not seen over its fingertip (right arm moved out of view)")
                 break
         elif not from_image:  # between frames the reckoned estimate follows the grasps
-            xi = xi_seen + (from_grasps() - pred_at_seen)
+            xi = reckon(from_grasps())
         k += 1
         while idx < len(wps) - 1 and np.linalg.norm(wps[idx] - xi) < c.waypoint_tol_m:
             idx += 1

@@ -1,0 +1,67 @@
+"""Base-to-tip's wrist grasp and dead reckoning (docs/glove.md, sixth session): the wrist gripper takes the
+cuff on the side the opening must move to, so eq. (4)'s shared visual term moves it away from the hand;
+a reckoned opening keeps the image's offset from the grasp line only while the hand finger it was seen on
+holds it, and lies on the grasp line once it has come off in front of that finger's tip."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from dressbot.tasks.glove import primitives as P
+from dressbot.tasks.glove.config import GloveTaskConfig
+from dressbot.tasks.glove.hand import make_hand
+from dressbot.tasks.glove.scenario import sample_fig5
+from dressbot.tasks.glove.world import GloveWorld
+
+KIN = replace(GloveTaskConfig(), robot_backend="kinematic")
+
+
+@pytest.fixture(scope="module")
+def w():
+    hand = make_hand()
+    world = GloveWorld(hand, sample_fig5(hand, 1).model(hand), KIN, 1)
+    yield world
+    world.close()
+
+
+def test_the_wrist_grasp_is_on_the_side_the_opening_moves_to(w):
+    h = w.hand
+    x = h.R[:, 0]
+    ring_tip, index_tip = h.fingers[3].tip_array, h.fingers[1].tip_array
+    # an opening on the middle finger going to the ring finger (-x): the -x edge ("right" key)
+    c1 = h.fingers[2].point_at_depth(0.01)
+    assert P.wrist_grasp_edge(w, 3, c1) == "right"
+    assert P.wrist_grasp_edge(w, 1, c1) == "left"
+    # the target's side, even where the opening lies beyond it (dev seed 7: the ring glove finger's opening
+    # 11 mm beyond the ring tip on the -x side); the middle finger (on the axis): the side of the motion
+    assert P.wrist_grasp_edge(w, 3, h.fingers[3].tip_array - 0.011 * h.R[:, 0]) == "right"
+    assert P.wrist_grasp_edge(w, 0, c1) == "left"
+    assert P.wrist_grasp_edge(w, 2, h.fingers[1].point_at_depth(0.01)) == "right"
+    assert P.wrist_grasp_edge(w, 2, h.fingers[3].point_at_depth(0.01)) == "left"
+    pts = w.wrist_grasp_points(h.root.point_at_depth(0.13))
+    # the chosen edge lies on the side of the motion: eq. (4) moving both arms by (tip - c1) sideways
+    # takes the wrist gripper farther from the hand's axis, not across it
+    for tip, finger in ((ring_tip, 3), (index_tip, 1)):
+        edge = pts[P.wrist_grasp_edge(w, finger, c1)]
+        lateral = float((tip - c1) @ x)
+        side = float((edge - h.root.base_array) @ x)
+        assert np.sign(lateral) == np.sign(side)
+        assert abs(side + lateral) > abs(side)
+
+
+def test_an_opening_on_a_finger_is_held_by_it_until_it_is_in_front_of_its_tip(w):
+    h = w.hand
+    ring = h.fingers[3]
+    on_ring = ring.point_at_depth(0.02)  # on the ring finger's axis, 20 mm from its tip
+    assert P.holding_finger(w, on_ring) == 3  # e.g. the little glove finger's opening around the ring finger
+    # beside the ring finger's axis by more than an opening around it can be (13 mm, dev seed 7's ring
+    # glove finger): not held; nor over the palm, between the middle and ring bases
+    beside = on_ring + 0.013 * h.R[:, 0]
+    assert P.holding_finger(w, beside) is None
+    between = 0.5 * (h.fingers[2].base_array + h.fingers[3].base_array) - 0.03 * h.R[:, 2]
+    assert P.holding_finger(w, between) is None
+    assert not P.in_front_of_tip(w, 3, on_ring)
+    assert P.in_front_of_tip(w, 3, ring.tip_array - 0.005 * ring.axis)
