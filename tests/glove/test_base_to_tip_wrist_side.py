@@ -65,3 +65,31 @@ def test_an_opening_on_a_finger_is_held_by_it_until_it_is_in_front_of_its_tip(w)
     assert P.holding_finger(w, between) is None
     assert not P.in_front_of_tip(w, 3, on_ring)
     assert P.in_front_of_tip(w, 3, ring.tip_array - 0.005 * ring.axis)
+
+
+def test_the_held_wrist_opening_trails_the_grasps_by_the_sensed_stretch(w):
+    """Both grasps pull the cuff towards the wrist with 3 N each (sensed): the opening they hold trails their
+    midpoint by 6 N / 600 N/m = 10 mm towards the fingertips; no pull, no lag."""
+    axis = w.hand.root.axis
+    for a in ("left", "right"):
+        w.arms[a].close_gripper()
+    w.mode = "pull"
+    try:
+        for a in ("left", "right"):
+            w._forces[a].clear()
+            w._forces[a].extend([3.0 * axis] * 10)
+        k = w.cfg.nominal_glove_stiffness_n_per_m
+        assert w.held_opening_lag_m() == pytest.approx(6.0 / k)
+        mid = 0.5 * (w.tip("left") + w.tip("right"))
+        held = w.held_opening()
+        assert held is not None
+        assert float((mid - held) @ axis) == pytest.approx(0.010, abs=1e-9)
+        for a in ("left", "right"):
+            w._forces[a].clear()
+            w._forces[a].extend([-1.0 * axis] * 10)  # pushed back: the fabric is slack, no lag
+        assert w.held_opening_lag_m() == 0.0
+    finally:
+        w.mode = "free"
+        for a in ("left", "right"):
+            w._forces[a].clear()
+            w.arms[a].open_gripper()

@@ -159,6 +159,11 @@ class GloveTaskConfig:
     robot_backend: RobotBackend = "sim"
     max_primitives: int = 20
     success_tol_m: float = 0.025
+    #: the glove's stretch stiffness between the wrist opening and a grasp, as its catalogue states it
+    #: (``GloveParams.palm_axial_stiffness_n_per_m``'s nominal value, not drawn per glove) [N/m]: the robot
+    #: reads how far the held cuff trails its grasps from the pull it senses (``GloveWorld.held_opening``);
+    #: 0 disables the correction (the fifth session's proprioceptive opening at the grasps' midpoint)
+    nominal_glove_stiffness_n_per_m: float = 600.0
     baseline2_max_backtracks: int = 10
     baseline2_backtrack_m: float = 0.03
     image_width: int = 480

@@ -69,6 +69,10 @@ MAX_CLEARING_SHIFT_M = 0.025
 #: an opening perceived within ENTRY_SEEN_LATERAL_M plus this of a hand finger's axis is around that finger
 #: and held by it (base-to-tip's dead reckoning; the perceived opening's lateral error, a few mm) [m]
 HELD_ON_FINGER_MARGIN_M = 0.005
+#: pulling carries the grasps at most this far past the wrist, onto the forearm, so that the opening
+#: trailing them by the fabric's stretch reaches the wrist (``GloveWorld.held_opening_lag_m``; the
+#: caught threshold's 2 x 5 N over the catalogue 600 N/m is 17 mm) [m]
+PULL_PAST_M = 0.025
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
 BACKTRACK_SETTLE_S = 1.0
 
@@ -107,7 +111,8 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         world.release()
         world.grasp(world.wrist_grasp_points(c11_perceived))
         world.mode = "pull"
-    path = _HeldOpeningPath(world, float(world.hand.root.length_m))
+    wrist_depth = float(world.hand.root.length_m)
+    path = _HeldOpeningPath(world, wrist_depth)
     goal = path(1.0)
     T = path.distance_m / c.pull_speed_m_s
     t_start = world.t
@@ -118,7 +123,17 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         _move_held_opening(world, path(tau))
         k += 1
         if tau >= 1.0 and all(np.linalg.norm(goal[a] - world.tip(a)) < REACHED_M for a in ARMS):
-            return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
+            # the opening trails the grasps by the stretch of the fabric between them: the grasps go on
+            # past the wrist (onto the forearm) until the opening they pull is at it (at most PULL_PAST_M)
+            s_mid = float(world.hand.root_coordinate(0.5 * (world.tip("left") + world.tip("right"))))
+            beyond = min(world.held_opening_lag_m(), PULL_PAST_M)
+            if s_mid - beyond >= wrist_depth - REACHED_M:
+                return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
+            path = _HeldOpeningPath(world, wrist_depth + beyond)
+            goal = path(1.0)
+            T = path.distance_m / c.pull_speed_m_s
+            t_start = world.t
+            continue
         # the caught test of the decisions (GloveWorld.ee_force_n: the larger arm's 0.2 s average), on the
         # pull's own samples; was: the 0.2 s average of the larger arm's sample at each step, which reads
         # higher with two noisy arms, so a pull stopped as caught was not caught to the decision after it

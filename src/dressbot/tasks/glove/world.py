@@ -189,10 +189,26 @@ class GloveWorld:
         return self.arms[a].grasp_status() is not GraspStatus.OPEN
 
     def held_opening(self) -> F64 | None:
-        """Centre of the wrist opening while both grippers hold it (pulling), else None [m]."""
+        """Centre of the wrist opening while both grippers hold it (pulling), else None [m]: the grasps'
+        midpoint moved back along the hand by :meth:`held_opening_lag_m`."""
         if self.mode == "pull" and all(self.closed(a) for a in ARMS):
-            return 0.5 * (self.tip("left") + self.tip("right"))
+            mid = 0.5 * (self.tip("left") + self.tip("right"))
+            return mid - self.held_opening_lag_m() * self.hand.root.axis
         return None
+
+    def held_opening_lag_m(self) -> float:
+        """How far the held wrist opening trails the two grasps along the hand, towards the fingertips [m]:
+        the fabric between grasp and opening stretches until it pulls the opening against its friction,
+        so the sensed pull along the hand (both grasps, the last :data:`DECISION_FORCE_SAMPLES` estimates)
+        over the glove's catalogue stiffness (``GloveTaskConfig.nominal_glove_stiffness_n_per_m``). The
+        grasps' midpoint alone put a pull that ended 17-20 mm short at the wrist, and Algorithm 1 called
+        the glove complete (fifth session, dev seeds 1, 4, 11). 0 without a stiffness."""
+        k = self.cfg.nominal_glove_stiffness_n_per_m
+        if k <= 0.0:
+            return 0.0
+        axis = self.hand.root.axis  # fingertips -> wrist: the grasps pull the glove this way
+        pull_n = sum(float(np.mean(list(self._forces[a]) or [self.applied_force(a)], axis=0) @ axis) for a in ARMS)
+        return max(0.0, pull_n) / k
 
     def observe(self, settle: bool = True) -> tuple[Observation, dict[str, F64]]:
         """Perception's observation (tree, conditions, caught force) and the skeleton used.
