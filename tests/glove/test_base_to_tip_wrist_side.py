@@ -93,3 +93,37 @@ def test_the_held_wrist_opening_trails_the_grasps_by_the_sensed_stretch(w):
         for a in ("left", "right"):
             w._forces[a].clear()
             w.arms[a].open_gripper()
+
+
+def test_a_side_approach_keeps_clear_of_the_hand_or_is_not_tried(w):
+    h = w.hand
+    y = h.R[:, 1]
+    thumb = h.fingers[0]
+    # the glove thumb hanging 30 mm under the thumb's tip: a clear way in exists, near the thumb's direction
+    tip = thumb.tip_array - 0.03 * y
+    side = P.fingertip_approach(w, thumb.base_array - 0.03 * y, tip)
+    found = P.clear_side_approach(w, P.fingertip_grasp_point(w, tip), side)
+    assert found is not None
+    q, u = found
+    assert float(u @ side) >= np.cos(np.radians(90.0)) - 1e-9
+    way = q[None, :] + np.arange(0.0, 0.06 + 1e-9, 0.005)[:, None] * u[None, :]
+    assert P._hand_distance_m(w, way) >= P.HAND_CLEARANCE_M - 1e-9
+    # dev seed 14's stale glove thumb tip, 16 mm under the middle finger near its tip: every way in meets
+    # the middle finger or its neighbours, so none is tried
+    stale = h.fingers[2].point_at_depth(0.015) - 0.016 * y
+    side = P.fingertip_approach(w, thumb.base_array - 0.03 * y, stale)
+    assert side is not None
+    assert P.clear_side_approach(w, P.fingertip_grasp_point(w, stale), side) is None
+
+
+def test_open_jaws_beside_the_hand_are_seen_to_meet_it(w):
+    """The wrist grasp points leave room for the open jaws; a wrist gripper that eq. (4) has moved to 7 mm
+    beside the palm at the little finger's base (dev seed 14) would open its jaws into the little finger."""
+    h = w.hand
+    c = h.root.point_at_depth(0.14)
+    for p in w.wrist_grasp_points(c).values():
+        assert not w._jaws_meet_hand(p)
+    neg, _ = h.section_extents_m(0.14)
+    close = c - (neg + 0.007) * h.R[:, 0]
+    assert w._jaws_meet_hand(close)
+    assert not w._jaws_meet_hand(close + 0.03 * h.R[:, 1])  # 30 mm above the plane: over the fingers

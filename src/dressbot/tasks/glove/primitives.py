@@ -34,7 +34,13 @@ from dressbot.planning.image_planner import ImagePlannerConfig, OpeningObject, p
 from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.glove.backend import ARMS
 from dressbot.tasks.glove.perception import NAMES
-from dressbot.tasks.glove.world import DECISION_FORCE_SAMPLES, REACHED_M, GloveWorld
+from dressbot.tasks.glove.world import (
+    DECISION_FORCE_SAMPLES,
+    JAW_REACH_ALONG_M,
+    REACHED_M,
+    SIDE_APPROACH_M,
+    GloveWorld,
+)
 
 F64 = NDArray[np.float64]
 FEATURE_NOISE_M = 0.002  # PBVS feature noise of the ground-truth ablation only (depth camera at ~0.6 m) [m]
@@ -66,6 +72,9 @@ BELOW_PLANE_M = 0.01
 #: width and a margin; our choice), moving out along its approach by at most MAX_CLEARING_SHIFT_M [m]
 HAND_CLEARANCE_M = 0.015
 MAX_CLEARING_SHIFT_M = 0.025
+#: the open jaws' tips keep this far from the hand on a side approach: their half-thickness (5 mm,
+#: robots/baxter.py) and 3 mm (our choice) [m]
+JAW_CLEARANCE_M = 0.008
 #: an opening perceived within ENTRY_SEEN_LATERAL_M plus this of a hand finger's axis is around that finger
 #: and held by it (base-to-tip's dead reckoning; the perceived opening's lateral error, a few mm) [m]
 HELD_ON_FINGER_MARGIN_M = 0.005
@@ -453,6 +462,44 @@ def wrist_grasp_edge(world: GloveWorld, finger: int, c_i1: F64) -> str:
     return "left" if lateral >= 0.0 else "right"
 
 
+def _hand_distance_m(world: GloveWorld, points_m: F64) -> float:
+    """Smallest distance of points (n, 3) [m] from the surface of the (known) hand's capsules [m]."""
+    caps = (world.hand.root, *world.hand.fingers)
+    return min(float(np.min(c.surface_distance_m(points_m))) for c in caps)
+
+
+def clear_side_approach(world: GloveWorld, p_world_m: F64, side: F64) -> tuple[F64, F64] | None:
+    """A side approach to the glove fingertip grasp ``p_world_m`` (3,) [m] that keeps clear of the hand:
+    the grasp point moved out by :func:`clear_of_hand` and the direction (unit, in the hand's plane), or
+    None when there is none.
+
+    Tried in order: ``side`` (the glove finger's direction, :func:`fingertip_approach`), then turned about
+    the hand's dorsal axis by +-30, +-60, +-90 deg. A direction is clear when the grasp point and the way in
+    (the gripper's centre over :data:`~dressbot.tasks.glove.world.SIDE_APPROACH_M`, every 5 mm) keep
+    :data:`HAND_CLEARANCE_M` from every hand capsule and the open jaws' tips
+    (:data:`~dressbot.tasks.glove.world.JAW_REACH_ALONG_M` either way along the hand) keep
+    :data:`JAW_CLEARANCE_M`. Dev seed 14 (traced): a stale estimate of the glove thumb's tip (23 s old) put
+    the grasp inside the middle finger, 16 mm below the plane; the straight way in along the thumb's
+    direction went into the middle fingertip (15.8 N, a safety stop)."""
+    y, z = world.hand.R[:, 1], world.hand.R[:, 2]
+    jaws = np.array([JAW_REACH_ALONG_M * z, -JAW_REACH_ALONG_M * z])
+    way = np.arange(0.0, SIDE_APPROACH_M + 1e-9, 0.005)
+    for deg in (0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0):
+        a = np.radians(deg)
+        u = np.cos(a) * side + np.sin(a) * np.cross(y, side)
+        u = u - float(u @ y) * y
+        u = u / float(np.linalg.norm(u))
+        q = clear_of_hand(world, p_world_m, u)
+        centres = q[None, :] + way[:, None] * u[None, :]
+        if _hand_distance_m(world, centres) < HAND_CLEARANCE_M - 1e-9:
+            continue
+        tips = (centres[:, None, :] + jaws[None, :, :]).reshape(-1, 3)
+        if _hand_distance_m(world, tips) < JAW_CLEARANCE_M:
+            continue
+        return q, u
+    return None
+
+
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
     """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
@@ -477,13 +524,20 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     world.release()
     side = fingertip_approach(world, c_i1, c_i2)
     tip_grasp = fingertip_grasp_point(world, c_i2)
+    name = NAMES[finger + 1]
     if side is not None:
-        tip_grasp = clear_of_hand(world, tip_grasp, side)
+        way_in = clear_side_approach(world, tip_grasp, side)
+        if way_in is None:
+            # no way to the perceived glove fingertip clear of the hand: it is likely stale (kept from an
+            # earlier frame while hidden); the next decision perceives again
+            world.perception.forget(name)
+            return PrimitiveOutcome("base_to_tip", name, False, "no grasp clear of the hand", world.t - t0, False,
+                                    "no grasp clear of the hand")
+        tip_grasp, side = way_in
     wrist_grasp = world.wrist_grasp_points(c11)[wrist_grasp_edge(world, finger, c_i1)]
     held = world.grasp({"left": wrist_grasp, "right": tip_grasp},
                        from_side=None if side is None else {"right": side})
     world.mode = "finger"
-    name = NAMES[finger + 1]
     if not held:
         world.release()
         # nothing where the glove fingertip was perceived: an estimate kept from an earlier frame is stale

@@ -53,6 +53,8 @@ FREE_SPEED_FACTOR = 2.0
 JAW_REACH_ALONG_M = 0.051
 #: closed, they reach 11 mm (6 mm offset + 5 mm half-thickness) [m]
 CLOSED_JAW_REACH_ALONG_M = 0.011
+#: a jaw's half-width across the jaw axis (robots/baxter.py) [m]
+JAW_HALF_WIDTH_M = 0.008
 #: a wrist grasp point lies this far beside the hand: a jaw's half-width across the jaw axis (8 mm,
 #: robots/baxter.py) and 2 mm of clearance (our choice, issue 12) [m]
 GRASP_STANDOFF_M = 0.010
@@ -317,9 +319,14 @@ class GloveWorld:
         still closed, to :data:`APPROACH_HEIGHT_M` above the hand's plane: its jaws open +-51 mm along the
         hand, and opened there they struck the fingers and the palm (fourth session: 13 of Fig. 4's 16
         trials, 16-51 N). The other gripper opens first, so the lifted one holds the cuff alone and the
-        glove takes no force from the lift (``GloveCoupling``: one cuff grasp is no setting)."""
+        glove takes no force from the lift (``GloveCoupling``: one cuff grasp is no setting). So is
+        base-to-tip's wrist gripper when its open jaws would reach into the hand (:meth:`_jaws_meet_hand`)."""
         holding = any(self.closed(a) for a in ARMS)
-        low = [a for a in ARMS if self.closed(a) and self._over_hand(self.tip(a))]
+        # base-to-tip's wrist gripper ("left" on the cuff), moved sideways by eq. (4), may have come close
+        # beside the hand; a pull's grasps stay at the hand's outline and the fingertip gripper above it
+        cuff_moved = "left" if self.mode == "finger" else None
+        low = [a for a in ARMS if self.closed(a)
+               and (self._over_hand(self.tip(a)) or (a == cuff_moved and self._jaws_meet_hand(self.tip(a))))]
         for a in ARMS:
             if a not in low:
                 self.arms[a].open_gripper()
@@ -343,11 +350,37 @@ class GloveWorld:
         neg, pos = h.section_extents_m(h.root_coordinate(p_world_m))
         return bool(-neg <= local[0] <= pos)
 
+    def _jaws_meet_hand(self, p_world_m: F64) -> bool:
+        """Whether the jaws of a gripper at ``p_world_m`` (3,) [m], opened there (they reach
+        :data:`JAW_REACH_ALONG_M` either way along the hand), would reach into the hand's section (its
+        lateral reach at their depth plus :data:`JAW_HALF_WIDTH_M`) lower than :data:`OPEN_ABOVE_M` above
+        its plane. Sixth session, dev seed 14: a wrist gripper that eq. (4) had moved to 7 mm beside the
+        palm at the little finger's base opened its jaws into the little finger (6 N)."""
+        h = self.hand
+        z = h.R[:, 2]
+        for q in (p_world_m + JAW_REACH_ALONG_M * z, p_world_m - JAW_REACH_ALONG_M * z):
+            local = h.R.T @ (q - h.root.base_array)
+            if local[1] >= OPEN_ABOVE_M:
+                continue
+            neg, pos = h.section_extents_m(h.root_coordinate(q))
+            if -neg - JAW_HALF_WIDTH_M <= local[0] <= pos + JAW_HALF_WIDTH_M:
+                return True
+        return False
+
     def leave(self, arms: tuple[str, ...] | list[str]) -> None:
         """Move the given (open) grippers to their park poses; one that came in from the side
-        (:meth:`grasp`) first goes back out the way it came."""
+        (:meth:`grasp`) first goes back out the way it came, and one whose park lies across the hand (the
+        wrist gripper on the cuff's far edge, sixth session) first rises to :data:`APPROACH_HEIGHT_M` above
+        the hand's plane (straight across, it went through the palm: dev seed 14, 16.2 N)."""
         while any(self._leave.get(a) for a in arms):
             self.move_free({a: self._leave[a].pop(0) for a in arms if self._leave.get(a)})
+        x, y = self.hand.R[:, 0], self.hand.R[:, 1]
+        base = self.hand.root.base_array
+        across = {a: self.above_hand(self.tip(a), APPROACH_HEIGHT_M) for a in arms
+                  if float((self.tip(a) - base) @ y) < APPROACH_HEIGHT_M - REACHED_M
+                  and float((self.tip(a) - base) @ x) * float((self.park[a] - base) @ x) < 0.0}
+        if across:
+            self.move_free(across)
         self.move_free({a: self.park[a] for a in arms})
 
     def open_gripper(self, a: str) -> None:
