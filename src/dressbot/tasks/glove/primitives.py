@@ -502,8 +502,10 @@ def clear_side_approach(world: GloveWorld, p_world_m: F64, side: F64) -> tuple[F
 
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
-    """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
-    the bi-manual hybrid force-vision controller, eq. (4) (``vision_only``: K2 = 0).
+    """Grasp the glove base (left, on the cuff's edge :func:`wrist_grasp_edge` chooses) and the glove
+    fingertip (right; from the side along :func:`clear_side_approach` for a tip below the hand's plane);
+    drive the opening along the plan with the bi-manual hybrid force-vision controller, eq. (4)
+    (``vision_only``: K2 = 0).
 
     The visual feature ``xi`` is the held glove finger's opening segmented in a rendered frame at
     ``feature_rate_hz`` (held between frames). The right arm, holding the glove fingertip above the
@@ -511,7 +513,10 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     (counted), and so does a segmentation farther than :data:`FEATURE_GATE_M` from it, to dead
     reckoning: the last image estimate moved by the change of the proprioceptive estimate
     :func:`opening_from_grasps` since that frame (the glove finger taut between the two grasps under
-    eq. (4)'s antagonistic tension, the fabric length perceived when the grasps closed). The primitive
+    eq. (4)'s antagonistic tension, the fabric length perceived when the grasps closed), keeping that
+    frame's offset from the grasp line only while a hand finger holds the opening there
+    (:func:`holding_finger`, until :func:`in_front_of_tip`) or the frame was taken under tension;
+    otherwise the grasp-line estimate itself. The primitive
     ends when the opening *seen in the image* has passed over the target fingertip (:data:`ENTRY_SEEN_M`,
     within :data:`ENTRY_SEEN_LATERAL_M` of its axis) in :data:`ENTRY_SEEN_FRAMES` feature frames; when
     only the reckoned estimate says so, the right arm lets go and moves out of the camera's view and a
