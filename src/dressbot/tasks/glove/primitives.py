@@ -34,7 +34,13 @@ from dressbot.planning.image_planner import ImagePlannerConfig, OpeningObject, p
 from dressbot.sim.interfaces import GraspStatus
 from dressbot.tasks.glove.backend import ARMS
 from dressbot.tasks.glove.perception import NAMES
-from dressbot.tasks.glove.world import DECISION_FORCE_SAMPLES, REACHED_M, GloveWorld
+from dressbot.tasks.glove.world import (
+    DECISION_FORCE_SAMPLES,
+    JAW_REACH_ALONG_M,
+    REACHED_M,
+    SIDE_APPROACH_M,
+    GloveWorld,
+)
 
 F64 = NDArray[np.float64]
 FEATURE_NOISE_M = 0.002  # PBVS feature noise of the ground-truth ablation only (depth camera at ~0.6 m) [m]
@@ -66,6 +72,16 @@ BELOW_PLANE_M = 0.01
 #: width and a margin; our choice), moving out along its approach by at most MAX_CLEARING_SHIFT_M [m]
 HAND_CLEARANCE_M = 0.015
 MAX_CLEARING_SHIFT_M = 0.025
+#: the open jaws' tips keep this far from the hand on a side approach: their half-thickness (5 mm,
+#: robots/baxter.py) and 3 mm (our choice) [m]
+JAW_CLEARANCE_M = 0.008
+#: an opening perceived within ENTRY_SEEN_LATERAL_M plus this of a hand finger's axis is around that finger
+#: and held by it (base-to-tip's dead reckoning; the perceived opening's lateral error, a few mm) [m]
+HELD_ON_FINGER_MARGIN_M = 0.005
+#: pulling carries the grasps at most this far past the wrist, onto the forearm, so that the opening
+#: trailing them by the fabric's stretch reaches the wrist (``GloveWorld.held_opening_lag_m``; the
+#: caught threshold's 2 x 5 N over the catalogue 600 N/m is 17 mm) [m]
+PULL_PAST_M = 0.025
 #: time the held opening is kept still after a backtrack (the fabric settles) [s]
 BACKTRACK_SETTLE_S = 1.0
 
@@ -104,7 +120,8 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         world.release()
         world.grasp(world.wrist_grasp_points(c11_perceived))
         world.mode = "pull"
-    path = _HeldOpeningPath(world, float(world.hand.root.length_m))
+    wrist_depth = float(world.hand.root.length_m)
+    path = _HeldOpeningPath(world, wrist_depth)
     goal = path(1.0)
     T = path.distance_m / c.pull_speed_m_s
     t_start = world.t
@@ -115,7 +132,17 @@ def pulling(world: GloveWorld, c11_perceived: F64, stop_when_caught: bool = True
         _move_held_opening(world, path(tau))
         k += 1
         if tau >= 1.0 and all(np.linalg.norm(goal[a] - world.tip(a)) < REACHED_M for a in ARMS):
-            return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
+            # the opening trails the grasps by the stretch of the fabric between them: the grasps go on
+            # past the wrist (onto the forearm) until the opening they pull is at it (at most PULL_PAST_M)
+            s_mid = float(world.hand.root_coordinate(0.5 * (world.tip("left") + world.tip("right"))))
+            beyond = min(world.held_opening_lag_m(), PULL_PAST_M)
+            if s_mid - beyond >= wrist_depth - REACHED_M:
+                return PrimitiveOutcome("pulling", "wrist", True, "reached the wrist", world.t - t0)
+            path = _HeldOpeningPath(world, wrist_depth + beyond)
+            goal = path(1.0)
+            T = path.distance_m / c.pull_speed_m_s
+            t_start = world.t
+            continue
         # the caught test of the decisions (GloveWorld.ee_force_n: the larger arm's 0.2 s average), on the
         # pull's own samples; was: the 0.2 s average of the larger arm's sample at each step, which reads
         # higher with two noisy arms, so a pull stopped as caught was not caught to the decision after it
@@ -390,10 +417,95 @@ def clear_of_hand(world: GloveWorld, p_world_m: F64, side: F64) -> F64:
     return p_world_m + MAX_CLEARING_SHIFT_M * side
 
 
+def holding_finger(world: GloveWorld, c1_world_m: F64) -> int | None:
+    """The hand finger around which the opening perceived at ``c1_world_m`` (3,) [m] sits, holding it off
+    the line between base-to-tip's grasps: the finger whose axis passes within :data:`ENTRY_SEEN_LATERAL_M`
+    (an opening around a finger lies within ``r + compliance - rho`` of its axis) plus
+    :data:`HELD_ON_FINGER_MARGIN_M` of it (the nearest), or None (it lies beside the fingers, on the palm
+    or hangs free)."""
+    r = ENTRY_SEEN_LATERAL_M + HELD_ON_FINGER_MARGIN_M
+    best, best_d = None, r
+    for k, cap in enumerate(world.hand.fingers):
+        d = float(cap.surface_distance_m(c1_world_m[None, :])[0]) + cap.radius_m  # distance to the axis
+        if d <= best_d:
+            best, best_d = k, d
+    return best
+
+
+def in_front_of_tip(world: GloveWorld, finger: int, p_world_m: F64) -> bool:
+    """Whether ``p_world_m`` (3,) [m] lies beyond hand finger ``finger``'s tip (off the finger, ahead of it)."""
+    cap = world.hand.fingers[finger]
+    return float((p_world_m - cap.tip_array) @ cap.axis) < 0.0
+
+
+def wrist_grasp_edge(world: GloveWorld, finger: int, c_i1: F64) -> str:
+    """Which lateral edge of the cuff base-to-tip's wrist gripper holds (the key of
+    :meth:`GloveWorld.wrist_grasp_points`: "left" the hand's +x (thumb) side, "right" its -x side): the edge
+    on the side of the hand where hand finger ``finger``'s tip lies; for a tip within its radius of the
+    hand's axis (the middle finger), the side towards which the opening perceived at ``c_i1`` (3,) [m]
+    must move (+x on a tie).
+
+    Eq. (4) gives both arms the same visual term, so the wrist gripper moves sideways with the opening.
+    Held at the +x edge while the opening had to go towards the ring or little finger, it was driven into
+    the palm's side at the thumb's base and stayed there, pressed with 3.3-5.8 N of MuJoCo contact for the
+    whole primitive (dev seeds 7 and 14, traced): the contact supplied eq. (4)'s F_d = 4 N towards the
+    wrist instead of the fabric. And an opening off its finger settles on the line between the two grasps
+    (``garments.glove.FingerManipulation``): from the far edge that line crossed the hand, and the fabric
+    pulled the opening 30-70 mm across, beside the target (dev 2, 7, 14). From the target's side the line
+    runs along the target finger and the visual term moves the gripper away from the hand (our choice;
+    seed 000 does not say which side of the cuff its wrist gripper takes)."""
+    x = world.hand.R[:, 0]
+    tip = world.hand.fingers[finger]
+    lateral = float((tip.tip_array - world.hand.root.base_array) @ x)
+    if abs(lateral) <= tip.radius_m:
+        lateral = float((tip.tip_array - c_i1) @ x)
+    return "left" if lateral >= 0.0 else "right"
+
+
+def _hand_distance_m(world: GloveWorld, points_m: F64) -> float:
+    """Smallest distance of points (n, 3) [m] from the surface of the (known) hand's capsules [m]."""
+    caps = (world.hand.root, *world.hand.fingers)
+    return min(float(np.min(c.surface_distance_m(points_m))) for c in caps)
+
+
+def clear_side_approach(world: GloveWorld, p_world_m: F64, side: F64) -> tuple[F64, F64] | None:
+    """A side approach to the glove fingertip grasp ``p_world_m`` (3,) [m] that keeps clear of the hand:
+    the grasp point moved out by :func:`clear_of_hand` and the direction (unit, in the hand's plane), or
+    None when there is none.
+
+    Tried in order: ``side`` (the glove finger's direction, :func:`fingertip_approach`), then turned about
+    the hand's dorsal axis by +-30, +-60, +-90 deg. A direction is clear when the grasp point and the way in
+    (the gripper's centre over :data:`~dressbot.tasks.glove.world.SIDE_APPROACH_M`, every 5 mm) keep
+    :data:`HAND_CLEARANCE_M` from every hand capsule and the open jaws' tips
+    (:data:`~dressbot.tasks.glove.world.JAW_REACH_ALONG_M` either way along the hand) keep
+    :data:`JAW_CLEARANCE_M`. Dev seed 14 (traced): a stale estimate of the glove thumb's tip (23 s old) put
+    the grasp inside the middle finger, 16 mm below the plane; the straight way in along the thumb's
+    direction went into the middle fingertip (15.8 N, a safety stop)."""
+    y, z = world.hand.R[:, 1], world.hand.R[:, 2]
+    jaws = np.array([JAW_REACH_ALONG_M * z, -JAW_REACH_ALONG_M * z])
+    way = np.arange(0.0, SIDE_APPROACH_M + 1e-9, 0.005)
+    for deg in (0.0, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0):
+        a = np.radians(deg)
+        u = np.cos(a) * side + np.sin(a) * np.cross(y, side)
+        u = u - float(u @ y) * y
+        u = u / float(np.linalg.norm(u))
+        q = clear_of_hand(world, p_world_m, u)
+        centres = q[None, :] + way[:, None] * u[None, :]
+        if _hand_distance_m(world, centres) < HAND_CLEARANCE_M - 1e-9:
+            continue
+        tips = (centres[:, None, :] + jaws[None, :, :]).reshape(-1, 3)
+        if _hand_distance_m(world, tips) < JAW_CLEARANCE_M:
+            continue
+        return q, u
+    return None
+
+
 def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                 plan: PlannedPath, vision_only: bool = False) -> PrimitiveOutcome:
-    """Grasp the glove base (left) and the glove fingertip (right); drive the opening along the plan with
-    the bi-manual hybrid force-vision controller, eq. (4) (``vision_only``: K2 = 0).
+    """Grasp the glove base (left, on the cuff's edge :func:`wrist_grasp_edge` chooses) and the glove
+    fingertip (right; from the side along :func:`clear_side_approach` for a tip below the hand's plane);
+    drive the opening along the plan with the bi-manual hybrid force-vision controller, eq. (4)
+    (``vision_only``: K2 = 0).
 
     The visual feature ``xi`` is the held glove finger's opening segmented in a rendered frame at
     ``feature_rate_hz`` (held between frames). The right arm, holding the glove fingertip above the
@@ -401,7 +513,10 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     (counted), and so does a segmentation farther than :data:`FEATURE_GATE_M` from it, to dead
     reckoning: the last image estimate moved by the change of the proprioceptive estimate
     :func:`opening_from_grasps` since that frame (the glove finger taut between the two grasps under
-    eq. (4)'s antagonistic tension, the fabric length perceived when the grasps closed). The primitive
+    eq. (4)'s antagonistic tension, the fabric length perceived when the grasps closed), keeping that
+    frame's offset from the grasp line only while a hand finger holds the opening there
+    (:func:`holding_finger`, until :func:`in_front_of_tip`) or the frame was taken under tension;
+    otherwise the grasp-line estimate itself. The primitive
     ends when the opening *seen in the image* has passed over the target fingertip (:data:`ENTRY_SEEN_M`,
     within :data:`ENTRY_SEEN_LATERAL_M` of its axis) in :data:`ENTRY_SEEN_FRAMES` feature frames; when
     only the reckoned estimate says so, the right arm lets go and moves out of the camera's view and a
@@ -414,12 +529,20 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
     world.release()
     side = fingertip_approach(world, c_i1, c_i2)
     tip_grasp = fingertip_grasp_point(world, c_i2)
+    name = NAMES[finger + 1]
     if side is not None:
-        tip_grasp = clear_of_hand(world, tip_grasp, side)
-    held = world.grasp({"left": world.wrist_grasp_points(c11)["left"], "right": tip_grasp},
+        way_in = clear_side_approach(world, tip_grasp, side)
+        if way_in is None:
+            # no way to the perceived glove fingertip clear of the hand: it is likely stale (kept from an
+            # earlier frame while hidden); the next decision perceives again
+            world.perception.forget(name)
+            return PrimitiveOutcome("base_to_tip", name, False, "no grasp clear of the hand", world.t - t0, False,
+                                    "no grasp clear of the hand")
+        tip_grasp, side = way_in
+    wrist_grasp = world.wrist_grasp_points(c11)[wrist_grasp_edge(world, finger, c_i1)]
+    held = world.grasp({"left": wrist_grasp, "right": tip_grasp},
                        from_side=None if side is None else {"right": side})
     world.mode = "finger"
-    name = NAMES[finger + 1]
     if not held:
         world.release()
         # nothing where the glove fingertip was perceived: an estimate kept from an earlier frame is stale
@@ -446,9 +569,25 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
         return opening_from_grasps(world.tip("left"), world.tip("right") - down, length_m)
 
     # dead reckoning while the opening is hidden: the last image estimate moved with the grasps since it
-    # was taken (it keeps the offset from the grasp line the image showed; the grasp line alone put the
-    # opening where eq. (4) steered it, onto the finger axis)
+    # was taken, keeping the offset from the grasp line the image showed (the grasp line alone put the
+    # opening where eq. (4) steered it, onto the finger axis), as long as something holds it there: a
+    # hand finger it is around, until the reckoned opening has come off in front of that finger's tip, or
+    # the tensioned fabric itself when the frame was taken during the primitive. Otherwise (the
+    # decision's frame, taken before the grasps, of an opening around no finger; or one that came off)
+    # the fabric straightens between the grasps and the reckoning is the grasp line itself (traced on dev
+    # seeds 2, 7, 14: the opening settled on that line within 1 s, 30-70 mm from the kept offset)
     pred_at_seen = from_grasps()
+    holder = holding_finger(world, xi_seen)
+
+    def reckon(predicted: F64) -> F64:
+        nonlocal holder
+        r = xi_seen + (predicted - pred_at_seen)
+        if holder is not None and in_front_of_tip(world, holder, r):
+            world.event("feature", f"reckoned opening off the {NAMES[holder + 1]} finger's tip: on the grasp line")
+            holder = None
+        return r if holder is not None or offset_free else predicted
+
+    offset_free = False  # the decision's frame: an offset only while a finger holds it
     xi, from_image = xi_seen.copy(), True
     seen_over = reckoned_over = 0
     reason, ok = "timeout", False
@@ -460,7 +599,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
         if k % period == 0:
             new = perception.opening_feature(finger)
             predicted = from_grasps()
-            reckoned = xi_seen + (predicted - pred_at_seen)
+            reckoned = reckon(predicted)
             if new is not None and world.cfg.perception == "ground_truth":
                 new = new + world.rng_feature.normal(0.0, FEATURE_NOISE_M, size=3)
             elif new is not None and float(np.linalg.norm(new - reckoned)) > FEATURE_GATE_M:
@@ -472,6 +611,8 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
             else:
                 xi = xi_seen = new
                 pred_at_seen = predicted
+                holder = holding_finger(world, new)
+                offset_free = holder is None  # seen under tension: the image's offset is the fabric's
             over, lateral = _over_tip(target, xi)
             entered = over >= ENTRY_SEEN_M and lateral <= ENTRY_SEEN_LATERAL_M
             # only the image says that the opening is over the tip; the reckoned estimate only asks to look
@@ -486,7 +627,7 @@ def base_to_tip(world: GloveWorld, finger: int, c11: F64, c_i1: F64, c_i2: F64,
                           else "opening not seen over its fingertip (right arm moved out of view)")
                 break
         elif not from_image:  # between frames the reckoned estimate follows the grasps
-            xi = xi_seen + (from_grasps() - pred_at_seen)
+            xi = reckon(from_grasps())
         k += 1
         while idx < len(wps) - 1 and np.linalg.norm(wps[idx] - xi) < c.waypoint_tol_m:
             idx += 1
