@@ -274,3 +274,44 @@ def test_cross_validated_choice_never_trades_rejection_for_acceptance() -> None:
     assert cfg.gap_offset == 0.5
     assert cfg == replace(ref, gap_offset=0.5)
     assert not any(t["admissible"] for t in table if t["gap_offset"] == 0.7)
+
+
+def _tie_record(voice: str, text: str, group: str, decoded: str, competitor: str, margin: float) -> dict:
+    """A record the decoder finds ambiguous (``competitor`` ``margin`` behind) and the templates rescue."""
+    expect = UTTERANCES.get(text, "reject") if group == "in" else "reject"
+    return {"text": text, "expect": expect, "group": group, "decoded": decoded, "complete": True,
+            "segment_gaps": [[w, 1.0] for w in decoded.split()], "nbest_margin": margin, "snr_db": 30.0,
+            "voice": voice, "nbest": [[decoded, -10.0], [competitor, -10.0 - margin]],
+            "template_distances": [[decoded, 1.0], [competitor, 1.1]], "aligned_gaps": None}
+
+
+def test_motion_tie_margin_is_the_widest_that_costs_no_correct_command() -> None:
+    from dataclasses import replace
+
+    from dressbot.hri.rejection_roc import _decision, choose_motion_tie_margin, fit_word_thresholds
+    from dressbot.hri.speech import RecognizerConfig
+
+    # correct "move up"s tied 0.035 / 0.045 behind "move down"; a near-miss "move it" heard as "move up"
+    # with "move back" 0.005 behind: every rescue is by the templates (margin 0.1 < the switch's 0.4)
+    tuning = [_tie_record("en-us", "move up", "in", "move up", "move down", 0.035),
+              _tie_record("en-gb+m1", "move up", "in", "move up", "move down", 0.045),
+              _tie_record("en-us+f2", "move it", "near", "move up", "move back", 0.005)]
+    cfg = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()), template_min_margin=0.0,
+                           template_switch_margin=0.4, motion_tie_margin=0.0)
+    assert _decision(dict(tuning[2]), cfg)[:2] == (True, "up")  # without the tie part: accepted as a motion
+    margin, table = choose_motion_tie_margin(tuning, cfg)
+    assert margin == 0.03  # 0.04 would lose the first correct command
+    assert [round(t["accent_out"]["accepted_right"], 3) for t in table][3:6] == [1.0, 0.5, 0.0]
+    assert _decision(dict(tuning[2]), replace(cfg, motion_tie_margin=margin))[0] is False
+
+
+def test_front_end_options_reach_the_decoder_over_the_models_feat_params() -> None:
+    pytest.importorskip("pocketsphinx")
+    from dressbot.hri.speech import RecognizerConfig, SpeechRecognizer
+
+    # the model's feat.params (batch CMN, noise removal on) win over plain Config values, so the
+    # recogniser writes a changed copy; None keeps the model's own
+    default = SpeechRecognizer(RecognizerConfig())._decoder.config
+    assert (default["cmn"], default["remove_noise"]) == ("batch", True)
+    changed = SpeechRecognizer(RecognizerConfig(cmn="live", remove_noise=False))._decoder.config
+    assert (changed["cmn"], changed["remove_noise"]) == ("live", False)

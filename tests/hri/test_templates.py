@@ -152,3 +152,27 @@ def test_noise_floor_brings_a_noisy_utterance_closer_to_its_clean_self(
 
     # measured (espeak-ng 1.51, en-us): 0.58, 0.82, 0.77 of the distance without the floor
     assert dist(9.0) < 0.9 * dist(None)
+
+
+def test_motion_tie_guard_needs_the_switch_margin_to_settle_a_decoder_tie_between_motions() -> None:
+    # sixth session: the decoder's "move back" ties with "move up" (test 3: ambiguous); the templates'
+    # own preference for "move back" (margin 0.11) would rescue it, but the choice between two motions
+    # then rests on the templates alone, so it needs the switch margin (0.3 here)
+    tie = replace(_rec("move back", False, "ambiguous", excess=-0.5, conf=0.2),
+                  nbest=(("move back", -10.0), ("move up", -10.0003)))
+    m = _match(move_back=1.0, move_up=1.11)
+    base = replace(CFG, template_min_margin=0.0, motion_guard=True, motion_tie_margin=0.0)
+    assert combine(tie, m, base).tag == "back"  # without the tie part
+    guard = replace(base, motion_tie_margin=0.02)
+    r = combine(tie, m, guard)
+    assert not r.accepted and r.reason == "motion_conflict" and r.runner_up == "move up"
+    assert combine(tie, _match(move_back=1.0, move_up=1.35), guard).tag == "back"  # margin 0.35 >= 0.3
+    # a tie with a sentence that moves nothing ("yes") is test 3's business only: the rescue stands
+    yes = replace(tie, nbest=(("move back", -10.0), ("yes", -10.0003)))
+    assert combine(yes, m, guard).tag == "back"
+    # a competitor farther than the tie margin (still ambiguous for test 3) is not a tie
+    near = replace(tie, nbest=(("move back", -10.0), ("move up", -10.03)))
+    assert combine(near, m, guard).tag == "back"
+    # a decoder accept is not a tie: untouched
+    ok = replace(_rec("move back", True, "ok"), nbest=(("move back", -10.0), ("move up", -10.2)))
+    assert combine(ok, m, guard).tag == "back"

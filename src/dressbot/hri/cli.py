@@ -68,7 +68,7 @@ def _roc(args: argparse.Namespace) -> int:
 
     res = run(Path(args.out), workers=args.workers, records=Path(args.records) if args.records else None)
     keys = ("word_max_gap", "gap_offset", "min_nbest_margin", "template_veto_margin", "template_min_margin",
-            "template_max_excess", "template_switch_margin", "skip_confirmation_min_confidence")
+            "template_max_excess", "template_switch_margin", "motion_tie_margin", "skip_confirmation_min_confidence")
     print(json.dumps({k: res[k] for k in keys} | {split: res[split]["all"] for split in ("tuning", "heldout")},
                      indent=1))
     return 0

@@ -66,6 +66,9 @@ GUARD_GRID: tuple[tuple[float, float], ...] = tuple((n, t) for n in (0.0, 0.07) 
 #: common word-threshold offsets [nats/frame] searched with :data:`TEMPLATE_GRID` in the fifth session's
 #: cross-validated stage (:func:`cross_validated_choice`)
 CV_GAP_OFFSETS: tuple[float, ...] = (0.3, 0.5, 0.7)
+#: test 5's tie margins [ln score] searched in the sixth session (:func:`choose_motion_tie_margin`): from
+#: off to test 3's own margin (0.07), where every ambiguous motion rescue would need the switch margin
+TIE_GRID: tuple[float, ...] = (0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.07)
 
 
 @dataclass(frozen=True)
@@ -131,17 +134,18 @@ def cached_synthesis(text: str, voice: str, rate_wpm: int, pitch: int, cache_dir
     return a
 
 
-def _speaker_records(args: tuple[str, int]) -> list[dict[str, Any]]:
+def _speaker_records(args: tuple[str, int] | tuple[str, int, Any]) -> list[dict[str, Any]]:
     from dressbot.core.rng import substream
     from dressbot.hri.audio import add_noise
     from dressbot.hri.speech import SpeechRecognizer
 
-    split, k = args
+    split, k = args[0], args[1]
+    config = args[2] if len(args) > 2 else None
     ev = load_eval_set(split)
     voice, rate, pitch = ev.speakers[k]
     from dressbot.hri.templates import shared_templates
 
-    rec = SpeechRecognizer()
+    rec = SpeechRecognizer(config)
     templates = shared_templates()
     out = []
     for text, expect, group in ev.items:
@@ -166,11 +170,12 @@ def _speaker_records(args: tuple[str, int]) -> list[dict[str, Any]]:
     return out
 
 
-def collect(split: str, workers: int = 2) -> list[dict[str, Any]]:
-    """Recognise every utterance of one part; one record per utterance."""
+def collect(split: str, workers: int = 2, config: Any = None) -> list[dict[str, Any]]:
+    """Recognise every utterance of one part with ``config`` (default: the recogniser's); one record each."""
     ev = load_eval_set(split)
     with ProcessPoolExecutor(workers) as ex:
-        return [r for recs in ex.map(_speaker_records, [(split, k) for k in range(len(ev.speakers))]) for r in recs]
+        return [r for recs in ex.map(_speaker_records, [(split, k, config) for k in range(len(ev.speakers))])
+                for r in recs]
 
 
 def _decision(r: dict[str, Any], config: Any) -> tuple[bool, str | None, float]:
@@ -351,6 +356,26 @@ def cross_validated_choice(tuning: list[dict[str, Any]], reference: Any) -> tupl
                    template_switch_margin=best["switch"]), table
 
 
+def choose_motion_tie_margin(tuning: list[dict[str, Any]], config: Any) -> tuple[float, list[dict[str, Any]]]:
+    """Sixth session: test 5's tie margin (:func:`dressbot.hri.speech.motion_tie`), the widest that costs nothing.
+
+    Over :data:`TIE_GRID`, each margin is judged leaving one accent out of the tuning part
+    (:func:`cross_validated_rates`). Chosen: the largest margin whose leave-one-accent-out acceptance of
+    in-grammar commands with the right tag equals the acceptance without the tie part (0), with no
+    wrong motion command on the whole part. The tie part only ever rejects, so it can only add
+    rejection; the rule takes every bit of it that costs no correct command. Returns (margin, table).
+    """
+    table: list[dict[str, Any]] = []
+    for m in TIE_GRID:
+        c = replace(config, motion_tie_margin=m)
+        full = rates(tuning, c)
+        table.append({"motion_tie_margin": m, "full": {k: v for k, v in full.items() if k != "wrong_examples"},
+                      "accent_out": cross_validated_rates(tuning, c, "accent")})
+    free = [t for t in table if t["accent_out"]["accepted_right"] >= table[0]["accent_out"]["accepted_right"] - 1e-12
+            and t["full"]["wrong_motion"] == 0]
+    return (max(float(t["motion_tie_margin"]) for t in free) if free else 0.0), table
+
+
 def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict[str, Any]:
     """Fit on the tuning part, report both parts (by SNR), ROC over a common threshold offset.
 
@@ -375,7 +400,9 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     """
     from dressbot.hri.speech import RecognizerConfig
 
-    base = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()), templates=False)
+    # the fourth and fifth sessions' rules ran without test 5's tie part (sixth session): it is chosen last
+    base = RecognizerConfig(word_max_gap=tuple(fit_word_thresholds(tuning).items()), templates=False,
+                            motion_tie_margin=0.0)
     margins = np.round(np.arange(0.0, 0.2001, 0.01), 3)
 
     def margin_at(offset: float) -> float:
@@ -415,6 +442,10 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
     # fifth session: the offset and test 4 re-chosen by cross-validation, rejection no lower than cfg4's
     cfg4 = cfg
     cfg, cv_table = cross_validated_choice(tuning, cfg4)
+    cfg5 = cfg
+    # sixth session: test 5's tie part on top of that choice
+    tie_margin, tie_table = choose_motion_tie_margin(tuning, cfg5)
+    cfg = replace(cfg5, motion_tie_margin=tie_margin)
     cv_rank = sorted((t for t in cv_table if t["admissible"]), reverse=True,
                      key=lambda t: (t["accent_out"]["accepted_right"], t["accent_out"]["rejected_near_out"],
                                     -t["full"]["accepted_as_motion_near_out"], -t["changed"]))
@@ -436,11 +467,12 @@ def analyse(tuning: list[dict[str, Any]], heldout: list[dict[str, Any]]) -> dict
                                 "cross_validated": {by: cross_validated_rates(tuning, cfg4, by)
                                                     for by in ("accent", "voice")}},
         "cross_validated_choice": {"admissible": len(cv_rank), "of": len(cv_table), "best": cv_rank[:20]},
+        "motion_tie_margin": cfg.motion_tie_margin, "motion_tie_table": tie_table,
     }
     for name, recs in (("tuning", tuning), ("heldout", heldout)):
         snrs = sorted({r["snr_db"] for r in recs}, reverse=True)
         part: dict[str, Any] = {"all": rates(recs, cfg), "decoder_only": rates(recs, dec_cfg),
-                                "fourth_session_rule": rates(recs, cfg4)}
+                                "fourth_session_rule": rates(recs, cfg4), "fifth_session_rule": rates(recs, cfg5)}
         for snr in snrs:
             part[f"snr_{snr:g}"] = rates([r for r in recs if r["snr_db"] == snr], cfg)
         good, bad = _bad_confidences(recs, cfg)

@@ -44,6 +44,9 @@ evaluation set, :mod:`dressbot.hri.rejection_roc`, docs/shoe.md):
    path, or the templates have one within :data:`MOTION_TEMPLATE_MARGIN` of the accepted sentence. So
    test 4 can complete a partial path or rescue a rejected one, but never turns the decoder's "move
    back" into "move down". "stop" and "abort" are not motion commands and are never held back by it.
+   Its tie part (:func:`motion_tie`, sixth session): when test 3 found another motion command within
+   :data:`MOTION_TIE_MARGIN` of the decoder's best path (a tie the decoder cannot break), a rescue by
+   test 4 lets the templates alone choose between two motions, so it needs test 4's switch margin.
 
 ``confidence`` in [0, 1] summarises tests 2 and 3 (test 4 takes the smaller of that and
 ``sigmoid(template margin term / 0.05)``, again 0.5 at its threshold): ``sigmoid(-excess / 0.5)`` with
@@ -164,6 +167,13 @@ TEMPLATE_SWITCH_MARGIN = 0.4
 #: motion command at all; the decoder-path part does not depend on a margin
 MOTION_NBEST_MARGIN = 0.0
 MOTION_TEMPLATE_MARGIN = 0.0
+#: Test 5's tie part (:func:`motion_tie`, sixth session): a motion command rescued by test 4 from test 3's
+#: "ambiguous" while another motion command is within this ln-score margin of the decoder's best path
+#: needs test 4's switch margin. ``rejection_roc.choose_motion_tie_margin`` on the tuning part: the widest
+#: margin of 0-0.07 that costs no in-grammar acceptance leaving one accent out (0.02: near+out rejected
+#: 86.7 -> 87.5 % on the tuning part, near/out accepted as a motion command 41 -> 37 of 528; at 0.03 the
+#: first correct command is lost)
+MOTION_TIE_MARGIN = 0.02
 
 
 def _motion_words(text: str) -> set[str]:
@@ -202,6 +212,41 @@ def motion_conflict(tag: str, first: Recognition, match: Any, config: Recognizer
     return ""
 
 
+def motion_tie(r: Recognition, first: Recognition, config: RecognizerConfig) -> str:
+    """Test 5's tie part: a motion command rescued from a decoder tie with another one needs the switch margin.
+
+    Test 3 rejects a motion command as ambiguous when another tag's sentence is within
+    ``min_nbest_margin`` of it. When another *motion* command is within ``motion_tie_margin`` (ln score)
+    of the decoder's best path, the decoder cannot tell the two motions apart, and a rescue by test 4
+    lets the templates alone choose between them -- as in test 4's switch, so it needs the switch's
+    margin, ``template_switch_margin``, not the rescue's (sixth session; 0 = off). Returns that motion
+    tag, or "".
+    """
+    if config.motion_tie_margin <= 0.0 or r.decoder_reason != "ambiguous" or r.tag not in MOTION_TAGS:
+        return ""
+    if not (r.template_margin < config.template_switch_margin) or not first.nbest:
+        return ""
+    top = first.nbest[0][1]
+    for s, score in first.nbest:
+        t = UTTERANCES[s]
+        if t in MOTION_TAGS and t != r.tag and top - score < config.motion_tie_margin:
+            return t
+    return ""
+
+
+def speech_power(x: np.ndarray) -> float:
+    """Mean power of the speech frames of ``x`` (25 ms frames every 10 ms above ``floor + 0.35 (peak -
+    floor)`` in log energy, floor/peak the 10th/99th percentiles; the templates' speech span rule)."""
+    n = 1 + max(0, (x.size - 400) // 160)
+    if x.size < 400:
+        return float(np.mean(x ** 2)) if x.size else 0.0
+    e = np.mean(x[np.arange(400)[None, :] + 160 * np.arange(n)[:, None]] ** 2, axis=1)
+    loge = np.log(e + 1e-10)
+    lo, hi = np.percentile(loge, 10), np.percentile(loge, 99)
+    on = loge > lo + 0.35 * (hi - lo)
+    return float(e[on].mean()) if on.any() else float(e.mean())
+
+
 def skip_confirmation_allowed(confidence: float) -> bool:
     """True if a recognition of ``confidence`` may skip confirmation (see :data:`SKIP_CONFIRMATION_MIN_CONFIDENCE`)."""
     return bool(confidence >= SKIP_CONFIRMATION_MIN_CONFIDENCE)
@@ -235,6 +280,16 @@ class RecognizerConfig:
             latency); 10 frames (our choice) cut the phone loop's computing time by about a third on
             listener-sized utterances and change segment gaps by at most 0.005 nats/frame
             (docs/shoe.md: same decisions on the evaluation set).
+        remove_noise: pocketsphinx's noise removal in the front end (None: the acoustic model's
+            feat.params, on); measured in the sixth session (docs/shoe.md).
+        cmn: pocketsphinx's cepstral mean normalisation, ``"batch"`` (the utterance's own mean) or
+            ``"live"`` (a running estimate; None: the model's, batch).
+        pip: pocketsphinx's phone insertion penalty (a probability; 1 = none), for both searches.
+        noise_floor_db: white noise this far below the utterance's speech power (:func:`speech_power`)
+            added before decoding, so every utterance is heard at most this clean (None: none; the
+            templates' :data:`dressbot.hri.templates.NOISE_FLOOR_DB` idea on the decoder's side).
+        motion_tie_margin: test 5's tie part (:func:`motion_tie`; default :data:`MOTION_TIE_MARGIN`,
+            0 = off).
     """
 
     word_max_gap: tuple[tuple[str, float], ...] = tuple(WORD_MAX_GAP.items())
@@ -250,6 +305,10 @@ class RecognizerConfig:
     beam: float = 1e-48
     wbeam: float = 7e-29
     phone_pad_frames: int | None = 10
+    remove_noise: bool | None = None
+    cmn: str | None = None
+    pip: float = 1.0
+    noise_floor_db: float | None = None
     templates: bool = True
     template_min_margin: float = TEMPLATE_MIN_MARGIN
     template_veto_margin: float = TEMPLATE_VETO_MARGIN
@@ -259,6 +318,7 @@ class RecognizerConfig:
     motion_guard: bool = True
     motion_nbest_margin: float = MOTION_NBEST_MARGIN
     motion_template_margin: float = MOTION_TEMPLATE_MARGIN
+    motion_tie_margin: float = MOTION_TIE_MARGIN
 
 
 @dataclass(frozen=True)
@@ -412,7 +472,7 @@ def combine(first: Recognition, match: Any, config: RecognizerConfig,
     """Tests 4 and 5: :func:`template_revision`, then the no-motion-swap guard (:func:`motion_conflict`)."""
     r = template_revision(first, match, config, align)
     if r.accepted and config.motion_guard and r.tag is not None:
-        other = motion_conflict(r.tag, first, match, config, r.text)
+        other = motion_conflict(r.tag, first, match, config, r.text) or motion_tie(r, first, config)
         if other:
             return replace(r, tag=None, accepted=False, reason="motion_conflict", runner_up=TAG_TO_TEXT[other],
                            confidence=min(r.confidence, 0.49))
@@ -477,7 +537,22 @@ class SpeechRecognizer:
         ps = _pocketsphinx()
         model = Path(ps.get_model_path("en-us"))
         dict_text = self._grammar_dictionary(model / "cmudict-en-us.dict")
+        # the acoustic model's feat.params set the front end (batch CMN, noise removal on) over any
+        # Config value, so a changed front end is a changed copy of that file
+        noise = None if self.config.remove_noise is None else ("yes" if self.config.remove_noise else "no")
+        changes = {k: v for k, v in (("-remove_noise", noise), ("-cmn", self.config.cmn)) if v is not None}
+        paths: list[str] = []
+        front_end: dict[str, str] = {}
+        if changes:
+            lines = [ln for ln in (model / "en-us" / "feat.params").read_text(encoding="utf-8").splitlines()
+                     if ln.split(" ", 1)[0] not in changes]
+            fd, params_path = tempfile.mkstemp(prefix="dressbot-", suffix=".params")
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write("\n".join(lines + [f"{k} {v}" for k, v in changes.items()]) + "\n")
+            paths.append(params_path)
+            front_end["featparams"] = params_path
         fd, dict_path = tempfile.mkstemp(prefix="dressbot-", suffix=".dict")
+        paths.append(dict_path)
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
                 fh.write(dict_text)
@@ -488,11 +563,14 @@ class SpeechRecognizer:
                 samprate=RECOGNIZER_RATE_HZ,
                 beam=self.config.beam,
                 wbeam=self.config.wbeam,
+                pip=self.config.pip,
                 loglevel="FATAL",
+                **front_end,
             )
             self._decoder = ps.Decoder(cfg)
         finally:
-            os.unlink(dict_path)
+            for path in paths:
+                os.unlink(path)
         self._decoder.add_jsgf_string("grammar", jsgf_grammar())
         # one grammar per sentence, for test 4's forced path (same FSG search, so the same scores)
         self._forced: dict[str, str] = {}
@@ -553,6 +631,10 @@ class SpeechRecognizer:
         x = audio.samples.astype(np.float64)
         if self.config.dither_rms > 0:
             x = x + np.random.default_rng(self.config.dither_seed).normal(0.0, self.config.dither_rms, x.shape)
+        if self.config.noise_floor_db is not None:
+            p = speech_power(x)
+            x = x + np.random.default_rng(self.config.dither_seed + 1).normal(
+                0.0, math.sqrt(p * 10.0 ** (-self.config.noise_floor_db / 10.0)), x.shape)
         return bytes(to_int16(x).astype("<i2").tobytes())
 
     def recognize(self, audio: Audio) -> Recognition:
