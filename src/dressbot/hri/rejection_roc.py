@@ -19,6 +19,8 @@ Fit (tuning part only, rule fixed before the held-out part was decoded):
 - fifth session: the common offset and test 4's thresholds re-chosen over :data:`CV_GAP_OFFSETS` x
   :data:`TEMPLATE_GRID` by leave-one-accent-out and leave-one-speaker-out cross-validation inside the
   tuning part (:func:`cross_validated_choice`; rejection no lower than the choice above);
+- sixth session: test 5's tie margin, the widest on :data:`TIE_GRID` that costs no leave-one-accent-out
+  acceptance (:func:`choose_motion_tie_margin`);
 - :data:`dressbot.hri.speech.SKIP_CONFIRMATION_MIN_CONFIDENCE`: the smallest confidence on a 0.01 grid at
   and above which no out-of-grammar, near-miss or wrong-tag utterance scored.
 
