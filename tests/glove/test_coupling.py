@@ -236,11 +236,11 @@ def test_image_perception_reads_no_ground_truth_and_counts_its_fallbacks(monkeyp
             return _original(self, *args, **kwargs)
 
         monkeypatch.setattr(GloveModel, name, spy)
-    # six primitives (was the 20 of the default budget, 293 s simulated): seed 0 has base-to-tip (its timeout
-    # and "opening not seen" ends), a pulling stopped as caught and an angle alignment by then (92 s); the
-    # other 14 repeat that cycle (same code paths, same reads)
+    # seven primitives (was the 20 of the default budget): seed 0 has five base-to-tips by then (ends "opening
+    # not seen", "grasp missed", "opening perceived over its fingertip"), a pulling stopped as caught and an
+    # angle alignment; the other 13 repeat pulling and angle alignment (same code paths, same reads)
     r = trial_fn(TrialSpec("t", method, 0, {**params, "robot": "kinematic",
-                                           "config": {"perception": "image", "max_primitives": 6}}))
+                                           "config": {"perception": "image", "max_primitives": 7}}))
     assert {s["primitive"] for s in r.metrics["sequence"]} == {"base_to_tip", "pulling", "angle_alignment"}
     assert r.metrics["oracle_reads"] == {"ground_truth_perception": 0, "opening_feature": 0}
     assert set(r.metrics["perception_fallbacks"]) >= {"component_kept", "component_layout", "feature_from_grasps"}

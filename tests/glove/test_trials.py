@@ -69,11 +69,11 @@ def test_misplaced_fingers_resolved_with_at_most_n_ideal_base_to_tip_actions(n):
 
 @pytest.mark.slow
 def test_a_whole_trial_is_deterministic_by_seed():
-    # seed 5, its first four primitives (34 s simulated): pulling (stopped as caught), angle alignment,
-    # pulling, base-to-tip (the opening seen over the thumb), i.e. every primitive. The whole trial now runs
-    # 14 primitives (137 s simulated; 22.7 s when this test was written) that repeat pulling and base-to-tip,
-    # ~6x the CPU for no other code path
-    spec = TrialSpec("glove.table1", "ours", 5, {"scenario": "table1", "config": {"max_primitives": 4}})
+    # seed 6, its first four primitives: pulling, angle alignment, pulling, base-to-tip, i.e. every primitive
+    # (seed 5, used before, no longer reaches a base-to-tip in its first eight since the sixth session's
+    # wrist-side grasp); the whole trial repeats these primitives up to its budget, many times the CPU for no
+    # other code path
+    spec = TrialSpec("glove.table1", "ours", 6, {"scenario": "table1", "config": {"max_primitives": 4}})
     a, b = trial_fn(spec), trial_fn(spec)
     assert {s["primitive"] for s in a.metrics["sequence"]} == {"pulling", "angle_alignment", "base_to_tip"}
     assert a.success == b.success and a.time_s == b.time_s
