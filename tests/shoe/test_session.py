@@ -186,6 +186,7 @@ def test_mujoco_wam_picks_the_requested_shoe_and_hsv_sees_it_gone() -> None:
 
 
 def _pick_blue(backend: SimShoeBackend | KinematicShoeBackend, marker: np.ndarray) -> float:
+    """Approach ``marker`` (blue's, or another shoe's), grasp, and lift to the approach point."""
     m = backend.motion
     pts = approach_waypoints(marker, backend.config.motion.approach_height_m)
     return m.move_through(pts) + m.close_gripper() + m.move_through([pts[0]])
@@ -211,6 +212,53 @@ def test_mujoco_wam_grasps_and_reset_restores_the_world() -> None:
     np.testing.assert_allclose(robot.tip_position(), cfg.motion.home_m, atol=5e-3)
 
 
+def test_mujoco_wam_puts_a_rigid_shoe_back_without_pressing_it_into_the_platform() -> None:
+    # the put-back of a wrong pick (sixth session): at the approach speed the MuJoCo WAM's descent ends
+    # up to 18 mm below its goal, and letting go at the grasp point pressed the welded box into the
+    # platform with 47-92 N (a force-limit stop at every put-back); now: down at the place speed to a
+    # release point 1 cm above, let go there
+    cfg = AssistConfig()
+    backend = SimShoeBackend(cfg, timestep_s=0.004, control_period_s=0.02)
+    backend.reset()
+    robot, arm = backend.motion, backend.robot.arm("arm")
+    before = backend.scene.marker_positions_robot()
+    peak, step = [0.0], backend.robot.step
+
+    def step_and_read_force() -> None:
+        step()
+        peak[0] = max(peak[0], float(np.linalg.norm(arm.estimated_wrench()[:3])))
+
+    backend.robot.step = step_and_read_force  # type: ignore[method-assign]
+    for color in ("blue", "yellow"):  # the row's two ends
+        _pick_blue(backend, before[color])
+        robot.move_through([np.array(cfg.motion.home_m)])
+        assert backend.carried_shoe() == color
+        peak[0] = 0.0
+        robot.put_back(before[color])  # a SafetyStop would raise here
+        assert peak[0] < 15.0  # the force limit is 40 N
+        assert backend.carried_shoe() is None and robot.grasp_status() is GraspStatus.OPEN
+        after = backend.scene.marker_positions_robot()[color]
+        np.testing.assert_allclose(after, before[color], atol=2e-3)  # it dropped 1 cm onto its place
+
+
+def test_mujoco_wam_letting_go_at_the_grasp_point_at_approach_speed_trips_the_force_limit() -> None:
+    # the put-back before the sixth session (the mechanism the test above guards against)
+    from dataclasses import replace
+
+    from dressbot.control.safety import SafetyStop
+    from dressbot.tasks.shoe.motion import JOINT_SPEED_RAD_S
+
+    cfg = AssistConfig()
+    cfg = replace(cfg, motion=replace(cfg.motion, release_clearance_m=0.0, place_speed_rad_s=JOINT_SPEED_RAD_S))
+    backend = SimShoeBackend(cfg, timestep_s=0.004, control_period_s=0.02)
+    backend.reset()
+    marker = backend.scene.marker_positions_robot()["blue"]
+    _pick_blue(backend, marker)
+    backend.motion.move_through([np.array(cfg.motion.home_m)])
+    with pytest.raises(SafetyStop, match="force_limit"):
+        backend.motion.put_back(marker)
+
+
 def test_kinematic_wam_grasps_only_within_reach_and_carries_the_shoe() -> None:
     cfg = AssistConfig()
     backend = KinematicShoeBackend(cfg, control_period_s=0.02)
@@ -223,6 +271,10 @@ def test_kinematic_wam_grasps_only_within_reach_and_carries_the_shoe() -> None:
     robot.open_gripper()
     assert robot.releases == [GraspStatus.HOLDING] and robot.released_bodies == ["blue"]
     assert backend.carried_shoe() is None and robot.grasp_status() is GraspStatus.OPEN
+    # let go above the platform, it drops onto it under the gripper
+    dropped = backend.shoes.positions["blue"] - backend.robot.base_pose().p
+    assert dropped[2] == pytest.approx(marker[2], abs=1e-9)
+    np.testing.assert_allclose(dropped[:2], marker[:2], atol=1e-3)  # under the gripper (IK within 1 mm)
     # closing 0.15 m above a marker (out of the 5 cm reach) grasps nothing
     backend.reset()
     robot.move_through([approach_waypoints(marker, 0.15)[0]])

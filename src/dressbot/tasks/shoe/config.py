@@ -88,6 +88,12 @@ class MotionConfig:
         approach_height_m: directional points above the marker before descending [m] (chosen).
         speed_m_s: Cartesian speed of the tip in compliant mode [m/s] (chosen).
         grasp_time_s: closing/opening the four-finger gripper [s] (chosen).
+        release_clearance_m: a shoe put back is let go this far above where it was picked up [m]
+            (chosen, docs/shoe.md sixth session): it drops onto the platform, so the arm never presses a
+            rigidly held shoe into it.
+        place_speed_rad_s: peak joint speed of the put-back's descent from its approach point to the
+            release point [rad/s] (chosen: the MuJoCo WAM's joint moves end up to 18 mm below their goal
+            at the approach speed, 1.2 mm at this one; docs/shoe.md sixth session).
         home_seed_rad: WAM joints the IK of the home pose starts from [rad] (chosen: the home
             configuration the MuJoCo WAM used before the robot protocol, every joint >= 0.23 rad inside
             its limits; from the description's home, elbow at its limit, the IK lands 0.09 rad from the
@@ -98,6 +104,8 @@ class MotionConfig:
     approach_height_m: float = 0.15
     speed_m_s: float = 0.25
     grasp_time_s: float = 1.0
+    release_clearance_m: float = 0.01
+    place_speed_rad_s: float = 0.2
     home_seed_rad: tuple[float, ...] = (0.632, 0.594, -1.523, 1.823, -2.53, -1.336, -1.043)
 
 

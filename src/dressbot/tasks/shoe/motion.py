@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from dressbot.control.ik import IKConfig, IKResult, solve_ik, solve_ik_for_robot
 from dressbot.core.checks import check_vector
-from dressbot.core.errors import UnreachableError
+from dressbot.core.errors import InputError, UnreachableError
 from dressbot.hri.pointing import planar_angle
 from dressbot.robots.model import RobotKinematics
 from dressbot.tasks.shoe.config import MotionConfig
@@ -199,24 +199,47 @@ class ShoeMotion:
     def _stop_requested(self) -> bool:
         return self.should_stop is not None and self.should_stop()
 
-    def move_through(self, points: list[F64]) -> float:
+    def move_through(self, points: list[F64], speed_rad_s: float = JOINT_SPEED_RAD_S) -> float:
         """Seed 002 §II-C7: each directional point -> IK -> joint-space move; returns the time taken [s].
 
-        A stop/abort request (``should_stop``) halts the arm and skips the remaining points.
+        ``speed_rad_s``: peak speed of the joint that moves furthest [rad/s]. A stop/abort request
+        (``should_stop``) halts the arm and skips the remaining points.
         """
+        if not speed_rad_s > 0:
+            raise InputError(f"move_through: speed_rad_s must be > 0, got {speed_rad_s}")
         t = 0.0
         for p in points:
             if self._stop_requested():
                 break
             q_goal = self.solve(p)
             delta = float(np.max(np.abs(q_goal - self.arm.q())))
-            res = self.robot.move_joints({self.arm_name: q_goal}, MIN_JERK_PEAK * delta / JOINT_SPEED_RAD_S,
+            res = self.robot.move_joints({self.arm_name: q_goal}, MIN_JERK_PEAK * delta / speed_rad_s,
                                          should_stop=self.should_stop)
             t += res.duration_s
             self.tracking_errors_m.append(float(np.linalg.norm(self.tip_position() - np.asarray(p, dtype=float))))
             if res.interrupted:
                 break
         self.motion_time_s += t
+        return t
+
+    def put_back(self, p_grasp: ArrayLike) -> float:
+        """Put the held shoe back where it was picked up (its grasp point ``p_grasp``, robot frame [m]);
+        returns the time taken [s].
+
+        Above it at the approach height, then down at ``place_speed_rad_s`` to ``release_clearance_m``
+        above it, open (the shoe drops onto the platform), and back up. The place speed keeps the MuJoCo
+        WAM's joint moves from ending below their goal (up to 18 mm at the approach speed), and the
+        clearance keeps what remains from pressing a rigidly held shoe into the platform (docs/shoe.md,
+        sixth session). A stop/abort request skips the rest (the shoe stays in the gripper).
+        """
+        m = self.config
+        p = check_vector(p_grasp, "p_grasp", 3)
+        above = approach_waypoints(p, m.approach_height_m)[0]
+        t = self.move_through([above])
+        t += self.move_through([p + np.array([0.0, 0.0, m.release_clearance_m])], m.place_speed_rad_s)
+        if not self._stop_requested():
+            t += self.open_gripper()
+            t += self.move_through([above])
         return t
 
     def _wait(self, duration_s: float) -> float:

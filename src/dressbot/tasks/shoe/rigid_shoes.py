@@ -5,7 +5,8 @@ reach of the shoe's grasp site (``SceneBuilder.add_graspable``). The kinematic b
 :class:`RigidShoes` gives it the same rule as a :class:`~dressbot.sim.interfaces.GarmentCoupling`
 registered with ``robot.sim.add_garment``: a gripper that closes with its grasp point within
 :data:`GRASP_RADIUS_M` of a free shoe's grasp point holds that shoe (its grasp status reads
-``HOLDING``), the shoe then moves with the gripper, and it stays where the gripper opens. No force is
+``HOLDING``), the shoe then moves with the gripper, and where the gripper opens it drops onto the
+platform (its grasp point back at the height it stood at, under the point of release). No force is
 returned: in the MuJoCo world the weld carries the shoe's weight through the joint servos, and neither
 backend feeds it to the wrench estimate.
 """
@@ -38,6 +39,8 @@ class RigidShoes:
         self.positions: dict[str, F64] = {n: check_array(p, f"grasp point of {n!r}", shape=(3,)).copy()
                                           for n, p in grasp_points_world_m.items()}
         self.grasp_radius_m = float(grasp_radius_m)
+        #: height of each grasp point as the shoe stands on the (flat) platform [m]
+        self._rest_z = {n: float(p[2]) for n, p in self.positions.items()}
         self._held: dict[str, str] = {}  # arm -> shoe
         self._offset: dict[str, F64] = {}  # arm -> shoe grasp point minus gripper position
         self._was_closed: dict[str, bool] = {}
@@ -54,7 +57,8 @@ class RigidShoes:
             closing = g.closed and not self._was_closed.get(arm, False)
             self._was_closed[arm] = g.closed
             if not g.closed and arm in self._held:
-                del self._held[arm]  # put down where the gripper opened
+                shoe = self._held.pop(arm)  # let go: it drops onto the platform under the gripper
+                self.positions[shoe][2] = self._rest_z[shoe]
                 self._offset.pop(arm, None)
             elif closing and arm not in self._held:
                 free = [n for n in self.positions if n not in self._held.values()]

@@ -519,11 +519,7 @@ class AssistantSession:
         p = self._grasp_points.get(color)
         if p is None:
             p = np.asarray(self.config.scene.shoe_positions()[color], dtype=float)
-        pts = approach_waypoints(p, self.config.motion.approach_height_m)
-        t = self.robot.move_through(pts)
-        if not self._interrupt.is_set():
-            t += self.robot.open_gripper()
-            t += self.robot.move_through([pts[0]])
+        t = self.robot.put_back(p)
         self._report("return_shoe", color)
         return t
 
