@@ -7,7 +7,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+import pytest
 
+from dressbot.tasks.shoe import participants as P
 from dressbot.tasks.shoe.config import AssistConfig
 from dressbot.tasks.shoe.participants import NEAR_MISS_OF, Participant, ParticipantModel, SimulatedUser
 
@@ -42,6 +44,25 @@ class _Session:
             self.log.confirmations_asked += 1
 
 
+#: (text, level) -> what a further attempt's new rendition is recognised as (default: rejected)
+FRESH: dict[tuple[str, int], tuple[str | None, float]] = {}
+#: the further attempts rendered: (text, level, k)
+FRESH_CALLS: list[tuple[str, int, int]] = []
+
+
+@pytest.fixture(autouse=True)
+def _fresh_renditions(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Further attempts at a level are new renditions (``repeat_rendition``); here without espeak-ng."""
+    FRESH.clear()
+    FRESH_CALLS.clear()
+
+    def fake(p: Participant, text: str, level: int, k: int) -> tuple[str | None, float]:
+        FRESH_CALLS.append((text, level, k))
+        return FRESH.get((text, level), (None, 0.5))
+
+    monkeypatch.setattr(P, "repeat_rendition", fake)
+
+
 def _user(bank: dict[str, Any], **rates: float) -> SimulatedUser:
     p = Participant(pid=5, group=1, order=("speech", "pointing"), voice="en-us", rate_wpm=160, pitch=50,
                     snr_db=30.0, bias_rad=0.0, gain=1.0, scatter_rad=0.0, preferred_dxy_m=0.4,
@@ -60,6 +81,8 @@ def test_stuck_participant_gets_the_experimenters_reprompt() -> None:
         user.say(s, "begin")
     assert [t for _, t in s.heard] == [None, None, None, None, "start"]
     assert user.stats.reprompts == 1
+    # the bank's version at each level once, then new renditions: the 2nd and 3rd attempt at level 1
+    assert FRESH_CALLS == [("begin", 1, 1), ("begin", 1, 2)]
     # the re-prompt (3 s) happened once, before the fifth attempt
     user.say(s, "begin")
     assert user.stats.reprompts == 1
@@ -80,6 +103,7 @@ def test_a_command_taken_for_another_one_counts_as_not_understood() -> None:
     # said louder and slower; the participant keeps escalating and gets the re-prompt (before: the wrong
     # accept reset the escalation, and the trial cycled between the two levels until its budget)
     bank = {"that's ok": [[(None, 0.5)], [("stop", 0.6)], [("ok", 0.7)]]}
+    FRESH[("that's ok", 1)] = ("stop", 0.6)
     user = _user(bank)
     s = _Session()
     for _ in range(5):
@@ -145,3 +169,42 @@ def test_re_prompted_renditions_are_made_once_per_process(monkeypatch) -> None:
     P.reprompt_renditions(p, "begin", 2, 2)  # another count, another text: rendered
     P.reprompt_renditions(p, "dress me", 2, 1)
     assert calls == [("begin", 2, 1), ("begin", 2, 2), ("dress me", 2, 1)]
+
+
+def test_repeats_are_new_renditions_and_the_experimenter_asks_for_the_ordinary_voice_again() -> None:
+    # seed 1000's P10 (en-gb-x-gbcwmd+f4, sixth session): "take this shoe" is recognised in 5 of 8 new
+    # renditions in the ordinary voice and in 0 of 8 louder or re-prompted ones; the bank's one ordinary
+    # version happened to be rejected. Replaying it (before) failed every attempt until the budget ran
+    # out; now the louder and re-prompted attempts fail, the experimenter asks for the ordinary voice
+    # again after 8 failures, and a new ordinary rendition gets through
+    bank = {"take this shoe": [[(None, 1.1)], [(None, 1.3)], [(None, 1.5)]]}
+    FRESH[("take this shoe", 0)] = ("take", 1.1)
+    user = _user(bank)
+    s = _Session()
+    for _ in range(9):
+        user.say(s, "take this shoe")
+    assert [t for _, t in s.heard] == [None] * 8 + ["take"]
+    assert user.stats.reprompts == 2
+    assert FRESH_CALLS == [("take this shoe", 1, 1), ("take this shoe", 1, 2), ("take this shoe", 2, 1),
+                           ("take this shoe", 2, 2), ("take this shoe", 2, 3), ("take this shoe", 0, 1)]
+    user.say(s, "take this shoe")  # understood: the next request starts from the bank's ordinary version
+    assert FRESH_CALLS[-1] == ("take this shoe", 0, 1) and s.heard[-1] == ("take this shoe", None)
+
+
+def test_repeat_renditions_come_from_their_own_stream_once_per_process(monkeypatch: pytest.MonkeyPatch) -> None:
+    import dressbot.hri.speech as speech
+
+    monkeypatch.undo()  # the real repeat_rendition, with render faked
+    calls: list[tuple[str, int, int]] = []
+
+    def fake_render(p, text, level, n, rng, recognizer):  # type: ignore[no-untyped-def]
+        calls.append((text, level, n))
+        return [("take", float(rng.uniform(0.5, 1.0))) for _ in range(n)]
+
+    monkeypatch.setattr(P, "render", fake_render)
+    monkeypatch.setattr(speech, "shared_recognizer", lambda: None)
+    monkeypatch.setattr(P, "_REPEATED", {})
+    p = _user({}).p
+    a1, a1_again, a2 = (P.repeat_rendition(p, "take this shoe", 1, k) for k in (1, 1, 2))
+    assert a1 == a1_again and a1 != a2  # the same attempt replays; another attempt is another rendition
+    assert calls == [("take this shoe", 1, 1), ("take this shoe", 1, 1)]

@@ -109,6 +109,9 @@ class ParticipantModel:
             the participant ("a little closer to the microphone and slower"), who then speaks at the
             re-prompted effort level (our choice: 4, i.e. after both ordinary effort levels failed twice).
         reprompt_s: time the experimenter's re-prompt takes [s] (our choice).
+        normal_again_after: consecutive failures of one command after which the experimenter, seeing
+            that the re-prompted speech fails too, asks the participant to say it as they did at first
+            (the ordinary voice; our choice: twice ``reprompt_after``; docs/shoe.md, sixth session).
     """
 
     male_fraction: float = 8.0 / 12.0
@@ -134,6 +137,7 @@ class ParticipantModel:
     repetition_rate: float = 0.05
     reprompt_after: int = 4
     reprompt_s: float = 3.0
+    normal_again_after: int = 8
 
 
 @dataclass(frozen=True)
@@ -287,6 +291,28 @@ def reprompt_renditions(p: Participant, text: str, level: int, n: int) -> list[R
     return list(_REPROMPTED[key])
 
 
+#: further attempts already rendered in this process: (participant, text, level, k) -> rendition
+_REPEATED: dict[tuple[str, str, int, int], Rendition] = {}
+
+
+def repeat_rendition(p: Participant, text: str, level: int, k: int) -> Rendition:
+    """The ``k``-th further attempt (k >= 1) at effort ``level`` in one run of failures of ``text``: a new
+    rendition (nobody repeats a phrase identically; :func:`render` from the participant's
+    ``repeat/<text>/<level>/<k>`` stream), the same every time it is needed, so made once per process.
+
+    The bank holds ``renditions`` versions per level (1 in the quick profile); replaying them made a
+    command whose version failed fail again at every repeat, which no person's repeats do."""
+    import json
+
+    key = (json.dumps(p.to_dict(), sort_keys=True), text, level, k)
+    if key not in _REPEATED:
+        from dressbot.hri.speech import shared_recognizer
+
+        _REPEATED[key] = render(p, text, level, 1, substream(p.seed, f"repeat/{text}/{level}/{k}"),
+                                shared_recognizer())[0]
+    return _REPEATED[key]
+
+
 def build_bank(p: Participant, utterances: tuple[str, ...], renditions: int, recognizer: Any) -> UtteranceBank:
     """Prepare spoken versions of the utterances and recognise them once (:func:`render`).
 
@@ -383,6 +409,10 @@ class SimulatedUser:
         self._last_text = ""
         self._repeats = 0
         self._reprompted: str | None = None
+        #: the command the experimenter asked to be said in the ordinary voice again (normal_again_after)
+        self._normal_again: str | None = None
+        #: attempts at each effort level in the current run of failures of ``_last_text``
+        self._attempts: dict[int, int] = {}
         self.outcomes: list[str] = []  # shoe_fit outcome of every insertion
         #: the MuJoCo shoe model (``tasks.shoe.hanging_shoe``, set by ``study.hang_for_participant``): called
         #: with the toe's placement error (x, y) [m] and the wait before the push [s], returns the outcome;
@@ -462,7 +492,8 @@ class SimulatedUser:
         """Say command ``text`` as this participant does: sometimes first a near-miss variant or an
         out-of-grammar remark (then the command), sometimes the command twice (rates of
         :class:`ParticipantModel`); after ``reprompt_after`` consecutive rejections of the command the
-        experimenter re-prompts. Returns the session's decision on the (last) command."""
+        experimenter re-prompts (louder, slower, closer), and after ``normal_again_after`` asks for the
+        ordinary voice again. Returns the session's decision on the (last) command."""
         m = self.model
         u = float(self.rng.random())
         if u < m.near_miss_rate and NEAR_MISS_OF.get(text) in self.bank:
@@ -479,6 +510,12 @@ class SimulatedUser:
             self._reprompted = text
             self.pass_time(session, m.reprompt_s)
             react = True
+        elif text == self._last_text and self._repeats >= m.normal_again_after and self._reprompted == text \
+                and self._normal_again != text:
+            self.stats.reprompts += 1  # the louder speech fails too: "just say it as you did at first"
+            self._normal_again = text
+            self.pass_time(session, m.reprompt_s)
+            react = True
         out = self._utter(session, text, react, intended=text)
         if float(self.rng.random()) < m.repetition_rate:
             self.stats.repetitions += 1
@@ -493,13 +530,18 @@ class SimulatedUser:
             self.pass_time(session, self.reaction_s())
         levels = self.bank[text]
         level = 0
-        if intended is not None and text == self._last_text:
+        again = intended is not None and text == self._last_text  # a repeat after a failure
+        if again and self._normal_again != text:
             reachable = len(EFFORT_LEVELS) if self._reprompted == text else ORDINARY_LEVELS
             level = min(self._repeats, reachable - 1)
-        if level >= len(levels):  # the re-prompted effort: rendered now, deterministically per utterance
-            levels.append(reprompt_renditions(self.p, text, level, max(1, len(levels[0]))))
-        reps = levels[level]
-        tag, dur = reps[int(self.rng.integers(len(reps)))]
+        attempt = self._attempts.get(level, 0) if again else 0
+        if attempt > 0:  # a further attempt at this level: a new rendition, not a replay
+            tag, dur = repeat_rendition(self.p, text, level, attempt)
+        else:
+            if level >= len(levels):  # the re-prompted effort: rendered now, deterministically per utterance
+                levels.append(reprompt_renditions(self.p, text, level, max(1, len(levels[0]))))
+            reps = levels[level]
+            tag, dur = reps[int(self.rng.integers(len(reps)))]
         self.stats.utterances += 1
         self.pass_time(session, dur + self.ENDPOINT_LATENCY_S)
         cmd = command_for_tag(tag) if tag is not None else None
@@ -524,10 +566,15 @@ class SimulatedUser:
         # (before 2026-12-22 only rejections counted, so a command whose louder rendition was taken for
         # another one, e.g. "that's ok" heard as "stop", went back to the ordinary voice forever)
         if session.log.rejected_inputs > rejected_before or misheard:
+            if text != self._last_text:
+                self._attempts = {}
+            self._attempts[level] = attempt + 1
             self._repeats = self._repeats + 1 if text == self._last_text else 1
         else:
             self._repeats = 0
             self._reprompted = None
+            self._normal_again = None
+            self._attempts = {}
         self._last_text = text
         return out
 
