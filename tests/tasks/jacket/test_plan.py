@@ -45,27 +45,55 @@ def test_hanging_elbow_is_the_lowest_point_the_segments_allow():
     assert np.linalg.norm(E - [0.539, -0.209, -0.204]) < 0.04
 
 
-def test_refolded_plan_only_when_the_hand_moves():
-    """refold_beyond_m (fifth session): steps 3-5 on the hanging-elbow arm when the step-2 goal moves the
-    hand farther than the threshold; the naive goal (no move) keeps Table I's start estimates."""
+def test_refolded_plan_in_both_modes():
+    """refold_beyond_m = 0 (sixth session): steps 3-5 on the hanging-elbow arm in every mode (the naive
+    goal is the hand estimate, which can be 0.25-0.35 m off the hand); None keeps Table I's start
+    estimates (test_six_steps_follow_table1)."""
     from dressbot.tasks.jacket.plan import hanging_elbow
 
     cfg = PlanConfig()
-    assert cfg.refold_beyond_m == pytest.approx(0.10)
+    assert cfg.refold_beyond_m == pytest.approx(0.0)
     drop = np.array([0, 0, cfg.armhole_drop_m])
-    naive = plan_table1(JOINTS, W, MU, "naive", cfg)
-    for k, part in ((2, "r_forearm"), (3, "r_upper_arm"), (4, "r_shoulder")):
-        np.testing.assert_allclose(naive.steps[k].right, JOINTS[PARTS.index(part)] + drop)
-    mu = JOINTS[PARTS.index("r_hand")] + np.array([[0.0, 0.2, 0.0]] * 3)  # every component 0.2 m inwards
-    pers = plan_table1(JOINTS, W, mu, "personalised", cfg)
     joint = JOINTS[PARTS.index("r_shoulder")] + [0.0, -cfg.shoulder_area_offset_m[1], 0.0]
-    E = hanging_elbow(joint, pers.armhole_target, cfg.upper_arm_m, cfg.forearm_to_hand_centre_m)
-    ring3, ring4, ring5 = (pers.steps[k].right - drop for k in (2, 3, 4))
-    side = ring3 - E
-    assert side[2] == pytest.approx(0.0) and np.linalg.norm(side) == pytest.approx(cfg.beside_upper_arm_m)
-    assert (E - pers.armhole_target)[:2] @ side[:2] > 0  # past the elbow, on the forearm's line
-    np.testing.assert_allclose(ring4, 0.5 * (E + joint) + side)
-    np.testing.assert_allclose(ring5 - side - joint, cfg.shoulder_overshoot_m * (joint - E) / np.linalg.norm(joint - E))
+    mu = JOINTS[PARTS.index("r_hand")] + np.array([[0.0, 0.2, 0.0]] * 3)  # every component 0.2 m inwards
+    for plan in (plan_table1(JOINTS, W, mu, "personalised", cfg), plan_table1(JOINTS, W, MU, "naive", cfg)):
+        E = hanging_elbow(joint, plan.armhole_target, cfg.upper_arm_m, cfg.forearm_to_hand_centre_m)
+        ring3, ring4, ring5 = (plan.steps[k].right - drop for k in (2, 3, 4))
+        side = ring4 - 0.5 * (E + joint)
+        np.testing.assert_allclose(ring3, E + cfg.elbow_rise_fraction * (joint - E) + side)
+        np.testing.assert_allclose(
+            ring5 - side - joint, cfg.shoulder_overshoot_m * (joint - E) / np.linalg.norm(joint - E)
+        )
+        assert side[2] == pytest.approx(0.0)
+        back = (E - plan.armhole_target)[:2]
+        back /= np.linalg.norm(back)
+        outward = np.array([-back[1], back[0]])  # square to the forearm's line ...
+        if outward @ (JOINTS[PARTS.index("r_shoulder")] - JOINTS[PARTS.index("l_shoulder")])[:2] < 0:
+            outward = -outward  # ... away from the torso (the right shoulder is on the user's right)
+        assert side[:2] @ back == pytest.approx(cfg.beside_upper_arm_m)  # past the elbow, on the forearm's line
+        assert side[:2] @ outward == pytest.approx(cfg.outward_of_upper_arm_m)
+
+
+def test_refolded_gripper_clears_the_hanging_upper_arm():
+    """The gripper box above each refolded armhole goal keeps clear of the upper arm the plan assumes
+    (segment hanging elbow -> shoulder joint, radius 0.05 m): the fifth session's goals (no outward offset)
+    put it 4 cm into that arm in step 3."""
+    from dressbot.tasks.jacket.arm_motion import GRIPPER_BOX_RADIUS_M
+    from dressbot.tasks.jacket.plan import hanging_elbow
+
+    def gap(cfg: PlanConfig) -> float:
+        plan = plan_table1(JOINTS, W, MU, "naive", cfg)
+        joint = JOINTS[PARTS.index("r_shoulder")] + [0.0, -cfg.shoulder_area_offset_m[1], 0.0]
+        E = hanging_elbow(joint, plan.armhole_target, cfg.upper_arm_m, cfg.forearm_to_hand_centre_m)
+        d = []
+        for k in (2, 3):  # steps 3 and 4 (step 5 is at the shoulder, above the arm)
+            g = plan.steps[k].right
+            t = np.clip((g - E) @ (joint - E) / ((joint - E) @ (joint - E)), 0.0, 1.0)
+            d.append(np.linalg.norm(g - (E + t * (joint - E))) - 0.05 - GRIPPER_BOX_RADIUS_M)
+        return min(d)
+
+    assert gap(PlanConfig()) > 0.02
+    assert gap(PlanConfig(outward_of_upper_arm_m=0.0, elbow_rise_fraction=0.0)) < 0.0
 
 
 def test_modes_choose_regions():

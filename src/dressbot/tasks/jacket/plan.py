@@ -63,31 +63,46 @@ class PlanConfig:
         move_time_s: duration of each move (§IV-B: 3 s).
         min_arm_distance_m: the arms may never come closer than this (link axis to link axis) [m].
         weighted_eq4: minimise pi_k d_k as printed in eq. (4) (True) or the plain distance d_k.
-        refold_beyond_m: when the step-2 goal moves the hand farther than this from its start estimate
+        refold_beyond_m: when the step-2 goal moves the hand at least this far from its start estimate
             [m], steps 3-5 follow a model of the arm after the reach (:func:`refolded_arm_goals`) instead
             of the start estimates; None: always the start estimates (seed 003's rule). Seed 003
             (§III-C) plans steps 3-5 on the start pose, assuming "the changes between the new positions
             of right upper arm and forearm after step 2 and their starting positions are very small". A
             personalised goal moves the hand 0.10-0.44 m (median ~0.21, dev) and the user's reach folds
             the arm, elbow down, so the start estimates of forearm and upper arm are 0.1-0.3 m off the
-            arm (fifth session); the naive goal does not move the hand (0 m), so 0.10 m (half the median
-            move; our choice) keeps the naive mode on seed 003's rule. The robot knows where the hand is
-            (in the armhole it put at the step-2 goal; the user says so) and that the shoulder stays
-            (the torso does not move, §III-A); the elbow is the lowest point the two segment lengths
-            allow (the arm hangs; :func:`hanging_elbow`), 3 cm from the simulated user's elbow in the
-            traced trial. Chosen on dev studies 0-9 (2026-12-22, fifth session: 12 of 30 personalised
-            trials dressed against 5 of 30 with the start estimates; docs/jacket.md).
+            arm (fifth session). 0 (always; sixth session): the naive goal is the hand *estimate*, and in
+            every naive dev trial that failed with the right arm not done that estimate was 0.25-0.35 m
+            from the hand (dressed trials: up to 0.26 m), so the naive reach folds the arm as well and the
+            robot cannot tell it from its own goal (the fifth session's 0.10 never refolded a naive plan).
+            The robot knows where the hand is after step 2 (in the armhole it put at the step-2 goal; the
+            user says so) and that the shoulder stays (the torso does not move, §III-A); the elbow is the
+            lowest point the two segment lengths allow (the arm hangs; :func:`hanging_elbow`), 3 cm from
+            the simulated user's elbow in the traced trial. Only estimates and the body size are used.
         upper_arm_m, forearm_to_hand_centre_m: the user's upper arm (shoulder -> elbow) and elbow ->
             hand centre (forearm + half the hand) [m]: ``humans.anthropometry`` of the trials'
             ``male_50th`` (0.186 H and (0.146 + 0.054) H, H = 1.755 m; Winter 2009).
-        beside_upper_arm_m: horizontal distance of the armhole from the hanging upper arm's axis in
-            steps 3-5 of the refolded plan, on the forearm's line continued past the elbow [m]: 0.075, the
-            armhole radius (its rim clear of the elbow). The gripper box still meets the upper arm in
-            step 3 of 14 of 30 dev trials; 0.125 (upper-arm radius 0.05 + gripper box 0.065 + 0.01) put
-            the gripper into the torso instead (dev 0-5: 3 of 18 dressed, 12 contact stops in steps 3-4).
+        beside_upper_arm_m: how far the armhole goals of the refolded plan are behind the hanging upper
+            arm's axis, on the forearm's horizontal line continued past the elbow [m]: 0.075, the armhole
+            radius (its rim clear of the elbow).
+        outward_of_upper_arm_m: how far those goals are also outwards of the upper arm, horizontally and
+            square to the forearm's line, away from the torso (the estimated left -> right shoulder
+            direction) [m]. The gripper is ``armhole_drop_m`` above the armhole, so with the armhole beside
+            the upper arm it is beside it too: 0.15 = upper-arm radius 0.05 + gripper box 0.065 + 0.035
+            for the elbow estimate's error (3 cm traced). With 0 (the fifth session) the gripper box met
+            the hanging upper arm in step 3 of 14 of 30 dev personalised trials (13-40 N sensed, 3-7 N
+            garment); 0.075 behind + 0.15 outwards holds the ring 0.17 m off the arm's axis, which the
+            draped jacket resists with 30 N/m x 0.17 m = 5 N (sixth session, docs/jacket.md).
+        elbow_rise_fraction: step 3's armhole goal is this fraction of the way up the hanging upper arm
+            from the hanging elbow: 0.2 (~6 cm). The hanging elbow is the *lowest* elbow the segments
+            allow, so the user's elbow is at or above it; an armhole held past the elbow but below the
+            upper arm's start cannot pass onto the upper arm, and the forearm's band stretches at 300 N/m
+            (traced, dev study 0, level 0.5, with the goal at the elbow's height: 16.9 N in step 3).
         shoulder_overshoot_m: step 5 of the refolded plan puts the armhole this far past the shoulder
-            joint along the upper arm [m], so that it reaches the shoulder end against its sliding lag
-            (1 N weight drag / 300 N/m = 3 mm), with at most 300 N/m x 0.02 m = 6 N of band stretch.
+            joint along the upper arm [m], so that it reaches the shoulder end: 0.06. The fifth session's
+            0.02 bounded the band's stretch at the shoulder (300 N/m x 0.02 m = 6 N) and left the armhole
+            7 mm short of it in the traced trial; since the coordinator's fix the update in which the ring
+            reaches the shoulder charges only the friction it slid against (``garments/jacket.py``), so
+            the overshoot no longer costs a stretch.
     """
 
     shoulder_area_offset_m: tuple[float, float, float] = (0.0, 0.08, 0.06)
@@ -96,11 +111,13 @@ class PlanConfig:
     move_time_s: float = 3.0
     min_arm_distance_m: float = 0.12
     weighted_eq4: bool = True
-    refold_beyond_m: float | None = 0.10
+    refold_beyond_m: float | None = 0.0
     upper_arm_m: float = 0.186 * 1.755
     forearm_to_hand_centre_m: float = (0.146 + 0.054) * 1.755
     beside_upper_arm_m: float = 0.075
-    shoulder_overshoot_m: float = 0.02
+    outward_of_upper_arm_m: float = 0.15
+    elbow_rise_fraction: float = 0.2
+    shoulder_overshoot_m: float = 0.06
 
 
 class PlanStep(NamedTuple):
@@ -169,10 +186,11 @@ def plan_table1(joints_robot: ArrayLike, hand_weights: ArrayLike | None, hand_me
     fr = cfg.towards_fractions
     towards = [r_sh + f * (l_sh - r_sh) for f in fr]
     forearm, upper_arm, shoulder = _part(J, "r_forearm"), _part(J, "r_upper_arm"), _part(J, "r_shoulder")
-    if cfg.refold_beyond_m is not None and float(np.linalg.norm(target - p_hand)) > cfg.refold_beyond_m:
+    if cfg.refold_beyond_m is not None and float(np.linalg.norm(target - p_hand)) >= cfg.refold_beyond_m:
         # the shoulder joint: the shoulder part's centroid moved outwards, as for the shoulder area
         joint = shoulder + off * mirror * np.array([0.0, 1.0, 0.0])
-        forearm, upper_arm, shoulder = refolded_arm_goals(joint, target, cfg)
+        outward = shoulder - _part(J, "l_shoulder")  # from the torso towards the right arm
+        forearm, upper_arm, shoulder = refolded_arm_goals(joint, target, outward, cfg)
     steps = [
         PlanStep(1, l_sh, r_sh),
         PlanStep(2, r_sh, target + drop),
@@ -204,17 +222,27 @@ def hanging_elbow(shoulder_m: ArrayLike, hand_m: ArrayLike, upper_m: float, lowe
     return out
 
 
-def refolded_arm_goals(shoulder_joint_m: F64, hand_m: F64, cfg: PlanConfig) -> tuple[F64, F64, F64]:
+def refolded_arm_goals(shoulder_joint_m: F64, hand_m: F64, outward_m: ArrayLike,
+                       cfg: PlanConfig) -> tuple[F64, F64, F64]:
     """Armhole goals (3,) [m] of steps 3, 4, 5 on the arm after the step-2 reach
-    (:attr:`PlanConfig.refold_beyond_m`): at the hanging elbow, halfway up the upper arm, and
-    ``shoulder_overshoot_m`` past the shoulder joint, each ``beside_upper_arm_m`` from the upper arm's
-    axis, on the forearm's horizontal direction continued past the elbow (the armhole passes the elbow
-    along the forearm, then slides up the upper arm)."""
+    (:attr:`PlanConfig.refold_beyond_m`): ``elbow_rise_fraction`` of the way up the upper arm from the
+    hanging elbow, halfway up it, and ``shoulder_overshoot_m`` past the shoulder joint; each offset
+    horizontally from the upper arm by ``beside_upper_arm_m`` on the forearm's line continued past the
+    elbow (the armhole passes the elbow along the forearm, then slides up the upper arm) and by
+    ``outward_of_upper_arm_m`` square to it, towards ``outward_m`` (a direction away from the torso),
+    so that the gripper above the armhole passes beside the hanging upper arm, not into it."""
     E = hanging_elbow(shoulder_joint_m, hand_m, cfg.upper_arm_m, cfg.forearm_to_hand_centre_m)
     u = E - np.asarray(hand_m, dtype=float)
     u[2] = 0.0
     nu = float(np.linalg.norm(u))
-    side = cfg.beside_upper_arm_m * u / nu if nu > 1e-9 else np.zeros(3)
+    back = u / nu if nu > 1e-9 else np.zeros(3)
+    w = np.asarray(outward_m, dtype=float).copy()
+    w[2] = 0.0
+    w -= float(w @ back) * back
+    nw = float(np.linalg.norm(w))
+    out = w / nw if nw > 1e-9 else np.zeros(3)
+    side = cfg.beside_upper_arm_m * back + cfg.outward_of_upper_arm_m * out
     up_arm = shoulder_joint_m - E
     along = up_arm / max(float(np.linalg.norm(up_arm)), 1e-9)
-    return E + side, E + 0.5 * up_arm + side, shoulder_joint_m + side + cfg.shoulder_overshoot_m * along
+    return (E + cfg.elbow_rise_fraction * up_arm + side, E + 0.5 * up_arm + side,
+            shoulder_joint_m + side + cfg.shoulder_overshoot_m * along)
