@@ -90,8 +90,10 @@ def _run_policy(seed: int, limitation: float) -> tuple[dict[str, Any], float, An
     return info, t_end_s, result
 
 
-# seed 1 (limitation 0.5): dressed at 20.0 s; seed 3: the armhole is caught and the monitor's force limit
-# stops the robot in step 4 (the CLI trial before the split, kinematic, naive placement)
+# seed 1 (limitation 0.5): dressed at 20.0 s; seed 3 (kinematic, naive placement): since the sixth session's
+# refolded plan (tasks/jacket/plan.py) the right armhole slides off over the hand in step 3 (23.9 s); the
+# episode ends there (the env's rule), the CLI trial runs on to step 6, not dressed (before: the armhole
+# was caught and the monitor's force limit stopped the robot in step 4, which both ended alike)
 @pytest.mark.slow
 @pytest.mark.parametrize(("seed", "success"), [(1, True), (3, False)])
 def test_seed_003_system_as_a_policy_gives_the_cli_trial_outcome(seed: int, success: bool) -> None:
@@ -100,6 +102,9 @@ def test_seed_003_system_as_a_policy_gives_the_cli_trial_outcome(seed: int, succ
     assert cli.success is success
     info, t_end_s, result = _run_policy(seed, 0.5)
     assert info["success"] is cli.success
+    if cli.metrics.get("slid_off"):  # the episode ended when the armhole came off, before the controller did
+        assert info["ending"] == "right_slid_off" and result is None and t_end_s < cli.metrics["simulated_time_s"]
+        return
     # the controller's own record of the episode is the CLI trial's, event for event
     assert result.success is cli.success and result.events == cli.events
     assert t_end_s == pytest.approx(cli.metrics["simulated_time_s"], abs=1e-9)
