@@ -98,11 +98,13 @@ class PlanConfig:
             upper arm's start cannot pass onto the upper arm, and the forearm's band stretches at 300 N/m
             (traced, dev study 0, level 0.5, with the goal at the elbow's height: 16.9 N in step 3).
         shoulder_overshoot_m: step 5 of the refolded plan puts the armhole this far past the shoulder
-            joint along the upper arm [m], so that it reaches the shoulder end: 0.06. The fifth session's
+            joint along the upper arm [m], so that it reaches the shoulder end: 0.10. The fifth session's
             0.02 bounded the band's stretch at the shoulder (300 N/m x 0.02 m = 6 N) and left the armhole
             7 mm short of it in the traced trial; since the coordinator's fix the update in which the ring
             reaches the shoulder charges only the friction it slid against (``garments/jacket.py``), so
-            the overshoot no longer costs a stretch.
+            the overshoot no longer costs a stretch. Dev studies 0-9 (sixth session): 0.06 left 2 of 30
+            personalised trials on the upper arm short of the shoulder at 6.7-7.4 N; 0.10 dressed both and
+            changed no other trial.
     """
 
     shoulder_area_offset_m: tuple[float, float, float] = (0.0, 0.08, 0.06)
@@ -117,7 +119,7 @@ class PlanConfig:
     beside_upper_arm_m: float = 0.075
     outward_of_upper_arm_m: float = 0.15
     elbow_rise_fraction: float = 0.2
-    shoulder_overshoot_m: float = 0.06
+    shoulder_overshoot_m: float = 0.10
 
 
 class PlanStep(NamedTuple):
