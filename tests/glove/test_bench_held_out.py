@@ -36,6 +36,19 @@ def test_quick_profile_runs_the_same_trials_on_the_held_out_seeds():
                                        if not s.experiment.startswith("glove.heldout.")]
 
 
+def test_only_the_smoke_profile_caps_fig4s_primitive_budget_and_the_garment_keeps_it():
+    from dressbot.tasks.glove.trial import _config_from_params
+
+    tiny = [s for s in specs(PROFILES["tiny"]) if s.experiment == "glove.fig4"]
+    assert [s.params["n"] for s in tiny] == [1, 4]
+    assert all(_config_from_params(s.params).max_primitives == 6 for s in tiny)
+    flex = [s for s in specs(replace(PROFILES["tiny"], garment="flex")) if s.experiment == "glove.fig4"]
+    assert all(s.params["config"] == {"max_primitives": 6, "garment": "flex"} for s in flex)
+    # quick and full run Fig. 4 with the task's own budget (the records of the main job are unchanged)
+    for name in ("quick", "full"):
+        assert all("config" not in s.params for s in specs(PROFILES[name]))
+
+
 def test_held_out_seeds_may_not_overlap_the_development_seeds():
     with pytest.raises(InputError, match="overlap"):
         specs(replace(PROFILES["full"], seed=980))  # dev 980-1019 (Fig. 5: 40) meets held-out 1000

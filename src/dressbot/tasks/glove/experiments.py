@@ -43,6 +43,8 @@ class BenchPlan:
     held_out_seed: int | None = None
     #: Fig. 4's numbers of misplaced glove fingers (seed 000: 1 to 4)
     fig4_counts: tuple[int, ...] = (1, 2, 3, 4)
+    #: primitive budget of each Fig. 4 trial; None: the task's own (``GloveTaskConfig.max_primitives``)
+    fig4_max_primitives: int | None = None
 
 
 #: the first held-out seed: no design or parameter decision of the glove looked at seeds 1000 and above
@@ -51,9 +53,10 @@ HELD_OUT_SEED = 1000
 PROFILES = {
     # tiny (tests): one trial each; Fig. 4's misplaced-finger trials simulate 3-5 min each (base-to-tip
     # runs to its budget while the opening is not seen over the tip), so the smoke profile runs them on
-    # the kinematic arm and only for the ends of the range, 1 and 4 misplaced fingers (the rows name each
-    # experiment's backend and the plot its counts)
-    "tiny": BenchPlan(1, 1, 1, fig4_robot="kinematic", fig4_counts=(1, 4)),
+    # the kinematic arm, only for the ends of the range, 1 and 4 misplaced fingers, and with a budget of
+    # 6 primitives instead of 20 (the rows name each experiment's backend, the plot its counts, the
+    # records their budget)
+    "tiny": BenchPlan(1, 1, 1, fig4_robot="kinematic", fig4_counts=(1, 4), fig4_max_primitives=6),
     "quick": BenchPlan(10, 3, 10, held_out_seed=HELD_OUT_SEED),
     "full": BenchPlan(30, 10, 40, held_out_seed=HELD_OUT_SEED),
 }
@@ -99,7 +102,8 @@ def specs(plan: BenchPlan) -> list[TrialSpec]:
     out = _specs(plan)
     if plan.garment == "reduced":
         return out
-    return [TrialSpec(s.experiment, s.method, s.seed, {**s.params, "config": {"garment": plan.garment}}) for s in out]
+    return [TrialSpec(s.experiment, s.method, s.seed,
+                      {**s.params, "config": {**s.params.get("config", {}), "garment": plan.garment}}) for s in out]
 
 
 def _specs(plan: BenchPlan) -> list[TrialSpec]:
@@ -115,10 +119,11 @@ def _specs(plan: BenchPlan) -> list[TrialSpec]:
 
 def _seed_set(plan: BenchPlan, first: int, held_out: bool) -> list[TrialSpec]:
     out = table1_specs([first + k for k in range(plan.table1_trials)], plan.table1_robot, held_out=held_out)
+    budget = {} if plan.fig4_max_primitives is None else {"config": {"max_primitives": plan.fig4_max_primitives}}
     for n in plan.fig4_counts:
         for k in range(plan.fig4_trials):
             out.append(TrialSpec(experiment_name("fig4", held_out), "ours", first + k,
-                                 {"scenario": "misplaced", "n": n, "robot": plan.fig4_robot}))
+                                 {"scenario": "misplaced", "n": n, "robot": plan.fig4_robot, **budget}))
     for k in range(plan.fig5_trials):
         for m in ("hybrid", "vision_only"):
             out.append(TrialSpec(experiment_name("fig5", held_out), m, first + k,
